@@ -1,0 +1,2 @@
+//! FMI 2.0 Co-Simulation FMUs: `AuvNavMission` and `AuvNavFilter`.
+#![warn(missing_docs)]

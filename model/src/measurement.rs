@@ -1,0 +1,92 @@
+//! The one currency between every sensor source (simulator, FMU inputs, MAVLink decoder) and
+//! the [`Navigator`](crate::nav::Navigator).
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// A timestamped sensor sample. `t` is seconds on the navigator's monotonic clock.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Measurement {
+    /// Sample time, s.
+    pub t: f64,
+    /// What was measured.
+    pub kind: MeasurementKind,
+}
+
+/// One variant per sensor channel (section 2.5 of the paper, and ERRATA).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum MeasurementKind {
+    /// IMU integrated-velocity channel, eq. (24): body [u v w], m/s (white noise + Markov bias).
+    ImuVelocity(Vector3<f64>),
+    /// Attitude (AHRS) channel, eq. (25) as corrected in ERRATA: [φ θ ψ], rad.
+    Attitude(Vector3<f64>),
+    /// Gyro angular-rate channel: body [p q r], rad/s.
+    AngularRate(Vector3<f64>),
+    /// Doppler velocity log, eq. (27): body u, v, and w where the DVL reports it, m/s.
+    Dvl {
+        /// Surge, m/s.
+        u: f64,
+        /// Sway, m/s.
+        v: f64,
+        /// Heave, m/s, when configured.
+        w: Option<f64>,
+    },
+    /// Pressure depth, eq. (26), m (positive down).
+    Depth(f64),
+    /// Slant range to buoy `buoy` (0-based), m, with the buoy's NED position at that time as
+    /// the buoy broadcast it (Figure 1c: positions embedded in the ping).
+    SlantRange {
+        /// Buoy index, 0-based.
+        buoy: usize,
+        /// Measured slant range, m.
+        range: f64,
+        /// Buoy position (NED, m) reported with the ping.
+        buoy_position: Vector3<f64>,
+    },
+    /// A buoy's own GPS fix, NED m.
+    BuoyFix {
+        /// Buoy index, 0-based.
+        buoy: usize,
+        /// Position, NED m.
+        position: Vector3<f64>,
+    },
+    /// Thruster control codes in [-128, 128] (eq. 9) as commanded: the filter's known input ū.
+    ThrusterCodes([f64; 6]),
+}
+
+impl MeasurementKind {
+    /// Short channel name for logs, CSV headers and rejection reports.
+    pub fn channel(&self) -> &'static str {
+        match self {
+            MeasurementKind::ImuVelocity(_) => "imu_velocity",
+            MeasurementKind::Attitude(_) => "attitude",
+            MeasurementKind::AngularRate(_) => "angular_rate",
+            MeasurementKind::Dvl { .. } => "dvl",
+            MeasurementKind::Depth(_) => "depth",
+            MeasurementKind::SlantRange { .. } => "slant_range",
+            MeasurementKind::BuoyFix { .. } => "buoy_fix",
+            MeasurementKind::ThrusterCodes(_) => "thruster_codes",
+        }
+    }
+
+    /// True when every number carried is finite.
+    pub fn is_finite(&self) -> bool {
+        let v3 = |v: &Vector3<f64>| v.iter().all(|x| x.is_finite());
+        match self {
+            MeasurementKind::ImuVelocity(v)
+            | MeasurementKind::Attitude(v)
+            | MeasurementKind::AngularRate(v) => v3(v),
+            MeasurementKind::Dvl { u, v, w } => {
+                u.is_finite() && v.is_finite() && w.map_or(true, f64::is_finite)
+            }
+            MeasurementKind::Depth(z) => z.is_finite(),
+            MeasurementKind::SlantRange {
+                range,
+                buoy_position,
+                ..
+            } => range.is_finite() && v3(buoy_position),
+            MeasurementKind::BuoyFix { position, .. } => v3(position),
+            MeasurementKind::ThrusterCodes(c) => c.iter().all(|x| x.is_finite()),
+        }
+    }
+}

@@ -1,0 +1,29 @@
+//! `cargo xtask demo | test | fmu`.
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(about = "auvnav project tasks")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run the paper mission and write target/demo/.
+    Demo,
+    /// Run every test of the workspace, Rust and Python.
+    Test,
+    /// Build the FMUs into target/fmu/.
+    Fmu,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    match cli.cmd {
+        Cmd::Demo | Cmd::Test | Cmd::Fmu => {
+            eprintln!("xtask: not built yet");
+            std::process::exit(2);
+        }
+    }
+}
