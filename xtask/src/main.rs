@@ -1,6 +1,8 @@
 //! `cargo xtask demo | test | fmu`.
 use clap::{Parser, Subcommand};
 
+mod fmu;
+
 #[derive(Parser)]
 #[command(about = "auvnav project tasks")]
 struct Cli {
@@ -21,7 +23,18 @@ enum Cmd {
 fn main() {
     let cli = Cli::parse();
     match cli.cmd {
-        Cmd::Demo | Cmd::Test | Cmd::Fmu => {
+        Cmd::Fmu => match fmu::build() {
+            Ok(paths) => {
+                for p in paths {
+                    println!("wrote {}", p.display());
+                }
+            }
+            Err(e) => {
+                eprintln!("xtask fmu: {e}");
+                std::process::exit(1);
+            }
+        },
+        Cmd::Demo | Cmd::Test => {
             eprintln!("xtask: not built yet");
             std::process::exit(2);
         }
