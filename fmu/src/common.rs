@@ -1,0 +1,104 @@
+//! Parameters and outputs both models share: scenario selection, filter mode, estimates.
+
+use std::path::Path;
+
+use auvnav_model::nav::{Estimate, FilterMode};
+use auvnav_model::scenario::Scenario;
+use auvnav_model::state::NAMES;
+
+use crate::table::{Role, Table, Values};
+
+/// Units of the 12 state components.
+pub const STATE_UNITS: [&str; 12] = [
+    "m", "m", "m", "rad", "rad", "rad", "m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s",
+];
+
+/// Adds 12 state Reals named `<prefix>.<x..r>`.
+pub fn add_state(t: &mut Table, prefix: &str, role: Role, start: Option<f64>, what: &str) -> u32 {
+    let base = t.next();
+    for (n, u) in NAMES.iter().zip(STATE_UNITS) {
+        t.real(format!("{prefix}.{n}"), role, Some(u), start, format!("{what} {n}"));
+    }
+    base
+}
+
+/// Value references of the estimate outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct EstimateVrs {
+    /// est.x .. est.r.
+    pub est: u32,
+    /// est.sigma.x .. est.sigma.r.
+    pub sigma: u32,
+    /// health.accepted (Integer).
+    pub accepted: u32,
+    /// health.rejected (Integer).
+    pub rejected: u32,
+}
+
+impl EstimateVrs {
+    /// Adds est.*, est.sigma.*, health.* outputs.
+    pub fn add(t: &mut Table) -> Self {
+        let est = add_state(t, "est", Role::Output, None, "navigation estimate of");
+        let sigma = add_state(t, "est.sigma", Role::Output, None, "standard deviation (sqrt of P diagonal) of");
+        let accepted = t.integer("health.accepted", Role::Output, None, "measurements fused so far");
+        let rejected = t.integer(
+            "health.rejected",
+            Role::Output,
+            None,
+            "measurements rejected so far (gate, non-finite, out of order)",
+        );
+        EstimateVrs { est, sigma, accepted, rejected }
+    }
+
+    /// Writes an estimate.
+    pub fn write(&self, v: &mut Values, e: &Estimate) {
+        v.put12(self.est, &e.state);
+        for i in 0..12 {
+            // Never NaN: a (numerically) negative variance reads as 0.
+            v.reals[self.sigma as usize + i] = e.covariance[(i, i)].max(0.0).sqrt();
+        }
+        v.ints[self.accepted as usize] = e.health.accepted.min(i32::MAX as u64) as i32;
+        v.ints[self.rejected as usize] = e.health.rejected.min(i32::MAX as u64) as i32;
+    }
+}
+
+/// Resolves the `scenario` parameter: `paper`, `field`, a file in the FMU's resources/
+/// (with or without `.toml`), or a path.
+pub fn load_scenario(name: &str, resources: Option<&Path>) -> Result<Scenario, String> {
+    match name {
+        "paper" => return Ok(Scenario::paper()),
+        "field" => return Ok(Scenario::field()),
+        _ => {}
+    }
+    let mut tried = Vec::new();
+    if let Some(r) = resources {
+        for cand in [r.join(name), r.join(format!("{name}.toml"))] {
+            if cand.is_file() {
+                return Scenario::load(&cand).map_err(|e| e.to_string());
+            }
+            tried.push(cand.display().to_string());
+        }
+    }
+    let p = Path::new(name);
+    if p.is_file() {
+        return Scenario::load(p).map_err(|e| e.to_string());
+    }
+    tried.push(name.to_string());
+    Err(format!("scenario `{name}` not found (tried paper, field, {})", tried.join(", ")))
+}
+
+/// Applies the `filter.mode` parameter to the scenario's filter configuration.
+pub fn apply_mode(s: &mut Scenario, mode: &str) -> Result<(), String> {
+    s.filter.mode = match mode {
+        "scenario" | "" => return Ok(()),
+        "paper" => FilterMode::Paper,
+        "tight" => FilterMode::Tight,
+        m => return Err(format!("filter.mode = `{m}`: expected scenario, paper or tight")),
+    };
+    Ok(())
+}
+
+/// Reads the String parameter at `vr`.
+pub fn s(v: &Values, vr: u32) -> &str {
+    &v.strs[vr as usize]
+}

@@ -1,0 +1,551 @@
+//! The 34 exported FMI 2.0 functions (25 common + 9 Co-Simulation). Each body runs inside
+//! `catch_unwind`: a panic becomes fmi2Error (instance in phase Error), never an abort of the
+//! importer. Instances are told apart by the GUID given to fmi2Instantiate, so one shared
+//! library serves both models.
+
+#![allow(non_snake_case)]
+
+use std::ffi::{c_char, c_int};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::ffi::*;
+use crate::filter::Filter;
+use crate::instance::{c_str, mask, Instance, Model};
+use crate::mission::Mission;
+
+/// An instance of either model.
+pub enum Any {
+    /// AuvNavMission.
+    Mission(Instance<Mission>),
+    /// AuvNavFilter.
+    Filter(Instance<Filter>),
+}
+
+macro_rules! with {
+    ($a:expr, $i:ident => $body:expr) => {
+        match $a {
+            Any::Mission($i) => $body,
+            Any::Filter($i) => $body,
+        }
+    };
+}
+
+const HANDLE_MAGIC: u64 = 0x4155_564e_4156_464d;
+const FREED_MAGIC: u64 = 0xdead_dead_dead_dead;
+
+/// What fmi2Component points to.
+pub struct Handle {
+    magic: u64,
+    inst: Any,
+}
+
+fn handle<'a>(c: Fmi2Component) -> Option<&'a mut Handle> {
+    if c.is_null() {
+        return None;
+    }
+    // SAFETY: the importer passes back a pointer fmi2Instantiate returned; the magic word
+    // rejects null, freed and foreign pointers as far as the C ABI allows.
+    let h = unsafe { &mut *(c as *mut Handle) };
+    (h.magic == HANDLE_MAGIC).then_some(h)
+}
+
+fn guard(c: Fmi2Component, f: &str, body: impl FnOnce(&mut Any) -> Fmi2Status) -> Fmi2Status {
+    let Some(h) = handle(c) else {
+        return Fmi2Status::Error;
+    };
+    match catch_unwind(AssertUnwindSafe(|| body(&mut h.inst))) {
+        Ok(s) => s,
+        Err(_) => catch_unwind(AssertUnwindSafe(|| with!(&mut h.inst, i => i.poisoned(f))))
+            .unwrap_or(Fmi2Status::Fatal),
+    }
+}
+
+/// Slice from an importer's (pointer, length), None if null with a non-zero length.
+unsafe fn sl<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: the importer's arrays of n elements (FMI contract).
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+unsafe fn sl_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        // SAFETY: as above.
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2SetDebugLogging(
+    c: Fmi2Component,
+    on: Fmi2Boolean,
+    n: usize,
+    cats: *const Fmi2String,
+) -> Fmi2Status {
+    guard(c, "fmi2SetDebugLogging", |a| {
+        with!(a, i => {
+            // SAFETY: n category strings (FMI contract).
+            let Some(ptrs) = (unsafe { sl(cats, n) }) else {
+                return i.error("fmi2SetDebugLogging: categories is null");
+            };
+            let names: Vec<String> = ptrs.iter().map(|p| unsafe { c_str(*p) }.unwrap_or_default()).collect();
+            let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+            i.set_debug_logging(on != FMI2_FALSE, &refs)
+        })
+    })
+}
+
+fn log_without_instance(functions: *const Fmi2CallbackFunctions, name: Fmi2String, msg: &str) {
+    if functions.is_null() {
+        return;
+    }
+    // SAFETY: the importer's callback struct.
+    let f = unsafe { &*functions };
+    if let Some(logger) = f.logger {
+        let text = std::ffi::CString::new(msg.replace('#', "##").replace('\0', "")).unwrap_or_default();
+        let name = if name.is_null() { c"".as_ptr() } else { name };
+        // SAFETY: logger called with a "%s" format and one string.
+        unsafe {
+            logger(
+                f.component_environment,
+                name,
+                Fmi2Status::Error,
+                c"logStatusError".as_ptr(),
+                c"%s".as_ptr(),
+                text.as_ptr(),
+            )
+        }
+    }
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2Instantiate(
+    name: Fmi2String,
+    ty: c_int,
+    guid: Fmi2String,
+    resources: Fmi2String,
+    functions: *const Fmi2CallbackFunctions,
+    _visible: Fmi2Boolean,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    let r = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: C strings from the importer (or null).
+        let (n, g, res) = unsafe { (c_str(name), c_str(guid), c_str(resources)) };
+        let Some(n) = n.filter(|n| !n.is_empty()) else {
+            log_without_instance(functions, name, "fmi2Instantiate: instanceName is null or empty");
+            return std::ptr::null_mut();
+        };
+        if ty != Fmi2Type::CoSimulation as c_int {
+            log_without_instance(functions, name, "fmi2Instantiate: only fmi2CoSimulation is supported");
+            return std::ptr::null_mut();
+        }
+        let fns = if functions.is_null() { None } else { Some(unsafe { &*functions }) };
+        let on = logging_on != FMI2_FALSE;
+        let inst = match g.as_deref() {
+            Some(Mission::GUID) => Any::Mission(Instance::new(&n, res.as_deref(), fns, on)),
+            Some(Filter::GUID) => Any::Filter(Instance::new(&n, res.as_deref(), fns, on)),
+            other => {
+                log_without_instance(
+                    functions,
+                    name,
+                    &format!(
+                        "fmi2Instantiate: GUID {other:?} is neither {} ({}) nor {} ({})",
+                        Mission::GUID,
+                        Mission::NAME,
+                        Filter::GUID,
+                        Filter::NAME
+                    ),
+                );
+                return std::ptr::null_mut();
+            }
+        };
+        Box::into_raw(Box::new(Handle { magic: HANDLE_MAGIC, inst })) as Fmi2Component
+    }));
+    r.unwrap_or(std::ptr::null_mut())
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        if let Some(h) = handle(c) {
+            with!(&h.inst, i => i.call("fmi2FreeInstance"));
+            h.magic = FREED_MAGIC;
+            // SAFETY: made by Box::into_raw in fmi2Instantiate; magic cleared first so a
+            // double free is refused (as far as the memory is not reused).
+            drop(unsafe { Box::from_raw(c as *mut Handle) });
+        }
+    }));
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2SetupExperiment(
+    c: Fmi2Component,
+    _tol_defined: Fmi2Boolean,
+    _tol: f64,
+    start: f64,
+    stop_defined: Fmi2Boolean,
+    stop: f64,
+) -> Fmi2Status {
+    guard(c, "fmi2SetupExperiment", |a| {
+        with!(a, i => i.setup_experiment(start, (stop_defined != FMI2_FALSE).then_some(stop)))
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    guard(c, "fmi2EnterInitializationMode", |a| with!(a, i => i.enter_initialization_mode()))
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    guard(c, "fmi2ExitInitializationMode", |a| with!(a, i => i.exit_initialization_mode()))
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+    guard(c, "fmi2Terminate", |a| with!(a, i => i.terminate()))
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
+    guard(c, "fmi2Reset", |a| with!(a, i => i.reset()))
+}
+
+macro_rules! getter {
+    ($fname:ident, $lit:literal, $t:ty, $m:ident) => {
+        /// Exported FMI 2.0 getter/setter (standard section 2.1.7).
+        #[no_mangle]
+        pub extern "C" fn $fname(
+            c: Fmi2Component,
+            vr: *const Fmi2ValueReference,
+            n: usize,
+            value: *mut $t,
+        ) -> Fmi2Status {
+            guard(c, $lit, |a| {
+                with!(a, i => {
+                    // SAFETY: n value references and n values (FMI contract).
+                    let (vr, value) = unsafe { (sl(vr, n), sl_mut(value, n)) };
+                    let (Some(vr), Some(value)) = (vr, value) else {
+                        return i.error(concat!($lit, ": null array argument"));
+                    };
+                    i.$m(vr, value)
+                })
+            })
+        }
+    };
+}
+getter!(fmi2GetReal, "fmi2GetReal", f64, get_real);
+getter!(fmi2GetInteger, "fmi2GetInteger", c_int, get_integer);
+getter!(fmi2GetBoolean, "fmi2GetBoolean", c_int, get_boolean);
+getter!(fmi2GetString, "fmi2GetString", Fmi2String, get_string);
+
+macro_rules! setter {
+    ($fname:ident, $lit:literal, $t:ty, $m:ident) => {
+        /// Exported FMI 2.0 getter/setter (standard section 2.1.7).
+        #[no_mangle]
+        pub extern "C" fn $fname(
+            c: Fmi2Component,
+            vr: *const Fmi2ValueReference,
+            n: usize,
+            value: *const $t,
+        ) -> Fmi2Status {
+            guard(c, $lit, |a| {
+                with!(a, i => {
+                    // SAFETY: n value references and n values (FMI contract).
+                    let (vr, value) = unsafe { (sl(vr, n), sl(value, n)) };
+                    let (Some(vr), Some(value)) = (vr, value) else {
+                        return i.error(concat!($lit, ": null array argument"));
+                    };
+                    i.$m(vr, value)
+                })
+            })
+        }
+    };
+}
+setter!(fmi2SetReal, "fmi2SetReal", f64, set_real);
+setter!(fmi2SetInteger, "fmi2SetInteger", c_int, set_integer);
+setter!(fmi2SetBoolean, "fmi2SetBoolean", c_int, set_boolean);
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2SetString(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    n: usize,
+    value: *const Fmi2String,
+) -> Fmi2Status {
+    guard(c, "fmi2SetString", |a| {
+        with!(a, i => {
+            // SAFETY: n value references and n strings (FMI contract).
+            let (vr, value) = unsafe { (sl(vr, n), sl(value, n)) };
+            let (Some(vr), Some(value)) = (vr, value) else {
+                return i.error("fmi2SetString: null array argument");
+            };
+            let mut strs = Vec::with_capacity(n);
+            for p in value {
+                // SAFETY: NUL-terminated strings from the importer.
+                match unsafe { c_str(*p) } {
+                    Some(s) => strs.push(s),
+                    None => return i.error("fmi2SetString: null or non-UTF-8 string"),
+                }
+            }
+            i.set_string(vr, &strs)
+        })
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+    guard(c, "fmi2GetFMUstate", |a| {
+        with!(a, i => {
+            if state.is_null() {
+                return i.error("fmi2GetFMUstate: FMUstate is null");
+            }
+            // SAFETY: checked non-null; the importer's slot.
+            i.get_state(unsafe { &mut *state })
+        })
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
+    guard(c, "fmi2SetFMUstate", |a| with!(a, i => i.set_state(state)))
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+    guard(c, "fmi2FreeFMUstate", |a| {
+        with!(a, i => {
+            if state.is_null() {
+                return i.error("fmi2FreeFMUstate: FMUstate is null");
+            }
+            // SAFETY: checked non-null.
+            i.free_state(unsafe { &mut *state })
+        })
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2SerializedFMUstateSize(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    size: *mut usize,
+) -> Fmi2Status {
+    guard(c, "fmi2SerializedFMUstateSize", |a| {
+        with!(a, i => {
+            if size.is_null() {
+                return i.error("fmi2SerializedFMUstateSize: size is null");
+            }
+            // SAFETY: checked non-null.
+            i.serialized_size(state, unsafe { &mut *size })
+        })
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2SerializeFMUstate(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    bytes: *mut Fmi2Byte,
+    size: usize,
+) -> Fmi2Status {
+    guard(c, "fmi2SerializeFMUstate", |a| {
+        with!(a, i => {
+            // SAFETY: a buffer of `size` bytes.
+            let Some(out) = (unsafe { sl_mut(bytes as *mut u8, size) }) else {
+                return i.error("fmi2SerializeFMUstate: buffer is null");
+            };
+            i.serialize(state, out)
+        })
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2DeSerializeFMUstate(
+    c: Fmi2Component,
+    bytes: *const Fmi2Byte,
+    size: usize,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
+    guard(c, "fmi2DeSerializeFMUstate", |a| {
+        with!(a, i => {
+            // SAFETY: `size` bytes from the importer.
+            let Some(input) = (unsafe { sl(bytes as *const u8, size) }) else {
+                return i.error("fmi2DeSerializeFMUstate: buffer is null");
+            };
+            if state.is_null() {
+                return i.error("fmi2DeSerializeFMUstate: FMUstate is null");
+            }
+            // SAFETY: checked non-null.
+            i.deserialize(input, unsafe { &mut *state })
+        })
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2GetDirectionalDerivative(
+    c: Fmi2Component,
+    _vu: *const Fmi2ValueReference,
+    _nu: usize,
+    _vk: *const Fmi2ValueReference,
+    _nk: usize,
+    _dvk: *const f64,
+    _dvu: *mut f64,
+) -> Fmi2Status {
+    guard(c, "fmi2GetDirectionalDerivative", |a| {
+        with!(a, i => i.unsupported("fmi2GetDirectionalDerivative", mask::INIT | mask::STEP | mask::TERM | mask::ERR))
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2SetRealInputDerivatives(
+    c: Fmi2Component,
+    _vr: *const Fmi2ValueReference,
+    _n: usize,
+    _order: *const c_int,
+    _value: *const f64,
+) -> Fmi2Status {
+    guard(c, "fmi2SetRealInputDerivatives", |a| {
+        with!(a, i => i.unsupported("fmi2SetRealInputDerivatives", mask::INST | mask::INIT | mask::STEP))
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2GetRealOutputDerivatives(
+    c: Fmi2Component,
+    _vr: *const Fmi2ValueReference,
+    _n: usize,
+    _order: *const c_int,
+    _value: *mut f64,
+) -> Fmi2Status {
+    guard(c, "fmi2GetRealOutputDerivatives", |a| {
+        with!(a, i => i.unsupported("fmi2GetRealOutputDerivatives", mask::STEP | mask::TERM | mask::ERR))
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2DoStep(
+    c: Fmi2Component,
+    t: f64,
+    h: f64,
+    _no_set_prior: Fmi2Boolean,
+) -> Fmi2Status {
+    guard(c, "fmi2DoStep", |a| with!(a, i => i.do_step(t, h)))
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
+    // No step is ever pending (canRunAsynchronuously = false): always an illegal call.
+    guard(c, "fmi2CancelStep", |a| with!(a, i => i.unsupported("fmi2CancelStep", 0)))
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2GetStatus(
+    c: Fmi2Component,
+    _kind: Fmi2StatusKind,
+    _value: *mut Fmi2Status,
+) -> Fmi2Status {
+    guard(c, "fmi2GetStatus", |a| {
+        with!(a, i => i.unsupported("fmi2GetStatus (no asynchronous step)", mask::STEP | mask::TERM | mask::ERR))
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2GetRealStatus(
+    c: Fmi2Component,
+    kind: Fmi2StatusKind,
+    value: *mut f64,
+) -> Fmi2Status {
+    guard(c, "fmi2GetRealStatus", |a| {
+        with!(a, i => {
+            if value.is_null() {
+                return i.error("fmi2GetRealStatus: value is null");
+            }
+            // SAFETY: checked non-null.
+            i.real_status(kind, unsafe { &mut *value })
+        })
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2GetIntegerStatus(
+    c: Fmi2Component,
+    _kind: Fmi2StatusKind,
+    _value: *mut c_int,
+) -> Fmi2Status {
+    guard(c, "fmi2GetIntegerStatus", |a| {
+        with!(a, i => i.unsupported("fmi2GetIntegerStatus (no Integer status kind)", mask::STEP | mask::TERM | mask::ERR))
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2GetBooleanStatus(
+    c: Fmi2Component,
+    kind: Fmi2StatusKind,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    guard(c, "fmi2GetBooleanStatus", |a| {
+        with!(a, i => {
+            if value.is_null() {
+                return i.error("fmi2GetBooleanStatus: value is null");
+            }
+            // SAFETY: checked non-null.
+            i.boolean_status(kind, unsafe { &mut *value })
+        })
+    })
+}
+
+/// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+#[no_mangle]
+pub extern "C" fn fmi2GetStringStatus(
+    c: Fmi2Component,
+    _kind: Fmi2StatusKind,
+    _value: *mut Fmi2String,
+) -> Fmi2Status {
+    guard(c, "fmi2GetStringStatus", |a| {
+        with!(a, i => i.unsupported("fmi2GetStringStatus (no String status kind)", mask::STEP | mask::TERM | mask::ERR))
+    })
+}

@@ -1,0 +1,111 @@
+//! `AuvNavFilter`: the navigator alone, for a vehicle simulated elsewhere. Sensor channels
+//! and buoy positions are inputs, each with its sample time; a channel is fused once, when its
+//! `.t` moves forward, so a held value is never fused twice.
+
+use auvnav_model::nav::Navigator;
+use auvnav_model::{Measurement, MeasurementKind, State12};
+use serde::{Deserialize, Serialize};
+
+use crate::channels::{self, Channels, NCH};
+use crate::common::{add_state, apply_mode, load_scenario, s, EstimateVrs};
+use crate::instance::{InitContext, Model};
+use crate::table::{Role, Table, Values};
+
+mod vr {
+    pub const SCENARIO: u32 = 0;
+    pub const MODE: u32 = 1;
+    pub const USE_RANGES: u32 = 2;
+    pub const X0: u32 = 3; // 12
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+struct Vrs {
+    ch: Channels,
+    est: EstimateVrs,
+}
+
+fn build() -> (Table, Vrs) {
+    let mut t = Table::default();
+    let p = Role::Fixed;
+    assert_eq!(t.string("scenario", p, Some("paper"), "scenario whose [filter] tuning and sensor models the filter uses: paper, field, a file in resources/ or a path"), vr::SCENARIO);
+    assert_eq!(t.string("filter.mode", p, Some("scenario"), "scenario (as the scenario says), paper or tight"), vr::MODE);
+    assert_eq!(t.boolean("nav.use_ranges", Role::Tunable, Some(true), "fuse slant ranges (false: acoustic outage, dead reckoning)"), vr::USE_RANGES);
+    assert_eq!(add_state(&mut t, "x0", p, Some(0.0), "initial guess (x0-hat of eq. 37) of"), vr::X0);
+    let est = EstimateVrs::add(&mut t);
+    let ch = Channels::add(&mut t, Role::Input);
+    (t, Vrs { ch, est })
+}
+
+/// The filter model.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Filter {
+    nav: Navigator,
+    vrs: Vrs,
+    t0: f64,
+    /// Sample time of the last fused (or rejected) value of each channel.
+    last: [f64; NCH],
+}
+
+impl Model for Filter {
+    const NAME: &'static str = "AuvNavFilter";
+    const GUID: &'static str = "{6f1d1d2a-3a57-4b8e-9a52-4d1a7e000002}";
+    const DESCRIPTION: &'static str =
+        "Navigation filter of Kramar et al. (2023) alone: sensor channels in, estimate out";
+    const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 300.0, 0.02);
+
+    fn table() -> Table {
+        build().0
+    }
+
+    fn initialize(v: &mut Values, t0: f64, ctx: &InitContext) -> Result<Self, String> {
+        let vrs = build().1;
+        let mut sc = load_scenario(s(v, vr::SCENARIO), ctx.resources.as_deref())?;
+        apply_mode(&mut sc, s(v, vr::MODE))?;
+        let mut x0 = State12::zeros();
+        for (k, x) in x0.iter_mut().enumerate() {
+            *x = v.r(vr::X0 + k as u32);
+        }
+        let nav = Navigator::new(&sc.filter, &x0, t0);
+        let mut f = Filter { nav, vrs, t0, last: [f64::NEG_INFINITY; NCH] };
+        // Samples stamped before the start (the inputs' start value -1 included) are history.
+        for ch in 0..NCH {
+            let t = v.r(vrs.ch.t_vr(ch));
+            if t < t0 {
+                f.last[ch] = t;
+            }
+        }
+        vrs.est.write(v, f.nav.estimate());
+        Ok(f)
+    }
+
+    fn step(&mut self, v: &mut Values, t_end: f64) -> Result<(), String> {
+        let tol = 1e-9 * t_end.abs().max(1.0);
+        let use_ranges = v.b(vr::USE_RANGES);
+        let mut due = [Measurement { t: 0.0, kind: MeasurementKind::Depth(0.0) }; NCH];
+        let mut n = 0;
+        for ch in 0..NCH {
+            let m = self.vrs.ch.read(v, ch);
+            if m.t > self.last[ch] && m.t >= self.t0 - tol {
+                if m.t > t_end + tol {
+                    return Err(format!(
+                        "{} sample time {} s is after the end of the step {t_end} s",
+                        m.kind.channel(),
+                        m.t
+                    ));
+                }
+                self.last[ch] = m.t;
+                if use_ranges || !matches!(m.kind, MeasurementKind::SlantRange { .. }) {
+                    due[n] = m;
+                    n += 1;
+                }
+            }
+        }
+        channels::sort(&mut due[..n]);
+        for m in &due[..n] {
+            let _ = self.nav.push(m);
+        }
+        self.nav.predict_to(t_end).map_err(|e| e.to_string())?;
+        self.vrs.est.write(v, self.nav.estimate());
+        Ok(())
+    }
+}

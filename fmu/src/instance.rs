@@ -1,0 +1,841 @@
+//! The generic FMI 2.0 Co-Simulation instance: the state machine of the standard's
+//! section 4.2.4 (as the Reference FMUs' `fmi2Functions.c` enforces it), value access with
+//! causality checks, logging, the communication clock and the FMU state (in memory and
+//! serialized). A [`Model`] only says how to initialise and how to step.
+
+use std::any::Any;
+use std::ffi::{c_char, CStr, CString};
+use std::path::PathBuf;
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::ffi::*;
+use crate::table::{Role, Table, Ty, Values};
+
+/// A model behind the wrapper.
+pub trait Model: Clone + Serialize + DeserializeOwned + 'static {
+    /// `modelIdentifier` and `modelName`.
+    const NAME: &'static str;
+    /// The GUID of its modelDescription.
+    const GUID: &'static str;
+    /// One-line description for the XML.
+    const DESCRIPTION: &'static str;
+    /// (startTime, stopTime, stepSize) of `<DefaultExperiment>`.
+    const DEFAULT_EXPERIMENT: (f64, f64, f64);
+
+    /// The variable table (single source of value references and XML).
+    fn table() -> Table;
+
+    /// Builds the model at fmi2ExitInitializationMode from the parameters and inputs in
+    /// `values` and writes the initial outputs into it.
+    fn initialize(values: &mut Values, t0: f64, ctx: &InitContext) -> Result<Self, String>;
+
+    /// Advances the model to `t_end` reading inputs and tunable parameters from `values`,
+    /// writing the outputs back. An `Err` is a model failure (fmi2Error).
+    fn step(&mut self, values: &mut Values, t_end: f64) -> Result<(), String>;
+}
+
+/// What initialisation may need from the importer.
+#[derive(Debug, Clone, Default)]
+pub struct InitContext {
+    /// The FMU's `resources/` directory, from fmuResourceLocation.
+    pub resources: Option<PathBuf>,
+}
+
+/// Lifecycle phase of the standard's CS state machine (serialised with the FMU state, so a
+/// restored instance resumes in the right phase even when initialisation was skipped).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Phase {
+    /// After fmi2Instantiate / fmi2Reset.
+    Instantiated,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+    InitializationMode,
+    /// Ready for fmi2DoStep.
+    StepComplete,
+    /// After fmi2Terminate.
+    Terminated,
+    /// After a failed call: only get, reset, set-state and free remain.
+    Error,
+}
+
+impl Phase {
+    fn bit(self) -> u8 {
+        match self {
+            Phase::Instantiated => 1,
+            Phase::InitializationMode => 2,
+            Phase::StepComplete => 4,
+            Phase::Terminated => 8,
+            Phase::Error => 16,
+        }
+    }
+}
+
+/// Allowed-phase masks (FMI 2.0 Table of section 4.2.4).
+pub mod mask {
+    /// Instantiated.
+    pub const INST: u8 = 1;
+    /// Initialization mode.
+    pub const INIT: u8 = 2;
+    /// Step complete.
+    pub const STEP: u8 = 4;
+    /// Terminated.
+    pub const TERM: u8 = 8;
+    /// Error.
+    pub const ERR: u8 = 16;
+    /// Every phase of a live instance.
+    pub const ANY: u8 = INST | INIT | STEP | TERM | ERR;
+}
+
+/// Everything that is the simulation state (and so goes into an FMU state), nothing that
+/// belongs to the importer's session (logger, name, categories).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Core<M> {
+    /// Lifecycle phase.
+    pub phase: Phase,
+    /// Variable values.
+    pub values: Values,
+    /// The model, once initialised.
+    pub model: Option<M>,
+    /// startTime of fmi2SetupExperiment.
+    pub start_time: f64,
+    /// stopTime, when defined.
+    pub stop_time: Option<f64>,
+    /// Current communication point, s.
+    pub time: f64,
+    /// Start of the current run of equal steps: time = anchor + n · h.
+    pub anchor: f64,
+    /// Step size of the current run.
+    pub anchor_h: f64,
+    /// Steps taken since the anchor.
+    pub n: u64,
+}
+
+impl<M> Core<M> {
+    fn fresh(table: &Table) -> Self {
+        Core {
+            phase: Phase::Instantiated,
+            values: table.start_values(),
+            model: None,
+            start_time: 0.0,
+            stop_time: None,
+            time: 0.0,
+            anchor: 0.0,
+            anchor_h: 0.0,
+            n: 0,
+        }
+    }
+}
+
+/// Log categories of `<LogCategories>`, in this order.
+pub const CATEGORIES: [(&str, &str); 4] = [
+    ("logStatusError", "Errors: illegal call sequence, bad arguments, model failures"),
+    ("logStatusWarning", "Warnings"),
+    ("logEvents", "Initialisation, termination, reset, state get/set"),
+    ("logCalls", "Every fmi2 call"),
+];
+const CAT_ERROR: usize = 0;
+const CAT_EVENTS: usize = 2;
+const CAT_CALLS: usize = 3;
+
+/// Magic of the serialized FMU state format.
+pub const STATE_MAGIC: &[u8; 8] = b"AUVNAVFS";
+/// Version of the serialized FMU state format; bump on any layout change.
+pub const STATE_VERSION: u32 = 1;
+/// Header: magic, version (u32 LE), payload length (u64 LE).
+const HEADER_LEN: usize = 8 + 4 + 8;
+
+/// An FMU state held in memory: a boxed copy of the [`Core`], tagged with the model name.
+pub struct StateBox {
+    magic: u64,
+    model: &'static str,
+    core: Box<dyn Any>,
+}
+const STATEBOX_MAGIC: u64 = 0x5354_4154_4542_4f58;
+
+/// One instance of model `M`.
+pub struct Instance<M: Model> {
+    name: CString,
+    logger: Fmi2CallbackLogger,
+    env: Fmi2ComponentEnvironment,
+    categories: [bool; CATEGORIES.len()],
+    ctx: InitContext,
+    table: Table,
+    core: Core<M>,
+    strings_out: Vec<CString>,
+    serialized: Vec<u8>,
+}
+
+/// Parses an fmuResourceLocation URI (`file:///dir`, `file:/dir`, `file://localhost/dir`)
+/// into a path, percent-decoding it.
+pub fn resource_path(uri: &str) -> Option<PathBuf> {
+    let rest = uri
+        .strip_prefix("file://localhost")
+        .or_else(|| uri.strip_prefix("file://"))
+        .or_else(|| uri.strip_prefix("file:"))?;
+    let bytes = rest.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' && i + 2 < bytes.len() {
+            let hex = std::str::from_utf8(&bytes[i + 1..i + 3]).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    Some(PathBuf::from(String::from_utf8(out).ok()?))
+}
+
+impl<M: Model> Instance<M> {
+    /// A new instance (fmi2Instantiate after the GUID check).
+    pub fn new(
+        name: &str,
+        resources: Option<&str>,
+        functions: Option<&Fmi2CallbackFunctions>,
+        logging_on: bool,
+    ) -> Self {
+        let table = M::table();
+        let core = Core::fresh(&table);
+        let inst = Instance {
+            name: CString::new(name.replace('\0', "")).unwrap_or_default(),
+            logger: functions.and_then(|f| f.logger),
+            env: functions.map_or(std::ptr::null_mut(), |f| f.component_environment),
+            categories: [true, true, logging_on, logging_on],
+            ctx: InitContext {
+                resources: resources.and_then(resource_path),
+            },
+            table,
+            core,
+            strings_out: Vec::new(),
+            serialized: Vec::new(),
+        };
+        inst.event(&format!(
+            "instantiated {} (resources {:?})",
+            M::NAME,
+            inst.ctx.resources
+        ));
+        inst
+    }
+
+    /// The lifecycle phase.
+    pub fn phase(&self) -> Phase {
+        self.core.phase
+    }
+
+    fn log(&self, status: Fmi2Status, cat: usize, msg: &str) {
+        if !self.categories[cat] {
+            return;
+        }
+        let Some(logger) = self.logger else { return };
+        // FMI reserves '#' for value-reference escapes: a literal one is written "##".
+        let text = CString::new(msg.replace('\0', "").replace('#', "##")).unwrap_or_default();
+        let category = CString::new(CATEGORIES[cat].0).unwrap_or_default();
+        // SAFETY: the importer's logger, called with a "%s" format and one C string, so no
+        // text of ours is ever interpreted as a printf format.
+        unsafe {
+            logger(
+                self.env,
+                self.name.as_ptr(),
+                status,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                text.as_ptr(),
+            )
+        }
+    }
+
+    /// Logs an error and returns fmi2Error.
+    pub fn error(&self, msg: &str) -> Fmi2Status {
+        self.log(Fmi2Status::Error, CAT_ERROR, msg);
+        Fmi2Status::Error
+    }
+
+    fn event(&self, msg: &str) {
+        self.log(Fmi2Status::Ok, CAT_EVENTS, msg);
+    }
+
+    /// Logs a function call (category logCalls).
+    pub fn call(&self, msg: &str) {
+        self.log(Fmi2Status::Ok, CAT_CALLS, msg);
+    }
+
+    /// Checks that `f` may be called in the current phase.
+    pub fn allowed(&self, f: &str, mask: u8) -> Result<(), Fmi2Status> {
+        self.call(f);
+        if self.core.phase.bit() & mask == 0 {
+            Err(self.error(&format!(
+                "{f}: illegal call sequence: not allowed in phase {:?}",
+                self.core.phase
+            )))
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Called after a panic was caught inside one of this instance's functions.
+    pub fn poisoned(&mut self, f: &str) -> Fmi2Status {
+        self.core.phase = Phase::Error;
+        self.error(&format!("{f}: internal error (panic caught); instance is in phase Error"))
+    }
+
+    /// fmi2SetDebugLogging.
+    pub fn set_debug_logging(&mut self, on: bool, cats: &[&str]) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2SetDebugLogging", mask::ANY) {
+            return s;
+        }
+        if cats.is_empty() {
+            self.categories = [on; CATEGORIES.len()];
+            return Fmi2Status::Ok;
+        }
+        let mut idx = Vec::with_capacity(cats.len());
+        for c in cats {
+            match CATEGORIES.iter().position(|k| k.0 == *c) {
+                Some(i) => idx.push(i),
+                None => {
+                    return self.error(&format!("fmi2SetDebugLogging: unknown log category `{c}`"))
+                }
+            }
+        }
+        for i in idx {
+            self.categories[i] = on;
+        }
+        Fmi2Status::Ok
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2SetupExperiment", mask::INST) {
+            return s;
+        }
+        if !start.is_finite() {
+            return self.error(&format!("fmi2SetupExperiment: startTime {start} is not finite"));
+        }
+        if let Some(stop) = stop {
+            if !(stop.is_finite() && stop >= start) {
+                return self.error(&format!(
+                    "fmi2SetupExperiment: stopTime {stop} is not finite or before startTime {start}"
+                ));
+            }
+        }
+        let c = &mut self.core;
+        c.start_time = start;
+        c.stop_time = stop;
+        c.time = start;
+        c.anchor = start;
+        c.n = 0;
+        Fmi2Status::Ok
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2EnterInitializationMode", mask::INST) {
+            return s;
+        }
+        self.core.phase = Phase::InitializationMode;
+        Fmi2Status::Ok
+    }
+
+    /// fmi2ExitInitializationMode: builds the model from the parameters.
+    pub fn exit_initialization_mode(&mut self) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2ExitInitializationMode", mask::INIT) {
+            return s;
+        }
+        match M::initialize(&mut self.core.values, self.core.start_time, &self.ctx) {
+            Ok(m) => {
+                self.core.model = Some(m);
+                self.core.phase = Phase::StepComplete;
+                self.event(&format!("initialised at t = {} s", self.core.start_time));
+                Fmi2Status::Ok
+            }
+            Err(e) => {
+                self.core.phase = Phase::Error;
+                self.error(&format!("fmi2ExitInitializationMode: {e}"))
+            }
+        }
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2Terminate", mask::STEP | mask::ERR) {
+            return s;
+        }
+        self.core.phase = Phase::Terminated;
+        self.event(&format!("terminated at t = {} s", self.core.time));
+        Fmi2Status::Ok
+    }
+
+    /// fmi2Reset: back to the state right after fmi2Instantiate.
+    pub fn reset(&mut self) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2Reset", mask::ANY) {
+            return s;
+        }
+        self.core = Core::fresh(&self.table);
+        self.event("reset");
+        Fmi2Status::Ok
+    }
+
+    fn check_vr(&self, f: &str, vr: u32, ty: Ty) -> Result<&crate::table::Var, Fmi2Status> {
+        match self.table.get(vr) {
+            Some(v) if v.ty == ty => Ok(v),
+            Some(v) => Err(self.error(&format!(
+                "{f}: value reference {vr} is `{}` of type {:?}, not {ty:?}",
+                v.name, v.ty
+            ))),
+            None => Err(self.error(&format!("{f}: unknown value reference {vr}"))),
+        }
+    }
+
+    fn check_settable(&self, f: &str, vr: u32, ty: Ty) -> Result<(), Fmi2Status> {
+        let v = self.check_vr(f, vr, ty)?;
+        let ok = match (v.role, self.core.phase) {
+            (Role::Output, _) => false,
+            (_, Phase::Instantiated | Phase::InitializationMode) => true,
+            (Role::Tunable | Role::Input, Phase::StepComplete) => true,
+            _ => false,
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(self.error(&format!(
+                "{f}: `{}` ({:?}) cannot be set in phase {:?}",
+                v.name, v.role, self.core.phase
+            )))
+        }
+    }
+
+    const GET_MASK: u8 = mask::INIT | mask::STEP | mask::TERM | mask::ERR;
+    const SET_MASK: u8 = mask::INST | mask::INIT | mask::STEP;
+
+    /// fmi2GetReal.
+    pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2GetReal", Self::GET_MASK) {
+            return s;
+        }
+        for vr in vrs {
+            if let Err(s) = self.check_vr("fmi2GetReal", *vr, Ty::Real) {
+                return s;
+            }
+        }
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            *o = self.core.values.reals[*vr as usize];
+        }
+        Fmi2Status::Ok
+    }
+
+    /// fmi2GetInteger.
+    pub fn get_integer(&self, vrs: &[u32], out: &mut [i32]) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2GetInteger", Self::GET_MASK) {
+            return s;
+        }
+        for vr in vrs {
+            if let Err(s) = self.check_vr("fmi2GetInteger", *vr, Ty::Integer) {
+                return s;
+            }
+        }
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            *o = self.core.values.ints[*vr as usize];
+        }
+        Fmi2Status::Ok
+    }
+
+    /// fmi2GetBoolean.
+    pub fn get_boolean(&self, vrs: &[u32], out: &mut [i32]) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2GetBoolean", Self::GET_MASK) {
+            return s;
+        }
+        for vr in vrs {
+            if let Err(s) = self.check_vr("fmi2GetBoolean", *vr, Ty::Boolean) {
+                return s;
+            }
+        }
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            *o = self.core.values.bools[*vr as usize] as i32;
+        }
+        Fmi2Status::Ok
+    }
+
+    /// fmi2GetString: the pointers stay valid until the next fmi2GetString on this instance.
+    pub fn get_string(&mut self, vrs: &[u32], out: &mut [*const c_char]) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2GetString", Self::GET_MASK) {
+            return s;
+        }
+        for vr in vrs {
+            if let Err(s) = self.check_vr("fmi2GetString", *vr, Ty::Str) {
+                return s;
+            }
+        }
+        self.strings_out.clear();
+        for vr in vrs {
+            let s = &self.core.values.strs[*vr as usize];
+            self.strings_out
+                .push(CString::new(s.replace('\0', "")).unwrap_or_default());
+        }
+        for (o, s) in out.iter_mut().zip(&self.strings_out) {
+            *o = s.as_ptr();
+        }
+        Fmi2Status::Ok
+    }
+
+    /// fmi2SetReal: rejects NaN and infinities (the model never sees one).
+    pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2SetReal", Self::SET_MASK) {
+            return s;
+        }
+        for (vr, x) in vrs.iter().zip(vals) {
+            if let Err(s) = self.check_settable("fmi2SetReal", *vr, Ty::Real) {
+                return s;
+            }
+            if !x.is_finite() {
+                let name = &self.table.vars[*vr as usize].name;
+                return self.error(&format!("fmi2SetReal: `{name}` = {x} is not finite"));
+            }
+            let v = &self.table.vars[*vr as usize];
+            if v.min.is_some_and(|m| *x < m) || v.max.is_some_and(|m| *x > m) {
+                return self.error(&format!(
+                    "fmi2SetReal: `{}` = {x} outside [{:?}, {:?}]",
+                    v.name, v.min, v.max
+                ));
+            }
+        }
+        for (vr, x) in vrs.iter().zip(vals) {
+            self.core.values.reals[*vr as usize] = *x;
+        }
+        Fmi2Status::Ok
+    }
+
+    /// fmi2SetInteger.
+    pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2SetInteger", Self::SET_MASK) {
+            return s;
+        }
+        for (vr, x) in vrs.iter().zip(vals) {
+            if let Err(s) = self.check_settable("fmi2SetInteger", *vr, Ty::Integer) {
+                return s;
+            }
+            let v = &self.table.vars[*vr as usize];
+            let xf = *x as f64;
+            if v.min.is_some_and(|m| xf < m) || v.max.is_some_and(|m| xf > m) {
+                return self.error(&format!(
+                    "fmi2SetInteger: `{}` = {x} outside [{:?}, {:?}]",
+                    v.name, v.min, v.max
+                ));
+            }
+        }
+        for (vr, x) in vrs.iter().zip(vals) {
+            self.core.values.ints[*vr as usize] = *x;
+        }
+        Fmi2Status::Ok
+    }
+
+    /// fmi2SetBoolean.
+    pub fn set_boolean(&mut self, vrs: &[u32], vals: &[i32]) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2SetBoolean", Self::SET_MASK) {
+            return s;
+        }
+        for vr in vrs {
+            if let Err(s) = self.check_settable("fmi2SetBoolean", *vr, Ty::Boolean) {
+                return s;
+            }
+        }
+        for (vr, x) in vrs.iter().zip(vals) {
+            self.core.values.bools[*vr as usize] = *x != FMI2_FALSE;
+        }
+        Fmi2Status::Ok
+    }
+
+    /// fmi2SetString.
+    pub fn set_string(&mut self, vrs: &[u32], vals: &[String]) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2SetString", Self::SET_MASK) {
+            return s;
+        }
+        for vr in vrs {
+            if let Err(s) = self.check_settable("fmi2SetString", *vr, Ty::Str) {
+                return s;
+            }
+        }
+        for (vr, x) in vrs.iter().zip(vals) {
+            self.core.values.strs[*vr as usize] = x.clone();
+        }
+        Fmi2Status::Ok
+    }
+
+    /// The importer's time tolerance for a communication point: step arrival jitter
+    /// (0.01 arriving as 0.009999999999999998) and summed step sizes stay far below it.
+    fn tol(t: f64) -> f64 {
+        1e-9 * t.abs().max(1.0)
+    }
+
+    /// fmi2DoStep. Internal time is anchor + n·h over each run of equal step sizes, never a
+    /// running sum.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2DoStep", mask::STEP) {
+            return s;
+        }
+        if !t.is_finite() || !h.is_finite() || h <= 0.0 {
+            return self.error(&format!(
+                "fmi2DoStep: communication point {t} s / step {h} s: the step must be finite and > 0"
+            ));
+        }
+        let c = &self.core;
+        if (t - c.time).abs() > Self::tol(c.time) {
+            return self.error(&format!(
+                "fmi2DoStep: communication point {t} s differs from the FMU's time {} s",
+                c.time
+            ));
+        }
+        let (anchor, n) = if c.n > 0 && (h - c.anchor_h).abs() <= Self::tol(h) * 1e-3 {
+            (c.anchor, c.n + 1)
+        } else {
+            (c.time, 1)
+        };
+        let anchor_h = if n == 1 { h } else { c.anchor_h };
+        let end = anchor + n as f64 * anchor_h;
+        if let Some(stop) = c.stop_time {
+            if end > stop + Self::tol(stop) {
+                return self.error(&format!(
+                    "fmi2DoStep: step to {end} s goes past stopTime {stop} s"
+                ));
+            }
+        }
+        let Some(model) = self.core.model.as_mut() else {
+            return self.error("fmi2DoStep: no model (internal)");
+        };
+        match model.step(&mut self.core.values, end) {
+            Ok(()) => {
+                let c = &mut self.core;
+                c.time = end;
+                c.anchor = anchor;
+                c.anchor_h = anchor_h;
+                c.n = n;
+                Fmi2Status::Ok
+            }
+            Err(e) => {
+                self.core.phase = Phase::Error;
+                self.error(&format!("fmi2DoStep at t = {t} s: {e}"))
+            }
+        }
+    }
+
+    /// fmi2GetRealStatus.
+    pub fn real_status(&self, kind: Fmi2StatusKind, out: &mut f64) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2GetRealStatus", mask::STEP | mask::TERM | mask::ERR) {
+            return s;
+        }
+        if kind == FMI2_LAST_SUCCESSFUL_TIME {
+            *out = self.core.time;
+            Fmi2Status::Ok
+        } else {
+            self.error(&format!("fmi2GetRealStatus: status kind {kind} has no Real value"))
+        }
+    }
+
+    /// fmi2GetBooleanStatus: fmi2Terminated is always false (the FMU never asks to stop).
+    pub fn boolean_status(&self, kind: Fmi2StatusKind, out: &mut i32) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2GetBooleanStatus", mask::STEP | mask::TERM | mask::ERR)
+        {
+            return s;
+        }
+        if kind == FMI2_TERMINATED {
+            *out = FMI2_FALSE;
+            Fmi2Status::Ok
+        } else {
+            self.error(&format!("fmi2GetBooleanStatus: status kind {kind} has no Boolean value"))
+        }
+    }
+
+    /// The functions this FMU does not provide (directional derivatives, input
+    /// derivatives, asynchronous steps): a logged fmi2Error.
+    pub fn unsupported(&self, f: &str, mask: u8) -> Fmi2Status {
+        if let Err(s) = self.allowed(f, mask) {
+            return s;
+        }
+        self.error(&format!("{f}: not supported by this FMU (see its modelDescription)"))
+    }
+
+    /// fmi2GetFMUstate: copies the core into `*state` (reusing it if it is ours).
+    pub fn get_state(&mut self, state: &mut Fmi2FmuState) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2GetFMUstate", mask::ANY) {
+            return s;
+        }
+        let copy: Box<dyn Any> = Box::new(self.core.clone());
+        if !state.is_null() {
+            // SAFETY: non-null states were made by us (checked by the magic word).
+            let existing = unsafe { &mut *(*state as *mut StateBox) };
+            if existing.magic == STATEBOX_MAGIC && existing.model == M::NAME {
+                existing.core = copy;
+                return Fmi2Status::Ok;
+            }
+            return self.error("fmi2GetFMUstate: *FMUstate is not null and not a state of this model");
+        }
+        *state = Box::into_raw(Box::new(StateBox {
+            magic: STATEBOX_MAGIC,
+            model: M::NAME,
+            core: copy,
+        })) as Fmi2FmuState;
+        Fmi2Status::Ok
+    }
+
+    fn state_core(&self, f: &str, state: Fmi2FmuState) -> Result<&Core<M>, Fmi2Status> {
+        if state.is_null() {
+            return Err(self.error(&format!("{f}: FMUstate is null")));
+        }
+        // SAFETY: the importer hands back a pointer we returned; the magic word guards against
+        // foreign pointers as far as a C ABI allows.
+        let sb = unsafe { &*(state as *const StateBox) };
+        if sb.magic != STATEBOX_MAGIC || sb.model != M::NAME {
+            return Err(self.error(&format!("{f}: not an FMU state of {}", M::NAME)));
+        }
+        sb.core
+            .downcast_ref::<Core<M>>()
+            .ok_or_else(|| self.error(&format!("{f}: FMU state of another model")))
+    }
+
+    /// fmi2SetFMUstate: restores the core, lifecycle phase included.
+    pub fn set_state(&mut self, state: Fmi2FmuState) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2SetFMUstate", mask::ANY) {
+            return s;
+        }
+        match self.state_core("fmi2SetFMUstate", state) {
+            Ok(c) => {
+                self.core = c.clone();
+                self.event(&format!("state restored at t = {} s", self.core.time));
+                Fmi2Status::Ok
+            }
+            Err(s) => s,
+        }
+    }
+
+    /// fmi2FreeFMUstate.
+    pub fn free_state(&mut self, state: &mut Fmi2FmuState) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2FreeFMUstate", mask::ANY) {
+            return s;
+        }
+        if state.is_null() {
+            return Fmi2Status::Ok;
+        }
+        if let Err(s) = self.state_core("fmi2FreeFMUstate", *state) {
+            return s;
+        }
+        // SAFETY: checked above to be a StateBox of ours, made by Box::into_raw.
+        drop(unsafe { Box::from_raw(*state as *mut StateBox) });
+        *state = std::ptr::null_mut();
+        Fmi2Status::Ok
+    }
+
+    /// Encodes a core: magic, version, payload length, postcard(model name, core).
+    fn encode(core: &Core<M>) -> Result<Vec<u8>, String> {
+        let payload = postcard::to_stdvec(&(M::NAME, core)).map_err(|e| e.to_string())?;
+        let mut out = Vec::with_capacity(HEADER_LEN + payload.len());
+        out.extend_from_slice(STATE_MAGIC);
+        out.extend_from_slice(&STATE_VERSION.to_le_bytes());
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&payload);
+        Ok(out)
+    }
+
+    /// Decodes bytes written by [`Self::encode`], naming what is wrong.
+    pub fn decode(bytes: &[u8]) -> Result<Core<M>, String> {
+        if bytes.len() < HEADER_LEN {
+            return Err(format!("{} bytes is shorter than the header", bytes.len()));
+        }
+        if &bytes[..8] != STATE_MAGIC {
+            return Err("not an auvnav FMU state (bad magic)".into());
+        }
+        let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+        if version != STATE_VERSION {
+            return Err(format!("state format version {version}, this FMU reads {STATE_VERSION}"));
+        }
+        let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
+        if len != (bytes.len() - HEADER_LEN) as u64 {
+            return Err(format!(
+                "payload is {} bytes, header says {len} (truncated?)",
+                bytes.len() - HEADER_LEN
+            ));
+        }
+        let (name, core): (String, Core<M>) =
+            postcard::from_bytes(&bytes[HEADER_LEN..]).map_err(|e| format!("payload: {e}"))?;
+        if name != M::NAME {
+            return Err(format!("state of model {name}, this is {}", M::NAME));
+        }
+        Ok(core)
+    }
+
+    /// fmi2SerializedFMUstateSize.
+    pub fn serialized_size(&mut self, state: Fmi2FmuState, size: &mut usize) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2SerializedFMUstateSize", mask::ANY) {
+            return s;
+        }
+        let bytes = match self.state_core("fmi2SerializedFMUstateSize", state) {
+            Ok(c) => Self::encode(c),
+            Err(s) => return s,
+        };
+        match bytes {
+            Ok(b) => {
+                *size = b.len();
+                self.serialized = b;
+                Fmi2Status::Ok
+            }
+            Err(e) => self.error(&format!("fmi2SerializedFMUstateSize: {e}")),
+        }
+    }
+
+    /// fmi2SerializeFMUstate.
+    pub fn serialize(&mut self, state: Fmi2FmuState, out: &mut [u8]) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2SerializeFMUstate", mask::ANY) {
+            return s;
+        }
+        let bytes = match self.state_core("fmi2SerializeFMUstate", state) {
+            Ok(c) => Self::encode(c),
+            Err(s) => return s,
+        };
+        match bytes {
+            Ok(b) if b.len() == out.len() => {
+                out.copy_from_slice(&b);
+                Fmi2Status::Ok
+            }
+            Ok(b) => self.error(&format!(
+                "fmi2SerializeFMUstate: buffer of {} bytes, state needs {}",
+                out.len(),
+                b.len()
+            )),
+            Err(e) => self.error(&format!("fmi2SerializeFMUstate: {e}")),
+        }
+    }
+
+    /// fmi2DeSerializeFMUstate: a new in-memory state from bytes (validated).
+    pub fn deserialize(&mut self, bytes: &[u8], state: &mut Fmi2FmuState) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2DeSerializeFMUstate", mask::ANY) {
+            return s;
+        }
+        match Self::decode(bytes) {
+            Ok(core) => {
+                if core.values.reals.len() != self.table.vars.len() {
+                    return self.error("fmi2DeSerializeFMUstate: state has another variable table");
+                }
+                *state = Box::into_raw(Box::new(StateBox {
+                    magic: STATEBOX_MAGIC,
+                    model: M::NAME,
+                    core: Box::new(core),
+                })) as Fmi2FmuState;
+                Fmi2Status::Ok
+            }
+            Err(e) => self.error(&format!("fmi2DeSerializeFMUstate: {e}")),
+        }
+    }
+}
+
+/// Copies a C string argument, or None for null / non-UTF-8.
+///
+/// # Safety
+/// `p` must be null or a NUL-terminated string.
+pub unsafe fn c_str(p: *const c_char) -> Option<String> {
+    if p.is_null() {
+        None
+    } else {
+        // SAFETY: caller's contract.
+        unsafe { CStr::from_ptr(p) }.to_str().ok().map(str::to_string)
+    }
+}
