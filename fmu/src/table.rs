@@ -264,8 +264,12 @@ impl Table {
         (
             x::ModelVariables { variables: vars },
             x::ModelStructure {
+                // Every output is initial="calculated", so the standard's InitialUnknowns
+                // set is exactly the outputs (fmpy checks it).
+                initial_unknowns: (!outputs.is_empty()).then(|| x::Unknowns {
+                    unknowns: outputs.clone(),
+                }),
                 outputs: (!outputs.is_empty()).then_some(x::Unknowns { unknowns: outputs }),
-                initial_unknowns: None,
             },
         )
     }

@@ -516,7 +516,7 @@ pub struct ModelStructure {
     /// `<Outputs>`: exactly the outputs, or absent when there are none.
     #[serde(rename = "Outputs", skip_serializing_if = "Option::is_none", default)]
     pub outputs: Option<Unknowns>,
-    /// `<InitialUnknowns>`; omitted for our CS FMUs.
+    /// `<InitialUnknowns>`: the calculated outputs (and calculated parameters, states).
     #[serde(
         rename = "InitialUnknowns",
         skip_serializing_if = "Option::is_none",
