@@ -22,4 +22,4 @@ pub mod state;
 pub mod vehicle;
 
 pub use measurement::{Measurement, MeasurementKind};
-pub use state::{State12, Cov12};
+pub use state::{Cov12, State12};

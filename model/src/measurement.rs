@@ -77,7 +77,7 @@ impl MeasurementKind {
             | MeasurementKind::Attitude(v)
             | MeasurementKind::AngularRate(v) => v3(v),
             MeasurementKind::Dvl { u, v, w } => {
-                u.is_finite() && v.is_finite() && w.map_or(true, f64::is_finite)
+                u.is_finite() && v.is_finite() && w.is_none_or(f64::is_finite)
             }
             MeasurementKind::Depth(z) => z.is_finite(),
             MeasurementKind::SlantRange {

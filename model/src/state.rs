@@ -34,4 +34,6 @@ pub const Q: usize = 10;
 pub const R: usize = 11;
 
 /// Names of the state components, in order, as used in tables, CSV headers and FMU variables.
-pub const NAMES: [&str; 12] = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"];
+pub const NAMES: [&str; 12] = [
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+];

@@ -1,10 +1,17 @@
-//! `cargo xtask demo | test | fmu`.
+//! `cargo xtask demo | test | fmu`: the project's two README commands and the FMU packager.
+
+use std::path::PathBuf;
+use std::process::Command;
+
 use clap::{Parser, Subcommand};
 
+mod demo;
 mod fmu;
+mod fuzz;
+mod test;
 
 #[derive(Parser)]
-#[command(about = "auvnav project tasks")]
+#[command(about = "auvnav project tasks: demo, test, fmu")]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -12,9 +19,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Run the paper mission and write target/demo/.
-    Demo,
-    /// Run every test of the workspace, Rust and Python.
+    /// Run the paper mission (truth, sensors, both filters) and write target/demo/.
+    Demo(demo::DemoArgs),
+    /// Run every test of the workspace, Rust and Python (what CI runs).
     Test,
     /// Build the FMUs into target/fmu/.
     Fmu,
@@ -22,21 +29,37 @@ enum Cmd {
 
 fn main() {
     let cli = Cli::parse();
-    match cli.cmd {
-        Cmd::Fmu => match fmu::build() {
-            Ok(paths) => {
-                for p in paths {
-                    println!("wrote {}", p.display());
-                }
+    let result = match cli.cmd {
+        Cmd::Demo(args) => demo::run(&args),
+        Cmd::Test => test::run_all(),
+        Cmd::Fmu => fmu::build().map(|paths| {
+            for p in paths {
+                println!("wrote {}", p.display());
             }
-            Err(e) => {
-                eprintln!("xtask fmu: {e}");
-                std::process::exit(1);
-            }
-        },
-        Cmd::Demo | Cmd::Test => {
-            eprintln!("xtask: not built yet");
-            std::process::exit(2);
-        }
+        }),
+    };
+    if let Err(e) = result {
+        eprintln!("xtask: {e}");
+        std::process::exit(1);
+    }
+}
+
+/// The workspace root (xtask lives one level below it).
+pub fn repo_root() -> PathBuf {
+    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    here.parent().map(PathBuf::from).unwrap_or(here)
+}
+
+/// Runs a command to completion with inherited output; a non-zero exit becomes an error
+/// naming the command.
+pub fn run(cmd: &mut Command) -> Result<(), String> {
+    let shown = format!("{cmd:?}");
+    let status = cmd
+        .status()
+        .map_err(|e| format!("could not start {shown}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{shown} failed ({status})"))
     }
 }

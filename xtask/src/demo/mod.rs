@@ -1,0 +1,308 @@
+//! `cargo xtask demo`: the main job. Runs the paper scenario (or `--scenario FILE`), writes
+//! `trajectory.csv` and figures like the paper's 11–12 to `target/demo/` (or `--out DIR`).
+
+mod plots;
+mod record;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use auvnav_model::scenario::Scenario;
+use auvnav_model::sim::Simulation;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use plots::{Panel, Series, Style, COLORS};
+use record::Row;
+
+/// Output rows per simulated second (the IMU rate of Table 6).
+const ROWS_PER_SECOND: f64 = 50.0;
+
+/// Options of `cargo xtask demo`.
+#[derive(clap::Args, Debug)]
+pub struct DemoArgs {
+    /// Scenario TOML file (default: the paper scenario, model/scenarios/paper.toml).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Seed of the recorded run (Monte Carlo runs use seed, seed+1, ...).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Runs the demo.
+pub fn run(args: &DemoArgs) -> Result<(), String> {
+    let scenario = match &args.scenario {
+        Some(path) => Scenario::load(path).map_err(|e| e.to_string())?,
+        None => Scenario::paper(),
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::repo_root().join("target/demo"));
+    std::fs::create_dir_all(&out).map_err(|e| format!("creating {}: {e}", out.display()))?;
+
+    println!(
+        "scenario `{}`: {} s, seed {}",
+        scenario.name, scenario.duration, args.seed
+    );
+    let rows = simulate(&scenario, args.seed)?;
+    let csv = out.join("trajectory.csv");
+    write_csv(&csv, &rows)?;
+    summarize(&rows);
+    let fig11 = out.join("fig11_xy.png");
+    plot_xy(&fig11, &scenario, &rows)?;
+    let fig12 = out.join("fig12_measurements.png");
+    plot_measurements(&fig12, &rows)?;
+    for p in [&csv, &fig11, &fig12] {
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+fn progress(len: u64, what: &str) -> ProgressBar {
+    let pb = ProgressBar::new(len);
+    pb.set_style(
+        ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} s ({elapsed})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    pb.set_message(what.to_string());
+    pb
+}
+
+/// Runs truth + sensors once, one row per 1/50 s.
+fn simulate(scenario: &Scenario, seed: u64) -> Result<Vec<Row>, String> {
+    let mut sim = Simulation::new(scenario, seed);
+    let steps = (scenario.duration * ROWS_PER_SECOND).round() as u64;
+    let pb = progress(scenario.duration.round() as u64, "simulating");
+    let mut rows = Vec::with_capacity(steps as usize + 1);
+    rows.push(Row::new(sim.truth()));
+    let mut buf = Vec::new();
+    for k in 1..=steps {
+        let t = k as f64 / ROWS_PER_SECOND;
+        sim.advance(t, &mut buf);
+        let mut row = Row::new(sim.truth());
+        for m in &buf {
+            if !m.kind.is_finite() {
+                return Err(format!(
+                    "simulation emitted a non-finite {}",
+                    m.kind.channel()
+                ));
+            }
+            row.put(m);
+        }
+        buf.clear();
+        rows.push(row);
+        if k % ROWS_PER_SECOND as u64 == 0 {
+            pb.set_position((k as f64 / ROWS_PER_SECOND) as u64);
+        }
+    }
+    pb.finish();
+    Ok(rows)
+}
+
+fn write_csv(path: &Path, rows: &[Row]) -> Result<(), String> {
+    let err = |e: std::io::Error| format!("writing {}: {e}", path.display());
+    let file = std::fs::File::create(path).map_err(err)?;
+    let mut w = std::io::BufWriter::new(file);
+    let buoys = rows.first().map_or(0, |r| r.buoys.len());
+    writeln!(w, "{}", record::header(buoys)).map_err(err)?;
+    for r in rows {
+        writeln!(w, "{}", record::line(r)).map_err(err)?;
+    }
+    w.flush().map_err(err)
+}
+
+fn summarize(rows: &[Row]) {
+    let (Some(first), Some(last)) = (rows.first(), rows.last()) else {
+        return;
+    };
+    let travelled: f64 = rows
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (&w[0].truth, &w[1].truth);
+            ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
+        })
+        .sum();
+    let count = |f: &dyn Fn(&Row) -> bool| rows.iter().filter(|r| f(r)).count();
+    let ranges = count(&|r: &Row| r.ranges.iter().any(|v| v.is_finite()));
+    let dvl = count(&|r: &Row| r.channels[9].is_finite());
+    let imu = count(&|r: &Row| r.channels[0].is_finite());
+    println!(
+        "truth: from ({:.1}, {:.1}, {:.1}) to ({:.1}, {:.1}, {:.1}) m in {:.0} s, {:.1} m travelled, \
+         final surge {:.2} m/s",
+        first.truth[0],
+        first.truth[1],
+        first.truth[2],
+        last.truth[0],
+        last.truth[1],
+        last.truth[2],
+        last.t,
+        travelled,
+        last.truth[6]
+    );
+    println!("samples: IMU in {imu} rows, DVL in {dvl}, slant ranges in {ranges}");
+}
+
+fn column(rows: &[Row], f: impl Fn(&Row) -> f64) -> Vec<(f64, f64)> {
+    rows.iter().map(|r| (r.t, f(r))).collect()
+}
+
+/// Figure 11: XY (east, north) tracks of the buoys and the vehicle.
+fn plot_xy(path: &Path, scenario: &Scenario, rows: &[Row]) -> Result<(), String> {
+    let mut series = vec![Series::new(
+        "AUV (truth)",
+        COLORS[0],
+        Style::Line,
+        rows.iter().map(|r| (r.truth[1], r.truth[0])).collect(),
+    )];
+    for i in 0..rows.first().map_or(0, |r| r.buoys.len()) {
+        series.push(Series::new(
+            &format!("buoy {}", i + 1),
+            COLORS[1 + i % 5],
+            Style::Line,
+            rows.iter()
+                .map(|r| (r.buoys[i][1], r.buoys[i][0]))
+                .collect(),
+        ));
+    }
+    let panel = Panel {
+        title: format!("{}: XY positions of buoys and AUV", scenario.name),
+        x_label: "east y, m".into(),
+        y_label: "north x, m".into(),
+        series,
+    };
+    plots::figure_with(path, "Figure 11 (auvnav)", &[panel], 1, true)
+}
+
+/// Figure 12: measurement charts against truth.
+fn plot_measurements(path: &Path, rows: &[Row]) -> Result<(), String> {
+    let buoys = rows.first().map_or(0, |r| r.buoys.len());
+    let mut range_series = Vec::new();
+    for i in 0..buoys {
+        range_series.push(Series::new(
+            &format!("range {}", i + 1),
+            COLORS[i % 6],
+            Style::Dots,
+            column(rows, |r| r.ranges[i]),
+        ));
+    }
+    let panels = vec![
+        Panel {
+            title: "slant ranges".into(),
+            x_label: "t, s".into(),
+            y_label: "m".into(),
+            series: range_series,
+        },
+        Panel {
+            title: "depth".into(),
+            x_label: "t, s".into(),
+            y_label: "z, m".into(),
+            series: vec![
+                Series::new(
+                    "pressure depth",
+                    COLORS[1],
+                    Style::Dots,
+                    column(rows, |r| r.channels[12]),
+                ),
+                Series::new(
+                    "truth",
+                    COLORS[0],
+                    Style::Line,
+                    column(rows, |r| r.truth[2]),
+                ),
+            ],
+        },
+        Panel {
+            title: "surge velocity u".into(),
+            x_label: "t, s".into(),
+            y_label: "m/s".into(),
+            series: vec![
+                Series::new(
+                    "IMU",
+                    COLORS[3],
+                    Style::Dots,
+                    column(rows, |r| r.channels[0]),
+                ),
+                Series::new(
+                    "DVL",
+                    COLORS[2],
+                    Style::Dots,
+                    column(rows, |r| r.channels[9]),
+                ),
+                Series::new(
+                    "truth",
+                    COLORS[0],
+                    Style::Line,
+                    column(rows, |r| r.truth[6]),
+                ),
+            ],
+        },
+        Panel {
+            title: "sway velocity v".into(),
+            x_label: "t, s".into(),
+            y_label: "m/s".into(),
+            series: vec![
+                Series::new(
+                    "IMU",
+                    COLORS[3],
+                    Style::Dots,
+                    column(rows, |r| r.channels[1]),
+                ),
+                Series::new(
+                    "DVL",
+                    COLORS[2],
+                    Style::Dots,
+                    column(rows, |r| r.channels[10]),
+                ),
+                Series::new(
+                    "truth",
+                    COLORS[0],
+                    Style::Line,
+                    column(rows, |r| r.truth[7]),
+                ),
+            ],
+        },
+        Panel {
+            title: "yaw ψ".into(),
+            x_label: "t, s".into(),
+            y_label: "deg".into(),
+            series: vec![
+                Series::new(
+                    "attitude",
+                    COLORS[4],
+                    Style::Dots,
+                    column(rows, |r| r.channels[5].to_degrees()),
+                ),
+                Series::new(
+                    "truth",
+                    COLORS[0],
+                    Style::Line,
+                    column(rows, |r| r.truth[5].to_degrees()),
+                ),
+            ],
+        },
+        Panel {
+            title: "yaw rate r".into(),
+            x_label: "t, s".into(),
+            y_label: "deg/s".into(),
+            series: vec![
+                Series::new(
+                    "gyro",
+                    COLORS[4],
+                    Style::Dots,
+                    column(rows, |r| r.channels[8].to_degrees()),
+                ),
+                Series::new(
+                    "truth",
+                    COLORS[0],
+                    Style::Line,
+                    column(rows, |r| r.truth[11].to_degrees()),
+                ),
+            ],
+        },
+    ];
+    plots::figure(path, "Figure 12 (auvnav): measurement charts", &panels, 2)
+}
