@@ -1,6 +1,6 @@
 //! `cargo xtask test`: every test of the project, the one command a new user and CI run.
 //!
-//! 1. `cargo test --workspace` (unit, property, scenario and cross-crate Rust tests);
+//! 1. `cargo test --release --workspace` (unit, property, scenario and cross-crate Rust tests);
 //! 2. the FMUs packaged as `cargo xtask fmu` does, and the bridge binary in release;
 //! 3. a Python virtual environment under `target/venv`, made from the pinned
 //!    `tests/python/requirements.txt` (recreated only when that file changes);
@@ -20,13 +20,21 @@ const MAVPROXY: &str = "mavproxy==1.8.75";
 /// Runs the whole suite.
 pub fn run_all() -> Result<(), String> {
     let root = repo_root();
-    step("Rust tests: cargo test --workspace");
-    run(Command::new(cargo())
-        .current_dir(&root)
-        .args(["test", "--workspace", "--all-targets"]))?;
-    run(Command::new(cargo())
-        .current_dir(&root)
-        .args(["test", "--workspace", "--doc"]))?;
+    // Release profile: the FMU, the bridge and xtask itself are built in release anyway, so
+    // the tests share those artifacts instead of compiling the workspace a second time.
+    step("Rust tests: cargo test --release --workspace");
+    run(Command::new(cargo()).current_dir(&root).args([
+        "test",
+        "--release",
+        "--workspace",
+        "--all-targets",
+    ]))?;
+    run(Command::new(cargo()).current_dir(&root).args([
+        "test",
+        "--release",
+        "--workspace",
+        "--doc",
+    ]))?;
 
     step("packaging the FMUs (cargo xtask fmu)");
     let fmus = crate::fmu::build()?;
