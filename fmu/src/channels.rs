@@ -57,7 +57,8 @@ impl Channels {
         let input = role == Role::Input;
         let st = |v: f64| input.then_some(v);
         let what = if input { "fused when" } else { "sampled at" };
-        let real = |t: &mut Table, name: String, unit, d: String| t.real(name, role, unit, st(0.0), d);
+        let real =
+            |t: &mut Table, name: String, unit, d: String| t.real(name, role, unit, st(0.0), d);
         let time = |t: &mut Table, ch: &str| {
             t.real(
                 format!("{ch}.t"),
@@ -69,27 +70,52 @@ impl Channels {
         };
         let thr = t.next();
         for i in 1..=6 {
-            real(t, format!("thruster[{i}]"), None, format!("thruster {i} code in [-128, 128] (eq. 9)"));
+            real(
+                t,
+                format!("thruster[{i}]"),
+                None,
+                format!("thruster {i} code in [-128, 128] (eq. 9)"),
+            );
         }
         time(t, "thruster");
         let imu = t.next();
         for (c, d) in ["u", "v", "w"].iter().zip(["surge", "sway", "heave"]) {
-            real(t, format!("imu.{c}"), Some("m/s"), format!("IMU velocity channel, {d} (eq. 24)"));
+            real(
+                t,
+                format!("imu.{c}"),
+                Some("m/s"),
+                format!("IMU velocity channel, {d} (eq. 24)"),
+            );
         }
         time(t, "imu");
         let att = t.next();
         for c in ["phi", "theta", "psi"] {
-            real(t, format!("att.{c}"), Some("rad"), format!("attitude channel {c} (eq. 25)"));
+            real(
+                t,
+                format!("att.{c}"),
+                Some("rad"),
+                format!("attitude channel {c} (eq. 25)"),
+            );
         }
         time(t, "att");
         let gyro = t.next();
         for c in ["p", "q", "r"] {
-            real(t, format!("gyro.{c}"), Some("rad/s"), format!("gyro angular rate {c}"));
+            real(
+                t,
+                format!("gyro.{c}"),
+                Some("rad/s"),
+                format!("gyro angular rate {c}"),
+            );
         }
         time(t, "gyro");
         let dvl = t.next();
         for c in ["u", "v", "w"] {
-            real(t, format!("dvl.{c}"), Some("m/s"), format!("DVL body velocity {c} (eq. 27)"));
+            real(
+                t,
+                format!("dvl.{c}"),
+                Some("m/s"),
+                format!("DVL body velocity {c} (eq. 27)"),
+            );
         }
         time(t, "dvl");
         let dvl_w_valid = t.boolean(
@@ -98,13 +124,23 @@ impl Channels {
             input.then_some(false),
             "the DVL sample includes heave w",
         );
-        let depth = real(t, "depth.z".into(), Some("m"), "pressure depth, positive down (eq. 26)".into());
+        let depth = real(
+            t,
+            "depth.z".into(),
+            Some("m"),
+            "pressure depth, positive down (eq. 26)".into(),
+        );
         time(t, "depth");
         let mut fix = [0; NB];
         for (i, f) in fix.iter_mut().enumerate() {
             *f = t.next();
             for c in ["x", "y", "z"] {
-                real(t, format!("buoy[{}].{c}", i + 1), Some("m"), format!("buoy {} GPS fix, NED {c}", i + 1));
+                real(
+                    t,
+                    format!("buoy[{}].{c}", i + 1),
+                    Some("m"),
+                    format!("buoy {} GPS fix, NED {c}", i + 1),
+                );
             }
             time(t, &format!("buoy[{}]", i + 1));
         }
@@ -126,7 +162,17 @@ impl Channels {
                 );
             }
         }
-        Channels { thr, imu, att, gyro, dvl, dvl_w_valid, depth, fix, range }
+        Channels {
+            thr,
+            imu,
+            att,
+            gyro,
+            dvl,
+            dvl_w_valid,
+            depth,
+            fix,
+            range,
+        }
     }
 
     /// Base value reference of channel `ch` (the order of [`order`]).
@@ -150,7 +196,8 @@ impl Channels {
 
     /// Writes a measurement into its channel's variables (time offset by `t0`).
     pub fn write(&self, v: &mut Values, m: &Measurement, t_offset: f64) -> Result<(), String> {
-        let ch = order(&m.kind).ok_or_else(|| format!("{} for buoy beyond {NB}", m.kind.channel()))?;
+        let ch =
+            order(&m.kind).ok_or_else(|| format!("{} for buoy beyond {NB}", m.kind.channel()))?;
         let b = self.base(ch);
         match m.kind {
             MeasurementKind::ThrusterCodes(c) => {
@@ -167,7 +214,11 @@ impl Channels {
             }
             MeasurementKind::Depth(z) => v.reals[b as usize] = z,
             MeasurementKind::BuoyFix { position, .. } => v.put3(b, &position),
-            MeasurementKind::SlantRange { range, buoy_position, .. } => {
+            MeasurementKind::SlantRange {
+                range,
+                buoy_position,
+                ..
+            } => {
                 v.reals[b as usize] = range;
                 v.put3(b + 2, &buoy_position);
             }
@@ -197,7 +248,10 @@ impl Channels {
                 w: v.b(self.dvl_w_valid).then(|| v.r(b + 2)),
             },
             5 => MeasurementKind::Depth(v.r(b)),
-            c if c < 6 + NB => MeasurementKind::BuoyFix { buoy: c - 6, position: v.get3(b) },
+            c if c < 6 + NB => MeasurementKind::BuoyFix {
+                buoy: c - 6,
+                position: v.get3(b),
+            },
             c => MeasurementKind::SlantRange {
                 buoy: c - 6 - NB,
                 range: v.r(b),
@@ -227,7 +281,10 @@ pub fn order(k: &MeasurementKind) -> Option<usize> {
 /// Sorts by (time, channel order) without allocating.
 pub fn sort(ms: &mut [Measurement]) {
     ms.sort_unstable_by(|a, b| {
-        a.t.total_cmp(&b.t)
-            .then(order(&a.kind).unwrap_or(usize::MAX).cmp(&order(&b.kind).unwrap_or(usize::MAX)))
+        a.t.total_cmp(&b.t).then(
+            order(&a.kind)
+                .unwrap_or(usize::MAX)
+                .cmp(&order(&b.kind).unwrap_or(usize::MAX)),
+        )
     });
 }

@@ -17,7 +17,13 @@ pub const STATE_UNITS: [&str; 12] = [
 pub fn add_state(t: &mut Table, prefix: &str, role: Role, start: Option<f64>, what: &str) -> u32 {
     let base = t.next();
     for (n, u) in NAMES.iter().zip(STATE_UNITS) {
-        t.real(format!("{prefix}.{n}"), role, Some(u), start, format!("{what} {n}"));
+        t.real(
+            format!("{prefix}.{n}"),
+            role,
+            Some(u),
+            start,
+            format!("{what} {n}"),
+        );
     }
     base
 }
@@ -39,15 +45,31 @@ impl EstimateVrs {
     /// Adds est.*, est.sigma.*, health.* outputs.
     pub fn add(t: &mut Table) -> Self {
         let est = add_state(t, "est", Role::Output, None, "navigation estimate of");
-        let sigma = add_state(t, "est.sigma", Role::Output, None, "standard deviation (sqrt of P diagonal) of");
-        let accepted = t.integer("health.accepted", Role::Output, None, "measurements fused so far");
+        let sigma = add_state(
+            t,
+            "est.sigma",
+            Role::Output,
+            None,
+            "standard deviation (sqrt of P diagonal) of",
+        );
+        let accepted = t.integer(
+            "health.accepted",
+            Role::Output,
+            None,
+            "measurements fused so far",
+        );
         let rejected = t.integer(
             "health.rejected",
             Role::Output,
             None,
             "measurements rejected so far (gate, non-finite, out of order)",
         );
-        EstimateVrs { est, sigma, accepted, rejected }
+        EstimateVrs {
+            est,
+            sigma,
+            accepted,
+            rejected,
+        }
     }
 
     /// Writes an estimate.
@@ -84,7 +106,10 @@ pub fn load_scenario(name: &str, resources: Option<&Path>) -> Result<Scenario, S
         return Scenario::load(p).map_err(|e| e.to_string());
     }
     tried.push(name.to_string());
-    Err(format!("scenario `{name}` not found (tried paper, field, {})", tried.join(", ")))
+    Err(format!(
+        "scenario `{name}` not found (tried paper, field, {})",
+        tried.join(", ")
+    ))
 }
 
 /// Applies the `filter.mode` parameter to the scenario's filter configuration.
@@ -93,7 +118,11 @@ pub fn apply_mode(s: &mut Scenario, mode: &str) -> Result<(), String> {
         "scenario" | "" => return Ok(()),
         "paper" => FilterMode::Paper,
         "tight" => FilterMode::Tight,
-        m => return Err(format!("filter.mode = `{m}`: expected scenario, paper or tight")),
+        m => {
+            return Err(format!(
+                "filter.mode = `{m}`: expected scenario, paper or tight"
+            ))
+        }
     };
     Ok(())
 }

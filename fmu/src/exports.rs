@@ -123,7 +123,8 @@ fn log_without_instance(functions: *const Fmi2CallbackFunctions, name: Fmi2Strin
     // SAFETY: the importer's callback struct.
     let f = unsafe { &*functions };
     if let Some(logger) = f.logger {
-        let text = std::ffi::CString::new(msg.replace('#', "##").replace('\0', "")).unwrap_or_default();
+        let text =
+            std::ffi::CString::new(msg.replace('#', "##").replace('\0', "")).unwrap_or_default();
         let name = if name.is_null() { c"".as_ptr() } else { name };
         // SAFETY: logger called with a "%s" format and one string.
         unsafe {
@@ -154,14 +155,26 @@ pub extern "C" fn fmi2Instantiate(
         // SAFETY: C strings from the importer (or null).
         let (n, g, res) = unsafe { (c_str(name), c_str(guid), c_str(resources)) };
         let Some(n) = n.filter(|n| !n.is_empty()) else {
-            log_without_instance(functions, name, "fmi2Instantiate: instanceName is null or empty");
+            log_without_instance(
+                functions,
+                name,
+                "fmi2Instantiate: instanceName is null or empty",
+            );
             return std::ptr::null_mut();
         };
         if ty != Fmi2Type::CoSimulation as c_int {
-            log_without_instance(functions, name, "fmi2Instantiate: only fmi2CoSimulation is supported");
+            log_without_instance(
+                functions,
+                name,
+                "fmi2Instantiate: only fmi2CoSimulation is supported",
+            );
             return std::ptr::null_mut();
         }
-        let fns = if functions.is_null() { None } else { Some(unsafe { &*functions }) };
+        let fns = if functions.is_null() {
+            None
+        } else {
+            Some(unsafe { &*functions })
+        };
         let on = logging_on != FMI2_FALSE;
         let inst = match g.as_deref() {
             Some(Mission::GUID) => Any::Mission(Instance::new(&n, res.as_deref(), fns, on)),
@@ -181,7 +194,10 @@ pub extern "C" fn fmi2Instantiate(
                 return std::ptr::null_mut();
             }
         };
-        Box::into_raw(Box::new(Handle { magic: HANDLE_MAGIC, inst })) as Fmi2Component
+        Box::into_raw(Box::new(Handle {
+            magic: HANDLE_MAGIC,
+            inst,
+        })) as Fmi2Component
     }));
     r.unwrap_or(std::ptr::null_mut())
 }
@@ -210,21 +226,31 @@ pub extern "C" fn fmi2SetupExperiment(
     stop_defined: Fmi2Boolean,
     stop: f64,
 ) -> Fmi2Status {
-    guard(c, "fmi2SetupExperiment", |a| {
-        with!(a, i => i.setup_experiment(start, (stop_defined != FMI2_FALSE).then_some(stop)))
-    })
+    guard(
+        c,
+        "fmi2SetupExperiment",
+        |a| with!(a, i => i.setup_experiment(start, (stop_defined != FMI2_FALSE).then_some(stop))),
+    )
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
 #[no_mangle]
 pub extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
-    guard(c, "fmi2EnterInitializationMode", |a| with!(a, i => i.enter_initialization_mode()))
+    guard(
+        c,
+        "fmi2EnterInitializationMode",
+        |a| with!(a, i => i.enter_initialization_mode()),
+    )
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
 #[no_mangle]
 pub extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
-    guard(c, "fmi2ExitInitializationMode", |a| with!(a, i => i.exit_initialization_mode()))
+    guard(
+        c,
+        "fmi2ExitInitializationMode",
+        |a| with!(a, i => i.exit_initialization_mode()),
+    )
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
@@ -427,9 +453,11 @@ pub extern "C" fn fmi2GetDirectionalDerivative(
     _dvk: *const f64,
     _dvu: *mut f64,
 ) -> Fmi2Status {
-    guard(c, "fmi2GetDirectionalDerivative", |a| {
-        with!(a, i => i.unsupported("fmi2GetDirectionalDerivative", mask::INIT | mask::STEP | mask::TERM | mask::ERR))
-    })
+    guard(
+        c,
+        "fmi2GetDirectionalDerivative",
+        |a| with!(a, i => i.unsupported("fmi2GetDirectionalDerivative", mask::INIT | mask::STEP | mask::TERM | mask::ERR)),
+    )
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
@@ -441,9 +469,11 @@ pub extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const c_int,
     _value: *const f64,
 ) -> Fmi2Status {
-    guard(c, "fmi2SetRealInputDerivatives", |a| {
-        with!(a, i => i.unsupported("fmi2SetRealInputDerivatives", mask::INST | mask::INIT | mask::STEP))
-    })
+    guard(
+        c,
+        "fmi2SetRealInputDerivatives",
+        |a| with!(a, i => i.unsupported("fmi2SetRealInputDerivatives", mask::INST | mask::INIT | mask::STEP)),
+    )
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
@@ -455,9 +485,11 @@ pub extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const c_int,
     _value: *mut f64,
 ) -> Fmi2Status {
-    guard(c, "fmi2GetRealOutputDerivatives", |a| {
-        with!(a, i => i.unsupported("fmi2GetRealOutputDerivatives", mask::STEP | mask::TERM | mask::ERR))
-    })
+    guard(
+        c,
+        "fmi2GetRealOutputDerivatives",
+        |a| with!(a, i => i.unsupported("fmi2GetRealOutputDerivatives", mask::STEP | mask::TERM | mask::ERR)),
+    )
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
@@ -475,7 +507,11 @@ pub extern "C" fn fmi2DoStep(
 #[no_mangle]
 pub extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
     // No step is ever pending (canRunAsynchronuously = false): always an illegal call.
-    guard(c, "fmi2CancelStep", |a| with!(a, i => i.unsupported("fmi2CancelStep", 0)))
+    guard(
+        c,
+        "fmi2CancelStep",
+        |a| with!(a, i => i.unsupported("fmi2CancelStep", 0)),
+    )
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
@@ -485,9 +521,11 @@ pub extern "C" fn fmi2GetStatus(
     _kind: Fmi2StatusKind,
     _value: *mut Fmi2Status,
 ) -> Fmi2Status {
-    guard(c, "fmi2GetStatus", |a| {
-        with!(a, i => i.unsupported("fmi2GetStatus (no asynchronous step)", mask::STEP | mask::TERM | mask::ERR))
-    })
+    guard(
+        c,
+        "fmi2GetStatus",
+        |a| with!(a, i => i.unsupported("fmi2GetStatus (no asynchronous step)", mask::STEP | mask::TERM | mask::ERR)),
+    )
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
@@ -515,9 +553,11 @@ pub extern "C" fn fmi2GetIntegerStatus(
     _kind: Fmi2StatusKind,
     _value: *mut c_int,
 ) -> Fmi2Status {
-    guard(c, "fmi2GetIntegerStatus", |a| {
-        with!(a, i => i.unsupported("fmi2GetIntegerStatus (no Integer status kind)", mask::STEP | mask::TERM | mask::ERR))
-    })
+    guard(
+        c,
+        "fmi2GetIntegerStatus",
+        |a| with!(a, i => i.unsupported("fmi2GetIntegerStatus (no Integer status kind)", mask::STEP | mask::TERM | mask::ERR)),
+    )
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
@@ -545,7 +585,9 @@ pub extern "C" fn fmi2GetStringStatus(
     _kind: Fmi2StatusKind,
     _value: *mut Fmi2String,
 ) -> Fmi2Status {
-    guard(c, "fmi2GetStringStatus", |a| {
-        with!(a, i => i.unsupported("fmi2GetStringStatus (no String status kind)", mask::STEP | mask::TERM | mask::ERR))
-    })
+    guard(
+        c,
+        "fmi2GetStringStatus",
+        |a| with!(a, i => i.unsupported("fmi2GetStringStatus (no String status kind)", mask::STEP | mask::TERM | mask::ERR)),
+    )
 }

@@ -28,9 +28,34 @@ fn build() -> (Table, Vrs) {
     let mut t = Table::default();
     let p = Role::Fixed;
     assert_eq!(t.string("scenario", p, Some("paper"), "scenario whose [filter] tuning and sensor models the filter uses: paper, field, a file in resources/ or a path"), vr::SCENARIO);
-    assert_eq!(t.string("filter.mode", p, Some("scenario"), "scenario (as the scenario says), paper or tight"), vr::MODE);
-    assert_eq!(t.boolean("nav.use_ranges", Role::Tunable, Some(true), "fuse slant ranges (false: acoustic outage, dead reckoning)"), vr::USE_RANGES);
-    assert_eq!(add_state(&mut t, "x0", p, Some(0.0), "initial guess (x0-hat of eq. 37) of"), vr::X0);
+    assert_eq!(
+        t.string(
+            "filter.mode",
+            p,
+            Some("scenario"),
+            "scenario (as the scenario says), paper or tight"
+        ),
+        vr::MODE
+    );
+    assert_eq!(
+        t.boolean(
+            "nav.use_ranges",
+            Role::Tunable,
+            Some(true),
+            "fuse slant ranges (false: acoustic outage, dead reckoning)"
+        ),
+        vr::USE_RANGES
+    );
+    assert_eq!(
+        add_state(
+            &mut t,
+            "x0",
+            p,
+            Some(0.0),
+            "initial guess (x0-hat of eq. 37) of"
+        ),
+        vr::X0
+    );
     let est = EstimateVrs::add(&mut t);
     let ch = Channels::add(&mut t, Role::Input);
     (t, Vrs { ch, est })
@@ -66,7 +91,12 @@ impl Model for Filter {
             *x = v.r(vr::X0 + k as u32);
         }
         let nav = Navigator::new(&sc.filter, &x0, t0);
-        let mut f = Filter { nav, vrs, t0, last: [f64::NEG_INFINITY; NCH] };
+        let mut f = Filter {
+            nav,
+            vrs,
+            t0,
+            last: [f64::NEG_INFINITY; NCH],
+        };
         // Samples stamped before the start (the inputs' start value -1 included) are history.
         for ch in 0..NCH {
             let t = v.r(vrs.ch.t_vr(ch));
@@ -81,7 +111,10 @@ impl Model for Filter {
     fn step(&mut self, v: &mut Values, t_end: f64) -> Result<(), String> {
         let tol = 1e-9 * t_end.abs().max(1.0);
         let use_ranges = v.b(vr::USE_RANGES);
-        let mut due = [Measurement { t: 0.0, kind: MeasurementKind::Depth(0.0) }; NCH];
+        let mut due = [Measurement {
+            t: 0.0,
+            kind: MeasurementKind::Depth(0.0),
+        }; NCH];
         let mut n = 0;
         for ch in 0..NCH {
             let m = self.vrs.ch.read(v, ch);

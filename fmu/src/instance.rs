@@ -129,9 +129,15 @@ impl<M> Core<M> {
 
 /// Log categories of `<LogCategories>`, in this order.
 pub const CATEGORIES: [(&str, &str); 4] = [
-    ("logStatusError", "Errors: illegal call sequence, bad arguments, model failures"),
+    (
+        "logStatusError",
+        "Errors: illegal call sequence, bad arguments, model failures",
+    ),
     ("logStatusWarning", "Warnings"),
-    ("logEvents", "Initialisation, termination, reset, state get/set"),
+    (
+        "logEvents",
+        "Initialisation, termination, reset, state get/set",
+    ),
     ("logCalls", "Every fmi2 call"),
 ];
 const CAT_ERROR: usize = 0;
@@ -278,7 +284,9 @@ impl<M: Model> Instance<M> {
     /// Called after a panic was caught inside one of this instance's functions.
     pub fn poisoned(&mut self, f: &str) -> Fmi2Status {
         self.core.phase = Phase::Error;
-        self.error(&format!("{f}: internal error (panic caught); instance is in phase Error"))
+        self.error(&format!(
+            "{f}: internal error (panic caught); instance is in phase Error"
+        ))
     }
 
     /// fmi2SetDebugLogging.
@@ -311,7 +319,9 @@ impl<M: Model> Instance<M> {
             return s;
         }
         if !start.is_finite() {
-            return self.error(&format!("fmi2SetupExperiment: startTime {start} is not finite"));
+            return self.error(&format!(
+                "fmi2SetupExperiment: startTime {start} is not finite"
+            ));
         }
         if let Some(stop) = stop {
             if !(stop.is_finite() && stop >= start) {
@@ -628,21 +638,24 @@ impl<M: Model> Instance<M> {
             *out = self.core.time;
             Fmi2Status::Ok
         } else {
-            self.error(&format!("fmi2GetRealStatus: status kind {kind} has no Real value"))
+            self.error(&format!(
+                "fmi2GetRealStatus: status kind {kind} has no Real value"
+            ))
         }
     }
 
     /// fmi2GetBooleanStatus: fmi2Terminated is always false (the FMU never asks to stop).
     pub fn boolean_status(&self, kind: Fmi2StatusKind, out: &mut i32) -> Fmi2Status {
-        if let Err(s) = self.allowed("fmi2GetBooleanStatus", mask::STEP | mask::TERM | mask::ERR)
-        {
+        if let Err(s) = self.allowed("fmi2GetBooleanStatus", mask::STEP | mask::TERM | mask::ERR) {
             return s;
         }
         if kind == FMI2_TERMINATED {
             *out = FMI2_FALSE;
             Fmi2Status::Ok
         } else {
-            self.error(&format!("fmi2GetBooleanStatus: status kind {kind} has no Boolean value"))
+            self.error(&format!(
+                "fmi2GetBooleanStatus: status kind {kind} has no Boolean value"
+            ))
         }
     }
 
@@ -652,7 +665,9 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.allowed(f, mask) {
             return s;
         }
-        self.error(&format!("{f}: not supported by this FMU (see its modelDescription)"))
+        self.error(&format!(
+            "{f}: not supported by this FMU (see its modelDescription)"
+        ))
     }
 
     /// fmi2GetFMUstate: copies the core into `*state` (reusing it if it is ours).
@@ -668,7 +683,8 @@ impl<M: Model> Instance<M> {
                 existing.core = copy;
                 return Fmi2Status::Ok;
             }
-            return self.error("fmi2GetFMUstate: *FMUstate is not null and not a state of this model");
+            return self
+                .error("fmi2GetFMUstate: *FMUstate is not null and not a state of this model");
         }
         *state = Box::into_raw(Box::new(StateBox {
             magic: STATEBOX_MAGIC,
@@ -746,7 +762,9 @@ impl<M: Model> Instance<M> {
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
         if version != STATE_VERSION {
-            return Err(format!("state format version {version}, this FMU reads {STATE_VERSION}"));
+            return Err(format!(
+                "state format version {version}, this FMU reads {STATE_VERSION}"
+            ));
         }
         let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
         if len != (bytes.len() - HEADER_LEN) as u64 {
@@ -836,6 +854,9 @@ pub unsafe fn c_str(p: *const c_char) -> Option<String> {
         None
     } else {
         // SAFETY: caller's contract.
-        unsafe { CStr::from_ptr(p) }.to_str().ok().map(str::to_string)
+        unsafe { CStr::from_ptr(p) }
+            .to_str()
+            .ok()
+            .map(str::to_string)
     }
 }

@@ -72,14 +72,21 @@ pub fn model_description<M: Model>() -> x::ModelDescription {
 /// Both FMUs: (modelIdentifier, modelDescription).
 pub fn all_model_descriptions() -> Vec<(&'static str, x::ModelDescription)> {
     vec![
-        (mission::Mission::NAME, model_description::<mission::Mission>()),
+        (
+            mission::Mission::NAME,
+            model_description::<mission::Mission>(),
+        ),
         (filter::Filter::NAME, model_description::<filter::Filter>()),
     ]
 }
 
 /// `documentation/index.html`: the variables with their units and the model's choices.
 pub fn documentation_html(md: &x::ModelDescription, notes: &str) -> String {
-    let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
+    let esc = |s: &str| {
+        s.replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+    };
     let mut rows = String::new();
     for v in &md.model_variables.variables {
         let (ty, unit, start) = match &v.kind {
@@ -88,9 +95,19 @@ pub fn documentation_html(md: &x::ModelDescription, notes: &str) -> String {
                 r.unit.clone().unwrap_or_default(),
                 r.start.map(|s| x::format_double(s.0)).unwrap_or_default(),
             ),
-            x::VariableKind::Integer(i) => ("Integer", String::new(), i.start.map(|s| s.to_string()).unwrap_or_default()),
-            x::VariableKind::Boolean(b) => ("Boolean", String::new(), b.start.map(|s| s.to_string()).unwrap_or_default()),
-            x::VariableKind::String(s) => ("String", String::new(), s.start.clone().unwrap_or_default()),
+            x::VariableKind::Integer(i) => (
+                "Integer",
+                String::new(),
+                i.start.map(|s| s.to_string()).unwrap_or_default(),
+            ),
+            x::VariableKind::Boolean(b) => (
+                "Boolean",
+                String::new(),
+                b.start.map(|s| s.to_string()).unwrap_or_default(),
+            ),
+            x::VariableKind::String(s) => {
+                ("String", String::new(), s.start.clone().unwrap_or_default())
+            }
         };
         rows.push_str(&format!(
             "<tr><td>{}</td><td>{}</td><td>{ty}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",

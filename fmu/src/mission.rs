@@ -44,34 +44,150 @@ struct Vrs {
 fn build() -> (Table, Vrs) {
     let mut t = Table::default();
     let p = Role::Fixed;
-    assert_eq!(t.string("scenario", p, Some("paper"), "paper, field, a file in resources/ or a path"), vr::SCENARIO);
-    assert_eq!(t.integer("seed", p, Some(1), "seed of every random generator of the run"), vr::SEED);
+    assert_eq!(
+        t.string(
+            "scenario",
+            p,
+            Some("paper"),
+            "paper, field, a file in resources/ or a path"
+        ),
+        vr::SCENARIO
+    );
+    assert_eq!(
+        t.integer(
+            "seed",
+            p,
+            Some(1),
+            "seed of every random generator of the run"
+        ),
+        vr::SEED
+    );
     t.range(0.0, i32::MAX as f64);
-    assert_eq!(t.string("filter.mode", p, Some("scenario"), "scenario (as the scenario says), paper or tight"), vr::MODE);
-    assert_eq!(t.real("init.sigma.pos", p, Some("m"), Some(0.0), "sigma of the initial-guess error of x, y, z (x0-hat = x0 + noise, eq. 37)"), vr::SIGMA_POS);
+    assert_eq!(
+        t.string(
+            "filter.mode",
+            p,
+            Some("scenario"),
+            "scenario (as the scenario says), paper or tight"
+        ),
+        vr::MODE
+    );
+    assert_eq!(
+        t.real(
+            "init.sigma.pos",
+            p,
+            Some("m"),
+            Some(0.0),
+            "sigma of the initial-guess error of x, y, z (x0-hat = x0 + noise, eq. 37)"
+        ),
+        vr::SIGMA_POS
+    );
     t.range(0.0, f64::INFINITY);
-    assert_eq!(t.real("init.sigma.att", p, Some("rad"), Some(0.0), "sigma of the initial-guess error of phi, theta, psi"), vr::SIGMA_ATT);
+    assert_eq!(
+        t.real(
+            "init.sigma.att",
+            p,
+            Some("rad"),
+            Some(0.0),
+            "sigma of the initial-guess error of phi, theta, psi"
+        ),
+        vr::SIGMA_ATT
+    );
     t.range(0.0, f64::INFINITY);
-    assert_eq!(t.real("init.sigma.vel", p, Some("m/s"), Some(0.0), "sigma of the initial-guess error of u, v, w"), vr::SIGMA_VEL);
+    assert_eq!(
+        t.real(
+            "init.sigma.vel",
+            p,
+            Some("m/s"),
+            Some(0.0),
+            "sigma of the initial-guess error of u, v, w"
+        ),
+        vr::SIGMA_VEL
+    );
     t.range(0.0, f64::INFINITY);
-    assert_eq!(t.boolean("nav.use_ranges", Role::Tunable, Some(true), "fuse slant ranges (false: acoustic outage, dead reckoning)"), vr::USE_RANGES);
+    assert_eq!(
+        t.boolean(
+            "nav.use_ranges",
+            Role::Tunable,
+            Some(true),
+            "fuse slant ranges (false: acoustic outage, dead reckoning)"
+        ),
+        vr::USE_RANGES
+    );
     let i = Role::Input;
-    assert_eq!(t.boolean("current.enable", i, Some(false), "apply current.n/e instead of the scenario's surface current"), vr::CURRENT_ENABLE);
-    t.real("current.n", i, Some("m/s"), Some(0.0), "surface current driving the buoys, north");
-    t.real("current.e", i, Some("m/s"), Some(0.0), "surface current driving the buoys, east");
-    assert_eq!(t.boolean("thruster.override", i, Some(false), "drive the thrusters with thruster.cmd instead of the waypoint controller"), vr::OVERRIDE);
+    assert_eq!(
+        t.boolean(
+            "current.enable",
+            i,
+            Some(false),
+            "apply current.n/e instead of the scenario's surface current"
+        ),
+        vr::CURRENT_ENABLE
+    );
+    t.real(
+        "current.n",
+        i,
+        Some("m/s"),
+        Some(0.0),
+        "surface current driving the buoys, north",
+    );
+    t.real(
+        "current.e",
+        i,
+        Some("m/s"),
+        Some(0.0),
+        "surface current driving the buoys, east",
+    );
+    assert_eq!(
+        t.boolean(
+            "thruster.override",
+            i,
+            Some(false),
+            "drive the thrusters with thruster.cmd instead of the waypoint controller"
+        ),
+        vr::OVERRIDE
+    );
     for k in 1..=6 {
-        t.real(format!("thruster.cmd[{k}]"), i, None, Some(0.0), format!("override code of thruster {k}, [-128, 128]"));
+        t.real(
+            format!("thruster.cmd[{k}]"),
+            i,
+            None,
+            Some(0.0),
+            format!("override code of thruster {k}, [-128, 128]"),
+        );
         t.range(-128.0, 128.0);
     }
-    assert_eq!(t.boolean("target.enable", i, Some(false), "steer to target.x/y/z instead of the scenario's target"), vr::TARGET_ENABLE);
+    assert_eq!(
+        t.boolean(
+            "target.enable",
+            i,
+            Some(false),
+            "steer to target.x/y/z instead of the scenario's target"
+        ),
+        vr::TARGET_ENABLE
+    );
     for c in ["x", "y", "z"] {
-        t.real(format!("target.{c}"), i, Some("m"), Some(0.0), format!("target point, NED {c}"));
+        t.real(
+            format!("target.{c}"),
+            i,
+            Some("m"),
+            Some(0.0),
+            format!("target point, NED {c}"),
+        );
     }
-    assert_eq!(add_state(&mut t, "truth", Role::Output, None, "true"), vr::TRUTH);
+    assert_eq!(
+        add_state(&mut t, "truth", Role::Output, None, "true"),
+        vr::TRUTH
+    );
     for b in 1..=NB {
         for c in ["x", "y", "z"] {
-            t.real(format!("truth.buoy[{b}].{c}"), Role::Output, Some("m"), None, format!("true position of buoy {b}, NED {c}"));
+            t.real(
+                format!("truth.buoy[{b}].{c}"),
+                Role::Output,
+                Some("m"),
+                None,
+                format!("true position of buoy {b}, NED {c}"),
+            );
         }
     }
     let est = EstimateVrs::add(&mut t);
@@ -154,12 +270,19 @@ impl Model for Mission {
         let sim = Simulation::new(&sc, seed);
         let n_buoys = sim.truth().buoys.len();
         if n_buoys > NB {
-            return Err(format!("scenario `{}` has {n_buoys} buoys; this FMU provides {NB}", sc.name));
+            return Err(format!(
+                "scenario `{}` has {n_buoys} buoys; this FMU provides {NB}",
+                sc.name
+            ));
         }
         // x0-hat = x0 + noise (eq. 37), from its own stream so the simulation's is untouched.
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6175_766e_6176_3078);
         let mut x0: State12 = sim.truth().vehicle;
-        for (range, sigma) in [(0..3, vr::SIGMA_POS), (3..6, vr::SIGMA_ATT), (6..9, vr::SIGMA_VEL)] {
+        for (range, sigma) in [
+            (0..3, vr::SIGMA_POS),
+            (3..6, vr::SIGMA_ATT),
+            (6..9, vr::SIGMA_VEL),
+        ] {
             let sd = v.r(sigma);
             if sd > 0.0 {
                 let n = Normal::new(0.0, sd).map_err(|e| format!("init sigma {sd}: {e}"))?;

@@ -302,26 +302,55 @@ impl Table {
     }
 }
 
-type UnitRow = (&'static str, fn() -> x::BaseUnit, &'static [(&'static str, f64)]);
+type UnitRow = (
+    &'static str,
+    fn() -> x::BaseUnit,
+    &'static [(&'static str, f64)],
+);
 
 /// Units: name, SI base-unit exponents, display units (name, factor: display = factor · value).
 pub const UNITS: &[UnitRow] = &[
-    ("m", || x::BaseUnit { m: Some(1), ..Default::default() }, &[]),
-    ("s", || x::BaseUnit { s: Some(1), ..Default::default() }, &[]),
+    (
+        "m",
+        || x::BaseUnit {
+            m: Some(1),
+            ..Default::default()
+        },
+        &[],
+    ),
+    (
+        "s",
+        || x::BaseUnit {
+            s: Some(1),
+            ..Default::default()
+        },
+        &[],
+    ),
     (
         "rad",
-        || x::BaseUnit { rad: Some(1), ..Default::default() },
+        || x::BaseUnit {
+            rad: Some(1),
+            ..Default::default()
+        },
         &[("deg", 57.295_779_513_082_32)],
     ),
     (
         "m/s",
-        || x::BaseUnit { m: Some(1), s: Some(-1), ..Default::default() },
+        || x::BaseUnit {
+            m: Some(1),
+            s: Some(-1),
+            ..Default::default()
+        },
         // 1 kn = 1852 m / 3600 s.
         &[("kn", 3600.0 / 1852.0)],
     ),
     (
         "rad/s",
-        || x::BaseUnit { rad: Some(1), s: Some(-1), ..Default::default() },
+        || x::BaseUnit {
+            rad: Some(1),
+            s: Some(-1),
+            ..Default::default()
+        },
         &[("deg/s", 57.295_779_513_082_32)],
     ),
 ];

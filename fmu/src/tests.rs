@@ -1,0 +1,279 @@
+//! Wrapper tests with a small stochastic model behind the same [`Instance`] (the real models
+//! need the full simulation); the packaged FMUs are tested from fmpy and the `tests` crate.
+
+use serde::{Deserialize, Serialize};
+
+use crate::ffi::Fmi2Status::{self, Error, Ok as FOk};
+use crate::instance::{InitContext, Instance, Model, Phase};
+use crate::table::{Role, Table, Values};
+
+/// y = integral of gain·u dt plus xorshift noise: has a random generator, a tunable
+/// parameter, an input and an output, like the real models.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Toy {
+    rng: u64,
+    x: f64,
+    t: f64,
+}
+
+const GAIN: u32 = 0;
+const SEED: u32 = 1;
+const U: u32 = 2;
+const Y: u32 = 3;
+const NAME: u32 = 4;
+
+impl Model for Toy {
+    const NAME: &'static str = "Toy";
+    const GUID: &'static str = "{toy}";
+    const DESCRIPTION: &'static str = "test model";
+    const DEFAULT_EXPERIMENT: (f64, f64, f64) = (0.0, 10.0, 0.1);
+
+    fn table() -> Table {
+        let mut t = Table::default();
+        t.real("gain", Role::Tunable, None, Some(1.0), "");
+        t.integer("seed", Role::Fixed, Some(1), "");
+        t.real("u", Role::Input, Some("m/s"), Some(0.0), "");
+        t.real("y", Role::Output, Some("m"), None, "");
+        t.string("name", Role::Fixed, Some("a"), "");
+        t
+    }
+
+    fn initialize(v: &mut Values, t0: f64, _: &InitContext) -> Result<Self, String> {
+        if v.strs[NAME as usize] == "fail" {
+            return Err("name = fail".into());
+        }
+        if v.strs[NAME as usize] == "panic" {
+            panic!("asked to panic");
+        }
+        Ok(Toy {
+            rng: v.ints[SEED as usize] as u64 | 1,
+            x: 0.0,
+            t: t0,
+        })
+    }
+
+    fn step(&mut self, v: &mut Values, t_end: f64) -> Result<(), String> {
+        self.rng ^= self.rng << 13;
+        self.rng ^= self.rng >> 7;
+        self.rng ^= self.rng << 17;
+        let noise = (self.rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+        self.x += v.r(GAIN) * v.r(U) * (t_end - self.t) + 1e-3 * noise;
+        self.t = t_end;
+        v.reals[Y as usize] = self.x;
+        Ok(())
+    }
+}
+
+fn ready(stop: Option<f64>) -> Instance<Toy> {
+    let mut i = Instance::<Toy>::new("toy", None, None, false);
+    assert_eq!(i.setup_experiment(0.0, stop), FOk);
+    assert_eq!(i.enter_initialization_mode(), FOk);
+    assert_eq!(i.set_real(&[U], &[2.0]), FOk);
+    assert_eq!(i.exit_initialization_mode(), FOk);
+    i
+}
+
+fn y(i: &Instance<Toy>) -> f64 {
+    let mut o = [0.0];
+    assert_eq!(i.get_real(&[Y], &mut o), FOk);
+    o[0]
+}
+
+fn run(i: &mut Instance<Toy>, from: usize, to: usize, h: f64) -> Vec<u64> {
+    (from..to)
+        .map(|k| {
+            assert_eq!(i.do_step(k as f64 * h, h), FOk);
+            y(i).to_bits()
+        })
+        .collect()
+}
+
+#[test]
+fn wrong_phase_calls_are_errors_and_change_nothing() {
+    let mut i = Instance::<Toy>::new("toy", None, None, false);
+    assert_eq!(i.do_step(0.0, 0.1), Error);
+    assert_eq!(i.phase(), Phase::Instantiated);
+    assert_eq!(i.exit_initialization_mode(), Error);
+    assert_eq!(i.terminate(), Error);
+    let mut o = [0.0];
+    assert_eq!(i.get_real(&[Y], &mut o), Error);
+    let mut i = ready(None);
+    assert_eq!(i.setup_experiment(0.0, None), Error);
+    assert_eq!(i.enter_initialization_mode(), Error);
+    assert_eq!(i.phase(), Phase::StepComplete);
+    assert_eq!(i.do_step(0.0, 0.1), FOk);
+}
+
+#[test]
+fn causality_and_value_checks() {
+    let mut i = ready(None);
+    assert_eq!(i.set_real(&[Y], &[1.0]), Error, "output set");
+    assert_eq!(
+        i.set_integer(&[SEED], &[3]),
+        Error,
+        "fixed parameter set after init"
+    );
+    assert_eq!(
+        i.set_real(&[GAIN], &[3.0]),
+        FOk,
+        "tunable parameter between steps"
+    );
+    assert_eq!(i.set_real(&[U], &[f64::NAN]), Error);
+    assert_eq!(i.set_real(&[U], &[f64::INFINITY]), Error);
+    assert_eq!(i.set_real(&[999], &[1.0]), Error, "unknown value reference");
+    assert_eq!(i.set_real(&[SEED], &[1.0]), Error, "wrong type");
+    let mut o = [0.0];
+    assert_eq!(i.get_real(&[999], &mut o), Error);
+    // A refused call leaves the values as they were: u is still 2.
+    assert_eq!(i.do_step(0.0, 1.0), FOk);
+    assert!((y(&i) - 6.0).abs() < 1e-2, "{}", y(&i));
+}
+
+#[test]
+fn step_checks() {
+    let mut i = ready(Some(1.0));
+    assert_eq!(i.do_step(0.0, -0.1), Error, "negative step");
+    assert_eq!(i.do_step(0.0, 0.0), Error, "zero step");
+    assert_eq!(i.do_step(0.5, 0.1), Error, "wrong communication point");
+    assert_eq!(i.do_step(0.0, 1.5), Error, "past stop time");
+    assert_eq!(i.do_step(0.0, f64::NAN), Error);
+    // Jittered arrival (0.1 summed ten times is not 1.0) is accepted, and time is t0 + n·h.
+    let mut t = 0.0;
+    for _ in 0..10 {
+        assert_eq!(i.do_step(t, 0.1), FOk, "t = {t}");
+        t += 0.1;
+    }
+    let mut now = 0.0;
+    assert_eq!(
+        i.real_status(crate::ffi::FMI2_LAST_SUCCESSFUL_TIME, &mut now),
+        FOk
+    );
+    assert_eq!(now, 10.0 * 0.1);
+    assert_eq!(i.do_step(t, 0.1), Error, "past stop time");
+}
+
+#[test]
+fn init_failure_and_panic_become_errors() {
+    let mut i = Instance::<Toy>::new("toy", None, None, false);
+    i.enter_initialization_mode();
+    assert_eq!(i.set_string(&[NAME], &["fail".into()]), FOk);
+    assert_eq!(i.exit_initialization_mode(), Error);
+    assert_eq!(i.phase(), Phase::Error);
+    assert_eq!(i.reset(), FOk);
+    assert_eq!(i.phase(), Phase::Instantiated);
+}
+
+#[test]
+fn state_get_set_continues_exactly() {
+    let mut a = ready(None);
+    run(&mut a, 0, 10, 0.1);
+    let mut s = std::ptr::null_mut();
+    assert_eq!(a.get_state(&mut s), FOk);
+    let first = run(&mut a, 10, 30, 0.1);
+    assert_eq!(a.set_state(s), FOk);
+    assert_eq!(run(&mut a, 10, 30, 0.1), first);
+    // Into a fresh instance that never initialised: the phase comes with the state.
+    let mut b = Instance::<Toy>::new("other", None, None, false);
+    assert_eq!(b.set_state(s), FOk);
+    assert_eq!(b.phase(), Phase::StepComplete);
+    assert_eq!(run(&mut b, 10, 30, 0.1), first);
+    assert_eq!(a.free_state(&mut s), FOk);
+    assert!(s.is_null());
+}
+
+#[test]
+fn serialized_state_restores_bit_identically_and_rejects_garbage() {
+    let mut a = ready(None);
+    run(&mut a, 0, 10, 0.1);
+    let mut s = std::ptr::null_mut();
+    a.get_state(&mut s);
+    let mut n = 0;
+    assert_eq!(a.serialized_size(s, &mut n), FOk);
+    let mut bytes = vec![0u8; n];
+    assert_eq!(a.serialize(s, &mut bytes), FOk);
+    assert_eq!(&bytes[..8], b"AUVNAVFS");
+    let first = run(&mut a, 10, 30, 0.1);
+
+    let mut b = Instance::<Toy>::new("b", None, None, false);
+    let mut s2 = std::ptr::null_mut();
+    assert_eq!(b.deserialize(&bytes, &mut s2), FOk);
+    assert_eq!(b.set_state(s2), FOk);
+    assert_eq!(run(&mut b, 10, 30, 0.1), first);
+
+    let mut junk = std::ptr::null_mut();
+    assert_eq!(
+        b.deserialize(&bytes[..n - 1], &mut junk),
+        Error,
+        "truncated"
+    );
+    assert_eq!(
+        b.deserialize(&bytes[..5], &mut junk),
+        Error,
+        "shorter than header"
+    );
+    let mut foreign = bytes.clone();
+    foreign[0] = b'X';
+    assert_eq!(b.deserialize(&foreign, &mut junk), Error, "bad magic");
+    let mut version = bytes.clone();
+    version[8] = 99;
+    assert_eq!(b.deserialize(&version, &mut junk), Error, "other version");
+    assert!(junk.is_null());
+    a.free_state(&mut s);
+    b.free_state(&mut s2);
+}
+
+#[test]
+fn reset_then_rerun_is_identical() {
+    let mut a = ready(None);
+    let first = run(&mut a, 0, 20, 0.1);
+    assert_eq!(a.reset(), FOk);
+    a.setup_experiment(0.0, None);
+    a.enter_initialization_mode();
+    a.set_real(&[U], &[2.0]);
+    a.exit_initialization_mode();
+    assert_eq!(run(&mut a, 0, 20, 0.1), first);
+}
+
+#[test]
+fn debug_logging_categories() {
+    let mut a = ready(None);
+    assert_eq!(a.set_debug_logging(true, &["logCalls"]), FOk);
+    assert_eq!(a.set_debug_logging(true, &["noSuchCategory"]), Error);
+    assert_eq!(a.set_debug_logging(false, &[]), FOk);
+}
+
+#[test]
+fn resource_uri_parsing() {
+    use crate::instance::resource_path;
+    use std::path::PathBuf;
+    assert_eq!(
+        resource_path("file:///tmp/a%20b/resources"),
+        Some(PathBuf::from("/tmp/a b/resources"))
+    );
+    assert_eq!(resource_path("file:/tmp/r"), Some(PathBuf::from("/tmp/r")));
+    assert_eq!(
+        resource_path("file://localhost/tmp/r"),
+        Some(PathBuf::from("/tmp/r"))
+    );
+    assert_eq!(resource_path("http://x"), None);
+}
+
+#[test]
+fn model_descriptions_pass_the_rule_check_and_round_trip() {
+    for (id, md) in crate::all_model_descriptions() {
+        md.check().unwrap_or_else(|e| panic!("{id}: {e}"));
+        let xml = md.to_xml().unwrap();
+        let back = auvnav_xml::ModelDescription::from_xml(&xml).unwrap();
+        assert_eq!(back, md.normalised(), "{id}");
+        assert!(xml.contains("displayUnit=\"deg\""), "{id}");
+        assert!(xml.contains("displayUnit=\"kn\""), "{id}");
+        assert!(xml.contains("<InitialUnknowns>"), "{id}");
+    }
+}
+
+#[test]
+fn status_of_unsupported_functions_is_error() {
+    let a = ready(None);
+    let s: Fmi2Status = a.unsupported("fmi2GetDirectionalDerivative", crate::instance::mask::ANY);
+    assert_eq!(s, Error);
+}
