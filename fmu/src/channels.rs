@@ -194,6 +194,14 @@ impl Channels {
         self.base(ch) + t_off(ch)
     }
 
+    /// Marks every channel as never sampled (outputs carry no start value, so the model
+    /// writes this at initialisation).
+    pub fn clear(&self, v: &mut Values) {
+        for ch in 0..NCH {
+            v.reals[self.t_vr(ch) as usize] = NEVER;
+        }
+    }
+
     /// Writes a measurement into its channel's variables (time offset by `t0`).
     pub fn write(&self, v: &mut Values, m: &Measurement, t_offset: f64) -> Result<(), String> {
         let ch =

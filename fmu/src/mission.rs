@@ -303,6 +303,7 @@ impl Model for Mission {
             buf: Vec::with_capacity(64),
         };
         m.apply_inputs(v);
+        m.vrs.ch.clear(v);
         m.write_truth(v);
         Ok(m)
     }
