@@ -16,9 +16,9 @@ use crate::mission::Mission;
 /// An instance of either model.
 pub enum Any {
     /// AuvNavMission.
-    Mission(Instance<Mission>),
+    Mission(Box<Instance<Mission>>),
     /// AuvNavFilter.
-    Filter(Instance<Filter>),
+    Filter(Box<Instance<Filter>>),
 }
 
 macro_rules! with {
@@ -84,20 +84,29 @@ unsafe fn sl_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+pub unsafe extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2GetVersion() -> *const c_char {
+pub unsafe extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2SetDebugLogging(
+pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: Fmi2Component,
     on: Fmi2Boolean,
     n: usize,
@@ -141,8 +150,11 @@ fn log_without_instance(functions: *const Fmi2CallbackFunctions, name: Fmi2Strin
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2Instantiate(
+pub unsafe extern "C" fn fmi2Instantiate(
     name: Fmi2String,
     ty: c_int,
     guid: Fmi2String,
@@ -177,8 +189,10 @@ pub extern "C" fn fmi2Instantiate(
         };
         let on = logging_on != FMI2_FALSE;
         let inst = match g.as_deref() {
-            Some(Mission::GUID) => Any::Mission(Instance::new(&n, res.as_deref(), fns, on)),
-            Some(Filter::GUID) => Any::Filter(Instance::new(&n, res.as_deref(), fns, on)),
+            Some(Mission::GUID) => {
+                Any::Mission(Box::new(Instance::new(&n, res.as_deref(), fns, on)))
+            }
+            Some(Filter::GUID) => Any::Filter(Box::new(Instance::new(&n, res.as_deref(), fns, on))),
             other => {
                 log_without_instance(
                     functions,
@@ -203,8 +217,11 @@ pub extern "C" fn fmi2Instantiate(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
         if let Some(h) = handle(c) {
             with!(&h.inst, i => i.call("fmi2FreeInstance"));
@@ -217,8 +234,11 @@ pub extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2SetupExperiment(
+pub unsafe extern "C" fn fmi2SetupExperiment(
     c: Fmi2Component,
     _tol_defined: Fmi2Boolean,
     _tol: f64,
@@ -234,8 +254,11 @@ pub extern "C" fn fmi2SetupExperiment(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
     guard(
         c,
         "fmi2EnterInitializationMode",
@@ -244,8 +267,11 @@ pub extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
     guard(
         c,
         "fmi2ExitInitializationMode",
@@ -254,22 +280,31 @@ pub extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
     guard(c, "fmi2Terminate", |a| with!(a, i => i.terminate()))
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
     guard(c, "fmi2Reset", |a| with!(a, i => i.reset()))
 }
 
 macro_rules! getter {
     ($fname:ident, $lit:literal, $t:ty, $m:ident) => {
         /// Exported FMI 2.0 getter/setter (standard section 2.1.7).
+        ///
+        /// # Safety
+        /// `vr` and `value` point to `n` elements (FMI 2.0).
         #[no_mangle]
-        pub extern "C" fn $fname(
+        pub unsafe extern "C" fn $fname(
             c: Fmi2Component,
             vr: *const Fmi2ValueReference,
             n: usize,
@@ -296,8 +331,11 @@ getter!(fmi2GetString, "fmi2GetString", Fmi2String, get_string);
 macro_rules! setter {
     ($fname:ident, $lit:literal, $t:ty, $m:ident) => {
         /// Exported FMI 2.0 getter/setter (standard section 2.1.7).
+        ///
+        /// # Safety
+        /// `vr` and `value` point to `n` elements (FMI 2.0).
         #[no_mangle]
-        pub extern "C" fn $fname(
+        pub unsafe extern "C" fn $fname(
             c: Fmi2Component,
             vr: *const Fmi2ValueReference,
             n: usize,
@@ -321,8 +359,11 @@ setter!(fmi2SetInteger, "fmi2SetInteger", c_int, set_integer);
 setter!(fmi2SetBoolean, "fmi2SetBoolean", c_int, set_boolean);
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2SetString(
+pub unsafe extern "C" fn fmi2SetString(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     n: usize,
@@ -349,8 +390,11 @@ pub extern "C" fn fmi2SetString(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
     guard(c, "fmi2GetFMUstate", |a| {
         with!(a, i => {
             if state.is_null() {
@@ -363,14 +407,23 @@ pub extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) ->
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
     guard(c, "fmi2SetFMUstate", |a| with!(a, i => i.set_state(state)))
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: Fmi2Component,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
     guard(c, "fmi2FreeFMUstate", |a| {
         with!(a, i => {
             if state.is_null() {
@@ -383,8 +436,11 @@ pub extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2SerializedFMUstateSize(
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: Fmi2Component,
     state: Fmi2FmuState,
     size: *mut usize,
@@ -401,8 +457,11 @@ pub extern "C" fn fmi2SerializedFMUstateSize(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2SerializeFMUstate(
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: Fmi2Component,
     state: Fmi2FmuState,
     bytes: *mut Fmi2Byte,
@@ -420,8 +479,11 @@ pub extern "C" fn fmi2SerializeFMUstate(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2DeSerializeFMUstate(
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: Fmi2Component,
     bytes: *const Fmi2Byte,
     size: usize,
@@ -443,8 +505,11 @@ pub extern "C" fn fmi2DeSerializeFMUstate(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2GetDirectionalDerivative(
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: Fmi2Component,
     _vu: *const Fmi2ValueReference,
     _nu: usize,
@@ -461,8 +526,11 @@ pub extern "C" fn fmi2GetDirectionalDerivative(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2SetRealInputDerivatives(
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: Fmi2Component,
     _vr: *const Fmi2ValueReference,
     _n: usize,
@@ -477,8 +545,11 @@ pub extern "C" fn fmi2SetRealInputDerivatives(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2GetRealOutputDerivatives(
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: Fmi2Component,
     _vr: *const Fmi2ValueReference,
     _n: usize,
@@ -493,8 +564,11 @@ pub extern "C" fn fmi2GetRealOutputDerivatives(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2DoStep(
+pub unsafe extern "C" fn fmi2DoStep(
     c: Fmi2Component,
     t: f64,
     h: f64,
@@ -504,8 +578,11 @@ pub extern "C" fn fmi2DoStep(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
     // No step is ever pending (canRunAsynchronuously = false): always an illegal call.
     guard(
         c,
@@ -515,8 +592,11 @@ pub extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2GetStatus(
+pub unsafe extern "C" fn fmi2GetStatus(
     c: Fmi2Component,
     _kind: Fmi2StatusKind,
     _value: *mut Fmi2Status,
@@ -529,8 +609,11 @@ pub extern "C" fn fmi2GetStatus(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2GetRealStatus(
+pub unsafe extern "C" fn fmi2GetRealStatus(
     c: Fmi2Component,
     kind: Fmi2StatusKind,
     value: *mut f64,
@@ -547,8 +630,11 @@ pub extern "C" fn fmi2GetRealStatus(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2GetIntegerStatus(
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: Fmi2Component,
     _kind: Fmi2StatusKind,
     _value: *mut c_int,
@@ -561,8 +647,11 @@ pub extern "C" fn fmi2GetIntegerStatus(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2GetBooleanStatus(
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: Fmi2Component,
     kind: Fmi2StatusKind,
     value: *mut Fmi2Boolean,
@@ -579,8 +668,11 @@ pub extern "C" fn fmi2GetBooleanStatus(
 }
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
+///
+/// # Safety
+/// Pointer arguments as the FMI 2.0 standard defines them.
 #[no_mangle]
-pub extern "C" fn fmi2GetStringStatus(
+pub unsafe extern "C" fn fmi2GetStringStatus(
     c: Fmi2Component,
     _kind: Fmi2StatusKind,
     _value: *mut Fmi2String,

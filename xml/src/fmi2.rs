@@ -666,10 +666,10 @@ impl ModelDescription {
                         return Err(bad("parameter must be fixed or tunable"));
                     }
                 }
-                Some(Causality::Output) => {
-                    if matches!(v.initial, None | Some(Initial::Calculated)) && has_start {
-                        return Err(bad("start on a calculated output"));
-                    }
+                Some(Causality::Output)
+                    if matches!(v.initial, None | Some(Initial::Calculated)) && has_start =>
+                {
+                    return Err(bad("start on a calculated output"));
                 }
                 _ => {}
             }

@@ -1,0 +1,79 @@
+//! Cost of one fmi2DoStep of 0.02 s through the exported C functions, for both models
+//! (outputs read with fmi2GetReal as an importer would; filter inputs re-stamped each step so
+//! every channel is fused).
+
+use std::ffi::{c_void, CString};
+
+use auvnav_fmu::exports::*;
+use auvnav_fmu::ffi::Fmi2CallbackFunctions;
+use auvnav_fmu::instance::Model;
+use criterion::{criterion_group, criterion_main, Criterion};
+
+fn instance(guid: &str) -> *mut c_void {
+    // SAFETY: the FMI 2.0 calling sequence with valid arguments.
+    unsafe {
+        let name = CString::new("bench").unwrap();
+        let guid = CString::new(guid).unwrap();
+        let cb = Fmi2CallbackFunctions {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        };
+        let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) as i32, 0);
+        assert_eq!(fmi2EnterInitializationMode(c) as i32, 0);
+        assert_eq!(fmi2ExitInitializationMode(c) as i32, 0);
+        c
+    }
+}
+
+fn bench(cr: &mut Criterion) {
+    let h = 0.02;
+    let outs: Vec<u32> = (0..24).collect();
+    let mut vals = vec![0.0; outs.len()];
+
+    let m = instance(auvnav_fmu::mission::Mission::GUID);
+    let mut k = 0u64;
+    cr.bench_function("AuvNavMission fmi2DoStep 0.02 s", |b| {
+        b.iter(|| {
+            let s = unsafe { fmi2DoStep(m, k as f64 * h, h, 1) };
+            k += 1;
+            unsafe { fmi2GetReal(m, outs.as_ptr(), outs.len(), vals.as_mut_ptr()) };
+            s
+        })
+    });
+    unsafe { fmi2FreeInstance(m) };
+
+    let f = instance(auvnav_fmu::filter::Filter::GUID);
+    let md = auvnav_fmu::model_description::<auvnav_fmu::filter::Filter>();
+    let t_vrs: Vec<u32> = md
+        .model_variables
+        .variables
+        .iter()
+        .filter(|v| v.name.ends_with(".t") && v.name != "range[1].t" && v.name != "range[2].t")
+        .map(|v| v.value_reference)
+        .collect();
+    let mut stamps = vec![0.0; t_vrs.len()];
+    let mut k = 0u64;
+    cr.bench_function(
+        "AuvNavFilter fmi2DoStep 0.02 s (all but ranges fused)",
+        |b| {
+            b.iter(|| {
+                let t = k as f64 * h;
+                stamps.iter_mut().for_each(|s| *s = t + h);
+                unsafe { fmi2SetReal(f, t_vrs.as_ptr(), t_vrs.len(), stamps.as_ptr()) };
+                let s = unsafe { fmi2DoStep(f, t, h, 1) };
+                k += 1;
+                unsafe { fmi2GetReal(f, outs.as_ptr(), outs.len(), vals.as_mut_ptr()) };
+                s
+            })
+        },
+    );
+    unsafe { fmi2FreeInstance(f) };
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
