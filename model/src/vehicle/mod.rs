@@ -7,37 +7,89 @@
 //!   `#[serde(default, deny_unknown_fields)]`, defaults = MMT-300 of Table 3).
 //! - [`Vehicle::new`], [`Vehicle::mmt300`], [`Vehicle::thrust`], [`Vehicle::derivative`],
 //!   [`Vehicle::rk4_step`].
+//!
+//! Submodules, one equation group each: [`params`] (Table 3), [`inertia`] (12–15),
+//! [`coriolis`] (16), [`restoring`] (17), [`damping`] (18–22), [`kinematics`] (5),
+//! [`thrusters`] (8–11, Table 4). This file assembles eq. (6) and integrates it with RK4.
 
-use nalgebra::{Vector3, Vector6};
+pub mod coriolis;
+pub mod damping;
+pub mod inertia;
+pub mod kinematics;
+pub mod params;
+pub mod restoring;
+pub mod thrusters;
+
+#[cfg(test)]
+mod tests;
+
+use nalgebra::{Matrix6, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::state::State12;
-
-/// Physical parameters of the vehicle (Table 3, eqs. 15, 18–20) and of the water.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct VehicleParams {
-    /// Mass m, kg.
-    pub mass: f64,
-}
-
-impl Default for VehicleParams {
-    fn default() -> Self {
-        Self { mass: 150.0 }
-    }
-}
+use coriolis::{coriolis_times_nu, MassBlocks};
+use damping::DampingCoefficients;
+use kinematics::EulerTrig;
+pub use params::VehicleParams;
+use thrusters::Thrusters;
 
 /// The vehicle model with its constant matrices precomputed (M, M⁻¹, thruster geometry).
+///
+/// Serialises as its [`VehicleParams`] only and rebuilds the precomputed parts when
+/// deserialised, so a snapshot can never hold matrices inconsistent with its parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "VehicleParams", into = "VehicleParams")]
 pub struct Vehicle {
     /// The parameters this model was built from.
     pub params: VehicleParams,
+    /// Total inertia M = M_RB + M_A, eq. (3).
+    pub mass_matrix: Matrix6<f64>,
+    /// M⁻¹, precomputed for eq. (6).
+    pub mass_inverse: Matrix6<f64>,
+    blocks: MassBlocks,
+    /// Damping coefficients of eqs. (18)–(20) and the rotational additions.
+    pub damping: DampingCoefficients,
+    /// Thruster allocation and force curve, eqs. (8)–(11).
+    pub thrusters: Thrusters,
+    weight: f64,
+    buoyancy: f64,
+    r_g: Vector3<f64>,
+    r_b: Vector3<f64>,
+}
+
+impl From<VehicleParams> for Vehicle {
+    fn from(p: VehicleParams) -> Self {
+        Self::new(p)
+    }
+}
+
+impl From<Vehicle> for VehicleParams {
+    fn from(v: Vehicle) -> Self {
+        v.params
+    }
 }
 
 impl Vehicle {
-    /// Builds the model from parameters.
+    /// Builds the model from parameters. Call [`VehicleParams::validate`] first: invalid
+    /// parameters (e.g. a zero mass) give a singular M, replaced by a zero M⁻¹ so the model
+    /// stays finite but inert.
     pub fn new(params: VehicleParams) -> Self {
-        Self { params }
+        let mass_matrix = inertia::rigid_body_mass(&params) + inertia::added_mass(&params);
+        let mass_inverse = mass_matrix.try_inverse().unwrap_or_else(Matrix6::zeros);
+        let damping = DampingCoefficients::new(&params);
+        let thrusters = Thrusters::new(&params, damping.axial_drag(params.top_speed));
+        Self {
+            blocks: MassBlocks::new(&mass_matrix),
+            mass_matrix,
+            mass_inverse,
+            damping,
+            thrusters,
+            weight: params.weight(),
+            buoyancy: params.buoyancy_n(),
+            r_g: Vector3::from(params.r_g),
+            r_b: Vector3::from(params.r_b),
+            params,
+        }
     }
 
     /// The MMT-300 of Table 3.
@@ -47,29 +99,95 @@ impl Vehicle {
 
     /// Body-frame forces and moments τ = T(code)·u, eqs. (4), (8)–(11), for the six thruster
     /// codes in [-128, 128] (full load u = 1).
-    pub fn thrust(&self, _codes: &[f64; 6]) -> Vector6<f64> {
-        todo!("vehicle model owner")
+    pub fn thrust(&self, codes: &[f64; 6]) -> Vector6<f64> {
+        self.thrusters.tau(codes)
+    }
+
+    /// The current's effect as the eq. (3) disturbance J^T(η) f_e (body frame): with
+    /// ν_c = [R^T v_c; 0] and ν_r = ν − ν_c, J^T f_e := D(ν)ν − D(ν_r)ν_r, so eq. (6) with
+    /// this term equals Fossen's M ν̇ = τ − C(ν)ν − D(ν_r)ν_r − g(η). Only the damping sees the
+    /// relative velocity (the added-mass terms of a current are neglected: the current is
+    /// constant or slowly varying).
+    pub fn current_disturbance(&self, x: &State12, current_ned: &Vector3<f64>) -> Vector6<f64> {
+        let t = EulerTrig::new(x[3], x[4], x[5]);
+        let v1 = Vector3::new(x[6], x[7], x[8]);
+        let v2 = Vector3::new(x[9], x[10], x[11]);
+        let vc = kinematics::rotation(&t).transpose() * current_ned;
+        self.damping.damping(&v1, &v2) - self.damping.damping(&(v1 - vc), &v2)
     }
 
     /// ẋ of eq. (6) for state x = [η; ν], control forces τ (body) and the water current
-    /// (NED, m/s) acting on the hull.
+    /// (NED, m/s) acting on the hull:
+    /// η̇ = J(η)ν (eq. 5), ν̇ = M⁻¹(τ + J^T f_e − C(ν)ν − D(ν)ν − g(η)), where
+    /// D(ν)ν − J^T f_e = D(ν_r)ν_r (see [`Vehicle::current_disturbance`]).
+    #[inline]
     pub fn derivative(
         &self,
-        _x: &State12,
-        _tau: &Vector6<f64>,
-        _current_ned: &Vector3<f64>,
+        x: &State12,
+        tau: &Vector6<f64>,
+        current_ned: &Vector3<f64>,
     ) -> State12 {
-        todo!("vehicle model owner")
+        let t = EulerTrig::new(x[3], x[4], x[5]);
+        let rot = kinematics::rotation(&t);
+        let v1 = Vector3::new(x[6], x[7], x[8]);
+        let v2 = Vector3::new(x[9], x[10], x[11]);
+        // eq. (5)
+        let p_dot = rot * v1;
+        let a_dot = kinematics::euler_rate(&t) * v2;
+        // Relative velocity for the damping (current as J^T f_e, eq. 3).
+        let v1r = v1 - rot.transpose() * current_ned;
+        // eq. (16) as cross products, eq. (22), eq. (17)
+        let c = coriolis_times_nu(&self.blocks, &v1, &v2);
+        let d = self.damping.damping(&v1r, &v2);
+        let g = restoring::restoring(
+            self.weight,
+            self.buoyancy,
+            &self.r_g,
+            &self.r_b,
+            t.phi,
+            t.theta,
+        );
+        // eq. (6)
+        let nu_dot = self.mass_inverse * (tau - c - d - g);
+        State12::from_column_slice(&[
+            p_dot.x, p_dot.y, p_dot.z, a_dot.x, a_dot.y, a_dot.z, nu_dot[0], nu_dot[1], nu_dot[2],
+            nu_dot[3], nu_dot[4], nu_dot[5],
+        ])
     }
 
     /// One fixed-step RK4 step of eq. (6) over `dt` seconds with τ and current held.
+    /// The Euler angles are not wrapped (the caller wraps for display).
+    #[inline]
     pub fn rk4_step(
         &self,
-        _x: &State12,
-        _tau: &Vector6<f64>,
-        _current_ned: &Vector3<f64>,
-        _dt: f64,
+        x: &State12,
+        tau: &Vector6<f64>,
+        current_ned: &Vector3<f64>,
+        dt: f64,
     ) -> State12 {
-        todo!("vehicle model owner")
+        let k1 = self.derivative(x, tau, current_ned);
+        let k2 = self.derivative(&(x + k1 * (0.5 * dt)), tau, current_ned);
+        let k3 = self.derivative(&(x + k2 * (0.5 * dt)), tau, current_ned);
+        let k4 = self.derivative(&(x + k3 * dt), tau, current_ned);
+        x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
+    }
+
+    /// Kinetic energy ½νᵀMν, J (M includes the added mass).
+    pub fn kinetic_energy(&self, x: &State12) -> f64 {
+        let nu = Vector6::from_fn(|i, _| x[6 + i]);
+        0.5 * nu.dot(&(self.mass_matrix * nu))
+    }
+
+    /// Kinetic plus gravitational/buoyancy potential energy relative to a level vehicle, J.
+    pub fn mechanical_energy(&self, x: &State12) -> f64 {
+        self.kinetic_energy(x)
+            + restoring::potential_energy(
+                self.weight,
+                self.buoyancy,
+                &self.r_g,
+                &self.r_b,
+                x[2],
+                (x[3], x[4]),
+            )
     }
 }

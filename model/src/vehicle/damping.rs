@@ -1,0 +1,131 @@
+//! Hydrodynamic damping D(ν)ν, eqs. (18)–(22) with the ERRATA fixes, plus the rotational
+//! damping the paper lacks.
+//!
+//! The Munk moment of eq. (21), ν₁ × M_A^Tr ν₁, is *not* added here: the moment rows of
+//! C_A(ν)ν from eq. (16) are ν₁ × M_A^Tr ν₁ + ν₂ × M_A^Rot ν₂ for a diagonal M_A, so the
+//! term is already on the left side of eq. (3). Adding (21) in D again would count it twice
+//! (and, unlike C, it is not energy-conserving when doubled). [`munk_moment`] keeps (21) as
+//! a function so the tests can show that C_A contains it exactly once.
+
+use nalgebra::{Vector3, Vector6};
+
+use super::params::VehicleParams;
+
+/// The damping coefficients, precomputed from the parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DampingCoefficients {
+    /// Axial drag k_D = C_D·ρ/2·S_D, S_D = πr² (eqs. 18–20: 13.578 N·s²/m²).
+    pub k_axial: f64,
+    /// Cross-flow drag k_L = C_L·ρ/2·S_L, S_L = 2πrL (ERRATA eq. 19; eq. 20: 910.624).
+    pub k_lateral: f64,
+    /// Linear rotational damping [K_p, M_q, N_r] (project addition).
+    pub rot_linear: Vector3<f64>,
+    /// Quadratic rotational damping [K_pp, M_qq, N_rr] (project addition).
+    pub rot_quadratic: Vector3<f64>,
+    /// Stabilizer lift slope k_f (project addition, see [`VehicleParams::fin_lift_coefficient`]).
+    pub fin_lift: f64,
+    /// Body x of the stabilizers, m.
+    pub fin_x: f64,
+}
+
+impl DampingCoefficients {
+    /// Coefficients of eqs. (18)–(20) from the parameters.
+    pub fn new(p: &VehicleParams) -> Self {
+        let s_d = std::f64::consts::PI * p.radius * p.radius; // eq. (19)
+        let s_l = 2.0 * std::f64::consts::PI * p.radius * p.length; // eq. (19), ERRATA: 2πrL
+        Self {
+            k_axial: p.drag_coefficient * 0.5 * p.rho * s_d, // eq. (20)
+            k_lateral: p.lift_coefficient * 0.5 * p.rho * s_l, // eq. (20)
+            rot_linear: Vector3::from(p.rot_damping_linear),
+            rot_quadratic: Vector3::from(p.rot_damping_quadratic),
+            fin_lift: p.fin_lift_coefficient,
+            fin_x: p.fin_position_x,
+        }
+    }
+
+    /// D(ν_r)ν_r, eq. (22): signed quadratic drag [k_D u|u|, k_L v|v|, k_L w|w|] (eq. 20 with
+    /// the ERRATA sign fix), the rotational damping K_p p + K_pp p|p| etc., and the stabilizer
+    /// lift (both project additions, on the left side of eq. 3 like D). `v1` is the
+    /// velocity relative to the water, `v2` the angular rate.
+    #[inline]
+    pub fn damping(&self, v1: &Vector3<f64>, v2: &Vector3<f64>) -> Vector6<f64> {
+        let rl = &self.rot_linear;
+        let rq = &self.rot_quadratic;
+        // Stabilizers at r_f = [x_f, 0, 0]: cross-flow there is v + r·x_f, w − q·x_f; the
+        // (resisting) force is k_f|u|·(cross-flow), its moment r_f × f. Its power is
+        // −k_f|u|·|cross-flow|² ≤ 0, so it only dissipates.
+        let kf = self.fin_lift * v1.x.abs();
+        let fy = kf * (v1.y + v2.z * self.fin_x);
+        let fz = kf * (v1.z - v2.y * self.fin_x);
+        Vector6::new(
+            self.k_axial * v1.x * v1.x.abs(),
+            self.k_lateral * v1.y * v1.y.abs() + fy,
+            self.k_lateral * v1.z * v1.z.abs() + fz,
+            rl.x * v2.x + rq.x * v2.x * v2.x.abs(),
+            rl.y * v2.y + rq.y * v2.y * v2.y.abs() - self.fin_x * fz,
+            rl.z * v2.z + rq.z * v2.z * v2.z.abs() + self.fin_x * fy,
+        )
+    }
+
+    /// Axial drag force at surge speed `u`, N (eq. 20, signed).
+    pub fn axial_drag(&self, u: f64) -> f64 {
+        self.k_axial * u * u.abs()
+    }
+}
+
+/// The moment of eq. (21), M_DAMP = ν₁ × M_A^Tr ν₁ (the Munk moment). Already part of
+/// C_A(ν)ν, so the dynamics do not add it a second time; kept for tests and analysis.
+pub fn munk_moment(ma_tr_diag: &Vector3<f64>, v1: &Vector3<f64>) -> Vector3<f64> {
+    v1.cross(&ma_tr_diag.component_mul(v1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::coriolis::{coriolis_times_nu, MassBlocks};
+    use crate::vehicle::inertia::added_mass;
+
+    #[test]
+    fn coefficients_match_eq20_with_errata_area() {
+        let d = DampingCoefficients::new(&VehicleParams::default());
+        assert!((d.k_axial - 13.578).abs() < 5e-3, "{}", d.k_axial);
+        assert!((d.k_lateral - 910.624).abs() < 0.05, "{}", d.k_lateral);
+        let p = VehicleParams::default();
+        let s_l = 2.0 * std::f64::consts::PI * p.radius * p.length;
+        assert!((s_l - 2.8457).abs() < 1e-4);
+    }
+
+    #[test]
+    fn drag_opposes_motion_in_every_direction() {
+        let d = DampingCoefficients::new(&VehicleParams::default());
+        for s in [-1.0, 1.0] {
+            let v1 = Vector3::new(s * 1.2, s * 0.3, -s * 0.4);
+            let v2 = Vector3::new(s * 0.1, -s * 0.2, s * 0.3);
+            let f = d.damping(&v1, &v2);
+            let nu = Vector6::new(v1.x, v1.y, v1.z, v2.x, v2.y, v2.z);
+            for i in 0..6 {
+                assert!(f[i] * nu[i] > 0.0, "component {i} does not oppose motion");
+            }
+        }
+        assert!((d.axial_drag(-2.0) + 13.578 * 4.0).abs() < 0.02);
+    }
+
+    /// The Munk moment of eq. (21) is contained exactly once in C_A(ν)ν: for a purely
+    /// translating body, C_A(ν)ν's moment rows equal ν₁ × M_A^Tr ν₁.
+    #[test]
+    fn munk_moment_is_already_in_c_a() {
+        let ma = added_mass(&VehicleParams::default());
+        let v1 = Vector3::new(1.5, -0.2, 0.3);
+        let v2 = Vector3::new(0.05, -0.1, 0.2);
+        let ca = coriolis_times_nu(&MassBlocks::new(&ma), &v1, &v2);
+        let ma_tr = Vector3::new(ma[(0, 0)], ma[(1, 1)], ma[(2, 2)]);
+        let ma_rot = Vector3::new(ma[(3, 3)], ma[(4, 4)], ma[(5, 5)]);
+        let moment = Vector3::new(ca[3], ca[4], ca[5]);
+        let expected = munk_moment(&ma_tr, &v1) + v2.cross(&ma_rot.component_mul(&v2));
+        assert!((moment - expected).norm() < 1e-10);
+        assert!(
+            munk_moment(&ma_tr, &v1).norm() > 10.0,
+            "the test must exercise a real moment"
+        );
+    }
+}

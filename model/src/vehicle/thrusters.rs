@@ -1,0 +1,189 @@
+//! Thruster allocation T(code) (eqs. 8–10, Table 4) and the static characteristic F(code)
+//! (eq. 11) with the ERRATA choice: signed, zero at code 0, one scale for the whole curve.
+
+use nalgebra::{Matrix6, Vector3, Vector6};
+
+use super::params::VehicleParams;
+
+/// Largest magnitude of a thruster code (eq. 9: code ∈ [−128, 128]).
+pub const CODE_MAX: f64 = 128.0;
+
+/// Evaluates the polynomial Σ a_k·c^k (eq. 11) by Horner's rule.
+#[inline]
+pub fn polynomial(a: &[f64; 6], c: f64) -> f64 {
+    a.iter().rev().fold(0.0, |acc, k| acc * c + k)
+}
+
+/// The shape of F(code) the model uses (ERRATA eq. 11): sign(c)·(F(|c|) − F(0)) with the
+/// code clamped to [−128, 128] and NaN treated as 0. Unscaled (the paper's numbers);
+/// multiply by [`Thrusters::scale`] for newtons.
+#[inline]
+pub fn signed_shape(a: &[f64; 6], code: f64) -> f64 {
+    if code.is_nan() {
+        return 0.0;
+    }
+    let c = code.clamp(-CODE_MAX, CODE_MAX);
+    let v = polynomial(a, c.abs()) - a[0];
+    if c > 0.0 {
+        v
+    } else if c < 0.0 {
+        -v
+    } else {
+        0.0
+    }
+}
+
+/// Thruster geometry and force curve, precomputed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Thrusters {
+    /// Column i is t_i of eq. (8) for a unit force (1 N) of thruster i: [f̂_i; r_i × f̂_i].
+    pub unit: Matrix6<f64>,
+    /// Newtons per unit of the signed eq. (11) shape, chosen so full forward thrust (aft
+    /// thrusters 1–4 at +128) balances the eq. (20) axial drag at the top speed.
+    pub scale: f64,
+    /// Force of one thruster at code ±128, N.
+    pub max_force: f64,
+    poly: [f64; 6],
+}
+
+impl Thrusters {
+    /// Builds the allocation matrix and the thrust scale from the parameters.
+    pub fn new(p: &VehicleParams, axial_drag_at_top_speed: f64) -> Self {
+        let a = p.thruster_angle_deg.to_radians();
+        let (s, c) = a.sin_cos();
+        // eq. (10): force directions of thrusters 1–6 for F = 1.
+        let dirs = [
+            Vector3::new(c, 0.0, s),
+            Vector3::new(c, s, 0.0),
+            Vector3::new(c, 0.0, -s),
+            Vector3::new(c, -s, 0.0),
+            Vector3::new(0.0, 1.0, 0.0),
+            Vector3::new(0.0, 0.0, -1.0),
+        ];
+        let mut unit = Matrix6::zeros();
+        for (i, f) in dirs.iter().enumerate() {
+            let r = Vector3::from(p.thruster_positions[i]);
+            let m = r.cross(f); // eq. (8): t_i = [f_i; r_i × f_i]
+            unit.set_column(i, &Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z));
+        }
+        let shape_max = polynomial(&p.thrust_polynomial, CODE_MAX) - p.thrust_polynomial[0];
+        // Surge force of the four aft thrusters at +128 per unit scale.
+        let surge_per_scale: f64 = (0..4).map(|i| unit[(0, i)]).sum::<f64>() * shape_max;
+        let scale = axial_drag_at_top_speed / surge_per_scale;
+        Self {
+            unit,
+            scale,
+            max_force: scale * shape_max,
+            poly: p.thrust_polynomial,
+        }
+    }
+
+    /// Force of one thruster at `code`, N (signed, clamped, zero at 0 and for NaN).
+    #[inline]
+    pub fn force(&self, code: f64) -> f64 {
+        self.scale * signed_shape(&self.poly, code)
+    }
+
+    /// τ = T(code)·u with full load u = 1, eqs. (4), (9).
+    pub fn tau(&self, codes: &[f64; 6]) -> Vector6<f64> {
+        let f = Vector6::from_fn(|i, _| self.force(codes[i]));
+        self.unit * f
+    }
+
+    /// The code in [−128, 128] whose force is `force` N (saturating): the inverse of
+    /// [`Thrusters::force`], by bisection on the monotone curve. For controllers.
+    pub fn code_for_force(&self, force: f64) -> f64 {
+        if !force.is_finite() || force == 0.0 {
+            return 0.0;
+        }
+        let target = force.abs().min(self.max_force);
+        let (mut lo, mut hi) = (0.0, CODE_MAX);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if self.force(mid) < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        (0.5 * (lo + hi)).copysign(force)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::damping::DampingCoefficients;
+
+    fn thrusters() -> Thrusters {
+        let p = VehicleParams::default();
+        let d = DampingCoefficients::new(&p);
+        Thrusters::new(&p, d.axial_drag(p.top_speed))
+    }
+
+    #[test]
+    fn raw_polynomial_is_the_papers_curve() {
+        let a = VehicleParams::default().thrust_polynomial;
+        assert!((polynomial(&a, 0.0) - 0.1332).abs() < 1e-12);
+        assert!((polynomial(&a, 128.0) - 0.335).abs() < 1e-3);
+        assert!((polynomial(&a, -128.0) - 0.332).abs() < 1e-3);
+    }
+
+    #[test]
+    fn force_is_signed_odd_zero_at_zero_and_clamped() {
+        let t = thrusters();
+        assert_eq!(t.force(0.0), 0.0);
+        assert_eq!(t.force(f64::NAN), 0.0);
+        for c in [1.0, 17.0, 64.0, 128.0] {
+            assert!(t.force(c) > 0.0);
+            assert_eq!(t.force(-c), -t.force(c));
+        }
+        assert_eq!(t.force(500.0), t.force(128.0));
+        assert_eq!(t.force(-500.0), -t.force(128.0));
+        let mut prev = 0.0;
+        for c in 1..=128 {
+            let f = t.force(c as f64);
+            assert!(f > prev, "F must rise with the code (c = {c})");
+            prev = f;
+        }
+    }
+
+    /// The scale is whatever makes 4·cos 22°·F(128) equal to 13.578·2.0² N (eq. 20).
+    #[test]
+    fn scale_balances_axial_drag_at_top_speed() {
+        let t = thrusters();
+        let tau = t.tau(&[128.0, 128.0, 128.0, 128.0, 0.0, 0.0]);
+        let d = DampingCoefficients::new(&VehicleParams::default());
+        assert!((tau[0] - d.axial_drag(2.0)).abs() < 1e-9);
+        assert!((tau[0] - 54.31).abs() < 0.05, "X = {}", tau[0]);
+        // Pairs 1/3 and 2/4 cancel each other's side and vertical forces.
+        assert!(tau[1].abs() < 1e-12 && tau[2].abs() < 1e-12);
+    }
+
+    #[test]
+    fn allocation_columns_follow_eq10_and_table4() {
+        let t = thrusters();
+        let s = 22f64.to_radians().sin();
+        // Thruster 5 (bow, +y): sway force and a positive (starboard) yaw moment 1.33 m·F.
+        assert!((t.unit.column(4) - Vector6::new(0.0, 1.0, 0.0, -0.03, 0.0, 1.33)).norm() < 1e-12);
+        // Thruster 6 (vertical, −z): lift and a nose-up moment 0.882 m·F.
+        assert!((t.unit.column(5) - Vector6::new(0.0, 0.0, -1.0, 0.0, 0.882, 0.0)).norm() < 1e-12);
+        // Thruster 1's vertical component is +F sin 22° (down) at x = −1.33 m: nose up.
+        assert!((t.unit[(2, 0)] - s).abs() < 1e-12);
+        assert!(t.unit[(4, 0)] > 0.0);
+        // Roll is −0.03 × sway for every thruster: the roll axis is not controllable (5 DOF).
+        for i in 0..6 {
+            assert!((t.unit[(3, i)] + 0.03 * t.unit[(1, i)]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn code_for_force_inverts_force() {
+        let t = thrusters();
+        for c in [-128.0, -90.5, -3.0, 0.0, 2.0, 40.0, 127.0] {
+            let back = t.code_for_force(t.force(c));
+            assert!((back - c).abs() < 1e-6, "{c} -> {back}");
+        }
+        assert_eq!(t.code_for_force(1e9), t.code_for_force(t.max_force));
+    }
+}
