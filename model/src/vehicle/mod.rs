@@ -103,23 +103,36 @@ impl Vehicle {
         self.thrusters.tau(codes)
     }
 
-    /// The current's effect as the eq. (3) disturbance J^T(η) f_e (body frame): with
-    /// ν_c = [R^T v_c; 0] and ν_r = ν − ν_c, J^T f_e := D(ν)ν − D(ν_r)ν_r, so eq. (6) with
-    /// this term equals Fossen's M ν̇ = τ − C(ν)ν − D(ν_r)ν_r − g(η). Only the damping sees the
-    /// relative velocity (the added-mass terms of a current are neglected: the current is
-    /// constant or slowly varying).
+    /// The current's effect written as the eq. (3) disturbance J^T(η) f_e (body frame).
+    ///
+    /// The hull feels the water through the relative velocity ν_r = ν − ν_c with
+    /// ν_c = [R^T v_c; 0] (Fossen's model for a constant, irrotational current v_c in NED):
+    /// M ν̇_r + C(ν_r)ν_r + D(ν_r)ν_r + g(η) = τ, with ν̇_c = [ν_c1 × ν₂; 0] because v_c is
+    /// constant in NED. Rearranged into eq. (3):
+    ///
+    /// J^T f_e = M ν̇_c + C(ν)ν − C(ν_r)ν_r + D(ν)ν − D(ν_r)ν_r.
+    ///
+    /// The rigid-body parts cancel exactly (M_RB ν̇ + C_RB(ν)ν = M_RB ν̇_r + C_RB(ν_r)ν_r for
+    /// such a current), so only added mass (C_A, incl. the Munk moment) and damping see ν_r.
     pub fn current_disturbance(&self, x: &State12, current_ned: &Vector3<f64>) -> Vector6<f64> {
         let t = EulerTrig::new(x[3], x[4], x[5]);
         let v1 = Vector3::new(x[6], x[7], x[8]);
         let v2 = Vector3::new(x[9], x[10], x[11]);
         let vc = kinematics::rotation(&t).transpose() * current_ned;
-        self.damping.damping(&v1, &v2) - self.damping.damping(&(v1 - vc), &v2)
+        let vc_dot = vc.cross(&v2);
+        let nu_c_dot = Vector6::new(vc_dot.x, vc_dot.y, vc_dot.z, 0.0, 0.0, 0.0);
+        let v1r = v1 - vc;
+        self.mass_matrix * nu_c_dot + coriolis_times_nu(&self.blocks, &v1, &v2)
+            - coriolis_times_nu(&self.blocks, &v1r, &v2)
+            + self.damping.damping(&v1, &v2)
+            - self.damping.damping(&v1r, &v2)
     }
 
     /// ẋ of eq. (6) for state x = [η; ν], control forces τ (body) and the water current
     /// (NED, m/s) acting on the hull:
-    /// η̇ = J(η)ν (eq. 5), ν̇ = M⁻¹(τ + J^T f_e − C(ν)ν − D(ν)ν − g(η)), where
-    /// D(ν)ν − J^T f_e = D(ν_r)ν_r (see [`Vehicle::current_disturbance`]).
+    /// η̇ = J(η)ν (eq. 5), ν̇ = M⁻¹(τ + J^T f_e − C(ν)ν − D(ν)ν − g(η)), evaluated as
+    /// ν̇ = M⁻¹(τ − C(ν_r)ν_r − D(ν_r)ν_r − g(η)) + ν̇_c (see [`Vehicle::current_disturbance`]
+    /// for the identity). No allocation, one set of trig calls, C(ν)ν by cross products.
     #[inline]
     pub fn derivative(
         &self,
@@ -134,10 +147,12 @@ impl Vehicle {
         // eq. (5)
         let p_dot = rot * v1;
         let a_dot = kinematics::euler_rate(&t) * v2;
-        // Relative velocity for the damping (current as J^T f_e, eq. 3).
-        let v1r = v1 - rot.transpose() * current_ned;
+        // Relative velocity (the current as J^T f_e of eq. 3).
+        let vc = rot.transpose() * current_ned;
+        let v1r = v1 - vc;
+        let vc_dot = vc.cross(&v2);
         // eq. (16) as cross products, eq. (22), eq. (17)
-        let c = coriolis_times_nu(&self.blocks, &v1, &v2);
+        let c = coriolis_times_nu(&self.blocks, &v1r, &v2);
         let d = self.damping.damping(&v1r, &v2);
         let g = restoring::restoring(
             self.weight,
@@ -150,8 +165,18 @@ impl Vehicle {
         // eq. (6)
         let nu_dot = self.mass_inverse * (tau - c - d - g);
         State12::from_column_slice(&[
-            p_dot.x, p_dot.y, p_dot.z, a_dot.x, a_dot.y, a_dot.z, nu_dot[0], nu_dot[1], nu_dot[2],
-            nu_dot[3], nu_dot[4], nu_dot[5],
+            p_dot.x,
+            p_dot.y,
+            p_dot.z,
+            a_dot.x,
+            a_dot.y,
+            a_dot.z,
+            nu_dot[0] + vc_dot.x,
+            nu_dot[1] + vc_dot.y,
+            nu_dot[2] + vc_dot.z,
+            nu_dot[3],
+            nu_dot[4],
+            nu_dot[5],
         ])
     }
 

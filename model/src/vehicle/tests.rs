@@ -65,3 +65,175 @@ fn full_forward_thrust_settles_at_top_speed() {
         x[6]
     );
 }
+
+/// Table 3's r_b sign flipped (documented choice): a vehicle released pitched nose-up 0.3 rad
+/// and rolled 0.3 rad rights itself.
+#[test]
+fn pitched_and_rolled_vehicle_rights_itself() {
+    let v = Vehicle::mmt300();
+    let x = run(
+        &v,
+        state([0.0, 0.0, 10.0, 0.3, 0.3, 0.0], [0.0; 6]),
+        [0.0; 6],
+        Vector3::zeros(),
+        120.0,
+    );
+    assert!(
+        x[3].abs() < 0.01 && x[4].abs() < 0.01,
+        "phi = {}, theta = {}",
+        x[3],
+        x[4]
+    );
+    // With the paper's printed r_b = [0, 0, +0.07] the same vehicle capsizes.
+    let paper = Vehicle::new(VehicleParams {
+        r_b: [0.0, 0.0, 0.07],
+        ..Default::default()
+    });
+    let y = run(
+        &paper,
+        state([0.0, 0.0, 10.0, 0.0, 0.05, 0.0], [0.0; 6]),
+        [0.0; 6],
+        Vector3::zeros(),
+        30.0,
+    );
+    assert!(y[4].abs() > 0.5, "theta = {}", y[4]);
+}
+
+/// eq. (21) enters once (through C_A): a level vehicle translating with u and w but not
+/// rotating gets exactly the pitch acceleration (Z_ẇ − X_u̇)… = −(ν₁ × M_A^Tr ν₁)_y / M₅₅
+/// (plus the stabilizer moment, which is switched off here).
+#[test]
+fn munk_moment_counted_once_in_the_dynamics() {
+    let p = VehicleParams {
+        fin_lift_coefficient: 0.0,
+        ..Default::default()
+    };
+    let v = Vehicle::new(p.clone());
+    let (u, w) = (1.5, 0.2);
+    let xd = v.derivative(
+        &state([0.0; 6], [u, 0.0, w, 0.0, 0.0, 0.0]),
+        &Vector6::zeros(),
+        &Vector3::zeros(),
+    );
+    let ma = inertia::added_mass(&p);
+    let munk = damping::munk_moment(
+        &Vector3::new(ma[(0, 0)], ma[(1, 1)], ma[(2, 2)]),
+        &Vector3::new(u, 0.0, w),
+    );
+    let expected = -munk.y / v.mass_matrix[(4, 4)];
+    assert!(munk.y.abs() > 10.0);
+    assert!(
+        (xd[10] - expected).abs() < 1e-12,
+        "q_dot = {} expected {}",
+        xd[10],
+        expected
+    );
+}
+
+/// A vehicle at rest in a current ends up drifting with it (ν_r → 0).
+#[test]
+fn current_carries_the_vehicle() {
+    let v = Vehicle::mmt300();
+    let c = Vector3::new(0.2, -0.1, 0.0);
+    let x0 = state([0.0, 0.0, 10.0, 0.0, 0.0, 0.7], [0.0; 6]);
+    let dist = v.current_disturbance(&x0, &c);
+    assert!(dist.norm() > 0.0);
+    let x = run(&v, x0, [0.0; 6], c, 1200.0);
+    let vel_ned = kinematics::rotation(&kinematics::EulerTrig::new(x[3], x[4], x[5]))
+        * Vector3::new(x[6], x[7], x[8]);
+    assert!((vel_ned - c).norm() < 0.02, "vel = {vel_ned}");
+}
+
+/// The derivative with a current equals eq. (6) with no current and the documented
+/// disturbance J^T f_e added to τ.
+#[test]
+fn current_is_the_documented_disturbance() {
+    let v = Vehicle::mmt300();
+    let x = state(
+        [1.0, 2.0, 12.0, 0.1, -0.2, 0.8],
+        [1.2, 0.1, -0.05, 0.03, 0.02, -0.1],
+    );
+    let c = Vector3::new(0.25, -0.15, 0.02);
+    let tau = v.thrust(&[60.0, 40.0, 60.0, 80.0, 10.0, -20.0]);
+    let with_current = v.derivative(&x, &tau, &c);
+    let as_disturbance = v.derivative(
+        &x,
+        &(tau + v.current_disturbance(&x, &c)),
+        &Vector3::zeros(),
+    );
+    assert!((with_current - as_disturbance).norm() < 1e-12);
+    assert!((with_current - v.derivative(&x, &tau, &Vector3::zeros())).norm() > 1e-3);
+}
+
+#[test]
+fn serde_round_trip_rebuilds_the_model() {
+    let v = Vehicle::new(VehicleParams {
+        mass: 160.0,
+        ..Default::default()
+    });
+    let text = toml::to_string(&v).unwrap();
+    let back: Vehicle = toml::from_str(&text).unwrap();
+    assert_eq!(back, v);
+}
+
+fn finite_state() -> impl Strategy<Value = State12> {
+    proptest::collection::vec(-1e3f64..1e3, 12).prop_map(|v| State12::from_column_slice(&v))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// With r_g = r_b (no restoring moment), no thrust and no current, ½νᵀMν never grows:
+    /// C does no work and every damping term dissipates.
+    #[test]
+    fn kinetic_energy_never_grows(nu in proptest::array::uniform6(-1.5f64..1.5)) {
+        let v = Vehicle::new(VehicleParams { r_b: [0.0; 3], ..Default::default() });
+        let mut x = state([0.0; 6], nu);
+        let mut e = v.kinetic_energy(&x);
+        for _ in 0..300 {
+            x = v.rk4_step(&x, &Vector6::zeros(), &Vector3::zeros(), DT);
+            let e1 = v.kinetic_energy(&x);
+            prop_assert!(e1 <= e * (1.0 + 1e-12) + 1e-12, "{} -> {}", e, e1);
+            e = e1;
+        }
+    }
+
+    /// The default vehicle (CB above CG): kinetic + potential energy never grows, so the
+    /// kinetic energy never exceeds its start from a level attitude.
+    #[test]
+    fn mechanical_energy_never_grows(nu in proptest::array::uniform6(-1.5f64..1.5)) {
+        let v = Vehicle::mmt300();
+        let mut x = state([0.0; 6], nu);
+        let k0 = v.kinetic_energy(&x);
+        let mut e = v.mechanical_energy(&x);
+        for _ in 0..300 {
+            x = v.rk4_step(&x, &Vector6::zeros(), &Vector3::zeros(), DT);
+            let e1 = v.mechanical_energy(&x);
+            prop_assert!(e1 <= e + 1e-9 * (1.0 + e.abs()), "{} -> {}", e, e1);
+            prop_assert!(v.kinetic_energy(&x) <= k0 + 1e-9 * (1.0 + k0));
+            e = e1;
+        }
+    }
+
+    #[test]
+    fn derivative_is_finite_for_finite_input(
+        x in finite_state(),
+        codes in proptest::array::uniform6(-1e4f64..1e4),
+        cur in proptest::array::uniform3(-5.0f64..5.0),
+    ) {
+        let v = Vehicle::mmt300();
+        let tau = v.thrust(&codes);
+        let d = v.derivative(&x, &tau, &Vector3::from(cur));
+        prop_assert!(d.iter().all(|c| c.is_finite()), "{d}");
+        let d = v.derivative(&x, &tau, &Vector3::from(cur));
+        prop_assert!(d.iter().all(|c| c.is_finite()));
+    }
+
+    #[test]
+    fn thrust_is_finite_and_bounded(codes in proptest::array::uniform6(-1e6f64..1e6)) {
+        let v = Vehicle::mmt300();
+        let tau = v.thrust(&codes);
+        prop_assert!(tau.iter().all(|c| c.is_finite()));
+        prop_assert!(tau.norm() <= 6.0 * 2.0 * v.thrusters.max_force);
+    }
+}
