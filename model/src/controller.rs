@@ -12,7 +12,8 @@
 //! - yaw N: aft 2 against aft 4 plus the bow tunnel thruster 5, mixed so the sway forces cancel;
 //! - heave Z and pitch M: aft 1 against aft 3 plus the vertical thruster 6.
 //!
-//! Heading, depth and pitch have priority over surge when the thrusters saturate. Forces are
+//! Pitch and yaw have priority over surge, and surge over heave and sway, when the
+//! thrusters saturate. Forces are
 //! turned into codes through the inverse of the (signed, scaled) eq. (11) curve.
 
 use nalgebra::{Matrix5, SMatrix, Vector3, Vector5};
@@ -45,6 +46,9 @@ pub struct ControllerConfig {
     pub depth_kd: f64,
     /// Depth loop: integral gain, N/(m·s) (trims out buoyancy errors).
     pub depth_ki: f64,
+    /// Bound on the depth loop's heave force, N: large depth changes are made mostly by
+    /// pitching while moving, leaving thrust for heading and surge.
+    pub max_heave_force: f64,
     /// Pitch set-point per metre of depth error, rad/m (nose down to dive while moving).
     pub pitch_per_depth_error: f64,
     /// Largest pitch set-point magnitude, rad.
@@ -75,6 +79,7 @@ impl Default for ControllerConfig {
             depth_kp: 20.0,
             depth_kd: 150.0,
             depth_ki: 0.5,
+            max_heave_force: 15.0,
             pitch_per_depth_error: 0.05,
             max_pitch: 0.15,
             pitch_kp: 150.0,
@@ -98,6 +103,7 @@ impl ControllerConfig {
             ("depth_kp", self.depth_kp),
             ("depth_kd", self.depth_kd),
             ("depth_ki", self.depth_ki),
+            ("max_heave_force", self.max_heave_force),
             ("pitch_per_depth_error", self.pitch_per_depth_error),
             ("pitch_kp", self.pitch_kp),
             ("pitch_kd", self.pitch_kd),
@@ -186,6 +192,20 @@ impl From<WaypointController> for ControllerSnapshot {
     }
 }
 
+/// Largest α ∈ [0, 1] with |base_i + α·add_i| ≤ fmax for every thruster.
+fn fit(base: &nalgebra::Vector6<f64>, add: &nalgebra::Vector6<f64>, fmax: f64) -> f64 {
+    let mut alpha: f64 = 1.0;
+    for i in 0..6 {
+        let s = add[i];
+        if s > 1e-12 {
+            alpha = alpha.min((fmax - base[i]) / s);
+        } else if s < -1e-12 {
+            alpha = alpha.min((-fmax - base[i]) / s);
+        }
+    }
+    alpha.clamp(0.0, 1.0)
+}
+
 fn wrap_pi(a: f64) -> f64 {
     let t = (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU);
     t - std::f64::consts::PI
@@ -268,38 +288,35 @@ impl WaypointController {
 
         // Depth: heave force PID on the NED depth, plus a nose-down pitch set-point.
         let z_dot = -theta.sin() * x[6] + theta.cos() * (x[3].sin() * x[7] + x[3].cos() * x[8]);
-        let fz = cfg.depth_kp * ez - cfg.depth_kd * z_dot + self.state.depth_integral;
+        let fz = (cfg.depth_kp * ez - cfg.depth_kd * z_dot + self.state.depth_integral)
+            .clamp(-cfg.max_heave_force, cfg.max_heave_force);
         let theta_d = -(cfg.pitch_per_depth_error * ez).clamp(-cfg.max_pitch, cfg.max_pitch);
         let m = cfg.pitch_kp * (theta_d - theta) - cfg.pitch_kd * q;
 
-        // Allocation with priority: attitude/depth/sway first, surge gets what is left.
+        // Allocation with priority, each stage getting what the previous ones left:
+        // pitch and yaw moments, then surge, then heave and sway.
         let fmax = self.thrusters.max_force;
-        let mut f_att = self.alloc * Vector5::new(0.0, fy, fz, m, n);
-        let att_peak = f_att.amax();
+        let mut f = self.alloc * Vector5::new(0.0, 0.0, 0.0, m, n);
+        let att_peak = f.amax();
         let att_saturated = att_peak > fmax;
         if att_saturated {
-            f_att *= fmax / att_peak;
+            f *= fmax / att_peak;
         }
         let f_surge = self.alloc * Vector5::new(fx, 0.0, 0.0, 0.0, 0.0);
-        let mut alpha: f64 = 1.0;
-        for i in 0..6 {
-            let s = f_surge[i];
-            if s > 1e-12 {
-                alpha = alpha.min((fmax - f_att[i]) / s);
-            } else if s < -1e-12 {
-                alpha = alpha.min((-fmax - f_att[i]) / s);
-            }
-        }
-        let alpha = alpha.clamp(0.0, 1.0);
-        let f = f_att + f_surge * alpha;
+        let alpha = fit(&f, &f_surge, fmax);
+        f += f_surge * alpha;
+        let f_lin = self.alloc * Vector5::new(0.0, fy, fz, 0.0, 0.0);
+        let beta = fit(&f, &f_lin, fmax);
+        f += f_lin * beta;
+        let saturated = att_saturated || alpha < 1.0 || beta < 1.0;
 
         // Integrators (conditional: frozen while saturated, and bounded).
         let lim = cfg.integral_limit;
-        if !att_saturated {
+        if !saturated {
             self.state.depth_integral =
                 (self.state.depth_integral + cfg.depth_ki * ez * dt).clamp(-lim, lim);
         }
-        if station_active && !att_saturated && alpha >= 1.0 {
+        if station_active && !saturated {
             for (k, e) in [bx, by].iter().enumerate() {
                 self.state.station_integral[k] =
                     (self.state.station_integral[k] + cfg.station_ki * e * dt).clamp(-lim, lim);
@@ -357,7 +374,7 @@ mod tests {
             x.transpose()
         );
         let t = arrived.expect("never came within 2 m of the target");
-        assert!(t < 200.0, "arrived only at {t} s");
+        assert!(t < 150.0, "arrived only at {t} s");
         assert!(
             worst < 3.0,
             "drifted {worst} m from the target after arriving"

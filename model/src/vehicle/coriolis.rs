@@ -17,15 +17,20 @@ pub struct MassBlocks {
     pub m21: Matrix3<f64>,
     /// M₂₂ (rotation–rotation).
     pub m22: Matrix3<f64>,
+    /// False when M₁₂ = M₂₁ = 0 (r_g = 0, Table 3), so the hot path skips two products.
+    pub coupled: bool,
 }
 
 impl MassBlocks {
     /// Splits M into its blocks.
     pub fn new(m: &Matrix6<f64>) -> Self {
+        let m12 = m.fixed_view::<3, 3>(0, 3).into_owned();
+        let m21 = m.fixed_view::<3, 3>(3, 0).into_owned();
         Self {
             m11: m.fixed_view::<3, 3>(0, 0).into_owned(),
-            m12: m.fixed_view::<3, 3>(0, 3).into_owned(),
-            m21: m.fixed_view::<3, 3>(3, 0).into_owned(),
+            coupled: m12.iter().chain(m21.iter()).any(|x| *x != 0.0),
+            m12,
+            m21,
             m22: m.fixed_view::<3, 3>(3, 3).into_owned(),
         }
     }
@@ -33,7 +38,11 @@ impl MassBlocks {
     /// The momenta a₁ = M₁₁ν₁ + M₁₂ν₂ and a₂ = M₂₁ν₁ + M₂₂ν₂ that eq. (16) is built from.
     #[inline]
     fn momenta(&self, v1: &Vector3<f64>, v2: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
-        (self.m11 * v1 + self.m12 * v2, self.m21 * v1 + self.m22 * v2)
+        if self.coupled {
+            (self.m11 * v1 + self.m12 * v2, self.m21 * v1 + self.m22 * v2)
+        } else {
+            (self.m11 * v1, self.m22 * v2)
+        }
     }
 }
 

@@ -60,8 +60,9 @@ pub fn euler_rate(t: &EulerTrig) -> Matrix3<f64> {
     } else {
         ct
     };
-    let tt = st / ct;
-    Matrix3::new(1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf / ct, cf / ct)
+    let ict = 1.0 / ct;
+    let tt = st * ict;
+    Matrix3::new(1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf * ict, cf * ict)
 }
 
 /// η̇ = J(η)ν of eq. (5), split into position and attitude rates.

@@ -188,8 +188,9 @@ impl VehicleParams {
             return bad("thrust_polynomial", "coefficients must be finite");
         }
         let f = |c: f64| crate::vehicle::thrusters::polynomial(&self.thrust_polynomial, c);
-        if !(f(128.0) - f(0.0) > 0.0) {
-            return bad("thrust_polynomial", "F(128) − F(0) must be > 0");
+        // The force must rise with the code (checked at every 1/4 code) so it can be inverted.
+        if (1..=512).any(|k| f(k as f64 * 0.25) <= f((k - 1) as f64 * 0.25)) {
+            return bad("thrust_polynomial", "F(code) must increase on [0, 128]");
         }
         Ok(())
     }

@@ -56,7 +56,6 @@ fn full_forward_thrust_settles_at_top_speed() {
         10.0,
     );
     let u = later[6];
-    eprintln!("u = {u}, x = {later}");
     assert!((u - 2.0).abs() <= 0.05 * 2.0, "u = {u}");
     assert!(
         (later[6] - x[6]).abs() < 1e-3,

@@ -44,6 +44,18 @@ pub struct Thrusters {
     /// Force of one thruster at code ±128, N.
     pub max_force: f64,
     poly: [f64; 6],
+    /// Unscaled shape at the integer codes 0..=128, for inverting the curve quickly.
+    table: ShapeTable,
+}
+
+/// F(code) − F(0) at codes 0, 1, …, 128 (a fixed array: no allocation, cheap to clone).
+#[derive(Debug, Clone, PartialEq)]
+struct ShapeTable([f64; 129]);
+
+impl Default for ShapeTable {
+    fn default() -> Self {
+        Self([0.0; 129])
+    }
 }
 
 impl Thrusters {
@@ -70,11 +82,15 @@ impl Thrusters {
         // Surge force of the four aft thrusters at +128 per unit scale.
         let surge_per_scale: f64 = (0..4).map(|i| unit[(0, i)]).sum::<f64>() * shape_max;
         let scale = axial_drag_at_top_speed / surge_per_scale;
+        let table = ShapeTable(std::array::from_fn(|c| {
+            signed_shape(&p.thrust_polynomial, c as f64)
+        }));
         Self {
             unit,
             scale,
             max_force: scale * shape_max,
             poly: p.thrust_polynomial,
+            table,
         }
     }
 
@@ -91,23 +107,39 @@ impl Thrusters {
     }
 
     /// The code in [−128, 128] whose force is `force` N (saturating): the inverse of
-    /// [`Thrusters::force`], by bisection on the monotone curve. For controllers.
+    /// [`Thrusters::force`] on the monotone curve, for controllers. A table lookup of the
+    /// integer codes, linear interpolation, then four Newton steps on eq. (11).
     pub fn code_for_force(&self, force: f64) -> f64 {
-        if !force.is_finite() || force == 0.0 {
+        if !force.is_finite() || force == 0.0 || self.scale <= 0.0 {
             return 0.0;
         }
-        let target = force.abs().min(self.max_force);
-        let (mut lo, mut hi) = (0.0, CODE_MAX);
-        for _ in 0..40 {
-            let mid = 0.5 * (lo + hi);
-            if self.force(mid) < target {
-                lo = mid;
+        let target = (force.abs() / self.scale).min(self.table.0[128]);
+        let t = &self.table.0;
+        // First integer code whose shape reaches the target (monotone table).
+        let hi = t.partition_point(|&v| v < target).clamp(1, 128);
+        let lo = hi - 1;
+        let span = t[hi] - t[lo];
+        let mut c = lo as f64
+            + if span > 0.0 {
+                (target - t[lo]) / span
             } else {
-                hi = mid;
+                0.0
+            };
+        for _ in 0..4 {
+            let slope = derivative(&self.poly, c);
+            if slope > 0.0 {
+                c = (c - (polynomial(&self.poly, c) - self.poly[0] - target) / slope)
+                    .clamp(lo as f64, hi as f64);
             }
         }
-        (0.5 * (lo + hi)).copysign(force)
+        c.copysign(force)
     }
+}
+
+/// dF/dcode of eq. (11).
+#[inline]
+fn derivative(a: &[f64; 6], c: f64) -> f64 {
+    (1..6).rev().fold(0.0, |acc, k| acc * c + k as f64 * a[k])
 }
 
 #[cfg(test)]
@@ -180,9 +212,16 @@ mod tests {
     #[test]
     fn code_for_force_inverts_force() {
         let t = thrusters();
-        for c in [-128.0, -90.5, -3.0, 0.0, 2.0, 40.0, 127.0] {
+        for c in [
+            -128.0, -90.5, -3.0, -0.25, 0.0, 0.01, 2.0, 40.0, 64.5, 127.0, 127.9,
+        ] {
             let back = t.code_for_force(t.force(c));
-            assert!((back - c).abs() < 1e-6, "{c} -> {back}");
+            assert!((back - c).abs() < 1e-9, "{c} -> {back}");
+        }
+        for k in 0..=2560 {
+            let c = k as f64 * 0.05;
+            let back = t.code_for_force(t.force(c));
+            assert!((back - c).abs() < 1e-9, "{c} -> {back}");
         }
         assert_eq!(t.code_for_force(1e9), t.code_for_force(t.max_force));
     }
