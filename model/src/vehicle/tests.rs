@@ -236,3 +236,31 @@ proptest! {
         prop_assert!(tau.norm() <= 6.0 * 2.0 * v.thrusters.max_force);
     }
 }
+
+/// Why the stabilizer lift exists: the paper's finless hull is statically unstable in pitch
+/// at speed (Munk moment ≈ 194·u·w N·m against ≈ 103 N·m/rad of restoring moment), so under
+/// full forward thrust it pitches away instead of settling.
+#[test]
+fn finless_hull_does_not_settle_at_full_thrust() {
+    let v = Vehicle::new(VehicleParams {
+        fin_lift_coefficient: 0.0,
+        ..Default::default()
+    });
+    let x = run(
+        &v,
+        State12::zeros(),
+        [128.0, 128.0, 128.0, 128.0, 0.0, 0.0],
+        Vector3::zeros(),
+        130.0,
+    );
+    assert!(x[4].abs() > 0.1, "theta = {}", x[4]);
+    let finned = Vehicle::mmt300();
+    let y = run(
+        &finned,
+        State12::zeros(),
+        [128.0, 128.0, 128.0, 128.0, 0.0, 0.0],
+        Vector3::zeros(),
+        130.0,
+    );
+    assert!(y[4].abs() < 0.02, "theta = {}", y[4]);
+}
