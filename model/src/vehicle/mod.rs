@@ -47,6 +47,8 @@ pub struct Vehicle {
     /// M⁻¹, precomputed for eq. (6).
     pub mass_inverse: Matrix6<f64>,
     blocks: MassBlocks,
+    /// diag(M⁻¹) when M is diagonal (r_g = 0, the MMT-300), so eq. (6) needs 6 products, not 36.
+    inverse_diagonal: Option<Vector6<f64>>,
     /// Damping coefficients of eqs. (18)–(20) and the rotational additions.
     pub damping: DampingCoefficients,
     /// Thruster allocation and force curve, eqs. (8)–(11).
@@ -78,8 +80,11 @@ impl Vehicle {
         let mass_inverse = mass_matrix.try_inverse().unwrap_or_else(Matrix6::zeros);
         let damping = DampingCoefficients::new(&params);
         let thrusters = Thrusters::new(&params, damping.axial_drag(params.top_speed));
+        let off_diagonal = (0..6).any(|i| (0..6).any(|j| i != j && mass_inverse[(i, j)] != 0.0));
+        let inverse_diagonal = (!off_diagonal).then(|| mass_inverse.diagonal());
         Self {
             blocks: MassBlocks::new(&mass_matrix),
+            inverse_diagonal,
             mass_matrix,
             mass_inverse,
             damping,
@@ -163,7 +168,11 @@ impl Vehicle {
             t.theta,
         );
         // eq. (6)
-        let nu_dot = self.mass_inverse * (tau - c - d - g);
+        let rhs = tau - c - d - g;
+        let nu_dot = match &self.inverse_diagonal {
+            Some(diag) => diag.component_mul(&rhs),
+            None => self.mass_inverse * rhs,
+        };
         State12::from_column_slice(&[
             p_dot.x,
             p_dot.y,

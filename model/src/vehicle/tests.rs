@@ -264,3 +264,37 @@ fn finless_hull_does_not_settle_at_full_thrust() {
     );
     assert!(y[4].abs() < 0.02, "theta = {}", y[4]);
 }
+
+/// The diagonal fast path and the general M⁻¹ path agree (an offset CG makes M non-diagonal).
+#[test]
+fn offset_cg_uses_the_full_inverse_consistently() {
+    let v = Vehicle::new(VehicleParams {
+        r_g: [0.02, 0.0, 0.01],
+        ..Default::default()
+    });
+    let x = state(
+        [0.0, 0.0, 5.0, 0.1, -0.1, 0.3],
+        [1.0, 0.1, 0.05, 0.02, -0.01, 0.03],
+    );
+    let tau = v.thrust(&[50.0, 40.0, 30.0, 60.0, 5.0, -5.0]);
+    let d = v.derivative(&x, &tau, &Vector3::new(0.1, 0.0, 0.0));
+    // M ν̇ must equal the right-hand side of eq. (6) computed independently with the 6×6 C.
+    let nu = Vector6::from_fn(|i, _| x[6 + i]);
+    let nu_dot = Vector6::from_fn(|i, _| d[6 + i]);
+    let lhs = v.mass_matrix * nu_dot;
+    let rhs = tau + v.current_disturbance(&x, &Vector3::new(0.1, 0.0, 0.0))
+        - coriolis::coriolis_matrix(&v.mass_matrix, &nu) * nu
+        - v.damping.damping(
+            &Vector3::new(nu[0], nu[1], nu[2]),
+            &Vector3::new(nu[3], nu[4], nu[5]),
+        )
+        - restoring::restoring(
+            v.params.weight(),
+            v.params.buoyancy_n(),
+            &Vector3::from(v.params.r_g),
+            &Vector3::from(v.params.r_b),
+            x[3].sin_cos(),
+            x[4].sin_cos(),
+        );
+    assert!((lhs - rhs).norm() < 1e-9, "{}", (lhs - rhs).norm());
+}
