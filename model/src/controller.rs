@@ -452,3 +452,28 @@ mod tests {
         assert_eq!(c.codes(&x, &Vector3::new(10.0, 0.0, 5.0), 0.1), [0.0; 6]);
     }
 }
+
+#[cfg(test)]
+mod proptests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+        /// Any finite state and target gives finite codes inside [−128, 128].
+        #[test]
+        fn codes_are_finite_and_in_range(
+            x in proptest::collection::vec(-1e4f64..1e4, 12),
+            target in proptest::array::uniform3(-1e4f64..1e4),
+            dt in 0.0f64..1.0,
+        ) {
+            let mut c = WaypointController::new(ControllerConfig::default());
+            let x = State12::from_column_slice(&x);
+            for _ in 0..3 {
+                let codes = c.codes(&x, &Vector3::from(target), dt);
+                prop_assert!(codes.iter().all(|k| k.is_finite() && k.abs() <= 128.0), "{codes:?}");
+            }
+        }
+    }
+}

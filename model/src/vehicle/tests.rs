@@ -176,7 +176,7 @@ fn serde_round_trip_rebuilds_the_model() {
 }
 
 fn finite_state() -> impl Strategy<Value = State12> {
-    proptest::collection::vec(-1e3f64..1e3, 12).prop_map(|v| State12::from_column_slice(&v))
+    proptest::collection::vec(-1e6f64..1e6, 12).prop_map(|v| State12::from_column_slice(&v))
 }
 
 proptest! {
