@@ -72,8 +72,17 @@ impl EstimateVrs {
         }
     }
 
-    /// Writes an estimate.
-    pub fn write(&self, v: &mut Values, e: &Estimate) {
+    /// Writes an estimate; a non-finite one is refused (outputs are never NaN) and nothing
+    /// is written.
+    pub fn write(&self, v: &mut Values, e: &Estimate) -> Result<(), String> {
+        if !e
+            .state
+            .iter()
+            .chain(e.covariance.diagonal().iter())
+            .all(|x| x.is_finite())
+        {
+            return Err(format!("navigator estimate at t = {} s is not finite", e.t));
+        }
         v.put12(self.est, &e.state);
         for i in 0..12 {
             // Never NaN: a (numerically) negative variance reads as 0.
@@ -81,6 +90,7 @@ impl EstimateVrs {
         }
         v.ints[self.accepted as usize] = e.health.accepted.min(i32::MAX as u64) as i32;
         v.ints[self.rejected as usize] = e.health.rejected.min(i32::MAX as u64) as i32;
+        Ok(())
     }
 }
 

@@ -104,7 +104,7 @@ impl Model for Filter {
                 f.last[ch] = t;
             }
         }
-        vrs.est.write(v, f.nav.estimate());
+        vrs.est.write(v, f.nav.estimate())?;
         Ok(f)
     }
 
@@ -138,7 +138,6 @@ impl Model for Filter {
             let _ = self.nav.push(m);
         }
         self.nav.predict_to(t_end).map_err(|e| e.to_string())?;
-        self.vrs.est.write(v, self.nav.estimate());
-        Ok(())
+        self.vrs.est.write(v, self.nav.estimate())
     }
 }

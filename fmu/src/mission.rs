@@ -241,13 +241,19 @@ impl Mission {
         }
     }
 
-    fn write_truth(&self, v: &mut Values) {
+    fn write_truth(&self, v: &mut Values) -> Result<(), String> {
         let tr = self.sim.truth();
+        if !tr.vehicle.iter().all(|x| x.is_finite()) {
+            return Err(format!(
+                "simulated vehicle state at t = {} s is not finite",
+                tr.t
+            ));
+        }
         v.put12(vr::TRUTH, &tr.vehicle);
         for (b, p) in tr.buoys.iter().take(NB).enumerate() {
             v.put3(vr::TRUTH_BUOY + 3 * b as u32, p);
         }
-        self.vrs.est.write(v, self.nav.estimate());
+        self.vrs.est.write(v, self.nav.estimate())
     }
 }
 
@@ -304,7 +310,7 @@ impl Model for Mission {
         };
         m.apply_inputs(v);
         m.vrs.ch.clear(v);
-        m.write_truth(v);
+        m.write_truth(v)?;
         Ok(m)
     }
 
@@ -317,8 +323,11 @@ impl Model for Mission {
         channels::sort(&mut buf);
         let use_ranges = v.b(vr::USE_RANGES);
         for m in &buf {
-            // Every sample is published, fused or not; rejections are counted by the navigator.
-            self.vrs.ch.write(v, m, self.t0)?;
+            // Every finite sample is published, fused or not; the navigator counts rejections
+            // (a non-finite one is never published: outputs are never NaN).
+            if m.kind.is_finite() {
+                self.vrs.ch.write(v, m, self.t0)?;
+            }
             if !use_ranges && matches!(m.kind, auvnav_model::MeasurementKind::SlantRange { .. }) {
                 continue;
             }
@@ -326,7 +335,6 @@ impl Model for Mission {
         }
         self.buf = buf;
         self.nav.predict_to(until).map_err(|e| e.to_string())?;
-        self.write_truth(v);
-        Ok(())
+        self.write_truth(v)
     }
 }

@@ -5,8 +5,10 @@ import pytest
 
 from test_fmu_util import MISSION, FILTER, STATE, slave, init, vrs
 
-H = 0.02
-STEPS = 3000  # 60 s
+# A step shorter than every sensor's sample period, so each step carries at most one sample per
+# channel (the filter sees only the latest value of a channel per step).
+H = 0.005
+STEPS = 4000  # 20 s
 
 
 @pytest.mark.parametrize("mode", ["tight", "paper"])
@@ -25,7 +27,6 @@ def test_filter_fmu_reproduces_mission_estimates(mode):
     est = [f"est.{s}" for s in STATE] + [f"est.sigma.{s}" for s in STATE]
     m_out, f_out = [mv[n] for n in reals], [fv[n] for n in reals]
     mb_out, fb_out = [mv[n] for n in bools], [fv[n] for n in bools]
-    fused = 0
     for k in range(STEPS):
         t = k * H
         m.doStep(t, H)
