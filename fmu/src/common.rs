@@ -4,6 +4,7 @@ use std::path::Path;
 
 use auvnav_model::nav::{Estimate, FilterMode};
 use auvnav_model::scenario::Scenario;
+
 use auvnav_model::state::NAMES;
 
 use crate::table::{Role, Table, Values};
@@ -94,32 +95,68 @@ impl EstimateVrs {
     }
 }
 
-/// Resolves the `scenario` parameter: `paper`, `field`, a file in the FMU's resources/
-/// (with or without `.toml`), or a path.
-pub fn load_scenario(name: &str, resources: Option<&Path>) -> Result<Scenario, String> {
+/// Resolves the `scenario` parameter (`paper`, `field`, a file in the FMU's resources/ with
+/// or without `.toml`, or a path) and merges the `scenario.set` TOML over it, so any scenario
+/// key (sensor noise levels, rates, filter tuning) can be set from the importer; the
+/// scenario's own validation then names any bad key.
+pub fn load_scenario(name: &str, set: &str, resources: Option<&Path>) -> Result<Scenario, String> {
+    let text = scenario_text(name, resources)?;
+    if set.trim().is_empty() {
+        return Scenario::from_toml_str(&text).map_err(|e| e.to_string());
+    }
+    let mut base: toml::Table =
+        toml::from_str(&text).map_err(|e| format!("scenario `{name}`: {e}"))?;
+    let over: toml::Table =
+        toml::from_str(set).map_err(|e| format!("scenario.set is not TOML: {e}"))?;
+    merge(&mut base, over);
+    let merged = toml::to_string(&base).map_err(|e| format!("scenario.set: {e}"))?;
+    Scenario::from_toml_str(&merged).map_err(|e| format!("with scenario.set: {e}"))
+}
+
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+fn scenario_text(name: &str, resources: Option<&Path>) -> Result<String, String> {
     match name {
-        "paper" => return Ok(Scenario::paper()),
-        "field" => return Ok(Scenario::field()),
+        "paper" => return Ok(auvnav_model::scenario::PAPER_TOML.to_string()),
+        "field" => return Ok(auvnav_model::scenario::FIELD_TOML.to_string()),
         _ => {}
     }
     let mut tried = Vec::new();
+    let mut cands = Vec::new();
     if let Some(r) = resources {
-        for cand in [r.join(name), r.join(format!("{name}.toml"))] {
-            if cand.is_file() {
-                return Scenario::load(&cand).map_err(|e| e.to_string());
-            }
-            tried.push(cand.display().to_string());
+        cands.push(r.join(name));
+        cands.push(r.join(format!("{name}.toml")));
+    }
+    cands.push(Path::new(name).to_path_buf());
+    for c in cands {
+        if c.is_file() {
+            return std::fs::read_to_string(&c).map_err(|e| format!("{}: {e}", c.display()));
         }
+        tried.push(c.display().to_string());
     }
-    let p = Path::new(name);
-    if p.is_file() {
-        return Scenario::load(p).map_err(|e| e.to_string());
-    }
-    tried.push(name.to_string());
     Err(format!(
         "scenario `{name}` not found (tried paper, field, {})",
         tried.join(", ")
     ))
+}
+
+/// Adds the `scenario.set` parameter.
+pub fn add_scenario_set(t: &mut Table) -> u32 {
+    t.string(
+        "scenario.set",
+        Role::Fixed,
+        Some(""),
+        "TOML merged over the scenario, e.g. `sensors.dvl.sigma = 0.02` (noise levels, rates, filter tuning)",
+    )
 }
 
 /// Applies the `filter.mode` parameter to the scenario's filter configuration.

@@ -7,7 +7,7 @@ use auvnav_model::{Measurement, MeasurementKind, State12};
 use serde::{Deserialize, Serialize};
 
 use crate::channels::{self, Channels, NCH};
-use crate::common::{add_state, apply_mode, load_scenario, s, EstimateVrs};
+use crate::common::{add_scenario_set, add_state, apply_mode, load_scenario, s, EstimateVrs};
 use crate::instance::{InitContext, Model};
 use crate::table::{Role, Table, Values};
 
@@ -22,6 +22,7 @@ mod vr {
 struct Vrs {
     ch: Channels,
     est: EstimateVrs,
+    set: u32,
 }
 
 fn build() -> (Table, Vrs) {
@@ -56,9 +57,10 @@ fn build() -> (Table, Vrs) {
         ),
         vr::X0
     );
+    let set = add_scenario_set(&mut t);
     let est = EstimateVrs::add(&mut t);
     let ch = Channels::add(&mut t, Role::Input);
-    (t, Vrs { ch, est })
+    (t, Vrs { ch, est, set })
 }
 
 /// The filter model.
@@ -84,7 +86,7 @@ impl Model for Filter {
 
     fn initialize(v: &mut Values, t0: f64, ctx: &InitContext) -> Result<Self, String> {
         let vrs = build().1;
-        let mut sc = load_scenario(s(v, vr::SCENARIO), ctx.resources.as_deref())?;
+        let mut sc = load_scenario(s(v, vr::SCENARIO), s(v, vrs.set), ctx.resources.as_deref())?;
         apply_mode(&mut sc, s(v, vr::MODE))?;
         let mut x0 = State12::zeros();
         for (k, x) in x0.iter_mut().enumerate() {

@@ -11,7 +11,7 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
 use crate::channels::{self, Channels, NB};
-use crate::common::{add_state, apply_mode, load_scenario, s, EstimateVrs};
+use crate::common::{add_scenario_set, add_state, apply_mode, load_scenario, s, EstimateVrs};
 use crate::instance::{InitContext, Model};
 use crate::table::{Role, Table, Values};
 
@@ -39,6 +39,7 @@ mod vr {
 struct Vrs {
     ch: Channels,
     est: EstimateVrs,
+    set: u32,
 }
 
 fn build() -> (Table, Vrs) {
@@ -190,9 +191,10 @@ fn build() -> (Table, Vrs) {
             );
         }
     }
+    let set = add_scenario_set(&mut t);
     let est = EstimateVrs::add(&mut t);
     let ch = Channels::add(&mut t, Role::Output);
-    (t, Vrs { ch, est })
+    (t, Vrs { ch, est, set })
 }
 
 /// The mission model.
@@ -270,7 +272,7 @@ impl Model for Mission {
 
     fn initialize(v: &mut Values, t0: f64, ctx: &InitContext) -> Result<Self, String> {
         let vrs = build().1;
-        let mut sc = load_scenario(s(v, vr::SCENARIO), ctx.resources.as_deref())?;
+        let mut sc = load_scenario(s(v, vr::SCENARIO), s(v, vrs.set), ctx.resources.as_deref())?;
         apply_mode(&mut sc, s(v, vr::MODE))?;
         let seed = v.ints[vr::SEED as usize] as u64;
         let sim = Simulation::new(&sc, seed);

@@ -277,3 +277,13 @@ fn status_of_unsupported_functions_is_error() {
     let s: Fmi2Status = a.unsupported("fmi2GetDirectionalDerivative", crate::instance::mask::ANY);
     assert_eq!(s, Error);
 }
+
+#[test]
+fn scenario_set_merges_over_the_scenario() {
+    let s = crate::common::load_scenario("paper", "duration = 12.5", None).unwrap();
+    assert_eq!(s.duration, 12.5);
+    assert_eq!(s.name, "paper");
+    let e = crate::common::load_scenario("paper", "bogus_key = 1", None).unwrap_err();
+    assert!(e.contains("bogus_key"), "{e}");
+    assert!(crate::common::load_scenario("nope", "", None).is_err());
+}

@@ -182,3 +182,20 @@ def test_unknown_scenario_fails_initialisation_with_reason():
     assert raw(s, "fmi2ExitInitializationMode")(s.component) == fmi2Error
     assert any("no-such-scenario" in m for m in log.errors()), log.lines
     s.freeInstance()
+
+
+@pytest.mark.parametrize("fmu", FMUS, ids=lambda p: p.stem)
+def test_scenario_set_merges_toml_and_names_a_bad_key(fmu):
+    log = Log()
+    s, md = slave(fmu, log=log)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.setString([vrs(md)["scenario.set"]], ["no_such_key = 1"])
+    assert raw(s, "fmi2ExitInitializationMode")(s.component) == fmi2Error
+    assert any("no_such_key" in m for m in log.errors()), log.lines
+    s.reset()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.setString([vrs(md)["scenario.set"]], ["duration = 50.0"])
+    assert raw(s, "fmi2ExitInitializationMode")(s.component) == fmi2OK
+    s.freeInstance()
