@@ -49,7 +49,7 @@ pub fn build() -> Result<Vec<PathBuf>, String> {
         return Err(format!("cargo build -p auvnav-fmu failed: {status}"));
     }
     let so = target_dir().join("release").join("libauvnav_fmu.so");
-    let binary = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
+    let binary = stripped(&so)?;
     let scen_dir = root().join("model").join("scenarios");
     let mut scenarios = Vec::new();
     for e in std::fs::read_dir(&scen_dir).map_err(|e| format!("{}: {e}", scen_dir.display()))? {
@@ -82,6 +82,24 @@ pub fn build() -> Result<Vec<PathBuf>, String> {
         written.push(path);
     }
     Ok(written)
+}
+
+/// The library without its debug sections (the release profile keeps line tables for
+/// profiling; importers extract the binary on every run, 11 MB -> ~1.3 MB). Falls back to the
+/// unstripped library when `strip` is not installed.
+fn stripped(so: &Path) -> Result<Vec<u8>, String> {
+    let tmp = so.with_extension("stripped.so");
+    let ok = Command::new("strip")
+        .arg("--strip-debug")
+        .arg("-o")
+        .arg(&tmp)
+        .arg(so)
+        .status()
+        .is_ok_and(|s| s.success());
+    let from = if ok { tmp.as_path() } else { so };
+    let bytes = std::fs::read(from).map_err(|e| format!("{}: {e}", from.display()))?;
+    let _ = std::fs::remove_file(&tmp);
+    Ok(bytes)
 }
 
 fn write_zip(
