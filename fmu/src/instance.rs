@@ -169,7 +169,6 @@ pub struct Instance<M: Model> {
     table: Table,
     core: Core<M>,
     strings_out: Vec<CString>,
-    serialized: Vec<u8>,
 }
 
 /// Parses an fmuResourceLocation URI (`file:///dir`, `file:/dir`, `file://localhost/dir`)
@@ -216,7 +215,6 @@ impl<M: Model> Instance<M> {
             table,
             core,
             strings_out: Vec::new(),
-            serialized: Vec::new(),
         };
         inst.event(&format!(
             "instantiated {} (resources {:?})",
@@ -793,7 +791,7 @@ impl<M: Model> Instance<M> {
         match bytes {
             Ok(b) => {
                 *size = b.len();
-                self.serialized = b;
+
                 Fmi2Status::Ok
             }
             Err(e) => self.error(&format!("fmi2SerializedFMUstateSize: {e}")),
