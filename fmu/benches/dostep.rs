@@ -9,6 +9,20 @@ use auvnav_fmu::ffi::Fmi2CallbackFunctions;
 use auvnav_fmu::instance::Model;
 use criterion::{criterion_group, criterion_main, Criterion};
 
+/// Steps in one 300 s mission; the benchmark restarts the instance after each (fmi2Reset and
+/// a new initialisation, amortised over 15 000 steps) so it always measures a mission in flight.
+const MISSION_STEPS: u64 = 15_000;
+
+fn reinit(c: *mut c_void) {
+    // SAFETY: the FMI 2.0 calling sequence on a live instance.
+    unsafe {
+        assert_eq!(fmi2Reset(c) as i32, 0);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) as i32, 0);
+        assert_eq!(fmi2EnterInitializationMode(c) as i32, 0);
+        assert_eq!(fmi2ExitInitializationMode(c) as i32, 0);
+    }
+}
+
 fn instance(guid: &str) -> *mut c_void {
     // SAFETY: the FMI 2.0 calling sequence with valid arguments.
     unsafe {
@@ -39,6 +53,10 @@ fn bench(cr: &mut Criterion) {
     let mut k = 0u64;
     cr.bench_function("AuvNavMission fmi2DoStep 0.02 s", |b| {
         b.iter(|| {
+            if k == MISSION_STEPS {
+                reinit(m);
+                k = 0;
+            }
             let s = unsafe { fmi2DoStep(m, k as f64 * h, h, 1) };
             k += 1;
             unsafe { fmi2GetReal(m, outs.as_ptr(), outs.len(), vals.as_mut_ptr()) };
