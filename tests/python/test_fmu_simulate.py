@@ -93,3 +93,38 @@ def test_step_size_not_dividing_stop_time(fmu):
     r = sim(fmu, stop_time=1.05, output_interval=0.1, output=["est.x"])
     assert r["time"][-1] == pytest.approx(1.05, abs=1e-12), "last step shortened, not skipped"
     assert np.all(np.diff(r["time"]) > 0)
+
+
+def test_tunable_parameter_changes_between_steps():
+    """nav.use_ranges switched off at 5 s: no slant range fused afterwards."""
+    from test_fmu_util import slave, init, vrs
+    runs = []
+    for switch in (False, True):
+        s, md = slave(MISSION)
+        v = vrs(md)
+        init(s, md=md)
+        for k in range(500):
+            if switch and k == 250:
+                s.setBoolean([v["nav.use_ranges"]], [False])
+            s.doStep(k * 0.02, 0.02)
+        runs.append(s.getInteger([v["health.accepted"]])[0])
+        s.freeInstance()
+    assert runs[1] < runs[0], runs
+
+
+def test_filter_fuses_a_held_value_once():
+    from test_fmu_util import slave, init, vrs
+    s, md = slave(FILTER)
+    v = vrs(md)
+    init(s, md=md)
+    acc = lambda: s.getInteger([v["health.accepted"]])[0]
+    s.setReal([v["depth.z"], v["depth.t"]], [0.0, 0.01])
+    s.doStep(0.0, 0.02)
+    once = acc()
+    assert once == 1
+    s.doStep(0.02, 0.02)  # depth.t unchanged: the held sample is not fused again
+    assert acc() == once
+    s.setReal([v["depth.t"]], [0.05])  # a new sample inside the next step
+    s.doStep(0.04, 0.02)
+    assert acc() == once + 1
+    s.freeInstance()
