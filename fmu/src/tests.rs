@@ -287,3 +287,103 @@ fn scenario_set_merges_over_the_scenario() {
     assert!(e.contains("bogus_key"), "{e}");
     assert!(crate::common::load_scenario("nope", "", None).is_err());
 }
+
+/// The C entry points with hostile arguments: null component, null arrays, wrong GUID, Model
+/// Exchange, null name. None may crash; each answers fmi2Error or NULL.
+#[test]
+fn exports_reject_null_and_foreign_arguments() {
+    use crate::exports::*;
+    use std::ffi::{CStr, CString};
+    let null = std::ptr::null_mut();
+    // SAFETY: every call below passes arguments the functions must survive.
+    unsafe {
+        assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_str().unwrap(), "2.0");
+        assert_eq!(
+            CStr::from_ptr(fmi2GetTypesPlatform()).to_str().unwrap(),
+            "default"
+        );
+        assert_eq!(fmi2DoStep(null, 0.0, 0.1, 1), Error);
+        assert_eq!(fmi2Reset(null), Error);
+        fmi2FreeInstance(null);
+        let name = CString::new("x").unwrap();
+        let guid = CString::new(<crate::filter::Filter as Model>::GUID).unwrap();
+        let bad = CString::new("{nope}").unwrap();
+        let cs = crate::ffi::Fmi2Type::CoSimulation as i32;
+        assert!(fmi2Instantiate(
+            name.as_ptr(),
+            cs,
+            bad.as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            0
+        )
+        .is_null());
+        assert!(fmi2Instantiate(
+            name.as_ptr(),
+            0,
+            guid.as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            0
+        )
+        .is_null());
+        assert!(fmi2Instantiate(
+            std::ptr::null(),
+            cs,
+            guid.as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            0
+        )
+        .is_null());
+        let c = fmi2Instantiate(
+            name.as_ptr(),
+            cs,
+            guid.as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        assert_eq!(fmi2SetReal(c, std::ptr::null(), 3, std::ptr::null()), Error);
+        assert_eq!(
+            fmi2GetReal(c, std::ptr::null(), 2, std::ptr::null_mut()),
+            Error
+        );
+        assert_eq!(
+            fmi2SetReal(c, std::ptr::null(), 0, std::ptr::null()),
+            FOk,
+            "empty set is fine"
+        );
+        assert_eq!(fmi2GetFMUstate(c, std::ptr::null_mut()), Error);
+        assert_eq!(fmi2SetFMUstate(c, null), Error);
+        let mut junk = [0u64; 4];
+        assert_eq!(
+            fmi2SetFMUstate(c, junk.as_mut_ptr().cast()),
+            Error,
+            "foreign state pointer"
+        );
+        assert_eq!(
+            fmi2DeSerializeFMUstate(c, std::ptr::null(), 10, std::ptr::null_mut()),
+            Error
+        );
+        assert_eq!(fmi2CancelStep(c), Error);
+        assert_eq!(
+            fmi2GetDirectionalDerivative(
+                c,
+                std::ptr::null(),
+                0,
+                std::ptr::null(),
+                0,
+                std::ptr::null(),
+                std::ptr::null_mut()
+            ),
+            Error
+        );
+        fmi2FreeInstance(c);
+    }
+}
