@@ -4,6 +4,9 @@
 //! its figures to target/fmu-importer/ so tests/python/test_fmu_rust_importer.py can check
 //! they equal fmpy's.
 //!
+//! A second test runs the same mission in process (`Simulation` feeding `Navigator`, no FMU)
+//! and checks the FMU's figures equal it to the bit.
+//!
 //! The FMUs come from `cargo xtask fmu` ($AUVNAV_FMU_DIR, default <repo>/target/fmu). When
 //! they have not been packaged yet the test says so and passes without checking.
 
@@ -151,7 +154,7 @@ fn rust_importer_runs_the_mission_fmu_and_restores_serialized_state() {
         );
         return;
     }
-    let (dir, md) = unpack(&fmu);
+    let (dir, md) = unpack(&fmu, "importer");
     let guid = CString::new(attr(&md, "guid").unwrap()).unwrap();
     let refs = value_refs(&md);
     let vrs: Vec<c_uint> = NAMES.iter().map(|n| refs[*n]).collect();
@@ -244,6 +247,91 @@ fn rust_importer_runs_the_mission_fmu_and_restores_serialized_state() {
             csv.push_str(&format!("{t:?},{}\n", cells.join(",")));
         }
         std::fs::write(out.join("AuvNavMission.csv"), csv).unwrap();
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The paper mission through the FMU equals the same mission run in process: `Simulation`
+/// feeding `Navigator` with x̂0 = x0 (the FMU's default `init.sigma.* = 0`), every sample pushed
+/// in the simulation's order, then a prediction to the end of each step.
+#[test]
+fn fmu_figures_equal_the_in_process_run() {
+    use auvnav_model::nav::Navigator;
+    use auvnav_model::scenario::Scenario;
+    use auvnav_model::sim::Simulation;
+
+    let fmu = fmu_dir().join("AuvNavMission.fmu");
+    if !fmu.is_file() {
+        eprintln!(
+            "{} not packaged yet (run `cargo xtask fmu`): not checked",
+            fmu.display()
+        );
+        return;
+    }
+    let (dir, md) = unpack(&fmu, "in-process");
+    let guid = CString::new(attr(&md, "guid").unwrap()).unwrap();
+    let refs = value_refs(&md);
+    let names: Vec<String> = ["truth", "est"]
+        .iter()
+        .flat_map(|p| {
+            auvnav_model::state::NAMES
+                .iter()
+                .map(move |n| format!("{p}.{n}"))
+        })
+        .collect();
+    let vrs: Vec<c_uint> = names.iter().map(|n| refs[n.as_str()]).collect();
+    let api = load(&dir, "AuvNavMission");
+    let cb = Callbacks {
+        logger: std::ptr::null(),
+        allocate: std::ptr::null(),
+        free: std::ptr::null(),
+        step_finished: std::ptr::null(),
+        env: std::ptr::null_mut(),
+    };
+
+    let sc = Scenario::paper();
+    let mut sim = Simulation::new(&sc, 1);
+    let mut nav = Navigator::new(&sc.filter, &sim.truth().vehicle, sim.time());
+    let mut buf = Vec::new();
+    // SAFETY: the FMI 2.0 calling sequence on one instance.
+    unsafe {
+        let n = CString::new("in-process-check").unwrap();
+        let c = (api.instantiate)(n.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!((api.setup)(c, 0, 0.0, 0.0, 0, 0.0), 0);
+        assert_eq!((api.enter)(c), 0);
+        assert_eq!((api.exit)(c), 0);
+        let mut row = vec![0.0; vrs.len()];
+        for k in 0..1000 {
+            let t_end = (k + 1) as f64 * H;
+            assert_eq!((api.do_step)(c, k as f64 * H, H, 1), 0);
+            assert_eq!(
+                (api.get_real)(c, vrs.as_ptr(), vrs.len(), row.as_mut_ptr()),
+                0
+            );
+            buf.clear();
+            sim.advance(t_end, &mut buf);
+            for m in &buf {
+                let _ = nav.push(m);
+            }
+            nav.predict_to(t_end).unwrap();
+            let want: Vec<f64> = sim
+                .truth()
+                .vehicle
+                .iter()
+                .chain(nav.estimate().state.iter())
+                .copied()
+                .collect();
+            for (i, (a, b)) in row.iter().zip(&want).enumerate() {
+                assert_eq!(
+                    a.to_bits(),
+                    b.to_bits(),
+                    "{} at t = {t_end}: FMU {a}, in process {b}",
+                    names[i]
+                );
+            }
+        }
+        (api.free_instance)(c);
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
