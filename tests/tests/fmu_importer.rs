@@ -66,9 +66,9 @@ fn fmu_dir() -> PathBuf {
 }
 
 /// Unpacks an FMU; returns (directory, modelDescription text).
-fn unpack(fmu: &Path) -> (PathBuf, String) {
+fn unpack(fmu: &Path, tag: &str) -> (PathBuf, String) {
     let dir = std::env::temp_dir().join(format!(
-        "auvnav-importer-{}-{}",
+        "auvnav-importer-{}-{tag}-{}",
         std::process::id(),
         fmu.file_stem().unwrap().to_string_lossy()
     ));
