@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
-use crate::channels::{self, Channels, NB};
+use crate::channels::{Channels, NB};
 use crate::common::{add_scenario_set, add_state, apply_mode, load_scenario, s, EstimateVrs};
 use crate::instance::{InitContext, Model};
 use crate::table::{Role, Table, Values};
@@ -322,7 +322,9 @@ impl Model for Mission {
         let mut buf = std::mem::take(&mut self.buf);
         buf.clear();
         self.sim.advance(until, &mut buf);
-        channels::sort(&mut buf);
+        // Pushed in the simulation's order, exactly as an in-process run does; the filter FMU
+        // orders simultaneous samples by `channels::order`, which follows the simulation's.
+        debug_assert!(buf.windows(2).all(|w| w[0].t <= w[1].t));
         let use_ranges = v.b(vr::USE_RANGES);
         for m in &buf {
             // Every finite sample is published, fused or not; the navigator counts rejections
