@@ -5,10 +5,14 @@
 //! [`Scenario::load`], [`Scenario::paper`], [`Scenario::field`], [`ScenarioError`] naming the
 //! offending key. Unknown keys and out-of-range values are rejected.
 
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use crate::buoy::BuoyConfig;
 use crate::controller::ControllerConfig;
 use crate::nav::NavConfig;
+use crate::sensors::SensorsConfig;
+use crate::state::State12;
 use crate::vehicle::VehicleParams;
 
 /// The paper scenario of section 4, shipped with the crate.
@@ -24,15 +28,108 @@ pub struct Scenario {
     pub name: String,
     /// Mission duration, s.
     pub duration: f64,
+    /// Internal integration step of the truth (RK4), s. Sensor rates may not exceed 1/step.
+    #[serde(default = "default_step")]
+    pub step: f64,
+    /// Geodetic origin of the local NED frame (`[origin]`).
+    #[serde(default)]
+    pub origin: Origin,
     /// Vehicle parameters (`[vehicle]`).
     #[serde(default)]
     pub vehicle: VehicleParams,
     /// Waypoint controller (`[controller]`).
     #[serde(default)]
     pub controller: ControllerConfig,
+    /// Start and target of the mission (`[mission]`).
+    pub mission: MissionConfig,
+    /// Water currents (`[current]`).
+    pub current: CurrentConfig,
+    /// The surface buoys (`[[buoys]]`, at least two).
+    pub buoys: Vec<BuoyConfig>,
+    /// Sensor channels (`[sensors.*]`).
+    #[serde(default)]
+    pub sensors: SensorsConfig,
     /// Navigation filter tuning (`[filter]`).
     #[serde(default)]
     pub filter: NavConfig,
+}
+
+fn default_step() -> f64 {
+    0.01
+}
+
+/// Geodetic origin of the local NED frame; default: the paper's field-trial site (§5).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Origin {
+    /// Latitude, degrees north.
+    pub lat_deg: f64,
+    /// Longitude, degrees east.
+    pub lon_deg: f64,
+}
+
+impl Default for Origin {
+    fn default() -> Self {
+        Self {
+            lat_deg: 44.58,
+            lon_deg: 33.46,
+        }
+    }
+}
+
+/// Section 4: "the MMT-300 moves to a predetermined point", starting at rest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MissionConfig {
+    /// Start position, NED m (the vehicle starts at rest, level).
+    #[serde(default)]
+    pub start: [f64; 3],
+    /// Initial heading ψ0, rad.
+    #[serde(default)]
+    pub heading: f64,
+    /// Target point, north and east, m.
+    pub target: [f64; 2],
+    /// Target depth, m (positive down).
+    pub depth: f64,
+}
+
+/// Currents: the surface current drives the buoys (section 4); the vehicle feels
+/// `at_vehicle` (none in the paper). Both are scaled by 1 + A·sin(2πt/T) for a slow variation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CurrentConfig {
+    /// Surface current, NED m/s.
+    pub surface: [f64; 3],
+    /// Current at the vehicle's depth, NED m/s (absent: still water, as in the paper).
+    #[serde(default)]
+    pub at_vehicle: Option<[f64; 3]>,
+    /// Relative amplitude A of the slow variation, in [0, 1].
+    #[serde(default)]
+    pub variation_amplitude: f64,
+    /// Period T of the slow variation, s.
+    #[serde(default = "default_period")]
+    pub variation_period: f64,
+}
+
+fn default_period() -> f64 {
+    600.0
+}
+
+impl CurrentConfig {
+    /// The variation factor 1 + A·sin(2πt/T) at time `t`.
+    pub fn factor(&self, t: f64) -> f64 {
+        if self.variation_amplitude == 0.0 {
+            1.0
+        } else {
+            1.0 + self.variation_amplitude
+                * (2.0 * std::f64::consts::PI * t / self.variation_period).sin()
+        }
+    }
+
+    /// The current at the vehicle, NED m/s, before the variation.
+    pub fn at_vehicle(&self) -> Vector3<f64> {
+        self.at_vehicle.map_or_else(Vector3::zeros, Vector3::from)
+    }
 }
 
 /// Why a scenario was rejected; always names the key.
@@ -61,10 +158,84 @@ pub enum ScenarioError {
     },
 }
 
+/// Range checks shared by every section's validation; each names the dotted key.
+pub mod check {
+    use super::ScenarioError;
+
+    fn invalid(key: &str, v: f64, why: &str) -> ScenarioError {
+        ScenarioError::Invalid {
+            key: key.to_string(),
+            value: v.to_string(),
+            why: why.to_string(),
+        }
+    }
+
+    /// Finite (TOML accepts `nan` and `inf`).
+    pub fn finite(key: &str, v: f64) -> Result<(), ScenarioError> {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(invalid(key, v, "must be a finite number"))
+        }
+    }
+
+    /// Finite and > 0.
+    pub fn positive(key: &str, v: f64) -> Result<(), ScenarioError> {
+        finite(key, v)?;
+        if v > 0.0 {
+            Ok(())
+        } else {
+            Err(invalid(key, v, "must be > 0"))
+        }
+    }
+
+    /// Finite and ≥ 0.
+    pub fn non_negative(key: &str, v: f64) -> Result<(), ScenarioError> {
+        finite(key, v)?;
+        if v >= 0.0 {
+            Ok(())
+        } else {
+            Err(invalid(key, v, "must be >= 0"))
+        }
+    }
+
+    /// In [0, 1].
+    pub fn probability(key: &str, v: f64) -> Result<(), ScenarioError> {
+        finite(key, v)?;
+        if (0.0..=1.0).contains(&v) {
+            Ok(())
+        } else {
+            Err(invalid(key, v, "must be a probability in [0, 1]"))
+        }
+    }
+
+    /// A time constant: finite, and > 0 whenever the process it belongs to has σ > 0.
+    pub fn tau(key: &str, v: f64, sigma: f64) -> Result<(), ScenarioError> {
+        finite(key, v)?;
+        if v > 0.0 || (sigma == 0.0 && v >= 0.0) {
+            Ok(())
+        } else {
+            Err(invalid(key, v, "a time constant must be > 0"))
+        }
+    }
+
+    /// In [lo, hi].
+    pub fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
+        finite(key, v)?;
+        if v >= lo && v <= hi {
+            Ok(())
+        } else {
+            Err(invalid(key, v, &format!("must lie in [{lo}, {hi}]")))
+        }
+    }
+}
+
 impl Scenario {
     /// Parses and validates a scenario.
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
-        toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))
+        let s: Scenario = toml::from_str(text).map_err(|e| parse_error(text, &e))?;
+        s.validate()?;
+        Ok(s)
     }
 
     /// Reads, parses and validates a scenario file.
@@ -84,5 +255,304 @@ impl Scenario {
     /// The field scenario (realistic acoustics).
     pub fn field() -> Self {
         Self::from_toml_str(FIELD_TOML).expect("shipped field.toml is valid")
+    }
+
+    /// The initial state x0: at rest and level at the start point, heading ψ0.
+    pub fn initial_state(&self) -> State12 {
+        let mut x = State12::zeros();
+        x[0] = self.mission.start[0];
+        x[1] = self.mission.start[1];
+        x[2] = self.mission.start[2];
+        x[5] = self.mission.heading;
+        x
+    }
+
+    /// The mission's target point, NED m.
+    pub fn target(&self) -> Vector3<f64> {
+        Vector3::new(
+            self.mission.target[0],
+            self.mission.target[1],
+            self.mission.depth,
+        )
+    }
+
+    /// Checks every value; the first offending one is reported with its dotted key.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        check::positive("duration", self.duration)?;
+        check::within("step", self.step, 1e-6, 1.0)?;
+        if self.duration / self.step > 1e10 {
+            return Err(ScenarioError::Invalid {
+                key: "duration".into(),
+                value: self.duration.to_string(),
+                why: format!("more than 1e10 steps of {} s", self.step),
+            });
+        }
+        check::within("origin.lat_deg", self.origin.lat_deg, -90.0, 90.0)?;
+        check::within("origin.lon_deg", self.origin.lon_deg, -180.0, 180.0)?;
+        for (k, v) in self.mission.start.iter().enumerate() {
+            check::finite(&format!("mission.start[{k}]"), *v)?;
+        }
+        check::finite("mission.heading", self.mission.heading)?;
+        for (k, v) in self.mission.target.iter().enumerate() {
+            check::finite(&format!("mission.target[{k}]"), *v)?;
+        }
+        check::non_negative("mission.depth", self.mission.depth)?;
+        for (k, v) in self.current.surface.iter().enumerate() {
+            check::finite(&format!("current.surface[{k}]"), *v)?;
+        }
+        if let Some(c) = self.current.at_vehicle {
+            for (k, v) in c.iter().enumerate() {
+                check::finite(&format!("current.at_vehicle[{k}]"), *v)?;
+            }
+        }
+        check::within(
+            "current.variation_amplitude",
+            self.current.variation_amplitude,
+            0.0,
+            1.0,
+        )?;
+        check::positive("current.variation_period", self.current.variation_period)?;
+        if self.buoys.len() < 2 {
+            return Err(ScenarioError::Invalid {
+                key: "buoys".into(),
+                value: format!("{} buoy(s)", self.buoys.len()),
+                why: "the two-range fix needs at least two buoys".into(),
+            });
+        }
+        for (i, b) in self.buoys.iter().enumerate() {
+            b.validate(i)?;
+        }
+        self.sensors.validate()?;
+        let s = &self.sensors;
+        let max_rate = 1.0 / self.step * (1.0 + 1e-9);
+        for (key, rate) in [
+            ("sensors.imu_velocity.rate", s.imu_velocity.rate),
+            ("sensors.attitude.rate", s.attitude.rate),
+            ("sensors.angular_rate.rate", s.angular_rate.rate),
+            ("sensors.dvl.rate", s.dvl.rate),
+            ("sensors.depth.rate", s.depth.rate),
+            ("sensors.range.rate", s.range.rate),
+            ("sensors.buoy_fix.rate", s.buoy_fix.rate),
+            ("sensors.thruster_codes.rate", s.thruster_codes.rate),
+        ] {
+            if rate > max_rate {
+                return Err(ScenarioError::Invalid {
+                    key: key.into(),
+                    value: rate.to_string(),
+                    why: format!("above the internal rate 1/step = {} Hz", 1.0 / self.step),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A one-line parse error that names the dotted key where toml points (e.g. an unknown
+/// field inside `[sensors.dvl]` becomes `sensors.dvl.foo`).
+fn parse_error(text: &str, e: &toml::de::Error) -> ScenarioError {
+    let msg = e.message().trim().to_string();
+    let Some(span) = e.span() else {
+        return ScenarioError::Parse(msg);
+    };
+    let start = span.start.min(text.len());
+    let line = text[..start].matches('\n').count() + 1;
+    let key = text.get(span.clone()).unwrap_or("").trim();
+    let key_ok = !key.is_empty()
+        && key
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.');
+    // the table header in force at the span
+    let header = text[..start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let path = match (header, key_ok) {
+        (Some(h), true) if !key.starts_with(&h) => format!("{h}.{key}"),
+        (_, true) => key.to_string(),
+        (Some(h), false) => h,
+        (None, false) => String::new(),
+    };
+    if path.is_empty() {
+        ScenarioError::Parse(format!("line {line}: {msg}"))
+    } else {
+        ScenarioError::Parse(format!("`{path}` (line {line}): {msg}"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn invalid_key(text: &str) -> (String, String) {
+        match Scenario::from_toml_str(text) {
+            Err(ScenarioError::Invalid { key, value, .. }) => (key, value),
+            other => panic!("expected Invalid, got {other:?}"),
+        }
+    }
+
+    fn parse_msg(text: &str) -> String {
+        match Scenario::from_toml_str(text) {
+            Err(e @ ScenarioError::Parse(_)) => e.to_string(),
+            other => panic!("expected Parse, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn shipped_scenarios_parse_and_validate() {
+        for s in [Scenario::paper(), Scenario::field()] {
+            s.validate().unwrap();
+            assert!(s.duration >= 300.0);
+            assert!(s.buoys.len() >= 2);
+            // section 4: target ~100 m away, depth 10–20 m
+            let d = s.target().norm();
+            assert!((80.0..=120.0).contains(&d), "target distance {d}");
+            assert!((10.0..=20.0).contains(&s.mission.depth));
+            let b = Vector3::from(s.buoys[0].position) - Vector3::from(s.buoys[1].position);
+            assert!((80.0..=120.0).contains(&b.norm()), "baseline {}", b.norm());
+            let c = Vector3::from(s.current.surface).norm();
+            assert!((0.1..=0.3).contains(&c), "current {c}");
+            assert_eq!(s.initial_state(), State12::zeros());
+        }
+        let p = Scenario::paper();
+        assert_eq!(p.sensors.range.sigma, 0.01); // Table 2
+        assert!(p.buoys.iter().all(|b| b.fix_sigma <= 0.05)); // RTK-grade
+        assert_eq!(p.sensors.imu_velocity.rate, 50.0); // Table 6
+        assert_eq!(p.sensors.dvl.rate, 25.0);
+        assert_eq!(p.sensors.depth.rate, 50.0);
+        assert_eq!(p.sensors.range.rate, 1.0);
+        let f = Scenario::field();
+        assert_eq!(f.sensors.range.sigma, 0.1);
+        assert_eq!(f.sensors.range.sound_speed_sigma, 0.001);
+        assert_eq!(f.sensors.range.outlier_probability, 0.02);
+        assert!(f.buoys.iter().all(|b| b.fix_sigma == 1.5));
+        let outage: f64 = f
+            .buoys
+            .iter()
+            .flat_map(|b| b.outages.iter().map(|w| w[1] - w[0]))
+            .sum();
+        assert_eq!(outage, 60.0);
+    }
+
+    #[test]
+    fn defaults_fill_optional_sections() {
+        let s = Scenario::from_toml_str(MINIMAL).unwrap();
+        assert_eq!(s.step, 0.01);
+        assert_eq!(s.origin, Origin::default());
+        assert_eq!(s.origin.lat_deg, 44.58);
+        assert_eq!(s.sensors, SensorsConfig::default());
+        assert_eq!(s.current.at_vehicle(), Vector3::zeros());
+    }
+
+    /// A valid scenario with only the required keys, for the rejection tests to perturb.
+    pub(crate) const MINIMAL: &str = r#"
+name = "minimal"
+duration = 10.0
+[mission]
+target = [50.0, 0.0]
+depth = 10.0
+[current]
+surface = [0.1, 0.0, 0.0]
+[[buoys]]
+position = [0.0, 30.0, 0.0]
+walk_sigma = 0.0
+fix_sigma = 0.02
+[[buoys]]
+position = [60.0, 30.0, 0.0]
+walk_sigma = 0.0
+fix_sigma = 0.02
+"#;
+
+    const DVL: &str = "\n[sensors.dvl]\nrate = RATE\nsigma = 0.02\nheave = true\n";
+
+    #[test]
+    fn negative_or_zero_rate_names_the_key() {
+        for rate in ["-25.0", "0.0"] {
+            let text = format!("{MINIMAL}{}", DVL.replace("RATE", rate));
+            let (key, value) = invalid_key(&text);
+            assert_eq!(key, "sensors.dvl.rate");
+            assert_eq!(value, rate.trim_end_matches(".0"));
+        }
+        // above the internal rate
+        let (key, _) = invalid_key(&format!("{MINIMAL}{}", DVL.replace("RATE", "1000.0")));
+        assert_eq!(key, "sensors.dvl.rate");
+    }
+
+    #[test]
+    fn nan_and_inf_name_the_key() {
+        let (key, value) = invalid_key(&format!("{MINIMAL}{}", DVL.replace("RATE", "nan")));
+        assert_eq!(key, "sensors.dvl.rate");
+        assert_eq!(value, "NaN");
+        let (key, _) = invalid_key(&MINIMAL.replace("duration = 10.0", "duration = inf"));
+        assert_eq!(key, "duration");
+        let (key, _) = invalid_key(
+            &MINIMAL.replace("fix_sigma = 0.02\n[[buoys]]", "fix_sigma = nan\n[[buoys]]"),
+        );
+        assert_eq!(key, "buoys[0].fix_sigma");
+        let (key, _) = invalid_key(&MINIMAL.replace("[0.1, 0.0, 0.0]", "[0.1, -nan, 0.0]"));
+        assert_eq!(key, "current.surface[1]");
+    }
+
+    #[test]
+    fn negative_sigma_and_bad_probability_name_the_key() {
+        let text = format!("{MINIMAL}\n[sensors.depth]\nrate = 50.0\nsigma = -0.1\n");
+        assert_eq!(invalid_key(&text).0, "sensors.depth.sigma");
+        let range = "\n[sensors.range]\nrate = 1.0\nsigma = 0.1\nbias_sigma = 0.05\nbias_tau = 60.0\nsound_speed_sigma = 0.001\nsound_speed_tau = 600.0\noutlier_probability = 1.5\noutlier_magnitude = 5.0\ndropout_probability = 0.0\n";
+        assert_eq!(
+            invalid_key(&format!("{MINIMAL}{range}")).0,
+            "sensors.range.outlier_probability"
+        );
+        let zero_tau = range
+            .replace("outlier_probability = 1.5", "outlier_probability = 0.0")
+            .replace("bias_tau = 60.0", "bias_tau = 0.0");
+        assert_eq!(
+            invalid_key(&format!("{MINIMAL}{zero_tau}")).0,
+            "sensors.range.bias_tau"
+        );
+        let text = MINIMAL.replace(
+            "walk_sigma = 0.0\nfix_sigma = 0.02\n[[buoys]]",
+            "walk_sigma = -1.0\nfix_sigma = 0.02\n[[buoys]]",
+        );
+        assert_eq!(invalid_key(&text).0, "buoys[0].walk_sigma");
+    }
+
+    #[test]
+    fn fewer_than_two_buoys_is_rejected() {
+        let one = &MINIMAL[..MINIMAL.rfind("[[buoys]]").unwrap()];
+        let (key, value) = invalid_key(one);
+        assert_eq!(key, "buoys");
+        assert!(value.starts_with('1'), "{value}");
+        let err = Scenario::from_toml_str(one).unwrap_err().to_string();
+        assert!(err.contains("`buoys`"), "{err}");
+    }
+
+    #[test]
+    fn unknown_keys_are_named() {
+        let msg = parse_msg(&format!(
+            "{MINIMAL}{}",
+            DVL.replace("RATE", "25.0")
+                .replace("heave", "rate_hz = 3\nheave")
+        ));
+        assert!(msg.contains("`sensors.dvl.rate_hz`"), "{msg}");
+        let msg =
+            parse_msg(&MINIMAL.replace("duration = 10.0", "duration = 10.0\ndurration = 5.0"));
+        assert!(msg.contains("durration"), "{msg}");
+        let msg = parse_msg(&MINIMAL.replace("depth = 10.0", "depth = 10.0\nspeed = 1.0"));
+        assert!(msg.contains("`mission.speed`"), "{msg}");
+        let msg = parse_msg(&format!("{MINIMAL}\n[sensor.dvl]\nrate = 1.0\n"));
+        assert!(msg.contains("sensor"), "{msg}");
+        // a missing required key is named too
+        let msg = parse_msg(&MINIMAL.replace("depth = 10.0\n", ""));
+        assert!(msg.contains("depth"), "{msg}");
+    }
+
+    #[test]
+    fn outage_window_must_be_ordered() {
+        let text = MINIMAL.replace(
+            "fix_sigma = 0.02\n[[buoys]]",
+            "fix_sigma = 0.02\noutages = [[50.0, 40.0]]\n[[buoys]]",
+        );
+        assert_eq!(invalid_key(&text).0, "buoys[0].outages[0]");
     }
 }

@@ -1,2 +1,268 @@
 //! Sensor models (section 2.5, eqs. 24–28, Table 6): white noise plus 1st-order Gauss–Markov
 //! biases, each channel sampled by a zero-order hold at its own rate.
+//!
+//! Every channel draws from its own ChaCha8 stream (`seed`, stream id below), so adding a
+//! channel or a buoy never reshuffles the numbers of the others, and every channel draws
+//! a fixed count of numbers per sample whatever its σ, outages or dropouts.
+
+pub mod buoy_fix;
+pub mod config;
+pub mod depth;
+pub mod dvl;
+pub mod gauss_markov;
+pub mod hold;
+pub mod inertial;
+pub mod range;
+
+use nalgebra::Vector3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+pub use config::SensorsConfig;
+
+use crate::buoy::BuoyConfig;
+use crate::measurement::{Measurement, MeasurementKind};
+use crate::state::State12;
+
+use buoy_fix::BuoyFixChannel;
+use depth::DepthChannel;
+use dvl::DvlChannel;
+use hold::SampleClock;
+use inertial::{wrap_attitude, Vec3Channel};
+use range::RangeChannel;
+
+/// RNG stream ids: fixed per channel (and per buoy), never reused.
+pub mod stream {
+    /// IMU velocity channel.
+    pub const IMU_VELOCITY: u64 = 1;
+    /// Attitude channel.
+    pub const ATTITUDE: u64 = 2;
+    /// Angular-rate channel.
+    pub const ANGULAR_RATE: u64 = 3;
+    /// DVL.
+    pub const DVL: u64 = 4;
+    /// Depth.
+    pub const DEPTH: u64 = 5;
+    /// Shared sound-speed error.
+    pub const SOUND_SPEED: u64 = 6;
+    /// Range link of buoy i: `RANGE + i`.
+    pub const RANGE: u64 = 1000;
+    /// GPS of buoy i: `BUOY_FIX + i`.
+    pub const BUOY_FIX: u64 = 2000;
+    /// Random walk of buoy i: `BUOY_WALK + i`.
+    pub const BUOY_WALK: u64 = 3000;
+}
+
+/// The RNG of stream `id` under `seed`.
+pub fn rng(seed: u64, id: u64) -> ChaCha8Rng {
+    let mut r = ChaCha8Rng::seed_from_u64(seed);
+    r.set_stream(id);
+    r
+}
+
+/// The channels in the order samples with equal times are emitted: codes first (the input
+/// that applies from this instant), buoy fixes before ranges (a ping carries the fresh fix).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Channel {
+    /// Thruster codes.
+    ThrusterCodes,
+    /// IMU velocity.
+    ImuVelocity,
+    /// Attitude.
+    Attitude,
+    /// Angular rate.
+    AngularRate,
+    /// DVL.
+    Dvl,
+    /// Depth.
+    Depth,
+    /// Buoy fixes.
+    BuoyFix,
+    /// Slant ranges.
+    SlantRange,
+}
+
+/// Tie-break order of [`Channel`].
+pub const ORDER: [Channel; 8] = [
+    Channel::ThrusterCodes,
+    Channel::ImuVelocity,
+    Channel::Attitude,
+    Channel::AngularRate,
+    Channel::Dvl,
+    Channel::Depth,
+    Channel::BuoyFix,
+    Channel::SlantRange,
+];
+
+/// What the sensors see at a sample instant.
+pub struct World<'a> {
+    /// Vehicle state [η; ν].
+    pub x: &'a State12,
+    /// Thruster codes applied from this instant.
+    pub codes: &'a [f64; 6],
+    /// Buoy configuration (outage windows).
+    pub buoys: &'a [BuoyConfig],
+    /// True buoy positions.
+    pub buoy_positions: &'a [Vector3<f64>],
+}
+
+/// All sensor channels of a mission.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SensorSuite {
+    codes: SampleClock,
+    imu_velocity: Vec3Channel,
+    attitude: Vec3Channel,
+    angular_rate: Vec3Channel,
+    dvl: DvlChannel,
+    depth: DepthChannel,
+    buoy_fix: BuoyFixChannel,
+    range: RangeChannel,
+}
+
+impl SensorSuite {
+    /// The suite for `config` with `buoys` at their initial positions `buoy_positions`.
+    pub fn new(
+        config: &SensorsConfig,
+        buoys: &[BuoyConfig],
+        buoy_positions: &[Vector3<f64>],
+        seed: u64,
+    ) -> Self {
+        let n = buoys.len() as u64;
+        Self {
+            codes: SampleClock::new(config.thruster_codes.rate),
+            imu_velocity: Vec3Channel::new(&config.imu_velocity, rng(seed, stream::IMU_VELOCITY)),
+            attitude: Vec3Channel::new(&config.attitude, rng(seed, stream::ATTITUDE)),
+            angular_rate: Vec3Channel::new(&config.angular_rate, rng(seed, stream::ANGULAR_RATE)),
+            dvl: DvlChannel::new(&config.dvl, rng(seed, stream::DVL)),
+            depth: DepthChannel::new(&config.depth, rng(seed, stream::DEPTH)),
+            buoy_fix: BuoyFixChannel::new(
+                config.buoy_fix.rate,
+                buoys,
+                buoy_positions,
+                (0..n).map(|i| rng(seed, stream::BUOY_FIX + i)).collect(),
+            ),
+            range: RangeChannel::new(
+                &config.range,
+                (0..n).map(|i| rng(seed, stream::RANGE + i)).collect(),
+                rng(seed, stream::SOUND_SPEED),
+            ),
+        }
+    }
+
+    fn clock(&self, c: Channel) -> &SampleClock {
+        match c {
+            Channel::ThrusterCodes => &self.codes,
+            Channel::ImuVelocity => &self.imu_velocity.clock,
+            Channel::Attitude => &self.attitude.clock,
+            Channel::AngularRate => &self.angular_rate.clock,
+            Channel::Dvl => &self.dvl.clock,
+            Channel::Depth => &self.depth.clock,
+            Channel::BuoyFix => &self.buoy_fix.clock,
+            Channel::SlantRange => &self.range.clock,
+        }
+    }
+
+    /// The channel with the earliest pending sample and its time (ties: [`ORDER`]).
+    pub fn next(&self) -> (Channel, f64) {
+        let mut best = (ORDER[0], self.clock(ORDER[0]).next_time());
+        for &c in &ORDER[1..] {
+            let t = self.clock(c).next_time();
+            if t < best.1 {
+                best = (c, t);
+            }
+        }
+        best
+    }
+
+    /// Takes channel `c`'s pending sample of `world`, pushes it (or, for buoys, one per buoy)
+    /// onto `out` and moves that channel's clock on. Non-finite samples are dropped, never
+    /// emitted; the count dropped is returned.
+    pub fn emit(&mut self, c: Channel, world: &World<'_>, out: &mut Vec<Measurement>) -> u64 {
+        let t = self.clock(c).next_time();
+        let x = world.x;
+        let v3 = |i: usize| Vector3::new(x[i], x[i + 1], x[i + 2]);
+        let kind = match c {
+            Channel::ThrusterCodes => {
+                self.codes.pop();
+                Some(MeasurementKind::ThrusterCodes(*world.codes))
+            }
+            Channel::ImuVelocity => {
+                self.imu_velocity.clock.pop();
+                // eq. (24)
+                Some(MeasurementKind::ImuVelocity(
+                    self.imu_velocity.sample(&v3(6)),
+                ))
+            }
+            Channel::Attitude => {
+                self.attitude.clock.pop();
+                // eq. (25) as corrected: attitude φ θ ψ with roll and heading wrapped
+                Some(MeasurementKind::Attitude(wrap_attitude(
+                    self.attitude.sample(&v3(3)),
+                )))
+            }
+            Channel::AngularRate => {
+                self.angular_rate.clock.pop();
+                Some(MeasurementKind::AngularRate(
+                    self.angular_rate.sample(&v3(9)),
+                ))
+            }
+            Channel::Dvl => {
+                self.dvl.clock.pop();
+                // eq. (27)
+                Some(self.dvl.sample(&v3(6)))
+            }
+            Channel::Depth => {
+                self.depth.clock.pop();
+                // eq. (26)
+                Some(MeasurementKind::Depth(self.depth.sample(x[2])))
+            }
+            Channel::BuoyFix => {
+                self.buoy_fix.clock.pop();
+                self.buoy_fix
+                    .sample(t, world.buoys, world.buoy_positions, out);
+                None
+            }
+            Channel::SlantRange => {
+                self.range.clock.pop();
+                self.range.sample(
+                    t,
+                    &v3(0),
+                    world.buoys,
+                    world.buoy_positions,
+                    self.buoy_fix.reported(),
+                    out,
+                );
+                None
+            }
+        };
+        match kind {
+            Some(kind) if kind.is_finite() => {
+                out.push(Measurement { t, kind });
+                0
+            }
+            Some(_) => 1,
+            None => 0,
+        }
+    }
+
+    /// The latest fix each buoy broadcast.
+    pub fn reported_buoy_positions(&self) -> &[Vector3<f64>] {
+        self.buoy_fix.reported()
+    }
+
+    /// The sensor biases now: IMU velocity, attitude, angular rate (truth for consistency
+    /// checks of filters that estimate them).
+    pub fn inertial_biases(&self) -> [Vector3<f64>; 3] {
+        [
+            self.imu_velocity.bias(),
+            self.attitude.bias(),
+            self.angular_rate.bias(),
+        ]
+    }
+
+    /// Per-buoy range biases and the sound-speed fraction now.
+    pub fn range_biases(&self) -> (Vec<f64>, f64) {
+        self.range.biases()
+    }
+}

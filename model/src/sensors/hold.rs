@@ -1,0 +1,55 @@
+//! Zero-order hold sampling schedule (section 4, Table 6: "zero-order extrapolators"): a
+//! channel at rate f produces exactly one sample at each t_k = k/f, k = 1, 2, …; the held
+//! value is never re-emitted. Times are computed from the integer k, never by summing floats.
+
+use serde::{Deserialize, Serialize};
+
+/// The sample schedule of one channel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SampleClock {
+    rate: f64,
+    next: u64,
+}
+
+impl SampleClock {
+    /// A clock at `rate` Hz whose first sample is at t = 1/rate (the t = 0 sample would lie
+    /// outside the first advance's half-open interval (0, until]).
+    pub fn new(rate: f64) -> Self {
+        Self { rate, next: 1 }
+    }
+
+    /// The rate, Hz.
+    pub fn rate(&self) -> f64 {
+        self.rate
+    }
+
+    /// The sample interval 1/rate, s.
+    pub fn period(&self) -> f64 {
+        1.0 / self.rate
+    }
+
+    /// Time of the next sample not yet emitted, s.
+    pub fn next_time(&self) -> f64 {
+        self.next as f64 / self.rate
+    }
+
+    /// Marks the next sample emitted.
+    pub fn pop(&mut self) {
+        self.next += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_come_from_the_index() {
+        let mut c = SampleClock::new(50.0);
+        for k in 1..=100_000u64 {
+            assert_eq!(c.next_time(), k as f64 / 50.0);
+            c.pop();
+        }
+        assert!((c.period() - 0.02).abs() < 1e-18);
+    }
+}

@@ -1,0 +1,90 @@
+//! The three-axis inertial channels: IMU integrated velocity (eq. 24), attitude (eq. 25 as
+//! corrected in ERRATA: an AHRS output of φ θ ψ) and gyro angular rate. Each is
+//! truth + white noise + 1st-order Gauss–Markov bias.
+
+use std::f64::consts::PI;
+
+use nalgebra::Vector3;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
+
+use super::config::Vec3ChannelConfig;
+use super::gauss_markov::GaussMarkov3;
+use super::hold::SampleClock;
+
+/// Wraps an angle to (−π, π], the range an AHRS reports heading in.
+pub fn wrap_pi(a: f64) -> f64 {
+    let r = (a + PI).rem_euclid(2.0 * PI) - PI;
+    if r <= -PI {
+        r + 2.0 * PI
+    } else {
+        r
+    }
+}
+
+/// ṽ = v + w + b with w ~ N(0, σ²) and b a Gauss–Markov process, per axis (eqs. 24–25).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Vec3Channel {
+    /// The sample schedule.
+    pub clock: SampleClock,
+    rng: ChaCha8Rng,
+    sigma: f64,
+    bias: GaussMarkov3,
+}
+
+impl Vec3Channel {
+    /// A channel drawing from its own RNG stream; the bias starts stationary.
+    pub fn new(config: &Vec3ChannelConfig, mut rng: ChaCha8Rng) -> Self {
+        let clock = SampleClock::new(config.rate);
+        let bias = GaussMarkov3::new(config.bias_sigma, config.bias_tau, clock.period(), &mut rng);
+        Self {
+            clock,
+            rng,
+            sigma: config.sigma,
+            bias,
+        }
+    }
+
+    /// One sample of `truth` (bias stepped by one sample interval, then white noise added).
+    pub fn sample(&mut self, truth: &Vector3<f64>) -> Vector3<f64> {
+        let b = self.bias.step(&mut self.rng);
+        let mut y = *truth + b;
+        for i in 0..3 {
+            let w: f64 = self.rng.sample(StandardNormal);
+            y[i] += self.sigma * w;
+        }
+        y
+    }
+
+    /// The bias now (truth for tests and for filters that estimate it).
+    pub fn bias(&self) -> Vector3<f64> {
+        self.bias.value()
+    }
+}
+
+/// An attitude sample with roll and heading wrapped to (−π, π] (pitch is left as is: it
+/// lives in [−π/2, π/2] and noise must not fold it).
+pub fn wrap_attitude(mut a: Vector3<f64>) -> Vector3<f64> {
+    a[0] = wrap_pi(a[0]);
+    a[2] = wrap_pi(a[2]);
+    a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wrap_is_half_open() {
+        assert_eq!(wrap_pi(PI), PI);
+        assert_eq!(wrap_pi(-PI), PI);
+        assert!((wrap_pi(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-12);
+        assert!((wrap_pi(-7.0) - (-7.0 + 2.0 * PI)).abs() < 1e-12);
+        for i in -1000..1000 {
+            let w = wrap_pi(i as f64 * 0.0137);
+            assert!(w > -PI && w <= PI);
+        }
+    }
+}
