@@ -266,3 +266,6 @@ impl SensorSuite {
         self.range.biases()
     }
 }
+
+#[cfg(test)]
+mod tests;
