@@ -260,3 +260,215 @@ impl Simulation {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::measurement::MeasurementKind as K;
+    use proptest::prelude::*;
+
+    fn run(sim: &mut Simulation, until: f64) -> Vec<Measurement> {
+        let mut out = Vec::new();
+        sim.advance(until, &mut out);
+        out
+    }
+
+    #[test]
+    fn same_seed_same_numbers_and_seed_matters() {
+        let s = Scenario::field();
+        let (mut a, mut b, mut c) = (
+            Simulation::new(&s, 42),
+            Simulation::new(&s, 42),
+            Simulation::new(&s, 43),
+        );
+        let (ma, mb, mc) = (run(&mut a, 60.0), run(&mut b, 60.0), run(&mut c, 60.0));
+        assert!(!ma.is_empty());
+        assert_eq!(ma, mb);
+        assert_eq!(a.truth(), b.truth());
+        assert_ne!(ma, mc);
+    }
+
+    /// Splitting a run into arbitrary advance calls (including an FMU's jittery 0.01 steps
+    /// and steps off the internal grid) gives exactly the uninterrupted run.
+    #[test]
+    fn chunking_does_not_change_the_run() {
+        let s = Scenario::field();
+        let mut one = Simulation::new(&s, 7);
+        let whole = run(&mut one, 30.0);
+        let mut split = Simulation::new(&s, 7);
+        let mut parts = Vec::new();
+        let mut t = 0.0;
+        let mut n = 0u64;
+        while t < 10.0 {
+            n += 1;
+            t = n as f64 * 0.01 - 1e-15 * (n % 3) as f64; // 0.009999999999999998 style
+            split.advance(t, &mut parts);
+        }
+        let mut k = 0;
+        while t < 30.0 {
+            k += 1;
+            t = (10.0 + k as f64 * 0.0137).min(30.0);
+            split.advance(t, &mut parts);
+        }
+        assert_eq!(parts.len(), whole.len());
+        assert_eq!(parts, whole);
+        assert_eq!(split.truth(), one.truth());
+    }
+
+    /// A postcard snapshot at t = 100 s restored into a fresh value continues bit-identically.
+    #[test]
+    fn serde_round_trip_continues_exactly() {
+        let s = Scenario::field();
+        let mut a = Simulation::new(&s, 99);
+        let mut ma = run(&mut a, 100.0);
+        let bytes = postcard::to_allocvec(&a).unwrap();
+        let mut b: Simulation = postcard::from_bytes(&bytes).unwrap();
+        assert_eq!(b.truth(), a.truth());
+        ma.extend(run(&mut a, 200.0));
+        let mb = run(&mut b, 200.0);
+        let mut uninterrupted = Simulation::new(&s, 99);
+        let mu = run(&mut uninterrupted, 200.0);
+        assert_eq!(&ma[ma.len() - mb.len()..], &mb[..]);
+        assert_eq!(ma, mu);
+        assert_eq!(b.truth(), uninterrupted.truth());
+    }
+
+    #[test]
+    fn advance_emits_in_order_within_the_interval() {
+        let s = Scenario::paper();
+        let mut sim = Simulation::new(&s, 1);
+        let first = run(&mut sim, 5.0);
+        assert!(first.windows(2).all(|w| w[0].t <= w[1].t));
+        assert!(first.iter().all(|m| m.t > 0.0 && m.t <= 5.0 + 1e-9));
+        assert!(run(&mut sim, 4.0).is_empty(), "until < now is a no-op");
+        assert!(run(&mut sim, 5.0).is_empty(), "until == now is a no-op");
+        assert!(run(&mut sim, f64::NAN).is_empty());
+        assert_eq!(sim.time(), 5.0);
+        let next = run(&mut sim, 6.0);
+        assert!(next.iter().all(|m| m.t > 5.0 && m.t <= 6.0 + 1e-9));
+        // one second at Table 6 rates: 50 + 50 + 50 + 25 + 50 + 50 codes + 2 fixes + 2 ranges
+        assert_eq!(next.len(), 50 + 50 + 50 + 25 + 50 + 50 + 2 + 2);
+        assert!(!sim.finished());
+        run(&mut sim, s.duration);
+        assert!(sim.finished());
+    }
+
+    /// The buoys drift at the surface current (4σ of the random walk's displacement).
+    #[test]
+    fn buoys_drift_with_the_current() {
+        let s = Scenario::paper();
+        let mut sim = Simulation::new(&s, 3);
+        let p0 = sim.truth().buoys.clone();
+        run(&mut sim, s.duration);
+        let c = Vector3::from(s.current.surface);
+        for (i, (a, b)) in p0.iter().zip(&sim.truth().buoys).enumerate() {
+            let v = (b - a) / s.duration;
+            let tol = 4.0 * s.buoys[i].walk_sigma / s.duration.sqrt();
+            assert!(
+                (v.x - c.x).abs() < tol && (v.y - c.y).abs() < tol,
+                "buoy {i}: {v}"
+            );
+            assert_eq!(b.z, a.z);
+        }
+        assert_eq!(sim.truth().current, c);
+    }
+
+    /// Section 4 geometry: the vehicle's track never crosses the (drifting) buoy baseline and
+    /// the two-range HDOP ≈ √(sec²ε₁ + sec²ε₂)/|sin α| (FIELD-NOTES) stays small along it.
+    #[test]
+    fn paper_track_keeps_good_geometry() {
+        let s = Scenario::paper();
+        let mut sim = Simulation::new(&s, 5);
+        let mut side = None;
+        let mut worst: f64 = 0.0;
+        let mut buf = Vec::new();
+        for k in 1..=(s.duration as usize) {
+            buf.clear();
+            sim.advance(k as f64, &mut buf);
+            let tr = sim.truth();
+            let p = Vector3::new(tr.vehicle[0], tr.vehicle[1], tr.vehicle[2]);
+            let (b1, b2) = (tr.buoys[0], tr.buoys[1]);
+            let base = b2 - b1;
+            let cross = base.x * (p.y - b1.y) - base.y * (p.x - b1.x);
+            let sgn = cross.signum();
+            assert_eq!(
+                *side.get_or_insert(sgn),
+                sgn,
+                "crossed the baseline at t = {k}"
+            );
+            let (d1, d2) = ((b1 - p).xy(), (b2 - p).xy());
+            let sin_a = (d1.x * d2.y - d1.y * d2.x).abs() / (d1.norm() * d2.norm());
+            let sec2 = |d: nalgebra::Vector2<f64>| 1.0 + (p.z / d.norm()).powi(2);
+            let hdop = (sec2(d1) + sec2(d2)).sqrt() / sin_a;
+            worst = worst.max(hdop);
+        }
+        assert!(worst < 2.5, "worst HDOP {worst}");
+        let end = sim.truth().vehicle;
+        let miss = (Vector3::new(end[0], end[1], end[2]) - s.target()).norm();
+        assert!(
+            miss < 5.0,
+            "the mission reaches its target point: miss {miss} m"
+        );
+    }
+
+    #[test]
+    fn overrides_and_setters_take_effect() {
+        let s = Scenario::paper();
+        let mut sim = Simulation::new(&s, 2);
+        let codes = [50.0, 50.0, 0.0, 0.0, 0.0, 500.0];
+        sim.set_thruster_override(Some(codes));
+        let out = run(&mut sim, 1.0);
+        let expect = [50.0, 50.0, 0.0, 0.0, 0.0, 128.0];
+        assert_eq!(sim.truth().codes, expect);
+        assert!(out
+            .iter()
+            .filter_map(|m| match m.kind {
+                K::ThrusterCodes(c) => Some(c),
+                _ => None,
+            })
+            .all(|c| c == expect));
+        sim.set_surface_current(Vector3::new(0.0, -0.3, 0.0));
+        assert_eq!(sim.truth().current, Vector3::new(0.0, -0.3, 0.0));
+        sim.set_surface_current(Vector3::new(f64::NAN, 0.0, 0.0));
+        assert_eq!(sim.truth().current, Vector3::new(0.0, -0.3, 0.0));
+        sim.set_target(Vector3::new(-50.0, 0.0, 10.0));
+        assert_eq!(sim.target(), Vector3::new(-50.0, 0.0, 10.0));
+        sim.set_thruster_override(None);
+        run(&mut sim, 2.0);
+        assert_ne!(sim.truth().codes, expect, "the controller flies again");
+        assert_eq!(sim.initial_state(), State12::zeros());
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+        /// No NaN, whatever the seed and within-range perturbations of the scenario.
+        #[test]
+        fn never_emits_nan(
+            seed in any::<u64>(),
+            cur in prop::array::uniform3(-0.5f64..0.5),
+            scale in 0.0f64..20.0,
+            target in prop::array::uniform2(-150.0f64..150.0),
+            depth in 0.0f64..30.0,
+            p_out in 0.0f64..1.0,
+        ) {
+            let mut s = Scenario::field();
+            s.duration = 20.0;
+            s.current.surface = cur;
+            s.current.at_vehicle = Some([cur[1], cur[0], 0.0]);
+            s.current.variation_amplitude = 0.5;
+            s.mission.target = target;
+            s.mission.depth = depth;
+            s.sensors.range.outlier_probability = p_out;
+            s.sensors.range.sigma *= scale;
+            s.sensors.imu_velocity.sigma *= scale;
+            s.sensors.attitude.bias_sigma *= scale;
+            s.buoys[0].position = [target[0], target[1], 0.0]; // a buoy right above the goal
+            s.validate().unwrap();
+            let mut sim = Simulation::new(&s, seed);
+            let out = run(&mut sim, s.duration);
+            prop_assert!(!out.is_empty());
+            prop_assert!(out.iter().all(|m| m.t.is_finite() && m.kind.is_finite()));
+            prop_assert!(sim.truth().vehicle.iter().all(|v| v.is_finite()));
+        }
+    }
+}
