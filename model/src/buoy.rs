@@ -64,7 +64,7 @@ impl BuoyConfig {
             let key = format!("buoys[{i}].outages[{j}]");
             check::finite(&key, w[0])?;
             check::finite(&key, w[1])?;
-            if !(w[1] >= w[0]) {
+            if w[1] < w[0] {
                 return Err(ScenarioError::Invalid {
                     key,
                     value: format!("[{}, {}]", w[0], w[1]),

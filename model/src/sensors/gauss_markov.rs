@@ -21,7 +21,7 @@ impl Ar1 {
     /// Coefficients for stationary σ `sigma`, time constant `tau` (s) and step `dt` (s).
     /// A zero σ gives a process that stays at zero (and then τ is irrelevant).
     pub fn new(sigma: f64, tau: f64, dt: f64) -> Self {
-        if sigma == 0.0 || !(tau > 0.0) {
+        if sigma == 0.0 || tau.is_nan() || tau <= 0.0 {
             return Self { a: 0.0, c: 0.0 };
         }
         let a = (-dt / tau).exp();

@@ -288,7 +288,7 @@ fn range_outliers_dropouts_and_outages() {
             _ => {}
         }
     }
-    let epochs = (t_end * 50.0) as f64;
+    let epochs = t_end * 50.0;
     let pd = 0.1;
     let expect_kept = epochs * (1.0 - pd);
     assert!(
