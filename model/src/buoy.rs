@@ -95,14 +95,28 @@ impl Buoy {
         }
     }
 
-    /// Drifts over `dt` seconds: p ← p + c·dt + σ√dt·(n_x, n_y, 0); the surface current's
-    /// vertical component is ignored (the buoy floats).
-    pub fn step(&mut self, current: &Vector3<f64>, dt: f64) {
+    /// Drifts with the current over `dt` seconds: p ← p + c·dt; the current's vertical
+    /// component is ignored (the buoy floats).
+    pub fn drift(&mut self, current: &Vector3<f64>, dt: f64) {
+        self.position.x += current.x * dt;
+        self.position.y += current.y * dt;
+    }
+
+    /// Adds the random walk accumulated over `dt` seconds, σ√dt·(n_x, n_y, 0). The simulation
+    /// draws it on a coarser grid than the RK4 step (every 0.1 s): a Brownian increment over
+    /// an interval is exact whatever the interval, and the walk is far below the drift.
+    pub fn walk(&mut self, dt: f64) {
         let s = self.walk_sigma * dt.sqrt();
         let nx: f64 = self.rng.sample(StandardNormal);
         let ny: f64 = self.rng.sample(StandardNormal);
-        self.position.x += current.x * dt + s * nx;
-        self.position.y += current.y * dt + s * ny;
+        self.position.x += s * nx;
+        self.position.y += s * ny;
+    }
+
+    /// Drift plus walk over `dt` seconds.
+    pub fn step(&mut self, current: &Vector3<f64>, dt: f64) {
+        self.drift(current, dt);
+        self.walk(dt);
     }
 }
 

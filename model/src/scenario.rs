@@ -31,6 +31,10 @@ pub struct Scenario {
     /// Internal integration step of the truth (RK4), s. Sensor rates may not exceed 1/step.
     #[serde(default = "default_step")]
     pub step: f64,
+    /// Rate at which the waypoint controller runs, Hz (its codes are held in between, as on
+    /// a real autopilot). At most 1/step; default 50 Hz, the IMU rate of Table 6.
+    #[serde(default = "default_control_rate")]
+    pub control_rate: f64,
     /// Geodetic origin of the local NED frame (`[origin]`).
     #[serde(default)]
     pub origin: Origin,
@@ -56,6 +60,10 @@ pub struct Scenario {
 
 fn default_step() -> f64 {
     0.01
+}
+
+fn default_control_rate() -> f64 {
+    50.0
 }
 
 /// Geodetic origin of the local NED frame; default: the paper's field-trial site (§5).
@@ -287,6 +295,7 @@ impl Scenario {
                 why: format!("more than 1e10 steps of {} s", self.step),
             });
         }
+        check::positive("control_rate", self.control_rate)?;
         check::within("origin.lat_deg", self.origin.lat_deg, -90.0, 90.0)?;
         check::within("origin.lon_deg", self.origin.lon_deg, -180.0, 180.0)?;
         for (k, v) in self.mission.start.iter().enumerate() {
@@ -334,6 +343,7 @@ impl Scenario {
             ("sensors.range.rate", s.range.rate),
             ("sensors.buoy_fix.rate", s.buoy_fix.rate),
             ("sensors.thruster_codes.rate", s.thruster_codes.rate),
+            ("control_rate", self.control_rate),
         ] {
             if rate > max_rate {
                 return Err(ScenarioError::Invalid {

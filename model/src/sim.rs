@@ -5,14 +5,14 @@
 //! restore it bit-identically, RNG included), [`Truth`], and the methods below.
 //!
 //! Timing. The truth lives on the grid t_n = n·h (h = `scenario.step`, n an integer — never
-//! a float sum). On arriving at t_n the controller computes the codes applied over
-//! [t_n, t_{n+1}); then every sensor sample k with t_k = k/rate in [t_n, t_{n+1}) is taken
+//! a float sum). On arriving at t_n the controller, when one of its updates k/control_rate
+//! falls due, computes the codes applied from t_n on (held otherwise); then every sensor sample k with t_k = k/rate in [t_n, t_{n+1}) is taken
 //! from the state at t_n (a zero-order hold of the truth on its own grid); then RK4 steps.
 //! Because every decision depends only on n and k, splitting a run into different
 //! `advance` calls, or snapshotting and restoring in between, gives the same numbers.
 //! Times are compared with a 1 ns tolerance so an FMU's 0.009999999999999998 reaches 0.01.
 
-use nalgebra::Vector3;
+use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use crate::buoy::Buoy;
@@ -51,6 +51,13 @@ pub struct Simulation {
     controller: WaypointController,
     target: Vector3<f64>,
     codes_override: Option<[f64; 6]>,
+    /// Index of the next controller update, at t = k/control_rate.
+    control_next: u64,
+    /// τ = T(codes) for `tau_codes`, recomputed only when the codes change.
+    tau: Vector6<f64>,
+    tau_codes: [f64; 6],
+    /// Internal steps per buoy random-walk increment (0.1 s).
+    walk_every: u64,
     surface_current: Vector3<f64>,
     vehicle_current: Vector3<f64>,
     /// Index of the internal step the truth is at.
@@ -91,7 +98,8 @@ impl Simulation {
             .collect();
         let positions: Vec<Vector3<f64>> = buoys.iter().map(|b| b.position).collect();
         let sensors = SensorSuite::new(&scenario.sensors, &scenario.buoys, &positions, seed);
-        let codes = sanitize(controller.codes(&x0, &target, scenario.step));
+        let codes = sanitize(controller.codes(&x0, &target, 1.0 / scenario.control_rate));
+        let tau = vehicle.thrust(&codes);
         let surface_current = Vector3::from(scenario.current.surface);
         let vehicle_current = scenario.current.at_vehicle();
         let f = scenario.current.factor(0.0);
@@ -109,6 +117,10 @@ impl Simulation {
             controller,
             target,
             codes_override: None,
+            control_next: 1,
+            tau,
+            tau_codes: codes,
+            walk_every: ((0.1 / scenario.step).round() as u64).max(1),
             surface_current,
             vehicle_current,
             n: 0,
@@ -191,29 +203,51 @@ impl Simulation {
     fn step(&mut self) {
         let h = self.scenario.step;
         let f = self.scenario.current.factor(self.n as f64 * h);
-        let tau = self.vehicle.thrust(&self.truth.codes);
+        if self.tau_codes != self.truth.codes {
+            self.tau = self.vehicle.thrust(&self.truth.codes);
+            self.tau_codes = self.truth.codes;
+        }
         let cv = self.vehicle_current * f;
-        let x1 = self.vehicle.rk4_step(&self.truth.vehicle, &tau, &cv, h);
+        let x1 = self
+            .vehicle
+            .rk4_step(&self.truth.vehicle, &self.tau, &cv, h);
         if x1.iter().all(|v| v.is_finite()) {
             self.truth.vehicle = x1;
         } else {
             self.diverged = true;
         }
         let cs = self.surface_current * f;
+        self.n += 1;
+        let walk = self.n % self.walk_every == 0;
+        let walk_dt = self.walk_every as f64 * h;
         for (b, p) in self.buoys.iter_mut().zip(self.truth.buoys.iter_mut()) {
-            b.step(&cs, h);
+            b.drift(&cs, h);
+            if walk {
+                b.walk(walk_dt);
+            }
             *p = b.position;
         }
-        self.n += 1;
         let t = self.n as f64 * h;
         self.truth.t = t;
         let f1 = self.scenario.current.factor(t);
         self.truth.current = self.surface_current * f1;
         self.truth.current_at_vehicle = self.vehicle_current * f1;
-        self.truth.codes = match self.codes_override {
-            Some(c) => c,
-            None => sanitize(self.controller.codes(&self.truth.vehicle, &self.target, h)),
-        };
+        // The controller runs at its own rate; its codes are held in between.
+        let rate = self.scenario.control_rate;
+        let mut due = false;
+        while self.control_next as f64 / rate <= t + TIME_TOL {
+            self.control_next += 1;
+            due = true;
+        }
+        if let Some(c) = self.codes_override {
+            self.truth.codes = c;
+        } else if due {
+            self.truth.codes = sanitize(self.controller.codes(
+                &self.truth.vehicle,
+                &self.target,
+                1.0 / rate,
+            ));
+        }
     }
 
     /// True once the scenario's duration has been simulated.

@@ -9,13 +9,19 @@ use serde::{Deserialize, Serialize};
 pub struct SampleClock {
     rate: f64,
     next: u64,
+    /// next/rate, cached: the scheduler asks for it every internal step.
+    next_t: f64,
 }
 
 impl SampleClock {
     /// A clock at `rate` Hz whose first sample is at t = 1/rate (the t = 0 sample would lie
     /// outside the first advance's half-open interval (0, until]).
     pub fn new(rate: f64) -> Self {
-        Self { rate, next: 1 }
+        Self {
+            rate,
+            next: 1,
+            next_t: 1.0 / rate,
+        }
     }
 
     /// The rate, Hz.
@@ -30,12 +36,13 @@ impl SampleClock {
 
     /// Time of the next sample not yet emitted, s.
     pub fn next_time(&self) -> f64 {
-        self.next as f64 / self.rate
+        self.next_t
     }
 
     /// Marks the next sample emitted.
     pub fn pop(&mut self) {
         self.next += 1;
+        self.next_t = self.next as f64 / self.rate;
     }
 }
 
