@@ -287,6 +287,13 @@ impl Scenario {
     /// Checks every value; the first offending one is reported with its dotted key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         check::positive("duration", self.duration)?;
+        // [vehicle] and [controller] validate themselves (physics owns them) and name the key.
+        if let Err((key, why)) = self.vehicle.validate() {
+            return Err(invalid_section(&self.vehicle, key, why));
+        }
+        if let Err((key, why)) = self.controller.validate() {
+            return Err(invalid_section(&self.controller, key, why));
+        }
         check::within("step", self.step, 1e-6, 1.0)?;
         if self.duration / self.step > 1e10 {
             return Err(ScenarioError::Invalid {
@@ -355,6 +362,18 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// An [`ScenarioError::Invalid`] for a section's `(dotted key, why)`, with the value looked up
+/// by serialising the section (so the message shows what was written).
+fn invalid_section<T: Serialize>(section: &T, key: String, why: String) -> ScenarioError {
+    let field = key.split('.').nth(1).unwrap_or("");
+    let field = field.split('[').next().unwrap_or(field);
+    let value = toml::Value::try_from(section)
+        .ok()
+        .and_then(|v| v.get(field).map(|x| x.to_string()))
+        .unwrap_or_else(|| "?".into());
+    ScenarioError::Invalid { key, value, why }
 }
 
 /// A one-line parse error that names the dotted key where toml points (e.g. an unknown
@@ -555,6 +574,20 @@ fix_sigma = 0.02
         // a missing required key is named too
         let msg = parse_msg(&MINIMAL.replace("depth = 10.0\n", ""));
         assert!(msg.contains("depth"), "{msg}");
+    }
+
+    #[test]
+    fn vehicle_and_controller_sections_are_validated() {
+        let text = format!("{MINIMAL}\n[vehicle]\nmass = -150.0\n");
+        let (key, value) = invalid_key(&text);
+        assert_eq!(key, "vehicle.mass");
+        assert_eq!(value, "-150.0");
+        let text = format!("{MINIMAL}\n[vehicle]\nmass = nan\n");
+        assert_eq!(invalid_key(&text).0, "vehicle.mass");
+        let text = format!("{MINIMAL}\n[controller]\nheading_kp = -1.0\n");
+        assert_eq!(invalid_key(&text).0, "controller.heading_kp");
+        let msg = parse_msg(&format!("{MINIMAL}\n[vehicle]\nmas = 1.0\n"));
+        assert!(msg.contains("`vehicle.mas`"), "{msg}");
     }
 
     #[test]
