@@ -436,9 +436,11 @@ mod tests {
             let hdop = (sec2(d1) + sec2(d2)).sqrt() / sin_a;
             worst = worst.max(hdop);
         }
+        eprintln!("paper: worst HDOP {worst:.3}");
         assert!(worst < 2.5, "worst HDOP {worst}");
         let end = sim.truth().vehicle;
         let miss = (Vector3::new(end[0], end[1], end[2]) - s.target()).norm();
+        eprintln!("paper: final miss {miss:.3} m");
         assert!(
             miss < 5.0,
             "the mission reaches its target point: miss {miss} m"
