@@ -475,6 +475,68 @@ mod tests {
         assert_eq!(sim.initial_state(), State12::zeros());
     }
 
+    /// End to end on the moving vehicle: each sample is the truth at its own instant plus the
+    /// configured noise (mean and σ within 4 standard errors), and field.toml's outage silences
+    /// buoy 1 for its 60 s.
+    #[test]
+    fn samples_track_the_moving_truth() {
+        let s = Scenario::field();
+        let mut sim = Simulation::new(&s, 17);
+        let mut out = Vec::new();
+        let (mut dz, mut du, mut dpsi, mut dfix) = (vec![], vec![], vec![], vec![]);
+        let mut silent = 0;
+        let steps = (s.duration / s.step).round() as u64;
+        for n in 1..=steps {
+            out.clear();
+            sim.advance(n as f64 * s.step, &mut out);
+            let tr = sim.truth();
+            for m in &out {
+                // k/rate and n·step agree to rounding
+                assert!(
+                    (m.t - tr.t).abs() < 1e-9,
+                    "a sample is taken at its own grid instant"
+                );
+                match m.kind {
+                    K::Depth(z) => dz.push(z - tr.vehicle[2]),
+                    K::Dvl { u, .. } => du.push(u - tr.vehicle[6]),
+                    K::Attitude(a) => {
+                        dpsi.push(crate::sensors::inertial::wrap_pi(a[2] - tr.vehicle[5]))
+                    }
+                    K::BuoyFix { buoy, position } => dfix.push(position.x - tr.buoys[buoy].x),
+                    K::SlantRange { buoy: 1, .. } if (120.0..=180.0).contains(&m.t) => silent += 1,
+                    _ => {}
+                }
+            }
+        }
+        assert_eq!(silent, 0, "buoy 1 is silent during its outage");
+        let stats = |xs: &[f64]| {
+            let n = xs.len() as f64;
+            let m = xs.iter().sum::<f64>() / n;
+            let sd = (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+            (n, m, sd)
+        };
+        for (name, xs, sigma) in [
+            ("depth", &dz, s.sensors.depth.sigma),
+            ("dvl u", &du, s.sensors.dvl.sigma),
+            ("gps x", &dfix, s.buoys[0].fix_sigma),
+        ] {
+            let (n, m, sd) = stats(xs);
+            assert!(m.abs() < 4.0 * sigma / n.sqrt(), "{name}: mean {m}");
+            assert!(
+                (sd - sigma).abs() < 4.0 * sigma / (2.0 * n).sqrt(),
+                "{name}: σ {sd}"
+            );
+        }
+        // attitude: white σ plus a slowly varying bias; the total spread is bounded by both
+        let (_, _, sd) = stats(&dpsi);
+        let a = &s.sensors.attitude;
+        assert!(
+            sd >= a.sigma * 0.95 && sd < (a.sigma.powi(2) + 16.0 * a.bias_sigma.powi(2)).sqrt()
+        );
+        // fixes of buoy 1 are missing for the 60 s outage (61 epochs of 1 Hz)
+        assert_eq!(dfix.len(), 2 * 300 - 61);
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
         /// No NaN, whatever the seed and within-range perturbations of the scenario.
