@@ -85,7 +85,23 @@ fn sanitize(codes: [f64; 6]) -> [f64; 6] {
 impl Simulation {
     /// Starts the scenario at t = 0 with the given seed. The scenario is assumed validated
     /// (every constructor of [`Scenario`] validates).
+    ///
+    /// An unvalidated scenario cannot hang or poison the run: a step that is not in
+    /// (0, 1] s becomes 0.01 s, a control rate that is not positive or above 1/step becomes
+    /// 1/step, and a channel with a non-positive rate is silent.
     pub fn new(scenario: &Scenario, seed: u64) -> Self {
+        let mut scenario = scenario.clone();
+        if !(scenario.step.is_finite() && scenario.step > 0.0 && scenario.step <= 1.0) {
+            scenario.step = 0.01;
+        }
+        let max_rate = 1.0 / scenario.step;
+        if !(scenario.control_rate.is_finite()
+            && scenario.control_rate > 0.0
+            && scenario.control_rate <= max_rate * (1.0 + 1e-9))
+        {
+            scenario.control_rate = max_rate;
+        }
+        let scenario = &scenario;
         let vehicle = Vehicle::new(scenario.vehicle.clone());
         let mut controller = WaypointController::new(scenario.controller.clone());
         let target = scenario.target();
@@ -169,9 +185,9 @@ impl Simulation {
     }
 
     /// Integrates to time `until` (s), pushing onto `out`, in time order, every measurement
-    /// sampled in (now, until]. Never emits NaN. `until` ≤ now (or NaN) is a no-op.
+    /// sampled in (now, until]. Never emits NaN. `until` ≤ now, NaN or infinite is a no-op.
     pub fn advance(&mut self, until: f64, out: &mut Vec<Measurement>) {
-        if until.is_nan() || until <= self.now {
+        if !until.is_finite() || until <= self.now {
             return;
         }
         let h = self.scenario.step;
@@ -377,6 +393,7 @@ mod tests {
         assert!(run(&mut sim, 4.0).is_empty(), "until < now is a no-op");
         assert!(run(&mut sim, 5.0).is_empty(), "until == now is a no-op");
         assert!(run(&mut sim, f64::NAN).is_empty());
+        assert!(run(&mut sim, f64::INFINITY).is_empty());
         assert_eq!(sim.time(), 5.0);
         let next = run(&mut sim, 6.0);
         assert!(next.iter().all(|m| m.t > 5.0 && m.t <= 6.0 + 1e-9));
@@ -535,6 +552,24 @@ mod tests {
         );
         // fixes of buoy 1 are missing for the 60 s outage (61 epochs of 1 Hz)
         assert_eq!(dfix.len(), 2 * 300 - 61);
+    }
+
+    /// An unvalidated scenario (built in code) with a zero step, a negative rate and a NaN
+    /// control rate neither hangs nor emits from the broken channel.
+    #[test]
+    fn unvalidated_scenarios_cannot_hang() {
+        let mut s = Scenario::paper();
+        s.step = 0.0;
+        s.control_rate = f64::NAN;
+        s.sensors.dvl.rate = -25.0;
+        s.sensors.depth.rate = 0.0;
+        let mut sim = Simulation::new(&s, 1);
+        let out = run(&mut sim, 2.0);
+        assert!(!out.is_empty());
+        assert!(out
+            .iter()
+            .all(|m| !matches!(m.kind, K::Dvl { .. } | K::Depth(_))));
+        assert!((sim.truth().t - 2.0).abs() < 1e-9);
     }
 
     proptest! {

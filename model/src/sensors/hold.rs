@@ -16,11 +16,14 @@ pub struct SampleClock {
 impl SampleClock {
     /// A clock at `rate` Hz whose first sample is at t = 1/rate (the t = 0 sample would lie
     /// outside the first advance's half-open interval (0, until]).
+    /// A rate that is not finite and positive (only possible for an unvalidated scenario)
+    /// disables the channel instead of flooding the output.
     pub fn new(rate: f64) -> Self {
+        let ok = rate.is_finite() && rate > 0.0;
         Self {
             rate,
             next: 1,
-            next_t: 1.0 / rate,
+            next_t: if ok { 1.0 / rate } else { f64::INFINITY },
         }
     }
 
@@ -41,14 +44,26 @@ impl SampleClock {
 
     /// Marks the next sample emitted.
     pub fn pop(&mut self) {
-        self.next += 1;
-        self.next_t = self.next as f64 / self.rate;
+        if self.next_t.is_finite() {
+            self.next += 1;
+            self.next_t = self.next as f64 / self.rate;
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn invalid_rates_disable_the_channel() {
+        for r in [0.0, -5.0, f64::NAN, f64::INFINITY] {
+            let mut c = SampleClock::new(r);
+            assert_eq!(c.next_time(), f64::INFINITY);
+            c.pop();
+            assert_eq!(c.next_time(), f64::INFINITY);
+        }
+    }
 
     #[test]
     fn times_come_from_the_index() {

@@ -370,3 +370,19 @@ fn streams_are_independent_of_other_channels() {
         "a different seed gives different numbers"
     );
 }
+
+/// Each bias starts from its stationary distribution N(0, σ_b²): across many seeds the
+/// initial biases have mean 0 and σ σ_b (4 standard errors).
+#[test]
+fn biases_start_stationary() {
+    let cfg = SensorsConfig::default();
+    let b = buoys(0.02, None);
+    let pos: Vec<Vector3<f64>> = b.iter().map(|b| Vector3::from(b.position)).collect();
+    let mut xs = Vec::new();
+    for seed in 0..3000 {
+        let s = SensorSuite::new(&cfg, &b, &pos, seed);
+        let [imu, _, _] = s.inertial_biases();
+        xs.extend(imu.iter().copied());
+    }
+    assert_stats("initial IMU bias", &xs, 0.0, cfg.imu_velocity.bias_sigma);
+}
