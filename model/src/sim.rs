@@ -573,7 +573,64 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+        /// Any number of paper.toml replaced by anything TOML can hold (NaN, ±inf, 0,
+        /// negatives, huge, tiny): parsing never panics, and whatever validates simulates
+        /// for 5 s without emitting a non-finite number.
+        #[test]
+        fn any_number_in_the_file_is_safe(
+            which in 0usize..200,
+            v in prop_oneof![
+                Just(f64::NAN), Just(f64::INFINITY), Just(f64::NEG_INFINITY), Just(0.0),
+                Just(-1.0), Just(1e308), Just(1e-300), -1e6f64..1e6,
+            ],
+        ) {
+            let text = crate::scenario::PAPER_TOML;
+            let numeric: Vec<usize> = text
+                .lines()
+                .enumerate()
+                .filter(|(_, l)| {
+                    let l = l.trim_start();
+                    !l.starts_with('#') && l.split_once('=').is_some_and(|(_, r)| {
+                        r.trim_start().starts_with(|c: char| c.is_ascii_digit() || c == '-')
+                    })
+                })
+                .map(|(i, _)| i)
+                .collect();
+            let target = numeric[which % numeric.len()];
+            let lit = if v.is_nan() { "nan".to_string() } else if v.is_infinite() {
+                if v > 0.0 { "inf".into() } else { "-inf".into() }
+            } else { format!("{v:?}") };
+            let edited: String = text
+                .lines()
+                .enumerate()
+                .map(|(i, l)| {
+                    if i == target {
+                        let (k, r) = l.split_once('=').unwrap();
+                        // keep arrays arrays: replace their first element
+                        let r = r.trim_start();
+                        if let Some(rest) = r.strip_prefix('[') {
+                            let tail = rest.split_once(',').map_or("]", |(_, t)| t);
+                            let sep = if tail == "]" { "" } else { "," };
+                            format!("{k}= [{lit}{sep}{tail}")
+                        } else {
+                            format!("{k}= {lit}")
+                        }
+                    } else {
+                        l.to_string()
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join("\n");
+            if let Ok(mut s) = Scenario::from_toml_str(&edited) {
+                s.duration = s.duration.min(5.0);
+                let mut sim = Simulation::new(&s, 1);
+                let mut out = Vec::new();
+                sim.advance(5.0, &mut out);
+                prop_assert!(out.iter().all(|m| m.t.is_finite() && m.kind.is_finite()));
+            }
+        }
+
         /// No NaN, whatever the seed and within-range perturbations of the scenario.
         #[test]
         fn never_emits_nan(
