@@ -6,8 +6,9 @@
 //!
 //! Timing. The truth lives on the grid t_n = n·h (h = `scenario.step`, n an integer — never
 //! a float sum). On arriving at t_n the controller, when one of its updates k/control_rate
-//! falls due, computes the codes applied from t_n on (held otherwise); then every sensor sample k with t_k = k/rate in [t_n, t_{n+1}) is taken
-//! from the state at t_n (a zero-order hold of the truth on its own grid); then RK4 steps.
+//! falls due, computes the codes applied from t_n on (held otherwise); then every sensor
+//! sample k with t_k = k/rate in [t_n, t_{n+1}) is taken from the state at t_n (a zero-order
+//! hold of the truth on its own grid); then RK4 steps.
 //! Because every decision depends only on n and k, splitting a run into different
 //! `advance` calls, or snapshotting and restoring in between, gives the same numbers.
 //! Times are compared with a 1 ns tolerance so an FMU's 0.009999999999999998 reaches 0.01.
@@ -174,7 +175,8 @@ impl Simulation {
         &self.sensors
     }
 
-    /// Samples dropped because they were not finite (0 unless the vehicle model diverged).
+    /// Samples dropped because they were not finite (a diverged vehicle, an absurd σ in an
+    /// unvalidated scenario); 0 in a healthy run.
     pub fn suppressed(&self) -> u64 {
         self.suppressed
     }
