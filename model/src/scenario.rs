@@ -464,6 +464,15 @@ mod tests {
         assert_eq!(outage, 60.0);
     }
 
+    /// A scenario written back to TOML (e.g. the effective scenario of a run) reads back equal.
+    #[test]
+    fn toml_round_trip() {
+        for s in [Scenario::paper(), Scenario::field()] {
+            let text = toml::to_string(&s).unwrap();
+            assert_eq!(Scenario::from_toml_str(&text).unwrap(), s);
+        }
+    }
+
     #[test]
     fn defaults_fill_optional_sections() {
         let s = Scenario::from_toml_str(MINIMAL).unwrap();
