@@ -139,7 +139,7 @@ impl Default for SensorsConfig {
             dvl: DvlConfig {
                 rate: 25.0,
                 sigma: 0.02,
-                heave: true,
+                heave: false,
             },
             depth: DepthConfig {
                 rate: 50.0,

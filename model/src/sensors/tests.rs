@@ -61,6 +61,7 @@ fn white_only(rate: f64) -> SensorsConfig {
         ch.rate = rate;
     }
     c.dvl.rate = rate;
+    c.dvl.heave = true;
     c.depth.rate = rate;
     c.range.rate = rate;
     c.range.sigma = 0.1;
