@@ -9,9 +9,12 @@
 use std::hint::black_box;
 
 use auvnav_model::scenario::Scenario;
+use auvnav_model::sensors::{SensorSuite, World};
 use auvnav_model::sim::Simulation;
+use auvnav_model::State12;
 use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
+use nalgebra::Vector3;
 
 /// CPU time of the benchmarking thread, ns.
 struct CpuTime;
@@ -90,6 +93,39 @@ fn cases<M: Measurement>(group: &mut BenchmarkGroup<'_, M>, scenario: &Scenario)
                 n += out.len();
             }
             black_box((n, sim.truth().vehicle))
+        })
+    });
+    // The sensor side alone: every channel at its rate against a frozen world.
+    group.bench_function("sensors_only_300s", |b| {
+        let pos: Vec<Vector3<f64>> = scenario
+            .buoys
+            .iter()
+            .map(|b| Vector3::from(b.position))
+            .collect();
+        let x = State12::from_element(0.1);
+        let codes = [10.0; 6];
+        let mut out = Vec::with_capacity(1024);
+        b.iter(|| {
+            let mut s = SensorSuite::new(&scenario.sensors, &scenario.buoys, &pos, 1);
+            let world = World {
+                x: &x,
+                codes: &codes,
+                buoys: &scenario.buoys,
+                buoy_positions: &pos,
+            };
+            let mut n = 0usize;
+            loop {
+                let (c, t) = s.next();
+                if t > scenario.duration {
+                    break;
+                }
+                if out.len() > 512 {
+                    n += out.len();
+                    out.clear();
+                }
+                s.emit(c, &world, &mut out);
+            }
+            black_box(n + out.len())
         })
     });
     // An FMU's pattern: 0.01 s communication steps.
