@@ -128,3 +128,16 @@ def test_filter_fuses_a_held_value_once():
     s.doStep(0.04, 0.02)
     assert acc() == once + 1
     s.freeInstance()
+
+
+def test_scenario_from_resources_equals_builtin_and_field_runs():
+    """`paper.toml` is read from the FMU's resources/ (fmuResourceLocation) and equals the
+    built-in `paper`; the field scenario initialises and runs."""
+    a = sim(MISSION, stop_time=3.0, output=["truth.x", "est.x", "range[1].r"])
+    b = sim(MISSION, stop_time=3.0, output=["truth.x", "est.x", "range[1].r"],
+            start_values={"scenario": "paper.toml"})
+    for n in ["truth.x", "est.x", "range[1].r"]:
+        assert np.array_equal(a[n], b[n]), n
+    f = sim(MISSION, stop_time=3.0, output=["truth.x", "est.x"],
+            start_values={"scenario": "field"})
+    assert np.all(np.isfinite(f["est.x"]))
