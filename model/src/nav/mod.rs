@@ -2,13 +2,36 @@
 //! extended Kalman filter (eqs. 32–37) in the paper's mode and a tightly coupled default mode.
 //!
 //! CONTRACT (used unchanged by the FMU and the MAVLink bridge): [`NavConfig`] (scenario
-//! `[filter]`, serde default + deny_unknown_fields), [`FilterMode`], [`Navigator`] (Clone +
-//! Serialize + Deserialize) with `new`, `push`, `predict_to`, `estimate`; [`Estimate`],
-//! [`Health`], [`Rejection`].
+//! `[filter]`, serde default + deny_unknown_fields, [`NavConfig::validate`] → (key, why)),
+//! [`FilterMode`], [`Navigator`] (Clone + Serialize + Deserialize; a restored copy continues
+//! bit-identically) with `new`, `push`, `predict_to`, `estimate`; [`Estimate`], [`Health`],
+//! [`Rejection`]. `push` returns a [`Fused`] describing what the measurement did.
+//!
+//! Submodules, one job each: [`geometry`] (the two-circle fix, HDOP), [`mrc`] (eqs. 35–36),
+//! [`process`] (the shared process model, its Jacobian and covariance prediction), [`update`]
+//! (the shared gated Joseph-form update), [`paper`] and [`tight`] (the two modes),
+//! [`config`], and the [`Navigator`] that ties them together.
 
+// NaN-aware comparisons (`!(x > 0.0)` is true for NaN) are deliberate throughout: a NaN must
+// fail every check.
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+
+pub mod config;
+pub mod geometry;
+pub mod mrc;
+pub mod navigator;
+pub mod paper;
+pub mod process;
+pub mod tight;
+pub mod update;
+
+use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::measurement::Measurement;
+pub use config::{NavConfig, ProcessKind, MAX_BUOYS};
+pub use geometry::{Branch, GeometryError};
+pub use navigator::Navigator;
+
 use crate::state::{Cov12, State12};
 
 /// Which filter design runs.
@@ -23,12 +46,32 @@ pub enum FilterMode {
     Tight,
 }
 
-/// Filter tuning.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
-#[serde(default, deny_unknown_fields)]
-pub struct NavConfig {
-    /// Filter design.
-    pub mode: FilterMode,
+/// Channel names, in the order of the per-channel counters of [`Health`].
+pub const CHANNELS: [&str; 8] = [
+    "imu_velocity",
+    "attitude",
+    "angular_rate",
+    "dvl",
+    "depth",
+    "slant_range",
+    "buoy_fix",
+    "thruster_codes",
+];
+
+/// Index of a channel name in [`CHANNELS`].
+pub fn channel_index(name: &str) -> usize {
+    CHANNELS.iter().position(|c| *c == name).unwrap_or(0)
+}
+
+/// Sensor biases estimated by the default mode (zero in paper mode).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Biases {
+    /// IMU velocity channel bias, m/s (eq. 24).
+    pub imu_velocity: Vector3<f64>,
+    /// Attitude channel bias, rad (eq. 25).
+    pub attitude: Vector3<f64>,
+    /// Relative slant-range scale error (sound speed), dimensionless.
+    pub range_scale: f64,
 }
 
 /// State, covariance and health at one instant.
@@ -42,18 +85,96 @@ pub struct Estimate {
     pub covariance: Cov12,
     /// Health summary.
     pub health: Health,
+    /// Estimated sensor biases.
+    pub biases: Biases,
+}
+
+/// Rejections counted by reason.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ReasonCounts {
+    /// NaN or infinite values.
+    pub non_finite: u64,
+    /// Timestamps before the filter time.
+    pub out_of_order: u64,
+    /// Ranges to an unknown buoy.
+    pub unknown_buoy: u64,
+    /// Negative ranges.
+    pub negative_range: u64,
+    /// Innovations outside the χ² gate.
+    pub gated: u64,
+    /// Two-circle fixes that could not be computed (paper mode, re-initialisation).
+    pub geometry: u64,
+    /// Numerically refused updates (non-positive innovation variance or posterior variance).
+    pub refused: u64,
 }
 
 /// Health of the navigation solution.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Health {
-    /// Measurements accepted.
+    /// Measurements accepted (fused, held for fusion, or stored as inputs).
     pub accepted: u64,
     /// Measurements rejected.
     pub rejected: u64,
+    /// Accepted per channel, in the order of [`CHANNELS`].
+    pub accepted_by_channel: [u64; 8],
+    /// Rejected per channel, in the order of [`CHANNELS`].
+    pub rejected_by_channel: [u64; 8],
+    /// Rejected per reason.
+    pub rejected_by_reason: ReasonCounts,
+    /// Seconds since the last accepted range per buoy (`None`: never heard).
+    pub since_range: [Option<f64>; MAX_BUOYS],
+    /// Ranges rejected in a row (default mode): at `reinit_after` the position is re-initialised.
+    pub consecutive_range_rejections: u32,
+    /// Controlled position re-initialisations from a two-circle fix.
+    pub reinitialisations: u64,
+    /// False when degraded: a known buoy unheard for longer than `stale_range`, or a run of
+    /// rejected ranges.
+    pub ok: bool,
 }
 
-/// Why a measurement was not fused. The state is unchanged whenever one is returned.
+/// What a fix did: the chosen branch of eq. (31) and its HDOP.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FixReport {
+    /// Chosen horizontal position, NED m.
+    pub position: Vector2<f64>,
+    /// Chosen branch.
+    pub branch: Branch,
+    /// Horizontal dilution of precision.
+    pub hdop: f64,
+}
+
+/// What an accepted measurement did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Action {
+    /// Fused now.
+    Fused,
+    /// Held: waiting for its partner (MRC pairing, the second range of a fix).
+    Held,
+    /// Stored as a known input or buoy information; no update.
+    Input,
+    /// Triggered a controlled re-initialisation of the position from a two-circle fix.
+    Reinitialised,
+}
+
+/// The Ok value of [`Navigator::push`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Fused {
+    /// Channel name (see [`CHANNELS`]).
+    pub channel: &'static str,
+    /// What happened.
+    pub action: Action,
+    /// Normalised innovation squared of the update, when one ran.
+    pub nis: Option<f64>,
+    /// Its degrees of freedom (0 when no update ran).
+    pub dof: u8,
+    /// The two-circle fix used, if any.
+    pub fix: Option<FixReport>,
+}
+
+/// Why a measurement was not fused. Input errors (non-finite, out of order, unknown buoy,
+/// negative range) leave the state unchanged; the others come after the prediction to the
+/// measurement's time, and the update itself changed nothing.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Rejection {
     /// A NaN or infinite value.
@@ -70,32 +191,57 @@ pub enum Rejection {
         /// Filter time.
         now: f64,
     },
+    /// A range or fix from a buoy index the configuration does not know.
+    #[error("buoy {buoy} is unknown (configured buoys: {buoys})")]
+    UnknownBuoy {
+        /// Buoy index received.
+        buoy: usize,
+        /// Number of configured buoys.
+        buoys: usize,
+    },
+    /// A negative slant range.
+    #[error("negative slant range {range} m to buoy {buoy}")]
+    NegativeRange {
+        /// Buoy index.
+        buoy: usize,
+        /// The range, m.
+        range: f64,
+    },
+    /// The innovation fell outside the χ² gate.
+    #[error("{channel}: NIS {nis:.3} above the gate {threshold:.3}")]
+    Gated {
+        /// Channel name.
+        channel: &'static str,
+        /// Normalised innovation squared.
+        nis: f64,
+        /// Gate threshold.
+        threshold: f64,
+    },
+    /// The two-circle fix failed.
+    #[error("slant-range fix: {0}")]
+    Geometry(#[from] GeometryError),
+    /// The update would have made the covariance invalid.
+    #[error("{channel}: update refused (non-positive variance)")]
+    Refused {
+        /// Channel name.
+        channel: &'static str,
+    },
 }
 
-/// The navigation filter.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Navigator {
-    estimate: Estimate,
-}
-
-impl Navigator {
-    /// A navigator starting at time `t0` from the initial guess `x0` (x̂0 of eq. 37).
-    pub fn new(_config: &NavConfig, _x0: &State12, _t0: f64) -> Self {
-        todo!("navigation owner")
-    }
-
-    /// Predicts to the measurement's time and fuses it, or rejects it with a reason.
-    pub fn push(&mut self, _m: &Measurement) -> Result<(), Rejection> {
-        todo!("navigation owner")
-    }
-
-    /// Predicts the state to time `t` without fusing anything.
-    pub fn predict_to(&mut self, _t: f64) -> Result<(), Rejection> {
-        todo!("navigation owner")
-    }
-
-    /// The current estimate.
-    pub fn estimate(&self) -> &Estimate {
-        &self.estimate
+impl Rejection {
+    /// The counter this rejection increments.
+    fn count(&self, c: &mut ReasonCounts) {
+        match self {
+            Rejection::NonFinite { .. } => c.non_finite += 1,
+            Rejection::OutOfOrder { .. } => c.out_of_order += 1,
+            Rejection::UnknownBuoy { .. } => c.unknown_buoy += 1,
+            Rejection::NegativeRange { .. } => c.negative_range += 1,
+            Rejection::Gated { .. } => c.gated += 1,
+            Rejection::Geometry(_) => c.geometry += 1,
+            Rejection::Refused { .. } => c.refused += 1,
+        }
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,240 @@
+//! The `[filter]` section of a scenario: mode, sensor noise models the filter assumes, process
+//! noise, gating and re-initialisation. Defaults describe the paper scenario's sensors; use
+//! [`NavConfig::tuned_for`](super::NavConfig) to copy them from a scenario's sensor models.
+
+use serde::{Deserialize, Serialize};
+
+use super::FilterMode;
+
+/// Largest number of buoys the navigator tracks (fixed-size health arrays, no allocation).
+pub const MAX_BUOYS: usize = 8;
+
+/// Which process model predicts the state between measurements.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ProcessKind {
+    /// The vehicle model of eq. (6) driven by the known thruster codes (`ThrusterCodes`).
+    #[default]
+    Vehicle,
+    /// η̇ = J(η)ν, ν̇ = 0: for sources without thruster codes (and for tests that must not
+    /// depend on the vehicle model).
+    ConstantVelocity,
+}
+
+/// Filter tuning (`[filter]` of the scenario TOML). Every σ is a standard deviation in SI
+/// units; τ are Gauss–Markov time constants in s; `q_*` are white-noise spectral densities.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NavConfig {
+    /// Filter design.
+    pub mode: FilterMode,
+    /// Process model.
+    pub process: ProcessKind,
+    /// Number of buoys (ranges to an index ≥ this are rejected as unknown), ≤ [`MAX_BUOYS`].
+    pub buoys: usize,
+
+    /// IMU velocity channel white noise, m/s (eq. 24).
+    pub sigma_imu_velocity: f64,
+    /// IMU velocity Gauss–Markov bias σ, m/s.
+    pub imu_bias_sigma: f64,
+    /// IMU velocity bias time constant, s.
+    pub imu_bias_tau: f64,
+    /// DVL white noise per axis, m/s (eq. 27).
+    pub sigma_dvl: f64,
+    /// Pressure-depth white noise, m (eq. 26).
+    pub sigma_depth: f64,
+    /// Attitude channel white noise, rad (eq. 25).
+    pub sigma_attitude: f64,
+    /// Attitude Gauss–Markov bias σ, rad.
+    pub attitude_bias_sigma: f64,
+    /// Attitude bias time constant, s.
+    pub attitude_bias_tau: f64,
+    /// Angular-rate channel white noise, rad/s.
+    pub sigma_rate: f64,
+    /// Angular-rate bias σ, rad/s: not a state; its variance is added to the rate R.
+    pub rate_bias_sigma: f64,
+    /// Slant-range white noise, m.
+    pub sigma_range: f64,
+    /// Relative range (sound-speed) Gauss–Markov bias σ, dimensionless (0.001 = 0.1 %).
+    pub range_scale_sigma: f64,
+    /// Range scale bias time constant, s.
+    pub range_scale_tau: f64,
+    /// Additive slant-range Gauss–Markov bias σ, m (eq. 28), modelled as a state per buoy.
+    pub range_bias_sigma: f64,
+    /// Additive range bias time constant, s.
+    pub range_bias_tau: f64,
+    /// Noise of the buoy positions carried in the pings, m per horizontal axis.
+    pub sigma_buoy_position: f64,
+
+    /// Process noise on position, m²/s (unmodelled drift).
+    pub q_position: f64,
+    /// Process noise on the Euler angles, rad²/s.
+    pub q_attitude: f64,
+    /// Process noise on the body linear velocity, m²/s³ (unmodelled forces, current).
+    pub q_velocity: f64,
+    /// Process noise on the body angular rates, rad²/s³.
+    pub q_rate: f64,
+    /// Initial variance of every navigation state in the default mode (the x̂0 noise of
+    /// eq. 37 read as a variance: N(0, 0.05) means σ = √0.05 ≈ 0.224).
+    pub init_variance: f64,
+
+    /// χ² innovation gate, in standard deviations of a scalar (5: ArduPilot/PX4 default).
+    pub gate_sigma: f64,
+    /// Consecutive rejected ranges that trigger a position re-initialisation from a fix.
+    pub reinit_after: u32,
+    /// Longest gap between the two ranges of one two-circle fix, s.
+    pub pair_window: f64,
+    /// A buoy unheard for longer than this marks the solution degraded, s.
+    pub stale_range: f64,
+    /// Longest single prediction step, s (longer gaps are sub-stepped).
+    pub max_step: f64,
+    /// Period at which the hydrodynamic block of the process Jacobian is refreshed, s.
+    pub jacobian_period: f64,
+
+    /// Paper mode: P0 diagonal (eq. 37: 1).
+    pub paper_p0: f64,
+    /// Paper mode: R of eq. (37) for [x y z φ θ ψ u v w p q r].
+    pub paper_r: [f64; 12],
+}
+
+impl Default for NavConfig {
+    fn default() -> Self {
+        Self {
+            mode: FilterMode::Tight,
+            process: ProcessKind::Vehicle,
+            buoys: 2,
+            sigma_imu_velocity: 0.05,
+            imu_bias_sigma: 0.02,
+            imu_bias_tau: 1000.0,
+            sigma_dvl: 0.01,
+            sigma_depth: 0.05,
+            sigma_attitude: 0.01,
+            attitude_bias_sigma: 0.005,
+            attitude_bias_tau: 500.0,
+            sigma_rate: 0.005,
+            rate_bias_sigma: 0.001,
+            sigma_range: 0.01,
+            range_scale_sigma: 1e-4,
+            range_scale_tau: 600.0,
+            range_bias_sigma: 0.01,
+            range_bias_tau: 300.0,
+            sigma_buoy_position: 0.02,
+            q_position: 1e-6,
+            q_attitude: 1e-6,
+            q_velocity: 1e-3,
+            q_rate: 1e-3,
+            init_variance: 0.05,
+            gate_sigma: 5.0,
+            reinit_after: 5,
+            pair_window: 0.5,
+            stale_range: 5.0,
+            max_step: 0.05,
+            jacobian_period: 0.1,
+            paper_p0: 1.0,
+            paper_r: [
+                0.8, 0.8, 0.102, 0.15, 0.15, 0.15, 0.25, 0.25, 0.35, 0.14, 0.14, 0.14,
+            ],
+        }
+    }
+}
+
+impl NavConfig {
+    /// Checks every value; on failure returns the offending key (as written in `[filter]`)
+    /// and why, with the value.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        if self.buoys < 1 || self.buoys > MAX_BUOYS {
+            return Err((
+                "buoys",
+                format!("{} is outside 1..={MAX_BUOYS}", self.buoys),
+            ));
+        }
+        let positive: [(&'static str, f64); 14] = [
+            ("sigma_imu_velocity", self.sigma_imu_velocity),
+            ("imu_bias_tau", self.imu_bias_tau),
+            ("sigma_dvl", self.sigma_dvl),
+            ("sigma_depth", self.sigma_depth),
+            ("sigma_attitude", self.sigma_attitude),
+            ("attitude_bias_tau", self.attitude_bias_tau),
+            ("sigma_rate", self.sigma_rate),
+            ("sigma_range", self.sigma_range),
+            ("range_scale_tau", self.range_scale_tau),
+            ("range_bias_tau", self.range_bias_tau),
+            ("init_variance", self.init_variance),
+            ("gate_sigma", self.gate_sigma),
+            ("max_step", self.max_step),
+            ("paper_p0", self.paper_p0),
+        ];
+        for (key, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((key, format!("{v} must be finite and > 0")));
+            }
+        }
+        let non_negative: [(&'static str, f64); 12] = [
+            ("imu_bias_sigma", self.imu_bias_sigma),
+            ("attitude_bias_sigma", self.attitude_bias_sigma),
+            ("rate_bias_sigma", self.rate_bias_sigma),
+            ("range_scale_sigma", self.range_scale_sigma),
+            ("range_bias_sigma", self.range_bias_sigma),
+            ("sigma_buoy_position", self.sigma_buoy_position),
+            ("q_position", self.q_position),
+            ("q_attitude", self.q_attitude),
+            ("q_velocity", self.q_velocity),
+            ("q_rate", self.q_rate),
+            ("pair_window", self.pair_window),
+            ("stale_range", self.stale_range),
+        ];
+        for (key, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err((key, format!("{v} must be finite and ≥ 0")));
+            }
+        }
+        if !(self.jacobian_period.is_finite() && self.jacobian_period >= 0.0) {
+            return Err((
+                "jacobian_period",
+                format!("{} must be finite and ≥ 0", self.jacobian_period),
+            ));
+        }
+        if self.reinit_after == 0 {
+            return Err(("reinit_after", "0 must be ≥ 1".to_string()));
+        }
+        for v in self.paper_r {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(("paper_r", format!("entry {v} must be finite and > 0")));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_validate_and_bad_values_name_their_key() {
+        assert!(NavConfig::default().validate().is_ok());
+        let c = NavConfig {
+            sigma_dvl: -1.0,
+            ..NavConfig::default()
+        };
+        assert_eq!(c.validate().unwrap_err().0, "sigma_dvl");
+        let c = NavConfig {
+            buoys: 0,
+            ..NavConfig::default()
+        };
+        assert_eq!(c.validate().unwrap_err().0, "buoys");
+        let c = NavConfig {
+            q_velocity: f64::NAN,
+            ..NavConfig::default()
+        };
+        assert_eq!(c.validate().unwrap_err().0, "q_velocity");
+    }
+
+    #[test]
+    fn toml_section_rejects_unknown_keys() {
+        let c: NavConfig = toml::from_str("mode = \"paper\"\nsigma_range = 0.1").unwrap();
+        assert_eq!(c.mode, FilterMode::Paper);
+        assert_eq!(c.sigma_range, 0.1);
+        assert!(toml::from_str::<NavConfig>("sigma_rnage = 0.1").is_err());
+    }
+}

@@ -1,0 +1,432 @@
+//! The one process model both filter modes share: eq. (6) of the paper, η̇ = J(η)ν (eq. 5)
+//! and ν̇ from the vehicle model with the known thruster forces τ = T(code)·u (eqs. 4, 8–11),
+//! its Jacobian F = ∂f/∂x, and the covariance prediction P ← Φ P Φᵀ + Q_d.
+//!
+//! The Jacobian is structured: the kinematic rows (η̇) are analytic and exact at every step;
+//! the hydrodynamic rows (ν̇) are forward differences of [`Vehicle::derivative`] over the
+//! columns they depend on (φ, θ, ψ, ν), refreshed every `jacobian_period` seconds because
+//! they change slowly; the bias states are decoupled first-order Gauss–Markov processes.
+//! The filter does not know the water current: it passes zero and covers the mismatch with Q.
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
+use serde::{Deserialize, Serialize};
+
+use super::config::ProcessKind;
+use crate::state::State12;
+use crate::vehicle::Vehicle;
+
+/// Rotation body → NED, R_zyx(φ, θ, ψ) of eq. (5).
+pub fn rotation(phi: f64, theta: f64, psi: f64) -> Matrix3<f64> {
+    let (sf, cf) = phi.sin_cos();
+    let (st, ct) = theta.sin_cos();
+    let (sp, cp) = psi.sin_cos();
+    Matrix3::new(
+        cp * ct,
+        -sp * cf + cp * st * sf,
+        sp * sf + cp * cf * st,
+        sp * ct,
+        cp * cf + sf * st * sp,
+        -cp * sf + st * sp * cf,
+        -st,
+        ct * sf,
+        ct * cf,
+    )
+}
+
+/// cos θ kept away from zero so the Euler-rate matrix stays finite at gimbal lock.
+fn safe_cos(theta: f64) -> f64 {
+    let c = theta.cos();
+    if c.abs() < 1e-6 {
+        1e-6f64.copysign(c)
+    } else {
+        c
+    }
+}
+
+/// Euler-angle rates from body rates, J_{k,o}⁻¹ of eq. (5).
+pub fn euler_rate_matrix(phi: f64, theta: f64) -> Matrix3<f64> {
+    let (sf, cf) = phi.sin_cos();
+    let ct = safe_cos(theta);
+    let tt = theta.sin() / ct;
+    Matrix3::new(1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf / ct, cf / ct)
+}
+
+/// η̇ = J(η)ν, eq. (5).
+pub fn kinematics(x: &State12) -> Vector6<f64> {
+    let r = rotation(x[3], x[4], x[5]);
+    let t = euler_rate_matrix(x[3], x[4]);
+    let v = Vector3::new(x[6], x[7], x[8]);
+    let w = Vector3::new(x[9], x[10], x[11]);
+    let p = r * v;
+    let a = t * w;
+    Vector6::new(p.x, p.y, p.z, a.x, a.y, a.z)
+}
+
+/// ∂η̇/∂x (6 × 12), analytic: columns φ, θ, ψ and ν are the only non-zero ones.
+pub fn kinematics_jacobian(x: &State12) -> SMatrix<f64, 6, 12> {
+    let (phi, theta, psi) = (x[3], x[4], x[5]);
+    let (sf, cf) = phi.sin_cos();
+    let (st, ct) = theta.sin_cos();
+    let (sp, cp) = psi.sin_cos();
+    let v = Vector3::new(x[6], x[7], x[8]);
+    let w = Vector3::new(x[9], x[10], x[11]);
+    let d_phi = Matrix3::new(
+        0.0,
+        sp * sf + cp * st * cf,
+        sp * cf - cp * sf * st,
+        0.0,
+        -cp * sf + cf * st * sp,
+        -cp * cf - st * sp * sf,
+        0.0,
+        ct * cf,
+        -ct * sf,
+    );
+    let d_theta = Matrix3::new(
+        -cp * st,
+        cp * ct * sf,
+        cp * cf * ct,
+        -sp * st,
+        sf * ct * sp,
+        ct * sp * cf,
+        -ct,
+        -st * sf,
+        -st * cf,
+    );
+    let d_psi = Matrix3::new(
+        -sp * ct,
+        -cp * cf - sp * st * sf,
+        cp * sf - sp * cf * st,
+        cp * ct,
+        -sp * cf + sf * st * cp,
+        sp * sf + st * cp * cf,
+        0.0,
+        0.0,
+        0.0,
+    );
+    let c = safe_cos(theta);
+    let tt = st / c;
+    let sec2 = 1.0 / (c * c);
+    let dt_phi = Matrix3::new(0.0, cf * tt, -sf * tt, 0.0, -sf, -cf, 0.0, cf / c, -sf / c);
+    let dt_theta = Matrix3::new(
+        0.0,
+        sf * sec2,
+        cf * sec2,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        sf * st * sec2,
+        cf * st * sec2,
+    );
+    let mut j = SMatrix::<f64, 6, 12>::zeros();
+    let cols = [d_phi * v, d_theta * v, d_psi * v];
+    for (k, col) in cols.iter().enumerate() {
+        j.fixed_view_mut::<3, 1>(0, 3 + k).copy_from(col);
+    }
+    j.fixed_view_mut::<3, 1>(3, 3).copy_from(&(dt_phi * w));
+    j.fixed_view_mut::<3, 1>(3, 4).copy_from(&(dt_theta * w));
+    j.fixed_view_mut::<3, 3>(0, 6)
+        .copy_from(&rotation(phi, theta, psi));
+    j.fixed_view_mut::<3, 3>(3, 9)
+        .copy_from(&euler_rate_matrix(phi, theta));
+    j
+}
+
+/// Wraps an angle to (−π, π].
+pub fn wrap_angle(a: f64) -> f64 {
+    if a.is_finite() && a.abs() <= std::f64::consts::PI {
+        return a;
+    }
+    let two_pi = std::f64::consts::TAU;
+    let r = a - two_pi * ((a + std::f64::consts::PI) / two_pi).floor();
+    if r <= -std::f64::consts::PI {
+        r + two_pi
+    } else {
+        r
+    }
+}
+
+/// Largest |θ| the filter keeps, rad (85°): the Euler-angle kinematics of eq. (5) are
+/// singular at ±90°, which the MMT-300 never reaches.
+pub const MAX_PITCH: f64 = 85.0 * std::f64::consts::PI / 180.0;
+
+/// Largest variance kept per navigation state [x y z φ θ ψ u v w p q r]: beyond these the
+/// filter knows nothing anyway, and unbounded growth (absurd inputs, long gaps) would make P
+/// numerically indefinite.
+pub const MAX_VARIANCE: [f64; 12] = [
+    1e8, 1e8, 1e8, 10.0, 10.0, 10.0, 1e4, 1e4, 1e4, 1e2, 1e2, 1e2,
+];
+
+/// Keeps the state inside the Euler-angle chart (φ, ψ wrapped, θ clamped to [`MAX_PITCH`])
+/// and P bounded by [`MAX_VARIANCE`] (bias states by `bias_caps`) through the congruence
+/// P ← D P D, D = diag(min(1, √(cap/P_ii))), which keeps P symmetric positive definite.
+pub fn condition<const N: usize>(
+    x: &mut SVector<f64, N>,
+    p: &mut SMatrix<f64, N, N>,
+    bias_caps: &SVector<f64, N>,
+) {
+    x[3] = wrap_angle(x[3]);
+    x[4] = x[4].clamp(-MAX_PITCH, MAX_PITCH);
+    x[5] = wrap_angle(x[5]);
+    let mut d = SVector::<f64, N>::from_element(1.0);
+    let mut any = false;
+    for i in 0..N {
+        let cap = if i < 12 {
+            MAX_VARIANCE[i]
+        } else {
+            bias_caps[i]
+        };
+        let v = p[(i, i)];
+        if !(v <= cap) {
+            d[i] = if v.is_finite() { (cap / v).sqrt() } else { 0.0 };
+            any = true;
+        }
+    }
+    if any {
+        for c in 0..N {
+            for r in 0..N {
+                p[(r, c)] *= d[r] * d[c];
+            }
+        }
+        for i in 0..N {
+            if !(p[(i, i)] > 0.0) || !p[(i, i)].is_finite() {
+                for j in 0..N {
+                    p[(i, j)] = 0.0;
+                    p[(j, i)] = 0.0;
+                }
+                p[(i, i)] = if i < 12 {
+                    MAX_VARIANCE[i]
+                } else {
+                    bias_caps[i]
+                };
+            }
+        }
+    }
+}
+
+/// The shared process model with its cached hydrodynamic Jacobian block.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Process {
+    vehicle: Vehicle,
+    kind: ProcessKind,
+    jacobian_period: f64,
+    /// ∂ν̇/∂x, 6 × 12, last refreshed `dyn_age` seconds ago.
+    dyn_jacobian: SMatrix<f64, 6, 12>,
+    dyn_age: f64,
+    dyn_valid: bool,
+}
+
+impl Process {
+    /// A process model over `vehicle` (ignored for [`ProcessKind::ConstantVelocity`]).
+    pub fn new(vehicle: Vehicle, kind: ProcessKind, jacobian_period: f64) -> Self {
+        Self {
+            vehicle,
+            kind,
+            jacobian_period,
+            dyn_jacobian: SMatrix::zeros(),
+            dyn_age: 0.0,
+            dyn_valid: false,
+        }
+    }
+
+    /// The vehicle model in use.
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+
+    /// Body forces τ for thruster codes, eqs. (4), (8)–(11); zero without a vehicle model.
+    pub fn thrust(&self, codes: &[f64; 6]) -> Vector6<f64> {
+        match self.kind {
+            ProcessKind::Vehicle => self.vehicle.thrust(codes),
+            ProcessKind::ConstantVelocity => Vector6::zeros(),
+        }
+    }
+
+    /// ν̇ under forces τ with no current (the filter does not know it).
+    fn dynamics(&self, x: &State12, tau: &Vector6<f64>) -> Vector6<f64> {
+        match self.kind {
+            ProcessKind::Vehicle => {
+                let d = self.vehicle.derivative(x, tau, &Vector3::zeros());
+                let a = d.fixed_rows::<6>(6).into_owned();
+                if a.iter().all(|v| v.is_finite()) {
+                    a
+                } else {
+                    Vector6::zeros()
+                }
+            }
+            ProcessKind::ConstantVelocity => Vector6::zeros(),
+        }
+    }
+
+    /// ẋ of eq. (6).
+    pub fn f(&self, x: &State12, tau: &Vector6<f64>) -> State12 {
+        let k = kinematics(x);
+        let a = self.dynamics(x, tau);
+        let mut out = State12::zeros();
+        out.fixed_rows_mut::<6>(0).copy_from(&k);
+        out.fixed_rows_mut::<6>(6).copy_from(&a);
+        out
+    }
+
+    /// Integrates the state over `dt` with Heun's method (two evaluations of eq. 6), ψ wrapped.
+    pub fn propagate(&self, x: &State12, tau: &Vector6<f64>, dt: f64) -> State12 {
+        let k1 = self.f(x, tau);
+        let x1 = x + k1 * dt;
+        let k2 = self.f(&x1, tau);
+        let mut out = x + (k1 + k2) * (0.5 * dt);
+        out[5] = wrap_angle(out[5]);
+        out
+    }
+
+    /// Refreshes the hydrodynamic Jacobian block if it is older than `jacobian_period` (or
+    /// unconditionally with `force`), then returns the full 12 × 12 F at `x`.
+    pub fn jacobian(
+        &mut self,
+        x: &State12,
+        tau: &Vector6<f64>,
+        dt: f64,
+        force: bool,
+    ) -> SMatrix<f64, 12, 12> {
+        self.dyn_age += dt;
+        if self.kind == ProcessKind::Vehicle
+            && (force || !self.dyn_valid || self.dyn_age >= self.jacobian_period)
+        {
+            self.dyn_jacobian = self.dynamics_jacobian(x, tau);
+            self.dyn_age = 0.0;
+            self.dyn_valid = true;
+        }
+        let mut f = SMatrix::<f64, 12, 12>::zeros();
+        f.fixed_view_mut::<6, 12>(0, 0)
+            .copy_from(&kinematics_jacobian(x));
+        if self.kind == ProcessKind::Vehicle {
+            f.fixed_view_mut::<6, 12>(6, 0)
+                .copy_from(&self.dyn_jacobian);
+        }
+        f
+    }
+
+    /// Forward differences of ν̇ over the columns it depends on (φ, θ, ψ, u … r).
+    fn dynamics_jacobian(&self, x: &State12, tau: &Vector6<f64>) -> SMatrix<f64, 6, 12> {
+        let base = self.dynamics(x, tau);
+        let mut j = SMatrix::<f64, 6, 12>::zeros();
+        for c in 3..12 {
+            let h = 1e-6 * (1.0 + x[c].abs());
+            let mut xp = *x;
+            xp[c] += h;
+            let d = (self.dynamics(&xp, tau) - base) / h;
+            j.set_column(c, &d);
+        }
+        j
+    }
+}
+
+/// P ← Φ P Φᵀ + Q_d for an N-state filter whose first 12 states follow eq. (6) (Φ_nn =
+/// I + F·dt) and whose remaining states are independent Gauss–Markov processes with decay
+/// factors `decay` (Φ = blockdiag(Φ_nn, diag(decay))). Exploits that block structure: two
+/// 12 × 12 by 12 × N products instead of dense N × N ones. Q_d is diagonal (`qd`).
+pub fn predict_covariance<const N: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    f: &SMatrix<f64, 12, 12>,
+    dt: f64,
+    decay: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
+    let phi = SMatrix::<f64, 12, 12>::identity() + f * dt;
+    // T = Φ P (columns)
+    let mut t = SMatrix::<f64, N, N>::zeros();
+    for c in 0..N {
+        let top = phi * p.fixed_view::<12, 1>(0, c);
+        t.fixed_view_mut::<12, 1>(0, c).copy_from(&top);
+        for r in 12..N {
+            t[(r, c)] = decay[r] * p[(r, c)];
+        }
+    }
+    // P' = Φ Tᵀ = Φ P Φᵀ (P symmetric)
+    let tt = t.transpose();
+    for c in 0..N {
+        let top = phi * tt.fixed_view::<12, 1>(0, c);
+        p.fixed_view_mut::<12, 1>(0, c).copy_from(&top);
+        for r in 12..N {
+            p[(r, c)] = decay[r] * tt[(r, c)];
+        }
+    }
+    for i in 0..N {
+        p[(i, i)] += qd[i];
+    }
+    super::update::symmetrise(p);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> State12 {
+        State12::from_column_slice(&[
+            3.0, -2.0, 12.0, 0.1, -0.2, 0.7, 1.2, 0.1, -0.05, 0.02, -0.03, 0.04,
+        ])
+    }
+
+    #[test]
+    fn rotation_matches_reference_value() {
+        // issue 2: R_zyx(0.1, −0.2, 0.3)
+        let r = rotation(0.1, -0.2, 0.3);
+        let want = Matrix3::new(
+            0.936293, -0.312992, -0.159345, 0.289629, 0.944702, -0.153792, 0.198669, 0.097843,
+            0.97517,
+        );
+        assert!((r - want).abs().max() < 1e-6, "{r}");
+    }
+
+    #[test]
+    fn kinematic_jacobian_matches_finite_differences() {
+        let x = sample();
+        let j = kinematics_jacobian(&x);
+        for c in 0..12 {
+            let h = 1e-6;
+            let mut xp = x;
+            let mut xm = x;
+            xp[c] += h;
+            xm[c] -= h;
+            let d = (kinematics(&xp) - kinematics(&xm)) / (2.0 * h);
+            for r in 0..6 {
+                assert!(
+                    (j[(r, c)] - d[r]).abs() < 1e-7,
+                    "({r},{c}) {} vs {}",
+                    j[(r, c)],
+                    d[r]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn wrap_angle_range() {
+        use std::f64::consts::PI;
+        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(-3.5 * PI) - 0.5 * PI).abs() < 1e-12);
+        assert_eq!(wrap_angle(0.3), 0.3);
+    }
+
+    #[test]
+    fn covariance_prediction_equals_dense_product() {
+        let x = sample();
+        let mut proc = Process::new(Vehicle::mmt300(), ProcessKind::ConstantVelocity, 0.1);
+        let f = proc.jacobian(&x, &Vector6::zeros(), 0.02, true);
+        let mut p = SMatrix::<f64, 15, 15>::identity() * 0.3;
+        p[(0, 13)] = 0.1;
+        p[(13, 0)] = 0.1;
+        p[(4, 7)] = -0.05;
+        p[(7, 4)] = -0.05;
+        let decay = SVector::<f64, 15>::from_fn(|i, _| if i < 12 { 1.0 } else { 0.99 });
+        let qd = SVector::<f64, 15>::from_element(1e-4);
+        let mut phi = SMatrix::<f64, 15, 15>::identity();
+        phi.fixed_view_mut::<12, 12>(0, 0)
+            .copy_from(&(SMatrix::<f64, 12, 12>::identity() + f * 0.02));
+        for i in 12..15 {
+            phi[(i, i)] = 0.99;
+        }
+        let want = phi * p * phi.transpose() + SMatrix::<f64, 15, 15>::from_diagonal(&qd);
+        predict_covariance(&mut p, &f, 0.02, &decay, &qd);
+        assert!((p - want).abs().max() < 1e-14);
+    }
+}

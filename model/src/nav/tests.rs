@@ -1,0 +1,547 @@
+//! Navigator tests on synthetic constant-velocity trajectories (independent of the vehicle
+//! model and the simulator): bad input, gating, invariants, accuracy, buoy loss, baseline
+//! crossing, re-initialisation, MRC pairing, serialization.
+
+use super::*;
+use crate::measurement::{Measurement, MeasurementKind};
+use crate::state::State12;
+use nalgebra::Vector3;
+use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+/// A straight track at constant body velocity and heading; buoys fixed at the surface.
+struct Track {
+    p0: Vector3<f64>,
+    psi: f64,
+    speed: f64,
+    buoys: [Vector3<f64>; 2],
+}
+
+impl Track {
+    fn truth(&self, t: f64) -> State12 {
+        let mut x = State12::zeros();
+        x[0] = self.p0.x + self.speed * t * self.psi.cos();
+        x[1] = self.p0.y + self.speed * t * self.psi.sin();
+        x[2] = self.p0.z;
+        x[5] = self.psi;
+        x[6] = self.speed;
+        x
+    }
+
+    /// Measurements in (t0, t1] at the paper's rates: 50 Hz IMU/attitude/rates/depth,
+    /// 25 Hz DVL, 1 Hz ranges (to buoys not in `lost`).
+    fn measurements(
+        &self,
+        cfg: &NavConfig,
+        k0: usize,
+        k1: usize,
+        rng: &mut ChaCha8Rng,
+        lost: impl Fn(f64, usize) -> bool,
+    ) -> Vec<Measurement> {
+        let mut out = Vec::new();
+        let n = |s: f64, rng: &mut ChaCha8Rng| Normal::new(0.0, s).unwrap().sample(rng);
+        for k in k0..k1 {
+            let t = k as f64 * 0.02;
+            let x = self.truth(t);
+            let v3 = |a: f64, b: f64, c: f64| Vector3::new(a, b, c);
+            let si = cfg.sigma_imu_velocity;
+            out.push(Measurement {
+                t,
+                kind: MeasurementKind::ImuVelocity(v3(
+                    x[6] + n(si, rng),
+                    x[7] + n(si, rng),
+                    x[8] + n(si, rng),
+                )),
+            });
+            let sa = cfg.sigma_attitude;
+            out.push(Measurement {
+                t,
+                kind: MeasurementKind::Attitude(v3(
+                    x[3] + n(sa, rng),
+                    x[4] + n(sa, rng),
+                    x[5] + n(sa, rng),
+                )),
+            });
+            let sr = cfg.sigma_rate;
+            out.push(Measurement {
+                t,
+                kind: MeasurementKind::AngularRate(v3(n(sr, rng), n(sr, rng), n(sr, rng))),
+            });
+            out.push(Measurement {
+                t,
+                kind: MeasurementKind::Depth(x[2] + n(cfg.sigma_depth, rng)),
+            });
+            if k % 2 == 0 {
+                out.push(Measurement {
+                    t,
+                    kind: MeasurementKind::Dvl {
+                        u: x[6] + n(cfg.sigma_dvl, rng),
+                        v: x[7] + n(cfg.sigma_dvl, rng),
+                        w: Some(x[8] + n(cfg.sigma_dvl, rng)),
+                    },
+                });
+            }
+            if k % 50 == 0 {
+                for (i, b) in self.buoys.iter().enumerate() {
+                    if lost(t, i) {
+                        continue;
+                    }
+                    let p = Vector3::new(x[0], x[1], x[2]);
+                    out.push(Measurement {
+                        t,
+                        kind: MeasurementKind::SlantRange {
+                            buoy: i,
+                            range: (p - b).norm() + n(cfg.sigma_range, rng),
+                            buoy_position: *b,
+                        },
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
+fn cv_config(mode: FilterMode) -> NavConfig {
+    NavConfig {
+        mode,
+        process: ProcessKind::ConstantVelocity,
+        imu_bias_sigma: 0.0,
+        attitude_bias_sigma: 0.0,
+        rate_bias_sigma: 0.0,
+        range_scale_sigma: 0.0,
+        range_bias_sigma: 0.0,
+        sigma_buoy_position: 0.0,
+        ..NavConfig::default()
+    }
+}
+
+fn track() -> Track {
+    Track {
+        p0: Vector3::new(0.0, 0.0, 15.0),
+        psi: 0.5,
+        speed: 1.0,
+        buoys: [
+            Vector3::new(-20.0, 60.0, 0.0),
+            Vector3::new(80.0, 60.0, 0.0),
+        ],
+    }
+}
+
+/// Runs `secs` seconds and returns (horizontal RMS error, max position σ seen, navigator).
+fn run(
+    cfg: &NavConfig,
+    tr: &Track,
+    secs: f64,
+    seed: u64,
+    lost: impl Fn(f64, usize) -> bool + Copy,
+) -> (f64, f64, Navigator) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let x0 = tr.truth(0.0);
+    let mut nav = Navigator::new(cfg, &x0, 0.0);
+    let steps = (secs / 0.02) as usize;
+    let ms = tr.measurements(cfg, 0, steps, &mut rng, lost);
+    let mut se = 0.0;
+    let mut n = 0.0;
+    let mut max_sigma: f64 = 0.0;
+    for m in &ms {
+        let _ = nav.push(m);
+        let e = nav.estimate();
+        assert!(e.state.iter().all(|v| v.is_finite()));
+        let truth = tr.truth(e.t);
+        if e.t > 5.0 {
+            se += (e.state[0] - truth[0]).powi(2) + (e.state[1] - truth[1]).powi(2);
+            n += 1.0;
+        }
+        max_sigma = max_sigma
+            .max(e.covariance[(0, 0)].sqrt())
+            .max(e.covariance[(1, 1)].sqrt());
+    }
+    ((se / n).sqrt(), max_sigma, nav)
+}
+
+fn snapshot(nav: &Navigator) -> Vec<u8> {
+    postcard::to_allocvec(nav).unwrap()
+}
+
+#[test]
+fn bad_input_is_rejected_with_reason_and_state_unchanged() {
+    let cfg = cv_config(FilterMode::Tight);
+    let mut nav = Navigator::new(&cfg, &track().truth(0.0), 1.0);
+    let before = snapshot(&nav);
+    let cases = [
+        (
+            Measurement {
+                t: 1.5,
+                kind: MeasurementKind::Depth(f64::NAN),
+            },
+            "non_finite",
+        ),
+        (
+            Measurement {
+                t: 1.5,
+                kind: MeasurementKind::ImuVelocity(Vector3::new(1.0, f64::INFINITY, 0.0)),
+            },
+            "non_finite",
+        ),
+        (
+            Measurement {
+                t: f64::NAN,
+                kind: MeasurementKind::Depth(1.0),
+            },
+            "non_finite",
+        ),
+        (
+            Measurement {
+                t: 0.5,
+                kind: MeasurementKind::Depth(15.0),
+            },
+            "out_of_order",
+        ),
+        (
+            Measurement {
+                t: 1.5,
+                kind: MeasurementKind::SlantRange {
+                    buoy: 7,
+                    range: 30.0,
+                    buoy_position: Vector3::zeros(),
+                },
+            },
+            "unknown_buoy",
+        ),
+        (
+            Measurement {
+                t: 1.5,
+                kind: MeasurementKind::SlantRange {
+                    buoy: 0,
+                    range: -3.0,
+                    buoy_position: Vector3::zeros(),
+                },
+            },
+            "negative_range",
+        ),
+    ];
+    for (m, reason) in cases {
+        let err = nav.push(&m).unwrap_err();
+        let got = match err {
+            Rejection::NonFinite { .. } => "non_finite",
+            Rejection::OutOfOrder { t, now } => {
+                assert_eq!((t, now), (0.5, 1.0));
+                "out_of_order"
+            }
+            Rejection::UnknownBuoy { buoy, buoys } => {
+                assert_eq!((buoy, buoys), (7, 2));
+                "unknown_buoy"
+            }
+            Rejection::NegativeRange { range, .. } => {
+                assert_eq!(range, -3.0);
+                "negative_range"
+            }
+            other => panic!("unexpected {other}"),
+        };
+        assert_eq!(got, reason);
+        // the filter state is untouched (health counters aside)
+        let mut probe: Navigator = postcard::from_bytes(&before).unwrap();
+        probe.estimate.health = nav.estimate.health.clone();
+        assert_eq!(snapshot(&probe), snapshot(&nav), "{reason}");
+    }
+    let r = &nav.estimate().health.rejected_by_reason;
+    assert_eq!(
+        (
+            r.non_finite,
+            r.out_of_order,
+            r.unknown_buoy,
+            r.negative_range
+        ),
+        (3, 1, 1, 1)
+    );
+    assert_eq!(nav.estimate().health.rejected, 6);
+    assert!(nav.predict_to(0.2).is_err());
+}
+
+#[test]
+fn gated_outlier_does_not_move_the_state() {
+    let cfg = cv_config(FilterMode::Tight);
+    let tr = track();
+    let (_, _, mut nav) = run(&cfg, &tr, 20.0, 3, |_, _| false);
+    let t = nav.time() + 0.02;
+    let mut predicted = nav.clone();
+    predicted.predict_to(t).unwrap();
+    let x = tr.truth(t);
+    let p = Vector3::new(x[0], x[1], x[2]);
+    let outlier = Measurement {
+        t,
+        kind: MeasurementKind::SlantRange {
+            buoy: 0,
+            range: (p - tr.buoys[0]).norm() + 5.0,
+            buoy_position: tr.buoys[0],
+        },
+    };
+    match nav.push(&outlier) {
+        Err(Rejection::Gated { nis, threshold, .. }) => assert!(nis > threshold),
+        other => panic!("expected a gate rejection, got {other:?}"),
+    }
+    assert_eq!(nav.estimate().state, predicted.estimate().state);
+    assert_eq!(nav.estimate().covariance, predicted.estimate().covariance);
+    assert_eq!(nav.estimate().health.rejected_by_reason.gated, 1);
+    assert_eq!(nav.estimate().health.consecutive_range_rejections, 1);
+}
+
+#[test]
+fn tight_mode_tracks_a_synthetic_track_consistently() {
+    let cfg = cv_config(FilterMode::Tight);
+    let (rms, _, nav) = run(&cfg, &track(), 60.0, 1, |_, _| false);
+    // 1 Hz ranges with σ = 1 cm and HDOP ≈ 1.5–3 plus DVL dead reckoning: a few cm
+    assert!(rms < 0.05, "horizontal RMS {rms}");
+    let h = &nav.estimate().health;
+    assert!(h.ok);
+    assert_eq!(h.rejected_by_reason.refused, 0);
+    // a 5σ gate should almost never fire on clean data
+    assert!(h.rejected_by_reason.gated <= 2, "{h:?}");
+}
+
+#[test]
+fn paper_mode_runs_and_reports_fixes() {
+    let cfg = cv_config(FilterMode::Paper);
+    let tr = track();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut nav = Navigator::new(&cfg, &tr.truth(0.0), 0.0);
+    let mut fixes = 0;
+    for m in tr.measurements(&cfg, 0, 1000, &mut rng, |_, _| false) {
+        if let Ok(f) = nav.push(&m) {
+            if let Some(fix) = f.fix {
+                fixes += 1;
+                assert!(fix.hdop > 1.0 && fix.hdop < 10.0);
+            }
+        }
+        assert!(nav.estimate().state.iter().all(|v| v.is_finite()));
+    }
+    assert_eq!(fixes, 20);
+    // Q = 0: the covariance shrinks monotonically
+    let e = nav.estimate();
+    assert!(e.covariance[(0, 0)] < 0.1);
+    let err =
+        ((e.state[0] - tr.truth(e.t)[0]).powi(2) + (e.state[1] - tr.truth(e.t)[1]).powi(2)).sqrt();
+    assert!(err < 0.5, "{err}");
+}
+
+#[test]
+fn mrc_pairs_imu_and_dvl_and_never_reuses_a_held_value() {
+    let cfg = cv_config(FilterMode::Paper);
+    let mut nav = Navigator::new(&cfg, &State12::zeros(), 0.0);
+    let imu = Measurement {
+        t: 0.02,
+        kind: MeasurementKind::ImuVelocity(Vector3::new(1.1, 0.0, 0.0)),
+    };
+    let dvl = Measurement {
+        t: 0.02,
+        kind: MeasurementKind::Dvl {
+            u: 1.0,
+            v: 0.0,
+            w: None,
+        },
+    };
+    assert_eq!(nav.push(&imu).unwrap().action, Action::Held);
+    let before = nav.clone();
+    let fused = nav.push(&dvl).unwrap();
+    assert_eq!(fused.action, Action::Fused);
+    assert_eq!(fused.dof, 3);
+    // the update used the MRC value of eq. (36): with P = I, R_u = 0.25, the u estimate
+    // moves by K·(ũ − û), K = p/(p + r)
+    let s2i = cfg.sigma_imu_velocity.powi(2);
+    let s2d = cfg.sigma_dvl.powi(2);
+    let u_mrc = (s2d * 1.1 + s2i * 1.0) / (s2i + s2d);
+    let p = before.estimate().covariance[(6, 6)];
+    let k = p / (p + cfg.paper_r[6]);
+    let want = before.estimate().state[6] + k * (u_mrc - before.estimate().state[6]);
+    assert!((nav.estimate().state[6] - want).abs() < 1e-12);
+    // time moves on without new velocity samples: nothing is fused again
+    let before = nav.clone();
+    nav.predict_to(0.04).unwrap();
+    let mut pred = before.clone();
+    pred.predict_to(0.04).unwrap();
+    assert_eq!(nav.estimate().state, pred.estimate().state);
+    // a lone IMU sample is fused alone once time moves past it
+    nav.push(&Measurement {
+        t: 0.06,
+        kind: MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.0, 0.0)),
+    })
+    .unwrap();
+    let p_before = nav.estimate().covariance[(6, 6)];
+    nav.predict_to(0.08).unwrap();
+    assert!(nav.estimate().covariance[(6, 6)] < p_before);
+}
+
+#[test]
+fn survives_a_buoy_loss_and_recovers() {
+    let cfg = cv_config(FilterMode::Tight);
+    let tr = track();
+    let lost = |t: f64, i: usize| i == 1 && (20.0..80.0).contains(&t);
+    let (rms, max_sigma, nav) = run(&cfg, &tr, 120.0, 2, lost);
+    assert!(rms < 0.3, "horizontal RMS {rms}");
+    assert!(max_sigma < 2.0, "{max_sigma}");
+    let e = nav.estimate();
+    let truth = tr.truth(e.t);
+    assert!((e.state[0] - truth[0]).abs() < 0.1 && (e.state[1] - truth[1]).abs() < 0.1);
+    assert!(e.health.ok);
+}
+
+#[test]
+fn buoy_loss_marks_the_solution_degraded() {
+    let cfg = cv_config(FilterMode::Tight);
+    let (_, _, nav) = run(&cfg, &track(), 40.0, 2, |t, i| i == 1 && t > 20.0);
+    let h = &nav.estimate().health;
+    assert!(!h.ok);
+    assert!(h.since_range[1].unwrap() > 15.0);
+    assert!(h.since_range[0].unwrap() < 1.1);
+}
+
+#[test]
+fn crossing_the_baseline_keeps_the_track() {
+    let cfg = cv_config(FilterMode::Tight);
+    // heading north-east straight through the baseline y = 60 between the buoys
+    let tr = Track {
+        p0: Vector3::new(0.0, 20.0, 15.0),
+        psi: std::f64::consts::FRAC_PI_2,
+        speed: 1.0,
+        buoys: [
+            Vector3::new(-20.0, 60.0, 0.0),
+            Vector3::new(80.0, 60.0, 0.0),
+        ],
+    };
+    let (rms, _, nav) = run(&cfg, &tr, 80.0, 4, |_, _| false);
+    assert!(rms < 0.1, "{rms}");
+    assert_eq!(nav.estimate().health.reinitialisations, 0);
+}
+
+#[test]
+fn reinitialises_after_a_run_of_rejected_ranges() {
+    let cfg = NavConfig {
+        init_variance: 1e-4,
+        ..cv_config(FilterMode::Tight)
+    };
+    let tr = track();
+    let mut x0 = tr.truth(0.0);
+    x0[0] += 15.0; // far off, and the filter is (wrongly) sure of it
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let mut nav = Navigator::new(&cfg, &x0, 0.0);
+    let mut reinit = None;
+    for m in tr.measurements(&cfg, 0, 1500, &mut rng, |_, _| false) {
+        if let Ok(f) = nav.push(&m) {
+            if f.action == Action::Reinitialised && reinit.is_none() {
+                reinit = Some(m.t);
+            }
+        }
+    }
+    let t = reinit.expect("re-initialised");
+    assert!((2.0..=6.0).contains(&t), "{t}");
+    let e = nav.estimate();
+    let truth = tr.truth(e.t);
+    assert!(((e.state[0] - truth[0]).powi(2) + (e.state[1] - truth[1]).powi(2)).sqrt() < 0.1);
+    assert!(e.health.reinitialisations >= 1);
+}
+
+#[test]
+fn serialized_navigator_continues_bit_identically() {
+    let cfg = cv_config(FilterMode::Tight);
+    let tr = track();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let ms = tr.measurements(&cfg, 0, 600, &mut rng, |_, _| false);
+    let mut a = Navigator::new(&cfg, &tr.truth(0.0), 0.0);
+    for m in &ms[..1000] {
+        let _ = a.push(m);
+    }
+    let mut b: Navigator = postcard::from_bytes(&snapshot(&a)).unwrap();
+    for m in &ms[1000..] {
+        let ra = a.push(m).map(|f| f.nis);
+        let rb = b.push(m).map(|f| f.nis);
+        assert_eq!(ra, rb);
+    }
+    assert_eq!(snapshot(&a), snapshot(&b));
+}
+
+fn is_spd(p: &crate::state::Cov12) -> bool {
+    (p - p.transpose()).abs().max() == 0.0 && p.cholesky().is_some()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn covariance_stays_symmetric_pd_for_plausible_input(
+        seed in 0u64..1000,
+        paper in proptest::bool::ANY,
+        ops in proptest::collection::vec((0usize..7, -3f64..3.0, 0.0f64..0.5), 1..80),
+    ) {
+        let mode = if paper { FilterMode::Paper } else { FilterMode::Tight };
+        let cfg = cv_config(mode);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut nav = Navigator::new(&cfg, &State12::from_fn(|_, _| rng.gen_range(-1.0..1.0)), 0.0);
+        let mut t = 0.0;
+        for (kind, v, dt) in ops {
+            t += dt;
+            let b = Vector3::new(v, -v * 0.5, 0.0);
+            let vv = Vector3::new(v, v * 0.1, -v * 0.01);
+            let kind = match kind {
+                0 => MeasurementKind::ImuVelocity(vv),
+                1 => MeasurementKind::Attitude(vv * 0.01),
+                2 => MeasurementKind::AngularRate(vv * 0.001),
+                3 => MeasurementKind::Dvl { u: v, v: -v, w: None },
+                4 => MeasurementKind::Depth(v),
+                5 => MeasurementKind::SlantRange { buoy: (seed % 2) as usize, range: 10.0 * v.abs(), buoy_position: b * 20.0 },
+                _ => {
+                    nav.predict_to(t).unwrap();
+                    continue;
+                }
+            };
+            let _ = nav.push(&Measurement { t, kind });
+            let e = nav.estimate();
+            prop_assert!(e.state.iter().all(|x| x.is_finite()));
+            prop_assert!(e.covariance.iter().all(|x| x.is_finite()));
+            prop_assert!(is_spd(&e.covariance), "{}", e.covariance);
+            if let Some(f) = nav.augmented() {
+                prop_assert!(f.p.cholesky().is_some());
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn never_nan_for_any_finite_input(
+        seed in 0u64..1000,
+        paper in proptest::bool::ANY,
+        ops in proptest::collection::vec((0usize..7, -1e6f64..1e6, 0.0f64..5.0), 1..80),
+    ) {
+        let mode = if paper { FilterMode::Paper } else { FilterMode::Tight };
+        let cfg = cv_config(mode);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut nav = Navigator::new(&cfg, &State12::from_fn(|_, _| rng.gen_range(-1.0..1.0)), 0.0);
+        let mut t = 0.0;
+        for (kind, v, dt) in ops {
+            t += dt;
+            let b = Vector3::new(v, -v * 0.5, 0.0);
+            let vv = Vector3::new(v, v * 0.1, -v * 0.01);
+            let kind = match kind {
+                0 => MeasurementKind::ImuVelocity(vv),
+                1 => MeasurementKind::Attitude(vv * 0.01),
+                2 => MeasurementKind::AngularRate(vv * 0.001),
+                3 => MeasurementKind::Dvl { u: v, v: -v, w: None },
+                4 => MeasurementKind::Depth(v),
+                5 => MeasurementKind::SlantRange { buoy: (seed % 2) as usize, range: v.abs(), buoy_position: b },
+                _ => {
+                    nav.predict_to(t).unwrap();
+                    continue;
+                }
+            };
+            let _ = nav.push(&Measurement { t, kind });
+            let e = nav.estimate();
+            prop_assert!(e.state.iter().all(|x| x.is_finite()));
+            prop_assert!(e.covariance.iter().all(|x| x.is_finite()));
+            prop_assert!((e.covariance - e.covariance.transpose()).abs().max() == 0.0);
+            prop_assert!((0..12).all(|i| e.covariance[(i, i)] > 0.0));
+        }
+    }
+}
