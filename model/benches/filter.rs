@@ -1,8 +1,112 @@
-use criterion::{criterion_group, criterion_main, Criterion};
+//! Filter benchmarks: one 50 Hz cycle of the default (tight) mode — predict + the updates due
+//! in that cycle — and a 300 s paper-scenario mission with the filter (simulated seconds per
+//! wall second = 300 / time per iteration).
+//!
+//! `cargo bench -p auvnav-model --bench filter -- --warm-up-time 1 --measurement-time 3`
 
-fn placeholder(c: &mut Criterion) {
-    c.bench_function("placeholder", |b| b.iter(|| 1 + 1));
+use auvnav_model::measurement::{Measurement, MeasurementKind};
+use auvnav_model::mission::{Mission, MissionOptions};
+use auvnav_model::nav::{FilterMode, NavConfig, Navigator, ProcessKind};
+use auvnav_model::scenario::Scenario;
+use auvnav_model::state::State12;
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use nalgebra::Vector3;
+use std::hint::black_box;
+
+/// The measurements of 50 Hz cycle `k` of a straight track at 1 m/s (DVL every 2nd cycle,
+/// ranges to both buoys every 50th).
+fn cycle(k: u64) -> Vec<Measurement> {
+    let t = k as f64 * 0.02;
+    let p = Vector3::new(t * 0.88, t * 0.48, 15.0);
+    let buoys = [Vector3::new(-20.0, 60.0, 0.0), Vector3::new(80.0, 60.0, 0.0)];
+    let mut out = vec![
+        Measurement { t, kind: MeasurementKind::ThrusterCodes([60.0, 60.0, 60.0, 60.0, 0.0, 0.0]) },
+        Measurement { t, kind: MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.001, 0.0)) },
+        Measurement { t, kind: MeasurementKind::Attitude(Vector3::new(0.0, 0.0, 0.5)) },
+        Measurement { t, kind: MeasurementKind::AngularRate(Vector3::zeros()) },
+        Measurement { t, kind: MeasurementKind::Depth(15.0) },
+    ];
+    if k % 2 == 0 {
+        out.push(Measurement { t, kind: MeasurementKind::Dvl { u: 1.0, v: 0.0, w: Some(0.0) } });
+    }
+    if k % 50 == 0 {
+        for (i, b) in buoys.iter().enumerate() {
+            out.push(Measurement {
+                t,
+                kind: MeasurementKind::SlantRange { buoy: i, range: (p - b).norm(), buoy_position: *b },
+            });
+        }
+    }
+    out
 }
 
-criterion_group!(benches, placeholder);
+fn warmed(process: ProcessKind) -> Navigator {
+    let cfg = NavConfig { mode: FilterMode::Tight, process, ..NavConfig::default() };
+    let mut x0 = State12::zeros();
+    x0[2] = 15.0;
+    x0[5] = 0.5;
+    x0[6] = 1.0;
+    let mut nav = Navigator::new(&cfg, &x0, 0.0);
+    for k in 0..500 {
+        for m in cycle(k) {
+            let _ = nav.push(&m);
+        }
+    }
+    nav
+}
+
+fn filter_cycle(c: &mut Criterion) {
+    for (name, process) in [
+        ("tight_cycle_50hz_vehicle_model", ProcessKind::Vehicle),
+        ("tight_cycle_50hz_constant_velocity", ProcessKind::ConstantVelocity),
+    ] {
+        // a cycle with the DVL (every other one) and one without; ranges add 2 scalars/s
+        let with_dvl = cycle(502);
+        let without = cycle(503);
+        c.bench_function(&format!("{name}_with_dvl"), |b| {
+            let nav = warmed(process);
+            b.iter_batched_ref(
+                || nav.clone(),
+                |n| {
+                    for m in &with_dvl {
+                        let _ = black_box(n.push(m));
+                    }
+                },
+                BatchSize::SmallInput,
+            )
+        });
+        c.bench_function(&format!("{name}_without_dvl"), |b| {
+            let nav = warmed(process);
+            b.iter_batched_ref(
+                || nav.clone(),
+                |n| {
+                    for m in &without {
+                        let _ = black_box(n.push(m));
+                    }
+                },
+                BatchSize::SmallInput,
+            )
+        });
+    }
+}
+
+fn paper_mission(c: &mut Criterion) {
+    let scenario = Scenario::paper();
+    let mut g = c.benchmark_group("mission");
+    g.sample_size(10);
+    for mode in [FilterMode::Tight, FilterMode::Paper] {
+        let cfg = NavConfig { mode, ..NavConfig::tuned_for(&scenario) };
+        g.bench_function(format!("paper_300s_{mode:?}").to_lowercase(), |b| {
+            b.iter(|| {
+                let opts = MissionOptions { crlb: false, record: false, ..MissionOptions::default() };
+                let mut m = Mission::new(&scenario, 1, &cfg, opts);
+                m.run_to_end();
+                black_box(m.estimate().state)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, filter_cycle, paper_mission);
 criterion_main!(benches);

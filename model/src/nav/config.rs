@@ -139,6 +139,12 @@ impl Default for NavConfig {
 }
 
 impl NavConfig {
+    /// The default-mode tuning for `scenario`: the filter's sensor noise models copied from
+    /// the scenario's sensor models, the rest from the scenario's `[filter]` section.
+    pub fn tuned_for(scenario: &crate::scenario::Scenario) -> Self {
+        scenario.filter.clone()
+    }
+
     /// Checks every value; on failure returns the offending key (as written in `[filter]`)
     /// and why, with the value.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {

@@ -58,9 +58,24 @@ pub const CHANNELS: [&str; 8] = [
     "thruster_codes",
 ];
 
-/// Index of a channel name in [`CHANNELS`].
+/// Index of a channel name in [`CHANNELS`] (0 for an unknown name).
 pub fn channel_index(name: &str) -> usize {
     CHANNELS.iter().position(|c| *c == name).unwrap_or(0)
+}
+
+/// Index of a measurement's channel in [`CHANNELS`].
+pub fn kind_index(kind: &crate::measurement::MeasurementKind) -> usize {
+    use crate::measurement::MeasurementKind as K;
+    match kind {
+        K::ImuVelocity(_) => 0,
+        K::Attitude(_) => 1,
+        K::AngularRate(_) => 2,
+        K::Dvl { .. } => 3,
+        K::Depth(_) => 4,
+        K::SlantRange { .. } => 5,
+        K::BuoyFix { .. } => 6,
+        K::ThrusterCodes(_) => 7,
+    }
 }
 
 /// Sensor biases estimated by the default mode (zero in paper mode).

@@ -11,7 +11,7 @@ use super::process::Process;
 use super::tight::{self, TightFilter};
 use super::update::UpdateResult;
 use super::{
-    channel_index, Action, Biases, Estimate, FilterMode, FixReport, Fused, Health, Rejection,
+    kind_index, Action, Biases, Estimate, FilterMode, FixReport, Fused, Health, Rejection,
 };
 use crate::measurement::{Measurement, MeasurementKind};
 use crate::metrics::stats::gate_threshold;
@@ -174,7 +174,7 @@ impl Navigator {
     /// Rejections are counted in [`Health`]; input errors leave the state unchanged.
     pub fn push(&mut self, m: &Measurement) -> Result<Fused, Rejection> {
         let channel = m.kind.channel();
-        let ci = channel_index(channel);
+        let ci = kind_index(&m.kind);
         let res = self.validate(m).and_then(|_| {
             self.flush_pending_before(m.t);
             self.advance(m.t);

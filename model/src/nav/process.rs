@@ -332,23 +332,23 @@ pub fn predict_covariance<const N: usize>(
     qd: &SVector<f64, N>,
 ) {
     let phi = SMatrix::<f64, 12, 12>::identity() + f * dt;
-    // T = Φ P (columns)
-    let mut t = SMatrix::<f64, N, N>::zeros();
-    for c in 0..N {
-        let top = phi * p.fixed_view::<12, 1>(0, c);
-        t.fixed_view_mut::<12, 1>(0, c).copy_from(&top);
-        for r in 12..N {
-            t[(r, c)] = decay[r] * p[(r, c)];
+    // T = Φ P: the top 12 rows by one 12 × 12 · 12 × N product, the bias rows scaled
+    let mut t: SMatrix<f64, N, N> = *p;
+    let top = phi * p.fixed_rows::<12>(0);
+    t.fixed_rows_mut::<12>(0).copy_from(&top);
+    for r in 12..N {
+        let d = decay[r];
+        for c in 0..N {
+            t[(r, c)] *= d;
         }
     }
-    // P' = Φ Tᵀ = Φ P Φᵀ (P symmetric)
-    let tt = t.transpose();
-    for c in 0..N {
-        let top = phi * tt.fixed_view::<12, 1>(0, c);
-        p.fixed_view_mut::<12, 1>(0, c).copy_from(&top);
-        for r in 12..N {
-            p[(r, c)] = decay[r] * tt[(r, c)];
-        }
+    // P' = T Φᵀ: the first 12 columns by one N × 12 · 12 × 12 product, the bias columns scaled
+    let left = t.fixed_columns::<12>(0) * phi.transpose();
+    p.fixed_columns_mut::<12>(0).copy_from(&left);
+    for c in 12..N {
+        let d = decay[c];
+        let tc = t.column(c) * d;
+        p.set_column(c, &tc);
     }
     for i in 0..N {
         p[(i, i)] += qd[i];

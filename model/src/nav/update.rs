@@ -161,23 +161,23 @@ fn scalar_joseph<const N: usize>(
     for j in 0..h.len {
         w.axpy(-h.val[j] * u[h.idx[j]], &k, 1.0);
     }
-    // P' = A (I − h kᵀ)... = P − k uᵀ − w kᵀ + r k kᵀ, symmetrised:
-    // column c: P[:,c] − ½(k u_c + u k_c) − ½(w k_c + k w_c) + r k k_c
-    let mut new_p = *p;
-    for c in 0..N {
-        let a = -0.5 * (u[c] + w[c]) + r * k[c];
-        let b = -0.5 * k[c];
-        let mut col = new_p.column_mut(c);
-        col.axpy(a, &k, 1.0);
-        col.axpy(b, &u, 1.0);
-        col.axpy(b, &w, 1.0);
-    }
+    // P' = (I − k h) P (I − k h)ᵀ + r k kᵀ = P − k uᵀ − w kᵀ + r k kᵀ, symmetrised:
+    // column c: P[:,c] + k (r k_c − ½ v_c) − ½ k_c v, with v = u + w.
+    let v = u + w;
+    // the new diagonal, P_ii − k_i v_i + r k_i², must stay positive before anything moves
     for i in 0..N {
-        if !(new_p[(i, i)] >= MIN_VARIANCE) {
+        let d = p[(i, i)] - k[i] * v[i] + r * k[i] * k[i];
+        if !(d >= MIN_VARIANCE) {
             return false;
         }
     }
-    *p = new_p;
+    for c in 0..N {
+        let a = r * k[c] - 0.5 * v[c];
+        let b = -0.5 * k[c];
+        let mut col = p.column_mut(c);
+        col.axpy(a, &k, 1.0);
+        col.axpy(b, &v, 1.0);
+    }
     x.axpy(y, &k, 1.0);
     true
 }
@@ -201,14 +201,20 @@ pub fn update<const N: usize>(
         return UpdateResult::Gated { nis, threshold };
     }
     let x0 = *x;
-    let p0 = *p;
-    for i in 0..b.m {
-        let dx = *x - x0;
-        let y = b.y[i] - b.rows[i].dot(&dx);
-        if !scalar_joseph(x, p, &b.rows[i], y, b.r[i]) {
-            *x = x0;
-            *p = p0;
+    if b.m == 1 {
+        if !scalar_joseph(x, p, &b.rows[0], b.y[0], b.r[0]) {
             return UpdateResult::Refused;
+        }
+    } else {
+        let p0 = *p;
+        for i in 0..b.m {
+            let dx = *x - x0;
+            let y = b.y[i] - b.rows[i].dot(&dx);
+            if !scalar_joseph(x, p, &b.rows[i], y, b.r[i]) {
+                *x = x0;
+                *p = p0;
+                return UpdateResult::Refused;
+            }
         }
     }
     symmetrise(p); // exact symmetry (the column form above is symmetric only to rounding)
