@@ -1,0 +1,174 @@
+"""Time filterpy 2.0's ExtendedKalmanFilter running the same cycle as the Rust default mode.
+
+Not part of the test suite (it asserts nothing); run it by hand:
+
+    /work/pyenv/bin/python tests/python/bench_filterpy.py [--states 19] [--seconds 20]
+
+It builds the filter the way model/src/nav does: [eta; nu] (12 states) plus, with
+--states 19, the IMU velocity bias (3), attitude bias (3) and range scale (1) as
+Gauss-Markov states; the process is eq. (6) of the paper (kinematics J(eta) nu and a
+diagonal-mass MMT-300-like hydrodynamic model: quadratic drag, restoring forces), integrated
+with Heun's method, F = I + dt * (analytic kinematics + finite-difference dynamics). Per 50 Hz
+cycle: predict, IMU velocity (3), attitude (3), rates (3), depth (1), DVL (3, every 2nd
+cycle), two slant ranges (every 50th cycle), each an `update` call (filterpy's update uses the
+Joseph form). filterpy's `predict` is linear only, so the nonlinear prediction is done by
+hand on `x` and `P`, as its documentation recommends.
+
+Prints the mean wall time of one cycle; divide by the Rust criterion figure
+(`tight_cycle_50hz_vehicle_model_with_dvl`) for the ratio.
+"""
+
+import argparse
+import time
+
+import numpy as np
+from filterpy.kalman import ExtendedKalmanFilter
+
+M = np.array([165.0, 359.0, 359.0, 1.62, 283.0, 283.0])  # diag(M_RB + M_A), kg, kg m^2
+W, B = 1471.5, 1471.5
+ZB = 0.07
+DRAG = np.array([13.578, 910.624, 910.624, 5.0, 150.0, 150.0])
+BUOYS = [np.array([-20.0, 60.0, 0.0]), np.array([80.0, 60.0, 0.0])]
+
+
+def rotation(phi, theta, psi):
+    cf, sf = np.cos(phi), np.sin(phi)
+    ct, st = np.cos(theta), np.sin(theta)
+    cp, sp = np.cos(psi), np.sin(psi)
+    return np.array(
+        [
+            [cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st],
+            [sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf],
+            [-st, ct * sf, ct * cf],
+        ]
+    )
+
+
+def euler_rate(phi, theta):
+    cf, sf = np.cos(phi), np.sin(phi)
+    ct, tt = np.cos(theta), np.tan(theta)
+    return np.array([[1, sf * tt, cf * tt], [0, cf, -sf], [0, sf / ct, cf / ct]])
+
+
+def dynamics(x, tau):
+    nu = x[6:12]
+    g = np.array(
+        [
+            (W - B) * np.sin(x[4]),
+            -(W - B) * np.cos(x[4]) * np.sin(x[3]),
+            -(W - B) * np.cos(x[4]) * np.cos(x[3]),
+            ZB * B * np.cos(x[4]) * np.sin(x[3]),
+            ZB * B * np.sin(x[4]),
+            0.0,
+        ]
+    )
+    return (tau - DRAG * nu * np.abs(nu) - g) / M
+
+
+def f(x, tau):
+    out = np.zeros(12)
+    out[0:3] = rotation(*x[3:6]) @ x[6:9]
+    out[3:6] = euler_rate(x[3], x[4]) @ x[9:12]
+    out[6:12] = dynamics(x, tau)
+    return out
+
+
+def jacobian(x, tau):
+    F = np.zeros((12, 12))
+    h = 1e-6
+    base = f(x, tau)
+    for c in range(3, 12):
+        xp = x.copy()
+        xp[c] += h
+        F[:, c] = (f(xp, tau) - base) / h
+    return F
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--states", type=int, default=19, choices=[12, 19])
+    ap.add_argument("--seconds", type=float, default=20.0)
+    args = ap.parse_args()
+    n = args.states
+    dt = 0.02
+    ekf = ExtendedKalmanFilter(dim_x=n, dim_z=1)
+    ekf.x = np.zeros(n)
+    ekf.x[2], ekf.x[5], ekf.x[6] = 15.0, 0.5, 1.0
+    ekf.P = np.eye(n) * 0.05
+    q = np.zeros(n)
+    q[0:6] = 1e-6 * dt
+    q[6:12] = 1e-3 * dt
+    q[12:] = 1e-8
+    Q = np.diag(q)
+    tau = np.array([40.0, 0, 0, 0, 0, 0])
+
+    def unit_rows(idx, extra=None):
+        H = np.zeros((len(idx), n))
+        for r, i in enumerate(idx):
+            H[r, i] = 1.0
+            if extra is not None and n > 12:
+                H[r, extra[r]] = 1.0
+        return H
+
+    H_imu = unit_rows([6, 7, 8], [12, 13, 14])
+    H_att = unit_rows([3, 4, 5], [15, 16, 17])
+    H_rate = unit_rows([9, 10, 11])
+    H_dvl = unit_rows([6, 7, 8])
+    H_depth = unit_rows([2])
+
+    def lin(H):
+        return (lambda x: H), (lambda x: H @ x)
+
+    def range_fns(b):
+        def hj(x):
+            d = x[0:3] - b
+            rho = np.linalg.norm(d)
+            H = np.zeros((1, n))
+            s = 1.0 + (x[18] if n > 12 else 0.0)
+            H[0, 0:3] = s * d / rho
+            if n > 12:
+                H[0, 18] = rho
+            return H
+
+        def hx(x):
+            s = 1.0 + (x[18] if n > 12 else 0.0)
+            return np.array([s * np.linalg.norm(x[0:3] - b)])
+
+        return hj, hx
+
+    cycles = int(args.seconds / dt)
+    start = time.perf_counter()
+    for k in range(cycles):
+        t = k * dt
+        # nonlinear predict (Heun) + covariance with F = I + dt * df/dx
+        x12 = ekf.x[:12]
+        k1 = f(x12, tau)
+        k2 = f(x12 + dt * k1, tau)
+        Fc = jacobian(x12, tau)
+        Phi = np.eye(n)
+        Phi[:12, :12] += dt * Fc
+        ekf.x[:12] = x12 + 0.5 * dt * (k1 + k2)
+        ekf.P = Phi @ ekf.P @ Phi.T + Q
+        truth = np.array([t * 0.88, t * 0.48, 15.0])
+        for H, z, r in [
+            (H_imu, np.array([1.0, 0.0, 0.0]), 0.05**2),
+            (H_att, np.array([0.0, 0.0, 0.5]), 0.01**2),
+            (H_rate, np.zeros(3), 0.005**2),
+            (H_depth, np.array([15.0]), 0.05**2),
+        ]:
+            hj, hx = lin(H)
+            ekf.update(z, hj, hx, R=np.eye(len(z)) * r)
+        if k % 2 == 0:
+            hj, hx = lin(H_dvl)
+            ekf.update(np.array([1.0, 0.0, 0.0]), hj, hx, R=np.eye(3) * 0.01**2)
+        if k % 50 == 0:
+            for b in BUOYS:
+                hj, hx = range_fns(b)
+                ekf.update(np.array([np.linalg.norm(truth - b)]), hj, hx, R=np.eye(1) * 0.01**2)
+    wall = time.perf_counter() - start
+    per = wall / cycles
+    print(f"filterpy {n}-state EKF: {cycles} cycles in {wall:.3f} s: {per * 1e3:.3f} ms per 50 Hz cycle")
+
+
+if __name__ == "__main__":
+    main()
