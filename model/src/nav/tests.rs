@@ -545,3 +545,95 @@ proptest! {
         }
     }
 }
+
+/// Truth from the vehicle model itself (RK4 at 0.01 s, constant codes, no current), sensors
+/// white at the paper's rates: the default mode with the vehicle process model.
+#[test]
+fn tight_mode_with_the_vehicle_process_model() {
+    use crate::vehicle::Vehicle;
+    let vehicle = Vehicle::mmt300();
+    let codes = [90.0, 95.0, 90.0, 85.0, 0.0, 0.0];
+    let tau = vehicle.thrust(&codes);
+    let cfg = NavConfig {
+        process: ProcessKind::Vehicle,
+        ..cv_config(FilterMode::Tight)
+    };
+    let buoys = [Vector3::new(-20.0, 60.0, 0.0), Vector3::new(80.0, 60.0, 0.0)];
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let n = |s: f64, rng: &mut ChaCha8Rng| Normal::new(0.0, s).unwrap().sample(rng);
+    let mut x = State12::zeros();
+    x[2] = 12.0;
+    let mut nav = Navigator::new(&cfg, &x, 0.0);
+    nav.push(&Measurement {
+        t: 0.0,
+        kind: MeasurementKind::ThrusterCodes(codes),
+    })
+    .unwrap();
+    let (mut se, mut cnt, mut nees_sum) = (0.0, 0.0, 0.0);
+    for k in 1..=6000u64 {
+        x = vehicle.rk4_step(&x, &tau, &Vector3::zeros(), 0.01);
+        if k % 2 != 0 {
+            continue;
+        }
+        let t = k as f64 * 0.01;
+        let c = k / 2;
+        let v3 = |a: f64, b: f64, d: f64| Vector3::new(a, b, d);
+        let mut ms = vec![
+            MeasurementKind::ImuVelocity(v3(
+                x[6] + n(cfg.sigma_imu_velocity, &mut rng),
+                x[7] + n(cfg.sigma_imu_velocity, &mut rng),
+                x[8] + n(cfg.sigma_imu_velocity, &mut rng),
+            )),
+            MeasurementKind::Attitude(v3(
+                x[3] + n(cfg.sigma_attitude, &mut rng),
+                x[4] + n(cfg.sigma_attitude, &mut rng),
+                x[5] + n(cfg.sigma_attitude, &mut rng),
+            )),
+            MeasurementKind::AngularRate(v3(
+                x[9] + n(cfg.sigma_rate, &mut rng),
+                x[10] + n(cfg.sigma_rate, &mut rng),
+                x[11] + n(cfg.sigma_rate, &mut rng),
+            )),
+            MeasurementKind::Depth(x[2] + n(cfg.sigma_depth, &mut rng)),
+        ];
+        if c % 2 == 0 {
+            ms.push(MeasurementKind::Dvl {
+                u: x[6] + n(cfg.sigma_dvl, &mut rng),
+                v: x[7] + n(cfg.sigma_dvl, &mut rng),
+                w: None,
+            });
+        }
+        if c % 50 == 0 {
+            for (i, b) in buoys.iter().enumerate() {
+                let p = Vector3::new(x[0], x[1], x[2]);
+                ms.push(MeasurementKind::SlantRange {
+                    buoy: i,
+                    range: (p - b).norm() + n(cfg.sigma_range, &mut rng),
+                    buoy_position: *b,
+                });
+            }
+        }
+        for kind in ms {
+            let _ = nav.push(&Measurement { t, kind });
+        }
+        let e = nav.estimate();
+        if t > 5.0 {
+            let ex = e.state[0] - x[0];
+            let ey = e.state[1] - x[1];
+            se += ex * ex + ey * ey;
+            cnt += 1.0;
+            let p2 = e.covariance.fixed_view::<2, 2>(0, 0).into_owned();
+            let ev = nalgebra::Vector2::new(ex, ey);
+            nees_sum += ev.dot(&(p2.try_inverse().unwrap() * ev));
+        }
+    }
+    // the vehicle moved: at 60 s it is tens of metres from the start
+    assert!(x[0].hypot(x[1]) > 30.0, "{x}");
+    let rms = (se / cnt).sqrt();
+    let nees = nees_sum / cnt;
+    eprintln!("vehicle-model track: horizontal RMS {rms:.4} m, mean 2-D NEES {nees:.3}");
+    assert!(rms < 0.05, "horizontal RMS {rms}");
+    // a single run's time-averaged 2-D NEES (correlated samples): a loose but failing bound
+    assert!(nees > 0.5 && nees < 5.0, "NEES {nees}");
+    assert_eq!(nav.estimate().health.rejected_by_reason.refused, 0);
+}
