@@ -18,22 +18,51 @@ use std::hint::black_box;
 fn cycle(k: u64) -> Vec<Measurement> {
     let t = k as f64 * 0.02;
     let p = Vector3::new(t * 0.88, t * 0.48, 15.0);
-    let buoys = [Vector3::new(-20.0, 60.0, 0.0), Vector3::new(80.0, 60.0, 0.0)];
+    let buoys = [
+        Vector3::new(-20.0, 60.0, 0.0),
+        Vector3::new(80.0, 60.0, 0.0),
+    ];
     let mut out = vec![
-        Measurement { t, kind: MeasurementKind::ThrusterCodes([60.0, 60.0, 60.0, 60.0, 0.0, 0.0]) },
-        Measurement { t, kind: MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.001, 0.0)) },
-        Measurement { t, kind: MeasurementKind::Attitude(Vector3::new(0.0, 0.0, 0.5)) },
-        Measurement { t, kind: MeasurementKind::AngularRate(Vector3::zeros()) },
-        Measurement { t, kind: MeasurementKind::Depth(15.0) },
+        Measurement {
+            t,
+            kind: MeasurementKind::ThrusterCodes([60.0, 60.0, 60.0, 60.0, 0.0, 0.0]),
+        },
+        Measurement {
+            t,
+            kind: MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.001, 0.0)),
+        },
+        Measurement {
+            t,
+            kind: MeasurementKind::Attitude(Vector3::new(0.0, 0.0, 0.5)),
+        },
+        Measurement {
+            t,
+            kind: MeasurementKind::AngularRate(Vector3::zeros()),
+        },
+        Measurement {
+            t,
+            kind: MeasurementKind::Depth(15.0),
+        },
     ];
     if k % 2 == 0 {
-        out.push(Measurement { t, kind: MeasurementKind::Dvl { u: 1.0, v: 0.0, w: Some(0.0) } });
+        out.push(Measurement {
+            t,
+            kind: MeasurementKind::Dvl {
+                u: 1.0,
+                v: 0.0,
+                w: Some(0.0),
+            },
+        });
     }
     if k % 50 == 0 {
         for (i, b) in buoys.iter().enumerate() {
             out.push(Measurement {
                 t,
-                kind: MeasurementKind::SlantRange { buoy: i, range: (p - b).norm(), buoy_position: *b },
+                kind: MeasurementKind::SlantRange {
+                    buoy: i,
+                    range: (p - b).norm(),
+                    buoy_position: *b,
+                },
             });
         }
     }
@@ -41,7 +70,11 @@ fn cycle(k: u64) -> Vec<Measurement> {
 }
 
 fn warmed(process: ProcessKind) -> Navigator {
-    let cfg = NavConfig { mode: FilterMode::Tight, process, ..NavConfig::default() };
+    let cfg = NavConfig {
+        mode: FilterMode::Tight,
+        process,
+        ..NavConfig::default()
+    };
     let mut x0 = State12::zeros();
     x0[2] = 15.0;
     x0[5] = 0.5;
@@ -58,7 +91,10 @@ fn warmed(process: ProcessKind) -> Navigator {
 fn filter_cycle(c: &mut Criterion) {
     for (name, process) in [
         ("tight_cycle_50hz_vehicle_model", ProcessKind::Vehicle),
-        ("tight_cycle_50hz_constant_velocity", ProcessKind::ConstantVelocity),
+        (
+            "tight_cycle_50hz_constant_velocity",
+            ProcessKind::ConstantVelocity,
+        ),
     ] {
         // a cycle with the DVL (every other one) and one without; ranges add 2 scalars/s
         let with_dvl = cycle(502);
@@ -95,10 +131,17 @@ fn paper_mission(c: &mut Criterion) {
     let mut g = c.benchmark_group("mission");
     g.sample_size(10);
     for mode in [FilterMode::Tight, FilterMode::Paper] {
-        let cfg = NavConfig { mode, ..NavConfig::tuned_for(&scenario) };
+        let cfg = NavConfig {
+            mode,
+            ..NavConfig::tuned_for(&scenario)
+        };
         g.bench_function(format!("paper_300s_{mode:?}").to_lowercase(), |b| {
             b.iter(|| {
-                let opts = MissionOptions { crlb: false, record: false, ..MissionOptions::default() };
+                let opts = MissionOptions {
+                    crlb: false,
+                    record: false,
+                    ..MissionOptions::default()
+                };
                 let mut m = Mission::new(&scenario, 1, &cfg, opts);
                 m.run_to_end();
                 black_box(m.estimate().state)

@@ -89,7 +89,12 @@ pub struct Mission {
 
 impl Mission {
     /// Starts `scenario` with `seed`; the filter runs `config` from x̂0 = x0 + N(0, 0.05).
-    pub fn new(scenario: &Scenario, seed: u64, config: &NavConfig, options: MissionOptions) -> Self {
+    pub fn new(
+        scenario: &Scenario,
+        seed: u64,
+        config: &NavConfig,
+        options: MissionOptions,
+    ) -> Self {
         let sim = Simulation::new(scenario, seed);
         let t0 = sim.time();
         let x0 = sim.truth().vehicle;
@@ -195,7 +200,8 @@ impl Mission {
         let ep = Vector3::new(e[0], e[1], e[2]);
         let pp: Matrix3<f64> = est.covariance.fixed_view::<3, 3>(0, 0).into_owned();
         self.nees_position.push(nees(&ep, &pp).unwrap_or(f64::NAN));
-        self.nees_full.push(nees(&e, &est.covariance).unwrap_or(f64::NAN));
+        self.nees_full
+            .push(nees(&e, &est.covariance).unwrap_or(f64::NAN));
         self.max_horizontal_error = self.max_horizontal_error.max(e[0].hypot(e[1]));
         if self.options.record {
             let mut s = SeriesSample {
@@ -359,7 +365,11 @@ pub fn monte_carlo(
             reinit += s.reinitialisations;
             finite_runs += usize::from(s.finite);
             max_err = max_err.max(s.max_horizontal_error);
-            rmse_per_run.push([s.table.rmse_eta[0], s.table.rmse_eta[1], s.table.rmse_eta[2]]);
+            rmse_per_run.push([
+                s.table.rmse_eta[0],
+                s.table.rmse_eta[1],
+                s.table.rmse_eta[2],
+            ]);
             if let Some(c) = s.crlb_position {
                 for k in 0..3 {
                     crlb_sum[k] += c[k] * c[k];
@@ -428,7 +438,11 @@ impl std::fmt::Display for MonteCarloReport {
             for m in &self.modes {
                 write!(f, " {:>14.4}", m.table.rmse_eta[k])?;
             }
-            writeln!(f, " {:>12.4} {:>12.4}", self.paper_rmse_position[k], crlb[k])?;
+            writeln!(
+                f,
+                " {:>12.4} {:>12.4}",
+                self.paper_rmse_position[k], crlb[k]
+            )?;
         }
         for m in &self.modes {
             writeln!(f)?;

@@ -35,20 +35,34 @@ static GLOBAL: Counting = Counting;
 fn measurement(k: u64, j: usize, outlier: bool) -> Option<Measurement> {
     let t = k as f64 * 0.02;
     let p = Vector3::new(t * 0.88, t * 0.48, 15.0);
-    let b = [Vector3::new(-20.0, 60.0, 0.0), Vector3::new(80.0, 60.0, 0.0)];
+    let b = [
+        Vector3::new(-20.0, 60.0, 0.0),
+        Vector3::new(80.0, 60.0, 0.0),
+    ];
     let kind = match j {
         0 => MeasurementKind::ThrusterCodes([60.0, 60.0, 60.0, 60.0, 0.0, 0.0]),
         1 => MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.0, 0.0)),
-        2 => MeasurementKind::Dvl { u: 1.0, v: 0.0, w: None },
+        2 => MeasurementKind::Dvl {
+            u: 1.0,
+            v: 0.0,
+            w: None,
+        },
         3 => MeasurementKind::Attitude(Vector3::new(0.0, 0.0, 0.5)),
         4 => MeasurementKind::AngularRate(Vector3::zeros()),
         5 => MeasurementKind::Depth(15.0),
         6 | 7 if k % 50 == 0 => {
             let i = j - 6;
             let extra = if outlier { 50.0 } else { 0.0 };
-            MeasurementKind::SlantRange { buoy: i, range: (p - b[i]).norm() + extra, buoy_position: b[i] }
+            MeasurementKind::SlantRange {
+                buoy: i,
+                range: (p - b[i]).norm() + extra,
+                buoy_position: b[i],
+            }
         }
-        8 if k % 50 == 0 => MeasurementKind::BuoyFix { buoy: 0, position: b[0] },
+        8 if k % 50 == 0 => MeasurementKind::BuoyFix {
+            buoy: 0,
+            position: b[0],
+        },
         9 => MeasurementKind::Depth(f64::NAN), // rejected input
         _ => return None,
     };
@@ -60,7 +74,11 @@ fn filter_cycle_does_not_allocate() {
     for mode in [FilterMode::Tight, FilterMode::Paper] {
         // the vehicle model is the physics owner's; exercise it when it is available
         for process in [ProcessKind::ConstantVelocity, ProcessKind::Vehicle] {
-            let cfg = NavConfig { mode, process, ..NavConfig::default() };
+            let cfg = NavConfig {
+                mode,
+                process,
+                ..NavConfig::default()
+            };
             let mut x0 = State12::zeros();
             x0[2] = 15.0;
             x0[5] = 0.5;
@@ -96,7 +114,12 @@ fn filter_cycle_does_not_allocate() {
             }
             let after = ALLOCATIONS.load(Ordering::Relaxed);
             assert!(fused > 1000);
-            assert_eq!(after - before, 0, "{mode:?}/{process:?}: {} allocations", after - before);
+            assert_eq!(
+                after - before,
+                0,
+                "{mode:?}/{process:?}: {} allocations",
+                after - before
+            );
         }
     }
 }

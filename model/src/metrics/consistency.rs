@@ -152,7 +152,9 @@ impl NisAccumulator {
                         mean,
                         bounds,
                         inside: mean >= bounds[0] && mean <= bounds[1],
-                        fraction_inside: f64::from(u8::from(mean >= bounds[0] && mean <= bounds[1])),
+                        fraction_inside: f64::from(u8::from(
+                            mean >= bounds[0] && mean <= bounds[1],
+                        )),
                     },
                 });
             }

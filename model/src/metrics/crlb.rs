@@ -28,6 +28,7 @@ pub struct Crlb {
     tau: Vector6<f64>,
     sum_var: [f64; 3],
     n: u64,
+    current: nalgebra::Vector3<f64>,
 }
 
 fn augmented(truth: &State12) -> StateN {
@@ -47,12 +48,20 @@ impl Crlb {
             tau: Vector6::zeros(),
             sum_var: [0.0; 3],
             n: 0,
+            current: nalgebra::Vector3::zeros(),
         }
     }
 
     /// The bound's time, s.
     pub fn time(&self) -> f64 {
         self.t
+    }
+
+    /// The true water current at the vehicle (NED), where the linearisation needs it.
+    pub fn set_current(&mut self, current: nalgebra::Vector3<f64>) {
+        if current.iter().all(|v| v.is_finite()) {
+            self.current = current;
+        }
     }
 
     /// Known thruster codes from now on.
@@ -73,10 +82,14 @@ impl Crlb {
         let dt = remaining / steps as f64;
         for k in 0..steps {
             let h = if k + 1 == steps { remaining } else { dt };
-            let f = self.process.jacobian(truth, &self.tau, h, false);
+            let f = self
+                .process
+                .jacobian(truth, &self.tau, &self.current, h, false);
+            let g = self.process.current_jacobian();
             predict_covariance(
                 &mut self.b,
                 &f,
+                Some((&g, tight::CURRENT)),
                 h,
                 &tight::decay(&self.config, h),
                 &tight::process_noise(&self.config, h),
@@ -146,6 +159,7 @@ mod tests {
             q_rate: 0.0,
             range_bias_sigma: 0.0,
             range_scale_sigma: 0.0,
+            current_sigma: 0.0,
             sigma_buoy_position: 0.0,
             ..NavConfig::default()
         };

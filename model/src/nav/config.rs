@@ -63,6 +63,11 @@ pub struct NavConfig {
     pub range_bias_sigma: f64,
     /// Additive range bias time constant, s.
     pub range_bias_tau: f64,
+    /// Water current at the vehicle (north, east states): stationary σ per axis, m/s; 0
+    /// keeps the current at zero as the paper does.
+    pub current_sigma: f64,
+    /// Current time constant, s.
+    pub current_tau: f64,
     /// Noise of the buoy positions carried in the pings, m per horizontal axis.
     pub sigma_buoy_position: f64,
 
@@ -118,6 +123,8 @@ impl Default for NavConfig {
             range_scale_tau: 600.0,
             range_bias_sigma: 0.01,
             range_bias_tau: 300.0,
+            current_sigma: 0.3,
+            current_tau: 1800.0,
             sigma_buoy_position: 0.02,
             q_position: 1e-6,
             q_attitude: 1e-6,
@@ -154,7 +161,8 @@ impl NavConfig {
                 format!("{} is outside 1..={MAX_BUOYS}", self.buoys),
             ));
         }
-        let positive: [(&'static str, f64); 14] = [
+        let positive: [(&'static str, f64); 15] = [
+            ("current_tau", self.current_tau),
             ("sigma_imu_velocity", self.sigma_imu_velocity),
             ("imu_bias_tau", self.imu_bias_tau),
             ("sigma_dvl", self.sigma_dvl),
@@ -175,7 +183,8 @@ impl NavConfig {
                 return Err((key, format!("{v} must be finite and > 0")));
             }
         }
-        let non_negative: [(&'static str, f64); 12] = [
+        let non_negative: [(&'static str, f64); 13] = [
+            ("current_sigma", self.current_sigma),
             ("imu_bias_sigma", self.imu_bias_sigma),
             ("attitude_bias_sigma", self.attitude_bias_sigma),
             ("rate_bias_sigma", self.rate_bias_sigma),

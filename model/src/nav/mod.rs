@@ -87,6 +87,8 @@ pub struct Biases {
     pub attitude: Vector3<f64>,
     /// Relative slant-range scale error (sound speed), dimensionless.
     pub range_scale: f64,
+    /// Estimated water current at the vehicle, NED m/s (down component zero).
+    pub current: Vector3<f64>,
 }
 
 /// State, covariance and health at one instant.

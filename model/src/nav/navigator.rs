@@ -173,7 +173,6 @@ impl Navigator {
     /// Predicts to the measurement's time and fuses it, or rejects it with a reason.
     /// Rejections are counted in [`Health`]; input errors leave the state unchanged.
     pub fn push(&mut self, m: &Measurement) -> Result<Fused, Rejection> {
-        let channel = m.kind.channel();
         let ci = kind_index(&m.kind);
         let res = self.validate(m).and_then(|_| {
             self.flush_pending_before(m.t);
@@ -461,6 +460,7 @@ impl Navigator {
                     imu_velocity: f.x.fixed_rows::<3>(tight::IMU_BIAS).into_owned(),
                     attitude: f.x.fixed_rows::<3>(tight::ATT_BIAS).into_owned(),
                     range_scale: f.x[tight::RANGE_SCALE],
+                    current: tight::current(&f.x),
                 };
             }
         }

@@ -56,14 +56,16 @@ impl PaperFilter {
 
     /// One prediction step with Q = 0.
     pub fn predict(&mut self, process: &mut Process, tau: &Vector6<f64>, dt: f64) {
-        let f = process.jacobian(&self.x, tau, dt, false);
-        let next = process.propagate(&self.x, tau, dt);
+        // the paper's model has no current: f_e = 0
+        let f = process.jacobian(&self.x, tau, &Vector3::zeros(), dt, false);
+        let next = process.propagate(&self.x, tau, &Vector3::zeros(), dt);
         if next.iter().all(|v| v.is_finite()) {
             self.x = next;
         }
         predict_covariance(
             &mut self.p,
             &f,
+            None,
             dt,
             &SVector::<f64, 12>::from_element(1.0),
             &SVector::<f64, 12>::zeros(), // Q = 0, eq. (37)

@@ -214,6 +214,8 @@ pub struct Process {
     dyn_jacobian: SMatrix<f64, 6, 12>,
     dyn_age: f64,
     dyn_valid: bool,
+    /// ∂ν̇/∂[c_N, c_E], 6 × 2, refreshed with `dyn_jacobian`.
+    current_jac: SMatrix<f64, 6, 2>,
 }
 
 impl Process {
@@ -226,6 +228,7 @@ impl Process {
             dyn_jacobian: SMatrix::zeros(),
             dyn_age: 0.0,
             dyn_valid: false,
+            current_jac: SMatrix::zeros(),
         }
     }
 
@@ -242,11 +245,11 @@ impl Process {
         }
     }
 
-    /// ν̇ under forces τ with no current (the filter does not know it).
-    fn dynamics(&self, x: &State12, tau: &Vector6<f64>) -> Vector6<f64> {
+    /// ν̇ under forces τ and the water current (NED, m/s) the filter believes in.
+    fn dynamics(&self, x: &State12, tau: &Vector6<f64>, current: &Vector3<f64>) -> Vector6<f64> {
         match self.kind {
             ProcessKind::Vehicle => {
-                let d = self.vehicle.derivative(x, tau, &Vector3::zeros());
+                let d = self.vehicle.derivative(x, tau, current);
                 let a = d.fixed_rows::<6>(6).into_owned();
                 if a.iter().all(|v| v.is_finite()) {
                     a
@@ -258,10 +261,10 @@ impl Process {
         }
     }
 
-    /// ẋ of eq. (6).
-    pub fn f(&self, x: &State12, tau: &Vector6<f64>) -> State12 {
+    /// ẋ of eq. (6) with the water current `current` (NED; zero when not estimated).
+    pub fn f(&self, x: &State12, tau: &Vector6<f64>, current: &Vector3<f64>) -> State12 {
         let k = kinematics(x);
-        let a = self.dynamics(x, tau);
+        let a = self.dynamics(x, tau, current);
         let mut out = State12::zeros();
         out.fixed_rows_mut::<6>(0).copy_from(&k);
         out.fixed_rows_mut::<6>(6).copy_from(&a);
@@ -269,21 +272,29 @@ impl Process {
     }
 
     /// Integrates the state over `dt` with Heun's method (two evaluations of eq. 6), ψ wrapped.
-    pub fn propagate(&self, x: &State12, tau: &Vector6<f64>, dt: f64) -> State12 {
-        let k1 = self.f(x, tau);
+    pub fn propagate(
+        &self,
+        x: &State12,
+        tau: &Vector6<f64>,
+        current: &Vector3<f64>,
+        dt: f64,
+    ) -> State12 {
+        let k1 = self.f(x, tau, current);
         let x1 = x + k1 * dt;
-        let k2 = self.f(&x1, tau);
+        let k2 = self.f(&x1, tau, current);
         let mut out = x + (k1 + k2) * (0.5 * dt);
         out[5] = wrap_angle(out[5]);
         out
     }
 
     /// Refreshes the hydrodynamic Jacobian block if it is older than `jacobian_period` (or
-    /// unconditionally with `force`), then returns the full 12 × 12 F at `x`.
+    /// unconditionally with `force`), then returns the full 12 × 12 F at `x`. The sensitivity
+    /// of ν̇ to the current's north and east components is [`Process::current_jacobian`].
     pub fn jacobian(
         &mut self,
         x: &State12,
         tau: &Vector6<f64>,
+        current: &Vector3<f64>,
         dt: f64,
         force: bool,
     ) -> SMatrix<f64, 12, 12> {
@@ -291,7 +302,7 @@ impl Process {
         if self.kind == ProcessKind::Vehicle
             && (force || !self.dyn_valid || self.dyn_age >= self.jacobian_period)
         {
-            self.dyn_jacobian = self.dynamics_jacobian(x, tau);
+            self.dyn_jacobian = self.dynamics_jacobian(x, tau, current);
             self.dyn_age = 0.0;
             self.dyn_valid = true;
         }
@@ -305,16 +316,36 @@ impl Process {
         f
     }
 
-    /// Forward differences of ν̇ over the columns it depends on (φ, θ, ψ, u … r).
-    fn dynamics_jacobian(&self, x: &State12, tau: &Vector6<f64>) -> SMatrix<f64, 6, 12> {
-        let base = self.dynamics(x, tau);
+    /// ∂ẋ/∂[c_N, c_E] (12 × 2; rows 6..12 only), refreshed with the hydrodynamic block.
+    pub fn current_jacobian(&self) -> SMatrix<f64, 12, 2> {
+        let mut g = SMatrix::<f64, 12, 2>::zeros();
+        g.fixed_view_mut::<6, 2>(6, 0).copy_from(&self.current_jac);
+        g
+    }
+
+    /// Forward differences of ν̇ over the columns it depends on (φ, θ, ψ, u … r) and over
+    /// the current's north and east components.
+    fn dynamics_jacobian(
+        &mut self,
+        x: &State12,
+        tau: &Vector6<f64>,
+        current: &Vector3<f64>,
+    ) -> SMatrix<f64, 6, 12> {
+        let base = self.dynamics(x, tau, current);
         let mut j = SMatrix::<f64, 6, 12>::zeros();
         for c in 3..12 {
             let h = 1e-6 * (1.0 + x[c].abs());
             let mut xp = *x;
             xp[c] += h;
-            let d = (self.dynamics(&xp, tau) - base) / h;
+            let d = (self.dynamics(&xp, tau, current) - base) / h;
             j.set_column(c, &d);
+        }
+        for c in 0..2 {
+            let h = 1e-6 * (1.0 + current[c].abs());
+            let mut cp = *current;
+            cp[c] += h;
+            let d = (self.dynamics(x, tau, &cp) - base) / h;
+            self.current_jac.set_column(c, &d);
         }
         j
     }
@@ -322,19 +353,29 @@ impl Process {
 
 /// P ← Φ P Φᵀ + Q_d for an N-state filter whose first 12 states follow eq. (6) (Φ_nn =
 /// I + F·dt) and whose remaining states are independent Gauss–Markov processes with decay
-/// factors `decay` (Φ = blockdiag(Φ_nn, diag(decay))). Exploits that block structure: two
-/// 12 × 12 by 12 × N products instead of dense N × N ones. Q_d is diagonal (`qd`).
+/// factors `decay`, except that the navigation states may be driven by two of them
+/// (`coupling` = (G, first index): Φ[0..12, i..i+2] = G·dt — the water current). Exploits
+/// that block structure: 12 × 12 by 12 × N products instead of dense N × N ones. Q_d is
+/// diagonal (`qd`).
 pub fn predict_covariance<const N: usize>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
+    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
     dt: f64,
     decay: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) {
     let phi = SMatrix::<f64, 12, 12>::identity() + f * dt;
-    // T = Φ P: the top 12 rows by one 12 × 12 · 12 × N product, the bias rows scaled
+    // T = Φ P: the top 12 rows by one 12 × 12 · 12 × N product (+ G·dt times the coupled
+    // rows), the bias rows scaled
     let mut t: SMatrix<f64, N, N> = *p;
-    let top = phi * p.fixed_rows::<12>(0);
+    let mut top = phi * p.fixed_rows::<12>(0);
+    if let Some((g, i0)) = coupling {
+        if i0 + 2 <= N {
+            let gd = g * dt;
+            top += gd * p.fixed_rows::<2>(i0);
+        }
+    }
     t.fixed_rows_mut::<12>(0).copy_from(&top);
     for r in 12..N {
         let d = decay[r];
@@ -342,8 +383,15 @@ pub fn predict_covariance<const N: usize>(
             t[(r, c)] *= d;
         }
     }
-    // P' = T Φᵀ: the first 12 columns by one N × 12 · 12 × 12 product, the bias columns scaled
-    let left = t.fixed_columns::<12>(0) * phi.transpose();
+    // P' = T Φᵀ: the first 12 columns by one N × 12 · 12 × 12 product (+ the coupled
+    // columns times (G·dt)ᵀ), the bias columns scaled
+    let mut left = t.fixed_columns::<12>(0) * phi.transpose();
+    if let Some((g, i0)) = coupling {
+        if i0 + 2 <= N {
+            let gd = g * dt;
+            left += t.fixed_columns::<2>(i0) * gd.transpose();
+        }
+    }
     p.fixed_columns_mut::<12>(0).copy_from(&left);
     for c in 12..N {
         let d = decay[c];
@@ -411,7 +459,11 @@ mod tests {
     fn covariance_prediction_equals_dense_product() {
         let x = sample();
         let mut proc = Process::new(Vehicle::mmt300(), ProcessKind::ConstantVelocity, 0.1);
-        let f = proc.jacobian(&x, &Vector6::zeros(), 0.02, true);
+        let f = proc.jacobian(&x, &Vector6::zeros(), &Vector3::zeros(), 0.02, true);
+        let mut g = SMatrix::<f64, 12, 2>::zeros();
+        g[(6, 0)] = 0.4;
+        g[(7, 1)] = -0.3;
+        g[(9, 1)] = 0.1;
         let mut p = SMatrix::<f64, 15, 15>::identity() * 0.3;
         p[(0, 13)] = 0.1;
         p[(13, 0)] = 0.1;
@@ -425,8 +477,9 @@ mod tests {
         for i in 12..15 {
             phi[(i, i)] = 0.99;
         }
+        phi.fixed_view_mut::<12, 2>(0, 13).copy_from(&(g * 0.02));
         let want = phi * p * phi.transpose() + SMatrix::<f64, 15, 15>::from_diagonal(&qd);
-        predict_covariance(&mut p, &f, 0.02, &decay, &qd);
+        predict_covariance(&mut p, &f, Some((&g, 13)), 0.02, &decay, &qd);
         assert!((p - want).abs().max() < 1e-14);
     }
 }

@@ -113,6 +113,7 @@ fn cv_config(mode: FilterMode) -> NavConfig {
         rate_bias_sigma: 0.0,
         range_scale_sigma: 0.0,
         range_bias_sigma: 0.0,
+        current_sigma: 0.0,
         sigma_buoy_position: 0.0,
         ..NavConfig::default()
     }
@@ -477,7 +478,12 @@ proptest! {
         let mode = if paper { FilterMode::Paper } else { FilterMode::Tight };
         let cfg = cv_config(mode);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut nav = Navigator::new(&cfg, &State12::from_fn(|_, _| rng.gen_range(-1.0..1.0)), 0.0);
+        // a plausible start: |angles| ≤ 0.3 rad, |rates| ≤ 0.1 rad/s (pitch rates of 1 rad/s
+        // reach the Euler singularity within the run, where no Euler-angle EKF is defined)
+        let mut nav = Navigator::new(&cfg, &State12::from_fn(|i, _| {
+            let s = if (3..6).contains(&i) { 0.3 } else if i >= 9 { 0.1 } else { 2.0 };
+            rng.gen_range(-s..s)
+        }), 0.0);
         let mut t = 0.0;
         for (kind, v, dt) in ops {
             t += dt;
@@ -550,20 +556,54 @@ proptest! {
 /// white at the paper's rates: the default mode with the vehicle process model.
 #[test]
 fn tight_mode_with_the_vehicle_process_model() {
-    use crate::vehicle::Vehicle;
-    let vehicle = Vehicle::mmt300();
-    let codes = [90.0, 95.0, 90.0, 85.0, 0.0, 0.0];
-    let tau = vehicle.thrust(&codes);
     let cfg = NavConfig {
         process: ProcessKind::Vehicle,
         ..cv_config(FilterMode::Tight)
     };
-    let buoys = [Vector3::new(-20.0, 60.0, 0.0), Vector3::new(80.0, 60.0, 0.0)];
+    let (rms, nees, _) = vehicle_track(&cfg, Vector3::zeros());
+    assert!(rms < 0.05, "horizontal RMS {rms}");
+    // a single run's time-averaged 2-D NEES (correlated samples): a loose but failing bound
+    assert!(nees > 0.5 && nees < 5.0, "NEES {nees}");
+}
+
+/// With a water current the vehicle model mispredicts ν̇ unless the current is estimated;
+/// the current states make the default mode consistent again and find the current.
+#[test]
+fn current_states_estimate_the_water_current() {
+    let current = Vector3::new(0.2, -0.1, 0.0);
+    let base = NavConfig {
+        process: ProcessKind::Vehicle,
+        ..cv_config(FilterMode::Tight)
+    };
+    let with = NavConfig {
+        current_sigma: 0.3,
+        ..base.clone()
+    };
+    let (rms_with, nees_with, nav) = vehicle_track(&with, current);
+    let (rms_without, nees_without, _) = vehicle_track(&base, current);
+    eprintln!("current: with states RMS {rms_with:.4} NEES {nees_with:.2}; without RMS {rms_without:.4} NEES {nees_without:.2}");
+    let c = nav.estimate().biases.current;
+    assert!((c - current).norm() < 0.03, "estimated current {c}");
+    assert!(nees_with < 5.0, "{nees_with}");
+    assert!(rms_with <= rms_without, "{rms_with} vs {rms_without}");
+}
+
+/// Runs the default mode along a vehicle-model truth with `current`; returns (horizontal
+/// RMS, mean 2-D NEES, navigator).
+fn vehicle_track(cfg: &NavConfig, current: Vector3<f64>) -> (f64, f64, Navigator) {
+    use crate::vehicle::Vehicle;
+    let vehicle = Vehicle::mmt300();
+    let codes = [90.0, 95.0, 90.0, 85.0, 0.0, 0.0];
+    let tau = vehicle.thrust(&codes);
+    let buoys = [
+        Vector3::new(-20.0, 60.0, 0.0),
+        Vector3::new(80.0, 60.0, 0.0),
+    ];
     let mut rng = ChaCha8Rng::seed_from_u64(21);
     let n = |s: f64, rng: &mut ChaCha8Rng| Normal::new(0.0, s).unwrap().sample(rng);
     let mut x = State12::zeros();
     x[2] = 12.0;
-    let mut nav = Navigator::new(&cfg, &x, 0.0);
+    let mut nav = Navigator::new(cfg, &x, 0.0);
     nav.push(&Measurement {
         t: 0.0,
         kind: MeasurementKind::ThrusterCodes(codes),
@@ -571,7 +611,7 @@ fn tight_mode_with_the_vehicle_process_model() {
     .unwrap();
     let (mut se, mut cnt, mut nees_sum) = (0.0, 0.0, 0.0);
     for k in 1..=6000u64 {
-        x = vehicle.rk4_step(&x, &tau, &Vector3::zeros(), 0.01);
+        x = vehicle.rk4_step(&x, &tau, &current, 0.01);
         if k % 2 != 0 {
             continue;
         }
@@ -632,8 +672,6 @@ fn tight_mode_with_the_vehicle_process_model() {
     let rms = (se / cnt).sqrt();
     let nees = nees_sum / cnt;
     eprintln!("vehicle-model track: horizontal RMS {rms:.4} m, mean 2-D NEES {nees:.3}");
-    assert!(rms < 0.05, "horizontal RMS {rms}");
-    // a single run's time-averaged 2-D NEES (correlated samples): a loose but failing bound
-    assert!(nees > 0.5 && nees < 5.0, "NEES {nees}");
     assert_eq!(nav.estimate().health.rejected_by_reason.refused, 0);
+    (rms, nees, nav)
 }

@@ -2,8 +2,10 @@
 //! sensor fused as its own gated update, each slant range a scalar ‖p − b_i‖(1 + s) − r_i with
 //! its own Jacobian (as ArduPilot EKF3 and PX4 EKF2 fuse range beacons).
 //!
-//! State layout ([`N`] = 19): `0..12` [η; ν]; `12..15` IMU velocity bias (eq. 24);
-//! `15..18` attitude (AHRS) bias (eq. 25); `18` relative range scale error s (sound speed).
+//! State layout ([`N`] = 21): `0..12` [η; ν]; `12..15` IMU velocity bias (eq. 24);
+//! `15..18` attitude (AHRS) bias (eq. 25); `18` relative range scale error s (sound speed);
+//! `19..21` the water current at the vehicle, north and east (m/s), which enters eq. (3)
+//! through the relative velocity and which the paper's filter does not model.
 //! Angular-rate bias is not a state (the rates barely touch position): its variance is added
 //! to the rate R. Additive range bias (eq. 28) and the buoy-position noise are added to the
 //! range R as well.
@@ -17,13 +19,15 @@ use crate::measurement::MeasurementKind;
 use crate::state::{self, State12};
 
 /// State dimension of the default mode.
-pub const N: usize = 19;
+pub const N: usize = 21;
 /// First IMU velocity bias index.
 pub const IMU_BIAS: usize = 12;
 /// First attitude bias index.
 pub const ATT_BIAS: usize = 15;
 /// Range scale error index.
 pub const RANGE_SCALE: usize = 18;
+/// First water-current index (north, then east).
+pub const CURRENT: usize = 19;
 
 /// The augmented state.
 pub type StateN = SVector<f64, N>;
@@ -42,6 +46,9 @@ pub fn initial_covariance(cfg: &NavConfig) -> CovN {
         p[(ATT_BIAS + i, ATT_BIAS + i)] = cfg.attitude_bias_sigma.powi(2).max(1e-12);
     }
     p[(RANGE_SCALE, RANGE_SCALE)] = cfg.range_scale_sigma.powi(2).max(1e-14);
+    for i in 0..2 {
+        p[(CURRENT + i, CURRENT + i)] = cfg.current_sigma.powi(2).max(1e-14);
+    }
     p
 }
 
@@ -61,6 +68,9 @@ pub fn decay(cfg: &NavConfig, dt: f64) -> StateN {
         d[ATT_BIAS + i] = b;
     }
     d[RANGE_SCALE] = (-dt / cfg.range_scale_tau).exp();
+    let c = (-dt / cfg.current_tau).exp();
+    d[CURRENT] = c;
+    d[CURRENT + 1] = c;
     d
 }
 
@@ -79,7 +89,15 @@ pub fn process_noise(cfg: &NavConfig, dt: f64) -> StateN {
     }
     q[RANGE_SCALE] =
         cfg.range_scale_sigma.powi(2) * (1.0 - (-2.0 * dt / cfg.range_scale_tau).exp());
+    let qc = cfg.current_sigma.powi(2) * (1.0 - (-2.0 * dt / cfg.current_tau).exp());
+    q[CURRENT] = qc;
+    q[CURRENT + 1] = qc;
     q
+}
+
+/// The current estimate as a NED vector (down component zero).
+pub fn current(x: &StateN) -> nalgebra::Vector3<f64> {
+    nalgebra::Vector3::new(x[CURRENT], x[CURRENT + 1], 0.0)
 }
 
 /// Builds the update for one measurement at state `x`: rows, innovations and R. `None` for
@@ -179,8 +197,10 @@ impl TightFilter {
     /// One prediction step of `dt` seconds.
     pub fn predict(&mut self, process: &mut Process, tau: &Vector6<f64>, dt: f64, cfg: &NavConfig) {
         let nav: State12 = self.x.fixed_rows::<12>(0).into_owned();
-        let f = process.jacobian(&nav, tau, dt, false);
-        let next = process.propagate(&nav, tau, dt);
+        let c = current(&self.x);
+        let f = process.jacobian(&nav, tau, &c, dt, false);
+        let g = process.current_jacobian();
+        let next = process.propagate(&nav, tau, &c, dt);
         if next.iter().all(|v| v.is_finite()) {
             self.x.fixed_rows_mut::<12>(0).copy_from(&next);
         }
@@ -188,7 +208,14 @@ impl TightFilter {
         for i in 12..N {
             self.x[i] *= d[i];
         }
-        predict_covariance(&mut self.p, &f, dt, &d, &process_noise(cfg, dt));
+        predict_covariance(
+            &mut self.p,
+            &f,
+            Some((&g, CURRENT)),
+            dt,
+            &d,
+            &process_noise(cfg, dt),
+        );
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
     }
 
