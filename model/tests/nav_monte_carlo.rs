@@ -1,0 +1,71 @@
+//! Seeded Monte Carlo accuracy and consistency of the navigator on the shipped scenarios
+//! (few runs, to stay quick; `cargo xtask demo` reports the 20-run figures).
+
+use auvnav_model::mission::monte_carlo;
+use auvnav_model::nav::{FilterMode, NavConfig};
+use auvnav_model::scenario::Scenario;
+
+const RUNS: usize = 5;
+
+fn configs(s: &Scenario) -> [NavConfig; 2] {
+    let tuned = NavConfig::tuned_for(s);
+    [
+        NavConfig { mode: FilterMode::Tight, ..tuned.clone() },
+        NavConfig { mode: FilterMode::Paper, ..tuned },
+    ]
+}
+
+#[test]
+fn paper_scenario_default_mode_meets_the_targets_and_paper_mode_runs() {
+    let s = Scenario::paper();
+    let report = monte_carlo(&s, &configs(&s), RUNS, 100, false, |_, _| {});
+    println!("{report}");
+    let tight = report.mode(FilterMode::Tight).unwrap();
+    assert_eq!(tight.finite_runs, RUNS);
+    for k in 0..3 {
+        // at most the paper's published RMSE on every axis
+        assert!(
+            tight.table.rmse_eta[k] <= report.paper_rmse_position[k],
+            "axis {k}: {} > paper {}",
+            tight.table.rmse_eta[k],
+            report.paper_rmse_position[k]
+        );
+    }
+    for k in 0..2 {
+        // at most 1.5× the posterior CRLB per horizontal axis
+        assert!(
+            tight.table.rmse_eta[k] <= 1.5 * tight.crlb_position[k],
+            "axis {k}: RMSE {} vs CRLB {}",
+            tight.table.rmse_eta[k],
+            tight.crlb_position[k]
+        );
+        // and never below it by more than Monte Carlo scatter could explain
+        assert!(tight.table.rmse_eta[k] >= 0.5 * tight.crlb_position[k]);
+    }
+    // consistent: the run-averaged position NEES inside its two-sided 95 % bounds
+    let c = &tight.nees_position;
+    assert!(c.inside, "NEES {} outside [{}, {}]", c.mean, c.bounds[0], c.bounds[1]);
+    assert_eq!(tight.rejections.refused, 0);
+
+    let paper = report.mode(FilterMode::Paper).unwrap();
+    assert_eq!(paper.finite_runs, RUNS);
+    // Q = 0: the filter ends overconfident; its NEES lies above the upper bound
+    assert!(paper.nees_position.mean > paper.nees_position.bounds[1], "{:?}", paper.nees_position);
+}
+
+#[test]
+fn field_scenario_survives_buoy_loss_outliers_and_bias() {
+    let s = Scenario::field();
+    let cfgs = configs(&s);
+    let report = monte_carlo(&s, &cfgs[..1], 3, 200, false, |_, _| {});
+    println!("{report}");
+    let tight = report.mode(FilterMode::Tight).unwrap();
+    assert_eq!(tight.finite_runs, 3, "NaN or infinity in a field run");
+    // no divergence: the horizontal error stays within a few metres everywhere
+    assert!(tight.max_horizontal_error < 5.0, "{}", tight.max_horizontal_error);
+    let h = (tight.table.rmse_eta[0].powi(2) + tight.table.rmse_eta[1].powi(2)).sqrt();
+    println!("field: horizontal RMSE {h:.3} m");
+    assert!(h < 2.0, "horizontal RMSE {h}");
+    // outliers were gated, never fused silently
+    assert!(tight.rejections.gated > 0);
+}
