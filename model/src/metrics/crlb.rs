@@ -106,7 +106,12 @@ impl Crlb {
             return;
         }
         let x = augmented(truth);
-        let Some(mut b) = tight::batch(&x, kind, &self.config) else {
+        let Some(mut b) = tight::batch(
+            &x,
+            kind,
+            &self.config,
+            self.config.sigma_buoy_position.powi(2),
+        ) else {
             return;
         };
         // zero innovations: only the information matters

@@ -70,6 +70,10 @@ pub struct NavConfig {
     pub current_tau: f64,
     /// Noise of the buoy positions carried in the pings, m per horizontal axis.
     pub sigma_buoy_position: f64,
+    /// Default mode: smooth the broadcast buoy positions with a drift model per buoy.
+    pub buoy_smoothing: bool,
+    /// Buoy drift acceleration spectral density of that model, m²/s³.
+    pub buoy_drift_q: f64,
 
     /// Process noise on position, m²/s (unmodelled drift).
     pub q_position: f64,
@@ -126,6 +130,8 @@ impl Default for NavConfig {
             current_sigma: 0.3,
             current_tau: 1800.0,
             sigma_buoy_position: 0.02,
+            buoy_smoothing: true,
+            buoy_drift_q: 1e-4,
             q_position: 1e-6,
             q_attitude: 1e-6,
             q_velocity: 1e-3,
@@ -183,7 +189,8 @@ impl NavConfig {
                 return Err((key, format!("{v} must be finite and > 0")));
             }
         }
-        let non_negative: [(&'static str, f64); 13] = [
+        let non_negative: [(&'static str, f64); 14] = [
+            ("buoy_drift_q", self.buoy_drift_q),
             ("current_sigma", self.current_sigma),
             ("imu_bias_sigma", self.imu_bias_sigma),
             ("attitude_bias_sigma", self.attitude_bias_sigma),

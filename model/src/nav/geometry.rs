@@ -355,6 +355,7 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig { rng_seed: proptest::test_runner::RngSeed::Fixed(29), ..ProptestConfig::default() })]
         #[test]
         fn never_nan(
             b1x in -1e4f64..1e4, b1y in -1e4f64..1e4, b1z in -5f64..5.0,

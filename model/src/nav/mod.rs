@@ -16,6 +16,7 @@
 // fail every check.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
+pub mod buoys;
 pub mod config;
 pub mod geometry;
 pub mod mrc;

@@ -4,6 +4,7 @@
 use nalgebra::{Vector2, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
+use super::buoys::BuoyTrack;
 use super::config::{NavConfig, MAX_BUOYS};
 use super::geometry::slant_range_fix;
 use super::paper::{PaperFilter, SAME_INSTANT};
@@ -48,6 +49,8 @@ pub struct Navigator {
     filter: Filter,
     ranges: [Option<RangeSample>; MAX_BUOYS],
     last_range_t: [Option<f64>; MAX_BUOYS],
+    /// Smoothed buoy positions (default mode with `buoy_smoothing`).
+    buoy_tracks: [Option<BuoyTrack>; MAX_BUOYS],
     /// χ² gate thresholds indexed by degrees of freedom (index 0 unused).
     gates: [f64; 4],
     pub(super) estimate: Estimate,
@@ -96,6 +99,7 @@ impl Navigator {
             filter,
             ranges: [None; MAX_BUOYS],
             last_range_t: [None; MAX_BUOYS],
+            buoy_tracks: [None; MAX_BUOYS],
             gates,
             estimate: Estimate {
                 t: t0,
@@ -350,7 +354,30 @@ impl Navigator {
                 }
             },
             Filter::Tight(f) => {
-                let r = f.fuse(&m.kind, &self.config, &self.gates);
+                let mut kind = m.kind;
+                let mut buoy_var = self.config.sigma_buoy_position.powi(2);
+                if let MeasurementKind::SlantRange {
+                    buoy,
+                    ref mut buoy_position,
+                    ..
+                } = kind
+                {
+                    if self.config.buoy_smoothing {
+                        let var = buoy_var.max(1e-12);
+                        let q = self.config.buoy_drift_q;
+                        let track = match &mut self.buoy_tracks[buoy] {
+                            Some(track) => {
+                                track.update(m.t, buoy_position, var, q);
+                                track
+                            }
+                            slot => slot.insert(BuoyTrack::new(m.t, buoy_position, var, 0.25)),
+                        };
+                        let (p, v) = track.position(m.t);
+                        *buoy_position = p;
+                        buoy_var = v;
+                    }
+                }
+                let r = f.fuse(&kind, &self.config, &self.gates, buoy_var);
                 let MeasurementKind::SlantRange { buoy, .. } = m.kind else {
                     return Self::result_to(channel, r.or(Some(UpdateResult::Refused)), None);
                 };

@@ -170,6 +170,7 @@ pub fn condition<const N: usize>(
     x[5] = wrap_angle(x[5]);
     let mut d = SVector::<f64, N>::from_element(1.0);
     let mut any = false;
+    let mut bad = false;
     for i in 0..N {
         let cap = if i < 12 {
             MAX_VARIANCE[i]
@@ -181,6 +182,7 @@ pub fn condition<const N: usize>(
             d[i] = if v.is_finite() { (cap / v).sqrt() } else { 0.0 };
             any = true;
         }
+        bad |= !(v > 0.0);
     }
     if any {
         for c in 0..N {
@@ -188,21 +190,24 @@ pub fn condition<const N: usize>(
                 p[(r, c)] *= d[r] * d[c];
             }
         }
+    }
+    if any || bad {
+        // a variance lost to rounding (Q = 0 lets P lose rank) or to a non-finite value:
+        // decouple that state with a tiny positive variance, which keeps P semi-definite
         for i in 0..N {
             if !(p[(i, i)] > 0.0) || !p[(i, i)].is_finite() {
                 for j in 0..N {
                     p[(i, j)] = 0.0;
                     p[(j, i)] = 0.0;
                 }
-                p[(i, i)] = if i < 12 {
-                    MAX_VARIANCE[i]
-                } else {
-                    bias_caps[i]
-                };
+                p[(i, i)] = RESET_VARIANCE;
             }
         }
     }
 }
+
+/// The variance given to a state whose variance was lost to rounding.
+pub const RESET_VARIANCE: f64 = 1e-12;
 
 /// The shared process model with its cached hydrodynamic Jacobian block.
 #[derive(Debug, Clone, Serialize, Deserialize)]

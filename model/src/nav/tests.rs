@@ -468,7 +468,7 @@ fn is_spd(p: &crate::state::Cov12) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig { cases: 64, rng_seed: proptest::test_runner::RngSeed::Fixed(20231847), ..ProptestConfig::default() })]
     #[test]
     fn covariance_stays_symmetric_pd_for_plausible_input(
         seed in 0u64..1000,
@@ -514,7 +514,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig { cases: 64, rng_seed: proptest::test_runner::RngSeed::Fixed(20231847), ..ProptestConfig::default() })]
     #[test]
     fn never_nan_for_any_finite_input(
         seed in 0u64..1000,

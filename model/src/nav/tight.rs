@@ -102,8 +102,9 @@ pub fn current(x: &StateN) -> nalgebra::Vector3<f64> {
 
 /// Builds the update for one measurement at state `x`: rows, innovations and R. `None` for
 /// channels that carry no update (inputs, buoy fixes) or a degenerate range (vehicle at the
-/// buoy).
-pub fn batch(x: &StateN, kind: &MeasurementKind, cfg: &NavConfig) -> Option<Batch> {
+/// buoy). `buoy_var` is the horizontal variance of the buoy position in a range (the
+/// smoothed one's, or σ²_buoy of the configuration).
+pub fn batch(x: &StateN, kind: &MeasurementKind, cfg: &NavConfig, buoy_var: f64) -> Option<Batch> {
     let mut b = Batch::default();
     match kind {
         MeasurementKind::ImuVelocity(z) => {
@@ -164,9 +165,7 @@ pub fn batch(x: &StateN, kind: &MeasurementKind, cfg: &NavConfig) -> Option<Batc
                 (RANGE_SCALE, rho),
             ]);
             let horiz = (d.x * d.x + d.y * d.y) / (rho * rho);
-            let r = cfg.sigma_range.powi(2)
-                + cfg.range_bias_sigma.powi(2)
-                + horiz * cfg.sigma_buoy_position.powi(2);
+            let r = cfg.sigma_range.powi(2) + cfg.range_bias_sigma.powi(2) + horiz * buoy_var;
             b.push(row, range - scale * rho, r);
         }
         MeasurementKind::BuoyFix { .. } | MeasurementKind::ThrusterCodes(_) => return None,
@@ -219,14 +218,15 @@ impl TightFilter {
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
     }
 
-    /// Fuses one measurement through the shared update step.
+    /// Fuses one measurement through the shared update step (`buoy_var`: see [`batch`]).
     pub fn fuse(
         &mut self,
         kind: &MeasurementKind,
         cfg: &NavConfig,
         gates: &[f64; 4],
+        buoy_var: f64,
     ) -> Option<UpdateResult> {
-        let b = batch(&self.x, kind, cfg)?;
+        let b = batch(&self.x, kind, cfg, buoy_var)?;
         let res = update(&mut self.x, &mut self.p, &b, gates[b.m]);
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
         Some(res)
