@@ -45,6 +45,8 @@ pub struct Navigator {
     t0: f64,
     t: f64,
     tau: Vector6<f64>,
+    /// The codes `tau` was computed from (τ is recomputed only when they change).
+    codes: [f64; 6],
     process: Process,
     filter: Filter,
     ranges: [Option<RangeSample>; MAX_BUOYS],
@@ -95,6 +97,7 @@ impl Navigator {
             t0,
             t: t0,
             tau: Vector6::zeros(),
+            codes: [0.0; 6],
             process: Process::new(vehicle, config.process, config.jacobian_period),
             filter,
             ranges: [None; MAX_BUOYS],
@@ -287,9 +290,12 @@ impl Navigator {
         let channel = m.kind.channel();
         match &m.kind {
             MeasurementKind::ThrusterCodes(c) => {
-                let tau = self.process.thrust(c);
-                if tau.iter().all(|v| v.is_finite()) {
-                    self.tau = tau;
+                if *c != self.codes {
+                    let tau = self.process.thrust(c);
+                    if tau.iter().all(|v| v.is_finite()) {
+                        self.tau = tau;
+                        self.codes = *c;
+                    }
                 }
                 return Ok(Self::input(channel));
             }
@@ -481,8 +487,8 @@ impl Navigator {
                 e.biases = Biases::default();
             }
             Filter::Tight(f) => {
-                e.state = f.x.fixed_rows::<12>(0).into_owned();
-                e.covariance = f.p.fixed_view::<12, 12>(0, 0).into_owned();
+                e.state.copy_from(&f.x.fixed_rows::<12>(0));
+                e.covariance.copy_from(&f.p.fixed_view::<12, 12>(0, 0));
                 e.biases = Biases {
                     imu_velocity: f.x.fixed_rows::<3>(tight::IMU_BIAS).into_owned(),
                     attitude: f.x.fixed_rows::<3>(tight::ATT_BIAS).into_owned(),
