@@ -370,38 +370,50 @@ pub fn predict_covariance<const N: usize>(
     decay: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) {
-    let phi = SMatrix::<f64, 12, 12>::identity() + f * dt;
-    // T = Φ P: the top 12 rows by one 12 × 12 · 12 × N product (+ G·dt times the coupled
-    // rows), the bias rows scaled
+    // Φ = [[I + F·dt, G·dt at columns i0, i0+1], [0, diag(decay)]]; F has zero columns
+    // x, y, z (nothing depends on position), so only columns 3..12 of F contribute.
+    let (g, i0) = match coupling {
+        Some((g, i0)) if i0 + 2 <= N => (g * dt, i0),
+        _ => (SMatrix::<f64, 12, 2>::zeros(), usize::MAX),
+    };
+    let fd = f * dt;
+    // T = Φ P, column by column
     let mut t: SMatrix<f64, N, N> = *p;
-    let mut top = phi * p.fixed_rows::<12>(0);
-    if let Some((g, i0)) = coupling {
-        if i0 + 2 <= N {
-            let gd = g * dt;
-            top += gd * p.fixed_rows::<2>(i0);
+    for c in 0..N {
+        let mut acc = SVector::<f64, 12>::zeros();
+        for k in 3..12 {
+            acc.axpy(p[(k, c)], &fd.column(k), 1.0);
+        }
+        if i0 != usize::MAX {
+            acc.axpy(p[(i0, c)], &g.column(0), 1.0);
+            acc.axpy(p[(i0 + 1, c)], &g.column(1), 1.0);
+        }
+        let mut top = t.fixed_view_mut::<12, 1>(0, c);
+        top += acc;
+        for r in 12..N {
+            t[(r, c)] *= decay[r];
         }
     }
-    t.fixed_rows_mut::<12>(0).copy_from(&top);
-    for r in 12..N {
-        let d = decay[r];
-        for c in 0..N {
-            t[(r, c)] *= d;
+    // P' = T Φᵀ: column j < 12 is T[:, j] + Σ_k Φ[j, k]·T[:, k] over the non-identity part
+    for j in 0..12 {
+        let mut col = t.column(j).into_owned();
+        for k in 3..12 {
+            let a = fd[(j, k)];
+            if a != 0.0 {
+                col.axpy(a, &t.column(k), 1.0);
+            }
         }
-    }
-    // P' = T Φᵀ: the first 12 columns by one N × 12 · 12 × 12 product (+ the coupled
-    // columns times (G·dt)ᵀ), the bias columns scaled
-    let mut left = t.fixed_columns::<12>(0) * phi.transpose();
-    if let Some((g, i0)) = coupling {
-        if i0 + 2 <= N {
-            let gd = g * dt;
-            left += t.fixed_columns::<2>(i0) * gd.transpose();
+        if i0 != usize::MAX {
+            col.axpy(g[(j, 0)], &t.column(i0), 1.0);
+            col.axpy(g[(j, 1)], &t.column(i0 + 1), 1.0);
         }
+        p.set_column(j, &col);
     }
-    p.fixed_columns_mut::<12>(0).copy_from(&left);
     for c in 12..N {
         let d = decay[c];
-        let tc = t.column(c) * d;
-        p.set_column(c, &tc);
+        for r in 0..N {
+            p[(r, c)] = d * t[(r, c)];
+        }
     }
     for i in 0..N {
         p[(i, i)] += qd[i];
