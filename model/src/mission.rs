@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
-use crate::measurement::Measurement;
+use crate::measurement::{Measurement, MeasurementKind};
 use crate::metrics::consistency::nees;
 use crate::metrics::table::{error, PAPER_RMSE_POSITION};
 use crate::metrics::{
@@ -163,7 +163,25 @@ impl Mission {
     /// `t`, and scores the estimate against the truth at `t`.
     pub fn step_to(&mut self, t: f64) {
         self.last.clear();
+        let t_before = self.sim.time();
         self.sim.advance(t, &mut self.last);
+        // The filter's known input ū: if the sensor stream carries no thruster codes, take
+        // the ones applied by the simulation (as the FMU and the bridge receive them).
+        if !self
+            .last
+            .iter()
+            .any(|m| matches!(m.kind, MeasurementKind::ThrusterCodes(_)))
+        {
+            let codes = MeasurementKind::ThrusterCodes(self.sim.truth().codes);
+            let m = Measurement {
+                t: t_before.max(self.nav.time()),
+                kind: codes,
+            };
+            let _ = self.nav.push(&m);
+            if let Some(c) = &mut self.crlb {
+                c.measure(&self.sim.truth().vehicle, &m.kind);
+            }
+        }
         for m in &self.last {
             let res = self.nav.push(m);
             if let Ok(f) = &res {
@@ -343,7 +361,7 @@ pub fn monte_carlo(
         let mut series = Vec::new();
         for i in 0..runs {
             let options = MissionOptions {
-                crlb: true,
+                crlb: cfg.mode == FilterMode::Tight,
                 record: record_first && i == 0,
                 step: EVAL_STEP,
             };

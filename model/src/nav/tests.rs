@@ -301,6 +301,16 @@ fn tight_mode_tracks_a_synthetic_track_consistently() {
     assert_eq!(h.rejected_by_reason.refused, 0);
     // a 5σ gate should almost never fire on clean data
     assert!(h.rejected_by_reason.gated <= 2, "{h:?}");
+    // 60 s: 3000 cycles of IMU, attitude, rates, depth; 1500 DVL; 60 pings × 2 buoys
+    let slant = channel_index("slant_range");
+    assert_eq!(
+        h.accepted_by_channel[slant] + h.rejected_by_channel[slant],
+        120
+    );
+    assert_eq!(h.accepted_by_channel[channel_index("dvl")], 1500);
+    assert_eq!(h.accepted_by_channel[channel_index("depth")], 3000);
+    assert_eq!(h.accepted, h.accepted_by_channel.iter().sum::<u64>());
+    assert!(h.since_range[0].unwrap() < 1.0 && h.since_range[2].is_none());
 }
 
 #[test]
