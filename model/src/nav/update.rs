@@ -171,12 +171,15 @@ fn scalar_joseph<const N: usize>(
             return false;
         }
     }
+    // element (i, c) is P_ic + r·(k_i k_c) − ½(k_i v_c + v_i k_c): every term is the same
+    // floating-point value for (c, i) (products and sums commute exactly), so a symmetric P
+    // stays exactly symmetric without a separate pass
     for c in 0..N {
-        let a = r * k[c] - 0.5 * v[c];
-        let b = -0.5 * k[c];
+        let (kc, vc) = (k[c], v[c]);
         let mut col = p.column_mut(c);
-        col.axpy(a, &k, 1.0);
-        col.axpy(b, &v, 1.0);
+        for i in 0..N {
+            col[i] += r * (k[i] * kc) - 0.5 * (k[i] * vc + v[i] * kc);
+        }
     }
     x.axpy(y, &k, 1.0);
     true
@@ -217,7 +220,6 @@ pub fn update<const N: usize>(
             }
         }
     }
-    symmetrise(p); // exact symmetry (the column form above is symmetric only to rounding)
     UpdateResult::Applied { nis, dof: b.m }
 }
 
