@@ -2,10 +2,11 @@
 
 Not part of the test suite (it asserts nothing); run it by hand:
 
-    /work/pyenv/bin/python tests/python/bench_filterpy.py [--states 19] [--seconds 20]
+    /work/pyenv/bin/python tests/python/bench_filterpy.py [--states 21] [--seconds 20]
 
 It builds the filter the way model/src/nav does: [eta; nu] (12 states) plus, with
---states 19, the IMU velocity bias (3), attitude bias (3) and range scale (1) as
+--states 21 (the default mode), the IMU velocity bias (3), attitude bias (3), range scale (1)
+and water current (north, east; it enters the drag through the relative velocity) as
 Gauss-Markov states; the process is eq. (6) of the paper (kinematics J(eta) nu and a
 diagonal-mass MMT-300-like hydrodynamic model: quadratic drag, restoring forces), integrated
 with Heun's method, F = I + dt * (analytic kinematics + finite-difference dynamics). Per 50 Hz
@@ -50,8 +51,9 @@ def euler_rate(phi, theta):
     return np.array([[1, sf * tt, cf * tt], [0, cf, -sf], [0, sf / ct, cf / ct]])
 
 
-def dynamics(x, tau):
-    nu = x[6:12]
+def dynamics(x, tau, current=np.zeros(2)):
+    nu = x[6:12].copy()
+    nu[0:3] -= rotation(*x[3:6]).T @ np.array([current[0], current[1], 0.0])
     g = np.array(
         [
             (W - B) * np.sin(x[4]),
@@ -65,28 +67,33 @@ def dynamics(x, tau):
     return (tau - DRAG * nu * np.abs(nu) - g) / M
 
 
-def f(x, tau):
+def f(x, tau, current=np.zeros(2)):
     out = np.zeros(12)
     out[0:3] = rotation(*x[3:6]) @ x[6:9]
     out[3:6] = euler_rate(x[3], x[4]) @ x[9:12]
-    out[6:12] = dynamics(x, tau)
+    out[6:12] = dynamics(x, tau, current)
     return out
 
 
-def jacobian(x, tau):
-    F = np.zeros((12, 12))
+def jacobian(x, tau, current):
+    """df/d[x, current]: 12 x 14 by forward differences (as the Rust dynamics block)."""
+    F = np.zeros((12, 14))
     h = 1e-6
-    base = f(x, tau)
+    base = f(x, tau, current)
     for c in range(3, 12):
         xp = x.copy()
         xp[c] += h
-        F[:, c] = (f(xp, tau) - base) / h
+        F[:, c] = (f(xp, tau, current) - base) / h
+    for c in range(2):
+        cp = current.copy()
+        cp[c] += h
+        F[:, 12 + c] = (f(x, tau, cp) - base) / h
     return F
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--states", type=int, default=19, choices=[12, 19])
+    ap.add_argument("--states", type=int, default=21, choices=[12, 21])
     ap.add_argument("--seconds", type=float, default=20.0)
     args = ap.parse_args()
     n = args.states
@@ -142,11 +149,14 @@ def main():
         t = k * dt
         # nonlinear predict (Heun) + covariance with F = I + dt * df/dx
         x12 = ekf.x[:12]
-        k1 = f(x12, tau)
-        k2 = f(x12 + dt * k1, tau)
-        Fc = jacobian(x12, tau)
+        cur = ekf.x[19:21] if n > 12 else np.zeros(2)
+        k1 = f(x12, tau, cur)
+        k2 = f(x12 + dt * k1, tau, cur)
+        Fc = jacobian(x12, tau, cur)
         Phi = np.eye(n)
-        Phi[:12, :12] += dt * Fc
+        Phi[:12, :12] += dt * Fc[:, :12]
+        if n > 12:
+            Phi[:12, 19:21] = dt * Fc[:, 12:]
         ekf.x[:12] = x12 + 0.5 * dt * (k1 + k2)
         ekf.P = Phi @ ekf.P @ Phi.T + Q
         truth = np.array([t * 0.88, t * 0.48, 15.0])
