@@ -601,6 +601,16 @@ fn current_states_estimate_the_water_current() {
 /// Runs the default mode along a vehicle-model truth with `current`; returns (horizontal
 /// RMS, mean 2-D NEES, navigator).
 fn vehicle_track(cfg: &NavConfig, current: Vector3<f64>) -> (f64, f64, Navigator) {
+    vehicle_track_biased(cfg, current, false).0
+}
+
+/// As [`vehicle_track`], optionally with Gauss–Markov biases on the IMU velocity and attitude
+/// channels drawn from the configuration's bias models; also returns the mean 12-D NEES.
+fn vehicle_track_biased(
+    cfg: &NavConfig,
+    current: Vector3<f64>,
+    biased: bool,
+) -> ((f64, f64, Navigator), f64) {
     use crate::vehicle::Vehicle;
     let vehicle = Vehicle::mmt300();
     let codes = [90.0, 95.0, 90.0, 85.0, 0.0, 0.0];
@@ -619,7 +629,14 @@ fn vehicle_track(cfg: &NavConfig, current: Vector3<f64>) -> (f64, f64, Navigator
         kind: MeasurementKind::ThrusterCodes(codes),
     })
     .unwrap();
-    let (mut se, mut cnt, mut nees_sum) = (0.0, 0.0, 0.0);
+    let (mut se, mut cnt, mut nees_sum, mut nees12) = (0.0, 0.0, 0.0, 0.0);
+    let gm = |s: f64, tau: f64, b: f64, rng: &mut ChaCha8Rng| {
+        let a = (-0.02 / tau).exp();
+        a * b + n(s * (1.0 - a * a).sqrt(), rng)
+    };
+    let scale = if biased { 1.0 } else { 0.0 };
+    let mut bi = Vector3::from_fn(|_, _| scale * n(cfg.imu_bias_sigma.max(1e-300), &mut rng));
+    let mut ba = Vector3::from_fn(|_, _| scale * n(cfg.attitude_bias_sigma.max(1e-300), &mut rng));
     for k in 1..=6000u64 {
         x = vehicle.rk4_step(&x, &tau, &current, 0.01);
         if k % 2 != 0 {
@@ -627,17 +644,27 @@ fn vehicle_track(cfg: &NavConfig, current: Vector3<f64>) -> (f64, f64, Navigator
         }
         let t = k as f64 * 0.01;
         let c = k / 2;
+        for i in 0..3 {
+            bi[i] = scale * gm(cfg.imu_bias_sigma, cfg.imu_bias_tau, bi[i], &mut rng);
+            ba[i] = scale
+                * gm(
+                    cfg.attitude_bias_sigma,
+                    cfg.attitude_bias_tau,
+                    ba[i],
+                    &mut rng,
+                );
+        }
         let v3 = |a: f64, b: f64, d: f64| Vector3::new(a, b, d);
         let mut ms = vec![
             MeasurementKind::ImuVelocity(v3(
-                x[6] + n(cfg.sigma_imu_velocity, &mut rng),
-                x[7] + n(cfg.sigma_imu_velocity, &mut rng),
-                x[8] + n(cfg.sigma_imu_velocity, &mut rng),
+                x[6] + bi.x + n(cfg.sigma_imu_velocity, &mut rng),
+                x[7] + bi.y + n(cfg.sigma_imu_velocity, &mut rng),
+                x[8] + bi.z + n(cfg.sigma_imu_velocity, &mut rng),
             )),
             MeasurementKind::Attitude(v3(
-                x[3] + n(cfg.sigma_attitude, &mut rng),
-                x[4] + n(cfg.sigma_attitude, &mut rng),
-                x[5] + n(cfg.sigma_attitude, &mut rng),
+                x[3] + ba.x + n(cfg.sigma_attitude, &mut rng),
+                x[4] + ba.y + n(cfg.sigma_attitude, &mut rng),
+                x[5] + ba.z + n(cfg.sigma_attitude, &mut rng),
             )),
             MeasurementKind::AngularRate(v3(
                 x[9] + n(cfg.sigma_rate, &mut rng),
@@ -675,6 +702,9 @@ fn vehicle_track(cfg: &NavConfig, current: Vector3<f64>) -> (f64, f64, Navigator
             let p2 = e.covariance.fixed_view::<2, 2>(0, 0).into_owned();
             let ev = nalgebra::Vector2::new(ex, ey);
             nees_sum += ev.dot(&(p2.try_inverse().unwrap() * ev));
+            let mut e12 = crate::metrics::table::error(&x, &e.state);
+            e12[5] = crate::nav::process::wrap_angle(e12[5]);
+            nees12 += crate::metrics::consistency::nees(&e12, &e.covariance).unwrap_or(f64::NAN);
         }
     }
     // the vehicle moved: at 60 s it is tens of metres from the start
@@ -683,5 +713,29 @@ fn vehicle_track(cfg: &NavConfig, current: Vector3<f64>) -> (f64, f64, Navigator
     let nees = nees_sum / cnt;
     eprintln!("vehicle-model track: horizontal RMS {rms:.4} m, mean 2-D NEES {nees:.3}");
     assert_eq!(nav.estimate().health.rejected_by_reason.refused, 0);
-    (rms, nees, nav)
+    ((rms, nees, nav), nees12 / cnt)
+}
+
+/// Biased IMU and attitude channels (the eq. 24–25 Gauss–Markov models): the default
+/// configuration, whose bias states model them, stays accurate and consistent in all 12
+/// navigation states.
+#[test]
+fn bias_states_keep_the_default_mode_consistent() {
+    // the truth of `vehicle_track_biased` has no range bias or buoy-position noise
+    let cfg = NavConfig {
+        process: ProcessKind::Vehicle,
+        range_bias_sigma: 0.0,
+        range_scale_sigma: 0.0,
+        sigma_buoy_position: 0.0,
+        ..NavConfig::default()
+    };
+    let current = Vector3::new(0.15, 0.05, 0.0);
+    let ((rms, nees2, nav), nees12) = vehicle_track_biased(&cfg, current, true);
+    eprintln!(
+        "biased sensors: RMS {rms:.4} m, 2-D NEES {nees2:.2}, 12-D NEES {nees12:.2}, biases {:?}",
+        nav.estimate().biases
+    );
+    assert!(rms < 0.05, "{rms}");
+    assert!(nees2 > 0.5 && nees2 < 5.0, "{nees2}");
+    assert!(nees12 > 4.0 && nees12 < 24.0, "{nees12}");
 }
