@@ -10,8 +10,14 @@ const RUNS: usize = 5;
 fn configs(s: &Scenario) -> [NavConfig; 2] {
     let tuned = NavConfig::tuned_for(s);
     [
-        NavConfig { mode: FilterMode::Tight, ..tuned.clone() },
-        NavConfig { mode: FilterMode::Paper, ..tuned },
+        NavConfig {
+            mode: FilterMode::Tight,
+            ..tuned.clone()
+        },
+        NavConfig {
+            mode: FilterMode::Paper,
+            ..tuned
+        },
     ]
 }
 
@@ -44,13 +50,29 @@ fn paper_scenario_default_mode_meets_the_targets_and_paper_mode_runs() {
     }
     // consistent: the run-averaged position NEES inside its two-sided 95 % bounds
     let c = &tight.nees_position;
-    assert!(c.inside, "NEES {} outside [{}, {}]", c.mean, c.bounds[0], c.bounds[1]);
+    assert!(
+        c.inside,
+        "NEES {} outside [{}, {}]",
+        c.mean, c.bounds[0], c.bounds[1]
+    );
     assert_eq!(tight.rejections.refused, 0);
 
     let paper = report.mode(FilterMode::Paper).unwrap();
     assert_eq!(paper.finite_runs, RUNS);
-    // Q = 0: the filter ends overconfident; its NEES lies above the upper bound
-    assert!(paper.nees_position.mean > paper.nees_position.bounds[1], "{:?}", paper.nees_position);
+    // Q = 0: the covariance of the stable attitude/rate dynamics collapses (P ← ΦPΦᵀ with
+    // |Φ| < 1 and nothing added), so the 12-D NEES is far above its upper bound ...
+    assert!(
+        paper.nees_full.mean > 100.0 * paper.nees_full.bounds[1],
+        "{:?}",
+        paper.nees_full
+    );
+    // ... while R of eq. (37) (0.8 m² on a centimetre-accurate fix) makes the position NEES
+    // fall below its lower bound: the paper's tuning is inconsistent in both directions
+    assert!(
+        paper.nees_position.mean < paper.nees_position.bounds[0],
+        "{:?}",
+        paper.nees_position
+    );
 }
 
 #[test]
@@ -62,7 +84,11 @@ fn field_scenario_survives_buoy_loss_outliers_and_bias() {
     let tight = report.mode(FilterMode::Tight).unwrap();
     assert_eq!(tight.finite_runs, 3, "NaN or infinity in a field run");
     // no divergence: the horizontal error stays within a few metres everywhere
-    assert!(tight.max_horizontal_error < 5.0, "{}", tight.max_horizontal_error);
+    assert!(
+        tight.max_horizontal_error < 5.0,
+        "{}",
+        tight.max_horizontal_error
+    );
     let h = (tight.table.rmse_eta[0].powi(2) + tight.table.rmse_eta[1].powi(2)).sqrt();
     println!("field: horizontal RMSE {h:.3} m");
     assert!(h < 2.0, "horizontal RMSE {h}");

@@ -20,6 +20,7 @@ pub struct BuoyTrack {
     p: Matrix4<f64>,
     z: f64,
     fixes: u32,
+    last_input: Vector3<f64>,
 }
 
 impl BuoyTrack {
@@ -32,6 +33,7 @@ impl BuoyTrack {
             p: Matrix4::from_diagonal(&Vector4::new(var, var, var_v, var_v)),
             z: pos.z,
             fixes: 1,
+            last_input: *pos,
         }
     }
 
@@ -78,6 +80,7 @@ impl BuoyTrack {
         self.x += k * y;
         self.z = pos.z;
         self.fixes += 1;
+        self.last_input = *pos;
     }
 
     /// The smoothed position at `t` (extrapolated with the drift) and its horizontal variance
@@ -91,6 +94,11 @@ impl BuoyTrack {
         );
         let var = 0.5 * (self.p[(0, 0)] + self.p[(1, 1)]) + self.p[(0, 1)].abs();
         (p, var + 0.5 * (self.p[(2, 2)] + self.p[(3, 3)]) * dt * dt)
+    }
+
+    /// The last broadcast position fused.
+    pub fn last_input(&self) -> Vector3<f64> {
+        self.last_input
     }
 
     /// Broadcast positions fused so far.

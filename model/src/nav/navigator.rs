@@ -373,14 +373,22 @@ impl Navigator {
                         let q = self.config.buoy_drift_q;
                         let track = match &mut self.buoy_tracks[buoy] {
                             Some(track) => {
-                                track.update(m.t, buoy_position, var, q);
+                                // a position held from an earlier ping is not new information
+                                if track.last_input() != *buoy_position {
+                                    track.update(m.t, buoy_position, var, q);
+                                }
                                 track
                             }
                             slot => slot.insert(BuoyTrack::new(m.t, buoy_position, var, 0.25)),
                         };
                         let (p, v) = track.position(m.t);
-                        *buoy_position = p;
-                        buoy_var = v;
+                        // use the smoothed position only where it beats the raw broadcast one
+                        // (a buoy that repeats a held position gets no new fixes, and its
+                        // extrapolated uncertainty grows)
+                        if v < buoy_var {
+                            *buoy_position = p;
+                            buoy_var = v;
+                        }
                     }
                 }
                 let r = f.fuse(&kind, &self.config, &self.gates, buoy_var);

@@ -12,8 +12,10 @@ use serde::{Deserialize, Serialize};
 /// Most non-zeros in one Jacobian row (a slant range: x, y, z and a bias).
 pub const ROW_NNZ: usize = 4;
 
-/// Smallest variance the filter accepts on its diagonal after an update.
-pub const MIN_VARIANCE: f64 = 1e-15;
+/// An update is refused if it would leave a variance at or below this (zero: any positive
+/// variance is kept, however small — with Q = 0 the paper mode legitimately drives stable
+/// states' variances towards zero, and refusing those updates would stop it listening).
+pub const MIN_VARIANCE: f64 = 0.0;
 
 /// One sparse measurement row h (∂h/∂x), at most [`ROW_NNZ`] non-zeros.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -167,7 +169,7 @@ fn scalar_joseph<const N: usize>(
     // the new diagonal, P_ii − k_i v_i + r k_i², must stay positive before anything moves
     for i in 0..N {
         let d = p[(i, i)] - k[i] * v[i] + r * k[i] * k[i];
-        if !(d >= MIN_VARIANCE) {
+        if !(d > MIN_VARIANCE) {
             return false;
         }
     }
