@@ -92,7 +92,9 @@ impl Model for Filter {
         for (k, x) in x0.iter_mut().enumerate() {
             *x = v.r(vr::X0 + k as u32);
         }
-        let nav = Navigator::new(&sc.filter, &x0, t0);
+        // The same process model as the mission FMU and `model::mission::Mission`.
+        let vehicle = auvnav_model::vehicle::Vehicle::new(sc.vehicle.clone());
+        let nav = Navigator::with_vehicle(&sc.filter, vehicle, &x0, t0);
         let mut f = Filter {
             nav,
             vrs,

@@ -283,9 +283,15 @@ impl Model for Mission {
                 sc.name
             ));
         }
-        // x0-hat = x0 + noise (eq. 37), from its own stream so the simulation's is untouched.
+        // x0-hat = x0 + N(0, init_variance) (eq. 37), drawn exactly as the in-process
+        // `model::mission::Mission` draws it, plus the optional extra `init.sigma.*` error from
+        // a stream of its own (default 0: none).
+        let mut x0: State12 = auvnav_model::mission::initial_guess(
+            &sim.truth().vehicle,
+            sc.filter.init_variance,
+            seed,
+        );
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6175_766e_6176_3078);
-        let mut x0: State12 = sim.truth().vehicle;
         for (range, sigma) in [
             (0..3, vr::SIGMA_POS),
             (3..6, vr::SIGMA_ATT),
@@ -299,7 +305,8 @@ impl Model for Mission {
                 }
             }
         }
-        let nav = Navigator::new(&sc.filter, &x0, sim.time());
+        let vehicle = auvnav_model::vehicle::Vehicle::new(sc.vehicle.clone());
+        let nav = Navigator::with_vehicle(&sc.filter, vehicle, &x0, sim.time());
         let mut m = Mission {
             sim,
             nav,
@@ -321,7 +328,22 @@ impl Model for Mission {
         let until = t_end - self.t0;
         let mut buf = std::mem::take(&mut self.buf);
         buf.clear();
+        let t_before = self.sim.time();
         self.sim.advance(until, &mut buf);
+        // As `model::mission::Mission::step_to`: a step whose stream carries no thruster codes
+        // gets the applied ones at its start, published on the thruster channel too so the
+        // filter FMU fed from these outputs fuses the same sample.
+        if !buf
+            .iter()
+            .any(|m| matches!(m.kind, auvnav_model::MeasurementKind::ThrusterCodes(_)))
+        {
+            let m = Measurement {
+                t: t_before.max(self.nav.time()),
+                kind: auvnav_model::MeasurementKind::ThrusterCodes(self.sim.truth().codes),
+            };
+            self.vrs.ch.write(v, &m, self.t0)?;
+            let _ = self.nav.push(&m);
+        }
         // Pushed in the simulation's order, exactly as an in-process run does; the filter FMU
         // orders simultaneous samples by `channels::order`, which follows the simulation's.
         debug_assert!(buf.windows(2).all(|w| w[0].t <= w[1].t));

@@ -5,10 +5,11 @@ import pytest
 
 from test_fmu_util import MISSION, FILTER, STATE, slave, init, vrs
 
-# A step shorter than every sensor's sample period, so each step carries at most one sample per
-# channel (the filter sees only the latest value of a channel per step).
-H = 0.005
-STEPS = 4000  # 20 s
+# The 50 Hz step of the sensors and the controller: each step carries at most one sample per
+# channel (the filter sees only the latest value of a channel per step) and always one thruster
+# sample (so the mission never falls back to the held codes at the step start).
+H = 0.02
+STEPS = 3000  # 60 s
 
 
 @pytest.mark.parametrize("mode", ["tight", "paper"])

@@ -4,8 +4,8 @@
 //! its figures to target/fmu-importer/ so tests/python/test_fmu_rust_importer.py can check
 //! they equal fmpy's.
 //!
-//! A second test runs the same mission in process (`Simulation` feeding `Navigator`, no FMU)
-//! and checks the FMU's figures equal it to the bit.
+//! A second test runs the same mission in process (`model::mission::Mission`, no FMU) and
+//! checks the FMU's figures equal it to the bit.
 //!
 //! The FMUs come from `cargo xtask fmu` ($AUVNAV_FMU_DIR, default <repo>/target/fmu). When
 //! they have not been packaged yet the test says so and passes without checking.
@@ -251,14 +251,12 @@ fn rust_importer_runs_the_mission_fmu_and_restores_serialized_state() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The paper mission through the FMU equals the same mission run in process: `Simulation`
-/// feeding `Navigator` with x̂0 = x0 (the FMU's default `init.sigma.* = 0`), every sample pushed
-/// in the simulation's order, then a prediction to the end of each step.
+/// The paper mission through the FMU equals the same mission run in process by
+/// `model::mission::Mission` (seed 1, the scenario's filter, 0.02 s steps), to the bit.
 #[test]
 fn fmu_figures_equal_the_in_process_run() {
-    use auvnav_model::nav::Navigator;
+    use auvnav_model::mission::{Mission, MissionOptions};
     use auvnav_model::scenario::Scenario;
-    use auvnav_model::sim::Simulation;
 
     let fmu = fmu_dir().join("AuvNavMission.fmu");
     if !fmu.is_file() {
@@ -290,9 +288,12 @@ fn fmu_figures_equal_the_in_process_run() {
     };
 
     let sc = Scenario::paper();
-    let mut sim = Simulation::new(&sc, 1);
-    let mut nav = Navigator::new(&sc.filter, &sim.truth().vehicle, sim.time());
-    let mut buf = Vec::new();
+    let opts = MissionOptions {
+        crlb: false,
+        record: false,
+        step: H,
+    };
+    let mut mission = Mission::new(&sc, 1, &sc.filter, opts);
     // SAFETY: the FMI 2.0 calling sequence on one instance.
     unsafe {
         let n = CString::new("in-process-check").unwrap();
@@ -309,17 +310,12 @@ fn fmu_figures_equal_the_in_process_run() {
                 (api.get_real)(c, vrs.as_ptr(), vrs.len(), row.as_mut_ptr()),
                 0
             );
-            buf.clear();
-            sim.advance(t_end, &mut buf);
-            for m in &buf {
-                let _ = nav.push(m);
-            }
-            nav.predict_to(t_end).unwrap();
-            let want: Vec<f64> = sim
+            mission.step_to(t_end);
+            let want: Vec<f64> = mission
                 .truth()
                 .vehicle
                 .iter()
-                .chain(nav.estimate().state.iter())
+                .chain(mission.estimate().state.iter())
                 .copied()
                 .collect();
             for (i, (a, b)) in row.iter().zip(&want).enumerate() {
