@@ -65,25 +65,52 @@ fn bench(cr: &mut Criterion) {
     });
     unsafe { fmi2FreeInstance(m) };
 
-    let f = instance(auvnav_fmu::filter::Filter::GUID);
+    // The filter is fed the mission FMU's channel outputs of a 300 s paper mission, recorded
+    // first, so each step fuses what a real mission delivers in it.
     let md = auvnav_fmu::model_description::<auvnav_fmu::filter::Filter>();
-    let t_vrs: Vec<u32> = md
+    let mmd = auvnav_fmu::model_description::<auvnav_fmu::mission::Mission>();
+    let inputs: Vec<(u32, u32)> = md
         .model_variables
         .variables
         .iter()
-        .filter(|v| v.name.ends_with(".t") && v.name != "range[1].t" && v.name != "range[2].t")
-        .map(|v| v.value_reference)
+        .filter(|v| {
+            v.causality == Some(auvnav_xml::Causality::Input)
+                && matches!(v.kind, auvnav_xml::VariableKind::Real(_))
+        })
+        .map(|v| {
+            let m = mmd
+                .model_variables
+                .variables
+                .iter()
+                .find(|w| w.name == v.name)
+                .expect("every filter input is a mission output");
+            (m.value_reference, v.value_reference)
+        })
         .collect();
-    let mut stamps = vec![0.0; t_vrs.len()];
+    let (m_vrs, f_vrs): (Vec<u32>, Vec<u32>) = inputs.into_iter().unzip();
+    let rec = instance(auvnav_fmu::mission::Mission::GUID);
+    let mut tape = vec![0.0; m_vrs.len() * MISSION_STEPS as usize];
+    for (k, row) in tape.chunks_mut(m_vrs.len()).enumerate() {
+        // SAFETY: the FMI 2.0 calling sequence with valid arguments.
+        unsafe {
+            fmi2DoStep(rec, k as f64 * h, h, 1);
+            fmi2GetReal(rec, m_vrs.as_ptr(), m_vrs.len(), row.as_mut_ptr());
+        }
+    }
+    unsafe { fmi2FreeInstance(rec) };
+    let f = instance(auvnav_fmu::filter::Filter::GUID);
     let mut k = 0u64;
     cr.bench_function(
-        "AuvNavFilter fmi2DoStep 0.02 s (all but ranges fused)",
+        "AuvNavFilter fmi2DoStep 0.02 s (fed a recorded mission)",
         |b| {
             b.iter(|| {
-                let t = k as f64 * h;
-                stamps.iter_mut().for_each(|s| *s = t + h);
-                unsafe { fmi2SetReal(f, t_vrs.as_ptr(), t_vrs.len(), stamps.as_ptr()) };
-                let s = unsafe { fmi2DoStep(f, t, h, 1) };
+                if k == MISSION_STEPS {
+                    reinit(f);
+                    k = 0;
+                }
+                let row = &tape[k as usize * f_vrs.len()..(k as usize + 1) * f_vrs.len()];
+                unsafe { fmi2SetReal(f, f_vrs.as_ptr(), f_vrs.len(), row.as_ptr()) };
+                let s = unsafe { fmi2DoStep(f, k as f64 * h, h, 1) };
                 k += 1;
                 unsafe { fmi2GetReal(f, outs.as_ptr(), outs.len(), vals.as_mut_ptr()) };
                 s
