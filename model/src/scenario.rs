@@ -294,6 +294,9 @@ impl Scenario {
         if let Err((key, why)) = self.controller.validate() {
             return Err(invalid_section(&self.controller, key, why));
         }
+        if let Err((key, why)) = self.filter.validate() {
+            return Err(invalid_section(&self.filter, format!("filter.{key}"), why));
+        }
         check::within("step", self.step, 1e-6, 1.0)?;
         if self.duration / self.step > 1e10 {
             return Err(ScenarioError::Invalid {
@@ -553,6 +556,14 @@ fix_sigma = 0.02
             "walk_sigma = -1.0\nfix_sigma = 0.02\n[[buoys]]",
         );
         assert_eq!(invalid_key(&text).0, "buoys[0].walk_sigma");
+    }
+
+    #[test]
+    fn bad_filter_tuning_is_rejected_with_its_key() {
+        let text = format!("{MINIMAL}\n[filter]\ngate_sigma = -5.0\n");
+        let (key, value) = invalid_key(&text);
+        assert_eq!(key, "filter.gate_sigma");
+        assert_eq!(value, "-5.0");
     }
 
     #[test]
