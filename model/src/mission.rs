@@ -435,7 +435,7 @@ impl std::fmt::Display for MonteCarloReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "scenario `{}`, {} runs (seeds {}..{})",
+            "scenario `{}`, {} runs (seeds {}..{}); position RMSE per axis, m",
             self.scenario,
             self.runs,
             self.seed,
@@ -443,9 +443,9 @@ impl std::fmt::Display for MonteCarloReport {
         )?;
         write!(f, "{:<6}", "axis")?;
         for m in &self.modes {
-            write!(f, " {:>14}", format!("RMSE {}", mode_name(m.mode)))?;
+            write!(f, " {:>14}", format!("{} mode", mode_name(m.mode)))?;
         }
-        writeln!(f, " {:>12} {:>12}", "RMSE paper", "CRLB")?;
+        writeln!(f, " {:>14} {:>12}", "paper Table 7", "CRLB")?;
         let crlb = self
             .mode(FilterMode::Tight)
             .or(self.modes.first())
@@ -458,7 +458,7 @@ impl std::fmt::Display for MonteCarloReport {
             }
             writeln!(
                 f,
-                " {:>12.4} {:>12.4}",
+                " {:>14.4} {:>12.4}",
                 self.paper_rmse_position[k], crlb[k]
             )?;
         }

@@ -1,6 +1,9 @@
 //! `cargo xtask demo`: the main job. Runs the paper scenario (or `--scenario FILE`), writes
-//! `trajectory.csv` and figures like the paper's 11–12 to `target/demo/` (or `--out DIR`).
+//! `trajectory.csv` and figures like the paper's 11–12 to `target/demo/` (or `--out DIR`),
+//! then runs both filter modes over seeded Monte Carlo runs (`--runs N`) and writes
+//! `metrics.json` and figures like 13–14.
 
+mod navigation;
 mod plots;
 mod record;
 
@@ -29,6 +32,9 @@ pub struct DemoArgs {
     /// Output directory.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Monte Carlo runs per filter mode.
+    #[arg(long, default_value_t = 20)]
+    pub runs: usize,
 }
 
 /// Runs the demo.
@@ -55,7 +61,14 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
     plot_xy(&fig11, &scenario, &rows)?;
     let fig12 = out.join("fig12_measurements.png");
     plot_measurements(&fig12, &rows)?;
-    for p in [&csv, &fig11, &fig12] {
+    let mut written = vec![csv, fig11, fig12];
+
+    let runs = args.runs.max(1);
+    println!("\nnavigation: paper and default modes, {runs} seeded runs each");
+    let (report, files) = navigation::run(&scenario, runs, args.seed, &out)?;
+    println!("{report}");
+    written.extend(files);
+    for p in &written {
         println!("wrote {}", p.display());
     }
     Ok(())

@@ -12,7 +12,6 @@ pub enum Style {
     /// Small dots (sparse or noisy samples).
     Dots,
     /// A band edge such as ±3σ (drawn as a light line).
-    #[allow(dead_code)] // used once the filter figures land
     Band,
 }
 
