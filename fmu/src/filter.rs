@@ -2,7 +2,7 @@
 //! and buoy positions are inputs, each with its sample time; a channel is fused once, when its
 //! `.t` moves forward, so a held value is never fused twice.
 
-use auvnav_model::nav::Navigator;
+use auvnav_model::nav::{NavConfig, Navigator};
 use auvnav_model::{Measurement, MeasurementKind, State12};
 use serde::{Deserialize, Serialize};
 
@@ -94,7 +94,8 @@ impl Model for Filter {
         }
         // The same process model as the mission FMU and `model::mission::Mission`.
         let vehicle = auvnav_model::vehicle::Vehicle::new(sc.vehicle.clone());
-        let nav = Navigator::with_vehicle(&sc.filter, vehicle, &x0, t0);
+        // The filter tuned from the scenario's sensor models, as `cargo xtask demo` runs it.
+        let nav = Navigator::with_vehicle(&NavConfig::tuned_for(&sc), vehicle, &x0, t0);
         let mut f = Filter {
             nav,
             vrs,

@@ -7,8 +7,9 @@
 //! A second test runs the same mission in process (`model::mission::Mission`, no FMU) and
 //! checks the FMU's figures equal it to the bit.
 //!
-//! The FMUs come from `cargo xtask fmu` ($AUVNAV_FMU_DIR, default <repo>/target/fmu). When
-//! they have not been packaged yet the test says so and passes without checking.
+//! The FMUs come from `cargo xtask fmu` ($AUVNAV_FMU_DIR, default <repo>/target/fmu).
+//! `cargo xtask test` packages them first and sets AUVNAV_FMU_DIR, and then a missing FMU
+//! fails the test; a plain `cargo test` before any packaging says so and checks nothing.
 
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::io::Read;
@@ -63,6 +64,25 @@ fn fmu_dir() -> PathBuf {
     std::env::var_os("AUVNAV_FMU_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| repo().join("target/fmu"))
+}
+
+/// The packaged mission FMU, or None (with a message) when it was never packaged and
+/// AUVNAV_FMU_DIR is unset. With AUVNAV_FMU_DIR set, a missing FMU is a failure.
+fn packaged_mission_fmu() -> Option<PathBuf> {
+    let fmu = fmu_dir().join("AuvNavMission.fmu");
+    if fmu.is_file() {
+        return Some(fmu);
+    }
+    assert!(
+        std::env::var_os("AUVNAV_FMU_DIR").is_none(),
+        "{} is missing although AUVNAV_FMU_DIR is set",
+        fmu.display()
+    );
+    eprintln!(
+        "{} not packaged yet (run `cargo xtask fmu`): not checked",
+        fmu.display()
+    );
+    None
 }
 
 /// Unpacks an FMU; returns (directory, modelDescription text).
@@ -146,14 +166,9 @@ const H: f64 = 0.02;
 
 #[test]
 fn rust_importer_runs_the_mission_fmu_and_restores_serialized_state() {
-    let fmu = fmu_dir().join("AuvNavMission.fmu");
-    if !fmu.is_file() {
-        eprintln!(
-            "{} not packaged yet (run `cargo xtask fmu`): not checked",
-            fmu.display()
-        );
+    let Some(fmu) = packaged_mission_fmu() else {
         return;
-    }
+    };
     let (dir, md) = unpack(&fmu, "importer");
     let guid = CString::new(attr(&md, "guid").unwrap()).unwrap();
     let refs = value_refs(&md);
@@ -256,16 +271,12 @@ fn rust_importer_runs_the_mission_fmu_and_restores_serialized_state() {
 #[test]
 fn fmu_figures_equal_the_in_process_run() {
     use auvnav_model::mission::{Mission, MissionOptions};
+    use auvnav_model::nav::NavConfig;
     use auvnav_model::scenario::Scenario;
 
-    let fmu = fmu_dir().join("AuvNavMission.fmu");
-    if !fmu.is_file() {
-        eprintln!(
-            "{} not packaged yet (run `cargo xtask fmu`): not checked",
-            fmu.display()
-        );
+    let Some(fmu) = packaged_mission_fmu() else {
         return;
-    }
+    };
     let (dir, md) = unpack(&fmu, "in-process");
     let guid = CString::new(attr(&md, "guid").unwrap()).unwrap();
     let refs = value_refs(&md);
@@ -293,7 +304,7 @@ fn fmu_figures_equal_the_in_process_run() {
         record: false,
         step: H,
     };
-    let mut mission = Mission::new(&sc, 1, &sc.filter, opts);
+    let mut mission = Mission::new(&sc, 1, &NavConfig::tuned_for(&sc), opts);
     // SAFETY: the FMI 2.0 calling sequence on one instance.
     unsafe {
         let n = CString::new("in-process-check").unwrap();

@@ -1,7 +1,8 @@
 //! `cargo xtask test`: every test of the project, the one command a new user and CI run.
 //!
-//! 1. `cargo test --release --workspace` (unit, property, scenario and cross-crate Rust tests);
-//! 2. the FMUs packaged as `cargo xtask fmu` does, and the bridge binary in release;
+//! 1. the FMUs packaged as `cargo xtask fmu` does (the cross-crate Rust tests load them);
+//! 2. `cargo test --release --workspace` (unit, property, scenario and cross-crate Rust
+//!    tests), and the bridge binary in release;
 //! 3. a Python virtual environment under `target/venv`, made from the pinned
 //!    `tests/python/requirements.txt` (recreated only when that file changes);
 //! 4. pytest over `tests/python` (fmpy, fmu-manipulation-toolbox, pymavlink, MAVProxy);
@@ -20,27 +21,25 @@ const MAVPROXY: &str = "mavproxy==1.8.75";
 /// Runs the whole suite.
 pub fn run_all() -> Result<(), String> {
     let root = repo_root();
+    step("packaging the FMUs (cargo xtask fmu)");
+    let fmus = crate::fmu::build()?;
+    for f in &fmus {
+        println!("  {}", f.display());
+    }
+
     // Release profile: the FMU, the bridge and xtask itself are built in release anyway, so
     // the tests share those artifacts instead of compiling the workspace a second time.
     step("Rust tests: cargo test --release --workspace");
-    run(Command::new(cargo()).current_dir(&root).args([
-        "test",
-        "--release",
-        "--workspace",
-        "--all-targets",
-    ]))?;
+    run(Command::new(cargo())
+        .current_dir(&root)
+        .args(["test", "--release", "--workspace", "--all-targets"])
+        .env("AUVNAV_FMU_DIR", root.join("target/fmu")))?;
     run(Command::new(cargo()).current_dir(&root).args([
         "test",
         "--release",
         "--workspace",
         "--doc",
     ]))?;
-
-    step("packaging the FMUs (cargo xtask fmu)");
-    let fmus = crate::fmu::build()?;
-    for f in &fmus {
-        println!("  {}", f.display());
-    }
 
     step("building the bridge: cargo build --release -p auvnav-mavlink-bridge");
     run(Command::new(cargo()).current_dir(&root).args([
