@@ -1,5 +1,233 @@
 //! `auvnav-bridge`: MAVLink sensor messages in, navigation estimates out.
-fn main() {
-    eprintln!("auvnav-bridge: not built yet");
-    std::process::exit(2);
+//!
+//! `auvnav-bridge --input udpin:0.0.0.0:14560 --output udpout:127.0.0.1:14550` runs the bridge;
+//! `auvnav-bridge simulate --output udpout:127.0.0.1:14560` sends the paper mission's sensors.
+
+use std::process::ExitCode;
+use std::sync::atomic::AtomicBool;
+use std::sync::mpsc::sync_channel;
+use std::sync::Arc;
+use std::time::Instant;
+
+use auvnav_bridge::bridge::{self, Core, LogLevel};
+use auvnav_bridge::config::{ClockMode, Config, LinkSpec, Mode};
+use auvnav_bridge::framing;
+use auvnav_bridge::link::{self, Link};
+use auvnav_bridge::simulate;
+use auvnav_model::nav::Navigator;
+use auvnav_model::scenario::Scenario;
+use clap::{Parser, Subcommand};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "auvnav-bridge",
+    version,
+    about = "MAVLink sensors in, auvnav navigation estimates out"
+)]
+struct Cli {
+    /// Link to read sensors from: udpin:HOST:PORT, udpout:HOST:PORT, tcpin:HOST:PORT,
+    /// tcpout:HOST:PORT, serial:DEVICE:BAUD or stdin (repeatable).
+    #[arg(long = "input", global = true)]
+    inputs: Vec<String>,
+    /// Link to publish estimates on (same forms; repeatable; a link also given as --input is shared).
+    #[arg(long = "output", global = true)]
+    outputs: Vec<String>,
+    /// standalone: the bridge is the vehicle for a ground station; companion: it feeds an autopilot.
+    #[arg(long, value_enum)]
+    mode: Option<Mode>,
+    /// TOML configuration (ids, buoys, rates, water, timing, filter tuning).
+    #[arg(long, global = true)]
+    config: Option<std::path::PathBuf>,
+    /// How message timestamps become navigator time (overrides the file).
+    #[arg(long, value_enum)]
+    clock: Option<ClockMode>,
+    /// Log verbosity (stderr).
+    #[arg(long, value_enum, default_value = "info", global = true)]
+    log_level: LogLevel,
+    #[command(subcommand)]
+    cmd: Option<Cmd>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Cmd {
+    /// Send the paper mission's sensors as MAVLink (to --output, default stdout).
+    Simulate {
+        /// Time acceleration: 1 = real time, 10 = ten times faster, 0 = as fast as possible.
+        #[arg(long, default_value_t = 1.0)]
+        speed: f64,
+        /// Seed of the run.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Simulated seconds (default: the whole mission).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Scenario TOML (default: the paper scenario).
+        #[arg(long)]
+        scenario: Option<std::path::PathBuf>,
+        /// Write the true state as CSV here (every 0.1 s).
+        #[arg(long)]
+        truth: Option<std::path::PathBuf>,
+        /// Write the bridge configuration that matches this simulation here.
+        #[arg(long)]
+        bridge_config: Option<std::path::PathBuf>,
+    },
+}
+
+fn parse_links(v: &[String]) -> Result<Vec<LinkSpec>, String> {
+    v.iter()
+        .map(|s| s.parse::<LinkSpec>().map_err(|e| e.to_string()))
+        .collect()
+}
+
+fn install_signals() -> Result<Arc<AtomicBool>, String> {
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, stop.clone())
+            .map_err(|e| format!("signal handler: {e}"))?;
+    }
+    Ok(stop)
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    let mut cfg = match &cli.config {
+        Some(p) => Config::load(p).map_err(|e| e.to_string())?,
+        None => Config::default(),
+    };
+    if let Some(m) = cli.mode {
+        cfg.mode = m;
+    }
+    if let Some(c) = cli.clock {
+        cfg.timing.clock = c;
+    }
+    let mut inputs = parse_links(&cfg.inputs)?;
+    inputs.extend(parse_links(&cli.inputs)?);
+    let mut outputs = parse_links(&cfg.outputs)?;
+    outputs.extend(parse_links(&cli.outputs)?);
+    let stop = install_signals()?;
+    let key = match &cfg.identity.signing_key_file {
+        Some(p) => Some(framing::load_key(p)?),
+        None => None,
+    };
+
+    match cli.cmd {
+        Some(Cmd::Simulate {
+            speed,
+            seed,
+            duration,
+            scenario,
+            truth,
+            bridge_config,
+        }) => {
+            if !(speed.is_finite() && speed >= 0.0) {
+                return Err(format!("--speed {speed}: must be >= 0"));
+            }
+            let scenario = match scenario {
+                Some(p) => Scenario::load(&p).map_err(|e| e.to_string())?,
+                None => Scenario::paper(),
+            };
+            let (tx, rx) = sync_channel(1024);
+            let signing =
+                key.map(|k| Arc::new(framing::signing_data(k, cfg.identity.signing_link_id)));
+            let outputs = if outputs.is_empty() {
+                vec![LinkSpec::Stdout]
+            } else {
+                outputs
+            };
+            let links: Vec<Link> =
+                link::open_all(&[], &outputs, tx, signing).map_err(|e| e.to_string())?;
+            // Nobody reads what peers send to the simulator; drain it.
+            std::thread::spawn(move || for _ in rx {});
+            let opts = simulate::SimOptions {
+                speed,
+                seed,
+                duration,
+                truth_csv: truth,
+                bridge_config,
+            };
+            let sent = simulate::run(&scenario, &opts, &cfg, &stop, &mut |b| {
+                for l in &links {
+                    // Streams (stdout, TCP) must not lose frames: wait for queue space.
+                    while !l.send(b) {
+                        if !matches!(
+                            l.spec,
+                            LinkSpec::Stdout
+                                | LinkSpec::TcpIn(_)
+                                | LinkSpec::TcpOut(_)
+                                | LinkSpec::Serial(..)
+                        ) {
+                            break;
+                        }
+                        std::thread::sleep(std::time::Duration::from_micros(200));
+                    }
+                }
+            })?;
+            // Let writer threads drain.
+            std::thread::sleep(std::time::Duration::from_millis(200));
+            if cli.log_level >= LogLevel::Info {
+                eprintln!("auvnav-bridge simulate: sent {sent} messages");
+            }
+            Ok(())
+        }
+        None => {
+            if inputs.is_empty() {
+                return Err("no --input link (e.g. --input udpin:0.0.0.0:14560)".into());
+            }
+            let start = Instant::now();
+            let signing =
+                key.map(|k| Arc::new(framing::signing_data(k, cfg.identity.signing_link_id)));
+            let (tx, rx) = sync_channel(4096);
+            let links = link::open_all(&inputs, &outputs, tx, signing.clone())
+                .map_err(|e| e.to_string())?;
+            if cli.log_level >= LogLevel::Info {
+                let names: Vec<String> = links
+                    .iter()
+                    .map(|l| {
+                        format!(
+                            "{}{}{}",
+                            l.spec,
+                            if l.input { " in" } else { "" },
+                            if l.output { " out" } else { "" }
+                        )
+                    })
+                    .collect();
+                eprintln!(
+                    "auvnav-bridge: {:?} mode, links: {}",
+                    cfg.mode,
+                    names.join(", ")
+                );
+            }
+            let nav_cfg = cfg.filter.clone();
+            let x0 = bridge::initial_state(&cfg);
+            let core = Core::new(
+                cfg,
+                Box::new(move |t0| Navigator::new(&nav_cfg, &x0, t0)),
+                start,
+                cli.log_level,
+                signing,
+            );
+            bridge::run(core, links, rx, stop);
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("auvnav-bridge: error: {e}");
+            ExitCode::from(1)
+        }
+    }
 }

@@ -1,0 +1,698 @@
+//! The event loop: frames in → decoder → clock → navigator; estimate → messages out on a
+//! schedule; sensor supervision (timeouts, buoy loss) and rejection reports.
+//!
+//! Single-threaded by design: the navigator, the clock and the counters have one owner, and the
+//! link threads only move bytes. Nothing here panics on input; every refusal is counted,
+//! logged and (rate-limited) sent as STATUSTEXT.
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use auvnav_mavlink_dialect::auvnav::*;
+use auvnav_model::nav::{Estimate, Navigator};
+use auvnav_model::state::{PHI, PSI, THETA};
+use auvnav_model::{Measurement, MeasurementKind, State12};
+use mavlink_core::{MavHeader, SigningData};
+use nalgebra::Vector3;
+
+use crate::clock::{ClockError, ClockMap};
+use crate::config::{Config, Mode};
+use crate::decode::{Decoder, Outcome};
+use crate::encode::{self, Context, CoreCounters, SensorHealth};
+use crate::framing::{encode_v2, LinkCounters, MAX_FRAME};
+use crate::geo::Origin;
+use crate::link::{secs_since, Event, Link};
+
+/// What the bridge needs from a navigation filter: the [`Navigator`] in production, a recorder
+/// in tests.
+pub trait Estimator {
+    /// Fuses one measurement or says why not (the state is unchanged then).
+    fn push(&mut self, m: &Measurement) -> Result<(), String>;
+    /// The current estimate.
+    fn estimate(&self) -> &Estimate;
+}
+
+impl Estimator for Navigator {
+    fn push(&mut self, m: &Measurement) -> Result<(), String> {
+        // A bug in the filter must not take the bridge down: report it as a rejection.
+        match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Navigator::push(self, m))) {
+            Ok(r) => r.map_err(|e| e.to_string()),
+            Err(_) => Err("navigator panicked (see log)".into()),
+        }
+    }
+    fn estimate(&self) -> &Estimate {
+        Navigator::estimate(self)
+    }
+}
+
+/// Log verbosity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
+pub enum LogLevel {
+    /// Errors only.
+    Error,
+    /// And warnings (rejections, timeouts).
+    Warn,
+    /// And link events and periodic stats.
+    Info,
+    /// And every measurement.
+    Debug,
+}
+
+/// Sensor groups supervised for timeouts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Group {
+    /// ATTITUDE / ATTITUDE_QUATERNION.
+    Attitude,
+    /// Gyro rates.
+    Gyro,
+    /// INS integrated velocity.
+    ImuVelocity,
+    /// DVL.
+    Dvl,
+    /// Pressure depth.
+    Depth,
+    /// Slant ranges from buoy i.
+    Ranging(usize),
+    /// Own fixes of buoy i.
+    BuoyFix(usize),
+    /// Thruster codes.
+    Thrusters,
+}
+
+impl Group {
+    fn of(k: &MeasurementKind) -> Group {
+        match k {
+            MeasurementKind::Attitude(_) => Group::Attitude,
+            MeasurementKind::AngularRate(_) => Group::Gyro,
+            MeasurementKind::ImuVelocity(_) => Group::ImuVelocity,
+            MeasurementKind::Dvl { .. } => Group::Dvl,
+            MeasurementKind::Depth(_) => Group::Depth,
+            MeasurementKind::SlantRange { buoy, .. } => Group::Ranging(*buoy),
+            MeasurementKind::BuoyFix { buoy, .. } => Group::BuoyFix(*buoy),
+            MeasurementKind::ThrusterCodes(_) => Group::Thrusters,
+        }
+    }
+
+    fn name(&self) -> String {
+        match self {
+            Group::Attitude => "attitude".into(),
+            Group::Gyro => "gyro".into(),
+            Group::ImuVelocity => "imu velocity".into(),
+            Group::Dvl => "dvl".into(),
+            Group::Depth => "depth".into(),
+            Group::Ranging(i) => format!("buoy {} ranges", i + 1),
+            Group::BuoyFix(i) => format!("buoy {} gps", i + 1),
+            Group::Thrusters => "thrusters".into(),
+        }
+    }
+
+    fn sys_status_bit(&self) -> MavSysStatusSensor {
+        match self {
+            Group::Attitude => MavSysStatusSensor::MAV_SYS_STATUS_AHRS,
+            Group::Gyro => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_GYRO,
+            Group::ImuVelocity => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_ACCEL,
+            Group::Dvl => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_VISION_POSITION,
+            Group::Depth => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE,
+            Group::Ranging(_) | Group::BuoyFix(_) => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_GPS,
+            Group::Thrusters => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Supervised {
+    last: Instant,
+    timed_out: bool,
+}
+
+/// Periodic schedule of one output.
+#[derive(Debug, Clone, Copy)]
+struct Every {
+    period: Option<Duration>,
+    next: Instant,
+}
+
+impl Every {
+    fn new(hz: f64, now: Instant) -> Self {
+        Every {
+            period: (hz > 0.0).then(|| Duration::from_secs_f64(1.0 / hz)),
+            next: now,
+        }
+    }
+    fn due(&mut self, now: Instant) -> bool {
+        match self.period {
+            Some(p) if now >= self.next => {
+                self.next += p;
+                if self.next < now {
+                    self.next = now + p;
+                }
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+/// A pending STATUSTEXT report, aggregated per reason.
+#[derive(Debug, Default)]
+struct Reports {
+    pending: HashMap<String, (MavSeverity, u64)>,
+    next_flush: Option<Instant>,
+}
+
+/// The bridge core (everything but the link threads).
+pub struct Core<E: Estimator> {
+    cfg: Config,
+    decoder: Decoder,
+    clock: ClockMap,
+    make: Box<dyn FnMut(f64) -> E>,
+    est: Option<E>,
+    start: Instant,
+    sensors: HashMap<Group, Supervised>,
+    has_position: bool,
+    origin_set_by_message: bool,
+    /// Counters of the core.
+    pub counters: CoreCounters,
+    reports: Reports,
+    seq: u8,
+    log_level: LogLevel,
+    log_budget: (Instant, u32),
+    hb: Every,
+    pos: Every,
+    odo: Every,
+    status: Every,
+    stats: Every,
+    signing: Option<Arc<SigningData>>,
+    reset_counter: u8,
+}
+
+/// A frame to send.
+pub type Out = MavMessage;
+
+impl<E: Estimator> Core<E> {
+    /// A core with this configuration. `make(t0)` builds the estimator at the first measurement.
+    pub fn new(
+        cfg: Config,
+        make: Box<dyn FnMut(f64) -> E>,
+        start: Instant,
+        log_level: LogLevel,
+        signing: Option<Arc<SigningData>>,
+    ) -> Self {
+        let origin = Origin::from_deg(cfg.origin.lat_deg, cfg.origin.lon_deg, cfg.origin.alt_m);
+        let decoder = Decoder::new(cfg.sources.clone(), cfg.buoys.clone(), origin, cfg.water);
+        let clock = ClockMap::new(cfg.timing.clock, cfg.timing.reboot_threshold_s);
+        let r = cfg.rates;
+        Core {
+            decoder,
+            clock,
+            make,
+            est: None,
+            start,
+            sensors: HashMap::new(),
+            has_position: false,
+            origin_set_by_message: false,
+            counters: CoreCounters::default(),
+            reports: Reports::default(),
+            seq: 0,
+            log_level,
+            log_budget: (start, 0),
+            hb: Every::new(r.heartbeat, start),
+            pos: Every::new(r.position, start),
+            odo: Every::new(r.odometry, start),
+            status: Every::new(r.status, start),
+            stats: Every::new(r.stats, start),
+            signing,
+            reset_counter: 0,
+            cfg,
+        }
+    }
+
+    /// The current estimate, once the navigator exists.
+    pub fn estimate(&self) -> Option<&Estimate> {
+        self.est.as_ref().map(|e| e.estimate())
+    }
+
+    /// The local origin in use.
+    pub fn origin(&self) -> &Origin {
+        &self.decoder.origin
+    }
+
+    fn log(&mut self, level: LogLevel, msg: &str) {
+        if level > self.log_level {
+            return;
+        }
+        // At most 20 lines a second: a flood of bad input must not become a flood of logs.
+        let now = Instant::now();
+        if now.duration_since(self.log_budget.0) > Duration::from_secs(1) {
+            if self.log_budget.1 > 20 {
+                eprintln!(
+                    "auvnav-bridge: warn: {} log lines suppressed",
+                    self.log_budget.1 - 20
+                );
+            }
+            self.log_budget = (now, 0);
+        }
+        self.log_budget.1 += 1;
+        if self.log_budget.1 <= 20 {
+            let t = secs_since(self.start, now);
+            let lv = format!("{level:?}").to_lowercase();
+            eprintln!("auvnav-bridge: {t:10.3} {lv}: {msg}");
+        }
+    }
+
+    fn report(&mut self, severity: MavSeverity, what: String) {
+        let e = self.reports.pending.entry(what).or_insert((severity, 0));
+        e.1 += 1;
+    }
+
+    fn attitude_estimate(&self) -> Vector3<f64> {
+        match self.estimate() {
+            Some(e) => Vector3::new(e.state[PHI], e.state[THETA], e.state[PSI]),
+            None => Vector3::zeros(),
+        }
+    }
+
+    /// Handles one received frame; returns messages to send at once (origin replies,
+    /// on-update ODOMETRY).
+    pub fn on_frame(
+        &mut self,
+        input_link: bool,
+        header: &MavHeader,
+        msg: &MavMessage,
+        arrival: Instant,
+        out: &mut Vec<Out>,
+    ) {
+        let att = self.attitude_estimate();
+        match self.decoder.decode(header, msg, &att) {
+            Outcome::Ignored => {}
+            Outcome::SetOrigin { lat, lon, alt } => self.set_origin(lat, lon, alt, msg, out),
+            Outcome::Rejected(e) => {
+                if input_link {
+                    self.counters.rejected_decode += 1;
+                    let m = e.to_string();
+                    self.log(LogLevel::Warn, &format!("rejected: {m}"));
+                    self.report(MavSeverity::MAV_SEVERITY_WARNING, format!("rejected {m}"));
+                }
+            }
+            Outcome::Data(d) if input_link => {
+                let arrival_s = secs_since(self.start, arrival);
+                let t = match self.clock.map(d.key, d.stamp, arrival_s) {
+                    Ok(t) => t,
+                    Err(ClockError::Duplicate { .. }) => {
+                        self.counters.duplicates += 1;
+                        return;
+                    }
+                    Err(e) => {
+                        self.counters.rejected_decode += 1;
+                        let m = format!("{}: {e}", d.kinds[0].map(|k| k.channel()).unwrap_or("?"));
+                        self.log(LogLevel::Warn, &format!("rejected: {m}"));
+                        self.report(MavSeverity::MAV_SEVERITY_WARNING, format!("rejected {m}"));
+                        return;
+                    }
+                };
+                for k in d.kinds.into_iter().flatten() {
+                    self.push(t, k, arrival, out);
+                }
+            }
+            Outcome::Data(_) => {}
+        }
+    }
+
+    #[allow(deprecated)]
+    fn set_origin(&mut self, lat: i32, lon: i32, alt: i32, msg: &MavMessage, out: &mut Vec<Out>) {
+        if let MavMessage::SET_GPS_GLOBAL_ORIGIN(o) = msg {
+            if o.target_system != 0 && o.target_system != self.cfg.identity.sysid {
+                return;
+            }
+        }
+        let new = Origin::from_deg(lat as f64 * 1e-7, lon as f64 * 1e-7, alt as f64 * 1e-3);
+        if !self.cfg.origin.accept_set_origin || self.origin_set_by_message {
+            if new != self.decoder.origin {
+                self.log(
+                    LogLevel::Warn,
+                    "SET_GPS_GLOBAL_ORIGIN ignored: origin already set",
+                );
+                self.report(
+                    MavSeverity::MAV_SEVERITY_WARNING,
+                    "origin already set; ignored".into(),
+                );
+            }
+        } else if !(-900_000_000..=900_000_000).contains(&lat)
+            || !(-1_800_000_000..=1_800_000_000).contains(&lon)
+        {
+            self.report(
+                MavSeverity::MAV_SEVERITY_WARNING,
+                format!("bad origin {lat} {lon}"),
+            );
+        } else {
+            self.decoder.origin = new;
+            self.origin_set_by_message = true;
+            self.log(
+                LogLevel::Info,
+                &format!(
+                    "origin set to {} {} {}",
+                    lat as f64 * 1e-7,
+                    lon as f64 * 1e-7,
+                    alt as f64 * 1e-3
+                ),
+            );
+            out.push(encode::statustext(
+                MavSeverity::MAV_SEVERITY_INFO,
+                "auvnav: origin set",
+            ));
+        }
+        out.push(encode::gps_global_origin(&self.decoder.origin, 0));
+    }
+
+    fn push(&mut self, t: f64, kind: MeasurementKind, arrival: Instant, out: &mut Vec<Out>) {
+        let g = Group::of(&kind);
+        let s = self.sensors.entry(g).or_insert(Supervised {
+            last: arrival,
+            timed_out: false,
+        });
+        s.last = arrival;
+        if s.timed_out {
+            s.timed_out = false;
+            let n = g.name();
+            self.log(LogLevel::Warn, &format!("{n} back"));
+            out.push(encode::statustext(
+                MavSeverity::MAV_SEVERITY_NOTICE,
+                &format!("auvnav: {n} back"),
+            ));
+        }
+        if self.est.is_none() {
+            let make = &mut self.make;
+            match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| make(t))) {
+                Ok(e) => self.est = Some(e),
+                Err(_) => {
+                    self.counters.rejected_nav += 1;
+                    self.log(LogLevel::Error, "navigator could not start (panicked)");
+                    return;
+                }
+            }
+        }
+        let Some(now_t) = self.est.as_ref().map(|e| e.estimate().t) else {
+            return;
+        };
+        let mut t = t;
+        if t < now_t {
+            if now_t - t <= self.cfg.timing.late_tolerance_s {
+                t = now_t;
+            } else {
+                self.counters.rejected_decode += 1;
+                let m = format!("{} late by {:.3} s", kind.channel(), now_t - t);
+                self.log(LogLevel::Warn, &format!("rejected: {m}"));
+                self.report(
+                    MavSeverity::MAV_SEVERITY_WARNING,
+                    format!("rejected {}: late", kind.channel()),
+                );
+                return;
+            }
+        }
+        self.counters.measurements += 1;
+        let m = Measurement { t, kind };
+        let result = match self.est.as_mut() {
+            Some(est) => est.push(&m),
+            None => return,
+        };
+        match result {
+            Ok(()) => {
+                self.counters.fused += 1;
+                if matches!(kind, MeasurementKind::SlantRange { .. }) {
+                    self.has_position = true;
+                }
+                if self.log_level >= LogLevel::Debug {
+                    self.log(
+                        LogLevel::Debug,
+                        &format!("fused {} at {t:.3}", kind.channel()),
+                    );
+                }
+                if self.cfg.rates.on_update {
+                    if let Some(e) = self.estimate() {
+                        if let Some(o) = encode::odometry(
+                            e,
+                            self.cfg.mode == Mode::Companion,
+                            self.reset_counter,
+                        ) {
+                            out.push(o);
+                        }
+                    }
+                }
+            }
+            Err(why) => {
+                self.counters.rejected_nav += 1;
+                self.log(
+                    LogLevel::Warn,
+                    &format!("navigator rejected {}: {why}", kind.channel()),
+                );
+                self.report(
+                    MavSeverity::MAV_SEVERITY_WARNING,
+                    format!("nav rejected {}", kind.channel()),
+                );
+            }
+        }
+    }
+
+    fn healthy(&self) -> bool {
+        !self.sensors.values().any(|s| s.timed_out)
+    }
+
+    fn sensor_health(&self) -> SensorHealth {
+        let mut h = SensorHealth::default();
+        let mut bad = MavSysStatusSensor::empty();
+        for (g, s) in &self.sensors {
+            h.present |= g.sys_status_bit();
+            if s.timed_out {
+                bad |= g.sys_status_bit();
+            }
+        }
+        h.healthy = h.present - bad;
+        h
+    }
+
+    /// Periodic work at `now`: timeouts, scheduled outputs, STATUSTEXT reports.
+    pub fn tick(&mut self, now: Instant, link_counters: &LinkCounters, out: &mut Vec<Out>) {
+        let timeout = Duration::from_secs_f64(self.cfg.timing.sensor_timeout_s);
+        let mut newly: Vec<Group> = Vec::new();
+        for (g, s) in self.sensors.iter_mut() {
+            if !s.timed_out && now.saturating_duration_since(s.last) > timeout {
+                s.timed_out = true;
+                newly.push(*g);
+            }
+        }
+        for g in newly {
+            let text = match g {
+                Group::Ranging(i) => format!("auvnav: buoy {} lost", i + 1),
+                _ => format!("auvnav: {} timeout", g.name()),
+            };
+            self.log(LogLevel::Warn, &text);
+            out.push(encode::statustext(MavSeverity::MAV_SEVERITY_WARNING, &text));
+        }
+        let boot_ms = (secs_since(self.start, now) * 1000.0) as u32;
+        let companion = self.cfg.mode == Mode::Companion;
+        let ctx = Context {
+            origin: &self.decoder.origin,
+            boot_ms,
+            sensors: self.sensor_health(),
+            has_position: self.has_position,
+            healthy: self.healthy(),
+        };
+        if self.hb.due(now) {
+            out.push(encode::heartbeat(companion, &ctx));
+        }
+        let est = self.est.as_ref().map(|e| e.estimate());
+        if self.pos.due(now) {
+            if let Some(e) = est {
+                if companion {
+                    match self.cfg.identity.companion_output {
+                        crate::config::CompanionOutput::Odometry => {
+                            out.extend(encode::odometry(e, true, self.reset_counter));
+                        }
+                        crate::config::CompanionOutput::GpsInput => {
+                            out.extend(encode::gps_input(e, &ctx))
+                        }
+                    }
+                } else {
+                    out.extend(encode::global_position_int(e, &ctx));
+                    out.extend(encode::local_position_ned(e));
+                    out.extend(encode::attitude(e));
+                }
+            }
+        }
+        if !companion && self.odo.due(now) {
+            if let Some(e) = est {
+                out.extend(encode::odometry(e, false, self.reset_counter));
+            }
+        }
+        if self.status.due(now) {
+            if !companion {
+                out.push(encode::sys_status(&ctx, link_counters));
+                if let Some(e) = est {
+                    out.push(encode::ekf_status_report(e, &ctx));
+                }
+                out.push(encode::gps_global_origin(
+                    &self.decoder.origin,
+                    (boot_ms as u64) * 1000,
+                ));
+            }
+        }
+        if self.stats.due(now) {
+            out.push(encode::stats(boot_ms, link_counters, &self.counters));
+        }
+        // Aggregated rejection reports, at most once a second.
+        let flush = self.reports.next_flush.is_none_or(|t| now >= t);
+        if flush && !self.reports.pending.is_empty() {
+            let mut items: Vec<_> = self.reports.pending.drain().collect();
+            items.sort_by(|a, b| a.0.cmp(&b.0));
+            for (what, (sev, n)) in items.into_iter().take(4) {
+                let text = if n > 1 {
+                    format!("auvnav: {what} x{n}")
+                } else {
+                    format!("auvnav: {what}")
+                };
+                out.push(encode::statustext(sev, &text));
+            }
+            self.reports.pending.clear();
+            self.reports.next_flush = Some(now + Duration::from_secs(1));
+        }
+    }
+
+    /// Summary line of every counter (logged at exit and with `--log-level info` every 10 s).
+    pub fn stats_line(&self, l: &LinkCounters) -> String {
+        let c = &self.counters;
+        format!(
+            "stats: frames_ok={} bad_crc={} unknown_id={} parse_error={} unsigned_dropped={} truncated={} garbage_bytes={} measurements={} fused={} rejected_decode={} rejected_nav={} duplicates={} tx_frames={} tx_errors={}",
+            l.frames_ok, l.bad_crc, l.unknown_id, l.parse_error, l.unsigned_dropped, l.truncated, l.garbage_bytes,
+            c.measurements, c.fused, c.rejected_decode, c.rejected_nav, c.duplicates, c.tx_frames, c.tx_errors
+        )
+    }
+
+    /// Serialises `msg` with our ids and the next sequence number.
+    pub fn frame(&mut self, msg: &MavMessage, buf: &mut [u8; MAX_FRAME]) -> usize {
+        let h = MavHeader {
+            system_id: self.cfg.identity.sysid as u32,
+            component_id: self.cfg.our_compid(),
+            sequence: self.seq,
+        };
+        self.seq = self.seq.wrapping_add(1);
+        encode_v2(h, msg, self.signing.as_deref(), buf)
+    }
+
+    /// Configuration in use.
+    pub fn config(&self) -> &Config {
+        &self.cfg
+    }
+}
+
+/// The initial state guess of the configuration.
+pub fn initial_state(cfg: &Config) -> State12 {
+    match &cfg.initial_state {
+        Some(v) => State12::from_iterator(v.iter().copied()),
+        None => State12::zeros(),
+    }
+}
+
+/// Runs the bridge until `stop` is set or every stream input has ended.
+pub fn run<E: Estimator>(
+    mut core: Core<E>,
+    links: Vec<Link>,
+    events: Receiver<Event>,
+    stop: Arc<AtomicBool>,
+) -> LinkCounters {
+    let mut out: Vec<Out> = Vec::with_capacity(32);
+    let mut buf = [0u8; MAX_FRAME];
+    let mut last_stats_log = Instant::now();
+    let stream_inputs = links
+        .iter()
+        .filter(|l| l.input && matches!(l.spec, crate::config::LinkSpec::Stdin))
+        .count();
+    let other_inputs = links
+        .iter()
+        .filter(|l| l.input && !matches!(l.spec, crate::config::LinkSpec::Stdin))
+        .count();
+    let mut eofs = 0;
+    let totals = |links: &[Link]| {
+        let mut c = LinkCounters::default();
+        for l in links {
+            c.add(&l.counters());
+        }
+        c
+    };
+    let mut counters = totals(&links);
+    loop {
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
+        let ev = events.recv_timeout(Duration::from_millis(5));
+        let now = Instant::now();
+        match ev {
+            Ok(Event::Frame {
+                link,
+                frame,
+                arrival,
+            }) => {
+                let input = links.get(link).is_some_and(|l| l.input);
+                core.on_frame(input, &frame.header, &frame.msg, arrival, &mut out);
+            }
+            Ok(Event::Status { link, text }) => {
+                let name = links
+                    .get(link)
+                    .map(|l| l.spec.to_string())
+                    .unwrap_or_default();
+                core.log(LogLevel::Info, &format!("{name}: {text}"));
+            }
+            Ok(Event::Eof { link }) => {
+                let name = links
+                    .get(link)
+                    .map(|l| l.spec.to_string())
+                    .unwrap_or_default();
+                core.log(LogLevel::Info, &format!("{name}: end of input"));
+                eofs += 1;
+                if eofs >= stream_inputs && other_inputs == 0 {
+                    // Flush the last estimate once before leaving.
+                    core.pos.next = now;
+                    core.odo.next = now;
+                    core.stats.next = now;
+                    core.tick(now, &counters, &mut out);
+                    send_all(&mut core, &links, &mut out, &mut buf);
+                    std::thread::sleep(Duration::from_millis(50));
+                    break;
+                }
+            }
+            Err(RecvTimeoutError::Timeout) => {}
+            Err(RecvTimeoutError::Disconnected) => break,
+        }
+        counters = totals(&links);
+        core.tick(now, &counters, &mut out);
+        send_all(&mut core, &links, &mut out, &mut buf);
+        if core.log_level >= LogLevel::Info && last_stats_log.elapsed() > Duration::from_secs(10) {
+            last_stats_log = Instant::now();
+            let line = core.stats_line(&counters);
+            core.log(LogLevel::Info, &line);
+        }
+    }
+    counters = totals(&links);
+    eprintln!("auvnav-bridge: {}", core.stats_line(&counters));
+    counters
+}
+
+fn send_all<E: Estimator>(
+    core: &mut Core<E>,
+    links: &[Link],
+    out: &mut Vec<Out>,
+    buf: &mut [u8; MAX_FRAME],
+) {
+    for m in out.drain(..) {
+        let n = core.frame(&m, buf);
+        for l in links.iter().filter(|l| l.output) {
+            if l.send(&buf[..n]) {
+                core.counters.tx_frames += 1;
+            } else {
+                core.counters.tx_errors += 1;
+            }
+        }
+    }
+}

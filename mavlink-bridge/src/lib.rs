@@ -1,0 +1,23 @@
+//! auvnav-mavlink-bridge: live MAVLink sensor messages into the auvnav [`Navigator`]
+//! (auvnav_model::nav::Navigator), and its estimate out to ground stations and autopilots.
+//!
+//! One job per module: [`config`] (CLI link strings and the TOML file), [`framing`] (frames out
+//! of noisy bytes, drop counters, signing), [`decode`] (messages → measurements), [`clock`]
+//! (one monotonic time), [`geo`] (geodetic ↔ NED), [`encode`] (estimate → messages),
+//! [`link`] (UDP/TCP/serial/stdio threads), [`bridge`] (the event loop), [`simulate`] (the
+//! paper mission as MAVLink).
+
+#![warn(missing_docs)]
+
+pub mod bridge;
+pub mod clock;
+pub mod config;
+pub mod decode;
+pub mod encode;
+pub mod framing;
+pub mod geo;
+pub mod link;
+pub mod simulate;
+
+/// The generated dialect (xml/mavlink/auvnav.xml).
+pub use auvnav_mavlink_dialect::auvnav as dialect;

@@ -1,0 +1,466 @@
+//! `auvnav-bridge simulate`: the paper mission's sensors (model::sim) sent as the MAVLink
+//! messages a real AUV's sensors send, in real time or `--speed X` faster, so the whole chain
+//! can run and be watched without a vehicle.
+//!
+//! Message choice mirrors [`crate::decode`]: attitude → ATTITUDE (rates NaN: MAVLink's "not in
+//! this message"), gyro → HIGHRES_IMU (gyro flags only), IMU integrated velocity → ODOMETRY
+//! child BODY_FRD (pose unknown: the first covariance entry NaN, as MAVLink defines), DVL →
+//! VISION_POSITION_DELTA over the interval since the previous DVL sample, depth →
+//! SCALED_PRESSURE2, slant range → RANGING_BEACON with the buoy's position, buoy fix →
+//! GPS_RAW_INT from the buoy's system id, thruster codes → ACTUATOR_OUTPUT_STATUS. Stamps are
+//! the simulation time (one time base: run the bridge with `timing.clock = "source"`, which
+//! `--bridge-config` writes).
+
+use std::io::Write;
+use std::time::{Duration, Instant};
+
+use auvnav_mavlink_dialect::auvnav::*;
+use auvnav_model::scenario::Scenario;
+use auvnav_model::sim::Simulation;
+use auvnav_model::{Measurement, MeasurementKind};
+use mavlink_core::MavHeader;
+
+use crate::config::{ClockMode, Config};
+use crate::decode::Decoder;
+use crate::geo::Origin;
+
+/// Turns measurements into (sender, message) pairs; keeps the DVL interval state.
+#[derive(Debug, Clone)]
+pub struct Emulator {
+    cfg: Config,
+    origin: Origin,
+    last_dvl: Option<f64>,
+}
+
+fn us(t: f64) -> u64 {
+    (t.max(0.0) * 1e6).round() as u64
+}
+
+fn ms(t: f64) -> u32 {
+    (t.max(0.0) * 1e3).round() as u32
+}
+
+impl Emulator {
+    /// An emulator sending with the ids of `cfg` (the bridge's expectations).
+    pub fn new(cfg: Config) -> Self {
+        let origin = Origin::from_deg(cfg.origin.lat_deg, cfg.origin.lon_deg, cfg.origin.alt_m);
+        Emulator {
+            cfg,
+            origin,
+            last_dvl: None,
+        }
+    }
+
+    fn hdr(s: &crate::config::Source, default_comp: u8) -> MavHeader {
+        MavHeader {
+            system_id: s.sysid.unwrap_or(1) as u32,
+            component_id: s.compid.unwrap_or(default_comp),
+            sequence: 0,
+        }
+    }
+
+    /// The MAVLink message a sensor would send for `m` (None: nothing carries it).
+    pub fn message(&mut self, m: &Measurement) -> Option<(MavHeader, MavMessage)> {
+        let s = &self.cfg.sources;
+        let f = |v: f64| v as f32;
+        Some(match m.kind {
+            MeasurementKind::Attitude(a) => (
+                Self::hdr(&s.attitude, crate::config::compid::AHRS),
+                MavMessage::ATTITUDE(ATTITUDE_DATA {
+                    time_boot_ms: ms(m.t),
+                    roll: f(a.x),
+                    pitch: f(a.y),
+                    yaw: f(a.z),
+                    rollspeed: f32::NAN,
+                    pitchspeed: f32::NAN,
+                    yawspeed: f32::NAN,
+                }),
+            ),
+            MeasurementKind::AngularRate(r) => (
+                Self::hdr(&s.imu, crate::config::compid::IMU),
+                MavMessage::HIGHRES_IMU(HIGHRES_IMU_DATA {
+                    time_usec: us(m.t),
+                    xgyro: f(r.x),
+                    ygyro: f(r.y),
+                    zgyro: f(r.z),
+                    fields_updated: HighresImuUpdatedFlags::HIGHRES_IMU_UPDATED_XGYRO
+                        | HighresImuUpdatedFlags::HIGHRES_IMU_UPDATED_YGYRO
+                        | HighresImuUpdatedFlags::HIGHRES_IMU_UPDATED_ZGYRO,
+                    ..Default::default()
+                }),
+            ),
+            MeasurementKind::ImuVelocity(v) => {
+                let mut pc = [0.0f32; 21];
+                pc[0] = f32::NAN;
+                (
+                    Self::hdr(&s.imu, crate::config::compid::IMU),
+                    MavMessage::ODOMETRY(ODOMETRY_DATA {
+                        time_usec: us(m.t),
+                        frame_id: MavFrame::MAV_FRAME_LOCAL_FRD,
+                        child_frame_id: MavFrame::MAV_FRAME_BODY_FRD,
+                        q: [1.0, 0.0, 0.0, 0.0],
+                        vx: f(v.x),
+                        vy: f(v.y),
+                        vz: f(v.z),
+                        pose_covariance: pc,
+                        velocity_covariance: pc,
+                        estimator_type: MavEstimatorType::MAV_ESTIMATOR_TYPE_NAIVE,
+                        ..Default::default()
+                    }),
+                )
+            }
+            MeasurementKind::Dvl { u, v, w } => {
+                let dt = match self.last_dvl {
+                    Some(p) if m.t > p => m.t - p,
+                    _ => 0.1,
+                };
+                self.last_dvl = Some(m.t);
+                let dt_us = us(dt).max(1);
+                let dts = dt_us as f64 * 1e-6;
+                (
+                    Self::hdr(&s.dvl, crate::config::compid::DVL),
+                    MavMessage::VISION_POSITION_DELTA(VISION_POSITION_DELTA_DATA {
+                        time_usec: us(m.t),
+                        time_delta_usec: dt_us,
+                        angle_delta: [0.0; 3],
+                        position_delta: [
+                            f(u * dts),
+                            f(v * dts),
+                            w.map_or(f32::NAN, |w| f(w * dts)),
+                        ],
+                        confidence: 100.0,
+                    }),
+                )
+            }
+            MeasurementKind::Depth(z) => (
+                Self::hdr(&s.depth, crate::config::compid::DEPTH),
+                MavMessage::SCALED_PRESSURE2(SCALED_PRESSURE2_DATA {
+                    time_boot_ms: ms(m.t),
+                    press_abs: f(Decoder::hpa_from_depth(&self.cfg.water, z)),
+                    press_diff: 0.0,
+                    temperature: 1500,
+                    temperature_press_diff: 0,
+                }),
+            ),
+            MeasurementKind::SlantRange {
+                buoy,
+                range,
+                buoy_position,
+            } => {
+                let b = self.cfg.buoys.get(buoy)?;
+                let (lat, lon, _) = self.origin.e7_from_ned(&buoy_position);
+                (
+                    Self::hdr(&s.ranging, crate::config::compid::MODEM),
+                    MavMessage::RANGING_BEACON(RANGING_BEACON_DATA {
+                        time_usec: us(m.t),
+                        beacon_id: b.beacon_id,
+                        range: (range.max(0.0) * 1000.0).round() as u32,
+                        lat,
+                        lon,
+                        alt: f(self.origin.alt - buoy_position.z),
+                        alt_type: RangingBeaconAltType::RANGING_BEACON_ALT_TYPE_WGS84,
+                        hacc_est: u32::MAX,
+                        vacc_est: u32::MAX,
+                        range_accuracy: u32::MAX,
+                        ..Default::default()
+                    }),
+                )
+            }
+            MeasurementKind::BuoyFix { buoy, position } => {
+                let b = self.cfg.buoys.get(buoy)?;
+                let (lat, lon, alt) = self.origin.e7_from_ned(&position);
+                (
+                    MavHeader {
+                        system_id: b.sysid as u32,
+                        component_id: b.compid.unwrap_or(crate::config::compid::GPS),
+                        sequence: 0,
+                    },
+                    MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
+                        time_usec: us(m.t),
+                        lat,
+                        lon,
+                        alt,
+                        eph: 100,
+                        epv: 150,
+                        vel: u16::MAX,
+                        cog: u16::MAX,
+                        fix_type: GpsFixType::GPS_FIX_TYPE_3D_FIX,
+                        satellites_visible: 12,
+                        ..Default::default()
+                    }),
+                )
+            }
+            MeasurementKind::ThrusterCodes(c) => {
+                let mut a = [0.0f32; 32];
+                for (ai, ci) in a.iter_mut().zip(c.iter()) {
+                    *ai = f(ci / 128.0);
+                }
+                (
+                    Self::hdr(&s.thrusters, crate::config::compid::AUTOPILOT),
+                    MavMessage::ACTUATOR_OUTPUT_STATUS(ACTUATOR_OUTPUT_STATUS_DATA {
+                        time_usec: us(m.t),
+                        active: 0x3F,
+                        actuator: a,
+                    }),
+                )
+            }
+        })
+    }
+}
+
+/// The bridge configuration that matches a simulation: same ids and buoys, the source clock,
+/// the scenario's filter tuning and its initial state as x̂0.
+pub fn bridge_config(scenario: &Scenario, sim: &Simulation) -> Config {
+    let mut c = Config::default();
+    c.timing.clock = ClockMode::Source;
+    c.filter = scenario.filter.clone();
+    c.initial_state = Some(sim.truth().vehicle.iter().copied().collect());
+    let n = sim.truth().buoys.len();
+    c.buoys = (0..n)
+        .map(|i| crate::config::BuoyConfig {
+            beacon_id: i as u16 + 1,
+            sysid: 101 + i as u8,
+            compid: None,
+        })
+        .collect();
+    c
+}
+
+/// Options of the `simulate` subcommand.
+#[derive(Debug, Clone)]
+pub struct SimOptions {
+    /// Time acceleration (1 = real time; 0 = as fast as possible).
+    pub speed: f64,
+    /// Seed of the run.
+    pub seed: u64,
+    /// Simulated seconds to run (None: the scenario's duration).
+    pub duration: Option<f64>,
+    /// Write the true state here as CSV (t, x … r) every 0.1 s.
+    pub truth_csv: Option<std::path::PathBuf>,
+    /// Write the matching bridge configuration here.
+    pub bridge_config: Option<std::path::PathBuf>,
+}
+
+/// Runs the mission, handing every framed message to `send`. Stops early when `stop` is set.
+pub fn run(
+    scenario: &Scenario,
+    opts: &SimOptions,
+    cfg: &Config,
+    stop: &std::sync::atomic::AtomicBool,
+    send: &mut dyn FnMut(&[u8]),
+) -> Result<u64, String> {
+    let mut sim = Simulation::new(scenario, opts.seed);
+    if let Some(p) = &opts.bridge_config {
+        let mut bc = bridge_config(scenario, &sim);
+        bc.water = cfg.water;
+        bc.origin = cfg.origin;
+        let text = toml::to_string(&bc).map_err(|e| format!("bridge config: {e}"))?;
+        std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    let mut truth = match &opts.truth_csv {
+        Some(p) => {
+            let mut f = std::io::BufWriter::new(
+                std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?,
+            );
+            writeln!(f, "t,x,y,z,phi,theta,psi,u,v,w,p,q,r").map_err(|e| e.to_string())?;
+            Some(f)
+        }
+        None => None,
+    };
+    let mut emu = Emulator::new(cfg.clone());
+    let end = opts
+        .duration
+        .unwrap_or(scenario.duration)
+        .min(scenario.duration);
+    let step = 0.1;
+    let wall0 = Instant::now();
+    let mut ms_out: Vec<Measurement> = Vec::with_capacity(256);
+    let mut seqs: std::collections::HashMap<(u32, u8), u8> = std::collections::HashMap::new();
+    let mut frame = [0u8; crate::framing::MAX_FRAME];
+    let mut sent = 0u64;
+    let mut k = 0u64;
+    loop {
+        if stop.load(std::sync::atomic::Ordering::Relaxed) {
+            break;
+        }
+        let until = ((k + 1) as f64 * step).min(end);
+        ms_out.clear();
+        sim.advance(until, &mut ms_out);
+        for m in &ms_out {
+            if let Some((mut h, msg)) = emu.message(m) {
+                let s = seqs.entry((h.system_id, h.component_id)).or_insert(0);
+                h.sequence = *s;
+                *s = s.wrapping_add(1);
+                let n = crate::framing::encode_v2(h, &msg, None, &mut frame);
+                // One datagram per frame on UDP; on streams, frames are concatenated.
+                send(&frame[..n]);
+                sent += 1;
+            }
+        }
+        if let Some(f) = truth.as_mut() {
+            let tr = sim.truth();
+            let mut line = format!("{:.6}", tr.t);
+            for v in tr.vehicle.iter() {
+                line.push_str(&format!(",{v:.9}"));
+            }
+            writeln!(f, "{line}").map_err(|e| e.to_string())?;
+        }
+        k += 1;
+        if until >= end || sim.finished() {
+            break;
+        }
+        if opts.speed > 0.0 {
+            let due = wall0 + Duration::from_secs_f64(until / opts.speed);
+            let now = Instant::now();
+            if due > now {
+                std::thread::sleep(due - now);
+            }
+        }
+    }
+    if let Some(mut f) = truth {
+        f.flush().map_err(|e| e.to_string())?;
+    }
+    Ok(sent)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::decode::Outcome;
+    use nalgebra::Vector3;
+
+    /// Every simulated measurement survives emulation + framing + decoding with its value.
+    #[test]
+    fn emulated_messages_decode_back_to_the_measurements() {
+        let cfg = Config::default();
+        let mut emu = Emulator::new(cfg.clone());
+        let origin = Origin::from_deg(44.58, 33.46, 0.0);
+        let mut dec = Decoder::new(cfg.sources.clone(), cfg.buoys.clone(), origin, cfg.water);
+        let ms = [
+            Measurement {
+                t: 1.0,
+                kind: MeasurementKind::Attitude(Vector3::new(0.01, -0.02, 1.5)),
+            },
+            Measurement {
+                t: 1.0,
+                kind: MeasurementKind::AngularRate(Vector3::new(0.001, 0.002, -0.003)),
+            },
+            Measurement {
+                t: 1.0,
+                kind: MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.1, -0.05)),
+            },
+            Measurement {
+                t: 1.0,
+                kind: MeasurementKind::Dvl {
+                    u: 1.01,
+                    v: 0.09,
+                    w: Some(-0.04),
+                },
+            },
+            Measurement {
+                t: 1.2,
+                kind: MeasurementKind::Dvl {
+                    u: 1.02,
+                    v: 0.08,
+                    w: None,
+                },
+            },
+            Measurement {
+                t: 1.0,
+                kind: MeasurementKind::Depth(5.25),
+            },
+            Measurement {
+                t: 1.0,
+                kind: MeasurementKind::SlantRange {
+                    buoy: 1,
+                    range: 123.456,
+                    buoy_position: Vector3::new(50.0, -20.0, 0.0),
+                },
+            },
+            Measurement {
+                t: 1.0,
+                kind: MeasurementKind::BuoyFix {
+                    buoy: 0,
+                    position: Vector3::new(-10.0, 30.0, 0.0),
+                },
+            },
+            Measurement {
+                t: 1.0,
+                kind: MeasurementKind::ThrusterCodes([10.0, -20.0, 30.0, 0.0, 64.0, -128.0]),
+            },
+        ];
+        for m in ms {
+            let (h, msg) = emu.message(&m).unwrap();
+            let mut buf = [0u8; crate::framing::MAX_FRAME];
+            let n = crate::framing::encode_v2(h, &msg, None, &mut buf);
+            let mut p = crate::framing::FrameParser::new();
+            let mut frames = Vec::new();
+            p.push_datagram(&buf[..n], None, &mut |f| frames.push(f));
+            assert_eq!(frames.len(), 1, "{m:?}");
+            let Outcome::Data(d) = dec.decode(&frames[0].header, &frames[0].msg, &Vector3::zeros())
+            else {
+                panic!("{m:?} did not decode")
+            };
+            assert!((d.stamp - m.t).abs() < 1e-6);
+            let got = d.kinds[0].unwrap();
+            assert_eq!(got.channel(), m.kind.channel());
+            let close =
+                |a: f64, b: f64, tol: f64| assert!((a - b).abs() <= tol, "{m:?}: {a} vs {b}");
+            match (got, m.kind) {
+                (MeasurementKind::Attitude(a), MeasurementKind::Attitude(b))
+                | (MeasurementKind::AngularRate(a), MeasurementKind::AngularRate(b))
+                | (MeasurementKind::ImuVelocity(a), MeasurementKind::ImuVelocity(b)) => {
+                    close((a - b).norm(), 0.0, 1e-6)
+                }
+                (
+                    MeasurementKind::Dvl { u, v, w },
+                    MeasurementKind::Dvl {
+                        u: u2,
+                        v: v2,
+                        w: w2,
+                    },
+                ) => {
+                    close(u, u2, 1e-6);
+                    close(v, v2, 1e-6);
+                    assert_eq!(w.is_some(), w2.is_some());
+                    if let (Some(a), Some(b)) = (w, w2) {
+                        close(a, b, 1e-6)
+                    }
+                }
+                (MeasurementKind::Depth(a), MeasurementKind::Depth(b)) => close(a, b, 1e-3),
+                (
+                    MeasurementKind::SlantRange {
+                        buoy,
+                        range,
+                        buoy_position,
+                    },
+                    MeasurementKind::SlantRange {
+                        buoy: b2,
+                        range: r2,
+                        buoy_position: p2,
+                    },
+                ) => {
+                    assert_eq!(buoy, b2);
+                    close(range, r2, 5e-4);
+                    close((buoy_position - p2).norm(), 0.0, 0.01);
+                }
+                (
+                    MeasurementKind::BuoyFix { buoy, position },
+                    MeasurementKind::BuoyFix {
+                        buoy: b2,
+                        position: p2,
+                    },
+                ) => {
+                    assert_eq!(buoy, b2);
+                    close((position - p2).norm(), 0.0, 0.01);
+                }
+                (MeasurementKind::ThrusterCodes(a), MeasurementKind::ThrusterCodes(b)) => {
+                    for i in 0..6 {
+                        close(a[i], b[i], 1e-4)
+                    }
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+}
