@@ -696,3 +696,229 @@ fn send_all<E: Estimator>(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::compid;
+    use auvnav_model::nav::Health;
+    use auvnav_model::Cov12;
+
+    /// Records what reaches it; refuses depths deeper than 1000 m (to exercise the nav path).
+    struct Recorder {
+        got: Vec<Measurement>,
+        est: Estimate,
+    }
+
+    impl Estimator for Recorder {
+        fn push(&mut self, m: &Measurement) -> Result<(), String> {
+            if m.t < self.est.t {
+                return Err(format!("out of order {} < {}", m.t, self.est.t));
+            }
+            if let MeasurementKind::Depth(z) = m.kind {
+                if z > 1000.0 {
+                    return Err("too deep".into());
+                }
+                self.est.state[2] = z;
+            }
+            self.est.t = m.t;
+            self.got.push(*m);
+            Ok(())
+        }
+        fn estimate(&self) -> &Estimate {
+            &self.est
+        }
+    }
+
+    fn core(cfg: Config) -> (Core<Recorder>, Instant) {
+        let start = Instant::now();
+        let c = Core::new(
+            cfg,
+            Box::new(|t0| Recorder {
+                got: Vec::new(),
+                est: Estimate {
+                    t: t0,
+                    state: State12::zeros(),
+                    covariance: Cov12::identity(),
+                    health: Health::default(),
+                },
+            }),
+            start,
+            LogLevel::Error,
+            None,
+        );
+        (c, start)
+    }
+
+    fn depth(ms: u32, z_hpa: f32) -> MavMessage {
+        MavMessage::SCALED_PRESSURE2(SCALED_PRESSURE2_DATA {
+            time_boot_ms: ms,
+            press_abs: z_hpa,
+            ..Default::default()
+        })
+    }
+
+    fn hdr(comp: u8) -> MavHeader {
+        MavHeader {
+            system_id: 1,
+            component_id: comp,
+            sequence: 0,
+        }
+    }
+
+    #[test]
+    fn duplicates_are_never_fused_twice_and_late_ones_are_clamped_or_refused() {
+        let mut cfg = Config::default();
+        cfg.timing.clock = crate::config::ClockMode::Source;
+        cfg.timing.late_tolerance_s = 0.05;
+        let (mut c, start) = core(cfg);
+        let mut out = Vec::new();
+        let p = 1013.25 + 50.0;
+        c.on_frame(true, &hdr(compid::DEPTH), &depth(1000, p), start, &mut out);
+        // The same message again (two routes): dropped as a duplicate.
+        c.on_frame(true, &hdr(compid::DEPTH), &depth(1000, p), start, &mut out);
+        // An attitude 30 ms older than the filter time: fused at the filter time.
+        let att = MavMessage::ATTITUDE(ATTITUDE_DATA {
+            time_boot_ms: 970,
+            yawspeed: f32::NAN,
+            rollspeed: f32::NAN,
+            pitchspeed: f32::NAN,
+            ..Default::default()
+        });
+        c.on_frame(true, &hdr(compid::AHRS), &att, start, &mut out);
+        // One 200 ms older: refused as late.
+        let att_old = MavMessage::ATTITUDE(ATTITUDE_DATA {
+            time_boot_ms: 800,
+            yawspeed: f32::NAN,
+            rollspeed: f32::NAN,
+            pitchspeed: f32::NAN,
+            ..Default::default()
+        });
+        c.on_frame(true, &hdr(compid::AHRS), &att_old, start, &mut out);
+        let got = &c.est.as_ref().unwrap().got;
+        assert_eq!(got.len(), 2);
+        assert_eq!(got[0].t, 1.0);
+        assert_eq!(got[1].t, 1.0);
+        assert_eq!(c.counters.duplicates, 1);
+        assert_eq!(c.counters.rejected_decode, 1);
+        assert_eq!(c.counters.fused, 2);
+    }
+
+    #[test]
+    fn sensor_messages_on_output_only_links_are_not_fused() {
+        let (mut c, start) = core(Config::default());
+        let mut out = Vec::new();
+        c.on_frame(
+            false,
+            &hdr(compid::DEPTH),
+            &depth(1000, 1020.0),
+            start,
+            &mut out,
+        );
+        assert!(c.est.is_none());
+        assert_eq!(c.counters.measurements, 0);
+    }
+
+    #[test]
+    fn navigator_rejections_are_counted_and_reported() {
+        let (mut c, start) = core(Config::default());
+        let mut out = Vec::new();
+        c.on_frame(
+            true,
+            &hdr(compid::DEPTH),
+            &depth(1000, 1020.0),
+            start,
+            &mut out,
+        );
+        // 1100 m deep: the recorder refuses it.
+        c.on_frame(
+            true,
+            &hdr(compid::DEPTH),
+            &depth(1100, 1013.25 + 111_000.0),
+            start,
+            &mut out,
+        );
+        assert_eq!((c.counters.fused, c.counters.rejected_nav), (1, 1));
+        let mut out = Vec::new();
+        c.tick(
+            start + Duration::from_millis(10),
+            &LinkCounters::default(),
+            &mut out,
+        );
+        let texts: Vec<String> = out
+            .iter()
+            .filter_map(|m| match m {
+                MavMessage::STATUSTEXT(s) => Some(s.text.to_str().unwrap_or("").to_string()),
+                _ => None,
+            })
+            .collect();
+        assert!(
+            texts.iter().any(|t| t.contains("nav rejected depth")),
+            "{texts:?}"
+        );
+    }
+
+    #[test]
+    fn timeouts_send_statustext_and_degrade_heartbeat_then_recover() {
+        let mut cfg = Config::default();
+        cfg.timing.sensor_timeout_s = 0.5;
+        let (mut c, start) = core(cfg);
+        let mut out = Vec::new();
+        let lat = 445_800_000;
+        let lon = 334_600_000;
+        let r = MavMessage::RANGING_BEACON(RANGING_BEACON_DATA {
+            time_usec: 1_000_000,
+            beacon_id: 1,
+            range: 10_000,
+            lat,
+            lon,
+            ..Default::default()
+        });
+        c.on_frame(true, &hdr(compid::MODEM), &r, start, &mut out);
+        let mut out = Vec::new();
+        c.tick(
+            start + Duration::from_millis(100),
+            &LinkCounters::default(),
+            &mut out,
+        );
+        let hb = |out: &[MavMessage]| {
+            out.iter().find_map(|m| match m {
+                MavMessage::HEARTBEAT(h) => Some(h.system_status),
+                _ => None,
+            })
+        };
+        assert_eq!(hb(&out), Some(MavState::MAV_STATE_ACTIVE));
+        let mut out = Vec::new();
+        c.tick(
+            start + Duration::from_millis(1100),
+            &LinkCounters::default(),
+            &mut out,
+        );
+        assert!(out.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(s) if s.text.to_str().unwrap_or("").contains("buoy 1 lost"))));
+        assert_eq!(hb(&out), Some(MavState::MAV_STATE_CRITICAL));
+        let r2 = MavMessage::RANGING_BEACON(RANGING_BEACON_DATA {
+            time_usec: 2_000_000,
+            beacon_id: 1,
+            range: 10_000,
+            lat,
+            lon,
+            ..Default::default()
+        });
+        let mut out = Vec::new();
+        c.on_frame(
+            true,
+            &hdr(compid::MODEM),
+            &r2,
+            start + Duration::from_millis(1200),
+            &mut out,
+        );
+        assert!(out.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(s) if s.text.to_str().unwrap_or("").contains("back"))));
+        let mut out = Vec::new();
+        c.tick(
+            start + Duration::from_millis(2200),
+            &LinkCounters::default(),
+            &mut out,
+        );
+        assert_eq!(hb(&out), Some(MavState::MAV_STATE_ACTIVE));
+    }
+}

@@ -535,10 +535,20 @@ mod tests {
             Some(MeasurementKind::Depth(z)) => assert!((z - 10.0).abs() < 1e-3, "{z}"),
             ref k => panic!("{k:?}"),
         }
+        // 1.1 m above the surface: impossible for a submarine's depth sensor.
         let above = MavMessage::SCALED_PRESSURE2(SCALED_PRESSURE2_DATA {
+            press_abs: 900.0,
+            ..Default::default()
+        });
+        // 0.13 m above, inside the 0.5 m tolerance (waves, sensor offset): passed on.
+        let near = MavMessage::SCALED_PRESSURE2(SCALED_PRESSURE2_DATA {
             press_abs: 1000.0,
             ..Default::default()
         });
+        assert!(matches!(
+            d.decode(&h(1, compid::DEPTH), &near, &Z),
+            Outcome::Data(_)
+        ));
         assert!(matches!(
             d.decode(&h(1, compid::DEPTH), &above, &Z),
             Outcome::Rejected(DecodeError::AboveSurface { .. })
