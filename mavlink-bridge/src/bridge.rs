@@ -862,6 +862,7 @@ mod tests {
     fn timeouts_send_statustext_and_degrade_heartbeat_then_recover() {
         let mut cfg = Config::default();
         cfg.timing.sensor_timeout_s = 0.5;
+        cfg.rates.heartbeat = 10.0;
         let (mut c, start) = core(cfg);
         let mut out = Vec::new();
         let lat = 445_800_000;
@@ -915,7 +916,7 @@ mod tests {
         assert!(out.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(s) if s.text.to_str().unwrap_or("").contains("back"))));
         let mut out = Vec::new();
         c.tick(
-            start + Duration::from_millis(2200),
+            start + Duration::from_millis(1300),
             &LinkCounters::default(),
             &mut out,
         );

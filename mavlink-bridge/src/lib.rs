@@ -4,7 +4,7 @@
 //! One job per module: [`config`] (CLI link strings and the TOML file), [`framing`] (frames out
 //! of noisy bytes, drop counters, signing), [`decode`] (messages → measurements), [`clock`]
 //! (one monotonic time), [`geo`] (geodetic ↔ NED), [`encode`] (estimate → messages),
-//! [`link`] (UDP/TCP/serial/stdio threads), [`bridge`] (the event loop), [`simulate`] (the
+//! [`link`] (UDP/TCP/serial/stdio threads), [`fuzzing`] (the fuzz entry point), [`bridge`] (the event loop), [`simulate`] (the
 //! paper mission as MAVLink).
 
 #![warn(missing_docs)]
@@ -15,6 +15,7 @@ pub mod config;
 pub mod decode;
 pub mod encode;
 pub mod framing;
+pub mod fuzzing;
 pub mod geo;
 pub mod link;
 pub mod simulate;
