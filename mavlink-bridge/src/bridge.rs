@@ -187,6 +187,7 @@ pub struct Core<E: Estimator> {
     stats: Every,
     signing: Option<Arc<SigningData>>,
     reset_counter: u8,
+    make_failed: Option<Instant>,
 }
 
 /// A frame to send.
@@ -226,6 +227,7 @@ impl<E: Estimator> Core<E> {
             stats: Every::new(r.stats, start),
             signing,
             reset_counter: 0,
+            make_failed: None,
             cfg,
         }
     }
@@ -384,11 +386,20 @@ impl<E: Estimator> Core<E> {
             ));
         }
         if self.est.is_none() {
+            // A navigator that failed to start is retried at most once a second.
+            if self
+                .make_failed
+                .is_some_and(|t| arrival.saturating_duration_since(t) < Duration::from_secs(1))
+            {
+                self.counters.rejected_nav += 1;
+                return;
+            }
             let make = &mut self.make;
             match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| make(t))) {
                 Ok(e) => self.est = Some(e),
                 Err(_) => {
                     self.counters.rejected_nav += 1;
+                    self.make_failed = Some(arrival);
                     self.log(LogLevel::Error, "navigator could not start (panicked)");
                     return;
                 }

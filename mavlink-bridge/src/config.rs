@@ -625,6 +625,16 @@ mod tests {
     }
 
     #[test]
+    fn a_written_config_reads_back_the_same() {
+        let mut c = Config::default();
+        c.initial_state = Some((0..12).map(|i| i as f64 * 0.5).collect());
+        c.timing.clock = ClockMode::Source;
+        c.identity.signing_key_file = Some(PathBuf::from("/tmp/k"));
+        let text = toml::to_string(&c).unwrap();
+        assert_eq!(Config::from_toml_str(&text, "x").unwrap(), c);
+    }
+
+    #[test]
     fn config_rejects_unknown_keys_and_bad_values() {
         assert!(Config::from_toml_str("bogus = 1", "x")
             .unwrap_err()

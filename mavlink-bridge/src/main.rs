@@ -67,9 +67,12 @@ enum Cmd {
         /// Write the true state as CSV here (every 0.1 s).
         #[arg(long)]
         truth: Option<std::path::PathBuf>,
-        /// Write the bridge configuration that matches this simulation here.
+        /// Write the bridge configuration that matches this simulation here (built on --config).
         #[arg(long)]
         bridge_config: Option<std::path::PathBuf>,
+        /// Also run the navigator in-process and write its estimates as CSV here (the reference).
+        #[arg(long)]
+        nav_csv: Option<std::path::PathBuf>,
     },
 }
 
@@ -117,6 +120,7 @@ fn run(cli: Cli) -> Result<(), String> {
             scenario,
             truth,
             bridge_config,
+            nav_csv,
         }) => {
             if !(speed.is_finite() && speed >= 0.0) {
                 return Err(format!("--speed {speed}: must be >= 0"));
@@ -143,6 +147,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 duration,
                 truth_csv: truth,
                 bridge_config,
+                nav_csv,
             };
             let sent = simulate::run(&scenario, &opts, &cfg, &stop, &mut |b| {
                 for l in &links {
@@ -212,6 +217,11 @@ fn run(cli: Cli) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    // A panic inside the navigator is caught and reported as a rejection; keep its log to one
+    // line instead of a backtrace per message.
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("auvnav-bridge: internal error: {info}");
+    }));
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

@@ -210,8 +210,8 @@ impl Emulator {
 
 /// The bridge configuration that matches a simulation: same ids and buoys, the source clock,
 /// the scenario's filter tuning and its initial state as x̂0.
-pub fn bridge_config(scenario: &Scenario, sim: &Simulation) -> Config {
-    let mut c = Config::default();
+pub fn bridge_config(base: &Config, scenario: &Scenario, sim: &Simulation) -> Config {
+    let mut c = base.clone();
     c.timing.clock = ClockMode::Source;
     c.filter = scenario.filter.clone();
     c.initial_state = Some(sim.truth().vehicle.iter().copied().collect());
@@ -239,6 +239,9 @@ pub struct SimOptions {
     pub truth_csv: Option<std::path::PathBuf>,
     /// Write the matching bridge configuration here.
     pub bridge_config: Option<std::path::PathBuf>,
+    /// Also run the navigator in-process on the same measurements and write its estimate
+    /// (t, x … r) here every 0.1 s: the reference the bridge's accuracy is compared with.
+    pub nav_csv: Option<std::path::PathBuf>,
 }
 
 /// Runs the mission, handing every framed message to `send`. Stops early when `stop` is set.
@@ -251,9 +254,7 @@ pub fn run(
 ) -> Result<u64, String> {
     let mut sim = Simulation::new(scenario, opts.seed);
     if let Some(p) = &opts.bridge_config {
-        let mut bc = bridge_config(scenario, &sim);
-        bc.water = cfg.water;
-        bc.origin = cfg.origin;
+        let bc = bridge_config(cfg, scenario, &sim);
         let text = toml::to_string(&bc).map_err(|e| format!("bridge config: {e}"))?;
         std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display()))?;
     }
@@ -264,6 +265,20 @@ pub fn run(
             );
             writeln!(f, "t,x,y,z,phi,theta,psi,u,v,w,p,q,r").map_err(|e| e.to_string())?;
             Some(f)
+        }
+        None => None,
+    };
+    let mut nav = match &opts.nav_csv {
+        Some(p) => {
+            let mut f = std::io::BufWriter::new(
+                std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?,
+            );
+            writeln!(f, "t,x,y,z,phi,theta,psi,u,v,w,p,q,r").map_err(|e| e.to_string())?;
+            let x0 = sim.truth().vehicle;
+            Some((
+                auvnav_model::nav::Navigator::new(&scenario.filter, &x0, sim.time()),
+                f,
+            ))
         }
         None => None,
     };
@@ -297,6 +312,18 @@ pub fn run(
                 sent += 1;
             }
         }
+        if let Some((n, f)) = nav.as_mut() {
+            for m in &ms_out {
+                // Rejections are the navigator's business; the reference just goes on.
+                let _ = n.push(m);
+            }
+            let e = n.estimate();
+            let mut line = format!("{:.6}", e.t);
+            for v in e.state.iter() {
+                line.push_str(&format!(",{v:.9}"));
+            }
+            writeln!(f, "{line}").map_err(|e| e.to_string())?;
+        }
         if let Some(f) = truth.as_mut() {
             let tr = sim.truth();
             let mut line = format!("{:.6}", tr.t);
@@ -318,6 +345,9 @@ pub fn run(
         }
     }
     if let Some(mut f) = truth {
+        f.flush().map_err(|e| e.to_string())?;
+    }
+    if let Some((_, mut f)) = nav {
         f.flush().map_err(|e| e.to_string())?;
     }
     Ok(sent)
