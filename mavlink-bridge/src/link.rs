@@ -88,6 +88,23 @@ pub struct LinkError {
 const QUEUE: usize = 256;
 const MAX_PEERS: usize = 16;
 
+/// Asks the kernel for a 4 MB receive buffer (capped by net.core.rmem_max): a burst of
+/// datagrams while the process is descheduled then waits instead of being dropped.
+fn big_receive_buffer(sock: &UdpSocket) {
+    use std::os::fd::AsRawFd;
+    let size: libc::c_int = 4 << 20;
+    // SAFETY: a valid socket fd and a pointer to a c_int of the right length.
+    unsafe {
+        libc::setsockopt(
+            sock.as_raw_fd(),
+            libc::SOL_SOCKET,
+            libc::SO_RCVBUF,
+            &size as *const libc::c_int as *const libc::c_void,
+            std::mem::size_of::<libc::c_int>() as libc::socklen_t,
+        );
+    }
+}
+
 fn backoff(d: &mut Duration) {
     thread::sleep(*d);
     *d = (*d * 2).min(Duration::from_secs(5));
@@ -200,6 +217,7 @@ impl Link {
                     };
                     UdpSocket::bind(any).map_err(err)?
                 };
+                big_receive_buffer(&sock);
                 let peers = Arc::new(Mutex::new(if is_in { Vec::new() } else { vec![*addr] }));
                 let rsock = sock.try_clone().map_err(err)?;
                 let (p2, c2, s2, tx) = (

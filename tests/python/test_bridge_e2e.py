@@ -1,0 +1,245 @@
+"""The whole chain on 127.0.0.1: `auvnav-bridge simulate` (the paper mission's sensors as MAVLink)
+→ auvnav-bridge (the navigator) → MAVProxy (router) → pymavlink (ground station), and
+`simulate | bridge` over a pipe. The bridge's estimates are compared with the simulation's truth
+and with the same navigator run in-process on the same measurements (`simulate --nav-csv`).
+
+The simulated clock is the message clock (`timing.clock = "source"`, written by
+`simulate --bridge-config`), so `--speed` only shortens the test.
+"""
+import csv
+import math
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import time
+
+import pytest
+
+from test_bridge_common import BRIDGE, Bridge, Sensors, collect, connect, dialect, free_port, recv, write_config
+
+pytestmark = pytest.mark.skipif(not os.path.exists(BRIDGE), reason=f"bridge binary {BRIDGE} not built")
+
+# Paper's published position RMSE (Table 7), the navigation target of issue 3.
+PAPER_RMSE = {"x": 0.0746, "y": 0.1167, "z": 0.1395}
+BASE = """
+[rates]
+heartbeat = 1.0
+position = 25.0
+odometry = 5.0
+status = 1.0
+stats = 2.0
+"""
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return [{k: float(v) for k, v in r.items()} for r in rows]
+
+
+def interp(rows, t, key):
+    """Linear interpolation of column `key` at time t (rows sorted by t)."""
+    lo, hi = 0, len(rows) - 1
+    if t <= rows[0]["t"]:
+        return rows[0][key]
+    if t >= rows[-1]["t"]:
+        return rows[-1][key]
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if rows[mid]["t"] <= t:
+            lo = mid
+        else:
+            hi = mid
+    a, b = rows[lo], rows[hi]
+    w = (t - a["t"]) / (b["t"] - a["t"])
+    return a[key] + w * (b[key] - a[key])
+
+
+def rmse(samples, truth, t_min):
+    """Per-axis RMSE of (t, x, y, z) samples against truth, for t >= t_min."""
+    out = {}
+    for i, k in enumerate("xyz"):
+        errs = [(s[i + 1] - interp(truth, s[0], k)) ** 2 for s in samples if s[0] >= t_min]
+        assert errs, "no samples"
+        out[k] = math.sqrt(sum(errs) / len(errs))
+    return out
+
+
+def mavproxy_cmd():
+    exe = shutil.which("mavproxy.py") or str(pathlib.Path(sys.executable).parent / "mavproxy.py")
+    return [sys.executable, exe]
+
+
+def vmrss_kb(pid):
+    for line in pathlib.Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    return None
+
+
+def simulate(tmp, *args, **kw):
+    return subprocess.run([BRIDGE, "simulate", "--log-level", "warn", *args], cwd=tmp, capture_output=True,
+                          timeout=kw.pop("timeout", 120), **kw)
+
+
+@pytest.fixture
+def mission(tmp_path):
+    base = write_config(tmp_path / "base.toml", BASE)
+    r = simulate(tmp_path, "--config", base, "--duration", "0", "--bridge-config", str(tmp_path / "bridge.toml"))
+    assert r.returncode == 0, r.stderr.decode()
+    return dict(tmp=tmp_path, base=base, cfg=str(tmp_path / "bridge.toml"))
+
+
+def test_simulated_mission_through_mavproxy_reaches_the_ground_station_within_targets(mission):
+    d = dialect()
+    tmp = mission["tmp"]
+    p_in, p_mp, p_gcs = free_port(), free_port(), free_port()
+    mp = subprocess.Popen([*mavproxy_cmd(), f"--master=udpin:127.0.0.1:{p_mp}", f"--out=udpout:127.0.0.1:{p_gcs}",
+                           "--daemon", "--non-interactive", "--nowait", "--state-basedir", str(tmp)],
+                          cwd=tmp, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    gcs = connect(f"udpin:127.0.0.1:{p_gcs}")
+    bridge = Bridge(["--config", mission["cfg"], "--input", f"udpin:127.0.0.1:{p_in}",
+                     "--output", f"udpout:127.0.0.1:{p_mp}"], tmp)
+    sim = None
+    try:
+        hb = recv(gcs, "HEARTBEAT", 15.0, cond=lambda m: m.get_srcSystem() == 1 and m.get_srcComponent() == 1)
+        assert hb is not None, "no HEARTBEAT through MAVProxy\n" + bridge.text()
+        assert hb.type == d.MAV_TYPE_SUBMARINE
+        sim = subprocess.Popen([BRIDGE, "simulate", "--config", mission["base"], "--speed", "25", "--seed", "3",
+                                "--truth", str(tmp / "truth.csv"), "--nav-csv", str(tmp / "inproc.csv"),
+                                "--output", f"udpout:127.0.0.1:{p_in}", "--log-level", "warn"],
+                               cwd=tmp, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        local, glob, rss = [], [], []
+        t_end = time.monotonic() + 60.0
+        while time.monotonic() < t_end:
+            m = gcs.recv_match(type=["LOCAL_POSITION_NED", "GLOBAL_POSITION_INT"], blocking=True, timeout=0.2)
+            if m is not None and m.get_srcSystem() == 1 and m.get_srcComponent() == 1:
+                if m.get_type() == "LOCAL_POSITION_NED":
+                    local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+                else:
+                    glob.append((m.lat * 1e-7, m.lon * 1e-7))
+            if len(rss) < 50 and bridge.alive():
+                rss.append(vmrss_kb(bridge.proc.pid))
+            if sim.poll() is not None:
+                # The last estimates after the last message.
+                for m in collect(gcs, 1.0, "LOCAL_POSITION_NED"):
+                    local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+                break
+        assert sim.returncode == 0, sim.stderr.read().decode()
+        assert bridge.alive()
+    finally:
+        if sim is not None and sim.poll() is None:
+            sim.kill()
+        bridge.stop()
+        mp.terminate()
+        mp.wait(5)
+        gcs.close()
+    truth = read_csv(tmp / "truth.csv")
+    inproc = read_csv(tmp / "inproc.csv")
+    assert len(local) > 100, bridge.text()[-3000:]
+    # Positions near the origin (lat 44.58, lon 33.46): within ~1 km.
+    assert glob and all(abs(la - 44.58) < 0.01 and abs(lo - 33.46) < 0.015 for la, lo in glob)
+    # The first 10 s are the filter's convergence from x0; Table 7's figures are over the mission.
+    bridge_rmse = rmse(local, truth, 10.0)
+    ref = rmse([(r["t"], r["x"], r["y"], r["z"]) for r in inproc], truth, 10.0)
+    print("bridge RMSE", bridge_rmse, "in-process RMSE", ref)
+    for k in "xyz":
+        assert bridge_rmse[k] <= PAPER_RMSE[k], (k, bridge_rmse, ref)
+        # Same as in-process up to MAVLink's float32/mm/degE7 quantisation and sampling.
+        assert bridge_rmse[k] <= 1.2 * ref[k] + 0.01, (k, bridge_rmse, ref)
+    assert max(rss) <= 20 * 1024, f"VmRSS {max(rss)} kB"
+
+
+def test_simulate_piped_into_the_bridge_matches_the_in_process_navigator(mission):
+    tmp = mission["tmp"]
+    p_gcs = free_port()
+    gcs = connect(f"udpin:127.0.0.1:{p_gcs}")
+    sim = subprocess.Popen([BRIDGE, "simulate", "--config", mission["base"], "--speed", "30", "--seed", "5",
+                            "--duration", "90", "--truth", str(tmp / "truth.csv"), "--nav-csv",
+                            str(tmp / "inproc.csv"), "--log-level", "warn"],
+                           cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    bridge = Bridge(["--config", mission["cfg"], "--input", "stdin", "--output", f"udpout:127.0.0.1:{p_gcs}"], tmp,
+                    stdin=sim.stdout)
+    sim.stdout.close()
+    local = []
+    try:
+        t_end = time.monotonic() + 30.0
+        while time.monotonic() < t_end and bridge.alive():
+            m = gcs.recv_match(type="LOCAL_POSITION_NED", blocking=True, timeout=0.2)
+            if m is not None:
+                local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+        # The bridge leaves by itself when its only input ends.
+        bridge.proc.wait(10)
+        assert bridge.proc.returncode == 0
+        assert sim.wait(10) == 0
+    finally:
+        if sim.poll() is None:
+            sim.kill()
+        bridge.stop()
+        gcs.close()
+    log = bridge.text()
+    assert "end of input" in log and "rejected_nav=" in log, log[-2000:]
+    truth = read_csv(tmp / "truth.csv")
+    inproc = read_csv(tmp / "inproc.csv")
+    assert len(local) > 50, log[-2000:]
+    got = rmse(local, truth, 10.0)
+    ref = rmse([(r["t"], r["x"], r["y"], r["z"]) for r in inproc], truth, 10.0)
+    print("pipe RMSE", got, "in-process", ref)
+    for k in "xyz":
+        assert got[k] <= 1.2 * ref[k] + 0.01, (k, got, ref)
+
+
+def test_bad_values_during_a_mission_leave_the_estimate_unharmed(mission):
+    tmp = mission["tmp"]
+    p_in, p_gcs = free_port(), free_port()
+    gcs = connect(f"udpin:127.0.0.1:{p_gcs}")
+    bridge = Bridge(["--config", mission["cfg"], "--input", f"udpin:127.0.0.1:{p_in}",
+                     "--output", f"udpout:127.0.0.1:{p_gcs}"], tmp)
+    sim = subprocess.Popen([BRIDGE, "simulate", "--config", mission["base"], "--speed", "20", "--seed", "7",
+                            "--duration", "60", "--truth", str(tmp / "truth.csv"), "--nav-csv",
+                            str(tmp / "inproc.csv"), "--output", f"udpout:127.0.0.1:{p_in}", "--log-level", "warn"],
+                           cwd=tmp, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    bad = Sensors(f"udpout:127.0.0.1:{p_in}")
+    local, texts, injected = [], [], False
+    try:
+        t_end = time.monotonic() + 30.0
+        while time.monotonic() < t_end and sim.poll() is None:
+            m = gcs.recv_match(type=["LOCAL_POSITION_NED", "STATUSTEXT"], blocking=True, timeout=0.2)
+            if m is None:
+                continue
+            if m.get_type() == "STATUSTEXT":
+                texts.append(m.text)
+                continue
+            t = m.time_boot_ms / 1000.0
+            local.append((t, m.x, m.y, m.z))
+            if not injected and t > 30.0:
+                injected = True
+                base = recv(gcs, "AUVNAV_BRIDGE_STATS", 3.0)
+                bad.attitude(t + 0.5, roll=float("nan"))
+                bad.range(t + 0.5, 99, 40.0, 445800000, 334600000)
+                bad.depth(t - 5.0, 2.0)
+                bad.depth(t + 0.5, -3.0)
+        for m in collect(gcs, 1.0, "LOCAL_POSITION_NED"):
+            local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+        st = recv(gcs, "AUVNAV_BRIDGE_STATS", 3.0)
+    finally:
+        if sim.poll() is None:
+            sim.kill()
+        bridge.stop()
+        gcs.close()
+    assert injected, bridge.text()[-2000:]
+    assert st.rejected_decode >= base.rejected_decode + 4
+    assert any("rejected" in t for t in texts), texts
+    truth = read_csv(tmp / "truth.csv")
+    inproc = read_csv(tmp / "inproc.csv")
+    got = rmse(local, truth, 10.0)
+    ref = rmse([(r["t"], r["x"], r["y"], r["z"]) for r in inproc], truth, 10.0)
+    for k in "xyz":
+        assert got[k] <= 1.2 * ref[k] + 0.01, (k, got, ref)
+    # No jump: consecutive estimates 40 ms apart move less than the vehicle can.
+    after = [s for s in local if s[0] > 29.0]
+    for a, b in zip(after, after[1:]):
+        dt = max(b[0] - a[0], 0.04)
+        assert math.dist(a[1:], b[1:]) <= 0.5 + 3.0 * dt, (a, b)
