@@ -3,6 +3,8 @@
 //!
 //! `cargo bench -p auvnav-mavlink-bridge --bench throughput -- --warm-up-time 1 --measurement-time 3`
 
+#![allow(clippy::field_reassign_with_default)]
+
 use std::hint::black_box;
 use std::time::Instant;
 

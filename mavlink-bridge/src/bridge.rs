@@ -538,17 +538,16 @@ impl<E: Estimator> Core<E> {
                 out.extend(encode::odometry(e, false, self.reset_counter));
             }
         }
-        if self.status.due(now) {
-            if !companion {
-                out.push(encode::sys_status(&ctx, link_counters));
-                if let Some(e) = est {
-                    out.push(encode::ekf_status_report(e, &ctx));
-                }
-                out.push(encode::gps_global_origin(
-                    &self.decoder.origin,
-                    (boot_ms as u64) * 1000,
-                ));
+        // The status clock ticks in both modes; companion mode sends no vehicle status.
+        if self.status.due(now) && !companion {
+            out.push(encode::sys_status(&ctx, link_counters));
+            if let Some(e) = est {
+                out.push(encode::ekf_status_report(e, &ctx));
             }
+            out.push(encode::gps_global_origin(
+                &self.decoder.origin,
+                (boot_ms as u64) * 1000,
+            ));
         }
         if self.stats.due(now) {
             out.push(encode::stats(boot_ms, link_counters, &self.counters));

@@ -526,7 +526,7 @@ mod tests {
         // 10 m of sea water: Δp = 1025 · 9.80665 · 10 Pa = 1005.18 hPa.
         let m = MavMessage::SCALED_PRESSURE2(SCALED_PRESSURE2_DATA {
             time_boot_ms: 1500,
-            press_abs: (1013.25 + 1005.181_625) as f32,
+            press_abs: (1_013.25 + 1_005.181_625) as f32,
             ..Default::default()
         });
         let o = data(d.decode(&h(1, compid::DEPTH), &m, &Z));

@@ -8,6 +8,8 @@
 //! paper mission as MAVLink).
 
 #![warn(missing_docs)]
+// Tests build configurations by changing a few fields of the default one.
+#![cfg_attr(test, allow(clippy::field_reassign_with_default))]
 
 pub mod bridge;
 pub mod clock;
