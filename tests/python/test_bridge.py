@@ -311,3 +311,61 @@ def test_signals_stop_the_bridge_cleanly(tmp_path, sig):
     assert b.stop(sig) == 0
     assert time.monotonic() - t0 < 2.0
     assert "stats:" in b.text()
+
+
+def test_set_gps_global_origin_is_accepted_once(udp_bridge):
+    s = udp_bridge()
+    gcs = s["gcs"]
+    gcs.mav.srcSystem, gcs.mav.srcComponent = 255, 190
+    gcs.mav.set_gps_global_origin_send(1, 446000000, 334000000, 5000)
+    o = recv(gcs, "GPS_GLOBAL_ORIGIN", 3.0, cond=lambda m: m.latitude == 446000000)
+    assert o is not None and o.longitude == 334000000 and o.altitude == 5000, s["bridge"].text()
+    # A second one is refused (ArduSub's rule: once per boot) and said so.
+    gcs.mav.set_gps_global_origin_send(1, 100000000, 100000000, 0)
+    txt = recv(gcs, "STATUSTEXT", 3.0, cond=lambda m: "origin already set" in m.text)
+    assert txt is not None
+    o = recv(gcs, "GPS_GLOBAL_ORIGIN", 3.0)
+    assert o.latitude == 446000000
+
+
+def test_companion_mode_is_an_onboard_component(tmp_path):
+    d = dialect()
+    p_in, p_out = free_port(), free_port()
+    ap = connect(f"udpin:127.0.0.1:{p_out}")
+    cfg = write_config(tmp_path / "b.toml", FAST.format(timeout=30.0))
+    b = Bridge(["--mode", "companion", "--input", f"udpin:127.0.0.1:{p_in}", "--output", f"udpout:127.0.0.1:{p_out}",
+                "--config", cfg], tmp_path)
+    try:
+        hb = recv(ap, "HEARTBEAT", 5.0)
+        assert hb is not None, b.text()
+        assert hb.type == d.MAV_TYPE_ONBOARD_CONTROLLER and hb.autopilot == d.MAV_AUTOPILOT_INVALID
+        assert hb.get_srcComponent() == 197
+        # No vehicle messages from a companion.
+        assert not [m for m in collect(ap, 1.0) if m.get_type() in ("SYS_STATUS", "GLOBAL_POSITION_INT")]
+    finally:
+        b.stop()
+        ap.close()
+
+
+def test_serial_link_reads_frames_from_a_pseudo_terminal(tmp_path):
+    import pty
+    import tty
+    master, slave = pty.openpty()
+    tty.setraw(slave)
+    name = os.ttyname(slave)
+    p_gcs = free_port()
+    gcs = connect(f"udpin:127.0.0.1:{p_gcs}")
+    cfg = write_config(tmp_path / "b.toml", FAST.format(timeout=30.0))
+    b = Bridge(["--input", f"serial:{name}:115200", "--output", f"udpout:127.0.0.1:{p_gcs}", "--config", cfg], tmp_path)
+    try:
+        assert recv(gcs, "HEARTBEAT", 5.0) is not None, b.text()
+        mav = dialect().MAVLink(None, srcSystem=1, srcComponent=Sensors.DEPTH)
+        data = b"".join(mav.scaled_pressure2_encode(100 + 10 * k, 1020.0, 0.0, 1500).pack(mav) for k in range(25))
+        os.write(master, b"\x00garbage" + data)
+        st = latest_stats(gcs, 4.0, cond=lambda m: m.frames_ok >= 25)
+        assert st is not None and st.frames_ok == 25, b.text()
+    finally:
+        b.stop()
+        gcs.close()
+        os.close(master)
+        os.close(slave)
