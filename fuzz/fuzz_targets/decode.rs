@@ -3,5 +3,5 @@
 #![no_main]
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
-    auvnav_bridge::fuzzing::decode_bytes(data);
+    let _ = auvnav_bridge::fuzzing::decode_bytes(data);
 });

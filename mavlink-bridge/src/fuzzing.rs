@@ -122,8 +122,9 @@ fn frames_of(parser: &mut FrameParser, chunks: &[&[u8]]) -> Vec<(u32, u8, u32)> 
     v
 }
 
-/// Runs the whole path over `data`; panics when an invariant breaks.
-pub fn decode_bytes(data: &[u8]) {
+/// Runs the whole path over `data`; panics when an invariant breaks. Returns how many
+/// measurements reached the estimator (so callers can check the input was not all noise).
+pub fn decode_bytes(data: &[u8]) -> u64 {
     let bytes = if data.first().is_some_and(|b| b & 1 == 1) {
         structured(&data[1..])
     } else {
@@ -135,6 +136,7 @@ pub fn decode_bytes(data: &[u8]) {
     let parts = frames_of(&mut FrameParser::new(), &[&bytes[..split], &bytes[split..]]);
     assert_eq!(whole, parts, "split at {split} changed the frames");
 
+    let mut pushed = 0;
     for clock in [ClockMode::Source, ClockMode::Wall] {
         let mut cfg = Config::default();
         cfg.timing.clock = clock;
@@ -166,5 +168,7 @@ pub fn decode_bytes(data: &[u8]) {
         for m in out.drain(..) {
             core.frame(&m, &mut buf);
         }
+        pushed += core.counters.measurements;
     }
+    pushed
 }
