@@ -302,6 +302,15 @@ pub fn run(
         ms_out.clear();
         sim.advance(until, &mut ms_out);
         for m in &ms_out {
+            // Each message leaves at its own sample time (scaled), as a real sensor's would:
+            // no bursts, so a wall-clock receiver sees only transport jitter.
+            if opts.speed > 0.0 {
+                let due = wall0 + Duration::from_secs_f64(m.t.max(0.0) / opts.speed);
+                let now = Instant::now();
+                if due > now {
+                    std::thread::sleep(due - now);
+                }
+            }
             if let Some((mut h, msg)) = emu.message(m) {
                 let s = seqs.entry((h.system_id, h.component_id)).or_insert(0);
                 h.sequence = *s;

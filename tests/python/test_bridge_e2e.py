@@ -243,3 +243,62 @@ def test_bad_values_during_a_mission_leave_the_estimate_unharmed(mission):
     for a, b in zip(after, after[1:]):
         dt = max(b[0] - a[0], 0.04)
         assert math.dist(a[1:], b[1:]) <= 0.5 + 3.0 * dt, (a, b)
+
+
+def test_real_time_on_the_wall_clock_matches_the_in_process_navigator(mission):
+    """`timing.clock = "wall"`: the bridge maps the simulator's stamps onto its own clock by the
+    minimum transport delay. The unknown constant offset between the two clocks is recovered by
+    a 1-D fit (it does not change the shape of the error), then the error is compared with the
+    in-process navigator's on the same measurements."""
+    import numpy as np
+    tmp = mission["tmp"]
+    text = pathlib.Path(mission["cfg"]).read_text().replace('clock = "source"', 'clock = "wall"')
+    cfg = write_config(tmp / "wall.toml", text)
+    p_in, p_gcs = free_port(), free_port()
+    gcs = connect(f"udpin:127.0.0.1:{p_gcs}")
+    bridge = Bridge(["--config", cfg, "--input", f"udpin:127.0.0.1:{p_in}", "--output", f"udpout:127.0.0.1:{p_gcs}"],
+                    tmp)
+    sim = subprocess.Popen([BRIDGE, "simulate", "--config", mission["base"], "--speed", "1", "--seed", "11",
+                            "--duration", "25", "--truth", str(tmp / "truth.csv"), "--nav-csv",
+                            str(tmp / "inproc.csv"), "--output", f"udpout:127.0.0.1:{p_in}", "--log-level", "warn"],
+                           cwd=tmp, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    local = []
+    try:
+        t_end = time.monotonic() + 40.0
+        while time.monotonic() < t_end and sim.poll() is None:
+            m = gcs.recv_match(type="LOCAL_POSITION_NED", blocking=True, timeout=0.2)
+            if m is not None:
+                local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+        assert sim.wait(10) == 0
+    finally:
+        if sim.poll() is None:
+            sim.kill()
+        bridge.stop()
+        gcs.close()
+    assert 'clock = "wall"' in text
+    truth = read_csv(tmp / "truth.csv")
+    inproc = read_csv(tmp / "inproc.csv")
+    assert len(local) > 100, bridge.text()[-2000:]
+    tt = np.array([r["t"] for r in truth])
+    tr = np.array([[r["x"], r["y"], r["z"]] for r in truth])
+    ts = np.array([s[0] for s in local])
+    ps = np.array([s[1:] for s in local])
+
+    def err(offset):
+        t = ts - offset
+        keep = (t >= 8.0) & (t <= tt[-1])
+        if keep.sum() < 50:
+            return np.full(3, np.inf), 0
+        ref = np.stack([np.interp(t[keep], tt, tr[:, i]) for i in range(3)], axis=1)
+        return np.sqrt(np.mean((ps[keep] - ref) ** 2, axis=0)), keep.sum()
+
+    lo, hi = ts[0] - tt[-1], ts[-1]
+    grid = np.arange(lo, hi, 0.05)
+    best = min(grid, key=lambda o: err(o)[0].sum())
+    fine = np.arange(best - 0.06, best + 0.06, 0.001)
+    best = min(fine, key=lambda o: err(o)[0].sum())
+    got, n = err(best)
+    ref = rmse([(r["t"], r["x"], r["y"], r["z"]) for r in inproc], truth, 8.0)
+    print("wall-clock RMSE", got, "over", n, "samples, offset", best, "in-process", ref)
+    for i, k in enumerate("xyz"):
+        assert got[i] <= 1.5 * ref[k] + 0.02, (k, got, ref)
