@@ -451,6 +451,31 @@ mod tests {
     }
 
     #[test]
+    fn gps_input_carries_the_fix_and_its_accuracy() {
+        let o = Origin::from_deg(44.58, 33.46, 0.0);
+        let mut ctx = Context {
+            origin: &o,
+            boot_ms: 0,
+            sensors: SensorHealth::default(),
+            has_position: false,
+            healthy: true,
+        };
+        let e = est();
+        // No fix before the first range.
+        assert!(gps_input(&e, &ctx).is_none());
+        ctx.has_position = true;
+        let MavMessage::GPS_INPUT(g) = gps_input(&e, &ctx).unwrap() else {
+            panic!()
+        };
+        assert_eq!(g.fix_type, GpsFixType::GPS_FIX_TYPE_3D_FIX);
+        assert!((g.horiz_accuracy - 0.1).abs() < 1e-6); // sqrt(0.01)
+        assert_eq!(g.alt, -3.0); // 3 m deep
+        assert!((g.ve - 1.0).abs() < 1e-6); // heading east at 1 m/s
+        let back = o.ned_from_e7(g.lat, g.lon, 0.0);
+        assert!((back.x - 10.0).abs() < 0.02 && (back.y + 5.0).abs() < 0.02);
+    }
+
+    #[test]
     fn statustext_is_cut_to_fifty_characters() {
         let MavMessage::STATUSTEXT(s) =
             statustext(MavSeverity::MAV_SEVERITY_WARNING, &"x".repeat(80))

@@ -34,13 +34,18 @@ fn structured_inputs_produce_measurements() {
     for seed in 0..200u32 {
         let mut data = vec![1u8];
         for k in 0..40u32 {
-            let x = seed.wrapping_mul(2_654_435_761).wrapping_add(k.wrapping_mul(40_503));
+            let x = seed
+                .wrapping_mul(2_654_435_761)
+                .wrapping_add(k.wrapping_mul(40_503));
             data.extend_from_slice(&[0x80 | (x as u8 & 0x7F), 40]);
             data.extend((0..40).map(|i| (x >> (i % 24)) as u8));
         }
         total += decode_bytes(&data);
     }
-    assert!(total > 100, "only {total} measurements from structured inputs");
+    assert!(
+        total > 100,
+        "only {total} measurements from structured inputs"
+    );
 }
 
 /// Runs for `AUVNAV_FUZZ_SECS` seconds (default 0: skipped) with a fixed seed.
