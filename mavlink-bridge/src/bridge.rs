@@ -287,6 +287,16 @@ impl<E: Estimator> Core<E> {
         arrival: Instant,
         out: &mut Vec<Out>,
     ) {
+        if self.cfg.mode == Mode::Standalone {
+            crate::gcs::answer(
+                msg,
+                self.cfg.identity.sysid,
+                self.cfg.our_compid(),
+                header.system_id as u8,
+                header.component_id,
+                out,
+            );
+        }
         let att = self.attitude_estimate();
         match self.decoder.decode(header, msg, &att) {
             Outcome::Ignored => {}

@@ -3,7 +3,7 @@
 //!
 //! One job per module: [`config`] (CLI link strings and the TOML file), [`framing`] (frames out
 //! of noisy bytes, drop counters, signing), [`decode`] (messages → measurements), [`clock`]
-//! (one monotonic time), [`geo`] (geodetic ↔ NED), [`encode`] (estimate → messages),
+//! (one monotonic time), [`geo`] (geodetic ↔ NED), [`gcs`] (answers a ground station waits for), [`encode`] (estimate → messages),
 //! [`link`] (UDP/TCP/serial/stdio threads), [`fuzzing`] (the fuzz entry point), [`bridge`] (the event loop), [`simulate`] (the
 //! paper mission as MAVLink).
 
@@ -18,6 +18,7 @@ pub mod decode;
 pub mod encode;
 pub mod framing;
 pub mod fuzzing;
+pub mod gcs;
 pub mod geo;
 pub mod link;
 pub mod simulate;

@@ -369,3 +369,21 @@ def test_serial_link_reads_frames_from_a_pseudo_terminal(tmp_path):
         gcs.close()
         os.close(master)
         os.close(slave)
+
+
+def test_ground_station_connection_sequence_is_answered(udp_bridge):
+    d = dialect()
+    s = udp_bridge()
+    gcs = s["gcs"]
+    gcs.mav.srcSystem, gcs.mav.srcComponent = 255, 190
+    gcs.mav.command_long_send(1, 1, d.MAV_CMD_REQUEST_MESSAGE, 0, 148, 0, 0, 0, 0, 0, 0)
+    assert recv(gcs, "AUTOPILOT_VERSION", 3.0) is not None
+    ack = recv(gcs, "COMMAND_ACK", 3.0)
+    assert ack.result == d.MAV_RESULT_ACCEPTED and ack.target_system == 255
+    gcs.mav.param_request_list_send(1, 1)
+    p = recv(gcs, "PARAM_VALUE", 3.0)
+    assert p.param_id == "AUVNAV_VERSION" and p.param_count == 1
+    gcs.mav.mission_request_list_send(1, 1, 0)
+    assert recv(gcs, "MISSION_COUNT", 3.0).count == 0
+    gcs.mav.command_long_send(1, 1, d.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0)
+    assert recv(gcs, "COMMAND_ACK", 3.0).result == d.MAV_RESULT_UNSUPPORTED
