@@ -73,7 +73,21 @@ enum Cmd {
         /// Also run the navigator in-process and write its estimates as CSV here (the reference).
         #[arg(long)]
         nav_csv: Option<std::path::PathBuf>,
+        /// Send nothing from START for LENGTH simulated seconds ("START,LENGTH"): a silent source.
+        #[arg(long, value_parser = parse_blackout)]
+        blackout: Option<(f64, f64)>,
     },
+}
+
+fn parse_blackout(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s.split_once(',').ok_or_else(|| format!("`{s}`: want START,LENGTH in seconds"))?;
+    let a: f64 = a.trim().parse().map_err(|_| format!("`{s}`: START is not a number"))?;
+    let b: f64 = b.trim().parse().map_err(|_| format!("`{s}`: LENGTH is not a number"))?;
+    if a.is_finite() && b.is_finite() && a >= 0.0 && b > 0.0 {
+        Ok((a, b))
+    } else {
+        Err(format!("`{s}`: want START >= 0 and LENGTH > 0"))
+    }
 }
 
 fn parse_links(v: &[String]) -> Result<Vec<LinkSpec>, String> {
@@ -121,6 +135,7 @@ fn run(cli: Cli) -> Result<(), String> {
             truth,
             bridge_config,
             nav_csv,
+            blackout,
         }) => {
             if !(speed.is_finite() && speed >= 0.0) {
                 return Err(format!("--speed {speed}: must be >= 0"));
@@ -148,6 +163,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 truth_csv: truth,
                 bridge_config,
                 nav_csv,
+                blackout,
             };
             let sent = simulate::run(&scenario, &opts, &cfg, &stop, &mut |b| {
                 for l in &links {

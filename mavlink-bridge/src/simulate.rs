@@ -242,6 +242,9 @@ pub struct SimOptions {
     /// Also run the navigator in-process on the same measurements and write its estimate
     /// (t, x … r) here every 0.1 s: the reference the bridge's accuracy is compared with.
     pub nav_csv: Option<std::path::PathBuf>,
+    /// Send nothing during [start, start + length) s of simulated time (a sensor source that
+    /// goes silent); the mission and the in-process reference go on.
+    pub blackout: Option<(f64, f64)>,
 }
 
 /// Runs the mission, handing every framed message to `send`. Stops early when `stop` is set.
@@ -311,6 +314,9 @@ pub fn run(
                     std::thread::sleep(due - now);
                 }
             }
+            if opts.blackout.is_some_and(|(a, l)| m.t >= a && m.t < a + l) {
+                continue;
+            }
             if let Some((mut h, msg)) = emu.message(m) {
                 let s = seqs.entry((h.system_id, h.component_id)).or_insert(0);
                 h.sequence = *s;
@@ -323,6 +329,10 @@ pub fn run(
         }
         if let Some((n, f)) = nav.as_mut() {
             for m in &ms_out {
+                // The reference sees what the bridge is sent: nothing in a blackout.
+                if opts.blackout.is_some_and(|(a, l)| m.t >= a && m.t < a + l) {
+                    continue;
+                }
                 // Rejections are the navigator's business; the reference just goes on.
                 let _ = n.push(m);
             }

@@ -387,3 +387,27 @@ def test_ground_station_connection_sequence_is_answered(udp_bridge):
     assert recv(gcs, "MISSION_COUNT", 3.0).count == 0
     gcs.mav.command_long_send(1, 1, d.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0)
     assert recv(gcs, "COMMAND_ACK", 3.0).result == d.MAV_RESULT_UNSUPPORTED
+
+
+def test_udp_output_to_an_absent_peer_loses_nothing_on_the_other_links(tmp_path):
+    p_in, p_dead, p_gcs = free_port(), free_port(), free_port()
+    gcs = connect(f"udpin:127.0.0.1:{p_gcs}")
+    cfg = write_config(tmp_path / "b.toml", FAST.format(timeout=30.0))
+    # The first output has nobody listening (ICMP port unreachable on every send).
+    b = Bridge(["--input", f"udpin:127.0.0.1:{p_in}", "--output", f"udpout:127.0.0.1:{p_dead}",
+                "--output", f"udpout:127.0.0.1:{p_gcs}", "--config", cfg], tmp_path)
+    try:
+        assert recv(gcs, "HEARTBEAT", 5.0) is not None, b.text()
+        got = [m for m in collect(gcs, 3.0) if m.get_srcSystem() == 1 and m.get_type() != "BAD_DATA"]
+        hbs = [m for m in got if m.get_type() == "HEARTBEAT"]
+        stats = [m for m in got if m.get_type() == "AUVNAV_BRIDGE_STATS"]
+        # 5 Hz for 3 s: every heartbeat arrives, and every frame: sequence numbers are contiguous.
+        assert len(hbs) >= 14, len(hbs)
+        seqs = [m.get_seq() for m in got]
+        gaps = [(b_ - a) % 256 for a, b_ in zip(seqs, seqs[1:])]
+        assert all(g == 1 for g in gaps), gaps
+        # Both outputs were sent every frame (UDP cannot know the peer is absent).
+        assert stats and stats[-1].tx_frames >= 2 * len(hbs)
+    finally:
+        b.stop()
+        gcs.close()

@@ -302,3 +302,61 @@ def test_real_time_on_the_wall_clock_matches_the_in_process_navigator(mission):
     print("wall-clock RMSE", got, "over", n, "samples, offset", best, "in-process", ref)
     for i, k in enumerate("xyz"):
         assert got[i] <= 1.5 * ref[k] + 0.02, (k, got, ref)
+
+
+def test_a_silent_sensor_source_degrades_health_and_the_estimate_recovers(mission):
+    """The whole sensor stream stops for 30 s of mission time (`simulate --blackout 40,30`; at
+    --speed 20 that is 1.5 s of wall time, against a 1 s sensor timeout)."""
+    d = dialect()
+    tmp = mission["tmp"]
+    text = pathlib.Path(mission["cfg"]).read_text().replace("sensor_timeout_s = 30.0", "sensor_timeout_s = 1.0")
+    assert "sensor_timeout_s = 1.0" in text
+    cfg = write_config(tmp / "silence.toml", text)
+    p_in, p_gcs = free_port(), free_port()
+    gcs = connect(f"udpin:127.0.0.1:{p_gcs}")
+    bridge = Bridge(["--config", cfg, "--input", f"udpin:127.0.0.1:{p_in}", "--output", f"udpout:127.0.0.1:{p_gcs}"],
+                    tmp)
+    sim = subprocess.Popen([BRIDGE, "simulate", "--config", mission["base"], "--speed", "20", "--seed", "13",
+                            "--duration", "120", "--blackout", "40,30", "--truth", str(tmp / "truth.csv"),
+                            "--nav-csv", str(tmp / "inproc.csv"), "--output", f"udpout:127.0.0.1:{p_in}",
+                            "--log-level", "warn"],
+                           cwd=tmp, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    local, texts, states = [], [], []
+    try:
+        t_end = time.monotonic() + 30.0
+        while time.monotonic() < t_end and sim.poll() is None:
+            m = gcs.recv_match(type=["LOCAL_POSITION_NED", "STATUSTEXT", "HEARTBEAT"], blocking=True, timeout=0.2)
+            if m is None:
+                continue
+            if m.get_type() == "STATUSTEXT":
+                texts.append(m.text)
+            elif m.get_type() == "HEARTBEAT":
+                states.append(m.system_status)
+            else:
+                local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+        for m in collect(gcs, 1.5, ["LOCAL_POSITION_NED", "HEARTBEAT"]):
+            if m.get_type() == "HEARTBEAT":
+                states.append(m.system_status)
+            else:
+                local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+        assert sim.wait(10) == 0
+    finally:
+        if sim.poll() is None:
+            sim.kill()
+        bridge.stop()
+        gcs.close()
+    joined = " | ".join(texts)
+    assert "timeout" in joined and "buoy 1 lost" in joined and "back" in joined, joined
+    # Health: CRITICAL while silent, ACTIVE again afterwards.
+    assert d.MAV_STATE_CRITICAL in states, states
+    crit = states.index(d.MAV_STATE_CRITICAL)
+    assert d.MAV_STATE_ACTIVE in states[crit:], states
+    truth = read_csv(tmp / "truth.csv")
+    inproc = read_csv(tmp / "inproc.csv")
+    after = [s for s in local if s[0] >= 90.0]
+    assert len(after) > 50, bridge.text()[-2000:]
+    got = rmse(after, truth, 90.0)
+    ref = rmse([(r["t"], r["x"], r["y"], r["z"]) for r in inproc], truth, 90.0)
+    print("after the silence: bridge RMSE", got, "in-process", ref)
+    for k in "xyz":
+        assert got[k] <= 1.2 * ref[k] + 0.01, (k, got, ref)
