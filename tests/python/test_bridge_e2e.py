@@ -68,7 +68,10 @@ def rmse(samples, truth, t_min):
 
 
 def mavproxy_cmd():
-    exe = shutil.which("mavproxy.py") or str(pathlib.Path(sys.executable).parent / "mavproxy.py")
+    """MAVProxy of the running Python's environment first (target/venv in `cargo xtask test`)."""
+    own = pathlib.Path(sys.executable).parent / "mavproxy.py"
+    exe = str(own) if own.exists() else shutil.which("mavproxy.py")
+    assert exe, "mavproxy.py not found (pip install --no-deps mavproxy==1.8.75)"
     return [sys.executable, exe]
 
 
