@@ -411,3 +411,23 @@ def test_udp_output_to_an_absent_peer_loses_nothing_on_the_other_links(tmp_path)
     finally:
         b.stop()
         gcs.close()
+
+
+def test_one_shared_link_carries_sensors_in_and_estimates_out(tmp_path):
+    p = free_port()
+    cfg = write_config(tmp_path / "b.toml", FAST.format(timeout=30.0))
+    b = Bridge(["--input", f"udpin:127.0.0.1:{p}", "--output", f"udpin:127.0.0.1:{p}", "--config", cfg], tmp_path)
+    try:
+        time.sleep(0.3)
+        assert "in out" in b.text(), b.text()  # opened once, both roles
+        gcs = connect(f"udpout:127.0.0.1:{p}", source_system=255, source_component=190)
+        gcs.mav.heartbeat_send(6, 8, 0, 0, 0)  # a ground station's HEARTBEAT makes it a peer
+        assert recv(gcs, "HEARTBEAT", 3.0, cond=lambda m: m.get_srcSystem() == 1) is not None
+        sens = Sensors(f"udpout:127.0.0.1:{p}")
+        for k in range(12):
+            sens.depth(1.0 + 0.1 * k, 2.0)
+        st = latest_stats(gcs, 3.0, cond=lambda m: m.frames_ok >= 13)
+        assert st is not None and st.frames_ok == 13, b.text()  # 12 sensor frames + the GCS heartbeat
+        gcs.close()
+    finally:
+        b.stop()
