@@ -3,42 +3,156 @@
 //!
 //! CONTRACT: [`Simulation`] (Clone + Serialize + Deserialize, so an FMU can snapshot it and
 //! restore it bit-identically, RNG included), [`Truth`], and the methods below.
+//!
+//! Timing. The truth lives on the grid t_n = n·h (h = `scenario.step`, n an integer — never
+//! a float sum). On arriving at t_n the controller, when one of its updates k/control_rate
+//! falls due, computes the codes applied from t_n on (held otherwise); then every sensor
+//! sample k with t_k = k/rate in [t_n, t_{n+1}) is taken from the state at t_n (a zero-order
+//! hold of the truth on its own grid); then RK4 steps.
+//! Because every decision depends only on n and k, splitting a run into different
+//! `advance` calls, or snapshotting and restoring in between, gives the same numbers.
+//! Times are compared with a 1 ns tolerance so an FMU's 0.009999999999999998 reaches 0.01.
 
-use nalgebra::Vector3;
+use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
+use crate::buoy::Buoy;
+use crate::controller::WaypointController;
 use crate::measurement::Measurement;
 use crate::scenario::Scenario;
+use crate::sensors::{self, SensorSuite, World};
 use crate::state::State12;
+use crate::vehicle::Vehicle;
+
+/// Tolerance on time comparisons, s.
+const TIME_TOL: f64 = 1e-9;
 
 /// The true state of the world at the simulation's current time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Truth {
-    /// Time, s.
+    /// Time of this state, s (on the internal grid n·step).
     pub t: f64,
     /// Vehicle state [η; ν].
     pub vehicle: State12,
-    /// Buoy positions, NED m.
+    /// True buoy positions, NED m.
     pub buoys: Vec<Vector3<f64>>,
-    /// Thruster codes applied.
+    /// Thruster codes applied from `t` to the next internal step.
     pub codes: [f64; 6],
+    /// Surface current driving the buoys now, NED m/s.
+    pub current: Vector3<f64>,
+    /// Current acting on the vehicle now, NED m/s.
+    pub current_at_vehicle: Vector3<f64>,
 }
 
 /// A running mission: truth, sensors, controller, RNG.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Simulation {
+    scenario: Scenario,
+    vehicle: Vehicle,
+    controller: WaypointController,
+    target: Vector3<f64>,
+    codes_override: Option<[f64; 6]>,
+    /// Index of the next controller update, at t = k/control_rate.
+    control_next: u64,
+    /// τ = T(codes) for `tau_codes`, recomputed only when the codes change.
+    tau: Vector6<f64>,
+    tau_codes: [f64; 6],
+    /// Internal steps per buoy random-walk increment (0.1 s).
+    walk_every: u64,
+    surface_current: Vector3<f64>,
+    vehicle_current: Vector3<f64>,
+    /// Index of the internal step the truth is at.
+    n: u64,
+    /// The latest `until` reached, s.
+    now: f64,
     truth: Truth,
+    buoys: Vec<Buoy>,
+    sensors: SensorSuite,
+    suppressed: u64,
+    diverged: bool,
+}
+
+/// Codes clamped to the eq. (9) range [-128, 128]; a non-finite code becomes 0 (thruster off).
+fn sanitize(codes: [f64; 6]) -> [f64; 6] {
+    codes.map(|c| {
+        if c.is_finite() {
+            c.clamp(-128.0, 128.0)
+        } else {
+            0.0
+        }
+    })
 }
 
 impl Simulation {
-    /// Starts the scenario at t = 0 with the given seed.
-    pub fn new(_scenario: &Scenario, _seed: u64) -> Self {
-        todo!("simulation owner")
+    /// Starts the scenario at t = 0 with the given seed. The scenario is assumed validated
+    /// (every constructor of [`Scenario`] validates).
+    ///
+    /// An unvalidated scenario cannot hang or poison the run: a step that is not in
+    /// (0, 1] s becomes 0.01 s, a control rate that is not positive or above 1/step becomes
+    /// 1/step, and a channel with a non-positive rate is silent.
+    pub fn new(scenario: &Scenario, seed: u64) -> Self {
+        let mut scenario = scenario.clone();
+        if !(scenario.step.is_finite() && scenario.step > 0.0 && scenario.step <= 1.0) {
+            scenario.step = 0.01;
+        }
+        let max_rate = 1.0 / scenario.step;
+        if !(scenario.control_rate.is_finite()
+            && scenario.control_rate > 0.0
+            && scenario.control_rate <= max_rate * (1.0 + 1e-9))
+        {
+            scenario.control_rate = max_rate;
+        }
+        let scenario = &scenario;
+        let vehicle = Vehicle::new(scenario.vehicle.clone());
+        let mut controller = WaypointController::new(scenario.controller.clone());
+        let target = scenario.target();
+        let x0 = scenario.initial_state();
+        let buoys: Vec<Buoy> = scenario
+            .buoys
+            .iter()
+            .enumerate()
+            .map(|(i, b)| Buoy::new(b, sensors::rng(seed, sensors::stream::BUOY_WALK + i as u64)))
+            .collect();
+        let positions: Vec<Vector3<f64>> = buoys.iter().map(|b| b.position).collect();
+        let sensors = SensorSuite::new(&scenario.sensors, &scenario.buoys, &positions, seed);
+        let codes = sanitize(controller.codes(&x0, &target, 1.0 / scenario.control_rate));
+        let tau = vehicle.thrust(&codes);
+        let surface_current = Vector3::from(scenario.current.surface);
+        let vehicle_current = scenario.current.at_vehicle();
+        let f = scenario.current.factor(0.0);
+        Self {
+            truth: Truth {
+                t: 0.0,
+                vehicle: x0,
+                buoys: positions,
+                codes,
+                current: surface_current * f,
+                current_at_vehicle: vehicle_current * f,
+            },
+            scenario: scenario.clone(),
+            vehicle,
+            controller,
+            target,
+            codes_override: None,
+            control_next: 1,
+            tau,
+            tau_codes: codes,
+            walk_every: ((0.1 / scenario.step).round() as u64).max(1),
+            surface_current,
+            vehicle_current,
+            n: 0,
+            now: 0.0,
+            buoys,
+            sensors,
+            suppressed: 0,
+            diverged: false,
+        }
     }
 
-    /// Current simulation time, s.
+    /// Current simulation time, s: the latest `until` passed to [`advance`](Self::advance).
+    /// The truth is at the internal grid point at or just before it ([`Truth::t`]).
     pub fn time(&self) -> f64 {
-        self.truth.t
+        self.now
     }
 
     /// The true state now.
@@ -46,29 +160,507 @@ impl Simulation {
         &self.truth
     }
 
+    /// The scenario's initial state x0 (what x̂0 of eq. 37 perturbs).
+    pub fn initial_state(&self) -> State12 {
+        self.scenario.initial_state()
+    }
+
+    /// The scenario being run.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The sensors (their biases, the buoys' broadcast positions).
+    pub fn sensors(&self) -> &SensorSuite {
+        &self.sensors
+    }
+
+    /// Samples dropped because they were not finite (a diverged vehicle, an absurd σ in an
+    /// unvalidated scenario); 0 in a healthy run.
+    pub fn suppressed(&self) -> u64 {
+        self.suppressed
+    }
+
+    /// True if the vehicle model ever produced a non-finite state (the truth was then held).
+    pub fn diverged(&self) -> bool {
+        self.diverged
+    }
+
     /// Integrates to time `until` (s), pushing onto `out`, in time order, every measurement
-    /// sampled in (now, until]. Never emits NaN.
-    pub fn advance(&mut self, _until: f64, _out: &mut Vec<Measurement>) {
-        todo!("simulation owner")
+    /// sampled in (now, until]. Never emits NaN. `until` ≤ now, NaN or infinite is a no-op.
+    pub fn advance(&mut self, until: f64, out: &mut Vec<Measurement>) {
+        if !until.is_finite() || until <= self.now {
+            return;
+        }
+        let h = self.scenario.step;
+        loop {
+            let t_next = (self.n + 1) as f64 * h;
+            loop {
+                let (c, t) = self.sensors.next();
+                if t >= t_next - TIME_TOL || t > until + TIME_TOL {
+                    break;
+                }
+                let world = World {
+                    x: &self.truth.vehicle,
+                    codes: &self.truth.codes,
+                    buoys: &self.scenario.buoys,
+                    buoy_positions: &self.truth.buoys,
+                };
+                self.suppressed += self.sensors.emit(c, &world, out);
+            }
+            if t_next > until + TIME_TOL {
+                break;
+            }
+            self.step();
+        }
+        self.now = until;
+    }
+
+    /// One RK4 step of the truth from t_n to t_{n+1}, buoys drifted, codes for the next
+    /// interval computed.
+    fn step(&mut self) {
+        let h = self.scenario.step;
+        let f = self.scenario.current.factor(self.n as f64 * h);
+        if self.tau_codes != self.truth.codes {
+            self.tau = self.vehicle.thrust(&self.truth.codes);
+            self.tau_codes = self.truth.codes;
+        }
+        let cv = self.vehicle_current * f;
+        let x1 = self
+            .vehicle
+            .rk4_step(&self.truth.vehicle, &self.tau, &cv, h);
+        if x1.iter().all(|v| v.is_finite()) {
+            self.truth.vehicle = x1;
+        } else {
+            self.diverged = true;
+        }
+        let cs = self.surface_current * f;
+        self.n += 1;
+        let walk = self.n % self.walk_every == 0;
+        let walk_dt = self.walk_every as f64 * h;
+        for (b, p) in self.buoys.iter_mut().zip(self.truth.buoys.iter_mut()) {
+            b.drift(&cs, h);
+            if walk {
+                b.walk(walk_dt);
+            }
+            *p = b.position;
+        }
+        let t = self.n as f64 * h;
+        self.truth.t = t;
+        let f1 = self.scenario.current.factor(t);
+        self.truth.current = self.surface_current * f1;
+        self.truth.current_at_vehicle = self.vehicle_current * f1;
+        // The controller runs at its own rate; its codes are held in between.
+        let rate = self.scenario.control_rate;
+        let mut due = false;
+        while self.control_next as f64 / rate <= t + TIME_TOL {
+            self.control_next += 1;
+            due = true;
+        }
+        if let Some(c) = self.codes_override {
+            self.truth.codes = c;
+        } else if due {
+            self.truth.codes = sanitize(self.controller.codes(
+                &self.truth.vehicle,
+                &self.target,
+                1.0 / rate,
+            ));
+        }
     }
 
     /// True once the scenario's duration has been simulated.
     pub fn finished(&self) -> bool {
-        todo!("simulation owner")
+        self.now >= self.scenario.duration - TIME_TOL
     }
 
-    /// Replaces the controller's thruster codes (None: the waypoint controller flies).
-    pub fn set_thruster_override(&mut self, _codes: Option<[f64; 6]>) {
-        todo!("simulation owner")
+    /// Replaces the controller's thruster codes (None: the waypoint controller flies again
+    /// from the next internal step). Takes effect at once; codes are clamped to [-128, 128].
+    pub fn set_thruster_override(&mut self, codes: Option<[f64; 6]>) {
+        self.codes_override = codes.map(sanitize);
+        if let Some(c) = self.codes_override {
+            self.truth.codes = c;
+        }
     }
 
-    /// Moves the mission's target point (NED, m).
-    pub fn set_target(&mut self, _target: Vector3<f64>) {
-        todo!("simulation owner")
+    /// Moves the mission's target point (NED, m); the controller steers to it from the next
+    /// internal step. Non-finite targets are ignored.
+    pub fn set_target(&mut self, target: Vector3<f64>) {
+        if target.iter().all(|v| v.is_finite()) {
+            self.target = target;
+        }
     }
 
-    /// Sets the surface current (NED, m/s) that drives the buoys.
-    pub fn set_surface_current(&mut self, _current: Vector3<f64>) {
-        todo!("simulation owner")
+    /// The target the controller steers to.
+    pub fn target(&self) -> Vector3<f64> {
+        self.target
+    }
+
+    /// Sets the surface current (NED, m/s) that drives the buoys (before the scenario's slow
+    /// variation factor). Non-finite values are ignored.
+    pub fn set_surface_current(&mut self, current: Vector3<f64>) {
+        if current.iter().all(|v| v.is_finite()) {
+            self.surface_current = current;
+            self.truth.current = current * self.scenario.current.factor(self.truth.t);
+        }
+    }
+
+    /// Sets the current acting on the vehicle (NED, m/s). Non-finite values are ignored.
+    pub fn set_vehicle_current(&mut self, current: Vector3<f64>) {
+        if current.iter().all(|v| v.is_finite()) {
+            self.vehicle_current = current;
+            self.truth.current_at_vehicle = current * self.scenario.current.factor(self.truth.t);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::measurement::MeasurementKind as K;
+    use proptest::prelude::*;
+
+    fn run(sim: &mut Simulation, until: f64) -> Vec<Measurement> {
+        let mut out = Vec::new();
+        sim.advance(until, &mut out);
+        out
+    }
+
+    #[test]
+    fn same_seed_same_numbers_and_seed_matters() {
+        let s = Scenario::field();
+        let (mut a, mut b, mut c) = (
+            Simulation::new(&s, 42),
+            Simulation::new(&s, 42),
+            Simulation::new(&s, 43),
+        );
+        let (ma, mb, mc) = (run(&mut a, 60.0), run(&mut b, 60.0), run(&mut c, 60.0));
+        assert!(!ma.is_empty());
+        assert_eq!(ma, mb);
+        assert_eq!(a.truth(), b.truth());
+        assert_ne!(ma, mc);
+    }
+
+    /// Splitting a run into arbitrary advance calls (including an FMU's jittery 0.01 steps
+    /// and steps off the internal grid) gives exactly the uninterrupted run.
+    #[test]
+    fn chunking_does_not_change_the_run() {
+        let s = Scenario::field();
+        let mut one = Simulation::new(&s, 7);
+        let whole = run(&mut one, 30.0);
+        let mut split = Simulation::new(&s, 7);
+        let mut parts = Vec::new();
+        let mut t = 0.0;
+        let mut n = 0u64;
+        while t < 10.0 {
+            n += 1;
+            t = n as f64 * 0.01 - 1e-15 * (n % 3) as f64; // 0.009999999999999998 style
+            split.advance(t, &mut parts);
+        }
+        let mut k = 0;
+        while t < 30.0 {
+            k += 1;
+            t = (10.0 + k as f64 * 0.0137).min(30.0);
+            split.advance(t, &mut parts);
+        }
+        assert_eq!(parts.len(), whole.len());
+        assert_eq!(parts, whole);
+        assert_eq!(split.truth(), one.truth());
+    }
+
+    /// A postcard snapshot at t = 100 s restored into a fresh value continues bit-identically.
+    #[test]
+    fn serde_round_trip_continues_exactly() {
+        let s = Scenario::field();
+        let mut a = Simulation::new(&s, 99);
+        let mut ma = run(&mut a, 100.0);
+        let bytes = postcard::to_allocvec(&a).unwrap();
+        let mut b: Simulation = postcard::from_bytes(&bytes).unwrap();
+        assert_eq!(b.truth(), a.truth());
+        ma.extend(run(&mut a, 200.0));
+        let mb = run(&mut b, 200.0);
+        let mut uninterrupted = Simulation::new(&s, 99);
+        let mu = run(&mut uninterrupted, 200.0);
+        assert_eq!(&ma[ma.len() - mb.len()..], &mb[..]);
+        assert_eq!(ma, mu);
+        assert_eq!(b.truth(), uninterrupted.truth());
+    }
+
+    #[test]
+    fn advance_emits_in_order_within_the_interval() {
+        let s = Scenario::paper();
+        let mut sim = Simulation::new(&s, 1);
+        let first = run(&mut sim, 5.0);
+        assert!(first.windows(2).all(|w| w[0].t <= w[1].t));
+        assert!(first.iter().all(|m| m.t > 0.0 && m.t <= 5.0 + 1e-9));
+        assert!(run(&mut sim, 4.0).is_empty(), "until < now is a no-op");
+        assert!(run(&mut sim, 5.0).is_empty(), "until == now is a no-op");
+        assert!(run(&mut sim, f64::NAN).is_empty());
+        assert!(run(&mut sim, f64::INFINITY).is_empty());
+        assert_eq!(sim.time(), 5.0);
+        let next = run(&mut sim, 6.0);
+        assert!(next.iter().all(|m| m.t > 5.0 && m.t <= 6.0 + 1e-9));
+        // one second at Table 6 rates: 50 + 50 + 50 + 25 + 50 + 50 codes + 2 fixes + 2 ranges
+        assert_eq!(next.len(), 50 + 50 + 50 + 25 + 50 + 50 + 2 + 2);
+        assert!(!sim.finished());
+        run(&mut sim, s.duration);
+        assert!(sim.finished());
+    }
+
+    /// The buoys drift at the surface current (4σ of the random walk's displacement).
+    #[test]
+    fn buoys_drift_with_the_current() {
+        let s = Scenario::paper();
+        let mut sim = Simulation::new(&s, 3);
+        let p0 = sim.truth().buoys.clone();
+        run(&mut sim, s.duration);
+        let c = Vector3::from(s.current.surface);
+        for (i, (a, b)) in p0.iter().zip(&sim.truth().buoys).enumerate() {
+            let v = (b - a) / s.duration;
+            let tol = 4.0 * s.buoys[i].walk_sigma / s.duration.sqrt();
+            assert!(
+                (v.x - c.x).abs() < tol && (v.y - c.y).abs() < tol,
+                "buoy {i}: {v}"
+            );
+            assert_eq!(b.z, a.z);
+        }
+        assert_eq!(sim.truth().current, c);
+    }
+
+    /// Section 4 geometry: the vehicle's track never crosses the (drifting) buoy baseline and
+    /// the two-range HDOP ≈ √(sec²ε₁ + sec²ε₂)/|sin α| (FIELD-NOTES) stays small along it.
+    #[test]
+    fn paper_track_keeps_good_geometry() {
+        let s = Scenario::paper();
+        let mut sim = Simulation::new(&s, 5);
+        let mut side = None;
+        let mut worst: f64 = 0.0;
+        let mut buf = Vec::new();
+        for k in 1..=(s.duration as usize) {
+            buf.clear();
+            sim.advance(k as f64, &mut buf);
+            let tr = sim.truth();
+            let p = Vector3::new(tr.vehicle[0], tr.vehicle[1], tr.vehicle[2]);
+            let (b1, b2) = (tr.buoys[0], tr.buoys[1]);
+            let base = b2 - b1;
+            let cross = base.x * (p.y - b1.y) - base.y * (p.x - b1.x);
+            let sgn = cross.signum();
+            assert_eq!(
+                *side.get_or_insert(sgn),
+                sgn,
+                "crossed the baseline at t = {k}"
+            );
+            let (d1, d2) = ((b1 - p).xy(), (b2 - p).xy());
+            let sin_a = (d1.x * d2.y - d1.y * d2.x).abs() / (d1.norm() * d2.norm());
+            let sec2 = |d: nalgebra::Vector2<f64>| 1.0 + (p.z / d.norm()).powi(2);
+            let hdop = (sec2(d1) + sec2(d2)).sqrt() / sin_a;
+            worst = worst.max(hdop);
+        }
+        eprintln!("paper: worst HDOP {worst:.3}");
+        assert!(worst < 2.5, "worst HDOP {worst}");
+        let end = sim.truth().vehicle;
+        let miss = (Vector3::new(end[0], end[1], end[2]) - s.target()).norm();
+        eprintln!("paper: final miss {miss:.3} m");
+        assert!(
+            miss < 5.0,
+            "the mission reaches its target point: miss {miss} m"
+        );
+    }
+
+    #[test]
+    fn overrides_and_setters_take_effect() {
+        let s = Scenario::paper();
+        let mut sim = Simulation::new(&s, 2);
+        let codes = [50.0, 50.0, 0.0, 0.0, 0.0, 500.0];
+        sim.set_thruster_override(Some(codes));
+        let out = run(&mut sim, 1.0);
+        let expect = [50.0, 50.0, 0.0, 0.0, 0.0, 128.0];
+        assert_eq!(sim.truth().codes, expect);
+        assert!(out
+            .iter()
+            .filter_map(|m| match m.kind {
+                K::ThrusterCodes(c) => Some(c),
+                _ => None,
+            })
+            .all(|c| c == expect));
+        sim.set_surface_current(Vector3::new(0.0, -0.3, 0.0));
+        assert_eq!(sim.truth().current, Vector3::new(0.0, -0.3, 0.0));
+        sim.set_surface_current(Vector3::new(f64::NAN, 0.0, 0.0));
+        assert_eq!(sim.truth().current, Vector3::new(0.0, -0.3, 0.0));
+        sim.set_target(Vector3::new(-50.0, 0.0, 10.0));
+        assert_eq!(sim.target(), Vector3::new(-50.0, 0.0, 10.0));
+        sim.set_thruster_override(None);
+        run(&mut sim, 2.0);
+        assert_ne!(sim.truth().codes, expect, "the controller flies again");
+        assert_eq!(sim.initial_state(), State12::zeros());
+    }
+
+    /// End to end on the moving vehicle: each sample is the truth at its own instant plus the
+    /// configured noise (mean and σ within 4 standard errors), and field.toml's outage silences
+    /// buoy 1 for its 60 s.
+    #[test]
+    fn samples_track_the_moving_truth() {
+        let s = Scenario::field();
+        let mut sim = Simulation::new(&s, 17);
+        let mut out = Vec::new();
+        let (mut dz, mut du, mut dpsi, mut dfix) = (vec![], vec![], vec![], vec![]);
+        let mut silent = 0;
+        let steps = (s.duration / s.step).round() as u64;
+        for n in 1..=steps {
+            out.clear();
+            sim.advance(n as f64 * s.step, &mut out);
+            let tr = sim.truth();
+            for m in &out {
+                // k/rate and n·step agree to rounding
+                assert!(
+                    (m.t - tr.t).abs() < 1e-9,
+                    "a sample is taken at its own grid instant"
+                );
+                match m.kind {
+                    K::Depth(z) => dz.push(z - tr.vehicle[2]),
+                    K::Dvl { u, .. } => du.push(u - tr.vehicle[6]),
+                    K::Attitude(a) => {
+                        dpsi.push(crate::sensors::inertial::wrap_pi(a[2] - tr.vehicle[5]))
+                    }
+                    K::BuoyFix { buoy, position } => dfix.push(position.x - tr.buoys[buoy].x),
+                    K::SlantRange { buoy: 1, .. } if (120.0..=180.0).contains(&m.t) => silent += 1,
+                    _ => {}
+                }
+            }
+        }
+        assert_eq!(silent, 0, "buoy 1 is silent during its outage");
+        let stats = |xs: &[f64]| {
+            let n = xs.len() as f64;
+            let m = xs.iter().sum::<f64>() / n;
+            let sd = (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+            (n, m, sd)
+        };
+        for (name, xs, sigma) in [
+            ("depth", &dz, s.sensors.depth.sigma),
+            ("dvl u", &du, s.sensors.dvl.sigma),
+            ("gps x", &dfix, s.buoys[0].fix_sigma),
+        ] {
+            let (n, m, sd) = stats(xs);
+            assert!(m.abs() < 4.0 * sigma / n.sqrt(), "{name}: mean {m}");
+            assert!(
+                (sd - sigma).abs() < 4.0 * sigma / (2.0 * n).sqrt(),
+                "{name}: σ {sd}"
+            );
+        }
+        // attitude: white σ plus a slowly varying bias; the total spread is bounded by both
+        let (_, _, sd) = stats(&dpsi);
+        let a = &s.sensors.attitude;
+        assert!(
+            sd >= a.sigma * 0.95 && sd < (a.sigma.powi(2) + 16.0 * a.bias_sigma.powi(2)).sqrt()
+        );
+        // fixes of buoy 1 are missing for the 60 s outage (61 epochs of 1 Hz)
+        assert_eq!(dfix.len(), 2 * 300 - 61);
+    }
+
+    /// An unvalidated scenario (built in code) with a zero step, a negative rate and a NaN
+    /// control rate neither hangs nor emits from the broken channel.
+    #[test]
+    fn unvalidated_scenarios_cannot_hang() {
+        let mut s = Scenario::paper();
+        s.step = 0.0;
+        s.control_rate = f64::NAN;
+        s.sensors.dvl.rate = -25.0;
+        s.sensors.depth.rate = 0.0;
+        let mut sim = Simulation::new(&s, 1);
+        let out = run(&mut sim, 2.0);
+        assert!(!out.is_empty());
+        assert!(out
+            .iter()
+            .all(|m| !matches!(m.kind, K::Dvl { .. } | K::Depth(_))));
+        assert!((sim.truth().t - 2.0).abs() < 1e-9);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+        /// Any number of paper.toml replaced by anything TOML can hold (NaN, ±inf, 0,
+        /// negatives, huge, tiny): parsing never panics, and whatever validates simulates
+        /// for 5 s without emitting a non-finite number.
+        #[test]
+        fn any_number_in_the_file_is_safe(
+            which in 0usize..200,
+            v in prop_oneof![
+                Just(f64::NAN), Just(f64::INFINITY), Just(f64::NEG_INFINITY), Just(0.0),
+                Just(-1.0), Just(1e308), Just(1e-300), -1e6f64..1e6,
+            ],
+        ) {
+            let text = crate::scenario::PAPER_TOML;
+            let numeric: Vec<usize> = text
+                .lines()
+                .enumerate()
+                .filter(|(_, l)| {
+                    let l = l.trim_start();
+                    !l.starts_with('#') && l.split_once('=').is_some_and(|(_, r)| {
+                        r.trim_start().starts_with(|c: char| c.is_ascii_digit() || c == '-')
+                    })
+                })
+                .map(|(i, _)| i)
+                .collect();
+            let target = numeric[which % numeric.len()];
+            let lit = if v.is_nan() { "nan".to_string() } else if v.is_infinite() {
+                if v > 0.0 { "inf".into() } else { "-inf".into() }
+            } else { format!("{v:?}") };
+            let edited: String = text
+                .lines()
+                .enumerate()
+                .map(|(i, l)| {
+                    if i == target {
+                        let (k, r) = l.split_once('=').unwrap();
+                        // keep arrays arrays: replace their first element
+                        let r = r.trim_start();
+                        if let Some(rest) = r.strip_prefix('[') {
+                            let tail = rest.split_once(',').map_or("]", |(_, t)| t);
+                            let sep = if tail == "]" { "" } else { "," };
+                            format!("{k}= [{lit}{sep}{tail}")
+                        } else {
+                            format!("{k}= {lit}")
+                        }
+                    } else {
+                        l.to_string()
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join("\n");
+            if let Ok(mut s) = Scenario::from_toml_str(&edited) {
+                s.duration = s.duration.min(5.0);
+                let mut sim = Simulation::new(&s, 1);
+                let mut out = Vec::new();
+                sim.advance(5.0, &mut out);
+                prop_assert!(out.iter().all(|m| m.t.is_finite() && m.kind.is_finite()));
+            }
+        }
+
+        /// No NaN, whatever the seed and within-range perturbations of the scenario.
+        #[test]
+        fn never_emits_nan(
+            seed in any::<u64>(),
+            cur in prop::array::uniform3(-0.5f64..0.5),
+            scale in 0.0f64..20.0,
+            target in prop::array::uniform2(-150.0f64..150.0),
+            depth in 0.0f64..30.0,
+            p_out in 0.0f64..1.0,
+        ) {
+            let mut s = Scenario::field();
+            s.duration = 20.0;
+            s.current.surface = cur;
+            s.current.at_vehicle = Some([cur[1], cur[0], 0.0]);
+            s.current.variation_amplitude = 0.5;
+            s.mission.target = target;
+            s.mission.depth = depth;
+            s.sensors.range.outlier_probability = p_out;
+            s.sensors.range.sigma *= scale;
+            s.sensors.imu_velocity.sigma *= scale;
+            s.sensors.attitude.bias_sigma *= scale;
+            s.buoys[0].position = [target[0], target[1], 0.0]; // a buoy right above the goal
+            s.validate().unwrap();
+            let mut sim = Simulation::new(&s, seed);
+            let out = run(&mut sim, s.duration);
+            prop_assert!(!out.is_empty());
+            prop_assert!(out.iter().all(|m| m.t.is_finite() && m.kind.is_finite()));
+            prop_assert!(sim.truth().vehicle.iter().all(|v| v.is_finite()));
+        }
     }
 }
