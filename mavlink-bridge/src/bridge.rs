@@ -237,6 +237,11 @@ impl<E: Estimator> Core<E> {
         self.est.as_ref().map(|e| e.estimate())
     }
 
+    /// Takes the estimator out (tests and tools that inspect it after a run).
+    pub fn take_estimator(&mut self) -> Option<E> {
+        self.est.take()
+    }
+
     /// The local origin in use.
     pub fn origin(&self) -> &Origin {
         &self.decoder.origin

@@ -37,8 +37,10 @@ pub enum ClockError {
     NonFinite,
 }
 
-/// Identifies one stream of timestamps.
-pub type StreamKey = (u8, u8, u32);
+/// Identifies one stream of timestamps: sender system, component, message id and instance
+/// (the beacon id of RANGING_BEACON, the IMU id of HIGHRES_IMU: one modem reports several
+/// beacons with the same stamp, and those are not duplicates).
+pub type StreamKey = (u8, u8, u32, u16);
 
 #[derive(Debug, Clone, Copy)]
 struct Stream {
@@ -153,7 +155,7 @@ mod tests {
         for k in 0..100 {
             let t = k as f64 * 0.1;
             let delay = 0.002 + 0.001 * ((k * 7 % 5) as f64 - 2.0) / 2.0;
-            out.push(c.map((1, 1, 30), 1000.0 + t, t + delay).unwrap());
+            out.push(c.map((1, 1, 30, 0), 1000.0 + t, t + delay).unwrap());
         }
         // After the first few, mapped times are the send times + the minimum delay (1 ms).
         for (k, m) in out.iter().enumerate().skip(5) {
@@ -165,22 +167,22 @@ mod tests {
     #[test]
     fn duplicates_and_past_stamps_are_refused_reboot_resyncs() {
         let mut c = ClockMap::new(ClockMode::Wall, 60.0);
-        c.map((1, 1, 30), 100.0, 5.0).unwrap();
+        c.map((1, 1, 30, 0), 100.0, 5.0).unwrap();
         assert_eq!(
-            c.map((1, 1, 30), 100.0, 5.1),
+            c.map((1, 1, 30, 0), 100.0, 5.1),
             Err(ClockError::Duplicate { stamp: 100.0 })
         );
         assert!(matches!(
-            c.map((1, 1, 30), 90.0, 5.2),
+            c.map((1, 1, 30, 0), 90.0, 5.2),
             Err(ClockError::Past { .. })
         ));
         // Another stream of the same sender is independent.
-        assert!(c.map((1, 1, 31), 90.0, 5.2).is_ok());
+        assert!(c.map((1, 1, 31, 0), 90.0, 5.2).is_ok());
         // A reboot: stamp restarts near zero.
-        let t = c.map((1, 1, 30), 0.5, 10.0).unwrap();
+        let t = c.map((1, 1, 30, 0), 0.5, 10.0).unwrap();
         assert!((t - 10.0).abs() < 1e-9);
         assert_eq!(
-            c.map((1, 1, 30), f64::NAN, 10.0),
+            c.map((1, 1, 30, 0), f64::NAN, 10.0),
             Err(ClockError::NonFinite)
         );
     }
@@ -188,7 +190,7 @@ mod tests {
     #[test]
     fn source_mode_uses_the_stamps() {
         let mut c = ClockMap::new(ClockMode::Source, 60.0);
-        assert_eq!(c.map((1, 1, 30), 12.0, 999.0).unwrap(), 12.0);
-        assert_eq!(c.map((2, 1, 30), 12.5, 0.0).unwrap(), 12.5);
+        assert_eq!(c.map((1, 1, 30, 0), 12.0, 999.0).unwrap(), 12.0);
+        assert_eq!(c.map((2, 1, 30, 0), 12.5, 0.0).unwrap(), 12.5);
     }
 }

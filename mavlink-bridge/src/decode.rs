@@ -262,7 +262,7 @@ impl Decoder {
         let comp = h.component_id;
         let s = &self.sources;
         let one = |id: u32, stamp: f64, k: MeasurementKind| Decoded {
-            key: (sys, comp, id),
+            key: (sys, comp, id, 0),
             stamp,
             kinds: [Some(k), None],
         };
@@ -271,7 +271,7 @@ impl Decoder {
                 finite("ATTITUDE", "angles", &[a.roll, a.pitch, a.yaw])?;
                 let r = rates("ATTITUDE", [a.rollspeed, a.pitchspeed, a.yawspeed])?;
                 Decoded {
-                    key: (sys, comp, 30),
+                    key: (sys, comp, 30, 0),
                     stamp: ms(a.time_boot_ms),
                     kinds: [
                         Some(MeasurementKind::Attitude(v3(a.roll, a.pitch, a.yaw))),
@@ -292,7 +292,7 @@ impl Decoder {
                     [a.rollspeed, a.pitchspeed, a.yawspeed],
                 )?;
                 Decoded {
-                    key: (sys, comp, 31),
+                    key: (sys, comp, 31, 0),
                     stamp: ms(a.time_boot_ms),
                     kinds: [
                         Some(MeasurementKind::Attitude(euler_from_quaternion(q))),
@@ -308,11 +308,13 @@ impl Decoder {
                     return Ok(None);
                 }
                 finite("HIGHRES_IMU", "gyro", &[m.xgyro, m.ygyro, m.zgyro])?;
-                one(
+                let mut d = one(
                     105,
                     usec(m.time_usec),
                     MeasurementKind::AngularRate(v3(m.xgyro, m.ygyro, m.zgyro)),
-                )
+                );
+                d.key.3 = m.id as u16;
+                d
             }
             MavMessage::SCALED_IMU(m) if s.imu.matches(sys, comp) => one(
                 26,
@@ -417,7 +419,7 @@ impl Decoder {
                     finite("RANGING_BEACON", "alt", &[alt as f32])?;
                     self.origin.ned_from_e7(r.lat, r.lon, alt)
                 };
-                one(
+                let mut d = one(
                     513,
                     usec(r.time_usec),
                     MeasurementKind::SlantRange {
@@ -425,7 +427,9 @@ impl Decoder {
                         range: r.range as f64 * 1e-3,
                         buoy_position: pos,
                     },
-                )
+                );
+                d.key.3 = r.beacon_id;
+                d
             }
             MavMessage::GPS_RAW_INT(g) => {
                 let Some(buoy) = self.buoy_of_sysid(sys, comp) else {

@@ -80,9 +80,17 @@ enum Cmd {
 }
 
 fn parse_blackout(s: &str) -> Result<(f64, f64), String> {
-    let (a, b) = s.split_once(',').ok_or_else(|| format!("`{s}`: want START,LENGTH in seconds"))?;
-    let a: f64 = a.trim().parse().map_err(|_| format!("`{s}`: START is not a number"))?;
-    let b: f64 = b.trim().parse().map_err(|_| format!("`{s}`: LENGTH is not a number"))?;
+    let (a, b) = s
+        .split_once(',')
+        .ok_or_else(|| format!("`{s}`: want START,LENGTH in seconds"))?;
+    let a: f64 = a
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}`: START is not a number"))?;
+    let b: f64 = b
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}`: LENGTH is not a number"))?;
     if a.is_finite() && b.is_finite() && a >= 0.0 && b > 0.0 {
         Ok((a, b))
     } else {

@@ -255,6 +255,11 @@ pub fn run(
     stop: &std::sync::atomic::AtomicBool,
     send: &mut dyn FnMut(&[u8]),
 ) -> Result<u64, String> {
+    // The scenario's geodetic origin is the one the messages are encoded about.
+    let mut cfg = cfg.clone();
+    cfg.origin.lat_deg = scenario.origin.lat_deg;
+    cfg.origin.lon_deg = scenario.origin.lon_deg;
+    let cfg = &cfg;
     let mut sim = Simulation::new(scenario, opts.seed);
     if let Some(p) = &opts.bridge_config {
         let bc = bridge_config(cfg, scenario, &sim);
@@ -510,6 +515,116 @@ mod tests {
                 }
                 other => panic!("{other:?}"),
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod mission_tests {
+    use super::*;
+    use crate::bridge::{Core, Estimator, LogLevel};
+    use crate::framing::{encode_v2, FrameParser, MAX_FRAME};
+    use auvnav_model::nav::Estimate;
+
+    struct Recorder {
+        got: Vec<Measurement>,
+        est: Estimate,
+    }
+
+    impl Estimator for Recorder {
+        fn push(&mut self, m: &Measurement) -> Result<(), String> {
+            self.est.t = m.t;
+            self.got.push(*m);
+            Ok(())
+        }
+        fn estimate(&self) -> &Estimate {
+            &self.est
+        }
+    }
+
+    /// 60 s of the paper mission through emulation, framing, parsing, decoding, the source
+    /// clock and the core: the navigator receives every simulated measurement, in order, with
+    /// its time and value up to MAVLink's quantisation.
+    #[test]
+    fn the_paper_mission_reaches_the_navigator_intact() {
+        let scenario = Scenario::paper();
+        let mut sim = Simulation::new(&scenario, 42);
+        let cfg = bridge_config(&Config::default(), &scenario, &sim);
+        let mut emu = Emulator::new(cfg.clone());
+        let start = std::time::Instant::now();
+        let mut core = Core::new(
+            cfg,
+            Box::new(|t0| Recorder {
+                got: Vec::new(),
+                est: Estimate {
+                    t: t0,
+                    state: auvnav_model::State12::zeros(),
+                    covariance: auvnav_model::Cov12::identity(),
+                    health: Default::default(),
+                },
+            }),
+            start,
+            LogLevel::Error,
+            None,
+        );
+        let mut sent = Vec::new();
+        let mut frame = [0u8; MAX_FRAME];
+        let mut parser = FrameParser::new();
+        let mut out = Vec::new();
+        let mut k = 0;
+        while k < 600 {
+            k += 1;
+            let mut ms = Vec::new();
+            sim.advance(k as f64 * 0.1, &mut ms);
+            for m in ms {
+                if let Some((h, msg)) = emu.message(&m) {
+                    sent.push(m);
+                    let n = encode_v2(h, &msg, None, &mut frame);
+                    parser.push(&frame[..n], None, &mut |f| {
+                        core.on_frame(true, &f.header, &f.msg, start, &mut out)
+                    });
+                }
+            }
+        }
+        assert!(sent.len() > 10_000, "{}", sent.len());
+        assert_eq!(core.counters.rejected_decode + core.counters.duplicates, 0);
+        assert_eq!(core.counters.fused as usize, sent.len());
+        let rec = core.take_estimator().expect("navigator started");
+        assert_eq!(rec.got.len(), sent.len());
+        for (a, b) in rec.got.iter().zip(&sent) {
+            assert_eq!(a.kind.channel(), b.kind.channel());
+            assert!((a.t - b.t).abs() <= 5e-4, "{} vs {}", a.t, b.t);
+            let tol = match b.kind {
+                MeasurementKind::SlantRange { .. } | MeasurementKind::BuoyFix { .. } => 0.02,
+                MeasurementKind::Depth(_) => 2e-3,
+                _ => 1e-4,
+            };
+            let (va, vb) = (values(&a.kind), values(&b.kind));
+            for (x, y) in va.iter().zip(&vb) {
+                assert!(
+                    (x - y).abs() <= tol * (1.0 + y.abs()),
+                    "{b:?} came out as {a:?}"
+                );
+            }
+        }
+    }
+
+    fn values(k: &MeasurementKind) -> Vec<f64> {
+        match *k {
+            MeasurementKind::ImuVelocity(v)
+            | MeasurementKind::Attitude(v)
+            | MeasurementKind::AngularRate(v) => v.iter().copied().collect(),
+            MeasurementKind::Dvl { u, v, w } => vec![u, v, w.unwrap_or(0.0)],
+            MeasurementKind::Depth(z) => vec![z],
+            MeasurementKind::SlantRange {
+                range,
+                buoy_position,
+                ..
+            } => {
+                vec![range, buoy_position.x, buoy_position.y, buoy_position.z]
+            }
+            MeasurementKind::BuoyFix { position, .. } => position.iter().copied().collect(),
+            MeasurementKind::ThrusterCodes(c) => c.to_vec(),
         }
     }
 }
