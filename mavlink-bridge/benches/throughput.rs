@@ -145,6 +145,7 @@ fn bench(c: &mut Criterion) {
                         state: State12::zeros(),
                         covariance: auvnav_model::Cov12::identity(),
                         health: Default::default(),
+                        biases: Default::default(),
                     })
                 }),
                 Instant::now(),
@@ -157,7 +158,7 @@ fn bench(c: &mut Criterion) {
     // The navigator lands separately; skip (with a note) while it cannot be built.
     let cfg = config();
     let x0 = auvnav_bridge::bridge::initial_state(&cfg);
-    let nav_cfg = cfg.filter.clone();
+    let nav_cfg = cfg.nav_config();
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
     let probe = std::panic::catch_unwind(|| Navigator::new(&nav_cfg, &x0, 0.0));

@@ -39,7 +39,7 @@ impl Estimator for Navigator {
     fn push(&mut self, m: &Measurement) -> Result<(), String> {
         // A bug in the filter must not take the bridge down: report it as a rejection.
         match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Navigator::push(self, m))) {
-            Ok(r) => r.map_err(|e| e.to_string()),
+            Ok(r) => r.map(|_| ()).map_err(|e| e.to_string()),
             Err(_) => Err("navigator panicked (see log)".into()),
         }
     }
@@ -482,8 +482,10 @@ impl<E: Estimator> Core<E> {
         }
     }
 
+    /// No sensor timed out, and the navigator does not call itself degraded (a known buoy
+    /// unheard too long, a run of rejected ranges).
     fn healthy(&self) -> bool {
-        !self.sensors.values().any(|s| s.timed_out)
+        !self.sensors.values().any(|s| s.timed_out) && self.estimate().is_none_or(|e| e.health.ok)
     }
 
     fn sensor_health(&self) -> SensorHealth {
@@ -530,6 +532,8 @@ impl<E: Estimator> Core<E> {
             out.push(encode::heartbeat(companion, &ctx));
         }
         let est = self.est.as_ref().map(|e| e.estimate());
+        // ODOMETRY.reset_counter follows the navigator's controlled re-initialisations.
+        self.reset_counter = est.map_or(0, |e| e.health.reinitialisations as u8);
         if self.pos.due(now) {
             if let Some(e) = est {
                 if companion {
@@ -765,7 +769,11 @@ mod tests {
                     t: t0,
                     state: State12::zeros(),
                     covariance: Cov12::identity(),
-                    health: Health::default(),
+                    health: Health {
+                        ok: true,
+                        ..Health::default()
+                    },
+                    biases: Default::default(),
                 },
             }),
             start,

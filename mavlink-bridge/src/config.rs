@@ -579,7 +579,29 @@ impl Config {
         for l in self.inputs.iter().chain(&self.outputs) {
             l.parse::<LinkSpec>()?;
         }
+        if self.buoys.is_empty() || self.buoys.len() > auvnav_model::nav::MAX_BUOYS {
+            return Err(ConfigError::Invalid {
+                key: "buoys".into(),
+                value: self.buoys.len().to_string(),
+                why: format!("want 1..={} [[buoys]]", auvnav_model::nav::MAX_BUOYS),
+            });
+        }
+        let mut f = self.filter.clone();
+        f.buoys = self.buoys.len();
+        f.validate().map_err(|(key, why)| ConfigError::Invalid {
+            key: format!("filter.{key}"),
+            value: String::new(),
+            why,
+        })?;
         Ok(())
+    }
+
+    /// The navigator's configuration: `[filter]` with the buoy count of `[[buoys]]` (the
+    /// bridge's buoy list is the one authority on how many there are).
+    pub fn nav_config(&self) -> NavConfig {
+        let mut f = self.filter.clone();
+        f.buoys = self.buoys.len().clamp(1, auvnav_model::nav::MAX_BUOYS);
+        f
     }
 
     /// Our component id for the mode.

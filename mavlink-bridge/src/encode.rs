@@ -379,6 +379,7 @@ mod tests {
             state: s,
             covariance: p,
             health: Health::default(),
+            biases: Default::default(),
         }
     }
 

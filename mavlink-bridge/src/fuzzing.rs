@@ -150,6 +150,7 @@ pub fn decode_bytes(data: &[u8]) -> u64 {
                     state: State12::zeros(),
                     covariance: auvnav_model::Cov12::identity(),
                     health: Default::default(),
+                    biases: Default::default(),
                 },
                 last_t: f64::NEG_INFINITY,
                 tolerance: tol,

@@ -225,7 +225,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     names.join(", ")
                 );
             }
-            let nav_cfg = cfg.filter.clone();
+            let nav_cfg = cfg.nav_config();
             let x0 = bridge::initial_state(&cfg);
             let core = Core::new(
                 cfg,

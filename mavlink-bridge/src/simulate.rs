@@ -213,7 +213,8 @@ impl Emulator {
 pub fn bridge_config(base: &Config, scenario: &Scenario, sim: &Simulation) -> Config {
     let mut c = base.clone();
     c.timing.clock = ClockMode::Source;
-    c.filter = scenario.filter.clone();
+    // The filter tuned from the scenario's sensor models, as the demo and the Monte Carlo tests run it.
+    c.filter = auvnav_model::nav::NavConfig::tuned_for(scenario);
     c.initial_state = Some(sim.truth().vehicle.iter().copied().collect());
     let n = sim.truth().buoys.len();
     c.buoys = (0..n)
@@ -283,10 +284,8 @@ pub fn run(
             );
             writeln!(f, "t,x,y,z,phi,theta,psi,u,v,w,p,q,r").map_err(|e| e.to_string())?;
             let x0 = sim.truth().vehicle;
-            Some((
-                auvnav_model::nav::Navigator::new(&scenario.filter, &x0, sim.time()),
-                f,
-            ))
+            let nc = bridge_config(cfg, scenario, &sim).nav_config();
+            Some((auvnav_model::nav::Navigator::new(&nc, &x0, sim.time()), f))
         }
         None => None,
     };
@@ -561,6 +560,7 @@ mod mission_tests {
                     state: auvnav_model::State12::zeros(),
                     covariance: auvnav_model::Cov12::identity(),
                     health: Default::default(),
+                    biases: Default::default(),
                 },
             }),
             start,
