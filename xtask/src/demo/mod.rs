@@ -3,6 +3,7 @@
 //! then runs both filter modes over seeded Monte Carlo runs (`--runs N`) and writes
 //! `metrics.json` and figures like 13–14.
 
+mod fmu_check;
 mod navigation;
 mod plots;
 mod record;
@@ -35,6 +36,9 @@ pub struct DemoArgs {
     /// Monte Carlo runs per filter mode.
     #[arg(long, default_value_t = 20)]
     pub runs: usize,
+    /// Skip packaging the FMUs and the fmpy run.
+    #[arg(long)]
+    pub no_fmu: bool,
 }
 
 /// Runs the demo.
@@ -68,6 +72,33 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
     let (report, files) = navigation::run(&scenario, runs, args.seed, &out)?;
     println!("{report}");
     written.extend(files);
+
+    if !args.no_fmu {
+        println!("\nFMU: packaging, then the same mission (seed {}) once through AuvNavMission.fmu with fmpy", args.seed);
+        let param = match &args.scenario {
+            Some(path) => std::fs::canonicalize(path)
+                .map_err(|e| format!("{}: {e}", path.display()))?
+                .display()
+                .to_string(),
+            None => "paper".to_string(),
+        };
+        let c = fmu_check::run(&scenario, &param, args.seed)?;
+        let show = |r: &[f64; 3]| format!("x {:.4}  y {:.4}  z {:.4}", r[0], r[1], r[2]);
+        println!("  position RMSE in process:     {}", show(&c.in_process));
+        println!(
+            "  position RMSE FMU under fmpy: {}  ({:.2} s wall)",
+            show(&c.fmu),
+            c.fmpy_wall_s
+        );
+        let diff = c.max_relative_difference();
+        if diff < 1e-9 {
+            println!("  equal (largest relative difference {diff:.1e}: summation order only)");
+        } else {
+            return Err(format!(
+                "the FMU's figures differ from the in-process run (relative {diff:.1e})"
+            ));
+        }
+    }
     for p in &written {
         println!("wrote {}", p.display());
     }
