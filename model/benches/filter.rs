@@ -12,6 +12,7 @@ use auvnav_model::state::State12;
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use nalgebra::Vector3;
 use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 /// The measurements of 50 Hz cycle `k` of a straight track at 1 m/s (DVL every 2nd cycle,
 /// ranges to both buoys every 50th).
@@ -126,6 +127,89 @@ fn filter_cycle(c: &mut Criterion) {
     }
 }
 
+/// CPU time of the calling thread (CLOCK_THREAD_CPUTIME_ID): on the shared 2-core machine
+/// wall time also counts the time other processes hold the core.
+#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
+fn thread_cpu() -> Option<Duration> {
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut ts = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec (two i64 on 64-bit Linux) into `ts`.
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    (rc == 0).then(|| Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32))
+}
+
+/// Thread CPU time is not available here: the CPU-time benchmarks are skipped.
+#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
+fn thread_cpu() -> Option<Duration> {
+    None
+}
+
+/// Consecutive cycles (DVL every other one, ranges every 50th) on one navigator, timed by
+/// thread CPU time where the OS gives it (wall time otherwise): the load-independent figure.
+fn filter_cycle_cpu(c: &mut Criterion) {
+    if thread_cpu().is_none() {
+        return;
+    }
+    let cycles: Vec<Vec<Measurement>> = (500..600).map(cycle).collect();
+    c.bench_function("tight_cycle_50hz_vehicle_model_cpu_time", |b| {
+        b.iter_custom(|iters| {
+            let mut nav = warmed(ProcessKind::Vehicle);
+            let start = thread_cpu().unwrap();
+            let mut k = 0usize;
+            for _ in 0..iters {
+                for m in &cycles[k % cycles.len()] {
+                    let _ = black_box(nav.push(m));
+                }
+                k += 1;
+                if k == cycles.len() {
+                    // the measurement times repeat: restart from the warmed state
+                    let t0 = thread_cpu().unwrap();
+                    nav = warmed(ProcessKind::Vehicle);
+                    let pause = thread_cpu().unwrap() - t0;
+                    // exclude the re-warm from the measurement
+                    return run_rest(&mut nav, &cycles, iters - k as u64, start, pause);
+                }
+            }
+            thread_cpu().unwrap() - start
+        })
+    });
+}
+
+fn run_rest(
+    nav: &mut Navigator,
+    cycles: &[Vec<Measurement>],
+    mut left: u64,
+    start: Duration,
+    mut excluded: Duration,
+) -> Duration {
+    let mut k = 0usize;
+    while left > 0 {
+        for m in &cycles[k] {
+            let _ = black_box(nav.push(m));
+        }
+        k += 1;
+        left -= 1;
+        if k == cycles.len() && left > 0 {
+            let t0 = thread_cpu().unwrap();
+            *nav = warmed(ProcessKind::Vehicle);
+            excluded += thread_cpu().unwrap() - t0;
+            k = 0;
+        }
+    }
+    thread_cpu().unwrap() - start - excluded
+}
+
 fn paper_mission(c: &mut Criterion) {
     let scenario = Scenario::paper();
     let mut g = c.benchmark_group("mission");
@@ -135,6 +219,29 @@ fn paper_mission(c: &mut Criterion) {
             mode,
             ..NavConfig::tuned_for(&scenario)
         };
+        g.bench_function(
+            format!("paper_300s_{mode:?}_cpu_time").to_lowercase(),
+            |b| {
+                b.iter_custom(|iters| {
+                    let start = thread_cpu().unwrap_or_default();
+                    let wall = Instant::now();
+                    for _ in 0..iters {
+                        let opts = MissionOptions {
+                            crlb: false,
+                            record: false,
+                            ..MissionOptions::default()
+                        };
+                        let mut m = Mission::new(&scenario, 1, &cfg, opts);
+                        m.run_to_end();
+                        black_box(m.estimate().state);
+                    }
+                    match thread_cpu() {
+                        Some(t) => t - start,
+                        None => wall.elapsed(),
+                    }
+                })
+            },
+        );
         g.bench_function(format!("paper_300s_{mode:?}").to_lowercase(), |b| {
             b.iter(|| {
                 let opts = MissionOptions {
@@ -151,5 +258,5 @@ fn paper_mission(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, filter_cycle, paper_mission);
+criterion_group!(benches, filter_cycle, filter_cycle_cpu, paper_mission);
 criterion_main!(benches);

@@ -52,10 +52,21 @@ pub fn initial_covariance(cfg: &NavConfig) -> CovN {
     p
 }
 
-/// Variance caps of the bias states: ten times their stationary variance.
+/// Variance caps of the bias states: ten times their stationary variance (the diagonal of
+/// [`initial_covariance`], computed directly: this runs after every predict and update).
 pub fn bias_caps(cfg: &NavConfig) -> StateN {
-    let p = initial_covariance(cfg);
-    StateN::from_fn(|i, _| 10.0 * p[(i, i)])
+    let mut c = StateN::from_element(10.0 * cfg.init_variance);
+    let imu = 10.0 * cfg.imu_bias_sigma.powi(2).max(1e-12);
+    let att = 10.0 * cfg.attitude_bias_sigma.powi(2).max(1e-12);
+    for i in 0..3 {
+        c[IMU_BIAS + i] = imu;
+        c[ATT_BIAS + i] = att;
+    }
+    c[RANGE_SCALE] = 10.0 * cfg.range_scale_sigma.powi(2).max(1e-14);
+    let cur = 10.0 * cfg.current_sigma.powi(2).max(1e-14);
+    c[CURRENT] = cur;
+    c[CURRENT + 1] = cur;
+    c
 }
 
 /// Gauss–Markov decay factors e^{−dt/τ} (1 on the navigation states).
@@ -77,19 +88,27 @@ pub fn decay(cfg: &NavConfig, dt: f64) -> StateN {
 /// Diagonal discrete process noise over `dt`: q·dt on the navigation states, σ²(1 − e^{−2dt/τ})
 /// on the biases (keeps their stationary variance σ²).
 pub fn process_noise(cfg: &NavConfig, dt: f64) -> StateN {
+    process_noise_with(cfg, dt, &decay(cfg, dt))
+}
+
+/// [`process_noise`] from the decay factors of the same `dt` (e^{−2dt/τ} = d², which saves
+/// the exponentials in the prediction).
+pub fn process_noise_with(cfg: &NavConfig, dt: f64, d: &StateN) -> StateN {
     let mut q = StateN::zeros();
     for i in 0..3 {
         q[state::X + i] = cfg.q_position * dt;
         q[state::PHI + i] = cfg.q_attitude * dt;
         q[state::U + i] = cfg.q_velocity * dt;
         q[state::P + i] = cfg.q_rate * dt;
-        q[IMU_BIAS + i] = cfg.imu_bias_sigma.powi(2) * (1.0 - (-2.0 * dt / cfg.imu_bias_tau).exp());
-        q[ATT_BIAS + i] =
-            cfg.attitude_bias_sigma.powi(2) * (1.0 - (-2.0 * dt / cfg.attitude_bias_tau).exp());
+        let a = d[IMU_BIAS + i];
+        q[IMU_BIAS + i] = cfg.imu_bias_sigma.powi(2) * (1.0 - a * a);
+        let b = d[ATT_BIAS + i];
+        q[ATT_BIAS + i] = cfg.attitude_bias_sigma.powi(2) * (1.0 - b * b);
     }
-    q[RANGE_SCALE] =
-        cfg.range_scale_sigma.powi(2) * (1.0 - (-2.0 * dt / cfg.range_scale_tau).exp());
-    let qc = cfg.current_sigma.powi(2) * (1.0 - (-2.0 * dt / cfg.current_tau).exp());
+    let s = d[RANGE_SCALE];
+    q[RANGE_SCALE] = cfg.range_scale_sigma.powi(2) * (1.0 - s * s);
+    let c = d[CURRENT];
+    let qc = cfg.current_sigma.powi(2) * (1.0 - c * c);
     q[CURRENT] = qc;
     q[CURRENT + 1] = qc;
     q
@@ -213,7 +232,7 @@ impl TightFilter {
             Some((&g, CURRENT)),
             dt,
             &d,
-            &process_noise(cfg, dt),
+            &process_noise_with(cfg, dt, &d),
         );
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
     }

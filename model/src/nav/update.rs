@@ -1,8 +1,9 @@
 //! The one measurement-update step both filter modes share: a measurement of up to three
 //! components with sparse Jacobian rows and diagonal R, gated as a whole by its normalised
-//! innovation squared (NIS, χ² with m degrees of freedom), then applied as sequential scalar
-//! updates in Joseph form, (I − K h)ᵀ P (I − K h) + K r Kᵀ, symmetrised, with every variance
-//! checked positive before it is committed.
+//! innovation squared (NIS, χ² with m degrees of freedom), then applied as one m-dimensional
+//! update in Joseph form, (I − K H) P (I − K H)ᵀ + K R Kᵀ, expanded algebraically so that it
+//! costs O(m N²) (see [`update`]), exactly symmetric, with every variance checked positive
+//! before it is committed.
 //!
 //! A gated or numerically refused update leaves x and P untouched.
 
@@ -143,86 +144,148 @@ pub fn nis<const N: usize>(p: &SMatrix<f64, N, N>, b: &Batch) -> Option<f64> {
     n.is_finite().then_some(n)
 }
 
-/// One scalar Joseph-form update with row h, innovation y and variance r, in place.
-/// Returns false (x, P untouched) if it would make a variance non-positive.
-fn scalar_joseph<const N: usize>(
-    x: &mut SVector<f64, N>,
-    p: &mut SMatrix<f64, N, N>,
-    h: &Row,
-    y: f64,
-    r: f64,
-) -> bool {
-    let u = h.p_ht(p); // P hᵀ
-    let s = h.dot(&u) + r;
-    if !(s > 0.0 && s.is_finite()) {
-        return false;
-    }
-    let k = u / s;
-    // w = A hᵀ with A = P − k uᵀ, computed numerically (the Joseph form's robustness)
-    let mut w = u;
-    for j in 0..h.len {
-        w.axpy(-h.val[j] * u[h.idx[j]], &k, 1.0);
-    }
-    // P' = (I − k h) P (I − k h)ᵀ + r k kᵀ = P − k uᵀ − w kᵀ + r k kᵀ, symmetrised:
-    // column c: P[:,c] + k (r k_c − ½ v_c) − ½ k_c v, with v = u + w.
-    let v = u + w;
-    // the new diagonal, P_ii − k_i v_i + r k_i², must stay positive before anything moves
-    for i in 0..N {
-        let d = p[(i, i)] - k[i] * v[i] + r * k[i] * k[i];
-        if !(d > MIN_VARIANCE) {
-            return false;
-        }
-    }
-    // element (i, c) is P_ic + r·(k_i k_c) − ½(k_i v_c + v_i k_c): every term is the same
-    // floating-point value for (c, i) (products and sums commute exactly), so a symmetric P
-    // stays exactly symmetric without a separate pass
-    for c in 0..N {
-        let (kc, vc) = (k[c], v[c]);
-        let mut col = p.column_mut(c);
-        for i in 0..N {
-            col[i] += r * (k[i] * kc) - 0.5 * (k[i] * vc + v[i] * kc);
-        }
-    }
-    x.axpy(y, &k, 1.0);
-    true
-}
-
 /// Gates the batch at `threshold` (χ²_m; `f64::INFINITY` disables the gate) and fuses it
-/// as sequential scalar Joseph updates, each innovation corrected to first order for the
-/// earlier components' state change. Angular innovations must already be wrapped.
+/// as one m-dimensional Joseph-form update (for a diagonal R this equals m sequential scalar
+/// updates, each innovation corrected for the earlier components, up to rounding). Angular
+/// innovations must already be wrapped.
+///
+/// Joseph form, algebraically expanded so that it costs O(N²) with sparse H: with C = P Hᵀ
+/// (a gather of a few columns), S = H C + R and any gain K,
+/// (I − K H) P (I − K H)ᵀ + K R Kᵀ = P − K Cᵀ − C Kᵀ + K S Kᵀ = P + K Eᵀ + E Kᵀ,
+/// E = ½ (K S) − C. This *is* the Joseph form (no optimal-gain simplification P − K S Kᵀ is
+/// used: K S is computed numerically, not replaced by C), so it keeps its robustness to
+/// gain errors. Only the upper triangle is computed and mirrored, so P stays exactly
+/// symmetric. Every new variance is checked positive before anything is written.
 pub fn update<const N: usize>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
-    if b.m == 0 {
+    let m = b.m.min(3);
+    if m == 0 {
         return UpdateResult::Refused;
     }
-    let Some(nis) = nis(p, b) else {
-        return UpdateResult::Refused;
-    };
-    if nis > threshold {
-        return UpdateResult::Gated { nis, threshold };
-    }
-    let x0 = *x;
-    if b.m == 1 {
-        if !scalar_joseph(x, p, &b.rows[0], b.y[0], b.r[0]) {
-            return UpdateResult::Refused;
-        }
-    } else {
-        let p0 = *p;
-        for i in 0..b.m {
-            let dx = *x - x0;
-            let y = b.y[i] - b.rows[i].dot(&dx);
-            if !scalar_joseph(x, p, &b.rows[i], y, b.r[i]) {
-                *x = x0;
-                *p = p0;
-                return UpdateResult::Refused;
+    // C = P Hᵀ, one gathered column per component
+    let mut c = [[0.0f64; N]; 3];
+    for a in 0..m {
+        let row = &b.rows[a];
+        for k in 0..row.len {
+            let col = p.fixed_view::<N, 1>(0, row.idx[k]);
+            let v = row.val[k];
+            for i in 0..N {
+                c[a][i] += v * col[i];
             }
         }
     }
-    UpdateResult::Applied { nis, dof: b.m }
+    // S = H P Hᵀ + R (identity padding beyond m keeps the 3 × 3 Cholesky decoupled)
+    let mut s = Matrix3::<f64>::identity();
+    let mut y = Vector3::<f64>::zeros();
+    for a in 0..m {
+        y[a] = b.y[a];
+        for bb in 0..m {
+            let row = &b.rows[bb];
+            let mut v = 0.0;
+            for k in 0..row.len {
+                v += row.val[k] * c[a][row.idx[k]];
+            }
+            s[(a, bb)] = v;
+        }
+        s[(a, a)] += b.r[a];
+    }
+    if !s.iter().all(|v| v.is_finite()) {
+        return UpdateResult::Refused;
+    }
+    // the NIS needs S symmetric; H P Hᵀ is, up to rounding
+    for a in 0..m {
+        for bb in (a + 1)..m {
+            let v = 0.5 * (s[(a, bb)] + s[(bb, a)]);
+            s[(a, bb)] = v;
+            s[(bb, a)] = v;
+        }
+    }
+    let Some(chol) = s.cholesky() else {
+        return UpdateResult::Refused;
+    };
+    let nis = y.dot(&chol.solve(&y));
+    if !nis.is_finite() {
+        return UpdateResult::Refused;
+    }
+    if nis > threshold {
+        return UpdateResult::Gated { nis, threshold };
+    }
+    let si = chol.inverse();
+    // K = C S⁻¹, D = K S (numerically), E = ½ D − C
+    let mut k = [[0.0f64; N]; 3];
+    let mut e = [[0.0f64; N]; 3];
+    for i in 0..N {
+        let mut ki = [0.0f64; 3];
+        for a in 0..m {
+            let mut v = 0.0;
+            for bb in 0..m {
+                v += c[bb][i] * si[(bb, a)];
+            }
+            ki[a] = v;
+            k[a][i] = v;
+        }
+        for a in 0..m {
+            let mut d = 0.0;
+            for bb in 0..m {
+                d += ki[bb] * s[(bb, a)];
+            }
+            e[a][i] = 0.5 * d - c[a][i];
+        }
+    }
+    // the new diagonal, P_ii + 2 Σ_a K_ia E_ia, must stay positive before anything moves
+    for i in 0..N {
+        let mut d = p[(i, i)];
+        for a in 0..m {
+            d += 2.0 * (k[a][i] * e[a][i]);
+        }
+        if !(d > MIN_VARIANCE) {
+            return UpdateResult::Refused;
+        }
+    }
+    match m {
+        1 => apply::<N, 1>(p, &k, &e),
+        2 => apply::<N, 2>(p, &k, &e),
+        _ => apply::<N, 3>(p, &k, &e),
+    }
+    for a in 0..m {
+        let ya = y[a];
+        for i in 0..N {
+            x[i] += k[a][i] * ya;
+        }
+    }
+    UpdateResult::Applied { nis, dof: m }
+}
+
+/// P ← P + Σ_a (k_a e_aᵀ + e_a k_aᵀ) over the first `M` components, column by column
+/// (contiguous, vectorisable). Element (i, j) adds, per component, k_ai·e_aj + e_ai·k_aj and
+/// element (j, i) the same two products in the other order: floating-point products and a
+/// sum of two commute exactly, so a symmetric P stays exactly symmetric without a pass.
+#[inline]
+fn apply<const N: usize, const M: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    k: &[[f64; N]; 3],
+    e: &[[f64; N]; 3],
+) {
+    let ps = p.as_mut_slice();
+    for (j, col) in ps.chunks_exact_mut(N).enumerate() {
+        let mut kj = [0.0f64; M];
+        let mut ej = [0.0f64; M];
+        for a in 0..M {
+            kj[a] = k[a][j];
+            ej[a] = e[a][j];
+        }
+        for (i, v) in col.iter_mut().enumerate() {
+            let mut t = *v;
+            for a in 0..M {
+                t += k[a][i] * ej[a] + e[a][i] * kj[a];
+            }
+            *v = t;
+        }
+    }
 }
 
 #[cfg(test)]
