@@ -162,28 +162,40 @@ pub fn update<const N: usize>(
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
-    let m = b.m.min(3);
-    if m == 0 {
-        return UpdateResult::Refused;
+    match b.m {
+        0 => UpdateResult::Refused,
+        1 => update_m::<N, 1>(x, p, b, threshold),
+        2 => update_m::<N, 2>(x, p, b, threshold),
+        _ => update_m::<N, 3>(x, p, b, threshold),
     }
+}
+
+/// [`update`] for exactly `M` components (the loops over components unroll).
+#[inline]
+fn update_m<const N: usize, const M: usize>(
+    x: &mut SVector<f64, N>,
+    p: &mut SMatrix<f64, N, N>,
+    b: &Batch,
+    threshold: f64,
+) -> UpdateResult {
     // C = P Hᵀ, one gathered column per component
-    let mut c = [[0.0f64; N]; 3];
-    for a in 0..m {
+    let mut c = [[0.0f64; N]; M];
+    for (a, ca) in c.iter_mut().enumerate() {
         let row = &b.rows[a];
         for k in 0..row.len {
-            let col = p.fixed_view::<N, 1>(0, row.idx[k]);
+            let col = &p.as_slice()[row.idx[k] * N..(row.idx[k] + 1) * N];
             let v = row.val[k];
-            for i in 0..N {
-                c[a][i] += v * col[i];
+            for (ci, pi) in ca.iter_mut().zip(col) {
+                *ci += v * pi;
             }
         }
     }
-    // S = H P Hᵀ + R (identity padding beyond m keeps the 3 × 3 Cholesky decoupled)
-    let mut s = Matrix3::<f64>::identity();
-    let mut y = Vector3::<f64>::zeros();
-    for a in 0..m {
+    // S = H P Hᵀ + R, symmetrised (H P Hᵀ is symmetric up to rounding)
+    let mut s = SMatrix::<f64, M, M>::zeros();
+    let mut y = SVector::<f64, M>::zeros();
+    for a in 0..M {
         y[a] = b.y[a];
-        for bb in 0..m {
+        for bb in 0..M {
             let row = &b.rows[bb];
             let mut v = 0.0;
             for k in 0..row.len {
@@ -191,46 +203,45 @@ pub fn update<const N: usize>(
             }
             s[(a, bb)] = v;
         }
+    }
+    for a in 0..M {
+        for bb in (a + 1)..M {
+            let v = 0.5 * (s[(a, bb)] + s[(bb, a)]);
+            s[(a, bb)] = v;
+            s[(bb, a)] = v;
+        }
         s[(a, a)] += b.r[a];
     }
     if !s.iter().all(|v| v.is_finite()) {
         return UpdateResult::Refused;
     }
-    // the NIS needs S symmetric; H P Hᵀ is, up to rounding
-    for a in 0..m {
-        for bb in (a + 1)..m {
-            let v = 0.5 * (s[(a, bb)] + s[(bb, a)]);
-            s[(a, bb)] = v;
-            s[(bb, a)] = v;
-        }
-    }
     let Some(chol) = s.cholesky() else {
         return UpdateResult::Refused;
     };
-    let nis = y.dot(&chol.solve(&y));
+    let si = chol.inverse();
+    let nis = y.dot(&(si * y));
     if !nis.is_finite() {
         return UpdateResult::Refused;
     }
     if nis > threshold {
         return UpdateResult::Gated { nis, threshold };
     }
-    let si = chol.inverse();
     // K = C S⁻¹, D = K S (numerically), E = ½ D − C
-    let mut k = [[0.0f64; N]; 3];
-    let mut e = [[0.0f64; N]; 3];
+    let mut k = [[0.0f64; N]; M];
+    let mut e = [[0.0f64; N]; M];
     for i in 0..N {
-        let mut ki = [0.0f64; 3];
-        for a in 0..m {
+        let mut ki = [0.0f64; M];
+        for a in 0..M {
             let mut v = 0.0;
-            for bb in 0..m {
+            for bb in 0..M {
                 v += c[bb][i] * si[(bb, a)];
             }
             ki[a] = v;
             k[a][i] = v;
         }
-        for a in 0..m {
+        for a in 0..M {
             let mut d = 0.0;
-            for bb in 0..m {
+            for bb in 0..M {
                 d += ki[bb] * s[(bb, a)];
             }
             e[a][i] = 0.5 * d - c[a][i];
@@ -239,25 +250,21 @@ pub fn update<const N: usize>(
     // the new diagonal, P_ii + 2 Σ_a K_ia E_ia, must stay positive before anything moves
     for i in 0..N {
         let mut d = p[(i, i)];
-        for a in 0..m {
+        for a in 0..M {
             d += 2.0 * (k[a][i] * e[a][i]);
         }
         if !(d > MIN_VARIANCE) {
             return UpdateResult::Refused;
         }
     }
-    match m {
-        1 => apply::<N, 1>(p, &k, &e),
-        2 => apply::<N, 2>(p, &k, &e),
-        _ => apply::<N, 3>(p, &k, &e),
-    }
-    for a in 0..m {
+    apply::<N, M>(p, &k, &e);
+    for a in 0..M {
         let ya = y[a];
         for i in 0..N {
             x[i] += k[a][i] * ya;
         }
     }
-    UpdateResult::Applied { nis, dof: m }
+    UpdateResult::Applied { nis, dof: M }
 }
 
 /// P ← P + Σ_a (k_a e_aᵀ + e_a k_aᵀ) over the first `M` components, column by column
@@ -267,8 +274,8 @@ pub fn update<const N: usize>(
 #[inline]
 fn apply<const N: usize, const M: usize>(
     p: &mut SMatrix<f64, N, N>,
-    k: &[[f64; N]; 3],
-    e: &[[f64; N]; 3],
+    k: &[[f64; N]; M],
+    e: &[[f64; N]; M],
 ) {
     let ps = p.as_mut_slice();
     for (j, col) in ps.chunks_exact_mut(N).enumerate() {
