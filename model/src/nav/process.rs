@@ -360,8 +360,8 @@ impl Process {
 /// I + F·dt) and whose remaining states are independent Gauss–Markov processes with decay
 /// factors `decay`, except that the navigation states may be driven by two of them
 /// (`coupling` = (G, first index): Φ[0..12, i..i+2] = G·dt — the water current). Exploits
-/// that block structure: 12 × 12 by 12 × N products instead of dense N × N ones. Q_d is
-/// diagonal (`qd`).
+/// that block structure: a 12 × 12 by 12 × N product, a 12 × 12 by 12 × 12 one and the
+/// bias columns by symmetry, instead of dense N × N products. Q_d is diagonal (`qd`).
 pub fn predict_covariance<const N: usize>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
@@ -373,14 +373,15 @@ pub fn predict_covariance<const N: usize>(
     // Φ = [[I + F·dt, G·dt at columns i0, i0+1], [0, diag(decay)]]; F has zero columns
     // x, y, z (nothing depends on position), so only columns 3..12 of F contribute.
     let (g, i0) = match coupling {
-        Some((g, i0)) if i0 + 2 <= N => (g * dt, i0),
+        Some((g, i0)) if i0 + 2 <= N && i0 >= 12 => (g * dt, i0),
         _ => (SMatrix::<f64, 12, 2>::zeros(), usize::MAX),
     };
     let fd = f * dt;
-    // T = Φ P, column by column
-    let mut t: SMatrix<f64, N, N> = *p;
+    // T = Φ_top P (rows 0..12 of Φ P), column by column; the bias rows of Φ P are not needed
+    // (the bias columns of P' follow from T by symmetry, the bias block is decay·P·decay)
+    let mut t = SMatrix::<f64, 12, N>::zeros();
     for c in 0..N {
-        let mut acc = SVector::<f64, 12>::zeros();
+        let mut acc = p.fixed_view::<12, 1>(0, c).into_owned();
         for k in 3..12 {
             acc.axpy(p[(k, c)], &fd.column(k), 1.0);
         }
@@ -388,13 +389,22 @@ pub fn predict_covariance<const N: usize>(
             acc.axpy(p[(i0, c)], &g.column(0), 1.0);
             acc.axpy(p[(i0 + 1, c)], &g.column(1), 1.0);
         }
-        let mut top = t.fixed_view_mut::<12, 1>(0, c);
-        top += acc;
+        t.set_column(c, &acc);
+    }
+    // bias block first (it reads P before it is overwritten): (d_r d_c) P_rc, exactly
+    // symmetric; bias columns of the navigation rows: d_c T[:, c], mirrored
+    for c in 12..N {
+        let dc = decay[c];
         for r in 12..N {
-            t[(r, c)] *= decay[r];
+            p[(r, c)] *= decay[r] * dc;
+        }
+        for r in 0..12 {
+            let v = dc * t[(r, c)];
+            p[(r, c)] = v;
+            p[(c, r)] = v;
         }
     }
-    // P' = T Φᵀ: column j < 12 is T[:, j] + Σ_k Φ[j, k]·T[:, k] over the non-identity part
+    // navigation block: P'[:, j] = T[:, j] + Σ_k Φ[j, k] T[:, k] over the non-identity part
     for j in 0..12 {
         let mut col = t.column(j).into_owned();
         for k in 3..12 {
@@ -407,18 +417,19 @@ pub fn predict_covariance<const N: usize>(
             col.axpy(g[(j, 0)], &t.column(i0), 1.0);
             col.axpy(g[(j, 1)], &t.column(i0 + 1), 1.0);
         }
-        p.set_column(j, &col);
+        p.fixed_view_mut::<12, 1>(0, j).copy_from(&col);
     }
-    for c in 12..N {
-        let d = decay[c];
-        for r in 0..N {
-            p[(r, c)] = d * t[(r, c)];
+    // the navigation block is symmetric up to rounding: make it exact
+    for c in 0..12 {
+        for r in (c + 1)..12 {
+            let m = 0.5 * (p[(r, c)] + p[(c, r)]);
+            p[(r, c)] = m;
+            p[(c, r)] = m;
         }
     }
     for i in 0..N {
         p[(i, i)] += qd[i];
     }
-    super::update::symmetrise(p);
 }
 
 #[cfg(test)]
