@@ -1,0 +1,124 @@
+//! Cost of one fmi2DoStep of 0.02 s through the exported C functions, for both models
+//! (outputs read with fmi2GetReal as an importer would; filter inputs re-stamped each step so
+//! every channel is fused).
+
+use std::ffi::{c_void, CString};
+
+use auvnav_fmu::exports::*;
+use auvnav_fmu::ffi::Fmi2CallbackFunctions;
+use auvnav_fmu::instance::Model;
+use criterion::{criterion_group, criterion_main, Criterion};
+
+/// Steps in one 300 s mission; the benchmark restarts the instance after each (fmi2Reset and
+/// a new initialisation, amortised over 15 000 steps) so it always measures a mission in flight.
+const MISSION_STEPS: u64 = 15_000;
+
+fn reinit(c: *mut c_void) {
+    // SAFETY: the FMI 2.0 calling sequence on a live instance.
+    unsafe {
+        assert_eq!(fmi2Reset(c) as i32, 0);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) as i32, 0);
+        assert_eq!(fmi2EnterInitializationMode(c) as i32, 0);
+        assert_eq!(fmi2ExitInitializationMode(c) as i32, 0);
+    }
+}
+
+fn instance(guid: &str) -> *mut c_void {
+    // SAFETY: the FMI 2.0 calling sequence with valid arguments.
+    unsafe {
+        let name = CString::new("bench").unwrap();
+        let guid = CString::new(guid).unwrap();
+        let cb = Fmi2CallbackFunctions {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: std::ptr::null_mut(),
+        };
+        let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &cb, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) as i32, 0);
+        assert_eq!(fmi2EnterInitializationMode(c) as i32, 0);
+        assert_eq!(fmi2ExitInitializationMode(c) as i32, 0);
+        c
+    }
+}
+
+fn bench(cr: &mut Criterion) {
+    let h = 0.02;
+    let outs: Vec<u32> = (0..24).collect();
+    let mut vals = vec![0.0; outs.len()];
+
+    let m = instance(auvnav_fmu::mission::Mission::GUID);
+    let mut k = 0u64;
+    cr.bench_function("AuvNavMission fmi2DoStep 0.02 s", |b| {
+        b.iter(|| {
+            if k == MISSION_STEPS {
+                reinit(m);
+                k = 0;
+            }
+            let s = unsafe { fmi2DoStep(m, k as f64 * h, h, 1) };
+            k += 1;
+            unsafe { fmi2GetReal(m, outs.as_ptr(), outs.len(), vals.as_mut_ptr()) };
+            s
+        })
+    });
+    unsafe { fmi2FreeInstance(m) };
+
+    // The filter is fed the mission FMU's channel outputs of a 300 s paper mission, recorded
+    // first, so each step fuses what a real mission delivers in it.
+    let md = auvnav_fmu::model_description::<auvnav_fmu::filter::Filter>();
+    let mmd = auvnav_fmu::model_description::<auvnav_fmu::mission::Mission>();
+    let inputs: Vec<(u32, u32)> = md
+        .model_variables
+        .variables
+        .iter()
+        .filter(|v| {
+            v.causality == Some(auvnav_xml::Causality::Input)
+                && matches!(v.kind, auvnav_xml::VariableKind::Real(_))
+        })
+        .map(|v| {
+            let m = mmd
+                .model_variables
+                .variables
+                .iter()
+                .find(|w| w.name == v.name)
+                .expect("every filter input is a mission output");
+            (m.value_reference, v.value_reference)
+        })
+        .collect();
+    let (m_vrs, f_vrs): (Vec<u32>, Vec<u32>) = inputs.into_iter().unzip();
+    let rec = instance(auvnav_fmu::mission::Mission::GUID);
+    let mut tape = vec![0.0; m_vrs.len() * MISSION_STEPS as usize];
+    for (k, row) in tape.chunks_mut(m_vrs.len()).enumerate() {
+        // SAFETY: the FMI 2.0 calling sequence with valid arguments.
+        unsafe {
+            fmi2DoStep(rec, k as f64 * h, h, 1);
+            fmi2GetReal(rec, m_vrs.as_ptr(), m_vrs.len(), row.as_mut_ptr());
+        }
+    }
+    unsafe { fmi2FreeInstance(rec) };
+    let f = instance(auvnav_fmu::filter::Filter::GUID);
+    let mut k = 0u64;
+    cr.bench_function(
+        "AuvNavFilter fmi2DoStep 0.02 s (fed a recorded mission)",
+        |b| {
+            b.iter(|| {
+                if k == MISSION_STEPS {
+                    reinit(f);
+                    k = 0;
+                }
+                let row = &tape[k as usize * f_vrs.len()..(k as usize + 1) * f_vrs.len()];
+                unsafe { fmi2SetReal(f, f_vrs.as_ptr(), f_vrs.len(), row.as_ptr()) };
+                let s = unsafe { fmi2DoStep(f, k as f64 * h, h, 1) };
+                k += 1;
+                unsafe { fmi2GetReal(f, outs.as_ptr(), outs.len(), vals.as_mut_ptr()) };
+                s
+            })
+        },
+    );
+    unsafe { fmi2FreeInstance(f) };
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,180 @@
+//! Parameters and outputs both models share: scenario selection, filter mode, estimates.
+
+use std::path::Path;
+
+use auvnav_model::nav::{Estimate, FilterMode};
+use auvnav_model::scenario::Scenario;
+
+use auvnav_model::state::NAMES;
+
+use crate::table::{Role, Table, Values};
+
+/// Units of the 12 state components.
+pub const STATE_UNITS: [&str; 12] = [
+    "m", "m", "m", "rad", "rad", "rad", "m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s",
+];
+
+/// Adds 12 state Reals named `<prefix>.<x..r>`.
+pub fn add_state(t: &mut Table, prefix: &str, role: Role, start: Option<f64>, what: &str) -> u32 {
+    let base = t.next();
+    for (n, u) in NAMES.iter().zip(STATE_UNITS) {
+        t.real(
+            format!("{prefix}.{n}"),
+            role,
+            Some(u),
+            start,
+            format!("{what} {n}"),
+        );
+    }
+    base
+}
+
+/// Value references of the estimate outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct EstimateVrs {
+    /// est.x .. est.r.
+    pub est: u32,
+    /// est.sigma.x .. est.sigma.r.
+    pub sigma: u32,
+    /// health.accepted (Integer).
+    pub accepted: u32,
+    /// health.rejected (Integer).
+    pub rejected: u32,
+}
+
+impl EstimateVrs {
+    /// Adds est.*, est.sigma.*, health.* outputs.
+    pub fn add(t: &mut Table) -> Self {
+        let est = add_state(t, "est", Role::Output, None, "navigation estimate of");
+        let sigma = add_state(
+            t,
+            "est.sigma",
+            Role::Output,
+            None,
+            "standard deviation (sqrt of P diagonal) of",
+        );
+        let accepted = t.integer(
+            "health.accepted",
+            Role::Output,
+            None,
+            "measurements fused so far",
+        );
+        let rejected = t.integer(
+            "health.rejected",
+            Role::Output,
+            None,
+            "measurements rejected so far (gate, non-finite, out of order)",
+        );
+        EstimateVrs {
+            est,
+            sigma,
+            accepted,
+            rejected,
+        }
+    }
+
+    /// Writes an estimate; a non-finite one is refused (outputs are never NaN) and nothing
+    /// is written.
+    pub fn write(&self, v: &mut Values, e: &Estimate) -> Result<(), String> {
+        if !e
+            .state
+            .iter()
+            .chain(e.covariance.diagonal().iter())
+            .all(|x| x.is_finite())
+        {
+            return Err(format!("navigator estimate at t = {} s is not finite", e.t));
+        }
+        v.put12(self.est, &e.state);
+        for i in 0..12 {
+            // Never NaN: a (numerically) negative variance reads as 0.
+            v.reals[self.sigma as usize + i] = e.covariance[(i, i)].max(0.0).sqrt();
+        }
+        v.ints[self.accepted as usize] = e.health.accepted.min(i32::MAX as u64) as i32;
+        v.ints[self.rejected as usize] = e.health.rejected.min(i32::MAX as u64) as i32;
+        Ok(())
+    }
+}
+
+/// Resolves the `scenario` parameter (`paper`, `field`, a file in the FMU's resources/ with
+/// or without `.toml`, or a path) and merges the `scenario.set` TOML over it, so any scenario
+/// key (sensor noise levels, rates, filter tuning) can be set from the importer; the
+/// scenario's own validation then names any bad key.
+pub fn load_scenario(name: &str, set: &str, resources: Option<&Path>) -> Result<Scenario, String> {
+    let text = scenario_text(name, resources)?;
+    if set.trim().is_empty() {
+        return Scenario::from_toml_str(&text).map_err(|e| e.to_string());
+    }
+    let mut base: toml::Table =
+        toml::from_str(&text).map_err(|e| format!("scenario `{name}`: {e}"))?;
+    let over: toml::Table =
+        toml::from_str(set).map_err(|e| format!("scenario.set is not TOML: {e}"))?;
+    merge(&mut base, over);
+    let merged = toml::to_string(&base).map_err(|e| format!("scenario.set: {e}"))?;
+    Scenario::from_toml_str(&merged).map_err(|e| format!("with scenario.set: {e}"))
+}
+
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+fn scenario_text(name: &str, resources: Option<&Path>) -> Result<String, String> {
+    match name {
+        "paper" => return Ok(auvnav_model::scenario::PAPER_TOML.to_string()),
+        "field" => return Ok(auvnav_model::scenario::FIELD_TOML.to_string()),
+        _ => {}
+    }
+    let mut tried = Vec::new();
+    let mut cands = Vec::new();
+    if let Some(r) = resources {
+        cands.push(r.join(name));
+        cands.push(r.join(format!("{name}.toml")));
+    }
+    cands.push(Path::new(name).to_path_buf());
+    for c in cands {
+        if c.is_file() {
+            return std::fs::read_to_string(&c).map_err(|e| format!("{}: {e}", c.display()));
+        }
+        tried.push(c.display().to_string());
+    }
+    Err(format!(
+        "scenario `{name}` not found (tried paper, field, {})",
+        tried.join(", ")
+    ))
+}
+
+/// Adds the `scenario.set` parameter.
+pub fn add_scenario_set(t: &mut Table) -> u32 {
+    t.string(
+        "scenario.set",
+        Role::Fixed,
+        Some(""),
+        "TOML merged over the scenario, e.g. `sensors.dvl.sigma = 0.02` (noise levels, rates, filter tuning)",
+    )
+}
+
+/// Applies the `filter.mode` parameter to the scenario's filter configuration.
+pub fn apply_mode(s: &mut Scenario, mode: &str) -> Result<(), String> {
+    s.filter.mode = match mode {
+        "scenario" | "" => return Ok(()),
+        "paper" => FilterMode::Paper,
+        "tight" => FilterMode::Tight,
+        m => {
+            return Err(format!(
+                "filter.mode = `{m}`: expected scenario, paper or tight"
+            ))
+        }
+    };
+    Ok(())
+}
+
+/// Reads the String parameter at `vr`.
+pub fn s(v: &Values, vr: u32) -> &str {
+    &v.strs[vr as usize]
+}
