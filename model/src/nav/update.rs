@@ -215,10 +215,18 @@ fn update_m<const N: usize, const M: usize>(
     if !s.iter().all(|v| v.is_finite()) {
         return UpdateResult::Refused;
     }
-    let Some(chol) = s.cholesky() else {
-        return UpdateResult::Refused;
+    let si = if M == 1 {
+        // a scalar: S > 0 is its Cholesky test
+        if !(s[(0, 0)] > 0.0) {
+            return UpdateResult::Refused;
+        }
+        SMatrix::<f64, M, M>::from_element(1.0 / s[(0, 0)])
+    } else {
+        let Some(chol) = s.cholesky() else {
+            return UpdateResult::Refused;
+        };
+        chol.inverse()
     };
-    let si = chol.inverse();
     let nis = y.dot(&(si * y));
     if !nis.is_finite() {
         return UpdateResult::Refused;
@@ -278,19 +286,23 @@ fn apply<const N: usize, const M: usize>(
     e: &[[f64; N]; M],
 ) {
     let ps = p.as_mut_slice();
-    for (j, col) in ps.chunks_exact_mut(N).enumerate() {
+    for (j, chunk) in ps.chunks_exact_mut(N).enumerate() {
+        // a fixed-length column: no bounds checks, so the loop over i vectorises
+        let Ok(col) = <&mut [f64; N]>::try_from(chunk) else {
+            continue;
+        };
         let mut kj = [0.0f64; M];
         let mut ej = [0.0f64; M];
         for a in 0..M {
             kj[a] = k[a][j];
             ej[a] = e[a][j];
         }
-        for (i, v) in col.iter_mut().enumerate() {
-            let mut t = *v;
+        for i in 0..N {
+            let mut t = col[i];
             for a in 0..M {
                 t += k[a][i] * ej[a] + e[a][i] * kj[a];
             }
-            *v = t;
+            col[i] = t;
         }
     }
 }
