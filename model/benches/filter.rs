@@ -1,6 +1,7 @@
 //! Filter benchmarks: one 50 Hz cycle of the default (tight) mode — predict + the updates due
 //! in that cycle — and a 300 s paper-scenario mission with the filter (simulated seconds per
-//! wall second = 300 / time per iteration).
+//! wall second = 300 / time per iteration). The `*_cpu_time` variants time the calling
+//! thread's CPU time instead of wall time, which other processes on a shared machine inflate.
 //!
 //! `cargo bench -p auvnav-model --bench filter -- --warm-up-time 1 --measurement-time 3`
 
