@@ -1,8 +1,9 @@
 //! The one measurement-update step both filter modes share: a measurement of up to three
 //! components with sparse Jacobian rows and diagonal R, gated as a whole by its normalised
-//! innovation squared (NIS, χ² with m degrees of freedom), then applied as sequential scalar
-//! updates in Joseph form, (I − K h)ᵀ P (I − K h) + K r Kᵀ, symmetrised, with every variance
-//! checked positive before it is committed.
+//! innovation squared (NIS, χ² with m degrees of freedom), then applied as one m-dimensional
+//! update in Joseph form, (I − K H) P (I − K H)ᵀ + K R Kᵀ, expanded algebraically so that it
+//! costs O(m N²) (see [`update`]), exactly symmetric, with every variance checked positive
+//! before it is committed.
 //!
 //! A gated or numerically refused update leaves x and P untouched.
 
@@ -143,86 +144,167 @@ pub fn nis<const N: usize>(p: &SMatrix<f64, N, N>, b: &Batch) -> Option<f64> {
     n.is_finite().then_some(n)
 }
 
-/// One scalar Joseph-form update with row h, innovation y and variance r, in place.
-/// Returns false (x, P untouched) if it would make a variance non-positive.
-fn scalar_joseph<const N: usize>(
-    x: &mut SVector<f64, N>,
-    p: &mut SMatrix<f64, N, N>,
-    h: &Row,
-    y: f64,
-    r: f64,
-) -> bool {
-    let u = h.p_ht(p); // P hᵀ
-    let s = h.dot(&u) + r;
-    if !(s > 0.0 && s.is_finite()) {
-        return false;
-    }
-    let k = u / s;
-    // w = A hᵀ with A = P − k uᵀ, computed numerically (the Joseph form's robustness)
-    let mut w = u;
-    for j in 0..h.len {
-        w.axpy(-h.val[j] * u[h.idx[j]], &k, 1.0);
-    }
-    // P' = (I − k h) P (I − k h)ᵀ + r k kᵀ = P − k uᵀ − w kᵀ + r k kᵀ, symmetrised:
-    // column c: P[:,c] + k (r k_c − ½ v_c) − ½ k_c v, with v = u + w.
-    let v = u + w;
-    // the new diagonal, P_ii − k_i v_i + r k_i², must stay positive before anything moves
-    for i in 0..N {
-        let d = p[(i, i)] - k[i] * v[i] + r * k[i] * k[i];
-        if !(d > MIN_VARIANCE) {
-            return false;
-        }
-    }
-    // element (i, c) is P_ic + r·(k_i k_c) − ½(k_i v_c + v_i k_c): every term is the same
-    // floating-point value for (c, i) (products and sums commute exactly), so a symmetric P
-    // stays exactly symmetric without a separate pass
-    for c in 0..N {
-        let (kc, vc) = (k[c], v[c]);
-        let mut col = p.column_mut(c);
-        for i in 0..N {
-            col[i] += r * (k[i] * kc) - 0.5 * (k[i] * vc + v[i] * kc);
-        }
-    }
-    x.axpy(y, &k, 1.0);
-    true
-}
-
 /// Gates the batch at `threshold` (χ²_m; `f64::INFINITY` disables the gate) and fuses it
-/// as sequential scalar Joseph updates, each innovation corrected to first order for the
-/// earlier components' state change. Angular innovations must already be wrapped.
+/// as one m-dimensional Joseph-form update (for a diagonal R this equals m sequential scalar
+/// updates, each innovation corrected for the earlier components, up to rounding). Angular
+/// innovations must already be wrapped.
+///
+/// Joseph form, algebraically expanded so that it costs O(N²) with sparse H: with C = P Hᵀ
+/// (a gather of a few columns), S = H C + R and any gain K,
+/// (I − K H) P (I − K H)ᵀ + K R Kᵀ = P − K Cᵀ − C Kᵀ + K S Kᵀ = P + K Eᵀ + E Kᵀ,
+/// E = ½ (K S) − C. This *is* the Joseph form (no optimal-gain simplification P − K S Kᵀ is
+/// used: K S is computed numerically, not replaced by C), so it keeps its robustness to
+/// gain errors. Only the upper triangle is computed and mirrored, so P stays exactly
+/// symmetric. Every new variance is checked positive before anything is written.
 pub fn update<const N: usize>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
-    if b.m == 0 {
-        return UpdateResult::Refused;
+    match b.m {
+        0 => UpdateResult::Refused,
+        1 => update_m::<N, 1>(x, p, b, threshold),
+        2 => update_m::<N, 2>(x, p, b, threshold),
+        _ => update_m::<N, 3>(x, p, b, threshold),
     }
-    let Some(nis) = nis(p, b) else {
-        return UpdateResult::Refused;
-    };
-    if nis > threshold {
-        return UpdateResult::Gated { nis, threshold };
-    }
-    let x0 = *x;
-    if b.m == 1 {
-        if !scalar_joseph(x, p, &b.rows[0], b.y[0], b.r[0]) {
-            return UpdateResult::Refused;
-        }
-    } else {
-        let p0 = *p;
-        for i in 0..b.m {
-            let dx = *x - x0;
-            let y = b.y[i] - b.rows[i].dot(&dx);
-            if !scalar_joseph(x, p, &b.rows[i], y, b.r[i]) {
-                *x = x0;
-                *p = p0;
-                return UpdateResult::Refused;
+}
+
+/// [`update`] for exactly `M` components (the loops over components unroll).
+#[inline]
+fn update_m<const N: usize, const M: usize>(
+    x: &mut SVector<f64, N>,
+    p: &mut SMatrix<f64, N, N>,
+    b: &Batch,
+    threshold: f64,
+) -> UpdateResult {
+    // C = P Hᵀ, one gathered column per component
+    let mut c = [[0.0f64; N]; M];
+    for (a, ca) in c.iter_mut().enumerate() {
+        let row = &b.rows[a];
+        for k in 0..row.len {
+            let col = &p.as_slice()[row.idx[k] * N..(row.idx[k] + 1) * N];
+            let v = row.val[k];
+            for (ci, pi) in ca.iter_mut().zip(col) {
+                *ci += v * pi;
             }
         }
     }
-    UpdateResult::Applied { nis, dof: b.m }
+    // S = H P Hᵀ + R, symmetrised (H P Hᵀ is symmetric up to rounding)
+    let mut s = SMatrix::<f64, M, M>::zeros();
+    let mut y = SVector::<f64, M>::zeros();
+    for a in 0..M {
+        y[a] = b.y[a];
+        for bb in 0..M {
+            let row = &b.rows[bb];
+            let mut v = 0.0;
+            for k in 0..row.len {
+                v += row.val[k] * c[a][row.idx[k]];
+            }
+            s[(a, bb)] = v;
+        }
+    }
+    for a in 0..M {
+        for bb in (a + 1)..M {
+            let v = 0.5 * (s[(a, bb)] + s[(bb, a)]);
+            s[(a, bb)] = v;
+            s[(bb, a)] = v;
+        }
+        s[(a, a)] += b.r[a];
+    }
+    if !s.iter().all(|v| v.is_finite()) {
+        return UpdateResult::Refused;
+    }
+    let si = if M == 1 {
+        // a scalar: S > 0 is its Cholesky test
+        if !(s[(0, 0)] > 0.0) {
+            return UpdateResult::Refused;
+        }
+        SMatrix::<f64, M, M>::from_element(1.0 / s[(0, 0)])
+    } else {
+        let Some(chol) = s.cholesky() else {
+            return UpdateResult::Refused;
+        };
+        chol.inverse()
+    };
+    let nis = y.dot(&(si * y));
+    if !nis.is_finite() {
+        return UpdateResult::Refused;
+    }
+    if nis > threshold {
+        return UpdateResult::Gated { nis, threshold };
+    }
+    // K = C S⁻¹, D = K S (numerically), E = ½ D − C
+    let mut k = [[0.0f64; N]; M];
+    let mut e = [[0.0f64; N]; M];
+    for i in 0..N {
+        let mut ki = [0.0f64; M];
+        for a in 0..M {
+            let mut v = 0.0;
+            for bb in 0..M {
+                v += c[bb][i] * si[(bb, a)];
+            }
+            ki[a] = v;
+            k[a][i] = v;
+        }
+        for a in 0..M {
+            let mut d = 0.0;
+            for bb in 0..M {
+                d += ki[bb] * s[(bb, a)];
+            }
+            e[a][i] = 0.5 * d - c[a][i];
+        }
+    }
+    // the new diagonal, P_ii + 2 Σ_a K_ia E_ia, must stay positive before anything moves
+    for i in 0..N {
+        let mut d = p[(i, i)];
+        for a in 0..M {
+            d += 2.0 * (k[a][i] * e[a][i]);
+        }
+        if !(d > MIN_VARIANCE) {
+            return UpdateResult::Refused;
+        }
+    }
+    apply::<N, M>(p, &k, &e);
+    for a in 0..M {
+        let ya = y[a];
+        for i in 0..N {
+            x[i] += k[a][i] * ya;
+        }
+    }
+    UpdateResult::Applied { nis, dof: M }
+}
+
+/// P ← P + Σ_a (k_a e_aᵀ + e_a k_aᵀ) over the first `M` components, column by column
+/// (contiguous, vectorisable). Element (i, j) adds, per component, k_ai·e_aj + e_ai·k_aj and
+/// element (j, i) the same two products in the other order: floating-point products and a
+/// sum of two commute exactly, so a symmetric P stays exactly symmetric without a pass.
+#[inline]
+fn apply<const N: usize, const M: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    k: &[[f64; N]; M],
+    e: &[[f64; N]; M],
+) {
+    let ps = p.as_mut_slice();
+    for (j, chunk) in ps.chunks_exact_mut(N).enumerate() {
+        // a fixed-length column: no bounds checks, so the loop over i vectorises
+        let Ok(col) = <&mut [f64; N]>::try_from(chunk) else {
+            continue;
+        };
+        let mut kj = [0.0f64; M];
+        let mut ej = [0.0f64; M];
+        for a in 0..M {
+            kj[a] = k[a][j];
+            ej[a] = e[a][j];
+        }
+        for i in 0..N {
+            let mut t = col[i];
+            for a in 0..M {
+                t += k[a][i] * ej[a] + e[a][i] * kj[a];
+            }
+            col[i] = t;
+        }
+    }
 }
 
 #[cfg(test)]
