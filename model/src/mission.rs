@@ -435,11 +435,11 @@ impl std::fmt::Display for MonteCarloReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
             f,
-            "scenario `{}`, {} runs (seeds {}..{}); position RMSE per axis, m",
+            "scenario `{}`, {} runs (seeds {}–{}); position RMSE per axis, m",
             self.scenario,
             self.runs,
             self.seed,
-            self.seed + self.runs as u64
+            (self.seed + self.runs as u64).saturating_sub(1)
         )?;
         write!(f, "{:<6}", "axis")?;
         for m in &self.modes {

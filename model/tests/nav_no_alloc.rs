@@ -3,6 +3,7 @@
 //! both modes, gated outliers and re-initialisation included) while the count must not move.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use auvnav_model::measurement::{Measurement, MeasurementKind};
@@ -14,22 +15,40 @@ struct Counting;
 
 static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
 
+thread_local! {
+    /// Set on the thread that runs the filter cycle: only its allocations count, not those
+    /// the test harness makes on its own threads meanwhile (e.g. its timeout bookkeeping).
+    /// Const-initialised `Cell<bool>`: no lazy init and no destructor inside the allocator.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if COUNTING.with(Cell::get) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new) }
     }
 }
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
+
+/// A value the optimiser cannot fold, for the counter's own check.
+fn k_probe() -> u64 {
+    std::hint::black_box(7)
+}
 
 /// Measurement `j` of cycle `k` (None past the end of the cycle); fixed-size, no Vec.
 fn measurement(k: u64, j: usize, outlier: bool) -> Option<Measurement> {
@@ -83,20 +102,22 @@ fn filter_cycle_does_not_allocate() {
             x0[2] = 15.0;
             x0[5] = 0.5;
             x0[6] = 1.0;
-            let Ok(mut nav) = std::panic::catch_unwind(|| {
-                let mut nav = Navigator::new(&cfg, &x0, 0.0);
-                for k in 0..100 {
-                    for j in 0..10 {
-                        if let Some(m) = measurement(k, j, false) {
-                            let _ = nav.push(&m);
-                        }
+            let mut nav = Navigator::new(&cfg, &x0, 0.0);
+            for k in 0..100 {
+                for j in 0..10 {
+                    if let Some(m) = measurement(k, j, false) {
+                        let _ = nav.push(&m);
                     }
                 }
-                nav
-            }) else {
-                eprintln!("vehicle model not available yet: skipped {mode:?}/{process:?}");
-                continue;
-            };
+            }
+            // The counter works: an allocation on this thread while counting is seen.
+            COUNTING.with(|c| c.set(true));
+            let probe = ALLOCATIONS.load(Ordering::Relaxed);
+            std::hint::black_box(Box::new(k_probe()));
+            assert!(
+                ALLOCATIONS.load(Ordering::Relaxed) > probe,
+                "allocation counter is blind"
+            );
             let before = ALLOCATIONS.load(Ordering::Relaxed);
             let mut fused = 0u32;
             for k in 100..600 {
@@ -113,6 +134,7 @@ fn filter_cycle_does_not_allocate() {
                 std::hint::black_box(nav.estimate());
             }
             let after = ALLOCATIONS.load(Ordering::Relaxed);
+            COUNTING.with(|c| c.set(false));
             assert!(fused > 1000);
             assert_eq!(
                 after - before,

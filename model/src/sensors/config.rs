@@ -115,7 +115,7 @@ pub struct SensorsConfig {
 }
 
 impl Default for SensorsConfig {
-    /// The paper scenario's sensors (see docs/readme-model-sensors.md for the reading of eq. 37).
+    /// The paper scenario's sensors (see README.md, "Buoys, sensors, scenarios" for the reading of eq. 37).
     fn default() -> Self {
         Self {
             imu_velocity: Vec3ChannelConfig {

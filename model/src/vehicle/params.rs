@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 /// Physical parameters of the vehicle (Table 3, eqs. 15, 18–20, Table 4) and of the water.
 ///
 /// Defaults are the MMT-300 of Table 3 with the project's documented choices (see
-/// `docs/readme-model-vehicle.md`): the centre of buoyancy 0.07 m *above* the centre of
+/// README.md, "The vehicle model"): the centre of buoyancy 0.07 m *above* the centre of
 /// gravity, and the rotational damping the paper lacks.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
