@@ -13,31 +13,21 @@ use serde::{Deserialize, Serialize};
 
 use super::config::ProcessKind;
 use crate::state::State12;
+use crate::vehicle::kinematics::COS_THETA_MIN;
 use crate::vehicle::Vehicle;
 
-/// Rotation body → NED, R_zyx(φ, θ, ψ) of eq. (5).
+/// Rotation body → NED, R_zyx(φ, θ, ψ) of eq. (5): the vehicle model's own.
 pub fn rotation(phi: f64, theta: f64, psi: f64) -> Matrix3<f64> {
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (sp, cp) = psi.sin_cos();
-    Matrix3::new(
-        cp * ct,
-        -sp * cf + cp * st * sf,
-        sp * sf + cp * cf * st,
-        sp * ct,
-        cp * cf + sf * st * sp,
-        -cp * sf + st * sp * cf,
-        -st,
-        ct * sf,
-        ct * cf,
-    )
+    crate::vehicle::kinematics::rotation(&crate::vehicle::kinematics::EulerTrig::new(
+        phi, theta, psi,
+    ))
 }
 
 /// cos θ kept away from zero so the Euler-rate matrix stays finite at gimbal lock.
 fn safe_cos(theta: f64) -> f64 {
     let c = theta.cos();
-    if c.abs() < 1e-6 {
-        1e-6f64.copysign(c)
+    if c.abs() < COS_THETA_MIN {
+        COS_THETA_MIN.copysign(c)
     } else {
         c
     }
