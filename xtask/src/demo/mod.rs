@@ -221,6 +221,42 @@ fn plot_xy(path: &Path, scenario: &Scenario, rows: &[Row]) -> Result<(), String>
     plots::figure_with(path, "Figure 11 (auvnav)", &[panel], 1, true)
 }
 
+/// A chart of measured channels (`(label, index into Row::channels)`) as dots against the
+/// truth component `truth_index` as a line, all scaled by `scale`.
+fn versus_truth(
+    rows: &[Row],
+    title: &str,
+    unit: &str,
+    measured: &[(&str, usize)],
+    truth_index: usize,
+    scale: f64,
+) -> Panel {
+    let mut series: Vec<Series> = measured
+        .iter()
+        .enumerate()
+        .map(|(i, &(label, ch))| {
+            Series::new(
+                label,
+                COLORS[2 + i % 3],
+                Style::Dots,
+                column(rows, |r| r.channels[ch] * scale),
+            )
+        })
+        .collect();
+    series.push(Series::new(
+        "truth",
+        COLORS[0],
+        Style::Line,
+        column(rows, |r| r.truth[truth_index] * scale),
+    ));
+    Panel {
+        title: title.into(),
+        x_label: "t, s".into(),
+        y_label: unit.into(),
+        series,
+    }
+}
+
 /// Figure 12: measurement charts against truth.
 fn plot_measurements(path: &Path, rows: &[Row]) -> Result<(), String> {
     let buoys = rows.first().map_or(0, |r| r.buoys.len());
@@ -233,6 +269,7 @@ fn plot_measurements(path: &Path, rows: &[Row]) -> Result<(), String> {
             column(rows, |r| r.ranges[i]),
         ));
     }
+    let deg = 180.0 / std::f64::consts::PI;
     let panels = vec![
         Panel {
             title: "slant ranges".into(),
@@ -240,113 +277,25 @@ fn plot_measurements(path: &Path, rows: &[Row]) -> Result<(), String> {
             y_label: "m".into(),
             series: range_series,
         },
-        Panel {
-            title: "depth".into(),
-            x_label: "t, s".into(),
-            y_label: "z, m".into(),
-            series: vec![
-                Series::new(
-                    "pressure depth",
-                    COLORS[1],
-                    Style::Dots,
-                    column(rows, |r| r.channels[12]),
-                ),
-                Series::new(
-                    "truth",
-                    COLORS[0],
-                    Style::Line,
-                    column(rows, |r| r.truth[2]),
-                ),
-            ],
-        },
-        Panel {
-            title: "surge velocity u".into(),
-            x_label: "t, s".into(),
-            y_label: "m/s".into(),
-            series: vec![
-                Series::new(
-                    "IMU",
-                    COLORS[3],
-                    Style::Dots,
-                    column(rows, |r| r.channels[0]),
-                ),
-                Series::new(
-                    "DVL",
-                    COLORS[2],
-                    Style::Dots,
-                    column(rows, |r| r.channels[9]),
-                ),
-                Series::new(
-                    "truth",
-                    COLORS[0],
-                    Style::Line,
-                    column(rows, |r| r.truth[6]),
-                ),
-            ],
-        },
-        Panel {
-            title: "sway velocity v".into(),
-            x_label: "t, s".into(),
-            y_label: "m/s".into(),
-            series: vec![
-                Series::new(
-                    "IMU",
-                    COLORS[3],
-                    Style::Dots,
-                    column(rows, |r| r.channels[1]),
-                ),
-                Series::new(
-                    "DVL",
-                    COLORS[2],
-                    Style::Dots,
-                    column(rows, |r| r.channels[10]),
-                ),
-                Series::new(
-                    "truth",
-                    COLORS[0],
-                    Style::Line,
-                    column(rows, |r| r.truth[7]),
-                ),
-            ],
-        },
-        Panel {
-            title: "yaw ψ".into(),
-            x_label: "t, s".into(),
-            y_label: "deg".into(),
-            series: vec![
-                Series::new(
-                    "attitude",
-                    COLORS[4],
-                    Style::Dots,
-                    column(rows, |r| r.channels[5].to_degrees()),
-                ),
-                Series::new(
-                    "truth",
-                    COLORS[0],
-                    Style::Line,
-                    column(rows, |r| r.truth[5].to_degrees()),
-                ),
-            ],
-        },
-        Panel {
-            title: "yaw rate r".into(),
-            x_label: "t, s".into(),
-            y_label: "deg/s".into(),
-            series: vec![
-                Series::new(
-                    "gyro",
-                    COLORS[4],
-                    Style::Dots,
-                    column(rows, |r| r.channels[8].to_degrees()),
-                ),
-                Series::new(
-                    "truth",
-                    COLORS[0],
-                    Style::Line,
-                    column(rows, |r| r.truth[11].to_degrees()),
-                ),
-            ],
-        },
+        versus_truth(rows, "depth", "z, m", &[("pressure depth", 12)], 2, 1.0),
+        versus_truth(
+            rows,
+            "surge velocity u",
+            "m/s",
+            &[("IMU", 0), ("DVL", 9)],
+            6,
+            1.0,
+        ),
+        versus_truth(
+            rows,
+            "sway velocity v",
+            "m/s",
+            &[("IMU", 1), ("DVL", 10)],
+            7,
+            1.0,
+        ),
+        versus_truth(rows, "yaw ψ", "deg", &[("attitude", 5)], 5, deg),
+        versus_truth(rows, "yaw rate r", "deg/s", &[("gyro", 8)], 11, deg),
     ];
     plots::figure(path, "Figure 12 (auvnav): measurement charts", &panels, 2)
 }
