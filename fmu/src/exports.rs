@@ -297,8 +297,10 @@ pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
     guard(c, "fmi2Reset", |a| with!(a, i => i.reset()))
 }
 
-macro_rules! getter {
-    ($fname:ident, $lit:literal, $t:ty, $m:ident) => {
+/// One exported getter or setter: `$ptr` is `*mut T` for a getter, `*const T` for a setter,
+/// and `$slice` turns it into the matching slice (`sl_mut` or `sl`).
+macro_rules! accessor {
+    ($fname:ident, $lit:literal, $ptr:ty, $slice:ident, $m:ident) => {
         /// Exported FMI 2.0 getter/setter (standard section 2.1.7).
         ///
         /// # Safety
@@ -308,12 +310,12 @@ macro_rules! getter {
             c: Fmi2Component,
             vr: *const Fmi2ValueReference,
             n: usize,
-            value: *mut $t,
+            value: $ptr,
         ) -> Fmi2Status {
             guard(c, $lit, |a| {
                 with!(a, i => {
                     // SAFETY: n value references and n values (FMI contract).
-                    let (vr, value) = unsafe { (sl(vr, n), sl_mut(value, n)) };
+                    let (vr, value) = unsafe { (sl(vr, n), $slice(value, n)) };
                     let (Some(vr), Some(value)) = (vr, value) else {
                         return i.error(concat!($lit, ": null array argument"));
                     };
@@ -323,40 +325,43 @@ macro_rules! getter {
         }
     };
 }
-getter!(fmi2GetReal, "fmi2GetReal", f64, get_real);
-getter!(fmi2GetInteger, "fmi2GetInteger", c_int, get_integer);
-getter!(fmi2GetBoolean, "fmi2GetBoolean", c_int, get_boolean);
-getter!(fmi2GetString, "fmi2GetString", Fmi2String, get_string);
-
-macro_rules! setter {
-    ($fname:ident, $lit:literal, $t:ty, $m:ident) => {
-        /// Exported FMI 2.0 getter/setter (standard section 2.1.7).
-        ///
-        /// # Safety
-        /// `vr` and `value` point to `n` elements (FMI 2.0).
-        #[no_mangle]
-        pub unsafe extern "C" fn $fname(
-            c: Fmi2Component,
-            vr: *const Fmi2ValueReference,
-            n: usize,
-            value: *const $t,
-        ) -> Fmi2Status {
-            guard(c, $lit, |a| {
-                with!(a, i => {
-                    // SAFETY: n value references and n values (FMI contract).
-                    let (vr, value) = unsafe { (sl(vr, n), sl(value, n)) };
-                    let (Some(vr), Some(value)) = (vr, value) else {
-                        return i.error(concat!($lit, ": null array argument"));
-                    };
-                    i.$m(vr, value)
-                })
-            })
-        }
-    };
-}
-setter!(fmi2SetReal, "fmi2SetReal", f64, set_real);
-setter!(fmi2SetInteger, "fmi2SetInteger", c_int, set_integer);
-setter!(fmi2SetBoolean, "fmi2SetBoolean", c_int, set_boolean);
+accessor!(fmi2GetReal, "fmi2GetReal", *mut f64, sl_mut, get_real);
+accessor!(
+    fmi2GetInteger,
+    "fmi2GetInteger",
+    *mut c_int,
+    sl_mut,
+    get_integer
+);
+accessor!(
+    fmi2GetBoolean,
+    "fmi2GetBoolean",
+    *mut c_int,
+    sl_mut,
+    get_boolean
+);
+accessor!(
+    fmi2GetString,
+    "fmi2GetString",
+    *mut Fmi2String,
+    sl_mut,
+    get_string
+);
+accessor!(fmi2SetReal, "fmi2SetReal", *const f64, sl, set_real);
+accessor!(
+    fmi2SetInteger,
+    "fmi2SetInteger",
+    *const c_int,
+    sl,
+    set_integer
+);
+accessor!(
+    fmi2SetBoolean,
+    "fmi2SetBoolean",
+    *const c_int,
+    sl,
+    set_boolean
+);
 
 /// Exported FMI 2.0 function (standard sections 2.1 and 4.2); see the module doc.
 ///

@@ -2,7 +2,7 @@
 //! and buoy positions are inputs, each with its sample time; a channel is fused once, when its
 //! `.t` moves forward, so a held value is never fused twice.
 
-use auvnav_model::nav::{NavConfig, Navigator};
+use auvnav_model::nav::Navigator;
 use auvnav_model::{Measurement, MeasurementKind, State12};
 use serde::{Deserialize, Serialize};
 
@@ -92,10 +92,9 @@ impl Model for Filter {
         for (k, x) in x0.iter_mut().enumerate() {
             *x = v.r(vr::X0 + k as u32);
         }
-        // The same process model as the mission FMU and `model::mission::Mission`.
-        let vehicle = auvnav_model::vehicle::Vehicle::new(sc.vehicle.clone());
-        // The filter tuned from the scenario's sensor models, as `cargo xtask demo` runs it.
-        let nav = Navigator::with_vehicle(&NavConfig::tuned_for(&sc), vehicle, &x0, t0);
+        // The navigator the scenario describes (its vehicle as the process model, the filter
+        // tuned from its sensors), as `cargo xtask demo` and `model::mission::Mission` run it.
+        let nav = Navigator::for_scenario(&sc, &x0, t0);
         let mut f = Filter {
             nav,
             vrs,

@@ -1,7 +1,7 @@
 //! `AuvNavMission`: the MMT-300 with its buoys and sensors (`model::sim::Simulation`) feeding
 //! the navigator (`model::nav::Navigator`), as one Co-Simulation FMU.
 
-use auvnav_model::nav::{NavConfig, Navigator};
+use auvnav_model::nav::Navigator;
 use auvnav_model::sim::Simulation;
 use auvnav_model::{Measurement, State12};
 use nalgebra::Vector3;
@@ -305,9 +305,9 @@ impl Model for Mission {
                 }
             }
         }
-        let vehicle = auvnav_model::vehicle::Vehicle::new(sc.vehicle.clone());
-        // The filter tuned from the scenario's sensor models, as `cargo xtask demo` runs it.
-        let nav = Navigator::with_vehicle(&NavConfig::tuned_for(&sc), vehicle, &x0, sim.time());
+        // The navigator the scenario describes (its vehicle as the process model, the filter
+        // tuned from its sensors), as `cargo xtask demo` and `model::mission::Mission` run it.
+        let nav = Navigator::for_scenario(&sc, &x0, sim.time());
         let mut m = Mission {
             sim,
             nav,

@@ -155,31 +155,22 @@ fn bench(c: &mut Criterion) {
             black_box(run_core(&mut core, &frames))
         })
     });
-    // The navigator lands separately; skip (with a note) while it cannot be built.
     let cfg = config();
     let x0 = auvnav_bridge::bridge::initial_state(&cfg);
     let nav_cfg = cfg.nav_config();
-    let hook = std::panic::take_hook();
-    std::panic::set_hook(Box::new(|_| {}));
-    let probe = std::panic::catch_unwind(|| Navigator::new(&nav_cfg, &x0, 0.0));
-    std::panic::set_hook(hook);
-    if probe.is_err() {
-        eprintln!("bridge/decode_fuse: skipped, Navigator::new is not available in this build");
-    } else {
-        g.bench_function("decode_fuse", |b| {
-            b.iter(|| {
-                let nc = nav_cfg.clone();
-                let mut core = Core::new(
-                    config(),
-                    Box::new(move |t0| Navigator::new(&nc, &x0, t0)),
-                    Instant::now(),
-                    LogLevel::Error,
-                    None,
-                );
-                black_box(run_core(&mut core, &frames))
-            })
-        });
-    }
+    g.bench_function("decode_fuse", |b| {
+        b.iter(|| {
+            let nc = nav_cfg.clone();
+            let mut core = Core::new(
+                config(),
+                Box::new(move |t0| Navigator::new(&nc, &x0, t0)),
+                Instant::now(),
+                LogLevel::Error,
+                None,
+            );
+            black_box(run_core(&mut core, &frames))
+        })
+    });
     g.finish();
 }
 

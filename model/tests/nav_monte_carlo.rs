@@ -7,24 +7,10 @@ use auvnav_model::scenario::Scenario;
 
 const RUNS: usize = 5;
 
-fn configs(s: &Scenario) -> [NavConfig; 2] {
-    let tuned = NavConfig::tuned_for(s);
-    [
-        NavConfig {
-            mode: FilterMode::Tight,
-            ..tuned.clone()
-        },
-        NavConfig {
-            mode: FilterMode::Paper,
-            ..tuned
-        },
-    ]
-}
-
 #[test]
 fn paper_scenario_default_mode_meets_the_targets_and_paper_mode_runs() {
     let s = Scenario::paper();
-    let report = monte_carlo(&s, &configs(&s), RUNS, 100, false, |_, _| {});
+    let report = monte_carlo(&s, &NavConfig::both_modes(&s), RUNS, 100, false, |_, _| {});
     println!("{report}");
     let tight = report.mode(FilterMode::Tight).unwrap();
     assert_eq!(tight.finite_runs, RUNS);
@@ -78,7 +64,7 @@ fn paper_scenario_default_mode_meets_the_targets_and_paper_mode_runs() {
 #[test]
 fn field_scenario_survives_buoy_loss_outliers_and_bias() {
     let s = Scenario::field();
-    let cfgs = configs(&s);
+    let cfgs = NavConfig::both_modes(&s);
     let report = monte_carlo(&s, &cfgs[..1], 3, 200, false, |_, _| {});
     println!("{report}");
     let tight = report.mode(FilterMode::Tight).unwrap();

@@ -14,7 +14,8 @@ import pytest
 from test_bridge_common import (BRIDGE, Bridge, Sensors, collect, connect, dialect, free_port, latest_stats,
                                 recv, write_config)
 
-pytestmark = pytest.mark.skipif(not os.path.exists(BRIDGE), reason=f"bridge binary {BRIDGE} not built")
+# `cargo xtask test` builds the bridge first; a missing binary is a failure, not a skip.
+assert os.path.exists(BRIDGE), f"bridge binary {BRIDGE} not built (cargo build --release -p auvnav-mavlink-bridge)"
 
 FAST = """
 [rates]

@@ -6,7 +6,7 @@ from fmpy import simulate_fmu
 
 from test_fmu_util import MISSION, FILTER, STATE, unzipped, vrs
 
-libcosimpy = pytest.importorskip("libcosimpy")
+import libcosimpy  # noqa: E402,F401  (pinned in requirements.txt: missing is a failure)
 from libcosimpy.CosimExecution import CosimExecution  # noqa: E402
 from libcosimpy.CosimSlave import CosimLocalSlave  # noqa: E402
 from libcosimpy.CosimObserver import CosimObserver  # noqa: E402

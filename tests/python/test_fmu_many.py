@@ -2,7 +2,6 @@
 import resource
 
 import numpy as np
-import pytest
 from fmpy import simulate_fmu
 
 from test_fmu_util import MISSION, FILTER, unzipped
@@ -32,7 +31,7 @@ def test_1000_simulate_fmu_calls_without_memory_growth():
 
 
 def test_two_instances_on_two_threads_are_independent():
-    dask = pytest.importorskip("dask")
+    import dask  # pinned in requirements.txt: missing is a failure, not a skip
     d, md = unzipped(MISSION)
 
     def run(seed):

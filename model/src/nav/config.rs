@@ -152,6 +152,22 @@ impl Default for NavConfig {
 }
 
 impl NavConfig {
+    /// The same tuning for `scenario` in both designs, `[default (tight), paper]`: what the
+    /// demo's Monte Carlo and the accuracy tests compare.
+    pub fn both_modes(scenario: &crate::scenario::Scenario) -> [Self; 2] {
+        let tuned = Self::tuned_for(scenario);
+        [
+            Self {
+                mode: FilterMode::Tight,
+                ..tuned.clone()
+            },
+            Self {
+                mode: FilterMode::Paper,
+                ..tuned
+            },
+        ]
+    }
+
     /// The default-mode tuning for `scenario`: the filter's sensor noise models copied from
     /// the scenario's sensor models, the rest from the scenario's `[filter]` section.
     /// Every noise and bias model of the filter is overwritten from `[sensors]` and

@@ -75,6 +75,14 @@ impl Navigator {
         Ok(Self::new(config, x0, t0))
     }
 
+    /// The navigator a scenario describes: its `[vehicle]` as the process model and the filter
+    /// tuned from its sensor models ([`NavConfig::tuned_for`]), the scenario's `[filter]` mode.
+    /// What the FMUs run; `cargo xtask demo` and the bridge tune the same way.
+    pub fn for_scenario(scenario: &crate::scenario::Scenario, x0: &State12, t0: f64) -> Self {
+        let vehicle = Vehicle::new(scenario.vehicle.clone());
+        Self::with_vehicle(&NavConfig::tuned_for(scenario), vehicle, x0, t0)
+    }
+
     /// A navigator whose process model is `vehicle` (the scenario's `[vehicle]`).
     pub fn with_vehicle(config: &NavConfig, vehicle: Vehicle, x0: &State12, t0: f64) -> Self {
         let x0 = if x0.iter().all(|v| v.is_finite()) {

@@ -19,17 +19,7 @@ pub fn run(
     seed: u64,
     out: &Path,
 ) -> Result<(MonteCarloReport, Vec<PathBuf>), String> {
-    let tuned = NavConfig::tuned_for(scenario);
-    let configs = [
-        NavConfig {
-            mode: FilterMode::Tight,
-            ..tuned.clone()
-        },
-        NavConfig {
-            mode: FilterMode::Paper,
-            ..tuned
-        },
-    ];
+    let configs = NavConfig::both_modes(scenario);
     let pb = ProgressBar::new((runs * configs.len()) as u64);
     pb.set_style(
         ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} runs ({elapsed})")
