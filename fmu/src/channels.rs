@@ -34,9 +34,9 @@ pub struct Channels {
     pub dvl_w_valid: u32,
     /// depth.z depth.t.
     pub depth: u32,
-    /// buoy[i].x y z t: buoy GPS fixes.
+    /// `buoy[i].x y z t`: buoy GPS fixes.
     pub fix: [u32; NB],
-    /// range[i].r t x y z: slant range and the buoy position sent with the ping.
+    /// `range[i].r t x y z`: slant range and the buoy position sent with the ping.
     pub range: [u32; NB],
 }
 

@@ -750,7 +750,7 @@ impl<M: Model> Instance<M> {
         Ok(out)
     }
 
-    /// Decodes bytes written by [`Self::encode`], naming what is wrong.
+    /// Decodes bytes written by `Self::encode`, naming what is wrong.
     pub fn decode(bytes: &[u8]) -> Result<Core<M>, String> {
         if bytes.len() < HEADER_LEN {
             return Err(format!("{} bytes is shorter than the header", bytes.len()));

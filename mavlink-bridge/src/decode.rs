@@ -21,7 +21,7 @@
 //! - slant range: RANGING_BEACON (mm), the buoy's position from the message (degE7, WGS-84
 //!   altitude), or, when the message has none (INT32_MAX), the buoy's latest own fix;
 //! - buoy fixes: GPS_RAW_INT (fix ≥ 2D) or GLOBAL_POSITION_INT from each buoy's system id;
-//! - thruster codes ū, eq. (9): ACTUATOR_OUTPUT_STATUS (actuator[i] = code/128) or
+//! - thruster codes ū, eq. (9): ACTUATOR_OUTPUT_STATUS (`actuator[i]` = code/128) or
 //!   SERVO_OUTPUT_RAW (code = (PWM − 1500)/400 · 128).
 
 use auvnav_mavlink_dialect::auvnav::*;

@@ -1,4 +1,4 @@
-//! auvnav-mavlink-bridge: live MAVLink sensor messages into the auvnav [`Navigator`]
+//! auvnav-mavlink-bridge: live MAVLink sensor messages into the auvnav [`Navigator`](auvnav_model::nav::Navigator)
 //! (auvnav_model::nav::Navigator), and its estimate out to ground stations and autopilots.
 //!
 //! One job per module: [`config`] (CLI link strings and the TOML file), [`framing`] (frames out

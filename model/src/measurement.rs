@@ -13,12 +13,12 @@ pub struct Measurement {
     pub kind: MeasurementKind,
 }
 
-/// One variant per sensor channel (section 2.5 of the paper, and ERRATA).
+/// One variant per sensor channel (section 2.5 of the paper; the gyro's rates are a channel of their own).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum MeasurementKind {
     /// IMU integrated-velocity channel, eq. (24): body [u v w], m/s (white noise + Markov bias).
     ImuVelocity(Vector3<f64>),
-    /// Attitude (AHRS) channel, eq. (25) as corrected in ERRATA: [φ θ ψ], rad.
+    /// Attitude (AHRS) channel, eq. (25) (the paper's "gyro" outputs Euler angles): [φ θ ψ], rad.
     Attitude(Vector3<f64>),
     /// Gyro angular-rate channel: body [p q r], rad/s.
     AngularRate(Vector3<f64>),

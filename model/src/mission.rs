@@ -1,6 +1,5 @@
-//! A mission = a [`Simulation`](crate::sim::Simulation) feeding a
-//! [`Navigator`](crate::nav::Navigator), with metrics accumulated against truth. Used by the
-//! demo, the FMU and the bridge's `simulate`.
+//! A mission = a [`Simulation`] feeding a [`Navigator`], with metrics accumulated against
+//! truth. Used by the demo, the FMU and the bridge's `simulate`.
 //!
 //! - [`Mission`]: Clone + Serialize + Deserialize; step it to a time, read truth, estimate
 //!   and the measurements of the last step.

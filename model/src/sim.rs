@@ -427,7 +427,7 @@ mod tests {
     }
 
     /// Section 4 geometry: the vehicle's track never crosses the (drifting) buoy baseline and
-    /// the two-range HDOP ≈ √(sec²ε₁ + sec²ε₂)/|sin α| (FIELD-NOTES) stays small along it.
+    /// the two-range HDOP ≈ √(sec²ε₁ + sec²ε₂)/|sin α| stays small along it.
     #[test]
     fn paper_track_keeps_good_geometry() {
         let s = Scenario::paper();

@@ -2,7 +2,7 @@
 
 Not part of the test suite (it asserts nothing); run it by hand:
 
-    /work/pyenv/bin/python tests/python/bench_filterpy.py [--states 21] [--seconds 20]
+    target/venv/bin/python tests/python/bench_filterpy.py [--states 21] [--seconds 20]
 
 It builds the filter the way model/src/nav does: [eta; nu] (12 states) plus, with
 --states 21 (the default mode), the IMU velocity bias (3), attitude bias (3), range scale (1)

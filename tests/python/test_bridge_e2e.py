@@ -22,7 +22,7 @@ from test_bridge_common import BRIDGE, Bridge, Sensors, collect, connect, dialec
 # `cargo xtask test` builds the bridge first; a missing binary is a failure, not a skip.
 assert os.path.exists(BRIDGE), f"bridge binary {BRIDGE} not built (cargo build --release -p auvnav-mavlink-bridge)"
 
-# Paper's published position RMSE (Table 7), the navigation target of issue 3.
+# Paper's published position RMSE (Table 7), the navigation accuracy target.
 PAPER_RMSE = {"x": 0.0746, "y": 0.1167, "z": 0.1395}
 BASE = """
 [rates]

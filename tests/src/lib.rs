@@ -1,1 +1,1 @@
-//! Helpers shared by the cross-crate tests in `tests/tests/`.
+#![doc = include_str!("../README.md")]

@@ -592,7 +592,7 @@ impl ModelDescription {
         md
     }
 
-    /// Checks the rules the schema cannot express and importers enforce (FIELD-NOTES): units
+    /// Checks the rules the schema cannot express and importers enforce: units
     /// defined, displayUnit only with a unit, `initial` never on inputs, start values on
     /// inputs and parameters, none on calculated outputs, Outputs = exactly the outputs.
     pub fn check(&self) -> Result<(), XmlError> {

@@ -1,6 +1,6 @@
 //! `cargo xtask fmu`: builds the fmu cdylib (release) and packages target/fmu/AuvNavMission.fmu
 //! and target/fmu/AuvNavFilter.fmu, each with modelDescription.xml (from the model's variable
-//! table, checked), binaries/linux64/<modelIdentifier>.so, documentation/index.html and the
+//! table, checked), `binaries/linux64/<modelIdentifier>.so`, documentation/index.html and the
 //! scenario files under resources/.
 
 use std::io::Write;

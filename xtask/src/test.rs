@@ -15,7 +15,7 @@ use std::process::Command;
 
 use crate::{repo_root, run};
 
-/// MAVProxy is installed without its GUI dependencies (FIELD-NOTES: ~1.3 GB otherwise).
+/// MAVProxy is installed without its GUI dependencies (they would add ~1.3 GB).
 const MAVPROXY: &str = "mavproxy==1.8.75";
 
 /// Runs the whole suite.

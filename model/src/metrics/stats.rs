@@ -143,7 +143,7 @@ mod tests {
         assert!((chi2_quantile(3.0, 0.975) - 9.348404).abs() / 9.348404 < 5e-3);
         assert!((chi2_quantile(12.0, 0.025) - 4.403789).abs() / 4.403789 < 1e-2);
         assert!((chi2_quantile(60.0, 0.975) - 83.29767).abs() / 83.29767 < 1e-3);
-        // FIELD-NOTES: N = 50: [0.647, 1.428] for d = 1, [10.68, 13.40] for d = 12
+        // χ²_{N·d}/N quantiles, N = 50: [0.647, 1.428] for d = 1, [10.68, 13.40] for d = 12
         let [lo, hi] = averaged_chi2_bounds(1, 50);
         assert!(
             (lo - 0.647).abs() < 2e-3 && (hi - 1.428).abs() < 2e-3,

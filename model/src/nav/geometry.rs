@@ -1,5 +1,5 @@
 //! Slant-range fix: the depth projection of eq. (29) and the two-circle intersection of
-//! eqs. (30)–(31), with the ERRATA fixes (first term p_b1, U⊥ = [U_y, −U_x], both candidates
+//! eqs. (30)–(31), with the paper's misprints fixed (first term p_b1, U⊥ = [U_y, −U_x], both candidates
 //! returned, ambiguity resolved against a reference point), and the horizontal dilution of
 //! precision (HDOP) of each fix.
 //!
@@ -97,7 +97,7 @@ pub fn horizontal_range(range: f64, dz: f64) -> Result<f64, GeometryError> {
 
 /// Eqs. (30)–(31): both intersection points of the circles (p1, r1) and (p2, r2), in the order
 /// [`Branch::Plus`], [`Branch::Minus`]. Uses p_b1 as the first term and U⊥ = [U_y, −U_x]
-/// (ERRATA). Tangent circles (|cos α| = 1) give two equal candidates.
+/// (eq. 31 prints the range as the first term). Tangent circles (|cos α| = 1) give two equal candidates.
 pub fn intersections(
     p1: &Vector2<f64>,
     r1: f64,
@@ -139,9 +139,9 @@ pub fn intersections(
         return Err(GeometryError::NoIntersection { cos_alpha });
     }
     let u_d = delta / d;
-    let u_perp = Vector2::new(u_d.y, -u_d.x); // ERRATA: U⊥ = [U_y, −U_x]
+    let u_perp = Vector2::new(u_d.y, -u_d.x); // U⊥ = [U_y, −U_x]
     let sin_alpha = (1.0 - cos_alpha * cos_alpha).max(0.0).sqrt();
-    let base = p1 + u_d * (r1 * cos_alpha); // ERRATA: first term is p_b1
+    let base = p1 + u_d * (r1 * cos_alpha); // first term is p_b1, not the range
     let off = u_perp * (r1 * sin_alpha);
     Ok([base + off, base - off]) // eq. (31), ±
 }
@@ -176,7 +176,7 @@ pub fn hdop(p: &Vector2<f64>, b1: &Vector2<f64>, dz1: f64, b2: &Vector2<f64>, dz
 
 /// The full slant-range fix: project both ranges with the vehicle depth `z` (eq. 29),
 /// intersect (eqs. 30–31), and choose the candidate nearest `reference` — the filter's
-/// predicted position, or the previous fix at start-up (ERRATA on §3.2).
+/// predicted position, or the previous fix at start-up (§3.2 uses the previous fix, which fails at start-up and on the baseline).
 pub fn slant_range_fix(
     b1: &Vector3<f64>,
     r1: f64,

@@ -434,7 +434,7 @@ mod tests {
 
     #[test]
     fn rotation_matches_reference_value() {
-        // issue 2: R_zyx(0.1, −0.2, 0.3)
+        // hand-computed reference: R_zyx(0.1, −0.2, 0.3)
         let r = rotation(0.1, -0.2, 0.3);
         let want = Matrix3::new(
             0.936293, -0.312992, -0.159345, 0.289629, 0.944702, -0.153792, 0.198669, 0.097843,

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::scenario::{check, ScenarioError};
 
 /// A three-axis channel with white noise plus a 1st-order Gauss–Markov bias (eqs. 24, 25 and
-/// the gyro rate channel of ERRATA). σ are per axis, common to the three axes.
+/// the gyro rate channel, which the paper folds into eq. 25). σ are per axis, common to the three axes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Vec3ChannelConfig {
@@ -115,7 +115,7 @@ pub struct SensorsConfig {
 }
 
 impl Default for SensorsConfig {
-    /// The paper scenario's sensors (see README.md, "Buoys, sensors, scenarios" for the reading of eq. 37).
+    /// The paper scenario's sensors (see model/README.md, "Buoys, sensors, scenarios" for the reading of eq. 37).
     fn default() -> Self {
         Self {
             imu_velocity: Vec3ChannelConfig {

@@ -1,5 +1,5 @@
 //! The three-axis inertial channels: IMU integrated velocity (eq. 24), attitude (eq. 25 as
-//! corrected in ERRATA: an AHRS output of φ θ ψ) and gyro angular rate. Each is
+//! read as an AHRS output of φ θ ψ: the paper calls it a gyro that outputs Euler angles) and gyro angular rate. Each is
 //! truth + white noise + 1st-order Gauss–Markov bias.
 
 use std::f64::consts::PI;

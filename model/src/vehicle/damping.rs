@@ -1,4 +1,5 @@
-//! Hydrodynamic damping D(ν)ν, eqs. (18)–(22) with the ERRATA fixes, plus the rotational
+//! Hydrodynamic damping D(ν)ν, eqs. (18)–(22) with S_L = 2πrL (eq. 19)
+//! and signed drag k·u|u| (eq. 20) where the paper prints 2π·r·0.081 and k·u², plus the rotational
 //! damping the paper lacks.
 //!
 //! The Munk moment of eq. (21), ν₁ × M_A^Tr ν₁, is *not* added here: the moment rows of
@@ -16,7 +17,7 @@ use super::params::VehicleParams;
 pub struct DampingCoefficients {
     /// Axial drag k_D = C_D·ρ/2·S_D, S_D = πr² (eqs. 18–20: 13.578 N·s²/m²).
     pub k_axial: f64,
-    /// Cross-flow drag k_L = C_L·ρ/2·S_L, S_L = 2πrL (ERRATA eq. 19; eq. 20: 910.624).
+    /// Cross-flow drag k_L = C_L·ρ/2·S_L, S_L = 2πrL (eq. 19 with L, not the printed 0.081; eq. 20: 910.624).
     pub k_lateral: f64,
     /// Linear rotational damping [K_p, M_q, N_r] (project addition).
     pub rot_linear: Vector3<f64>,
@@ -32,7 +33,7 @@ impl DampingCoefficients {
     /// Coefficients of eqs. (18)–(20) from the parameters.
     pub fn new(p: &VehicleParams) -> Self {
         let s_d = std::f64::consts::PI * p.radius * p.radius; // eq. (19)
-        let s_l = 2.0 * std::f64::consts::PI * p.radius * p.length; // eq. (19), ERRATA: 2πrL
+        let s_l = 2.0 * std::f64::consts::PI * p.radius * p.length; // eq. (19) as 2πrL (the printed 0.081 m is not L)
         Self {
             k_axial: p.drag_coefficient * 0.5 * p.rho * s_d, // eq. (20)
             k_lateral: p.lift_coefficient * 0.5 * p.rho * s_l, // eq. (20)
@@ -44,7 +45,7 @@ impl DampingCoefficients {
     }
 
     /// D(ν_r)ν_r, eq. (22): signed quadratic drag [k_D u|u|, k_L v|v|, k_L w|w|] (eq. 20 with
-    /// the ERRATA sign fix), the rotational damping K_p p + K_pp p|p| etc., and the stabilizer
+    /// the sign that makes drag oppose motion), the rotational damping K_p p + K_pp p|p| etc., and the stabilizer
     /// lift (both project additions, on the left side of eq. 3 like D). `v1` is the
     /// velocity relative to the water, `v2` the angular rate.
     #[inline]

@@ -1,5 +1,5 @@
 //! The MMT-300 AUV as a 6-DOF Fossen model: eqs. (1)–(22) and Tables 3–4 of the paper, with
-//! the ERRATA fixes.
+//! the fixes listed under "Departures from the paper" in model/README.md.
 //!
 //! CONTRACT (other modules rely on these signatures; the owner of this module fills the
 //! bodies and may add submodules, but keeps these):

@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 /// Physical parameters of the vehicle (Table 3, eqs. 15, 18–20, Table 4) and of the water.
 ///
 /// Defaults are the MMT-300 of Table 3 with the project's documented choices (see
-/// README.md, "The vehicle model"): the centre of buoyancy 0.07 m *above* the centre of
-/// gravity, and the rotational damping the paper lacks.
+/// model/README.md, "Departures from the paper"): the centre of buoyancy 0.07 m *above* the
+/// centre of gravity, and the rotational damping the paper lacks.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct VehicleParams {
@@ -33,7 +33,8 @@ pub struct VehicleParams {
     pub drag_coefficient: f64,
     /// Cross-flow lift coefficient C_L of the cylinder (section 2.3.5: 0.64).
     pub lift_coefficient: f64,
-    /// Linear rotational damping [K_p, M_q, N_r], N·m·s/rad. Not in the paper (ERRATA eq. 21):
+    /// Linear rotational damping [K_p, M_q, N_r], N·m·s/rad. Not in the paper (eq. 21 is the Munk moment,
+    /// not damping):
     /// the minimal damping that makes the attitude modes decay.
     pub rot_damping_linear: [f64; 3],
     /// Quadratic rotational damping [K_pp, M_qq, N_rr], N·m·s²/rad². Not in the paper:

@@ -1,5 +1,6 @@
 //! Thruster allocation T(code) (eqs. 8–10, Table 4) and the static characteristic F(code)
-//! (eq. 11) with the ERRATA choice: signed, zero at code 0, one scale for the whole curve.
+//! (eq. 11, a degree-5 polynomial that is nearly even and never negative) made a force:
+//! signed, zero at code 0, one scale for the whole curve.
 
 use nalgebra::{Matrix6, Vector3, Vector6};
 
@@ -14,7 +15,7 @@ pub fn polynomial(a: &[f64; 6], c: f64) -> f64 {
     a.iter().rev().fold(0.0, |acc, k| acc * c + k)
 }
 
-/// The shape of F(code) the model uses (ERRATA eq. 11): sign(c)·(F(|c|) − F(0)) with the
+/// The shape of F(code) the model uses (eq. 11 made signed): sign(c)·(F(|c|) − F(0)) with the
 /// code clamped to [−128, 128] and NaN treated as 0. Unscaled (the paper's numbers);
 /// multiply by [`Thrusters::scale`] for newtons.
 #[inline]

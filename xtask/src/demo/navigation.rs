@@ -1,5 +1,5 @@
-//! The demo's navigation part: both filter modes over seeded Monte Carlo runs, the table of
-//! issue 3 (RMSE per axis for each mode, the paper's published RMSE, the lower bound),
+//! The demo's navigation part: both filter modes over seeded Monte Carlo runs, the table
+//! (RMSE per axis for each mode, the paper's published RMSE, the lower bound),
 //! `metrics.json`, and figures like the paper's 13–14 from the first run of each mode.
 
 use std::path::{Path, PathBuf};
