@@ -324,7 +324,10 @@ impl<E: Estimator> Core<E> {
                     }
                     Err(e) => {
                         self.counters.rejected_decode += 1;
-                        let m = format!("{}: {e}", d.kinds[0].map(|k| k.channel()).unwrap_or("?"));
+                        let m = format!(
+                            "{}: {e}",
+                            d.kinds[0].map(|k| k.channel().name()).unwrap_or("?")
+                        );
                         self.log(LogLevel::Warn, &format!("rejected: {m}"));
                         self.report(MavSeverity::MAV_SEVERITY_WARNING, format!("rejected {m}"));
                         return;

@@ -19,6 +19,7 @@
 use nalgebra::{Matrix5, SMatrix, Vector3, Vector5};
 use serde::{Deserialize, Serialize};
 
+use crate::angle::wrap_pi;
 use crate::state::State12;
 use crate::vehicle::thrusters::Thrusters;
 use crate::vehicle::{Vehicle, VehicleParams};
@@ -204,11 +205,6 @@ fn fit(base: &nalgebra::Vector6<f64>, add: &nalgebra::Vector6<f64>, fmax: f64) -
         }
     }
     alpha.clamp(0.0, 1.0)
-}
-
-fn wrap_pi(a: f64) -> f64 {
-    let t = (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU);
-    t - std::f64::consts::PI
 }
 
 impl WaypointController {

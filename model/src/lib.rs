@@ -1,7 +1,9 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod angle;
 pub mod buoy;
+pub mod channel;
 pub mod controller;
 pub mod measurement;
 pub mod metrics;
@@ -13,5 +15,6 @@ pub mod sim;
 pub mod state;
 pub mod vehicle;
 
+pub use channel::{Channel, PerChannel};
 pub use measurement::{Measurement, MeasurementKind};
 pub use state::{Cov12, State12};

@@ -4,6 +4,8 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use crate::channel::Channel;
+
 /// A timestamped sensor sample. `t` is seconds on the navigator's monotonic clock.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Measurement {
@@ -55,17 +57,17 @@ pub enum MeasurementKind {
 }
 
 impl MeasurementKind {
-    /// Short channel name for logs, CSV headers and rejection reports.
-    pub fn channel(&self) -> &'static str {
+    /// The channel this measurement belongs to.
+    pub fn channel(&self) -> Channel {
         match self {
-            MeasurementKind::ImuVelocity(_) => "imu_velocity",
-            MeasurementKind::Attitude(_) => "attitude",
-            MeasurementKind::AngularRate(_) => "angular_rate",
-            MeasurementKind::Dvl { .. } => "dvl",
-            MeasurementKind::Depth(_) => "depth",
-            MeasurementKind::SlantRange { .. } => "slant_range",
-            MeasurementKind::BuoyFix { .. } => "buoy_fix",
-            MeasurementKind::ThrusterCodes(_) => "thruster_codes",
+            MeasurementKind::ImuVelocity(_) => Channel::ImuVelocity,
+            MeasurementKind::Attitude(_) => Channel::Attitude,
+            MeasurementKind::AngularRate(_) => Channel::AngularRate,
+            MeasurementKind::Dvl { .. } => Channel::Dvl,
+            MeasurementKind::Depth(_) => Channel::Depth,
+            MeasurementKind::SlantRange { .. } => Channel::SlantRange,
+            MeasurementKind::BuoyFix { .. } => Channel::BuoyFix,
+            MeasurementKind::ThrusterCodes(_) => Channel::ThrusterCodes,
         }
     }
 

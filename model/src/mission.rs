@@ -18,7 +18,7 @@ use crate::metrics::table::{error, PAPER_RMSE_POSITION};
 use crate::metrics::{
     ChannelNis, Consistency, Crlb, ErrorAccumulator, NeesSeries, NisAccumulator, Table7,
 };
-use crate::nav::{channel_index, Estimate, FilterMode, NavConfig, Navigator, ReasonCounts};
+use crate::nav::{Estimate, FilterMode, NavConfig, Navigator, ReasonCounts};
 use crate::scenario::Scenario;
 use crate::sim::{Simulation, Truth};
 use crate::state::State12;
@@ -185,7 +185,7 @@ impl Mission {
             let res = self.nav.push(m);
             if let Ok(f) = &res {
                 if let Some(nis) = f.nis {
-                    self.nis.add(channel_index(f.channel), f.dof as usize, nis);
+                    self.nis.add(f.channel, f.dof as usize, nis);
                 }
             }
             if let Some(c) = &mut self.crlb {

@@ -518,9 +518,7 @@ mod tests {
                 match m.kind {
                     K::Depth(z) => dz.push(z - tr.vehicle[2]),
                     K::Dvl { u, .. } => du.push(u - tr.vehicle[6]),
-                    K::Attitude(a) => {
-                        dpsi.push(crate::sensors::inertial::wrap_pi(a[2] - tr.vehicle[5]))
-                    }
+                    K::Attitude(a) => dpsi.push(crate::angle::wrap_pi(a[2] - tr.vehicle[5])),
                     K::BuoyFix { buoy, position } => dfix.push(position.x - tr.buoys[buoy].x),
                     K::SlantRange { buoy: 1, .. } if (120.0..=180.0).contains(&m.t) => silent += 1,
                     _ => {}

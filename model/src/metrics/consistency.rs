@@ -6,7 +6,7 @@ use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 use super::stats::averaged_chi2_bounds;
-use crate::nav::CHANNELS;
+use crate::channel::{Channel, PerChannel};
 
 /// NEES εᵀ P⁻¹ ε of a `D`-dimensional error; `None` if P is not positive definite.
 pub fn nees<const D: usize>(e: &SVector<f64, D>, p: &SMatrix<f64, D, D>) -> Option<f64> {
@@ -101,8 +101,8 @@ impl NeesSeries {
 /// NIS of one channel averaged over time (and runs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChannelNis {
-    /// Channel name.
-    pub channel: String,
+    /// The channel.
+    pub channel: Channel,
     /// The verdict (bounds for an average of `n` χ²_dof samples).
     pub consistency: Consistency,
 }
@@ -110,14 +110,14 @@ pub struct ChannelNis {
 /// Sums of NIS per channel and degrees of freedom.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct NisAccumulator {
-    sums: [[f64; 4]; 8],
-    counts: [[u64; 4]; 8],
+    sums: PerChannel<[f64; 4]>,
+    counts: PerChannel<[u64; 4]>,
 }
 
 impl NisAccumulator {
     /// Adds one NIS sample of `dof` (1–3) degrees of freedom for channel `channel`.
-    pub fn add(&mut self, channel: usize, dof: usize, nis: f64) {
-        if channel < 8 && (1..=3).contains(&dof) && nis.is_finite() {
+    pub fn add(&mut self, channel: Channel, dof: usize, nis: f64) {
+        if (1..=3).contains(&dof) && nis.is_finite() {
             self.sums[channel][dof] += nis;
             self.counts[channel][dof] += 1;
         }
@@ -125,7 +125,7 @@ impl NisAccumulator {
 
     /// Pools another accumulator.
     pub fn merge(&mut self, o: &NisAccumulator) {
-        for c in 0..8 {
+        for c in Channel::ALL {
             for d in 0..4 {
                 self.sums[c][d] += o.sums[c][d];
                 self.counts[c][d] += o.counts[c][d];
@@ -136,7 +136,7 @@ impl NisAccumulator {
     /// One verdict per channel and dimension that has samples.
     pub fn verdicts(&self) -> Vec<ChannelNis> {
         let mut out = Vec::new();
-        for c in 0..8 {
+        for c in Channel::ALL {
             for d in 1..4 {
                 let n = self.counts[c][d];
                 if n == 0 {
@@ -145,7 +145,7 @@ impl NisAccumulator {
                 let mean = self.sums[c][d] / n as f64;
                 let bounds = averaged_chi2_bounds(d, n as usize);
                 out.push(ChannelNis {
-                    channel: CHANNELS[c].to_string(),
+                    channel: c,
                     consistency: Consistency {
                         dof: d,
                         n: n as usize,

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::nav::process::wrap_angle;
+use crate::angle::wrap_pi;
 use crate::state::{State12, NAMES};
 
 /// Running sums of e, e² and |e| per state component (angle errors wrapped to (−π, π]).
@@ -68,7 +68,7 @@ impl ErrorAccumulator {
 pub fn error(truth: &State12, estimate: &State12) -> State12 {
     let mut e = estimate - truth;
     for i in 3..6 {
-        e[i] = wrap_angle(e[i]);
+        e[i] = wrap_pi(e[i]);
     }
     e
 }

@@ -33,6 +33,7 @@ pub use config::{NavConfig, ProcessKind, MAX_BUOYS};
 pub use geometry::{Branch, GeometryError};
 pub use navigator::Navigator;
 
+use crate::channel::{Channel, PerChannel};
 use crate::state::{Cov12, State12};
 
 /// Which filter design runs.
@@ -45,38 +46,6 @@ pub enum FilterMode {
     /// Tightly coupled: each slant range fused as a gated scalar update, Q > 0, bias states.
     #[default]
     Tight,
-}
-
-/// Channel names, in the order of the per-channel counters of [`Health`].
-pub const CHANNELS: [&str; 8] = [
-    "imu_velocity",
-    "attitude",
-    "angular_rate",
-    "dvl",
-    "depth",
-    "slant_range",
-    "buoy_fix",
-    "thruster_codes",
-];
-
-/// Index of a channel name in [`CHANNELS`] (0 for an unknown name).
-pub fn channel_index(name: &str) -> usize {
-    CHANNELS.iter().position(|c| *c == name).unwrap_or(0)
-}
-
-/// Index of a measurement's channel in [`CHANNELS`].
-pub fn kind_index(kind: &crate::measurement::MeasurementKind) -> usize {
-    use crate::measurement::MeasurementKind as K;
-    match kind {
-        K::ImuVelocity(_) => 0,
-        K::Attitude(_) => 1,
-        K::AngularRate(_) => 2,
-        K::Dvl { .. } => 3,
-        K::Depth(_) => 4,
-        K::SlantRange { .. } => 5,
-        K::BuoyFix { .. } => 6,
-        K::ThrusterCodes(_) => 7,
-    }
 }
 
 /// Sensor biases estimated by the default mode (zero in paper mode).
@@ -133,10 +102,10 @@ pub struct Health {
     pub accepted: u64,
     /// Measurements rejected.
     pub rejected: u64,
-    /// Accepted per channel, in the order of [`CHANNELS`].
-    pub accepted_by_channel: [u64; 8],
-    /// Rejected per channel, in the order of [`CHANNELS`].
-    pub rejected_by_channel: [u64; 8],
+    /// Accepted per channel.
+    pub accepted_by_channel: PerChannel<u64>,
+    /// Rejected per channel.
+    pub rejected_by_channel: PerChannel<u64>,
     /// Rejected per reason.
     pub rejected_by_reason: ReasonCounts,
     /// Seconds since the last accepted range per buoy (`None`: never heard).
@@ -178,8 +147,8 @@ pub enum Action {
 /// The Ok value of [`Navigator::push`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Fused {
-    /// Channel name (see [`CHANNELS`]).
-    pub channel: &'static str,
+    /// The measurement's channel.
+    pub channel: Channel,
     /// What happened.
     pub action: Action,
     /// Normalised innovation squared of the update, when one ran.
@@ -195,11 +164,17 @@ pub struct Fused {
 /// measurement's time, and the update itself changed nothing.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Rejection {
-    /// A NaN or infinite value.
+    /// A NaN or infinite value in a measurement (or its time stamp).
     #[error("{channel}: non-finite value")]
     NonFinite {
-        /// Channel name.
-        channel: &'static str,
+        /// The measurement's channel.
+        channel: Channel,
+    },
+    /// A non-finite time given to [`Navigator::predict_to`].
+    #[error("non-finite time {t} s")]
+    NonFiniteTime {
+        /// The time given.
+        t: f64,
     },
     /// A timestamp before the filter's time.
     #[error("timestamp {t} s is before the filter time {now} s")]
@@ -228,8 +203,8 @@ pub enum Rejection {
     /// The innovation fell outside the χ² gate.
     #[error("{channel}: NIS {nis:.3} above the gate {threshold:.3}")]
     Gated {
-        /// Channel name.
-        channel: &'static str,
+        /// The measurement's channel.
+        channel: Channel,
         /// Normalised innovation squared.
         nis: f64,
         /// Gate threshold.
@@ -241,8 +216,8 @@ pub enum Rejection {
     /// The update would have made the covariance invalid.
     #[error("{channel}: update refused (non-positive variance)")]
     Refused {
-        /// Channel name.
-        channel: &'static str,
+        /// The measurement's channel.
+        channel: Channel,
     },
 }
 
@@ -250,7 +225,7 @@ impl Rejection {
     /// The counter this rejection increments.
     fn count(&self, c: &mut ReasonCounts) {
         match self {
-            Rejection::NonFinite { .. } => c.non_finite += 1,
+            Rejection::NonFinite { .. } | Rejection::NonFiniteTime { .. } => c.non_finite += 1,
             Rejection::OutOfOrder { .. } => c.out_of_order += 1,
             Rejection::UnknownBuoy { .. } => c.unknown_buoy += 1,
             Rejection::NegativeRange { .. } => c.negative_range += 1,

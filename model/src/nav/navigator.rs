@@ -11,9 +11,8 @@ use super::paper::{PaperFilter, SAME_INSTANT};
 use super::process::Process;
 use super::tight::{self, TightFilter};
 use super::update::UpdateResult;
-use super::{
-    kind_index, Action, Biases, Estimate, FilterMode, FixReport, Fused, Health, Rejection,
-};
+use super::{Action, Biases, Estimate, FilterMode, FixReport, Fused, Health, Rejection};
+use crate::channel::Channel;
 use crate::measurement::{Measurement, MeasurementKind};
 use crate::metrics::stats::gate_threshold;
 use crate::state::{self, Cov12, State12};
@@ -188,7 +187,7 @@ impl Navigator {
     /// Predicts to the measurement's time and fuses it, or rejects it with a reason.
     /// Rejections are counted in [`Health`]; input errors leave the state unchanged.
     pub fn push(&mut self, m: &Measurement) -> Result<Fused, Rejection> {
-        let ci = kind_index(&m.kind);
+        let ci = m.kind.channel();
         let res = self.validate(m).and_then(|_| {
             self.flush_pending_before(m.t);
             self.advance(m.t);
@@ -214,7 +213,7 @@ impl Navigator {
     /// than `t` is fused first, at its own time).
     pub fn predict_to(&mut self, t: f64) -> Result<(), Rejection> {
         if !t.is_finite() {
-            return Err(Rejection::NonFinite { channel: "time" });
+            return Err(Rejection::NonFiniteTime { t });
         }
         if t < self.t {
             return Err(Rejection::OutOfOrder { t, now: self.t });
@@ -256,7 +255,7 @@ impl Navigator {
     }
 
     fn result_to(
-        channel: &'static str,
+        channel: Channel,
         r: Option<UpdateResult>,
         fix: Option<FixReport>,
     ) -> Result<Fused, Rejection> {
@@ -284,7 +283,7 @@ impl Navigator {
         }
     }
 
-    fn input(channel: &'static str) -> Fused {
+    fn input(channel: Channel) -> Fused {
         Fused {
             channel,
             action: Action::Input,
@@ -480,7 +479,7 @@ impl Navigator {
         h.reinitialisations += 1;
         h.consecutive_range_rejections = 0;
         Some(Fused {
-            channel: "slant_range",
+            channel: Channel::SlantRange,
             action: Action::Reinitialised,
             nis: None,
             dof: 0,

@@ -14,8 +14,9 @@ use serde::{Deserialize, Serialize};
 
 use super::config::NavConfig;
 use super::mrc::combine_velocity;
-use super::process::{condition, predict_covariance, wrap_angle, Process};
+use super::process::{condition, predict_covariance, Process};
 use super::update::{update, Batch, Row, UpdateResult};
+use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
 use crate::state::{self, Cov12, State12};
 
@@ -86,7 +87,7 @@ impl PaperFilter {
                 let i = first + k;
                 let mut y = zk - self.x[i];
                 if (state::PHI..=state::PSI).contains(&i) {
-                    y = wrap_angle(y);
+                    y = wrap_pi(y);
                 }
                 b.push(Row::unit(i), y, cfg.paper_r[i]);
             }

@@ -12,52 +12,26 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::config::ProcessKind;
+use crate::angle::wrap_pi;
 use crate::state::State12;
-use crate::vehicle::kinematics::COS_THETA_MIN;
+use crate::vehicle::kinematics::{eta_dot, euler_rate, floored_cos, rotation, EulerTrig};
 use crate::vehicle::Vehicle;
 
-/// Rotation body → NED, R_zyx(φ, θ, ψ) of eq. (5): the vehicle model's own.
-pub fn rotation(phi: f64, theta: f64, psi: f64) -> Matrix3<f64> {
-    crate::vehicle::kinematics::rotation(&crate::vehicle::kinematics::EulerTrig::new(
-        phi, theta, psi,
-    ))
-}
-
-/// cos θ kept away from zero so the Euler-rate matrix stays finite at gimbal lock.
-fn safe_cos(theta: f64) -> f64 {
-    let c = theta.cos();
-    if c.abs() < COS_THETA_MIN {
-        COS_THETA_MIN.copysign(c)
-    } else {
-        c
-    }
-}
-
-/// Euler-angle rates from body rates, J_{k,o}⁻¹ of eq. (5).
-pub fn euler_rate_matrix(phi: f64, theta: f64) -> Matrix3<f64> {
-    let (sf, cf) = phi.sin_cos();
-    let ct = safe_cos(theta);
-    let tt = theta.sin() / ct;
-    Matrix3::new(1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf / ct, cf / ct)
-}
-
-/// η̇ = J(η)ν, eq. (5).
+/// η̇ = J(η)ν, eq. (5), with the vehicle model's R_zyx and T(Θ).
 pub fn kinematics(x: &State12) -> Vector6<f64> {
-    let r = rotation(x[3], x[4], x[5]);
-    let t = euler_rate_matrix(x[3], x[4]);
+    let trig = EulerTrig::new(x[3], x[4], x[5]);
     let v = Vector3::new(x[6], x[7], x[8]);
     let w = Vector3::new(x[9], x[10], x[11]);
-    let p = r * v;
-    let a = t * w;
+    let (p, a) = eta_dot(&trig, &v, &w);
     Vector6::new(p.x, p.y, p.z, a.x, a.y, a.z)
 }
 
 /// ∂η̇/∂x (6 × 12), analytic: columns φ, θ, ψ and ν are the only non-zero ones.
 pub fn kinematics_jacobian(x: &State12) -> SMatrix<f64, 6, 12> {
-    let (phi, theta, psi) = (x[3], x[4], x[5]);
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (sp, cp) = psi.sin_cos();
+    let trig = EulerTrig::new(x[3], x[4], x[5]);
+    let (sf, cf) = trig.phi;
+    let (st, ct) = trig.theta;
+    let (sp, cp) = trig.psi;
     let v = Vector3::new(x[6], x[7], x[8]);
     let w = Vector3::new(x[9], x[10], x[11]);
     let d_phi = Matrix3::new(
@@ -93,7 +67,7 @@ pub fn kinematics_jacobian(x: &State12) -> SMatrix<f64, 6, 12> {
         0.0,
         0.0,
     );
-    let c = safe_cos(theta);
+    let c = floored_cos(ct);
     let tt = st / c;
     let sec2 = 1.0 / (c * c);
     let dt_phi = Matrix3::new(0.0, cf * tt, -sf * tt, 0.0, -sf, -cf, 0.0, cf / c, -sf / c);
@@ -115,25 +89,9 @@ pub fn kinematics_jacobian(x: &State12) -> SMatrix<f64, 6, 12> {
     }
     j.fixed_view_mut::<3, 1>(3, 3).copy_from(&(dt_phi * w));
     j.fixed_view_mut::<3, 1>(3, 4).copy_from(&(dt_theta * w));
-    j.fixed_view_mut::<3, 3>(0, 6)
-        .copy_from(&rotation(phi, theta, psi));
-    j.fixed_view_mut::<3, 3>(3, 9)
-        .copy_from(&euler_rate_matrix(phi, theta));
+    j.fixed_view_mut::<3, 3>(0, 6).copy_from(&rotation(&trig));
+    j.fixed_view_mut::<3, 3>(3, 9).copy_from(&euler_rate(&trig));
     j
-}
-
-/// Wraps an angle to (−π, π].
-pub fn wrap_angle(a: f64) -> f64 {
-    if a.is_finite() && a.abs() <= std::f64::consts::PI {
-        return a;
-    }
-    let two_pi = std::f64::consts::TAU;
-    let r = a - two_pi * ((a + std::f64::consts::PI) / two_pi).floor();
-    if r <= -std::f64::consts::PI {
-        r + two_pi
-    } else {
-        r
-    }
 }
 
 /// Largest |θ| the filter keeps, rad (85°): the Euler-angle kinematics of eq. (5) are
@@ -155,9 +113,9 @@ pub fn condition<const N: usize>(
     p: &mut SMatrix<f64, N, N>,
     bias_caps: &SVector<f64, N>,
 ) {
-    x[3] = wrap_angle(x[3]);
+    x[3] = wrap_pi(x[3]);
     x[4] = x[4].clamp(-MAX_PITCH, MAX_PITCH);
-    x[5] = wrap_angle(x[5]);
+    x[5] = wrap_pi(x[5]);
     let mut d = SVector::<f64, N>::from_element(1.0);
     let mut any = false;
     let mut bad = false;
@@ -278,7 +236,7 @@ impl Process {
         let x1 = x + k1 * dt;
         let k2 = self.f(&x1, tau, current);
         let mut out = x + (k1 + k2) * (0.5 * dt);
-        out[5] = wrap_angle(out[5]);
+        out[5] = wrap_pi(out[5]);
         out
     }
 
@@ -435,7 +393,7 @@ mod tests {
     #[test]
     fn rotation_matches_reference_value() {
         // hand-computed reference: R_zyx(0.1, −0.2, 0.3)
-        let r = rotation(0.1, -0.2, 0.3);
+        let r = rotation(&EulerTrig::new(0.1, -0.2, 0.3));
         let want = Matrix3::new(
             0.936293, -0.312992, -0.159345, 0.289629, 0.944702, -0.153792, 0.198669, 0.097843,
             0.97517,
@@ -463,14 +421,6 @@ mod tests {
                 );
             }
         }
-    }
-
-    #[test]
-    fn wrap_angle_range() {
-        use std::f64::consts::PI;
-        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
-        assert!((wrap_angle(-3.5 * PI) - 0.5 * PI).abs() < 1e-12);
-        assert_eq!(wrap_angle(0.3), 0.3);
     }
 
     #[test]

@@ -302,14 +302,14 @@ fn tight_mode_tracks_a_synthetic_track_consistently() {
     // a 5σ gate should almost never fire on clean data
     assert!(h.rejected_by_reason.gated <= 2, "{h:?}");
     // 60 s: 3000 cycles of IMU, attitude, rates, depth; 1500 DVL; 60 pings × 2 buoys
-    let slant = channel_index("slant_range");
+    let slant = Channel::SlantRange;
     assert_eq!(
         h.accepted_by_channel[slant] + h.rejected_by_channel[slant],
         120
     );
-    assert_eq!(h.accepted_by_channel[channel_index("dvl")], 1500);
-    assert_eq!(h.accepted_by_channel[channel_index("depth")], 3000);
-    assert_eq!(h.accepted, h.accepted_by_channel.iter().sum::<u64>());
+    assert_eq!(h.accepted_by_channel[Channel::Dvl], 1500);
+    assert_eq!(h.accepted_by_channel[Channel::Depth], 3000);
+    assert_eq!(h.accepted, h.accepted_by_channel.values().sum::<u64>());
     assert!(h.since_range[0].unwrap() < 1.0 && h.since_range[2].is_none());
 }
 
@@ -703,7 +703,7 @@ fn vehicle_track_biased(
             let ev = nalgebra::Vector2::new(ex, ey);
             nees_sum += ev.dot(&(p2.try_inverse().unwrap() * ev));
             let mut e12 = crate::metrics::table::error(&x, &e.state);
-            e12[5] = crate::nav::process::wrap_angle(e12[5]);
+            e12[5] = crate::angle::wrap_pi(e12[5]);
             nees12 += crate::metrics::consistency::nees(&e12, &e.covariance).unwrap_or(f64::NAN);
         }
     }

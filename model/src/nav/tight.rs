@@ -13,8 +13,9 @@
 use nalgebra::{SMatrix, SVector, Vector6};
 
 use super::config::NavConfig;
-use super::process::{condition, predict_covariance, wrap_angle, Process};
+use super::process::{condition, predict_covariance, Process};
 use super::update::{update, Batch, Row, UpdateResult};
+use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
 use crate::state::{self, State12};
 
@@ -152,7 +153,7 @@ pub fn batch(x: &StateN, kind: &MeasurementKind, cfg: &NavConfig, buoy_var: f64)
             let r = cfg.sigma_attitude.powi(2);
             for i in 0..3 {
                 let row = Row::new(&[(state::PHI + i, 1.0), (ATT_BIAS + i, 1.0)]);
-                let y = wrap_angle(z[i] - x[state::PHI + i] - x[ATT_BIAS + i]);
+                let y = wrap_pi(z[i] - x[state::PHI + i] - x[ATT_BIAS + i]);
                 b.push(row, y, r);
             }
         }

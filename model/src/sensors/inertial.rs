@@ -2,8 +2,6 @@
 //! read as an AHRS output of φ θ ψ: the paper calls it a gyro that outputs Euler angles) and gyro angular rate. Each is
 //! truth + white noise + 1st-order Gauss–Markov bias.
 
-use std::f64::consts::PI;
-
 use nalgebra::Vector3;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -13,16 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::config::Vec3ChannelConfig;
 use super::gauss_markov::GaussMarkov3;
 use super::hold::SampleClock;
-
-/// Wraps an angle to (−π, π], the range an AHRS reports heading in.
-pub fn wrap_pi(a: f64) -> f64 {
-    let r = (a + PI).rem_euclid(2.0 * PI) - PI;
-    if r <= -PI {
-        r + 2.0 * PI
-    } else {
-        r
-    }
-}
+use crate::angle::wrap_pi;
 
 /// ṽ = v + w + b with w ~ N(0, σ²) and b a Gauss–Markov process, per axis (eqs. 24–25).
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -70,21 +59,4 @@ pub fn wrap_attitude(mut a: Vector3<f64>) -> Vector3<f64> {
     a[0] = wrap_pi(a[0]);
     a[2] = wrap_pi(a[2]);
     a
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn wrap_is_half_open() {
-        assert_eq!(wrap_pi(PI), PI);
-        assert_eq!(wrap_pi(-PI), PI);
-        assert!((wrap_pi(3.0 * PI / 2.0) + PI / 2.0).abs() < 1e-12);
-        assert!((wrap_pi(-7.0) - (-7.0 + 2.0 * PI)).abs() < 1e-12);
-        for i in -1000..1000 {
-            let w = wrap_pi(i as f64 * 0.0137);
-            assert!(w > -PI && w <= PI);
-        }
-    }
 }

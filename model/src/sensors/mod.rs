@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 pub use config::SensorsConfig;
 
 use crate::buoy::BuoyConfig;
+use crate::channel::Channel;
 use crate::measurement::{Measurement, MeasurementKind};
 use crate::state::State12;
 
@@ -61,30 +62,9 @@ pub fn rng(seed: u64, id: u64) -> ChaCha8Rng {
     r
 }
 
-/// The channels in the order samples with equal times are emitted: codes first (the input
-/// that applies from this instant), buoy fixes before ranges (a ping carries the fresh fix).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Channel {
-    /// Thruster codes.
-    ThrusterCodes,
-    /// IMU velocity.
-    ImuVelocity,
-    /// Attitude.
-    Attitude,
-    /// Angular rate.
-    AngularRate,
-    /// DVL.
-    Dvl,
-    /// Depth.
-    Depth,
-    /// Buoy fixes.
-    BuoyFix,
-    /// Slant ranges.
-    SlantRange,
-}
-
-/// Tie-break order of [`Channel`].
-pub const ORDER: [Channel; 8] = [
+/// The order in which samples with equal times are emitted: codes first (the input that
+/// applies from this instant), buoy fixes before ranges (a ping carries the fresh fix).
+pub const EMISSION_ORDER: [Channel; Channel::COUNT] = [
     Channel::ThrusterCodes,
     Channel::ImuVelocity,
     Channel::Attitude,
@@ -163,10 +143,11 @@ impl SensorSuite {
         }
     }
 
-    /// The channel with the earliest pending sample and its time (ties: [`ORDER`]).
+    /// The channel with the earliest pending sample and its time (ties: [`EMISSION_ORDER`]).
     pub fn next(&self) -> (Channel, f64) {
-        let mut best = (ORDER[0], self.clock(ORDER[0]).next_time());
-        for &c in &ORDER[1..] {
+        let first = EMISSION_ORDER[0];
+        let mut best = (first, self.clock(first).next_time());
+        for &c in &EMISSION_ORDER[1..] {
             let t = self.clock(c).next_time();
             if t < best.1 {
                 best = (c, t);

@@ -229,7 +229,7 @@ fn samples_come_at_each_channels_rate() {
     for (name, rate, per_epoch) in rates {
         let ts: Vec<f64> = out
             .iter()
-            .filter(|m| m.kind.channel() == name)
+            .filter(|m| m.kind.channel().name() == name)
             .map(|m| m.t)
             .collect();
         let epochs = (t_end * rate).round() as usize;
@@ -353,7 +353,7 @@ fn streams_are_independent_of_other_channels() {
     let b = run(&cfg, &three, 4, 5.0);
     let imu = |v: &[Measurement]| -> Vec<Measurement> {
         v.iter()
-            .filter(|m| m.kind.channel() == "imu_velocity")
+            .filter(|m| m.kind.channel() == Channel::ImuVelocity)
             .copied()
             .collect()
     };

@@ -50,16 +50,23 @@ pub fn rotation(t: &EulerTrig) -> Matrix3<f64> {
     )
 }
 
+/// cos θ with its magnitude floored at [`COS_THETA_MIN`] (sign kept), the divisor T(Θ) and
+/// its derivatives use.
+#[inline]
+pub fn floored_cos(ct: f64) -> f64 {
+    if ct.abs() < COS_THETA_MIN {
+        COS_THETA_MIN.copysign(ct)
+    } else {
+        ct
+    }
+}
+
 /// T(Θ): Θ̇ = T(Θ)ν₂ (eq. 5, J_k,o⁻¹), with |cos θ| floored at [`COS_THETA_MIN`].
 #[inline]
 pub fn euler_rate(t: &EulerTrig) -> Matrix3<f64> {
     let (sf, cf) = t.phi;
     let (st, ct) = t.theta;
-    let ct = if ct.abs() < COS_THETA_MIN {
-        COS_THETA_MIN.copysign(ct)
-    } else {
-        ct
-    };
+    let ct = floored_cos(ct);
     let ict = 1.0 / ct;
     let tt = st * ict;
     Matrix3::new(1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf * ict, cf * ict)

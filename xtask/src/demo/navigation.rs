@@ -4,6 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
+use auvnav_model::angle::wrap_pi;
 use auvnav_model::mission::{monte_carlo, ModeReport, MonteCarloReport, SeriesSample};
 use auvnav_model::nav::{FilterMode, NavConfig};
 use auvnav_model::scenario::Scenario;
@@ -69,16 +70,6 @@ fn pick(series: &[SeriesSample], f: impl Fn(&SeriesSample) -> f64) -> Vec<(f64, 
     series.iter().map(|s| (s.t, f(s))).collect()
 }
 
-/// Wraps an angle difference into (−π, π].
-fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(std::f64::consts::TAU);
-    if w > std::f64::consts::PI {
-        w - std::f64::consts::TAU
-    } else {
-        w
-    }
-}
-
 fn title(mode: FilterMode) -> &'static str {
     match mode {
         FilterMode::Tight => "default (tightly coupled) mode",
@@ -141,7 +132,7 @@ fn plot_errors(path: &Path, mode: &ModeReport) -> Result<(), String> {
         let err = |p: &SeriesSample| {
             let e = p.estimate[k] - p.truth[k];
             if k == PSI {
-                wrap(e)
+                wrap_pi(e)
             } else {
                 e
             }
