@@ -127,6 +127,37 @@ impl Navigator {
         nav
     }
 
+    /// Replaces the tuning while running (a ground station changing a parameter), after
+    /// [`NavConfig::validate`]. The estimate, its covariance and every history are kept; the new
+    /// noise models, process noise, gate and re-initialisation rules apply from the next
+    /// prediction or update. What shapes the state or was consumed at start cannot change:
+    /// `mode`, `process`, `buoys`, `jacobian_period` and the initial covariance (`init_variance`,
+    /// `paper_p0`) are refused with their key when they differ. On any error nothing changes.
+    pub fn reconfigure(&mut self, config: &NavConfig) -> Result<(), (&'static str, String)> {
+        config.validate()?;
+        let c = &self.config;
+        let fixed: [(&'static str, bool); 6] = [
+            ("mode", config.mode != c.mode),
+            ("process", config.process != c.process),
+            ("buoys", config.buoys != c.buoys),
+            ("jacobian_period", config.jacobian_period != c.jacobian_period),
+            ("init_variance", config.init_variance != c.init_variance),
+            ("paper_p0", config.paper_p0 != c.paper_p0),
+        ];
+        if let Some((key, _)) = fixed.iter().find(|(_, changed)| *changed) {
+            return Err((key, "is fixed when the navigator starts".to_string()));
+        }
+        self.gates = [
+            0.0,
+            gate_threshold(1, config.gate_sigma),
+            gate_threshold(2, config.gate_sigma),
+            gate_threshold(3, config.gate_sigma),
+        ];
+        self.config = config.clone();
+        self.refresh();
+        Ok(())
+    }
+
     /// The configuration in use.
     pub fn config(&self) -> &NavConfig {
         &self.config
@@ -522,5 +553,69 @@ impl Navigator {
             }
         }
         e.health.ok = ok;
+    }
+}
+
+#[cfg(test)]
+mod reconfigure_tests {
+    use super::*;
+    use crate::nav::ProcessKind;
+
+    fn depth(t: f64, z: f64) -> Measurement {
+        Measurement {
+            t,
+            kind: MeasurementKind::Depth(z),
+        }
+    }
+
+    #[test]
+    fn reconfigure_changes_the_gate_and_refuses_fixed_or_invalid_keys() {
+        let cfg = NavConfig {
+            process: ProcessKind::ConstantVelocity,
+            ..NavConfig::default()
+        };
+        let mut nav = Navigator::new(&cfg, &State12::zeros(), 0.0);
+        // 40 m away from a state with σ ≈ 0.22 m: outside the 5-sigma gate.
+        assert!(matches!(
+            nav.push(&depth(0.1, 40.0)),
+            Err(Rejection::Gated { .. })
+        ));
+        let before = nav.clone();
+        for (bad, key) in [
+            (
+                NavConfig {
+                    gate_sigma: -1.0,
+                    ..cfg.clone()
+                },
+                "gate_sigma",
+            ),
+            (
+                NavConfig {
+                    mode: FilterMode::Paper,
+                    ..cfg.clone()
+                },
+                "mode",
+            ),
+            (
+                NavConfig {
+                    buoys: 3,
+                    ..cfg.clone()
+                },
+                "buoys",
+            ),
+        ] {
+            assert_eq!(nav.reconfigure(&bad).unwrap_err().0, key);
+            assert_eq!(nav.config(), before.config());
+        }
+        let wide = NavConfig {
+            gate_sigma: 1000.0,
+            sigma_depth: 0.5,
+            ..cfg.clone()
+        };
+        nav.reconfigure(&wide).unwrap();
+        assert_eq!(nav.config().sigma_depth, 0.5);
+        assert_eq!(nav.estimate().state, before.estimate().state);
+        assert!(nav.push(&depth(0.2, 40.0)).is_ok());
+        assert!(nav.estimate().state[crate::state::Z] > 1.0);
     }
 }
