@@ -109,9 +109,12 @@ fn config() -> Config {
 /// Parser + decoder + clock + a no-op estimator: the bridge's own cost.
 struct Null(auvnav_model::nav::Estimate);
 impl Estimator for Null {
-    fn push(&mut self, m: &Measurement) -> Result<(), String> {
+    fn push(
+        &mut self,
+        m: &Measurement,
+    ) -> Result<Option<auvnav_bridge::bridge::Innovation>, String> {
         self.0.t = m.t;
-        Ok(())
+        Ok(None)
     }
     fn estimate(&self) -> &auvnav_model::nav::Estimate {
         &self.0

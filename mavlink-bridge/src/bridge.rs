@@ -12,7 +12,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use auvnav_mavlink_dialect::auvnav::*;
-use auvnav_model::nav::{Estimate, Navigator};
+use auvnav_model::nav::{Estimate, NavConfig, Navigator};
 use auvnav_model::state::{PHI, PSI, THETA};
 use auvnav_model::{Measurement, MeasurementKind, State12};
 use mavlink_core::{MavHeader, SigningData};
@@ -21,30 +21,51 @@ use nalgebra::Vector3;
 use crate::clock::{ClockError, ClockMap};
 use crate::config::{Config, Mode};
 use crate::decode::{Decoder, Outcome};
-use crate::encode::{self, Context, CoreCounters, SensorHealth};
+use crate::encode::{self, Context, CoreCounters, Ratios, SensorHealth};
 use crate::framing::{encode_v2, LinkCounters, MAX_FRAME};
 use crate::geo::Origin;
 use crate::link::{secs_since, Event, Link};
+use crate::schedule::{self, Schedule};
+
+/// The normalised innovation squared of an update and its degrees of freedom.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Innovation {
+    /// NIS.
+    pub nis: f64,
+    /// Degrees of freedom.
+    pub dof: u8,
+}
 
 /// What the bridge needs from a navigation filter: the [`Navigator`] in production, a recorder
 /// in tests.
 pub trait Estimator {
-    /// Fuses one measurement or says why not (the state is unchanged then).
-    fn push(&mut self, m: &Measurement) -> Result<(), String>;
+    /// Fuses one measurement or says why not (the state is unchanged then); on success, the
+    /// innovation of the update when one ran.
+    fn push(&mut self, m: &Measurement) -> Result<Option<Innovation>, String>;
     /// The current estimate.
     fn estimate(&self) -> &Estimate;
+    /// Takes a new tuning (a ground station's parameter change), or names the refused key.
+    /// An estimator without runtime tuning refuses every change.
+    fn reconfigure(&mut self, _cfg: &NavConfig) -> Result<(), (&'static str, String)> {
+        Err(("filter", "cannot be changed while running".into()))
+    }
 }
 
 impl Estimator for Navigator {
-    fn push(&mut self, m: &Measurement) -> Result<(), String> {
+    fn push(&mut self, m: &Measurement) -> Result<Option<Innovation>, String> {
         // A bug in the filter must not take the bridge down: report it as a rejection.
         match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Navigator::push(self, m))) {
-            Ok(r) => r.map(|_| ()).map_err(|e| e.to_string()),
+            Ok(r) => r
+                .map(|f| f.nis.map(|nis| Innovation { nis, dof: f.dof }))
+                .map_err(|e| e.to_string()),
             Err(_) => Err("navigator panicked (see log)".into()),
         }
     }
     fn estimate(&self) -> &Estimate {
         Navigator::estimate(self)
+    }
+    fn reconfigure(&mut self, cfg: &NavConfig) -> Result<(), (&'static str, String)> {
+        Navigator::reconfigure(self, cfg)
     }
 }
 
@@ -128,34 +149,6 @@ struct Supervised {
     timed_out: bool,
 }
 
-/// Periodic schedule of one output.
-#[derive(Debug, Clone, Copy)]
-struct Every {
-    period: Option<Duration>,
-    next: Instant,
-}
-
-impl Every {
-    fn new(hz: f64, now: Instant) -> Self {
-        Every {
-            period: (hz > 0.0).then(|| Duration::from_secs_f64(1.0 / hz)),
-            next: now,
-        }
-    }
-    fn due(&mut self, now: Instant) -> bool {
-        match self.period {
-            Some(p) if now >= self.next => {
-                self.next += p;
-                if self.next < now {
-                    self.next = now + p;
-                }
-                true
-            }
-            _ => false,
-        }
-    }
-}
-
 /// A pending STATUSTEXT report, aggregated per reason.
 #[derive(Debug, Default)]
 struct Reports {
@@ -180,11 +173,20 @@ pub struct Core<E: Estimator> {
     seq: u8,
     log_level: LogLevel,
     log_budget: (Instant, u32),
-    hb: Every,
-    pos: Every,
-    odo: Every,
-    status: Every,
-    stats: Every,
+    /// Periodic messages and their rates.
+    schedule: Schedule,
+    due: Vec<u32>,
+    /// Link counters as of the last tick (SYS_STATUS on request).
+    links: LinkCounters,
+    /// Bridge clock − navigator clock, s (0 with the wall clock; with the source clock, learnt
+    /// from the arrival of each measurement).
+    nav_to_boot: f64,
+    /// Last innovation test ratios.
+    ratios: Ratios,
+    /// The autopilot has told us its origin (companion mode).
+    origin_from_autopilot: bool,
+    /// Last loud warning about a missing origin.
+    origin_warned: Option<Instant>,
     signing: Option<Arc<SigningData>>,
     reset_counter: u8,
     make_failed: Option<Instant>,
@@ -192,6 +194,10 @@ pub struct Core<E: Estimator> {
 
 /// A frame to send.
 pub type Out = MavMessage;
+
+/// The warning (stderr at start, STATUSTEXT every 30 s) while the origin is the built-in one.
+const MISSING_ORIGIN: &str =
+    "no [origin] configured: positions are about 44.58N 33.46E, a built-in default";
 
 impl<E: Estimator> Core<E> {
     /// A core with this configuration. `make(t0)` builds the estimator at the first measurement.
@@ -205,7 +211,9 @@ impl<E: Estimator> Core<E> {
         let origin = Origin::from_deg(cfg.origin.lat_deg, cfg.origin.lon_deg, cfg.origin.alt_m);
         let decoder = Decoder::new(cfg.sources.clone(), cfg.buoys.clone(), origin, cfg.water);
         let clock = ClockMap::new(cfg.timing.clock, cfg.timing.reboot_threshold_s);
-        let r = cfg.rates;
+        if cfg.origin.is_missing() {
+            eprintln!("auvnav-bridge: warning: {MISSING_ORIGIN}");
+        }
         Core {
             decoder,
             clock,
@@ -220,11 +228,13 @@ impl<E: Estimator> Core<E> {
             seq: 0,
             log_level,
             log_budget: (start, 0),
-            hb: Every::new(r.heartbeat, start),
-            pos: Every::new(r.position, start),
-            odo: Every::new(r.odometry, start),
-            status: Every::new(r.status, start),
-            stats: Every::new(r.stats, start),
+            schedule: Schedule::new(&cfg, start),
+            due: Vec::with_capacity(16),
+            links: LinkCounters::default(),
+            nav_to_boot: 0.0,
+            ratios: Ratios::default(),
+            origin_from_autopilot: false,
+            origin_warned: None,
             signing,
             reset_counter: 0,
             make_failed: None,
@@ -292,16 +302,7 @@ impl<E: Estimator> Core<E> {
         arrival: Instant,
         out: &mut Vec<Out>,
     ) {
-        if self.cfg.mode == Mode::Standalone {
-            crate::gcs::answer(
-                msg,
-                self.cfg.identity.sysid,
-                self.cfg.our_compid(),
-                header.system_id as u8,
-                header.component_id,
-                out,
-            );
-        }
+        self.serve(header, msg, arrival, out);
         let att = self.attitude_estimate();
         match self.decoder.decode(header, msg, &att) {
             Outcome::Ignored => {}
@@ -335,6 +336,230 @@ impl<E: Estimator> Core<E> {
                 }
             }
             Outcome::Data(_) => {}
+        }
+    }
+
+    /// The ground-station services (see [`crate::gcs`]) and, in companion mode, the
+    /// autopilot's GPS_GLOBAL_ORIGIN.
+    #[allow(deprecated)] // PING, REQUEST_DATA_STREAM: superseded, still sent by ground stations.
+    fn serve(&mut self, header: &MavHeader, msg: &MavMessage, now: Instant, out: &mut Vec<Out>) {
+        let me = crate::gcs::Me {
+            sysid: self.cfg.identity.sysid,
+            compid: self.cfg.our_compid(),
+            companion: self.cfg.mode == Mode::Companion,
+        };
+        let from = crate::gcs::Peer {
+            sysid: header.system_id.min(255) as u8,
+            compid: header.component_id,
+        };
+        if let MavMessage::GPS_GLOBAL_ORIGIN(o) = msg {
+            // The autopilot's own origin (our system, its autopilot component).
+            if me.companion && from.sysid == me.sysid && from.compid == 1 {
+                self.autopilot_origin(o.latitude, o.longitude, o.altitude, out);
+            }
+            return;
+        }
+        // Only what a ground station sends reaches the services (sensor traffic is most of it).
+        if !matches!(
+            msg,
+            MavMessage::COMMAND_LONG(_)
+                | MavMessage::COMMAND_INT(_)
+                | MavMessage::PARAM_REQUEST_LIST(_)
+                | MavMessage::PARAM_REQUEST_READ(_)
+                | MavMessage::PARAM_SET(_)
+                | MavMessage::MISSION_REQUEST_LIST(_)
+                | MavMessage::MISSION_COUNT(_)
+                | MavMessage::MISSION_CLEAR_ALL(_)
+                | MavMessage::TIMESYNC(_)
+                | MavMessage::PING(_)
+                | MavMessage::FILE_TRANSFER_PROTOCOL(_)
+                | MavMessage::REQUEST_DATA_STREAM(_)
+        ) {
+            return;
+        }
+        let mut schedule = std::mem::take(&mut self.schedule);
+        let boot_ns = (secs_since(self.start, now) * 1e9).min(i64::MAX as f64) as i64;
+        let set = {
+            let produce = |id: u32| self.produce(id, now);
+            let mut env = crate::gcs::Env {
+                cfg: &self.cfg,
+                schedule: &mut schedule,
+                now,
+                boot_ns,
+                produce: &produce,
+            };
+            crate::gcs::answer(msg, me, from, &mut env, out)
+        };
+        self.schedule = schedule;
+        if let Some(set) = set {
+            self.set_param(set, now, out);
+        }
+    }
+
+    /// Applies a PARAM_SET: the configuration check, then the navigator's; echoes the value,
+    /// or PARAM_ERROR and the unchanged value.
+    fn set_param(&mut self, set: crate::gcs::ParamSet, now: Instant, out: &mut Vec<Out>) {
+        use crate::params::{self, ParamError};
+        let p = &params::PARAMS[set.index];
+        let result = params::set(&self.cfg, set.index, set.value).and_then(|next| {
+            if p.filter {
+                if let Some(est) = self.est.as_mut() {
+                    est.reconfigure(&next.nav_config()).map_err(|(key, why)| {
+                        ParamError::Navigator {
+                            name: p.name,
+                            key,
+                            why,
+                        }
+                    })?;
+                }
+            }
+            Ok(next)
+        });
+        match result {
+            Ok(next) => {
+                self.schedule.set_rates(&self.cfg.rates, &next.rates, now);
+                self.cfg = next;
+                self.log(
+                    LogLevel::Info,
+                    &format!("parameter {} = {}", p.name, p.get(&self.cfg)),
+                );
+            }
+            Err(e) => {
+                self.log(LogLevel::Warn, &format!("PARAM_SET refused: {e}"));
+                out.push(crate::gcs::param_error(
+                    p.name,
+                    set.index as i16,
+                    e.code(),
+                    set.from,
+                ));
+            }
+        }
+        out.push(MavMessage::PARAM_VALUE(params::value(&self.cfg, set.index)));
+    }
+
+    /// Seconds on the bridge clock of navigator time `t`, within [0, now].
+    fn boot_of(&self, t: f64, now_s: f64) -> f64 {
+        (t + self.nav_to_boot).clamp(0.0, now_s.max(0.0))
+    }
+
+    /// What the encoder needs at `now`.
+    fn context(&self, now: Instant) -> Context<'_> {
+        let now_s = secs_since(self.start, now);
+        let est = self.estimate();
+        let stale = self.cfg.filter.stale_range;
+        let buoys_heard = est.map_or(0, |e| {
+            e.health
+                .since_range
+                .iter()
+                .take(self.cfg.buoys.len())
+                .filter(|s| s.is_some_and(|s| s <= stale))
+                .count() as u8
+        });
+        let unix_us = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_micros().min(u64::MAX as u128) as u64);
+        Context {
+            origin: &self.decoder.origin,
+            boot_ms: encode::boot_ms(encode::boot_us(now_s)),
+            est_boot_us: est.map_or(0, |e| encode::boot_us(self.boot_of(e.t, now_s))),
+            unix_us,
+            sensors: self.sensor_health(),
+            has_position: self.has_position,
+            healthy: self.healthy(),
+            range_sigma: (self.cfg.filter.sigma_range.powi(2)
+                + self.cfg.filter.range_bias_sigma.powi(2))
+            .sqrt(),
+            buoys_heard,
+            ratios: self.ratios,
+        }
+    }
+
+    /// Message `id` as the bridge would send it at `now` (None: not one of ours, or nothing
+    /// to say yet — no estimate, no position fix).
+    #[allow(deprecated)] // SET_GPS_GLOBAL_ORIGIN: superseded, what ArduSub takes.
+    fn produce(&self, id: u32, now: Instant) -> Option<MavMessage> {
+        use mavlink_core::MessageData;
+        let ctx = self.context(now);
+        let est = self.estimate();
+        let companion = self.cfg.mode == Mode::Companion;
+        match id {
+            HEARTBEAT_DATA::ID => Some(encode::heartbeat(companion, &ctx)),
+            GLOBAL_POSITION_INT_DATA::ID => est.and_then(|e| encode::global_position_int(e, &ctx)),
+            LOCAL_POSITION_NED_DATA::ID => est.and_then(|e| encode::local_position_ned(e, &ctx)),
+            ATTITUDE_DATA::ID => est.and_then(|e| encode::attitude(e, &ctx)),
+            ODOMETRY_DATA::ID => {
+                est.and_then(|e| encode::odometry(e, &ctx, companion, self.reset_counter))
+            }
+            GPS_INPUT_DATA::ID => est.and_then(|e| encode::gps_input(e, &ctx)),
+            SYS_STATUS_DATA::ID => Some(encode::sys_status(&ctx, &self.links)),
+            EXTENDED_SYS_STATE_DATA::ID => Some(encode::extended_sys_state()),
+            ESTIMATOR_STATUS_DATA::ID => est.map(|e| encode::estimator_status(e, &ctx)),
+            EKF_STATUS_REPORT_DATA::ID => est.map(|e| encode::ekf_status_report(e, &ctx)),
+            GPS_GLOBAL_ORIGIN_DATA::ID => Some(encode::gps_global_origin(
+                &self.decoder.origin,
+                ctx.boot_ms as u64 * 1000,
+            )),
+            HOME_POSITION_DATA::ID => Some(encode::home_position(&ctx)),
+            SYSTEM_TIME_DATA::ID => Some(encode::system_time(&ctx)),
+            // Until the autopilot has told us its origin, and only one we were given.
+            SET_GPS_GLOBAL_ORIGIN_DATA::ID => (companion
+                && !self.origin_from_autopilot
+                && (!self.cfg.origin.is_missing() || self.origin_set_by_message))
+                .then(|| {
+                    encode::set_gps_global_origin(
+                        &self.decoder.origin,
+                        self.cfg.identity.sysid,
+                        ctx.boot_ms as u64 * 1000,
+                    )
+                }),
+            AUVNAV_BRIDGE_STATS_DATA::ID => {
+                Some(encode::stats(ctx.boot_ms, &self.links, &self.counters))
+            }
+            _ => None,
+        }
+    }
+
+    /// The autopilot's GPS_GLOBAL_ORIGIN: its local frame is the one its navigation uses, so
+    /// the bridge adopts it before its first position fix; a different origin after that is
+    /// reported and not taken (the estimate is about the old one).
+    fn autopilot_origin(&mut self, lat: i32, lon: i32, alt: i32, out: &mut Vec<Out>) {
+        if !(-900_000_000..=900_000_000).contains(&lat)
+            || !(-1_800_000_000..=1_800_000_000).contains(&lon)
+        {
+            return;
+        }
+        let theirs = Origin::from_deg(lat as f64 * 1e-7, lon as f64 * 1e-7, alt as f64 * 1e-3);
+        let first = !self.origin_from_autopilot;
+        self.origin_from_autopilot = true;
+        if theirs == self.decoder.origin {
+            if first {
+                self.log(LogLevel::Info, "autopilot origin matches ours");
+            }
+        } else if !self.has_position {
+            self.decoder.origin = theirs;
+            self.origin_set_by_message = true;
+            self.log(
+                LogLevel::Info,
+                &format!(
+                    "origin taken from the autopilot: {} {} {}",
+                    lat as f64 * 1e-7,
+                    lon as f64 * 1e-7,
+                    alt as f64 * 1e-3
+                ),
+            );
+            out.push(encode::statustext(
+                MavSeverity::MAV_SEVERITY_INFO,
+                "auvnav: origin taken from the autopilot",
+            ));
+        } else {
+            self.log(
+                LogLevel::Warn,
+                "autopilot origin differs from ours after the first fix; kept ours",
+            );
+            self.report(
+                MavSeverity::MAV_SEVERITY_WARNING,
+                "autopilot origin differs; kept ours".into(),
+            );
         }
     }
 
@@ -385,6 +610,13 @@ impl<E: Estimator> Core<E> {
     }
 
     fn push(&mut self, t: f64, kind: MeasurementKind, arrival: Instant, out: &mut Vec<Out>) {
+        if !self.cfg.use_ranges && matches!(kind, MeasurementKind::SlantRange { .. }) {
+            // NAV_USE_RANGES = 0: heard (the buoy is not "lost") but not fused.
+            if let Some(s) = self.sensors.get_mut(&Group::of(&kind)) {
+                s.last = arrival;
+            }
+            return;
+        }
         let g = Group::of(&kind);
         let s = self.sensors.entry(g).or_insert(Supervised {
             last: arrival,
@@ -445,8 +677,14 @@ impl<E: Estimator> Core<E> {
             None => return,
         };
         match result {
-            Ok(()) => {
+            Ok(innovation) => {
                 self.counters.fused += 1;
+                if self.cfg.timing.clock == crate::config::ClockMode::Source {
+                    self.nav_to_boot = secs_since(self.start, arrival) - t;
+                }
+                if let Some(i) = innovation {
+                    self.note_innovation(&kind, i);
+                }
                 if matches!(kind, MeasurementKind::SlantRange { .. }) {
                     self.has_position = true;
                 }
@@ -457,15 +695,8 @@ impl<E: Estimator> Core<E> {
                     );
                 }
                 if self.cfg.rates.on_update {
-                    if let Some(e) = self.estimate() {
-                        if let Some(o) = encode::odometry(
-                            e,
-                            self.cfg.mode == Mode::Companion,
-                            self.reset_counter,
-                        ) {
-                            out.push(o);
-                        }
-                    }
+                    use mavlink_core::MessageData;
+                    out.extend(self.produce(ODOMETRY_DATA::ID, arrival));
                 }
             }
             Err(why) => {
@@ -479,6 +710,28 @@ impl<E: Estimator> Core<E> {
                     format!("nav rejected {}", kind.channel()),
                 );
             }
+        }
+    }
+
+    /// Keeps the test ratio (NIS over the gate threshold) of an update for ESTIMATOR_STATUS.
+    fn note_innovation(&mut self, kind: &MeasurementKind, i: Innovation) {
+        if i.dof == 0 || !i.nis.is_finite() {
+            return;
+        }
+        let gate = auvnav_model::metrics::stats::gate_threshold(
+            i.dof as usize,
+            self.cfg.filter.gate_sigma,
+        );
+        let ratio = i.nis / gate;
+        let r = &mut self.ratios;
+        match kind {
+            MeasurementKind::Dvl { .. } | MeasurementKind::ImuVelocity(_) => r.velocity = ratio,
+            MeasurementKind::SlantRange { .. } | MeasurementKind::BuoyFix { .. } => {
+                r.horizontal = ratio
+            }
+            MeasurementKind::Depth(_) => r.vertical = ratio,
+            MeasurementKind::Attitude(_) => r.heading = ratio,
+            MeasurementKind::AngularRate(_) | MeasurementKind::ThrusterCodes(_) => {}
         }
     }
 
@@ -519,58 +772,29 @@ impl<E: Estimator> Core<E> {
             self.log(LogLevel::Warn, &text);
             out.push(encode::statustext(MavSeverity::MAV_SEVERITY_WARNING, &text));
         }
-        let boot_ms = (secs_since(self.start, now) * 1000.0) as u32;
-        let companion = self.cfg.mode == Mode::Companion;
-        let ctx = Context {
-            origin: &self.decoder.origin,
-            boot_ms,
-            sensors: self.sensor_health(),
-            has_position: self.has_position,
-            healthy: self.healthy(),
-        };
-        if self.hb.due(now) {
-            out.push(encode::heartbeat(companion, &ctx));
-        }
-        let est = self.est.as_ref().map(|e| e.estimate());
+        self.links = *link_counters;
         // ODOMETRY.reset_counter follows the navigator's controlled re-initialisations.
-        self.reset_counter = est.map_or(0, |e| e.health.reinitialisations as u8);
-        if self.pos.due(now) {
-            if let Some(e) = est {
-                if companion {
-                    match self.cfg.identity.companion_output {
-                        crate::config::CompanionOutput::Odometry => {
-                            out.extend(encode::odometry(e, true, self.reset_counter));
-                        }
-                        crate::config::CompanionOutput::GpsInput => {
-                            out.extend(encode::gps_input(e, &ctx))
-                        }
-                    }
-                } else {
-                    out.extend(encode::global_position_int(e, &ctx));
-                    out.extend(encode::local_position_ned(e));
-                    out.extend(encode::attitude(e));
-                }
-            }
-        }
-        if !companion && self.odo.due(now) {
-            if let Some(e) = est {
-                out.extend(encode::odometry(e, false, self.reset_counter));
-            }
-        }
-        // The status clock ticks in both modes; companion mode sends no vehicle status.
-        if self.status.due(now) && !companion {
-            out.push(encode::sys_status(&ctx, link_counters));
-            if let Some(e) = est {
-                out.push(encode::ekf_status_report(e, &ctx));
-            }
-            out.push(encode::gps_global_origin(
-                &self.decoder.origin,
-                (boot_ms as u64) * 1000,
+        self.reset_counter = self
+            .estimate()
+            .map_or(0, |e| e.health.reinitialisations as u8);
+        if self.cfg.origin.is_missing()
+            && !self.origin_set_by_message
+            && self
+                .origin_warned
+                .is_none_or(|t| now.saturating_duration_since(t) >= Duration::from_secs(30))
+        {
+            self.origin_warned = Some(now);
+            out.push(encode::statustext(
+                MavSeverity::MAV_SEVERITY_WARNING,
+                "auvnav: no [origin] set; using 44.58N 33.46E",
             ));
         }
-        if self.stats.due(now) {
-            out.push(encode::stats(boot_ms, link_counters, &self.counters));
+        let mut due = std::mem::take(&mut self.due);
+        self.schedule.take_due(now, &mut due);
+        for id in due.drain(..) {
+            out.extend(self.produce(id, now));
         }
+        self.due = due;
         // Aggregated rejection reports, at most once a second.
         let flush = self.reports.next_flush.is_none_or(|t| now >= t);
         if flush && !self.reports.pending.is_empty() {
@@ -682,9 +906,14 @@ pub fn run<E: Estimator>(
                 eofs += 1;
                 if eofs >= stream_inputs && other_inputs == 0 {
                     // Flush the last estimate once before leaving.
-                    core.pos.next = now;
-                    core.odo.next = now;
-                    core.stats.next = now;
+                    core.schedule.due_now(
+                        &[
+                            schedule::Group::Position,
+                            schedule::Group::Odometry,
+                            schedule::Group::Stats,
+                        ],
+                        now,
+                    );
                     core.tick(now, &counters, &mut out);
                     send_all(&mut core, &links, &mut out, &mut buf);
                     std::thread::sleep(Duration::from_millis(50));
@@ -740,7 +969,7 @@ mod tests {
     }
 
     impl Estimator for Recorder {
-        fn push(&mut self, m: &Measurement) -> Result<(), String> {
+        fn push(&mut self, m: &Measurement) -> Result<Option<Innovation>, String> {
             if m.t < self.est.t {
                 return Err(format!("out of order {} < {}", m.t, self.est.t));
             }
@@ -752,7 +981,7 @@ mod tests {
             }
             self.est.t = m.t;
             self.got.push(*m);
-            Ok(())
+            Ok(None)
         }
         fn estimate(&self) -> &Estimate {
             &self.est

@@ -282,6 +282,32 @@ pub struct OriginConfig {
     pub alt_m: f64,
     /// Accept one SET_GPS_GLOBAL_ORIGIN (like ArduSub: once per boot).
     pub accept_set_origin: bool,
+    /// True when the configuration names the origin (an `[origin]` table in the file); false
+    /// for the built-in default (44.58° N, 33.46° E), which the bridge warns about loudly.
+    #[serde(skip_serializing, default = "yes")]
+    pub given: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl OriginConfig {
+    /// An origin the configuration names.
+    pub fn at(lat_deg: f64, lon_deg: f64, alt_m: f64) -> Self {
+        OriginConfig {
+            lat_deg,
+            lon_deg,
+            alt_m,
+            given: true,
+            ..OriginConfig::default()
+        }
+    }
+
+    /// The built-in default, not named by the configuration (not written back to a file).
+    pub fn is_missing(&self) -> bool {
+        !self.given
+    }
 }
 
 impl Default for OriginConfig {
@@ -291,6 +317,7 @@ impl Default for OriginConfig {
             lon_deg: 33.46,
             alt_m: 0.0,
             accept_set_origin: true,
+            given: false,
         }
     }
 }
@@ -423,7 +450,8 @@ pub struct Config {
     pub sources: Sources,
     /// The buoys, in the navigator's buoy order (index 0 first).
     pub buoys: Vec<BuoyConfig>,
-    /// Local frame origin.
+    /// Local frame origin (a missing `[origin]` is warned about on stderr and in STATUSTEXT).
+    #[serde(skip_serializing_if = "OriginConfig::is_missing")]
     pub origin: OriginConfig,
     /// Pressure → depth.
     pub water: WaterConfig,
@@ -435,6 +463,9 @@ pub struct Config {
     pub initial_state: Option<Vec<f64>>,
     /// Navigator tuning (the scenario's `[filter]` table).
     pub filter: NavConfig,
+    /// Fuse slant ranges (false: ranges are decoded and counted but not pushed, the filter
+    /// dead-reckons on the other sensors). A ground station sets it as NAV_USE_RANGES.
+    pub use_ranges: bool,
 }
 
 impl Default for Config {
@@ -463,6 +494,7 @@ impl Default for Config {
             timing: TimingConfig::default(),
             initial_state: None,
             filter: NavConfig::default(),
+            use_ranges: true,
         }
     }
 }

@@ -25,14 +25,39 @@ pub struct SensorHealth {
 pub struct Context<'a> {
     /// Local origin.
     pub origin: &'a Origin,
-    /// Bridge time since start, ms (time_boot_ms of outgoing messages).
+    /// Now on the bridge clock (ms since the bridge started): the one `time_boot_ms` clock.
     pub boot_ms: u32,
+    /// The estimate's time on the same clock, µs (see [`boot_us`]).
+    pub est_boot_us: u64,
+    /// Now on the system clock, µs since the UNIX epoch (0 when the clock is before 1970).
+    pub unix_us: u64,
     /// Sensor health.
     pub sensors: SensorHealth,
     /// True once the navigator has fused a position measurement.
     pub has_position: bool,
-    /// True when no sensor has timed out and rejections are not persistent.
+    /// True when no sensor has timed out and the navigator does not call itself degraded
+    /// (HEARTBEAT ACTIVE rather than CRITICAL).
     pub healthy: bool,
+    /// The filter's 1-σ slant-range error, m (the "user equivalent range error" of the DOPs).
+    pub range_sigma: f64,
+    /// Buoys heard within the filter's `stale_range` (GPS_INPUT.satellites_visible).
+    pub buoys_heard: u8,
+    /// Last innovation test ratios (NIS over the gate threshold; 0 when none ran).
+    pub ratios: Ratios,
+}
+
+/// Innovation test ratios of the last updates by channel group: NIS divided by the χ² gate
+/// threshold of its degrees of freedom, so 1 is the edge of the gate (ESTIMATOR_STATUS).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Ratios {
+    /// Velocity channels (DVL, IMU velocity).
+    pub velocity: f64,
+    /// Horizontal position (slant ranges, fixes).
+    pub horizontal: f64,
+    /// Vertical position (pressure depth).
+    pub vertical: f64,
+    /// Heading (attitude channel).
+    pub heading: f64,
 }
 
 fn f(v: f64) -> f32 {
@@ -58,9 +83,23 @@ pub fn wrap_pi(a: f64) -> f64 {
     a
 }
 
-/// Time of the estimate in microseconds (its own time, not the send time).
+/// Seconds on the bridge clock → µs, saturating (never wraps, never negative).
+pub fn boot_us(s: f64) -> u64 {
+    if s.is_finite() && s > 0.0 {
+        (s * 1e6).round().min(u64::MAX as f64) as u64
+    } else {
+        0
+    }
+}
+
+/// µs → `time_boot_ms`, saturating at u32::MAX (49.7 days) instead of wrapping.
+pub fn boot_ms(us: u64) -> u32 {
+    (us / 1000).min(u32::MAX as u64) as u32
+}
+
+/// Navigator time of the estimate in µs (ODOMETRY.time_usec, see [`odometry`]).
 pub fn est_usec(e: &Estimate) -> u64 {
-    (e.t.max(0.0) * 1e6).round() as u64
+    boot_us(e.t)
 }
 
 /// NED velocity of the estimate: R(Θ) ν (eq. 3).
@@ -69,7 +108,42 @@ pub fn ned_velocity(e: &Estimate) -> Vector3<f64> {
     rotation(&att) * Vector3::new(e.state[U], e.state[U + 1], e.state[W])
 }
 
-/// HEARTBEAT of the bridge in its mode.
+/// Horizontal 1-σ position error √(Pxx + Pyy) (DRMS), m.
+pub fn horizontal_sigma(e: &Estimate) -> f64 {
+    (e.covariance[(X, X)] + e.covariance[(Y, Y)])
+        .max(0.0)
+        .sqrt()
+}
+
+/// Vertical 1-σ position error √Pzz, m.
+pub fn vertical_sigma(e: &Estimate) -> f64 {
+    e.covariance[(Z, Z)].max(0.0).sqrt()
+}
+
+/// Speed 1-σ error √(Puu + Pvv + Pww), m/s (a rotation leaves the trace unchanged, so the
+/// body-frame variances give the NED speed error).
+pub fn speed_sigma(e: &Estimate) -> f64 {
+    (e.covariance[(U, U)] + e.covariance[(U + 1, U + 1)] + e.covariance[(W, W)])
+        .max(0.0)
+        .sqrt()
+}
+
+/// ODOMETRY.quality / confidence: −1 when the solution has failed (HEARTBEAT CRITICAL: a
+/// sensor timed out, a buoy unheard for too long, a run of rejected ranges, a non-finite
+/// estimate), else 1–100 from the horizontal error: 100 / (1 + σ_h / 1 m), so 0.1 m → 91,
+/// 1 m → 50, 10 m → 9.
+pub fn quality(e: &Estimate, ctx: &Context) -> i8 {
+    if !ctx.healthy || !ok(e) {
+        return -1;
+    }
+    (100.0 / (1.0 + horizontal_sigma(e)))
+        .round()
+        .clamp(1.0, 100.0) as i8
+}
+
+/// HEARTBEAT of the bridge in its mode. No flight mode is claimed (base_mode 0, custom_mode 0):
+/// the bridge navigates and controls nothing, and a custom-mode flag would make ground
+/// stations show and offer another autopilot's modes (ArduSub's for a submarine).
 pub fn heartbeat(companion: bool, ctx: &Context) -> MavMessage {
     let status = if !ctx.has_position {
         MavState::MAV_STATE_STANDBY
@@ -90,15 +164,16 @@ pub fn heartbeat(companion: bool, ctx: &Context) -> MavMessage {
         } else {
             MavAutopilot::MAV_AUTOPILOT_GENERIC
         },
-        base_mode: MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+        base_mode: MavModeFlag::empty(),
         system_status: status,
         mavlink_version: 3,
     })
 }
 
-/// GLOBAL_POSITION_INT (what QGroundControl draws the vehicle from).
+/// GLOBAL_POSITION_INT (what QGroundControl draws the vehicle from); none before the first
+/// position fix.
 pub fn global_position_int(e: &Estimate, ctx: &Context) -> Option<MavMessage> {
-    if !ok(e) {
+    if !ok(e) || !ctx.has_position {
         return None;
     }
     let p = Vector3::new(e.state[X], e.state[Y], e.state[Z]);
@@ -107,7 +182,7 @@ pub fn global_position_int(e: &Estimate, ctx: &Context) -> Option<MavMessage> {
     let cm = |x: f64| (x * 100.0).round().clamp(i16::MIN as f64, i16::MAX as f64) as i16;
     let hdg = (wrap_pi(e.state[PSI]).to_degrees().rem_euclid(360.0) * 100.0).round() as u16 % 36000;
     Some(MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
-        time_boot_ms: ctx.boot_ms,
+        time_boot_ms: boot_ms(ctx.est_boot_us),
         lat,
         lon,
         alt,
@@ -119,14 +194,14 @@ pub fn global_position_int(e: &Estimate, ctx: &Context) -> Option<MavMessage> {
     }))
 }
 
-/// LOCAL_POSITION_NED (time = the estimate's time on the navigator clock).
-pub fn local_position_ned(e: &Estimate) -> Option<MavMessage> {
-    if !ok(e) {
+/// LOCAL_POSITION_NED; none before the first position fix.
+pub fn local_position_ned(e: &Estimate, ctx: &Context) -> Option<MavMessage> {
+    if !ok(e) || !ctx.has_position {
         return None;
     }
     let v = ned_velocity(e);
     Some(MavMessage::LOCAL_POSITION_NED(LOCAL_POSITION_NED_DATA {
-        time_boot_ms: (est_usec(e) / 1000) as u32,
+        time_boot_ms: boot_ms(ctx.est_boot_us),
         x: f(e.state[X]),
         y: f(e.state[Y]),
         z: f(e.state[Z]),
@@ -137,13 +212,13 @@ pub fn local_position_ned(e: &Estimate) -> Option<MavMessage> {
 }
 
 /// ATTITUDE of the estimate.
-pub fn attitude(e: &Estimate) -> Option<MavMessage> {
+pub fn attitude(e: &Estimate, ctx: &Context) -> Option<MavMessage> {
     if !ok(e) {
         return None;
     }
     let s = &e.state;
     Some(MavMessage::ATTITUDE(ATTITUDE_DATA {
-        time_boot_ms: (est_usec(e) / 1000) as u32,
+        time_boot_ms: boot_ms(ctx.est_boot_us),
         roll: f(wrap_pi(s[PHI])),
         pitch: f(wrap_pi(s[THETA])),
         yaw: f(wrap_pi(s[PSI])),
@@ -166,11 +241,20 @@ fn upper21(e: &Estimate, k: usize) -> [f32; 21] {
     out
 }
 
-/// ODOMETRY with covariances. Standalone: frame LOCAL_NED; companion: LOCAL_FRD (what
-/// ArduSub accepts; the position is still north-east-down about the origin, yaw aligned);
-/// child frame BODY_FRD in both (ν is a body velocity).
-pub fn odometry(e: &Estimate, companion: bool, reset_counter: u8) -> Option<MavMessage> {
-    if !ok(e) {
+/// ODOMETRY with covariances; none before the first position fix. Standalone: frame
+/// LOCAL_NED; companion: LOCAL_FRD (what ArduSub accepts; the position is still
+/// north-east-down about the origin, yaw aligned); child frame BODY_FRD in both (ν is a body
+/// velocity). `time_usec` is the estimate's navigator time (the bridge clock with
+/// `clock = "wall"`, the sensors' common clock with `clock = "source"`): the clock an
+/// autopilot's timestamp jitter filter maps. `estimator_type` GPS_INS: acoustic ranges in the
+/// role of satellite ranges, fused with inertial and velocity sensors.
+pub fn odometry(
+    e: &Estimate,
+    ctx: &Context,
+    companion: bool,
+    reset_counter: u8,
+) -> Option<MavMessage> {
+    if !ok(e) || !ctx.has_position {
         return None;
     }
     let s = &e.state;
@@ -196,12 +280,38 @@ pub fn odometry(e: &Estimate, companion: bool, reset_counter: u8) -> Option<MavM
         pose_covariance: upper21(e, 0),
         velocity_covariance: upper21(e, 6),
         reset_counter,
-        estimator_type: MavEstimatorType::MAV_ESTIMATOR_TYPE_NAIVE,
-        quality: 0,
+        estimator_type: MavEstimatorType::MAV_ESTIMATOR_TYPE_GPS_INS,
+        quality: quality(e, ctx),
     }))
 }
 
-/// GPS_INPUT for an autopilot that takes the acoustic fix as a GPS (companion mode option).
+/// GPS − UTC, s: the leap seconds accumulated since the GPS epoch (18 since 2017-01-01; none
+/// has been announced since; a new one needs this constant changed).
+pub const GPS_LEAP_SECONDS: u64 = 18;
+/// The GPS epoch (1980-01-06 00:00:00 UTC) in UNIX seconds.
+pub const GPS_EPOCH_UNIX_S: u64 = 315_964_800;
+const WEEK_MS: u64 = 7 * 24 * 3600 * 1000;
+
+/// GPS week and milliseconds of the week of a UNIX time in µs (None before the GPS epoch).
+pub fn gps_week(unix_us: u64) -> Option<(u16, u32)> {
+    let unix_ms = unix_us / 1000;
+    let gps_ms = (unix_ms + GPS_LEAP_SECONDS * 1000).checked_sub(GPS_EPOCH_UNIX_S * 1000)?;
+    Some(((gps_ms / WEEK_MS) as u16, (gps_ms % WEEK_MS) as u32))
+}
+
+/// GPS_INPUT for an autopilot that takes the acoustic fix as a GPS (companion mode option);
+/// none before the first position fix.
+/// - fix_type: 3D while healthy; 2D when a sensor has timed out but the navigator still
+///   calls its solution good; NO_FIX when the navigator calls it degraded (a buoy unheard
+///   for `stale_range`, a run of rejected ranges).
+/// - hdop, vdop: the filter's horizontal and vertical 1-σ errors divided by its 1-σ
+///   slant-range error (position error = DOP × range error, the DOP definition), so buoy
+///   geometry and time since the last fix both show.
+/// - horiz/vert/speed_accuracy: 1-σ from P.
+/// - time_week, time_week_ms: GPS time of the estimate from the system clock (UTC +
+///   [`GPS_LEAP_SECONDS`]).
+/// - satellites_visible: the number of buoys heard within `stale_range` (each a ranging
+///   "satellite"); ArduPilot's minimum-satellites check must be set accordingly.
 pub fn gps_input(e: &Estimate, ctx: &Context) -> Option<MavMessage> {
     if !ok(e) || !ctx.has_position {
         return None;
@@ -210,32 +320,38 @@ pub fn gps_input(e: &Estimate, ctx: &Context) -> Option<MavMessage> {
     let (lat, lon, _) = ctx.origin.e7_from_ned(&p);
     let (_, _, alt) = ctx.origin.geodetic_from_ned(&p);
     let v = ned_velocity(e);
-    let h = e.covariance[(X, X)]
-        .max(e.covariance[(Y, Y)])
-        .max(0.0)
-        .sqrt();
-    let vacc = e.covariance[(Z, Z)].max(0.0).sqrt();
+    let (h, vz) = (horizontal_sigma(e), vertical_sigma(e));
+    let uere = ctx.range_sigma.max(1e-3);
+    let dop = |s: f64| f((s / uere).clamp(0.01, 99.99));
+    // The estimate's age on the bridge clock moves its UNIX time back from now.
+    let age_us = (ctx.boot_ms as u64 * 1000).saturating_sub(ctx.est_boot_us);
+    let (week, week_ms) = gps_week(ctx.unix_us.saturating_sub(age_us)).unwrap_or((0, 0));
+    let fix_type = if ctx.healthy {
+        GpsFixType::GPS_FIX_TYPE_3D_FIX
+    } else if e.health.ok {
+        GpsFixType::GPS_FIX_TYPE_2D_FIX
+    } else {
+        GpsFixType::GPS_FIX_TYPE_NO_FIX
+    };
     Some(MavMessage::GPS_INPUT(GPS_INPUT_DATA {
-        time_usec: est_usec(e),
+        time_usec: ctx.est_boot_us,
         gps_id: 0,
         ignore_flags: GpsInputIgnoreFlags::empty(),
-        time_week_ms: 0,
-        time_week: 0,
-        fix_type: GpsFixType::GPS_FIX_TYPE_3D_FIX,
+        time_week_ms: week_ms,
+        time_week: week,
+        fix_type,
         lat,
         lon,
         alt: f(alt),
-        hdop: 1.0,
-        vdop: 1.0,
+        hdop: dop(h),
+        vdop: dop(vz),
         vn: f(v.x),
         ve: f(v.y),
         vd: f(v.z),
-        speed_accuracy: f((e.covariance[(U, U)] + e.covariance[(U + 1, U + 1)])
-            .max(0.0)
-            .sqrt()),
+        speed_accuracy: f(speed_sigma(e)),
         horiz_accuracy: f(h),
-        vert_accuracy: f(vacc),
-        satellites_visible: 10,
+        vert_accuracy: f(vz),
+        satellites_visible: ctx.buoys_heard,
         yaw: 0,
     }))
 }
@@ -250,7 +366,103 @@ pub fn gps_global_origin(o: &Origin, usec: u64) -> MavMessage {
     })
 }
 
-/// SYS_STATUS: which sensors exist and are healthy; link drops in errors_comm.
+/// SET_GPS_GLOBAL_ORIGIN for the autopilot `target_system` (companion mode; superseded by a
+/// command, but what ArduSub takes).
+#[allow(deprecated)]
+pub fn set_gps_global_origin(o: &Origin, target_system: u8, usec: u64) -> MavMessage {
+    MavMessage::SET_GPS_GLOBAL_ORIGIN(SET_GPS_GLOBAL_ORIGIN_DATA {
+        latitude: (o.lat.to_degrees() * 1e7).round() as i32,
+        longitude: (o.lon.to_degrees() * 1e7).round() as i32,
+        altitude: (o.alt * 1000.0).round() as i32,
+        target_system,
+        time_usec: usec,
+    })
+}
+
+/// HOME_POSITION: the local origin (x = y = z = 0), the only fixed point the bridge knows.
+pub fn home_position(ctx: &Context) -> MavMessage {
+    let o = ctx.origin;
+    MavMessage::HOME_POSITION(HOME_POSITION_DATA {
+        latitude: (o.lat.to_degrees() * 1e7).round() as i32,
+        longitude: (o.lon.to_degrees() * 1e7).round() as i32,
+        altitude: (o.alt * 1000.0).round() as i32,
+        q: [1.0, 0.0, 0.0, 0.0],
+        time_usec: ctx.boot_ms as u64 * 1000,
+        ..Default::default()
+    })
+}
+
+/// SYSTEM_TIME: the system clock and the bridge clock side by side.
+pub fn system_time(ctx: &Context) -> MavMessage {
+    MavMessage::SYSTEM_TIME(SYSTEM_TIME_DATA {
+        time_unix_usec: ctx.unix_us,
+        time_boot_ms: ctx.boot_ms,
+    })
+}
+
+/// EXTENDED_SYS_STATE: no VTOL, and the landed state is not known (a pressure sensor cannot
+/// tell the seabed from hovering).
+pub fn extended_sys_state() -> MavMessage {
+    MavMessage::EXTENDED_SYS_STATE(EXTENDED_SYS_STATE_DATA {
+        vtol_state: MavVtolState::MAV_VTOL_STATE_UNDEFINED,
+        landed_state: MavLandedState::MAV_LANDED_STATE_UNDEFINED,
+    })
+}
+
+/// ESTIMATOR_STATUS: what the solution provides (flags from the navigator's health and the
+/// sensors seen), innovation test ratios from the last NIS of each channel group, and 1-σ
+/// horizontal (√(Pxx+Pyy)) and vertical (√Pzz) accuracies from P.
+pub fn estimator_status(e: &Estimate, ctx: &Context) -> MavMessage {
+    let mut flags = EstimatorStatusFlags::empty();
+    if ok(e) {
+        let seen = |b: MavSysStatusSensor| ctx.sensors.healthy.contains(b);
+        if seen(MavSysStatusSensor::MAV_SYS_STATUS_AHRS) {
+            flags |= EstimatorStatusFlags::ESTIMATOR_ATTITUDE;
+        }
+        if seen(MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_VISION_POSITION)
+            || seen(MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_ACCEL)
+        {
+            flags |= EstimatorStatusFlags::ESTIMATOR_VELOCITY_HORIZ
+                | EstimatorStatusFlags::ESTIMATOR_VELOCITY_VERT;
+        }
+        if seen(MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE) {
+            flags |= EstimatorStatusFlags::ESTIMATOR_POS_VERT_ABS;
+        }
+        if ctx.has_position {
+            if e.health.ok {
+                flags |= EstimatorStatusFlags::ESTIMATOR_POS_HORIZ_REL
+                    | EstimatorStatusFlags::ESTIMATOR_POS_HORIZ_ABS;
+            } else {
+                // Dead reckoning since the last good fix: predicted only.
+                flags |= EstimatorStatusFlags::ESTIMATOR_PRED_POS_HORIZ_REL
+                    | EstimatorStatusFlags::ESTIMATOR_PRED_POS_HORIZ_ABS;
+            }
+        } else {
+            flags |= EstimatorStatusFlags::ESTIMATOR_CONST_POS_MODE;
+        }
+        if e.health.consecutive_range_rejections > 0 {
+            // The range channel is being rejected: the acoustic counterpart of a GPS glitch.
+            flags |= EstimatorStatusFlags::ESTIMATOR_GPS_GLITCH;
+        }
+    }
+    MavMessage::ESTIMATOR_STATUS(ESTIMATOR_STATUS_DATA {
+        time_usec: ctx.est_boot_us,
+        vel_ratio: f(ctx.ratios.velocity),
+        pos_horiz_ratio: f(ctx.ratios.horizontal),
+        pos_vert_ratio: f(ctx.ratios.vertical),
+        mag_ratio: f(ctx.ratios.heading),
+        hagl_ratio: 0.0,
+        tas_ratio: 0.0,
+        pos_horiz_accuracy: f(horizontal_sigma(e)),
+        pos_vert_accuracy: f(vertical_sigma(e)),
+        flags,
+    })
+}
+
+/// SYS_STATUS: which sensors exist (present = enabled: every sensor seen is used) and are
+/// healthy (not timed out), and nothing else — no extended subsystems, no battery (−1 and
+/// UINT16_MAX mean "not measured"), no load figure. `dropped` frames of `total` give
+/// drop_rate_comm (in 0.01 %) and errors_comm.
 pub fn sys_status(ctx: &Context, c: &LinkCounters) -> MavMessage {
     let drops = c.bad_crc + c.unknown_id + c.parse_error + c.unsigned_dropped + c.truncated;
     let total = drops + c.frames_ok;
@@ -273,7 +485,9 @@ pub fn sys_status(ctx: &Context, c: &LinkCounters) -> MavMessage {
         errors_count3: c.parse_error.min(u16::MAX as u64) as u16,
         errors_count4: c.unsigned_dropped.min(u16::MAX as u64) as u16,
         battery_remaining: -1,
-        ..Default::default()
+        onboard_control_sensors_present_extended: MavSysStatusSensorExtended::empty(),
+        onboard_control_sensors_enabled_extended: MavSysStatusSensorExtended::empty(),
+        onboard_control_sensors_health_extended: MavSysStatusSensorExtended::empty(),
     })
 }
 
@@ -378,21 +592,33 @@ mod tests {
             t: 12.345,
             state: s,
             covariance: p,
-            health: Health::default(),
+            health: Health {
+                ok: true,
+                ..Health::default()
+            },
             biases: Default::default(),
         }
     }
 
-    #[test]
-    fn positions_and_velocities_in_mavlink_units() {
-        let o = Origin::from_deg(44.58, 33.46, 0.0);
-        let ctx = Context {
-            origin: &o,
-            boot_ms: 1000,
+    fn ctx(o: &Origin) -> Context<'_> {
+        Context {
+            origin: o,
+            boot_ms: 13_000,
+            est_boot_us: 12_345_000,
+            unix_us: 0,
             sensors: SensorHealth::default(),
             has_position: true,
             healthy: true,
-        };
+            range_sigma: 0.05,
+            buoys_heard: 2,
+            ratios: Ratios::default(),
+        }
+    }
+
+    #[test]
+    fn positions_and_velocities_in_mavlink_units_on_one_clock() {
+        let o = Origin::from_deg(44.58, 33.46, 0.0);
+        let ctx = ctx(&o);
         let e = est();
         let MavMessage::GLOBAL_POSITION_INT(g) = global_position_int(&e, &ctx).unwrap() else {
             panic!()
@@ -405,75 +631,209 @@ mod tests {
         assert_eq!(g.relative_alt, -3000);
         // Heading east at 1 m/s surge: vy = +100 cm/s.
         assert_eq!((g.vx, g.vy, g.hdg), (0, 100, 9000));
-        let MavMessage::LOCAL_POSITION_NED(l) = local_position_ned(&e).unwrap() else {
+        let MavMessage::LOCAL_POSITION_NED(l) = local_position_ned(&e, &ctx).unwrap() else {
             panic!()
         };
-        assert_eq!((l.time_boot_ms, l.x, l.y, l.z), (12345, 10.0, -5.0, 3.0));
+        let MavMessage::ATTITUDE(a) = attitude(&e, &ctx).unwrap() else {
+            panic!()
+        };
+        // Every time_boot_ms is the estimate's time on the bridge clock.
+        assert_eq!(
+            (g.time_boot_ms, l.time_boot_ms, a.time_boot_ms),
+            (12345, 12345, 12345)
+        );
+        assert_eq!((l.x, l.y, l.z), (10.0, -5.0, 3.0));
     }
 
     #[test]
-    fn odometry_frames_and_covariance_layout() {
+    fn bridge_clock_conversions_saturate_instead_of_wrapping() {
+        // A UNIX-time stamp (2026) in seconds: ms do not fit a u32.
+        let unix_s = 1.8e9;
+        assert_eq!(boot_ms(boot_us(unix_s)), u32::MAX);
+        assert_eq!(boot_ms(boot_us(49.0 * 86400.0)), 4_233_600_000);
+        assert_eq!(boot_us(-1.0), 0);
+        assert_eq!(boot_us(f64::NAN), 0);
+        assert_eq!(boot_us(f64::INFINITY), 0);
+    }
+
+    #[test]
+    fn nothing_positional_before_the_first_fix() {
+        let o = Origin::from_deg(44.58, 33.46, 0.0);
+        let mut c = ctx(&o);
+        c.has_position = false;
         let e = est();
-        let MavMessage::ODOMETRY(o) = odometry(&e, true, 0).unwrap() else {
+        assert!(global_position_int(&e, &c).is_none());
+        assert!(local_position_ned(&e, &c).is_none());
+        assert!(odometry(&e, &c, true, 0).is_none());
+        assert!(gps_input(&e, &c).is_none());
+        assert!(attitude(&e, &c).is_some());
+    }
+
+    #[test]
+    fn odometry_frames_covariance_layout_quality_and_type() {
+        let o = Origin::from_deg(44.58, 33.46, 0.0);
+        let mut c = ctx(&o);
+        let e = est();
+        let MavMessage::ODOMETRY(od) = odometry(&e, &c, true, 0).unwrap() else {
             panic!()
         };
-        assert_eq!(o.frame_id, MavFrame::MAV_FRAME_LOCAL_FRD);
-        assert_eq!(o.child_frame_id, MavFrame::MAV_FRAME_BODY_FRD);
-        assert_eq!(o.pose_covariance[0], 0.01);
-        assert_eq!(o.pose_covariance[1], 0.002); // (x, y)
-        assert_eq!(o.pose_covariance[6], 0.01); // (y, y) starts the second row
-        assert_eq!(o.time_usec, 12_345_000);
-        let MavMessage::ODOMETRY(o) = odometry(&e, false, 0).unwrap() else {
+        assert_eq!(od.frame_id, MavFrame::MAV_FRAME_LOCAL_FRD);
+        assert_eq!(od.child_frame_id, MavFrame::MAV_FRAME_BODY_FRD);
+        assert_eq!(od.pose_covariance[0], 0.01);
+        assert_eq!(od.pose_covariance[1], 0.002); // (x, y)
+        assert_eq!(od.pose_covariance[6], 0.01); // (y, y) starts the second row
+        assert_eq!(od.time_usec, 12_345_000);
+        assert_eq!(
+            od.estimator_type,
+            MavEstimatorType::MAV_ESTIMATOR_TYPE_GPS_INS
+        );
+        // σ_h = √0.02 ≈ 0.141 m → 100 / 1.141 ≈ 88.
+        assert_eq!(od.quality, 88);
+        let MavMessage::ODOMETRY(od) = odometry(&e, &c, false, 0).unwrap() else {
             panic!()
         };
-        assert_eq!(o.frame_id, MavFrame::MAV_FRAME_LOCAL_NED);
+        assert_eq!(od.frame_id, MavFrame::MAV_FRAME_LOCAL_NED);
+        // Worse covariance, lower quality; a failed solution is −1.
+        let mut wide = est();
+        wide.covariance[(X, X)] = 100.0;
+        let q = quality(&wide, &c);
+        assert!((1..=10).contains(&q), "{q}");
+        c.healthy = false;
+        assert_eq!(quality(&e, &c), -1);
     }
 
     #[test]
     fn non_finite_estimates_are_never_sent() {
+        let o = Origin::from_deg(0.0, 0.0, 0.0);
+        let mut c = ctx(&o);
         let mut e = est();
         e.state[X] = f64::NAN;
-        assert!(local_position_ned(&e).is_none());
-        assert!(odometry(&e, false, 0).is_none());
-        assert!(attitude(&e).is_none());
-        let MavMessage::EKF_STATUS_REPORT(r) = ekf_status_report(
-            &e,
-            &Context {
-                origin: &Origin::from_deg(0.0, 0.0, 0.0),
-                boot_ms: 0,
-                sensors: SensorHealth::default(),
-                has_position: false,
-                healthy: false,
-            },
-        ) else {
+        assert!(local_position_ned(&e, &c).is_none());
+        assert!(odometry(&e, &c, false, 0).is_none());
+        assert!(attitude(&e, &c).is_none());
+        assert!(gps_input(&e, &c).is_none());
+        c.has_position = false;
+        let MavMessage::EKF_STATUS_REPORT(r) = ekf_status_report(&e, &c) else {
             panic!()
         };
         assert!(r.flags.contains(EkfStatusFlags::EKF_UNINITIALIZED));
+        let MavMessage::ESTIMATOR_STATUS(s) = estimator_status(&e, &c) else {
+            panic!()
+        };
+        assert!(s.flags.is_empty());
     }
 
     #[test]
-    fn gps_input_carries_the_fix_and_its_accuracy() {
+    fn gps_time_counts_leap_seconds_from_the_gps_epoch() {
+        // 2017-01-01T00:00:00Z = UNIX 1483228800 = GPS week 1930, 0 d + 18 s into day 0
+        // of the week (Sunday 2017-01-01).
+        let (w, ms) = gps_week(1_483_228_800_000_000).unwrap();
+        assert_eq!((w, ms), (1930, 18_000));
+        assert_eq!(
+            gps_week(GPS_EPOCH_UNIX_S * 1_000_000 - 18_000_000),
+            Some((0, 0))
+        );
+        assert_eq!(gps_week(0), None);
+    }
+
+    #[test]
+    fn gps_input_carries_the_fix_its_accuracy_dops_time_and_health() {
         let o = Origin::from_deg(44.58, 33.46, 0.0);
-        let mut ctx = Context {
-            origin: &o,
-            boot_ms: 0,
-            sensors: SensorHealth::default(),
-            has_position: false,
-            healthy: true,
-        };
+        let mut c = ctx(&o);
+        c.unix_us = 1_483_228_800_000_000 + 655_000; // 0.655 s after the estimate's time
         let e = est();
-        // No fix before the first range.
-        assert!(gps_input(&e, &ctx).is_none());
-        ctx.has_position = true;
-        let MavMessage::GPS_INPUT(g) = gps_input(&e, &ctx).unwrap() else {
+        let MavMessage::GPS_INPUT(g) = gps_input(&e, &c).unwrap() else {
             panic!()
         };
         assert_eq!(g.fix_type, GpsFixType::GPS_FIX_TYPE_3D_FIX);
-        assert!((g.horiz_accuracy - 0.1).abs() < 1e-6); // sqrt(0.01)
+        let h = 0.02f64.sqrt();
+        assert!((g.horiz_accuracy as f64 - h).abs() < 1e-6);
+        assert!((g.vert_accuracy - 0.1).abs() < 1e-6);
+        assert!((g.hdop as f64 - h / 0.05).abs() < 1e-4, "{}", g.hdop);
+        assert!((g.vdop - 2.0).abs() < 1e-4, "{}", g.vdop);
+        assert_eq!((g.time_week, g.time_week_ms), (1930, 18_000));
+        assert_eq!(g.satellites_visible, 2);
         assert_eq!(g.alt, -3.0); // 3 m deep
         assert!((g.ve - 1.0).abs() < 1e-6); // heading east at 1 m/s
         let back = o.ned_from_e7(g.lat, g.lon, 0.0);
         assert!((back.x - 10.0).abs() < 0.02 && (back.y + 5.0).abs() < 0.02);
+        // A timed-out sensor: 2D; the navigator degraded: no fix.
+        c.healthy = false;
+        let MavMessage::GPS_INPUT(g) = gps_input(&e, &c).unwrap() else {
+            panic!()
+        };
+        assert_eq!(g.fix_type, GpsFixType::GPS_FIX_TYPE_2D_FIX);
+        let mut bad = est();
+        bad.health.ok = false;
+        let MavMessage::GPS_INPUT(g) = gps_input(&bad, &c).unwrap() else {
+            panic!()
+        };
+        assert_eq!(g.fix_type, GpsFixType::GPS_FIX_TYPE_NO_FIX);
+    }
+
+    #[test]
+    fn heartbeat_and_sys_status_claim_no_mode_and_no_invented_subsystem() {
+        let o = Origin::from_deg(44.58, 33.46, 0.0);
+        let mut c = ctx(&o);
+        c.sensors = SensorHealth {
+            present: MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE,
+            healthy: MavSysStatusSensor::empty(),
+        };
+        let MavMessage::HEARTBEAT(h) = heartbeat(false, &c) else {
+            panic!()
+        };
+        assert_eq!(h.base_mode, MavModeFlag::empty());
+        assert_eq!(h.custom_mode, 0);
+        assert_eq!(h.mavtype, MavType::MAV_TYPE_SUBMARINE);
+        let MavMessage::SYS_STATUS(s) = sys_status(&c, &LinkCounters::default()) else {
+            panic!()
+        };
+        assert_eq!(
+            s.onboard_control_sensors_present,
+            MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
+        );
+        assert!(!s
+            .onboard_control_sensors_present
+            .contains(MavSysStatusSensor::MAV_SYS_STATUS_GEOFENCE));
+        assert!(s.onboard_control_sensors_present_extended.is_empty());
+        assert!(s.onboard_control_sensors_enabled_extended.is_empty());
+        assert!(s.onboard_control_sensors_health_extended.is_empty());
+    }
+
+    #[test]
+    fn estimator_status_from_health_nis_and_covariance() {
+        let o = Origin::from_deg(44.58, 33.46, 0.0);
+        let mut c = ctx(&o);
+        c.sensors.healthy = MavSysStatusSensor::MAV_SYS_STATUS_AHRS
+            | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
+            | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_VISION_POSITION;
+        c.ratios.horizontal = 0.3;
+        let e = est();
+        let MavMessage::ESTIMATOR_STATUS(s) = estimator_status(&e, &c) else {
+            panic!()
+        };
+        assert!(s.flags.contains(
+            EstimatorStatusFlags::ESTIMATOR_ATTITUDE
+                | EstimatorStatusFlags::ESTIMATOR_POS_HORIZ_ABS
+                | EstimatorStatusFlags::ESTIMATOR_POS_VERT_ABS
+                | EstimatorStatusFlags::ESTIMATOR_VELOCITY_HORIZ
+        ));
+        assert_eq!(s.pos_horiz_ratio, 0.3);
+        assert!((s.pos_horiz_accuracy as f64 - 0.02f64.sqrt()).abs() < 1e-6);
+        assert!((s.pos_vert_accuracy - 0.1).abs() < 1e-6);
+        let mut degraded = est();
+        degraded.health.ok = false;
+        degraded.health.consecutive_range_rejections = 2;
+        let MavMessage::ESTIMATOR_STATUS(s) = estimator_status(&degraded, &c) else {
+            panic!()
+        };
+        assert!(!s
+            .flags
+            .contains(EstimatorStatusFlags::ESTIMATOR_POS_HORIZ_ABS));
+        assert!(s.flags.contains(
+            EstimatorStatusFlags::ESTIMATOR_PRED_POS_HORIZ_ABS
+                | EstimatorStatusFlags::ESTIMATOR_GPS_GLITCH
+        ));
     }
 
     #[test]

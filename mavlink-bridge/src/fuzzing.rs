@@ -87,7 +87,7 @@ struct Checker {
 }
 
 impl Estimator for Checker {
-    fn push(&mut self, m: &Measurement) -> Result<(), String> {
+    fn push(&mut self, m: &Measurement) -> Result<Option<crate::bridge::Innovation>, String> {
         assert!(
             m.t.is_finite() && m.t >= self.last_t,
             "time {} after {}",
@@ -102,7 +102,7 @@ impl Estimator for Checker {
         }
         self.last_t = m.t;
         self.est.t = m.t;
-        Ok(())
+        Ok(None)
     }
     fn estimate(&self) -> &Estimate {
         &self.est

@@ -3,7 +3,8 @@
 //!
 //! One job per module: [`config`] (CLI link strings and the TOML file), [`framing`] (frames out
 //! of noisy bytes, drop counters, signing), [`decode`] (messages → measurements), [`clock`]
-//! (one monotonic time), [`geo`] (geodetic ↔ NED), [`gcs`] (answers a ground station waits for), [`encode`] (estimate → messages),
+//! (one monotonic time), [`geo`] (geodetic ↔ NED), [`gcs`] (the ground-station microservices), [`params`] (tunables as MAVLink parameters),
+//! [`schedule`] (output rates), [`encode`] (estimate → messages),
 //! [`link`] (UDP/TCP/serial/stdio threads), [`fuzzing`] (the fuzz entry point), [`bridge`] (the event loop), [`simulate`] (the
 //! paper mission as MAVLink).
 
@@ -21,6 +22,8 @@ pub mod fuzzing;
 pub mod gcs;
 pub mod geo;
 pub mod link;
+pub mod params;
+pub mod schedule;
 pub mod simulate;
 
 /// The generated dialect (xml/mavlink/auvnav.xml).

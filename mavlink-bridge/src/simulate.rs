@@ -260,6 +260,7 @@ pub fn run(
     let mut cfg = cfg.clone();
     cfg.origin.lat_deg = scenario.origin.lat_deg;
     cfg.origin.lon_deg = scenario.origin.lon_deg;
+    cfg.origin.given = true;
     let cfg = &cfg;
     let mut sim = Simulation::new(scenario, opts.seed);
     if let Some(p) = &opts.bridge_config {
@@ -531,10 +532,10 @@ mod mission_tests {
     }
 
     impl Estimator for Recorder {
-        fn push(&mut self, m: &Measurement) -> Result<(), String> {
+        fn push(&mut self, m: &Measurement) -> Result<Option<crate::bridge::Innovation>, String> {
             self.est.t = m.t;
             self.got.push(*m);
-            Ok(())
+            Ok(None)
         }
         fn estimate(&self) -> &Estimate {
             &self.est

@@ -383,7 +383,7 @@ def test_ground_station_connection_sequence_is_answered(udp_bridge):
     assert ack.result == d.MAV_RESULT_ACCEPTED and ack.target_system == 255
     gcs.mav.param_request_list_send(1, 1)
     p = recv(gcs, "PARAM_VALUE", 3.0)
-    assert p.param_id == "AUVNAV_VERSION" and p.param_count == 1
+    assert p.param_id == "AUVNAV_VERSION" and p.param_count > 1  # the tunables follow (test_bridge_gcs.py)
     gcs.mav.mission_request_list_send(1, 1, 0)
     assert recv(gcs, "MISSION_COUNT", 3.0).count == 0
     gcs.mav.command_long_send(1, 1, d.MAV_CMD_COMPONENT_ARM_DISARM, 0, 1, 0, 0, 0, 0, 0, 0)

@@ -4,7 +4,9 @@
 and with the same navigator run in-process on the same measurements (`simulate --nav-csv`).
 
 The simulated clock is the message clock (`timing.clock = "source"`, written by
-`simulate --bridge-config`), so `--speed` only shortens the test.
+`simulate --bridge-config`), so `--speed` only shortens the test. Estimates are read from
+ODOMETRY, whose time_usec is the estimate's navigator time (here the simulation's time); every
+time_boot_ms is the bridge's own clock.
 """
 import csv
 import math
@@ -28,7 +30,7 @@ BASE = """
 [rates]
 heartbeat = 1.0
 position = 25.0
-odometry = 5.0
+odometry = 25.0
 status = 1.0
 stats = 2.0
 """
@@ -118,18 +120,18 @@ def test_simulated_mission_through_mavproxy_reaches_the_ground_station_within_ta
         local, glob, rss = [], [], []
         t_end = time.monotonic() + 60.0
         while time.monotonic() < t_end:
-            m = gcs.recv_match(type=["LOCAL_POSITION_NED", "GLOBAL_POSITION_INT"], blocking=True, timeout=0.2)
+            m = gcs.recv_match(type=["ODOMETRY", "GLOBAL_POSITION_INT"], blocking=True, timeout=0.2)
             if m is not None and m.get_srcSystem() == 1 and m.get_srcComponent() == 1:
-                if m.get_type() == "LOCAL_POSITION_NED":
-                    local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+                if m.get_type() == "ODOMETRY":
+                    local.append((m.time_usec / 1e6, m.x, m.y, m.z))
                 else:
                     glob.append((m.lat * 1e-7, m.lon * 1e-7))
             if len(rss) < 50 and bridge.alive():
                 rss.append(vmrss_kb(bridge.proc.pid))
             if sim.poll() is not None:
                 # The last estimates after the last message.
-                for m in collect(gcs, 1.0, "LOCAL_POSITION_NED"):
-                    local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+                for m in collect(gcs, 1.0, "ODOMETRY"):
+                    local.append((m.time_usec / 1e6, m.x, m.y, m.z))
                 break
         assert sim.returncode == 0, sim.stderr.read().decode()
         assert bridge.alive()
@@ -171,9 +173,9 @@ def test_simulate_piped_into_the_bridge_matches_the_in_process_navigator(mission
     try:
         t_end = time.monotonic() + 30.0
         while time.monotonic() < t_end and bridge.alive():
-            m = gcs.recv_match(type="LOCAL_POSITION_NED", blocking=True, timeout=0.2)
+            m = gcs.recv_match(type="ODOMETRY", blocking=True, timeout=0.2)
             if m is not None:
-                local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+                local.append((m.time_usec / 1e6, m.x, m.y, m.z))
         # The bridge leaves by itself when its only input ends.
         bridge.proc.wait(10)
         assert bridge.proc.returncode == 0
@@ -210,13 +212,13 @@ def test_bad_values_during_a_mission_leave_the_estimate_unharmed(mission):
     try:
         t_end = time.monotonic() + 30.0
         while time.monotonic() < t_end and sim.poll() is None:
-            m = gcs.recv_match(type=["LOCAL_POSITION_NED", "STATUSTEXT"], blocking=True, timeout=0.2)
+            m = gcs.recv_match(type=["ODOMETRY", "STATUSTEXT"], blocking=True, timeout=0.2)
             if m is None:
                 continue
             if m.get_type() == "STATUSTEXT":
                 texts.append(m.text)
                 continue
-            t = m.time_boot_ms / 1000.0
+            t = m.time_usec / 1e6
             local.append((t, m.x, m.y, m.z))
             if not injected and t > 30.0:
                 injected = True
@@ -225,8 +227,8 @@ def test_bad_values_during_a_mission_leave_the_estimate_unharmed(mission):
                 bad.range(t + 0.5, 99, 40.0, 445800000, 334600000)
                 bad.depth(t - 5.0, 2.0)
                 bad.depth(t + 0.5, -3.0)
-        for m in collect(gcs, 1.0, "LOCAL_POSITION_NED"):
-            local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+        for m in collect(gcs, 1.0, "ODOMETRY"):
+            local.append((m.time_usec / 1e6, m.x, m.y, m.z))
         st = recv(gcs, "AUVNAV_BRIDGE_STATS", 3.0)
     finally:
         if sim.poll() is None:
@@ -270,9 +272,9 @@ def test_real_time_on_the_wall_clock_matches_the_in_process_navigator(mission):
     try:
         t_end = time.monotonic() + 40.0
         while time.monotonic() < t_end and sim.poll() is None:
-            m = gcs.recv_match(type="LOCAL_POSITION_NED", blocking=True, timeout=0.2)
+            m = gcs.recv_match(type="ODOMETRY", blocking=True, timeout=0.2)
             if m is not None:
-                local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+                local.append((m.time_usec / 1e6, m.x, m.y, m.z))
         assert sim.wait(10) == 0
     finally:
         if sim.poll() is None:
@@ -329,7 +331,7 @@ def test_a_silent_sensor_source_degrades_health_and_the_estimate_recovers(missio
     try:
         t_end = time.monotonic() + 30.0
         while time.monotonic() < t_end and sim.poll() is None:
-            m = gcs.recv_match(type=["LOCAL_POSITION_NED", "STATUSTEXT", "HEARTBEAT"], blocking=True, timeout=0.2)
+            m = gcs.recv_match(type=["ODOMETRY", "STATUSTEXT", "HEARTBEAT"], blocking=True, timeout=0.2)
             if m is None:
                 continue
             if m.get_type() == "STATUSTEXT":
@@ -337,12 +339,12 @@ def test_a_silent_sensor_source_degrades_health_and_the_estimate_recovers(missio
             elif m.get_type() == "HEARTBEAT":
                 states.append(m.system_status)
             else:
-                local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
-        for m in collect(gcs, 1.5, ["LOCAL_POSITION_NED", "HEARTBEAT"]):
+                local.append((m.time_usec / 1e6, m.x, m.y, m.z))
+        for m in collect(gcs, 1.5, ["ODOMETRY", "HEARTBEAT"]):
             if m.get_type() == "HEARTBEAT":
                 states.append(m.system_status)
             else:
-                local.append((m.time_boot_ms / 1000.0, m.x, m.y, m.z))
+                local.append((m.time_usec / 1e6, m.x, m.y, m.z))
         assert sim.wait(10) == 0
     finally:
         if sim.poll() is None:

@@ -140,7 +140,10 @@ impl Navigator {
             ("mode", config.mode != c.mode),
             ("process", config.process != c.process),
             ("buoys", config.buoys != c.buoys),
-            ("jacobian_period", config.jacobian_period != c.jacobian_period),
+            (
+                "jacobian_period",
+                config.jacobian_period != c.jacobian_period,
+            ),
             ("init_variance", config.init_variance != c.init_variance),
             ("paper_p0", config.paper_p0 != c.paper_p0),
         ];
