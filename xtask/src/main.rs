@@ -5,6 +5,7 @@ use std::process::Command;
 
 use clap::{Parser, Subcommand};
 
+mod campaign;
 mod demo;
 mod fmu;
 mod fuzz;
@@ -25,6 +26,8 @@ enum Cmd {
     Test,
     /// Build the FMUs into target/fmu/.
     Fmu,
+    /// Run a Monte Carlo / design campaign over the mission FMU on Dask (fmu/campaign/).
+    Campaign(campaign::CampaignArgs),
 }
 
 fn main() {
@@ -32,6 +35,7 @@ fn main() {
     let result = match cli.cmd {
         Cmd::Demo(args) => demo::run(&args),
         Cmd::Test => test::run_all(),
+        Cmd::Campaign(args) => campaign::run(&args).map_err(String::from),
         Cmd::Fmu => fmu::build().map(|paths| {
             for p in paths {
                 println!("wrote {}", p.display());

@@ -4,8 +4,10 @@
 //! 2. `cargo test --release --workspace` (unit, property, scenario and cross-crate Rust
 //!    tests), and the bridge binary in release;
 //! 3. a Python virtual environment under `target/venv`, made from the pinned
-//!    `tests/python/requirements.txt` (recreated only when that file changes);
-//! 4. pytest over `tests/python` (fmpy, fmu-manipulation-toolbox, pymavlink, MAVProxy);
+//!    `tests/python/requirements.txt` and `fmu/campaign/pyproject.toml` (recreated only when
+//!    one of them changes);
+//! 4. pytest over `tests/python` (fmpy, fmu-manipulation-toolbox, pymavlink, MAVProxy) and
+//!    `fmu/campaign/tests` (the campaign package on a LocalCluster);
 //! 5. a brief run of the MAVLink decoder fuzz target.
 //!
 //! Each step stops the run on failure with a one-line reason.
@@ -57,6 +59,7 @@ pub fn run_all() -> Result<(), String> {
             .current_dir(&root)
             .args(["-m", "pytest", "-q", "-p", "no:cacheprovider"])
             .arg(&py_tests)
+            .arg(root.join(crate::campaign::TESTS))
             .env("AUVNAV_FMU_DIR", root.join("target/fmu"))
             .env("AUVNAV_BRIDGE", root.join("target/release/auvnav-bridge"))
             .env("AUVNAV_REPO", &root))?;
@@ -100,7 +103,10 @@ pub fn venv(root: &Path) -> Result<PathBuf, String> {
     let stamp = dir.join("requirements.installed");
     let wanted =
         std::fs::read_to_string(&reqs).map_err(|e| format!("reading {}: {e}", reqs.display()))?;
-    let wanted = format!("{wanted}\n{MAVPROXY} --no-deps\n");
+    let wanted = format!(
+        "{wanted}\n{MAVPROXY} --no-deps\n{}",
+        crate::campaign::pins(root)?
+    );
     if python.exists() && std::fs::read_to_string(&stamp).ok().as_deref() == Some(&wanted) {
         return Ok(python);
     }
@@ -129,6 +135,7 @@ pub fn venv(root: &Path) -> Result<PathBuf, String> {
         "--no-deps",
         MAVPROXY,
     ]))?;
+    crate::campaign::install(&python, root)?;
     std::fs::write(&stamp, wanted).map_err(|e| format!("writing {}: {e}", stamp.display()))?;
     Ok(python)
 }

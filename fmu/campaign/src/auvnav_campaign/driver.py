@@ -1,5 +1,6 @@
 """Runs a campaign: validation, the cluster, the tasks, the results and the plots."""
 import pathlib
+import re
 import sys
 import tempfile
 import time
@@ -11,25 +12,56 @@ from . import results, spec, worker
 def check(campaign, fmu_path):
     """Everything the FMU can refuse, before any task runs: the [parameters] against its
     modelDescription, and every grid point's scenario (initialised once on a local instance, so
-    an unknown key, a wrong type or an out-of-range value is named by the FMU's validation)."""
+    an unknown key, a wrong type or an out-of-range value is named by the FMU's validation).
+    A refused point is narrowed down to the key that alone makes the FMU refuse it."""
     from fmpy import read_model_description
 
     spec.check_parameters(campaign, read_model_description(str(fmu_path)))
     m = worker.Mission(fmu_path, name="check")
-    seed = campaign.first_seed
-    checked = set()
-    for i, values in enumerate(campaign.points()):
-        task = campaign.task(i, values, seed, fmu_path)
-        if task["override"] in checked:
+    checked = {}
+
+    def refusal(values, fixed):
+        task = campaign.task(0, values, campaign.first_seed, fmu_path, fixed=fixed)
+        if task["override"] not in checked:
+            try:
+                m.check(task)
+                checked[task["override"]] = None
+            except worker.MissionError as e:
+                checked[task["override"]] = _fmu_reason(str(e))
+        return checked[task["override"]]
+
+    def refuse(section, key, value, why):
+        return spec.CampaignError(
+            f"{campaign.path.name}: `{section}.{key}` = {value!r}: refused by the FMU: {why}"
+        )
+
+    why = refusal({}, campaign.fixed)
+    if why:
+        for k, v in campaign.fixed.items():
+            alone = refusal({}, {k: v})
+            if alone:
+                raise refuse("set", k, v, alone)
+        raise spec.CampaignError(f"{campaign.path.name}: `set`: refused by the FMU: {why}")
+    for values in campaign.points():
+        why = refusal(values, campaign.fixed)
+        if not why:
             continue
-        checked.add(task["override"])
-        try:
-            m.check(task)
-        except worker.MissionError as e:
-            keys = ", ".join(f"`grid.{k}` = {v!r}" for k, v in values.items())
-            raise spec.CampaignError(
-                f"{campaign.path.name}: the FMU refused the scenario at {keys}: {e}"
-            ) from None
+        for k, v in values.items():
+            alone = refusal({k: v}, campaign.fixed)
+            if alone:
+                raise refuse("grid", k, v, alone)
+        keys = ", ".join(f"`grid.{k}` = {v!r}" for k, v in values.items())
+        raise spec.CampaignError(f"{campaign.path.name}: {keys}: refused by the FMU: {why}")
+
+
+def _fmu_reason(message):
+    """The FMU's reason without the call-site prefixes and the line number (of the merged
+    scenario text, which the user never sees)."""
+    message = re.sub(r" \(line \d+\)", "", message)
+    for prefix in ("fmi2ExitInitializationMode: ", "with scenario.set: ", "scenario: "):
+        if message.startswith(prefix):
+            message = message[len(prefix):]
+    return message
 
 
 def package_zip(directory):

@@ -107,11 +107,13 @@ class Campaign:
         }
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
-    def task(self, point_index, values, seed, fmu):
+    def task(self, point_index, values, seed, fmu, fixed=None):
         """Everything a worker needs for one mission (plain data, picklable)."""
-        eff, over = effective(self.base, {**self.fixed, **values})
-        range_sigma = float(eff.get("sensors", {}).get("range", {}).get("sigma", 0.0))
-        fix = [float(b.get("fix_sigma", 0.0)) for b in eff.get("buoys", [])[:2]]
+        fixed = self.fixed if fixed is None else fixed
+        eff, over = effective(self.base, {**fixed, **values})
+        # the noise levels the NIS is normalised with (a bad value is refused by the FMU's check)
+        range_sigma = _sigma(eff.get("sensors", {}).get("range", {}).get("sigma", 0.0))
+        fix = [_sigma(b.get("fix_sigma", 0.0)) for b in eff.get("buoys", [])[:2]]
         return {
             "key": run_key(values, seed),
             "point": point_index,
@@ -138,6 +140,10 @@ class Campaign:
                 if run_key(values, seed) not in skip:
                     out.append(self.task(i, values, seed, fmu))
         return out
+
+
+def _sigma(v):
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else float("nan")
 
 
 def run_key(values, seed):
