@@ -139,6 +139,9 @@ def rmse_vs_bound(path, campaign, rows):
         ax.plot([lo, hi], [lo, hi], "k--", lw=0.8, label="RMSE = bound")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    from matplotlib.ticker import NullFormatter
+
+    ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels overlap on a short decade
     ax.set_xlabel("filter bound sqrt(mean(sx^2 + sy^2)) after convergence [m]")
     ax.set_ylabel("RMSE_h after convergence [m]")
     ax.legend(title=key, fontsize=7, title_fontsize=7, markerscale=2)
