@@ -105,3 +105,18 @@ def test_reused_instance_memory_is_flat(fmu):
 def test_run_key_ignores_axis_order():
     assert spec.run_key({"a": 1.0, "b": 2.0}, 3) == spec.run_key({"b": 2.0, "a": 1.0}, 3)
     assert spec.run_key({"a": 1.0}, 3) != spec.run_key({"a": 1.0}, 4)
+
+
+def test_worker_side_needs_no_driver_dependencies():
+    """What a remote worker imports (the task function) works without pyarrow, tomli-w,
+    matplotlib and tqdm: README says a worker needs only distributed, fmpy and numpy."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "for m in ('pyarrow', 'tomli_w', 'matplotlib', 'tqdm'): sys.modules[m] = None\n"
+        "import auvnav_campaign.worker as w\n"
+        "assert callable(w.run_task)\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
