@@ -1,9 +1,9 @@
 //! The one measurement-update step both filter modes share: a measurement of up to three
 //! components with sparse Jacobian rows and diagonal R, gated as a whole by its normalised
 //! innovation squared (NIS, χ² with m degrees of freedom), then applied as one m-dimensional
-//! update in Joseph form, (I − K H) P (I − K H)ᵀ + K R Kᵀ, expanded algebraically so that it
-//! costs O(m N²) (see [`update`]), exactly symmetric, with every variance checked positive
-//! before it is committed.
+//! optimal-gain update through the Cholesky factor of the innovation covariance,
+//! P ← P − W Wᵀ (see [`update`]): O(m N²), exactly symmetric, with every variance checked
+//! positive before it is committed.
 //!
 //! A gated or numerically refused update leaves x and P untouched.
 
@@ -145,17 +145,18 @@ pub fn nis<const N: usize>(p: &SMatrix<f64, N, N>, b: &Batch) -> Option<f64> {
 }
 
 /// Gates the batch at `threshold` (χ²_m; `f64::INFINITY` disables the gate) and fuses it
-/// as one m-dimensional Joseph-form update (for a diagonal R this equals m sequential scalar
-/// updates, each innovation corrected for the earlier components, up to rounding). Angular
+/// as one m-dimensional update (for a diagonal R this equals m sequential scalar updates,
+/// each innovation corrected for the earlier components, up to rounding). Angular
 /// innovations must already be wrapped.
 ///
-/// Joseph form, algebraically expanded so that it costs O(N²) with sparse H: with C = P Hᵀ
-/// (a gather of a few columns), S = H C + R and any gain K,
-/// (I − K H) P (I − K H)ᵀ + K R Kᵀ = P − K Cᵀ − C Kᵀ + K S Kᵀ = P + K Eᵀ + E Kᵀ,
-/// E = ½ (K S) − C. This *is* the Joseph form (no optimal-gain simplification P − K S Kᵀ is
-/// used: K S is computed numerically, not replaced by C), so it keeps its robustness to
-/// gain errors. Only the upper triangle is computed and mirrored, so P stays exactly
-/// symmetric. Every new variance is checked positive before anything is written.
+/// With C = P Hᵀ (a gather of a few columns: H is sparse), S = H C + R = L Lᵀ (Cholesky,
+/// m ≤ 3, by hand) and W = C L⁻ᵀ, the optimal-gain update is
+/// K = C S⁻¹ = W L⁻¹, x ← x + W (L⁻¹ y), P ← P − K S Kᵀ = P − W Wᵀ, NIS = ‖L⁻¹ y‖².
+/// For a measurement that selects one state (H = e_i) this is the rank-one column operation
+/// P ← P − P[:, i] P[i, :] / (P_ii + R). Each element is P_ij − Σ_a W_ia W_ja with the same
+/// products summed in the same order for (i, j) and (j, i), so P stays exactly symmetric;
+/// every new variance is computed exactly as it will be written and checked positive before
+/// anything is written. O(m N²) with no pass over P except the one that writes it.
 pub fn update<const N: usize>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
@@ -170,7 +171,8 @@ pub fn update<const N: usize>(
     }
 }
 
-/// [`update`] for exactly `M` components (the loops over components unroll).
+/// [`update`] for exactly `M` components, through the widest vector unit the CPU has (the
+/// same operations in the same order on every path: the results are bit-identical).
 #[inline]
 fn update_m<const N: usize, const M: usize>(
     x: &mut SVector<f64, N>,
@@ -178,12 +180,44 @@ fn update_m<const N: usize, const M: usize>(
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
+    #[cfg(target_arch = "x86_64")]
+    if avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time just above).
+        return unsafe { update_m_avx2::<N, M>(x, p, b, threshold) };
+    }
+    update_m_body::<N, M>(x, p, b, threshold)
+}
+
+/// [`update_m_body`] compiled for AVX2 (no FMA: the roundings stay those of the portable path).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn update_m_avx2<const N: usize, const M: usize>(
+    x: &mut SVector<f64, N>,
+    p: &mut SMatrix<f64, N, N>,
+    b: &Batch,
+    threshold: f64,
+) -> UpdateResult {
+    update_m_body::<N, M>(x, p, b, threshold)
+}
+
+/// The update for exactly `M` components (the loops over components unroll; the O(N²)
+/// loop runs over fixed-length columns and vectorises).
+#[inline(always)]
+pub(crate) fn update_m_body<const N: usize, const M: usize>(
+    x: &mut SVector<f64, N>,
+    p: &mut SMatrix<f64, N, N>,
+    b: &Batch,
+    threshold: f64,
+) -> UpdateResult {
+    let ps = p.as_mut_slice();
     // C = P Hᵀ, one gathered column per component
     let mut c = [[0.0f64; N]; M];
     for (a, ca) in c.iter_mut().enumerate() {
         let row = &b.rows[a];
         for k in 0..row.len {
-            let col = &p.as_slice()[row.idx[k] * N..(row.idx[k] + 1) * N];
+            let Some(col) = ps.get(row.idx[k] * N..(row.idx[k] + 1) * N) else {
+                return UpdateResult::Refused;
+            };
             let v = row.val[k];
             for (ci, pi) in ca.iter_mut().zip(col) {
                 *ci += v * pi;
@@ -191,120 +225,130 @@ fn update_m<const N: usize, const M: usize>(
         }
     }
     // S = H P Hᵀ + R, symmetrised (H P Hᵀ is symmetric up to rounding)
-    let mut s = SMatrix::<f64, M, M>::zeros();
-    let mut y = SVector::<f64, M>::zeros();
+    let mut s = [[0.0f64; M]; M];
     for a in 0..M {
-        y[a] = b.y[a];
         for bb in 0..M {
             let row = &b.rows[bb];
             let mut v = 0.0;
             for k in 0..row.len {
                 v += row.val[k] * c[a][row.idx[k]];
             }
-            s[(a, bb)] = v;
+            s[a][bb] = v;
         }
     }
     for a in 0..M {
         for bb in (a + 1)..M {
-            let v = 0.5 * (s[(a, bb)] + s[(bb, a)]);
-            s[(a, bb)] = v;
-            s[(bb, a)] = v;
+            let v = 0.5 * (s[a][bb] + s[bb][a]);
+            s[a][bb] = v;
+            s[bb][a] = v;
         }
-        s[(a, a)] += b.r[a];
+        s[a][a] += b.r[a];
     }
-    if !s.iter().all(|v| v.is_finite()) {
-        return UpdateResult::Refused;
-    }
-    let si = if M == 1 {
-        // a scalar: S > 0 is its Cholesky test
-        if !(s[(0, 0)] > 0.0) {
-            return UpdateResult::Refused;
+    // S = L Lᵀ; a pivot that is not positive (or NaN) means S is not positive definite
+    let mut l = [[0.0f64; M]; M];
+    let mut inv_diag = [0.0f64; M];
+    for a in 0..M {
+        for bb in 0..=a {
+            let mut v = s[a][bb];
+            for k in 0..bb {
+                v -= l[a][k] * l[bb][k];
+            }
+            if a == bb {
+                if !(v > 0.0) || !v.is_finite() {
+                    return UpdateResult::Refused;
+                }
+                let d = v.sqrt();
+                l[a][a] = d;
+                inv_diag[a] = 1.0 / d;
+            } else {
+                l[a][bb] = v * inv_diag[bb];
+            }
         }
-        SMatrix::<f64, M, M>::from_element(1.0 / s[(0, 0)])
-    } else {
-        let Some(chol) = s.cholesky() else {
-            return UpdateResult::Refused;
-        };
-        chol.inverse()
-    };
-    let nis = y.dot(&(si * y));
+    }
+    // z = L⁻¹ y; NIS = ‖z‖²
+    let mut z = [0.0f64; M];
+    let mut nis = 0.0;
+    for a in 0..M {
+        let mut v = b.y[a];
+        for k in 0..a {
+            v -= l[a][k] * z[k];
+        }
+        z[a] = v * inv_diag[a];
+        nis += z[a] * z[a];
+    }
     if !nis.is_finite() {
         return UpdateResult::Refused;
     }
     if nis > threshold {
         return UpdateResult::Gated { nis, threshold };
     }
-    // K = C S⁻¹, D = K S (numerically), E = ½ D − C
-    let mut k = [[0.0f64; N]; M];
-    let mut e = [[0.0f64; N]; M];
-    for i in 0..N {
-        let mut ki = [0.0f64; M];
-        for a in 0..M {
-            let mut v = 0.0;
-            for bb in 0..M {
-                v += c[bb][i] * si[(bb, a)];
+    // W = C L⁻ᵀ, column by column (forward substitution over the components)
+    let mut w = c;
+    for a in 0..M {
+        let (done, rest) = w.split_at_mut(a);
+        let wa = &mut rest[0];
+        for k in 0..a {
+            let lk = l[a][k];
+            for (wi, wk) in wa.iter_mut().zip(&done[k]) {
+                *wi -= lk * wk;
             }
-            ki[a] = v;
-            k[a][i] = v;
         }
-        for a in 0..M {
-            let mut d = 0.0;
-            for bb in 0..M {
-                d += ki[bb] * s[(bb, a)];
-            }
-            e[a][i] = 0.5 * d - c[a][i];
+        let d = inv_diag[a];
+        for wi in wa.iter_mut() {
+            *wi *= d;
         }
     }
-    // the new diagonal, P_ii + 2 Σ_a K_ia E_ia, must stay positive before anything moves
+    // the new diagonal, P_ii − Σ_a W_ia², exactly as it will be written, must stay positive
     for i in 0..N {
-        let mut d = p[(i, i)];
-        for a in 0..M {
-            d += 2.0 * (k[a][i] * e[a][i]);
-        }
+        let d = ps[i * N + i] - wwt::<N, M>(&w, i, i);
         if !(d > MIN_VARIANCE) {
             return UpdateResult::Refused;
         }
     }
-    apply::<N, M>(p, &k, &e);
-    for a in 0..M {
-        let ya = y[a];
-        for i in 0..N {
-            x[i] += k[a][i] * ya;
+    // P ← P − W Wᵀ, column by column (contiguous, fixed length: vectorises)
+    for (j, chunk) in ps.chunks_exact_mut(N).enumerate() {
+        let Ok(col) = <&mut [f64; N]>::try_from(chunk) else {
+            continue;
+        };
+        let mut wj = [0.0f64; M];
+        for a in 0..M {
+            wj[a] = w[a][j];
         }
+        for i in 0..N {
+            let mut t = w[0][i] * wj[0];
+            for a in 1..M {
+                t += w[a][i] * wj[a];
+            }
+            col[i] -= t;
+        }
+    }
+    for i in 0..N {
+        let mut dx = w[0][i] * z[0];
+        for a in 1..M {
+            dx += w[a][i] * z[a];
+        }
+        x[i] += dx;
     }
     UpdateResult::Applied { nis, dof: M }
 }
 
-/// P ← P + Σ_a (k_a e_aᵀ + e_a k_aᵀ) over the first `M` components, column by column
-/// (contiguous, vectorisable). Element (i, j) adds, per component, k_ai·e_aj + e_ai·k_aj and
-/// element (j, i) the same two products in the other order: floating-point products and a
-/// sum of two commute exactly, so a symmetric P stays exactly symmetric without a pass.
-#[inline]
-fn apply<const N: usize, const M: usize>(
-    p: &mut SMatrix<f64, N, N>,
-    k: &[[f64; N]; M],
-    e: &[[f64; N]; M],
-) {
-    let ps = p.as_mut_slice();
-    for (j, chunk) in ps.chunks_exact_mut(N).enumerate() {
-        // a fixed-length column: no bounds checks, so the loop over i vectorises
-        let Ok(col) = <&mut [f64; N]>::try_from(chunk) else {
-            continue;
-        };
-        let mut kj = [0.0f64; M];
-        let mut ej = [0.0f64; M];
-        for a in 0..M {
-            kj[a] = k[a][j];
-            ej[a] = e[a][j];
-        }
-        for i in 0..N {
-            let mut t = col[i];
-            for a in 0..M {
-                t += k[a][i] * ej[a] + e[a][i] * kj[a];
-            }
-            col[i] = t;
-        }
+/// (W Wᵀ)_ij summed over the components in order (the same expression as the apply loop).
+#[inline(always)]
+fn wwt<const N: usize, const M: usize>(w: &[[f64; N]; M], i: usize, j: usize) -> f64 {
+    let mut t = w[0][i] * w[0][j];
+    for a in 1..M {
+        t += w[a][i] * w[a][j];
     }
+    t
+}
+
+/// True when the CPU has AVX2 (x86-64, detected once at run time; the build itself targets
+/// baseline x86-64, so the binary stays portable). The hot loops of the update and of the
+/// covariance prediction are compiled twice and take the AVX2 copy when this holds.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
 }
 
 #[cfg(test)]
@@ -348,6 +392,135 @@ mod tests {
         assert!(matches!(res, UpdateResult::Gated { .. }));
         assert_eq!(x, SVector::<f64, 3>::zeros());
         assert_eq!(p, SMatrix::<f64, 3, 3>::identity());
+    }
+
+    /// The textbook update the fast path must reproduce: dense H, K = P Hᵀ S⁻¹,
+    /// x + K y and the Joseph form (I − K H) P (I − K H)ᵀ + K R Kᵀ, NIS = yᵀ S⁻¹ y.
+    fn reference<const N: usize>(
+        x: &SVector<f64, N>,
+        p: &SMatrix<f64, N, N>,
+        b: &Batch,
+    ) -> (SVector<f64, N>, SMatrix<f64, N, N>, f64) {
+        let m = b.m;
+        let mut h = nalgebra::DMatrix::<f64>::zeros(m, N);
+        for a in 0..m {
+            let row = &b.rows[a];
+            for k in 0..row.len {
+                h[(a, row.idx[k])] += row.val[k];
+            }
+        }
+        let pd = nalgebra::DMatrix::<f64>::from_column_slice(N, N, p.as_slice());
+        let r = nalgebra::DMatrix::<f64>::from_fn(m, m, |i, j| if i == j { b.r[i] } else { 0.0 });
+        let y = nalgebra::DVector::<f64>::from_fn(m, |i, _| b.y[i]);
+        let s = &h * &pd * h.transpose() + &r;
+        let si = s.clone().try_inverse().unwrap();
+        let k = &pd * h.transpose() * &si;
+        let ikh = nalgebra::DMatrix::<f64>::identity(N, N) - &k * &h;
+        let pn = &ikh * &pd * ikh.transpose() + &k * &r * k.transpose();
+        let xn = nalgebra::DVector::<f64>::from_column_slice(x.as_slice()) + &k * &y;
+        let nis = (y.transpose() * &si * &y)[(0, 0)];
+        (
+            SVector::<f64, N>::from_column_slice(xn.as_slice()),
+            SMatrix::<f64, N, N>::from_column_slice(pn.as_slice()),
+            nis,
+        )
+    }
+
+    const NT: usize = 21;
+
+    /// A random symmetric positive definite covariance with correlated states.
+    fn spd(seed: &[f64]) -> SMatrix<f64, NT, NT> {
+        let a = SMatrix::<f64, NT, NT>::from_fn(|i, j| seed[(i * 7 + j * 3) % seed.len()] * (1.0 + ((i + j) % 5) as f64));
+        a * a.transpose() / NT as f64 + SMatrix::<f64, NT, NT>::identity() * 0.05
+    }
+
+    /// Rows of the shapes the filters use: a selected state, state + bias, a slant range.
+    fn row_of(kind: u8, i: usize, v: &[f64; 4]) -> Row {
+        match kind % 3 {
+            0 => Row::unit(i % NT),
+            1 => Row::new(&[(i % 12, 1.0), (12 + i % 9, 1.0)]),
+            _ => Row::new(&[(0, v[0]), (1, v[1]), (2, v[2]), (18, v[3])]),
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+        #[test]
+        fn fast_update_matches_the_textbook_joseph_form(
+            seed in proptest::collection::vec(-1.0f64..1.0, 11..40),
+            xs in proptest::collection::vec(-10.0f64..10.0, NT),
+            comps in proptest::collection::vec((0u8..3, 0usize..NT, -2.0f64..2.0, 1e-4f64..1.0), 1..4),
+            v in proptest::array::uniform4(-1.0f64..1.0),
+        ) {
+            let p0 = spd(&seed);
+            let x0 = SVector::<f64, NT>::from_column_slice(&xs);
+            let mut b = Batch::default();
+            let mut used = Vec::new();
+            for &(kind, i, y, r) in &comps {
+                let row = row_of(kind, i, &v);
+                // linearly dependent rows would make the reference's S singular only with
+                // r → 0; keep distinct rows so the comparison is well conditioned
+                if used.contains(&row) {
+                    continue;
+                }
+                used.push(row);
+                b.push(row, y, r);
+            }
+            let (xr, pr, nr) = reference(&x0, &p0, &b);
+            let mut x = x0;
+            let mut p = p0;
+            let res = update(&mut x, &mut p, &b, f64::INFINITY);
+            let UpdateResult::Applied { nis, dof } = res else {
+                return Err(proptest::test_runner::TestCaseError::fail(format!("{res:?}")));
+            };
+            proptest::prop_assert_eq!(dof, b.m);
+            let scale = p0.abs().max();
+            proptest::prop_assert!((p - pr).abs().max() <= 1e-11 * scale, "P {}", (p - pr).abs().max());
+            proptest::prop_assert!((x - xr).abs().max() <= 1e-10 * (1.0 + xr.abs().max()));
+            proptest::prop_assert!((nis - nr).abs() <= 1e-10 * (1.0 + nr));
+            // exactly symmetric, positive definite
+            proptest::prop_assert_eq!(p, p.transpose());
+            proptest::prop_assert!(p.cholesky().is_some());
+            // the portable path gives the same bits as the dispatched one
+            let (mut x2, mut p2) = (x0, p0);
+            let r2 = match b.m {
+                1 => update_m_body::<NT, 1>(&mut x2, &mut p2, &b, f64::INFINITY),
+                2 => update_m_body::<NT, 2>(&mut x2, &mut p2, &b, f64::INFINITY),
+                _ => update_m_body::<NT, 3>(&mut x2, &mut p2, &b, f64::INFINITY),
+            };
+            proptest::prop_assert_eq!(r2, res);
+            proptest::prop_assert_eq!(p2, p);
+            proptest::prop_assert_eq!(x2, x);
+            // a batch equals its components fused one after the other (diagonal R)
+            let (mut x3, mut p3) = (x0, p0);
+            let mut nis3 = 0.0;
+            for a in 0..b.m {
+                let mut one = Batch::default();
+                // the innovation of a later component sees the earlier corrections
+                let y = b.y[a] - b.rows[a].dot(&(x3 - x0));
+                one.push(b.rows[a], y, b.r[a]);
+                if let UpdateResult::Applied { nis, .. } = update(&mut x3, &mut p3, &one, f64::INFINITY) {
+                    nis3 += nis;
+                }
+            }
+            proptest::prop_assert!((p3 - p).abs().max() <= 1e-10 * scale);
+            proptest::prop_assert!((x3 - x).abs().max() <= 1e-9 * (1.0 + x.abs().max()));
+            proptest::prop_assert!((nis3 - nis).abs() <= 1e-9 * (1.0 + nis));
+        }
+    }
+
+    #[test]
+    fn an_update_that_would_leave_a_non_positive_variance_is_refused() {
+        // P = [[1, 1], [1, 1]] (singular) measured exactly on state 0: state 1's variance
+        // would become 0 and is refused; nothing moves
+        let mut p = SMatrix::<f64, 2, 2>::from_element(1.0);
+        let mut x = SVector::<f64, 2>::zeros();
+        let mut b = Batch::default();
+        b.push(Row::unit(0), 1.0, 0.0);
+        let res = update(&mut x, &mut p, &b, f64::INFINITY);
+        assert_eq!(res, UpdateResult::Refused);
+        assert_eq!(p, SMatrix::<f64, 2, 2>::from_element(1.0));
+        assert_eq!(x, SVector::<f64, 2>::zeros());
     }
 
     #[test]
