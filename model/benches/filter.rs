@@ -72,8 +72,12 @@ fn cycle(k: u64) -> Vec<Measurement> {
 }
 
 fn warmed(process: ProcessKind) -> Navigator {
+    warmed_in(FilterMode::Tight, process)
+}
+
+fn warmed_in(mode: FilterMode, process: ProcessKind) -> Navigator {
     let cfg = NavConfig {
-        mode: FilterMode::Tight,
+        mode,
         process,
         ..NavConfig::default()
     };
@@ -158,57 +162,38 @@ fn thread_cpu() -> Option<Duration> {
 
 /// Consecutive cycles (DVL every other one, ranges every 50th) on one navigator, timed by
 /// thread CPU time where the OS gives it (wall time otherwise): the load-independent figure.
+/// Both modes (`paper_cycle_…`: the article's filter on the same measurements).
 fn filter_cycle_cpu(c: &mut Criterion) {
     if thread_cpu().is_none() {
         return;
     }
     let cycles: Vec<Vec<Measurement>> = (500..600).map(cycle).collect();
-    c.bench_function("tight_cycle_50hz_vehicle_model_cpu_time", |b| {
-        b.iter_custom(|iters| {
-            let mut nav = warmed(ProcessKind::Vehicle);
-            let start = thread_cpu().unwrap();
-            let mut k = 0usize;
-            for _ in 0..iters {
-                for m in &cycles[k % cycles.len()] {
-                    let _ = black_box(nav.push(m));
+    for (name, mode) in [
+        ("tight_cycle_50hz_vehicle_model_cpu_time", FilterMode::Tight),
+        ("paper_cycle_50hz_vehicle_model_cpu_time", FilterMode::Paper),
+    ] {
+        c.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let mut spent = Duration::ZERO;
+                let mut left = iters as usize;
+                while left > 0 {
+                    // the measurement times repeat after 100 cycles: restart from the warmed
+                    // state (not timed; one clock reading per 100 cycles)
+                    let mut nav = warmed_in(mode, ProcessKind::Vehicle);
+                    let n = left.min(cycles.len());
+                    let start = thread_cpu().unwrap();
+                    for cyc in &cycles[..n] {
+                        for m in cyc {
+                            let _ = black_box(nav.push(m));
+                        }
+                    }
+                    spent += thread_cpu().unwrap() - start;
+                    left -= n;
                 }
-                k += 1;
-                if k == cycles.len() {
-                    // the measurement times repeat: restart from the warmed state
-                    let t0 = thread_cpu().unwrap();
-                    nav = warmed(ProcessKind::Vehicle);
-                    let pause = thread_cpu().unwrap() - t0;
-                    // exclude the re-warm from the measurement
-                    return run_rest(&mut nav, &cycles, iters - k as u64, start, pause);
-                }
-            }
-            thread_cpu().unwrap() - start
-        })
-    });
-}
-
-fn run_rest(
-    nav: &mut Navigator,
-    cycles: &[Vec<Measurement>],
-    mut left: u64,
-    start: Duration,
-    mut excluded: Duration,
-) -> Duration {
-    let mut k = 0usize;
-    while left > 0 {
-        for m in &cycles[k] {
-            let _ = black_box(nav.push(m));
-        }
-        k += 1;
-        left -= 1;
-        if k == cycles.len() && left > 0 {
-            let t0 = thread_cpu().unwrap();
-            *nav = warmed(ProcessKind::Vehicle);
-            excluded += thread_cpu().unwrap() - t0;
-            k = 0;
-        }
+                spent
+            })
+        });
     }
-    thread_cpu().unwrap() - start - excluded
 }
 
 fn paper_mission(c: &mut Criterion) {

@@ -352,7 +352,52 @@ impl Process {
 /// (`coupling` = (G, first index): Φ[0..12, i..i+2] = G·dt — the water current). Exploits
 /// that block structure: a 12 × 12 by 12 × N product, a 12 × 12 by 12 × 12 one and the
 /// bias columns by symmetry, instead of dense N × N products. Q_d is diagonal (`qd`).
+/// The loops run over fixed 12-element columns (vectorised; an AVX2 copy is taken when the
+/// CPU has it, with the same operations in the same order, so the results are identical).
 pub fn predict_covariance<const N: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    f: &SMatrix<f64, 12, 12>,
+    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
+    dt: f64,
+    decay: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if super::update::avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time just above).
+        unsafe { predict_covariance_avx2(p, f, coupling, dt, decay, qd) };
+        return;
+    }
+    predict_covariance_body(p, f, coupling, dt, decay, qd);
+}
+
+/// [`predict_covariance_body`] compiled for AVX2 (no FMA: the same roundings).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn predict_covariance_avx2<const N: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    f: &SMatrix<f64, 12, 12>,
+    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
+    dt: f64,
+    decay: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
+    predict_covariance_body(p, f, coupling, dt, decay, qd);
+}
+
+/// One column of 12 navigation rows.
+type Col12 = [f64; 12];
+
+/// acc ← acc + s·v, element by element.
+#[inline(always)]
+fn axpy12(acc: &mut Col12, s: f64, v: &Col12) {
+    for r in 0..12 {
+        acc[r] += s * v[r];
+    }
+}
+
+#[inline(always)]
+pub(crate) fn predict_covariance_body<const N: usize>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
     coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
@@ -362,24 +407,44 @@ pub fn predict_covariance<const N: usize>(
 ) {
     // Φ = [[I + F·dt, G·dt at columns i0, i0+1], [0, diag(decay)]]; F has zero columns
     // x, y, z (nothing depends on position), so only columns 3..12 of F contribute.
-    let (g, i0) = match coupling {
-        Some((g, i0)) if i0 + 2 <= N && i0 >= 12 => (g * dt, i0),
-        _ => (SMatrix::<f64, 12, 2>::zeros(), usize::MAX),
+    let mut gd = [[0.0f64; 12]; 2];
+    let i0 = match coupling {
+        Some((g, i0)) if i0 + 2 <= N && i0 >= 12 => {
+            for (k, gk) in gd.iter_mut().enumerate() {
+                for r in 0..12 {
+                    gk[r] = g[(r, k)] * dt;
+                }
+            }
+            i0
+        }
+        _ => usize::MAX,
     };
-    let fd = f * dt;
+    let coupled = i0 != usize::MAX;
+    // columns 3..12 of F·dt
+    let mut fd = [[0.0f64; 12]; 9];
+    for (k, fk) in fd.iter_mut().enumerate() {
+        for r in 0..12 {
+            fk[r] = f[(r, k + 3)] * dt;
+        }
+    }
     // T = Φ_top P (rows 0..12 of Φ P), column by column; the bias rows of Φ P are not needed
     // (the bias columns of P' follow from T by symmetry, the bias block is decay·P·decay)
-    let mut t = SMatrix::<f64, 12, N>::zeros();
-    for c in 0..N {
-        let mut acc = p.fixed_view::<12, 1>(0, c).into_owned();
-        for k in 3..12 {
-            acc.axpy(p[(k, c)], &fd.column(k), 1.0);
+    let mut t = [[0.0f64; 12]; N];
+    {
+        let ps = p.as_slice();
+        for (c, tc) in t.iter_mut().enumerate() {
+            let col = &ps[c * N..(c + 1) * N];
+            let mut acc: Col12 = [0.0; 12];
+            acc.copy_from_slice(&col[..12]);
+            for (k, fk) in fd.iter().enumerate() {
+                axpy12(&mut acc, col[k + 3], fk);
+            }
+            if coupled {
+                axpy12(&mut acc, col[i0], &gd[0]);
+                axpy12(&mut acc, col[i0 + 1], &gd[1]);
+            }
+            *tc = acc;
         }
-        if i0 != usize::MAX {
-            acc.axpy(p[(i0, c)], &g.column(0), 1.0);
-            acc.axpy(p[(i0 + 1, c)], &g.column(1), 1.0);
-        }
-        t.set_column(c, &acc);
     }
     // bias block first (it reads P before it is overwritten): (d_r d_c) P_rc, exactly
     // symmetric; bias columns of the navigation rows: d_c T[:, c], mirrored
@@ -389,25 +454,25 @@ pub fn predict_covariance<const N: usize>(
             p[(r, c)] *= decay[r] * dc;
         }
         for r in 0..12 {
-            let v = dc * t[(r, c)];
+            let v = dc * t[c][r];
             p[(r, c)] = v;
             p[(c, r)] = v;
         }
     }
     // navigation block: P'[:, j] = T[:, j] + Σ_k Φ[j, k] T[:, k] over the non-identity part
     for j in 0..12 {
-        let mut col = t.column(j).into_owned();
-        for k in 3..12 {
-            let a = fd[(j, k)];
+        let mut col = t[j];
+        for (k, fk) in fd.iter().enumerate() {
+            let a = fk[j];
             if a != 0.0 {
-                col.axpy(a, &t.column(k), 1.0);
+                axpy12(&mut col, a, &t[k + 3]);
             }
         }
-        if i0 != usize::MAX {
-            col.axpy(g[(j, 0)], &t.column(i0), 1.0);
-            col.axpy(g[(j, 1)], &t.column(i0 + 1), 1.0);
+        if coupled {
+            axpy12(&mut col, gd[0][j], &t[i0]);
+            axpy12(&mut col, gd[1][j], &t[i0 + 1]);
         }
-        p.fixed_view_mut::<12, 1>(0, j).copy_from(&col);
+        p.as_mut_slice()[j * N..j * N + 12].copy_from_slice(&col);
     }
     // the navigation block is symmetric up to rounding: make it exact
     for c in 0..12 {
@@ -497,7 +562,11 @@ mod tests {
         }
         phi.fixed_view_mut::<12, 2>(0, 13).copy_from(&(g * 0.02));
         let want = phi * p * phi.transpose() + SMatrix::<f64, 15, 15>::from_diagonal(&qd);
+        let mut portable = p;
         predict_covariance(&mut p, &f, Some((&g, 13)), 0.02, &decay, &qd);
         assert!((p - want).abs().max() < 1e-14);
+        // the dispatched (AVX2 where available) and the portable paths agree to the bit
+        predict_covariance_body(&mut portable, &f, Some((&g, 13)), 0.02, &decay, &qd);
+        assert_eq!(p, portable);
     }
 }
