@@ -210,9 +210,9 @@ pub(crate) fn update_m_body<const N: usize, const M: usize>(
     threshold: f64,
 ) -> UpdateResult {
     let ps = p.as_mut_slice();
-    // C = P Hᵀ, one gathered column per component
-    let mut c = [[0.0f64; N]; M];
-    for (a, ca) in c.iter_mut().enumerate() {
+    // C = P Hᵀ, one gathered column per component (later turned into W in place)
+    let mut w = [[0.0f64; N]; M];
+    for (a, ca) in w.iter_mut().enumerate() {
         let row = &b.rows[a];
         for k in 0..row.len {
             let Some(col) = ps.get(row.idx[k] * N..(row.idx[k] + 1) * N) else {
@@ -231,7 +231,7 @@ pub(crate) fn update_m_body<const N: usize, const M: usize>(
             let row = &b.rows[bb];
             let mut v = 0.0;
             for k in 0..row.len {
-                v += row.val[k] * c[a][row.idx[k]];
+                v += row.val[k] * w[a][row.idx[k]];
             }
             s[a][bb] = v;
         }
@@ -282,8 +282,7 @@ pub(crate) fn update_m_body<const N: usize, const M: usize>(
     if nis > threshold {
         return UpdateResult::Gated { nis, threshold };
     }
-    // W = C L⁻ᵀ, column by column (forward substitution over the components)
-    let mut w = c;
+    // W = C L⁻ᵀ, column by column (forward substitution over the components, in place)
     for a in 0..M {
         let (done, rest) = w.split_at_mut(a);
         let wa = &mut rest[0];
