@@ -44,17 +44,58 @@ pub struct Thrusters {
     /// Force of one thruster at code ±128, N.
     pub max_force: f64,
     poly: [f64; 6],
-    /// Unscaled shape at the integer codes 0..=128, for inverting the curve quickly.
+    /// The inverse curve, tabulated for [`Thrusters::code_for_force`].
     table: ShapeTable,
 }
 
-/// F(code) − F(0) at codes 0, 1, …, 128 (a fixed array: no allocation, cheap to clone).
-#[derive(Debug, Clone, PartialEq)]
-struct ShapeTable([f64; 129]);
+/// Bins of equal shape width in [`ShapeTable::first`].
+const BINS: usize = 512;
 
-impl Default for ShapeTable {
-    fn default() -> Self {
-        Self([0.0; 129])
+/// The unscaled shape F(code) − F(0) tabulated for inverting it without a search or an
+/// iteration: its value at the integer codes 0..=128; per unit interval [k, k + 1] of width
+/// w = value[k + 1] − value[k] the reciprocal 1/w and the inverse curve's end slopes in
+/// interval units, w/F′(k) and w/F′(k + 1); per bin of equal shape width the interval that
+/// contains the bin's start (fixed arrays: no allocation, cheap to clone).
+#[derive(Debug, Clone, PartialEq)]
+struct ShapeTable {
+    /// Shape at codes 0..=128.
+    value: [f64; 129],
+    /// Per interval: 1/w, w/F′(k), w/F′(k + 1) (zeros for an empty interval).
+    interval: [[f64; 3]; 128],
+    /// Largest k ≤ 127 with value[k] ≤ b·value[128]/BINS, per bin b.
+    first: [u8; BINS],
+    /// BINS / value[128]: shape → bin index.
+    per_bin: f64,
+}
+
+impl ShapeTable {
+    fn new(a: &[f64; 6]) -> Self {
+        let value: [f64; 129] = std::array::from_fn(|c| signed_shape(a, c as f64));
+        let slope: [f64; 129] = std::array::from_fn(|c| derivative(a, c as f64));
+        let end = |w: f64, d: f64| if d > 0.0 { w / d } else { 0.0 };
+        let interval = std::array::from_fn(|k| {
+            let w = value[k + 1] - value[k];
+            if w > 0.0 {
+                [1.0 / w, end(w, slope[k]), end(w, slope[k + 1])]
+            } else {
+                [0.0; 3]
+            }
+        });
+        let bin = value[128] / BINS as f64;
+        let first = std::array::from_fn(|b| {
+            let start = b as f64 * bin;
+            value[..128].partition_point(|&v| v <= start).saturating_sub(1) as u8
+        });
+        Self {
+            value,
+            interval,
+            first,
+            per_bin: if value[128] > 0.0 {
+                BINS as f64 / value[128]
+            } else {
+                0.0
+            },
+        }
     }
 }
 
@@ -82,9 +123,7 @@ impl Thrusters {
         // Surge force of the four aft thrusters at +128 per unit scale.
         let surge_per_scale: f64 = (0..4).map(|i| unit[(0, i)]).sum::<f64>() * shape_max;
         let scale = axial_drag_at_top_speed / surge_per_scale;
-        let table = ShapeTable(std::array::from_fn(|c| {
-            signed_shape(&p.thrust_polynomial, c as f64)
-        }));
+        let table = ShapeTable::new(&p.thrust_polynomial);
         Self {
             unit,
             scale,
@@ -107,33 +146,54 @@ impl Thrusters {
     }
 
     /// The code in [−128, 128] whose force is `force` N (saturating): the inverse of
-    /// [`Thrusters::force`] on the monotone curve, for controllers. A table lookup of the
-    /// integer codes, linear interpolation, then four Newton steps on eq. (11).
+    /// [`Thrusters::force`] on the monotone curve, for controllers. Not iterative: the unit
+    /// code interval that holds the force comes from a bin of equal shape width (at most a few
+    /// steps forward from the bin's first interval), a cubic Hermite interpolant of the inverse
+    /// curve over it (end values k, k + 1 and end slopes 1/F′) gives the code to ≈ 6·10⁻⁴, and
+    /// one Halley step on eq. (11) (cubic convergence) takes it to ≈ 10⁻¹².
+    #[inline]
     pub fn code_for_force(&self, force: f64) -> f64 {
         if !force.is_finite() || force == 0.0 || self.scale <= 0.0 {
             return 0.0;
         }
-        let target = (force.abs() / self.scale).min(self.table.0[128]);
-        let t = &self.table.0;
-        // First integer code whose shape reaches the target (monotone table).
-        let hi = t.partition_point(|&v| v < target).clamp(1, 128);
-        let lo = hi - 1;
-        let span = t[hi] - t[lo];
-        let mut c = lo as f64
-            + if span > 0.0 {
-                (target - t[lo]) / span
-            } else {
-                0.0
-            };
-        for _ in 0..4 {
-            let slope = derivative(&self.poly, c);
-            if slope > 0.0 {
-                c = (c - (polynomial(&self.poly, c) - self.poly[0] - target) / slope)
-                    .clamp(lo as f64, hi as f64);
-            }
+        let tb = &self.table;
+        let t = &tb.value;
+        let target = (force.abs() / self.scale).min(t[128]);
+        // the interval [lo, lo + 1] with t[lo] ≤ target ≤ t[lo + 1]
+        let bin = (target * tb.per_bin) as usize;
+        let mut lo = tb.first[bin.min(BINS - 1)] as usize;
+        while lo < 127 && t[lo + 1] < target {
+            lo += 1;
         }
+        let hi = lo + 1;
+        // cubic Hermite of the inverse: u ∈ [0, 1] across the interval, end slopes w/F′
+        let [inv_w, m0, m1] = tb.interval[lo];
+        let u = ((target - t[lo]) * inv_w).clamp(0.0, 1.0);
+        let (u2, u3) = (u * u, u * u * u);
+        let c = lo as f64 + (u3 - 2.0 * u2 + u) * m0 + (3.0 * u2 - 2.0 * u3) + (u3 - u2) * m1;
+        // one Halley step: c − 2 f f′ / (2 f′² − f f″)
+        let (f, d1, d2) = shape_and_derivatives(&self.poly, c);
+        let f = f - target;
+        let den = 2.0 * d1 * d1 - f * d2;
+        let c = if den > 0.0 && d1 > 0.0 {
+            (c - 2.0 * f * d1 / den).clamp(lo as f64, hi as f64)
+        } else {
+            c
+        };
         c.copysign(force)
     }
+}
+
+/// F(c) − F(0), dF/dc and d²F/dc² of eq. (11) in one Horner pass.
+#[inline]
+fn shape_and_derivatives(a: &[f64; 6], c: f64) -> (f64, f64, f64) {
+    let (mut p, mut d1, mut d2) = (a[5], 0.0, 0.0);
+    for k in (0..5).rev() {
+        d2 = d2 * c + 2.0 * d1;
+        d1 = d1 * c + p;
+        p = p * c + a[k];
+    }
+    (p - a[0], d1, d2)
 }
 
 /// dF/dcode of eq. (11).
@@ -206,6 +266,38 @@ mod tests {
         // Roll is −0.03 × sway for every thruster: the roll axis is not controllable (5 DOF).
         for i in 0..6 {
             assert!((t.unit[(3, i)] + 0.03 * t.unit[(1, i)]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn shape_derivatives_match_finite_differences() {
+        let a = VehicleParams::default().thrust_polynomial;
+        for c in [0.0, 0.5, 17.0, 64.0, 127.5] {
+            let (f, d1, d2) = shape_and_derivatives(&a, c);
+            assert!((f - (polynomial(&a, c) - a[0])).abs() < 1e-15);
+            assert!((d1 - derivative(&a, c)).abs() < 1e-15);
+            let h = 1e-3;
+            let fd2 = (derivative(&a, c + h) - derivative(&a, c - h)) / (2.0 * h);
+            assert!((d2 - fd2).abs() < 1e-10, "{c}: {d2} vs {fd2}");
+        }
+    }
+
+    #[test]
+    fn code_for_force_inverts_force_everywhere() {
+        // a dense sweep (every 1/64 code) and the ends of every unit interval
+        let t = thrusters();
+        for k in 0..=128 * 64 {
+            let c = k as f64 / 64.0;
+            for c in [c, -c] {
+                let back = t.code_for_force(t.force(c));
+                assert!((back - c).abs() < 1e-9, "{c} -> {back}");
+            }
+        }
+        // the bins' table is consistent: every interval found brackets its force
+        for k in 1..=4096 {
+            let f = t.max_force * k as f64 / 4096.0;
+            let c = t.code_for_force(f);
+            assert!((t.force(c) - f).abs() <= 1e-9 * t.max_force, "{f} N -> {c}");
         }
     }
 
