@@ -429,7 +429,9 @@ mod tests {
 
     /// A random symmetric positive definite covariance with correlated states.
     fn spd(seed: &[f64]) -> SMatrix<f64, NT, NT> {
-        let a = SMatrix::<f64, NT, NT>::from_fn(|i, j| seed[(i * 7 + j * 3) % seed.len()] * (1.0 + ((i + j) % 5) as f64));
+        let a = SMatrix::<f64, NT, NT>::from_fn(|i, j| {
+            seed[(i * 7 + j * 3) % seed.len()] * (1.0 + ((i + j) % 5) as f64)
+        });
         a * a.transpose() / NT as f64 + SMatrix::<f64, NT, NT>::identity() * 0.05
     }
 

@@ -84,7 +84,9 @@ impl ShapeTable {
         let bin = value[128] / BINS as f64;
         let first = std::array::from_fn(|b| {
             let start = b as f64 * bin;
-            value[..128].partition_point(|&v| v <= start).saturating_sub(1) as u8
+            value[..128]
+                .partition_point(|&v| v <= start)
+                .saturating_sub(1) as u8
         });
         Self {
             value,
