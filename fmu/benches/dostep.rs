@@ -1,6 +1,8 @@
 //! Cost of one fmi2DoStep of 0.02 s through the exported C functions, for both models
 //! (outputs read with fmi2GetReal as an importer would; filter inputs re-stamped each step so
-//! every channel is fused).
+//! every channel is fused). Each also as `… cpu_time`: the thread's CPU time instead of wall
+//! time (what `cargo xtask bench` reports; other processes on a shared machine inflate the
+//! wall time).
 
 use std::ffi::{c_void, CString};
 
@@ -8,6 +10,10 @@ use auvnav_fmu::exports::*;
 use auvnav_fmu::ffi::Fmi2CallbackFunctions;
 use auvnav_fmu::instance::Model;
 use criterion::{criterion_group, criterion_main, Criterion};
+
+#[path = "../../model/benches/support/thread_cpu.rs"]
+mod thread_cpu;
+use thread_cpu::thread_cpu;
 
 /// Steps in one 300 s mission; the benchmark restarts the instance after each (fmi2Reset and
 /// a new initialisation, amortised over 15 000 steps) so it always measures a mission in flight.
@@ -51,18 +57,24 @@ fn bench(cr: &mut Criterion) {
 
     let m = instance(auvnav_fmu::mission::Mission::GUID);
     let mut k = 0u64;
+    let mut mission_step = || {
+        if k == MISSION_STEPS {
+            reinit(m);
+            k = 0;
+        }
+        let s = unsafe { fmi2DoStep(m, k as f64 * h, h, 1) };
+        k += 1;
+        unsafe { fmi2GetReal(m, outs.as_ptr(), outs.len(), vals.as_mut_ptr()) };
+        s
+    };
     cr.bench_function("AuvNavMission fmi2DoStep 0.02 s", |b| {
-        b.iter(|| {
-            if k == MISSION_STEPS {
-                reinit(m);
-                k = 0;
-            }
-            let s = unsafe { fmi2DoStep(m, k as f64 * h, h, 1) };
-            k += 1;
-            unsafe { fmi2GetReal(m, outs.as_ptr(), outs.len(), vals.as_mut_ptr()) };
-            s
-        })
+        b.iter(&mut mission_step)
     });
+    cpu_bench(
+        cr,
+        "AuvNavMission fmi2DoStep 0.02 s cpu_time",
+        &mut mission_step,
+    );
     unsafe { fmi2FreeInstance(m) };
 
     // The filter is fed the mission FMU's channel outputs of a 300 s paper mission, recorded
@@ -100,24 +112,44 @@ fn bench(cr: &mut Criterion) {
     unsafe { fmi2FreeInstance(rec) };
     let f = instance(auvnav_fmu::filter::Filter::GUID);
     let mut k = 0u64;
+    let mut filter_step = || {
+        if k == MISSION_STEPS {
+            reinit(f);
+            k = 0;
+        }
+        let row = &tape[k as usize * f_vrs.len()..(k as usize + 1) * f_vrs.len()];
+        unsafe { fmi2SetReal(f, f_vrs.as_ptr(), f_vrs.len(), row.as_ptr()) };
+        let s = unsafe { fmi2DoStep(f, k as f64 * h, h, 1) };
+        k += 1;
+        unsafe { fmi2GetReal(f, outs.as_ptr(), outs.len(), vals.as_mut_ptr()) };
+        s
+    };
     cr.bench_function(
         "AuvNavFilter fmi2DoStep 0.02 s (fed a recorded mission)",
-        |b| {
-            b.iter(|| {
-                if k == MISSION_STEPS {
-                    reinit(f);
-                    k = 0;
-                }
-                let row = &tape[k as usize * f_vrs.len()..(k as usize + 1) * f_vrs.len()];
-                unsafe { fmi2SetReal(f, f_vrs.as_ptr(), f_vrs.len(), row.as_ptr()) };
-                let s = unsafe { fmi2DoStep(f, k as f64 * h, h, 1) };
-                k += 1;
-                unsafe { fmi2GetReal(f, outs.as_ptr(), outs.len(), vals.as_mut_ptr()) };
-                s
-            })
-        },
+        |b| b.iter(&mut filter_step),
+    );
+    cpu_bench(
+        cr,
+        "AuvNavFilter fmi2DoStep 0.02 s cpu_time",
+        &mut filter_step,
     );
     unsafe { fmi2FreeInstance(f) };
+}
+
+/// `step` timed by the thread's CPU time (skipped where the OS does not give it).
+fn cpu_bench<R>(cr: &mut Criterion, name: &str, step: &mut impl FnMut() -> R) {
+    if thread_cpu().is_none() {
+        return;
+    }
+    cr.bench_function(name, |b| {
+        b.iter_custom(|iters| {
+            let start = thread_cpu().unwrap_or_default();
+            for _ in 0..iters {
+                std::hint::black_box(step());
+            }
+            thread_cpu().unwrap_or_default() - start
+        })
+    });
 }
 
 criterion_group!(benches, bench);

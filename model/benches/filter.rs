@@ -15,6 +15,10 @@ use nalgebra::Vector3;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
+#[path = "support/thread_cpu.rs"]
+mod thread_cpu;
+use thread_cpu::thread_cpu;
+
 /// The measurements of 50 Hz cycle `k` of a straight track at 1 m/s (DVL every 2nd cycle,
 /// ranges to both buoys every 50th).
 fn cycle(k: u64) -> Vec<Measurement> {
@@ -130,34 +134,6 @@ fn filter_cycle(c: &mut Criterion) {
             )
         });
     }
-}
-
-/// CPU time of the calling thread (CLOCK_THREAD_CPUTIME_ID): on the shared 2-core machine
-/// wall time also counts the time other processes hold the core.
-#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
-fn thread_cpu() -> Option<Duration> {
-    #[repr(C)]
-    struct Timespec {
-        tv_sec: i64,
-        tv_nsec: i64,
-    }
-    extern "C" {
-        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
-    }
-    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-    let mut ts = Timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec (two i64 on 64-bit Linux) into `ts`.
-    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    (rc == 0).then(|| Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32))
-}
-
-/// Thread CPU time is not available here: the CPU-time benchmarks are skipped.
-#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
-fn thread_cpu() -> Option<Duration> {
-    None
 }
 
 /// Consecutive cycles (DVL every other one, ranges every 50th) on one navigator, timed by

@@ -1,8 +1,9 @@
 """Time filterpy 2.0's ExtendedKalmanFilter running the same cycle as the Rust default mode.
 
-Not part of the test suite (it asserts nothing); run it by hand:
+Not part of the test suite (it asserts nothing); `cargo xtask bench` runs it next to the Rust
+benchmarks, or by hand:
 
-    /work/pyenv/bin/python tests/python/bench_filterpy.py [--states 21] [--seconds 20]
+    target/venv/bin/python tests/python/bench_filterpy.py [--states 21] [--seconds 20] [--json]
 
 It builds the filter the way model/src/nav does: [eta; nu] (12 states) plus, with
 --states 21 (the default mode), the IMU velocity bias (3), attitude bias (3), range scale (1)
@@ -15,11 +16,15 @@ cycle), two slant ranges (every 50th cycle), each an `update` call (filterpy's u
 Joseph form). filterpy's `predict` is linear only, so the nonlinear prediction is done by
 hand on `x` and `P`, as its documentation recommends.
 
-Prints the mean wall time of one cycle; divide by the Rust criterion figure
-(`tight_cycle_50hz_vehicle_model_with_dvl`) for the ratio.
+Prints the mean wall time and the mean CPU time of the process (`time.process_time`, all
+its threads, so a multi-threaded BLAS is counted too; other processes on a shared machine do
+not inflate it) of one cycle; divide by the Rust criterion
+figure (`tight_cycle_50hz_vehicle_model_cpu_time`) for the ratio. `--json` prints one JSON
+object instead (`cycles`, `wall_s_per_cycle`, `cpu_s_per_cycle`), for `cargo xtask bench`.
 """
 
 import argparse
+import json
 import time
 
 import numpy as np
@@ -95,6 +100,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--states", type=int, default=21, choices=[12, 21])
     ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args()
     n = args.states
     dt = 0.02
@@ -145,6 +151,7 @@ def main():
 
     cycles = int(args.seconds / dt)
     start = time.perf_counter()
+    cpu_start = time.process_time()
     for k in range(cycles):
         t = k * dt
         # nonlinear predict (Heun) + covariance with F = I + dt * df/dx
@@ -176,8 +183,15 @@ def main():
                 hj, hx = range_fns(b)
                 ekf.update(np.array([np.linalg.norm(truth - b)]), hj, hx, R=np.eye(1) * 0.01**2)
     wall = time.perf_counter() - start
-    per = wall / cycles
-    print(f"filterpy {n}-state EKF: {cycles} cycles in {wall:.3f} s: {per * 1e3:.3f} ms per 50 Hz cycle")
+    cpu = time.process_time() - cpu_start
+    per, cpu_per = wall / cycles, cpu / cycles
+    if args.json:
+        print(json.dumps({"cycles": cycles, "wall_s_per_cycle": per, "cpu_s_per_cycle": cpu_per}))
+    else:
+        print(
+            f"filterpy {n}-state EKF: {cycles} cycles in {wall:.3f} s: {per * 1e3:.3f} ms wall, "
+            f"{cpu_per * 1e3:.3f} ms CPU per 50 Hz cycle"
+        )
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ use std::process::Command;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod demo;
 mod fmu;
 mod fuzz;
@@ -25,6 +26,8 @@ enum Cmd {
     Test,
     /// Build the FMUs into target/fmu/.
     Fmu,
+    /// Run the performance benchmarks and filterpy; print one table with the targets.
+    Bench(bench::BenchArgs),
 }
 
 fn main() {
@@ -32,6 +35,7 @@ fn main() {
     let result = match cli.cmd {
         Cmd::Demo(args) => demo::run(&args),
         Cmd::Test => test::run_all(),
+        Cmd::Bench(args) => bench::run_all(&args).map_err(|e| e.to_string()),
         Cmd::Fmu => fmu::build().map(|paths| {
             for p in paths {
                 println!("wrote {}", p.display());
