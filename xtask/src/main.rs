@@ -6,6 +6,7 @@ use std::process::Command;
 use clap::{Parser, Subcommand};
 
 mod bench;
+mod campaign;
 mod demo;
 mod fmu;
 mod fuzz;
@@ -28,6 +29,8 @@ enum Cmd {
     Fmu,
     /// Run the performance benchmarks and filterpy; print one table with the targets.
     Bench(bench::BenchArgs),
+    /// Run a Monte Carlo / design campaign over the mission FMU on Dask (fmu/campaign/).
+    Campaign(campaign::CampaignArgs),
 }
 
 fn main() {
@@ -36,6 +39,7 @@ fn main() {
         Cmd::Demo(args) => demo::run(&args),
         Cmd::Test => test::run_all(),
         Cmd::Bench(args) => bench::run_all(&args).map_err(|e| e.to_string()),
+        Cmd::Campaign(args) => campaign::run(&args).map_err(String::from),
         Cmd::Fmu => fmu::build().map(|paths| {
             for p in paths {
                 println!("wrote {}", p.display());
