@@ -109,7 +109,7 @@ fn config() -> Config {
 /// Parser + decoder + clock + a no-op estimator: the bridge's own cost.
 struct Null(auvnav_model::nav::Estimate);
 impl Estimator for Null {
-    fn push(&mut self, m: &Measurement) -> Result<(), String> {
+    fn push(&mut self, m: &Measurement) -> Result<(), auvnav_bridge::bridge::PushError> {
         self.0.t = m.t;
         Ok(())
     }

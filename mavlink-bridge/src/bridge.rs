@@ -12,7 +12,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use auvnav_mavlink_dialect::auvnav::*;
-use auvnav_model::nav::{Estimate, Navigator};
+use auvnav_model::nav::{Estimate, Navigator, Rejection};
 use auvnav_model::state::{PHI, PSI, THETA};
 use auvnav_model::{Measurement, MeasurementKind, State12};
 use mavlink_core::{MavHeader, SigningData};
@@ -20,27 +20,38 @@ use nalgebra::Vector3;
 
 use crate::clock::{ClockError, ClockMap};
 use crate::config::{Config, Mode};
-use crate::decode::{Decoder, Outcome};
+use crate::decode::{Decoder, Outcome, Rejections};
 use crate::encode::{self, Context, CoreCounters, SensorHealth};
 use crate::framing::{encode_v2, LinkCounters, MAX_FRAME};
 use crate::geo::Origin;
 use crate::link::{secs_since, Event, Link};
 
+/// Why an estimator did not fuse a measurement.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PushError {
+    /// The filter refused it, with its reason (counted by reason in its `Health`).
+    #[error(transparent)]
+    Rejected(#[from] Rejection),
+    /// The filter panicked (a bug); the bridge carries on.
+    #[error("navigator panicked (see log)")]
+    Panicked,
+}
+
 /// What the bridge needs from a navigation filter: the [`Navigator`] in production, a recorder
 /// in tests.
 pub trait Estimator {
     /// Fuses one measurement or says why not (the state is unchanged then).
-    fn push(&mut self, m: &Measurement) -> Result<(), String>;
+    fn push(&mut self, m: &Measurement) -> Result<(), PushError>;
     /// The current estimate.
     fn estimate(&self) -> &Estimate;
 }
 
 impl Estimator for Navigator {
-    fn push(&mut self, m: &Measurement) -> Result<(), String> {
+    fn push(&mut self, m: &Measurement) -> Result<(), PushError> {
         // A bug in the filter must not take the bridge down: report it as a rejection.
         match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Navigator::push(self, m))) {
-            Ok(r) => r.map(|_| ()).map_err(|e| e.to_string()),
-            Err(_) => Err("navigator panicked (see log)".into()),
+            Ok(r) => r.map(|_| ()).map_err(PushError::Rejected),
+            Err(_) => Err(PushError::Panicked),
         }
     }
     fn estimate(&self) -> &Estimate {
@@ -176,6 +187,12 @@ pub struct Core<E: Estimator> {
     origin_set_by_message: bool,
     /// Counters of the core.
     pub counters: CoreCounters,
+    /// Input rejections by reason (decoder and clock; `counters.rejected_decode` is their sum).
+    pub rejections: Rejections,
+    /// Navigator restarts after a gap longer than `timing.max_predict_s`.
+    pub restarts: u64,
+    /// Since when every measurement has been too far ahead of the filter.
+    too_far_since: Option<Instant>,
     reports: Reports,
     seq: u8,
     log_level: LogLevel,
@@ -203,8 +220,8 @@ impl<E: Estimator> Core<E> {
         signing: Option<Arc<SigningData>>,
     ) -> Self {
         let origin = Origin::from_deg(cfg.origin.lat_deg, cfg.origin.lon_deg, cfg.origin.alt_m);
-        let decoder = Decoder::new(cfg.sources.clone(), cfg.buoys.clone(), origin, cfg.water);
-        let clock = ClockMap::new(cfg.timing.clock, cfg.timing.reboot_threshold_s);
+        let decoder = Decoder::from_config(&cfg, origin);
+        let clock = ClockMap::new(&cfg.timing);
         let r = cfg.rates;
         Core {
             decoder,
@@ -216,6 +233,9 @@ impl<E: Estimator> Core<E> {
             has_position: false,
             origin_set_by_message: false,
             counters: CoreCounters::default(),
+            rejections: Rejections::default(),
+            restarts: 0,
+            too_far_since: None,
             reports: Reports::default(),
             seq: 0,
             log_level,
@@ -309,6 +329,7 @@ impl<E: Estimator> Core<E> {
             Outcome::Rejected(e) => {
                 if input_link {
                     self.counters.rejected_decode += 1;
+                    self.rejections.count(&e);
                     let m = e.to_string();
                     self.log(LogLevel::Warn, &format!("rejected: {m}"));
                     self.report(MavSeverity::MAV_SEVERITY_WARNING, format!("rejected {m}"));
@@ -324,6 +345,7 @@ impl<E: Estimator> Core<E> {
                     }
                     Err(e) => {
                         self.counters.rejected_decode += 1;
+                        self.rejections.count_clock(&e);
                         let m = format!("{}: {e}", d.kinds[0].map(|k| k.channel()).unwrap_or("?"));
                         self.log(LogLevel::Warn, &format!("rejected: {m}"));
                         self.report(MavSeverity::MAV_SEVERITY_WARNING, format!("rejected {m}"));
@@ -420,15 +442,53 @@ impl<E: Estimator> Core<E> {
                 }
             }
         }
-        let Some(now_t) = self.est.as_ref().map(|e| e.estimate().t) else {
+        let Some(mut now_t) = self.est.as_ref().map(|e| e.estimate().t) else {
             return;
         };
+        // No single push predicts further than `max_predict_s`. A gap that stays longer for a
+        // second of wall time (every stream agrees: the sensors really were silent) restarts
+        // the navigator at the new time; one bad stamp cannot last that long.
+        if t - now_t > self.cfg.timing.max_predict_s {
+            let since = *self.too_far_since.get_or_insert(arrival);
+            if arrival.saturating_duration_since(since) < Duration::from_secs(1) {
+                self.counters.rejected_decode += 1;
+                self.rejections.predict_too_far += 1;
+                let m = format!("{} {:.3} s ahead of the filter", kind.channel(), t - now_t);
+                self.log(LogLevel::Warn, &format!("rejected: {m}"));
+                self.report(
+                    MavSeverity::MAV_SEVERITY_WARNING,
+                    format!("rejected {}: too far ahead", kind.channel()),
+                );
+                return;
+            }
+            let make = &mut self.make;
+            match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| make(t))) {
+                Ok(e) => self.est = Some(e),
+                Err(_) => {
+                    self.counters.rejected_nav += 1;
+                    return;
+                }
+            }
+            self.restarts += 1;
+            self.too_far_since = None;
+            self.has_position = false;
+            let text = format!("auvnav: navigator restarted after a {:.0} s gap", t - now_t);
+            self.log(LogLevel::Error, &text);
+            out.push(encode::statustext(
+                MavSeverity::MAV_SEVERITY_CRITICAL,
+                &text,
+            ));
+            now_t = t;
+        } else {
+            self.too_far_since = None;
+        }
         let mut t = t;
         if t < now_t {
             if now_t - t <= self.cfg.timing.late_tolerance_s {
                 t = now_t;
             } else {
                 self.counters.rejected_decode += 1;
+                self.rejections.late += 1;
                 let m = format!("{} late by {:.3} s", kind.channel(), now_t - t);
                 self.log(LogLevel::Warn, &format!("rejected: {m}"));
                 self.report(
@@ -592,11 +652,19 @@ impl<E: Estimator> Core<E> {
     /// Summary line of every counter (logged at exit and with `--log-level info` every 10 s).
     pub fn stats_line(&self, l: &LinkCounters) -> String {
         let c = &self.counters;
-        format!(
-            "stats: frames_ok={} bad_crc={} unknown_id={} parse_error={} unsigned_dropped={} truncated={} garbage_bytes={} measurements={} fused={} rejected_decode={} rejected_nav={} duplicates={} tx_frames={} tx_errors={}",
-            l.frames_ok, l.bad_crc, l.unknown_id, l.parse_error, l.unsigned_dropped, l.truncated, l.garbage_bytes,
-            c.measurements, c.fused, c.rejected_decode, c.rejected_nav, c.duplicates, c.tx_frames, c.tx_errors
-        )
+        let mut line = format!(
+            "stats: frames_ok={} bad_crc={} unknown_id={} parse_error={} unsigned_dropped={} bad_signature={} replayed={} kernel_drops={} truncated={} garbage_bytes={} measurements={} fused={} rejected_decode={} rejected_nav={} duplicates={} restarts={} tx_frames={} tx_errors={}",
+            l.frames_ok, l.bad_crc, l.unknown_id, l.parse_error, l.unsigned_dropped, l.bad_signature,
+            l.replayed, l.kernel_drops, l.truncated, l.garbage_bytes, c.measurements, c.fused,
+            c.rejected_decode, c.rejected_nav, c.duplicates, self.restarts, c.tx_frames, c.tx_errors
+        );
+        // Rejections by reason, the non-zero ones.
+        for (name, n) in self.rejections.by_reason() {
+            if n > 0 {
+                line.push_str(&format!(" rejected.{name}={n}"));
+            }
+        }
+        line
     }
 
     /// Serialises `msg` with our ids and the next sequence number.
@@ -643,13 +711,7 @@ pub fn run<E: Estimator>(
         .filter(|l| l.input && !matches!(l.spec, crate::config::LinkSpec::Stdin))
         .count();
     let mut eofs = 0;
-    let totals = |links: &[Link]| {
-        let mut c = LinkCounters::default();
-        for l in links {
-            c.add(&l.counters());
-        }
-        c
-    };
+    let totals = |links: &[Link]| links.iter().map(|l| l.counters()).sum::<LinkCounters>();
     let mut counters = totals(&links);
     loop {
         if stop.load(Ordering::Relaxed) {
@@ -732,6 +794,7 @@ mod tests {
     use crate::config::compid;
     use auvnav_model::nav::Health;
     use auvnav_model::Cov12;
+    use auvnav_model::State12;
 
     /// Records what reaches it; refuses depths deeper than 1000 m (to exercise the nav path).
     struct Recorder {
@@ -740,13 +803,17 @@ mod tests {
     }
 
     impl Estimator for Recorder {
-        fn push(&mut self, m: &Measurement) -> Result<(), String> {
+        fn push(&mut self, m: &Measurement) -> Result<(), crate::bridge::PushError> {
             if m.t < self.est.t {
-                return Err(format!("out of order {} < {}", m.t, self.est.t));
+                return Err(Rejection::OutOfOrder {
+                    t: m.t,
+                    now: self.est.t,
+                }
+                .into());
             }
             if let MeasurementKind::Depth(z) = m.kind {
                 if z > 1000.0 {
-                    return Err("too deep".into());
+                    return Err(Rejection::Refused { channel: "depth" }.into());
                 }
                 self.est.state[2] = z;
             }
@@ -954,5 +1021,202 @@ mod tests {
             &mut out,
         );
         assert_eq!(hb(&out), Some(MavState::MAV_STATE_ACTIVE));
+    }
+
+    fn imu(usec: u64) -> MavMessage {
+        MavMessage::HIGHRES_IMU(HIGHRES_IMU_DATA {
+            time_usec: usec,
+            xgyro: 0.01,
+            fields_updated: HighresImuUpdatedFlags::HIGHRES_IMU_UPDATED_XGYRO
+                | HighresImuUpdatedFlags::HIGHRES_IMU_UPDATED_YGYRO
+                | HighresImuUpdatedFlags::HIGHRES_IMU_UPDATED_ZGYRO,
+            ..Default::default()
+        })
+    }
+
+    fn navigator_core(clock: crate::config::ClockMode) -> (Core<Navigator>, Instant) {
+        let mut cfg = Config::default();
+        cfg.timing.clock = clock;
+        let nav = cfg.nav_config();
+        let start = Instant::now();
+        let c = Core::new(
+            cfg,
+            Box::new(move |t0| Navigator::new(&nav, &State12::zeros(), t0)),
+            start,
+            LogLevel::Error,
+            None,
+        );
+        (c, start)
+    }
+
+    #[test]
+    fn a_frame_two_days_ahead_leaves_the_estimate_where_it_was() {
+        for clock in [
+            crate::config::ClockMode::Source,
+            crate::config::ClockMode::Wall,
+        ] {
+            let (mut c, start) = navigator_core(clock);
+            let mut out = Vec::new();
+            let at = |ms: u32| start + Duration::from_millis(ms as u64 - 1000);
+            let p = 1013.25 + 50.0;
+            for k in 0..20u32 {
+                let ms = 1000 + 100 * k;
+                c.on_frame(true, &hdr(compid::DEPTH), &depth(ms, p), at(ms), &mut out);
+            }
+            let before = c.estimate().unwrap().clone();
+            // CRC-valid, configured source, two days ahead.
+            let bad = 2900 + 172_800_000;
+            c.on_frame(
+                true,
+                &hdr(compid::DEPTH),
+                &depth(bad, p),
+                at(3000),
+                &mut out,
+            );
+            let after = c.estimate().unwrap();
+            assert_eq!(after.t, before.t, "{clock:?}");
+            assert_eq!(after.state, before.state, "{clock:?}");
+            assert_eq!(c.rejections.stamp_ahead, 1, "{clock:?}");
+            // The stream carries on at once.
+            let fused = c.counters.fused;
+            for k in 0..10u32 {
+                let ms = 3000 + 100 * k;
+                c.on_frame(true, &hdr(compid::DEPTH), &depth(ms, p), at(ms), &mut out);
+            }
+            assert_eq!(c.counters.fused, fused + 10, "{clock:?}");
+            let e = c.estimate().unwrap();
+            assert!(
+                e.t < 5.0 && (e.state[2] - before.state[2]).abs() < 1.0,
+                "{clock:?}: {}",
+                e.t
+            );
+        }
+    }
+
+    #[test]
+    fn wall_clock_bad_stamps_do_not_block_any_stream() {
+        let (mut c, start) = navigator_core(crate::config::ClockMode::Wall);
+        let mut out = Vec::new();
+        let p = 1013.25 + 50.0;
+        // The sender's clock is 500 s ahead of the bridge's; depth and IMU at 10 Hz.
+        let send = |c: &mut Core<Navigator>, k: u64, out: &mut Vec<Out>, d_ms: u32, i_us: u64| {
+            let arrival = start + Duration::from_millis(100 * k + 2);
+            c.on_frame(true, &hdr(compid::DEPTH), &depth(d_ms, p), arrival, out);
+            c.on_frame(true, &hdr(compid::IMU), &imu(i_us), arrival, out);
+        };
+        for k in 0..30u64 {
+            send(
+                &mut c,
+                k,
+                &mut out,
+                500_000 + 100 * k as u32,
+                (500_000 + 100 * k) * 1000,
+            );
+        }
+        let fused = c.counters.fused;
+        // One depth stamped 2 s ahead, one IMU stamped 2 days ahead.
+        send(
+            &mut c,
+            30,
+            &mut out,
+            500_000 + 3000 + 2000,
+            (500_000 + 3000 + 172_800_000) * 1000,
+        );
+        assert_eq!(c.rejections.stamp_ahead, 2);
+        assert_eq!(c.counters.fused, fused);
+        // Both streams and the gyro go on without a single loss.
+        for k in 31..60u64 {
+            send(
+                &mut c,
+                k,
+                &mut out,
+                500_000 + 100 * k as u32,
+                (500_000 + 100 * k) * 1000,
+            );
+        }
+        assert_eq!(c.counters.fused, fused + 2 * 29);
+        assert_eq!(c.rejections.late + c.rejections.stamp_past, 0);
+    }
+
+    #[test]
+    fn a_long_real_gap_restarts_the_navigator_instead_of_one_huge_prediction() {
+        let mut cfg = Config::default();
+        cfg.timing.clock = crate::config::ClockMode::Wall;
+        cfg.timing.max_predict_s = 5.0;
+        let (mut c, start) = core(cfg);
+        let mut out = Vec::new();
+        let p = 1013.25 + 50.0;
+        c.on_frame(true, &hdr(compid::DEPTH), &depth(1000, p), start, &mut out);
+        // 20 s of silence, then the stream resumes (10 Hz): refused for a second, then a
+        // restart at the new time.
+        for k in 0..12u32 {
+            let at = start + Duration::from_millis(20_000 + 100 * k as u64);
+            c.on_frame(
+                true,
+                &hdr(compid::DEPTH),
+                &depth(21_000 + 100 * k, p),
+                at,
+                &mut out,
+            );
+        }
+        assert_eq!(c.restarts, 1);
+        assert_eq!(c.rejections.predict_too_far, 10);
+        let t = c.estimate().unwrap().t;
+        assert!(t > 20.0, "{t}");
+        assert!(out.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(s) if s.text.to_str().unwrap_or("").contains("restarted"))));
+    }
+
+    #[test]
+    fn rejections_are_counted_by_reason_and_our_own_ids_are_not_input() {
+        let mut cfg = Config::default();
+        cfg.timing.clock = crate::config::ClockMode::Source;
+        // A depth source with the component left out: our own frames would match it.
+        cfg.sources.depth.compid = None;
+        let (mut c, start) = core(cfg);
+        let mut out = Vec::new();
+        let p = 1013.25 + 50.0;
+        c.on_frame(true, &hdr(compid::DEPTH), &depth(1000, p), start, &mut out);
+        // Our own ids (1/1).
+        c.on_frame(true, &hdr(1), &depth(1100, p), start, &mut out);
+        // Above the surface.
+        c.on_frame(
+            true,
+            &hdr(compid::DEPTH),
+            &depth(1200, 900.0),
+            start,
+            &mut out,
+        );
+        // In the past, and late.
+        c.on_frame(true, &hdr(compid::DEPTH), &depth(900, p), start, &mut out);
+        let late_att = MavMessage::ATTITUDE(ATTITUDE_DATA {
+            time_boot_ms: 500,
+            rollspeed: f32::NAN,
+            pitchspeed: f32::NAN,
+            yawspeed: f32::NAN,
+            ..Default::default()
+        });
+        c.on_frame(true, &hdr(compid::AHRS), &late_att, start, &mut out);
+        // A buoy fix without a fix.
+        let nofix = MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
+            time_usec: 2_000_000,
+            fix_type: GpsFixType::GPS_FIX_TYPE_2D_FIX,
+            lat: 445_800_000,
+            lon: 334_600_000,
+            ..Default::default()
+        });
+        let b = MavHeader {
+            system_id: 101,
+            component_id: compid::GPS,
+            sequence: 0,
+        };
+        c.on_frame(true, &b, &nofix, start, &mut out);
+        let r = c.rejections;
+        assert_eq!(
+            (r.own_ids, r.above_surface, r.stamp_past, r.late, r.no_fix),
+            (1, 1, 1, 1, 1),
+            "{r:?}"
+        );
+        assert_eq!(c.counters.rejected_decode, 5);
+        assert_eq!(c.counters.fused, 1);
     }
 }

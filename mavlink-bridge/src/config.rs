@@ -282,6 +282,9 @@ pub struct OriginConfig {
     pub alt_m: f64,
     /// Accept one SET_GPS_GLOBAL_ORIGIN (like ArduSub: once per boot).
     pub accept_set_origin: bool,
+    /// Height of mean sea level above the WGS-84 ellipsoid at the origin (the geoid
+    /// undulation N), m: a RANGING_BEACON altitude of `alt_type` WGS84 is h − N above MSL.
+    pub geoid_height_m: f64,
 }
 
 impl Default for OriginConfig {
@@ -291,6 +294,7 @@ impl Default for OriginConfig {
             lon_deg: 33.46,
             alt_m: 0.0,
             accept_set_origin: true,
+            geoid_height_m: 0.0,
         }
     }
 }
@@ -365,6 +369,18 @@ pub struct TimingConfig {
     /// A timestamp more than this (s) behind the previous one of the same stream is a reboot of
     /// the source (wall clock: re-synchronised); less is "timestamp in the past" and rejected.
     pub reboot_threshold_s: f64,
+    /// A stamp further ahead than this (s) of the time its arrival maps to is refused (and
+    /// moves no offset) until the stream's next stamp confirms the jump.
+    pub max_ahead_s: f64,
+    /// No measurement makes the navigator predict further than this (s) in one step; a gap
+    /// that stays longer for a second of wall time restarts the navigator at the new time.
+    pub max_predict_s: f64,
+    /// `clock = "source"`: how many times faster than the wall the source clock may run while
+    /// nothing arrives (`simulate --speed X` runs X times faster).
+    pub max_source_rate: f64,
+    /// A `udpin` peer (a ground station that wrote to the bridge) silent for this long (s) is
+    /// no longer sent to.
+    pub peer_timeout_s: f64,
 }
 
 impl Default for TimingConfig {
@@ -374,6 +390,10 @@ impl Default for TimingConfig {
             sensor_timeout_s: 30.0,
             late_tolerance_s: 0.05,
             reboot_threshold_s: 60.0,
+            max_ahead_s: 1.0,
+            max_predict_s: 60.0,
+            max_source_rate: 50.0,
+            peer_timeout_s: 10.0,
         }
     }
 }
@@ -550,6 +570,24 @@ impl Config {
         pos("timing.sensor_timeout_s", self.timing.sensor_timeout_s)?;
         nonneg("timing.late_tolerance_s", self.timing.late_tolerance_s)?;
         pos("timing.reboot_threshold_s", self.timing.reboot_threshold_s)?;
+        pos("timing.max_ahead_s", self.timing.max_ahead_s)?;
+        pos("timing.max_predict_s", self.timing.max_predict_s)?;
+        pos("timing.max_source_rate", self.timing.max_source_rate)?;
+        pos("timing.peer_timeout_s", self.timing.peer_timeout_s)?;
+        if self.timing.peer_timeout_s > 1e6 {
+            return Err(inv(
+                "timing.peer_timeout_s",
+                self.timing.peer_timeout_s,
+                "must be <= 1e6 s",
+            ));
+        }
+        if !self.origin.geoid_height_m.is_finite() {
+            return Err(inv(
+                "origin.geoid_height_m",
+                self.origin.geoid_height_m,
+                "must be finite",
+            ));
+        }
         if self.identity.sysid == 0 {
             return Err(inv(
                 "identity.sysid",

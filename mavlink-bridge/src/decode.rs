@@ -18,19 +18,25 @@
 //!   attitude estimate; `sources.dvl_speed_frame = "body"` for drivers that send body speeds);
 //!   a NaN third component means a DVL without the heave beam;
 //! - depth, eq. (26): SCALED_PRESSURE2 absolute pressure, depth = (p − p_surface)/(ρ g);
-//! - slant range: RANGING_BEACON (mm), the buoy's position from the message (degE7, WGS-84
-//!   altitude), or, when the message has none (INT32_MAX), the buoy's latest own fix;
-//! - buoy fixes: GPS_RAW_INT (fix ≥ 2D) or GLOBAL_POSITION_INT from each buoy's system id;
+//! - slant range: RANGING_BEACON (mm), the buoy's position from the message (degE7; the
+//!   altitude above MSL, or above the WGS-84 ellipsoid as `alt_type` says, converted with
+//!   `origin.geoid_height_m`), or, when the message has none (INT32_MAX), the buoy's latest
+//!   own fix;
+//! - buoy fixes: GPS_RAW_INT (3D fix or better) or GLOBAL_POSITION_INT from each buoy's
+//!   system id; a fix at latitude = longitude = 0 is "no fix" and refused;
 //! - thruster codes ū, eq. (9): ACTUATOR_OUTPUT_STATUS (actuator[i] = code/128) or
 //!   SERVO_OUTPUT_RAW (code = (PWM − 1500)/400 · 128).
+//!
+//! Frames carrying the bridge's own system and component ids are never taken as input (a
+//! router that echoes the bridge's output back, a source whose compid is left out).
 
 use auvnav_mavlink_dialect::auvnav::*;
 use auvnav_model::MeasurementKind;
-use mavlink_core::MavHeader;
-use nalgebra::{Rotation3, Vector3};
+use mavlink_core::{MavHeader, Message, MessageData};
+use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 
-use crate::clock::{ms, usec, StreamKey};
-use crate::config::{BuoyConfig, Sources, SpeedFrame, WaterConfig};
+use crate::clock::{ms, usec, usec32, Stamp, StreamKey};
+use crate::config::{BuoyConfig, Config, Source, Sources, SpeedFrame, WaterConfig};
 use crate::geo::Origin;
 
 /// Why a sensor message was refused; names the message and the value.
@@ -87,25 +93,165 @@ pub enum DecodeError {
     /// Zero or absurd time interval.
     #[error("VISION_POSITION_DELTA: time_delta_usec = {0}")]
     BadDelta(u64),
-    /// A GPS fix without a position.
-    #[error("{msg}: buoy {buoy} has no fix (fix type {fix})")]
+    /// A GPS fix without a position: fix type below 3D, or latitude = longitude = 0.
+    #[error("{msg}: buoy {buoy} has no fix (fix type {fix}, lat/lon {lat_e7}/{lon_e7})")]
     NoFix {
         /// Message.
         msg: &'static str,
         /// Buoy index.
         buoy: usize,
-        /// Fix type.
+        /// Fix type (3 for GLOBAL_POSITION_INT, which has none).
         fix: u8,
+        /// Latitude, degE7.
+        lat_e7: i32,
+        /// Longitude, degE7.
+        lon_e7: i32,
+    },
+    /// A sensor message carrying the bridge's own ids (its own output coming back).
+    #[error("{msg} from our own ids {sysid}/{compid}")]
+    OwnIds {
+        /// Message.
+        msg: &'static str,
+        /// System id.
+        sysid: u8,
+        /// Component id.
+        compid: u8,
     },
 }
+
+/// Input rejections counted by reason (decoder and clock); the navigator counts its own in
+/// `Health::rejected_by_reason`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Rejections {
+    /// NaN or infinite fields.
+    pub non_finite: u64,
+    /// RANGING_BEACON from an unconfigured beacon id.
+    pub unknown_beacon: u64,
+    /// Zero or invalid ranges.
+    pub invalid_range: u64,
+    /// A range without a beacon position.
+    pub no_beacon_position: u64,
+    /// Depths above the surface.
+    pub above_surface: u64,
+    /// Quaternions far from unit norm.
+    pub bad_quaternion: u64,
+    /// Unsupported frames.
+    pub bad_frame: u64,
+    /// Bad VISION_POSITION_DELTA intervals.
+    pub bad_delta: u64,
+    /// Buoy fixes without a fix.
+    pub no_fix: u64,
+    /// Sensor messages from the bridge's own ids.
+    pub own_ids: u64,
+    /// Stamps too far ahead of the arrival-mapped time (unconfirmed jumps).
+    pub stamp_ahead: u64,
+    /// Stamps in the past of their stream (and unconfirmed reboots).
+    pub stamp_past: u64,
+    /// Non-finite stamps.
+    pub stamp_non_finite: u64,
+    /// Measurements older than the filter time by more than `late_tolerance_s`.
+    pub late: u64,
+    /// Measurements that would make the navigator predict further than `max_predict_s`.
+    pub predict_too_far: u64,
+}
+
+impl Rejections {
+    /// Counts one decoder rejection.
+    pub fn count(&mut self, e: &DecodeError) {
+        let c = match e {
+            DecodeError::NonFinite { .. } => &mut self.non_finite,
+            DecodeError::UnknownBeacon { .. } => &mut self.unknown_beacon,
+            DecodeError::InvalidRange { .. } => &mut self.invalid_range,
+            DecodeError::NoBeaconPosition { .. } => &mut self.no_beacon_position,
+            DecodeError::AboveSurface { .. } => &mut self.above_surface,
+            DecodeError::BadQuaternion { .. } => &mut self.bad_quaternion,
+            DecodeError::Frame { .. } => &mut self.bad_frame,
+            DecodeError::BadDelta(_) => &mut self.bad_delta,
+            DecodeError::NoFix { .. } => &mut self.no_fix,
+            DecodeError::OwnIds { .. } => &mut self.own_ids,
+        };
+        *c += 1;
+    }
+
+    /// Counts one clock rejection (duplicates are not rejections: counted apart).
+    pub fn count_clock(&mut self, e: &crate::clock::ClockError) {
+        use crate::clock::ClockError;
+        match e {
+            ClockError::Ahead { .. } => self.stamp_ahead += 1,
+            ClockError::Past { .. } => self.stamp_past += 1,
+            ClockError::NonFinite => self.stamp_non_finite += 1,
+            ClockError::Duplicate { .. } => {}
+        }
+    }
+}
+
+impl Rejections {
+    /// Every reason with its count, in declaration order.
+    pub fn by_reason(&self) -> [(&'static str, u64); 15] {
+        [
+            ("non_finite", self.non_finite),
+            ("unknown_beacon", self.unknown_beacon),
+            ("invalid_range", self.invalid_range),
+            ("no_beacon_position", self.no_beacon_position),
+            ("above_surface", self.above_surface),
+            ("bad_quaternion", self.bad_quaternion),
+            ("bad_frame", self.bad_frame),
+            ("bad_delta", self.bad_delta),
+            ("no_fix", self.no_fix),
+            ("own_ids", self.own_ids),
+            ("stamp_ahead", self.stamp_ahead),
+            ("stamp_past", self.stamp_past),
+            ("stamp_non_finite", self.stamp_non_finite),
+            ("late", self.late),
+            ("predict_too_far", self.predict_too_far),
+        ]
+    }
+}
+
+impl std::ops::AddAssign for Rejections {
+    fn add_assign(&mut self, o: Self) {
+        self.non_finite += o.non_finite;
+        self.unknown_beacon += o.unknown_beacon;
+        self.invalid_range += o.invalid_range;
+        self.no_beacon_position += o.no_beacon_position;
+        self.above_surface += o.above_surface;
+        self.bad_quaternion += o.bad_quaternion;
+        self.bad_frame += o.bad_frame;
+        self.bad_delta += o.bad_delta;
+        self.no_fix += o.no_fix;
+        self.own_ids += o.own_ids;
+        self.stamp_ahead += o.stamp_ahead;
+        self.stamp_past += o.stamp_past;
+        self.stamp_non_finite += o.stamp_non_finite;
+        self.late += o.late;
+        self.predict_too_far += o.predict_too_far;
+    }
+}
+
+/// Message ids of the sensor messages the decoder reads (the generated constants).
+pub const SENSOR_IDS: [u32; 13] = [
+    ATTITUDE_DATA::ID,
+    ATTITUDE_QUATERNION_DATA::ID,
+    HIGHRES_IMU_DATA::ID,
+    SCALED_IMU_DATA::ID,
+    ODOMETRY_DATA::ID,
+    VISION_POSITION_DELTA_DATA::ID,
+    VISION_SPEED_ESTIMATE_DATA::ID,
+    SCALED_PRESSURE2_DATA::ID,
+    RANGING_BEACON_DATA::ID,
+    GPS_RAW_INT_DATA::ID,
+    GLOBAL_POSITION_INT_DATA::ID,
+    ACTUATOR_OUTPUT_STATUS_DATA::ID,
+    SERVO_OUTPUT_RAW_DATA::ID,
+];
 
 /// Up to two measurements from one message (ATTITUDE carries attitude and rates).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Decoded {
     /// The stream the stamp belongs to.
     pub key: StreamKey,
-    /// Sender's time, s.
-    pub stamp: f64,
+    /// Sender's time.
+    pub stamp: Stamp,
     /// The measurements.
     pub kinds: [Option<MeasurementKind>; 2],
 }
@@ -139,6 +285,8 @@ pub struct Decoder {
     pub origin: Origin,
     water: WaterConfig,
     last_fix: Vec<Option<Vector3<f64>>>,
+    own: Option<(u8, u8)>,
+    geoid_height: f64,
 }
 
 fn finite(msg: &'static str, field: &'static str, v: &[f32]) -> Result<(), DecodeError> {
@@ -163,26 +311,18 @@ fn rates(msg: &'static str, r: [f32; 3]) -> Result<Option<Vector3<f64>>, DecodeE
     }
 }
 
-/// ZYX Euler angles of a unit quaternion (w, x, y, z).
+/// ZYX Euler angles (φ, θ, ψ) of a quaternion (w, x, y, z), normalised first.
 pub fn euler_from_quaternion(q: [f64; 4]) -> Vector3<f64> {
     let [w, x, y, z] = q;
-    let phi = (2.0 * (w * x + y * z)).atan2(1.0 - 2.0 * (x * x + y * y));
-    let theta = (2.0 * (w * y - z * x)).clamp(-1.0, 1.0).asin();
-    let psi = (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z));
+    let (phi, theta, psi) =
+        UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z)).euler_angles();
     Vector3::new(phi, theta, psi)
 }
 
-/// Quaternion (w, x, y, z) of ZYX Euler angles.
+/// Quaternion (w, x, y, z) of ZYX Euler angles (φ, θ, ψ).
 pub fn quaternion_from_euler(e: &Vector3<f64>) -> [f64; 4] {
-    let (sr, cr) = (e.x * 0.5).sin_cos();
-    let (sp, cp) = (e.y * 0.5).sin_cos();
-    let (sy, cy) = (e.z * 0.5).sin_cos();
-    [
-        cr * cp * cy + sr * sp * sy,
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-    ]
+    let q = UnitQuaternion::from_euler_angles(e.x, e.y, e.z);
+    [q.w, q.i, q.j, q.k]
 }
 
 /// Body-to-NED rotation of ZYX Euler angles (eq. 3, J1).
@@ -205,7 +345,18 @@ impl Decoder {
             origin,
             water,
             last_fix: vec![None; n],
+            own: None,
+            geoid_height: 0.0,
         }
+    }
+
+    /// The decoder of a bridge configuration: its sources, buoys, water, geoid height and
+    /// its own ids (never taken as input).
+    pub fn from_config(cfg: &Config, origin: Origin) -> Self {
+        let mut d = Decoder::new(cfg.sources.clone(), cfg.buoys.clone(), origin, cfg.water);
+        d.own = Some((cfg.identity.sysid, cfg.our_compid()));
+        d.geoid_height = cfg.origin.geoid_height_m;
+        d
     }
 
     /// Number of configured buoys.
@@ -228,6 +379,29 @@ impl Decoder {
         self.buoys
             .iter()
             .position(|b| b.sysid == sys && b.compid.is_none_or(|c| c == comp))
+    }
+
+    /// The configured source of a sensor message (None: not a sensor message).
+    fn source_of(&self, msg: &MavMessage, sys: u8) -> Option<Source> {
+        let s = &self.sources;
+        Some(match msg {
+            MavMessage::ATTITUDE(_) | MavMessage::ATTITUDE_QUATERNION(_) => s.attitude,
+            MavMessage::HIGHRES_IMU(_) | MavMessage::SCALED_IMU(_) | MavMessage::ODOMETRY(_) => {
+                s.imu
+            }
+            MavMessage::VISION_POSITION_DELTA(_) | MavMessage::VISION_SPEED_ESTIMATE(_) => s.dvl,
+            MavMessage::SCALED_PRESSURE2(_) => s.depth,
+            MavMessage::RANGING_BEACON(_) => s.ranging,
+            MavMessage::ACTUATOR_OUTPUT_STATUS(_) | MavMessage::SERVO_OUTPUT_RAW(_) => s.thrusters,
+            MavMessage::GPS_RAW_INT(_) | MavMessage::GLOBAL_POSITION_INT(_) => {
+                let b = self.buoys.iter().find(|b| b.sysid == sys)?;
+                Source {
+                    sysid: Some(b.sysid),
+                    compid: b.compid,
+                }
+            }
+            _ => return None,
+        })
     }
 
     /// Decodes one message (SET_GPS_GLOBAL_ORIGIN is superseded by a command in new XMLs, but
@@ -260,8 +434,22 @@ impl Decoder {
     ) -> Result<Option<Decoded>, DecodeError> {
         let sys = h.system_id as u8;
         let comp = h.component_id;
+        if self.own == Some((sys, comp)) {
+            // Our own ids match a source only when it names both explicitly (a standalone
+            // bridge's system 1 / component 1 beside thruster outputs the configuration says
+            // come from exactly there); a wildcard never takes our own output back as input.
+            if let Some(src) = self.source_of(msg, sys) {
+                if src.matches(sys, comp) && (src.sysid.is_none() || src.compid.is_none()) {
+                    return Err(DecodeError::OwnIds {
+                        msg: msg.message_name(),
+                        sysid: sys,
+                        compid: comp,
+                    });
+                }
+            }
+        }
         let s = &self.sources;
-        let one = |id: u32, stamp: f64, k: MeasurementKind| Decoded {
+        let one = |id: u32, stamp: Stamp, k: MeasurementKind| Decoded {
             key: (sys, comp, id, 0),
             stamp,
             kinds: [Some(k), None],
@@ -271,7 +459,7 @@ impl Decoder {
                 finite("ATTITUDE", "angles", &[a.roll, a.pitch, a.yaw])?;
                 let r = rates("ATTITUDE", [a.rollspeed, a.pitchspeed, a.yawspeed])?;
                 Decoded {
-                    key: (sys, comp, 30, 0),
+                    key: (sys, comp, ATTITUDE_DATA::ID, 0),
                     stamp: ms(a.time_boot_ms),
                     kinds: [
                         Some(MeasurementKind::Attitude(v3(a.roll, a.pitch, a.yaw))),
@@ -292,7 +480,7 @@ impl Decoder {
                     [a.rollspeed, a.pitchspeed, a.yawspeed],
                 )?;
                 Decoded {
-                    key: (sys, comp, 31, 0),
+                    key: (sys, comp, ATTITUDE_QUATERNION_DATA::ID, 0),
                     stamp: ms(a.time_boot_ms),
                     kinds: [
                         Some(MeasurementKind::Attitude(euler_from_quaternion(q))),
@@ -309,7 +497,7 @@ impl Decoder {
                 }
                 finite("HIGHRES_IMU", "gyro", &[m.xgyro, m.ygyro, m.zgyro])?;
                 let mut d = one(
-                    105,
+                    HIGHRES_IMU_DATA::ID,
                     usec(m.time_usec),
                     MeasurementKind::AngularRate(v3(m.xgyro, m.ygyro, m.zgyro)),
                 );
@@ -317,7 +505,7 @@ impl Decoder {
                 d
             }
             MavMessage::SCALED_IMU(m) if s.imu.matches(sys, comp) => one(
-                26,
+                SCALED_IMU_DATA::ID,
                 ms(m.time_boot_ms),
                 MeasurementKind::AngularRate(
                     Vector3::new(m.xgyro as f64, m.ygyro as f64, m.zgyro as f64) * 1e-3,
@@ -332,7 +520,7 @@ impl Decoder {
                 }
                 finite("ODOMETRY", "velocity", &[o.vx, o.vy, o.vz])?;
                 one(
-                    331,
+                    ODOMETRY_DATA::ID,
                     usec(o.time_usec),
                     MeasurementKind::ImuVelocity(v3(o.vx, o.vy, o.vz)),
                 )
@@ -346,7 +534,7 @@ impl Decoder {
                     "position_delta",
                     &d.position_delta[..2],
                 )?;
-                let dt = usec(d.time_delta_usec);
+                let dt = usec(d.time_delta_usec).secs;
                 let w = d.position_delta[2];
                 if w.is_infinite() {
                     return Err(DecodeError::NonFinite {
@@ -355,7 +543,7 @@ impl Decoder {
                     });
                 }
                 one(
-                    11011,
+                    VISION_POSITION_DELTA_DATA::ID,
                     usec(d.time_usec),
                     MeasurementKind::Dvl {
                         u: d.position_delta[0] as f64 / dt,
@@ -379,7 +567,7 @@ impl Decoder {
                     SpeedFrame::Ned => rotation(attitude).inverse() * raw,
                 };
                 one(
-                    103,
+                    VISION_SPEED_ESTIMATE_DATA::ID,
                     usec(v.usec),
                     MeasurementKind::Dvl {
                         u: body.x,
@@ -394,7 +582,11 @@ impl Decoder {
                 if depth < -self.water.above_surface_tolerance_m {
                     return Err(DecodeError::AboveSurface { depth });
                 }
-                one(137, ms(p.time_boot_ms), MeasurementKind::Depth(depth))
+                one(
+                    SCALED_PRESSURE2_DATA::ID,
+                    ms(p.time_boot_ms),
+                    MeasurementKind::Depth(depth),
+                )
             }
             MavMessage::RANGING_BEACON(r) if s.ranging.matches(sys, comp) => {
                 let buoy = self
@@ -411,8 +603,11 @@ impl Decoder {
                 let pos = if r.lat == i32::MAX || r.lon == i32::MAX {
                     self.last_fix[buoy].ok_or(DecodeError::NoBeaconPosition { id: r.beacon_id })?
                 } else {
+                    // Above MSL: the origin's datum.
                     let alt = if r.alt.is_nan() {
                         self.origin.alt
+                    } else if r.alt_type == RangingBeaconAltType::RANGING_BEACON_ALT_TYPE_WGS84 {
+                        r.alt as f64 - self.geoid_height
                     } else {
                         r.alt as f64
                     };
@@ -420,7 +615,7 @@ impl Decoder {
                     self.origin.ned_from_e7(r.lat, r.lon, alt)
                 };
                 let mut d = one(
-                    513,
+                    RANGING_BEACON_DATA::ID,
                     usec(r.time_usec),
                     MeasurementKind::SlantRange {
                         buoy,
@@ -435,17 +630,21 @@ impl Decoder {
                 let Some(buoy) = self.buoy_of_sysid(sys, comp) else {
                     return Ok(None);
                 };
-                if (g.fix_type as u8) < (GpsFixType::GPS_FIX_TYPE_2D_FIX as u8) {
+                if (g.fix_type as u8) < (GpsFixType::GPS_FIX_TYPE_3D_FIX as u8)
+                    || (g.lat == 0 && g.lon == 0)
+                {
                     return Err(DecodeError::NoFix {
                         msg: "GPS_RAW_INT",
                         buoy,
                         fix: g.fix_type as u8,
+                        lat_e7: g.lat,
+                        lon_e7: g.lon,
                     });
                 }
                 let p = self.origin.ned_from_e7(g.lat, g.lon, g.alt as f64 * 1e-3);
                 self.last_fix[buoy] = Some(p);
                 one(
-                    24,
+                    GPS_RAW_INT_DATA::ID,
                     usec(g.time_usec),
                     MeasurementKind::BuoyFix { buoy, position: p },
                 )
@@ -454,10 +653,19 @@ impl Decoder {
                 let Some(buoy) = self.buoy_of_sysid(sys, comp) else {
                     return Ok(None);
                 };
+                if g.lat == 0 && g.lon == 0 {
+                    return Err(DecodeError::NoFix {
+                        msg: "GLOBAL_POSITION_INT",
+                        buoy,
+                        fix: GpsFixType::GPS_FIX_TYPE_3D_FIX as u8,
+                        lat_e7: g.lat,
+                        lon_e7: g.lon,
+                    });
+                }
                 let p = self.origin.ned_from_e7(g.lat, g.lon, g.alt as f64 * 1e-3);
                 self.last_fix[buoy] = Some(p);
                 one(
-                    33,
+                    GLOBAL_POSITION_INT_DATA::ID,
                     ms(g.time_boot_ms),
                     MeasurementKind::BuoyFix { buoy, position: p },
                 )
@@ -468,7 +676,11 @@ impl Decoder {
                 for (ci, ai) in c.iter_mut().zip(&a.actuator) {
                     *ci = (*ai as f64 * 128.0).clamp(-128.0, 128.0);
                 }
-                one(375, usec(a.time_usec), MeasurementKind::ThrusterCodes(c))
+                one(
+                    ACTUATOR_OUTPUT_STATUS_DATA::ID,
+                    usec(a.time_usec),
+                    MeasurementKind::ThrusterCodes(c),
+                )
             }
             MavMessage::SERVO_OUTPUT_RAW(o) if s.thrusters.matches(sys, comp) => {
                 let pwm = [
@@ -481,8 +693,8 @@ impl Decoder {
                 ];
                 let c = pwm.map(|p| ((p as f64 - 1500.0) / 400.0 * 128.0).clamp(-128.0, 128.0));
                 one(
-                    36,
-                    usec(o.time_usec as u64),
+                    SERVO_OUTPUT_RAW_DATA::ID,
+                    usec32(o.time_usec),
                     MeasurementKind::ThrusterCodes(c),
                 )
             }
@@ -534,7 +746,7 @@ mod tests {
             ..Default::default()
         });
         let o = data(d.decode(&h(1, compid::DEPTH), &m, &Z));
-        assert_eq!(o.stamp, 1.5);
+        assert_eq!(o.stamp.secs, 1.5);
         match o.kinds[0] {
             Some(MeasurementKind::Depth(z)) => assert!((z - 10.0).abs() < 1e-3, "{z}"),
             ref k => panic!("{k:?}"),
@@ -750,5 +962,110 @@ mod tests {
             d.decode(&h(1, compid::IMU), &MavMessage::ODOMETRY(bad), &Z),
             Outcome::Rejected(DecodeError::Frame { .. })
         ));
+    }
+
+    #[test]
+    fn ranging_beacon_alt_type_is_honoured() {
+        let mut c = Config::default();
+        c.origin.geoid_height_m = 30.0;
+        let o = Origin::from_deg(44.58, 33.46, 0.0);
+        let mut d = Decoder::from_config(&c, o);
+        let (lat, lon, _) = o.e7_from_ned(&Vector3::new(30.0, -40.0, 0.0));
+        let mk = |alt_type| {
+            MavMessage::RANGING_BEACON(RANGING_BEACON_DATA {
+                time_usec: 2_000_000,
+                beacon_id: 1,
+                range: 1000,
+                lat,
+                lon,
+                alt: 31.0,
+                alt_type,
+                ..Default::default()
+            })
+        };
+        let z = |o: Outcome| match data(o).kinds[0] {
+            Some(MeasurementKind::SlantRange { buoy_position, .. }) => buoy_position.z,
+            ref k => panic!("{k:?}"),
+        };
+        // 31 m above the ellipsoid = 1 m above MSL (N = 30 m): z = −1.
+        let wgs = z(d.decode(
+            &h(1, compid::MODEM),
+            &mk(RangingBeaconAltType::RANGING_BEACON_ALT_TYPE_WGS84),
+            &Z,
+        ));
+        assert!((wgs + 1.0).abs() < 1e-9, "{wgs}");
+        let msl = z(d.decode(
+            &h(1, compid::MODEM),
+            &mk(RangingBeaconAltType::RANGING_BEACON_ALT_TYPE_MSL),
+            &Z,
+        ));
+        assert!((msl + 31.0).abs() < 1e-9, "{msl}");
+    }
+
+    #[test]
+    fn buoy_fixes_without_a_fix_are_refused_and_not_stored() {
+        let mut d = dec();
+        let gpi = MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
+            time_boot_ms: 10,
+            lat: 0,
+            lon: 0,
+            ..Default::default()
+        });
+        assert!(matches!(
+            d.decode(&h(101, compid::GPS), &gpi, &Z),
+            Outcome::Rejected(DecodeError::NoFix { buoy: 0, .. })
+        ));
+        let raw = MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
+            time_usec: 1,
+            lat: 445_800_000,
+            lon: 334_600_000,
+            fix_type: GpsFixType::GPS_FIX_TYPE_2D_FIX,
+            ..Default::default()
+        });
+        assert!(matches!(
+            d.decode(&h(102, compid::GPS), &raw, &Z),
+            Outcome::Rejected(DecodeError::NoFix {
+                buoy: 1,
+                fix: 2,
+                ..
+            })
+        ));
+        // Nothing stored: a range without a position still has none.
+        let r = MavMessage::RANGING_BEACON(RANGING_BEACON_DATA {
+            time_usec: 2_000_000,
+            beacon_id: 1,
+            range: 1000,
+            lat: i32::MAX,
+            lon: i32::MAX,
+            ..Default::default()
+        });
+        assert!(matches!(
+            d.decode(&h(1, compid::MODEM), &r, &Z),
+            Outcome::Rejected(DecodeError::NoBeaconPosition { id: 1 })
+        ));
+    }
+
+    #[test]
+    fn our_own_ids_match_only_a_source_that_names_them() {
+        let mut c = Config::default();
+        c.sources.attitude = crate::config::Source {
+            sysid: Some(1),
+            compid: None,
+        };
+        let mut d = Decoder::from_config(&c, Origin::from_deg(44.58, 33.46, 0.0));
+        let att = MavMessage::ATTITUDE(ATTITUDE_DATA::default());
+        // Standalone: we are 1/1 and send ATTITUDE ourselves.
+        assert!(matches!(
+            d.decode(&h(1, 1), &att, &Z),
+            Outcome::Rejected(DecodeError::OwnIds {
+                sysid: 1,
+                compid: 1,
+                ..
+            })
+        ));
+        assert!(matches!(d.decode(&h(1, 5), &att, &Z), Outcome::Data(_)));
+        // The default thruster source names 1/1 explicitly: taken.
+        let servo = MavMessage::SERVO_OUTPUT_RAW(SERVO_OUTPUT_RAW_DATA::default());
+        assert!(matches!(d.decode(&h(1, 1), &servo, &Z), Outcome::Data(_)));
     }
 }

@@ -25,24 +25,69 @@ pub struct LinkCounters {
     pub unknown_id: u64,
     /// Valid frames whose payload did not decode (an invalid enum value).
     pub parse_error: u64,
-    /// Frames refused because signing is required.
+    /// Frames refused because signing is required and they were not signed (MAVLink 1, or
+    /// MAVLink 2 without a signature).
     pub unsigned_dropped: u64,
+    /// Signed frames whose signature does not verify (another key, or altered).
+    pub bad_signature: u64,
+    /// Signed frames whose signing timestamp is not newer than the last one accepted from the
+    /// same stream (link id, system, component) on this link, or a new stream's older than a
+    /// minute: replays.
+    pub replayed: u64,
+    /// Datagrams the kernel dropped because the socket's receive buffer was full
+    /// (SO_RXQ_OVFL; UDP links only).
+    pub kernel_drops: u64,
     /// Bytes skipped while looking for a start marker.
     pub garbage_bytes: u64,
     /// Candidates cut off by the end of a datagram or stream.
     pub truncated: u64,
 }
 
-impl LinkCounters {
-    /// Adds another link's counters.
-    pub fn add(&mut self, o: &LinkCounters) {
+impl std::ops::AddAssign for LinkCounters {
+    fn add_assign(&mut self, o: LinkCounters) {
         self.frames_ok += o.frames_ok;
         self.bad_crc += o.bad_crc;
         self.unknown_id += o.unknown_id;
         self.parse_error += o.parse_error;
         self.unsigned_dropped += o.unsigned_dropped;
+        self.bad_signature += o.bad_signature;
+        self.replayed += o.replayed;
+        self.kernel_drops += o.kernel_drops;
         self.garbage_bytes += o.garbage_bytes;
         self.truncated += o.truncated;
+    }
+}
+
+impl std::iter::Sum for LinkCounters {
+    fn sum<I: Iterator<Item = LinkCounters>>(it: I) -> Self {
+        let mut c = LinkCounters::default();
+        for o in it {
+            c += o;
+        }
+        c
+    }
+}
+
+impl LinkCounters {
+    /// Frames (and kernel-dropped datagrams) lost: bad CRC, unknown id, bad payload, every
+    /// signing failure, truncated candidates and kernel receive drops.
+    pub fn dropped(&self) -> u64 {
+        self.bad_crc
+            + self.unknown_id
+            + self.parse_error
+            + self.signing_failures()
+            + self.truncated
+            + self.kernel_drops
+    }
+
+    /// Frames refused by signing, all reasons.
+    pub fn signing_failures(&self) -> u64 {
+        self.unsigned_dropped + self.bad_signature + self.replayed
+    }
+
+    /// Frames that arrived, good or lost (`frames_ok + dropped()`).
+    pub fn received(&self) -> u64 {
+        self.frames_ok + self.dropped()
     }
 }
 
@@ -55,6 +100,18 @@ pub struct Frame {
     pub version: MavlinkVersion,
     /// The message.
     pub msg: MavMessage,
+}
+
+/// A new signed stream more than this much older than now is refused (10 µs units: 1 min).
+const SIGNING_NEW_STREAM_AGE: u64 = 60 * 100_000;
+
+/// The MAVLink signing clock now: 10 µs units since 2015-01-01 00:00 UTC.
+fn signing_now() -> u64 {
+    const EPOCH_2015: u64 = 1_420_070_400;
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_micros() as u64 / 10)
+        .saturating_sub(EPOCH_2015 * 100_000)
 }
 
 /// Loads a 32-byte signing key: a file of exactly 32 raw bytes, or 64 hex digits.
@@ -90,6 +147,9 @@ pub fn signing_data(key: [u8; 32], link_id: u8) -> SigningData {
 pub struct FrameParser {
     buf: Vec<u8>,
     start: usize,
+    /// Last accepted signing timestamp per (link id, system, component), to tell a replay
+    /// from a bad signature.
+    signed_last: std::collections::HashMap<(u8, u8, u8), u64>,
     /// What this parser has seen.
     pub counters: LinkCounters,
 }
@@ -115,6 +175,7 @@ impl FrameParser {
         FrameParser {
             buf: Vec::with_capacity(4 * MAX_FRAME),
             start: 0,
+            signed_last: std::collections::HashMap::new(),
             counters: LinkCounters::default(),
         }
     }
@@ -243,16 +304,29 @@ impl FrameParser {
             return Candidate::Reject;
         }
         if let Some(sd) = signing {
-            let ok = v2 && signed && {
-                let mut raw = MAVLinkV2MessageRaw::new();
-                raw.as_mut_slice()[..total].copy_from_slice(&b[..total]);
-                sd.verify_signature(&raw)
-            };
-            if !ok {
+            if !(v2 && signed) {
                 self.counters.unsigned_dropped += 1;
                 // A whole valid frame: skip it entirely.
                 return Candidate::Frame(total);
             }
+            let mut raw = MAVLinkV2MessageRaw::new();
+            raw.as_mut_slice()[..total].copy_from_slice(&b[..total]);
+            let stream = (raw.signature_link_id(), sys, comp);
+            let stamp = raw.signature_timestamp();
+            if !sd.verify_signature(&raw) {
+                // The verifier refuses old timestamps before it checks the signature.
+                let replay = match self.signed_last.get(&stream) {
+                    Some(&last) => stamp <= last,
+                    None => stamp + SIGNING_NEW_STREAM_AGE < signing_now(),
+                };
+                if replay {
+                    self.counters.replayed += 1;
+                } else {
+                    self.counters.bad_signature += 1;
+                }
+                return Candidate::Frame(total);
+            }
+            self.signed_last.insert(stream, stamp);
         }
         let _ = iflags;
         let version = if v2 {
@@ -421,6 +495,7 @@ mod tests {
         let mut buf = [0u8; MAX_FRAME];
         let n = encode_v2(hdr(1), &hb(), Some(&sd), &mut buf);
         let signed = buf[..n].to_vec();
+        let signed_again = signed.clone();
         let n = encode_v2(hdr(2), &hb(), Some(&other), &mut buf);
         let wrong = buf[..n].to_vec();
         let verifier = signing_data([7u8; 32], 0);
@@ -430,6 +505,15 @@ mod tests {
             p.push_datagram(&d, Some(&verifier), &mut |f| got.push(f.header.sequence));
         }
         assert_eq!(got, vec![1]);
-        assert_eq!(p.counters.unsigned_dropped, 3);
+        // Unsigned v2 and v1: unsigned; another key: bad signature.
+        assert_eq!(p.counters.unsigned_dropped, 2);
+        assert_eq!(p.counters.bad_signature, 1);
+        // The same signed frame again: a replay (old timestamp).
+        p.push_datagram(&signed_again, Some(&verifier), &mut |f| {
+            got.push(f.header.sequence)
+        });
+        assert_eq!(got, vec![1]);
+        assert_eq!(p.counters.replayed, 1);
+        assert_eq!(p.counters.signing_failures(), 4);
     }
 }

@@ -11,16 +11,23 @@ use std::time::Instant;
 use auvnav_mavlink_dialect::auvnav::MavMessage;
 use auvnav_model::nav::Estimate;
 use auvnav_model::{Measurement, MeasurementKind, State12};
-use mavlink_core::Message;
+use mavlink_core::{Message, MessageData};
 
 use crate::bridge::{Core, Estimator, LogLevel};
 use crate::config::{compid, ClockMode, Config};
 use crate::framing::FrameParser;
 
-/// Message ids the decoder understands, for building structured inputs.
-pub const SENSOR_IDS: [u32; 14] = [
-    30, 31, 105, 26, 331, 11011, 103, 137, 513, 24, 33, 375, 36, 48,
-];
+/// Message ids the decoder understands (and SET_GPS_GLOBAL_ORIGIN), for structured inputs.
+#[allow(deprecated)] // SET_GPS_GLOBAL_ORIGIN: superseded, still sent by ArduSub and GCSs.
+pub const SENSOR_IDS: [u32; 14] = {
+    let mut ids = [auvnav_mavlink_dialect::auvnav::SET_GPS_GLOBAL_ORIGIN_DATA::ID; 14];
+    let mut i = 0;
+    while i < crate::decode::SENSOR_IDS.len() {
+        ids[i] = crate::decode::SENSOR_IDS[i];
+        i += 1;
+    }
+    ids
+};
 /// (system, component) pairs the default configuration listens to.
 pub const SENDERS: [(u8, u8); 9] = [
     (1, compid::AHRS),
@@ -87,7 +94,7 @@ struct Checker {
 }
 
 impl Estimator for Checker {
-    fn push(&mut self, m: &Measurement) -> Result<(), String> {
+    fn push(&mut self, m: &Measurement) -> Result<(), crate::bridge::PushError> {
         assert!(
             m.t.is_finite() && m.t >= self.last_t,
             "time {} after {}",

@@ -1,11 +1,13 @@
-//! auvnav-mavlink-bridge: live MAVLink sensor messages into the auvnav [`Navigator`]
-//! (auvnav_model::nav::Navigator), and its estimate out to ground stations and autopilots.
+#![doc = include_str!("../README.md")]
+//!
+//! ## Modules
 //!
 //! One job per module: [`config`] (CLI link strings and the TOML file), [`framing`] (frames out
 //! of noisy bytes, drop counters, signing), [`decode`] (messages → measurements), [`clock`]
-//! (one monotonic time), [`geo`] (geodetic ↔ NED), [`gcs`] (answers a ground station waits for), [`encode`] (estimate → messages),
-//! [`link`] (UDP/TCP/serial/stdio threads), [`fuzzing`] (the fuzz entry point), [`bridge`] (the event loop), [`simulate`] (the
-//! paper mission as MAVLink).
+//! (one monotonic time), [`geo`] (geodetic ↔ NED), [`gcs`] (answers a ground station waits
+//! for), [`encode`] (estimate → messages), [`link`] (UDP/TCP/serial/stdio threads),
+//! [`fuzzing`] (the fuzz entry point), [`bridge`] (the event loop), [`simulate`] (the paper
+//! mission as MAVLink).
 
 #![warn(missing_docs)]
 // Tests build configurations by changing a few fields of the default one.

@@ -160,8 +160,12 @@ fn run(cli: Cli) -> Result<(), String> {
             } else {
                 outputs
             };
+            let opts = link::LinkOptions {
+                signing,
+                ..Default::default()
+            };
             let links: Vec<Link> =
-                link::open_all(&[], &outputs, tx, signing).map_err(|e| e.to_string())?;
+                link::open_all(&[], &outputs, tx, &opts).map_err(|e| e.to_string())?;
             // Nobody reads what peers send to the simulator; drain it.
             std::thread::spawn(move || for _ in rx {});
             let opts = simulate::SimOptions {
@@ -205,8 +209,11 @@ fn run(cli: Cli) -> Result<(), String> {
             let signing =
                 key.map(|k| Arc::new(framing::signing_data(k, cfg.identity.signing_link_id)));
             let (tx, rx) = sync_channel(4096);
-            let links = link::open_all(&inputs, &outputs, tx, signing.clone())
-                .map_err(|e| e.to_string())?;
+            let opts = link::LinkOptions {
+                signing: signing.clone(),
+                peer_timeout: std::time::Duration::from_secs_f64(cfg.timing.peer_timeout_s),
+            };
+            let links = link::open_all(&inputs, &outputs, tx, &opts).map_err(|e| e.to_string())?;
             if cli.log_level >= LogLevel::Info {
                 let names: Vec<String> = links
                     .iter()

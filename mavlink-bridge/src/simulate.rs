@@ -454,7 +454,7 @@ mod tests {
             else {
                 panic!("{m:?} did not decode")
             };
-            assert!((d.stamp - m.t).abs() < 1e-6);
+            assert!((d.stamp.secs - m.t).abs() < 1e-6);
             let got = d.kinds[0].unwrap();
             assert_eq!(got.channel(), m.kind.channel());
             let close =
@@ -531,7 +531,7 @@ mod mission_tests {
     }
 
     impl Estimator for Recorder {
-        fn push(&mut self, m: &Measurement) -> Result<(), String> {
+        fn push(&mut self, m: &Measurement) -> Result<(), crate::bridge::PushError> {
             self.est.t = m.t;
             self.got.push(*m);
             Ok(())

@@ -1,6 +1,7 @@
 //! Stable-Rust fuzzing of the decode-to-Measurement path: random and structured byte strings
 //! through [`auvnav_bridge::fuzzing::decode_bytes`] (the same function the cargo-fuzz target
-//! calls). Seeded, so a failure reproduces; `AUVNAV_FUZZ_SECS` runs longer (xtask uses it when
+//! calls). Seeded, so a failure reproduces; `AUVNAV_FUZZ_INPUTS` sets how many inputs the
+//! seeded run takes, `AUVNAV_FUZZ_SECS` runs it for a time instead (xtask uses it when
 //! cargo-fuzz is not installed).
 
 use std::time::{Duration, Instant};
@@ -48,24 +49,31 @@ fn structured_inputs_produce_measurements() {
     );
 }
 
-/// Runs for `AUVNAV_FUZZ_SECS` seconds (default 0: skipped) with a fixed seed.
+/// A seeded run of a counted number of inputs (`AUVNAV_FUZZ_INPUTS`, default 3000), or, when
+/// `AUVNAV_FUZZ_SECS` is set, for that many seconds (xtask uses it when cargo-fuzz is not
+/// installed). Either way it runs, counts what it ran and checks that inputs reached the
+/// estimator.
 #[test]
 fn timed_random_run() {
-    let secs: f64 = std::env::var("AUVNAV_FUZZ_SECS")
+    let secs: Option<f64> = std::env::var("AUVNAV_FUZZ_SECS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(0.0);
-    if secs <= 0.0 {
-        return;
-    }
+        .filter(|s: &f64| *s > 0.0);
+    let inputs: u64 = std::env::var("AUVNAV_FUZZ_INPUTS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3000);
     let mut runner = TestRunner::new_with_rng(
         PtConfig::default(),
         TestRng::from_seed(RngAlgorithm::ChaCha, &[7u8; 32]),
     );
     let strat = proptest::collection::vec(any::<u8>(), 0..2000);
-    let end = Instant::now() + Duration::from_secs_f64(secs);
+    let end = secs.map(|s| Instant::now() + Duration::from_secs_f64(s));
     let (mut n, mut pushed) = (0u64, 0u64);
-    while Instant::now() < end {
+    while match end {
+        Some(end) => Instant::now() < end,
+        None => n < inputs,
+    } {
         let mut data = strat.new_tree(&mut runner).expect("strategy").current();
         if n % 2 == 1 {
             if let Some(b) = data.first_mut() {
@@ -75,5 +83,13 @@ fn timed_random_run() {
         pushed += decode_bytes(&data);
         n += 1;
     }
-    println!("fuzz_decode: {n} inputs in {secs} s, {pushed} measurements reached the estimator");
+    println!("fuzz_decode: {n} inputs, {pushed} measurements reached the estimator");
+    match secs {
+        Some(_) => assert!(n > 0, "no input ran"),
+        None => assert_eq!(n, inputs),
+    }
+    assert!(
+        pushed > 0,
+        "{n} inputs and no measurement reached the estimator"
+    );
 }
