@@ -93,6 +93,16 @@ class Bridge:
         return self.log_path.read_text()
 
 
+def final_stats(text):
+    """The counters of the bridge's last `stats:` log line (printed at exit) as a dict."""
+    line = [l for l in text.splitlines() if "stats:" in l][-1]
+    out = {}
+    for tok in line.split("stats:", 1)[1].split():
+        k, _, v = tok.partition("=")
+        out[k] = int(v)
+    return out
+
+
 def recv(conn, types, timeout=5.0, cond=None):
     """Next message of one of `types` satisfying `cond`, or None at the timeout."""
     end = time.monotonic() + timeout
@@ -133,7 +143,14 @@ class Sensors:
         return self.mav
 
     def depth(self, t, z, rho=1025.0, p0=1013.25, g=9.80665):
-        self.as_(1, self.DEPTH).scaled_pressure2_send(int(round(t * 1000)), p0 + z * rho * g / 100.0, 0.0, 1500)
+        self.as_(1, self.DEPTH).scaled_pressure2_send(int(round(t * 1000)) & 0xFFFFFFFF,
+                                                      p0 + z * rho * g / 100.0, 0.0, 1500)
+        self.sent += 1
+
+    def gyro(self, t, p=0.0, q=0.0, r=0.0):
+        """HIGHRES_IMU with the three gyro fields flagged (time_usec is 64-bit)."""
+        self.as_(1, self.IMU).highres_imu_send(int(round(t * 1e6)), 0, 0, 0, p, q, r, 0, 0, 0, 0, 0, 0, 0,
+                                               0b111000, 0)
         self.sent += 1
 
     def attitude(self, t, roll=0.0, pitch=0.0, yaw=0.0, rates=(0.0, 0.0, 0.0)):
