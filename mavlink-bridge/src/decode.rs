@@ -24,7 +24,7 @@
 //!   own fix;
 //! - buoy fixes: GPS_RAW_INT (3D fix or better) or GLOBAL_POSITION_INT from each buoy's
 //!   system id; a fix at latitude = longitude = 0 is "no fix" and refused;
-//! - thruster codes ū, eq. (9): ACTUATOR_OUTPUT_STATUS (actuator[i] = code/128) or
+//! - thruster codes ū, eq. (9): ACTUATOR_OUTPUT_STATUS (`actuator[i]` = code/128) or
 //!   SERVO_OUTPUT_RAW (code = (PWM − 1500)/400 · 128).
 //!
 //! Frames carrying the bridge's own system and component ids are never taken as input (a
