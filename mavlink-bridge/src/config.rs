@@ -285,6 +285,32 @@ pub struct OriginConfig {
     /// Height of mean sea level above the WGS-84 ellipsoid at the origin (the geoid
     /// undulation N), m: a RANGING_BEACON altitude of `alt_type` WGS84 is h − N above MSL.
     pub geoid_height_m: f64,
+    /// True when the configuration names the origin (an `[origin]` table in the file); false
+    /// for the built-in default (44.58° N, 33.46° E), which the bridge warns about loudly.
+    #[serde(skip_serializing, default = "yes")]
+    pub given: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl OriginConfig {
+    /// An origin the configuration names.
+    pub fn at(lat_deg: f64, lon_deg: f64, alt_m: f64) -> Self {
+        OriginConfig {
+            lat_deg,
+            lon_deg,
+            alt_m,
+            given: true,
+            ..OriginConfig::default()
+        }
+    }
+
+    /// The built-in default, not named by the configuration (not written back to a file).
+    pub fn is_missing(&self) -> bool {
+        !self.given
+    }
 }
 
 impl Default for OriginConfig {
@@ -295,6 +321,7 @@ impl Default for OriginConfig {
             alt_m: 0.0,
             accept_set_origin: true,
             geoid_height_m: 0.0,
+            given: false,
         }
     }
 }
@@ -443,7 +470,8 @@ pub struct Config {
     pub sources: Sources,
     /// The buoys, in the navigator's buoy order (index 0 first).
     pub buoys: Vec<BuoyConfig>,
-    /// Local frame origin.
+    /// Local frame origin (a missing `[origin]` is warned about on stderr and in STATUSTEXT).
+    #[serde(skip_serializing_if = "OriginConfig::is_missing")]
     pub origin: OriginConfig,
     /// Pressure → depth.
     pub water: WaterConfig,
@@ -455,6 +483,9 @@ pub struct Config {
     pub initial_state: Option<Vec<f64>>,
     /// Navigator tuning (the scenario's `[filter]` table).
     pub filter: NavConfig,
+    /// Fuse slant ranges (false: ranges are decoded and counted but not pushed, the filter
+    /// dead-reckons on the other sensors). A ground station sets it as NAV_USE_RANGES.
+    pub use_ranges: bool,
 }
 
 impl Default for Config {
@@ -483,6 +514,7 @@ impl Default for Config {
             timing: TimingConfig::default(),
             initial_state: None,
             filter: NavConfig::default(),
+            use_ranges: true,
         }
     }
 }

@@ -94,7 +94,10 @@ struct Checker {
 }
 
 impl Estimator for Checker {
-    fn push(&mut self, m: &Measurement) -> Result<(), crate::bridge::PushError> {
+    fn push(
+        &mut self,
+        m: &Measurement,
+    ) -> Result<Option<crate::bridge::Innovation>, crate::bridge::PushError> {
         assert!(
             m.t.is_finite() && m.t >= self.last_t,
             "time {} after {}",
@@ -109,7 +112,7 @@ impl Estimator for Checker {
         }
         self.last_t = m.t;
         self.est.t = m.t;
-        Ok(())
+        Ok(None)
     }
     fn estimate(&self) -> &Estimate {
         &self.est
