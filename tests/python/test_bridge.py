@@ -2,6 +2,7 @@
 ground station. These tests exercise the link layer, the decoder's refusals and the sensor
 supervision; test_bridge_e2e.py runs the navigator on the simulated mission.
 """
+import math
 import os
 import random
 import signal
@@ -443,6 +444,25 @@ def test_one_shared_link_carries_sensors_in_and_estimates_out(tmp_path):
         b.stop()
 
 
+def _buoy_e7(north, east, lat0=44.58, lon0=33.46):
+    """degE7 of a point `north`, `east` metres from the origin (the bridge's tangent plane)."""
+    a, e2 = 6378137.0, 6.694379990141316e-3
+    lat = math.radians(lat0)
+    w = math.sqrt(1 - e2 * math.sin(lat) ** 2)
+    r_n, r_e = a * (1 - e2) / w ** 3, a / w * math.cos(lat)
+    return (round((lat0 + math.degrees(north / r_n)) * 1e7), round((lon0 + math.degrees(east / r_e)) * 1e7))
+
+
+BUOYS = [(1, 100.0, 0.0), (2, 0.0, 100.0)]  # beacon id, north, east (m)
+
+
+def _ranges(sens, t, z):
+    """Slant ranges from both buoys to a vehicle at the origin, depth z: a position fix."""
+    for bid, n, e in BUOYS:
+        lat, lon = _buoy_e7(n, e)
+        sens.range(t, bid, math.sqrt(n * n + e * e + z * z), lat, lon)
+
+
 def _depth_z(gcs, timeout=3.0, cond=None):
     """The estimate's depth (m) from LOCAL_POSITION_NED."""
     m = recv(gcs, "LOCAL_POSITION_NED", timeout, cond)
@@ -456,6 +476,7 @@ def test_a_frame_two_days_ahead_leaves_the_estimate_where_it_was(udp_bridge, clo
     t = 100.0
     for _ in range(20):
         sens.depth(t, 0.3)
+        _ranges(sens, t, 0.3)
         t += 0.05
         time.sleep(0.05)
     z = _depth_z(gcs)
@@ -465,6 +486,7 @@ def test_a_frame_two_days_ahead_leaves_the_estimate_where_it_was(udp_bridge, clo
     sens.depth(t + 172_800.0, 60.0)
     for _ in range(20):
         sens.depth(t, 0.3)
+        _ranges(sens, t, 0.3)
         t += 0.05
         time.sleep(0.05)
     zs = [m.z for m in collect(gcs, 1.0, "LOCAL_POSITION_NED")]
@@ -475,7 +497,7 @@ def test_a_frame_two_days_ahead_leaves_the_estimate_where_it_was(udp_bridge, clo
     c = final_stats(s["bridge"].text())
     assert c.get("rejected.stamp_ahead") == 1, c
     # Every other depth reached the navigator: nothing was late or "in the past" after it.
-    assert c["measurements"] == 40 and "rejected.late" not in c and "rejected.stamp_past" not in c, c
+    assert c["measurements"] == c["frames_ok"] - 1 and "rejected.late" not in c and "rejected.stamp_past" not in c, c
 
 
 def test_wall_clock_bad_stamps_block_no_stream(udp_bridge):
