@@ -20,7 +20,7 @@ pub const NEVER: f64 = -1.0;
 /// Value references of every channel (first value of each group; `.t` follows the values).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Channels {
-    /// thruster[1..6], thruster.t.
+    /// thruster.code[1..6], thruster.t.
     pub thr: u32,
     /// imu.u imu.v imu.w imu.t.
     pub imu: u32,
@@ -72,8 +72,8 @@ impl Channels {
         for i in 1..=6 {
             real(
                 t,
-                format!("thruster[{i}]"),
-                None,
+                format!("thruster.code[{i}]"),
+                Some("1"),
                 format!("thruster {i} code in [-128, 128] (eq. 9)"),
             );
         }
@@ -162,6 +162,8 @@ impl Channels {
                 );
             }
         }
+        // Every channel is sample-and-hold: it changes only when a new sample arrives.
+        t.discrete_since(thr);
         Channels {
             thr,
             imu,

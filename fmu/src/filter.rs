@@ -28,7 +28,7 @@ struct Vrs {
 fn build() -> (Table, Vrs) {
     let mut t = Table::default();
     let p = Role::Fixed;
-    assert_eq!(t.string("scenario", p, Some("paper"), "scenario whose [filter] tuning and sensor models the filter uses: paper, field, a file in resources/ or a path"), vr::SCENARIO);
+    assert_eq!(t.string("scenario.name", p, Some("paper"), "scenario whose [filter] tuning and sensor models the filter uses: paper, field, a file in resources/ or a path"), vr::SCENARIO);
     assert_eq!(
         t.string(
             "filter.mode",

@@ -33,6 +33,7 @@ pub fn model_description<M: Model>() -> x::ModelDescription {
         copyright: None,
         license: Some(env!("CARGO_PKG_LICENSE").into()),
         generation_tool: Some(format!("auvnav-fmu {}", env!("CARGO_PKG_VERSION"))),
+        generation_date_and_time: Some(generation_date_and_time()),
         variable_naming_convention: Some("structured".into()),
         number_of_event_indicators: Some(0),
         co_simulation: Some(x::CoSimulation {
@@ -67,6 +68,41 @@ pub fn model_description<M: Model>() -> x::ModelDescription {
         model_variables,
         model_structure,
     }
+}
+
+/// `generationDateAndTime`: `SOURCE_DATE_EPOCH` (seconds since 1970, for reproducible
+/// packages) when set, else now; UTC, xs:dateTime.
+pub fn generation_date_and_time() -> String {
+    let secs = std::env::var("SOURCE_DATE_EPOCH")
+        .ok()
+        .and_then(|s| s.trim().parse::<i64>().ok())
+        .unwrap_or_else(|| {
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs() as i64)
+        });
+    xs_date_time(secs)
+}
+
+/// Seconds since 1970-01-01T00:00:00Z as xs:dateTime (proleptic Gregorian, UTC).
+pub fn xs_date_time(secs: i64) -> String {
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Civil date from days since the epoch (H. Hinnant's days_from_civil, inverted).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem / 60 % 60,
+        rem % 60
+    )
 }
 
 /// Both FMUs: (modelIdentifier, modelDescription).

@@ -47,7 +47,7 @@ fn build() -> (Table, Vrs) {
     let p = Role::Fixed;
     assert_eq!(
         t.string(
-            "scenario",
+            "scenario.name",
             p,
             Some("paper"),
             "paper, field, a file in resources/ or a path"

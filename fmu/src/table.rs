@@ -65,6 +65,9 @@ pub struct Var {
     pub max: Option<f64>,
     /// Description.
     pub description: String,
+    /// Sample-and-hold: an input or output that changes only at communication points
+    /// (`variability="discrete"`), such as a sensor channel and its sample time.
+    pub discrete: bool,
 }
 
 /// A model's variable table.
@@ -104,6 +107,7 @@ impl Table {
             min: None,
             max: None,
             description: description.into(),
+            discrete: false,
         })
     }
 
@@ -124,6 +128,7 @@ impl Table {
             min: None,
             max: None,
             description: description.into(),
+            discrete: false,
         })
     }
 
@@ -144,6 +149,7 @@ impl Table {
             min: None,
             max: None,
             description: description.into(),
+            discrete: false,
         })
     }
 
@@ -164,7 +170,15 @@ impl Table {
             min: None,
             max: None,
             description: description.into(),
+            discrete: false,
         })
+    }
+
+    /// Marks every variable from value reference `from` on as sample-and-hold (discrete).
+    pub fn discrete_since(&mut self, from: u32) {
+        for v in &mut self.vars[from as usize..] {
+            v.discrete = true;
+        }
     }
 
     /// Sets min/max on the last variable added.
@@ -204,19 +218,26 @@ impl Table {
     pub fn xml_variables(&self) -> (x::ModelVariables, x::ModelStructure) {
         let mut vars = Vec::with_capacity(self.vars.len());
         let mut outputs = Vec::new();
+        // Outputs are computed at the end of a step from the model's state: none depends
+        // directly on an input (no feed-through, so no algebraic loop when the FMUs are wired
+        // in a loop). Their initial values depend on the fixed parameters only.
+        let fixed: Vec<u32> = (1..)
+            .zip(&self.vars)
+            .filter(|(_, v)| v.role == Role::Fixed)
+            .map(|(i, _)| i)
+            .collect();
         for (i, v) in self.vars.iter().enumerate() {
-            let (causality, variability) = match (v.role, v.ty) {
-                (Role::Fixed, _) => (x::Causality::Parameter, x::Variability::Fixed),
-                (Role::Tunable, _) => (x::Causality::Parameter, x::Variability::Tunable),
-                (Role::Input, Ty::Real) => (x::Causality::Input, x::Variability::Continuous),
-                (Role::Input, _) => (x::Causality::Input, x::Variability::Discrete),
-                (Role::Output, Ty::Real) => (x::Causality::Output, x::Variability::Continuous),
-                (Role::Output, _) => (x::Causality::Output, x::Variability::Discrete),
+            let continuous = v.ty == Ty::Real && !v.discrete;
+            let (causality, variability) = match v.role {
+                Role::Fixed => (x::Causality::Parameter, x::Variability::Fixed),
+                Role::Tunable => (x::Causality::Parameter, x::Variability::Tunable),
+                Role::Input if continuous => (x::Causality::Input, x::Variability::Continuous),
+                Role::Input => (x::Causality::Input, x::Variability::Discrete),
+                Role::Output if continuous => (x::Causality::Output, x::Variability::Continuous),
+                Role::Output => (x::Causality::Output, x::Variability::Discrete),
             };
             if v.role == Role::Output {
-                outputs.push(x::Unknown {
-                    index: i as u32 + 1,
-                });
+                outputs.push(i as u32 + 1);
             }
             let kind = match v.ty {
                 Ty::Real => x::VariableKind::Real(x::RealAttrs {
@@ -267,9 +288,23 @@ impl Table {
                 // Every output is initial="calculated", so the standard's InitialUnknowns
                 // set is exactly the outputs (fmpy checks it).
                 initial_unknowns: (!outputs.is_empty()).then(|| x::Unknowns {
-                    unknowns: outputs.clone(),
+                    unknowns: outputs
+                        .iter()
+                        .map(|&index| x::Unknown {
+                            index,
+                            dependencies: Some(x::Dependencies(fixed.clone())),
+                        })
+                        .collect(),
                 }),
-                outputs: (!outputs.is_empty()).then_some(x::Unknowns { unknowns: outputs }),
+                outputs: (!outputs.is_empty()).then(|| x::Unknowns {
+                    unknowns: outputs
+                        .iter()
+                        .map(|&index| x::Unknown {
+                            index,
+                            dependencies: Some(x::Dependencies(Vec::new())),
+                        })
+                        .collect(),
+                }),
             },
         )
     }
@@ -310,6 +345,8 @@ type UnitRow = (
 
 /// Units: name, SI base-unit exponents, display units (name, factor: display = factor · value).
 pub const UNITS: &[UnitRow] = &[
+    // Dimensionless (thruster codes).
+    ("1", x::BaseUnit::default, &[]),
     (
         "m",
         || x::BaseUnit {

@@ -268,7 +268,39 @@ fn model_descriptions_pass_the_rule_check_and_round_trip() {
         assert!(xml.contains("displayUnit=\"deg\""), "{id}");
         assert!(xml.contains("displayUnit=\"kn\""), "{id}");
         assert!(xml.contains("<InitialUnknowns>"), "{id}");
+        assert!(xml.contains("generationDateAndTime=\""), "{id}");
+        let vars = &md.model_variables.variables;
+        let find = |name: &str| {
+            vars.iter()
+                .find(|v| v.name == name)
+                .unwrap_or_else(|| panic!("{id}: no `{name}`"))
+        };
+        // sample-and-hold channels and their stamps are discrete; codes are dimensionless
+        for name in ["thruster.code[1]", "thruster.t", "imu.u", "imu.t", "range[2].t"] {
+            assert_eq!(
+                find(name).variability,
+                Some(auvnav_xml::Variability::Discrete),
+                "{id}: {name}"
+            );
+        }
+        match &find("thruster.code[6]").kind {
+            auvnav_xml::VariableKind::Real(r) => assert_eq!(r.unit.as_deref(), Some("1")),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(find("scenario.name").causality, Some(auvnav_xml::Causality::Parameter));
+        assert_eq!(find("est.x").variability, Some(auvnav_xml::Variability::Continuous));
+        // no output feeds through from an input
+        for u in &md.model_structure.outputs.as_ref().unwrap().unknowns {
+            assert_eq!(u.dependencies, Some(auvnav_xml::Dependencies(vec![])), "{id}");
+        }
     }
+}
+
+#[test]
+fn generation_date_is_an_xs_date_time() {
+    assert_eq!(crate::xs_date_time(0), "1970-01-01T00:00:00Z");
+    assert_eq!(crate::xs_date_time(951_782_400), "2000-02-29T00:00:00Z");
+    assert_eq!(crate::xs_date_time(1_797_312_896), "2026-12-15T05:34:56Z");
 }
 
 #[test]

@@ -165,7 +165,7 @@ def test_fixed_parameter_after_initialisation_and_outputs_are_read_only(fmu):
     init(s, md=md)
     v = vrs(md)
     f = raw(s, "fmi2SetString")
-    refs = (ctypes.c_uint * 1)(v["scenario"])
+    refs = (ctypes.c_uint * 1)(v["scenario.name"])
     vals = (ctypes.c_char_p * 1)(b"field")
     assert f(s.component, refs, ctypes.c_size_t(1), vals) == fmi2Error
     assert set_real(s, v["est.x"], 1.0) == fmi2Error
@@ -178,7 +178,7 @@ def test_unknown_scenario_fails_initialisation_with_reason():
     s, md = slave(MISSION, log=log)
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
-    s.setString([vrs(md)["scenario"]], ["no-such-scenario"])
+    s.setString([vrs(md)["scenario.name"]], ["no-such-scenario"])
     assert raw(s, "fmi2ExitInitializationMode")(s.component) == fmi2Error
     assert any("no-such-scenario" in m for m in log.errors()), log.lines
     s.freeInstance()

@@ -135,9 +135,9 @@ def test_scenario_from_resources_equals_builtin_and_field_runs():
     built-in `paper`; the field scenario initialises and runs."""
     a = sim(MISSION, stop_time=3.0, output=["truth.x", "est.x", "range[1].r"])
     b = sim(MISSION, stop_time=3.0, output=["truth.x", "est.x", "range[1].r"],
-            start_values={"scenario": "paper.toml"})
+            start_values={"scenario.name": "paper.toml"})
     for n in ["truth.x", "est.x", "range[1].r"]:
         assert np.array_equal(a[n], b[n]), n
     f = sim(MISSION, stop_time=3.0, output=["truth.x", "est.x"],
-            start_values={"scenario": "field"})
+            start_values={"scenario.name": "field"})
     assert np.all(np.isfinite(f["est.x"]))

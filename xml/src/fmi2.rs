@@ -98,6 +98,13 @@ pub struct ModelDescription {
         default
     )]
     pub generation_tool: Option<String>,
+    /// When the FMU was generated, xs:dateTime (`2026-12-15T05:00:00Z`).
+    #[serde(
+        rename = "@generationDateAndTime",
+        skip_serializing_if = "Option::is_none",
+        default
+    )]
+    pub generation_date_and_time: Option<String>,
     /// "flat" or "structured".
     #[serde(
         rename = "@variableNamingConvention",
@@ -533,12 +540,88 @@ pub struct Unknowns {
     pub unknowns: Vec<Unknown>,
 }
 
-/// `<Unknown index>`: 1-based position in ModelVariables.
+/// `<Unknown index dependencies>`: 1-based position in ModelVariables and what it depends on.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Unknown {
     /// 1-based index of the variable.
     #[serde(rename = "@index")]
     pub index: u32,
+    /// 1-based indices of the variables this one depends on directly; `Some(empty)` (written
+    /// `dependencies=""`) says it depends on none, `None` (attribute absent) makes an importer
+    /// assume it depends on every input.
+    #[serde(
+        rename = "@dependencies",
+        skip_serializing_if = "Option::is_none",
+        default
+    )]
+    pub dependencies: Option<Dependencies>,
+}
+
+/// The `dependencies` attribute: a whitespace-separated list of 1-based indices.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Dependencies(pub Vec<u32>);
+
+impl Serialize for Dependencies {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let text: Vec<String> = self.0.iter().map(u32::to_string).collect();
+        s.serialize_str(&text.join(" "))
+    }
+}
+
+impl<'de> Deserialize<'de> for Dependencies {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        text.split_whitespace()
+            .map(|w| {
+                w.parse::<u32>().map_err(|_| {
+                    serde::de::Error::custom(format!("dependencies: not an index: {w:?}"))
+                })
+            })
+            .collect::<Result<Vec<u32>, D::Error>>()
+            .map(Dependencies)
+    }
+}
+
+/// A rule of the standard (or of the importers that enforce it) a document breaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// Two variables share a name.
+    DuplicateName,
+    /// Two variables of one type share a value reference.
+    DuplicateValueReference,
+    /// `variability` is not written out.
+    ImplicitVariability,
+    /// A Real's unit is not in `<UnitDefinitions>`.
+    UndefinedUnit,
+    /// A displayUnit is not defined for its unit.
+    UndefinedDisplayUnit,
+    /// `unit=""`.
+    EmptyUnit,
+    /// A displayUnit on a Real without a unit.
+    DisplayUnitWithoutUnit,
+    /// A non-Real variable declared continuous.
+    ContinuousNonReal,
+    /// `initial` on an input.
+    InitialOnInput,
+    /// An input without a start value.
+    InputWithoutStart,
+    /// A parameter whose `initial` is not exact.
+    ParameterNotExact,
+    /// A parameter without a start value.
+    ParameterWithoutStart,
+    /// A parameter that is neither fixed nor tunable.
+    ParameterVariability,
+    /// A start value on a calculated output.
+    StartOnCalculatedOutput,
+    /// `<Outputs>` does not list exactly the outputs, in order.
+    OutputsList,
+    /// An Output or InitialUnknown without a `dependencies` attribute.
+    MissingDependencies,
+    /// A dependency index that is not a variable's, or not one it may depend on.
+    BadDependency,
+    /// Under `structured` naming, one name is used both as a scalar and as the parent of
+    /// others (`a` and `a.b`), or both as an array and as a record (`a[1]` and `a.b`).
+    StructuredNameConflict,
 }
 
 /// Why a modelDescription could not be read or written.
@@ -551,8 +634,88 @@ pub enum XmlError {
     #[error("modelDescription read: {0}")]
     Read(String),
     /// The document breaks a rule of the standard.
-    #[error("modelDescription invalid: {0}")]
-    Invalid(String),
+    #[error("modelDescription invalid: {what} ({rule:?})")]
+    Invalid {
+        /// The rule broken.
+        rule: Rule,
+        /// The variable or element concerned, and how.
+        what: String,
+    },
+}
+
+impl XmlError {
+    /// The rule broken, for an [`XmlError::Invalid`].
+    pub fn rule(&self) -> Option<Rule> {
+        match self {
+            XmlError::Invalid { rule, .. } => Some(*rule),
+            _ => None,
+        }
+    }
+}
+
+fn invalid(rule: Rule, what: impl Into<String>) -> XmlError {
+    XmlError::Invalid {
+        rule,
+        what: what.into(),
+    }
+}
+
+/// One segment of a structured name: an identifier and whether it is indexed (`a[1]`).
+fn segments(name: &str) -> Vec<(&str, bool)> {
+    let mut out = Vec::new();
+    for part in name.split('.') {
+        match part.find('[') {
+            Some(i) => out.push((&part[..i], true)),
+            None => out.push((part, false)),
+        }
+    }
+    out
+}
+
+/// Checks the structured names of `names` for scalar/parent and array/record conflicts.
+fn check_structured_names<'a>(names: impl Iterator<Item = &'a str>) -> Result<(), XmlError> {
+    use std::collections::HashMap;
+    // For every path prefix (as written, indices included): is it a leaf, a parent?
+    let mut leaf: HashMap<String, &str> = HashMap::new();
+    let mut parent: HashMap<String, &str> = HashMap::new();
+    // For every identifier path with indices stripped: used with an index, without one?
+    let mut indexed: HashMap<String, (bool, bool, &str)> = HashMap::new();
+    for name in names {
+        let segs = segments(name);
+        let parts: Vec<&str> = name.split('.').collect();
+        let mut stripped = String::new();
+        for (k, (id, idx)) in segs.iter().enumerate() {
+            if k > 0 {
+                stripped.push('.');
+            }
+            stripped.push_str(id);
+            let e = indexed.entry(stripped.clone()).or_insert((false, false, name));
+            if *idx {
+                e.0 = true;
+            } else {
+                e.1 = true;
+            }
+            if e.0 && e.1 {
+                return Err(invalid(
+                    Rule::StructuredNameConflict,
+                    format!("`{stripped}` is an array in `{}` and not in `{name}`", e.2),
+                ));
+            }
+            let prefix = parts[..=k].join(".");
+            if k + 1 < parts.len() {
+                parent.entry(prefix.clone()).or_insert(name);
+            } else {
+                leaf.insert(prefix.clone(), name);
+            }
+            if let (Some(l), Some(p)) = (leaf.get(&prefix), parent.get(&prefix)) {
+                return Err(invalid(
+                    Rule::StructuredNameConflict,
+                    format!("`{l}` is a variable and the parent of `{p}`"),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 impl ModelDescription {
@@ -592,9 +755,12 @@ impl ModelDescription {
         md
     }
 
-    /// Checks the rules the schema cannot express and importers enforce (FIELD-NOTES): units
-    /// defined, displayUnit only with a unit, `initial` never on inputs, start values on
-    /// inputs and parameters, none on calculated outputs, Outputs = exactly the outputs.
+    /// Checks the rules the schema cannot express and importers enforce: units defined,
+    /// displayUnit only with a unit, `initial` never on inputs, start values on inputs and
+    /// parameters, none on calculated outputs, Outputs = exactly the outputs, a
+    /// `dependencies` attribute on every Output and InitialUnknown (naming only inputs, and
+    /// for InitialUnknowns also exact parameters), and, under `structured` naming, no name
+    /// that is both a scalar and a parent or both an array and a record.
     pub fn check(&self) -> Result<(), XmlError> {
         let units: Vec<&Unit> = self
             .unit_definitions
@@ -604,33 +770,36 @@ impl ModelDescription {
         let mut names = std::collections::HashSet::new();
         let mut vrs = std::collections::HashSet::new();
         for v in &self.model_variables.variables {
-            let bad = |why: &str| XmlError::Invalid(format!("variable `{}`: {why}", v.name));
+            let bad = |rule: Rule, why: &str| invalid(rule, format!("variable `{}`: {why}", v.name));
             if !names.insert(v.name.as_str()) {
-                return Err(bad("duplicate name"));
+                return Err(bad(Rule::DuplicateName, "duplicate name"));
             }
             let type_tag = std::mem::discriminant(&v.kind);
             if !vrs.insert((v.value_reference, format!("{type_tag:?}"))) {
-                return Err(bad("duplicate value reference"));
+                return Err(bad(Rule::DuplicateValueReference, "duplicate value reference"));
             }
             if v.variability.is_none() {
-                return Err(bad("variability not explicit"));
+                return Err(bad(Rule::ImplicitVariability, "variability not explicit"));
             }
             let has_start = match &v.kind {
                 VariableKind::Real(r) => {
                     if let Some(u) = &r.unit {
+                        if u.is_empty() {
+                            return Err(bad(Rule::EmptyUnit, "empty unit"));
+                        }
                         let Some(unit) = units.iter().find(|d| &d.name == u) else {
-                            return Err(bad("unit not in UnitDefinitions"));
+                            return Err(bad(Rule::UndefinedUnit, "unit not in UnitDefinitions"));
                         };
                         if let Some(du) = &r.display_unit {
                             if !unit.display_units.iter().any(|d| &d.name == du) {
-                                return Err(bad("displayUnit not defined for its unit"));
+                                return Err(bad(
+                                    Rule::UndefinedDisplayUnit,
+                                    "displayUnit not defined for its unit",
+                                ));
                             }
                         }
-                        if u.is_empty() {
-                            return Err(bad("empty unit"));
-                        }
                     } else if r.display_unit.is_some() {
-                        return Err(bad("displayUnit without unit"));
+                        return Err(bad(Rule::DisplayUnitWithoutUnit, "displayUnit without unit"));
                     }
                     r.start.is_some()
                 }
@@ -641,42 +810,44 @@ impl ModelDescription {
             if !matches!(v.kind, VariableKind::Real(_))
                 && v.variability == Some(Variability::Continuous)
             {
-                return Err(bad("only Real variables may be continuous"));
+                return Err(bad(Rule::ContinuousNonReal, "only Real variables may be continuous"));
             }
             match v.causality {
                 Some(Causality::Input) => {
                     if v.initial.is_some() {
-                        return Err(bad("initial on an input"));
+                        return Err(bad(Rule::InitialOnInput, "initial on an input"));
                     }
                     if !has_start {
-                        return Err(bad("input without start"));
+                        return Err(bad(Rule::InputWithoutStart, "input without start"));
                     }
                 }
                 Some(Causality::Parameter) => {
                     if !matches!(v.initial, None | Some(Initial::Exact)) {
-                        return Err(bad("parameter initial must be exact"));
+                        return Err(bad(Rule::ParameterNotExact, "parameter initial must be exact"));
                     }
                     if !has_start {
-                        return Err(bad("parameter without start"));
+                        return Err(bad(Rule::ParameterWithoutStart, "parameter without start"));
                     }
                     if !matches!(
                         v.variability,
                         Some(Variability::Fixed | Variability::Tunable)
                     ) {
-                        return Err(bad("parameter must be fixed or tunable"));
+                        return Err(bad(
+                            Rule::ParameterVariability,
+                            "parameter must be fixed or tunable",
+                        ));
                     }
                 }
                 Some(Causality::Output)
                     if matches!(v.initial, None | Some(Initial::Calculated)) && has_start =>
                 {
-                    return Err(bad("start on a calculated output"));
+                    return Err(bad(Rule::StartOnCalculatedOutput, "start on a calculated output"));
                 }
                 _ => {}
             }
         }
-        let outputs: Vec<u32> = self
-            .model_variables
-            .variables
+        let vars = &self.model_variables.variables;
+        let outputs: Vec<u32> = vars
             .iter()
             .enumerate()
             .filter(|(_, v)| v.causality == Some(Causality::Output))
@@ -689,10 +860,42 @@ impl ModelDescription {
             .map(|o| o.unknowns.iter().map(|u| u.index).collect())
             .unwrap_or_default();
         if outputs != listed {
-            return Err(XmlError::Invalid(
-                "ModelStructure/Outputs must list exactly the outputs' 1-based indices in order"
-                    .into(),
+            return Err(invalid(
+                Rule::OutputsList,
+                "ModelStructure/Outputs must list exactly the outputs' 1-based indices in order",
             ));
+        }
+        let var = |i: u32| i.checked_sub(1).and_then(|k| vars.get(k as usize));
+        let is_input = |i: u32| var(i).is_some_and(|v| v.causality == Some(Causality::Input));
+        let is_exact_parameter = |i: u32| {
+            var(i).is_some_and(|v| {
+                v.causality == Some(Causality::Parameter)
+                    && matches!(v.initial, None | Some(Initial::Exact))
+            })
+        };
+        for (list, element, may_depend_on_parameters) in [
+            (&self.model_structure.outputs, "Outputs", false),
+            (&self.model_structure.initial_unknowns, "InitialUnknowns", true),
+        ] {
+            for u in list.iter().flat_map(|l| &l.unknowns) {
+                let Some(deps) = &u.dependencies else {
+                    return Err(invalid(
+                        Rule::MissingDependencies,
+                        format!("{element}: unknown {} has no dependencies attribute", u.index),
+                    ));
+                };
+                if let Some(d) = deps.0.iter().find(|&&d| {
+                    !(is_input(d) || (may_depend_on_parameters && is_exact_parameter(d)))
+                }) {
+                    return Err(invalid(
+                        Rule::BadDependency,
+                        format!("{element}: unknown {} depends on index {d}", u.index),
+                    ));
+                }
+            }
+        }
+        if self.variable_naming_convention.as_deref() == Some("structured") {
+            check_structured_names(vars.iter().map(|v| v.name.as_str()))?;
         }
         Ok(())
     }

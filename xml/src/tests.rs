@@ -13,6 +13,7 @@ fn sample() -> ModelDescription {
         copyright: None,
         license: None,
         generation_tool: Some("auvnav".into()),
+        generation_date_and_time: Some("2026-12-15T05:00:00Z".into()),
         variable_naming_convention: Some("structured".into()),
         number_of_event_indicators: Some(0),
         co_simulation: Some(CoSimulation {
@@ -92,7 +93,10 @@ fn sample() -> ModelDescription {
         },
         model_structure: ModelStructure {
             outputs: Some(Unknowns {
-                unknowns: vec![Unknown { index: 2 }],
+                unknowns: vec![Unknown {
+                    index: 2,
+                    dependencies: Some(Dependencies(vec![4])),
+                }],
             }),
             initial_unknowns: Some(Unknowns { unknowns: vec![] }),
         },
@@ -153,28 +157,87 @@ fn doubles_round_trip_bit_exactly() {
 
 #[test]
 fn check_rejects_rule_breaks() {
+    let rule = |md: &ModelDescription| md.check().err().and_then(|e| e.rule());
     let mut md = sample();
     md.model_variables.variables[3].initial = Some(Initial::Exact);
-    assert!(md.check().is_err(), "initial on input accepted");
+    assert_eq!(rule(&md), Some(Rule::InitialOnInput));
 
     let mut md = sample();
     md.model_variables.variables[1].kind = VariableKind::Integer(IntegerAttrs {
         start: Some(1),
         ..Default::default()
     });
-    assert!(md.check().is_err(), "start on calculated output accepted");
+    assert_eq!(rule(&md), Some(Rule::StartOnCalculatedOutput));
 
     let mut md = sample();
     md.model_structure.outputs = None;
-    assert!(md.check().is_err(), "missing Outputs accepted");
+    assert_eq!(rule(&md), Some(Rule::OutputsList));
 
     let mut md = sample();
     if let VariableKind::Real(r) = &mut md.model_variables.variables[0].kind {
         r.unit = None;
     }
-    assert!(md.check().is_err(), "displayUnit without unit accepted");
+    assert_eq!(rule(&md), Some(Rule::DisplayUnitWithoutUnit));
 
     let mut md = sample();
     md.model_variables.variables[2].variability = None;
-    assert!(md.check().is_err(), "implicit variability accepted");
+    assert_eq!(rule(&md), Some(Rule::ImplicitVariability));
+
+    let mut md = sample();
+    md.model_structure.outputs.as_mut().unwrap().unknowns[0].dependencies = None;
+    assert_eq!(rule(&md), Some(Rule::MissingDependencies));
+
+    let mut md = sample();
+    // an output depending on another output (index 2 is `b` itself)
+    md.model_structure.outputs.as_mut().unwrap().unknowns[0].dependencies =
+        Some(Dependencies(vec![2]));
+    assert_eq!(rule(&md), Some(Rule::BadDependency));
+
+    let mut md = sample();
+    md.model_structure.outputs.as_mut().unwrap().unknowns[0].dependencies =
+        Some(Dependencies(vec![99]));
+    assert_eq!(rule(&md), Some(Rule::BadDependency));
+}
+
+#[test]
+fn dependencies_round_trip_and_empty_is_written() {
+    let mut md = sample();
+    md.model_structure.outputs.as_mut().unwrap().unknowns[0].dependencies =
+        Some(Dependencies(vec![]));
+    let xml = md.to_xml().unwrap();
+    assert!(xml.contains("dependencies=\"\""), "{xml}");
+    let back = ModelDescription::from_xml(&xml).unwrap();
+    assert_eq!(back, md.normalised());
+    let md = sample();
+    let xml = md.to_xml().unwrap();
+    assert!(xml.contains("dependencies=\"4\""), "{xml}");
+}
+
+#[test]
+fn structured_names_may_not_conflict() {
+    let named = |names: &[&str]| {
+        let mut md = sample();
+        md.variable_naming_convention = Some("structured".into());
+        for (v, n) in md.model_variables.variables.iter_mut().zip(names) {
+            v.name = n.to_string();
+        }
+        md.check().err().and_then(|e| e.rule())
+    };
+    assert_eq!(named(&["a.x", "a.y", "s.name", "s.set"]), None);
+    assert_eq!(named(&["t.code[1]", "t.t", "b[1].x", "b[2].x"]), None);
+    assert_eq!(
+        named(&["scenario", "scenario.set", "c", "d"]),
+        Some(Rule::StructuredNameConflict),
+        "a scalar that is also a parent"
+    );
+    assert_eq!(
+        named(&["scenario.set", "scenario", "c", "d"]),
+        Some(Rule::StructuredNameConflict),
+        "a parent that is also a scalar, in either order"
+    );
+    assert_eq!(
+        named(&["thruster[1]", "thruster.t", "c", "d"]),
+        Some(Rule::StructuredNameConflict),
+        "an array that is also a record"
+    );
 }
