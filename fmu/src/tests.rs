@@ -276,7 +276,13 @@ fn model_descriptions_pass_the_rule_check_and_round_trip() {
                 .unwrap_or_else(|| panic!("{id}: no `{name}`"))
         };
         // sample-and-hold channels and their stamps are discrete; codes are dimensionless
-        for name in ["thruster.code[1]", "thruster.t", "imu.u", "imu.t", "range[2].t"] {
+        for name in [
+            "thruster.code[1]",
+            "thruster.t",
+            "imu.u",
+            "imu.t",
+            "range[2].t",
+        ] {
             assert_eq!(
                 find(name).variability,
                 Some(auvnav_xml::Variability::Discrete),
@@ -287,11 +293,21 @@ fn model_descriptions_pass_the_rule_check_and_round_trip() {
             auvnav_xml::VariableKind::Real(r) => assert_eq!(r.unit.as_deref(), Some("1")),
             other => panic!("{other:?}"),
         }
-        assert_eq!(find("scenario.name").causality, Some(auvnav_xml::Causality::Parameter));
-        assert_eq!(find("est.x").variability, Some(auvnav_xml::Variability::Continuous));
+        assert_eq!(
+            find("scenario.name").causality,
+            Some(auvnav_xml::Causality::Parameter)
+        );
+        assert_eq!(
+            find("est.x").variability,
+            Some(auvnav_xml::Variability::Continuous)
+        );
         // no output feeds through from an input
         for u in &md.model_structure.outputs.as_ref().unwrap().unknowns {
-            assert_eq!(u.dependencies, Some(auvnav_xml::Dependencies(vec![])), "{id}");
+            assert_eq!(
+                u.dependencies,
+                Some(auvnav_xml::Dependencies(vec![])),
+                "{id}"
+            );
         }
     }
 }

@@ -689,7 +689,9 @@ fn check_structured_names<'a>(names: impl Iterator<Item = &'a str>) -> Result<()
                 stripped.push('.');
             }
             stripped.push_str(id);
-            let e = indexed.entry(stripped.clone()).or_insert((false, false, name));
+            let e = indexed
+                .entry(stripped.clone())
+                .or_insert((false, false, name));
             if *idx {
                 e.0 = true;
             } else {
@@ -770,13 +772,17 @@ impl ModelDescription {
         let mut names = std::collections::HashSet::new();
         let mut vrs = std::collections::HashSet::new();
         for v in &self.model_variables.variables {
-            let bad = |rule: Rule, why: &str| invalid(rule, format!("variable `{}`: {why}", v.name));
+            let bad =
+                |rule: Rule, why: &str| invalid(rule, format!("variable `{}`: {why}", v.name));
             if !names.insert(v.name.as_str()) {
                 return Err(bad(Rule::DuplicateName, "duplicate name"));
             }
             let type_tag = std::mem::discriminant(&v.kind);
             if !vrs.insert((v.value_reference, format!("{type_tag:?}"))) {
-                return Err(bad(Rule::DuplicateValueReference, "duplicate value reference"));
+                return Err(bad(
+                    Rule::DuplicateValueReference,
+                    "duplicate value reference",
+                ));
             }
             if v.variability.is_none() {
                 return Err(bad(Rule::ImplicitVariability, "variability not explicit"));
@@ -799,7 +805,10 @@ impl ModelDescription {
                             }
                         }
                     } else if r.display_unit.is_some() {
-                        return Err(bad(Rule::DisplayUnitWithoutUnit, "displayUnit without unit"));
+                        return Err(bad(
+                            Rule::DisplayUnitWithoutUnit,
+                            "displayUnit without unit",
+                        ));
                     }
                     r.start.is_some()
                 }
@@ -810,7 +819,10 @@ impl ModelDescription {
             if !matches!(v.kind, VariableKind::Real(_))
                 && v.variability == Some(Variability::Continuous)
             {
-                return Err(bad(Rule::ContinuousNonReal, "only Real variables may be continuous"));
+                return Err(bad(
+                    Rule::ContinuousNonReal,
+                    "only Real variables may be continuous",
+                ));
             }
             match v.causality {
                 Some(Causality::Input) => {
@@ -823,7 +835,10 @@ impl ModelDescription {
                 }
                 Some(Causality::Parameter) => {
                     if !matches!(v.initial, None | Some(Initial::Exact)) {
-                        return Err(bad(Rule::ParameterNotExact, "parameter initial must be exact"));
+                        return Err(bad(
+                            Rule::ParameterNotExact,
+                            "parameter initial must be exact",
+                        ));
                     }
                     if !has_start {
                         return Err(bad(Rule::ParameterWithoutStart, "parameter without start"));
@@ -841,7 +856,10 @@ impl ModelDescription {
                 Some(Causality::Output)
                     if matches!(v.initial, None | Some(Initial::Calculated)) && has_start =>
                 {
-                    return Err(bad(Rule::StartOnCalculatedOutput, "start on a calculated output"));
+                    return Err(bad(
+                        Rule::StartOnCalculatedOutput,
+                        "start on a calculated output",
+                    ));
                 }
                 _ => {}
             }
@@ -875,13 +893,20 @@ impl ModelDescription {
         };
         for (list, element, may_depend_on_parameters) in [
             (&self.model_structure.outputs, "Outputs", false),
-            (&self.model_structure.initial_unknowns, "InitialUnknowns", true),
+            (
+                &self.model_structure.initial_unknowns,
+                "InitialUnknowns",
+                true,
+            ),
         ] {
             for u in list.iter().flat_map(|l| &l.unknowns) {
                 let Some(deps) = &u.dependencies else {
                     return Err(invalid(
                         Rule::MissingDependencies,
-                        format!("{element}: unknown {} has no dependencies attribute", u.index),
+                        format!(
+                            "{element}: unknown {} has no dependencies attribute",
+                            u.index
+                        ),
                     ));
                 };
                 if let Some(d) = deps.0.iter().find(|&&d| {
