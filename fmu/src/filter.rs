@@ -3,6 +3,7 @@
 //! `.t` moves forward, so a held value is never fused twice.
 
 use auvnav_model::nav::Navigator;
+use auvnav_model::stepper::TIME_TOL;
 use auvnav_model::{Measurement, MeasurementKind, State12};
 use serde::{Deserialize, Serialize};
 
@@ -63,13 +64,19 @@ fn build() -> (Table, Vrs) {
     (t, Vrs { ch, est, set })
 }
 
-/// The filter model.
+/// The filter model. Its navigator counts time from the start time (sample stamps are FMU
+/// times; `t0` is subtracted once per sample), and is never predicted past its last sample:
+/// the outputs are a copy predicted to the communication point, so a sample stamped before
+/// the communication point but delivered at the next step is still in order.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Filter {
     nav: Navigator,
+    /// `nav` predicted to the last communication point (meaningful when `use_ahead`).
+    ahead: Navigator,
+    use_ahead: bool,
     vrs: Vrs,
     t0: f64,
-    /// Sample time of the last fused (or rejected) value of each channel.
+    /// FMU time stamp of the last fused (or rejected) value of each channel.
     last: [f64; NCH],
 }
 
@@ -94,9 +101,11 @@ impl Model for Filter {
         }
         // The navigator the scenario describes (its vehicle as the process model, the filter
         // tuned from its sensors), as `cargo xtask demo` and `model::mission::Mission` run it.
-        let nav = Navigator::for_scenario(&sc, &x0, t0);
+        let nav = Navigator::for_scenario(&sc, &x0, 0.0);
         let mut f = Filter {
+            ahead: nav.clone(),
             nav,
+            use_ahead: false,
             vrs,
             t0,
             last: [f64::NEG_INFINITY; NCH],
@@ -112,8 +121,10 @@ impl Model for Filter {
         Ok(f)
     }
 
-    fn step(&mut self, v: &mut Values, t_end: f64) -> Result<(), String> {
-        let tol = 1e-9 * t_end.abs().max(1.0);
+    fn step(&mut self, v: &mut Values, end: f64) -> Result<(), String> {
+        // Stamps come from the importer's clock: a stamp within the wrapper's tolerance of the
+        // step end, or of the navigator's time, is that instant (one side, always).
+        let tol = TIME_TOL.max(1e-9 * (self.t0.abs() + end.abs()));
         let use_ranges = v.b(vr::USE_RANGES);
         let mut due = [Measurement {
             t: 0.0,
@@ -121,27 +132,46 @@ impl Model for Filter {
         }; NCH];
         let mut n = 0;
         for ch in 0..NCH {
-            let m = self.vrs.ch.read(v, ch);
-            if m.t > self.last[ch] && m.t >= self.t0 - tol {
-                if m.t > t_end + tol {
-                    return Err(format!(
-                        "{} sample time {} s is after the end of the step {t_end} s",
-                        m.kind.channel(),
-                        m.t
-                    ));
-                }
-                self.last[ch] = m.t;
-                if use_ranges || !matches!(m.kind, MeasurementKind::SlantRange { .. }) {
-                    due[n] = m;
-                    n += 1;
-                }
+            let mut m = self.vrs.ch.read(v, ch);
+            if m.t <= self.last[ch] {
+                continue; // held: fused already
+            }
+            let stamp = m.t;
+            self.last[ch] = stamp;
+            m.t = stamp - self.t0;
+            if m.t < -tol {
+                continue; // before the start: history
+            }
+            if m.t > end + tol {
+                return Err(format!(
+                    "{} sample time {stamp} s is after the end of the step {} s",
+                    m.kind.channel(),
+                    self.t0 + end
+                ));
+            }
+            let now = self.nav.time();
+            if m.t > end {
+                m.t = end.max(now);
+            } else if m.t < now && now - m.t <= tol {
+                m.t = now;
+            }
+            if use_ranges || !matches!(m.kind, MeasurementKind::SlantRange { .. }) {
+                due[n] = m;
+                n += 1;
             }
         }
         channels::sort(&mut due[..n]);
         for m in &due[..n] {
             let _ = self.nav.push(m);
         }
-        self.nav.predict_to(t_end).map_err(|e| e.to_string())?;
-        self.vrs.est.write(v, self.nav.estimate())
+        self.use_ahead = self.nav.time() < end - tol;
+        let e = if self.use_ahead {
+            self.ahead.clone_from(&self.nav);
+            self.ahead.predict_to(end).map_err(|e| e.to_string())?;
+            self.ahead.estimate()
+        } else {
+            self.nav.estimate()
+        };
+        self.vrs.est.write(v, e)
     }
 }

@@ -31,9 +31,11 @@ pub trait Model: Clone + Serialize + DeserializeOwned + 'static {
     /// `values` and writes the initial outputs into it.
     fn initialize(values: &mut Values, t0: f64, ctx: &InitContext) -> Result<Self, String>;
 
-    /// Advances the model to `t_end` reading inputs and tunable parameters from `values`,
-    /// writing the outputs back. An `Err` is a model failure (fmi2Error).
-    fn step(&mut self, values: &mut Values, t_end: f64) -> Result<(), String>;
+    /// Advances the model to `elapsed` seconds after the start time (the `t0` of
+    /// [`Model::initialize`]), reading inputs and tunable parameters from `values`, writing
+    /// the outputs back. `elapsed` is the wrapper's own grid (see [`Core`]), never a
+    /// difference of large communication points. An `Err` is a model failure (fmi2Error).
+    fn step(&mut self, values: &mut Values, elapsed: f64) -> Result<(), String>;
 }
 
 /// What initialisation may need from the importer.
@@ -101,9 +103,11 @@ pub struct Core<M> {
     pub start_time: f64,
     /// stopTime, when defined.
     pub stop_time: Option<f64>,
-    /// Current communication point, s.
+    /// Current communication point, s: start_time + elapsed.
     pub time: f64,
-    /// Start of the current run of equal steps: time = anchor + n · h.
+    /// Time since start_time, s: anchor + n · anchor_h.
+    pub elapsed: f64,
+    /// Elapsed time at the start of the current run of equal steps.
     pub anchor: f64,
     /// Step size of the current run.
     pub anchor_h: f64,
@@ -120,6 +124,7 @@ impl<M> Core<M> {
             start_time: 0.0,
             stop_time: None,
             time: 0.0,
+            elapsed: 0.0,
             anchor: 0.0,
             anchor_h: 0.0,
             n: 0,
@@ -147,7 +152,7 @@ const CAT_CALLS: usize = 3;
 /// Magic of the serialized FMU state format.
 pub const STATE_MAGIC: &[u8; 8] = b"AUVNAVFS";
 /// Version of the serialized FMU state format; bump on any layout change.
-pub const STATE_VERSION: u32 = 1;
+pub const STATE_VERSION: u32 = 2;
 /// Header: magic, version (u32 LE), payload length (u64 LE).
 const HEADER_LEN: usize = 8 + 4 + 8;
 
@@ -332,7 +337,8 @@ impl<M: Model> Instance<M> {
         c.start_time = start;
         c.stop_time = stop;
         c.time = start;
-        c.anchor = start;
+        c.elapsed = 0.0;
+        c.anchor = 0.0;
         c.n = 0;
         Fmi2Status::Ok
     }
@@ -576,8 +582,9 @@ impl<M: Model> Instance<M> {
         1e-9 * t.abs().max(1.0)
     }
 
-    /// fmi2DoStep. Internal time is anchor + n·h over each run of equal step sizes, never a
-    /// running sum.
+    /// fmi2DoStep. Internal time is counted from the start time: elapsed = anchor + n·h over
+    /// each run of equal step sizes (never a running sum, never a difference of large
+    /// communication points); the importer's `t` is only checked against it.
     pub fn do_step(&mut self, t: f64, h: f64) -> Fmi2Status {
         if let Err(s) = self.allowed("fmi2DoStep", mask::STEP) {
             return s;
@@ -594,13 +601,13 @@ impl<M: Model> Instance<M> {
                 c.time
             ));
         }
-        let (anchor, n) = if c.n > 0 && (h - c.anchor_h).abs() <= Self::tol(h) * 1e-3 {
-            (c.anchor, c.n + 1)
+        let (anchor, n, anchor_h) = if c.n > 0 && (h - c.anchor_h).abs() <= Self::tol(h) * 1e-3 {
+            (c.anchor, c.n + 1, c.anchor_h)
         } else {
-            (c.time, 1)
+            (c.elapsed, 1, h)
         };
-        let anchor_h = if n == 1 { h } else { c.anchor_h };
-        let end = anchor + n as f64 * anchor_h;
+        let elapsed = anchor + n as f64 * anchor_h;
+        let end = c.start_time + elapsed;
         if let Some(stop) = c.stop_time {
             if end > stop + Self::tol(stop) {
                 return self.error(&format!(
@@ -611,10 +618,11 @@ impl<M: Model> Instance<M> {
         let Some(model) = self.core.model.as_mut() else {
             return self.error("fmi2DoStep: no model (internal)");
         };
-        match model.step(&mut self.core.values, end) {
+        match model.step(&mut self.core.values, elapsed) {
             Ok(()) => {
                 let c = &mut self.core;
                 c.time = end;
+                c.elapsed = elapsed;
                 c.anchor = anchor;
                 c.anchor_h = anchor_h;
                 c.n = n;

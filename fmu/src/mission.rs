@@ -1,9 +1,9 @@
 //! `AuvNavMission`: the MMT-300 with its buoys and sensors (`model::sim::Simulation`) feeding
 //! the navigator (`model::nav::Navigator`), as one Co-Simulation FMU.
 
-use auvnav_model::nav::Navigator;
-use auvnav_model::sim::Simulation;
-use auvnav_model::{Measurement, State12};
+use auvnav_model::nav::NavConfig;
+use auvnav_model::stepper::Stepper;
+use auvnav_model::State12;
 use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -200,18 +200,14 @@ fn build() -> (Table, Vrs) {
 /// The mission model.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Mission {
-    sim: Simulation,
-    nav: Navigator,
+    stepper: Stepper,
     vrs: Vrs,
-    /// FMU time of simulation time 0.
+    /// FMU time of simulation time 0 (the channels' `.t` are FMU times).
     t0: f64,
     /// Inputs as last applied, to call the simulation only on change.
     applied_current: Option<[f64; 2]>,
     applied_override: Option<[f64; 6]>,
     applied_target: Option<[f64; 3]>,
-    /// Reused measurement buffer (no allocation per step once grown).
-    #[serde(skip)]
-    buf: Vec<Measurement>,
 }
 
 impl Mission {
@@ -219,7 +215,9 @@ impl Mission {
         if v.b(vr::CURRENT_ENABLE) {
             let c = [v.r(vr::CURRENT), v.r(vr::CURRENT + 1)];
             if self.applied_current != Some(c) {
-                self.sim.set_surface_current(Vector3::new(c[0], c[1], 0.0));
+                self.stepper
+                    .simulation_mut()
+                    .set_surface_current(Vector3::new(c[0], c[1], 0.0));
                 self.applied_current = Some(c);
             }
         }
@@ -231,20 +229,22 @@ impl Mission {
             c
         });
         if ov != self.applied_override {
-            self.sim.set_thruster_override(ov);
+            self.stepper.simulation_mut().set_thruster_override(ov);
             self.applied_override = ov;
         }
         if v.b(vr::TARGET_ENABLE) {
             let tg = [v.r(vr::TARGET), v.r(vr::TARGET + 1), v.r(vr::TARGET + 2)];
             if self.applied_target != Some(tg) {
-                self.sim.set_target(Vector3::new(tg[0], tg[1], tg[2]));
+                self.stepper
+                    .simulation_mut()
+                    .set_target(Vector3::new(tg[0], tg[1], tg[2]));
                 self.applied_target = Some(tg);
             }
         }
     }
 
     fn write_truth(&self, v: &mut Values) -> Result<(), String> {
-        let tr = self.sim.truth();
+        let tr = self.stepper.truth();
         if !tr.vehicle.iter().all(|x| x.is_finite()) {
             return Err(format!(
                 "simulated vehicle state at t = {} s is not finite",
@@ -255,7 +255,7 @@ impl Mission {
         for (b, p) in tr.buoys.iter().take(NB).enumerate() {
             v.put3(vr::TRUTH_BUOY + 3 * b as u32, p);
         }
-        self.vrs.est.write(v, self.nav.estimate())
+        self.vrs.est.write(v, self.stepper.estimate())
     }
 }
 
@@ -275,8 +275,8 @@ impl Model for Mission {
         let mut sc = load_scenario(s(v, vr::SCENARIO), s(v, vrs.set), ctx.resources.as_deref())?;
         apply_mode(&mut sc, s(v, vr::MODE))?;
         let seed = v.ints[vr::SEED as usize] as u64;
-        let sim = Simulation::new(&sc, seed);
-        let n_buoys = sim.truth().buoys.len();
+        let x_start = sc.initial_state();
+        let n_buoys = sc.buoys.len();
         if n_buoys > NB {
             return Err(format!(
                 "scenario `{}` has {n_buoys} buoys; this FMU provides {NB}",
@@ -286,11 +286,8 @@ impl Model for Mission {
         // x0-hat = x0 + N(0, init_variance) (eq. 37), drawn exactly as the in-process
         // `model::mission::Mission` draws it, plus the optional extra `init.sigma.*` error from
         // a stream of its own (default 0: none).
-        let mut x0: State12 = auvnav_model::mission::initial_guess(
-            &sim.truth().vehicle,
-            sc.filter.init_variance,
-            seed,
-        );
+        let mut x0: State12 =
+            auvnav_model::mission::initial_guess(&x_start, sc.filter.init_variance, seed);
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6175_766e_6176_3078);
         for (range, sigma) in [
             (0..3, vr::SIGMA_POS),
@@ -305,18 +302,17 @@ impl Model for Mission {
                 }
             }
         }
-        // The navigator the scenario describes (its vehicle as the process model, the filter
-        // tuned from its sensors), as `cargo xtask demo` and `model::mission::Mission` run it.
-        let nav = Navigator::for_scenario(&sc, &x0, sim.time());
+        // The mission stepper with the navigator the scenario describes (its vehicle as the
+        // process model, the filter tuned from its sensors), as `cargo xtask demo` and
+        // `model::mission::Mission` run it.
+        let stepper = Stepper::new(&sc, seed, &NavConfig::tuned_for(&sc), &x0);
         let mut m = Mission {
-            sim,
-            nav,
+            stepper,
             vrs,
             t0,
             applied_current: None,
             applied_override: None,
             applied_target: None,
-            buf: Vec::with_capacity(64),
         };
         m.apply_inputs(v);
         m.vrs.ch.clear(v);
@@ -324,44 +320,22 @@ impl Model for Mission {
         Ok(m)
     }
 
-    fn step(&mut self, v: &mut Values, t_end: f64) -> Result<(), String> {
+    fn step(&mut self, v: &mut Values, until: f64) -> Result<(), String> {
         self.apply_inputs(v);
-        let until = t_end - self.t0;
-        let mut buf = std::mem::take(&mut self.buf);
-        buf.clear();
-        let t_before = self.sim.time();
-        self.sim.advance(until, &mut buf);
-        // As `model::mission::Mission::step_to`: a step whose stream carries no thruster codes
-        // gets the applied ones at its start, published on the thruster channel too so the
-        // filter FMU fed from these outputs fuses the same sample.
-        if !buf
-            .iter()
-            .any(|m| matches!(m.kind, auvnav_model::MeasurementKind::ThrusterCodes(_)))
-        {
-            let m = Measurement {
-                t: t_before.max(self.nav.time()),
-                kind: auvnav_model::MeasurementKind::ThrusterCodes(self.sim.truth().codes),
-            };
-            self.vrs.ch.write(v, &m, self.t0)?;
-            let _ = self.nav.push(&m);
-        }
-        // Pushed in the simulation's order, exactly as an in-process run does; the filter FMU
-        // orders simultaneous samples by `channels::order`, which follows the simulation's.
-        debug_assert!(buf.windows(2).all(|w| w[0].t <= w[1].t));
         let use_ranges = v.b(vr::USE_RANGES);
-        for m in &buf {
-            // Every finite sample is published, fused or not; the navigator counts rejections
-            // (a non-finite one is never published: outputs are never NaN).
+        self.stepper.step_to(
+            until,
+            |m| use_ranges || !matches!(m.kind, auvnav_model::MeasurementKind::SlantRange { .. }),
+            |_, _| {},
+        );
+        // Every finite sample is published, fused or not; the navigator counts rejections
+        // (a non-finite one is never published: outputs are never NaN). Within a step the
+        // latest sample of each channel is the one the outputs hold.
+        for m in self.stepper.measurements() {
             if m.kind.is_finite() {
                 self.vrs.ch.write(v, m, self.t0)?;
             }
-            if !use_ranges && matches!(m.kind, auvnav_model::MeasurementKind::SlantRange { .. }) {
-                continue;
-            }
-            let _ = self.nav.push(m);
         }
-        self.buf = buf;
-        self.nav.predict_to(until).map_err(|e| e.to_string())?;
         self.write_truth(v)
     }
 }

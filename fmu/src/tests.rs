@@ -38,7 +38,7 @@ impl Model for Toy {
         t
     }
 
-    fn initialize(v: &mut Values, t0: f64, _: &InitContext) -> Result<Self, String> {
+    fn initialize(v: &mut Values, _t0: f64, _: &InitContext) -> Result<Self, String> {
         if v.strs[NAME as usize] == "fail" {
             return Err("name = fail".into());
         }
@@ -48,7 +48,7 @@ impl Model for Toy {
         Ok(Toy {
             rng: v.ints[SEED as usize] as u64 | 1,
             x: 0.0,
-            t: t0,
+            t: 0.0,
         })
     }
 

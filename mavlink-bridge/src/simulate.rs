@@ -15,8 +15,10 @@ use std::io::Write;
 use std::time::{Duration, Instant};
 
 use auvnav_mavlink_dialect::auvnav::*;
+use auvnav_model::nav::NavConfig;
 use auvnav_model::scenario::Scenario;
 use auvnav_model::sim::Simulation;
+use auvnav_model::stepper::Stepper;
 use auvnav_model::{Measurement, MeasurementKind};
 use mavlink_core::MavHeader;
 
@@ -261,9 +263,13 @@ pub fn run(
     cfg.origin.lat_deg = scenario.origin.lat_deg;
     cfg.origin.lon_deg = scenario.origin.lon_deg;
     let cfg = &cfg;
-    let mut sim = Simulation::new(scenario, opts.seed);
+    // The mission stepper every mission runs through; its navigator (the scenario's vehicle
+    // and filter, from the true x0 the bridge configuration hands the bridge) is the
+    // in-process reference of `--nav-csv`.
+    let x0 = scenario.initial_state();
+    let mut stepper = Stepper::new(scenario, opts.seed, &NavConfig::tuned_for(scenario), &x0);
     if let Some(p) = &opts.bridge_config {
-        let bc = bridge_config(cfg, scenario, &sim);
+        let bc = bridge_config(cfg, scenario, stepper.simulation());
         let text = toml::to_string(&bc).map_err(|e| format!("bridge config: {e}"))?;
         std::fs::write(p, text).map_err(|e| format!("{}: {e}", p.display()))?;
     }
@@ -283,9 +289,7 @@ pub fn run(
                 std::fs::File::create(p).map_err(|e| format!("{}: {e}", p.display()))?,
             );
             writeln!(f, "t,x,y,z,phi,theta,psi,u,v,w,p,q,r").map_err(|e| e.to_string())?;
-            let x0 = sim.truth().vehicle;
-            let nc = bridge_config(cfg, scenario, &sim).nav_config();
-            Some((auvnav_model::nav::Navigator::new(&nc, &x0, sim.time()), f))
+            Some(f)
         }
         None => None,
     };
@@ -296,7 +300,6 @@ pub fn run(
         .min(scenario.duration);
     let step = 0.1;
     let wall0 = Instant::now();
-    let mut ms_out: Vec<Measurement> = Vec::with_capacity(256);
     let mut seqs: std::collections::HashMap<(u32, u8), u8> = std::collections::HashMap::new();
     let mut frame = [0u8; crate::framing::MAX_FRAME];
     let mut sent = 0u64;
@@ -306,9 +309,12 @@ pub fn run(
             break;
         }
         let until = ((k + 1) as f64 * step).min(end);
-        ms_out.clear();
-        sim.advance(until, &mut ms_out);
-        for m in &ms_out {
+        // The reference sees what the bridge is sent: nothing in a blackout.
+        let blackout =
+            |m: &Measurement| opts.blackout.is_some_and(|(a, l)| m.t >= a && m.t < a + l);
+        // Rejections are the navigator's business; the reference just goes on.
+        stepper.step_to(until, |m| !blackout(m), |_, _| {});
+        for m in stepper.measurements() {
             // Each message leaves at its own sample time (scaled), as a real sensor's would:
             // no bursts, so a wall-clock receiver sees only transport jitter.
             if opts.speed > 0.0 {
@@ -318,7 +324,7 @@ pub fn run(
                     std::thread::sleep(due - now);
                 }
             }
-            if opts.blackout.is_some_and(|(a, l)| m.t >= a && m.t < a + l) {
+            if blackout(m) {
                 continue;
             }
             if let Some((mut h, msg)) = emu.message(m) {
@@ -331,16 +337,9 @@ pub fn run(
                 sent += 1;
             }
         }
-        if let Some((n, f)) = nav.as_mut() {
-            for m in &ms_out {
-                // The reference sees what the bridge is sent: nothing in a blackout.
-                if opts.blackout.is_some_and(|(a, l)| m.t >= a && m.t < a + l) {
-                    continue;
-                }
-                // Rejections are the navigator's business; the reference just goes on.
-                let _ = n.push(m);
-            }
-            let e = n.estimate();
+        if let Some(f) = nav.as_mut() {
+            // predicted to the step end
+            let e = stepper.estimate();
             let mut line = format!("{:.6}", e.t);
             for v in e.state.iter() {
                 line.push_str(&format!(",{v:.9}"));
@@ -348,7 +347,7 @@ pub fn run(
             writeln!(f, "{line}").map_err(|e| e.to_string())?;
         }
         if let Some(f) = truth.as_mut() {
-            let tr = sim.truth();
+            let tr = stepper.truth();
             let mut line = format!("{:.6}", tr.t);
             for v in tr.vehicle.iter() {
                 line.push_str(&format!(",{v:.9}"));
@@ -356,7 +355,7 @@ pub fn run(
             writeln!(f, "{line}").map_err(|e| e.to_string())?;
         }
         k += 1;
-        if until >= end || sim.finished() {
+        if until >= end || stepper.finished() {
             break;
         }
         if opts.speed > 0.0 {
@@ -370,7 +369,7 @@ pub fn run(
     if let Some(mut f) = truth {
         f.flush().map_err(|e| e.to_string())?;
     }
-    if let Some((_, mut f)) = nav {
+    if let Some(mut f) = nav {
         f.flush().map_err(|e| e.to_string())?;
     }
     Ok(sent)

@@ -19,6 +19,7 @@ pub mod scenario;
 pub mod sensors;
 pub mod sim;
 pub mod state;
+pub mod stepper;
 pub mod vehicle;
 
 pub use measurement::{Measurement, MeasurementKind};

@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
-use crate::measurement::{Measurement, MeasurementKind};
+use crate::measurement::Measurement;
 use crate::metrics::consistency::nees;
 use crate::metrics::table::{error, PAPER_RMSE_POSITION};
 use crate::metrics::{
@@ -23,6 +23,7 @@ use crate::nav::{channel_index, Estimate, FilterMode, NavConfig, Navigator, Reas
 use crate::scenario::Scenario;
 use crate::sim::{Simulation, Truth};
 use crate::state::State12;
+use crate::stepper::Stepper;
 use crate::vehicle::Vehicle;
 
 /// Default evaluation step of a mission, s (the IMU rate of Table 6).
@@ -73,9 +74,7 @@ pub fn initial_guess(x0: &State12, variance: f64, seed: u64) -> State12 {
 /// A running mission: truth + sensors + navigator + metrics.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Mission {
-    sim: Simulation,
-    nav: Navigator,
-    last: Vec<Measurement>,
+    stepper: Stepper,
     crlb: Option<Crlb>,
     options: MissionOptions,
     errors: ErrorAccumulator,
@@ -95,23 +94,18 @@ impl Mission {
         config: &NavConfig,
         options: MissionOptions,
     ) -> Self {
-        let sim = Simulation::new(scenario, seed);
-        let t0 = sim.time();
-        let x0 = sim.truth().vehicle;
-        let guess = initial_guess(&x0, config.init_variance, seed);
-        let vehicle = Vehicle::new(scenario.vehicle.clone());
-        let nav = Navigator::with_vehicle(config, vehicle.clone(), &guess, t0);
+        let guess = initial_guess(&scenario.initial_state(), config.init_variance, seed);
+        let stepper = Stepper::new(scenario, seed, config, &guess);
+        let t0 = stepper.time();
         let crlb = options.crlb.then(|| {
             let cfg = NavConfig {
                 mode: FilterMode::Tight,
                 ..config.clone()
             };
-            Crlb::new(&cfg, vehicle, t0)
+            Crlb::new(&cfg, Vehicle::new(scenario.vehicle.clone()), t0)
         });
         Self {
-            sim,
-            nav,
-            last: Vec::with_capacity(64),
+            stepper,
             crlb,
             options,
             errors: ErrorAccumulator::default(),
@@ -126,80 +120,62 @@ impl Mission {
 
     /// Simulation time, s.
     pub fn time(&self) -> f64 {
-        self.sim.time()
+        self.stepper.time()
     }
 
     /// True once the scenario's duration has been simulated.
     pub fn finished(&self) -> bool {
-        self.sim.finished()
+        self.stepper.finished()
     }
 
     /// The truth now.
     pub fn truth(&self) -> &Truth {
-        self.sim.truth()
+        self.stepper.truth()
     }
 
-    /// The navigator's estimate (predicted to the simulation time after each step).
+    /// The navigator's estimate, predicted to the simulation time.
     pub fn estimate(&self) -> &Estimate {
-        self.nav.estimate()
+        self.stepper.estimate()
     }
 
     /// The measurements produced by the last step, in time order.
     pub fn last_measurements(&self) -> &[Measurement] {
-        &self.last
+        self.stepper.measurements()
     }
 
     /// The simulation, for overrides (thrusters, target, current).
     pub fn simulation_mut(&mut self) -> &mut Simulation {
-        &mut self.sim
+        self.stepper.simulation_mut()
     }
 
-    /// The navigator.
+    /// The navigator, at its last sample.
     pub fn navigator(&self) -> &Navigator {
-        &self.nav
+        self.stepper.navigator()
     }
 
-    /// Advances truth and sensors to `t`, fuses every measurement, predicts the filter to
-    /// `t`, and scores the estimate against the truth at `t`.
+    /// Advances truth, sensors and navigator to `t` ([`Stepper::step_to`]) and scores the
+    /// estimate predicted to `t` against the truth at `t`.
     pub fn step_to(&mut self, t: f64) {
-        self.last.clear();
-        let t_before = self.sim.time();
-        self.sim.advance(t, &mut self.last);
-        // The filter's known input ū: if the sensor stream carries no thruster codes, take
-        // the ones applied by the simulation (as the FMU and the bridge receive them).
-        if !self
-            .last
-            .iter()
-            .any(|m| matches!(m.kind, MeasurementKind::ThrusterCodes(_)))
-        {
-            let codes = MeasurementKind::ThrusterCodes(self.sim.truth().codes);
-            let m = Measurement {
-                t: t_before.max(self.nav.time()),
-                kind: codes,
-            };
-            let _ = self.nav.push(&m);
-            if let Some(c) = &mut self.crlb {
-                c.measure(&self.sim.truth().vehicle, &m.kind);
-            }
-        }
-        for m in &self.last {
-            let res = self.nav.push(m);
-            if let Ok(f) = &res {
-                if let Some(nis) = f.nis {
-                    self.nis.add(channel_index(f.channel), f.dof as usize, nis);
+        let nis = &mut self.nis;
+        self.stepper.step_to(
+            t,
+            |_| true,
+            |_, r| {
+                if let Ok(f) = r {
+                    if let Some(v) = f.nis {
+                        nis.add(channel_index(f.channel), f.dof as usize, v);
+                    }
                 }
-            }
-            if let Some(c) = &mut self.crlb {
-                // truth at the end of the step: the sensors sample within it
-                let truth = self.sim.truth().vehicle;
+            },
+        );
+        // truth at the end of the step: the sensors sample within it
+        let truth = self.stepper.truth().vehicle;
+        let now = self.stepper.time();
+        if let Some(c) = &mut self.crlb {
+            for m in self.stepper.measurements() {
                 c.predict(&truth, m.t);
                 c.measure(&truth, &m.kind);
             }
-        }
-        let now = self.sim.time();
-        let _ = self.nav.predict_to(now);
-        let truth = self.sim.truth().vehicle;
-        if let Some(c) = &mut self.crlb {
             c.predict(&truth, now);
             c.sample();
         }
@@ -207,7 +183,7 @@ impl Mission {
     }
 
     fn score(&mut self, truth: &State12, t: f64) {
-        let est = self.nav.estimate();
+        let est = self.stepper.estimate();
         let x = est.state;
         if !x.iter().all(|v| v.is_finite()) || !est.covariance.iter().all(|v| v.is_finite()) {
             self.finite = false;
@@ -240,8 +216,8 @@ impl Mission {
     /// Runs to the end of the scenario in steps of `options.step`.
     pub fn run_to_end(&mut self) {
         let step = self.options.step;
-        let mut k: u64 = (self.sim.time() / step).round() as u64;
-        while !self.sim.finished() {
+        let mut k: u64 = (self.stepper.time() / step).round() as u64;
+        while !self.stepper.finished() {
             k += 1;
             self.step_to(k as f64 * step);
         }
@@ -253,8 +229,8 @@ impl Mission {
             table: self.errors.table(),
             finite: self.finite,
             max_horizontal_error: self.max_horizontal_error,
-            rejections: self.nav.estimate().health.rejected_by_reason,
-            reinitialisations: self.nav.estimate().health.reinitialisations,
+            rejections: self.stepper.estimate().health.rejected_by_reason,
+            reinitialisations: self.stepper.estimate().health.reinitialisations,
             crlb_position: self.crlb.as_ref().map(|c| c.rms_bound()),
         }
     }

@@ -24,8 +24,9 @@ use crate::sensors::{self, SensorSuite, World};
 use crate::state::State12;
 use crate::vehicle::Vehicle;
 
-/// Tolerance on time comparisons, s.
-const TIME_TOL: f64 = 1e-9;
+/// Tolerance on time comparisons, s: a sample or grid point within it of a step end belongs
+/// to that step.
+pub const TIME_TOL: f64 = 1e-9;
 
 /// The true state of the world at the simulation's current time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
