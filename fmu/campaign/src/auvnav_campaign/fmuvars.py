@@ -8,7 +8,7 @@ one line here and a missing one is an error naming it.
 # logical name -> FMU variable name
 NAMES = {
     # parameters
-    "scenario": "scenario",  # base scenario: paper, field, a resource file or a path
+    "scenario": "scenario.name",  # base scenario: paper, field, a resource file or a path
     "scenario_set": "scenario.set",  # TOML merged over the base scenario
     "seed": "seed",
     # outputs: truth, estimate, its standard deviations

@@ -57,7 +57,7 @@ DERIVED = {
 }
 
 # FMU parameters a campaign may not set through [parameters]: the package owns them
-OWNED_PARAMETERS = {"scenario", "scenario.set", "seed"}
+OWNED_PARAMETERS = {"scenario.name", "scenario.set", "seed"}
 
 _TOKEN = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
 
