@@ -112,7 +112,7 @@ impl Estimator for Null {
     fn push(
         &mut self,
         m: &Measurement,
-    ) -> Result<Option<auvnav_bridge::bridge::Innovation>, String> {
+    ) -> Result<Option<auvnav_bridge::bridge::Innovation>, auvnav_bridge::bridge::PushError> {
         self.0.t = m.t;
         Ok(None)
     }
