@@ -50,7 +50,7 @@ fn cycle(k: u64) -> Vec<Measurement> {
             kind: MeasurementKind::Depth(15.0),
         },
     ];
-    if k % 2 == 0 {
+    if k.is_multiple_of(2) {
         out.push(Measurement {
             t,
             kind: MeasurementKind::Dvl {
@@ -60,7 +60,7 @@ fn cycle(k: u64) -> Vec<Measurement> {
             },
         });
     }
-    if k % 50 == 0 {
+    if k.is_multiple_of(50) {
         for (i, b) in buoys.iter().enumerate() {
             out.push(Measurement {
                 t,

@@ -237,7 +237,7 @@ impl Simulation {
         }
         let cs = self.surface_current * f;
         self.n += 1;
-        let walk = self.n % self.walk_every == 0;
+        let walk = self.n.is_multiple_of(self.walk_every);
         let walk_dt = self.walk_every as f64 * h;
         for (b, p) in self.buoys.iter_mut().zip(self.truth.buoys.iter_mut()) {
             b.drift(&cs, h);

@@ -165,7 +165,7 @@ mod tests {
         while t < 60.0 {
             k += 1;
             // irregular steps, with 0.06 s multiples landing on the common grid
-            t = if k % 7 == 0 {
+            t = if k.is_multiple_of(7) {
                 (t / 0.06).ceil() * 0.06
             } else {
                 t + 0.001 + 0.0137 * (k % 5) as f64

@@ -69,7 +69,7 @@ fn measurement(k: u64, j: usize, outlier: bool) -> Option<Measurement> {
         3 => MeasurementKind::Attitude(Vector3::new(0.0, 0.0, 0.5)),
         4 => MeasurementKind::AngularRate(Vector3::zeros()),
         5 => MeasurementKind::Depth(15.0),
-        6 | 7 if k % 50 == 0 => {
+        6 | 7 if k.is_multiple_of(50) => {
             let i = j - 6;
             let extra = if outlier { 50.0 } else { 0.0 };
             MeasurementKind::SlantRange {
@@ -78,7 +78,7 @@ fn measurement(k: u64, j: usize, outlier: bool) -> Option<Measurement> {
                 buoy_position: b[i],
             }
         }
-        8 if k % 50 == 0 => MeasurementKind::BuoyFix {
+        8 if k.is_multiple_of(50) => MeasurementKind::BuoyFix {
             buoy: 0,
             position: b[0],
         },

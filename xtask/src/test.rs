@@ -1,5 +1,8 @@
 //! `cargo xtask test`: every test of the project, the one command a new user and CI run.
 //!
+//! 0. the static checks: `cargo fmt --check`, `cargo clippy --workspace --all-targets
+//!    --release -- -D warnings`, `cargo doc --no-deps --workspace` with `RUSTDOCFLAGS=-D
+//!    warnings`, and the declared `rust-version` against every locked dependency's;
 //! 1. the FMUs packaged as `cargo xtask fmu` does (the cross-crate Rust tests load them);
 //! 2. `cargo test --release --workspace` (unit, property, scenario and cross-crate Rust
 //!    tests), and the bridge binary in release;
@@ -23,6 +26,7 @@ const MAVPROXY: &str = "mavproxy==1.8.75";
 /// Runs the whole suite.
 pub fn run_all() -> Result<(), String> {
     let root = repo_root();
+    static_checks(&root)?;
     step("packaging the FMUs (cargo xtask fmu)");
     let fmus = crate::fmu::build()?;
     for f in &fmus {
@@ -72,6 +76,111 @@ pub fn run_all() -> Result<(), String> {
 
     println!("\nxtask test: all steps passed");
     Ok(())
+}
+
+/// Formatting, lints, docs and the declared minimum Rust: cheap, so they run first.
+fn static_checks(root: &Path) -> Result<(), String> {
+    step("formatting: cargo fmt --all -- --check");
+    run(Command::new(cargo())
+        .current_dir(root)
+        .args(["fmt", "--all", "--", "--check"]))?;
+    // --release shares the dependency artifacts with the release test build below.
+    step("lints: cargo clippy --workspace --all-targets --release -- -D warnings");
+    run(Command::new(cargo()).current_dir(root).args([
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--release",
+        "--",
+        "-D",
+        "warnings",
+    ]))?;
+    step("docs: RUSTDOCFLAGS=-D warnings cargo doc --no-deps --workspace");
+    run(Command::new(cargo())
+        .current_dir(root)
+        .args(["doc", "--no-deps", "--workspace"])
+        .env("RUSTDOCFLAGS", "-D warnings"))?;
+    step("rust-version: the declared minimum against every locked dependency");
+    let (declared, needed) = rust_versions(root)?;
+    println!(
+        "  declared {}, the locked dependencies need {}",
+        show(&declared),
+        show(&needed)
+    );
+    Ok(())
+}
+
+/// A `major.minor[.patch]` Rust version as three numbers (a missing patch is 0).
+fn parse_version(v: &str) -> Option<Vec<u64>> {
+    let mut n: Vec<u64> = v
+        .split('.')
+        .map(|p| p.parse().ok())
+        .collect::<Option<_>>()?;
+    n.resize(3, 0);
+    Some(n)
+}
+
+fn show(v: &[u64]) -> String {
+    v.iter().map(u64::to_string).collect::<Vec<_>>().join(".")
+}
+
+/// The workspace's declared `rust-version` and the highest one any locked dependency
+/// declares; an error names the dependency when it needs a newer Rust than declared.
+fn rust_versions(root: &Path) -> Result<(Vec<u64>, Vec<u64>), String> {
+    let out = Command::new(cargo())
+        .current_dir(root)
+        .args(["metadata", "--format-version", "1", "--locked"])
+        .output()
+        .map_err(|e| format!("cargo metadata: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "cargo metadata failed: {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        ));
+    }
+    let meta: serde_json::Value =
+        serde_json::from_slice(&out.stdout).map_err(|e| format!("cargo metadata: {e}"))?;
+    let members: Vec<&str> = meta["workspace_members"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|v| v.as_str()).collect())
+        .unwrap_or_default();
+    let mut declared: Option<Vec<u64>> = None;
+    let mut needed = (vec![0], String::new());
+    for p in meta["packages"].as_array().into_iter().flatten() {
+        let Some(v) = p["rust_version"].as_str().and_then(parse_version) else {
+            continue;
+        };
+        let id = p["id"].as_str().unwrap_or("");
+        let name = format!(
+            "{} {}",
+            p["name"].as_str().unwrap_or("?"),
+            p["version"].as_str().unwrap_or("?")
+        );
+        if members.contains(&id) {
+            match &declared {
+                Some(d) if *d != v => {
+                    return Err(format!(
+                        "workspace members declare different rust-versions ({} and {})",
+                        show(d),
+                        show(&v)
+                    ));
+                }
+                _ => declared = Some(v),
+            }
+        } else if v > needed.0 {
+            needed = (v, name);
+        }
+    }
+    let declared = declared.ok_or("no workspace member declares a rust-version")?;
+    if needed.0 > declared {
+        return Err(format!(
+            "rust-version {} is declared, but the locked {} needs Rust {}",
+            show(&declared),
+            needed.1,
+            show(&needed.0)
+        ));
+    }
+    Ok((declared, needed.0))
 }
 
 fn step(what: &str) {
@@ -138,4 +247,27 @@ pub fn venv(root: &Path) -> Result<PathBuf, String> {
     crate::campaign::install(&python, root)?;
     std::fs::write(&stamp, wanted).map_err(|e| format!("writing {}: {e}", stamp.display()))?;
     Ok(python)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn declared_rust_version_covers_every_locked_dependency() {
+        let (declared, needed) = rust_versions(&repo_root()).unwrap();
+        assert!(needed <= declared, "{needed:?} > {declared:?}");
+        assert!(
+            needed > vec![1],
+            "no dependency declared a rust-version: {needed:?}"
+        );
+    }
+
+    #[test]
+    fn versions_compare_numerically() {
+        assert!(parse_version("1.89").unwrap() > parse_version("1.9").unwrap());
+        assert_eq!(parse_version("1.89.0"), parse_version("1.89"));
+        assert!(parse_version("1.89.1").unwrap() > parse_version("1.89").unwrap());
+        assert_eq!(parse_version("1.x"), None);
+    }
 }
