@@ -1,12 +1,15 @@
 //! Simulator throughput: the 300 s paper scenario (truth + sensors at the Table 6 rates).
 //! Criterion's throughput is the simulated duration, so `elem/s` reads directly as simulated
 //! seconds per second (target ≥ 20 000). Two clocks: wall time (criterion's default) and this
-//! thread's CPU time (from /proc/thread-self/schedstat), which stays meaningful on a shared
+//! thread's CPU time (CLOCK_THREAD_CPUTIME_ID), which stays meaningful on a shared
 //! machine where other processes steal the core.
 //!
 //! `cargo bench -p auvnav-model --bench simulator -- --warm-up-time 1 --measurement-time 3`
 
 use std::hint::black_box;
+
+#[path = "support/thread_cpu.rs"]
+mod thread_cpu;
 
 use auvnav_model::scenario::Scenario;
 use auvnav_model::sensors::{SensorSuite, World};
@@ -19,11 +22,11 @@ use nalgebra::Vector3;
 /// CPU time of the benchmarking thread, ns.
 struct CpuTime;
 
+/// This thread's CPU time, ns (CLOCK_THREAD_CPUTIME_ID: nanosecond resolution, unlike the
+/// scheduler-tick granularity of /proc/thread-self/schedstat, which could read zero for a
+/// short iteration).
 fn thread_cpu_ns() -> u64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse().ok())
-        .unwrap_or(0)
+    thread_cpu::thread_cpu().map_or(0, |d| d.as_nanos() as u64)
 }
 
 struct NsFormatter;

@@ -35,16 +35,6 @@ pub enum BenchError {
     /// A command failed or could not start.
     #[error("{0}")]
     Command(String),
-    /// A benchmark result was not found or not readable.
-    #[error("no result for `{id}` under {dir}: {why}")]
-    Missing {
-        /// Criterion benchmark id.
-        id: String,
-        /// Where it was looked for.
-        dir: String,
-        /// What went wrong.
-        why: String,
-    },
     /// filterpy's output was not the expected JSON line.
     #[error("filterpy: {0}")]
     Filterpy(String),
@@ -293,7 +283,7 @@ pub fn run_all(args: &BenchArgs) -> Result<(), BenchError> {
     let py = filterpy(&root, args.filterpy_seconds)?;
     loads.push(("filterpy", before, load_average()));
     let found = medians(&criterion_dir);
-    let table = render(&found, &py, &criterion_dir)?;
+    let table = render(&found, &py, &criterion_dir);
     println!("\n{table}");
     println!("load average (1, 5, 15 min) before → after each part:");
     for (name, b, a) in loads {
@@ -333,11 +323,7 @@ fn filterpy(root: &Path, seconds: f64) -> Result<FilterpyJson, BenchError> {
 }
 
 /// The table: figure, measured value, target, met, ratio to filterpy.
-fn render(
-    found: &HashMap<String, f64>,
-    py: &FilterpyJson,
-    dir: &Path,
-) -> Result<String, BenchError> {
+fn render(found: &HashMap<String, f64>, py: &FilterpyJson, dir: &Path) -> String {
     let mut s = String::new();
     let py_us = py.cpu_s_per_cycle * 1e6;
     let _ = writeln!(
@@ -346,11 +332,17 @@ fn render(
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|");
     for f in &FIGURES {
-        let ns = *found.get(f.id).ok_or_else(|| BenchError::Missing {
-            id: f.id.into(),
-            dir: dir.display().to_string(),
-            why: "not run or renamed".into(),
-        })?;
+        let Some(&ns) = found.get(f.id) else {
+            // a benchmark criterion could not analyse leaves no estimate: say so, go on
+            let _ = writeln!(
+                s,
+                "| {} | — | not measured (no `{}` under {}) | — | — | — |",
+                f.label,
+                f.id,
+                dir.display()
+            );
+            continue;
+        };
         let (measured, target, met) = match f.kind {
             Kind::Micros { target } => {
                 let us = ns / 1e3;
@@ -410,7 +402,7 @@ fn render(
         py.cpu_s_per_cycle * 1e3,
         py.wall_s_per_cycle * 1e3
     );
-    Ok(s)
+    s
 }
 
 #[cfg(test)]
@@ -428,17 +420,18 @@ mod tests {
             wall_s_per_cycle: 1e-3,
             cpu_s_per_cycle: 9e-4,
         };
-        let t = render(&found, &py, Path::new("x")).unwrap();
+        let t = render(&found, &py, Path::new("x"));
         assert_eq!(t.lines().count(), 2 + FIGURES.len() + 1);
         // 2 µs against a 1 µs target; filterpy 900 µs / 2 µs = 450×
         assert!(t.contains("| 50 Hz default-mode cycle (21 states) | thread CPU | 2.000 µs | ≤ 1 µs | no | 450× (met) |"), "{t}");
         assert!(t.contains("≥ 15000×"));
         let mut missing = found.clone();
         missing.remove("bridge/decode_fuse");
-        assert!(matches!(
-            render(&missing, &py, Path::new("x")),
-            Err(BenchError::Missing { .. })
-        ));
+        let t = render(&missing, &py, Path::new("x"));
+        assert!(
+            t.contains("| bridge decode + fuse (one core) | — | not measured"),
+            "{t}"
+        );
     }
 
     #[test]
