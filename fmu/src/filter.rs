@@ -138,7 +138,11 @@ impl Model for Filter {
             }
             let stamp = m.t;
             self.last[ch] = stamp;
-            m.t = stamp - self.t0;
+            // Time since the start, on a 1 ns grid: the subtraction's rounding (up to an ulp
+            // of the start time) is removed, so a stamp the mission FMU wrote as
+            // start + k/rate comes back as exactly k/rate (for any rate whose period is a
+            // whole number of nanoseconds), as the in-process navigator sees it.
+            m.t = ((stamp - self.t0) * 1e9).round() / 1e9;
             if m.t < -tol {
                 continue; // before the start: history
             }
@@ -149,10 +153,10 @@ impl Model for Filter {
                     self.t0 + end
                 ));
             }
+            // A stamp a hair before the navigator's time (another channel's sample at the same
+            // instant, rounded the other way) is that instant, not out of order.
             let now = self.nav.time();
-            if m.t > end {
-                m.t = end.max(now);
-            } else if m.t < now && now - m.t <= tol {
+            if m.t < now && now - m.t <= tol {
                 m.t = now;
             }
             if use_ranges || !matches!(m.kind, MeasurementKind::SlantRange { .. }) {
