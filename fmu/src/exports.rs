@@ -30,23 +30,49 @@ macro_rules! with {
     };
 }
 
-const HANDLE_MAGIC: u64 = 0x4155_564e_4156_464d;
-const FREED_MAGIC: u64 = 0xdead_dead_dead_dead;
-
 /// What fmi2Component points to.
 pub struct Handle {
-    magic: u64,
     inst: Any,
 }
 
+/// The live handles: the addresses fmi2Instantiate returned and fmi2FreeInstance has not
+/// freed. A component is looked up here before it is dereferenced, so a null, freed or foreign
+/// pointer is refused without ever being read.
+static LIVE: std::sync::Mutex<std::collections::BTreeSet<usize>> =
+    std::sync::Mutex::new(std::collections::BTreeSet::new());
+
+fn live() -> std::sync::MutexGuard<'static, std::collections::BTreeSet<usize>> {
+    // A panic while the lock was held cannot leave the set half-updated (insert and remove
+    // are single calls), so a poisoned lock is still a valid set.
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Registers a new handle and returns it as the fmi2Component.
+fn register(h: Box<Handle>) -> Fmi2Component {
+    let p = Box::into_raw(h);
+    live().insert(p as usize);
+    p as Fmi2Component
+}
+
+/// The handle behind `c`, if `c` is a live handle.
 fn handle<'a>(c: Fmi2Component) -> Option<&'a mut Handle> {
-    if c.is_null() {
+    if !live().contains(&(c as usize)) {
         return None;
     }
-    // SAFETY: the importer passes back a pointer fmi2Instantiate returned; the magic word
-    // rejects null, freed and foreign pointers as far as the C ABI allows.
-    let h = unsafe { &mut *(c as *mut Handle) };
-    (h.magic == HANDLE_MAGIC).then_some(h)
+    // SAFETY: `c` is in the registry, so it is a pointer made by Box::into_raw in `register`
+    // and not yet freed by `unregister`; the FMI standard forbids calling one instance's
+    // functions concurrently, so no other reference to it is live.
+    Some(unsafe { &mut *(c as *mut Handle) })
+}
+
+/// Takes a live handle out of the registry, giving back its box; None for anything else.
+fn unregister(c: Fmi2Component) -> Option<Box<Handle>> {
+    if !live().remove(&(c as usize)) {
+        return None;
+    }
+    // SAFETY: it was in the registry (made by Box::into_raw, not freed) and is now out of it,
+    // so this is the one and only Box::from_raw of that pointer.
+    Some(unsafe { Box::from_raw(c as *mut Handle) })
 }
 
 fn guard(c: Fmi2Component, f: &str, body: impl FnOnce(&mut Any) -> Fmi2Status) -> Fmi2Status {
@@ -132,17 +158,16 @@ fn log_without_instance(functions: *const Fmi2CallbackFunctions, name: Fmi2Strin
     // SAFETY: the importer's callback struct.
     let f = unsafe { &*functions };
     if let Some(logger) = f.logger {
-        let text =
-            std::ffi::CString::new(msg.replace('#', "##").replace('\0', "")).unwrap_or_default();
+        let text = crate::instance::log_text(msg);
         let name = if name.is_null() { c"".as_ptr() } else { name };
-        // SAFETY: logger called with a "%s" format and one string.
+        // SAFETY: the importer's logger, called with finished text ('%' escaped) and no
+        // arguments.
         unsafe {
             logger(
                 f.component_environment,
                 name,
                 Fmi2Status::Error,
                 c"logStatusError".as_ptr(),
-                c"%s".as_ptr(),
                 text.as_ptr(),
             )
         }
@@ -198,7 +223,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
                     functions,
                     name,
                     &format!(
-                        "fmi2Instantiate: GUID {other:?} is neither {} ({}) nor {} ({})",
+                        "fmi2Instantiate: GUID `{}` is neither {} ({}) nor {} ({})",
+                        other.unwrap_or("(none)"),
                         Mission::GUID,
                         Mission::NAME,
                         Filter::GUID,
@@ -208,10 +234,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 return std::ptr::null_mut();
             }
         };
-        Box::into_raw(Box::new(Handle {
-            magic: HANDLE_MAGIC,
-            inst,
-        })) as Fmi2Component
+        register(Box::new(Handle { inst }))
     }));
     r.unwrap_or(std::ptr::null_mut())
 }
@@ -223,12 +246,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        if let Some(h) = handle(c) {
+        if let Some(h) = unregister(c) {
             with!(&h.inst, i => i.call("fmi2FreeInstance"));
-            h.magic = FREED_MAGIC;
-            // SAFETY: made by Box::into_raw in fmi2Instantiate; magic cleared first so a
-            // double free is refused (as far as the memory is not reused).
-            drop(unsafe { Box::from_raw(c as *mut Handle) });
+            drop(h);
         }
     }));
 }

@@ -61,6 +61,18 @@ pub enum Phase {
     Error,
 }
 
+impl std::fmt::Display for Phase {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Phase::Instantiated => "Instantiated",
+            Phase::InitializationMode => "InitializationMode",
+            Phase::StepComplete => "StepComplete",
+            Phase::Terminated => "Terminated",
+            Phase::Error => "Error",
+        })
+    }
+}
+
 impl Phase {
     fn bit(self) -> u8 {
         match self {
@@ -222,9 +234,12 @@ impl<M: Model> Instance<M> {
             strings_out: Vec::new(),
         };
         inst.event(&format!(
-            "instantiated {} (resources {:?})",
+            "instantiated {} (resources {})",
             M::NAME,
-            inst.ctx.resources
+            inst.ctx
+                .resources
+                .as_ref()
+                .map_or_else(|| "none".to_string(), |p| p.display().to_string())
         ));
         inst
     }
@@ -239,18 +254,17 @@ impl<M: Model> Instance<M> {
             return;
         }
         let Some(logger) = self.logger else { return };
-        // FMI reserves '#' for value-reference escapes: a literal one is written "##".
-        let text = CString::new(msg.replace('\0', "").replace('#', "##")).unwrap_or_default();
+        let text = log_text(msg);
         let category = CString::new(CATEGORIES[cat].0).unwrap_or_default();
-        // SAFETY: the importer's logger, called with a "%s" format and one C string, so no
-        // text of ours is ever interpreted as a printf format.
+        // SAFETY: the importer's logger, called with finished text as the message and no
+        // arguments: every '%' is escaped, so a printf-style logger prints the text and a
+        // logger that does not format reads it as it is.
         unsafe {
             logger(
                 self.env,
                 self.name.as_ptr(),
                 status,
                 category.as_ptr(),
-                c"%s".as_ptr(),
                 text.as_ptr(),
             )
         }
@@ -276,7 +290,7 @@ impl<M: Model> Instance<M> {
         self.call(f);
         if self.core.phase.bit() & mask == 0 {
             Err(self.error(&format!(
-                "{f}: illegal call sequence: not allowed in phase {:?}",
+                "{f}: illegal call sequence: not allowed in phase {}",
                 self.core.phase
             )))
         } else {
@@ -395,7 +409,7 @@ impl<M: Model> Instance<M> {
         match self.table.get(vr) {
             Some(v) if v.ty == ty => Ok(v),
             Some(v) => Err(self.error(&format!(
-                "{f}: value reference {vr} is `{}` of type {:?}, not {ty:?}",
+                "{f}: value reference {vr} is `{}` of type {}, not {ty}",
                 v.name, v.ty
             ))),
             None => Err(self.error(&format!("{f}: unknown value reference {vr}"))),
@@ -414,7 +428,7 @@ impl<M: Model> Instance<M> {
             Ok(())
         } else {
             Err(self.error(&format!(
-                "{f}: `{}` ({:?}) cannot be set in phase {:?}",
+                "{f}: `{}` ({}) cannot be set in phase {}",
                 v.name, v.role, self.core.phase
             )))
         }
@@ -509,8 +523,10 @@ impl<M: Model> Instance<M> {
             let v = &self.table.vars[*vr as usize];
             if v.min.is_some_and(|m| *x < m) || v.max.is_some_and(|m| *x > m) {
                 return self.error(&format!(
-                    "fmi2SetReal: `{}` = {x} outside [{:?}, {:?}]",
-                    v.name, v.min, v.max
+                    "fmi2SetReal: `{}` = {x} outside [{}, {}]",
+                    v.name,
+                    bound(v.min, "-INF"),
+                    bound(v.max, "INF")
                 ));
             }
         }
@@ -533,8 +549,10 @@ impl<M: Model> Instance<M> {
             let xf = *x as f64;
             if v.min.is_some_and(|m| xf < m) || v.max.is_some_and(|m| xf > m) {
                 return self.error(&format!(
-                    "fmi2SetInteger: `{}` = {x} outside [{:?}, {:?}]",
-                    v.name, v.min, v.max
+                    "fmi2SetInteger: `{}` = {x} outside [{}, {}]",
+                    v.name,
+                    bound(v.min, "-INF"),
+                    bound(v.max, "INF")
                 ));
             }
         }
@@ -849,6 +867,18 @@ impl<M: Model> Instance<M> {
             Err(e) => self.error(&format!("fmi2DeSerializeFMUstate: {e}")),
         }
     }
+}
+
+/// A log message as the logger receives it: finished text, '%' escaped as "%%" (the message
+/// is a printf format to loggers that format) and '#' as "##" (FMI reserves it for
+/// value-reference escapes), NULs dropped.
+pub fn log_text(msg: &str) -> CString {
+    CString::new(msg.replace('\0', "").replace('%', "%%").replace('#', "##")).unwrap_or_default()
+}
+
+/// A bound of a variable's range in words (`-INF`/`INF` when absent).
+fn bound(b: Option<f64>, absent: &str) -> String {
+    b.map_or_else(|| absent.to_string(), |x| x.to_string())
 }
 
 /// Copies a C string argument, or None for null / non-UTF-8.

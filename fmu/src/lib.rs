@@ -6,6 +6,11 @@
 //! references and of its `modelDescription.xml` ([`model_description`]).
 #![warn(missing_docs)]
 
+// Every exported function catches panics so none unwinds into the importer; a build that
+// aborts on panic would turn each of them into a crash of the importing process.
+#[cfg(panic = "abort")]
+compile_error!("auvnav-fmu must be built with panic = \"unwind\": the FMI functions catch panics");
+
 pub mod channels;
 pub mod common;
 pub mod exports;

@@ -20,6 +20,28 @@ pub enum Ty {
     Str,
 }
 
+impl std::fmt::Display for Ty {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Ty::Real => "Real",
+            Ty::Integer => "Integer",
+            Ty::Boolean => "Boolean",
+            Ty::Str => "String",
+        })
+    }
+}
+
+impl std::fmt::Display for Role {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Role::Fixed => "fixed parameter",
+            Role::Tunable => "tunable parameter",
+            Role::Input => "input",
+            Role::Output => "output",
+        })
+    }
+}
+
 /// Causality + variability, the pairs our models use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Role {

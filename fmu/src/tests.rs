@@ -433,5 +433,14 @@ fn exports_reject_null_and_foreign_arguments() {
             Error
         );
         fmi2FreeInstance(c);
+        // the registry refuses a freed handle without reading it, and a second free
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Error);
+        assert_eq!(fmi2Reset(c), Error);
+        fmi2FreeInstance(c);
+        assert_eq!(
+            fmi2DoStep(junk.as_mut_ptr().cast(), 0.0, 0.1, 1),
+            Error,
+            "foreign component pointer"
+        );
     }
 }
