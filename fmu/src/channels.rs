@@ -240,12 +240,12 @@ impl Channels {
     /// Reads channel `ch` as a measurement stamped with its `.t`.
     pub fn read(&self, v: &Values, ch: usize) -> Measurement {
         let b = self.base(ch);
-        let t = v.r(self.t_vr(ch));
+        let t = v.real(self.t_vr(ch));
         let kind = match ch {
             0 => {
                 let mut c = [0.0; 6];
                 for (i, x) in c.iter_mut().enumerate() {
-                    *x = v.r(b + i as u32);
+                    *x = v.real(b + i as u32);
                 }
                 MeasurementKind::ThrusterCodes(c)
             }
@@ -253,18 +253,18 @@ impl Channels {
             2 => MeasurementKind::Attitude(v.get3(b)),
             3 => MeasurementKind::AngularRate(v.get3(b)),
             4 => MeasurementKind::Dvl {
-                u: v.r(b),
-                v: v.r(b + 1),
-                w: v.b(self.dvl_w_valid).then(|| v.r(b + 2)),
+                u: v.real(b),
+                v: v.real(b + 1),
+                w: v.boolean(self.dvl_w_valid).then(|| v.real(b + 2)),
             },
-            5 => MeasurementKind::Depth(v.r(b)),
+            5 => MeasurementKind::Depth(v.real(b)),
             c if c < 6 + NB => MeasurementKind::BuoyFix {
                 buoy: c - 6,
                 position: v.get3(b),
             },
             c => MeasurementKind::SlantRange {
                 buoy: c - 6 - NB,
-                range: v.r(b),
+                range: v.real(b),
                 buoy_position: v.get3(b + 2),
             },
         };

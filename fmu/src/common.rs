@@ -173,8 +173,3 @@ pub fn apply_mode(s: &mut Scenario, mode: &str) -> Result<(), String> {
     };
     Ok(())
 }
-
-/// Reads the String parameter at `vr`.
-pub fn s(v: &Values, vr: u32) -> &str {
-    &v.strs[vr as usize]
-}

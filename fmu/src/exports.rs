@@ -14,7 +14,7 @@ use crate::instance::{c_str, mask, Instance, Model};
 use crate::mission::Mission;
 
 /// An instance of either model.
-pub enum Any {
+pub enum AnyInstance {
     /// AuvNavMission.
     Mission(Box<Instance<Mission>>),
     /// AuvNavFilter.
@@ -24,15 +24,15 @@ pub enum Any {
 macro_rules! with {
     ($a:expr, $i:ident => $body:expr) => {
         match $a {
-            Any::Mission($i) => $body,
-            Any::Filter($i) => $body,
+            AnyInstance::Mission($i) => $body,
+            AnyInstance::Filter($i) => $body,
         }
     };
 }
 
 /// What fmi2Component points to.
 pub struct Handle {
-    inst: Any,
+    inst: AnyInstance,
 }
 
 /// The live handles: the addresses fmi2Instantiate returned and fmi2FreeInstance has not
@@ -75,7 +75,11 @@ fn unregister(c: Fmi2Component) -> Option<Box<Handle>> {
     Some(unsafe { Box::from_raw(c as *mut Handle) })
 }
 
-fn guard(c: Fmi2Component, f: &str, body: impl FnOnce(&mut Any) -> Fmi2Status) -> Fmi2Status {
+fn guard(
+    c: Fmi2Component,
+    f: &str,
+    body: impl FnOnce(&mut AnyInstance) -> Fmi2Status,
+) -> Fmi2Status {
     let Some(h) = handle(c) else {
         return Fmi2Status::Error;
     };
@@ -87,7 +91,7 @@ fn guard(c: Fmi2Component, f: &str, body: impl FnOnce(&mut Any) -> Fmi2Status) -
 }
 
 /// Slice from an importer's (pointer, length), None if null with a non-zero length.
-unsafe fn sl<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if p.is_null() {
@@ -98,7 +102,7 @@ unsafe fn sl<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     }
 }
 
-unsafe fn sl_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if p.is_null() {
@@ -141,7 +145,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     guard(c, "fmi2SetDebugLogging", |a| {
         with!(a, i => {
             // SAFETY: n category strings (FMI contract).
-            let Some(ptrs) = (unsafe { sl(cats, n) }) else {
+            let Some(ptrs) = (unsafe { slice(cats, n) }) else {
                 return i.error("fmi2SetDebugLogging: categories is null");
             };
             let names: Vec<String> = ptrs.iter().map(|p| unsafe { c_str(*p) }.unwrap_or_default()).collect();
@@ -215,9 +219,11 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let on = logging_on != FMI2_FALSE;
         let inst = match g.as_deref() {
             Some(Mission::GUID) => {
-                Any::Mission(Box::new(Instance::new(&n, res.as_deref(), fns, on)))
+                AnyInstance::Mission(Box::new(Instance::new(&n, res.as_deref(), fns, on)))
             }
-            Some(Filter::GUID) => Any::Filter(Box::new(Instance::new(&n, res.as_deref(), fns, on))),
+            Some(Filter::GUID) => {
+                AnyInstance::Filter(Box::new(Instance::new(&n, res.as_deref(), fns, on)))
+            }
             other => {
                 log_without_instance(
                     functions,
@@ -318,7 +324,7 @@ pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
 }
 
 /// One exported getter or setter: `$ptr` is `*mut T` for a getter, `*const T` for a setter,
-/// and `$slice` turns it into the matching slice (`sl_mut` or `sl`).
+/// and `$slice` turns it into the matching slice (`slice_mut` or `slice`).
 macro_rules! accessor {
     ($fname:ident, $lit:literal, $ptr:ty, $slice:ident, $m:ident) => {
         /// Exported FMI 2.0 getter/setter (standard section 2.1.7).
@@ -335,7 +341,7 @@ macro_rules! accessor {
             guard(c, $lit, |a| {
                 with!(a, i => {
                     // SAFETY: n value references and n values (FMI contract).
-                    let (vr, value) = unsafe { (sl(vr, n), $slice(value, n)) };
+                    let (vr, value) = unsafe { (slice(vr, n), $slice(value, n)) };
                     let (Some(vr), Some(value)) = (vr, value) else {
                         return i.error(concat!($lit, ": null array argument"));
                     };
@@ -345,41 +351,41 @@ macro_rules! accessor {
         }
     };
 }
-accessor!(fmi2GetReal, "fmi2GetReal", *mut f64, sl_mut, get_real);
+accessor!(fmi2GetReal, "fmi2GetReal", *mut f64, slice_mut, get_real);
 accessor!(
     fmi2GetInteger,
     "fmi2GetInteger",
     *mut c_int,
-    sl_mut,
+    slice_mut,
     get_integer
 );
 accessor!(
     fmi2GetBoolean,
     "fmi2GetBoolean",
     *mut c_int,
-    sl_mut,
+    slice_mut,
     get_boolean
 );
 accessor!(
     fmi2GetString,
     "fmi2GetString",
     *mut Fmi2String,
-    sl_mut,
+    slice_mut,
     get_string
 );
-accessor!(fmi2SetReal, "fmi2SetReal", *const f64, sl, set_real);
+accessor!(fmi2SetReal, "fmi2SetReal", *const f64, slice, set_real);
 accessor!(
     fmi2SetInteger,
     "fmi2SetInteger",
     *const c_int,
-    sl,
+    slice,
     set_integer
 );
 accessor!(
     fmi2SetBoolean,
     "fmi2SetBoolean",
     *const c_int,
-    sl,
+    slice,
     set_boolean
 );
 
@@ -397,7 +403,7 @@ pub unsafe extern "C" fn fmi2SetString(
     guard(c, "fmi2SetString", |a| {
         with!(a, i => {
             // SAFETY: n value references and n strings (FMI contract).
-            let (vr, value) = unsafe { (sl(vr, n), sl(value, n)) };
+            let (vr, value) = unsafe { (slice(vr, n), slice(value, n)) };
             let (Some(vr), Some(value)) = (vr, value) else {
                 return i.error("fmi2SetString: null array argument");
             };
@@ -495,7 +501,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     guard(c, "fmi2SerializeFMUstate", |a| {
         with!(a, i => {
             // SAFETY: a buffer of `size` bytes.
-            let Some(out) = (unsafe { sl_mut(bytes as *mut u8, size) }) else {
+            let Some(out) = (unsafe { slice_mut(bytes as *mut u8, size) }) else {
                 return i.error("fmi2SerializeFMUstate: buffer is null");
             };
             i.serialize(state, out)
@@ -517,7 +523,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     guard(c, "fmi2DeSerializeFMUstate", |a| {
         with!(a, i => {
             // SAFETY: `size` bytes from the importer.
-            let Some(input) = (unsafe { sl(bytes as *const u8, size) }) else {
+            let Some(input) = (unsafe { slice(bytes as *const u8, size) }) else {
                 return i.error("fmi2DeSerializeFMUstate: buffer is null");
             };
             if state.is_null() {

@@ -8,7 +8,7 @@ use auvnav_model::{Measurement, MeasurementKind, State12};
 use serde::{Deserialize, Serialize};
 
 use crate::channels::{self, Channels, NCH};
-use crate::common::{add_scenario_set, add_state, apply_mode, load_scenario, s, EstimateVrs};
+use crate::common::{add_scenario_set, add_state, apply_mode, load_scenario, EstimateVrs};
 use crate::instance::{InitContext, Model};
 use crate::table::{Role, Table, Values};
 
@@ -93,11 +93,15 @@ impl Model for Filter {
 
     fn initialize(v: &mut Values, t0: f64, ctx: &InitContext) -> Result<Self, String> {
         let vrs = build().1;
-        let mut sc = load_scenario(s(v, vr::SCENARIO), s(v, vrs.set), ctx.resources.as_deref())?;
-        apply_mode(&mut sc, s(v, vr::MODE))?;
+        let mut sc = load_scenario(
+            v.string(vr::SCENARIO),
+            v.string(vrs.set),
+            ctx.resources.as_deref(),
+        )?;
+        apply_mode(&mut sc, v.string(vr::MODE))?;
         let mut x0 = State12::zeros();
         for (k, x) in x0.iter_mut().enumerate() {
-            *x = v.r(vr::X0 + k as u32);
+            *x = v.real(vr::X0 + k as u32);
         }
         // The navigator the scenario describes (its vehicle as the process model, the filter
         // tuned from its sensors), as `cargo xtask demo` and `model::mission::Mission` run it.
@@ -112,7 +116,7 @@ impl Model for Filter {
         };
         // Samples stamped before the start (the inputs' start value -1 included) are history.
         for ch in 0..NCH {
-            let t = v.r(vrs.ch.t_vr(ch));
+            let t = v.real(vrs.ch.t_vr(ch));
             if t < t0 {
                 f.last[ch] = t;
             }
@@ -125,7 +129,7 @@ impl Model for Filter {
         // Stamps come from the importer's clock: a stamp within the wrapper's tolerance of the
         // step end, or of the navigator's time, is that instant (one side, always).
         let tol = TIME_TOL.max(1e-9 * (self.t0.abs() + end.abs()));
-        let use_ranges = v.b(vr::USE_RANGES);
+        let use_ranges = v.boolean(vr::USE_RANGES);
         let mut due = [Measurement {
             t: 0.0,
             kind: MeasurementKind::Depth(0.0),

@@ -11,7 +11,7 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
 use crate::channels::{Channels, NB};
-use crate::common::{add_scenario_set, add_state, apply_mode, load_scenario, s, EstimateVrs};
+use crate::common::{add_scenario_set, add_state, apply_mode, load_scenario, EstimateVrs};
 use crate::instance::{InitContext, Model};
 use crate::table::{Role, Table, Values};
 
@@ -212,8 +212,8 @@ pub struct Mission {
 
 impl Mission {
     fn apply_inputs(&mut self, v: &Values) {
-        if v.b(vr::CURRENT_ENABLE) {
-            let c = [v.r(vr::CURRENT), v.r(vr::CURRENT + 1)];
+        if v.boolean(vr::CURRENT_ENABLE) {
+            let c = [v.real(vr::CURRENT), v.real(vr::CURRENT + 1)];
             if self.applied_current != Some(c) {
                 self.stepper
                     .simulation_mut()
@@ -221,10 +221,10 @@ impl Mission {
                 self.applied_current = Some(c);
             }
         }
-        let ov = v.b(vr::OVERRIDE).then(|| {
+        let ov = v.boolean(vr::OVERRIDE).then(|| {
             let mut c = [0.0; 6];
             for (k, x) in c.iter_mut().enumerate() {
-                *x = v.r(vr::THRUST_CMD + k as u32);
+                *x = v.real(vr::THRUST_CMD + k as u32);
             }
             c
         });
@@ -232,8 +232,12 @@ impl Mission {
             self.stepper.simulation_mut().set_thruster_override(ov);
             self.applied_override = ov;
         }
-        if v.b(vr::TARGET_ENABLE) {
-            let tg = [v.r(vr::TARGET), v.r(vr::TARGET + 1), v.r(vr::TARGET + 2)];
+        if v.boolean(vr::TARGET_ENABLE) {
+            let tg = [
+                v.real(vr::TARGET),
+                v.real(vr::TARGET + 1),
+                v.real(vr::TARGET + 2),
+            ];
             if self.applied_target != Some(tg) {
                 self.stepper
                     .simulation_mut()
@@ -272,8 +276,12 @@ impl Model for Mission {
 
     fn initialize(v: &mut Values, t0: f64, ctx: &InitContext) -> Result<Self, String> {
         let vrs = build().1;
-        let mut sc = load_scenario(s(v, vr::SCENARIO), s(v, vrs.set), ctx.resources.as_deref())?;
-        apply_mode(&mut sc, s(v, vr::MODE))?;
+        let mut sc = load_scenario(
+            v.string(vr::SCENARIO),
+            v.string(vrs.set),
+            ctx.resources.as_deref(),
+        )?;
+        apply_mode(&mut sc, v.string(vr::MODE))?;
         let seed = v.ints[vr::SEED as usize] as u64;
         let x_start = sc.initial_state();
         let n_buoys = sc.buoys.len();
@@ -294,7 +302,7 @@ impl Model for Mission {
             (3..6, vr::SIGMA_ATT),
             (6..9, vr::SIGMA_VEL),
         ] {
-            let sd = v.r(sigma);
+            let sd = v.real(sigma);
             if sd > 0.0 {
                 let n = Normal::new(0.0, sd).map_err(|e| format!("init sigma {sd}: {e}"))?;
                 for k in range {
@@ -322,7 +330,7 @@ impl Model for Mission {
 
     fn step(&mut self, v: &mut Values, until: f64) -> Result<(), String> {
         self.apply_inputs(v);
-        let use_ranges = v.b(vr::USE_RANGES);
+        let use_ranges = v.boolean(vr::USE_RANGES);
         self.stepper.step_to(
             until,
             |m| use_ranges || !matches!(m.kind, auvnav_model::MeasurementKind::SlantRange { .. }),

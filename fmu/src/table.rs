@@ -456,13 +456,18 @@ impl Values {
         nalgebra::Vector3::new(self.reals[b], self.reals[b + 1], self.reals[b + 2])
     }
 
-    /// A Real.
-    pub fn r(&self, vr: u32) -> f64 {
+    /// The Real at `vr`.
+    pub fn real(&self, vr: u32) -> f64 {
         self.reals[vr as usize]
     }
 
-    /// A Boolean.
-    pub fn b(&self, vr: u32) -> bool {
+    /// The Boolean at `vr`.
+    pub fn boolean(&self, vr: u32) -> bool {
         self.bools[vr as usize]
+    }
+
+    /// The String at `vr`.
+    pub fn string(&self, vr: u32) -> &str {
+        &self.strs[vr as usize]
     }
 }

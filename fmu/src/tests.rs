@@ -57,7 +57,7 @@ impl Model for Toy {
         self.rng ^= self.rng >> 7;
         self.rng ^= self.rng << 17;
         let noise = (self.rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-        self.x += v.r(GAIN) * v.r(U) * (t_end - self.t) + 1e-3 * noise;
+        self.x += v.real(GAIN) * v.real(U) * (t_end - self.t) + 1e-3 * noise;
         self.t = t_end;
         v.reals[Y as usize] = self.x;
         Ok(())
