@@ -1,9 +1,8 @@
-//! FMI 2.0 Co-Simulation FMUs: `AuvNavMission` (vehicle, buoys, sensors and navigator) and
-//! `AuvNavFilter` (the navigator alone).
+#![doc = include_str!("../README.md")]
 //!
-//! One shared library exports the 34 FMI 2.0 functions ([`exports`]); fmi2Instantiate picks
-//! the model by GUID. Each model has one variable [`table`], the single source of its value
-//! references and of its `modelDescription.xml` ([`model_description`]).
+//! Crate layout: one shared library exports the 34 FMI 2.0 functions ([`exports`]);
+//! fmi2Instantiate picks the model by GUID. Each model has one variable [`table`], the single
+//! source of its value references and of its `modelDescription.xml` ([`model_description`]).
 #![warn(missing_docs)]
 
 // Every exported function catches panics so none unwinds into the importer; a build that

@@ -8,8 +8,8 @@
 //! checks the FMU's figures equal it to the bit.
 //!
 //! The FMUs come from `cargo xtask fmu` ($AUVNAV_FMU_DIR, default <repo>/target/fmu).
-//! `cargo xtask test` packages them first and sets AUVNAV_FMU_DIR, and then a missing FMU
-//! fails the test; a plain `cargo test` before any packaging says so and checks nothing.
+//! `cargo xtask test` packages them first and sets AUVNAV_FMU_DIR; a missing FMU fails the
+//! tests with the command that packages it.
 
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::io::Read;
@@ -66,23 +66,16 @@ fn fmu_dir() -> PathBuf {
         .unwrap_or_else(|| repo().join("target/fmu"))
 }
 
-/// The packaged mission FMU, or None (with a message) when it was never packaged and
-/// AUVNAV_FMU_DIR is unset. With AUVNAV_FMU_DIR set, a missing FMU is a failure.
-fn packaged_mission_fmu() -> Option<PathBuf> {
+/// The packaged mission FMU. Missing is a failure, never a silent pass: these tests are
+/// the guard that the FMU equals the in-process run.
+fn packaged_mission_fmu() -> PathBuf {
     let fmu = fmu_dir().join("AuvNavMission.fmu");
-    if fmu.is_file() {
-        return Some(fmu);
-    }
     assert!(
-        std::env::var_os("AUVNAV_FMU_DIR").is_none(),
-        "{} is missing although AUVNAV_FMU_DIR is set",
+        fmu.is_file(),
+        "{} is missing: package the FMUs first with `cargo xtask fmu` (`cargo xtask test` does)",
         fmu.display()
     );
-    eprintln!(
-        "{} not packaged yet (run `cargo xtask fmu`): not checked",
-        fmu.display()
-    );
-    None
+    fmu
 }
 
 /// Unpacks an FMU; returns (directory, modelDescription text).
@@ -166,9 +159,7 @@ const H: f64 = 0.02;
 
 #[test]
 fn rust_importer_runs_the_mission_fmu_and_restores_serialized_state() {
-    let Some(fmu) = packaged_mission_fmu() else {
-        return;
-    };
+    let fmu = packaged_mission_fmu();
     let (dir, md) = unpack(&fmu, "importer");
     let guid = CString::new(attr(&md, "guid").unwrap()).unwrap();
     let refs = value_refs(&md);
@@ -274,9 +265,7 @@ fn fmu_figures_equal_the_in_process_run() {
     use auvnav_model::nav::NavConfig;
     use auvnav_model::scenario::Scenario;
 
-    let Some(fmu) = packaged_mission_fmu() else {
-        return;
-    };
+    let fmu = packaged_mission_fmu();
     let (dir, md) = unpack(&fmu, "in-process");
     let guid = CString::new(attr(&md, "guid").unwrap()).unwrap();
     let refs = value_refs(&md);
