@@ -15,6 +15,10 @@ use nalgebra::Vector3;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
+#[path = "support/thread_cpu.rs"]
+mod thread_cpu;
+use thread_cpu::thread_cpu;
+
 /// The measurements of 50 Hz cycle `k` of a straight track at 1 m/s (DVL every 2nd cycle,
 /// ranges to both buoys every 50th).
 fn cycle(k: u64) -> Vec<Measurement> {
@@ -72,8 +76,12 @@ fn cycle(k: u64) -> Vec<Measurement> {
 }
 
 fn warmed(process: ProcessKind) -> Navigator {
+    warmed_in(FilterMode::Tight, process)
+}
+
+fn warmed_in(mode: FilterMode, process: ProcessKind) -> Navigator {
     let cfg = NavConfig {
-        mode: FilterMode::Tight,
+        mode,
         process,
         ..NavConfig::default()
     };
@@ -128,87 +136,40 @@ fn filter_cycle(c: &mut Criterion) {
     }
 }
 
-/// CPU time of the calling thread (CLOCK_THREAD_CPUTIME_ID): on the shared 2-core machine
-/// wall time also counts the time other processes hold the core.
-#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
-fn thread_cpu() -> Option<Duration> {
-    #[repr(C)]
-    struct Timespec {
-        tv_sec: i64,
-        tv_nsec: i64,
-    }
-    extern "C" {
-        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
-    }
-    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-    let mut ts = Timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec (two i64 on 64-bit Linux) into `ts`.
-    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    (rc == 0).then(|| Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32))
-}
-
-/// Thread CPU time is not available here: the CPU-time benchmarks are skipped.
-#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
-fn thread_cpu() -> Option<Duration> {
-    None
-}
-
 /// Consecutive cycles (DVL every other one, ranges every 50th) on one navigator, timed by
 /// thread CPU time where the OS gives it (wall time otherwise): the load-independent figure.
+/// Both modes (`paper_cycle_…`: the article's filter on the same measurements).
 fn filter_cycle_cpu(c: &mut Criterion) {
     if thread_cpu().is_none() {
         return;
     }
     let cycles: Vec<Vec<Measurement>> = (500..600).map(cycle).collect();
-    c.bench_function("tight_cycle_50hz_vehicle_model_cpu_time", |b| {
-        b.iter_custom(|iters| {
-            let mut nav = warmed(ProcessKind::Vehicle);
-            let start = thread_cpu().unwrap();
-            let mut k = 0usize;
-            for _ in 0..iters {
-                for m in &cycles[k % cycles.len()] {
-                    let _ = black_box(nav.push(m));
+    for (name, mode) in [
+        ("tight_cycle_50hz_vehicle_model_cpu_time", FilterMode::Tight),
+        ("paper_cycle_50hz_vehicle_model_cpu_time", FilterMode::Paper),
+    ] {
+        c.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let mut spent = Duration::ZERO;
+                let mut left = iters as usize;
+                while left > 0 {
+                    // the measurement times repeat after 100 cycles: restart from the warmed
+                    // state (not timed; one clock reading per 100 cycles)
+                    let mut nav = warmed_in(mode, ProcessKind::Vehicle);
+                    let n = left.min(cycles.len());
+                    let start = thread_cpu().unwrap();
+                    for cyc in &cycles[..n] {
+                        for m in cyc {
+                            let _ = black_box(nav.push(m));
+                        }
+                    }
+                    spent += thread_cpu().unwrap() - start;
+                    left -= n;
                 }
-                k += 1;
-                if k == cycles.len() {
-                    // the measurement times repeat: restart from the warmed state
-                    let t0 = thread_cpu().unwrap();
-                    nav = warmed(ProcessKind::Vehicle);
-                    let pause = thread_cpu().unwrap() - t0;
-                    // exclude the re-warm from the measurement
-                    return run_rest(&mut nav, &cycles, iters - k as u64, start, pause);
-                }
-            }
-            thread_cpu().unwrap() - start
-        })
-    });
-}
-
-fn run_rest(
-    nav: &mut Navigator,
-    cycles: &[Vec<Measurement>],
-    mut left: u64,
-    start: Duration,
-    mut excluded: Duration,
-) -> Duration {
-    let mut k = 0usize;
-    while left > 0 {
-        for m in &cycles[k] {
-            let _ = black_box(nav.push(m));
-        }
-        k += 1;
-        left -= 1;
-        if k == cycles.len() && left > 0 {
-            let t0 = thread_cpu().unwrap();
-            *nav = warmed(ProcessKind::Vehicle);
-            excluded += thread_cpu().unwrap() - t0;
-            k = 0;
-        }
+                spent
+            })
+        });
     }
-    thread_cpu().unwrap() - start - excluded
 }
 
 fn paper_mission(c: &mut Criterion) {
