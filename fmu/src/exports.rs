@@ -14,7 +14,7 @@ use crate::instance::{c_str, mask, Instance, Model};
 use crate::mission::Mission;
 
 /// An instance of either model.
-pub enum Any {
+pub enum AnyInstance {
     /// AuvNavMission.
     Mission(Box<Instance<Mission>>),
     /// AuvNavFilter.
@@ -24,32 +24,62 @@ pub enum Any {
 macro_rules! with {
     ($a:expr, $i:ident => $body:expr) => {
         match $a {
-            Any::Mission($i) => $body,
-            Any::Filter($i) => $body,
+            AnyInstance::Mission($i) => $body,
+            AnyInstance::Filter($i) => $body,
         }
     };
 }
 
-const HANDLE_MAGIC: u64 = 0x4155_564e_4156_464d;
-const FREED_MAGIC: u64 = 0xdead_dead_dead_dead;
-
 /// What fmi2Component points to.
 pub struct Handle {
-    magic: u64,
-    inst: Any,
+    inst: AnyInstance,
 }
 
+/// The live handles: the addresses fmi2Instantiate returned and fmi2FreeInstance has not
+/// freed. A component is looked up here before it is dereferenced, so a null, freed or foreign
+/// pointer is refused without ever being read.
+static LIVE: std::sync::Mutex<std::collections::BTreeSet<usize>> =
+    std::sync::Mutex::new(std::collections::BTreeSet::new());
+
+fn live() -> std::sync::MutexGuard<'static, std::collections::BTreeSet<usize>> {
+    // A panic while the lock was held cannot leave the set half-updated (insert and remove
+    // are single calls), so a poisoned lock is still a valid set.
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Registers a new handle and returns it as the fmi2Component.
+fn register(h: Box<Handle>) -> Fmi2Component {
+    let p = Box::into_raw(h);
+    live().insert(p as usize);
+    p as Fmi2Component
+}
+
+/// The handle behind `c`, if `c` is a live handle.
 fn handle<'a>(c: Fmi2Component) -> Option<&'a mut Handle> {
-    if c.is_null() {
+    if !live().contains(&(c as usize)) {
         return None;
     }
-    // SAFETY: the importer passes back a pointer fmi2Instantiate returned; the magic word
-    // rejects null, freed and foreign pointers as far as the C ABI allows.
-    let h = unsafe { &mut *(c as *mut Handle) };
-    (h.magic == HANDLE_MAGIC).then_some(h)
+    // SAFETY: `c` is in the registry, so it is a pointer made by Box::into_raw in `register`
+    // and not yet freed by `unregister`; the FMI standard forbids calling one instance's
+    // functions concurrently, so no other reference to it is live.
+    Some(unsafe { &mut *(c as *mut Handle) })
 }
 
-fn guard(c: Fmi2Component, f: &str, body: impl FnOnce(&mut Any) -> Fmi2Status) -> Fmi2Status {
+/// Takes a live handle out of the registry, giving back its box; None for anything else.
+fn unregister(c: Fmi2Component) -> Option<Box<Handle>> {
+    if !live().remove(&(c as usize)) {
+        return None;
+    }
+    // SAFETY: it was in the registry (made by Box::into_raw, not freed) and is now out of it,
+    // so this is the one and only Box::from_raw of that pointer.
+    Some(unsafe { Box::from_raw(c as *mut Handle) })
+}
+
+fn guard(
+    c: Fmi2Component,
+    f: &str,
+    body: impl FnOnce(&mut AnyInstance) -> Fmi2Status,
+) -> Fmi2Status {
     let Some(h) = handle(c) else {
         return Fmi2Status::Error;
     };
@@ -61,7 +91,7 @@ fn guard(c: Fmi2Component, f: &str, body: impl FnOnce(&mut Any) -> Fmi2Status) -
 }
 
 /// Slice from an importer's (pointer, length), None if null with a non-zero length.
-unsafe fn sl<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if p.is_null() {
@@ -72,7 +102,7 @@ unsafe fn sl<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     }
 }
 
-unsafe fn sl_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if p.is_null() {
@@ -115,7 +145,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     guard(c, "fmi2SetDebugLogging", |a| {
         with!(a, i => {
             // SAFETY: n category strings (FMI contract).
-            let Some(ptrs) = (unsafe { sl(cats, n) }) else {
+            let Some(ptrs) = (unsafe { slice(cats, n) }) else {
                 return i.error("fmi2SetDebugLogging: categories is null");
             };
             let names: Vec<String> = ptrs.iter().map(|p| unsafe { c_str(*p) }.unwrap_or_default()).collect();
@@ -132,17 +162,16 @@ fn log_without_instance(functions: *const Fmi2CallbackFunctions, name: Fmi2Strin
     // SAFETY: the importer's callback struct.
     let f = unsafe { &*functions };
     if let Some(logger) = f.logger {
-        let text =
-            std::ffi::CString::new(msg.replace('#', "##").replace('\0', "")).unwrap_or_default();
+        let text = crate::instance::log_text(msg);
         let name = if name.is_null() { c"".as_ptr() } else { name };
-        // SAFETY: logger called with a "%s" format and one string.
+        // SAFETY: the importer's logger, called with finished text ('%' escaped) and no
+        // arguments.
         unsafe {
             logger(
                 f.component_environment,
                 name,
                 Fmi2Status::Error,
                 c"logStatusError".as_ptr(),
-                c"%s".as_ptr(),
                 text.as_ptr(),
             )
         }
@@ -190,15 +219,18 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let on = logging_on != FMI2_FALSE;
         let inst = match g.as_deref() {
             Some(Mission::GUID) => {
-                Any::Mission(Box::new(Instance::new(&n, res.as_deref(), fns, on)))
+                AnyInstance::Mission(Box::new(Instance::new(&n, res.as_deref(), fns, on)))
             }
-            Some(Filter::GUID) => Any::Filter(Box::new(Instance::new(&n, res.as_deref(), fns, on))),
+            Some(Filter::GUID) => {
+                AnyInstance::Filter(Box::new(Instance::new(&n, res.as_deref(), fns, on)))
+            }
             other => {
                 log_without_instance(
                     functions,
                     name,
                     &format!(
-                        "fmi2Instantiate: GUID {other:?} is neither {} ({}) nor {} ({})",
+                        "fmi2Instantiate: GUID `{}` is neither {} ({}) nor {} ({})",
+                        other.unwrap_or("(none)"),
                         Mission::GUID,
                         Mission::NAME,
                         Filter::GUID,
@@ -208,10 +240,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 return std::ptr::null_mut();
             }
         };
-        Box::into_raw(Box::new(Handle {
-            magic: HANDLE_MAGIC,
-            inst,
-        })) as Fmi2Component
+        register(Box::new(Handle { inst }))
     }));
     r.unwrap_or(std::ptr::null_mut())
 }
@@ -223,12 +252,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        if let Some(h) = handle(c) {
+        if let Some(h) = unregister(c) {
             with!(&h.inst, i => i.call("fmi2FreeInstance"));
-            h.magic = FREED_MAGIC;
-            // SAFETY: made by Box::into_raw in fmi2Instantiate; magic cleared first so a
-            // double free is refused (as far as the memory is not reused).
-            drop(unsafe { Box::from_raw(c as *mut Handle) });
+            drop(h);
         }
     }));
 }
@@ -298,7 +324,7 @@ pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
 }
 
 /// One exported getter or setter: `$ptr` is `*mut T` for a getter, `*const T` for a setter,
-/// and `$slice` turns it into the matching slice (`sl_mut` or `sl`).
+/// and `$slice` turns it into the matching slice (`slice_mut` or `slice`).
 macro_rules! accessor {
     ($fname:ident, $lit:literal, $ptr:ty, $slice:ident, $m:ident) => {
         /// Exported FMI 2.0 getter/setter (standard section 2.1.7).
@@ -315,7 +341,7 @@ macro_rules! accessor {
             guard(c, $lit, |a| {
                 with!(a, i => {
                     // SAFETY: n value references and n values (FMI contract).
-                    let (vr, value) = unsafe { (sl(vr, n), $slice(value, n)) };
+                    let (vr, value) = unsafe { (slice(vr, n), $slice(value, n)) };
                     let (Some(vr), Some(value)) = (vr, value) else {
                         return i.error(concat!($lit, ": null array argument"));
                     };
@@ -325,41 +351,41 @@ macro_rules! accessor {
         }
     };
 }
-accessor!(fmi2GetReal, "fmi2GetReal", *mut f64, sl_mut, get_real);
+accessor!(fmi2GetReal, "fmi2GetReal", *mut f64, slice_mut, get_real);
 accessor!(
     fmi2GetInteger,
     "fmi2GetInteger",
     *mut c_int,
-    sl_mut,
+    slice_mut,
     get_integer
 );
 accessor!(
     fmi2GetBoolean,
     "fmi2GetBoolean",
     *mut c_int,
-    sl_mut,
+    slice_mut,
     get_boolean
 );
 accessor!(
     fmi2GetString,
     "fmi2GetString",
     *mut Fmi2String,
-    sl_mut,
+    slice_mut,
     get_string
 );
-accessor!(fmi2SetReal, "fmi2SetReal", *const f64, sl, set_real);
+accessor!(fmi2SetReal, "fmi2SetReal", *const f64, slice, set_real);
 accessor!(
     fmi2SetInteger,
     "fmi2SetInteger",
     *const c_int,
-    sl,
+    slice,
     set_integer
 );
 accessor!(
     fmi2SetBoolean,
     "fmi2SetBoolean",
     *const c_int,
-    sl,
+    slice,
     set_boolean
 );
 
@@ -377,7 +403,7 @@ pub unsafe extern "C" fn fmi2SetString(
     guard(c, "fmi2SetString", |a| {
         with!(a, i => {
             // SAFETY: n value references and n strings (FMI contract).
-            let (vr, value) = unsafe { (sl(vr, n), sl(value, n)) };
+            let (vr, value) = unsafe { (slice(vr, n), slice(value, n)) };
             let (Some(vr), Some(value)) = (vr, value) else {
                 return i.error("fmi2SetString: null array argument");
             };
@@ -475,7 +501,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     guard(c, "fmi2SerializeFMUstate", |a| {
         with!(a, i => {
             // SAFETY: a buffer of `size` bytes.
-            let Some(out) = (unsafe { sl_mut(bytes as *mut u8, size) }) else {
+            let Some(out) = (unsafe { slice_mut(bytes as *mut u8, size) }) else {
                 return i.error("fmi2SerializeFMUstate: buffer is null");
             };
             i.serialize(state, out)
@@ -497,7 +523,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     guard(c, "fmi2DeSerializeFMUstate", |a| {
         with!(a, i => {
             // SAFETY: `size` bytes from the importer.
-            let Some(input) = (unsafe { sl(bytes as *const u8, size) }) else {
+            let Some(input) = (unsafe { slice(bytes as *const u8, size) }) else {
                 return i.error("fmi2DeSerializeFMUstate: buffer is null");
             };
             if state.is_null() {

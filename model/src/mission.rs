@@ -18,7 +18,7 @@ use crate::metrics::table::{error, PAPER_RMSE_POSITION};
 use crate::metrics::{
     ChannelNis, Consistency, Crlb, ErrorAccumulator, NeesSeries, NisAccumulator, Table7,
 };
-use crate::nav::{channel_index, Estimate, FilterMode, NavConfig, Navigator, ReasonCounts};
+use crate::nav::{Estimate, FilterMode, NavConfig, Navigator, ReasonCounts};
 use crate::scenario::Scenario;
 use crate::sim::{Simulation, Truth};
 use crate::state::State12;
@@ -162,7 +162,7 @@ impl Mission {
             |_, r| {
                 if let Ok(f) = r {
                     if let Some(v) = f.nis {
-                        nis.add(channel_index(f.channel), f.dof as usize, v);
+                        nis.add(f.channel, f.dof as usize, v);
                     }
                 }
             },
