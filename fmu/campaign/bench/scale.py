@@ -41,17 +41,21 @@ def campaign_file(d, runs, duration):
 
 
 def measure(fmu, n_workers, runs, duration):
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
-    with tempfile.TemporaryDirectory() as d, LocalCluster(
-        n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as cluster, Client(cluster) as client:
+    with tempfile.TemporaryDirectory() as d, driver.local_cluster(n_workers) as cluster, Client(
+        cluster
+    ) as client:
         f = campaign_file(d, runs, duration)
-        early = {}
+        early, timeline = {}, []
+        marks = {2 * n_workers} | {runs * k // 4 for k in (1, 2, 3)}
 
         def on_row(n, c):
-            if n == 2 * n_workers:  # each worker has its FMU loaded and a few missions done
-                early.update(c.run(worker.rss_mb))
+            if n in marks:  # the first: each worker has its FMU loaded and a few missions done
+                rss = c.run(worker.rss_mb)
+                if not early:
+                    early.update(rss)
+                timeline.append((n, sorted(round(v, 1) for v in rss.values())))
 
         t0 = time.perf_counter()
         r = driver.run(f, fmu, pathlib.Path(d) / "out", scheduler=cluster.scheduler_address,
@@ -64,6 +68,7 @@ def measure(fmu, n_workers, runs, duration):
         "runs_per_s": round(r["ran"] / r["seconds"], 2),
         "rss_mb_early": sorted(round(v, 1) for v in early.values()),
         "rss_mb_end": sorted(round(v, 1) for v in late.values()),
+        "rss_mb_after_rows": timeline,
     }
 
 

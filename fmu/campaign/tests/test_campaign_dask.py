@@ -15,7 +15,7 @@ def rows(out):
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory, ):
+def reference(tmp_path_factory):
     """The serial result of the 2 x 3 x 2 campaign every test here compares with."""
     from conftest import MISSION
 
@@ -69,7 +69,7 @@ def test_resume_skips_rows_already_in_the_output(reference, fmu, write, tmp_path
 
 
 def test_a_worker_killed_mid_campaign_loses_nothing(reference, fmu, tmp_path):
-    from distributed import LocalCluster
+    from auvnav_campaign.driver import local_cluster
 
     f, serial = reference
     killed = []
@@ -81,8 +81,7 @@ def test_a_worker_killed_mid_campaign_loses_nothing(reference, fmu, tmp_path):
             os.kill(pid, signal.SIGKILL)
             killed.append(addr)
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster:
+    with local_cluster(2) as cluster:
         r = run(f, fmu, tmp_path / "out", scheduler=cluster.scheduler_address,
                 on_row=kill_one, part_every=1, plots=False)
     assert killed, "a worker was killed"

@@ -132,15 +132,14 @@ def _bar(total, initial, name, progress):
 
 
 def _distributed(campaign, todo, fmu_path, scheduler, workers, writer, bar, on_row):
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
     from distributed.diagnostics.plugin import UploadFile
 
     cluster = None
     if scheduler:
         client = Client(scheduler)
     else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+        cluster = local_cluster(workers)
         client = Client(cluster)
     try:
         with tempfile.TemporaryDirectory() as tmp:
@@ -173,6 +172,18 @@ def _distributed(campaign, todo, fmu_path, scheduler, workers, writer, bar, on_r
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def local_cluster(workers):
+    """A LocalCluster of `workers` processes, one thread each, no dashboard, and no statistical
+    profiler: the profiler keeps one stack summary per second for 1000 s per worker, memory
+    that grows with the campaign's length and that a campaign never reads."""
+    import dask
+    from distributed import LocalCluster
+
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            dashboard_address=None)
 
 
 def _dask_key(task):
