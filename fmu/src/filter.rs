@@ -8,7 +8,7 @@ use auvnav_model::{Measurement, MeasurementKind, State12};
 use serde::{Deserialize, Serialize};
 
 use crate::channels::{self, Channels, NCH};
-use crate::common::{add_scenario_set, add_state, apply_mode, load_scenario, s, EstimateVrs};
+use crate::common::{add_scenario_set, add_state, apply_mode, load_scenario, EstimateVrs};
 use crate::instance::{InitContext, Model};
 use crate::table::{Role, Table, Values};
 
@@ -93,11 +93,15 @@ impl Model for Filter {
 
     fn initialize(v: &mut Values, t0: f64, ctx: &InitContext) -> Result<Self, String> {
         let vrs = build().1;
-        let mut sc = load_scenario(s(v, vr::SCENARIO), s(v, vrs.set), ctx.resources.as_deref())?;
-        apply_mode(&mut sc, s(v, vr::MODE))?;
+        let mut sc = load_scenario(
+            v.string(vr::SCENARIO),
+            v.string(vrs.set),
+            ctx.resources.as_deref(),
+        )?;
+        apply_mode(&mut sc, v.string(vr::MODE))?;
         let mut x0 = State12::zeros();
         for (k, x) in x0.iter_mut().enumerate() {
-            *x = v.r(vr::X0 + k as u32);
+            *x = v.real(vr::X0 + k as u32);
         }
         // The navigator the scenario describes (its vehicle as the process model, the filter
         // tuned from its sensors), as `cargo xtask demo` and `model::mission::Mission` run it.
@@ -112,7 +116,7 @@ impl Model for Filter {
         };
         // Samples stamped before the start (the inputs' start value -1 included) are history.
         for ch in 0..NCH {
-            let t = v.r(vrs.ch.t_vr(ch));
+            let t = v.real(vrs.ch.t_vr(ch));
             if t < t0 {
                 f.last[ch] = t;
             }
@@ -125,7 +129,7 @@ impl Model for Filter {
         // Stamps come from the importer's clock: a stamp within the wrapper's tolerance of the
         // step end, or of the navigator's time, is that instant (one side, always).
         let tol = TIME_TOL.max(1e-9 * (self.t0.abs() + end.abs()));
-        let use_ranges = v.b(vr::USE_RANGES);
+        let use_ranges = v.boolean(vr::USE_RANGES);
         let mut due = [Measurement {
             t: 0.0,
             kind: MeasurementKind::Depth(0.0),
@@ -138,7 +142,11 @@ impl Model for Filter {
             }
             let stamp = m.t;
             self.last[ch] = stamp;
-            m.t = stamp - self.t0;
+            // Time since the start, on a 1 ns grid: the subtraction's rounding (up to an ulp
+            // of the start time) is removed, so a stamp the mission FMU wrote as
+            // start + k/rate comes back as exactly k/rate (for any rate whose period is a
+            // whole number of nanoseconds), as the in-process navigator sees it.
+            m.t = ((stamp - self.t0) * 1e9).round() / 1e9;
             if m.t < -tol {
                 continue; // before the start: history
             }
@@ -149,10 +157,10 @@ impl Model for Filter {
                     self.t0 + end
                 ));
             }
+            // A stamp a hair before the navigator's time (another channel's sample at the same
+            // instant, rounded the other way) is that instant, not out of order.
             let now = self.nav.time();
-            if m.t > end {
-                m.t = end.max(now);
-            } else if m.t < now && now - m.t <= tol {
+            if m.t < now && now - m.t <= tol {
                 m.t = now;
             }
             if use_ranges || !matches!(m.kind, MeasurementKind::SlantRange { .. }) {
