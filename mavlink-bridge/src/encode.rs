@@ -12,12 +12,22 @@ use crate::framing::LinkCounters;
 use crate::geo::Origin;
 
 /// Which sensor groups exist and which are healthy, for SYS_STATUS and HEARTBEAT.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorHealth {
     /// Seen at least once.
     pub present: MavSysStatusSensor,
-    /// Not timed out.
+    /// Present and not timed out.
     pub healthy: MavSysStatusSensor,
+}
+
+impl Default for SensorHealth {
+    /// Nothing seen (the generated bitflags' own default is their first flag, not empty).
+    fn default() -> Self {
+        SensorHealth {
+            present: MavSysStatusSensor::empty(),
+            healthy: MavSysStatusSensor::empty(),
+        }
+    }
 }
 
 /// Everything the encoder needs besides the estimate.
@@ -459,10 +469,13 @@ pub fn estimator_status(e: &Estimate, ctx: &Context) -> MavMessage {
     })
 }
 
-/// SYS_STATUS: which sensors exist (present = enabled: every sensor seen is used) and are
-/// healthy (not timed out), and nothing else — no extended subsystems, no battery (−1 and
-/// UINT16_MAX mean "not measured"), no load figure. `dropped` frames of `total` give
-/// drop_rate_comm (in 0.01 %) and errors_comm.
+/// SYS_STATUS: which sensors exist (present = enabled: every sensor seen is used) and which
+/// have an error, and nothing else — no extended subsystem, no battery (−1 and UINT16_MAX mean
+/// "not measured"), no load figure. The health words say "no error" (1) for every bit except a
+/// present sensor that timed out: that is MAVLink's definition, and ground stations read the
+/// bits literally (MAVProxy announces a fence breach for a cleared geofence health bit even
+/// with no fence present). Link drops of every kind give drop_rate_comm (0.01 %) and
+/// errors_comm.
 pub fn sys_status(ctx: &Context, c: &LinkCounters) -> MavMessage {
     let drops = c.bad_crc + c.unknown_id + c.parse_error + c.unsigned_dropped + c.truncated;
     let total = drops + c.frames_ok;
@@ -474,7 +487,8 @@ pub fn sys_status(ctx: &Context, c: &LinkCounters) -> MavMessage {
     MavMessage::SYS_STATUS(SYS_STATUS_DATA {
         onboard_control_sensors_present: ctx.sensors.present,
         onboard_control_sensors_enabled: ctx.sensors.present,
-        onboard_control_sensors_health: ctx.sensors.healthy,
+        onboard_control_sensors_health: MavSysStatusSensor::all()
+            - (ctx.sensors.present - ctx.sensors.healthy),
         load: 0,
         voltage_battery: u16::MAX,
         current_battery: -1,
@@ -487,7 +501,7 @@ pub fn sys_status(ctx: &Context, c: &LinkCounters) -> MavMessage {
         battery_remaining: -1,
         onboard_control_sensors_present_extended: MavSysStatusSensorExtended::empty(),
         onboard_control_sensors_enabled_extended: MavSysStatusSensorExtended::empty(),
-        onboard_control_sensors_health_extended: MavSysStatusSensorExtended::empty(),
+        onboard_control_sensors_health_extended: MavSysStatusSensorExtended::all(),
     })
 }
 
@@ -797,7 +811,13 @@ mod tests {
             .contains(MavSysStatusSensor::MAV_SYS_STATUS_GEOFENCE));
         assert!(s.onboard_control_sensors_present_extended.is_empty());
         assert!(s.onboard_control_sensors_enabled_extended.is_empty());
-        assert!(s.onboard_control_sensors_health_extended.is_empty());
+        // Health: the timed-out pressure sensor has an error; nothing else does.
+        assert!(!s
+            .onboard_control_sensors_health
+            .contains(MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE));
+        assert!(s
+            .onboard_control_sensors_health
+            .contains(MavSysStatusSensor::MAV_SYS_STATUS_GEOFENCE));
     }
 
     #[test]
