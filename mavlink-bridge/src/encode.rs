@@ -474,11 +474,14 @@ pub fn estimator_status(e: &Estimate, ctx: &Context) -> MavMessage {
 /// "not measured"), no load figure. The health words say "no error" (1) for every bit except a
 /// present sensor that timed out: that is MAVLink's definition, and ground stations read the
 /// bits literally (MAVProxy announces a fence breach for a cleared geofence health bit even
-/// with no fence present). Link drops of every kind give drop_rate_comm (0.01 %) and
-/// errors_comm.
+/// with no fence present). Link losses of every kind ([`LinkCounters::dropped`], kernel
+/// receive drops and signing failures included) give drop_rate_comm (in 0.01 % of the frames
+/// received) and errors_comm; errors_count1..4 are bad CRC, unknown id, bad payload and
+/// signing failures.
 pub fn sys_status(ctx: &Context, c: &LinkCounters) -> MavMessage {
-    let drops = c.bad_crc + c.unknown_id + c.parse_error + c.unsigned_dropped + c.truncated;
-    let total = drops + c.frames_ok;
+    // Every loss, kernel receive drops and signing failures included.
+    let drops = c.dropped();
+    let total = c.received();
     let rate = if total > 0 {
         (drops as f64 / total as f64 * 10_000.0) as u16
     } else {
@@ -497,7 +500,7 @@ pub fn sys_status(ctx: &Context, c: &LinkCounters) -> MavMessage {
         errors_count1: c.bad_crc.min(u16::MAX as u64) as u16,
         errors_count2: c.unknown_id.min(u16::MAX as u64) as u16,
         errors_count3: c.parse_error.min(u16::MAX as u64) as u16,
-        errors_count4: c.unsigned_dropped.min(u16::MAX as u64) as u16,
+        errors_count4: c.signing_failures().min(u16::MAX as u64) as u16,
         battery_remaining: -1,
         onboard_control_sensors_present_extended: MavSysStatusSensorExtended::empty(),
         onboard_control_sensors_enabled_extended: MavSysStatusSensorExtended::empty(),
@@ -811,6 +814,20 @@ mod tests {
             .contains(MavSysStatusSensor::MAV_SYS_STATUS_GEOFENCE));
         assert!(s.onboard_control_sensors_present_extended.is_empty());
         assert!(s.onboard_control_sensors_enabled_extended.is_empty());
+        let lossy = LinkCounters {
+            frames_ok: 900,
+            bad_crc: 40,
+            kernel_drops: 50,
+            bad_signature: 10,
+            ..Default::default()
+        };
+        let MavMessage::SYS_STATUS(l) = sys_status(&c, &lossy) else {
+            panic!()
+        };
+        assert_eq!(
+            (l.drop_rate_comm, l.errors_comm, l.errors_count4),
+            (1000, 100, 10)
+        );
         // Health: the timed-out pressure sensor has an error; nothing else does.
         assert!(!s
             .onboard_control_sensors_health

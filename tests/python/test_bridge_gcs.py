@@ -24,14 +24,8 @@ ORIGIN = """
 lat_deg = 44.58
 lon_deg = 33.46
 """
-FAST = ORIGIN + """
-[rates]
-heartbeat = 5.0
-position = 10.0
-odometry = 10.0
-status = 5.0
-stats = 5.0
-"""
+# Top-level keys first (a mode, `identity = {...}`), then the tables.
+FAST = "rates = { heartbeat = 5.0, position = 10.0, odometry = 10.0, status = 5.0, stats = 5.0 }\n" + ORIGIN
 LAT, LON = 445_800_000, 334_600_000
 # A buoy 10 m north of the origin (1e-7 deg of latitude is 1.111 cm there): a range of 10 m from
 # the initial guess x0 = 0 is consistent, so the first range is fused and gives the first fix.
@@ -344,7 +338,7 @@ def test_companion_sends_nothing_before_the_first_fix_then_gateable_odometry(bri
 
 def test_companion_gps_input_and_the_autopilots_origin(bridge):
     d = dialect()
-    cfg = 'mode = "companion"\n[identity]\ncompanion_output = "gps_input"\n' + FAST
+    cfg = 'mode = "companion"\nidentity = { companion_output = "gps_input" }\n' + FAST
     s = bridge(cfg)
     ap, sens = s["peer"], s["sensors"]
     # SET_GPS_GLOBAL_ORIGIN to our system until the autopilot answers with its origin.
