@@ -133,13 +133,15 @@ def test_parameters_change_the_running_filter_and_the_rates(bridge):
     gcs.mav.param_set_send(1, 1, b"NAV_USE_RANGES", 0.0, d.MAV_PARAM_TYPE_REAL32)
     assert recv(gcs, "PARAM_VALUE", 5.0, cond=lambda m: m.param_id == "NAV_USE_RANGES").param_value == 0.0
     before = recv(gcs, "AUVNAV_BRIDGE_STATS", 5.0)
+    # Stamps close together: the wall clock refuses stamps far ahead of their arrival.
     for k in range(5):
-        sens.range(2.0 + k, 1, 10.0, *BUOY_N)
+        sens.range(1.05 + 0.01 * k, 1, 10.0, *BUOY_N)
     after = recv(gcs, "AUVNAV_BRIDGE_STATS", 10.0, cond=lambda m: m.frames_ok >= before.frames_ok + 5)
     assert after is not None and after.measurements == before.measurements, (before, after)
+    assert after.rejected_decode == before.rejected_decode, (before, after)  # not refused: skipped
     gcs.mav.param_set_send(1, 1, b"NAV_USE_RANGES", 1.0, d.MAV_PARAM_TYPE_REAL32)
     assert recv(gcs, "PARAM_VALUE", 5.0, cond=lambda m: m.param_id == "NAV_USE_RANGES").param_value == 1.0
-    sens.range(8.0, 1, 10.0, *BUOY_N)
+    sens.range(1.2, 1, 10.0, *BUOY_N)
     assert recv(gcs, "AUVNAV_BRIDGE_STATS", 10.0, cond=lambda m: m.measurements > after.measurements)
     # A filter tunable reaches the running navigator (no PARAM_ERROR, value echoed).
     gcs.mav.param_set_send(1, 1, b"NAV_SIG_DEPTH", 0.2, d.MAV_PARAM_TYPE_REAL32)
