@@ -12,12 +12,22 @@ use crate::framing::LinkCounters;
 use crate::geo::Origin;
 
 /// Which sensor groups exist and which are healthy, for SYS_STATUS and HEARTBEAT.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorHealth {
     /// Seen at least once.
     pub present: MavSysStatusSensor,
-    /// Not timed out.
+    /// Present and not timed out.
     pub healthy: MavSysStatusSensor,
+}
+
+impl Default for SensorHealth {
+    /// Nothing seen (the generated bitflags' own default is their first flag, not empty).
+    fn default() -> Self {
+        SensorHealth {
+            present: MavSysStatusSensor::empty(),
+            healthy: MavSysStatusSensor::empty(),
+        }
+    }
 }
 
 /// Everything the encoder needs besides the estimate.
@@ -459,13 +469,19 @@ pub fn estimator_status(e: &Estimate, ctx: &Context) -> MavMessage {
     })
 }
 
-/// SYS_STATUS: which sensors exist (present = enabled: every sensor seen is used) and are
-/// healthy (not timed out), and nothing else — no extended subsystems, no battery (−1 and
-/// UINT16_MAX mean "not measured"), no load figure. `dropped` frames of `total` give
-/// drop_rate_comm (in 0.01 %) and errors_comm.
+/// SYS_STATUS: which sensors exist (present = enabled: every sensor seen is used) and which
+/// have an error, and nothing else — no extended subsystem, no battery (−1 and UINT16_MAX mean
+/// "not measured"), no load figure. The health words say "no error" (1) for every bit except a
+/// present sensor that timed out: that is MAVLink's definition, and ground stations read the
+/// bits literally (MAVProxy announces a fence breach for a cleared geofence health bit even
+/// with no fence present). Link losses of every kind ([`LinkCounters::dropped`], kernel
+/// receive drops and signing failures included) give drop_rate_comm (in 0.01 % of the frames
+/// received) and errors_comm; errors_count1..4 are bad CRC, unknown id, bad payload and
+/// signing failures.
 pub fn sys_status(ctx: &Context, c: &LinkCounters) -> MavMessage {
-    let drops = c.bad_crc + c.unknown_id + c.parse_error + c.unsigned_dropped + c.truncated;
-    let total = drops + c.frames_ok;
+    // Every loss, kernel receive drops and signing failures included.
+    let drops = c.dropped();
+    let total = c.received();
     let rate = if total > 0 {
         (drops as f64 / total as f64 * 10_000.0) as u16
     } else {
@@ -474,7 +490,8 @@ pub fn sys_status(ctx: &Context, c: &LinkCounters) -> MavMessage {
     MavMessage::SYS_STATUS(SYS_STATUS_DATA {
         onboard_control_sensors_present: ctx.sensors.present,
         onboard_control_sensors_enabled: ctx.sensors.present,
-        onboard_control_sensors_health: ctx.sensors.healthy,
+        onboard_control_sensors_health: MavSysStatusSensor::all()
+            - (ctx.sensors.present - ctx.sensors.healthy),
         load: 0,
         voltage_battery: u16::MAX,
         current_battery: -1,
@@ -483,11 +500,11 @@ pub fn sys_status(ctx: &Context, c: &LinkCounters) -> MavMessage {
         errors_count1: c.bad_crc.min(u16::MAX as u64) as u16,
         errors_count2: c.unknown_id.min(u16::MAX as u64) as u16,
         errors_count3: c.parse_error.min(u16::MAX as u64) as u16,
-        errors_count4: c.unsigned_dropped.min(u16::MAX as u64) as u16,
+        errors_count4: c.signing_failures().min(u16::MAX as u64) as u16,
         battery_remaining: -1,
         onboard_control_sensors_present_extended: MavSysStatusSensorExtended::empty(),
         onboard_control_sensors_enabled_extended: MavSysStatusSensorExtended::empty(),
-        onboard_control_sensors_health_extended: MavSysStatusSensorExtended::empty(),
+        onboard_control_sensors_health_extended: MavSysStatusSensorExtended::all(),
     })
 }
 
@@ -797,7 +814,27 @@ mod tests {
             .contains(MavSysStatusSensor::MAV_SYS_STATUS_GEOFENCE));
         assert!(s.onboard_control_sensors_present_extended.is_empty());
         assert!(s.onboard_control_sensors_enabled_extended.is_empty());
-        assert!(s.onboard_control_sensors_health_extended.is_empty());
+        let lossy = LinkCounters {
+            frames_ok: 900,
+            bad_crc: 40,
+            kernel_drops: 50,
+            bad_signature: 10,
+            ..Default::default()
+        };
+        let MavMessage::SYS_STATUS(l) = sys_status(&c, &lossy) else {
+            panic!()
+        };
+        assert_eq!(
+            (l.drop_rate_comm, l.errors_comm, l.errors_count4),
+            (1000, 100, 10)
+        );
+        // Health: the timed-out pressure sensor has an error; nothing else does.
+        assert!(!s
+            .onboard_control_sensors_health
+            .contains(MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE));
+        assert!(s
+            .onboard_control_sensors_health
+            .contains(MavSysStatusSensor::MAV_SYS_STATUS_GEOFENCE));
     }
 
     #[test]
