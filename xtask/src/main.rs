@@ -9,6 +9,7 @@ mod bench;
 mod campaign;
 mod demo;
 mod fmu;
+mod fmusim;
 mod fuzz;
 mod test;
 

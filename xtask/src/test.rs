@@ -9,9 +9,10 @@
 //! 3. a Python virtual environment under `target/venv`, made from the pinned
 //!    `tests/python/requirements.txt` and `fmu/campaign/pyproject.toml` (recreated only when
 //!    one of them changes);
-//! 4. pytest over `tests/python` (fmpy, fmu-manipulation-toolbox, pymavlink, MAVProxy) and
+//! 4. fmusim (the Reference-FMUs' simulator) built when its source is beside the clone;
+//! 5. pytest over `tests/python` (fmpy, fmu-manipulation-toolbox, pymavlink, MAVProxy) and
 //!    `fmu/campaign/tests` (the campaign package on a LocalCluster);
-//! 5. a brief run of the MAVLink decoder fuzz target.
+//! 6. a brief run of the MAVLink decoder fuzz target.
 //!
 //! Each step stops the run on failure with a one-line reason.
 
@@ -55,6 +56,9 @@ pub fn run_all() -> Result<(), String> {
         "auvnav-mavlink-bridge",
     ]))?;
 
+    step("fmusim, a third FMI importer (built from ../shared/tools/fmusim when present)");
+    let fmusim = crate::fmusim::build(&root)?;
+
     let python = venv(&root)?;
     let py_tests = root.join("tests/python");
     if has_python_tests(&py_tests) {
@@ -66,7 +70,8 @@ pub fn run_all() -> Result<(), String> {
             .arg(root.join(crate::campaign::TESTS))
             .env("AUVNAV_FMU_DIR", root.join("target/fmu"))
             .env("AUVNAV_BRIDGE", root.join("target/release/auvnav-bridge"))
-            .env("AUVNAV_REPO", &root))?;
+            .env("AUVNAV_REPO", &root)
+            .envs(fmusim.iter().map(|path| ("AUVNAV_FMUSIM", path))))?;
     } else {
         println!("  (no Python test files yet)");
     }
