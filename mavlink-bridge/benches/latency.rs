@@ -9,7 +9,7 @@ use std::net::UdpSocket;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use auvnav_bridge::dialect::{MavMessage, SCALED_PRESSURE2_DATA};
+use auvnav_bridge::dialect::{MavMessage, RANGING_BEACON_DATA, SCALED_PRESSURE2_DATA};
 use auvnav_bridge::framing::{encode_v2, FrameParser, MAX_FRAME};
 use mavlink_core::MavHeader;
 
@@ -55,6 +55,30 @@ fn main() {
     let mut buf = [0u8; 2048];
     let mut lat = Vec::with_capacity(5000);
     let mut lost = 0;
+    // A position fix first (one range from each buoy, consistent with a vehicle at the origin):
+    // the bridge sends no position output before one.
+    let origin = auvnav_bridge::geo::Origin::from_deg(44.58, 33.46, 0.0);
+    for (id, north, east) in [(1u16, 100.0, 0.0), (2, 0.0, 100.0)] {
+        let b = nalgebra::Vector3::new(north, east, 0.0);
+        let (lat_e7, lon_e7, _) = origin.e7_from_ned(&b);
+        let msg = MavMessage::RANGING_BEACON(RANGING_BEACON_DATA {
+            time_usec: 999_000 + id as u64,
+            beacon_id: id,
+            range: ((b - nalgebra::Vector3::new(0.0, 0.0, 0.5)).norm() * 1000.0).round() as u32,
+            lat: lat_e7,
+            lon: lon_e7,
+            ..Default::default()
+        });
+        let h = MavHeader {
+            system_id: 1,
+            component_id: 25,
+            sequence: id as u8,
+        };
+        let n = encode_v2(h, &msg, None, &mut frame);
+        tx.send_to(&frame[..n], ("127.0.0.1", p_in)).expect("send");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    while rx.recv(&mut buf).is_ok() {}
     for k in 0..5200u32 {
         let msg = MavMessage::SCALED_PRESSURE2(SCALED_PRESSURE2_DATA {
             time_boot_ms: 1000 + 2 * k,

@@ -114,28 +114,57 @@ fn signing_now() -> u64 {
         .saturating_sub(EPOCH_2015 * 100_000)
 }
 
+/// Why a signing key could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum KeyError {
+    /// The file could not be read.
+    #[error("signing key {path}: {source}")]
+    Io {
+        /// The key file.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// Neither 32 raw bytes nor 64 hex digits.
+    #[error("signing key {path}: want 32 raw bytes or 64 hex digits, found {len} bytes")]
+    Format {
+        /// The key file.
+        path: String,
+        /// Its length.
+        len: usize,
+    },
+}
+
 /// Loads a 32-byte signing key: a file of exactly 32 raw bytes, or 64 hex digits.
-pub fn load_key(path: &std::path::Path) -> Result<[u8; 32], String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("signing key {}: {e}", path.display()))?;
+pub fn load_key(path: &std::path::Path) -> Result<[u8; 32], KeyError> {
+    let bytes = std::fs::read(path).map_err(|source| KeyError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    let mut k = [0u8; 32];
     if bytes.len() == 32 {
-        let mut k = [0u8; 32];
         k.copy_from_slice(&bytes);
         return Ok(k);
     }
     let text = String::from_utf8_lossy(&bytes);
-    let hex = text.trim();
-    if hex.len() == 64 && hex.chars().all(|c| c.is_ascii_hexdigit()) {
-        let mut k = [0u8; 32];
+    let hex = text.trim().as_bytes();
+    let digit = |c: u8| (c as char).to_digit(16).map(|d| d as u8);
+    if hex.len() == 64 {
+        let mut ok = true;
         for (i, b) in k.iter_mut().enumerate() {
-            *b = u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).map_err(|e| e.to_string())?;
+            match (digit(hex[2 * i]), digit(hex[2 * i + 1])) {
+                (Some(h), Some(l)) => *b = h << 4 | l,
+                _ => ok = false,
+            }
         }
-        return Ok(k);
+        if ok {
+            return Ok(k);
+        }
     }
-    Err(format!(
-        "signing key {}: want 32 raw bytes or 64 hex digits, found {} bytes",
-        path.display(),
-        bytes.len()
-    ))
+    Err(KeyError::Format {
+        path: path.display().to_string(),
+        len: bytes.len(),
+    })
 }
 
 /// Builds the signing state shared by the parsers and the encoder.
@@ -386,6 +415,27 @@ pub fn encode_v1(header: MavHeader, msg: &MavMessage) -> Vec<u8> {
 mod tests {
     use super::*;
     use auvnav_mavlink_dialect::auvnav::*;
+
+    #[test]
+    fn keys_load_from_raw_bytes_or_hex_and_bad_ones_name_the_file() {
+        let dir = std::env::temp_dir().join(format!("auvnav-key-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let raw = dir.join("raw");
+        std::fs::write(&raw, [7u8; 32]).unwrap();
+        assert_eq!(load_key(&raw).unwrap(), [7u8; 32]);
+        let hex = dir.join("hex");
+        std::fs::write(&hex, format!("{}\n", "0a".repeat(32))).unwrap();
+        assert_eq!(load_key(&hex).unwrap(), [10u8; 32]);
+        let bad = dir.join("bad");
+        std::fs::write(&bad, "zz".repeat(32)).unwrap();
+        let e = load_key(&bad).unwrap_err();
+        assert!(matches!(e, KeyError::Format { len: 64, .. }) && e.to_string().contains("bad"));
+        assert!(matches!(
+            load_key(&dir.join("none")),
+            Err(KeyError::Io { .. })
+        ));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     fn hb() -> MavMessage {
         MavMessage::HEARTBEAT(HEARTBEAT_DATA {

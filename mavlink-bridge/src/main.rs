@@ -10,12 +10,12 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use auvnav_bridge::bridge::{self, Core, LogLevel};
-use auvnav_bridge::config::{ClockMode, Config, LinkSpec, Mode};
+use auvnav_bridge::config::{ClockMode, Config, ConfigError, LinkSpec, Mode};
 use auvnav_bridge::framing;
 use auvnav_bridge::link::{self, Link};
 use auvnav_bridge::simulate;
 use auvnav_model::nav::Navigator;
-use auvnav_model::scenario::Scenario;
+use auvnav_model::scenario::{Scenario, ScenarioError};
 use clap::{Parser, Subcommand};
 
 #[derive(Parser, Debug)]
@@ -79,43 +79,59 @@ enum Cmd {
     },
 }
 
-fn parse_blackout(s: &str) -> Result<(f64, f64), String> {
-    let (a, b) = s
-        .split_once(',')
-        .ok_or_else(|| format!("`{s}`: want START,LENGTH in seconds"))?;
-    let a: f64 = a
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{s}`: START is not a number"))?;
-    let b: f64 = b
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{s}`: LENGTH is not a number"))?;
+/// Why the command failed (one line on stderr, exit status 1).
+#[derive(Debug, thiserror::Error)]
+enum CliError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error(transparent)]
+    Link(#[from] link::LinkError),
+    #[error(transparent)]
+    Key(#[from] framing::KeyError),
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error("signal handler: {0}")]
+    Signal(std::io::Error),
+    #[error("--speed {0}: must be >= 0")]
+    Speed(f64),
+    #[error("no --input link (e.g. --input udpin:0.0.0.0:14560)")]
+    NoInput,
+    #[error("simulate: {0}")]
+    Simulate(String),
+}
+
+/// A `--blackout` that is not START,LENGTH.
+#[derive(Debug, thiserror::Error)]
+#[error("`{0}`: want START,LENGTH in seconds, START >= 0 and LENGTH > 0")]
+struct BlackoutError(String);
+
+fn parse_blackout(s: &str) -> Result<(f64, f64), BlackoutError> {
+    let bad = || BlackoutError(s.to_string());
+    let (a, b) = s.split_once(',').ok_or_else(bad)?;
+    let a: f64 = a.trim().parse().map_err(|_| bad())?;
+    let b: f64 = b.trim().parse().map_err(|_| bad())?;
     if a.is_finite() && b.is_finite() && a >= 0.0 && b > 0.0 {
         Ok((a, b))
     } else {
-        Err(format!("`{s}`: want START >= 0 and LENGTH > 0"))
+        Err(bad())
     }
 }
 
-fn parse_links(v: &[String]) -> Result<Vec<LinkSpec>, String> {
-    v.iter()
-        .map(|s| s.parse::<LinkSpec>().map_err(|e| e.to_string()))
-        .collect()
+fn parse_links(v: &[String]) -> Result<Vec<LinkSpec>, ConfigError> {
+    v.iter().map(|s| s.parse::<LinkSpec>()).collect()
 }
 
-fn install_signals() -> Result<Arc<AtomicBool>, String> {
+fn install_signals() -> Result<Arc<AtomicBool>, CliError> {
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(sig, stop.clone())
-            .map_err(|e| format!("signal handler: {e}"))?;
+        signal_hook::flag::register(sig, stop.clone()).map_err(CliError::Signal)?;
     }
     Ok(stop)
 }
 
-fn run(cli: Cli) -> Result<(), String> {
+fn run(cli: Cli) -> Result<(), CliError> {
     let mut cfg = match &cli.config {
-        Some(p) => Config::load(p).map_err(|e| e.to_string())?,
+        Some(p) => Config::load(p)?,
         None => Config::default(),
     };
     if let Some(m) = cli.mode {
@@ -146,10 +162,10 @@ fn run(cli: Cli) -> Result<(), String> {
             blackout,
         }) => {
             if !(speed.is_finite() && speed >= 0.0) {
-                return Err(format!("--speed {speed}: must be >= 0"));
+                return Err(CliError::Speed(speed));
             }
             let scenario = match scenario {
-                Some(p) => Scenario::load(&p).map_err(|e| e.to_string())?,
+                Some(p) => Scenario::load(&p)?,
                 None => Scenario::paper(),
             };
             let (tx, rx) = sync_channel(1024);
@@ -164,8 +180,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 signing,
                 ..Default::default()
             };
-            let links: Vec<Link> =
-                link::open_all(&[], &outputs, tx, &opts).map_err(|e| e.to_string())?;
+            let links: Vec<Link> = link::open_all(&[], &outputs, tx, &opts)?;
             // Nobody reads what peers send to the simulator; drain it.
             std::thread::spawn(move || for _ in rx {});
             let opts = simulate::SimOptions {
@@ -193,7 +208,8 @@ fn run(cli: Cli) -> Result<(), String> {
                         std::thread::sleep(std::time::Duration::from_micros(200));
                     }
                 }
-            })?;
+            })
+            .map_err(CliError::Simulate)?;
             // Let writer threads drain.
             std::thread::sleep(std::time::Duration::from_millis(200));
             if cli.log_level >= LogLevel::Info {
@@ -203,7 +219,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         None => {
             if inputs.is_empty() {
-                return Err("no --input link (e.g. --input udpin:0.0.0.0:14560)".into());
+                return Err(CliError::NoInput);
             }
             let start = Instant::now();
             let signing =
@@ -213,7 +229,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 signing: signing.clone(),
                 peer_timeout: std::time::Duration::from_secs_f64(cfg.timing.peer_timeout_s),
             };
-            let links = link::open_all(&inputs, &outputs, tx, &opts).map_err(|e| e.to_string())?;
+            let links = link::open_all(&inputs, &outputs, tx, &opts)?;
             if cli.log_level >= LogLevel::Info {
                 let names: Vec<String> = links
                     .iter()
