@@ -347,7 +347,10 @@ impl<E: Estimator> Core<E> {
                     Err(e) => {
                         self.counters.rejected_decode += 1;
                         self.rejections.count_clock(&e);
-                        let m = format!("{}: {e}", d.kinds[0].map(|k| k.channel()).unwrap_or("?"));
+                        let m = format!(
+                            "{}: {e}",
+                            d.kinds[0].map(|k| k.channel().name()).unwrap_or("?")
+                        );
                         self.log(LogLevel::Warn, &format!("rejected: {m}"));
                         self.report(MavSeverity::MAV_SEVERITY_WARNING, format!("rejected {m}"));
                         return;
@@ -1042,7 +1045,10 @@ mod tests {
             }
             if let MeasurementKind::Depth(z) = m.kind {
                 if z > 1000.0 {
-                    return Err(Rejection::Refused { channel: "depth" }.into());
+                    return Err(Rejection::Refused {
+                        channel: auvnav_model::Channel::Depth,
+                    }
+                    .into());
                 }
                 self.est.state[2] = z;
             }

@@ -5,6 +5,7 @@ use std::process::Command;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod campaign;
 mod demo;
 mod fmu;
@@ -26,6 +27,8 @@ enum Cmd {
     Test,
     /// Build the FMUs into target/fmu/.
     Fmu,
+    /// Run the performance benchmarks and filterpy; print one table with the targets.
+    Bench(bench::BenchArgs),
     /// Run a Monte Carlo / design campaign over the mission FMU on Dask (fmu/campaign/).
     Campaign(campaign::CampaignArgs),
 }
@@ -35,6 +38,7 @@ fn main() {
     let result = match cli.cmd {
         Cmd::Demo(args) => demo::run(&args),
         Cmd::Test => test::run_all(),
+        Cmd::Bench(args) => bench::run_all(&args).map_err(|e| e.to_string()),
         Cmd::Campaign(args) => campaign::run(&args).map_err(String::from),
         Cmd::Fmu => fmu::build().map(|paths| {
             for p in paths {

@@ -12,52 +12,26 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::config::ProcessKind;
+use crate::angle::wrap_pi;
 use crate::state::State12;
-use crate::vehicle::kinematics::COS_THETA_MIN;
+use crate::vehicle::kinematics::{eta_dot, euler_rate, floored_cos, rotation, EulerTrig};
 use crate::vehicle::Vehicle;
 
-/// Rotation body → NED, R_zyx(φ, θ, ψ) of eq. (5): the vehicle model's own.
-pub fn rotation(phi: f64, theta: f64, psi: f64) -> Matrix3<f64> {
-    crate::vehicle::kinematics::rotation(&crate::vehicle::kinematics::EulerTrig::new(
-        phi, theta, psi,
-    ))
-}
-
-/// cos θ kept away from zero so the Euler-rate matrix stays finite at gimbal lock.
-fn safe_cos(theta: f64) -> f64 {
-    let c = theta.cos();
-    if c.abs() < COS_THETA_MIN {
-        COS_THETA_MIN.copysign(c)
-    } else {
-        c
-    }
-}
-
-/// Euler-angle rates from body rates, J_{k,o}⁻¹ of eq. (5).
-pub fn euler_rate_matrix(phi: f64, theta: f64) -> Matrix3<f64> {
-    let (sf, cf) = phi.sin_cos();
-    let ct = safe_cos(theta);
-    let tt = theta.sin() / ct;
-    Matrix3::new(1.0, sf * tt, cf * tt, 0.0, cf, -sf, 0.0, sf / ct, cf / ct)
-}
-
-/// η̇ = J(η)ν, eq. (5).
+/// η̇ = J(η)ν, eq. (5), with the vehicle model's R_zyx and T(Θ).
 pub fn kinematics(x: &State12) -> Vector6<f64> {
-    let r = rotation(x[3], x[4], x[5]);
-    let t = euler_rate_matrix(x[3], x[4]);
+    let trig = EulerTrig::new(x[3], x[4], x[5]);
     let v = Vector3::new(x[6], x[7], x[8]);
     let w = Vector3::new(x[9], x[10], x[11]);
-    let p = r * v;
-    let a = t * w;
+    let (p, a) = eta_dot(&trig, &v, &w);
     Vector6::new(p.x, p.y, p.z, a.x, a.y, a.z)
 }
 
 /// ∂η̇/∂x (6 × 12), analytic: columns φ, θ, ψ and ν are the only non-zero ones.
 pub fn kinematics_jacobian(x: &State12) -> SMatrix<f64, 6, 12> {
-    let (phi, theta, psi) = (x[3], x[4], x[5]);
-    let (sf, cf) = phi.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (sp, cp) = psi.sin_cos();
+    let trig = EulerTrig::new(x[3], x[4], x[5]);
+    let (sf, cf) = trig.phi;
+    let (st, ct) = trig.theta;
+    let (sp, cp) = trig.psi;
     let v = Vector3::new(x[6], x[7], x[8]);
     let w = Vector3::new(x[9], x[10], x[11]);
     let d_phi = Matrix3::new(
@@ -93,7 +67,7 @@ pub fn kinematics_jacobian(x: &State12) -> SMatrix<f64, 6, 12> {
         0.0,
         0.0,
     );
-    let c = safe_cos(theta);
+    let c = floored_cos(ct);
     let tt = st / c;
     let sec2 = 1.0 / (c * c);
     let dt_phi = Matrix3::new(0.0, cf * tt, -sf * tt, 0.0, -sf, -cf, 0.0, cf / c, -sf / c);
@@ -115,25 +89,9 @@ pub fn kinematics_jacobian(x: &State12) -> SMatrix<f64, 6, 12> {
     }
     j.fixed_view_mut::<3, 1>(3, 3).copy_from(&(dt_phi * w));
     j.fixed_view_mut::<3, 1>(3, 4).copy_from(&(dt_theta * w));
-    j.fixed_view_mut::<3, 3>(0, 6)
-        .copy_from(&rotation(phi, theta, psi));
-    j.fixed_view_mut::<3, 3>(3, 9)
-        .copy_from(&euler_rate_matrix(phi, theta));
+    j.fixed_view_mut::<3, 3>(0, 6).copy_from(&rotation(&trig));
+    j.fixed_view_mut::<3, 3>(3, 9).copy_from(&euler_rate(&trig));
     j
-}
-
-/// Wraps an angle to (−π, π].
-pub fn wrap_angle(a: f64) -> f64 {
-    if a.is_finite() && a.abs() <= std::f64::consts::PI {
-        return a;
-    }
-    let two_pi = std::f64::consts::TAU;
-    let r = a - two_pi * ((a + std::f64::consts::PI) / two_pi).floor();
-    if r <= -std::f64::consts::PI {
-        r + two_pi
-    } else {
-        r
-    }
 }
 
 /// Largest |θ| the filter keeps, rad (85°): the Euler-angle kinematics of eq. (5) are
@@ -155,9 +113,9 @@ pub fn condition<const N: usize>(
     p: &mut SMatrix<f64, N, N>,
     bias_caps: &SVector<f64, N>,
 ) {
-    x[3] = wrap_angle(x[3]);
+    x[3] = wrap_pi(x[3]);
     x[4] = x[4].clamp(-MAX_PITCH, MAX_PITCH);
-    x[5] = wrap_angle(x[5]);
+    x[5] = wrap_pi(x[5]);
     let mut d = SVector::<f64, N>::from_element(1.0);
     let mut any = false;
     let mut bad = false;
@@ -278,7 +236,7 @@ impl Process {
         let x1 = x + k1 * dt;
         let k2 = self.f(&x1, tau, current);
         let mut out = x + (k1 + k2) * (0.5 * dt);
-        out[5] = wrap_angle(out[5]);
+        out[5] = wrap_pi(out[5]);
         out
     }
 
@@ -352,7 +310,52 @@ impl Process {
 /// (`coupling` = (G, first index): Φ[0..12, i..i+2] = G·dt — the water current). Exploits
 /// that block structure: a 12 × 12 by 12 × N product, a 12 × 12 by 12 × 12 one and the
 /// bias columns by symmetry, instead of dense N × N products. Q_d is diagonal (`qd`).
+/// The loops run over fixed 12-element columns (vectorised; an AVX2 copy is taken when the
+/// CPU has it, with the same operations in the same order, so the results are identical).
 pub fn predict_covariance<const N: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    f: &SMatrix<f64, 12, 12>,
+    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
+    dt: f64,
+    decay: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if super::update::avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time just above).
+        unsafe { predict_covariance_avx2(p, f, coupling, dt, decay, qd) };
+        return;
+    }
+    predict_covariance_body(p, f, coupling, dt, decay, qd);
+}
+
+/// [`predict_covariance_body`] compiled for AVX2 (no FMA: the same roundings).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn predict_covariance_avx2<const N: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    f: &SMatrix<f64, 12, 12>,
+    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
+    dt: f64,
+    decay: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
+    predict_covariance_body(p, f, coupling, dt, decay, qd);
+}
+
+/// One column of 12 navigation rows.
+type Col12 = [f64; 12];
+
+/// acc ← acc + s·v, element by element.
+#[inline(always)]
+fn axpy12(acc: &mut Col12, s: f64, v: &Col12) {
+    for r in 0..12 {
+        acc[r] += s * v[r];
+    }
+}
+
+#[inline(always)]
+pub(crate) fn predict_covariance_body<const N: usize>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
     coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
@@ -362,24 +365,44 @@ pub fn predict_covariance<const N: usize>(
 ) {
     // Φ = [[I + F·dt, G·dt at columns i0, i0+1], [0, diag(decay)]]; F has zero columns
     // x, y, z (nothing depends on position), so only columns 3..12 of F contribute.
-    let (g, i0) = match coupling {
-        Some((g, i0)) if i0 + 2 <= N && i0 >= 12 => (g * dt, i0),
-        _ => (SMatrix::<f64, 12, 2>::zeros(), usize::MAX),
+    let mut gd = [[0.0f64; 12]; 2];
+    let i0 = match coupling {
+        Some((g, i0)) if i0 + 2 <= N && i0 >= 12 => {
+            for (k, gk) in gd.iter_mut().enumerate() {
+                for r in 0..12 {
+                    gk[r] = g[(r, k)] * dt;
+                }
+            }
+            i0
+        }
+        _ => usize::MAX,
     };
-    let fd = f * dt;
+    let coupled = i0 != usize::MAX;
+    // columns 3..12 of F·dt
+    let mut fd = [[0.0f64; 12]; 9];
+    for (k, fk) in fd.iter_mut().enumerate() {
+        for r in 0..12 {
+            fk[r] = f[(r, k + 3)] * dt;
+        }
+    }
     // T = Φ_top P (rows 0..12 of Φ P), column by column; the bias rows of Φ P are not needed
     // (the bias columns of P' follow from T by symmetry, the bias block is decay·P·decay)
-    let mut t = SMatrix::<f64, 12, N>::zeros();
-    for c in 0..N {
-        let mut acc = p.fixed_view::<12, 1>(0, c).into_owned();
-        for k in 3..12 {
-            acc.axpy(p[(k, c)], &fd.column(k), 1.0);
+    let mut t = [[0.0f64; 12]; N];
+    {
+        let ps = p.as_slice();
+        for (c, tc) in t.iter_mut().enumerate() {
+            let col = &ps[c * N..(c + 1) * N];
+            let mut acc: Col12 = [0.0; 12];
+            acc.copy_from_slice(&col[..12]);
+            for (k, fk) in fd.iter().enumerate() {
+                axpy12(&mut acc, col[k + 3], fk);
+            }
+            if coupled {
+                axpy12(&mut acc, col[i0], &gd[0]);
+                axpy12(&mut acc, col[i0 + 1], &gd[1]);
+            }
+            *tc = acc;
         }
-        if i0 != usize::MAX {
-            acc.axpy(p[(i0, c)], &g.column(0), 1.0);
-            acc.axpy(p[(i0 + 1, c)], &g.column(1), 1.0);
-        }
-        t.set_column(c, &acc);
     }
     // bias block first (it reads P before it is overwritten): (d_r d_c) P_rc, exactly
     // symmetric; bias columns of the navigation rows: d_c T[:, c], mirrored
@@ -389,25 +412,25 @@ pub fn predict_covariance<const N: usize>(
             p[(r, c)] *= decay[r] * dc;
         }
         for r in 0..12 {
-            let v = dc * t[(r, c)];
+            let v = dc * t[c][r];
             p[(r, c)] = v;
             p[(c, r)] = v;
         }
     }
     // navigation block: P'[:, j] = T[:, j] + Σ_k Φ[j, k] T[:, k] over the non-identity part
     for j in 0..12 {
-        let mut col = t.column(j).into_owned();
-        for k in 3..12 {
-            let a = fd[(j, k)];
+        let mut col = t[j];
+        for (k, fk) in fd.iter().enumerate() {
+            let a = fk[j];
             if a != 0.0 {
-                col.axpy(a, &t.column(k), 1.0);
+                axpy12(&mut col, a, &t[k + 3]);
             }
         }
-        if i0 != usize::MAX {
-            col.axpy(g[(j, 0)], &t.column(i0), 1.0);
-            col.axpy(g[(j, 1)], &t.column(i0 + 1), 1.0);
+        if coupled {
+            axpy12(&mut col, gd[0][j], &t[i0]);
+            axpy12(&mut col, gd[1][j], &t[i0 + 1]);
         }
-        p.fixed_view_mut::<12, 1>(0, j).copy_from(&col);
+        p.as_mut_slice()[j * N..j * N + 12].copy_from_slice(&col);
     }
     // the navigation block is symmetric up to rounding: make it exact
     for c in 0..12 {
@@ -435,7 +458,7 @@ mod tests {
     #[test]
     fn rotation_matches_reference_value() {
         // hand-computed reference: R_zyx(0.1, −0.2, 0.3)
-        let r = rotation(0.1, -0.2, 0.3);
+        let r = rotation(&EulerTrig::new(0.1, -0.2, 0.3));
         let want = Matrix3::new(
             0.936293, -0.312992, -0.159345, 0.289629, 0.944702, -0.153792, 0.198669, 0.097843,
             0.97517,
@@ -466,14 +489,6 @@ mod tests {
     }
 
     #[test]
-    fn wrap_angle_range() {
-        use std::f64::consts::PI;
-        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
-        assert!((wrap_angle(-3.5 * PI) - 0.5 * PI).abs() < 1e-12);
-        assert_eq!(wrap_angle(0.3), 0.3);
-    }
-
-    #[test]
     fn covariance_prediction_equals_dense_product() {
         let x = sample();
         let mut proc = Process::new(Vehicle::mmt300(), ProcessKind::ConstantVelocity, 0.1);
@@ -497,7 +512,11 @@ mod tests {
         }
         phi.fixed_view_mut::<12, 2>(0, 13).copy_from(&(g * 0.02));
         let want = phi * p * phi.transpose() + SMatrix::<f64, 15, 15>::from_diagonal(&qd);
+        let mut portable = p;
         predict_covariance(&mut p, &f, Some((&g, 13)), 0.02, &decay, &qd);
         assert!((p - want).abs().max() < 1e-14);
+        // the dispatched (AVX2 where available) and the portable paths agree to the bit
+        predict_covariance_body(&mut portable, &f, Some((&g, 13)), 0.02, &decay, &qd);
+        assert_eq!(p, portable);
     }
 }
