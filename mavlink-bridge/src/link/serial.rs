@@ -37,11 +37,5 @@ pub(super) fn open(
         move || open_port(&p2, baud),
         current.clone(),
     )?;
-    if !output {
-        return Ok(Writer::None);
-    }
-    Ok(Writer::Queue(stream::queue_to(
-        format!("serial-tx-{index}"),
-        current,
-    )?))
+    stream::writer(output, format!("serial-tx-{index}"), current)
 }

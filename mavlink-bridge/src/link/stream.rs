@@ -124,6 +124,20 @@ pub(super) fn queue_to<W: Write + Send + 'static>(
     })
 }
 
+/// The sending side of a stream link: a queue to the current connection, or none for an
+/// input-only link.
+pub(super) fn writer<W: Write + Send + 'static>(
+    output: bool,
+    name: String,
+    current: Current<W>,
+) -> std::io::Result<super::Writer> {
+    Ok(if output {
+        super::Writer::Queue(queue_to(name, current)?)
+    } else {
+        super::Writer::None
+    })
+}
+
 /// A byte stream whose writing half can be split off.
 pub(super) trait Duplex: Read + Send + 'static {
     /// The writing half.

@@ -83,11 +83,5 @@ pub(super) fn open_out(addr: &SocketAddr, output: bool, reader: Reader) -> std::
         connect,
         current.clone(),
     )?;
-    if !output {
-        return Ok(Writer::None);
-    }
-    Ok(Writer::Queue(stream::queue_to(
-        format!("tcp-tx-{index}"),
-        current,
-    )?))
+    stream::writer(output, format!("tcp-tx-{index}"), current)
 }
