@@ -2,7 +2,7 @@
 //! one module per transport ([`udp`], `tcp`, `serial`, `stdio`) over one reconnecting-stream
 //! helper (`stream`).
 //!
-//! Every link has a reader thread that turns bytes into [`Frame`](crate::framing::Frame)s
+//! Every link has a reader thread that turns bytes into [`Frame`]s
 //! (its own [`FrameParser`](crate::framing::FrameParser), so one link's garbage cannot
 //! disturb another's frames) and sends them to the core over one channel. Sending never
 //! blocks the core: UDP is sent directly (a peer that is not there yet costs one failed send,
