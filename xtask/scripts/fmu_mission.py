@@ -18,7 +18,7 @@ def main():
     fmu, scenario, seed, stop = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
     outputs = [f"truth.{a}" for a in AXES] + [f"est.{a}" for a in AXES]
     start = time.perf_counter()
-    r = simulate_fmu(fmu, start_values={"scenario": scenario, "seed": seed},
+    r = simulate_fmu(fmu, start_values={"scenario.name": scenario, "seed": seed},
                      stop_time=stop, step_size=0.02, output_interval=0.02, output=outputs)
     wall = time.perf_counter() - start
     after = r["time"] > 0.0
