@@ -95,6 +95,21 @@ impl EstimateVrs {
     }
 }
 
+/// The scenario an FMU's parameters name: `scenario.name` (value reference `name`) with the
+/// `scenario.set` TOML (`set`) merged over it and the `filter.mode` override (`mode`) applied.
+/// Both FMUs initialise from it.
+pub fn configured_scenario(
+    v: &Values,
+    name: u32,
+    set: u32,
+    mode: u32,
+    resources: Option<&Path>,
+) -> Result<Scenario, String> {
+    let mut scenario = load_scenario(v.string(name), v.string(set), resources)?;
+    apply_mode(&mut scenario, v.string(mode))?;
+    Ok(scenario)
+}
+
 /// Resolves the `scenario` parameter (`paper`, `field`, a file in the FMU's resources/ with
 /// or without `.toml`, or a path) and merges the `scenario.set` TOML over it, so any scenario
 /// key (sensor noise levels, rates, filter tuning) can be set from the importer; the

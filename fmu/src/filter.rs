@@ -8,7 +8,7 @@ use auvnav_model::{Measurement, MeasurementKind, State12};
 use serde::{Deserialize, Serialize};
 
 use crate::channels::{self, Channels, NCH};
-use crate::common::{add_scenario_set, add_state, apply_mode, load_scenario, EstimateVrs};
+use crate::common::{add_scenario_set, add_state, configured_scenario, EstimateVrs};
 use crate::instance::{InitContext, Model};
 use crate::table::{Role, Table, Values};
 
@@ -93,12 +93,7 @@ impl Model for Filter {
 
     fn initialize(v: &mut Values, t0: f64, ctx: &InitContext) -> Result<Self, String> {
         let vrs = build().1;
-        let mut sc = load_scenario(
-            v.string(vr::SCENARIO),
-            v.string(vrs.set),
-            ctx.resources.as_deref(),
-        )?;
-        apply_mode(&mut sc, v.string(vr::MODE))?;
+        let sc = configured_scenario(v, vr::SCENARIO, vrs.set, vr::MODE, ctx.resources.as_deref())?;
         let mut x0 = State12::zeros();
         for (k, x) in x0.iter_mut().enumerate() {
             *x = v.real(vr::X0 + k as u32);

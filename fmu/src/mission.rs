@@ -11,7 +11,7 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
 use crate::channels::{Channels, NB};
-use crate::common::{add_scenario_set, add_state, apply_mode, load_scenario, EstimateVrs};
+use crate::common::{add_scenario_set, add_state, configured_scenario, EstimateVrs};
 use crate::instance::{InitContext, Model};
 use crate::table::{Role, Table, Values};
 
@@ -276,12 +276,7 @@ impl Model for Mission {
 
     fn initialize(v: &mut Values, t0: f64, ctx: &InitContext) -> Result<Self, String> {
         let vrs = build().1;
-        let mut sc = load_scenario(
-            v.string(vr::SCENARIO),
-            v.string(vrs.set),
-            ctx.resources.as_deref(),
-        )?;
-        apply_mode(&mut sc, v.string(vr::MODE))?;
+        let sc = configured_scenario(v, vr::SCENARIO, vrs.set, vr::MODE, ctx.resources.as_deref())?;
         let seed = v.ints[vr::SEED as usize] as u64;
         let x_start = sc.initial_state();
         let n_buoys = sc.buoys.len();

@@ -561,21 +561,7 @@ impl<E: Estimator> Core<E> {
                 self.log(LogLevel::Info, "autopilot origin matches ours");
             }
         } else if !self.has_position {
-            self.decoder.origin = theirs;
-            self.origin_set_by_message = true;
-            self.log(
-                LogLevel::Info,
-                &format!(
-                    "origin taken from the autopilot: {} {} {}",
-                    lat as f64 * 1e-7,
-                    lon as f64 * 1e-7,
-                    alt as f64 * 1e-3
-                ),
-            );
-            out.push(encode::statustext(
-                MavSeverity::MAV_SEVERITY_INFO,
-                "auvnav: origin taken from the autopilot",
-            ));
+            self.adopt_origin(theirs, "origin taken from the autopilot", out);
         } else {
             self.log(
                 LogLevel::Warn,
@@ -615,23 +601,25 @@ impl<E: Estimator> Core<E> {
                 format!("bad origin {lat} {lon}"),
             );
         } else {
-            self.decoder.origin = new;
-            self.origin_set_by_message = true;
-            self.log(
-                LogLevel::Info,
-                &format!(
-                    "origin set to {} {} {}",
-                    lat as f64 * 1e-7,
-                    lon as f64 * 1e-7,
-                    alt as f64 * 1e-3
-                ),
-            );
-            out.push(encode::statustext(
-                MavSeverity::MAV_SEVERITY_INFO,
-                "auvnav: origin set",
-            ));
+            self.adopt_origin(new, "origin set", out);
         }
         out.push(encode::gps_global_origin(&self.decoder.origin, 0));
+    }
+
+    /// Makes `origin` the decoder's origin (set by a message, so it is not replaced again),
+    /// and says so on stderr and to the ground station.
+    fn adopt_origin(&mut self, origin: Origin, what: &str, out: &mut Vec<Out>) {
+        self.decoder.origin = origin;
+        self.origin_set_by_message = true;
+        let (lat, lon) = (origin.lat.to_degrees(), origin.lon.to_degrees());
+        self.log(
+            LogLevel::Info,
+            &format!("{what}: {lat:.7} {lon:.7} {:.3} m", origin.alt),
+        );
+        out.push(encode::statustext(
+            MavSeverity::MAV_SEVERITY_INFO,
+            &format!("auvnav: {what}"),
+        ));
     }
 
     fn push(&mut self, t: f64, kind: MeasurementKind, arrival: Instant, out: &mut Vec<Out>) {

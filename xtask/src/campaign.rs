@@ -102,15 +102,8 @@ pub fn pins(root: &Path) -> Result<String, CampaignError> {
 /// pinned dependencies into the venv whose Python is `python`.
 pub fn install(python: &Path, root: &Path) -> Result<(), CampaignError> {
     crate::run(
-        Command::new(python)
-            .args([
-                "-m",
-                "pip",
-                "install",
-                "-q",
-                "--disable-pip-version-check",
-                "-e",
-            ])
+        crate::test::pip_install(python)
+            .arg("-e")
             .arg(root.join(PACKAGE)),
     )
     .map_err(CampaignError::Setup)

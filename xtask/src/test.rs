@@ -230,28 +230,18 @@ pub fn venv(root: &Path) -> Result<PathBuf, String> {
     }
     let base = std::env::var("AUVNAV_PYTHON").unwrap_or_else(|_| "python3".into());
     run(Command::new(&base).args(["-m", "venv"]).arg(&dir))?;
-    run(Command::new(&python)
-        .args([
-            "-m",
-            "pip",
-            "install",
-            "-q",
-            "--disable-pip-version-check",
-            "-r",
-        ])
-        .arg(&reqs))?;
-    run(Command::new(&python).args([
-        "-m",
-        "pip",
-        "install",
-        "-q",
-        "--disable-pip-version-check",
-        "--no-deps",
-        MAVPROXY,
-    ]))?;
+    run(pip_install(&python).arg("-r").arg(&reqs))?;
+    run(pip_install(&python).args(["--no-deps", MAVPROXY]))?;
     crate::campaign::install(&python, root)?;
     std::fs::write(&stamp, wanted).map_err(|e| format!("writing {}: {e}", stamp.display()))?;
     Ok(python)
+}
+
+/// `python -m pip install -q` without the version nag: the start of every install the venv gets.
+pub fn pip_install(python: &Path) -> Command {
+    let mut cmd = Command::new(python);
+    cmd.args(["-m", "pip", "install", "-q", "--disable-pip-version-check"]);
+    cmd
 }
 
 #[cfg(test)]
