@@ -113,6 +113,12 @@ pub struct NavConfig {
     pub q_velocity: f64,
     /// Process noise on the body angular rates, rad²/s³.
     pub q_rate: f64,
+    /// Relative process noise per body axis u, v, w: axis i gets `q_velocity · q_velocity_axes[i]`
+    /// (surge, sway and heave differ: their added masses and disturbances differ). [1, 1, 1]
+    /// is one `q_velocity` on every axis.
+    pub q_velocity_axes: [f64; 3],
+    /// Relative process noise per body rate p, q, r: axis i gets `q_rate · q_rate_axes[i]`.
+    pub q_rate_axes: [f64; 3],
     /// Initial variance of every navigation state in the default mode (the x̂0 noise of
     /// eq. 37 read as a variance: N(0, 0.05) means σ = √0.05 ≈ 0.224).
     pub init_variance: f64,
@@ -170,6 +176,8 @@ impl Default for NavConfig {
             q_attitude: 1e-6,
             q_velocity: 1e-3,
             q_rate: 1e-3,
+            q_velocity_axes: [1.0; 3],
+            q_rate_axes: [1.0; 3],
             init_variance: 0.05,
             gate_sigma: 5.0,
             reinit_after: 5,
@@ -186,6 +194,15 @@ impl Default for NavConfig {
 }
 
 impl NavConfig {
+    /// White-noise spectral density on u, v, w (m²/s³) and on p, q, r (rad²/s³): the scalar
+    /// `q_velocity`, `q_rate` times their per-axis factors.
+    pub fn body_process_noise(&self) -> ([f64; 3], [f64; 3]) {
+        (
+            self.q_velocity_axes.map(|a| a * self.q_velocity),
+            self.q_rate_axes.map(|a| a * self.q_rate),
+        )
+    }
+
     /// Checks every value; on failure names the offending key as written in `[filter]`
     /// (`gate_sigma`, not `filter.gate_sigma`), the value and what is allowed.
     pub fn validate(&self) -> Result<(), ConfigError> {
@@ -248,6 +265,18 @@ impl NavConfig {
         if self.reinit_after == 0 {
             return Err(ConfigError::new("reinit_after", 0, "must be >= 1"));
         }
+        for (key, axes) in [
+            ("q_velocity_axes", self.q_velocity_axes),
+            ("q_rate_axes", self.q_rate_axes),
+        ] {
+            if let Some(v) = axes.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                return Err(ConfigError::new(
+                    key,
+                    v,
+                    "every entry must be finite and >= 0",
+                ));
+            }
+        }
         if let Some(v) = self.paper_r.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
             return Err(ConfigError::new(
                 "paper_r",
@@ -281,6 +310,31 @@ mod tests {
             ..NavConfig::default()
         };
         assert_eq!(c.validate().unwrap_err().key, "q_velocity");
+    }
+
+    #[test]
+    fn per_axis_process_noise_scales_each_axis_and_validates() {
+        let c = NavConfig {
+            q_velocity: 2e-3,
+            q_velocity_axes: [1.0, 0.5, 0.0],
+            q_rate: 1e-4,
+            q_rate_axes: [0.1, 1.0, 2.0],
+            ..NavConfig::default()
+        };
+        assert!(c.validate().is_ok());
+        let (v, w) = c.body_process_noise();
+        assert_eq!(v, [2e-3, 1e-3, 0.0]);
+        assert_eq!(w, [1e-5, 1e-4, 2e-4]);
+        // the default is one q on every axis
+        let d = NavConfig::default();
+        assert_eq!(d.body_process_noise().0, [d.q_velocity; 3]);
+        let bad = NavConfig {
+            q_rate_axes: [1.0, -1.0, 1.0],
+            ..NavConfig::default()
+        };
+        assert_eq!(bad.validate().unwrap_err().key, "q_rate_axes");
+        let c: NavConfig = toml::from_str("q_velocity_axes = [1.0, 0.1, 0.2]").unwrap();
+        assert_eq!(c.q_velocity_axes, [1.0, 0.1, 0.2]);
     }
 
     #[test]

@@ -164,11 +164,12 @@ pub fn process_noise(cfg: &NavConfig, dt: f64) -> StateN {
 /// the exponentials in the prediction).
 pub fn process_noise_with(cfg: &NavConfig, dt: f64, d: &StateN) -> StateN {
     let mut q = StateN::zeros();
+    let (q_nu1, q_nu2) = cfg.body_process_noise();
     for i in 0..3 {
         q[state::X + i] = cfg.q_position * dt;
         q[state::PHI + i] = cfg.q_attitude * dt;
-        q[state::U + i] = cfg.q_velocity * dt;
-        q[state::P + i] = cfg.q_rate * dt;
+        q[state::U + i] = q_nu1[i] * dt;
+        q[state::P + i] = q_nu2[i] * dt;
         let a = d[IMU_BIAS + i];
         q[IMU_BIAS + i] = cfg.imu_bias_sigma.powi(2) * (1.0 - a * a);
         let b = d[ATT_BIAS + i];
