@@ -7,6 +7,8 @@
 //!   the fraction of steps inside their two-sided 95 % χ² bounds.
 //! - [`pcrlb`]: the posterior Cramér–Rao bound of the truth (its own noise, biases, buoy
 //!   motion), independent of the filter's tuning: the lower bound accuracy is judged against.
+//! - [`smoothing_bound`]: the smoothing PCRLB of the truth (every measurement of the run), the
+//!   bound of the fixed-interval smoother.
 //! - [`filter_model_bound`]: the same recursion with the filter's own tuned model (a
 //!   self-consistency figure, not a lower bound).
 //! - [`stats`]: χ² bounds of Monte Carlo averages (the quantiles live with the filter, in
@@ -18,6 +20,7 @@
 pub mod consistency;
 pub mod filter_model_bound;
 pub mod pcrlb;
+pub mod smoothing_bound;
 pub mod stats;
 pub mod table;
 

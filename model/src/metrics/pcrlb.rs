@@ -238,6 +238,24 @@ impl InformationRecursion {
     }
 }
 
+/// One prediction sub-step of the bound, B ← Φ B Φᵀ + Q, in the structured form of
+/// [`InformationRecursion::predict_structured`] (same arguments), with the B it starts from.
+#[derive(Debug, Clone, Copy)]
+pub struct Transition<'a> {
+    /// B before the step.
+    pub before: &'a DMatrix<f64>,
+    /// The dense top block of Φ.
+    pub a: &'a DMatrix<f64>,
+    /// The coupling block of Φ and its first column.
+    pub coupling: Option<(&'a DMatrix<f64>, usize)>,
+    /// Φ's diagonal beyond the top block.
+    pub decay: &'a DVector<f64>,
+    /// Q's diagonal.
+    pub q: &'a DVector<f64>,
+    /// Q's dense top block.
+    pub q_top: Option<&'a DMatrix<f64>>,
+}
+
 /// Where each truth state sits in the bound's state vector (module docs, table).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Layout {
@@ -512,6 +530,12 @@ impl Pcrlb {
 
     /// J ← (Q + F J⁻¹ Fᵀ)⁻¹ from the bound's time to `t`, F at the true point `at`.
     pub fn predict(&mut self, at: &TruthPoint, t: f64) {
+        self.predict_with(at, t, |_| {});
+    }
+
+    /// [`Self::predict`], handing each prediction sub-step to `visit` before it is applied
+    /// (the smoothing bound, [`super::smoothing_bound`], records them).
+    pub fn predict_with(&mut self, at: &TruthPoint, t: f64, mut visit: impl FnMut(&Transition)) {
         let mut remaining = t - self.t;
         if !(remaining > 1e-12) {
             return;
@@ -520,13 +544,13 @@ impl Pcrlb {
         let dt = remaining / steps as f64;
         for k in 0..steps {
             let h = if k + 1 == steps { remaining } else { dt };
-            self.predict_step(at, h);
+            self.predict_step(at, h, &mut visit);
             remaining -= h;
         }
         self.t = t;
     }
 
-    fn predict_step(&mut self, at: &TruthPoint, h: f64) {
+    fn predict_step(&mut self, at: &TruthPoint, h: f64, visit: &mut impl FnMut(&Transition)) {
         let f = self
             .process
             .jacobian(&at.x, &self.tau, &at.current, h, true);
@@ -598,6 +622,14 @@ impl Pcrlb {
             q
         });
         let gust_first = self.layout.gust();
+        visit(&Transition {
+            before: self.core.bound(),
+            a: &a,
+            coupling: coupling.as_ref().map(|c| (c, gust_first)),
+            decay: &self.decay,
+            q: &self.q,
+            q_top: q_top.as_ref(),
+        });
         self.core.predict_structured(
             &a,
             coupling.as_ref().map(|c| (c, gust_first)),
