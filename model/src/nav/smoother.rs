@@ -17,16 +17,23 @@
 //! [`tight::apply_buoy_drift`] and [`predict_covariance`](super::process::predict_covariance)
 //! apply it) and Q_k its process noise. Angle differences are wrapped.
 //!
-//! Memory is linear in the run: one [`Step`] per prediction sub-step (P stored as its upper
-//! triangle, 4.1 kB a step with N = 29: 61 MB for a 300 s mission at 50 Hz). The
-//! [`Recorder`] is preallocated for a number of steps and never allocates while recording (a
-//! step beyond its capacity is counted, not stored, and the recording is then incomplete);
-//! [`Smoother::run`] allocates its output once and the backward pass works on fixed-size
-//! matrices.
+//! Memory is linear in the run: one [`Step`] per prediction sub-step, 4 488 B with N = 29
+//! (67 MB for a 300 s mission at 50 Hz, 0.81 GB for the one-hour survey), down from 5 328 B:
+//! P is stored as its upper triangle, inline (no heap block per step); of F only the
+//! hydrodynamic rows' non-zero columns (∂ν̇/∂(φ, θ, ψ, ν), 6 × 9) are stored, the kinematic
+//! rows being recomputed from the recorded x̂ ([`kinematics_jacobian`], the function the
+//! forward pass called: bit for bit the same F) and ∂η̇/∂(x, y, z), ∂ν̇/∂(x, y, z) and the
+//! kinematic rows of G being zero by the model's structure. [`Recorder::push`] checks that
+//! structure on every step and counts a step it would not reproduce exactly (`inexact`; the
+//! recording is then not [`complete`](Recorder::complete)). The [`Recorder`] is preallocated
+//! for a number of steps in one block and never allocates while recording (a step beyond its
+//! capacity is counted, not stored, and the recording is then incomplete); [`Smoother::run`]
+//! allocates its output once and the backward pass works on fixed-size matrices.
 
 use nalgebra::{SMatrix, SVector};
 
 use super::config::NavConfig;
+use super::process::kinematics_jacobian;
 use super::tight::{self, CovN, StateN, N};
 use crate::angle::wrap_pi;
 use crate::state::{Cov12, State12};
@@ -34,23 +41,47 @@ use crate::state::{Cov12, State12};
 /// Entries of a packed upper triangle of an N × N matrix.
 pub const PACKED: usize = N * (N + 1) / 2;
 
-/// One recorded prediction sub-step of the forward pass.
+/// One recorded prediction sub-step of the forward pass (module docs: what is stored).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Step {
     /// Time of the posterior, s (the sub-step runs from `t` to `t + dt`).
     pub t: f64,
+    /// Sub-step length, s (0 for the final posterior).
+    pub dt: f64,
     /// Posterior x̂_k|k.
     pub x: StateN,
     /// Posterior P_k|k, upper triangle packed column by column.
-    pub p: Vec<f64>,
-    /// F of the navigation states over the sub-step.
-    pub f: SMatrix<f64, 12, 12>,
-    /// ∂ν̇/∂(current), the current coupling.
-    pub g: SMatrix<f64, 12, 2>,
-    /// Sub-step length, s (0 for the final posterior).
-    pub dt: f64,
+    p: [f64; PACKED],
+    /// ∂ν̇/∂(φ, θ, ψ, ν): F's hydrodynamic rows 6..12, columns 3..12.
+    f_dyn: SMatrix<f64, 6, 9>,
+    /// ∂ν̇/∂(current): G's rows 6..12.
+    g_dyn: SMatrix<f64, 6, 2>,
     /// Predicted mean x̂_k+1|k.
     pub x_pred: StateN,
+}
+
+impl Step {
+    /// P_k|k.
+    pub fn covariance(&self) -> CovN {
+        unpack(&self.p)
+    }
+
+    /// F of the navigation states over the sub-step, as the forward pass used it.
+    pub fn f(&self) -> SMatrix<f64, 12, 12> {
+        let mut f = SMatrix::<f64, 12, 12>::zeros();
+        let x: crate::state::State12 = self.x.fixed_rows::<12>(0).into_owned();
+        f.fixed_view_mut::<6, 12>(0, 0)
+            .copy_from(&kinematics_jacobian(&x));
+        f.fixed_view_mut::<6, 9>(6, 3).copy_from(&self.f_dyn);
+        f
+    }
+
+    /// G = ∂ẋ/∂(current), the current coupling.
+    pub fn g(&self) -> SMatrix<f64, 12, 2> {
+        let mut g = SMatrix::<f64, 12, 2>::zeros();
+        g.fixed_view_mut::<6, 2>(6, 0).copy_from(&self.g_dyn);
+        g
+    }
 }
 
 fn pack(p: &CovN, out: &mut [f64]) {
@@ -83,6 +114,8 @@ pub struct Recorder {
     used: usize,
     /// Steps that did not fit.
     pub dropped: u64,
+    /// Steps whose F or G the compact form would not reproduce exactly (module docs).
+    pub inexact: u64,
 }
 
 impl Recorder {
@@ -91,21 +124,24 @@ impl Recorder {
     pub fn with_capacity(capacity: usize) -> Self {
         let blank = Step {
             t: 0.0,
-            x: StateN::zeros(),
-            p: vec![0.0; PACKED],
-            f: SMatrix::zeros(),
-            g: SMatrix::zeros(),
             dt: 0.0,
+            x: StateN::zeros(),
+            p: [0.0; PACKED],
+            f_dyn: SMatrix::zeros(),
+            g_dyn: SMatrix::zeros(),
             x_pred: StateN::zeros(),
         };
         Self {
             steps: vec![blank; capacity],
             used: 0,
             dropped: 0,
+            inexact: 0,
         }
     }
 
     /// Records one sub-step (no allocation: it is copied into the next preallocated slot).
+    /// `f`'s kinematic rows must be [`kinematics_jacobian`] of `x` and the structural zeros
+    /// zero (a sub-step with `dt` > 0 that breaks this is counted in `inexact`).
     #[allow(clippy::too_many_arguments)]
     pub fn push(
         &mut self,
@@ -122,13 +158,16 @@ impl Recorder {
             return;
         };
         s.t = t;
+        s.dt = dt;
         s.x = *x;
         pack(p, &mut s.p);
-        s.f = *f;
-        s.g = *g;
-        s.dt = dt;
+        s.f_dyn.copy_from(&f.fixed_view::<6, 9>(6, 3));
+        s.g_dyn.copy_from(&g.fixed_view::<6, 2>(6, 0));
         s.x_pred = *x_pred;
         self.used += 1;
+        if dt > 0.0 && (s.f() != *f || s.g() != *g) {
+            self.inexact += 1;
+        }
     }
 
     /// The steps recorded so far.
@@ -136,9 +175,19 @@ impl Recorder {
         &self.steps[..self.used]
     }
 
-    /// True when every sub-step fitted.
+    /// Bytes one recorded sub-step takes (its preallocated slot; nothing on the heap).
+    pub fn bytes_per_step(&self) -> usize {
+        std::mem::size_of::<Step>()
+    }
+
+    /// Preallocated sub-steps.
+    pub fn capacity(&self) -> usize {
+        self.steps.len()
+    }
+
+    /// True when every sub-step fitted and is reproduced exactly.
     pub fn complete(&self) -> bool {
-        self.dropped == 0
+        self.dropped == 0 && self.inexact == 0
     }
 }
 
@@ -237,13 +286,13 @@ impl Smoother {
             covariance: p.fixed_view::<12, 12>(0, 0).into_owned(),
         };
         let mut xs = last.x;
-        let mut ps = unpack(&last.p);
+        let mut ps = last.covariance();
         out.push(nav(&xs, &ps, last.t));
         for k in (0..steps.len() - 1).rev() {
             let s = &steps[k];
-            let p = unpack(&s.p);
+            let p = s.covariance();
             let d = tight::decay(config, s.dt);
-            let phi = transition(&s.f, &s.g, s.dt, &d);
+            let phi = transition(&s.f(), &s.g(), s.dt, &d);
             let mut p_pred = phi * p * phi.transpose();
             let q = tight::process_noise_with(config, s.dt, &d);
             for i in 0..N {
@@ -377,25 +426,59 @@ mod tests {
         }
     }
 
-    #[test]
-    fn recorder_never_grows_and_counts_what_did_not_fit() {
-        let mut r = Recorder::with_capacity(2);
-        let x = StateN::zeros();
-        let p = CovN::identity();
-        for k in 0..3 {
-            r.push(
-                k as f64,
-                &x,
-                &p,
-                &SMatrix::zeros(),
-                &SMatrix::zeros(),
-                0.02,
-                &x,
-            );
+    /// A random linearisation with the model's structure: the kinematic rows of F from x,
+    /// random hydrodynamic rows with zero x, y, z columns, G zero on the kinematic rows.
+    fn structured(seed: u64) -> (StateN, CovN, SMatrix<f64, 12, 12>, SMatrix<f64, 12, 2>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let n = Normal::new(0.0, 1.0).unwrap();
+        let x = StateN::from_fn(|_, _| n.sample(&mut rng));
+        let l = CovN::from_fn(|_, _| n.sample(&mut rng));
+        let p = l * l.transpose();
+        let mut f = SMatrix::<f64, 12, 12>::zeros();
+        let x12: crate::state::State12 = x.fixed_rows::<12>(0).into_owned();
+        f.fixed_view_mut::<6, 12>(0, 0)
+            .copy_from(&kinematics_jacobian(&x12));
+        for r in 6..12 {
+            for c in 3..12 {
+                f[(r, c)] = n.sample(&mut rng);
+            }
         }
+        let mut g = SMatrix::<f64, 12, 2>::zeros();
+        for r in 6..12 {
+            for c in 0..2 {
+                g[(r, c)] = n.sample(&mut rng);
+            }
+        }
+        (x, p, f, g)
+    }
+
+    /// The compact step gives back P, F and G bit for bit; a step beyond the capacity is
+    /// counted, not stored; recording never reallocates (the storage stays where
+    /// `with_capacity` put it); an F without the model's structure is counted as inexact.
+    #[test]
+    fn recorder_never_grows_reproduces_exactly_and_counts_what_did_not_fit() {
+        let mut r = Recorder::with_capacity(2);
+        let before = (r.steps.as_ptr(), r.steps.capacity());
+        let cases: Vec<_> = (0..3).map(structured).collect();
+        for (k, (x, p, f, g)) in cases.iter().enumerate() {
+            r.push(k as f64, x, p, f, g, 0.02, x);
+        }
+        assert_eq!((r.steps.as_ptr(), r.steps.capacity()), before);
         assert_eq!(r.steps().len(), 2);
         assert_eq!(r.dropped, 1);
+        assert_eq!(r.inexact, 0);
         assert!(!r.complete());
-        assert_eq!(unpack(&r.steps()[1].p), p);
+        for (s, (_, p, f, g)) in r.steps().iter().zip(&cases) {
+            assert_eq!(s.covariance(), *p);
+            assert_eq!(s.f(), *f);
+            assert_eq!(s.g(), *g);
+        }
+        assert_eq!(r.bytes_per_step(), 4488);
+        let mut r = Recorder::with_capacity(2);
+        let (x, p, mut f, g) = structured(9);
+        f[(6, 0)] = 1.0;
+        r.push(0.0, &x, &p, &f, &g, 0.02, &x);
+        assert_eq!((r.dropped, r.inexact), (0, 1));
+        assert!(!r.complete());
     }
 }
