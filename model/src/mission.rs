@@ -25,14 +25,15 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
-use crate::measurement::Measurement;
+use crate::measurement::{Measurement, MeasurementKind};
 use crate::metrics::consistency::nees;
 use crate::metrics::pcrlb::{self, PcrlbRun};
+use crate::metrics::smoothing_bound;
 use crate::metrics::table::{error, PAPER_RMSE_POSITION};
 use crate::metrics::{
     ChannelNis, Consistency, ErrorAccumulator, FilterModelBound, NeesSeries, NisAccumulator, Table7,
 };
-use crate::nav::{Estimate, FilterMode, NavConfig, Navigator, ReasonCounts};
+use crate::nav::{Estimate, FilterMode, NavConfig, Navigator, ReasonCounts, Recorder, Smoother};
 use crate::scenario::Scenario;
 use crate::sim::{Simulation, Truth};
 use crate::state::State12;
@@ -89,6 +90,45 @@ pub fn initial_guess(x0: &State12, variance: f64, seed: u64) -> State12 {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_f0e5_71a7);
     let n = Normal::new(0.0, variance.max(0.0).sqrt()).unwrap_or(Normal::new(0.0, 0.0).unwrap());
     State12::from_fn(|i, _| x0[i] + n.sample(&mut rng))
+}
+
+/// `m` with a slant range's emission time withheld (`emitted: None`); any other sample as is.
+pub fn without_emission(m: &Measurement) -> Measurement {
+    let mut m = *m;
+    if let MeasurementKind::SlantRange { emitted, .. } = &mut m.kind {
+        *emitted = None;
+    }
+    m
+}
+
+/// Room the smoother's recording of one run of `scenario` needs: the navigator makes one
+/// prediction sub-step per `max_step` and at most one more per sample instant between, and
+/// every channel but the ranges samples on the common grid of the fastest rate, so the
+/// sub-steps are at most duration × max(1/max_step, fastest rate) plus one per range
+/// reception (time of flight puts those off the grid) and per buoy fix, plus a margin. A
+/// run that needs more is told by [`Recorder::complete`].
+pub fn smoother_capacity(scenario: &Scenario, config: &NavConfig) -> usize {
+    let s = &scenario.sensors;
+    let fastest = [
+        1.0 / config.max_step.max(1e-6),
+        s.imu_velocity.rate,
+        s.attitude.rate,
+        s.angular_rate.rate,
+        s.dvl.rate,
+        s.depth.rate,
+        s.thruster_codes.rate,
+    ]
+    .into_iter()
+    .filter(|v| v.is_finite())
+    .fold(0.0, f64::max);
+    let buoys = scenario.buoys.len() as f64;
+    let d = scenario.duration.max(0.0);
+    let n = d * fastest + d * buoys * (s.range.rate + s.buoy_fix.rate);
+    if n.is_finite() {
+        n.ceil() as usize + 64
+    } else {
+        64
+    }
 }
 
 /// A running mission: truth + sensors + navigator + metrics.
@@ -190,11 +230,39 @@ impl Mission {
     /// Advances truth, sensors and navigator to `t` ([`Stepper::step_to`]) and scores the
     /// estimate predicted to `t` against the truth at `t`.
     pub fn step_to(&mut self, t: f64) {
+        self.step(t, false);
+    }
+
+    /// [`Self::step_to`] with every slant range pushed to the filter without its emission
+    /// time (`emitted: None`): a filter told nothing of the acoustic travel time, which fuses
+    /// each range as instantaneous at its reception. The error of ignoring the time of flight.
+    pub fn step_to_ignoring_time_of_flight(&mut self, t: f64) {
+        self.step(t, true);
+    }
+
+    /// Starts recording the navigator's forward pass for the smoother, room for `steps`
+    /// prediction sub-steps ([`smoother_capacity`]); false in paper mode.
+    pub fn start_recording(&mut self, steps: usize) -> bool {
+        self.stepper.start_recording(steps)
+    }
+
+    /// Stops recording and returns the forward pass (`None` when none was started).
+    pub fn finish_recording(&mut self) -> Option<Recorder> {
+        self.stepper.finish_recording()
+    }
+
+    fn step(&mut self, t: f64, ignore_time_of_flight: bool) {
         let nis = &mut self.nis;
         let grid = self.options.step;
-        self.stepper.step_to(
+        self.stepper.step_to_mapped(
             t,
-            |_| true,
+            |m| {
+                Some(if ignore_time_of_flight {
+                    without_emission(m)
+                } else {
+                    *m
+                })
+            },
             |m, r| {
                 if let Ok(f) = r {
                     if let Some(v) = f.nis {
@@ -416,6 +484,12 @@ pub struct MonteCarloOptions {
     pub converged_after: f64,
     /// The divergence verdict.
     pub divergence: DivergenceRule,
+    /// Also run the fixed-interval smoother over every default-mode run, and the smoothing
+    /// PCRLB beside the forward one ([`ModeReport::smoother`]).
+    pub smooth: bool,
+    /// Also run the default mode with every range's emission time withheld from the filter
+    /// ([`Mission::step_to_ignoring_time_of_flight`]), reported as one more mode entry.
+    pub tof_ignored: bool,
 }
 
 impl Default for MonteCarloOptions {
@@ -425,6 +499,8 @@ impl Default for MonteCarloOptions {
             pcrlb: true,
             converged_after: CONVERGED_AFTER,
             divergence: DivergenceRule::default(),
+            smooth: false,
+            tof_ignored: false,
         }
     }
 }
@@ -480,9 +556,79 @@ pub struct ModeReport {
     pub pcrlb_position_converged: Option<[f64; 3]>,
     /// Time series of the first run, if requested.
     pub series: Vec<SeriesSample>,
+    /// This entry is the mode with every range's emission time withheld from the filter
+    /// ([`MonteCarloOptions::tof_ignored`]).
+    #[serde(default)]
+    pub tof_ignored: bool,
+    /// The fixed-interval smoother over this mode's runs ([`MonteCarloOptions::smooth`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub smoother: Option<SmootherReport>,
+}
+
+/// The fixed-interval RTS smoother ([`crate::nav::smoother`]) over a mode's recorded forward
+/// passes, after convergence, pooled over the runs whose recording was complete; beside it
+/// the forward filter on the same samples and both bounds of the truth.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SmootherReport {
+    /// Smoothed position RMSE [x, y, z] after convergence, m.
+    pub rmse_position_converged: [f64; 3],
+    /// The forward filter's position RMSE on the same samples, m.
+    pub forward_rmse_position_converged: [f64; 3],
+    /// Root of the time- and run-averaged smoothing PCRLB after convergence, m (None when the
+    /// bound is not computed).
+    pub smoothing_pcrlb_position_converged: Option<[f64; 3]>,
+    /// The forward PCRLB over the same runs, m.
+    pub pcrlb_position_converged: Option<[f64; 3]>,
+    /// Runs smoothed (complete recordings).
+    pub runs: usize,
+    /// Runs whose recording did not fit its preallocated room (not smoothed).
+    pub incomplete_runs: usize,
+    /// Samples after convergence compared (over all smoothed runs).
+    pub samples: usize,
+    /// Evaluation instants with no recorded sub-step at that time (not compared).
+    pub unmatched_samples: usize,
+    /// Bytes the recording takes per prediction sub-step.
+    pub bytes_per_step: usize,
+    /// Most sub-steps one run recorded.
+    pub max_steps: usize,
+    /// Backward steps of the smoothing bound that kept the forward bound (where the figure is
+    /// not a valid smoothing bound; 0 expected) and that needed a pseudo-inverse.
+    pub bound_fallback_steps: u64,
+    /// See `bound_fallback_steps`.
+    pub bound_pseudo_inverse_steps: u64,
+}
+
+impl SmootherReport {
+    /// Smoothed RMSE / smoothing PCRLB per axis.
+    pub fn ratio(&self) -> Option<[f64; 3]> {
+        self.smoothing_pcrlb_position_converged.map(|b| {
+            let r = self.rmse_position_converged;
+            [r[0] / b[0], r[1] / b[1], r[2] / b[2]]
+        })
+    }
+
+    /// The targets of issue 13 item 6: RMSE ≤ 1.2 × the smoothing bound and below the
+    /// forward filter's, on every axis.
+    pub fn targets_met(&self) -> (bool, bool) {
+        let r = self.rmse_position_converged;
+        let f = self.forward_rmse_position_converged;
+        (
+            self.ratio().is_some_and(|q| q.iter().all(|v| *v <= 1.2)),
+            (0..3).all(|k| r[k] < f[k]),
+        )
+    }
 }
 
 impl ModeReport {
+    /// "default", "paper", or "tof-ignored" (the default mode told no emission times).
+    pub fn label(&self) -> &'static str {
+        if self.tof_ignored {
+            "tof-ignored"
+        } else {
+            mode_name(self.mode)
+        }
+    }
+
     /// RMSE / PCRLB per axis after convergence.
     pub fn pcrlb_ratio_converged(&self) -> Option<[f64; 3]> {
         self.pcrlb_position_converged.map(|b| {
@@ -562,6 +708,89 @@ struct ModeAcc {
     pcrlb: [([f64; 3], usize); 2],
     first_converged: Option<usize>,
     series: Vec<SeriesSample>,
+    smoother: SmootherAcc,
+}
+
+/// The smoother's sums while the runs go.
+#[derive(Default)]
+struct SmootherAcc {
+    se: [f64; 3],
+    se_forward: [f64; 3],
+    samples: usize,
+    unmatched: usize,
+    runs: usize,
+    incomplete: usize,
+    bytes_per_step: usize,
+    max_steps: usize,
+    /// Σ of the smoothing and forward PCRLB's variance after convergence, and the count.
+    bound: ([f64; 3], [f64; 3], usize),
+    fallback: u64,
+    pseudo_inverse: u64,
+}
+
+impl SmootherAcc {
+    /// Smooths one recorded run and compares it with `samples` (t, true position, forward
+    /// estimate) from `from` on.
+    fn add(&mut self, rec: &Recorder, config: &NavConfig, samples: &[(f64, [f64; 6])], from: f64) {
+        if !rec.complete() {
+            self.incomplete += 1;
+            return;
+        }
+        self.runs += 1;
+        self.bytes_per_step = rec.bytes_per_step();
+        self.max_steps = self.max_steps.max(rec.steps().len());
+        let smoothed = Smoother::run(rec.steps(), config);
+        let mut j = 0;
+        for (t, v) in samples {
+            if *t < from - 1e-9 {
+                continue;
+            }
+            while j + 1 < smoothed.len() && smoothed[j].t < t - 1e-9 {
+                j += 1;
+            }
+            let Some(sm) = smoothed.get(j).filter(|sm| (sm.t - t).abs() <= 1e-9) else {
+                self.unmatched += 1;
+                continue;
+            };
+            for k in 0..3 {
+                self.se[k] += (sm.state[k] - v[k]).powi(2);
+                self.se_forward[k] += (v[3 + k] - v[k]).powi(2);
+            }
+            self.samples += 1;
+        }
+    }
+
+    fn add_bound(&mut self, b: &smoothing_bound::SmoothedBoundRun, from: f64) {
+        let (s, n) = b.smoothed.mean_variance(from);
+        let (f, _) = b.forward.mean_variance(from);
+        for k in 0..3 {
+            self.bound.0[k] += s[k];
+            self.bound.1[k] += f[k];
+        }
+        self.bound.2 += n;
+        self.fallback += b.fallback_steps;
+        self.pseudo_inverse += b.pseudo_inverse_steps;
+    }
+
+    fn report(&self, bounds: bool) -> SmootherReport {
+        let n = self.samples.max(1) as f64;
+        let c = self.bound.2;
+        let root = |v: [f64; 3]| (bounds && c > 0).then(|| v.map(|x| (x / c as f64).sqrt()));
+        SmootherReport {
+            rmse_position_converged: self.se.map(|v| (v / n).sqrt()),
+            forward_rmse_position_converged: self.se_forward.map(|v| (v / n).sqrt()),
+            smoothing_pcrlb_position_converged: root(self.bound.0),
+            pcrlb_position_converged: root(self.bound.1),
+            runs: self.runs,
+            incomplete_runs: self.incomplete,
+            samples: self.samples,
+            unmatched_samples: self.unmatched,
+            bytes_per_step: self.bytes_per_step,
+            max_steps: self.max_steps,
+            bound_fallback_steps: self.fallback,
+            bound_pseudo_inverse_steps: self.pseudo_inverse,
+        }
+    }
 }
 
 /// [`monte_carlo`] with its options: the runs go seed by seed, and for each seed the truth's
@@ -575,9 +804,17 @@ pub fn monte_carlo_with(
     options: &MonteCarloOptions,
     mut progress: impl FnMut(usize, usize),
 ) -> MonteCarloReport {
-    let total = runs * configs.len();
+    // the modes asked, then (with `tof_ignored`) the first default-mode tuning again, told no
+    // emission times
+    let mut entries: Vec<(&NavConfig, bool)> = configs.iter().map(|c| (c, false)).collect();
+    if options.tof_ignored {
+        if let Some(c) = configs.iter().find(|c| c.mode == FilterMode::Tight) {
+            entries.push((c, true));
+        }
+    }
+    let total = runs * entries.len();
     let mut done = 0;
-    let mut acc: Vec<ModeAcc> = configs
+    let mut acc: Vec<ModeAcc> = entries
         .iter()
         .map(|_| ModeAcc {
             nees_p: NeesSeries::new(3),
@@ -590,13 +827,21 @@ pub fn monte_carlo_with(
     let mut noiseless_vehicle = false;
     for i in 0..runs {
         let run_seed = seed + i as u64;
-        let bound = options
-            .pcrlb
-            .then(|| pcrlb::along_truth(scenario, run_seed, prior, EVAL_STEP));
+        // with the smoother, the forward bound comes with the smoothing bound (the same
+        // recursion: tested equal to `pcrlb::along_truth`)
+        let smoothed_bound = (options.pcrlb && options.smooth)
+            .then(|| smoothing_bound::along_truth(scenario, run_seed, prior, EVAL_STEP));
+        let bound = match &smoothed_bound {
+            Some(b) => Some(b.forward.clone()),
+            None => options
+                .pcrlb
+                .then(|| pcrlb::along_truth(scenario, run_seed, prior, EVAL_STEP)),
+        };
         if let Some(b) = &bound {
             noiseless_vehicle = b.noiseless_vehicle;
         }
-        for (cfg, a) in configs.iter().zip(acc.iter_mut()) {
+        for (&(cfg, tof_ignored), a) in entries.iter().zip(acc.iter_mut()) {
+            let cfg: &NavConfig = cfg;
             let mopt = MissionOptions {
                 filter_model_bound: cfg.mode == FilterMode::Tight,
                 record: options.record_first && i == 0,
@@ -604,7 +849,36 @@ pub fn monte_carlo_with(
                 converged_after: t_c,
             };
             let mut m = Mission::new(scenario, run_seed, cfg, mopt);
-            m.run_to_end();
+            let recording = options.smooth
+                && !tof_ignored
+                && m.start_recording(smoother_capacity(scenario, cfg));
+            // (t, true position, forward estimate) for the smoother's comparison
+            let mut samples: Vec<(f64, [f64; 6])> = Vec::new();
+            if recording {
+                samples.reserve((scenario.duration / EVAL_STEP).ceil().max(0.0) as usize + 1);
+            }
+            let mut k: u64 = (m.time() / EVAL_STEP).round() as u64;
+            while !m.finished() {
+                k += 1;
+                let t = k as f64 * EVAL_STEP;
+                if tof_ignored {
+                    m.step_to_ignoring_time_of_flight(t);
+                } else {
+                    m.step_to(t);
+                }
+                if recording {
+                    let (x, e) = (&m.truth().vehicle, &m.estimate().state);
+                    samples.push((m.time(), [x[0], x[1], x[2], e[0], e[1], e[2]]));
+                }
+            }
+            if recording {
+                if let Some(rec) = m.finish_recording() {
+                    a.smoother.add(&rec, cfg, &samples, t_c);
+                }
+                if let Some(b) = &smoothed_bound {
+                    a.smoother.add_bound(b, t_c);
+                }
+            }
             let s = m.summary();
             a.pooled.merge(&m.errors);
             a.pooled_converged.merge(&m.errors_converged);
@@ -681,10 +955,10 @@ pub fn monte_carlo_with(
         }
     }
     let n = runs.max(1) as f64;
-    let modes = configs
+    let modes = entries
         .iter()
         .zip(acc)
-        .map(|(cfg, a)| {
+        .map(|(&(cfg, tof_ignored), a)| {
             let first = a.first_converged.unwrap_or(0);
             let table_converged = a.pooled_converged.table();
             let pcrlb_rms = |j: usize| {
@@ -721,6 +995,9 @@ pub fn monte_carlo_with(
                 pcrlb_position: pcrlb_rms(0),
                 pcrlb_position_converged: pcrlb_rms(1),
                 series: a.series,
+                tof_ignored,
+                smoother: (a.smoother.runs + a.smoother.incomplete > 0)
+                    .then(|| a.smoother.report(options.pcrlb)),
             }
         })
         .collect();
@@ -762,6 +1039,51 @@ fn show_consistency(c: &Consistency) -> String {
     )
 }
 
+/// The smoother's block of a mode: smoothed and forward RMSE after convergence beside the
+/// smoothing and forward PCRLB, the targets, the recording's size.
+fn show_smoother(
+    f: &mut std::fmt::Formatter<'_>,
+    sm: &SmootherReport,
+    converged_after: f64,
+) -> std::fmt::Result {
+    writeln!(
+        f,
+        "RTS smoother over {} runs ({} incomplete), after convergence (t ≥ {converged_after} s), m:",
+        sm.runs, sm.incomplete_runs
+    )?;
+    writeln!(
+        f,
+        "{:<6} {:>10} {:>16} {:>10} {:>10} {:>10}",
+        "axis", "smoothed", "smoothing PCRLB", "ratio", "forward", "PCRLB"
+    )?;
+    let dash = |v: Option<f64>, p: usize| v.map_or("—".to_string(), |x| format!("{x:.p$}"));
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+        writeln!(
+            f,
+            "{axis:<6} {:>10.4} {:>16} {:>10} {:>10.4} {:>10}",
+            sm.rmse_position_converged[k],
+            dash(sm.smoothing_pcrlb_position_converged.map(|b| b[k]), 4),
+            dash(sm.ratio().map(|r| r[k]), 2),
+            sm.forward_rmse_position_converged[k],
+            dash(sm.pcrlb_position_converged.map(|b| b[k]), 4),
+        )?;
+    }
+    let (bound_ok, below) = sm.targets_met();
+    writeln!(
+        f,
+        "targets: RMSE ≤ 1.2 × smoothing PCRLB on every axis: {}; below the forward filter on every axis: {}; {} samples ({} unmatched); recording {} B per sub-step, up to {} sub-steps a run ({:.1} MB); bound: {} fallback, {} pseudo-inverse steps",
+        if bound_ok { "met" } else { "NOT met" },
+        if below { "met" } else { "NOT met" },
+        sm.samples,
+        sm.unmatched_samples,
+        sm.bytes_per_step,
+        sm.max_steps,
+        (sm.bytes_per_step * sm.max_steps) as f64 / 1e6,
+        sm.bound_fallback_steps,
+        sm.bound_pseudo_inverse_steps
+    )
+}
+
 impl std::fmt::Display for MonteCarloReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(
@@ -786,7 +1108,7 @@ impl std::fmt::Display for MonteCarloReport {
         writeln!(f, "whole run:")?;
         write!(f, "{:<6}", "axis")?;
         for m in &self.modes {
-            write!(f, " {:>14}", format!("{} mode", mode_name(m.mode)))?;
+            write!(f, " {:>14}", format!("{} mode", m.label()))?;
         }
         writeln!(f, " {:>14} {:>19}", "paper Table 7", "filter-model bound")?;
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
@@ -803,11 +1125,11 @@ impl std::fmt::Display for MonteCarloReport {
         writeln!(f, "after convergence (t ≥ {} s):", self.converged_after)?;
         write!(f, "{:<6}", "axis")?;
         for m in &self.modes {
-            write!(f, " {:>14}", format!("{} mode", mode_name(m.mode)))?;
+            write!(f, " {:>14}", format!("{} mode", m.label()))?;
         }
         write!(f, " {:>10}", "PCRLB")?;
         for m in &self.modes {
-            write!(f, " {:>14}", format!("{}/PCRLB", mode_name(m.mode)))?;
+            write!(f, " {:>14}", format!("{}/PCRLB", m.label()))?;
         }
         writeln!(f, " {:>19}", "filter-model bound")?;
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
@@ -835,11 +1157,7 @@ impl std::fmt::Display for MonteCarloReport {
         }
         for m in &self.modes {
             writeln!(f)?;
-            writeln!(
-                f,
-                "{} mode (pooled over runs, whole run):",
-                mode_name(m.mode)
-            )?;
+            writeln!(f, "{} mode (pooled over runs, whole run):", m.label())?;
             write!(f, "{}", m.table)?;
             writeln!(
                 f,
@@ -895,6 +1213,9 @@ impl std::fmt::Display for MonteCarloReport {
                     "  divergent: seed {} at t = {:.2} s, horizontal error {:.3} m > {:.3} m",
                     d.seed, d.t, d.horizontal_error, d.threshold
                 )?;
+            }
+            if let Some(sm) = &m.smoother {
+                show_smoother(f, sm, self.converged_after)?;
             }
         }
         Ok(())

@@ -19,7 +19,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::measurement::Measurement;
-use crate::nav::{Estimate, Fused, NavConfig, Navigator, Rejection};
+use crate::nav::{Estimate, Fused, NavConfig, Navigator, Recorder, Rejection};
 use crate::scenario::Scenario;
 pub use crate::sim::TIME_TOL;
 use crate::sim::{Simulation, Truth};
@@ -68,6 +68,19 @@ impl Stepper {
         &mut self,
         until: f64,
         mut fuse: impl FnMut(&Measurement) -> bool,
+        fused: impl FnMut(&Measurement, &Result<Fused, Rejection>),
+    ) {
+        self.step_to_mapped(until, |m| fuse(m).then_some(*m), fused);
+    }
+
+    /// [`Self::step_to`] with each sample mapped before the navigator sees it: `map` returns
+    /// what to push (`None`: nothing), and `fused` gets the pushed measurement. The truth and
+    /// [`Self::measurements`] keep the samples as simulated. (A variant of the filter that is
+    /// told less than the sensors give, e.g. ranges without their emission time.)
+    pub fn step_to_mapped(
+        &mut self,
+        until: f64,
+        mut map: impl FnMut(&Measurement) -> Option<Measurement>,
         mut fused: impl FnMut(&Measurement, &Result<Fused, Rejection>),
     ) {
         self.last.clear();
@@ -76,9 +89,9 @@ impl Stepper {
         }
         self.sim.advance(until, &mut self.last);
         for m in &self.last {
-            if fuse(m) {
-                let r = self.nav.push(m);
-                fused(m, &r);
+            if let Some(m) = map(m) {
+                let r = self.nav.push(&m);
+                fused(&m, &r);
             }
         }
         self.use_ahead = self.nav.time() < until - TIME_TOL;
@@ -117,6 +130,17 @@ impl Stepper {
     /// The navigator, at its last sample.
     pub fn navigator(&self) -> &Navigator {
         &self.nav
+    }
+
+    /// Starts recording the navigator's forward pass for the smoother, room for `steps`
+    /// prediction sub-steps ([`Navigator::start_recording`]; false in paper mode).
+    pub fn start_recording(&mut self, steps: usize) -> bool {
+        self.nav.start_recording(steps)
+    }
+
+    /// Stops recording and returns the forward pass ([`Navigator::finish_recording`]).
+    pub fn finish_recording(&mut self) -> Option<Recorder> {
+        self.nav.finish_recording()
     }
 
     /// The simulation.

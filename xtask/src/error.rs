@@ -84,9 +84,9 @@ pub enum Error {
         /// The `apt-get install` command to run.
         command: String,
     },
-    /// The demo's own message (its modules still report with strings).
-    #[error("{0}")]
-    Demo(String),
+    /// `cargo xtask demo` failed (its own typed error).
+    #[error(transparent)]
+    Demo(#[from] crate::demo::DemoError),
 }
 
 /// For the demo's string-reporting functions, which call the shared helpers with `?`.

@@ -9,6 +9,8 @@ use auvnav_model::mission::{Mission, MissionOptions, EVAL_STEP};
 use auvnav_model::nav::NavConfig;
 use auvnav_model::scenario::Scenario;
 
+use super::DemoError;
+
 /// Position RMSE of the two runs.
 pub struct FmuComparison {
     /// In-process `Mission`, x y z, m.
@@ -34,13 +36,17 @@ impl FmuComparison {
 }
 
 /// `scenario_param` is what the FMU's `scenario` parameter gets: `paper` or a file path.
-pub fn run(scenario: &Scenario, scenario_param: &str, seed: u64) -> Result<FmuComparison, String> {
+pub fn run(
+    scenario: &Scenario,
+    scenario_param: &str,
+    seed: u64,
+) -> Result<FmuComparison, DemoError> {
     let root = crate::repo_root();
-    let fmus = crate::fmu::build()?;
+    let fmus = crate::fmu::build().map_err(DemoError::Fmu)?;
     let mission_fmu = fmus
         .iter()
         .find(|p| p.file_name().is_some_and(|n| n == "AuvNavMission.fmu"))
-        .ok_or("xtask fmu wrote no AuvNavMission.fmu")?;
+        .ok_or(DemoError::NoMissionFmu)?;
     let python = crate::test::venv(&root)?;
     let json = fmpy_run(
         &python,
@@ -76,7 +82,7 @@ fn fmpy_run(
     scenario: &str,
     seed: u64,
     stop: f64,
-) -> Result<serde_json::Value, String> {
+) -> Result<serde_json::Value, DemoError> {
     let script = root.join("xtask/scripts/fmu_mission.py");
     let out = Command::new(python)
         .arg(&script)
@@ -85,29 +91,31 @@ fn fmpy_run(
         .arg(seed.to_string())
         .arg(stop.to_string())
         .output()
-        .map_err(|e| format!("could not run {}: {e}", script.display()))?;
+        .map_err(|source| DemoError::Spawn {
+            script: script.clone(),
+            source,
+        })?;
     if !out.status.success() {
-        return Err(format!(
-            "fmpy run of {} failed: {}",
-            fmu.display(),
-            String::from_utf8_lossy(&out.stderr).trim()
-        ));
+        return Err(DemoError::Fmpy {
+            fmu: fmu.to_path_buf(),
+            stderr: String::from_utf8_lossy(&out.stderr).trim().to_string(),
+        });
     }
     let text = String::from_utf8_lossy(&out.stdout);
     let last = text.lines().last().unwrap_or("");
-    serde_json::from_str(last).map_err(|e| format!("fmpy run printed `{last}`: {e}"))
+    serde_json::from_str(last).map_err(DemoError::json(format!("fmpy run printed `{last}`")))
 }
 
-fn rmse_of(json: &serde_json::Value) -> Result<[f64; 3], String> {
+fn rmse_of(json: &serde_json::Value) -> Result<[f64; 3], DemoError> {
     let v = json["rmse"]
         .as_array()
         .filter(|a| a.len() == 3)
-        .ok_or_else(|| format!("fmpy run gave no RMSE: {json}"))?;
+        .ok_or_else(|| DemoError::NoRmse(json.to_string()))?;
     let mut r = [0.0; 3];
     for (k, x) in v.iter().enumerate() {
         r[k] = x
             .as_f64()
-            .ok_or_else(|| format!("RMSE `{x}` is not a number"))?;
+            .ok_or_else(|| DemoError::NoRmse(format!("`{x}` is not a number")))?;
     }
     Ok(r)
 }

@@ -5,6 +5,7 @@
 //! shipped scenario and prints the scenario table (accuracy after convergence against the
 //! truth's bound, consistency, divergence).
 
+mod error;
 mod fmu_check;
 mod navigation;
 mod plots;
@@ -18,6 +19,7 @@ use auvnav_model::scenario::Scenario;
 use auvnav_model::sim::Simulation;
 use indicatif::{ProgressBar, ProgressStyle};
 
+pub use error::DemoError;
 use plots::{Panel, Series, Style, COLORS};
 use record::Row;
 
@@ -50,21 +52,37 @@ pub struct DemoArgs {
     /// Skip packaging the FMUs and the fmpy run.
     #[arg(long)]
     pub no_fmu: bool,
+    /// Also run the fixed-interval RTS smoother over every default-mode run and print its
+    /// rows: RMSE after convergence beside the smoothing PCRLB and the forward filter.
+    #[arg(long)]
+    pub smooth: bool,
+    /// Also run the default mode told no emission times (every range fused as instantaneous
+    /// at its reception): the error of ignoring the acoustic time of flight, as a
+    /// `tof-ignored` row.
+    #[arg(long)]
+    pub tof_ignored: bool,
+}
+
+impl DemoArgs {
+    /// The extra runs asked for.
+    pub fn extras(&self) -> navigation::Extras {
+        navigation::Extras {
+            smooth: self.smooth,
+            tof_ignored: self.tof_ignored,
+        }
+    }
 }
 
 /// Runs the demo.
-pub fn run(args: &DemoArgs) -> Result<(), String> {
+pub fn run(args: &DemoArgs) -> Result<(), DemoError> {
     if !(args.converged_after.is_finite() && args.converged_after >= 0.0) {
-        return Err(format!(
-            "--converged-after {} must be finite and ≥ 0",
-            args.converged_after
-        ));
+        return Err(DemoError::ConvergedAfter(args.converged_after));
     }
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| crate::repo_root().join("target/demo"));
-    std::fs::create_dir_all(&out).map_err(|e| format!("creating {}: {e}", out.display()))?;
+    std::fs::create_dir_all(&out).map_err(DemoError::io(&out))?;
     if args.all_scenarios {
         return table::all_scenarios(args, &out);
     }
@@ -89,16 +107,26 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
 
     let runs = args.runs.max(1);
     println!("\nnavigation: paper and default modes, {runs} seeded runs each");
-    let (report, files) = navigation::run(&scenario, runs, args.seed, args.converged_after, &out)?;
+    let (report, files) = navigation::run(
+        &scenario,
+        runs,
+        args.seed,
+        args.converged_after,
+        args.extras(),
+        &out,
+    )?;
     println!("{report}");
     println!("\n{}", table::render(std::slice::from_ref(&report)));
+    if args.smooth {
+        println!("{}", table::render_smoother(std::slice::from_ref(&report)));
+    }
     written.extend(files);
 
     if !args.no_fmu {
         println!("\nFMU: packaging, then the same mission (seed {}) once through AuvNavMission.fmu with fmpy", args.seed);
         let param = match args.scenario.as_deref().map(resolve_scenario) {
             Some(path) => std::fs::canonicalize(&path)
-                .map_err(|e| format!("{}: {e}", path.display()))?
+                .map_err(DemoError::io(&path))?
                 .display()
                 .to_string(),
             None => "paper".to_string(),
@@ -115,9 +143,7 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
         if diff < 1e-9 {
             println!("  equal (largest relative difference {diff:.1e}: summation order only)");
         } else {
-            return Err(format!(
-                "the FMU's figures differ from the in-process run (relative {diff:.1e})"
-            ));
+            return Err(DemoError::FmuDiffers(diff));
         }
     }
     for p in &written {
@@ -140,9 +166,9 @@ fn resolve_scenario(arg: &Path) -> PathBuf {
     }
 }
 
-fn load_scenario(arg: &Path) -> Result<Scenario, String> {
+fn load_scenario(arg: &Path) -> Result<Scenario, DemoError> {
     let path = resolve_scenario(arg);
-    Scenario::load(&path).map_err(|e| format!("{}: {e}", path.display()))
+    Scenario::load(&path).map_err(|source| DemoError::Scenario { path, source })
 }
 
 fn progress(len: u64, what: &str) -> ProgressBar {
@@ -157,7 +183,7 @@ fn progress(len: u64, what: &str) -> ProgressBar {
 }
 
 /// Runs truth + sensors once, one row per 1/50 s.
-fn simulate(scenario: &Scenario, seed: u64) -> Result<Vec<Row>, String> {
+fn simulate(scenario: &Scenario, seed: u64) -> Result<Vec<Row>, DemoError> {
     let mut sim = Simulation::new(scenario, seed);
     let steps = (scenario.duration * ROWS_PER_SECOND).round() as u64;
     let pb = progress(scenario.duration.round() as u64, "simulating");
@@ -170,10 +196,7 @@ fn simulate(scenario: &Scenario, seed: u64) -> Result<Vec<Row>, String> {
         let mut row = Row::new(sim.truth());
         for m in &buf {
             if !m.kind.is_finite() {
-                return Err(format!(
-                    "simulation emitted a non-finite {}",
-                    m.kind.channel()
-                ));
+                return Err(DemoError::NonFiniteSample(m.kind.channel().to_string()));
             }
             row.put(m);
         }
@@ -187,16 +210,16 @@ fn simulate(scenario: &Scenario, seed: u64) -> Result<Vec<Row>, String> {
     Ok(rows)
 }
 
-fn write_csv(path: &Path, rows: &[Row]) -> Result<(), String> {
-    let err = |e: std::io::Error| format!("writing {}: {e}", path.display());
-    let file = std::fs::File::create(path).map_err(err)?;
+fn write_csv(path: &Path, rows: &[Row]) -> Result<(), DemoError> {
+    let err = DemoError::io(path);
+    let file = std::fs::File::create(path).map_err(&err)?;
     let mut w = std::io::BufWriter::new(file);
     let buoys = rows.first().map_or(0, |r| r.buoys.len());
-    writeln!(w, "{}", record::header(buoys)).map_err(err)?;
+    writeln!(w, "{}", record::header(buoys)).map_err(&err)?;
     for r in rows {
-        writeln!(w, "{}", record::line(r)).map_err(err)?;
+        writeln!(w, "{}", record::line(r)).map_err(&err)?;
     }
-    w.flush().map_err(err)
+    w.flush().map_err(&err)
 }
 
 fn summarize(rows: &[Row]) {
@@ -235,7 +258,7 @@ fn column(rows: &[Row], f: impl Fn(&Row) -> f64) -> Vec<(f64, f64)> {
 }
 
 /// Figure 11: XY (east, north) tracks of the buoys and the vehicle.
-fn plot_xy(path: &Path, scenario: &Scenario, rows: &[Row]) -> Result<(), String> {
+fn plot_xy(path: &Path, scenario: &Scenario, rows: &[Row]) -> Result<(), DemoError> {
     let mut series = vec![Series::new(
         "AUV (truth)",
         COLORS[0],
@@ -298,7 +321,7 @@ fn versus_truth(
 }
 
 /// Figure 12: measurement charts against truth.
-fn plot_measurements(path: &Path, rows: &[Row]) -> Result<(), String> {
+fn plot_measurements(path: &Path, rows: &[Row]) -> Result<(), DemoError> {
     let buoys = rows.first().map_or(0, |r| r.buoys.len());
     let mut range_series = Vec::new();
     for i in 0..buoys {

@@ -15,6 +15,16 @@ use auvnav_model::state::{NAMES, PSI, U, V, X, Y, Z};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::plots::{self, Panel, Series, Style, COLORS};
+use super::DemoError;
+
+/// The runs beside both modes' Monte Carlo (`--smooth`, `--tof-ignored`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Extras {
+    /// The RTS smoother over the default mode's runs, with the smoothing PCRLB.
+    pub smooth: bool,
+    /// The default mode told no emission times.
+    pub tof_ignored: bool,
+}
 
 /// Runs both modes `runs` times from `seed` and writes the report and figures into `out`.
 pub fn run(
@@ -22,14 +32,15 @@ pub fn run(
     runs: usize,
     seed: u64,
     converged_after: f64,
+    extras: Extras,
     out: &Path,
-) -> Result<(MonteCarloReport, Vec<PathBuf>), String> {
-    let report = monte_carlo_both(scenario, runs, seed, converged_after, true);
+) -> Result<(MonteCarloReport, Vec<PathBuf>), DemoError> {
+    let report = monte_carlo_both(scenario, runs, seed, converged_after, true, extras);
     let mut written = Vec::new();
     let json = out.join("metrics.json");
     write_json(&json, &report)?;
     written.push(json);
-    for mode in &report.modes {
+    for mode in report.modes.iter().filter(|m| !m.tof_ignored) {
         let name = mode_file_name(mode.mode);
         let fig13 = out.join(format!("fig13_estimates_{name}.png"));
         plot_estimates(&fig13, mode)?;
@@ -48,9 +59,11 @@ pub fn monte_carlo_both(
     seed: u64,
     converged_after: f64,
     record_first: bool,
+    extras: Extras,
 ) -> MonteCarloReport {
     let configs = NavConfig::both_modes(scenario);
-    let pb = ProgressBar::new((runs * configs.len()) as u64);
+    let entries = configs.len() + usize::from(extras.tof_ignored);
+    let pb = ProgressBar::new((runs * entries) as u64);
     pb.set_style(
         ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} runs ({elapsed})")
             .unwrap_or_else(|_| ProgressStyle::default_bar())
@@ -60,6 +73,8 @@ pub fn monte_carlo_both(
     let options = MonteCarloOptions {
         record_first,
         converged_after,
+        smooth: extras.smooth,
+        tof_ignored: extras.tof_ignored,
         ..MonteCarloOptions::default()
     };
     let report = monte_carlo_with(scenario, &configs, runs, seed, &options, |done, _| {
@@ -78,13 +93,13 @@ fn mode_file_name(mode: FilterMode) -> &'static str {
 
 /// Every figure of the table, per mode, without the plotted time series (they are in the
 /// figures; the JSON stays small).
-pub fn write_json(path: &Path, report: &MonteCarloReport) -> Result<(), String> {
+pub fn write_json(path: &Path, report: &MonteCarloReport) -> Result<(), DemoError> {
     let mut slim = report.clone();
     for m in &mut slim.modes {
         m.series.clear();
     }
-    let text = serde_json::to_string_pretty(&slim).map_err(|e| format!("metrics.json: {e}"))?;
-    std::fs::write(path, text).map_err(|e| format!("writing {}: {e}", path.display()))
+    let text = serde_json::to_string_pretty(&slim).map_err(DemoError::json("metrics.json"))?;
+    std::fs::write(path, text).map_err(DemoError::io(path))
 }
 
 fn pick(series: &[SeriesSample], f: impl Fn(&SeriesSample) -> f64) -> Vec<(f64, f64)> {
@@ -99,7 +114,7 @@ fn title(mode: FilterMode) -> &'static str {
 }
 
 /// Figure 13: estimates against truth.
-fn plot_estimates(path: &Path, mode: &ModeReport) -> Result<(), String> {
+fn plot_estimates(path: &Path, mode: &ModeReport) -> Result<(), DemoError> {
     let s = &mode.series;
     let mut panels = Vec::new();
     for (k, unit, scale) in [
@@ -139,7 +154,7 @@ fn plot_estimates(path: &Path, mode: &ModeReport) -> Result<(), String> {
 }
 
 /// Figure 14: estimation errors with ±3σ bands.
-fn plot_errors(path: &Path, mode: &ModeReport) -> Result<(), String> {
+fn plot_errors(path: &Path, mode: &ModeReport) -> Result<(), DemoError> {
     let s = &mode.series;
     let mut panels = Vec::new();
     for (k, unit) in [

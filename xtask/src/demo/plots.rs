@@ -4,6 +4,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
+use super::DemoError;
+
 /// How a series is drawn.
 #[derive(Clone, Copy)]
 pub enum Style {
@@ -91,7 +93,7 @@ fn bounds(series: &[Series], equal: bool) -> ((f64, f64), (f64, f64)) {
 }
 
 /// Draws panels in a grid of `cols` columns into a PNG at `path`.
-pub fn figure(path: &Path, title: &str, panels: &[Panel], cols: usize) -> Result<(), String> {
+pub fn figure(path: &Path, title: &str, panels: &[Panel], cols: usize) -> Result<(), DemoError> {
     figure_with(path, title, panels, cols, false)
 }
 
@@ -102,12 +104,15 @@ pub fn figure_with(
     panels: &[Panel],
     cols: usize,
     equal: bool,
-) -> Result<(), String> {
+) -> Result<(), DemoError> {
     let cols = cols.max(1);
     let rows = panels.len().div_ceil(cols);
     let (w, h) = (600 * cols as u32, 420 * rows as u32 + 50);
     let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
-    let err = |e: &dyn std::fmt::Display| format!("plot {}: {e}", path.display());
+    let err = |e: &dyn std::fmt::Display| DemoError::Plot {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let root = root
         .titled(title, ("sans-serif", 26))

@@ -8,17 +8,9 @@ use std::path::Path;
 
 use auvnav_model::metrics::consistency::MIN_FRACTION_INSIDE;
 use auvnav_model::mission::{ModeReport, MonteCarloReport};
-use auvnav_model::nav::FilterMode;
 use auvnav_model::scenario::Scenario;
 
-use super::DemoArgs;
-
-fn mode_name(m: FilterMode) -> &'static str {
-    match m {
-        FilterMode::Tight => "default",
-        FilterMode::Paper => "paper",
-    }
-}
+use super::{DemoArgs, DemoError};
 
 /// The NIS channel with the smallest fraction of steps inside (after convergence).
 fn worst_nis(m: &ModeReport) -> Option<(String, f64)> {
@@ -43,7 +35,7 @@ pub fn render(reports: &[MonteCarloReport]) -> String {
     );
     let _ = writeln!(
         s,
-        "{:<16} {:<8} {:>5} | {:>7} {:>7} {:>7} | {:>7} {:>7} {:>7} | {:>5} {:>5} {:>5} | {:>5} {:>5} | {:>5} {:<13} | {:>9}",
+        "{:<16} {:<11} {:>5} | {:>7} {:>7} {:>7} | {:>7} {:>7} {:>7} | {:>5} {:>5} {:>5} | {:>5} {:>5} | {:>5} {:<13} | {:>9}",
         "scenario", "mode", "runs", "RMSE x", "y", "z", "PCRLB x", "y", "z", "ratio", "y", "z",
         "NEES3", "NEES12", "NIS", "worst channel", "divergent"
     );
@@ -52,9 +44,9 @@ pub fn render(reports: &[MonteCarloReport]) -> String {
             let e = m.rmse_position_converged;
             let _ = write!(
                 s,
-                "{:<16} {:<8} {:>5} | {:>7.4} {:>7.4} {:>7.4} |",
+                "{:<16} {:<11} {:>5} | {:>7.4} {:>7.4} {:>7.4} |",
                 r.scenario,
-                mode_name(m.mode),
+                m.label(),
                 r.runs,
                 e[0],
                 e[1],
@@ -103,13 +95,69 @@ pub fn render(reports: &[MonteCarloReport]) -> String {
     s
 }
 
+/// The smoother's rows of `reports` (`--smooth`): per scenario, after convergence, the RTS
+/// smoother's position RMSE beside the smoothing PCRLB, their ratio, the forward filter's
+/// RMSE on the same samples and the forward PCRLB, and the targets of issue 13 item 6.
+pub fn render_smoother(reports: &[MonteCarloReport]) -> String {
+    let mut s = String::new();
+    let t_c = reports.first().map_or(20.0, |r| r.converged_after);
+    let _ = writeln!(
+        s,
+        "RTS smoother over the default mode, after convergence (t ≥ {t_c} s), m; targets: smoothed ≤ 1.2 × smoothing PCRLB, and below forward, on every axis"
+    );
+    let _ = writeln!(
+        s,
+        "{:<16} {:>5} | {:>7} {:>7} {:>7} | {:>7} {:>7} {:>7} | {:>5} {:>5} {:>5} | {:>7} {:>7} {:>7} | {:>7} {:>7} {:>7} | {:>7} {:>7}",
+        "scenario", "runs", "smooth x", "y", "z", "SPCRLB x", "y", "z", "ratio", "y", "z",
+        "fwd x", "y", "z", "PCRLB x", "y", "z", "≤1.2×", "<fwd"
+    );
+    let f4 = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.4}"));
+    let f2 = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.2}"));
+    for r in reports {
+        for m in r.modes.iter().filter(|m| !m.tof_ignored) {
+            let Some(sm) = &m.smoother else { continue };
+            let e = sm.rmse_position_converged;
+            let fw = sm.forward_rmse_position_converged;
+            let b = |k: usize| sm.smoothing_pcrlb_position_converged.map(|b| b[k]);
+            let q = |k: usize| sm.ratio().map(|q| q[k]);
+            let p = |k: usize| sm.pcrlb_position_converged.map(|b| b[k]);
+            let (bound_ok, below) = sm.targets_met();
+            let yes = |v: bool| if v { "met" } else { "NOT" };
+            let _ = writeln!(
+                s,
+                "{:<16} {:>5} | {:>7.4} {:>7.4} {:>7.4} | {:>7} {:>7} {:>7} | {:>5} {:>5} {:>5} | {:>7.4} {:>7.4} {:>7.4} | {:>7} {:>7} {:>7} | {:>7} {:>7}",
+                r.scenario,
+                sm.runs,
+                e[0],
+                e[1],
+                e[2],
+                f4(b(0)),
+                f4(b(1)),
+                f4(b(2)),
+                f2(q(0)),
+                f2(q(1)),
+                f2(q(2)),
+                fw[0],
+                fw[1],
+                fw[2],
+                f4(p(0)),
+                f4(p(1)),
+                f4(p(2)),
+                yes(bound_ok),
+                yes(below)
+            );
+        }
+    }
+    s
+}
+
 /// `--all-scenarios`: every model/scenarios/*.toml (paper first, then by name), the Monte
 /// Carlo of both modes, `metrics_<name>.json` each, the table printed and written to
 /// `scenario_table.txt`.
-pub fn all_scenarios(args: &DemoArgs, out: &Path) -> Result<(), String> {
+pub fn all_scenarios(args: &DemoArgs, out: &Path) -> Result<(), DemoError> {
     let dir = crate::repo_root().join("model/scenarios");
     let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .map_err(DemoError::io(&dir))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
@@ -121,7 +169,10 @@ pub fn all_scenarios(args: &DemoArgs, out: &Path) -> Result<(), String> {
     let mut reports = Vec::new();
     let mut written = Vec::new();
     for f in &files {
-        let scenario = Scenario::load(f).map_err(|e| format!("{}: {e}", f.display()))?;
+        let scenario = Scenario::load(f).map_err(|source| DemoError::Scenario {
+            path: f.clone(),
+            source,
+        })?;
         let start = std::time::Instant::now();
         let report = super::navigation::monte_carlo_both(
             &scenario,
@@ -129,6 +180,7 @@ pub fn all_scenarios(args: &DemoArgs, out: &Path) -> Result<(), String> {
             args.seed,
             args.converged_after,
             false,
+            args.extras(),
         );
         println!(
             "{}: {runs} runs per mode in {:.1} s",
@@ -140,10 +192,14 @@ pub fn all_scenarios(args: &DemoArgs, out: &Path) -> Result<(), String> {
         written.push(json);
         reports.push(report);
     }
-    let table = render(&reports);
+    let mut table = render(&reports);
+    if args.smooth {
+        table.push('\n');
+        table.push_str(&render_smoother(&reports));
+    }
     println!("\n{table}");
     let path = out.join("scenario_table.txt");
-    std::fs::write(&path, &table).map_err(|e| format!("writing {}: {e}", path.display()))?;
+    std::fs::write(&path, &table).map_err(DemoError::io(&path))?;
     written.push(path);
     for p in &written {
         println!("wrote {}", p.display());
