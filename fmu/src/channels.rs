@@ -27,16 +27,32 @@ pub struct FixVars {
     pub t: RealVar,
 }
 
-/// A slant-range channel: `range[i].r`, `range[i].t`, `range[i].x y z` (the buoy position
-/// sent with the ping).
+/// A slant-range channel: `range[i].r`, `range[i].t` (reception), `range[i].emitted` (the
+/// emission time, for a range by time of flight), `range[i].x y z` (the buoy position sent
+/// with the ping).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RangeVars {
     /// The range.
     pub r: RealVar,
-    /// Its sample time.
+    /// Its sample time: the reception.
     pub t: RealVar,
+    /// When the buoy emitted the ping, on the FMU's clock; [`EMISSION_UNKNOWN`] (any negative
+    /// or non-finite value) when not known.
+    pub emitted: RealVar,
     /// The buoy position sent with it, NED.
     pub buoy: RealVec<3>,
+}
+
+/// `range[i].emitted` of a range whose emission time is not known (the paper's instantaneous
+/// ranges): the filter reads any negative or non-finite value so, and fuses the range as
+/// instantaneous at its reception `range[i].t`. A negative value, not NaN, so that it can be
+/// a start value in modelDescription.xml and survives every importer; the price is that an
+/// emission before FMU time 0 cannot be told (FMU clocks here start at 0 or later).
+pub const EMISSION_UNKNOWN: f64 = -1.0;
+
+/// The emission time a `range[i].emitted` value means: `None` when negative or not finite.
+pub fn emission(value: f64) -> Option<f64> {
+    (value.is_finite() && value >= 0.0).then_some(value)
 }
 
 /// The variables of every channel, each group's values with its sample time `.t`.
@@ -177,6 +193,17 @@ impl Channels {
                 format!("slant range to buoy {}", b + 1),
             );
             let rt = time(t, &format!("range[{}]", b + 1));
+            let emitted = t.real(
+                format!("range[{}].emitted", b + 1),
+                role,
+                Some("s"),
+                input.then_some(EMISSION_UNKNOWN),
+                format!(
+                    "when buoy {} emitted the ping, s on the FMU clock (time of flight: range[{}].t is the reception); negative or NaN: unknown, the range is taken as instantaneous at its reception",
+                    b + 1,
+                    b + 1
+                ),
+            );
             let buoy = t.reals(role, st, |i| {
                 let c = ["x", "y", "z"][i];
                 (
@@ -185,7 +212,12 @@ impl Channels {
                     format!("buoy {} position sent with the ping, NED {c}", b + 1),
                 )
             });
-            RangeVars { r, t: rt, buoy }
+            RangeVars {
+                r,
+                t: rt,
+                emitted,
+                buoy,
+            }
         });
         Channels {
             thr,
@@ -226,6 +258,9 @@ impl Channels {
         for ch in 0..NCH {
             v.set(self.t(ch), NEVER);
         }
+        for r in &self.range {
+            v.set(r.emitted, EMISSION_UNKNOWN);
+        }
     }
 
     /// Writes a measurement into its channel's variables (time offset by `t_offset`).
@@ -254,17 +289,22 @@ impl Channels {
                 buoy,
                 range,
                 buoy_position,
-                ..
+                emitted,
             } => {
                 v.set(self.range[buoy].r, range);
                 v.set(self.range[buoy].buoy, buoy_position);
+                v.set(
+                    self.range[buoy].emitted,
+                    emitted.map_or(EMISSION_UNKNOWN, |e| e + t_offset),
+                );
             }
         }
         v.set(self.t(ch), m.t + t_offset);
         Ok(())
     }
 
-    /// Reads channel `ch` as a measurement stamped with its `.t`.
+    /// Reads channel `ch` as a measurement stamped with its `.t` (a range's emission time, if
+    /// known, also on the FMU clock).
     pub fn read(&self, v: &Values, ch: usize) -> Measurement {
         let kind = match ch {
             0 => MeasurementKind::ThrusterCodes(v.get(self.thr).into()),
@@ -290,7 +330,7 @@ impl Channels {
                     buoy: c - 6 - NB,
                     range: v.get(r.r),
                     buoy_position: v.get(r.buoy),
-                    emitted: None,
+                    emitted: emission(v.get(r.emitted)),
                 }
             }
         };

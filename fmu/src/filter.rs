@@ -90,6 +90,25 @@ pub struct Filter {
     last: [f64; NCH],
 }
 
+impl Filter {
+    /// Time since the start of FMU time `stamp`. A stamp the mission FMU wrote as
+    /// start + k/rate comes back as exactly k/rate (for any rate whose period is a whole
+    /// number of nanoseconds), as the in-process navigator sees it: a difference within a few
+    /// ulps of the 1 ns grid is put on it (the subtraction's rounding removed). Any other stamp
+    /// (a range received by time of flight, at t_e + r/c) is kept as it is, so with start 0 it
+    /// is the in-process value to the bit.
+    fn elapsed(&self, stamp: f64) -> f64 {
+        let x = stamp - self.t0;
+        let grid = (x * 1e9).round() / 1e9;
+        let ulps = 8.0 * f64::EPSILON * (stamp.abs() + self.t0.abs());
+        if (x - grid).abs() <= ulps {
+            grid
+        } else {
+            x
+        }
+    }
+}
+
 impl Model for Filter {
     type Error = ModelError;
     const NAME: &'static str = "AuvNavFilter";
@@ -153,11 +172,13 @@ impl Model for Filter {
             }
             let stamp = m.t;
             self.last[ch] = stamp;
-            // Time since the start, on a 1 ns grid: the subtraction's rounding (up to an ulp
-            // of the start time) is removed, so a stamp the mission FMU wrote as
-            // start + k/rate comes back as exactly k/rate (for any rate whose period is a
-            // whole number of nanoseconds), as the in-process navigator sees it.
-            m.t = ((stamp - self.t0) * 1e9).round() / 1e9;
+            m.t = self.elapsed(stamp);
+            if let MeasurementKind::SlantRange {
+                emitted: Some(e), ..
+            } = &mut m.kind
+            {
+                *e = self.elapsed(*e);
+            }
             if m.t < -tol {
                 continue; // before the start: history
             }

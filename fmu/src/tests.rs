@@ -565,7 +565,7 @@ fn every_channel_round_trips_through_its_variables() {
             buoy: 1,
             range: 41.0,
             buoy_position: p * 3.0,
-            emitted: None,
+            emitted: Some(9.4725),
         },
     ];
     assert_eq!(kinds.len(), NCH);
@@ -582,10 +582,20 @@ fn every_channel_round_trips_through_its_variables() {
         assert!(t.vars[ch.t(c).vr() as usize].name.ends_with(".t"));
         let back = ch.read(&v, c);
         assert_eq!(back.t, 100.5 + k as f64);
-        assert_eq!(back.kind, *kind);
+        // times come back on the FMU clock: a range's emission time too
+        let mut want = *kind;
+        if let MeasurementKind::SlantRange {
+            emitted: Some(e), ..
+        } = &mut want
+        {
+            *e += 100.0;
+        }
+        assert_eq!(back.kind, want);
         // The channels written before are untouched.
         for (j, earlier) in kinds.iter().enumerate().take(k) {
-            assert_eq!(ch.read(&v, j).kind, *earlier, "channel {j} after {k}");
+            if j < 6 + 2 {
+                assert_eq!(ch.read(&v, j).kind, *earlier, "channel {j} after {k}");
+            }
         }
     }
     let beyond = Measurement {
@@ -657,4 +667,81 @@ fn mission_exposes_range_nis_covariance_and_divergence() {
     let mut div = [1];
     assert_eq!(i.get_boolean(&[vr("health.diverging")], &mut div), FOk);
     assert_eq!(div[0], 0);
+}
+
+/// `range[i].emitted`: a known emission time reaches the filter FMU's navigator as
+/// `emitted: Some(t_e − start)`, the unknown value (−1, any negative) as `None` (NaN is refused
+/// by fmi2SetReal, as every non-finite input); either way
+/// the FMU's estimate is the in-process navigator's given the same range, to the bit, and
+/// with a start time of 0 a time-of-flight reception stamp (off the 1 ns grid) is kept as is.
+#[test]
+fn filter_fuses_a_range_with_its_emission_time() {
+    use crate::channels::{emission, EMISSION_UNKNOWN};
+    use crate::filter::Filter;
+    use auvnav_model::nav::Navigator;
+    use auvnav_model::scenario::Scenario;
+    use auvnav_model::{Measurement, MeasurementKind, State12};
+    assert_eq!(emission(EMISSION_UNKNOWN), None);
+    assert_eq!(emission(f64::NAN), None);
+    assert_eq!(emission(-1e-9), None);
+    assert_eq!(emission(0.0), Some(0.0));
+    let table = Filter::table();
+    let vr = |n: &str| {
+        table
+            .vars
+            .iter()
+            .position(|v| v.name == n)
+            .unwrap_or_else(|| panic!("{n}")) as u32
+    };
+    assert!(matches!(
+        table.vars[vr("range[1].emitted") as usize].start,
+        Some(crate::table::Start::Real(v)) if v == EMISSION_UNKNOWN
+    ));
+    let buoy = nalgebra::Vector3::new(40.0, 30.0, 0.0);
+    // received at 0.99 + an off-grid travel time, emitted at 0.95
+    let t_r = 0.95 + 50.3 / 1500.0;
+    for (value, emitted) in [(0.95, Some(0.95)), (EMISSION_UNKNOWN, None), (-3.5, None)] {
+        let mut i = Instance::<Filter>::new("f", None, None, false);
+        assert_eq!(i.setup_experiment(0.0, None), FOk);
+        assert_eq!(i.enter_initialization_mode(), FOk);
+        assert_eq!(i.exit_initialization_mode(), FOk);
+        let mut nav = Navigator::for_scenario(&Scenario::paper(), &State12::zeros(), 0.0);
+        let m = Measurement {
+            t: t_r,
+            kind: MeasurementKind::SlantRange {
+                buoy: 0,
+                range: 50.3,
+                buoy_position: buoy,
+                emitted,
+            },
+        };
+        assert!(nav.push(&m).is_ok());
+        assert!(nav.predict_to(1.0).is_ok());
+        // 49 steps with nothing to fuse, then the step that receives the range
+        for k in 0..49 {
+            assert_eq!(i.do_step(k as f64 * 0.02, 0.02), FOk);
+        }
+        let names = ["range[1].r", "range[1].x", "range[1].y", "range[1].z"];
+        let vals = [50.3, buoy.x, buoy.y, buoy.z];
+        assert_eq!(i.set_real(&names.map(vr), &vals), FOk);
+        assert_eq!(
+            i.set_real(&[vr("range[1].t"), vr("range[1].emitted")], &[t_r, value]),
+            FOk
+        );
+        assert_eq!(i.do_step(0.98, 0.02), FOk);
+        let est = ["est.x", "est.y", "est.z", "est.sigma.x"].map(vr);
+        let mut got = [0.0; 4];
+        assert_eq!(i.get_real(&est, &mut got), FOk);
+        let e = nav.estimate();
+        let want = [
+            e.state[0],
+            e.state[1],
+            e.state[2],
+            e.covariance[(0, 0)].sqrt(),
+        ];
+        assert_eq!(got, want, "emitted {value}");
+        let mut accepted = [0];
+        assert_eq!(i.get_integer(&[vr("health.accepted")], &mut accepted), FOk);
+        assert_eq!(accepted[0], 1);
+    }
 }
