@@ -488,7 +488,8 @@ pub struct MonteCarloOptions {
     /// PCRLB beside the forward one ([`ModeReport::smoother`]).
     pub smooth: bool,
     /// Also run the default mode with every range's emission time withheld from the filter
-    /// ([`Mission::step_to_ignoring_time_of_flight`]), reported as one more mode entry.
+    /// ([`Mission::step_to_ignoring_time_of_flight`]), reported as one more mode entry (on a
+    /// scenario whose ranges are by time of flight; elsewhere it would repeat the default).
     pub tof_ignored: bool,
 }
 
@@ -807,7 +808,7 @@ pub fn monte_carlo_with(
     // the modes asked, then (with `tof_ignored`) the first default-mode tuning again, told no
     // emission times
     let mut entries: Vec<(&NavConfig, bool)> = configs.iter().map(|c| (c, false)).collect();
-    if options.tof_ignored {
+    if options.tof_ignored && scenario.sensors.range.time_of_flight {
         if let Some(c) = configs.iter().find(|c| c.mode == FilterMode::Tight) {
             entries.push((c, true));
         }

@@ -62,7 +62,8 @@ pub fn monte_carlo_both(
     extras: Extras,
 ) -> MonteCarloReport {
     let configs = NavConfig::both_modes(scenario);
-    let entries = configs.len() + usize::from(extras.tof_ignored);
+    let entries =
+        configs.len() + usize::from(extras.tof_ignored && scenario.sensors.range.time_of_flight);
     let pb = ProgressBar::new((runs * entries) as u64);
     pb.set_style(
         ProgressStyle::with_template("{msg:>12} [{bar:40}] {pos}/{len} runs ({elapsed})")
