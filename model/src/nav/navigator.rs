@@ -352,7 +352,8 @@ impl Navigator {
                 }
                 Filter::Tight(f) => {
                     let before = Vector3::new(f.x[state::X], f.x[state::Y], f.x[state::Z]);
-                    // the posterior before the step, copied only when recording
+                    // the posterior before the step, copied only when recording (the
+                    // recorder keeps the upper triangle, which is current)
                     let snapshot = self.recorder.0.as_ref().map(|_| (f.x, f.p));
                     let (jf, jg) = f.predict(&mut self.process, &self.tau, h, &self.config);
                     let after = Vector3::new(f.x[state::X], f.x[state::Y], f.x[state::Z]);
@@ -713,6 +714,7 @@ impl Navigator {
             }
             Filter::Tight(f) => {
                 e.state.copy_from(&f.x.fixed_rows::<12>(0));
+                // the navigation block is kept whole by the updates (`update_upper`)
                 e.covariance.copy_from(&f.p.fixed_view::<12, 12>(0, 0));
                 let mut buoys = [None; tight::BUOY_STATES];
                 let mut range_bias = [0.0; tight::BUOY_STATES];
@@ -786,7 +788,9 @@ fn current_verdict(filter: &Filter, top_speed: f64) -> Option<Divergence> {
         return None;
     }
     let u = c / speed;
-    let pc = f.p.fixed_view::<2, 2>(tight::CURRENT, tight::CURRENT);
+    // the upper triangle (the lower one may be stale after an update)
+    let (i, j) = (tight::CURRENT, tight::CURRENT + 1);
+    let pc = nalgebra::Matrix2::new(f.p[(i, i)], f.p[(i, j)], f.p[(i, j)], f.p[(j, j)]);
     let sigma = (u.dot(&(pc * u))).max(0.0).sqrt();
     (speed - 2.0 * sigma > top_speed).then_some(Divergence::CurrentAboveTopSpeed {
         current: speed,

@@ -85,23 +85,34 @@ pub fn condition<const N: usize>(
     x[3] = wrap_pi(x[3]);
     x[4] = x[4].clamp(-MAX_PITCH, MAX_PITCH);
     x[5] = wrap_pi(x[5]);
-    let mut d = SVector::<f64, N>::from_element(1.0);
-    let mut any = false;
-    let mut bad = false;
-    for i in 0..N {
-        let cap = if i < 12 {
+    // the common case (every variance positive and within its cap) without a branch per
+    // state; the scaling factors only when a cap is exceeded
+    let cap = |i: usize| {
+        if i < 12 {
             MAX_VARIANCE[i]
         } else {
             bias_caps[i]
-        };
-        let v = p[(i, i)];
-        if !(v <= cap) {
-            d[i] = if v.is_finite() { (cap / v).sqrt() } else { 0.0 };
-            any = true;
         }
+    };
+    let mut any = false;
+    let mut bad = false;
+    for i in 0..N {
+        let v = p[(i, i)];
+        any |= !(v <= cap(i));
         bad |= !(v > 0.0);
     }
     if any {
+        let mut d = SVector::<f64, N>::from_element(1.0);
+        for i in 0..N {
+            let v = p[(i, i)];
+            if !(v <= cap(i)) {
+                d[i] = if v.is_finite() {
+                    (cap(i) / v).sqrt()
+                } else {
+                    0.0
+                };
+            }
+        }
         for c in 0..N {
             for r in 0..N {
                 p[(r, c)] *= d[r] * d[c];
@@ -266,6 +277,10 @@ impl Process {
 /// (`coupling` = (G, first index): Φ[0..12, i..i+2] = G·dt — the water current). Exploits
 /// that block structure: a 12 × 12 by 12 × N product, a 12 × 12 by 12 × 12 one and the
 /// bias columns by symmetry, instead of dense N × N products. Q_d is diagonal (`qd`).
+/// Only the upper triangle of P and its navigation block (both triangles of the first 12
+/// rows and columns) are read — what the default mode's updates keep current,
+/// [`update_upper`](super::update::update_upper) — and all of P is written, so P comes out
+/// exactly symmetric whatever the rest of its lower triangle held.
 /// The loops run over fixed 12-element columns (vectorised; an AVX2 copy is taken when the
 /// CPU has it, with the same operations in the same order, so the results are identical).
 pub fn predict_covariance<const N: usize>(
@@ -334,6 +349,19 @@ pub(crate) fn predict_covariance_body<const N: usize>(
         _ => usize::MAX,
     };
     let coupled = i0 != usize::MAX;
+    // only the upper triangle of P and its navigation block are read (an update may have
+    // left the rest of the lower triangle stale, see `update_upper`); every element is
+    // written, so P leaves exactly symmetric. The values read are those of the symmetric
+    // P, so the result is the same bit for bit. Rows i0, i0 + 1 are gathered from the upper
+    // triangle.
+    let mut grow = [[0.0f64; N]; 2];
+    if coupled {
+        for (k, gk) in grow.iter_mut().enumerate() {
+            for (c, v) in gk.iter_mut().enumerate() {
+                *v = super::update::upper(p, i0 + k, c);
+            }
+        }
+    }
     // columns 3..12 of F·dt
     let mut fd = [[0.0f64; 12]; 9];
     for (k, fk) in fd.iter_mut().enumerate() {
@@ -342,7 +370,9 @@ pub(crate) fn predict_covariance_body<const N: usize>(
         }
     }
     // T = Φ_top P (rows 0..12 of Φ P), column by column; the bias rows of Φ P are not needed
-    // (the bias columns of P' follow from T by symmetry, the bias block is decay·P·decay)
+    // (the bias columns of P' follow from T by symmetry, the bias block is decay·P·decay).
+    // Rows 0..12 of column c are in the upper triangle for c ≥ 12, in the navigation block
+    // for c < 12.
     let mut t = [[0.0f64; 12]; N];
     {
         let ps = p.as_slice();
@@ -354,18 +384,21 @@ pub(crate) fn predict_covariance_body<const N: usize>(
                 axpy12(&mut acc, col[k + 3], fk);
             }
             if coupled {
-                axpy12(&mut acc, col[i0], &gd[0]);
-                axpy12(&mut acc, col[i0 + 1], &gd[1]);
+                axpy12(&mut acc, grow[0][c], &gd[0]);
+                axpy12(&mut acc, grow[1][c], &gd[1]);
             }
             *tc = acc;
         }
     }
-    // bias block first (it reads P before it is overwritten): (d_r d_c) P_rc, exactly
-    // symmetric; bias columns of the navigation rows: d_c T[:, c], mirrored
+    // bias block first (it reads P before it is overwritten): (d_r d_c) P_rc from the upper
+    // triangle, written to both, exactly symmetric; bias columns of the navigation rows:
+    // d_c T[:, c], mirrored
     for c in 12..N {
         let dc = decay[c];
-        for r in 12..N {
-            p[(r, c)] *= decay[r] * dc;
+        for r in 12..=c {
+            let v = p[(r, c)] * (decay[r] * dc);
+            p[(r, c)] = v;
+            p[(c, r)] = v;
         }
         for r in 0..12 {
             let v = dc * t[c][r];
@@ -512,8 +545,18 @@ mod tests {
         phi.fixed_view_mut::<12, 2>(0, 13).copy_from(&(g * 0.02));
         let want = phi * p * phi.transpose() + SMatrix::<f64, 15, 15>::from_diagonal(&qd);
         let mut portable = p;
+        // only the upper triangle and the navigation block are read: NaN in the rest of
+        // the lower triangle gives the same bits
+        let mut stale = p;
+        for c in 0..15 {
+            for r in crate::nav::update::rows_kept::<15>(c)..15 {
+                stale[(r, c)] = f64::NAN;
+            }
+        }
         predict_covariance(&mut p, &f, Some((&g, 13)), 0.02, &decay, &qd);
         assert!((p - want).abs().max() < 1e-14);
+        predict_covariance(&mut stale, &f, Some((&g, 13)), 0.02, &decay, &qd);
+        assert_eq!(stale, p);
         // the dispatched (AVX2 where available) and the portable paths agree to the bit
         predict_covariance_body(&mut portable, &f, Some((&g, 13)), 0.02, &decay, &qd);
         assert_eq!(p, portable);

@@ -524,7 +524,7 @@ proptest! {
             prop_assert!(e.covariance.iter().all(|x| x.is_finite()));
             prop_assert!(is_spd(&e.covariance), "{}", e.covariance);
             if let Some(f) = nav.augmented() {
-                prop_assert!(f.p.cholesky().is_some());
+                prop_assert!(f.covariance().cholesky().is_some());
             }
         }
     }

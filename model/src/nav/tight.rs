@@ -30,7 +30,7 @@ use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector6};
 
 use super::config::NavConfig;
 use super::process::{condition, predict_covariance, Process};
-use super::update::{update, Batch, Row, UpdateResult};
+use super::update::{update_upper, Batch, Row, UpdateResult};
 use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
 use crate::state::{self, State12};
@@ -200,45 +200,71 @@ pub fn process_noise_with(cfg: &NavConfig, dt: f64, d: &StateN) -> StateN {
 /// the mean and as the congruence P ← A P Aᵀ with A = I + dt·E, E[b_i, v_s] = 1. Applied
 /// *before* [`predict_covariance`], this gives Φ = Φ_pc·A, which is the full transition (the
 /// rows of Φ_pc for the buoy positions are the identity, and no navigation row reads a buoy
-/// column). The products are mirrored so P stays exactly symmetric.
+/// column). Reads and writes only the upper triangle of P (the buoy states are outside the
+/// navigation block): the lower triangle of the buoy rows is left to [`predict_covariance`],
+/// which reads only the upper triangle there and writes all of P.
+///
+/// Element by element (B the buoy-position indices, v(b) the surface-current index of b's
+/// axis, P the matrix before): (b, c) for c ∉ B is P_bc + dt·P_v(b)c; (b, b) is
+/// (P_bb + dt·P_v(b)b) + dt·(P_bv(b) + dt·P_v(b)v(b)); (b, b′) the mean of that expression
+/// in both orders — the row pass, the column pass and the symmetrisation of the buoy block
+/// of the straightforward form (rows b += dt·row v(b), then columns b += dt·column v(b)),
+/// with the same roundings (a test checks it against that form bit for bit).
 pub fn apply_buoy_drift(x: &mut StateN, p: &mut CovN, dt: f64) {
     for i in 0..BUOY_STATES {
         let b = BUOY + 3 * i;
         x[b] += x[SURFACE] * dt;
         x[b + 1] += x[SURFACE + 1] * dt;
     }
-    // rows: row(b) += dt·row(v)
-    for i in 0..BUOY_STATES {
-        for a in 0..2 {
-            let (b, v) = (BUOY + 3 * i + a, SURFACE + a);
-            for c in 0..N {
-                p[(b, c)] += dt * p[(v, c)];
+    // (index, axis) of every buoy-position state, in increasing index order
+    let bs: [(usize, usize); 2 * BUOY_STATES] =
+        std::array::from_fn(|k| (BUOY + 3 * (k / 2) + k % 2, k % 2));
+    let mut in_b = [false; N];
+    for &(b, _) in &bs {
+        in_b[b] = true;
+    }
+    // rows v of P before (the surface current's rows; the loops below change their buoy
+    // columns)
+    let mut vr = [[0.0f64; N]; 2];
+    for (a, row) in vr.iter_mut().enumerate() {
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = super::update::upper(p, SURFACE + a, c);
+        }
+    }
+    // the buoy block from P before
+    let mut block = [[0.0f64; 2 * BUOY_STATES]; 2 * BUOY_STATES];
+    for (k, &(i, ai)) in bs.iter().enumerate() {
+        for (l, &(j, aj)) in bs.iter().enumerate().skip(k) {
+            let (vi, vj) = (SURFACE + ai, SURFACE + aj);
+            let pij = p[(i, j)];
+            let cij = (pij + dt * vr[ai][j]) + dt * (vr[aj][i] + dt * vr[ai][vj]);
+            block[k][l] = if k == l {
+                cij
+            } else {
+                let cji = (pij + dt * vr[aj][i]) + dt * (vr[ai][j] + dt * vr[aj][vi]);
+                0.5 * (cij + cji)
+            };
+        }
+    }
+    // rows and columns b outside the buoy block, upper triangle: column b above the
+    // diagonal (contiguous), row b right of it
+    for &(b, a) in &bs {
+        let ps = p.as_mut_slice();
+        let (col, vra) = (&mut ps[b * N..b * N + b], &vr[a][..b]);
+        for ((pc, v), skip) in col.iter_mut().zip(vra).zip(&in_b) {
+            if !skip {
+                *pc += dt * v;
+            }
+        }
+        for c in (b + 1)..N {
+            if !in_b[c] {
+                p[(b, c)] += dt * vr[a][c];
             }
         }
     }
-    // columns: col(b) += dt·col(v)
-    for i in 0..BUOY_STATES {
-        for a in 0..2 {
-            let (b, v) = (BUOY + 3 * i + a, SURFACE + a);
-            for r in 0..N {
-                p[(r, b)] += dt * p[(r, v)];
-            }
-        }
-    }
-    // the buoy-position block got its terms in two orders: make it exactly symmetric
-    for i in 0..BUOY_STATES {
-        for a in 0..2 {
-            let r = BUOY + 3 * i + a;
-            for j in 0..BUOY_STATES {
-                for bb in 0..2 {
-                    let c = BUOY + 3 * j + bb;
-                    if c > r {
-                        let m = 0.5 * (p[(r, c)] + p[(c, r)]);
-                        p[(r, c)] = m;
-                        p[(c, r)] = m;
-                    }
-                }
-            }
+    for (k, &(i, _)) in bs.iter().enumerate() {
+        for (l, &(j, _)) in bs.iter().enumerate().skip(k) {
+            p[(i, j)] = block[k][l];
         }
     }
 }
@@ -419,7 +445,12 @@ pub fn batch_with(
 pub struct TightFilter {
     /// Augmented state.
     pub x: StateN,
-    /// Its covariance.
+    /// Its covariance: the upper triangle (P_ij, i ≤ j) and the navigation block (the first
+    /// 12 rows and columns) are always current; the rest of the strict lower triangle is
+    /// current after a prediction and stale after an update (the updates write only the
+    /// elements kept current, the next prediction writes all of P: see
+    /// [`update_upper`]). Read it through
+    /// [`TightFilter::covariance`] or [`update::upper`](super::update::upper).
     pub p: CovN,
     /// Which buoys' states have been initialised from a first fix.
     pub buoy_ready: [bool; BUOY_STATES],
@@ -484,9 +515,16 @@ impl TightFilter {
         ctx: &Context,
     ) -> Option<UpdateResult> {
         let b = batch_with(&self.x, kind, cfg, ctx)?;
-        let res = update(&mut self.x, &mut self.p, &b, gates[b.m]);
+        let res = update_upper(&mut self.x, &mut self.p, &b, gates[b.m]);
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
         Some(res)
+    }
+
+    /// The covariance, exactly symmetric (its upper triangle mirrored).
+    pub fn covariance(&self) -> CovN {
+        let mut p = self.p;
+        super::update::mirror_lower(&mut p);
+        p
     }
 
     /// Initialises buoy `i`'s position states to a first broadcast position `pos` (valid
@@ -521,6 +559,90 @@ impl TightFilter {
                 self.p[(j, i)] = 0.0;
             }
             self.p[(i, i)] = var;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The buoy drift as first written: rows b += dt·row v(b) over all of P, then columns
+    /// b += dt·column v(b), then the buoy block averaged with its transpose.
+    fn drift_reference(x: &mut StateN, p: &mut CovN, dt: f64) {
+        for i in 0..BUOY_STATES {
+            let b = BUOY + 3 * i;
+            x[b] += x[SURFACE] * dt;
+            x[b + 1] += x[SURFACE + 1] * dt;
+        }
+        for i in 0..BUOY_STATES {
+            for a in 0..2 {
+                let (b, v) = (BUOY + 3 * i + a, SURFACE + a);
+                for c in 0..N {
+                    p[(b, c)] += dt * p[(v, c)];
+                }
+            }
+        }
+        for i in 0..BUOY_STATES {
+            for a in 0..2 {
+                let (b, v) = (BUOY + 3 * i + a, SURFACE + a);
+                for r in 0..N {
+                    p[(r, b)] += dt * p[(r, v)];
+                }
+            }
+        }
+        for i in 0..BUOY_STATES {
+            for a in 0..2 {
+                let r = BUOY + 3 * i + a;
+                for j in 0..BUOY_STATES {
+                    for bb in 0..2 {
+                        let c = BUOY + 3 * j + bb;
+                        if c > r {
+                            let m = 0.5 * (p[(r, c)] + p[(c, r)]);
+                            p[(r, c)] = m;
+                            p[(c, r)] = m;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// The structured drift equals the straightforward one bit for bit on the upper
+        /// triangle, reading only that (a NaN lower triangle gives the same result).
+        #[test]
+        fn buoy_drift_matches_the_straightforward_form(
+            seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
+            xs in proptest::collection::vec(-10.0f64..10.0, N),
+            dt in 1e-4f64..0.5,
+        ) {
+            let a = CovN::from_fn(|i, j| seed[(i * 5 + j * 3) % seed.len()] * (1.0 + (i % 4) as f64));
+            let p0 = a * a.transpose() + CovN::identity() * 0.1;
+            let x0 = StateN::from_column_slice(&xs);
+            let (mut xr, mut pr) = (x0, p0);
+            drift_reference(&mut xr, &mut pr, dt);
+            let mut stale = p0;
+            for c in 0..N {
+                for r in (c + 1)..N {
+                    stale[(r, c)] = f64::NAN;
+                }
+            }
+            let mut x = x0;
+            apply_buoy_drift(&mut x, &mut stale, dt);
+            proptest::prop_assert_eq!(x, xr);
+            for c in 0..N {
+                for r in 0..=c {
+                    proptest::prop_assert_eq!(stale[(r, c)].to_bits(), pr[(r, c)].to_bits(), "({}, {})", r, c);
+                }
+            }
+            // from a whole P, mirrored: the straightforward form's P, exactly symmetric
+            let (mut x2, mut p2) = (x0, p0);
+            apply_buoy_drift(&mut x2, &mut p2, dt);
+            super::super::update::mirror_lower(&mut p2);
+            proptest::prop_assert_eq!(p2, pr);
+            proptest::prop_assert_eq!(pr, pr.transpose());
         }
     }
 }

@@ -158,6 +158,8 @@ pub fn nis<const N: usize>(p: &SMatrix<f64, N, N>, b: &Batch) -> Option<f64> {
 /// products summed in the same order for (i, j) and (j, i), so P stays exactly symmetric;
 /// every new variance is computed exactly as it will be written and checked positive before
 /// anything is written. O(m N²) with no pass over P except the one that writes it.
+///
+/// Reads and writes all of P; [`update_upper`] is the same update on the upper triangle only.
 pub fn update<const N: usize>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
@@ -166,16 +168,75 @@ pub fn update<const N: usize>(
 ) -> UpdateResult {
     match b.m {
         0 => UpdateResult::Refused,
-        1 => update_m::<N, 1>(x, p, b, threshold),
-        2 => update_m::<N, 2>(x, p, b, threshold),
-        _ => update_m::<N, 3>(x, p, b, threshold),
+        1 => update_m::<N, 1, false>(x, p, b, threshold),
+        2 => update_m::<N, 2, false>(x, p, b, threshold),
+        _ => update_m::<N, 3, false>(x, p, b, threshold),
+    }
+}
+
+/// [`update`] on the upper triangle of P and its leading [`NAV`] × [`NAV`] block (the
+/// navigation states): it reads only the elements P_ij with i ≤ j or i, j < [`NAV`] and
+/// keeps those current; the rest of the strict lower triangle is not read and goes stale
+/// (a few of its elements next to the diagonal are overwritten with meaningless values, so
+/// that every column is processed in whole AVX2 vectors). Every element kept current gets
+/// exactly the value [`update`] gives it (the same products in the same order), so with
+/// [`mirror_lower`] afterwards the result is
+/// bit-identical to [`update`]'s, at about 60 % of the arithmetic of the O(m N²) apply for
+/// N = 29. The navigation block is kept whole because it is what the estimate copies after
+/// every measurement and what the covariance prediction reads by columns; its columns are
+/// then 12 rows long, three AVX2 vectors. The default-mode filter fuses four or five
+/// measurements per 50 Hz cycle this way and lets its covariance prediction (which reads
+/// only these elements and writes all of P) restore the lower triangle once per cycle.
+pub fn update_upper<const N: usize>(
+    x: &mut SVector<f64, N>,
+    p: &mut SMatrix<f64, N, N>,
+    b: &Batch,
+    threshold: f64,
+) -> UpdateResult {
+    match b.m {
+        0 => UpdateResult::Refused,
+        1 => update_m::<N, 1, true>(x, p, b, threshold),
+        2 => update_m::<N, 2, true>(x, p, b, threshold),
+        _ => update_m::<N, 3, true>(x, p, b, threshold),
+    }
+}
+
+/// The leading block of P that [`update_upper`] keeps whole (both triangles): the 12
+/// navigation states [η; ν].
+pub const NAV: usize = 12;
+
+/// Rows `0..rows_kept(j)` of column j are the elements [`update_upper`] keeps current: the
+/// upper triangle, and the whole column inside the [`NAV`] block.
+#[inline(always)]
+pub fn rows_kept<const N: usize>(j: usize) -> usize {
+    (j + 1).max(NAV).min(N)
+}
+
+/// Copies the upper triangle of P onto the lower one (P_ji ← P_ij for i < j): what a P
+/// last written by [`update_upper`] needs before anything reads its lower triangle.
+pub fn mirror_lower<const N: usize>(p: &mut SMatrix<f64, N, N>) {
+    for c in 1..N {
+        for r in 0..c {
+            p[(c, r)] = p[(r, c)];
+        }
+    }
+}
+
+/// P_ij of a symmetric P of which only the upper triangle (and the [`NAV`] block) is
+/// current.
+#[inline(always)]
+pub fn upper<const N: usize>(p: &SMatrix<f64, N, N>, i: usize, j: usize) -> f64 {
+    if i <= j {
+        p[(i, j)]
+    } else {
+        p[(j, i)]
     }
 }
 
 /// [`update`] for exactly `M` components, through the widest vector unit the CPU has (the
 /// same operations in the same order on every path: the results are bit-identical).
 #[inline]
-fn update_m<const N: usize, const M: usize>(
+fn update_m<const N: usize, const M: usize, const UPPER: bool>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     b: &Batch,
@@ -184,27 +245,28 @@ fn update_m<const N: usize, const M: usize>(
     #[cfg(target_arch = "x86_64")]
     if avx2() {
         // SAFETY: the CPU supports AVX2 (checked at run time just above).
-        return unsafe { update_m_avx2::<N, M>(x, p, b, threshold) };
+        return unsafe { update_m_avx2::<N, M, UPPER>(x, p, b, threshold) };
     }
-    update_m_body::<N, M>(x, p, b, threshold)
+    update_m_body::<N, M, UPPER>(x, p, b, threshold)
 }
 
 /// [`update_m_body`] compiled for AVX2 (no FMA: the roundings stay those of the portable path).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn update_m_avx2<const N: usize, const M: usize>(
+unsafe fn update_m_avx2<const N: usize, const M: usize, const UPPER: bool>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
-    update_m_body::<N, M>(x, p, b, threshold)
+    update_m_body::<N, M, UPPER>(x, p, b, threshold)
 }
 
 /// The update for exactly `M` components (the loops over components unroll; the O(N²)
-/// loop runs over fixed-length columns and vectorises).
+/// loop runs over contiguous column segments and vectorises). `UPPER`: P's upper triangle
+/// only (see [`update_upper`]).
 #[inline(always)]
-pub(crate) fn update_m_body<const N: usize, const M: usize>(
+pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     b: &Batch,
@@ -216,12 +278,28 @@ pub(crate) fn update_m_body<const N: usize, const M: usize>(
     for (a, ca) in w.iter_mut().enumerate() {
         let row = &b.rows[a];
         for k in 0..row.len {
-            let Some(col) = ps.get(row.idx[k] * N..(row.idx[k] + 1) * N) else {
+            let idx = row.idx[k];
+            let Some(col) = ps.get(idx * N..(idx + 1) * N) else {
                 return UpdateResult::Refused;
             };
             let v = row.val[k];
-            for (ci, pi) in ca.iter_mut().zip(col) {
-                *ci += v * pi;
+            if UPPER {
+                // the rows kept current from column idx, the rest from row idx
+                // (P_r,idx = P_idx,r): the same values, summed in the same order, as the
+                // full column
+                let kept = rows_kept::<N>(idx);
+                let (head, tail) = ca.split_at_mut(kept);
+                for (ci, pi) in head.iter_mut().zip(col) {
+                    *ci += v * pi;
+                }
+                let row_tail = ps.iter().skip(kept * N + idx).step_by(N);
+                for (ci, pi) in tail.iter_mut().zip(row_tail) {
+                    *ci += v * pi;
+                }
+            } else {
+                for (ci, pi) in ca.iter_mut().zip(col) {
+                    *ci += v * pi;
+                }
             }
         }
     }
@@ -299,27 +377,44 @@ pub(crate) fn update_m_body<const N: usize, const M: usize>(
         }
     }
     // the new diagonal, P_ii − Σ_a W_ia², exactly as it will be written, must stay positive
-    for i in 0..N {
-        let d = ps[i * N + i] - wwt::<N, M>(&w, i, i);
-        if !(d > MIN_VARIANCE) {
-            return UpdateResult::Refused;
-        }
+    // (all of it checked without an early exit: no branch per element; NaN fails too)
+    let mut positive = true;
+    for (i, di) in ps.iter().step_by(N + 1).enumerate().take(N) {
+        positive &= *di - wwt::<N, M>(&w, i, i) > MIN_VARIANCE;
     }
-    // P ← P − W Wᵀ, column by column (contiguous, fixed length: vectorises)
+    if !positive {
+        return UpdateResult::Refused;
+    }
+    // P ← P − W Wᵀ, column by column in blocks of four rows (contiguous: one AVX2 vector
+    // each); with `UPPER` the rows kept current only, rounded up to whole blocks (the rows
+    // beyond are outside the elements kept current: what they get is not read)
+    let w4: [&[[f64; 4]]; M] = std::array::from_fn(|a| w[a].as_chunks::<4>().0);
     for (j, chunk) in ps.chunks_exact_mut(N).enumerate() {
-        let Ok(col) = <&mut [f64; N]>::try_from(chunk) else {
-            continue;
-        };
         let mut wj = [0.0f64; M];
         for a in 0..M {
             wj[a] = w[a][j];
         }
-        for i in 0..N {
-            let mut t = w[0][i] * wj[0];
-            for a in 1..M {
-                t += w[a][i] * wj[a];
+        let rows = if UPPER { rows_kept::<N>(j) } else { N };
+        let (c4, rem) = chunk.as_chunks_mut::<4>();
+        let full = c4.len() * 4;
+        for (q, cq) in c4.iter_mut().enumerate().take(rows.div_ceil(4)) {
+            for l in 0..4 {
+                let mut t = w4[0][q][l] * wj[0];
+                for a in 1..M {
+                    t += w4[a][q][l] * wj[a];
+                }
+                cq[l] -= t;
             }
-            col[i] -= t;
+        }
+        if rows > full {
+            for (l, ci) in rem.iter_mut().enumerate() {
+                let i = full + l;
+                let mut t = w[0][i] * wj[0];
+                for a in 1..M {
+                    t += w[a][i] * wj[a];
+                }
+                *ci -= t;
+            }
         }
     }
     for i in 0..N {
@@ -426,7 +521,7 @@ mod tests {
         )
     }
 
-    const NT: usize = 21;
+    const NT: usize = crate::nav::tight::N;
 
     /// A random symmetric positive definite covariance with correlated states.
     fn spd(seed: &[f64]) -> SMatrix<f64, NT, NT> {
@@ -436,12 +531,24 @@ mod tests {
         a * a.transpose() / NT as f64 + SMatrix::<f64, NT, NT>::identity() * 0.05
     }
 
-    /// Rows of the shapes the filters use: a selected state, state + bias, a slant range.
+    /// Rows of the shapes the filters use: a selected state, state + bias, a slant range, a
+    /// slant range to a buoy with states (by time of flight: all nine entries).
     fn row_of(kind: u8, i: usize, v: &[f64; 4]) -> Row {
-        match kind % 3 {
+        match kind % 4 {
             0 => Row::unit(i % NT),
             1 => Row::new(&[(i % 12, 1.0), (12 + i % 9, 1.0)]),
-            _ => Row::new(&[(0, v[0]), (1, v[1]), (2, v[2]), (18, v[3])]),
+            2 => Row::new(&[(0, v[0]), (1, v[1]), (2, v[2]), (18, v[3])]),
+            _ => Row::new(&[
+                (0, v[0]),
+                (1, v[1]),
+                (2, v[2]),
+                (18, v[3]),
+                (23, -v[0]),
+                (24, -v[1]),
+                (25, 1.0),
+                (21, 0.1 * v[0]),
+                (22, 0.1 * v[1]),
+            ]),
         }
     }
 
@@ -451,7 +558,7 @@ mod tests {
         fn fast_update_matches_the_textbook_joseph_form(
             seed in proptest::collection::vec(-1.0f64..1.0, 11..40),
             xs in proptest::collection::vec(-10.0f64..10.0, NT),
-            comps in proptest::collection::vec((0u8..3, 0usize..NT, -2.0f64..2.0, 1e-4f64..1.0), 1..4),
+            comps in proptest::collection::vec((0u8..4, 0usize..NT, -2.0f64..2.0, 1e-4f64..1.0), 1..4),
             v in proptest::array::uniform4(-1.0f64..1.0),
         ) {
             let p0 = spd(&seed);
@@ -486,13 +593,51 @@ mod tests {
             // the portable path gives the same bits as the dispatched one
             let (mut x2, mut p2) = (x0, p0);
             let r2 = match b.m {
-                1 => update_m_body::<NT, 1>(&mut x2, &mut p2, &b, f64::INFINITY),
-                2 => update_m_body::<NT, 2>(&mut x2, &mut p2, &b, f64::INFINITY),
-                _ => update_m_body::<NT, 3>(&mut x2, &mut p2, &b, f64::INFINITY),
+                1 => update_m_body::<NT, 1, false>(&mut x2, &mut p2, &b, f64::INFINITY),
+                2 => update_m_body::<NT, 2, false>(&mut x2, &mut p2, &b, f64::INFINITY),
+                _ => update_m_body::<NT, 3, false>(&mut x2, &mut p2, &b, f64::INFINITY),
             };
             proptest::prop_assert_eq!(r2, res);
             proptest::prop_assert_eq!(p2, p);
             proptest::prop_assert_eq!(x2, x);
+            // the upper-triangle update, from a P whose strict lower triangle outside the
+            // navigation block is NaN (so reading it would show): the same elements kept,
+            // state and result bit for bit, the rest untouched; mirrored it is the full
+            // update's P
+            let mut p4 = p0;
+            for c in 0..NT {
+                for r in rows_kept::<NT>(c)..NT {
+                    p4[(r, c)] = f64::NAN;
+                }
+            }
+            let mut x4 = x0;
+            let r4 = update_upper(&mut x4, &mut p4, &b, f64::INFINITY);
+            proptest::prop_assert_eq!(r4, res);
+            proptest::prop_assert_eq!(x4, x);
+            for c in 0..NT {
+                for r in 0..NT {
+                    if r < rows_kept::<NT>(c) {
+                        proptest::prop_assert_eq!(p4[(r, c)].to_bits(), p[(r, c)].to_bits());
+                    } else {
+                        proptest::prop_assert!(p4[(r, c)].is_nan());
+                    }
+                    proptest::prop_assert_eq!(upper(&p4, r, c).to_bits(), p[(r, c)].to_bits());
+                }
+            }
+            // its portable path gives the same bits as the dispatched one
+            let mut p5 = p4;
+            let (mut x5, mut p6) = (x0, p0);
+            let r5 = match b.m {
+                1 => update_m_body::<NT, 1, true>(&mut x5, &mut p6, &b, f64::INFINITY),
+                2 => update_m_body::<NT, 2, true>(&mut x5, &mut p6, &b, f64::INFINITY),
+                _ => update_m_body::<NT, 3, true>(&mut x5, &mut p6, &b, f64::INFINITY),
+            };
+            proptest::prop_assert_eq!(r5, res);
+            proptest::prop_assert_eq!(x5, x);
+            mirror_lower(&mut p5);
+            mirror_lower(&mut p6);
+            proptest::prop_assert_eq!(p5, p);
+            proptest::prop_assert_eq!(p6, p);
             // a batch equals its components fused one after the other (diagonal R)
             let (mut x3, mut p3) = (x0, p0);
             let mut nis3 = 0.0;
