@@ -12,6 +12,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use auvnav_mavlink_dialect::auvnav::*;
+use auvnav_model::channel::{Channel, PerChannel};
 use auvnav_model::nav::{Estimate, NavConfig, Navigator, Rejection};
 use auvnav_model::state::{PHI, PSI, THETA};
 use auvnav_model::validate::ConfigError;
@@ -60,7 +61,7 @@ pub trait Estimator {
     /// An estimator without runtime tuning refuses every change.
     fn reconfigure(&mut self, _cfg: &NavConfig) -> Result<(), ConfigError> {
         Err(ConfigError {
-            key: "filter".into(),
+            key: "*".into(),
             value: "(any change)".into(),
             reason: "cannot be changed while running".into(),
         })
@@ -98,64 +99,81 @@ pub enum LogLevel {
     Debug,
 }
 
-/// Sensor groups supervised for timeouts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Group {
-    /// ATTITUDE / ATTITUDE_QUATERNION.
-    Attitude,
-    /// Gyro rates.
-    Gyro,
-    /// INS integrated velocity.
-    ImuVelocity,
-    /// DVL.
-    Dvl,
-    /// Pressure depth.
-    Depth,
-    /// Slant ranges from buoy i.
-    Ranging(usize),
-    /// Own fixes of buoy i.
-    BuoyFix(usize),
-    /// Thruster codes.
-    Thrusters,
+/// Which source of its channel a measurement comes from: the buoy for slant ranges and buoy
+/// fixes (each buoy is heard, and lost, on its own), 0 for the vehicle's own sensors.
+fn source_index(k: &MeasurementKind) -> usize {
+    match k {
+        MeasurementKind::SlantRange { buoy, .. } | MeasurementKind::BuoyFix { buoy, .. } => *buoy,
+        _ => 0,
+    }
 }
 
-impl Group {
-    fn of(k: &MeasurementKind) -> Group {
-        match k {
-            MeasurementKind::Attitude(_) => Group::Attitude,
-            MeasurementKind::AngularRate(_) => Group::Gyro,
-            MeasurementKind::ImuVelocity(_) => Group::ImuVelocity,
-            MeasurementKind::Dvl { .. } => Group::Dvl,
-            MeasurementKind::Depth(_) => Group::Depth,
-            MeasurementKind::SlantRange { buoy, .. } => Group::Ranging(*buoy),
-            MeasurementKind::BuoyFix { buoy, .. } => Group::BuoyFix(*buoy),
-            MeasurementKind::ThrusterCodes(_) => Group::Thrusters,
-        }
+/// How a supervised source is named in logs and STATUSTEXT.
+fn source_name(c: Channel, i: usize) -> String {
+    match c {
+        Channel::SlantRange => format!("buoy {} ranges", i + 1),
+        Channel::BuoyFix => format!("buoy {} gps", i + 1),
+        c => c.name().to_string(),
+    }
+}
+
+/// The SYS_STATUS sensor bit a channel reports under.
+fn sys_status_bit(c: Channel) -> MavSysStatusSensor {
+    match c {
+        Channel::Attitude => MavSysStatusSensor::MAV_SYS_STATUS_AHRS,
+        Channel::AngularRate => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_GYRO,
+        Channel::ImuVelocity => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_ACCEL,
+        Channel::Dvl => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_VISION_POSITION,
+        Channel::Depth => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE,
+        Channel::SlantRange | Channel::BuoyFix => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_GPS,
+        Channel::ThrusterCodes => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS,
+    }
+}
+
+/// The sources supervised for timeouts, indexed by channel and then by
+/// [`source_index`] (at most `MAX_BUOYS` per channel: the decoder maps beacons to
+/// configured buoys only). A source enters when it is first heard.
+#[derive(Debug, Default)]
+struct Supervision(PerChannel<Vec<Option<Supervised>>>);
+
+impl Supervision {
+    /// The source of `k`, if it has been heard.
+    fn get_mut(&mut self, k: &MeasurementKind) -> Option<&mut Supervised> {
+        self.0[k.channel()].get_mut(source_index(k))?.as_mut()
     }
 
-    fn name(&self) -> String {
-        match self {
-            Group::Attitude => "attitude".into(),
-            Group::Gyro => "gyro".into(),
-            Group::ImuVelocity => "imu velocity".into(),
-            Group::Dvl => "dvl".into(),
-            Group::Depth => "depth".into(),
-            Group::Ranging(i) => format!("buoy {} ranges", i + 1),
-            Group::BuoyFix(i) => format!("buoy {} gps", i + 1),
-            Group::Thrusters => "thrusters".into(),
+    /// The source of `k`, entered as heard at `at` if it is new.
+    fn heard(&mut self, k: &MeasurementKind, at: Instant) -> &mut Supervised {
+        let list = &mut self.0[k.channel()];
+        let i = source_index(k);
+        if list.len() <= i {
+            list.resize(i + 1, None);
         }
+        list[i].get_or_insert(Supervised {
+            last: at,
+            timed_out: false,
+        })
     }
 
-    fn sys_status_bit(&self) -> MavSysStatusSensor {
-        match self {
-            Group::Attitude => MavSysStatusSensor::MAV_SYS_STATUS_AHRS,
-            Group::Gyro => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_GYRO,
-            Group::ImuVelocity => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_ACCEL,
-            Group::Dvl => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_VISION_POSITION,
-            Group::Depth => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE,
-            Group::Ranging(_) | Group::BuoyFix(_) => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_GPS,
-            Group::Thrusters => MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS,
-        }
+    /// Every heard source as (channel, source index, state), in channel order.
+    fn iter(&self) -> impl Iterator<Item = (Channel, usize, &Supervised)> {
+        self.0.iter().flat_map(|(c, list)| {
+            list.iter()
+                .enumerate()
+                .filter_map(move |(i, s)| s.as_ref().map(|s| (c, i, s)))
+        })
+    }
+
+    /// Every heard source, mutable.
+    fn iter_mut(&mut self) -> impl Iterator<Item = (Channel, usize, &mut Supervised)> {
+        Channel::ALL
+            .into_iter()
+            .zip(self.0 .0.iter_mut())
+            .flat_map(|(c, list)| {
+                list.iter_mut()
+                    .enumerate()
+                    .filter_map(move |(i, s)| s.as_mut().map(|s| (c, i, s)))
+            })
     }
 }
 
@@ -180,7 +198,7 @@ pub struct Core<E: Estimator> {
     make: Box<dyn FnMut(f64) -> E>,
     est: Option<E>,
     start: Instant,
-    sensors: HashMap<Group, Supervised>,
+    sensors: Supervision,
     has_position: bool,
     origin_set_by_message: bool,
     /// Counters of the core.
@@ -242,7 +260,7 @@ impl<E: Estimator> Core<E> {
             make,
             est: None,
             start,
-            sensors: HashMap::new(),
+            sensors: Supervision::default(),
             has_position: false,
             origin_set_by_message: false,
             counters: CoreCounters::default(),
@@ -362,6 +380,7 @@ impl<E: Estimator> Core<E> {
                     }
                 };
                 for k in d.kinds.into_iter().flatten() {
+                    let k = crate::decode::on_navigator_clock(k, d.stamp.secs, t);
                     self.push(t, k, arrival, out);
                 }
             }
@@ -437,8 +456,7 @@ impl<E: Estimator> Core<E> {
                     est.reconfigure(&next.nav_config())
                         .map_err(|e| ParamError::Navigator {
                             name: p.name,
-                            key: e.key,
-                            why: e.reason,
+                            source: e.in_section("filter"),
                         })?;
                 }
             }
@@ -541,9 +559,12 @@ impl<E: Estimator> Core<E> {
                         ctx.boot_ms as u64 * 1000,
                     )
                 }),
-            AUVNAV_BRIDGE_STATS_DATA::ID => {
-                Some(encode::stats(ctx.boot_ms, &self.links, &self.counters))
-            }
+            AUVNAV_BRIDGE_STATS_DATA::ID => Some(encode::stats(
+                ctx.boot_ms,
+                &self.links,
+                &self.counters,
+                self.restarts,
+            )),
             _ => None,
         }
     }
@@ -629,20 +650,16 @@ impl<E: Estimator> Core<E> {
     fn push(&mut self, t: f64, kind: MeasurementKind, arrival: Instant, out: &mut Vec<Out>) {
         if !self.cfg.use_ranges && matches!(kind, MeasurementKind::SlantRange { .. }) {
             // NAV_USE_RANGES = 0: heard (the buoy is not "lost") but not fused.
-            if let Some(s) = self.sensors.get_mut(&Group::of(&kind)) {
+            if let Some(s) = self.sensors.get_mut(&kind) {
                 s.last = arrival;
             }
             return;
         }
-        let g = Group::of(&kind);
-        let s = self.sensors.entry(g).or_insert(Supervised {
-            last: arrival,
-            timed_out: false,
-        });
+        let s = self.sensors.heard(&kind, arrival);
         s.last = arrival;
         if s.timed_out {
             s.timed_out = false;
-            let n = g.name();
+            let n = source_name(kind.channel(), source_index(&kind));
             self.log(LogLevel::Warn, &format!("{n} back"));
             out.push(encode::statustext(
                 MavSeverity::MAV_SEVERITY_NOTICE,
@@ -791,16 +808,17 @@ impl<E: Estimator> Core<E> {
     /// No sensor timed out, and the navigator does not call itself degraded (a known buoy
     /// unheard too long, a run of rejected ranges).
     fn healthy(&self) -> bool {
-        !self.sensors.values().any(|s| s.timed_out) && self.estimate().is_none_or(|e| e.health.ok)
+        !self.sensors.iter().any(|(_, _, s)| s.timed_out)
+            && self.estimate().is_none_or(|e| e.health.ok)
     }
 
     fn sensor_health(&self) -> SensorHealth {
         let mut h = SensorHealth::default();
         let mut bad = MavSysStatusSensor::empty();
-        for (g, s) in &self.sensors {
-            h.present |= g.sys_status_bit();
+        for (c, _, s) in self.sensors.iter() {
+            h.present |= sys_status_bit(c);
             if s.timed_out {
-                bad |= g.sys_status_bit();
+                bad |= sys_status_bit(c);
             }
         }
         h.healthy = h.present - bad;
@@ -810,17 +828,17 @@ impl<E: Estimator> Core<E> {
     /// Periodic work at `now`: timeouts, scheduled outputs, STATUSTEXT reports.
     pub fn tick(&mut self, now: Instant, link_counters: &LinkCounters, out: &mut Vec<Out>) {
         let timeout = Duration::from_secs_f64(self.cfg.timing.sensor_timeout_s);
-        let mut newly: Vec<Group> = Vec::new();
-        for (g, s) in self.sensors.iter_mut() {
+        let mut newly: Vec<(Channel, usize)> = Vec::new();
+        for (c, i, s) in self.sensors.iter_mut() {
             if !s.timed_out && now.saturating_duration_since(s.last) > timeout {
                 s.timed_out = true;
-                newly.push(*g);
+                newly.push((c, i));
             }
         }
-        for g in newly {
-            let text = match g {
-                Group::Ranging(i) => format!("auvnav: buoy {} lost", i + 1),
-                _ => format!("auvnav: {} timeout", g.name()),
+        for (c, i) in newly {
+            let text = match c {
+                Channel::SlantRange => format!("auvnav: buoy {} lost", i + 1),
+                _ => format!("auvnav: {} timeout", source_name(c, i)),
             };
             self.log(LogLevel::Warn, &text);
             out.push(encode::statustext(MavSeverity::MAV_SEVERITY_WARNING, &text));
@@ -1443,5 +1461,110 @@ mod tests {
         );
         assert_eq!(c.counters.rejected_decode, 5);
         assert_eq!(c.counters.fused, 1);
+    }
+
+    /// A time-of-flight RANGING_BEACON through the core reaches the navigator as the
+    /// measurement a one-way-travel-time modem means: `time_usec` the reception t and the
+    /// emission t − r/c, or `time_usec` the emission e and the reception e + r/c (c =
+    /// `water.sound_speed`). The fused estimate equals, to the bit, an in-process navigator's
+    /// fed those measurements, and differs from one fed the same ranges without emission.
+    #[test]
+    fn time_of_flight_ranges_fuse_as_the_in_process_navigator_does() {
+        use crate::config::RangingTime;
+        for ranging in [RangingTime::Reception, RangingTime::Emission] {
+            let mut cfg = Config::default();
+            cfg.timing.clock = crate::config::ClockMode::Source;
+            cfg.sources.ranging_time = ranging;
+            cfg.water.sound_speed = 1480.0;
+            let c = cfg.water.sound_speed;
+            let nav = cfg.nav_config();
+            let origin = Origin::from_deg(cfg.origin.lat_deg, cfg.origin.lon_deg, cfg.origin.alt_m);
+            let decoder = Decoder::from_config(&cfg, origin);
+            let start = Instant::now();
+            let make = nav.clone();
+            let mut core = Core::new(
+                cfg,
+                Box::new(move |t0| Navigator::new(&make, &State12::zeros(), t0)),
+                start,
+                LogLevel::Error,
+                None,
+            );
+            let mut out = Vec::new();
+            // What the navigator must be fed, built from the message fields alone.
+            let (mut want, mut without) = (Vec::new(), Vec::new());
+            let p_hpa = 1013.25f32 + 50.0;
+            let z = decoder.depth_from_hpa(p_hpa as f64);
+            let beacons = [(445_801_000, 334_600_000), (445_800_000, 334_602_000)];
+            for k in 0..40u32 {
+                let ms = 1000 + 100 * k;
+                let d = depth(ms, p_hpa);
+                core.on_frame(true, &hdr(compid::DEPTH), &d, start, &mut out);
+                let m = Measurement {
+                    t: ms as f64 * 1e-3,
+                    kind: MeasurementKind::Depth(z),
+                };
+                want.push(m);
+                without.push(m);
+                if k % 5 != 2 {
+                    continue;
+                }
+                let buoy = (k as usize / 5) % 2;
+                let (lat, lon) = beacons[buoy];
+                let b = origin.ned_from_e7(lat, lon, origin.alt);
+                let range_mm = ((b - Vector3::new(0.0, 0.0, z)).norm() * 1e3).round() as u32;
+                let time_usec = ms as u64 * 1000 + 500;
+                let range = range_mm as f64 * 1e-3;
+                let stamp = time_usec as f64 * 1e-6;
+                let (t, emitted) = match ranging {
+                    RangingTime::Reception => (stamp, stamp - range / c),
+                    _ => (stamp + range / c, stamp),
+                };
+                let ping = MavMessage::RANGING_BEACON(RANGING_BEACON_DATA {
+                    time_usec,
+                    beacon_id: buoy as u16 + 1,
+                    range: range_mm,
+                    lat,
+                    lon,
+                    alt: f32::NAN,
+                    ..Default::default()
+                });
+                core.on_frame(true, &hdr(compid::MODEM), &ping, start, &mut out);
+                for (list, emitted) in [(&mut want, Some(emitted)), (&mut without, None)] {
+                    list.push(Measurement {
+                        t,
+                        kind: MeasurementKind::SlantRange {
+                            buoy,
+                            range,
+                            buoy_position: b,
+                            emitted,
+                        },
+                    });
+                }
+            }
+            assert_eq!(core.counters.fused as usize, want.len(), "{ranging:?}");
+            assert_eq!(core.counters.rejected_decode, 0, "{ranging:?}");
+            let run = |ms: &[Measurement]| {
+                let mut n = Navigator::new(&nav, &State12::zeros(), ms[0].t);
+                for m in ms {
+                    n.push(m).expect("fused in process");
+                }
+                n.estimate().clone()
+            };
+            let got = core.estimate().expect("the navigator runs").clone();
+            let bits = |e: &Estimate| {
+                e.state
+                    .iter()
+                    .chain(e.covariance.iter())
+                    .map(|v| v.to_bits())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(got.t, run(&want).t, "{ranging:?}");
+            assert_eq!(bits(&got), bits(&run(&want)), "{ranging:?}");
+            assert_ne!(
+                bits(&got),
+                bits(&run(&without)),
+                "{ranging:?}: emission ignored"
+            );
+        }
     }
 }

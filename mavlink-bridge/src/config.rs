@@ -6,6 +6,7 @@ use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 
 use auvnav_model::nav::NavConfig;
+use auvnav_model::validate::ConfigError as Invalid;
 use serde::{Deserialize, Serialize};
 
 /// Why a configuration or link string was refused; the message names the value.
@@ -27,16 +28,10 @@ pub enum ConfigError {
         /// Parser message (names the key).
         msg: String,
     },
-    /// A value out of range.
-    #[error("config: `{key}` = {value}: {why}")]
-    Invalid {
-        /// Dotted key.
-        key: String,
-        /// Value as given.
-        value: String,
-        /// What is allowed.
-        why: String,
-    },
+    /// A value out of range: the model's error type, naming the dotted key, the value as
+    /// read and what is allowed.
+    #[error("config: {0}")]
+    Invalid(#[from] auvnav_model::validate::ConfigError),
     /// The file could not be read.
     #[error("config {path}: {source}")]
     Io {
@@ -210,6 +205,26 @@ pub struct Sources {
     pub thrusters: Source,
     /// Frame of VISION_SPEED_ESTIMATE: `ned` (MAVLink and ArduPilot) or `body`.
     pub dvl_speed_frame: SpeedFrame,
+    /// What RANGING_BEACON's `time_usec` stamps: the ping's `reception` at the vehicle or its
+    /// `emission` at the buoy (the other is derived with `water.sound_speed`), or
+    /// `instantaneous` for a source whose ranges are geometry at the stamp.
+    pub ranging_time: RangingTime,
+}
+
+/// What a RANGING_BEACON `time_usec` is the time of. A one-way travel-time modem knows both
+/// ends of the flight, t_r = t_e + r/c; the navigator takes the vehicle at reception and the
+/// buoy at emission (`MeasurementKind::SlantRange::emitted`), so the decoder hands it both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum RangingTime {
+    /// The stamp is the reception at the vehicle; emission = reception − range / c.
+    #[default]
+    Reception,
+    /// The stamp is the emission at the buoy; reception = emission + range / c.
+    Emission,
+    /// No time of flight: both positions at the stamp (the paper's instantaneous ranges, what
+    /// `simulate` sends for a scenario without `time_of_flight`).
+    Instantaneous,
 }
 
 /// Frame of a velocity message.
@@ -253,6 +268,7 @@ impl Default for Sources {
             ranging: Source::ids(1, compid::MODEM),
             thrusters: Source::ids(1, compid::AUTOPILOT),
             dvl_speed_frame: SpeedFrame::Ned,
+            ranging_time: RangingTime::Reception,
         }
     }
 }
@@ -338,6 +354,10 @@ pub struct WaterConfig {
     pub gravity: f64,
     /// Depths above the surface by more than this (m) are rejected as impossible.
     pub above_surface_tolerance_m: f64,
+    /// Nominal speed of sound c, m/s: converts a slant range into its travel time (see
+    /// `sources.ranging_time`); the modem's own value, as the scenario's
+    /// `sensors.range.sound_speed`.
+    pub sound_speed: f64,
 }
 
 impl Default for WaterConfig {
@@ -347,6 +367,7 @@ impl Default for WaterConfig {
             surface_pressure_hpa: 1013.25,
             gravity: 9.80665,
             above_surface_tolerance_m: 0.5,
+            sound_speed: 1500.0,
         }
     }
 }
@@ -541,11 +562,8 @@ impl Config {
 
     /// Range checks serde cannot express.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let inv = |key: &str, value: f64, why: &str| ConfigError::Invalid {
-            key: key.to_string(),
-            value: value.to_string(),
-            why: why.to_string(),
-        };
+        let inv =
+            |key: &str, value: f64, why: &str| ConfigError::Invalid(Invalid::new(key, value, why));
         let pos = |key: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
@@ -566,6 +584,13 @@ impl Config {
             self.water.surface_pressure_hpa,
         )?;
         pos("water.gravity", self.water.gravity)?;
+        if !(1000.0..=2000.0).contains(&self.water.sound_speed) {
+            return Err(inv(
+                "water.sound_speed",
+                self.water.sound_speed,
+                "must be in [1000, 2000] m/s",
+            ));
+        }
         nonneg(
             "water.above_surface_tolerance_m",
             self.water.above_surface_tolerance_m,
@@ -630,39 +655,33 @@ impl Config {
         let mut seen = std::collections::HashSet::new();
         for (i, b) in self.buoys.iter().enumerate() {
             if !seen.insert(b.beacon_id) {
-                return Err(ConfigError::Invalid {
-                    key: format!("buoys[{i}].beacon_id"),
-                    value: b.beacon_id.to_string(),
-                    why: "beacon ids must be unique".into(),
-                });
+                return Err(Invalid::new(
+                    format!("buoys[{i}].beacon_id"),
+                    b.beacon_id,
+                    "beacon ids must be unique",
+                )
+                .into());
             }
         }
         if let Some(x0) = &self.initial_state {
             if x0.len() != 12 || x0.iter().any(|v| !v.is_finite()) {
-                return Err(ConfigError::Invalid {
-                    key: "initial_state".into(),
-                    value: format!("{x0:?}"),
-                    why: "must be 12 finite numbers".into(),
-                });
+                return Err(Invalid::new("initial_state", x0, "must be 12 finite numbers").into());
             }
         }
         for l in self.inputs.iter().chain(&self.outputs) {
             l.parse::<LinkSpec>()?;
         }
         if self.buoys.is_empty() || self.buoys.len() > auvnav_model::nav::MAX_BUOYS {
-            return Err(ConfigError::Invalid {
-                key: "buoys".into(),
-                value: self.buoys.len().to_string(),
-                why: format!("want 1..={} [[buoys]]", auvnav_model::nav::MAX_BUOYS),
-            });
+            return Err(Invalid::new(
+                "buoys",
+                self.buoys.len(),
+                format!("want 1..={} [[buoys]]", auvnav_model::nav::MAX_BUOYS),
+            )
+            .into());
         }
         let mut f = self.filter.clone();
         f.buoys = self.buoys.len();
-        f.validate().map_err(|e| ConfigError::Invalid {
-            key: format!("filter.{}", e.key),
-            value: e.value,
-            why: e.reason,
-        })?;
+        f.validate().map_err(|e| e.in_section("filter"))?;
         Ok(())
     }
 
@@ -749,5 +768,56 @@ mod tests {
         assert_eq!(c.buoys.len(), 1);
         assert_eq!(c.our_compid(), compid::BRIDGE_COMPANION);
         assert_eq!(c.timing.sensor_timeout_s, 2.0);
+    }
+
+    /// Every out-of-range value is refused with its dotted key and the value as read (the
+    /// model's `ConfigError`), never an empty one; the navigator's own check is named under
+    /// `filter.`.
+    #[test]
+    fn range_errors_name_the_key_and_the_value() {
+        let two_ids =
+            "[[buoys]]\nbeacon_id = 1\nsysid = 101\n[[buoys]]\nbeacon_id = 1\nsysid = 102";
+        for (text, key, value) in [
+            ("[water]\ndensity = -3.0", "water.density", "-3.0"),
+            ("[water]\nsound_speed = nan", "water.sound_speed", "NaN"),
+            ("[rates]\nstats = 2000.0", "rates.stats", "2000.0"),
+            ("[identity]\nsysid = 0", "identity.sysid", "0.0"),
+            ("initial_state = [1.0]", "initial_state", "[1.0]"),
+            ("buoys = []", "buoys", "0"),
+            (two_ids, "buoys[1].beacon_id", "1"),
+            ("[filter]\ngate_sigma = -1.0", "filter.gate_sigma", "-1.0"),
+        ] {
+            let e = Config::from_toml_str(text, "t.toml").unwrap_err();
+            let ConfigError::Invalid(inv) = &e else {
+                panic!("{text}: {e}")
+            };
+            assert_eq!(
+                (inv.key.as_str(), inv.value.as_str()),
+                (key, value),
+                "{text}"
+            );
+            assert!(
+                e.to_string()
+                    .starts_with(&format!("config: `{key}` = {value}: ")),
+                "{e}"
+            );
+        }
+    }
+
+    /// The ranging time and the sound speed have defaults a real modem stamps with and are
+    /// read from the file.
+    #[test]
+    fn ranging_time_and_sound_speed_are_read() {
+        let c = Config::default();
+        assert_eq!(c.sources.ranging_time, RangingTime::Reception);
+        assert_eq!(c.water.sound_speed, 1500.0);
+        let c = Config::from_toml_str(
+            "[sources]\nranging_time = \"emission\"\n[water]\nsound_speed = 1480.0",
+            "t.toml",
+        )
+        .unwrap();
+        assert_eq!(c.sources.ranging_time, RangingTime::Emission);
+        assert_eq!(c.water.sound_speed, 1480.0);
+        assert!(Config::from_toml_str("[sources]\nranging_time = \"later\"", "t.toml").is_err());
     }
 }

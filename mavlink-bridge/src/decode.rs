@@ -36,7 +36,7 @@ use mavlink_core::{MavHeader, Message, MessageData};
 use nalgebra::{Quaternion, Rotation3, UnitQuaternion, Vector3};
 
 use crate::clock::{ms, usec, usec32, Stamp, StreamKey};
-use crate::config::{BuoyConfig, Config, Source, Sources, SpeedFrame, WaterConfig};
+use crate::config::{BuoyConfig, Config, RangingTime, Source, Sources, SpeedFrame, WaterConfig};
 use crate::geo::Origin;
 
 /// Why a sensor message was refused; names the message and the value.
@@ -308,6 +308,46 @@ fn rates(msg: &'static str, r: [f32; 3]) -> Result<Option<Vector3<f64>>, DecodeE
     } else {
         finite(msg, "rates", &r)?;
         Ok(Some(v3(r[0], r[1], r[2])))
+    }
+}
+
+/// The reception stamp and the emission time (both on the sender's clock, s) of a ping whose
+/// RANGING_BEACON `time_usec` is `time_usec` and whose one-way travel time is `travel` =
+/// range / c. The stamp the clock maps is always the reception (the time the measurement
+/// exists at the vehicle, the one its arrival follows); `None` for instantaneous ranges.
+pub fn ping_times(what: RangingTime, time_usec: u64, travel: f64) -> (Stamp, Option<f64>) {
+    let stamp = usec(time_usec);
+    match what {
+        RangingTime::Reception => (stamp, Some(stamp.secs - travel)),
+        RangingTime::Emission => (
+            Stamp {
+                secs: stamp.secs + travel,
+                ..stamp
+            },
+            Some(stamp.secs),
+        ),
+        RangingTime::Instantaneous => (stamp, None),
+    }
+}
+
+/// A decoded slant range's emission time moved onto the navigator clock: the decoder gives
+/// it on the sender's clock (`stamp` the reception there), the clock maps the reception to
+/// `t`, and the emission keeps its distance to the reception. Other kinds are unchanged.
+pub fn on_navigator_clock(kind: MeasurementKind, stamp: f64, t: f64) -> MeasurementKind {
+    match kind {
+        MeasurementKind::SlantRange {
+            buoy,
+            range,
+            buoy_position,
+            emitted: Some(e),
+        } => MeasurementKind::SlantRange {
+            buoy,
+            range,
+            buoy_position,
+            // e + 0 when the stamp is the navigator time (`clock = "source"`): exact.
+            emitted: Some(e + (t - stamp)),
+        },
+        k => k,
     }
 }
 
@@ -614,14 +654,20 @@ impl Decoder {
                     finite("RANGING_BEACON", "alt", &[alt as f32])?;
                     self.origin.ned_from_e7(r.lat, r.lon, alt)
                 };
+                let range = r.range as f64 * 1e-3;
+                let (stamp, emitted) = ping_times(
+                    self.sources.ranging_time,
+                    r.time_usec,
+                    range / self.water.sound_speed,
+                );
                 let mut d = one(
                     RANGING_BEACON_DATA::ID,
-                    usec(r.time_usec),
+                    stamp,
                     MeasurementKind::SlantRange {
                         buoy,
-                        range: r.range as f64 * 1e-3,
+                        range,
                         buoy_position: pos,
-                        emitted: None,
+                        emitted,
                     },
                 );
                 d.key.3 = r.beacon_id;

@@ -3,6 +3,7 @@
 //! produces no position message at all.
 
 use auvnav_mavlink_dialect::auvnav::*;
+use auvnav_model::angle::wrap_pi;
 use auvnav_model::nav::Estimate;
 use auvnav_model::state::{PHI, PSI, THETA, U, W, X, Y, Z};
 use nalgebra::Vector3;
@@ -80,17 +81,6 @@ fn f(v: f64) -> f32 {
 
 fn ok(e: &Estimate) -> bool {
     e.state.iter().all(|v| v.is_finite()) && e.covariance.iter().all(|v| v.is_finite())
-}
-
-/// Wraps an angle to (−π, π].
-pub fn wrap_pi(a: f64) -> f64 {
-    let mut a = a % std::f64::consts::TAU;
-    if a > std::f64::consts::PI {
-        a -= std::f64::consts::TAU;
-    } else if a <= -std::f64::consts::PI {
-        a += std::f64::consts::TAU;
-    }
-    a
 }
 
 /// Seconds on the bridge clock → µs, saturating (never wraps, never negative).
@@ -569,8 +559,9 @@ pub struct CoreCounters {
     pub tx_errors: u64,
 }
 
-/// AUVNAV_BRIDGE_STATS.
-pub fn stats(boot_ms: u32, l: &LinkCounters, c: &CoreCounters) -> MavMessage {
+/// AUVNAV_BRIDGE_STATS: every counter of the exit `stats:` line, each in its own field
+/// (`restarts` is the core's navigator restarts), saturating at `u32::MAX`.
+pub fn stats(boot_ms: u32, l: &LinkCounters, c: &CoreCounters, restarts: u64) -> MavMessage {
     let s = |v: u64| v.min(u32::MAX as u64) as u32;
     MavMessage::AUVNAV_BRIDGE_STATS(AUVNAV_BRIDGE_STATS_DATA {
         time_boot_ms: boot_ms,
@@ -579,13 +570,19 @@ pub fn stats(boot_ms: u32, l: &LinkCounters, c: &CoreCounters) -> MavMessage {
         unknown_id: s(l.unknown_id),
         parse_error: s(l.parse_error),
         unsigned_dropped: s(l.unsigned_dropped),
-        garbage_bytes: s(l.garbage_bytes + l.truncated),
+        garbage_bytes: s(l.garbage_bytes),
         measurements: s(c.measurements),
         fused: s(c.fused),
-        rejected_decode: s(c.rejected_decode + c.duplicates),
+        rejected_decode: s(c.rejected_decode),
         rejected_nav: s(c.rejected_nav),
         tx_frames: s(c.tx_frames),
         tx_errors: s(c.tx_errors),
+        bad_signature: s(l.bad_signature),
+        replayed: s(l.replayed),
+        kernel_drops: s(l.kernel_drops),
+        truncated: s(l.truncated),
+        duplicates: s(c.duplicates),
+        restarts: s(restarts),
     })
 }
 
@@ -881,5 +878,71 @@ mod tests {
             panic!()
         };
         assert_eq!(s.text.to_str().unwrap().len(), 50);
+    }
+
+    /// Every counter in its own field: distinct values, none summed into another, and the
+    /// extension fields survive framing and parsing (mavlink-bindgen with extensions).
+    #[test]
+    fn stats_carries_every_counter_in_its_own_field() {
+        let l = LinkCounters {
+            frames_ok: 1,
+            bad_crc: 2,
+            unknown_id: 3,
+            parse_error: 4,
+            unsigned_dropped: 5,
+            bad_signature: 6,
+            replayed: 7,
+            kernel_drops: 8,
+            garbage_bytes: 9,
+            truncated: 10,
+        };
+        let c = CoreCounters {
+            measurements: 11,
+            fused: 12,
+            rejected_decode: 13,
+            rejected_nav: 14,
+            duplicates: 15,
+            tx_frames: 16,
+            tx_errors: u64::MAX,
+        };
+        let msg = stats(17, &l, &c, 18);
+        let mut buf = [0u8; crate::framing::MAX_FRAME];
+        let hdr = mavlink_core::MavHeader {
+            system_id: 1,
+            component_id: 1,
+            sequence: 0,
+        };
+        let n = crate::framing::encode_v2(hdr, &msg, None, &mut buf);
+        let mut frames = Vec::new();
+        crate::framing::FrameParser::new()
+            .push_datagram(&buf[..n], None, &mut |f| frames.push(f.msg));
+        let [MavMessage::AUVNAV_BRIDGE_STATS(s)] = frames.as_slice() else {
+            panic!("{frames:?}")
+        };
+        let got = [
+            s.frames_ok,
+            s.bad_crc,
+            s.unknown_id,
+            s.parse_error,
+            s.unsigned_dropped,
+            s.bad_signature,
+            s.replayed,
+            s.kernel_drops,
+            s.garbage_bytes,
+            s.truncated,
+            s.measurements,
+            s.fused,
+            s.rejected_decode,
+            s.rejected_nav,
+            s.duplicates,
+            s.tx_frames,
+            s.time_boot_ms,
+            s.restarts,
+        ];
+        assert_eq!(
+            got,
+            [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18]
+        );
+        assert_eq!(s.tx_errors, u32::MAX, "saturates");
     }
 }

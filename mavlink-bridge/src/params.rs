@@ -76,15 +76,13 @@ pub enum ParamError {
         /// The check's reason.
         source: ConfigError,
     },
-    /// The navigator refused the new tuning.
-    #[error("{name}: filter.{key} {why}")]
+    /// The navigator refused the new tuning (its key under `filter.`, the value, why).
+    #[error("{name}: navigator refused {source}")]
     Navigator {
         /// Parameter.
         name: &'static str,
-        /// Key the navigator named.
-        key: String,
-        /// Why.
-        why: String,
+        /// The navigator's reason.
+        source: auvnav_model::validate::ConfigError,
     },
 }
 
@@ -369,5 +367,19 @@ mod tests {
         assert!(matches!(find("", 999), Err(ParamError::Unknown(_))));
         assert_eq!(find("NAV_GATE_SIGMA", -1).unwrap(), gate);
         assert_eq!(find("ignored", 0).unwrap(), 0);
+    }
+
+    /// A navigator refusal names the parameter, the key under `filter.` and the value.
+    #[test]
+    fn a_navigator_refusal_names_key_and_value() {
+        let e = ParamError::Navigator {
+            name: "NAV_Q_POS",
+            source: auvnav_model::validate::ConfigError::new("q_position", 0.5, "is fixed")
+                .in_section("filter"),
+        };
+        assert_eq!(
+            e.to_string(),
+            "NAV_Q_POS: navigator refused `filter.q_position` = 0.5: is fixed"
+        );
     }
 }

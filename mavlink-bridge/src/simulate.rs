@@ -22,7 +22,7 @@ use auvnav_model::stepper::Stepper;
 use auvnav_model::{Measurement, MeasurementKind};
 use mavlink_core::MavHeader;
 
-use crate::config::{ClockMode, Config};
+use crate::config::{ClockMode, Config, RangingTime};
 use crate::decode::Decoder;
 use crate::geo::Origin;
 
@@ -148,14 +148,20 @@ impl Emulator {
                 buoy,
                 range,
                 buoy_position,
-                ..
+                emitted,
             } => {
                 let b = self.cfg.buoys.get(buoy)?;
                 let (lat, lon, _) = self.origin.e7_from_ned(&buoy_position);
+                // A time-of-flight ping is stamped as the bridge is told to read it; an
+                // instantaneous range at its epoch.
+                let stamp = match (s.ranging_time, emitted) {
+                    (RangingTime::Emission, Some(e)) => e,
+                    _ => m.t,
+                };
                 (
                     Self::hdr(&s.ranging, crate::config::compid::MODEM),
                     MavMessage::RANGING_BEACON(RANGING_BEACON_DATA {
-                        time_usec: us(m.t),
+                        time_usec: us(stamp),
                         beacon_id: b.beacon_id,
                         range: (range.max(0.0) * 1000.0).round() as u32,
                         lat,
@@ -212,9 +218,10 @@ impl Emulator {
 }
 
 /// The bridge configuration that matches a simulation: same ids and buoys, the source clock,
-/// the scenario's filter tuning and its initial state as x̂0.
+/// the scenario's filter tuning and its initial state as x̂0, and its ranges read as they
+/// were made (see [`ranging_for`]).
 pub fn bridge_config(base: &Config, scenario: &Scenario, sim: &Simulation) -> Config {
-    let mut c = base.clone();
+    let mut c = ranging_for(base, scenario);
     c.timing.clock = ClockMode::Source;
     // The filter tuned from the scenario's sensor models, as the demo and the Monte Carlo tests run it.
     c.filter = auvnav_model::nav::NavConfig::tuned_for(scenario);
@@ -227,6 +234,22 @@ pub fn bridge_config(base: &Config, scenario: &Scenario, sim: &Simulation) -> Co
             compid: None,
         })
         .collect();
+    c
+}
+
+/// `base` with the scenario's range timing: its nominal sound speed, and for a scenario
+/// without `time_of_flight` the instantaneous reading (its ranges are geometry at their
+/// epoch, there is no emission to recover). A time-of-flight scenario keeps the base's
+/// `ranging_time` (reception unless told otherwise), which is also how `simulate` stamps
+/// (`instantaneous` there reads time-of-flight pings as if they had none: the cost of
+/// ignoring the flight).
+pub fn ranging_for(base: &Config, scenario: &Scenario) -> Config {
+    let mut c = base.clone();
+    let range = &scenario.sensors.range;
+    c.water.sound_speed = range.sound_speed;
+    if !range.time_of_flight {
+        c.sources.ranging_time = RangingTime::Instantaneous;
+    }
     c
 }
 
@@ -280,7 +303,7 @@ pub fn run(
         move |source| SimulateError::File { path, source }
     };
     // The scenario's geodetic origin is the one the messages are encoded about.
-    let mut cfg = cfg.clone();
+    let mut cfg = ranging_for(cfg, scenario);
     cfg.origin.lat_deg = scenario.origin.lat_deg;
     cfg.origin.lon_deg = scenario.origin.lon_deg;
     cfg.origin.given = true;
@@ -600,9 +623,58 @@ mod mission_tests {
     /// its time and value up to MAVLink's quantisation.
     #[test]
     fn the_paper_mission_reaches_the_navigator_intact() {
-        let scenario = Scenario::paper();
-        let mut sim = Simulation::new(&scenario, 42);
-        let cfg = bridge_config(&Config::default(), &scenario, &sim);
+        let got = through_the_bridge(&Scenario::paper(), RangingTime::Reception);
+        // No time of flight in the paper's ranges: read as instantaneous, whatever the base.
+        assert!(got.iter().all(|(a, _)| emitted(a).is_none()));
+    }
+
+    /// A time-of-flight mission (paper-disturbed: one-way travel time, 1 cm range noise)
+    /// through the same chain, `time_usec` stamping the reception and then the emission: the
+    /// navigator gets the reception as `t` and the emission as `emitted` either way, the
+    /// emission within the range error over c (≈ 7 µs here) of the simulator's.
+    #[test]
+    fn time_of_flight_pings_reach_the_navigator_with_both_times() {
+        let scenario = Scenario::paper_disturbed();
+        assert!(scenario.sensors.range.time_of_flight);
+        for ranging in [RangingTime::Reception, RangingTime::Emission] {
+            let got = through_the_bridge(&scenario, ranging);
+            let mut ranges = 0;
+            for (a, b) in &got {
+                let (Some(ea), Some(eb)) = (emitted(a), emitted(b)) else {
+                    assert!(emitted(b).is_none(), "{ranging:?}: {b:?} came out as {a:?}");
+                    continue;
+                };
+                ranges += 1;
+                assert!(
+                    (ea - eb).abs() <= 1e-4,
+                    "{ranging:?}: {b:?} came out as {a:?}"
+                );
+                assert!(ea < a.t, "{ranging:?}: {a:?}");
+            }
+            assert!(ranges > 50, "{ranging:?}: {ranges} ranges");
+        }
+    }
+
+    fn emitted(m: &Measurement) -> Option<f64> {
+        match m.kind {
+            MeasurementKind::SlantRange { emitted, .. } => emitted,
+            _ => None,
+        }
+    }
+
+    /// 60 s of `scenario` through emulation, framing, parsing, decoding, the source clock and
+    /// the core, with the bridge configuration `simulate --bridge-config` writes (RANGING_BEACON
+    /// read as `ranging`, for a time-of-flight scenario): (received, sent) pairs, after
+    /// checking every measurement arrived in order with its time and values up to MAVLink's
+    /// quantisation.
+    fn through_the_bridge(
+        scenario: &Scenario,
+        ranging: RangingTime,
+    ) -> Vec<(Measurement, Measurement)> {
+        let mut sim = Simulation::new(scenario, 42);
+        let mut base = Config::default();
+        base.sources.ranging_time = ranging;
+        let cfg = bridge_config(&base, scenario, &sim);
         let mut emu = Emulator::new(cfg.clone());
         let start = std::time::Instant::now();
         let mut core = Core::new(
@@ -661,6 +733,7 @@ mod mission_tests {
                 );
             }
         }
+        rec.got.into_iter().zip(sent).collect()
     }
 
     fn values(k: &MeasurementKind) -> Vec<f64> {

@@ -18,14 +18,21 @@
       <field type="uint32_t" name="bad_crc">Frames dropped for a bad checksum.</field>
       <field type="uint32_t" name="unknown_id">CRC-unknown message ids dropped (id not in the dialect).</field>
       <field type="uint32_t" name="parse_error">CRC-valid frames whose payload did not decode (e.g. invalid enum value).</field>
-      <field type="uint32_t" name="unsigned_dropped">Frames dropped because signing is required and the frame was unsigned or badly signed.</field>
+      <field type="uint32_t" name="unsigned_dropped">Frames dropped because signing is required and the frame was not signed (MAVLink 1, or MAVLink 2 without a signature).</field>
       <field type="uint32_t" name="garbage_bytes">Bytes skipped while looking for a frame start.</field>
       <field type="uint32_t" name="measurements">Measurements decoded from sensor messages and pushed to the navigator.</field>
       <field type="uint32_t" name="fused">Measurements the navigator accepted.</field>
-      <field type="uint32_t" name="rejected_decode">Sensor messages rejected by the decoder (NaN, unknown beacon, past timestamp, depth above surface, ...).</field>
+      <field type="uint32_t" name="rejected_decode">Sensor messages rejected by the decoder or the clock (NaN, unknown beacon, past timestamp, depth above surface, ...); duplicates are counted apart.</field>
       <field type="uint32_t" name="rejected_nav">Measurements the navigator rejected.</field>
       <field type="uint32_t" name="tx_frames">Frames sent on all links.</field>
       <field type="uint32_t" name="tx_errors">Sends that failed (peer absent, buffer full); the frame is dropped, nothing else is.</field>
+      <extensions/>
+      <field type="uint32_t" name="bad_signature">Signed frames whose signature does not verify (another key, or altered).</field>
+      <field type="uint32_t" name="replayed">Signed frames whose signing timestamp is not newer than the stream's last accepted one (replays).</field>
+      <field type="uint32_t" name="kernel_drops">Datagrams the kernel dropped because a UDP socket's receive buffer was full.</field>
+      <field type="uint32_t" name="truncated">Frame candidates cut off by the end of a datagram or stream.</field>
+      <field type="uint32_t" name="duplicates">Sensor messages dropped as duplicates (same stream, same timestamp: two routes), never fused twice.</field>
+      <field type="uint32_t" name="restarts">Navigator restarts after a sensor gap longer than timing.max_predict_s.</field>
     </message>
   </messages>
 </mavlink>
