@@ -4,6 +4,10 @@
 //! fmi2Instantiate picks the model by GUID. Each model has one variable [`table`], the single
 //! source of its value references and of its `modelDescription.xml` ([`model_description`]).
 #![warn(missing_docs)]
+// Unsafe code is confined to the C boundary: the exported FMI functions ([`exports`]) and the
+// instances and FMU states they hand across it as raw pointers ([`instance`]). Every other
+// module is compiled with unsafe code denied, so a new one starts safe.
+#![deny(unsafe_code)]
 
 // Every exported function catches panics so none unwinds into the importer; a build that
 // aborts on panic would turn each of them into a crash of the importing process.
@@ -13,9 +17,11 @@ compile_error!("auvnav-fmu must be built with panic = \"unwind\": the FMI functi
 pub mod channels;
 pub mod common;
 pub mod error;
+#[allow(unsafe_code)] // the exported `extern "C"` functions (`#[no_mangle]`) and their pointers
 pub mod exports;
 pub mod ffi;
 pub mod filter;
+#[allow(unsafe_code)] // FMU state boxes and C strings behind the importer's raw pointers
 pub mod instance;
 pub mod mission;
 pub mod table;
@@ -172,4 +178,5 @@ pub fn documentation_html(md: &x::ModelDescription, notes: &str) -> String {
 }
 
 #[cfg(test)]
+#[allow(unsafe_code)] // calls the exported functions as an importer would
 mod tests;
