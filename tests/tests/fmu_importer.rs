@@ -1,8 +1,6 @@
 //! An independent importer of the packaged FMUs (libloading + the FMI 2.0 C ABI, no code
-//! shared with the FMU crate): unpacks target/fmu/AuvNavMission.fmu, runs it, checks that a
-//! serialized state restores into a fresh instance and continues bit-identically, and writes
-//! its figures to target/fmu-importer/ so tests/python/test_fmu_rust_importer.py can check
-//! they equal fmpy's.
+//! shared with the FMU crate): unpacks target/fmu/AuvNavMission.fmu, runs it, and checks that
+//! a serialized state restores into a fresh instance and continues bit-identically.
 //!
 //! A second test runs the same mission in process (`model::mission::Mission`, no FMU) and
 //! checks the FMU's figures equal it to the bit.
@@ -244,15 +242,6 @@ fn rust_importer_runs_the_mission_fmu_and_restores_serialized_state() {
         assert_eq!((api.terminate)(c), 0);
         (api.free_instance)(c);
         (api.free_instance)(d);
-
-        let out = repo().join("target/fmu-importer");
-        std::fs::create_dir_all(&out).unwrap();
-        let mut csv = format!("time,{}\n", NAMES.join(","));
-        for (t, r) in &rows {
-            let cells: Vec<String> = r.iter().map(|x| format!("{x:?}")).collect();
-            csv.push_str(&format!("{t:?},{}\n", cells.join(",")));
-        }
-        std::fs::write(out.join("AuvNavMission.csv"), csv).unwrap();
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -74,7 +74,7 @@ pub fn run(args: &CampaignArgs) -> Result<(), CampaignError> {
     if args.workers == 0 {
         return Err(CampaignError::NoWorkers);
     }
-    crate::fmu::build().map_err(CampaignError::Setup)?;
+    crate::fmu::build().map_err(|e| CampaignError::Setup(e.to_string()))?;
     let python = crate::test::venv(&root).map_err(|e| CampaignError::Setup(e.to_string()))?;
     let mut cmd = Command::new(python);
     cmd.current_dir(&root)

@@ -56,7 +56,7 @@ pub enum Error {
     Scenario(#[from] ScenarioError),
     /// The FMUs could not be packaged (`cargo xtask fmu`).
     #[error("packaging the FMUs: {0}")]
-    Fmu(String),
+    Fmu(#[from] crate::fmu::FmuError),
     /// The benchmarks (`cargo xtask bench`).
     #[error(transparent)]
     Bench(#[from] crate::bench::BenchError),

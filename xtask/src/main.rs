@@ -45,7 +45,7 @@ fn main() {
         Cmd::Test => test::run_all(),
         Cmd::Bench(args) => bench::run_all(&args).map_err(Error::from),
         Cmd::Campaign(args) => campaign::run(&args).map_err(Error::from),
-        Cmd::Fmu => fmu::build().map_err(Error::Fmu).map(|paths| {
+        Cmd::Fmu => fmu::build().map_err(Error::from).map(|paths| {
             for p in paths {
                 println!("wrote {}", p.display());
             }

@@ -41,7 +41,7 @@ fn steps(root: &Path) -> Result<(), Error> {
     let root = root.to_path_buf();
     static_checks(&root)?;
     step("packaging the FMUs (cargo xtask fmu)");
-    let fmus = crate::fmu::build().map_err(Error::Fmu)?;
+    let fmus = crate::fmu::build()?;
     for f in &fmus {
         println!("  {}", f.display());
     }
