@@ -89,13 +89,6 @@ pub enum Error {
     Demo(#[from] crate::demo::DemoError),
 }
 
-/// For the demo's string-reporting functions, which call the shared helpers with `?`.
-impl From<Error> for String {
-    fn from(e: Error) -> Self {
-        e.to_string()
-    }
-}
-
 fn stderr_tail(stderr: &str) -> String {
     let s = stderr.trim();
     if s.is_empty() {

@@ -51,13 +51,6 @@ pub enum FmuError {
     },
 }
 
-/// For the demo's functions that still report with strings.
-impl From<FmuError> for String {
-    fn from(e: FmuError) -> Self {
-        e.to_string()
-    }
-}
-
 fn io(path: &Path) -> impl Fn(std::io::Error) -> FmuError + '_ {
     move |source| FmuError::Io {
         path: path.to_path_buf(),

@@ -42,7 +42,7 @@ pub fn run(
     seed: u64,
 ) -> Result<FmuComparison, DemoError> {
     let root = crate::repo_root();
-    let fmus = crate::fmu::build().map_err(DemoError::Fmu)?;
+    let fmus = crate::fmu::build().map_err(|e| DemoError::Fmu(e.to_string()))?;
     let mission_fmu = fmus
         .iter()
         .find(|p| p.file_name().is_some_and(|n| n == "AuvNavMission.fmu"))
