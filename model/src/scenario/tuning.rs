@@ -8,9 +8,138 @@
 use super::Scenario;
 use crate::nav::config::{FilterMode, NavConfig, MAX_BUOYS};
 
-/// Smallest process noise on the body velocity, m²/s³: the filter's process model error on
-/// a noiseless truth.
-pub const Q_MODEL_FLOOR: f64 = 1e-3;
+/// Smallest process noise on each body velocity axis, m²/s³: the filter's own model error on
+/// a noiseless truth. Not the discretisation: the one-step error of the filter's Heun
+/// prediction (0.02 s) against the truth's RK4 along the paper mission, as a white-noise PSD
+/// (variance of the velocity error accumulated over 0.02–10 s, per second), is below 10⁻¹³
+/// on every axis (test `the_floor_is_not_the_discretisation_error`). What the floor covers is
+/// the EKF's error beyond it (linearisation at the estimate, the Jacobian refreshed every
+/// 0.1 s, the bias and current states' coupling), measured by sweeping it on the paper
+/// scenario (20 runs, position NEES steps inside after 20 s): 10⁻⁷ 84 %, 10⁻⁶ 89 %, 10⁻⁵ 93 %,
+/// 10⁻³ 96 %, while the z RMSE goes 0.0039 / 0.0044 / 0.0055 / 0.0072 m; 10⁻⁵ is the
+/// smallest decade that keeps the verdict (≥ 90 %).
+pub const Q_MODEL_FLOOR: f64 = 1e-5;
+
+/// Smallest process noise on each body rate, rad²/s³, measured the same way on the field
+/// scenario (20 runs): with q_rate 10⁻³ (the earlier hand value) the rate NIS is inside its
+/// bounds on 15 % of the steps (85 % below: the predicted part of S is as large as R, see
+/// [`body_process_noise`]); 10⁻⁵ puts it inside on 93 % and keeps the position NEES at 89 %
+/// inside; 10⁻⁶ (94 %) drops the position NEES to 86 %: the unmodelled rotational dynamics
+/// (mismatch, gust moments) reach the heading through the attitude-bias states.
+pub const Q_RATE_FLOOR: f64 = 1e-5;
+
+/// A constant unmodelled acceleration `a` on an axis whose velocity is measured with white
+/// noise of spectral density `r`: the smallest white process-noise PSD q for which the
+/// filter's steady-state lag stays within its own 1σ. A random-walk velocity observed
+/// continuously has P = √(q r) and bandwidth ω = √(q/r), so a constant input a lags by
+/// a/ω = a√(r/q); a√(r/q) ≤ (q r)^{1/4} ⇔ q ≥ a^{4/3} r^{1/3}.
+pub fn lag_covering_psd(a: f64, r: f64) -> f64 {
+    if a > 0.0 && r > 0.0 {
+        a.powf(4.0 / 3.0) * r.cbrt()
+    } else {
+        0.0
+    }
+}
+
+/// The white process-noise PSD on the body velocity (u, v, w; m²/s³) and rates (p, q, r;
+/// rad²/s³) that `scenario`'s truth implies for the filter's model (eq. 6 with the model's
+/// parameters), per axis, each the sum of:
+///
+/// - **thrust noise** (`[disturbance.thrust]`): each thruster's force error e_i,
+///   σ_i² = (σ_f F_max)² + σ_N² (F_max the full-code force: the largest it gets), held over a
+///   control period 1/f_c, is a white force of PSD Σ/f_c on the thrusters, so on ν̇ the
+///   diagonal of M⁻¹TΣTᵀM⁻ᵀ/f_c (M the model's mass matrix with added mass, eqs. 12–15, T
+///   the unit-force allocation of eq. 8) — the same term the truth's PCRLB carries;
+/// - **gusts** (`[disturbance.gust]`, Gauss–Markov σ, τ): the vehicle follows the water
+///   within its damping time (shorter than τ), so ν̇ carries the gust's driving noise, PSD
+///   2σ²/τ. The horizontal gust is a current at the vehicle, which the filter's current
+///   states (north, east) carry when they are on (`current_sigma` > 0); the vertical gust
+///   has no state and enters w;
+/// - **model mismatch** (`[disturbance.mismatch]`): factors on mass, added mass, damping and
+///   thrust make the model's ν̇ wrong by up to δ·|M⁻¹τ_full| per axis (τ_full every thruster
+///   at full forward code; δ = |1 − thrust| + |1 − damping| + max(|1 − mass|,
+///   |1 − added_mass|): at full thrust the forces and the drag they balance are off by those
+///   fractions, and the acceleration by the mass's), a
+///   slowly varying error the filter must track: [`lag_covering_psd`] of it against the
+///   axis's velocity measurements (DVL and IMU velocity). Only on u, v, w, where thrust
+///   balances drag: the roll and pitch moments are balanced by the restoring moment of
+///   eq. (6)'s g(η), not by the mismatched terms, and yaw is steered by the controller at a
+///   small fraction of full moment; there the full-thrust bound overstates the error a
+///   hundredfold (field.toml: lag PSD 2.8·10⁻⁴ on p against a measured mean error of
+///   1.6·10⁻³ rad/s², whose lag PSD is 1.5·10⁻⁶), and the rate NIS falls below its bounds;
+/// - **the floors** [`Q_MODEL_FLOOR`], [`Q_RATE_FLOOR`]: the filter's own model error.
+///
+/// One departure from the sum, measured: heave gets at least the surge's q. With the derived
+/// heave q (1.3·10⁻⁴ m²/s³ on paper-disturbed.toml, whose DVL does not report w) the 12-D
+/// NEES is inside on 6 % of the steps (20 runs) against 61 % with the surge's; the heave
+/// model error in a dive (the Coriolis and added-mass coupling of eq. 6 at cruise, which the
+/// full-thrust bound does not see) is larger than the bound. Field (DVL with w) is
+/// indifferent (90–91 %).
+///
+/// Why the rate Q matters for the rate NIS: the gyro (σ 0.005 rad/s at 50 Hz) sees the rates
+/// directly, so with q_rate = 10⁻³ the prediction adds q·dt = 2·10⁻⁵ rad²/s² per step,
+/// as much as R = 2.6·10⁻⁵; the steady-state P⁻ is 3.5·10⁻⁵ and S = 6.1·10⁻⁵, while the
+/// innovations' real variance is R plus the small filtered error, 3.5·10⁻⁵: NIS 0.57 per
+/// degree of freedom, 1.71 for 3 (measured: 1.707, 85 % of steps below the bounds).
+pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
+    let d = &scenario.disturbance;
+    let vehicle = crate::vehicle::Vehicle::new(scenario.vehicle.clone());
+    let th = &vehicle.thrusters;
+    let minv = vehicle.mass_inverse;
+    let f_max = th.max_force.abs();
+    let f_c = scenario.control_rate.max(1e-9);
+    let sigma2 = (d.thrust.sigma_fraction * f_max).powi(2) + d.thrust.sigma_newton.powi(2);
+    let mt = minv * th.unit;
+    let q_thrust = (mt * mt.transpose()).diagonal() * (sigma2 / f_c);
+    let m = &d.mismatch;
+    let delta = (1.0 - m.thrust).abs()
+        + (1.0 - m.damping).abs()
+        + (1.0 - m.mass).abs().max((1.0 - m.added_mass).abs());
+    let reach = (minv * vehicle.thrust(&[128.0; 6])).abs();
+    let s = &scenario.sensors;
+    let psd = |sigma: f64, rate: f64| {
+        if sigma > 0.0 && rate > 0.0 {
+            sigma * sigma / rate
+        } else {
+            f64::INFINITY
+        }
+    };
+    let combine = |a: f64, b: f64| 1.0 / (1.0 / a + 1.0 / b);
+    let imu = psd(s.imu_velocity.sigma, s.imu_velocity.rate);
+    let dvl = psd(s.dvl.sigma, s.dvl.rate);
+    let r_lin = [
+        combine(imu, dvl),
+        combine(imu, dvl),
+        if s.dvl.heave { combine(imu, dvl) } else { imu },
+    ];
+    let gust = |sigma: f64, tau: f64| {
+        if sigma > 0.0 && tau > 0.0 {
+            2.0 * sigma * sigma / tau
+        } else {
+            0.0
+        }
+    };
+    let g = &d.gust;
+    let horizontal = if scenario.filter.current_sigma > 0.0 {
+        0.0
+    } else {
+        gust(g.sigma_horizontal, g.tau_horizontal)
+    };
+    let gusts = [
+        horizontal,
+        horizontal,
+        gust(g.sigma_vertical, g.tau_vertical),
+    ];
+    let mut q1 = [0.0; 3];
+    let mut q2 = [0.0; 3];
+    for i in 0..3 {
+        q1[i] =
+            q_thrust[i] + gusts[i] + lag_covering_psd(delta * reach[i], r_lin[i]) + Q_MODEL_FLOOR;
+        q2[i] = q_thrust[3 + i] + Q_RATE_FLOOR;
+    }
+    q1[2] = q1[2].max(q1[0]);
+    (q1, q2)
+}
 
 impl NavConfig {
     /// The same tuning for `scenario` in both designs, `[default (tight), paper]`: what the
@@ -75,34 +204,13 @@ impl NavConfig {
                 .surface_current_sigma
                 .max(surface * cur.variation_amplitude);
         }
-        // process noise of ν from the truth's disturbance model (eq. 3's disturbance terms):
-        // a Gauss–Markov gust g (σ, τ) moves the water the vehicle's velocity follows within
-        // its damping time (≈ 4 s at cruise, shorter than τ), so ν̇ carries the gust's driving
-        // noise, PSD 2σ²/τ; thrust noise held over a control period 1/f_c is a white force
-        // of PSD σ_F²/f_c on the four aft thrusters (each at most its full-thrust force F),
-        // over the surge mass m − X_u̇. The floor is the filter's own model error (its Heun
-        // step against the truth's RK4, the Jacobian refreshed every 0.1 s): on a noiseless
-        // truth (the paper's) a smaller Q only makes the covariance collapse.
-        let d = &scenario.disturbance;
-        let gust = |sigma: f64, tau: f64| {
-            if sigma > 0.0 && tau > 0.0 {
-                2.0 * sigma * sigma / tau
-            } else {
-                0.0
-            }
-        };
-        let gusts = gust(d.gust.sigma_horizontal, d.gust.tau_horizontal)
-            .max(gust(d.gust.sigma_vertical, d.gust.tau_vertical));
-        let v = &scenario.vehicle;
-        let full = crate::vehicle::Vehicle::new(v.clone()).thrust(&[128.0; 6]);
-        let per_thruster = full[0].abs() / 4.0;
-        let sigma_f2 =
-            (d.thrust.sigma_fraction * per_thruster).powi(2) + d.thrust.sigma_newton.powi(2);
-        let surge_mass = 1.1 * v.mass;
-        let thrust = 4.0 * sigma_f2 / (surge_mass * surge_mass * scenario.control_rate.max(1e-9));
-        c.q_velocity = (gusts + thrust).max(Q_MODEL_FLOOR);
-        // a mismatched vehicle (deterministic factors) is not noise: its effect on ν̇ is
-        // slow and is taken up by the current states and the floor above
+        let (q_nu1, q_nu2) = body_process_noise(scenario);
+        let top1 = q_nu1.iter().copied().fold(0.0, f64::max);
+        let top2 = q_nu2.iter().copied().fold(0.0, f64::max);
+        c.q_velocity = top1;
+        c.q_velocity_axes = q_nu1.map(|q| q / top1);
+        c.q_rate = top2;
+        c.q_rate_axes = q_nu2.map(|q| q / top2);
         // a noise-free channel (σ = 0) would make R singular: keep a tiny floor
         for v in [
             &mut c.sigma_imu_velocity,
@@ -137,16 +245,113 @@ mod q_tests {
     #[test]
     fn process_noise_follows_the_disturbance_model_above_the_floor() {
         let mut s = Scenario::paper();
-        assert_eq!(NavConfig::tuned_for(&s).q_velocity, Q_MODEL_FLOOR);
+        let c = NavConfig::tuned_for(&s);
+        assert_eq!(
+            c.body_process_noise(),
+            ([Q_MODEL_FLOOR; 3], [Q_RATE_FLOOR; 3])
+        );
+        // a vertical gust enters w as its driving noise 2σ²/τ (heave at least the surge's)
+        s.disturbance.gust.sigma_vertical = 0.1;
+        s.disturbance.gust.tau_vertical = 10.0;
+        let (v, _) = body_process_noise(&s);
+        assert!(
+            (v[2] - Q_MODEL_FLOOR - 2.0 * 0.01 / 10.0).abs() < 1e-15,
+            "{v:?}"
+        );
+        assert_eq!([v[0], v[1]], [Q_MODEL_FLOOR; 2]);
+        // a horizontal gust is carried by the current states; without them it enters u, v
         s.disturbance.gust.sigma_horizontal = 0.3;
         s.disturbance.gust.tau_horizontal = 20.0;
-        let q = NavConfig::tuned_for(&s).q_velocity;
-        // 2σ²/τ = 9e-3 plus a thrust-noise share of zero
-        assert!((q - 2.0 * 0.09 / 20.0).abs() < 1e-15, "{q}");
-        s.disturbance.thrust.sigma_newton = 50.0;
-        assert!(NavConfig::tuned_for(&s).q_velocity > q);
+        assert_eq!(body_process_noise(&s).0[0], Q_MODEL_FLOOR);
+        s.filter.current_sigma = 0.0;
+        let (v, _) = body_process_noise(&s);
+        assert!(
+            (v[0] - Q_MODEL_FLOOR - 2.0 * 0.09 / 20.0).abs() < 1e-15,
+            "{v:?}"
+        );
+        // thrust noise raises every axis it reaches, the rates included
+        s.disturbance.thrust.sigma_newton = 5.0;
+        let (v2, w2) = body_process_noise(&s);
+        assert!(
+            v2[0] > v[0] && w2.iter().any(|q| *q > Q_RATE_FLOOR),
+            "{v2:?} {w2:?}"
+        );
+        // a mismatch adds the lag-covering term on u, v, w only
+        let mut m = Scenario::paper();
+        m.disturbance.mismatch.damping = 1.15;
+        let (v3, w3) = body_process_noise(&m);
+        assert!(v3[0] > 10.0 * Q_MODEL_FLOOR, "{v3:?}");
+        assert_eq!(w3, [Q_RATE_FLOOR; 3]);
+        // the tuned config reproduces the per-axis values
+        let c = NavConfig::tuned_for(&m);
+        let (a, b) = c.body_process_noise();
+        for i in 0..3 {
+            assert!((a[i] - v3[i]).abs() <= 1e-15 * v3[i].abs().max(1.0));
+            assert!((b[i] - w3[i]).abs() <= 1e-15);
+        }
         // the buoy model comes from the buoys
         s.buoys[0].walk_sigma = 0.04;
         assert_eq!(NavConfig::tuned_for(&s).buoy_walk_sigma, 0.04);
+    }
+
+    #[test]
+    fn lag_covering_psd_keeps_a_constant_input_within_one_sigma() {
+        // steady state of a random walk (PSD q) observed with white noise (PSD r): P = √(qr),
+        // lag of a constant input a: a·√(r/q); at q = a^{4/3} r^{1/3} the lag is exactly 1σ
+        let (a, r) = (0.05, 1.2e-5);
+        let q = lag_covering_psd(a, r);
+        let lag = a * (r / q).sqrt();
+        let sigma = (q * r).sqrt().sqrt();
+        assert!((lag / sigma - 1.0).abs() < 1e-12, "{lag} {sigma}");
+        assert_eq!(lag_covering_psd(0.0, r), 0.0);
+    }
+
+    /// The floor is not the discretisation: the filter's one-step Heun prediction from the
+    /// true state against the truth's RK4 along the noiseless paper mission, as a white PSD
+    /// per velocity and rate axis (block variance of the accumulated error over 0.02–10 s,
+    /// per second): measured at most 2.3·10⁻¹⁴, eight decades below the floors.
+    #[test]
+    fn the_floor_is_not_the_discretisation_error() {
+        use crate::nav::process::Process;
+        use crate::nav::ProcessKind;
+        let s = Scenario::paper();
+        let process = Process::new(
+            crate::vehicle::Vehicle::new(s.vehicle.clone()),
+            ProcessKind::Vehicle,
+            0.1,
+        );
+        let mut sim = crate::sim::Simulation::new(&s, 1);
+        let h = 0.02;
+        let mut buf = Vec::new();
+        let mut errors = Vec::new();
+        let mut k = 0u64;
+        while !sim.finished() {
+            let (x, codes, current) = {
+                let t = sim.truth();
+                (t.vehicle, t.codes, t.current_at_vehicle)
+            };
+            k += 1;
+            buf.clear();
+            sim.advance(k as f64 * h, &mut buf);
+            let pred = process.propagate(&x, &process.thrust(&codes), &current, h);
+            let truth = sim.truth().vehicle;
+            errors.push(nalgebra::Vector6::from_fn(|i, _| {
+                truth[6 + i] - pred[6 + i]
+            }));
+        }
+        let mut worst: f64 = 0.0;
+        for block in [1usize, 5, 25, 100, 500] {
+            let sums: Vec<_> = errors
+                .chunks_exact(block)
+                .map(|c| c.iter().sum::<nalgebra::Vector6<f64>>())
+                .collect();
+            let n = sums.len() as f64;
+            for i in 0..6 {
+                let ms = sums.iter().map(|v| v[i] * v[i]).sum::<f64>() / n;
+                worst = worst.max(ms / (block as f64 * h));
+            }
+        }
+        assert!(worst.is_finite() && worst < 1e-13, "{worst:e}");
+        assert!(worst < 1e-6 * Q_MODEL_FLOOR.min(Q_RATE_FLOOR));
     }
 }
