@@ -204,6 +204,17 @@ impl NavConfig {
                 .surface_current_sigma
                 .max(surface * cur.variation_amplitude);
         }
+        // the current at the vehicle (states north, east, unless pinned at zero by
+        // current_sigma = 0) carries the horizontal gust: its driving noise 2σ²/τ covers
+        // the gust's 2σ_h²/τ_h. Its prior σ stays the `[filter]` value (a prior as large as
+        // a strong current makes the first seconds' estimate swing and trip the monitor)
+        if c.current_sigma > 0.0 {
+            let g = &scenario.disturbance.gust;
+            if g.sigma_horizontal > 0.0 && g.tau_horizontal > 0.0 {
+                let sigma = g.sigma_horizontal * (c.current_tau / g.tau_horizontal).sqrt();
+                c.current_sigma = c.current_sigma.max(sigma);
+            }
+        }
         let (q_nu1, q_nu2) = body_process_noise(scenario);
         let top1 = q_nu1.iter().copied().fold(0.0, f64::max);
         let top2 = q_nu2.iter().copied().fold(0.0, f64::max);
