@@ -32,9 +32,10 @@ pub const Q_RATE_FLOOR: f64 = 1e-5;
 /// noise of spectral density `r`: the smallest white process-noise PSD q for which the
 /// filter's steady-state lag stays within its own 1σ. A random-walk velocity observed
 /// continuously has P = √(q r) and bandwidth ω = √(q/r), so a constant input a lags by
-/// a/ω = a√(r/q); a√(r/q) ≤ (q r)^{1/4} ⇔ q ≥ a^{4/3} r^{1/3}.
+/// a/ω = a√(r/q); a√(r/q) ≤ (q r)^{1/4} ⇔ q ≥ a^{4/3} r^{1/3}. Zero without an input or
+/// without a measurement of the axis (r not finite: there is no lag to bound).
 pub fn lag_covering_psd(a: f64, r: f64) -> f64 {
-    if a > 0.0 && r > 0.0 {
+    if a > 0.0 && r > 0.0 && r.is_finite() {
         a.powf(4.0 / 3.0) * r.cbrt()
     } else {
         0.0
@@ -56,17 +57,20 @@ pub fn lag_covering_psd(a: f64, r: f64) -> f64 {
 ///   states (north, east) carry when they are on (`current_sigma` > 0); the vertical gust
 ///   has no state and enters w;
 /// - **model mismatch** (`[disturbance.mismatch]`): factors on mass, added mass, damping and
-///   thrust make the model's ν̇ wrong by up to δ·|M⁻¹τ_full| per axis (τ_full every thruster
-///   at full forward code; δ = |1 − thrust| + |1 − damping| + max(|1 − mass|,
-///   |1 − added_mass|): at full thrust the forces and the drag they balance are off by those
-///   fractions, and the acceleration by the mass's), a
-///   slowly varying error the filter must track: [`lag_covering_psd`] of it against the
-///   axis's velocity measurements (DVL and IMU velocity). Only on u, v, w, where thrust
-///   balances drag: the roll and pitch moments are balanced by the restoring moment of
-///   eq. (6)'s g(η), not by the mismatched terms, and yaw is steered by the controller at a
-///   small fraction of full moment; there the full-thrust bound overstates the error a
-///   hundredfold (field.toml: lag PSD 2.8·10⁻⁴ on p against a measured mean error of
-///   1.6·10⁻³ rad/s², whose lag PSD is 1.5·10⁻⁶), and the rate NIS falls below its bounds;
+///   thrust make the model's ν̇ wrong by up to a = δ·(|M⁻¹| |T| F_max)_i on axis i (the
+///   largest force or moment the thrusters can put on the axis, through the model's inverse
+///   mass; δ = |1 − thrust| + |1 − damping| + max(|1 − mass|, |1 − added_mass|): at full
+///   thrust the forces and the drag they balance are off by those fractions, and the
+///   acceleration by the mass's), a slowly varying error the filter must track:
+///   [`lag_covering_psd`] of a against the axis's velocity measurements (DVL and IMU
+///   velocity for u, v, w; the gyro for q, r). On u, v, w and on pitch and yaw, the axes the
+///   controller steers (X, Y, Z, M, N); not on roll, which no thruster steers (every roll
+///   moment is −0.03 m × a sway force, Table 4) and the restoring moment holds: there the
+///   bound would be 5.9·10⁻⁴ rad²/s³ on field.toml against a measured mean roll-acceleration
+///   error of 1.6·10⁻³ rad/s² (lag PSD 1.5·10⁻⁶), and the rate NIS falls to 73 % inside.
+///   Measured on survey.toml (5 runs), where the turns and depth changes work pitch: with the
+///   rate floor alone on q the 12-D NEES is inside on 32 % of the steps, with the pitch
+///   term (9.9·10⁻⁵) 84 %;
 /// - **the floors** [`Q_MODEL_FLOOR`], [`Q_RATE_FLOOR`]: the filter's own model error.
 ///
 /// One departure from the sum, measured: heave gets at least the surge's q. With the derived
@@ -95,7 +99,7 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     let delta = (1.0 - m.thrust).abs()
         + (1.0 - m.damping).abs()
         + (1.0 - m.mass).abs().max((1.0 - m.added_mass).abs());
-    let reach = (minv * vehicle.thrust(&[128.0; 6])).abs();
+    let reach = minv.abs() * (th.unit.abs() * nalgebra::Vector6::from_element(f_max));
     let s = &scenario.sensors;
     let psd = |sigma: f64, rate: f64| {
         if sigma > 0.0 && rate > 0.0 {
@@ -107,6 +111,7 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     let combine = |a: f64, b: f64| 1.0 / (1.0 / a + 1.0 / b);
     let imu = psd(s.imu_velocity.sigma, s.imu_velocity.rate);
     let dvl = psd(s.dvl.sigma, s.dvl.rate);
+    let r_rot = psd(s.angular_rate.sigma, s.angular_rate.rate);
     let r_lin = [
         combine(imu, dvl),
         combine(imu, dvl),
@@ -136,6 +141,10 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
         q1[i] =
             q_thrust[i] + gusts[i] + lag_covering_psd(delta * reach[i], r_lin[i]) + Q_MODEL_FLOOR;
         q2[i] = q_thrust[3 + i] + Q_RATE_FLOOR;
+    }
+    // pitch and yaw: the controller's moments M, N (roll is not steered)
+    for i in 1..3 {
+        q2[i] += lag_covering_psd(delta * reach[3 + i], r_rot);
     }
     q1[2] = q1[2].max(q1[0]);
     (q1, q2)
@@ -287,18 +296,22 @@ mod q_tests {
             v2[0] > v[0] && w2.iter().any(|q| *q > Q_RATE_FLOOR),
             "{v2:?} {w2:?}"
         );
-        // a mismatch adds the lag-covering term on u, v, w only
+        // a mismatch adds the lag-covering term on u, v, w, pitch and yaw, not on roll
         let mut m = Scenario::paper();
         m.disturbance.mismatch.damping = 1.15;
         let (v3, w3) = body_process_noise(&m);
-        assert!(v3[0] > 10.0 * Q_MODEL_FLOOR, "{v3:?}");
-        assert_eq!(w3, [Q_RATE_FLOOR; 3]);
+        assert!(v3.iter().all(|q| *q > 2.0 * Q_MODEL_FLOOR), "{v3:?}");
+        assert_eq!(w3[0], Q_RATE_FLOOR);
+        assert!(
+            w3[1] > 2.0 * Q_RATE_FLOOR && w3[2] > 2.0 * Q_RATE_FLOOR,
+            "{w3:?}"
+        );
         // the tuned config reproduces the per-axis values
         let c = NavConfig::tuned_for(&m);
         let (a, b) = c.body_process_noise();
         for i in 0..3 {
             assert!((a[i] - v3[i]).abs() <= 1e-15 * v3[i].abs().max(1.0));
-            assert!((b[i] - w3[i]).abs() <= 1e-15);
+            assert!((b[i] - w3[i]).abs() <= 1e-15 * w3[i].abs().max(1.0));
         }
         // the buoy model comes from the buoys
         s.buoys[0].walk_sigma = 0.04;
@@ -315,6 +328,7 @@ mod q_tests {
         let sigma = (q * r).sqrt().sqrt();
         assert!((lag / sigma - 1.0).abs() < 1e-12, "{lag} {sigma}");
         assert_eq!(lag_covering_psd(0.0, r), 0.0);
+        assert_eq!(lag_covering_psd(a, f64::INFINITY), 0.0);
     }
 
     /// The floor is not the discretisation: the filter's one-step Heun prediction from the
