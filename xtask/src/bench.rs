@@ -1,7 +1,7 @@
 //! `cargo xtask bench`: the project's performance figures in one run and one table — the
 //! filter cycle (both modes), the 300 s mission, the simulator, the FMU `fmi2DoStep` and the
-//! bridge's decode + fuse throughput (criterion, short runs), and filterpy on the 21-state
-//! cycle (`tests/python/bench_filterpy.py` with `target/venv`'s Python), each with its target
+//! bridge's decode + fuse throughput (criterion, short runs), and filterpy on the same
+//! 29-state cycle (`tests/python/bench_filterpy.py` with `target/venv`'s Python), each with its target
 //! and, for the filter cycle, the ratio to filterpy. Thread CPU time where the benchmark has
 //! it (wall time otherwise, marked); the load average is read before and after each part.
 
@@ -113,7 +113,7 @@ struct Figure {
 
 const FIGURES: [Figure; 9] = [
     Figure {
-        label: "50 Hz default-mode cycle (with the buoy and range-bias states)",
+        label: "50 Hz default-mode cycle (29 states: with the buoy and range-bias states)",
         id: "tight_cycle_50hz_vehicle_model_cpu_time",
         kind: Kind::Micros { target: Some(1.5) },
         cpu: true,
@@ -323,7 +323,13 @@ fn filterpy(root: &Path, seconds: f64) -> Result<FilterpyJson, BenchError> {
         .env("OPENBLAS_NUM_THREADS", "1")
         .env("OMP_NUM_THREADS", "1")
         .env("MKL_NUM_THREADS", "1")
-        .args(["tests/python/bench_filterpy.py", "--json", "--seconds"])
+        .args([
+            "tests/python/bench_filterpy.py",
+            "--states",
+            "29",
+            "--json",
+            "--seconds",
+        ])
         .arg(seconds.to_string())
         .output()
         .map_err(|e| BenchError::Filterpy(format!("could not start {}: {e}", python.display())))?;
@@ -414,7 +420,7 @@ fn render(found: &HashMap<String, f64>, py: &FilterpyJson, dir: &Path) -> String
     }
     let _ = writeln!(
         s,
-        "| filterpy 2.0, the 21-state default-mode cycle without buoy states ({} cycles) | process CPU | {:.3} ms ({:.3} ms wall) | — | — | 1× |",
+        "| filterpy 2.0, the same 29-state default-mode cycle ({} cycles) | process CPU | {:.3} ms ({:.3} ms wall) | — | — | 1× |",
         py.cycles,
         py.cpu_s_per_cycle * 1e3,
         py.wall_s_per_cycle * 1e3
@@ -440,7 +446,7 @@ mod tests {
         let t = render(&found, &py, Path::new("x"));
         assert_eq!(t.lines().count(), 2 + FIGURES.len() + 1);
         // 2 µs against a 1 µs target; filterpy 900 µs / 2 µs = 450×
-        assert!(t.contains("| 50 Hz default-mode cycle (with the buoy and range-bias states) | thread CPU | 2.000 µs | ≤ 1.5 µs | no | 450× (met) |"), "{t}");
+        assert!(t.contains("| 50 Hz default-mode cycle (29 states: with the buoy and range-bias states) | thread CPU | 2.000 µs | ≤ 1.5 µs | no | 450× (met) |"), "{t}");
         assert!(t.contains("≥ 15000×"));
         let mut missing = found.clone();
         missing.remove("bridge/decode_fuse");
