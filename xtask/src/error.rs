@@ -78,9 +78,11 @@ pub enum Error {
     /// Workspace members declare different `rust-version`s, or none does.
     #[error("workspace rust-version: {0}")]
     RustVersionDeclaration(String),
-    /// fmusim's build needs Debian packages that are missing and cannot be installed here.
-    #[error("fmusim needs Debian packages that are not installed; run: sudo {command}")]
+    /// A build step needs Debian packages that are missing and cannot be installed here.
+    #[error("{what} needs Debian packages that are not installed; run: sudo {command}")]
     MissingPackages {
+        /// Which step needs them.
+        what: String,
         /// The `apt-get install` command to run.
         command: String,
     },

@@ -32,7 +32,7 @@ pub fn build(root: &Path) -> Result<Option<PathBuf>, Error> {
         );
         return Ok(None);
     }
-    install_packages()?;
+    crate::apt::ensure("fmusim", &DEBIAN_PACKAGES)?;
     let out_dir = root.join("target/fmusim");
     std::fs::create_dir_all(&out_dir).map_err(Error::io(&out_dir))?;
     let binary = out_dir.join("fmusim");
@@ -42,43 +42,4 @@ pub fn build(root: &Path) -> Result<Option<PathBuf>, Error> {
         .arg(&binary))?;
     println!("  built {}", binary.display());
     Ok(Some(binary))
-}
-
-/// Installs the missing build packages with apt when running as root; otherwise names the
-/// command to run.
-fn install_packages() -> Result<(), Error> {
-    let missing: Vec<&str> = DEBIAN_PACKAGES
-        .iter()
-        .copied()
-        .filter(|p| !installed(p))
-        .collect();
-    if missing.is_empty() {
-        return Ok(());
-    }
-    let command = format!("apt-get install -y {}", missing.join(" "));
-    if !is_root() {
-        return Err(Error::MissingPackages { command });
-    }
-    println!("  fmusim: installing {}", missing.join(" "));
-    run(Command::new("apt-get").args(["update", "-qq"]))?;
-    run(Command::new("apt-get")
-        .args(["install", "-y", "-qq"])
-        .args(&missing)
-        .env("DEBIAN_FRONTEND", "noninteractive"))
-}
-
-fn installed(package: &str) -> bool {
-    Command::new("dpkg-query")
-        .args(["-W", "-f=${Status}", package])
-        .output()
-        .map(|o| String::from_utf8_lossy(&o.stdout).contains("install ok installed"))
-        .unwrap_or(false)
-}
-
-fn is_root() -> bool {
-    Command::new("id")
-        .arg("-u")
-        .output()
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
-        .unwrap_or(false)
 }

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 pub use error::Error;
 
+mod apt;
 mod bench;
 mod campaign;
 mod demo;

@@ -1,6 +1,7 @@
 //! `cargo xtask test`: every test of the project, the one command a new user and CI run.
 //!
-//! 0. the static checks: `cargo fmt --check`, `cargo clippy --workspace --all-targets
+//! 0. the Debian packages the build needs (libclang-dev: bindgen runs in the `fmi` crate's
+//!    build), installed with apt as root, otherwise named; then the static checks: `cargo fmt --check`, `cargo clippy --workspace --all-targets
 //!    --release -- -D warnings`, `cargo doc --no-deps --workspace` with `RUSTDOCFLAGS=-D
 //!    warnings`, and the declared `rust-version` against every locked dependency's;
 //! 1. the FMUs packaged as `cargo xtask fmu` does (the cross-crate Rust tests load them);
@@ -37,8 +38,15 @@ pub fn run_all() -> Result<(), Error> {
     result
 }
 
+/// Debian packages the workspace build needs: libclang for bindgen, which the `fmi` crate's
+/// `fmi-sys` runs at build time (the second Rust importer of the FMUs, `tests/`).
+const BUILD_PACKAGES: [&str; 1] = ["libclang-dev"];
+
 fn steps(root: &Path) -> Result<(), Error> {
     let root = root.to_path_buf();
+    // Before anything builds the workspace: clippy already compiles the tests crate.
+    step("build packages: libclang-dev (bindgen, for the fmi crate's importer test)");
+    crate::apt::ensure("the fmi crate (bindgen)", &BUILD_PACKAGES)?;
     static_checks(&root)?;
     step("packaging the FMUs (cargo xtask fmu)");
     let fmus = crate::fmu::build()?;
