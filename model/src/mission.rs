@@ -1222,3 +1222,65 @@ impl std::fmt::Display for MonteCarloReport {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `smooth` and `tof_ignored` on a short run of the paper mission with ranges by time of
+    /// flight, gusts and thrust noise: the default mode gets a smoother report (one complete
+    /// recording, every evaluation instant matched, its forward figures the mode's own, the
+    /// smoothed RMSE below the forward one and the smoothing bound below the forward bound on
+    /// every axis); paper mode gets none; the `tof-ignored` entry is the default mode told no
+    /// emission times, and its error differs. Without time of flight there is no such entry.
+    #[test]
+    fn smoother_and_tof_ignored_entries() {
+        let mut s = Scenario::paper();
+        s.duration = 40.0;
+        s.sensors.range.time_of_flight = true;
+        s.disturbance.gust.sigma_horizontal = 0.03;
+        s.disturbance.gust.tau_horizontal = 30.0;
+        s.disturbance.thrust.sigma_newton = 0.5;
+        let cfgs = NavConfig::both_modes(&s);
+        let opts = MonteCarloOptions {
+            smooth: true,
+            tof_ignored: true,
+            ..MonteCarloOptions::default()
+        };
+        let r = monte_carlo_with(&s, &cfgs, 1, 3, &opts, |_, _| {});
+        assert_eq!(r.modes.len(), 3);
+        let d = r.mode(FilterMode::Tight).unwrap();
+        assert!(!d.tof_ignored);
+        let sm = d.smoother.as_ref().unwrap();
+        assert_eq!(
+            (sm.runs, sm.incomplete_runs, sm.unmatched_samples),
+            (1, 0, 0)
+        );
+        assert!(sm.samples > 900, "{}", sm.samples);
+        assert_eq!(sm.bytes_per_step, 4488);
+        let (b, fb) = (
+            sm.smoothing_pcrlb_position_converged.unwrap(),
+            sm.pcrlb_position_converged.unwrap(),
+        );
+        let mode_bound = d.pcrlb_position_converged.unwrap();
+        for k in 0..3 {
+            let (f, m) = (
+                sm.forward_rmse_position_converged[k],
+                d.rmse_position_converged[k],
+            );
+            assert!((f - m).abs() <= 1e-12 * m, "axis {k}: {f} vs {m}");
+            assert!((fb[k] - mode_bound[k]).abs() <= 1e-12 * mode_bound[k]);
+            assert!(sm.rmse_position_converged[k] < f, "axis {k}");
+            assert!(b[k] < fb[k], "axis {k}: {b:?} vs {fb:?}");
+        }
+        assert_eq!(sm.bound_fallback_steps, 0);
+        assert!(r.mode(FilterMode::Paper).unwrap().smoother.is_none());
+        let t = &r.modes[2];
+        assert!(t.tof_ignored && t.mode == FilterMode::Tight && t.smoother.is_none());
+        assert_eq!(t.label(), "tof-ignored");
+        assert_ne!(t.rmse_position_converged, d.rmse_position_converged);
+        s.sensors.range.time_of_flight = false;
+        let r = monte_carlo_with(&s, &cfgs, 1, 3, &opts, |_, _| {});
+        assert_eq!(r.modes.len(), 2);
+    }
+}
