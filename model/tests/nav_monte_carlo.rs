@@ -42,6 +42,17 @@ fn paper_scenario_default_mode_meets_the_targets_and_paper_mode_runs() {
         c.mean, c.bounds[0], c.bounds[1]
     );
     assert_eq!(tight.rejections.refused, 0);
+    // every channel's NIS inside its per-step bounds after convergence (measured 93–95 % of
+    // the steps on these seeds; the angular rates 95 %: with the hand-set q_rate = 1e-3, 76 %,
+    // 24 % below: the predicted part of S was as large as R)
+    for c in &tight.nis {
+        assert!(
+            c.converged.fraction_inside >= 0.9,
+            "{:?}: {:?}",
+            c.channel,
+            c.converged
+        );
+    }
 
     let paper = report.mode(FilterMode::Paper).unwrap();
     assert_eq!(paper.finite_runs, RUNS);
