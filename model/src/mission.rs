@@ -608,8 +608,8 @@ impl SmootherReport {
         })
     }
 
-    /// The targets of issue 13 item 6: RMSE ≤ 1.2 × the smoothing bound and below the
-    /// forward filter's, on every axis.
+    /// The smoother's accuracy targets: RMSE ≤ 1.2 × the smoothing bound and below the forward
+    /// filter's, on every axis.
     pub fn targets_met(&self) -> (bool, bool) {
         let r = self.rmse_position_converged;
         let f = self.forward_rmse_position_converged;

@@ -97,7 +97,8 @@ pub fn render(reports: &[MonteCarloReport]) -> String {
 
 /// The smoother's rows of `reports` (`--smooth`): per scenario, after convergence, the RTS
 /// smoother's position RMSE beside the smoothing PCRLB, their ratio, the forward filter's
-/// RMSE on the same samples and the forward PCRLB, and the targets of issue 13 item 6.
+/// RMSE on the same samples and the forward PCRLB, and whether the smoother's targets are met
+/// (RMSE ≤ 1.2 × its bound and below the forward filter's on every axis).
 pub fn render_smoother(reports: &[MonteCarloReport]) -> String {
     let mut s = String::new();
     let t_c = reports.first().map_or(20.0, |r| r.converged_after);
