@@ -166,12 +166,7 @@ pub fn update<const N: usize>(
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
-    match b.m {
-        0 => UpdateResult::Refused,
-        1 => update_m::<N, 1, false>(x, p, b, threshold),
-        2 => update_m::<N, 2, false>(x, p, b, threshold),
-        _ => update_m::<N, 3, false>(x, p, b, threshold),
-    }
+    update_dispatch::<N, false>(x, p, b, threshold)
 }
 
 /// [`update`] on the upper triangle of P and its leading [`NAV`] × [`NAV`] block (the
@@ -193,11 +188,23 @@ pub fn update_upper<const N: usize>(
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
+    update_dispatch::<N, true>(x, p, b, threshold)
+}
+
+/// The batch's component count m as the const parameter of [`update_m`] (one copy of the
+/// match for [`update`] and [`update_upper`]).
+#[inline(always)]
+fn update_dispatch<const N: usize, const UPPER: bool>(
+    x: &mut SVector<f64, N>,
+    p: &mut SMatrix<f64, N, N>,
+    b: &Batch,
+    threshold: f64,
+) -> UpdateResult {
     match b.m {
         0 => UpdateResult::Refused,
-        1 => update_m::<N, 1, true>(x, p, b, threshold),
-        2 => update_m::<N, 2, true>(x, p, b, threshold),
-        _ => update_m::<N, 3, true>(x, p, b, threshold),
+        1 => update_m::<N, 1, UPPER>(x, p, b, threshold),
+        2 => update_m::<N, 2, UPPER>(x, p, b, threshold),
+        _ => update_m::<N, 3, UPPER>(x, p, b, threshold),
     }
 }
 
