@@ -192,15 +192,19 @@ def test_message_intervals_and_data_streams_really_change_what_is_sent(bridge):
     d = dialect()
     s = bridge()
     gcs = s["peer"]
-    # SYSTEM_TIME slowed to 1 Hz: consecutive bridge stamps at least ~1 s apart.
+    # SYSTEM_TIME slowed to 1 Hz. The schedule is a fixed grid (a late send does not move the
+    # next one), so the rate shows in the mean gap; a single gap is short by the earlier send's
+    # lateness on a loaded machine (seen: 2036, 3008, 4012 ms), never half a period.
     gcs.mav.command_long_send(1, 1, d.MAV_CMD_SET_MESSAGE_INTERVAL, 0, 2, 1_000_000, 0, 0, 0, 0, 0)
     assert recv(gcs, "COMMAND_ACK", 5.0, cond=lambda m: m.command == d.MAV_CMD_SET_MESSAGE_INTERVAL).result == \
         d.MAV_RESULT_ACCEPTED
     gcs.mav.command_int_send(1, 1, 0, d.MAV_CMD_GET_MESSAGE_INTERVAL, 0, 0, 2, 0, 0, 0, 0, 0, 0)
     assert recv(gcs, "MESSAGE_INTERVAL", 5.0, cond=lambda m: m.message_id == 2).interval_us == 1_000_000
     recv(gcs, "SYSTEM_TIME", 5.0)
-    stamps = [recv(gcs, "SYSTEM_TIME", 5.0).time_boot_ms for _ in range(3)]
-    assert all(b - a >= 990 for a, b in zip(stamps, stamps[1:])), stamps
+    stamps = [recv(gcs, "SYSTEM_TIME", 5.0).time_boot_ms for _ in range(4)]
+    # mean gap: one period less the first send's lateness spread over three gaps
+    assert (stamps[-1] - stamps[0]) / (len(stamps) - 1) >= 950, stamps
+    assert all(b - a >= 500 for a, b in zip(stamps, stamps[1:])), stamps
     # Disabled: while ten heartbeats arrive, no SYSTEM_TIME.
     gcs.mav.command_long_send(1, 1, d.MAV_CMD_SET_MESSAGE_INTERVAL, 0, 2, -1, 0, 0, 0, 0, 0)
     recv(gcs, "COMMAND_ACK", 5.0, cond=lambda m: m.command == d.MAV_CMD_SET_MESSAGE_INTERVAL)
