@@ -540,12 +540,28 @@ impl Default for Config {
     }
 }
 
+/// The parser's own message on one line, prefixed with where it points: toml's `Display`
+/// draws the offending line with a caret over several lines, which a log line or an
+/// `auvnav-bridge: error:` line cannot carry.
+fn parse_message(text: &str, e: &toml::de::Error) -> String {
+    let what = e.message().trim_end();
+    match e.span() {
+        Some(span) => {
+            let before = text.get(..span.start).unwrap_or(text);
+            let line = before.matches('\n').count() + 1;
+            let column = before.chars().rev().take_while(|&c| c != '\n').count() + 1;
+            format!("line {line}, column {column}: {what}")
+        }
+        None => what.to_string(),
+    }
+}
+
 impl Config {
     /// Parses and validates TOML text; `path` only names the file in errors.
     pub fn from_toml_str(text: &str, path: &str) -> Result<Self, ConfigError> {
         let c: Config = toml::from_str(text).map_err(|e| ConfigError::Parse {
             path: path.to_string(),
-            msg: e.to_string().replace('\n', " "),
+            msg: parse_message(text, &e),
         })?;
         c.validate()?;
         Ok(c)
@@ -646,11 +662,12 @@ impl Config {
             ));
         }
         if self.identity.sysid == 0 {
-            return Err(inv(
+            return Err(Invalid::new(
                 "identity.sysid",
-                0.0,
+                self.identity.sysid,
                 "must be 1..=255 (0 is broadcast)",
-            ));
+            )
+            .into());
         }
         let mut seen = std::collections::HashSet::new();
         for (i, b) in self.buoys.iter().enumerate() {
@@ -781,7 +798,7 @@ mod tests {
             ("[water]\ndensity = -3.0", "water.density", "-3.0"),
             ("[water]\nsound_speed = nan", "water.sound_speed", "NaN"),
             ("[rates]\nstats = 2000.0", "rates.stats", "2000.0"),
-            ("[identity]\nsysid = 0", "identity.sysid", "0.0"),
+            ("[identity]\nsysid = 0", "identity.sysid", "0"),
             ("initial_state = [1.0]", "initial_state", "[1.0]"),
             ("buoys = []", "buoys", "0"),
             (two_ids, "buoys[1].beacon_id", "1"),
@@ -801,6 +818,29 @@ mod tests {
                     .starts_with(&format!("config: `{key}` = {value}: ")),
                 "{e}"
             );
+        }
+    }
+
+    /// A syntax or type error names the file, line and column and the parser's message on one
+    /// line (toml's own rendering draws the line with a caret over several).
+    #[test]
+    fn parse_errors_are_one_line_with_their_position() {
+        for (text, want) in [
+            (
+                "[identity]\nsysid = \"x\"",
+                "config t.toml: line 2, column 9: invalid type: string \"x\", expected u8",
+            ),
+            (
+                "[water]\ndensty = 1000.0",
+                "config t.toml: line 2, column 1: unknown field `densty`",
+            ),
+            ("[rates\n", "config t.toml: line 1, column 7: "),
+        ] {
+            let e = Config::from_toml_str(text, "t.toml").unwrap_err();
+            assert!(matches!(e, ConfigError::Parse { .. }), "{text}: {e}");
+            let shown = e.to_string();
+            assert!(shown.starts_with(want), "{text}: {shown}");
+            assert!(!shown.contains('\n') && !shown.contains('|'), "{shown}");
         }
     }
 
