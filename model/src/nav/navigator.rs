@@ -22,6 +22,14 @@ use crate::measurement::{Measurement, MeasurementKind};
 use crate::state::{self, Cov12, State12};
 use crate::vehicle::Vehicle;
 
+/// Ranges of one buoy gated in a row, while another buoy's latest range was fused, after
+/// which that buoy's state is re-initialised from its broadcast position
+/// (`Navigator::buoy_state_suspect`). Two: one gated range is an outlier as often as not
+/// (2 % multipath), two in a row of one buoy with the other buoy's ranges fitting is a
+/// buoy state that has gone wrong; a third range would be fused first often enough to do
+/// the damage (seed 829: gated, gated, then fused at NIS 19).
+pub const BUOY_RESET_AFTER: u32 = 2;
+
 /// The latest slant range heard from one buoy.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct RangeSample {
@@ -60,6 +68,10 @@ pub struct Navigator {
     nis_window: NisWindow,
     /// The verdict of the last refresh (recovery runs on its rising edge).
     was_diverging: bool,
+    /// Per buoy: its ranges gated in a row, and whether its latest range was fused (the
+    /// evidence that tells a wrong buoy state from a wrong vehicle position).
+    buoy_gated: [u32; MAX_BUOYS],
+    buoy_fused: [bool; MAX_BUOYS],
     /// The forward pass recorded for the smoother (default mode, when started); not part of
     /// the navigator's serialized state, and not copied by `clone` (a clone does not record).
     #[serde(skip)]
@@ -120,6 +132,8 @@ impl Navigator {
             history: History::new(t0),
             nis_window: NisWindow::new(t0),
             was_diverging: false,
+            buoy_gated: [0; MAX_BUOYS],
+            buoy_fused: [false; MAX_BUOYS],
             recorder: RecorderSlot(None),
             gates,
             estimate: Estimate {
@@ -606,8 +620,26 @@ impl Navigator {
                     displacement,
                     extra_var: vel_var * delay * delay + cfg.buoy_walk_sigma.powi(2) * lag,
                 };
-                let r = f.fuse(&m.kind, cfg, &self.gates, &ctx);
+                let mut r = f.fuse(&m.kind, cfg, &self.gates, &ctx);
+                if let Some(UpdateResult::Gated { .. }) = r {
+                    self.buoy_gated[buoy] += 1;
+                    if self.buoy_state_suspect(buoy) {
+                        // the buoy's state is what is wrong: start it again from the position
+                        // it broadcast and read this range against that
+                        self.reset_buoy(buoy, &buoy_position, lag);
+                        let Filter::Tight(f) = &mut self.filter else {
+                            return Self::result_to(channel, Some(UpdateResult::Refused), None);
+                        };
+                        r = f.fuse(&m.kind, &self.config, &self.gates, &ctx);
+                    }
+                }
+                let cfg = &self.config;
                 monitor(&mut self.nis_window, cfg.health_window, m.t, &r);
+                let applied = matches!(r, Some(UpdateResult::Applied { .. }));
+                self.buoy_fused[buoy] = applied;
+                if applied {
+                    self.buoy_gated[buoy] = 0;
+                }
                 match r {
                     Some(UpdateResult::Applied { .. }) => {
                         self.estimate.health.consecutive_range_rejections = 0;
@@ -633,6 +665,47 @@ impl Navigator {
                 Self::result_to(channel, r.or(Some(UpdateResult::Refused)), None)
             }
         }
+    }
+
+    /// Whether buoy `buoy`'s position states (not the vehicle's) are what the gated ranges
+    /// accuse: its last [`BUOY_RESET_AFTER`] ranges were gated while another buoy's latest
+    /// range was fused, so the vehicle's position agrees with that buoy and the fault is at
+    /// this one. What it catches: a multipath outlier (ranges are only ever lengthened, by up
+    /// to metres) fused as a buoy's first range, while the buoy's state is no better than its
+    /// GPS fix and the gate cannot tell the two apart; it drags the buoy's state metres off,
+    /// the correct ranges after it are then gated, and through the buoy's drift
+    /// (ḃ = v_s) the surface current follows it with a collapsing variance, until the fixes
+    /// are gated too and both buoy states walk away (measured on the field scenario: seeds
+    /// 350, 442, 829 and 884 of 1 000 diverged this way).
+    fn buoy_state_suspect(&self, buoy: usize) -> bool {
+        tight::buoy_index(buoy).is_some()
+            && self.buoy_gated[buoy] >= BUOY_RESET_AFTER
+            && (0..self.config.buoys).any(|i| i != buoy && self.buoy_fused[i])
+    }
+
+    /// Re-initialises buoy `buoy`'s position states from the position it broadcast (`lag`
+    /// seconds before the filter time) with the fix variance, its range bias and the surface
+    /// current back to their prior variances, all decorrelated from the rest (their means are
+    /// kept: the fixes and ranges that follow correct them). Counted in
+    /// `Health.reinitialisations`.
+    fn reset_buoy(&mut self, buoy: usize, broadcast: &Vector3<f64>, lag: f64) {
+        let Filter::Tight(f) = &mut self.filter else {
+            return;
+        };
+        let Some(bi) = tight::buoy_index(buoy) else {
+            return;
+        };
+        let p0 = tight::initial_covariance(&self.config);
+        for i in [bi + 2, tight::SURFACE, tight::SURFACE + 1] {
+            for j in 0..tight::N {
+                f.p[(i, j)] = 0.0;
+                f.p[(j, i)] = 0.0;
+            }
+            f.p[(i, i)] = p0[(i, i)];
+        }
+        f.init_buoy(buoy, broadcast, lag, &self.config);
+        self.buoy_gated[buoy] = 0;
+        self.estimate.health.reinitialisations += 1;
     }
 
     /// Another buoy with an unused range within `pair_window` of `t`, the freshest.
