@@ -323,6 +323,18 @@ pub fn batch_with(
     ctx: &Context,
 ) -> Option<Batch> {
     let mut b = Batch::default();
+    fill_batch(&mut b, x, kind, cfg, ctx).then_some(b)
+}
+
+/// [`batch_with`] into an empty batch `b` (the update reads it where it was built, without
+/// the copy a returned batch costs); false where [`batch_with`] gives `None`.
+fn fill_batch(
+    b: &mut Batch,
+    x: &StateN,
+    kind: &MeasurementKind,
+    cfg: &NavConfig,
+    ctx: &Context,
+) -> bool {
     match kind {
         MeasurementKind::ImuVelocity(z) => {
             let r = cfg.sigma_imu_velocity.powi(2);
@@ -383,7 +395,7 @@ pub fn batch_with(
                 let d = pv - pb;
                 let rho = d.norm();
                 if !(rho > 1e-3) {
-                    return None;
+                    return false;
                 }
                 let (gx, gy, gz) = (scale * d.x / rho, scale * d.y / rho, scale * d.z / rho);
                 let entries = [
@@ -405,7 +417,7 @@ pub fn batch_with(
                 let d = pv - buoy_position;
                 let rho = d.norm();
                 if !(rho > 1e-3) {
-                    return None;
+                    return false;
                 }
                 let row = Row::new(&[
                     (state::X, scale * d.x / rho),
@@ -423,7 +435,9 @@ pub fn batch_with(
         }
         MeasurementKind::BuoyFix { buoy, position } => {
             // h = b − v_s·lag: the buoy's position states at the fix's time
-            let bi = buoy_index(*buoy)?;
+            let Some(bi) = buoy_index(*buoy) else {
+                return false;
+            };
             let r = fix_variance(cfg) + cfg.buoy_walk_sigma.powi(2) * ctx.lag;
             for a in 0..2 {
                 let row = if ctx.lag != 0.0 {
@@ -435,9 +449,9 @@ pub fn batch_with(
                 b.push(row, position[a] - h, r);
             }
         }
-        MeasurementKind::ThrusterCodes(_) => return None,
+        MeasurementKind::ThrusterCodes(_) => return false,
     }
-    Some(b)
+    true
 }
 
 /// The default-mode filter state.
@@ -514,7 +528,10 @@ impl TightFilter {
         gates: &[f64; 4],
         ctx: &Context,
     ) -> Option<UpdateResult> {
-        let b = batch_with(&self.x, kind, cfg, ctx)?;
+        let mut b = Batch::default();
+        if !fill_batch(&mut b, &self.x, kind, cfg, ctx) {
+            return None;
+        }
         let res = update_upper(&mut self.x, &mut self.p, &b, gates[b.m]);
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
         Some(res)

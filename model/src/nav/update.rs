@@ -19,12 +19,14 @@ pub const ROW_NNZ: usize = 9;
 /// states' variances towards zero, and refusing those updates would stop it listening).
 pub const MIN_VARIANCE: f64 = 0.0;
 
-/// One sparse measurement row h (∂h/∂x), at most [`ROW_NNZ`] non-zeros.
+/// One sparse measurement row h (∂h/∂x), at most [`ROW_NNZ`] non-zeros. The state indices
+/// are stored as bytes (every filter has fewer than 256 states): a row is 88 bytes instead of
+/// 152, and a [`Batch`] is built, copied and cleared once per measurement.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Row {
-    idx: [usize; ROW_NNZ],
+    idx: [u8; ROW_NNZ],
+    len: u8,
     val: [f64; ROW_NNZ],
-    len: usize,
 }
 
 impl Row {
@@ -34,22 +36,43 @@ impl Row {
     }
 
     /// A row from (state index, value) pairs; extra pairs beyond [`ROW_NNZ`] are ignored.
+    /// An index above 255 is stored as 255, which is beyond every filter's state: the update
+    /// refuses such a row.
     pub fn new(entries: &[(usize, f64)]) -> Self {
         let mut r = Row::default();
-        for &(i, v) in entries.iter().take(ROW_NNZ) {
-            r.idx[r.len] = i;
-            r.val[r.len] = v;
-            r.len += 1;
+        for (k, &(i, v)) in entries.iter().take(ROW_NNZ).enumerate() {
+            r.idx[k] = u8::try_from(i).unwrap_or(u8::MAX);
+            r.val[k] = v;
+            r.len = k as u8 + 1;
         }
         r
+    }
+
+    /// The number of non-zeros.
+    #[inline(always)]
+    pub fn len(&self) -> usize {
+        usize::from(self.len)
+    }
+
+    /// True for a row without non-zeros.
+    #[inline(always)]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Non-zero `k`: its state index and value.
+    #[inline(always)]
+    pub fn entry(&self, k: usize) -> (usize, f64) {
+        (usize::from(self.idx[k]), self.val[k])
     }
 
     /// h·v.
     #[inline]
     pub fn dot<const N: usize>(&self, v: &SVector<f64, N>) -> f64 {
         let mut s = 0.0;
-        for k in 0..self.len {
-            s += self.val[k] * v[self.idx[k]];
+        for k in 0..self.len() {
+            let (i, h) = self.entry(k);
+            s += h * v[i];
         }
         s
     }
@@ -58,8 +81,9 @@ impl Row {
     #[inline]
     pub fn p_ht<const N: usize>(&self, p: &SMatrix<f64, N, N>) -> SVector<f64, N> {
         let mut u = SVector::<f64, N>::zeros();
-        for k in 0..self.len {
-            u.axpy(self.val[k], &p.column(self.idx[k]), 1.0);
+        for k in 0..self.len() {
+            let (i, h) = self.entry(k);
+            u.axpy(h, &p.column(i), 1.0);
         }
         u
     }
@@ -271,7 +295,7 @@ unsafe fn update_m_avx2<const N: usize, const M: usize, const UPPER: bool>(
 
 /// The update for exactly `M` components (the loops over components unroll; the O(N²)
 /// loop runs over contiguous column segments and vectorises). `UPPER`: P's upper triangle
-/// only (see [`update_upper`]).
+/// only (see [`update_upper`]), through [`update_upper_body`].
 #[inline(always)]
 pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
     x: &mut SVector<f64, N>,
@@ -279,95 +303,28 @@ pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
+    if UPPER {
+        return update_upper_body::<N, M>(x, p, b, threshold);
+    }
     let ps = p.as_mut_slice();
     // C = P Hᵀ, one gathered column per component (later turned into W in place)
     let mut w = [[0.0f64; N]; M];
     for (a, ca) in w.iter_mut().enumerate() {
         let row = &b.rows[a];
-        for k in 0..row.len {
-            let idx = row.idx[k];
+        for k in 0..row.len() {
+            let (idx, v) = row.entry(k);
             let Some(col) = ps.get(idx * N..(idx + 1) * N) else {
                 return UpdateResult::Refused;
             };
-            let v = row.val[k];
-            if UPPER {
-                // the rows kept current from column idx, the rest from row idx
-                // (P_r,idx = P_idx,r): the same values, summed in the same order, as the
-                // full column
-                let kept = rows_kept::<N>(idx);
-                let (head, tail) = ca.split_at_mut(kept);
-                for (ci, pi) in head.iter_mut().zip(col) {
-                    *ci += v * pi;
-                }
-                let row_tail = ps.iter().skip(kept * N + idx).step_by(N);
-                for (ci, pi) in tail.iter_mut().zip(row_tail) {
-                    *ci += v * pi;
-                }
-            } else {
-                for (ci, pi) in ca.iter_mut().zip(col) {
-                    *ci += v * pi;
-                }
+            for (ci, pi) in ca.iter_mut().zip(col) {
+                *ci += v * pi;
             }
         }
     }
-    // S = H P Hᵀ + R, symmetrised (H P Hᵀ is symmetric up to rounding)
-    let mut s = [[0.0f64; M]; M];
-    for a in 0..M {
-        for bb in 0..M {
-            let row = &b.rows[bb];
-            let mut v = 0.0;
-            for k in 0..row.len {
-                v += row.val[k] * w[a][row.idx[k]];
-            }
-            s[a][bb] = v;
-        }
-    }
-    for a in 0..M {
-        for bb in (a + 1)..M {
-            let v = 0.5 * (s[a][bb] + s[bb][a]);
-            s[a][bb] = v;
-            s[bb][a] = v;
-        }
-        s[a][a] += b.r[a];
-    }
-    // S = L Lᵀ; a pivot that is not positive (or NaN) means S is not positive definite
-    let mut l = [[0.0f64; M]; M];
-    let mut inv_diag = [0.0f64; M];
-    for a in 0..M {
-        for bb in 0..=a {
-            let mut v = s[a][bb];
-            for k in 0..bb {
-                v -= l[a][k] * l[bb][k];
-            }
-            if a == bb {
-                if !(v > 0.0) || !v.is_finite() {
-                    return UpdateResult::Refused;
-                }
-                let d = v.sqrt();
-                l[a][a] = d;
-                inv_diag[a] = 1.0 / d;
-            } else {
-                l[a][bb] = v * inv_diag[bb];
-            }
-        }
-    }
-    // z = L⁻¹ y; NIS = ‖z‖²
-    let mut z = [0.0f64; M];
-    let mut nis = 0.0;
-    for a in 0..M {
-        let mut v = b.y[a];
-        for k in 0..a {
-            v -= l[a][k] * z[k];
-        }
-        z[a] = v * inv_diag[a];
-        nis += z[a] * z[a];
-    }
-    if !nis.is_finite() {
-        return UpdateResult::Refused;
-    }
-    if nis > threshold {
-        return UpdateResult::Gated { nis, threshold };
-    }
+    let (l, inv_diag, z, nis) = match factor(&w, b, threshold) {
+        Ok(f) => f,
+        Err(r) => return r,
+    };
     // W = C L⁻ᵀ, column by column (forward substitution over the components, in place)
     for a in 0..M {
         let (done, rest) = w.split_at_mut(a);
@@ -393,18 +350,16 @@ pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
         return UpdateResult::Refused;
     }
     // P ← P − W Wᵀ, column by column in blocks of four rows (contiguous: one AVX2 vector
-    // each); with `UPPER` the rows kept current only, rounded up to whole blocks (the rows
-    // beyond are outside the elements kept current: what they get is not read)
+    // each)
     let w4: [&[[f64; 4]]; M] = std::array::from_fn(|a| w[a].as_chunks::<4>().0);
     for (j, chunk) in ps.chunks_exact_mut(N).enumerate() {
         let mut wj = [0.0f64; M];
         for a in 0..M {
             wj[a] = w[a][j];
         }
-        let rows = if UPPER { rows_kept::<N>(j) } else { N };
         let (c4, rem) = chunk.as_chunks_mut::<4>();
         let full = c4.len() * 4;
-        for (q, cq) in c4.iter_mut().enumerate().take(rows.div_ceil(4)) {
+        for (q, cq) in c4.iter_mut().enumerate() {
             for l in 0..4 {
                 let mut t = w4[0][q][l] * wj[0];
                 for a in 1..M {
@@ -413,7 +368,7 @@ pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
                 cq[l] -= t;
             }
         }
-        if rows > full {
+        {
             for (l, ci) in rem.iter_mut().enumerate() {
                 let i = full + l;
                 let mut t = w[0][i] * wj[0];
@@ -421,6 +376,188 @@ pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
                     t += w[a][i] * wj[a];
                 }
                 *ci -= t;
+            }
+        }
+    }
+    for i in 0..N {
+        let mut dx = w[0][i] * z[0];
+        for a in 1..M {
+            dx += w[a][i] * z[a];
+        }
+        x[i] += dx;
+    }
+    UpdateResult::Applied { nis, dof: M }
+}
+
+/// The factors of S = H C + R (C = P Hᵀ gathered in `w`): the Cholesky factor L (as its
+/// off-diagonal entries and the inverses of its diagonal), z = L⁻¹ y and NIS = ‖z‖²; or the
+/// update's result when S is not positive definite or the gate rejects the innovation.
+#[allow(clippy::type_complexity)]
+#[inline(always)]
+fn factor<const M: usize, const W: usize>(
+    w: &[[f64; W]; M],
+    b: &Batch,
+    threshold: f64,
+) -> Result<([[f64; M]; M], [f64; M], [f64; M], f64), UpdateResult> {
+    // S = H P Hᵀ + R, symmetrised (H P Hᵀ is symmetric up to rounding)
+    let mut s = [[0.0f64; M]; M];
+    for a in 0..M {
+        for bb in 0..M {
+            let row = &b.rows[bb];
+            let mut v = 0.0;
+            for k in 0..row.len() {
+                let (i, h) = row.entry(k);
+                v += h * w[a][i];
+            }
+            s[a][bb] = v;
+        }
+    }
+    for a in 0..M {
+        for bb in (a + 1)..M {
+            let v = 0.5 * (s[a][bb] + s[bb][a]);
+            s[a][bb] = v;
+            s[bb][a] = v;
+        }
+        s[a][a] += b.r[a];
+    }
+    // S = L Lᵀ; a pivot that is not positive (or NaN) means S is not positive definite
+    let mut l = [[0.0f64; M]; M];
+    let mut inv_diag = [0.0f64; M];
+    for a in 0..M {
+        for bb in 0..=a {
+            let mut v = s[a][bb];
+            for k in 0..bb {
+                v -= l[a][k] * l[bb][k];
+            }
+            if a == bb {
+                if !(v > 0.0) || !v.is_finite() {
+                    return Err(UpdateResult::Refused);
+                }
+                let d = v.sqrt();
+                l[a][a] = d;
+                inv_diag[a] = 1.0 / d;
+            } else {
+                l[a][bb] = v * inv_diag[bb];
+            }
+        }
+    }
+    // z = L⁻¹ y; NIS = ‖z‖²
+    let mut z = [0.0f64; M];
+    let mut nis = 0.0;
+    for a in 0..M {
+        let mut v = b.y[a];
+        for k in 0..a {
+            v -= l[a][k] * z[k];
+        }
+        z[a] = v * inv_diag[a];
+        nis += z[a] * z[a];
+    }
+    if !nis.is_finite() {
+        return Err(UpdateResult::Refused);
+    }
+    if nis > threshold {
+        return Err(UpdateResult::Gated { nis, threshold });
+    }
+    Ok((l, inv_diag, z, nis))
+}
+
+/// Width of the gathered columns in [`update_upper_body`]: whole AVX2 vectors for every
+/// N ≤ 32 (the padding rows stay zero).
+const WPAD: usize = 32;
+
+/// [`update_m_body`] on the upper triangle and the [`NAV`] block ([`update_upper`]): the
+/// same operations in the same order for every element kept current, arranged for the
+/// 29-state filter. The gathered columns are padded to whole vectors; W = C L⁻ᵀ, the new
+/// diagonal and the apply run element by element over them; each column of P is processed
+/// only down to the rows kept current, rounded up to whole blocks of four (the rows beyond
+/// are outside the elements kept current: what they get is not read). Against the layout
+/// of [`update_m_body`] (unpadded columns, W column by column) this took about 15 % less
+/// time per 29-state update in a micro-benchmark; for the 12 states of paper mode it took
+/// about 10 % more, so the full update keeps that layout.
+#[inline(always)]
+fn update_upper_body<const N: usize, const M: usize>(
+    x: &mut SVector<f64, N>,
+    p: &mut SMatrix<f64, N, N>,
+    b: &Batch,
+    threshold: f64,
+) -> UpdateResult {
+    const { assert!(N <= WPAD) };
+    let ps = p.as_mut_slice();
+    // C = P Hᵀ, one gathered column per component (later turned into W in place)
+    let mut w = [[0.0f64; WPAD]; M];
+    for (a, ca) in w.iter_mut().enumerate() {
+        let row = &b.rows[a];
+        for k in 0..row.len() {
+            let (idx, v) = row.entry(k);
+            if idx >= N {
+                return UpdateResult::Refused;
+            }
+            // the rows kept current from column idx, the rest from row idx (P_r,idx =
+            // P_idx,r): the same values, summed in the same order, as the full column
+            let kept = rows_kept::<N>(idx);
+            for (ci, pi) in ca.iter_mut().zip(&ps[idx * N..idx * N + kept]) {
+                *ci += v * pi;
+            }
+            for (i, ci) in ca.iter_mut().enumerate().take(N).skip(kept) {
+                *ci += v * ps[i * N + idx];
+            }
+        }
+    }
+    let (l, inv_diag, z, nis) = match factor(&w, b, threshold) {
+        Ok(f) => f,
+        Err(r) => return r,
+    };
+    // W = C L⁻ᵀ element by element (forward substitution over the components)
+    let chunks = N.div_ceil(4);
+    for q in 0..chunks {
+        for l4 in 0..4 {
+            let i = 4 * q + l4;
+            for a in 0..M {
+                let mut v = w[a][i];
+                for k in 0..a {
+                    v -= l[a][k] * w[k][i];
+                }
+                w[a][i] = v * inv_diag[a];
+            }
+        }
+    }
+    let mut positive = true;
+    for i in 0..N {
+        let mut t = w[0][i] * w[0][i];
+        for a in 1..M {
+            t += w[a][i] * w[a][i];
+        }
+        positive &= ps[i * (N + 1)] - t > MIN_VARIANCE;
+    }
+    if !positive {
+        return UpdateResult::Refused;
+    }
+    for j in 0..N {
+        let mut wj = [0.0f64; M];
+        for a in 0..M {
+            wj[a] = w[a][j];
+        }
+        let rows = rows_kept::<N>(j);
+        let col = &mut ps[j * N..j * N + N];
+        let full = N / 4;
+        let nq = rows.div_ceil(4).min(full);
+        for q in 0..nq {
+            for l4 in 0..4 {
+                let i = 4 * q + l4;
+                let mut t = w[0][i] * wj[0];
+                for a in 1..M {
+                    t += w[a][i] * wj[a];
+                }
+                col[i] -= t;
+            }
+        }
+        if rows > 4 * full {
+            for i in 4 * full..N {
+                let mut t = w[0][i] * wj[0];
+                for a in 1..M {
+                    t += w[a][i] * wj[a];
+                }
+                col[i] -= t;
             }
         }
     }
@@ -507,8 +644,9 @@ mod tests {
         let mut h = nalgebra::DMatrix::<f64>::zeros(m, N);
         for a in 0..m {
             let row = &b.rows[a];
-            for k in 0..row.len {
-                h[(a, row.idx[k])] += row.val[k];
+            for k in 0..row.len() {
+                let (i, v) = row.entry(k);
+                h[(a, i)] += v;
             }
         }
         let pd = nalgebra::DMatrix::<f64>::from_column_slice(N, N, p.as_slice());
@@ -675,6 +813,30 @@ mod tests {
         assert_eq!(res, UpdateResult::Refused);
         assert_eq!(p, SMatrix::<f64, 2, 2>::from_element(1.0));
         assert_eq!(x, SVector::<f64, 2>::zeros());
+    }
+
+    #[test]
+    fn a_row_beyond_the_state_is_refused_by_both_updates() {
+        // indices are stored as bytes: 300 is kept as 255, beyond every state
+        for i in [NT, 255, 300, usize::MAX] {
+            let mut b = Batch::default();
+            b.push(Row::unit(0), 0.1, 1.0);
+            b.push(Row::new(&[(1, 1.0), (i, 1.0)]), 0.1, 1.0);
+            let p0 = SMatrix::<f64, NT, NT>::identity();
+            let (mut x, mut p) = (SVector::<f64, NT>::zeros(), p0);
+            assert_eq!(
+                update(&mut x, &mut p, &b, f64::INFINITY),
+                UpdateResult::Refused
+            );
+            assert_eq!(
+                update_upper(&mut x, &mut p, &b, f64::INFINITY),
+                UpdateResult::Refused
+            );
+            assert_eq!((x, p), (SVector::zeros(), p0));
+        }
+        let r = Row::new(&[(3, 2.0), (300, 1.0)]);
+        assert_eq!((r.len(), r.entry(0), r.entry(1)), (2, (3, 2.0), (255, 1.0)));
+        assert!(Row::default().is_empty());
     }
 
     #[test]
