@@ -107,7 +107,8 @@ pub struct NavConfig {
 
     /// Process noise on position, m²/s (unmodelled drift).
     pub q_position: f64,
-    /// Process noise on the Euler angles, rad²/s.
+    /// Process noise on the Euler angles, rad²/s (`tuned_for` derives it from the gyro's
+    /// bias, which is not a state: `scenario::tuning::attitude_process_noise`).
     pub q_attitude: f64,
     /// Process noise on the body linear velocity, m²/s³ (unmodelled forces, current).
     pub q_velocity: f64,

@@ -150,6 +150,42 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     (q1, q2)
 }
 
+/// The white process-noise PSD on the Euler angles (rad²/s, each axis) that `scenario`'s
+/// gyro implies: the attitude kinematics η̇₂ = T(η₂)ν₂ (eq. 2) are exact, so what the
+/// filter's attitude model lacks is the gyro's Gauss–Markov bias (`[sensors.angular_rate]`
+/// σ_g, τ_g), which is not a state: its variance enters the rate R as if it were white. The
+/// filter's rates follow the gyro, so they carry the bias — a rate error of order σ_g that
+/// stays for τ_g (500 s) and that the attitude integrates, a constant input on η̇₂ that the
+/// attitude sensor must pull back. That sensor (the AHRS, eq. 25) reads η₂ with white noise
+/// σ_a at f_a plus its own Gauss–Markov bias (σ_ab, τ_ab), a state but not separable from the
+/// attitude on the time scale of the lag: as white noise its PSD is σ_a²/f_a + 2σ_ab²τ_ab
+/// (the Gauss–Markov spectral density at zero frequency). The PSD is then
+/// [`lag_covering_psd`] of σ_g against it: on field.toml (σ_g 10⁻³ rad/s, AHRS 0.01 rad at
+/// 50 Hz, bias 0.005 rad over 500 s) 2.9·10⁻⁵. Zero for a gyro without bias.
+///
+/// Measured on field.toml (200 runs, after 20 s, NEES steps inside their per-step bounds):
+/// with the earlier hand value 10⁻⁶ the attitude block (φ, θ, ψ) is inside on 2.5 % of the
+/// steps, 97.5 % above, the ψ and θ errors 2.0 and 1.6 times their σ; the same truth
+/// without the gyro bias puts them at 0.95 and 0.87 — the bias is the cause. With the
+/// derived 2.9·10⁻⁵: 0.91 and 0.81 (100 % of the steps below: slightly conservative; roll,
+/// 0.47, is held by the restoring moment and the AHRS more tightly than the bias needs),
+/// and the position NEES goes from 88 % to 93 % inside.
+pub fn attitude_process_noise(scenario: &Scenario) -> f64 {
+    let s = &scenario.sensors;
+    let (a, g) = (&s.attitude, &s.angular_rate);
+    let white = if a.sigma > 0.0 && a.rate > 0.0 {
+        a.sigma * a.sigma / a.rate
+    } else {
+        f64::INFINITY
+    };
+    let bias = if a.bias_sigma > 0.0 && a.bias_tau > 0.0 {
+        2.0 * a.bias_sigma * a.bias_sigma * a.bias_tau
+    } else {
+        0.0
+    };
+    lag_covering_psd(g.bias_sigma, white + bias)
+}
+
 impl NavConfig {
     /// The same tuning for `scenario` in both designs, `[default (tight), paper]`: what the
     /// demo's Monte Carlo and the accuracy tests compare.
@@ -170,7 +206,9 @@ impl NavConfig {
     /// The default-mode tuning for `scenario`: the filter's sensor noise models copied from
     /// the scenario's sensor models, the rest from the scenario's `[filter]` section.
     /// Every noise and bias model of the filter is overwritten from `[sensors]` and
-    /// `[[buoys]]`; the other keys (mode, process noise, gate, …) keep the `[filter]` values.
+    /// `[[buoys]]`, the process noise on the attitude, body velocity and rates is derived
+    /// (`attitude_process_noise`, `body_process_noise`); the other keys (mode,
+    /// `q_position`, gate, …) keep the `[filter]` values.
     pub fn tuned_for(scenario: &Scenario) -> Self {
         let s = &scenario.sensors;
         let mut c = scenario.filter.clone();
@@ -224,6 +262,7 @@ impl NavConfig {
                 c.current_sigma = c.current_sigma.max(sigma);
             }
         }
+        c.q_attitude = attitude_process_noise(scenario);
         let (q_nu1, q_nu2) = body_process_noise(scenario);
         let top1 = q_nu1.iter().copied().fold(0.0, f64::max);
         let top2 = q_nu2.iter().copied().fold(0.0, f64::max);
@@ -316,6 +355,23 @@ mod q_tests {
         // the buoy model comes from the buoys
         s.buoys[0].walk_sigma = 0.04;
         assert_eq!(NavConfig::tuned_for(&s).buoy_walk_sigma, 0.04);
+    }
+
+    #[test]
+    fn attitude_process_noise_covers_the_gyro_bias_against_the_ahrs() {
+        let mut s = Scenario::field();
+        let (a, g) = (&s.sensors.attitude, &s.sensors.angular_rate);
+        let r = a.sigma.powi(2) / a.rate + 2.0 * a.bias_sigma.powi(2) * a.bias_tau;
+        let q = attitude_process_noise(&s);
+        assert_eq!(q, lag_covering_psd(g.bias_sigma, r));
+        // field.toml: σ_g 1e-3 rad/s, AHRS 0.01 rad at 50 Hz with a 0.005 rad, 500 s bias
+        assert!((q - 2.924e-5).abs() < 1e-8, "{q:e}");
+        assert_eq!(NavConfig::tuned_for(&s).q_attitude, q);
+        // a larger gyro bias needs more; a gyro without bias needs none (exact kinematics)
+        s.sensors.angular_rate.bias_sigma = 2e-3;
+        assert!(attitude_process_noise(&s) > q);
+        s.sensors.angular_rate.bias_sigma = 0.0;
+        assert_eq!(attitude_process_noise(&s), 0.0);
     }
 
     #[test]
