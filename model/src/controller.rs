@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 use crate::angle::wrap_pi;
 use crate::state::State12;
 use crate::validate::ConfigError;
+use crate::vehicle::kinematics::EulerTrig;
 use crate::vehicle::thrusters::Thrusters;
 use crate::vehicle::{Vehicle, VehicleParams};
 
@@ -200,6 +201,11 @@ impl From<WaypointController> for ControllerSnapshot {
     }
 }
 
+/// Sines and cosines of x's Euler angles.
+fn trig(x: &State12) -> EulerTrig {
+    EulerTrig::new(x[3], x[4], x[5])
+}
+
 /// Largest α ∈ [0, 1] with |base_i + α·add_i| ≤ fmax for every thruster.
 fn fit(base: &nalgebra::Vector6<f64>, add: &nalgebra::Vector6<f64>, fmax: f64) -> f64 {
     let mut alpha: f64 = 1.0;
@@ -249,16 +255,27 @@ impl WaypointController {
     /// Thruster codes in [-128, 128] for the six thrusters of Table 4 that steer the vehicle at
     /// true (or estimated) state `x` toward `target` (NED, m); `dt` is the time since the last call.
     pub fn codes(&mut self, x: &State12, target: &Vector3<f64>, dt: f64) -> [f64; 6] {
-        self.steer(x, target, dt, false)
+        self.steer(x, &trig(x), target, dt, false)
     }
 
     /// Like [`WaypointController::codes`] for a waypoint the vehicle flies *through*: cruise
     /// speed (reduced only while turning toward it), no slow-down and no station keeping.
     pub fn codes_passing(&mut self, x: &State12, target: &Vector3<f64>, dt: f64) -> [f64; 6] {
-        self.steer(x, target, dt, true)
+        self.steer(x, &trig(x), target, dt, true)
     }
 
-    fn steer(&mut self, x: &State12, target: &Vector3<f64>, dt: f64, passing: bool) -> [f64; 6] {
+    /// [`WaypointController::codes`] (`passing` false) or
+    /// [`WaypointController::codes_passing`] (true) with the sines and cosines of x's Euler
+    /// angles given (`t` must be `EulerTrig::new(x[3], x[4], x[5])`): the simulator computes
+    /// them once for the controller and the RK4 step from the same state. The same numbers.
+    pub(crate) fn steer(
+        &mut self,
+        x: &State12,
+        t: &EulerTrig,
+        target: &Vector3<f64>,
+        dt: f64,
+        passing: bool,
+    ) -> [f64; 6] {
         if x.iter().any(|c| !c.is_finite()) || target.iter().any(|c| !c.is_finite()) {
             return [0.0; 6];
         }
@@ -267,7 +284,7 @@ impl WaypointController {
         let (theta, psi) = (x[4], x[5]);
         let (u, v) = (x[6], x[7]);
         let (q, r) = (x[10], x[11]);
-        let (sp, cp) = psi.sin_cos();
+        let (sp, cp) = t.psi;
         let (ex, ey, ez) = (target.x - x[0], target.y - x[1], target.z - x[2]);
         let dist = ex.hypot(ey);
 
@@ -309,7 +326,8 @@ impl WaypointController {
         let n = cfg.heading_kp * e_psi - cfg.heading_kd * r;
 
         // Depth: heave force PID on the NED depth, plus a nose-down pitch set-point.
-        let z_dot = -theta.sin() * x[6] + theta.cos() * (x[3].sin() * x[7] + x[3].cos() * x[8]);
+        let ((sf, cf), (st, ct)) = (t.phi, t.theta);
+        let z_dot = -st * x[6] + ct * (sf * x[7] + cf * x[8]);
         let fz = (cfg.depth_kp * ez - cfg.depth_kd * z_dot + self.state.depth_integral)
             .clamp(-cfg.max_heave_force, cfg.max_heave_force);
         let theta_d = -(cfg.pitch_per_depth_error * ez).clamp(-cfg.max_pitch, cfg.max_pitch);
@@ -344,7 +362,8 @@ impl WaypointController {
                     (self.state.station_integral[k] + cfg.station_ki * e * dt).clamp(-lim, lim);
             }
         }
-        std::array::from_fn(|i| self.thrusters.code_for_force(f[i]))
+        let forces: [f64; 6] = f.into();
+        self.thrusters.codes_for_forces(&forces)
     }
 }
 

@@ -26,6 +26,7 @@ use crate::measurement::Measurement;
 use crate::scenario::Scenario;
 use crate::sensors::{self, SensorSuite, World};
 use crate::state::State12;
+use crate::vehicle::kinematics::EulerTrig;
 use crate::vehicle::Vehicle;
 
 /// Tolerance on time comparisons, s: a sample or grid point within it of a step end belongs
@@ -82,6 +83,10 @@ pub struct Simulation {
     noise: TruthNoise,
     /// The truth at t_{n+1} once computed (time-of-flight ranges need it before the step).
     lookahead: Option<State12>,
+    /// The trig of `truth.vehicle` when the controller computed it (not serialized: a
+    /// restored run recomputes the same values).
+    #[serde(skip)]
+    trig: Option<StateTrig>,
     /// The mission's waypoints, flown through before `target`.
     waypoints: Vec<Vector3<f64>>,
     /// Index of the waypoint being flown to (= waypoints.len(): the target).
@@ -93,6 +98,7 @@ pub struct Simulation {
 fn steer(
     controller: &mut WaypointController,
     x: &State12,
+    trig: &EulerTrig,
     waypoints: &[Vector3<f64>],
     leg: &mut usize,
     target: &Vector3<f64>,
@@ -103,10 +109,34 @@ fn steer(
         if (w.x - x[0]).hypot(w.y - x[1]) < radius {
             *leg += 1;
         } else {
-            return controller.codes_passing(x, w, dt);
+            return controller.steer(x, trig, w, dt, true);
         }
     }
-    controller.codes(x, target, dt)
+    controller.steer(x, trig, target, dt, false)
+}
+
+/// Sines and cosines of the Euler angles of `x`, computed once per state for the controller
+/// and the first RK4 stage (the truth's RK4 takes 4 × 3 sine–cosine pairs a step; these are
+/// the same numbers whoever computes them).
+#[derive(Debug, Clone, Copy)]
+struct StateTrig {
+    /// The angles φ, θ, ψ (bits) the values belong to.
+    angles: [u64; 3],
+    trig: EulerTrig,
+}
+
+impl StateTrig {
+    fn new(x: &State12) -> Self {
+        Self {
+            angles: [x[3].to_bits(), x[4].to_bits(), x[5].to_bits()],
+            trig: EulerTrig::new(x[3], x[4], x[5]),
+        }
+    }
+
+    /// The values, if they are x's.
+    fn of(&self, x: &State12) -> Option<&EulerTrig> {
+        (self.angles == [x[3].to_bits(), x[4].to_bits(), x[5].to_bits()]).then_some(&self.trig)
+    }
 }
 
 /// Codes clamped to the eq. (9) range [-128, 128]; a non-finite code becomes 0 (thruster off).
@@ -165,9 +195,11 @@ impl Simulation {
             .map(|w| Vector3::from(*w))
             .collect();
         let mut leg = 0;
+        let trig = StateTrig::new(&x0);
         let codes = sanitize(steer(
             &mut controller,
             &x0,
+            &trig.trig,
             &waypoints,
             &mut leg,
             &target,
@@ -213,6 +245,7 @@ impl Simulation {
             diverged: false,
             noise,
             lookahead: None,
+            trig: Some(trig),
             waypoints,
             leg,
         }
@@ -347,6 +380,7 @@ impl Simulation {
         let h = self.scenario.step;
         self.truth.vehicle = self.next_state();
         self.lookahead = None;
+        self.trig = None;
         self.commit(h);
     }
 
@@ -366,8 +400,12 @@ impl Simulation {
             // the gust g[n], held over the step (see crate::disturbance)
             cv += self.noise.gust();
         }
-        self.vehicle
-            .rk4_step(&self.truth.vehicle, &self.tau, &cv, h)
+        let x = &self.truth.vehicle;
+        let t = match self.trig.as_ref().and_then(|t| t.of(x)) {
+            Some(t) => *t,
+            None => EulerTrig::new(x[3], x[4], x[5]),
+        };
+        self.vehicle.rk4_step_with(x, &t, &self.tau, &cv, h)
     }
 
     /// Everything after the vehicle step: buoys, time, currents, gust, controller.
@@ -401,14 +439,17 @@ impl Simulation {
         if let Some(c) = self.codes_override {
             self.truth.codes = c;
         } else if due {
+            let trig = StateTrig::new(&self.truth.vehicle);
             self.truth.codes = sanitize(steer(
                 &mut self.controller,
                 &self.truth.vehicle,
+                &trig.trig,
                 &self.waypoints,
                 &mut self.leg,
                 &self.target,
                 1.0 / rate,
             ));
+            self.trig = Some(trig);
         }
         if due {
             // a new control period: new thrust errors around the codes now applied

@@ -36,7 +36,7 @@ impl MassBlocks {
     }
 
     /// The momenta a₁ = M₁₁ν₁ + M₁₂ν₂ and a₂ = M₂₁ν₁ + M₂₂ν₂ that eq. (16) is built from.
-    #[inline]
+    #[inline(always)]
     fn momenta(&self, v1: &Vector3<f64>, v2: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
         if self.coupled {
             (self.m11 * v1 + self.m12 * v2, self.m21 * v1 + self.m22 * v2)

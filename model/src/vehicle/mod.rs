@@ -163,7 +163,21 @@ impl Vehicle {
         tau: &Vector6<f64>,
         current_ned: &Vector3<f64>,
     ) -> State12 {
-        let t = EulerTrig::new(x[3], x[4], x[5]);
+        self.derivative_with(x, &EulerTrig::new(x[3], x[4], x[5]), tau, current_ned)
+    }
+
+    /// [`Vehicle::derivative`] with the sines and cosines of x's Euler angles given (`t` must
+    /// be `EulerTrig::new(x[3], x[4], x[5])`): the simulator's controller has them already for
+    /// the state its RK4 step starts from.
+    #[inline]
+    pub fn derivative_with(
+        &self,
+        x: &State12,
+        t: &EulerTrig,
+        tau: &Vector6<f64>,
+        current_ned: &Vector3<f64>,
+    ) -> State12 {
+        let t = *t;
         let rot = kinematics::rotation(&t);
         let v1 = Vector3::new(x[6], x[7], x[8]);
         let v2 = Vector3::new(x[9], x[10], x[11]);
@@ -280,7 +294,21 @@ impl Vehicle {
         current_ned: &Vector3<f64>,
         dt: f64,
     ) -> State12 {
-        let k1 = self.derivative(x, tau, current_ned);
+        self.rk4_step_with(x, &EulerTrig::new(x[3], x[4], x[5]), tau, current_ned, dt)
+    }
+
+    /// [`Vehicle::rk4_step`] with the sines and cosines of x's Euler angles given (see
+    /// [`Vehicle::derivative_with`]); the same numbers.
+    #[inline]
+    pub fn rk4_step_with(
+        &self,
+        x: &State12,
+        t: &EulerTrig,
+        tau: &Vector6<f64>,
+        current_ned: &Vector3<f64>,
+        dt: f64,
+    ) -> State12 {
+        let k1 = self.derivative_with(x, t, tau, current_ned);
         let k2 = self.derivative(&(x + k1 * (0.5 * dt)), tau, current_ned);
         let k3 = self.derivative(&(x + k2 * (0.5 * dt)), tau, current_ned);
         let k4 = self.derivative(&(x + k3 * dt), tau, current_ned);

@@ -181,6 +181,58 @@ impl Thrusters {
         };
         c.copysign(force)
     }
+
+    /// [`Thrusters::code_for_force`] of every force at once, the same numbers to the bit: the
+    /// same operations per force, done stage by stage across the forces (bins and intervals,
+    /// then the Hermite guesses, then the Halley steps). Each inversion is one long chain of
+    /// dependent operations (two divisions, a Horner pass); interleaving the independent
+    /// chains lets the CPU overlap them instead of waiting on each in turn — the controller
+    /// inverts six forces per update.
+    // lanes index several arrays at once
+    #[allow(clippy::needless_range_loop)]
+    pub fn codes_for_forces<const N: usize>(&self, forces: &[f64; N]) -> [f64; N] {
+        let tb = &self.table;
+        let t = &tb.value;
+        let mut target = [0.0; N];
+        let mut lo = [0usize; N];
+        let mut code = [0.0; N];
+        // a force with no code (non-finite, zero, or no thrust scale) is inverted as a zero
+        // target and its code set to 0 at the end
+        let live = forces.map(|f| f.is_finite() && f != 0.0 && self.scale > 0.0);
+        for i in 0..N {
+            if live[i] {
+                target[i] = (forces[i].abs() / self.scale).min(t[128]);
+            }
+        }
+        for i in 0..N {
+            let bin = (target[i] * tb.per_bin) as usize;
+            let mut k = tb.first[bin.min(BINS - 1)] as usize;
+            while k < 127 && t[k + 1] < target[i] {
+                k += 1;
+            }
+            lo[i] = k;
+        }
+        for i in 0..N {
+            let [inv_w, m0, m1] = tb.interval[lo[i]];
+            let u = ((target[i] - t[lo[i]]) * inv_w).clamp(0.0, 1.0);
+            let (u2, u3) = (u * u, u * u * u);
+            code[i] =
+                lo[i] as f64 + (u3 - 2.0 * u2 + u) * m0 + (3.0 * u2 - 2.0 * u3) + (u3 - u2) * m1;
+        }
+        for i in 0..N {
+            let c = code[i];
+            let (f, d1, d2) = shape_and_derivatives(&self.poly, c);
+            let f = f - target[i];
+            let den = 2.0 * d1 * d1 - f * d2;
+            let c = if den > 0.0 && d1 > 0.0 {
+                (c - 2.0 * f * d1 / den).clamp(lo[i] as f64, (lo[i] + 1) as f64)
+            } else {
+                c
+            };
+            code[i] = if live[i] { c.copysign(forces[i]) } else { 0.0 };
+        }
+        code
+    }
 }
 
 /// F(c) − F(0), dF/dc and d²F/dc² of eq. (11) in one Horner pass.
@@ -298,6 +350,40 @@ mod tests {
             let c = t.code_for_force(f);
             assert!((t.force(c) - f).abs() <= 1e-9 * t.max_force, "{f} N -> {c}");
         }
+    }
+
+    /// The batch inversion is the one-by-one inversion, bit for bit: a dense sweep of forces
+    /// over the whole range (both signs, beyond saturation), zeros, NaN and infinities, in
+    /// batches of six mixing them.
+    #[test]
+    fn codes_for_forces_is_code_for_force_bit_for_bit() {
+        let t = thrusters();
+        let mut forces: Vec<f64> = (0..=20_000)
+            .flat_map(|k| {
+                let f = t.max_force * 1.1 * k as f64 / 20_000.0;
+                [f, -f, f * 1e-6]
+            })
+            .collect();
+        forces.extend([
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+            1e300,
+        ]);
+        for chunk in forces.chunks(6) {
+            let mut six = [0.0; 6];
+            six[..chunk.len()].copy_from_slice(chunk);
+            let batch = t.codes_for_forces(&six);
+            for (f, c) in six.iter().zip(batch) {
+                assert_eq!(c.to_bits(), t.code_for_force(*f).to_bits(), "{f} N");
+            }
+        }
+        let mut dead = t.clone();
+        dead.scale = 0.0;
+        assert_eq!(dead.codes_for_forces(&[1.0, -2.0]), [0.0, 0.0]);
     }
 
     #[test]
