@@ -219,16 +219,22 @@ impl Thrusters {
             code[i] =
                 lo[i] as f64 + (u3 - 2.0 * u2 + u) * m0 + (3.0 * u2 - 2.0 * u3) + (u3 - u2) * m1;
         }
+        // one Halley step per lane, Horner passes side by side (shape_and_derivatives' order)
+        let (mut p, mut d1, mut d2) = ([self.poly[5]; N], [0.0; N], [0.0; N]);
+        for k in (0..5).rev() {
+            for i in 0..N {
+                d2[i] = d2[i] * code[i] + 2.0 * d1[i];
+                d1[i] = d1[i] * code[i] + p[i];
+                p[i] = p[i] * code[i] + self.poly[k];
+            }
+        }
         for i in 0..N {
             let c = code[i];
-            let (f, d1, d2) = shape_and_derivatives(&self.poly, c);
-            let f = f - target[i];
-            let den = 2.0 * d1 * d1 - f * d2;
-            let c = if den > 0.0 && d1 > 0.0 {
-                (c - 2.0 * f * d1 / den).clamp(lo[i] as f64, (lo[i] + 1) as f64)
-            } else {
-                c
-            };
+            let f = (p[i] - self.poly[0]) - target[i];
+            let den = 2.0 * d1[i] * d1[i] - f * d2[i];
+            // computed for every lane, kept where the step is defined
+            let step = (c - 2.0 * f * d1[i] / den).clamp(lo[i] as f64, (lo[i] + 1) as f64);
+            let c = if den > 0.0 && d1[i] > 0.0 { step } else { c };
             code[i] = if live[i] { c.copysign(forces[i]) } else { 0.0 };
         }
         code
