@@ -7,7 +7,8 @@
 //! (40–75 m by t = 75 s), carrying the vehicle out of its bound at 21–81 s.
 //! `the_field_seeds_that_diverged_stay_within_the_bound` runs them to the end and checks that
 //! none is divergent by the Monte Carlo's rule and that each recovered by one early buoy-state
-//! re-initialisation.
+//! re-initialisation, with no divergence verdict. The ignored tests are the diagnosis tools:
+//! the trace, the health events over many seeds, and the default mode's Monte Carlo.
 //!
 //! `trace_field_seed` (ignored; `SEED=829 cargo test --release -p auvnav-model --test
 //! field_divergence -- --ignored --nocapture`) prints what a diagnosis needs: the horizontal
@@ -16,7 +17,10 @@
 
 use auvnav_model::measurement::MeasurementKind;
 use auvnav_model::metrics::pcrlb;
-use auvnav_model::mission::{initial_guess, DivergenceRule, Mission, MissionOptions, EVAL_STEP};
+use auvnav_model::mission::{
+    initial_guess, monte_carlo_with, DivergenceRule, Mission, MissionOptions, MonteCarloOptions,
+    EVAL_STEP,
+};
 use auvnav_model::nav::{tight, Action, NavConfig, Rejection};
 use auvnav_model::scenario::Scenario;
 use auvnav_model::stepper::Stepper;
@@ -65,6 +69,9 @@ fn the_field_seeds_that_diverged_stay_within_the_bound() {
         assert!(violation.is_none(), "seed {seed} divergent: {violation:?}");
         // one re-initialisation, of the buoy state, within the first 5 s (the outlier is the
         // buoy's first range, at ≈ 1 s; the reset follows its second gated range)
+        let h = &m.estimate().health;
+        assert_eq!(h.buoy_resets, 1, "seed {seed}");
+        assert_eq!(h.divergence_resets, 0, "seed {seed}");
         assert_eq!(summary.reinitialisations, 1, "seed {seed}");
         let t = first_reset.unwrap();
         assert!(t <= 5.0, "seed {seed}: first reset at {t} s");
@@ -195,9 +202,10 @@ fn trace_field_seed() {
                 e.health.rejected_by_channel[Channel::BuoyFix],
             );
             println!(
-                "t {now:7.2} err ({ex:+.3},{ey:+.3}) |{eh:.3}| pcrlbσ {sb:.3} lim {:.2} filtσ {sf:.3} nis {:.2} div {:?} reinits {} buoyerr {} bias [{:+.3},{:+.3}] s {:+.5}{}",
+                "t {now:7.2} err ({ex:+.3},{ey:+.3}) |{eh:.3}| pcrlbσ {sb:.3} lim {:.2} filtσ {sf:.3} nis {:.2} rnis {:.2} div {:?} reinits {} buoyerr {} bias [{:+.3},{:+.3}] s {:+.5}{}",
                 (rule.k_sigma * sb).min(rule.distance),
                 e.health.windowed_nis,
+                e.health.windowed_range_nis,
                 e.health.divergence,
                 e.health.reinitialisations,
                 berr.join(" "),
@@ -211,4 +219,113 @@ fn trace_field_seed() {
             }
         }
     }
+}
+
+/// Health events over field seeds `FROM_SEED..FROM_SEED+RUNS` (default 1..=200): how often each
+/// rule fires on runs that are not divergent (false alarms re-initialise a good filter).
+/// `RUNS=200 cargo test --release -p auvnav-model --test field_divergence -- --ignored
+/// --nocapture health_events`.
+#[test]
+#[ignore]
+fn health_events_over_field_seeds() {
+    let env = |k: &str, d: u64| {
+        std::env::var(k)
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(d)
+    };
+    let (runs, first) = (env("RUNS", 200), env("FROM_SEED", 1));
+    let s = Scenario::field();
+    let cfg = NavConfig::tuned_for(&s);
+    let opts = MissionOptions {
+        filter_model_bound: false,
+        ..MissionOptions::default()
+    };
+    let (mut buoy, mut flagged, mut resets, mut reinit) = (0u64, 0u64, 0u64, 0u64);
+    let mut kinds = std::collections::BTreeMap::<String, u64>::new();
+    let started = std::time::Instant::now();
+    for seed in first..first + runs {
+        let mut m = Mission::new(&s, seed, &cfg, opts);
+        let mut was = false;
+        let (mut nb, mut nd) = (0u64, 0u64);
+        let mut k: u64 = 0;
+        while !m.finished() {
+            k += 1;
+            m.step_to(k as f64 * EVAL_STEP);
+            let h = &m.estimate().health;
+            if h.buoy_resets > nb || h.divergence_resets > nd {
+                println!(
+                    "seed {seed} t {:.2}: buoy resets {}, divergence resets {}",
+                    m.time(),
+                    h.buoy_resets,
+                    h.divergence_resets
+                );
+                (nb, nd) = (h.buoy_resets, h.divergence_resets);
+            }
+            if h.diverging && !was {
+                let kind = format!("{:?}", h.divergence.unwrap())
+                    .split([' ', '{'])
+                    .next()
+                    .unwrap()
+                    .to_string();
+                *kinds.entry(kind.clone()).or_default() += 1;
+                println!("seed {seed}: {kind} at {:.2} s", m.time());
+            }
+            was = h.diverging;
+        }
+        let h = &m.estimate().health;
+        if h.buoy_resets > 0 {
+            println!("seed {seed}: {} buoy resets", h.buoy_resets);
+        }
+        buoy += h.buoy_resets;
+        resets += h.divergence_resets;
+        reinit += h.reinitialisations;
+        flagged += u64::from(h.divergence_resets > 0);
+    }
+    println!(
+        "{runs} runs from seed {first} in {:.0} s: buoy resets {buoy}, divergence resets {resets} \
+         in {flagged} runs, verdicts {kinds:?}, re-initialisations {reinit} (two-circle {})",
+        started.elapsed().as_secs_f64(),
+        reinit - buoy - resets
+    );
+}
+
+/// The demo's Monte Carlo of the field scenario in the default mode alone (seeds
+/// 1..=RUNS, default 1 000; paper mode left out, which halves the cost):
+/// `RUNS=1000 cargo test --release -p auvnav-model --test field_divergence -- --ignored
+/// --nocapture field_monte_carlo`. Prints the report `cargo xtask demo` prints for the mode.
+#[test]
+#[ignore]
+fn field_monte_carlo_default_mode() {
+    let runs: usize = std::env::var("RUNS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1000);
+    let s = Scenario::field();
+    let cfg = NavConfig::tuned_for(&s);
+    let started = std::time::Instant::now();
+    let report = monte_carlo_with(
+        &s,
+        std::slice::from_ref(&cfg),
+        runs,
+        1,
+        &MonteCarloOptions::default(),
+        |done, total| {
+            if done % 100 == 0 {
+                eprintln!(
+                    "{done}/{total} runs, {:.0} s",
+                    started.elapsed().as_secs_f64()
+                );
+            }
+        },
+    );
+    println!("{report}");
+    let m = report.mode(cfg.mode).unwrap();
+    println!(
+        "{runs} runs in {:.0} s wall: divergent {} {:?}; RMSE/PCRLB after 20 s {:?}",
+        started.elapsed().as_secs_f64(),
+        m.divergent_runs,
+        m.divergences,
+        m.pcrlb_ratio_converged()
+    );
 }

@@ -18,6 +18,13 @@ pub const BINS: usize = 10;
 /// A gated innovation counts with at most this NIS per degree of freedom.
 pub const GATED_NIS_CAP: f64 = 100.0;
 
+/// A gated range or buoy fix counts in the aiding window ([`Divergence::RangeNis`]) with at
+/// most this NIS per degree of freedom: the 5σ gate's level, so that a gated multipath
+/// outlier weighs like a just-accepted one and takes several in one window to move the mean
+/// (2 % of the ranges are outliers: one or two per window), while a filter whose ranges and
+/// fixes are all gated sits at this value, far above the limit.
+pub const AIDING_GATED_NIS_CAP: f64 = 25.0;
+
 /// Fewest degrees of freedom in the window before the NIS verdict is given.
 pub const MIN_DOF: f64 = 20.0;
 
@@ -28,6 +35,16 @@ pub enum Divergence {
     /// The mean NIS per degree of freedom over the window is above the configured limit.
     Nis {
         /// Mean NIS per degree of freedom over the window.
+        mean: f64,
+        /// The limit (`divergence_nis`).
+        limit: f64,
+    },
+    /// The mean NIS per degree of freedom of the slant ranges and buoy fixes alone over the
+    /// window is above the configured limit: the aiding no longer agrees with the filter's
+    /// position and buoy states. (The mean over every channel misses it: the 50 Hz inertial
+    /// and DVL channels carry a hundred times the ranges' degrees of freedom.)
+    RangeNis {
+        /// Mean NIS per degree of freedom of the ranges and fixes over the window.
         mean: f64,
         /// The limit (`divergence_nis`).
         limit: f64,
@@ -62,6 +79,10 @@ impl std::fmt::Display for Divergence {
             Divergence::Nis { mean, limit } => {
                 write!(f, "mean NIS {mean:.2} per degree of freedom above {limit}")
             }
+            Divergence::RangeNis { mean, limit } => write!(
+                f,
+                "mean NIS {mean:.2} per degree of freedom of the ranges and buoy fixes above {limit}"
+            ),
             Divergence::GatedRanges { count } => write!(f, "{count} ranges gated in a row"),
             Divergence::CurrentAboveTopSpeed { current, top_speed } => write!(
                 f,
@@ -71,24 +92,38 @@ impl std::fmt::Display for Divergence {
     }
 }
 
-/// Windowed NIS sums.
+/// Windowed NIS sums, with their totals kept running (the mean is read after every
+/// measurement; the totals are summed again from the bins whenever the window moves on, so
+/// rounding does not accumulate).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct NisWindow {
     nis: [f64; BINS],
     dof: [f64; BINS],
+    /// Σ of `nis` and `dof` over the bins.
+    total: [f64; 2],
     /// Start time of the current bin, s.
     bin_t0: f64,
     head: usize,
+    /// NIS per degree of freedom a gated innovation counts with at most.
+    cap: f64,
 }
 
 impl NisWindow {
-    /// An empty window starting at `t0`.
+    /// An empty window starting at `t0`, gated innovations capped at [`GATED_NIS_CAP`].
     pub fn new(t0: f64) -> Self {
+        Self::with_cap(t0, GATED_NIS_CAP)
+    }
+
+    /// An empty window starting at `t0`, gated innovations capped at `cap` per degree of
+    /// freedom.
+    pub fn with_cap(t0: f64, cap: f64) -> Self {
         Self {
             nis: [0.0; BINS],
             dof: [0.0; BINS],
+            total: [0.0; 2],
             bin_t0: t0,
             head: 0,
+            cap,
         }
     }
 
@@ -112,6 +147,7 @@ impl NisWindow {
             } else {
                 self.bin_t0 + n as f64 * width
             };
+            self.total = [self.nis.iter().sum(), self.dof.iter().sum()];
         }
     }
 
@@ -119,14 +155,12 @@ impl NisWindow {
     pub fn add(&mut self, t: f64, nis: f64, dof: usize, gated: bool, window: f64) {
         self.roll(t, window);
         let d = dof as f64;
-        let v = if gated {
-            nis.min(GATED_NIS_CAP * d)
-        } else {
-            nis
-        };
+        let v = if gated { nis.min(self.cap * d) } else { nis };
         if v.is_finite() && d > 0.0 {
             self.nis[self.head] += v;
             self.dof[self.head] += d;
+            self.total[0] += v;
+            self.total[1] += d;
         }
     }
 
@@ -134,8 +168,7 @@ impl NisWindow {
     /// freedom it holds.
     pub fn mean(&mut self, t: f64, window: f64) -> (f64, f64) {
         self.roll(t, window);
-        let dof: f64 = self.dof.iter().sum();
-        let nis: f64 = self.nis.iter().sum();
+        let [nis, dof] = self.total;
         if dof > 0.0 {
             (nis / dof, dof)
         } else {
@@ -145,7 +178,7 @@ impl NisWindow {
 
     /// Empties the window (after a re-initialisation).
     pub fn clear(&mut self, t: f64) {
-        *self = Self::new(t);
+        *self = Self::with_cap(t, self.cap);
     }
 }
 

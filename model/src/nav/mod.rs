@@ -122,12 +122,18 @@ pub struct Health {
     pub consecutive_range_rejections: u32,
     /// Controlled position re-initialisations from a two-circle fix.
     pub reinitialisations: u64,
+    /// Buoy states re-initialised from their broadcast position after a run of their ranges
+    /// was gated while another buoy's fitted (also counted in `reinitialisations`).
+    pub buoy_resets: u64,
     /// False when degraded: a known buoy unheard for longer than `stale_range`, a run of
     /// rejected ranges, or a divergence verdict.
     pub ok: bool,
     /// Mean NIS per degree of freedom over the last `health_window` seconds (gated
     /// innovations included, capped), 0 before any update.
     pub windowed_nis: f64,
+    /// The same over the slant ranges and buoy fixes alone (gated ones capped at the gate's
+    /// level), 0 before any: what [`Divergence::RangeNis`] judges.
+    pub windowed_range_nis: f64,
     /// The divergence verdict: true while the monitor finds the solution diverging.
     pub diverging: bool,
     /// Why, while `diverging`.

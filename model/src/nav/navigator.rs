@@ -9,7 +9,7 @@ use crate::validate::ConfigError;
 use super::chi2::gate_threshold;
 use super::config::{NavConfig, MAX_BUOYS};
 use super::geometry::slant_range_fix;
-use super::health::{Divergence, NisWindow, MIN_DOF};
+use super::health::{Divergence, NisWindow, AIDING_GATED_NIS_CAP, MIN_DOF};
 use super::history::History;
 use super::paper::{PaperFilter, SAME_INSTANT};
 use super::process::Process;
@@ -22,12 +22,11 @@ use crate::measurement::{Measurement, MeasurementKind};
 use crate::state::{self, Cov12, State12};
 use crate::vehicle::Vehicle;
 
-/// Ranges of one buoy gated in a row, while another buoy's latest range was fused, after
-/// which that buoy's state is re-initialised from its broadcast position
-/// (`Navigator::buoy_state_suspect`). Two: one gated range is an outlier as often as not
-/// (2 % multipath), two in a row of one buoy with the other buoy's ranges fitting is a
-/// buoy state that has gone wrong; a third range would be fused first often enough to do
-/// the damage (seed 829: gated, gated, then fused at NIS 19).
+/// Ranges of one buoy gated shorter than predicted with none of its ranges fused between,
+/// while another buoy's latest range was fused, after which that buoy's state is
+/// re-initialised from its broadcast position (`Navigator::buoy_state_suspect`). Two: a third
+/// range is fused first often enough to do the damage (field seed 829: gated, gated, then
+/// fused at NIS 19 and the surface current thrown to 1.3 m/s).
 pub const BUOY_RESET_AFTER: u32 = 2;
 
 /// The latest slant range heard from one buoy.
@@ -66,12 +65,16 @@ pub struct Navigator {
     history: History,
     /// Windowed NIS of the divergence monitor.
     nis_window: NisWindow,
+    /// The same over the slant ranges and buoy fixes alone.
+    aiding_window: NisWindow,
     /// The verdict of the last refresh (recovery runs on its rising edge).
     was_diverging: bool,
     /// Per buoy: its ranges gated in a row, and whether its latest range was fused (the
     /// evidence that tells a wrong buoy state from a wrong vehicle position).
     buoy_gated: [u32; MAX_BUOYS],
     buoy_fused: [bool; MAX_BUOYS],
+    /// [`BUOY_RESET_AFTER`] (a test switches the rule off to exercise the NIS verdict alone).
+    buoy_reset_after: u32,
     /// The forward pass recorded for the smoother (default mode, when started); not part of
     /// the navigator's serialized state, and not copied by `clone` (a clone does not record).
     #[serde(skip)]
@@ -131,9 +134,11 @@ impl Navigator {
             last_range_t: [None; MAX_BUOYS],
             history: History::new(t0),
             nis_window: NisWindow::new(t0),
+            aiding_window: NisWindow::with_cap(t0, AIDING_GATED_NIS_CAP),
             was_diverging: false,
             buoy_gated: [0; MAX_BUOYS],
             buoy_fused: [false; MAX_BUOYS],
+            buoy_reset_after: BUOY_RESET_AFTER,
             recorder: RecorderSlot(None),
             gates,
             estimate: Estimate {
@@ -304,7 +309,23 @@ impl Navigator {
             }
             f.p[(i, i)] = p0[(i, i)];
         }
+        if let Some(Divergence::RangeNis { .. }) = self.estimate.health.divergence {
+            // the ranges and fixes accuse the buoy states as much as the vehicle's: every
+            // buoy starts again from its latest broadcast position (at most a second old:
+            // 0.2 m of drift beside the fix's σ)
+            let last: [Option<Vector3<f64>>; tight::BUOY_STATES] = std::array::from_fn(|i| {
+                let b = f.last_fix[i];
+                (f.buoy_ready[i] && b.iter().all(|v| v.is_finite()))
+                    .then(|| Vector3::new(b.x, b.y, 0.0))
+            });
+            for (i, b) in last.iter().enumerate() {
+                if let Some(b) = b {
+                    self.reset_buoy(i, b, 0.0);
+                }
+            }
+        }
         self.nis_window.clear(self.t);
+        self.aiding_window.clear(self.t);
         let h = &mut self.estimate.health;
         h.divergence_resets += 1;
         h.reinitialisations += 1;
@@ -559,6 +580,7 @@ impl Navigator {
                 f.last_fix[buoy] = position.xy();
                 let r = f.fuse(&m.kind, cfg, &self.gates, &tight::Context::default());
                 monitor(&mut self.nis_window, cfg.health_window, m.t, &r);
+                monitor_aiding(&mut self.aiding_window, cfg.health_window, m.t, &r, 2);
                 Self::result_to(channel, r, None)
             }
             MeasurementKind::SlantRange {
@@ -599,6 +621,7 @@ impl Navigator {
                         };
                         let r = f.fuse(&fix, cfg, &self.gates, &ctx);
                         monitor(&mut self.nis_window, cfg.health_window, m.t, &r);
+                        monitor_aiding(&mut self.aiding_window, cfg.health_window, m.t, &r, 2);
                         if let Some(UpdateResult::Gated { .. } | UpdateResult::Refused) = r {
                             let h = &mut self.estimate.health;
                             h.rejected_by_channel[Channel::BuoyFix] += 1;
@@ -621,12 +644,19 @@ impl Navigator {
                     extra_var: vel_var * delay * delay + cfg.buoy_walk_sigma.powi(2) * lag,
                 };
                 let mut r = f.fuse(&m.kind, cfg, &self.gates, &ctx);
-                if let Some(UpdateResult::Gated { .. }) = r {
+                // a gated range shorter than predicted: multipath only ever lengthens a
+                // range, so this one accuses the state (the innovation is read again only
+                // for a gated range, whose update left the state as it was)
+                let short = matches!(r, Some(UpdateResult::Gated { .. }))
+                    && tight::batch_with(&f.x, &m.kind, cfg, &ctx).is_some_and(|b| b.y[0] < 0.0);
+                if short {
                     self.buoy_gated[buoy] += 1;
                     if self.buoy_state_suspect(buoy) {
                         // the buoy's state is what is wrong: start it again from the position
                         // it broadcast and read this range against that
                         self.reset_buoy(buoy, &buoy_position, lag);
+                        self.estimate.health.reinitialisations += 1;
+                        self.estimate.health.buoy_resets += 1;
                         let Filter::Tight(f) = &mut self.filter else {
                             return Self::result_to(channel, Some(UpdateResult::Refused), None);
                         };
@@ -635,6 +665,7 @@ impl Navigator {
                 }
                 let cfg = &self.config;
                 monitor(&mut self.nis_window, cfg.health_window, m.t, &r);
+                monitor_aiding(&mut self.aiding_window, cfg.health_window, m.t, &r, 1);
                 let applied = matches!(r, Some(UpdateResult::Applied { .. }));
                 self.buoy_fused[buoy] = applied;
                 if applied {
@@ -668,26 +699,28 @@ impl Navigator {
     }
 
     /// Whether buoy `buoy`'s position states (not the vehicle's) are what the gated ranges
-    /// accuse: its last [`BUOY_RESET_AFTER`] ranges were gated while another buoy's latest
-    /// range was fused, so the vehicle's position agrees with that buoy and the fault is at
-    /// this one. What it catches: a multipath outlier (ranges are only ever lengthened, by up
-    /// to metres) fused as a buoy's first range, while the buoy's state is no better than its
-    /// GPS fix and the gate cannot tell the two apart; it drags the buoy's state metres off,
-    /// the correct ranges after it are then gated, and through the buoy's drift
+    /// accuse: [`BUOY_RESET_AFTER`] of its ranges were gated *shorter* than predicted with
+    /// none fused between, while another buoy's latest range was fused, so the vehicle's
+    /// position agrees with that buoy and the fault is at this one. Shorter, because multipath
+    /// only lengthens a range: two outliers in a row (gated longer) are not a fault of the
+    /// state, and resetting a converged buoy for them would cost its accuracy. What it
+    /// catches: a multipath outlier fused as a buoy's first range, while the buoy's state is
+    /// no better than its GPS fix and the gate cannot tell the two apart; it drags the buoy's
+    /// state metres away from the vehicle, the correct ranges after it are then gated
+    /// (shorter than predicted), and through the buoy's drift
     /// (ḃ = v_s) the surface current follows it with a collapsing variance, until the fixes
     /// are gated too and both buoy states walk away (measured on the field scenario: seeds
     /// 350, 442, 829 and 884 of 1 000 diverged this way).
     fn buoy_state_suspect(&self, buoy: usize) -> bool {
         tight::buoy_index(buoy).is_some()
-            && self.buoy_gated[buoy] >= BUOY_RESET_AFTER
+            && self.buoy_gated[buoy] >= self.buoy_reset_after
             && (0..self.config.buoys).any(|i| i != buoy && self.buoy_fused[i])
     }
 
     /// Re-initialises buoy `buoy`'s position states from the position it broadcast (`lag`
     /// seconds before the filter time) with the fix variance, its range bias and the surface
     /// current back to their prior variances, all decorrelated from the rest (their means are
-    /// kept: the fixes and ranges that follow correct them). Counted in
-    /// `Health.reinitialisations`.
+    /// kept: the fixes and ranges that follow correct them).
     fn reset_buoy(&mut self, buoy: usize, broadcast: &Vector3<f64>, lag: f64) {
         let Filter::Tight(f) = &mut self.filter else {
             return;
@@ -705,7 +738,6 @@ impl Navigator {
         }
         f.init_buoy(buoy, broadcast, lag, &self.config);
         self.buoy_gated[buoy] = 0;
-        self.estimate.health.reinitialisations += 1;
     }
 
     /// Another buoy with an unused range within `pair_window` of `t`, the freshest.
@@ -811,9 +843,16 @@ impl Navigator {
         }
         let (mean, dof) = self.nis_window.mean(self.t, self.config.health_window);
         e.health.windowed_nis = mean;
+        let (aiding, aiding_dof) = self.aiding_window.mean(self.t, self.config.health_window);
+        e.health.windowed_range_nis = aiding;
         let verdict = if dof >= MIN_DOF && mean > self.config.divergence_nis {
             Some(Divergence::Nis {
                 mean,
+                limit: self.config.divergence_nis,
+            })
+        } else if aiding_dof >= MIN_DOF && aiding > self.config.divergence_nis {
+            Some(Divergence::RangeNis {
+                mean: aiding,
                 limit: self.config.divergence_nis,
             })
         } else if e.health.consecutive_range_rejections >= self.config.reinit_after {
@@ -885,6 +924,15 @@ fn monitor(w: &mut NisWindow, window: f64, t: f64, r: &Option<UpdateResult>) {
     }
 }
 
+/// Feeds a range's or buoy fix's NIS (`dof` components) to the aiding window.
+fn monitor_aiding(w: &mut NisWindow, window: f64, t: f64, r: &Option<UpdateResult>, dof: usize) {
+    match *r {
+        Some(UpdateResult::Applied { nis, dof }) => w.add(t, nis, dof, false, window),
+        Some(UpdateResult::Gated { nis, .. }) => w.add(t, nis, dof, true, window),
+        _ => {}
+    }
+}
+
 /// The position part of a 12-state.
 fn position(x: &State12) -> Vector3<f64> {
     Vector3::new(x[state::X], x[state::Y], x[state::Z])
@@ -951,5 +999,71 @@ mod reconfigure_tests {
         assert_eq!(nav.estimate().state, before.estimate().state);
         assert!(nav.push(&depth(0.2, 40.0)).is_ok());
         assert!(nav.estimate().state[crate::state::Z] > 1.0);
+    }
+}
+
+#[cfg(test)]
+mod divergence_tests {
+    use super::*;
+    use crate::metrics::pcrlb;
+    use crate::mission::{initial_guess, DivergenceRule, EVAL_STEP};
+    use crate::scenario::Scenario;
+    use crate::sim::Simulation;
+
+    /// Field seed `seed` with the buoy-state reset after `reset_after` gated ranges: the first
+    /// divergence verdict (time, why), the first break of the Monte Carlo's divergence rule
+    /// (t, error, limit) and the divergence resets.
+    fn field_run(seed: u64, reset_after: u32) -> (Option<(f64, Divergence)>, Option<f64>, u64) {
+        let s = Scenario::field();
+        let cfg = NavConfig::tuned_for(&s);
+        let x0 = initial_guess(&s.initial_state(), cfg.init_variance, seed);
+        let mut sim = Simulation::new(&s, seed);
+        let mut nav = crate::stepper::navigator(&s, &cfg, &x0, sim.time());
+        nav.buoy_reset_after = reset_after;
+        let bound = pcrlb::along_truth(&s, seed, cfg.init_variance, EVAL_STEP);
+        let (mut out, mut times, mut errors) = (Vec::new(), Vec::new(), Vec::new());
+        let mut first = None;
+        let mut k = 0u64;
+        while !sim.finished() {
+            k += 1;
+            let t = k as f64 * EVAL_STEP;
+            out.clear();
+            sim.advance(t, &mut out);
+            for m in &out {
+                let _ = nav.push(m);
+                if let (None, Some(d)) = (first, nav.estimate().health.divergence) {
+                    first = Some((nav.time(), d));
+                }
+            }
+            let mut ahead = nav.clone();
+            let _ = ahead.predict_to(t);
+            let (e, x) = (&ahead.estimate().state, &sim.truth().vehicle);
+            times.push(t);
+            errors.push((e[0] - x[0]).hypot(e[1] - x[1]));
+        }
+        let violation = DivergenceRule::default()
+            .first_violation(&times, &errors, Some(&bound), 20.0)
+            .map(|(t, _, _)| t);
+        (first, violation, nav.estimate().health.divergence_resets)
+    }
+
+    /// Without the buoy-state reset, the two field seeds that diverged earliest and latest
+    /// (829 at 21 s, 350 at 75 s on the old code) are caught by the ranges' and fixes' windowed
+    /// NIS a few seconds after the outlier, and the recovery (buoy states from their broadcast
+    /// positions, navigation covariance to its prior) keeps them inside their bound.
+    #[test]
+    fn the_range_nis_verdict_catches_a_lost_buoy_state_and_recovers() {
+        for seed in [829, 350] {
+            let (first, violation, resets) = field_run(seed, u32::MAX);
+            let (t, why) = first.unwrap_or_else(|| panic!("seed {seed}: never flagged"));
+            assert!(
+                matches!(why, Divergence::RangeNis { .. }),
+                "seed {seed}: {why}"
+            );
+            // measured: both at 4.07 s, the second range after the outlier
+            assert!(t <= 10.0, "seed {seed}: flagged at {t} s");
+            assert!(resets >= 1, "seed {seed}");
+            assert_eq!(violation, None, "seed {seed}: divergent");
+        }
     }
 }
