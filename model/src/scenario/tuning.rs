@@ -73,12 +73,17 @@ pub fn lag_covering_psd(a: f64, r: f64) -> f64 {
 ///   term (9.9·10⁻⁵) 84 %;
 /// - **the floors** [`Q_MODEL_FLOOR`], [`Q_RATE_FLOOR`]: the filter's own model error.
 ///
-/// One departure from the sum, measured: heave gets at least the surge's q. With the derived
-/// heave q (1.3·10⁻⁴ m²/s³ on paper-disturbed.toml, whose DVL does not report w) the 12-D
-/// NEES is inside on 6 % of the steps (20 runs) against 61 % with the surge's; the heave
-/// model error in a dive (the Coriolis and added-mass coupling of eq. 6 at cruise, which the
-/// full-thrust bound does not see) is larger than the bound. Field (DVL with w) is
-/// indifferent (90–91 %).
+/// One departure from the sum, measured: when the DVL does not report w, heave gets at least
+/// the surge's q. With the derived heave q (1.3·10⁻⁴ m²/s³ on paper-disturbed.toml, whose
+/// DVL does not report w) the 12-D NEES is inside on 6 % of the steps (20 runs) against 61 %
+/// with the surge's; the heave model error in a dive (the Coriolis and added-mass coupling of
+/// eq. 6 at cruise, which the full-thrust bound does not see) is larger than the bound, and
+/// only the IMU's velocity (σ 0.05 m/s) sees it. With a DVL that reports w the derived value
+/// is kept: on field.toml (200 runs, after 20 s) the surge's 1.06·10⁻³ against the derived
+/// 1.66·10⁻⁴ made w's error 0.72 of its σ (conservative) and 7.2 mm RMS against 4.5 mm, the
+/// DVL NIS inside on 55 % of the steps against 74 %, the position NEES 93.5 % against 96.7 %,
+/// the RMSE x/y/z 0.1279/0.1882/0.00515 m against 0.1294/0.1850/0.00512 m; survey.toml
+/// (5 runs) is indifferent (0.1224/0.2491/0.0056 against 0.1225/0.2492/0.0057 m).
 ///
 /// Why the rate Q matters for the rate NIS: the gyro (σ 0.005 rad/s at 50 Hz) sees the rates
 /// directly, so with q_rate = 10⁻³ the prediction adds q·dt = 2·10⁻⁵ rad²/s² per step,
@@ -146,7 +151,9 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     for i in 1..3 {
         q2[i] += lag_covering_psd(delta * reach[3 + i], r_rot);
     }
-    q1[2] = q1[2].max(q1[0]);
+    if !s.dvl.heave {
+        q1[2] = q1[2].max(q1[0]);
+    }
     (q1, q2)
 }
 
