@@ -75,6 +75,8 @@ pub struct Vehicle {
     buoyancy: f64,
     r_g: Vector3<f64>,
     r_b: Vector3<f64>,
+    /// The constant factors of eq. (17) ([`restoring::net`]), once.
+    net: (f64, f64, f64, f64),
 }
 
 impl From<VehicleParams> for Vehicle {
@@ -111,6 +113,12 @@ impl Vehicle {
             buoyancy: params.buoyancy_n(),
             r_g: Vector3::from(params.r_g),
             r_b: Vector3::from(params.r_b),
+            net: restoring::net(
+                params.weight(),
+                params.buoyancy_n(),
+                &Vector3::from(params.r_g),
+                &Vector3::from(params.r_b),
+            ),
             params,
         }
     }
@@ -186,7 +194,8 @@ impl Vehicle {
         let a_dot = kinematics::euler_rate(&t) * v2;
         // Relative velocity (the current as J^T f_e of eq. 3); in still water ν_r = ν and
         // ν̇_c = 0 without the products (the same values: R^T·0 = 0)
-        let (v1r, vc_dot) = if *current_ned == Vector3::zeros() {
+        let still = current_ned.x == 0.0 && current_ned.y == 0.0 && current_ned.z == 0.0;
+        let (v1r, vc_dot) = if still {
             (v1, Vector3::zeros())
         } else {
             let vc = rot.transpose() * current_ned;
@@ -195,8 +204,7 @@ impl Vehicle {
         // eq. (16) as cross products, eq. (22), eq. (17)
         let c = coriolis_times_nu(&self.blocks, &v1r, &v2);
         let d = self.damping.damping(&v1r, &v2);
-        let (w, b, rg, rb) = self.ballast();
-        let g = restoring::restoring(w, b, rg, rb, t.phi, t.theta);
+        let g = restoring::restoring_from_net(self.net, t.phi, t.theta);
         // eq. (6)
         let rhs = tau - c - d - g;
         let nu_dot = match &self.inverse_diagonal {

@@ -4,7 +4,7 @@ use nalgebra::{Vector3, Vector6};
 
 /// The net weight w − b and the moment coefficients r_g·w − r_b·b (x, y, z) of eq. (17).
 #[inline]
-fn net(w: f64, b: f64, rg: &Vector3<f64>, rb: &Vector3<f64>) -> (f64, f64, f64, f64) {
+pub fn net(w: f64, b: f64, rg: &Vector3<f64>, rb: &Vector3<f64>) -> (f64, f64, f64, f64) {
     (
         w - b,
         rg.x * w - rb.x * b,
@@ -22,10 +22,20 @@ pub fn restoring(
     b: f64,
     rg: &Vector3<f64>,
     rb: &Vector3<f64>,
+    phi: (f64, f64),
+    theta: (f64, f64),
+) -> Vector6<f64> {
+    restoring_from_net(net(w, b, rg, rb), phi, theta)
+}
+
+/// [`restoring`] from the vehicle's constant [`net`] weight and moments (w − b and
+/// r_g·w − r_b·b), which the vehicle computes once instead of at every derivative.
+#[inline]
+pub fn restoring_from_net(
+    (wb, mx, my, mz): (f64, f64, f64, f64),
     (sphi, cphi): (f64, f64),
     (sth, cth): (f64, f64),
 ) -> Vector6<f64> {
-    let (wb, mx, my, mz) = net(w, b, rg, rb);
     Vector6::new(
         wb * sth,
         -wb * cth * sphi,
