@@ -1056,6 +1056,7 @@ mod divergence_tests {
         for seed in [829, 350] {
             let (first, violation, resets) = field_run(seed, u32::MAX);
             let (t, why) = first.unwrap_or_else(|| panic!("seed {seed}: never flagged"));
+            eprintln!("seed {seed}: {why} at {t:.2} s, divergence resets {resets}");
             assert!(
                 matches!(why, Divergence::RangeNis { .. }),
                 "seed {seed}: {why}"
