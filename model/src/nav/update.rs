@@ -379,13 +379,7 @@ pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
             }
         }
     }
-    for i in 0..N {
-        let mut dx = w[0][i] * z[0];
-        for a in 1..M {
-            dx += w[a][i] * z[a];
-        }
-        x[i] += dx;
-    }
+    add_gain(x, &w, &z);
     UpdateResult::Applied { nis, dof: M }
 }
 
@@ -561,6 +555,19 @@ fn update_upper_body<const N: usize, const M: usize>(
             }
         }
     }
+    add_gain(x, &w, &z);
+    UpdateResult::Applied { nis, dof: M }
+}
+
+/// x ← x + W z (the gain times the whitened innovation, K y = W L⁻¹ y), summed over the
+/// components in order: the one state increment of both layouts (`W` is the column length,
+/// `N` or the padded one).
+#[inline(always)]
+fn add_gain<const N: usize, const W: usize, const M: usize>(
+    x: &mut SVector<f64, N>,
+    w: &[[f64; W]; M],
+    z: &[f64; M],
+) {
     for i in 0..N {
         let mut dx = w[0][i] * z[0];
         for a in 1..M {
@@ -568,7 +575,6 @@ fn update_upper_body<const N: usize, const M: usize>(
         }
         x[i] += dx;
     }
-    UpdateResult::Applied { nis, dof: M }
 }
 
 /// (W Wᵀ)_ij summed over the components in order (the same expression as the apply loop).
