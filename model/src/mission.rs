@@ -155,6 +155,22 @@ pub struct Mission {
 }
 
 impl Mission {
+    /// The paper scenario, seed 1, the filter tuned for it, evaluated every `step` s, with
+    /// neither the filter-model bound nor a recording: the mission the packaged mission FMU
+    /// runs with its default parameters, in process. The FMU importer tests and the reference
+    /// run pytest compares fmpy with start from this one constructor, so they cannot drift
+    /// apart.
+    pub fn paper_default(step: f64) -> Self {
+        let scenario = Scenario::paper();
+        let options = MissionOptions {
+            filter_model_bound: false,
+            record: false,
+            step,
+            ..MissionOptions::default()
+        };
+        Self::new(&scenario, 1, &NavConfig::tuned_for(&scenario), options)
+    }
+
     /// Starts `scenario` with `seed`; the filter runs `config` from x̂0 = x0 + N(0, 0.05).
     pub fn new(
         scenario: &Scenario,

@@ -23,9 +23,7 @@ use fmi::fmi2::schema::{Causality, ScalarVariableElement};
 use fmi::traits::{FmiImport, FmiStatus};
 use fmi::CS;
 
-use auvnav_model::mission::{Mission, MissionOptions};
-use auvnav_model::nav::NavConfig;
-use auvnav_model::scenario::Scenario;
+use auvnav_model::mission::Mission;
 use auvnav_model::state::NAMES;
 
 const H: f64 = 0.02;
@@ -93,14 +91,7 @@ fn state_names() -> Vec<String> {
 
 /// The mission the FMU runs by default, in process.
 fn in_process() -> Mission {
-    let sc = Scenario::paper();
-    let opts = MissionOptions {
-        filter_model_bound: false,
-        record: false,
-        step: H,
-        ..MissionOptions::default()
-    };
-    Mission::new(&sc, 1, &NavConfig::tuned_for(&sc), opts)
+    Mission::paper_default(H)
 }
 
 fn in_process_row(m: &Mission) -> Vec<f64> {

@@ -250,9 +250,7 @@ fn rust_importer_runs_the_mission_fmu_and_restores_serialized_state() {
 /// `model::mission::Mission` (seed 1, the scenario's filter, 0.02 s steps), to the bit.
 #[test]
 fn fmu_figures_equal_the_in_process_run() {
-    use auvnav_model::mission::{Mission, MissionOptions};
-    use auvnav_model::nav::NavConfig;
-    use auvnav_model::scenario::Scenario;
+    use auvnav_model::mission::Mission;
 
     let fmu = packaged_mission_fmu();
     let (dir, md) = unpack(&fmu, "in-process");
@@ -276,14 +274,7 @@ fn fmu_figures_equal_the_in_process_run() {
         env: std::ptr::null_mut(),
     };
 
-    let sc = Scenario::paper();
-    let opts = MissionOptions {
-        filter_model_bound: false,
-        record: false,
-        step: H,
-        ..MissionOptions::default()
-    };
-    let mut mission = Mission::new(&sc, 1, &NavConfig::tuned_for(&sc), opts);
+    let mut mission = Mission::paper_default(H);
     // SAFETY: the FMI 2.0 calling sequence on one instance.
     unsafe {
         let n = CString::new("in-process-check").unwrap();

@@ -155,9 +155,7 @@ const REFERENCE_STEP: f64 = 0.02;
 /// made for — its GUID, byte size and modification time in ns — so a reader can refuse figures
 /// left over from another build.
 fn write_in_process_reference(fmu: &Path, guid: &str) -> Result<(), FmuError> {
-    use auvnav_model::mission::{Mission, MissionOptions};
-    use auvnav_model::nav::NavConfig;
-    use auvnav_model::scenario::Scenario;
+    use auvnav_model::mission::Mission;
     use auvnav_model::state::NAMES;
 
     let meta = std::fs::metadata(fmu).map_err(io(fmu))?;
@@ -166,14 +164,7 @@ fn write_in_process_reference(fmu: &Path, guid: &str) -> Result<(), FmuError> {
         .map_err(io(fmu))?
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos());
-    let sc = Scenario::paper();
-    let opts = MissionOptions {
-        filter_model_bound: false,
-        record: false,
-        step: REFERENCE_STEP,
-        ..MissionOptions::default()
-    };
-    let mut mission = Mission::new(&sc, 1, &NavConfig::tuned_for(&sc), opts);
+    let mut mission = Mission::paper_default(REFERENCE_STEP);
     let mut text = format!(
         "# in-process run of {}: guid={guid} size={} mtime_ns={mtime_ns}\ntime",
         fmu.file_name()
