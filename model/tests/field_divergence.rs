@@ -29,6 +29,14 @@ use auvnav_model::Channel;
 /// The seeds that diverged at 1 000 runs on main at 13b5632.
 const SEEDS: [u64; 4] = [350, 442, 829, 884];
 
+/// The harnesses' knob `name` from the environment, `default` when unset or unparsable.
+fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name)
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
+}
+
 #[test]
 fn the_field_seeds_that_diverged_stay_within_the_bound() {
     let s = Scenario::field();
@@ -85,14 +93,8 @@ fn the_field_seeds_that_diverged_stay_within_the_bound() {
 #[test]
 #[ignore]
 fn trace_field_seed() {
-    let seed: u64 = std::env::var("SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(829);
-    let from: f64 = std::env::var("FROM")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0.0);
+    let seed: u64 = env_or("SEED", 829);
+    let from: f64 = env_or("FROM", 0.0);
     let s = Scenario::field();
     let cfg = NavConfig::tuned_for(&s);
     let bound = pcrlb::along_truth(&s, seed, cfg.init_variance, EVAL_STEP);
@@ -228,13 +230,7 @@ fn trace_field_seed() {
 #[test]
 #[ignore]
 fn health_events_over_field_seeds() {
-    let env = |k: &str, d: u64| {
-        std::env::var(k)
-            .ok()
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(d)
-    };
-    let (runs, first) = (env("RUNS", 200), env("FROM_SEED", 1));
+    let (runs, first): (u64, u64) = (env_or("RUNS", 200), env_or("FROM_SEED", 1));
     let s = Scenario::field();
     let cfg = NavConfig::tuned_for(&s);
     let opts = MissionOptions {
@@ -297,10 +293,7 @@ fn health_events_over_field_seeds() {
 #[test]
 #[ignore]
 fn field_monte_carlo_default_mode() {
-    let runs: usize = std::env::var("RUNS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1000);
+    let runs: usize = env_or("RUNS", 1000);
     let s = Scenario::field();
     let cfg = NavConfig::tuned_for(&s);
     let started = std::time::Instant::now();
