@@ -1101,6 +1101,28 @@ mod tests {
         })
     }
 
+    /// The texts of the STATUSTEXT messages among `out`.
+    fn statustexts(out: &[MavMessage]) -> Vec<String> {
+        out.iter()
+            .filter_map(|m| match m {
+                MavMessage::STATUSTEXT(s) => Some(s.text.to_str().unwrap_or("").to_string()),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// An attitude (level, heading north) stamped `ms` after boot, without rates (NaN: the
+    /// bridge fuses the angles alone), the probe the timing tests use.
+    fn attitude(ms: u32) -> MavMessage {
+        MavMessage::ATTITUDE(ATTITUDE_DATA {
+            time_boot_ms: ms,
+            rollspeed: f32::NAN,
+            pitchspeed: f32::NAN,
+            yawspeed: f32::NAN,
+            ..Default::default()
+        })
+    }
+
     fn hdr(comp: u8) -> MavHeader {
         MavHeader {
             system_id: 1,
@@ -1121,22 +1143,10 @@ mod tests {
         // The same message again (two routes): dropped as a duplicate.
         c.on_frame(true, &hdr(compid::DEPTH), &depth(1000, p), start, &mut out);
         // An attitude 30 ms older than the filter time: fused at the filter time.
-        let att = MavMessage::ATTITUDE(ATTITUDE_DATA {
-            time_boot_ms: 970,
-            yawspeed: f32::NAN,
-            rollspeed: f32::NAN,
-            pitchspeed: f32::NAN,
-            ..Default::default()
-        });
+        let att = attitude(970);
         c.on_frame(true, &hdr(compid::AHRS), &att, start, &mut out);
         // One 200 ms older: refused as late.
-        let att_old = MavMessage::ATTITUDE(ATTITUDE_DATA {
-            time_boot_ms: 800,
-            yawspeed: f32::NAN,
-            rollspeed: f32::NAN,
-            pitchspeed: f32::NAN,
-            ..Default::default()
-        });
+        let att_old = attitude(800);
         c.on_frame(true, &hdr(compid::AHRS), &att_old, start, &mut out);
         let got = &c.est.as_ref().unwrap().got;
         assert_eq!(got.len(), 2);
@@ -1188,13 +1198,7 @@ mod tests {
             &LinkCounters::default(),
             &mut out,
         );
-        let texts: Vec<String> = out
-            .iter()
-            .filter_map(|m| match m {
-                MavMessage::STATUSTEXT(s) => Some(s.text.to_str().unwrap_or("").to_string()),
-                _ => None,
-            })
-            .collect();
+        let texts = statustexts(&out);
         assert!(
             texts.iter().any(|t| t.contains("nav rejected depth")),
             "{texts:?}"
@@ -1238,7 +1242,7 @@ mod tests {
             &LinkCounters::default(),
             &mut out,
         );
-        assert!(out.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(s) if s.text.to_str().unwrap_or("").contains("buoy 1 lost"))));
+        assert!(statustexts(&out).iter().any(|t| t.contains("buoy 1 lost")));
         assert_eq!(hb(&out), Some(MavState::MAV_STATE_CRITICAL));
         let r2 = MavMessage::RANGING_BEACON(RANGING_BEACON_DATA {
             time_usec: 2_000_000,
@@ -1256,7 +1260,7 @@ mod tests {
             start + Duration::from_millis(1200),
             &mut out,
         );
-        assert!(out.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(s) if s.text.to_str().unwrap_or("").contains("back"))));
+        assert!(statustexts(&out).iter().any(|t| t.contains("back")));
         let mut out = Vec::new();
         c.tick(
             start + Duration::from_millis(1300),
@@ -1406,7 +1410,7 @@ mod tests {
         assert_eq!(c.rejections.predict_too_far, 10);
         let t = c.estimate().unwrap().t;
         assert!(t > 20.0, "{t}");
-        assert!(out.iter().any(|m| matches!(m, MavMessage::STATUSTEXT(s) if s.text.to_str().unwrap_or("").contains("restarted"))));
+        assert!(statustexts(&out).iter().any(|t| t.contains("restarted")));
     }
 
     #[test]
@@ -1431,13 +1435,7 @@ mod tests {
         );
         // In the past, and late.
         c.on_frame(true, &hdr(compid::DEPTH), &depth(900, p), start, &mut out);
-        let late_att = MavMessage::ATTITUDE(ATTITUDE_DATA {
-            time_boot_ms: 500,
-            rollspeed: f32::NAN,
-            pitchspeed: f32::NAN,
-            yawspeed: f32::NAN,
-            ..Default::default()
-        });
+        let late_att = attitude(500);
         c.on_frame(true, &hdr(compid::AHRS), &late_att, start, &mut out);
         // A buoy fix without a fix.
         let nofix = MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {

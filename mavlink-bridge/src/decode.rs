@@ -415,6 +415,34 @@ impl Decoder {
         water.surface_pressure_hpa + depth * water.density * water.gravity / 100.0
     }
 
+    /// Buoy `buoy`'s broadcast position (latitude and longitude in 1e-7°, altitude in mm) as
+    /// a fix measurement, remembered as the buoy's last fix. Refused below a 3-D fix, and at
+    /// exactly (0°, 0°), which receivers without a fix report (`msg` names the message).
+    fn buoy_fix(
+        &mut self,
+        msg: &'static str,
+        buoy: usize,
+        fix: u8,
+        lat_e7: i32,
+        lon_e7: i32,
+        alt_mm: i32,
+    ) -> Result<MeasurementKind, DecodeError> {
+        if fix < GpsFixType::GPS_FIX_TYPE_3D_FIX as u8 || (lat_e7 == 0 && lon_e7 == 0) {
+            return Err(DecodeError::NoFix {
+                msg,
+                buoy,
+                fix,
+                lat_e7,
+                lon_e7,
+            });
+        }
+        let position = self
+            .origin
+            .ned_from_e7(lat_e7, lon_e7, alt_mm as f64 * 1e-3);
+        self.last_fix[buoy] = Some(position);
+        Ok(MeasurementKind::BuoyFix { buoy, position })
+    }
+
     fn buoy_of_sysid(&self, sys: u8, comp: u8) -> Option<usize> {
         self.buoys
             .iter()
@@ -677,45 +705,19 @@ impl Decoder {
                 let Some(buoy) = self.buoy_of_sysid(sys, comp) else {
                     return Ok(None);
                 };
-                if (g.fix_type as u8) < (GpsFixType::GPS_FIX_TYPE_3D_FIX as u8)
-                    || (g.lat == 0 && g.lon == 0)
-                {
-                    return Err(DecodeError::NoFix {
-                        msg: "GPS_RAW_INT",
-                        buoy,
-                        fix: g.fix_type as u8,
-                        lat_e7: g.lat,
-                        lon_e7: g.lon,
-                    });
-                }
-                let p = self.origin.ned_from_e7(g.lat, g.lon, g.alt as f64 * 1e-3);
-                self.last_fix[buoy] = Some(p);
-                one(
-                    GPS_RAW_INT_DATA::ID,
-                    usec(g.time_usec),
-                    MeasurementKind::BuoyFix { buoy, position: p },
-                )
+                let fix =
+                    self.buoy_fix("GPS_RAW_INT", buoy, g.fix_type as u8, g.lat, g.lon, g.alt)?;
+                one(GPS_RAW_INT_DATA::ID, usec(g.time_usec), fix)
             }
             MavMessage::GLOBAL_POSITION_INT(g) => {
                 let Some(buoy) = self.buoy_of_sysid(sys, comp) else {
                     return Ok(None);
                 };
-                if g.lat == 0 && g.lon == 0 {
-                    return Err(DecodeError::NoFix {
-                        msg: "GLOBAL_POSITION_INT",
-                        buoy,
-                        fix: GpsFixType::GPS_FIX_TYPE_3D_FIX as u8,
-                        lat_e7: g.lat,
-                        lon_e7: g.lon,
-                    });
-                }
-                let p = self.origin.ned_from_e7(g.lat, g.lon, g.alt as f64 * 1e-3);
-                self.last_fix[buoy] = Some(p);
-                one(
-                    GLOBAL_POSITION_INT_DATA::ID,
-                    ms(g.time_boot_ms),
-                    MeasurementKind::BuoyFix { buoy, position: p },
-                )
+                // The message has no fix type: a position is taken as a 3-D fix.
+                let three_d = GpsFixType::GPS_FIX_TYPE_3D_FIX as u8;
+                let fix =
+                    self.buoy_fix("GLOBAL_POSITION_INT", buoy, three_d, g.lat, g.lon, g.alt)?;
+                one(GLOBAL_POSITION_INT_DATA::ID, ms(g.time_boot_ms), fix)
             }
             MavMessage::ACTUATOR_OUTPUT_STATUS(a) if s.thrusters.matches(sys, comp) => {
                 finite("ACTUATOR_OUTPUT_STATUS", "actuator", &a.actuator[..6])?;
