@@ -11,14 +11,6 @@ pub enum DemoError {
     /// `--converged-after` out of range.
     #[error("--converged-after {0} must be finite and ≥ 0")]
     ConvergedAfter(f64),
-    /// Reading or writing a file or folder.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The path.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
     /// A scenario file that did not load.
     #[error("{}: {source}", path.display())]
     Scenario {
@@ -38,23 +30,18 @@ pub enum DemoError {
         /// The plotting library's message (its error types are generic over the backend).
         message: String,
     },
-    /// JSON that did not serialise or parse.
-    #[error("{what}: {source}")]
-    Json {
-        /// Whose JSON.
-        what: String,
-        /// Why.
-        source: serde_json::Error,
-    },
     /// The FMUs could not be packaged (`cargo xtask fmu`).
     #[error("packaging the FMUs: {0}")]
     Fmu(String),
     /// Packaging wrote no mission FMU.
     #[error("xtask fmu wrote no AuvNavMission.fmu")]
     NoMissionFmu,
-    /// The project's Python environment could not be prepared.
+    /// A step shared with the other xtask commands failed: a file or folder that could not be
+    /// read or written, JSON that did not serialise or parse ([`crate::Error::io`],
+    /// [`crate::Error::json`] name the path or the document), the project's Python
+    /// environment.
     #[error(transparent)]
-    Venv(Box<crate::Error>),
+    Xtask(Box<crate::Error>),
     /// The fmpy script could not be started.
     #[error("could not run {}: {source}", script.display())]
     Spawn {
@@ -79,25 +66,8 @@ pub enum DemoError {
     FmuDiffers(f64),
 }
 
-impl DemoError {
-    /// A closure for `map_err` that adds `path` to an I/O error.
-    pub fn io(path: impl Into<PathBuf>) -> impl Fn(std::io::Error) -> Self {
-        let path = path.into();
-        move |source| Self::Io {
-            path: path.clone(),
-            source,
-        }
-    }
-
-    /// A closure for `map_err` that names whose JSON failed.
-    pub fn json(what: impl Into<String>) -> impl FnOnce(serde_json::Error) -> Self {
-        let what = what.into();
-        move |source| Self::Json { what, source }
-    }
-}
-
 impl From<crate::Error> for DemoError {
     fn from(e: crate::Error) -> Self {
-        Self::Venv(Box::new(e))
+        Self::Xtask(Box::new(e))
     }
 }

@@ -103,7 +103,8 @@ fn fmpy_run(
     }
     let text = String::from_utf8_lossy(&out.stdout);
     let last = text.lines().last().unwrap_or("");
-    serde_json::from_str(last).map_err(DemoError::json(format!("fmpy run printed `{last}`")))
+    Ok(serde_json::from_str(last)
+        .map_err(crate::Error::json(format!("fmpy run printed `{last}`")))?)
 }
 
 fn rmse_of(json: &serde_json::Value) -> Result<[f64; 3], DemoError> {

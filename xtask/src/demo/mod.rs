@@ -82,7 +82,7 @@ pub fn run(args: &DemoArgs) -> Result<(), DemoError> {
         .out
         .clone()
         .unwrap_or_else(|| crate::repo_root().join("target/demo"));
-    std::fs::create_dir_all(&out).map_err(DemoError::io(&out))?;
+    std::fs::create_dir_all(&out).map_err(crate::Error::io(&out))?;
     if args.all_scenarios {
         return table::all_scenarios(args, &out);
     }
@@ -126,7 +126,7 @@ pub fn run(args: &DemoArgs) -> Result<(), DemoError> {
         println!("\nFMU: packaging, then the same mission (seed {}) once through AuvNavMission.fmu with fmpy", args.seed);
         let param = match args.scenario.as_deref().map(resolve_scenario) {
             Some(path) => std::fs::canonicalize(&path)
-                .map_err(DemoError::io(&path))?
+                .map_err(crate::Error::io(&path))?
                 .display()
                 .to_string(),
             None => "paper".to_string(),
@@ -211,7 +211,7 @@ fn simulate(scenario: &Scenario, seed: u64) -> Result<Vec<Row>, DemoError> {
 }
 
 fn write_csv(path: &Path, rows: &[Row]) -> Result<(), DemoError> {
-    let err = DemoError::io(path);
+    let err = crate::Error::io(path);
     let file = std::fs::File::create(path).map_err(&err)?;
     let mut w = std::io::BufWriter::new(file);
     let buoys = rows.first().map_or(0, |r| r.buoys.len());
@@ -219,7 +219,7 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<(), DemoError> {
     for r in rows {
         writeln!(w, "{}", record::line(r)).map_err(&err)?;
     }
-    w.flush().map_err(&err)
+    Ok(w.flush().map_err(&err)?)
 }
 
 fn summarize(rows: &[Row]) {

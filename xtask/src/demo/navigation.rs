@@ -99,8 +99,8 @@ pub fn write_json(path: &Path, report: &MonteCarloReport) -> Result<(), DemoErro
     for m in &mut slim.modes {
         m.series.clear();
     }
-    let text = serde_json::to_string_pretty(&slim).map_err(DemoError::json("metrics.json"))?;
-    std::fs::write(path, text).map_err(DemoError::io(path))
+    let text = serde_json::to_string_pretty(&slim).map_err(crate::Error::json("metrics.json"))?;
+    Ok(std::fs::write(path, text).map_err(crate::Error::io(path))?)
 }
 
 fn pick(series: &[SeriesSample], f: impl Fn(&SeriesSample) -> f64) -> Vec<(f64, f64)> {

@@ -158,7 +158,7 @@ pub fn render_smoother(reports: &[MonteCarloReport]) -> String {
 pub fn all_scenarios(args: &DemoArgs, out: &Path) -> Result<(), DemoError> {
     let dir = crate::repo_root().join("model/scenarios");
     let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .map_err(DemoError::io(&dir))?
+        .map_err(crate::Error::io(&dir))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
@@ -200,7 +200,7 @@ pub fn all_scenarios(args: &DemoArgs, out: &Path) -> Result<(), DemoError> {
     }
     println!("\n{table}");
     let path = out.join("scenario_table.txt");
-    std::fs::write(&path, &table).map_err(DemoError::io(&path))?;
+    std::fs::write(&path, &table).map_err(crate::Error::io(&path))?;
     written.push(path);
     for p in &written {
         println!("wrote {}", p.display());
