@@ -21,6 +21,21 @@ def raw(s, name):
     return f
 
 
+def initialising(fmu):
+    """An instance of `fmu` with its log, set up at t = 0 and in initialisation mode."""
+    log = Log()
+    s, md = slave(fmu, log=log)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    return s, md, log
+
+
+def exit_initialisation_with(s, md, name, value):
+    """Sets the String `name` to `value` and returns the status of leaving initialisation."""
+    s.setString([vrs(md)[name]], [value])
+    return raw(s, "fmi2ExitInitializationMode")(s.component)
+
+
 def do_step(s, t, h):
     f = raw(s, "fmi2DoStep")
     return f(s.component, ctypes.c_double(t), ctypes.c_double(h), ctypes.c_int(1))
@@ -51,10 +66,7 @@ def test_do_step_before_initialisation(fmu):
 
 @pytest.mark.parametrize("fmu", FMUS, ids=lambda p: p.stem)
 def test_unknown_value_reference(fmu):
-    log = Log()
-    s, md = slave(fmu, log=log)
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
+    s, md, log = initialising(fmu)
     assert set_real(s, 100000, 1.0) == fmi2Error
     assert get_real(s, 100000) == fmi2Error
     assert any("unknown value reference 100000" in m for m in log.errors()), log.lines
@@ -174,28 +186,19 @@ def test_fixed_parameter_after_initialisation_and_outputs_are_read_only(fmu):
 
 
 def test_unknown_scenario_fails_initialisation_with_reason():
-    log = Log()
-    s, md = slave(MISSION, log=log)
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    s.setString([vrs(md)["scenario.name"]], ["no-such-scenario"])
-    assert raw(s, "fmi2ExitInitializationMode")(s.component) == fmi2Error
+    s, md, log = initialising(MISSION)
+    assert exit_initialisation_with(s, md, "scenario.name", "no-such-scenario") == fmi2Error
     assert any("no-such-scenario" in m for m in log.errors()), log.lines
     s.freeInstance()
 
 
 @pytest.mark.parametrize("fmu", FMUS, ids=lambda p: p.stem)
 def test_scenario_set_merges_toml_and_names_a_bad_key(fmu):
-    log = Log()
-    s, md = slave(fmu, log=log)
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    s.setString([vrs(md)["scenario.set"]], ["no_such_key = 1"])
-    assert raw(s, "fmi2ExitInitializationMode")(s.component) == fmi2Error
+    s, md, log = initialising(fmu)
+    assert exit_initialisation_with(s, md, "scenario.set", "no_such_key = 1") == fmi2Error
     assert any("no_such_key" in m for m in log.errors()), log.lines
     s.reset()
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
-    s.setString([vrs(md)["scenario.set"]], ["duration = 50.0"])
-    assert raw(s, "fmi2ExitInitializationMode")(s.component) == fmi2OK
+    assert exit_initialisation_with(s, md, "scenario.set", "duration = 50.0") == fmi2OK
     s.freeInstance()
