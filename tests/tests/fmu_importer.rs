@@ -24,6 +24,20 @@ struct Callbacks {
     env: *mut c_void,
 }
 
+impl Callbacks {
+    /// All callbacks null, as a minimal or careless importer passes them: the FMU must not
+    /// call through a null pointer (these tests would crash if it did).
+    fn none() -> Self {
+        Self {
+            logger: std::ptr::null(),
+            allocate: std::ptr::null(),
+            free: std::ptr::null(),
+            step_finished: std::ptr::null(),
+            env: std::ptr::null_mut(),
+        }
+    }
+}
+
 struct Api {
     _lib: libloading::Library,
     instantiate: unsafe extern "C" fn(
@@ -164,13 +178,7 @@ fn rust_importer_runs_the_mission_fmu_and_restores_serialized_state() {
     let vrs: Vec<c_uint> = NAMES.iter().map(|n| refs[*n]).collect();
     let api = load(&dir, "AuvNavMission");
     let res = CString::new(format!("file://{}", dir.join("resources").display())).unwrap();
-    let cb = Callbacks {
-        logger: std::ptr::null(),
-        allocate: std::ptr::null(),
-        free: std::ptr::null(),
-        step_finished: std::ptr::null(),
-        env: std::ptr::null_mut(),
-    };
+    let cb = Callbacks::none();
     // SAFETY: the FMI 2.0 calling sequence on one instance.
     unsafe {
         assert_eq!(CStr::from_ptr((api.version)()).to_str().unwrap(), "2.0");
@@ -266,13 +274,7 @@ fn fmu_figures_equal_the_in_process_run() {
         .collect();
     let vrs: Vec<c_uint> = names.iter().map(|n| refs[n.as_str()]).collect();
     let api = load(&dir, "AuvNavMission");
-    let cb = Callbacks {
-        logger: std::ptr::null(),
-        allocate: std::ptr::null(),
-        free: std::ptr::null(),
-        step_finished: std::ptr::null(),
-        env: std::ptr::null_mut(),
-    };
+    let cb = Callbacks::none();
 
     let mut mission = Mission::paper_default(H);
     // SAFETY: the FMI 2.0 calling sequence on one instance.
