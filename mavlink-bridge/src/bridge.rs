@@ -1101,6 +1101,13 @@ mod tests {
         })
     }
 
+    /// What the core sends on a tick at `now` (no link errors counted).
+    fn ticked<E: Estimator>(c: &mut Core<E>, now: Instant) -> Vec<Out> {
+        let mut out = Vec::new();
+        c.tick(now, &LinkCounters::default(), &mut out);
+        out
+    }
+
     /// The texts of the STATUSTEXT messages among `out`.
     fn statustexts(out: &[MavMessage]) -> Vec<String> {
         out.iter()
@@ -1192,12 +1199,7 @@ mod tests {
             &mut out,
         );
         assert_eq!((c.counters.fused, c.counters.rejected_nav), (1, 1));
-        let mut out = Vec::new();
-        c.tick(
-            start + Duration::from_millis(10),
-            &LinkCounters::default(),
-            &mut out,
-        );
+        let out = ticked(&mut c, start + Duration::from_millis(10));
         let texts = statustexts(&out);
         assert!(
             texts.iter().any(|t| t.contains("nav rejected depth")),
@@ -1223,12 +1225,7 @@ mod tests {
             ..Default::default()
         });
         c.on_frame(true, &hdr(compid::MODEM), &r, start, &mut out);
-        let mut out = Vec::new();
-        c.tick(
-            start + Duration::from_millis(100),
-            &LinkCounters::default(),
-            &mut out,
-        );
+        let out = ticked(&mut c, start + Duration::from_millis(100));
         let hb = |out: &[MavMessage]| {
             out.iter().find_map(|m| match m {
                 MavMessage::HEARTBEAT(h) => Some(h.system_status),
@@ -1236,12 +1233,7 @@ mod tests {
             })
         };
         assert_eq!(hb(&out), Some(MavState::MAV_STATE_ACTIVE));
-        let mut out = Vec::new();
-        c.tick(
-            start + Duration::from_millis(1100),
-            &LinkCounters::default(),
-            &mut out,
-        );
+        let out = ticked(&mut c, start + Duration::from_millis(1100));
         assert!(statustexts(&out).iter().any(|t| t.contains("buoy 1 lost")));
         assert_eq!(hb(&out), Some(MavState::MAV_STATE_CRITICAL));
         let r2 = MavMessage::RANGING_BEACON(RANGING_BEACON_DATA {
@@ -1261,12 +1253,7 @@ mod tests {
             &mut out,
         );
         assert!(statustexts(&out).iter().any(|t| t.contains("back")));
-        let mut out = Vec::new();
-        c.tick(
-            start + Duration::from_millis(1300),
-            &LinkCounters::default(),
-            &mut out,
-        );
+        let out = ticked(&mut c, start + Duration::from_millis(1300));
         assert_eq!(hb(&out), Some(MavState::MAV_STATE_ACTIVE));
     }
 
