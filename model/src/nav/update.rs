@@ -274,16 +274,19 @@ fn update_m<const N: usize, const M: usize, const UPPER: bool>(
     threshold: f64,
 ) -> UpdateResult {
     #[cfg(target_arch = "x86_64")]
-    if avx2() {
-        // SAFETY: the CPU supports AVX2 (checked at run time just above).
+    if avx2_fma() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time just above).
         return unsafe { update_m_avx2::<N, M, UPPER>(x, p, b, threshold) };
     }
     update_m_body::<N, M, UPPER>(x, p, b, threshold)
 }
 
-/// [`update_m_body`] compiled for AVX2 (no FMA: the roundings stay those of the portable path).
+/// [`update_m_body`] compiled for AVX2 and FMA: every `f64::mul_add` of the update becomes
+/// one fused vector instruction. The portable path computes the same fused operations
+/// through the standard library's correctly rounded `mul_add` (slower where the CPU has no
+/// FMA unit, the same bits).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn update_m_avx2<const N: usize, const M: usize, const UPPER: bool>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
@@ -293,9 +296,26 @@ unsafe fn update_m_avx2<const N: usize, const M: usize, const UPPER: bool>(
     update_m_body::<N, M, UPPER>(x, p, b, threshold)
 }
 
+/// a − b·c rounded once (fused multiply–add): every accumulation of the update.
+#[inline(always)]
+fn nmadd(a: f64, b: f64, c: f64) -> f64 {
+    (-b).mul_add(c, a)
+}
+
+/// a + b·c rounded once (fused multiply–add).
+#[inline(always)]
+fn madd(a: f64, b: f64, c: f64) -> f64 {
+    b.mul_add(c, a)
+}
+
 /// The update for exactly `M` components (the loops over components unroll; the O(N²)
 /// loop runs over contiguous column segments and vectorises). `UPPER`: P's upper triangle
 /// only (see [`update_upper`]), through [`update_upper_body`].
+///
+/// Every sum of products is accumulated by fused multiply–adds, in the order of the
+/// components and of the row entries: one rounding per term instead of two. (This departs
+/// from the plain products and sums by rounding only: a 300 s mission's position estimates
+/// move by less than 1e-9 m.)
 #[inline(always)]
 pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
     x: &mut SVector<f64, N>,
@@ -317,7 +337,7 @@ pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
                 return UpdateResult::Refused;
             };
             for (ci, pi) in ca.iter_mut().zip(col) {
-                *ci += v * pi;
+                *ci = madd(*ci, v, *pi);
             }
         }
     }
@@ -332,7 +352,7 @@ pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
         for k in 0..a {
             let lk = l[a][k];
             for (wi, wk) in wa.iter_mut().zip(&done[k]) {
-                *wi -= lk * wk;
+                *wi = nmadd(*wi, lk, *wk);
             }
         }
         let d = inv_diag[a];
@@ -344,7 +364,7 @@ pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
     // (all of it checked without an early exit: no branch per element; NaN fails too)
     let mut positive = true;
     for (i, di) in ps.iter().step_by(N + 1).enumerate().take(N) {
-        positive &= *di - wwt::<N, M>(&w, i, i) > MIN_VARIANCE;
+        positive &= downdate::<N, M>(*di, &w, i, i) > MIN_VARIANCE;
     }
     if !positive {
         return UpdateResult::Refused;
@@ -361,22 +381,20 @@ pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
         let full = c4.len() * 4;
         for (q, cq) in c4.iter_mut().enumerate() {
             for l in 0..4 {
-                let mut t = w4[0][q][l] * wj[0];
-                for a in 1..M {
-                    t += w4[a][q][l] * wj[a];
+                let mut t = cq[l];
+                for a in 0..M {
+                    t = nmadd(t, w4[a][q][l], wj[a]);
                 }
-                cq[l] -= t;
+                cq[l] = t;
             }
         }
-        {
-            for (l, ci) in rem.iter_mut().enumerate() {
-                let i = full + l;
-                let mut t = w[0][i] * wj[0];
-                for a in 1..M {
-                    t += w[a][i] * wj[a];
-                }
-                *ci -= t;
+        for (l, ci) in rem.iter_mut().enumerate() {
+            let i = full + l;
+            let mut t = *ci;
+            for a in 0..M {
+                t = nmadd(t, w[a][i], wj[a]);
             }
+            *ci = t;
         }
     }
     add_gain(x, &w, &z);
@@ -401,7 +419,7 @@ fn factor<const M: usize, const W: usize>(
             let mut v = 0.0;
             for k in 0..row.len() {
                 let (i, h) = row.entry(k);
-                v += h * w[a][i];
+                v = madd(v, h, w[a][i]);
             }
             s[a][bb] = v;
         }
@@ -421,7 +439,7 @@ fn factor<const M: usize, const W: usize>(
         for bb in 0..=a {
             let mut v = s[a][bb];
             for k in 0..bb {
-                v -= l[a][k] * l[bb][k];
+                v = nmadd(v, l[a][k], l[bb][k]);
             }
             if a == bb {
                 if !(v > 0.0) || !v.is_finite() {
@@ -441,10 +459,10 @@ fn factor<const M: usize, const W: usize>(
     for a in 0..M {
         let mut v = b.y[a];
         for k in 0..a {
-            v -= l[a][k] * z[k];
+            v = nmadd(v, l[a][k], z[k]);
         }
         z[a] = v * inv_diag[a];
-        nis += z[a] * z[a];
+        nis = madd(nis, z[a], z[a]);
     }
     if !nis.is_finite() {
         return Err(UpdateResult::Refused);
@@ -490,10 +508,10 @@ fn update_upper_body<const N: usize, const M: usize>(
             // P_idx,r): the same values, summed in the same order, as the full column
             let kept = rows_kept::<N>(idx);
             for (ci, pi) in ca.iter_mut().zip(&ps[idx * N..idx * N + kept]) {
-                *ci += v * pi;
+                *ci = madd(*ci, v, *pi);
             }
             for (i, ci) in ca.iter_mut().enumerate().take(N).skip(kept) {
-                *ci += v * ps[i * N + idx];
+                *ci = madd(*ci, v, ps[i * N + idx]);
             }
         }
     }
@@ -509,7 +527,7 @@ fn update_upper_body<const N: usize, const M: usize>(
             for a in 0..M {
                 let mut v = w[a][i];
                 for k in 0..a {
-                    v -= l[a][k] * w[k][i];
+                    v = nmadd(v, l[a][k], w[k][i]);
                 }
                 w[a][i] = v * inv_diag[a];
             }
@@ -517,11 +535,7 @@ fn update_upper_body<const N: usize, const M: usize>(
     }
     let mut positive = true;
     for i in 0..N {
-        let mut t = w[0][i] * w[0][i];
-        for a in 1..M {
-            t += w[a][i] * w[a][i];
-        }
-        positive &= ps[i * (N + 1)] - t > MIN_VARIANCE;
+        positive &= downdate::<WPAD, M>(ps[i * (N + 1)], &w, i, i) > MIN_VARIANCE;
     }
     if !positive {
         return UpdateResult::Refused;
@@ -538,20 +552,20 @@ fn update_upper_body<const N: usize, const M: usize>(
         for q in 0..nq {
             for l4 in 0..4 {
                 let i = 4 * q + l4;
-                let mut t = w[0][i] * wj[0];
-                for a in 1..M {
-                    t += w[a][i] * wj[a];
+                let mut t = col[i];
+                for a in 0..M {
+                    t = nmadd(t, w[a][i], wj[a]);
                 }
-                col[i] -= t;
+                col[i] = t;
             }
         }
         if rows > 4 * full {
             for i in 4 * full..N {
-                let mut t = w[0][i] * wj[0];
-                for a in 1..M {
-                    t += w[a][i] * wj[a];
+                let mut t = col[i];
+                for a in 0..M {
+                    t = nmadd(t, w[a][i], wj[a]);
                 }
-                col[i] -= t;
+                col[i] = t;
             }
         }
     }
@@ -571,18 +585,19 @@ fn add_gain<const N: usize, const W: usize, const M: usize>(
     for i in 0..N {
         let mut dx = w[0][i] * z[0];
         for a in 1..M {
-            dx += w[a][i] * z[a];
+            dx = madd(dx, w[a][i], z[a]);
         }
         x[i] += dx;
     }
 }
 
-/// (W Wᵀ)_ij summed over the components in order (the same expression as the apply loop).
+/// p − (W Wᵀ)_ij, the components subtracted in order (the same expression as the apply
+/// loop: what the element will be).
 #[inline(always)]
-fn wwt<const N: usize, const M: usize>(w: &[[f64; N]; M], i: usize, j: usize) -> f64 {
-    let mut t = w[0][i] * w[0][j];
-    for a in 1..M {
-        t += w[a][i] * w[a][j];
+fn downdate<const W: usize, const M: usize>(p: f64, w: &[[f64; W]; M], i: usize, j: usize) -> f64 {
+    let mut t = p;
+    for a in 0..M {
+        t = nmadd(t, w[a][i], w[a][j]);
     }
     t
 }
@@ -594,6 +609,14 @@ fn wwt<const N: usize, const M: usize>(w: &[[f64; N]; M], i: usize, j: usize) ->
 #[inline]
 pub(crate) fn avx2() -> bool {
     std::arch::is_x86_feature_detected!("avx2")
+}
+
+/// True when the CPU has AVX2 and FMA (x86-64, detected once at run time): the update's
+/// vector path.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn avx2_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
 #[cfg(test)]

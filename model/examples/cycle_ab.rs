@@ -1,0 +1,232 @@
+//! A/B tools for the filter's performance work (not part of the library). Build one copy per
+//! commit (`cargo build --release -p auvnav-model --example cycle_ab`, copy the binary) and
+//! run the copies alternately: at this machine's load that resolves a few per cent where
+//! criterion does not.
+//!
+//! - `cycle_ab cycle tight|paper CHUNKS`: the bench's 50 Hz cycle (as `benches/filter.rs`),
+//!   the navigator warmed 500 cycles, then CHUNKS chunks of 100 consecutive cycles from a
+//!   clone of it; thread CPU time per chunk; prints the p25 per cycle in ns.
+//! - `cycle_ab fuse CHUNKS [g]`: the measurement side alone: the cycle's measurements fused
+//!   into a copy of the warmed default-mode filter (no prediction), 100 rounds per chunk;
+//!   p25 per fuse in ns (`g`: every gate at 0, so each update stops after its gate).
+//! - `cycle_ab dump paper|field tight|paper SEED FILE`: a 300 s mission, every 0.02 s the
+//!   12-state estimate, its covariance and (default mode) the augmented state and P, as f64.
+//! - `cycle_ab compare FILE_A FILE_B`: max |Δ| of the position estimate and of everything.
+
+use auvnav_model::measurement::{Measurement, MeasurementKind};
+use auvnav_model::mission::{Mission, MissionOptions};
+use auvnav_model::nav::{FilterMode, NavConfig, Navigator, ProcessKind};
+use auvnav_model::scenario::Scenario;
+use auvnav_model::state::State12;
+use nalgebra::Vector3;
+use std::hint::black_box;
+use std::io::Write;
+
+#[path = "../benches/support/thread_cpu.rs"]
+mod thread_cpu;
+use thread_cpu::thread_cpu;
+
+fn cycle(k: u64) -> Vec<Measurement> {
+    let t = k as f64 * 0.02;
+    let p = Vector3::new(t * 0.88, t * 0.48, 15.0);
+    let buoys = [
+        Vector3::new(-20.0, 60.0, 0.0),
+        Vector3::new(80.0, 60.0, 0.0),
+    ];
+    let mut out = vec![
+        Measurement {
+            t,
+            kind: MeasurementKind::ThrusterCodes([60.0, 60.0, 60.0, 60.0, 0.0, 0.0]),
+        },
+        Measurement {
+            t,
+            kind: MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.001, 0.0)),
+        },
+        Measurement {
+            t,
+            kind: MeasurementKind::Attitude(Vector3::new(0.0, 0.0, 0.5)),
+        },
+        Measurement {
+            t,
+            kind: MeasurementKind::AngularRate(Vector3::zeros()),
+        },
+        Measurement {
+            t,
+            kind: MeasurementKind::Depth(15.0),
+        },
+    ];
+    if k.is_multiple_of(2) {
+        out.push(Measurement {
+            t,
+            kind: MeasurementKind::Dvl {
+                u: 1.0,
+                v: 0.0,
+                w: Some(0.0),
+            },
+        });
+    }
+    if k.is_multiple_of(50) {
+        for (i, b) in buoys.iter().enumerate() {
+            out.push(Measurement {
+                t,
+                kind: MeasurementKind::SlantRange {
+                    buoy: i,
+                    range: (p - b).norm(),
+                    buoy_position: *b,
+                    emitted: None,
+                },
+            });
+        }
+    }
+    out
+}
+
+fn warmed(mode: FilterMode) -> Navigator {
+    let cfg = NavConfig {
+        mode,
+        process: ProcessKind::Vehicle,
+        ..NavConfig::default()
+    };
+    let mut x0 = State12::zeros();
+    x0[2] = 15.0;
+    x0[5] = 0.5;
+    x0[6] = 1.0;
+    let mut nav = Navigator::new(&cfg, &x0, 0.0);
+    for k in 0..500 {
+        for m in cycle(k) {
+            let _ = nav.push(&m);
+        }
+    }
+    nav
+}
+
+fn mode_of(s: &str) -> FilterMode {
+    match s {
+        "paper" => FilterMode::Paper,
+        _ => FilterMode::Tight,
+    }
+}
+
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    match a.get(1).map(String::as_str) {
+        Some("cycle") => {
+            let mode = mode_of(&a[2]);
+            let chunks: usize = a[3].parse().unwrap();
+            let warm = warmed(mode);
+            let cycles: Vec<Vec<Measurement>> = (500..600).map(cycle).collect();
+            let mut t = Vec::with_capacity(chunks);
+            for _ in 0..chunks {
+                let mut nav = warm.clone();
+                let s = thread_cpu().unwrap();
+                for c in &cycles {
+                    for m in c {
+                        let _ = black_box(nav.push(m));
+                    }
+                }
+                t.push((thread_cpu().unwrap() - s).as_nanos() as f64 / 100.0);
+            }
+            t.sort_by(f64::total_cmp);
+            println!("{:.1}", t[t.len() / 4]);
+        }
+        Some("fuse") => {
+            // the measurement side alone: the cycle's measurements fused into a copy of the
+            // warmed default-mode filter (no prediction), 100 rounds per chunk
+            let chunks: usize = a[2].parse().unwrap();
+            let nav = warmed(FilterMode::Tight);
+            let f0 = nav.augmented().unwrap().clone();
+            let cfg = nav.config().clone();
+            let g = if a.len() > 3 { 0.0 } else { f64::INFINITY };
+            let gates = [g; 4];
+            let ctx = auvnav_model::nav::tight::Context::default();
+            let kinds: Vec<MeasurementKind> =
+                cycle(550).into_iter().skip(1).map(|m| m.kind).collect();
+            let mut t = Vec::with_capacity(chunks);
+            for _ in 0..chunks {
+                let mut f = f0.clone();
+                let s = thread_cpu().unwrap();
+                for _ in 0..100 {
+                    for k in &kinds {
+                        let _ = black_box(f.fuse(k, &cfg, &gates, &ctx));
+                    }
+                }
+                t.push((thread_cpu().unwrap() - s).as_nanos() as f64 / 100.0 / kinds.len() as f64);
+            }
+            t.sort_by(f64::total_cmp);
+            println!("{:.1}", t[t.len() / 4]);
+        }
+        Some("dump") => {
+            let scenario = match a[2].as_str() {
+                "field" => Scenario::field(),
+                _ => Scenario::paper(),
+            };
+            let mode = mode_of(&a[3]);
+            let seed: u64 = a[4].parse().unwrap();
+            let cfg = NavConfig {
+                mode,
+                ..NavConfig::tuned_for(&scenario)
+            };
+            let opts = MissionOptions {
+                filter_model_bound: false,
+                record: false,
+                ..MissionOptions::default()
+            };
+            let mut m = Mission::new(&scenario, seed, &cfg, opts);
+            let mut out = std::io::BufWriter::new(std::fs::File::create(&a[5]).unwrap());
+            let mut k = 0u64;
+            let put = |v: &[f64], out: &mut std::io::BufWriter<std::fs::File>| {
+                for x in v {
+                    out.write_all(&x.to_le_bytes()).unwrap();
+                }
+            };
+            while !m.finished() {
+                k += 1;
+                m.step_to(k as f64 * 0.02);
+                let e = m.estimate();
+                put(e.state.as_slice(), &mut out);
+                put(e.covariance.as_slice(), &mut out);
+                if let Some(f) = m.navigator().augmented() {
+                    put(f.x.as_slice(), &mut out);
+                    put(f.covariance().as_slice(), &mut out);
+                }
+            }
+        }
+        Some("compare") => {
+            let ra = std::fs::read(&a[2]).unwrap();
+            let rb = std::fs::read(&a[3]).unwrap();
+            assert_eq!(ra.len(), rb.len(), "lengths differ");
+            let f = |r: &[u8]| -> Vec<f64> {
+                r.chunks_exact(8)
+                    .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+                    .collect()
+            };
+            let (va, vb) = (f(&ra), f(&rb));
+            let rec = if va.len() % (12 + 144 + 29 + 841) == 0 {
+                12 + 144 + 29 + 841
+            } else {
+                12 + 144
+            };
+            let (mut dpos, mut dall, mut rel) = (0.0f64, 0.0f64, 0.0f64);
+            let mut same = 0usize;
+            for (i, (x, y)) in va.iter().zip(&vb).enumerate() {
+                let d = (x - y).abs();
+                same += usize::from(x.to_bits() == y.to_bits());
+                if i % rec < 3 {
+                    dpos = dpos.max(d);
+                }
+                dall = dall.max(d);
+                rel = rel.max(d / x.abs().max(1e-300));
+            }
+            println!(
+                "records {} max|dpos| {:.3e} max|d| {:.3e} max rel {:.3e} identical {}/{}",
+                va.len() / rec,
+                dpos,
+                dall,
+                rel,
+                same,
+                va.len()
+            );
+        }
+        _ => eprintln!("usage: cycle_ab cycle|dump|compare ..."),
+    }
+}
