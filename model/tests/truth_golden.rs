@@ -4,6 +4,12 @@
 //! before the `[disturbance]` section and time-of-flight ranges existed; the field pin is of
 //! field.toml without its `[disturbance]` section and with instantaneous ranges (it gained
 //! both since).
+//!
+//! Re-pinned once on purpose: the truth's RK4 now takes its stages' sines and cosines by
+//! angle addition and eq. (6) for the MMT-300's diagonal M as its few non-zero products
+//! (rounding-level changes, no discrete decision moved): over twelve 300 s missions (paper
+//! and field, both filter modes, seeds 1–3, every 0.02 s) the true position moved by at most
+//! 7.1·10⁻¹⁵ m and the estimates by 2.8·10⁻¹⁴ m against the previous pins' simulator.
 
 use auvnav_model::scenario::Scenario;
 use auvnav_model::sim::Simulation;
@@ -52,8 +58,8 @@ fn paper_and_field_streams_are_pinned() {
     assert_eq!(field, FIELD);
 }
 
-const PAPER: u64 = 0x7380_ee31_63ed_06b4;
-const FIELD: u64 = 0xb764_fe71_ce9f_b1b4;
+const PAPER: u64 = 0x732e_0ee1_a912_99cd;
+const FIELD: u64 = 0xdd95_7f08_d1b9_ca54;
 
 /// An explicit all-zero `[disturbance]` section is the absent one, bit for bit, and a disturbed
 /// truth is seeded: the same seed gives the same numbers, another seed others.

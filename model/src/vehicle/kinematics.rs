@@ -31,6 +31,47 @@ impl EulerTrig {
     }
 }
 
+/// Largest angle step, rad, that [`EulerTrig::stepped`] takes by the angle-addition
+/// formulas; beyond it (or for a non-finite step) it calls `sin_cos`. An RK4 stage of the
+/// truth moves the angles by rate × dt/2 or rate × dt, ~10⁻³ rad at 0.1 rad/s.
+pub const STEP_MAX: f64 = 1.0 / 128.0;
+
+/// sin δ and cos δ for |δ| ≤ [`STEP_MAX`] by their Taylor polynomials through δ⁵ and δ⁶
+/// (the first omitted terms, δ⁷/7! and δ⁸/8!, are below 4·10⁻¹⁹ and 4·10⁻²² there, under
+/// the rounding of the result), the small corrections added last to δ and 1.
+#[inline(always)]
+fn small_sin_cos(d: f64) -> (f64, f64) {
+    let d2 = d * d;
+    let s = d + d * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0));
+    let c = 1.0 + d2 * (-0.5 + d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)));
+    (s, c)
+}
+
+impl EulerTrig {
+    /// The functions of the angles `to`, given these (`self`) of the angles `from`: by
+    /// sin(a + δ) = sin a cos δ + cos a sin δ, cos(a + δ) = cos a cos δ − sin a sin δ with
+    /// δ = to − from when |δ| ≤ [`STEP_MAX`] (an RK4 stage moves the angles by rate × dt/2,
+    /// ~10⁻³ rad), which costs a few products instead of a `sin_cos` call; otherwise by
+    /// `sin_cos`. The values agree with `sin_cos`'s to a few ulps (10⁻¹⁶), not to the bit.
+    #[inline(always)]
+    pub fn stepped(&self, from: [f64; 3], to: [f64; 3]) -> Self {
+        let one = |(sa, ca): (f64, f64), a: f64, b: f64| {
+            let d = b - a;
+            if d.abs() <= STEP_MAX {
+                let (sd, cd) = small_sin_cos(d);
+                (sa * cd + ca * sd, ca * cd - sa * sd)
+            } else {
+                b.sin_cos()
+            }
+        };
+        Self {
+            phi: one(self.phi, from[0], to[0]),
+            theta: one(self.theta, from[1], to[1]),
+            psi: one(self.psi, from[2], to[2]),
+        }
+    }
+}
+
 /// R_zyx = R_z(ψ)R_y(θ)R_x(φ), body → NED (eq. 5, R_B^I).
 #[inline]
 pub fn rotation(t: &EulerTrig) -> Matrix3<f64> {
@@ -158,6 +199,34 @@ mod tests {
             theta.cos() * phi.cos(),
         );
         assert!((t * tinv - Matrix3::identity()).norm() < 1e-12);
+    }
+
+    /// The angle-addition step agrees with `sin_cos` to 4·10⁻¹⁶ over steps up to the limit
+    /// (and falls back to it beyond), at any angle.
+    #[test]
+    fn stepped_trig_matches_sin_cos() {
+        let mut worst: f64 = 0.0;
+        for i in 0..2000 {
+            let a = -7.0 + 14.0 * (i as f64 / 1999.0);
+            let base = EulerTrig::new(a, 0.5 * a, -a);
+            for k in -40..=40 {
+                let d = STEP_MAX * k as f64 / 40.0 * 1.3; // beyond the limit too
+                let to = [a + d, 0.5 * a - d, -a + 0.3 * d];
+                let got = base.stepped([a, 0.5 * a, -a], to);
+                let want = EulerTrig::new(to[0], to[1], to[2]);
+                for (g, w) in [
+                    (got.phi, want.phi),
+                    (got.theta, want.theta),
+                    (got.psi, want.psi),
+                ] {
+                    worst = worst.max((g.0 - w.0).abs()).max((g.1 - w.1).abs());
+                }
+            }
+        }
+        eprintln!("stepped sin/cos vs sin_cos: worst {worst:e}");
+        assert!(worst <= 4e-16, "{worst}");
+        let nan = EulerTrig::new(0.1, 0.2, 0.3).stepped([0.1, 0.2, 0.3], [f64::NAN, 0.2, 0.3]);
+        assert!(nan.phi.0.is_nan() && nan.theta == (0.2f64).sin_cos());
     }
 
     #[test]

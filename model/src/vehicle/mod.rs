@@ -67,6 +67,9 @@ pub struct Vehicle {
     blocks: MassBlocks,
     /// diag(M⁻¹) when M is diagonal (r_g = 0, the MMT-300), so eq. (6) needs 6 products, not 36.
     inverse_diagonal: Option<Vector6<f64>>,
+    /// diag(M) and diag(M⁻¹) when M is exactly diagonal: the scalar form of eq. (6)
+    /// ([`Vehicle::derivative_with`]) uses them.
+    diagonal: Option<Diagonal>,
     /// Damping coefficients of eqs. (18)–(20) and the rotational additions.
     pub damping: DampingCoefficients,
     /// Thruster allocation and force curve, eqs. (8)–(11).
@@ -77,6 +80,33 @@ pub struct Vehicle {
     r_b: Vector3<f64>,
     /// The constant factors of eq. (17) ([`restoring::net`]), once.
     net: (f64, f64, f64, f64),
+}
+
+/// The diagonal of M and of M⁻¹ (both exactly diagonal), and the differences of M's
+/// diagonal that ν_r1 × M₁₁ν_r1 and ν₂ × M₂₂ν₂ of eq. (16) reduce to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Diagonal {
+    m: [f64; 6],
+    inv: [f64; 6],
+    /// [m₃ − m₂, m₁ − m₃, m₂ − m₁, m₆ − m₅, m₄ − m₆, m₅ − m₄].
+    differences: [f64; 6],
+}
+
+impl Diagonal {
+    fn new(m: [f64; 6], inv: [f64; 6]) -> Self {
+        Self {
+            differences: [
+                m[2] - m[1],
+                m[0] - m[2],
+                m[1] - m[0],
+                m[5] - m[4],
+                m[3] - m[5],
+                m[4] - m[3],
+            ],
+            m,
+            inv,
+        }
+    }
 }
 
 impl From<VehicleParams> for Vehicle {
@@ -102,7 +132,12 @@ impl Vehicle {
         let thrusters = Thrusters::new(&params, damping.axial_drag(params.top_speed));
         let off_diagonal = (0..6).any(|i| (0..6).any(|j| i != j && mass_inverse[(i, j)] != 0.0));
         let inverse_diagonal = (!off_diagonal).then(|| mass_inverse.diagonal());
+        let m_diagonal = (0..6).all(|i| (0..6).all(|j| i == j || mass_matrix[(i, j)] == 0.0));
+        let diagonal = inverse_diagonal
+            .filter(|_| m_diagonal)
+            .map(|inv| Diagonal::new(std::array::from_fn(|i| mass_matrix[(i, i)]), inv.into()));
         Self {
+            diagonal,
             blocks: MassBlocks::new(&mass_matrix),
             inverse_diagonal,
             mass_matrix,
@@ -177,8 +212,28 @@ impl Vehicle {
     /// [`Vehicle::derivative`] with the sines and cosines of x's Euler angles given (`t` must
     /// be `EulerTrig::new(x[3], x[4], x[5])`): the simulator's controller has them already for
     /// the state its RK4 step starts from.
+    ///
+    /// When M is diagonal (the MMT-300: r_g = 0 and a diagonal M_A) the equations are written
+    /// out as their few non-zero products (`derivative_diagonal`), equal to the
+    /// matrix form to rounding.
     #[inline]
     pub fn derivative_with(
+        &self,
+        x: &State12,
+        t: &EulerTrig,
+        tau: &Vector6<f64>,
+        current_ned: &Vector3<f64>,
+    ) -> State12 {
+        match &self.diagonal {
+            Some(d) => Self::derivative_diagonal(self, d, x, t, tau, current_ned),
+            None => self.derivative_matrix(x, t, tau, current_ned),
+        }
+    }
+
+    /// [`Vehicle::derivative_with`] in matrix form, for any M (the reference the scalar form
+    /// is tested against).
+    #[inline]
+    fn derivative_matrix(
         &self,
         x: &State12,
         t: &EulerTrig,
@@ -224,6 +279,99 @@ impl Vehicle {
             nu_dot[3],
             nu_dot[4],
             nu_dot[5],
+        ])
+    }
+
+    /// Eq. (6) for a diagonal M = diag(m) with M⁻¹ = diag(inv), written as its few non-zero
+    /// products: R_zyx and T(Θ) entry by entry (eq. 5), C(ν_r)ν_r of eq. (16) with
+    /// a₁ = M₁₁ν_r1, a₂ = M₂₂ν₂ diagonal, so ν_r1 × a₁ = [(m₃ − m₂)v w, (m₁ − m₃)w u,
+    /// (m₂ − m₁)u v] and likewise ν₂ × a₂ (the differences precomputed), D(ν_r)ν_r (eq. 22)
+    /// and g(η) (eq. 17) as their scalar formulas. The matrix form
+    /// ([`Vehicle::derivative_matrix`]) sums the same terms with its zero products and in
+    /// another order: the two agree to rounding (a test checks 10⁻¹³ relative).
+    #[inline]
+    fn derivative_diagonal(
+        &self,
+        dg: &Diagonal,
+        x: &State12,
+        t: &EulerTrig,
+        tau: &Vector6<f64>,
+        current_ned: &Vector3<f64>,
+    ) -> State12 {
+        let (sf, cf) = t.phi;
+        let (st, ct) = t.theta;
+        let (sp, cp) = t.psi;
+        let (u, v, w) = (x[6], x[7], x[8]);
+        let (p, q, r) = (x[9], x[10], x[11]);
+        // eq. (5): R_zyx (kinematics::rotation) and T(Θ) (kinematics::euler_rate)
+        let (cpst, spst) = (cp * st, sp * st);
+        let r00 = cp * ct;
+        let r01 = cpst * sf - sp * cf;
+        let r02 = cpst * cf + sp * sf;
+        let r10 = sp * ct;
+        let r11 = spst * sf + cp * cf;
+        let r12 = spst * cf - cp * sf;
+        let r20 = -st;
+        let r21 = ct * sf;
+        let r22 = ct * cf;
+        let ict = 1.0 / kinematics::floored_cos(ct);
+        let (sq, cr) = (sf * q, cf * r);
+        let pos = [
+            r00 * u + r01 * v + r02 * w,
+            r10 * u + r11 * v + r12 * w,
+            r20 * u + r21 * v + r22 * w,
+        ];
+        let att = [p + (sq + cr) * (st * ict), cf * q - sf * r, (sq + cr) * ict];
+        // ν_r = ν₁ − Rᵀc and ν̇_c = Rᵀc × ν₂ (none in still water)
+        let still = current_ned.x == 0.0 && current_ned.y == 0.0 && current_ned.z == 0.0;
+        let (ur, vr, wr, cx, cy, cz) = if still {
+            (u, v, w, 0.0, 0.0, 0.0)
+        } else {
+            let (c0, c1, c2) = (current_ned.x, current_ned.y, current_ned.z);
+            let vcx = r00 * c0 + r10 * c1 + r20 * c2;
+            let vcy = r01 * c0 + r11 * c1 + r21 * c2;
+            let vcz = r02 * c0 + r12 * c1 + r22 * c2;
+            (
+                u - vcx,
+                v - vcy,
+                w - vcz,
+                vcy * r - vcz * q,
+                vcz * p - vcx * r,
+                vcx * q - vcy * p,
+            )
+        };
+        // eq. (16): C(ν_r)ν_r = [ν₂ × a₁; ν_r1 × a₁ + ν₂ × a₂]
+        let m = &dg.m;
+        let (a1x, a1y, a1z) = (m[0] * ur, m[1] * vr, m[2] * wr);
+        let dm = &dg.differences;
+        let c = [
+            q * a1z - r * a1y,
+            r * a1x - p * a1z,
+            p * a1y - q * a1x,
+            dm[0] * vr * wr + dm[3] * q * r,
+            dm[1] * wr * ur + dm[4] * r * p,
+            dm[2] * ur * vr + dm[5] * p * q,
+        ];
+        // eq. (22) and eq. (17)
+        let d = self
+            .damping
+            .damping(&Vector3::new(ur, vr, wr), &Vector3::new(p, q, r));
+        let g = restoring::restoring_from_net(self.net, t.phi, t.theta);
+        // eq. (6): ν̇ = M⁻¹(τ − C − D − g) + ν̇_c
+        let nu = |i: usize| dg.inv[i] * (tau[i] - c[i] - d[i] - g[i]);
+        State12::from([
+            pos[0],
+            pos[1],
+            pos[2],
+            att[0],
+            att[1],
+            att[2],
+            nu(0) + cx,
+            nu(1) + cy,
+            nu(2) + cz,
+            nu(3),
+            nu(4),
+            nu(5),
         ])
     }
 
@@ -293,7 +441,10 @@ impl Vehicle {
     }
 
     /// One fixed-step RK4 step of eq. (6) over `dt` seconds with τ and current held.
-    /// The Euler angles are not wrapped (the caller wraps for display).
+    /// The Euler angles are not wrapped (the caller wraps for display). Stages 2–4 take
+    /// their sines and cosines from stage 1's by angle addition ([`EulerTrig::stepped`]),
+    /// which agrees with `sin_cos` to a few ulps: the step is RK4 to rounding, not
+    /// bit-identical to four [`Vehicle::derivative`] calls.
     #[inline]
     pub fn rk4_step(
         &self,
@@ -306,7 +457,7 @@ impl Vehicle {
     }
 
     /// [`Vehicle::rk4_step`] with the sines and cosines of x's Euler angles given (see
-    /// [`Vehicle::derivative_with`]); the same numbers.
+    /// [`Vehicle::derivative_with`]); the same numbers as [`Vehicle::rk4_step`].
     #[inline]
     pub fn rk4_step_with(
         &self,
@@ -316,10 +467,16 @@ impl Vehicle {
         current_ned: &Vector3<f64>,
         dt: f64,
     ) -> State12 {
+        // the stages' sines and cosines from x's by angle addition (EulerTrig::stepped)
+        let angles = |x: &State12| [x[3], x[4], x[5]];
+        let a0 = angles(x);
         let k1 = self.derivative_with(x, t, tau, current_ned);
-        let k2 = self.derivative(&(x + k1 * (0.5 * dt)), tau, current_ned);
-        let k3 = self.derivative(&(x + k2 * (0.5 * dt)), tau, current_ned);
-        let k4 = self.derivative(&(x + k3 * dt), tau, current_ned);
+        let x2 = x + k1 * (0.5 * dt);
+        let k2 = self.derivative_with(&x2, &t.stepped(a0, angles(&x2)), tau, current_ned);
+        let x3 = x + k2 * (0.5 * dt);
+        let k3 = self.derivative_with(&x3, &t.stepped(a0, angles(&x3)), tau, current_ned);
+        let x4 = x + k3 * dt;
+        let k4 = self.derivative_with(&x4, &t.stepped(a0, angles(&x4)), tau, current_ned);
         x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
     }
 

@@ -338,3 +338,81 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The scalar form of eq. (6) for a diagonal M is the matrix form to rounding (10⁻¹³ of
+    /// the largest component), in still water and in a current, at any attitude (the Euler
+    /// singularity included), and at rest both are exactly zero.
+    #[test]
+    fn scalar_derivative_is_the_matrix_form(
+        eta in proptest::array::uniform6(-4.0f64..4.0),
+        nu in proptest::array::uniform6(-3.0f64..3.0),
+        tau in proptest::array::uniform6(-200.0f64..200.0),
+        c in proptest::array::uniform3(-0.5f64..0.5),
+        still in any::<bool>(),
+    ) {
+        let v = Vehicle::mmt300();
+        prop_assert!(v.diagonal.is_some(), "the MMT-300's M is diagonal");
+        let x = state(eta, nu);
+        let tau = Vector6::from(tau);
+        let c = if still { Vector3::zeros() } else { Vector3::from(c) };
+        let t = EulerTrig::new(x[3], x[4], x[5]);
+        let fast = v.derivative_with(&x, &t, &tau, &c);
+        let reference = v.derivative_matrix(&x, &t, &tau, &c);
+        let tol = 1e-13 * (1.0 + reference.amax());
+        for i in 0..12 {
+            prop_assert!((fast[i] - reference[i]).abs() <= tol, "component {}: {} vs {}", i, fast[i], reference[i]);
+        }
+        let rest = state([eta[0], eta[1], eta[2], 0.0, 0.0, eta[5]], [0.0; 6]);
+        let t = EulerTrig::new(0.0, 0.0, eta[5]);
+        prop_assert_eq!(v.derivative_with(&rest, &t, &Vector6::zeros(), &Vector3::zeros()), State12::zeros());
+    }
+}
+
+/// An offset centre of gravity couples M's blocks: the matrix form is used.
+#[test]
+fn coupled_mass_matrix_takes_the_matrix_form() {
+    let v = Vehicle::new(VehicleParams {
+        r_g: [0.05, 0.0, 0.02],
+        ..Default::default()
+    });
+    assert!(v.diagonal.is_none());
+}
+
+/// RK4 with the stages' sines and cosines by angle addition is RK4 with `sin_cos` in every
+/// stage to rounding: 120 s of a turning, diving, rolling vehicle in a current (rates up to
+/// 1.7 rad/s, so some stages fall back to `sin_cos`) stay within 10⁻¹⁰ of the reference
+/// (2·10⁻¹⁴ measured).
+#[test]
+fn rk4_step_is_plain_rk4_to_rounding() {
+    let v = Vehicle::mmt300();
+    let tau = v.thrust(&[100.0, 60.0, -40.0, 128.0, 90.0, -70.0]);
+    let current = Vector3::new(0.2, -0.1, 0.05);
+    let plain = |x: &State12| {
+        let k1 = v.derivative(x, &tau, &current);
+        let k2 = v.derivative(&(x + k1 * (0.5 * DT)), &tau, &current);
+        let k3 = v.derivative(&(x + k2 * (0.5 * DT)), &tau, &current);
+        let k4 = v.derivative(&(x + k3 * DT), &tau, &current);
+        x + (k1 + (k2 + k3) * 2.0 + k4) * (DT / 6.0)
+    };
+    let (mut a, mut b) = (
+        state(
+            [0.0, 0.0, 5.0, 0.3, -0.2, 0.0],
+            [0.5, 0.0, 0.0, 0.5, 0.1, 0.2],
+        ),
+        State12::zeros(),
+    );
+    b.copy_from(&a);
+    let (mut worst, mut fastest): (f64, f64) = (0.0, 0.0);
+    for _ in 0..12_000 {
+        a = v.rk4_step(&a, &tau, &current, DT);
+        b = plain(&b);
+        worst = worst.max((a - b).amax());
+        fastest = fastest.max(a.fixed_rows::<3>(9).amax());
+    }
+    eprintln!("stepped-trig RK4 vs plain RK4 over 120 s: {worst:e} (fastest rate {fastest} rad/s)");
+    assert!(worst <= 1e-10, "{worst}");
+    assert!((a - State12::zeros()).amax() > 10.0, "the vehicle moved");
+}
