@@ -58,8 +58,7 @@ impl PaperFilter {
     /// One prediction step with Q = 0.
     pub fn predict(&mut self, process: &mut Process, tau: &Vector6<f64>, dt: f64) {
         // the paper's model has no current: f_e = 0
-        let f = process.jacobian(&self.x, tau, &Vector3::zeros(), dt, false);
-        let next = process.propagate(&self.x, tau, &Vector3::zeros(), dt);
+        let (f, next) = process.linearise_and_propagate(&self.x, tau, &Vector3::zeros(), dt);
         if next.iter().all(|v| v.is_finite()) {
             self.x = next;
         }

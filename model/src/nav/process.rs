@@ -21,21 +21,37 @@ use crate::vehicle::Vehicle;
 
 /// η̇ = J(η)ν, eq. (5), with the vehicle model's R_zyx and T(Θ).
 pub fn kinematics(x: &State12) -> Vector6<f64> {
-    let trig = EulerTrig::new(x[3], x[4], x[5]);
+    kinematics_with(x, &EulerTrig::new(x[3], x[4], x[5]))
+}
+
+/// [`kinematics`] with the sines and cosines of x's Euler angles given.
+fn kinematics_with(x: &State12, trig: &EulerTrig) -> Vector6<f64> {
     let v = Vector3::new(x[6], x[7], x[8]);
     let w = Vector3::new(x[9], x[10], x[11]);
-    let (p, a) = eta_dot(&trig, &v, &w);
+    let (p, a) = eta_dot(trig, &v, &w);
     Vector6::new(p.x, p.y, p.z, a.x, a.y, a.z)
 }
 
 /// ∂η̇/∂x (6 × 12), analytic: columns φ, θ, ψ and ν are the only non-zero ones.
 pub fn kinematics_jacobian(x: &State12) -> SMatrix<f64, 6, 12> {
-    let trig = EulerTrig::new(x[3], x[4], x[5]);
+    let mut j = SMatrix::<f64, 6, 12>::zeros();
+    write_kinematics_jacobian(&mut j, x, &EulerTrig::new(x[3], x[4], x[5]));
+    j
+}
+
+/// Writes the non-zero entries of ∂η̇/∂x (columns φ, θ, ψ and ν) into the first six rows of
+/// `j` (whose other entries are left as they are: zero in a fresh matrix), from the sines and
+/// cosines `trig` of x's Euler angles.
+fn write_kinematics_jacobian<const R: usize>(
+    j: &mut SMatrix<f64, R, 12>,
+    x: &State12,
+    trig: &EulerTrig,
+) {
     let (sf, cf) = trig.phi;
     let (st, ct) = trig.theta;
     let v = Vector3::new(x[6], x[7], x[8]);
     let w = Vector3::new(x[9], x[10], x[11]);
-    let [d_phi, d_theta, d_psi] = rotation_partials(&trig);
+    let [d_phi, d_theta, d_psi] = rotation_partials(trig);
     let c = floored_cos(ct);
     let tt = st / c;
     let sec2 = 1.0 / (c * c);
@@ -51,16 +67,14 @@ pub fn kinematics_jacobian(x: &State12) -> SMatrix<f64, 6, 12> {
         sf * st * sec2,
         cf * st * sec2,
     );
-    let mut j = SMatrix::<f64, 6, 12>::zeros();
     let cols = [d_phi * v, d_theta * v, d_psi * v];
     for (k, col) in cols.iter().enumerate() {
         j.fixed_view_mut::<3, 1>(0, 3 + k).copy_from(col);
     }
     j.fixed_view_mut::<3, 1>(3, 3).copy_from(&(dt_phi * w));
     j.fixed_view_mut::<3, 1>(3, 4).copy_from(&(dt_theta * w));
-    j.fixed_view_mut::<3, 3>(0, 6).copy_from(&rotation(&trig));
-    j.fixed_view_mut::<3, 3>(3, 9).copy_from(&euler_rate(&trig));
-    j
+    j.fixed_view_mut::<3, 3>(0, 6).copy_from(&rotation(trig));
+    j.fixed_view_mut::<3, 3>(3, 9).copy_from(&euler_rate(trig));
 }
 
 /// Largest |θ| the filter keeps, rad (85°): the Euler-angle kinematics of eq. (5) are
@@ -183,9 +197,21 @@ impl Process {
     /// [`kinematics`] (the same products in the same order: one set of trigonometric calls
     /// per evaluation instead of two); a non-finite ν̇ is replaced by zero as in `dynamics`.
     pub fn f(&self, x: &State12, tau: &Vector6<f64>, current: &Vector3<f64>) -> State12 {
+        self.f_with(x, &EulerTrig::new(x[3], x[4], x[5]), tau, current)
+    }
+
+    /// [`Process::f`] with the sines and cosines of x's Euler angles given.
+    #[inline]
+    fn f_with(
+        &self,
+        x: &State12,
+        trig: &EulerTrig,
+        tau: &Vector6<f64>,
+        current: &Vector3<f64>,
+    ) -> State12 {
         match self.kind {
             ProcessKind::Vehicle => {
-                let mut out = self.vehicle.derivative(x, tau, current);
+                let mut out = self.vehicle.derivative_with(x, trig, tau, current);
                 if !out.fixed_rows::<6>(6).iter().all(|v| v.is_finite()) {
                     out.fixed_rows_mut::<6>(6).fill(0.0);
                 }
@@ -193,7 +219,8 @@ impl Process {
             }
             ProcessKind::ConstantVelocity => {
                 let mut out = State12::zeros();
-                out.fixed_rows_mut::<6>(0).copy_from(&kinematics(x));
+                out.fixed_rows_mut::<6>(0)
+                    .copy_from(&kinematics_with(x, trig));
                 out
             }
         }
@@ -207,12 +234,42 @@ impl Process {
         current: &Vector3<f64>,
         dt: f64,
     ) -> State12 {
-        let k1 = self.f(x, tau, current);
+        self.propagate_with(x, &EulerTrig::new(x[3], x[4], x[5]), tau, current, dt)
+    }
+
+    /// [`Process::propagate`] with the sines and cosines of x's Euler angles given (those of
+    /// Heun's first stage; the second stage, at another state, takes its own).
+    #[inline]
+    fn propagate_with(
+        &self,
+        x: &State12,
+        trig: &EulerTrig,
+        tau: &Vector6<f64>,
+        current: &Vector3<f64>,
+        dt: f64,
+    ) -> State12 {
+        let k1 = self.f_with(x, trig, tau, current);
         let x1 = x + k1 * dt;
         let k2 = self.f(&x1, tau, current);
         let mut out = x + (k1 + k2) * (0.5 * dt);
         out[5] = wrap_pi(out[5]);
         out
+    }
+
+    /// One prediction step of the state: the Jacobian F at `x` ([`Process::jacobian`]) and
+    /// the state propagated over `dt` ([`Process::propagate`]), the same values as those two
+    /// calls, with one set of sines and cosines of x's Euler angles for the kinematic rows
+    /// of F and Heun's first stage instead of one each.
+    pub fn linearise_and_propagate(
+        &mut self,
+        x: &State12,
+        tau: &Vector6<f64>,
+        current: &Vector3<f64>,
+        dt: f64,
+    ) -> (SMatrix<f64, 12, 12>, State12) {
+        let trig = EulerTrig::new(x[3], x[4], x[5]);
+        let f = self.jacobian_with(x, &trig, tau, current, dt, false);
+        (f, self.propagate_with(x, &trig, tau, current, dt))
     }
 
     /// Refreshes the hydrodynamic Jacobian block if it is older than `jacobian_period` (or
@@ -221,6 +278,27 @@ impl Process {
     pub fn jacobian(
         &mut self,
         x: &State12,
+        tau: &Vector6<f64>,
+        current: &Vector3<f64>,
+        dt: f64,
+        force: bool,
+    ) -> SMatrix<f64, 12, 12> {
+        self.jacobian_with(
+            x,
+            &EulerTrig::new(x[3], x[4], x[5]),
+            tau,
+            current,
+            dt,
+            force,
+        )
+    }
+
+    /// [`Process::jacobian`] with the sines and cosines of x's Euler angles given.
+    #[inline]
+    fn jacobian_with(
+        &mut self,
+        x: &State12,
+        trig: &EulerTrig,
         tau: &Vector6<f64>,
         current: &Vector3<f64>,
         dt: f64,
@@ -235,8 +313,7 @@ impl Process {
             self.dyn_valid = true;
         }
         let mut f = SMatrix::<f64, 12, 12>::zeros();
-        f.fixed_view_mut::<6, 12>(0, 0)
-            .copy_from(&kinematics_jacobian(x));
+        write_kinematics_jacobian(&mut f, x, trig);
         if self.kind == ProcessKind::Vehicle {
             f.fixed_view_mut::<6, 12>(6, 0)
                 .copy_from(&self.dyn_jacobian);
@@ -275,14 +352,20 @@ impl Process {
 /// I + F·dt) and whose remaining states are independent Gauss–Markov processes with decay
 /// factors `decay`, except that the navigation states may be driven by two of them
 /// (`coupling` = (G, first index): Φ[0..12, i..i+2] = G·dt — the water current). Exploits
-/// that block structure: a 12 × 12 by 12 × N product, a 12 × 12 by 12 × 12 one and the
-/// bias columns by symmetry, instead of dense N × N products. Q_d is diagonal (`qd`).
-/// Only the upper triangle of P and its navigation block (both triangles of the first 12
-/// rows and columns) are read — what the default mode's updates keep current,
-/// [`update_upper`](super::update::update_upper) — and all of P is written, so P comes out
-/// exactly symmetric whatever the rest of its lower triangle held.
-/// The loops run over fixed 12-element columns (vectorised; an AVX2 copy is taken when the
-/// CPU has it, with the same operations in the same order, so the results are identical).
+/// that block structure: the 12 navigation rows of Φ P column by column (F has zero
+/// position columns, so 9 columns of F·dt and the two of G·dt), written straight back into
+/// the bias columns scaled by their decay; the navigation block as T·Φᵀ over its upper
+/// triangle only (it is symmetric), mirrored; the bias block as decay·P·decay. Q_d is
+/// diagonal (`qd`). Only the upper triangle of P and its navigation block (both triangles
+/// of the first 12 rows and columns) are read — what the default mode's updates keep
+/// current, [`update_upper`](super::update::update_upper) — and all of P is written, so P
+/// comes out exactly symmetric whatever the rest of its lower triangle held.
+///
+/// Every product is accumulated with a fused multiply-add (`f64::mul_add`, one rounding),
+/// so the result differs from the dense Φ P Φᵀ + Q by rounding only. The loops run over
+/// fixed 12-element columns; an AVX2 + FMA copy is taken when the CPU has both. The
+/// portable copy computes the same fused operations (a software `fma` where the CPU has
+/// none), so both give the same bits.
 pub fn predict_covariance<const N: usize>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
@@ -292,18 +375,26 @@ pub fn predict_covariance<const N: usize>(
     qd: &SVector<f64, N>,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if super::update::avx2() {
-        // SAFETY: the CPU supports AVX2 (checked at run time just above).
-        unsafe { predict_covariance_avx2(p, f, coupling, dt, decay, qd) };
+    if fma() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time just above).
+        unsafe { predict_covariance_fma(p, f, coupling, dt, decay, qd) };
         return;
     }
     predict_covariance_body(p, f, coupling, dt, decay, qd);
 }
 
-/// [`predict_covariance_body`] compiled for AVX2 (no FMA: the same roundings).
+/// True when the CPU has AVX2 and FMA (the prediction's vectorised copy needs both).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn predict_covariance_avx2<const N: usize>(
+#[inline]
+fn fma() -> bool {
+    super::update::avx2() && std::arch::is_x86_feature_detected!("fma")
+}
+
+/// [`predict_covariance_body`] compiled for AVX2 and FMA (the same fused operations as the
+/// portable copy: the same roundings).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn predict_covariance_fma<const N: usize>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
     coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
@@ -317,12 +408,28 @@ unsafe fn predict_covariance_avx2<const N: usize>(
 /// One column of 12 navigation rows.
 type Col12 = [f64; 12];
 
-/// acc ← acc + s·v, element by element.
+/// acc ← s·v + acc, element by element, each a fused multiply-add.
 #[inline(always)]
 fn axpy12(acc: &mut Col12, s: f64, v: &Col12) {
     for r in 0..12 {
-        acc[r] += s * v[r];
+        acc[r] = s.mul_add(v[r], acc[r]);
     }
+}
+
+/// Column `c` of the navigation rows of Φ P: P[0..12, c] + Σ_k F·dt[:, k+3] P[k+3, c]
+/// + G·dt (rows i0, i0 + 1 of P at column c, gathered in `grow`).
+#[inline(always)]
+fn phi_p_column(col: &[f64], fd: &[Col12; 9], coupled: Option<(&[Col12; 2], [f64; 2])>) -> Col12 {
+    let mut acc: Col12 = [0.0; 12];
+    acc.copy_from_slice(&col[..12]);
+    for (k, fk) in fd.iter().enumerate() {
+        axpy12(&mut acc, col[k + 3], fk);
+    }
+    if let Some((gd, g)) = coupled {
+        axpy12(&mut acc, g[0], &gd[0]);
+        axpy12(&mut acc, g[1], &gd[1]);
+    }
+    acc
 }
 
 #[inline(always)]
@@ -351,9 +458,8 @@ pub(crate) fn predict_covariance_body<const N: usize>(
     let coupled = i0 != usize::MAX;
     // only the upper triangle of P and its navigation block are read (an update may have
     // left the rest of the lower triangle stale, see `update_upper`); every element is
-    // written, so P leaves exactly symmetric. The values read are those of the symmetric
-    // P, so the result is the same bit for bit. Rows i0, i0 + 1 are gathered from the upper
-    // triangle.
+    // written, so P leaves exactly symmetric. Rows i0, i0 + 1 are gathered from the upper
+    // triangle first (the bias columns' navigation rows are overwritten below).
     let mut grow = [[0.0f64; N]; 2];
     if coupled {
         for (k, gk) in grow.iter_mut().enumerate() {
@@ -362,6 +468,7 @@ pub(crate) fn predict_covariance_body<const N: usize>(
             }
         }
     }
+    let g_at = |c: usize| coupled.then(|| (&gd, [grow[0][c], grow[1][c]]));
     // columns 3..12 of F·dt
     let mut fd = [[0.0f64; 12]; 9];
     for (k, fk) in fd.iter_mut().enumerate() {
@@ -372,66 +479,87 @@ pub(crate) fn predict_covariance_body<const N: usize>(
     // T = Φ_top P (rows 0..12 of Φ P), column by column; the bias rows of Φ P are not needed
     // (the bias columns of P' follow from T by symmetry, the bias block is decay·P·decay).
     // Rows 0..12 of column c are in the upper triangle for c ≥ 12, in the navigation block
-    // for c < 12.
-    let mut t = [[0.0f64; 12]; N];
-    {
-        let ps = p.as_slice();
-        for (c, tc) in t.iter_mut().enumerate() {
-            let col = &ps[c * N..(c + 1) * N];
-            let mut acc: Col12 = [0.0; 12];
-            acc.copy_from_slice(&col[..12]);
-            for (k, fk) in fd.iter().enumerate() {
-                axpy12(&mut acc, col[k + 3], fk);
-            }
-            if coupled {
-                axpy12(&mut acc, grow[0][c], &gd[0]);
-                axpy12(&mut acc, grow[1][c], &gd[1]);
-            }
-            *tc = acc;
-        }
+    // for c < 12. The navigation columns and the coupled ones are kept for T Φᵀ.
+    let mut t = [[0.0f64; 12]; 12];
+    let mut tg = [[0.0f64; 12]; 2];
+    for (c, tc) in t.iter_mut().enumerate() {
+        *tc = phi_p_column(&p.as_slice()[c * N..c * N + 12], &fd, g_at(c));
     }
-    // bias block first (it reads P before it is overwritten): (d_r d_c) P_rc from the upper
-    // triangle, written to both, exactly symmetric; bias columns of the navigation rows:
-    // d_c T[:, c], mirrored
+    // the bias columns: the navigation rows of P' are d_c T[:, c], written over the rows of
+    // P they were computed from (no other column reads them: rows i0, i0 + 1 were gathered),
+    // mirrored into row c; then the bias block (d_r d_c) P_rc from the upper triangle,
+    // written to both triangles
     for c in 12..N {
         let dc = decay[c];
+        let tc = phi_p_column(&p.as_slice()[c * N..c * N + 12], &fd, g_at(c));
+        if coupled && (c == i0 || c == i0 + 1) {
+            tg[c - i0] = tc;
+        }
+        for (r, v) in tc.iter().enumerate() {
+            let v = dc * v;
+            p[(r, c)] = v;
+            p[(c, r)] = v;
+        }
         for r in 12..=c {
             let v = p[(r, c)] * (decay[r] * dc);
             p[(r, c)] = v;
             p[(c, r)] = v;
         }
-        for r in 0..12 {
-            let v = dc * t[c][r];
-            p[(r, c)] = v;
-            p[(c, r)] = v;
-        }
+        p[(c, c)] += qd[c];
     }
-    // navigation block: P'[:, j] = T[:, j] + Σ_k Φ[j, k] T[:, k] over the non-identity part
-    for j in 0..12 {
-        let mut col = t[j];
-        for (k, fk) in fd.iter().enumerate() {
-            let a = fk[j];
-            if a != 0.0 {
-                axpy12(&mut col, a, &t[k + 3]);
-            }
-        }
-        if coupled {
-            axpy12(&mut col, gd[0][j], &t[i0]);
-            axpy12(&mut col, gd[1][j], &t[i0 + 1]);
-        }
-        p.as_mut_slice()[j * N..j * N + 12].copy_from_slice(&col);
+    // navigation block, upper triangle: P'[0..=j, j] = T[:, j] + Σ_k Φ[j, k] T[:, k] over
+    // the non-identity part of row j of Φ, over whole groups of four rows (the rows beyond
+    // j of the last group are written too and overwritten by the mirror below)
+    let gt = coupled.then_some((&gd, &tg));
+    for j in 0..4 {
+        store_nav_column::<N, 4>(p, j, &t, &fd, gt);
     }
-    // the navigation block is symmetric up to rounding: make it exact
+    for j in 4..8 {
+        store_nav_column::<N, 8>(p, j, &t, &fd, gt);
+    }
+    for j in 8..12 {
+        store_nav_column::<N, 12>(p, j, &t, &fd, gt);
+    }
+    // the upper triangle mirrored: exactly symmetric
     for c in 0..12 {
         for r in (c + 1)..12 {
-            let m = 0.5 * (p[(r, c)] + p[(c, r)]);
-            p[(r, c)] = m;
-            p[(c, r)] = m;
+            p[(r, c)] = p[(c, r)];
+        }
+        p[(c, c)] += qd[c];
+    }
+}
+
+/// The first `ROWS` rows (0..=j and the rest of their group of four) of column j of the
+/// navigation block of Φ P Φᵀ (T = Φ_top P), written to column j of P: a fixed count of
+/// contiguous rows, so that the column stays in registers.
+#[inline(always)]
+fn store_nav_column<const N: usize, const ROWS: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    j: usize,
+    t: &[Col12; 12],
+    fd: &[Col12; 9],
+    coupled: Option<(&[Col12; 2], &[Col12; 2])>,
+) {
+    let mut col = [0.0f64; ROWS];
+    col.copy_from_slice(&t[j][..ROWS]);
+    // without a test for the zeros of row j (a branch per term costs more than the
+    // multiply-adds it would save; a zero adds exactly nothing)
+    for (k, fk) in fd.iter().enumerate() {
+        let a = fk[j];
+        let tk = &t[k + 3];
+        for r in 0..ROWS {
+            col[r] = a.mul_add(tk[r], col[r]);
         }
     }
-    for i in 0..N {
-        p[(i, i)] += qd[i];
+    if let Some((gd, tg)) = coupled {
+        for (gk, tk) in gd.iter().zip(tg) {
+            let a = gk[j];
+            for r in 0..ROWS {
+                col[r] = a.mul_add(tk[r], col[r]);
+            }
+        }
     }
+    p.as_mut_slice()[j * N..j * N + ROWS].copy_from_slice(&col);
 }
 
 #[cfg(test)]
@@ -555,10 +683,159 @@ mod tests {
         }
         predict_covariance(&mut p, &f, Some((&g, 13)), 0.02, &decay, &qd);
         assert!((p - want).abs().max() < 1e-14);
+        assert_eq!(p, p.transpose());
         predict_covariance(&mut stale, &f, Some((&g, 13)), 0.02, &decay, &qd);
         assert_eq!(stale, p);
         // the dispatched (AVX2 where available) and the portable paths agree to the bit
         predict_covariance_body(&mut portable, &f, Some((&g, 13)), 0.02, &decay, &qd);
         assert_eq!(p, portable);
+    }
+
+    /// Φ P Φᵀ + Q the straightforward way (dense N × N products), with the element-wise
+    /// bound of its rounding error: both it and the structured form sum at most 14 products
+    /// per element in each of their two products (12 navigation columns of Φ and the two
+    /// coupled ones), so each is within γ₁₄ ≈ 14ε of the exact value per product, relative to
+    /// |Φ||P||Φ|ᵀ (Higham, Accuracy and Stability of Numerical Algorithms, §3.5), and the two
+    /// within 2·2·14ε of each other; Q enters with one rounding.
+    fn dense_reference<const N: usize>(
+        p: &SMatrix<f64, N, N>,
+        f: &SMatrix<f64, 12, 12>,
+        coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
+        dt: f64,
+        decay: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>) {
+        let mut phi = SMatrix::<f64, N, N>::from_diagonal(decay);
+        phi.fixed_view_mut::<12, 12>(0, 0)
+            .copy_from(&(SMatrix::<f64, 12, 12>::identity() + f * dt));
+        if let Some((g, i0)) = coupling {
+            phi.fixed_view_mut::<12, 2>(0, i0).copy_from(&(g * dt));
+        }
+        let q = SMatrix::<f64, N, N>::from_diagonal(qd);
+        let want = phi * p * phi.transpose() + q;
+        let scale = phi.abs() * p.abs() * phi.abs().transpose() + q.abs();
+        (
+            want,
+            scale * (4.0 * 14.0 * f64::EPSILON) + q.abs() * f64::EPSILON,
+        )
+    }
+
+    /// A random state, vehicle-model Jacobian (kinematic rows, hydrodynamic block, current
+    /// columns) and symmetric positive definite P over `N` states.
+    fn random_case<const N: usize>(
+        xs: &[f64],
+        seed: &[f64],
+        current: (f64, f64),
+    ) -> (
+        SMatrix<f64, N, N>,
+        SMatrix<f64, 12, 12>,
+        SMatrix<f64, 12, 2>,
+    ) {
+        let x = State12::from_fn(|i, _| xs[i] * if (3..6).contains(&i) { 0.15 } else { 1.0 });
+        let tau = Vector6::new(
+            xs[12],
+            xs[13],
+            xs[14],
+            0.1 * xs[15],
+            0.1 * xs[16],
+            0.1 * xs[17],
+        );
+        let mut proc = Process::new(Vehicle::mmt300(), ProcessKind::Vehicle, 0.1);
+        let c = Vector3::new(current.0, current.1, 0.0);
+        let f = proc.jacobian(&x, &tau, &c, 0.02, true);
+        let g = proc.current_jacobian();
+        let a = SMatrix::<f64, N, N>::from_fn(|i, j| {
+            seed[(i * 7 + j * 3) % seed.len()] * (1.0 + (i % 5) as f64)
+        });
+        (
+            a * a.transpose() + SMatrix::<f64, N, N>::identity() * 0.05,
+            f,
+            g,
+        )
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
+        /// The structured prediction against the dense Φ P Φᵀ + Q, within the rounding bound
+        /// of [`dense_reference`], over random states, Jacobians, covariances, steps, decays
+        /// and noise: 29 states coupled to the current at 19 (the default mode's layout) and
+        /// 12 uncoupled (paper mode). Exactly symmetric; the same bits from a P whose lower
+        /// triangle outside the navigation block is NaN; the portable copy gives the same
+        /// bits as the dispatched one.
+        #[test]
+        fn covariance_prediction_within_rounding_of_the_dense_product(
+            xs in proptest::collection::vec(-2.0f64..2.0, 18),
+            seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
+            current in (-0.3f64..0.3, -0.3f64..0.3),
+            dt in 1e-3f64..0.1,
+            decays in proptest::collection::vec(0.5f64..1.0, 17),
+            qs in proptest::collection::vec(0.0f64..1e-2, 29),
+        ) {
+            const N: usize = 29;
+            let (p0, f, g) = random_case::<N>(&xs, &seed, current);
+            let decay = SVector::<f64, N>::from_fn(|i, _| if i < 12 { 1.0 } else { decays[i - 12] });
+            let qd = SVector::<f64, N>::from_column_slice(&qs);
+            let (want, tol) = dense_reference(&p0, &f, Some((&g, 19)), dt, &decay, &qd);
+            let mut p = p0;
+            predict_covariance(&mut p, &f, Some((&g, 19)), dt, &decay, &qd);
+            for c in 0..N {
+                for r in 0..N {
+                    proptest::prop_assert!(
+                        (p[(r, c)] - want[(r, c)]).abs() <= tol[(r, c)],
+                        "({}, {}): {} vs {} (bound {})", r, c, p[(r, c)], want[(r, c)], tol[(r, c)]
+                    );
+                }
+            }
+            proptest::prop_assert_eq!(p, p.transpose());
+            let mut stale = p0;
+            for c in 0..N {
+                for r in crate::nav::update::rows_kept::<N>(c)..N {
+                    stale[(r, c)] = f64::NAN;
+                }
+            }
+            predict_covariance(&mut stale, &f, Some((&g, 19)), dt, &decay, &qd);
+            proptest::prop_assert_eq!(stale, p);
+            let mut portable = p0;
+            predict_covariance_body(&mut portable, &f, Some((&g, 19)), dt, &decay, &qd);
+            proptest::prop_assert_eq!(portable, p);
+
+            let (p0, f, _) = random_case::<12>(&xs, &seed, (0.0, 0.0));
+            let ones = SVector::<f64, 12>::from_element(1.0);
+            let q12 = SVector::<f64, 12>::from_column_slice(&qs[..12]);
+            let (want, tol) = dense_reference(&p0, &f, None, dt, &ones, &q12);
+            let mut p = p0;
+            predict_covariance(&mut p, &f, None, dt, &ones, &q12);
+            for c in 0..12 {
+                for r in 0..12 {
+                    proptest::prop_assert!((p[(r, c)] - want[(r, c)]).abs() <= tol[(r, c)], "({}, {})", r, c);
+                }
+            }
+            proptest::prop_assert_eq!(p, p.transpose());
+            let mut portable = p0;
+            predict_covariance_body(&mut portable, &f, None, dt, &ones, &q12);
+            proptest::prop_assert_eq!(portable, p);
+        }
+
+        /// One prediction step through [`Process::linearise_and_propagate`] gives the bits of
+        /// [`Process::jacobian`] and [`Process::propagate`] called one after the other.
+        #[test]
+        fn shared_trigonometry_gives_the_same_step(
+            xs in proptest::collection::vec(-2.0f64..2.0, 18),
+            current in (-0.3f64..0.3, -0.3f64..0.3),
+        ) {
+            let x = State12::from_fn(|i, _| xs[i]);
+            let tau = Vector6::new(xs[12], xs[13], xs[14], xs[15], xs[16], xs[17]);
+            let c = Vector3::new(current.0, current.1, 0.0);
+            for kind in [ProcessKind::Vehicle, ProcessKind::ConstantVelocity] {
+                let mut a = Process::new(Vehicle::mmt300(), kind, 0.1);
+                let mut b = a.clone();
+                let (f, next) = a.linearise_and_propagate(&x, &tau, &c, 0.02);
+                let fb = b.jacobian(&x, &tau, &c, 0.02, false);
+                let nb = b.propagate(&x, &tau, &c, 0.02);
+                proptest::prop_assert_eq!(f, fb);
+                proptest::prop_assert_eq!(next, nb);
+                proptest::prop_assert_eq!(a.current_jacobian(), b.current_jacobian());
+            }
+        }
     }
 }

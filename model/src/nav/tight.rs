@@ -497,9 +497,8 @@ impl TightFilter {
     ) -> (SMatrix<f64, 12, 12>, SMatrix<f64, 12, 2>) {
         let nav: State12 = self.x.fixed_rows::<12>(0).into_owned();
         let c = current(&self.x);
-        let f = process.jacobian(&nav, tau, &c, dt, false);
+        let (f, next) = process.linearise_and_propagate(&nav, tau, &c, dt);
         let g = process.current_jacobian();
-        let next = process.propagate(&nav, tau, &c, dt);
         if next.iter().all(|v| v.is_finite()) {
             self.x.fixed_rows_mut::<12>(0).copy_from(&next);
         }
