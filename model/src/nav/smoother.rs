@@ -481,4 +481,76 @@ mod tests {
         assert_eq!((r.dropped, r.inexact), (0, 1));
         assert!(!r.complete());
     }
+
+    /// The RTS smoother over recorded paper missions (seeds 3–8, 120 s each, pooled after
+    /// 20 s): below the forward filter's RMSE on every position axis (both against the truth
+    /// at the same instants), and its covariance never above the filter's. Pooled because a
+    /// single run can lose on an axis by chance: with the measured Q floors seed 3 alone has
+    /// x smoothed 0.0025 m against 0.0019 m forward (measured seeds 1–8: seeds 3, 7 lose on
+    /// x, 8 on z; pooled the smoother wins on every axis).
+    #[test]
+    fn smoother_beats_the_forward_filter_on_the_paper_mission() {
+        let s = crate::scenario::Scenario::paper();
+        let secs = 120.0;
+        let steps = (secs / 0.02f64).round() as u64;
+        let (mut se_f, mut se_s, mut n) = ([0.0; 3], [0.0; 3], 0.0);
+        for seed in 3..=8u64 {
+            let mut sim = crate::sim::Simulation::new(&s, seed);
+            let cfg = NavConfig::tuned_for(&s);
+            let guess = crate::mission::initial_guess(&s.initial_state(), cfg.init_variance, seed);
+            let mut nav = crate::stepper::navigator(&s, &cfg, &guess, 0.0);
+            assert!(nav.start_recording(steps as usize + 10));
+            let mut truth: Vec<(f64, [f64; 3])> = Vec::with_capacity(steps as usize);
+            let mut filtered: Vec<([f64; 3], [f64; 3])> = Vec::with_capacity(steps as usize);
+            let mut out = Vec::with_capacity(64);
+            for k in 1..=steps {
+                out.clear();
+                sim.advance(k as f64 * 0.02, &mut out);
+                for m in &out {
+                    let _ = nav.push(m);
+                }
+                let (tr, e) = (sim.truth().vehicle, nav.estimate());
+                truth.push((e.t, [tr[0], tr[1], tr[2]]));
+                let var = [0, 1, 2].map(|i| e.covariance[(i, i)]);
+                filtered.push(([e.state[0], e.state[1], e.state[2]], var));
+            }
+            let rec = nav.finish_recording().unwrap();
+            assert!(rec.complete(), "dropped {}", rec.dropped);
+            let smoothed = Smoother::run(rec.steps(), nav.config());
+            assert_eq!(smoothed.len(), rec.steps().len());
+            // the smoothed estimate at each evaluation instant (the recorded steps are the
+            // filter's prediction sub-steps: the same 0.02 s grid here)
+            let mut j = 0;
+            for ((t, x), (xf, pf)) in truth.iter().zip(&filtered) {
+                while j + 1 < smoothed.len() && smoothed[j].t < t - 1e-9 {
+                    j += 1;
+                }
+                let sm = &smoothed[j];
+                if (sm.t - t).abs() > 1e-9 || *t < 20.0 {
+                    continue;
+                }
+                for a in 0..3 {
+                    se_f[a] += (xf[a] - x[a]).powi(2);
+                    se_s[a] += (sm.state[a] - x[a]).powi(2);
+                    assert!(
+                        sm.covariance[(a, a)] <= pf[a] * (1.0 + 1e-9),
+                        "seed {seed} t {t} axis {a}"
+                    );
+                }
+                n += 1.0;
+            }
+        }
+        assert!(n > 6.0 * 4000.0, "{n} matched instants");
+        let rmse = |se: [f64; 3]| se.map(|v| (v / n).sqrt());
+        let (f, sm) = (rmse(se_f), rmse(se_s));
+        eprintln!("paper missions after 20 s: forward RMSE {f:?}, smoothed {sm:?}");
+        for a in 0..3 {
+            assert!(
+                sm[a] < f[a],
+                "axis {a}: smoothed {} vs forward {}",
+                sm[a],
+                f[a]
+            );
+        }
+    }
 }

@@ -1039,67 +1039,6 @@ fn a_faulty_sensor_trips_the_nis_verdict_and_the_recovery() {
     assert!(nav.estimate().state.iter().all(|v| v.is_finite()));
 }
 
-/// The RTS smoother over a recorded paper mission: below the forward filter's RMSE on every
-/// position axis (both against the truth at the same instants), and its covariance never
-/// above the filter's.
-#[test]
-fn smoother_beats_the_forward_filter_on_the_paper_mission() {
-    let s = crate::scenario::Scenario::paper();
-    let secs = 120.0;
-    let mut truth: Vec<(f64, [f64; 3])> = Vec::with_capacity(6001);
-    let mut filtered: Vec<(f64, [f64; 3], [f64; 3])> = Vec::with_capacity(6001);
-    let mut nav = run_scenario(
-        &s,
-        3,
-        secs,
-        |nav| assert!(nav.start_recording((secs / 0.02) as usize + 10)),
-        |tr, nav| {
-            let e = nav.estimate();
-            truth.push((e.t, [tr.vehicle[0], tr.vehicle[1], tr.vehicle[2]]));
-            let sd = [0, 1, 2].map(|i| e.covariance[(i, i)]);
-            filtered.push((e.t, [e.state[0], e.state[1], e.state[2]], sd));
-        },
-    );
-    let rec = nav.finish_recording().unwrap();
-    assert!(rec.complete(), "dropped {}", rec.dropped);
-    let smoothed = Smoother::run(rec.steps(), nav.config());
-    assert_eq!(smoothed.len(), rec.steps().len());
-    // the smoothed estimate at each evaluation instant (the recorded steps are the filter's
-    // prediction sub-steps: the same 0.02 s grid here)
-    let (mut se_f, mut se_s, mut n) = ([0.0; 3], [0.0; 3], 0.0);
-    let mut j = 0;
-    for ((t, x), (_, xf, pf)) in truth.iter().zip(&filtered) {
-        while j + 1 < smoothed.len() && smoothed[j].t < t - 1e-9 {
-            j += 1;
-        }
-        let sm = &smoothed[j];
-        if (sm.t - t).abs() > 1e-9 || *t < 20.0 {
-            continue;
-        }
-        for a in 0..3 {
-            se_f[a] += (xf[a] - x[a]).powi(2);
-            se_s[a] += (sm.state[a] - x[a]).powi(2);
-            assert!(
-                sm.covariance[(a, a)] <= pf[a] * (1.0 + 1e-9),
-                "t {t} axis {a}"
-            );
-        }
-        n += 1.0;
-    }
-    assert!(n > 4000.0, "{n} matched instants");
-    let rmse = |se: [f64; 3]| se.map(|v| (v / n).sqrt());
-    let (f, sm) = (rmse(se_f), rmse(se_s));
-    eprintln!("paper mission after 20 s: forward RMSE {f:?}, smoothed {sm:?}");
-    for a in 0..3 {
-        assert!(
-            sm[a] < f[a],
-            "axis {a}: smoothed {} vs forward {}",
-            sm[a],
-            f[a]
-        );
-    }
-}
-
 /// Ranges by time of flight on a 1.5 m/s track: each buoy pings on the 1 Hz grid (t_e), the
 /// vehicle hears it at t_r = t_e + r/c with r = ‖p(t_r) − b(t_e)‖ (c = 1500 m/s, ≈ 0.05 s at
 /// these distances). Fused as they are (`t` = reception, `emitted` = t_e) the error is that of

@@ -8,25 +8,34 @@
 use super::Scenario;
 use crate::nav::config::{FilterMode, NavConfig, MAX_BUOYS};
 
-/// Smallest process noise on each body velocity axis, m²/s³: the filter's own model error on
-/// a noiseless truth. Not the discretisation: the one-step error of the filter's Heun
-/// prediction (0.02 s) against the truth's RK4 along the paper mission, as a white-noise PSD
-/// (variance of the velocity error accumulated over 0.02–10 s, per second), is below 10⁻¹³
-/// on every axis (test `the_floor_is_not_the_discretisation_error`). What the floor covers is
-/// the EKF's error beyond it (linearisation at the estimate, the Jacobian refreshed every
-/// 0.1 s, the bias and current states' coupling), measured by sweeping it on the paper
-/// scenario (20 runs, position NEES steps inside after 20 s): 10⁻⁷ 84 %, 10⁻⁶ 89 %, 10⁻⁵ 93 %,
-/// 10⁻³ 96 %, while the z RMSE goes 0.0039 / 0.0044 / 0.0055 / 0.0072 m; 10⁻⁵ is the
-/// smallest decade that keeps the verdict (≥ 90 %).
-pub const Q_MODEL_FLOOR: f64 = 1e-5;
+/// Smallest white process noise on the attitude (rad²/s), body velocity (m²/s³) and rates
+/// (rad²/s³): the filter's own model error on a noiseless truth, measured. From the true
+/// state, one filter propagation step (Heun, 0.02 s, thruster codes held as the truth holds
+/// them) against the truth's RK4 over the same interval along the paper mission: the mean
+/// square of the residual accumulated over 0.02–10 s, per second, is at most 2.3·10⁻¹⁴ on
+/// φ, θ, ψ, u, v, w, p, q, r (test `the_floor_covers_the_model_error`; the codes change only
+/// at the 50 Hz control instants the filter also steps at, so holding them adds no
+/// zero-order-hold error). The floor is the decade above that residual: it covers the model
+/// error and keeps P positive definite, and no more. The earlier 10⁻⁵ (and 10⁻⁶ m²/s on the
+/// position) was a hand value that made the filter distrust an exact model: on paper.toml
+/// (20 runs, after 20 s) RMSE x/y/z 0.0091/0.0095/0.0054 m, 3.9/2.5/6.9 × the PCRLB, against
+/// 0.0020/0.0035/0.0008 m with the measured floors (and the still-water and
+/// constant-surface-current priors of [`NavConfig::tuned_for`]); position NEES inside on
+/// 94 % and 98 % of the steps. The floor is no larger because the noiseless vehicle's
+/// position over its 230 s hold is sensitive to it: a white PSD q on ν lets the position
+/// wander by q·t³/3, 2 mm for q = 10⁻¹² — the RMSE itself — and with 10⁻¹² the position NEES
+/// is inside on 78 % of the steps (22 % below).
+pub const Q_MODEL_FLOOR: f64 = 1e-13;
 
-/// Smallest process noise on each body rate, rad²/s³, measured the same way on the field
-/// scenario (20 runs): with q_rate 10⁻³ (the earlier hand value) the rate NIS is inside its
-/// bounds on 15 % of the steps (85 % below: the predicted part of S is as large as R, see
-/// [`body_process_noise`]); 10⁻⁵ puts it inside on 93 % and keeps the position NEES at 89 %
-/// inside; 10⁻⁶ (94 %) drops the position NEES to 86 %: the unmodelled rotational dynamics
-/// (mismatch, gust moments) reach the heading through the attitude-bias states.
-pub const Q_RATE_FLOOR: f64 = 1e-5;
+/// Smallest process noise on each body rate, rad²/s³: the same measured model error as
+/// [`Q_MODEL_FLOOR`].
+pub const Q_RATE_FLOOR: f64 = Q_MODEL_FLOOR;
+
+/// Smallest white process noise on the position, m²/s: the same measurement as
+/// [`Q_MODEL_FLOOR`] gives at most 7.3·10⁻¹³ on x (over 10 s: the Heun step's position error
+/// in the transit, a drift of 2·10⁻⁷ m/s, 10 µm over the run), 10⁻¹⁴ on y and z; the decade
+/// above. The kinematics η̇₁ = R(η₂)ν₁ (eq. 1) are otherwise exact.
+pub const Q_POSITION_FLOOR: f64 = 1e-12;
 
 /// A constant unmodelled acceleration `a` on an axis whose velocity is measured with white
 /// noise of spectral density `r`: the smallest white process-noise PSD q for which the
@@ -157,26 +166,60 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     (q1, q2)
 }
 
+/// The fraction of a constant gyro bias that reaches the filter's rate estimate, per body
+/// axis (p, q, r), given the rate process noise `q_rate` (rad²/s³) and the gyro's white PSD
+/// `r_gyro` (rad²/s). The filter's rate model is the vehicle's: linearised about rest, a
+/// first-order decay ω̇ = −a ω + w (a = K/I, the linear rotational damping over the inertia
+/// with added mass, eqs. 12–15; the restoring moment on roll and pitch only pulls a constant
+/// offset further back, so the fraction is an upper bound there). Its steady-state Kalman
+/// filter against white measurements has P = r(√(a² + q/r) − a) and gain k = P/r, and its DC
+/// response to a constant measurement offset b is b·k/(a + k) = b·(1 − a/√(a² + q/r)): all of
+/// the bias when q ≫ a²r (the rates follow the gyro: field.toml's derived pitch and yaw q,
+/// 0.98), none when the model is trusted (q → 0: the noiseless paper vehicle, whose rates
+/// come from the thruster codes).
+pub fn gyro_bias_fraction(scenario: &Scenario, q_rate: [f64; 3], r_gyro: f64) -> [f64; 3] {
+    let p = &scenario.vehicle;
+    let minv = crate::vehicle::Vehicle::new(p.clone()).mass_inverse;
+    std::array::from_fn(|i| {
+        let a = (p.rot_damping_linear[i] * minv[(3 + i, 3 + i)]).max(0.0);
+        if !(r_gyro > 0.0 && r_gyro.is_finite()) {
+            return 0.0;
+        }
+        let s = (a * a + q_rate[i].max(0.0) / r_gyro).sqrt();
+        if s > 0.0 {
+            1.0 - a / s
+        } else {
+            0.0
+        }
+    })
+}
+
 /// The white process-noise PSD on the Euler angles (rad²/s, each axis) that `scenario`'s
 /// gyro implies: the attitude kinematics η̇₂ = T(η₂)ν₂ (eq. 2) are exact, so what the
 /// filter's attitude model lacks is the gyro's Gauss–Markov bias (`[sensors.angular_rate]`
 /// σ_g, τ_g), which is not a state: its variance enters the rate R as if it were white. The
 /// filter's rates follow the gyro, so they carry the bias — a rate error of order σ_g that
 /// stays for τ_g (500 s) and that the attitude integrates, a constant input on η̇₂ that the
-/// attitude sensor must pull back. That sensor (the AHRS, eq. 25) reads η₂ with white noise
-/// σ_a at f_a plus its own Gauss–Markov bias (σ_ab, τ_ab), a state but not separable from the
-/// attitude on the time scale of the lag: as white noise its PSD is σ_a²/f_a + 2σ_ab²τ_ab
-/// (the Gauss–Markov spectral density at zero frequency). The PSD is then
-/// [`lag_covering_psd`] of σ_g against it: on field.toml (σ_g 10⁻³ rad/s, AHRS 0.01 rad at
-/// 50 Hz, bias 0.005 rad over 500 s) 2.9·10⁻⁵. Zero for a gyro without bias.
+/// attitude sensor must pull back. How much of the bias the rate estimate carries depends on
+/// how far it follows the gyro rather than the vehicle model: [`gyro_bias_fraction`] f of
+/// the derived rate Q ([`body_process_noise`]), the largest over the axes. That sensor (the
+/// AHRS, eq. 25) reads η₂ with white noise σ_a at f_a plus its own Gauss–Markov bias (σ_ab,
+/// τ_ab), a state but not separable from the attitude on the time scale of the lag: as white
+/// noise its PSD is σ_a²/f_a + 2σ_ab²τ_ab (the Gauss–Markov spectral density at zero
+/// frequency). The PSD is then [`lag_covering_psd`] of f·σ_g against it, plus
+/// [`Q_MODEL_FLOOR`]: on field.toml (σ_g 10⁻³ rad/s, AHRS 0.01 rad at 50 Hz, bias 0.005 rad
+/// over 500 s, f = 0.98) 2.8·10⁻⁵; on the noiseless paper vehicle (f ≈ 10⁻⁶) the floor.
 ///
 /// Measured on field.toml (200 runs, after 20 s, NEES steps inside their per-step bounds):
 /// with the earlier hand value 10⁻⁶ the attitude block (φ, θ, ψ) is inside on 2.5 % of the
 /// steps, 97.5 % above, the ψ and θ errors 2.0 and 1.6 times their σ; the same truth
 /// without the gyro bias puts them at 0.95 and 0.87 — the bias is the cause. With the
-/// derived 2.9·10⁻⁵: 0.91 and 0.81 (100 % of the steps below: slightly conservative; roll,
-/// 0.47, is held by the restoring moment and the AHRS more tightly than the bias needs),
-/// and the position NEES goes from 88 % to 93 % inside.
+/// lag-covering PSD of the whole σ_g (2.9·10⁻⁵): 0.91 and 0.81 (100 % of the steps below:
+/// slightly conservative; roll, 0.47, is held by the restoring moment and the AHRS more
+/// tightly than the bias needs), and the position NEES goes from 88 % to 93 % inside. On
+/// paper.toml that whole-σ_g PSD held x/y at 0.0095/0.0073 m against 0.0029/0.0038 m with
+/// the floor (20 runs, the other Q at their floors): the rates there follow the exact model,
+/// not the gyro, so its bias never reaches the attitude.
 pub fn attitude_process_noise(scenario: &Scenario) -> f64 {
     let s = &scenario.sensors;
     let (a, g) = (&s.attitude, &s.angular_rate);
@@ -190,7 +233,16 @@ pub fn attitude_process_noise(scenario: &Scenario) -> f64 {
     } else {
         0.0
     };
-    lag_covering_psd(g.bias_sigma, white + bias)
+    let r_gyro = if g.sigma > 0.0 && g.rate > 0.0 {
+        g.sigma * g.sigma / g.rate
+    } else {
+        f64::INFINITY
+    };
+    let (_, q_rate) = body_process_noise(scenario);
+    let f = gyro_bias_fraction(scenario, q_rate, r_gyro)
+        .into_iter()
+        .fold(0.0, f64::max);
+    lag_covering_psd(f * g.bias_sigma, white + bias) + Q_MODEL_FLOOR
 }
 
 impl NavConfig {
@@ -258,6 +310,24 @@ impl NavConfig {
                 .surface_current_sigma
                 .max(surface * cur.variation_amplitude);
         }
+        // a surface current without variation is a constant the filter does not know: a
+        // Gauss–Markov state that never decays (τ as the bias taus' "none"), its prior σ the
+        // `[filter]` value. Measured on paper.toml (20 runs, after 20 s, floors derived): τ =
+        // 3 600 s (driving noise 2σ²/τ = 5·10⁻⁵ m²/s³ on the buoys' drift) left the buoy-fix
+        // NIS at 1.82 of 2 (90 % of the steps inside), the constant 1.99 (95 %)
+        if !(cur.variation_amplitude > 0.0 && cur.variation_period > 0.0) {
+            c.surface_current_tau = 1e9;
+        }
+        // still water at the vehicle (no `current.at_vehicle`, no horizontal gust): the
+        // current states are pinned at zero (current_sigma = 0), as the scenario says. Their
+        // prior (0.3 m/s) and driving noise (10⁻⁴ m²/s³ through ν_r) cost paper.toml x/y/z
+        // 0.0020/0.0034/0.0008 → 0.0086/0.0082/0.0054 m with the other Q at their floors (20
+        // runs, after 20 s; position NEES inside 97 % → 28 %, 72 % above)
+        let g = &scenario.disturbance.gust;
+        let gusty = g.sigma_horizontal > 0.0 && g.tau_horizontal > 0.0;
+        if cur.at_vehicle.is_none() && !gusty {
+            c.current_sigma = 0.0;
+        }
         // the current at the vehicle (states north, east, unless pinned at zero by
         // current_sigma = 0) carries the horizontal gust: its driving noise 2σ²/τ covers
         // the gust's 2σ_h²/τ_h. Its prior σ stays the `[filter]` value (a prior as large as
@@ -269,6 +339,8 @@ impl NavConfig {
                 c.current_sigma = c.current_sigma.max(sigma);
             }
         }
+        // the position kinematics η̇₁ = R(η₂)ν₁ (eq. 1) are exact: the measured floor
+        c.q_position = Q_POSITION_FLOOR;
         c.q_attitude = attitude_process_noise(scenario);
         let (q_nu1, q_nu2) = body_process_noise(scenario);
         let top1 = q_nu1.iter().copied().fold(0.0, f64::max);
@@ -369,16 +441,45 @@ mod q_tests {
         let mut s = Scenario::field();
         let (a, g) = (&s.sensors.attitude, &s.sensors.angular_rate);
         let r = a.sigma.powi(2) / a.rate + 2.0 * a.bias_sigma.powi(2) * a.bias_tau;
+        let r_gyro = g.sigma.powi(2) / g.rate;
+        let f = gyro_bias_fraction(&s, body_process_noise(&s).1, r_gyro);
+        let top = f.iter().copied().fold(0.0, f64::max);
         let q = attitude_process_noise(&s);
-        assert_eq!(q, lag_covering_psd(g.bias_sigma, r));
-        // field.toml: σ_g 1e-3 rad/s, AHRS 0.01 rad at 50 Hz with a 0.005 rad, 500 s bias
-        assert!((q - 2.924e-5).abs() < 1e-8, "{q:e}");
+        assert_eq!(q, lag_covering_psd(top * g.bias_sigma, r) + Q_MODEL_FLOOR);
+        // field.toml: σ_g 1e-3 rad/s, AHRS 0.01 rad at 50 Hz with a 0.005 rad, 500 s bias;
+        // the derived pitch and yaw Q make the rates follow the gyro (f ≈ 0.98)
+        assert!(top > 0.95 && top < 1.0, "{f:?}");
+        assert!(q > 2.6e-5 && q < 2.924e-5, "{q:e}");
         assert_eq!(NavConfig::tuned_for(&s).q_attitude, q);
         // a larger gyro bias needs more; a gyro without bias needs none (exact kinematics)
         s.sensors.angular_rate.bias_sigma = 2e-3;
         assert!(attitude_process_noise(&s) > q);
         s.sensors.angular_rate.bias_sigma = 0.0;
-        assert_eq!(attitude_process_noise(&s), 0.0);
+        assert_eq!(attitude_process_noise(&s), Q_MODEL_FLOOR);
+        // the noiseless paper vehicle: its rates follow the exact model, not the gyro
+        let p = Scenario::paper();
+        let f = gyro_bias_fraction(&p, body_process_noise(&p).1, r_gyro);
+        assert!(f.iter().all(|f| *f < 1e-4), "{f:?}");
+        assert!(attitude_process_noise(&p) < 1e-10);
+        // the DC response of the steady-state filter by hand: a = 0.35 /s, q/r = 200
+        let (a, qr) = (0.35f64, 200.0f64);
+        let k = (a * a + qr).sqrt() - a;
+        assert!(((k / (a + k)) - (1.0 - a / (a * a + qr).sqrt())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tuned_for_reads_the_currents_from_the_scenario() {
+        // paper.toml: still water at the vehicle, a constant surface current
+        let p = NavConfig::tuned_for(&Scenario::paper());
+        assert_eq!(p.current_sigma, 0.0);
+        assert_eq!(p.surface_current_tau, 1e9);
+        assert_eq!(p.q_position, Q_POSITION_FLOOR);
+        // field.toml: a horizontal gust, carried by the current states
+        let f = NavConfig::tuned_for(&Scenario::field());
+        assert!(f.current_sigma > 0.0);
+        // survey.toml: a current at the vehicle, both currents varying
+        let s = NavConfig::tuned_for(&Scenario::survey());
+        assert!(s.current_sigma > 0.0 && s.surface_current_tau < 1e9);
     }
 
     #[test]
@@ -394,12 +495,13 @@ mod q_tests {
         assert_eq!(lag_covering_psd(a, f64::INFINITY), 0.0);
     }
 
-    /// The floor is not the discretisation: the filter's one-step Heun prediction from the
-    /// true state against the truth's RK4 along the noiseless paper mission, as a white PSD
-    /// per velocity and rate axis (block variance of the accumulated error over 0.02–10 s,
-    /// per second): measured at most 2.3·10⁻¹⁴, eight decades below the floors.
+    /// The floor covers the filter's model error: the filter's one-step Heun prediction from
+    /// the true state against the truth's RK4 along the noiseless paper mission, as a white
+    /// PSD per axis of [η; ν] (block variance of the accumulated error over 0.02–10 s, per
+    /// second): measured at most 2.3·10⁻¹⁴ on attitude, velocity and rates and 7.3·10⁻¹³ on
+    /// the position (x), below their floors.
     #[test]
-    fn the_floor_is_not_the_discretisation_error() {
+    fn the_floor_covers_the_model_error() {
         use crate::nav::process::Process;
         use crate::nav::ProcessKind;
         let s = Scenario::paper();
@@ -423,23 +525,33 @@ mod q_tests {
             sim.advance(k as f64 * h, &mut buf);
             let pred = process.propagate(&x, &process.thrust(&codes), &current, h);
             let truth = sim.truth().vehicle;
-            errors.push(nalgebra::Vector6::from_fn(|i, _| {
-                truth[6 + i] - pred[6 + i]
-            }));
+            errors.push(crate::state::State12::from_fn(|i, _| truth[i] - pred[i]));
         }
-        let mut worst: f64 = 0.0;
+        let (mut worst_position, mut worst): (f64, f64) = (0.0, 0.0);
         for block in [1usize, 5, 25, 100, 500] {
             let sums: Vec<_> = errors
                 .chunks_exact(block)
-                .map(|c| c.iter().sum::<nalgebra::Vector6<f64>>())
+                .map(|c| c.iter().sum::<crate::state::State12>())
                 .collect();
             let n = sums.len() as f64;
-            for i in 0..6 {
+            for i in 0..12 {
                 let ms = sums.iter().map(|v| v[i] * v[i]).sum::<f64>() / n;
-                worst = worst.max(ms / (block as f64 * h));
+                let psd = ms / (block as f64 * h);
+                if i < 3 {
+                    worst_position = worst_position.max(psd);
+                } else {
+                    worst = worst.max(psd);
+                }
             }
         }
-        assert!(worst.is_finite() && worst < 1e-13, "{worst:e}");
-        assert!(worst < 1e-6 * Q_MODEL_FLOOR.min(Q_RATE_FLOOR));
+        println!("largest model-error PSD: position {worst_position:e}, the rest {worst:e}");
+        assert!(
+            worst.is_finite() && worst < Q_MODEL_FLOOR.min(Q_RATE_FLOOR),
+            "{worst:e}"
+        );
+        assert!(
+            worst_position.is_finite() && worst_position < Q_POSITION_FLOOR,
+            "{worst_position:e}"
+        );
     }
 }
