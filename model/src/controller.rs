@@ -16,7 +16,7 @@
 //! thrusters saturate. Forces are
 //! turned into codes through the inverse of the (signed, scaled) eq. (11) curve.
 
-use nalgebra::{Matrix5, SMatrix, Vector3, Vector5};
+use nalgebra::{Matrix5, SMatrix, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::angle::wrap_pi;
@@ -335,17 +335,21 @@ impl WaypointController {
 
         // Allocation with priority, each stage getting what the previous ones left:
         // pitch and yaw moments, then surge, then heave and sway.
+        // alloc · [X, Y, Z, M, N] by the columns of the non-zero entries only: the same sums
+        // without the zero products (which could only change the sign of a zero force, and a
+        // zero force is code 0 either way)
         let fmax = self.thrusters.max_force;
-        let mut f = self.alloc * Vector5::new(0.0, 0.0, 0.0, m, n);
+        let a = &self.alloc;
+        let mut f = a.column(3) * m + a.column(4) * n;
         let att_peak = f.amax();
         let att_saturated = att_peak > fmax;
         if att_saturated {
             f *= fmax / att_peak;
         }
-        let f_surge = self.alloc * Vector5::new(fx, 0.0, 0.0, 0.0, 0.0);
+        let f_surge = a.column(0) * fx;
         let alpha = fit(&f, &f_surge, fmax);
         f += f_surge * alpha;
-        let f_lin = self.alloc * Vector5::new(0.0, fy, fz, 0.0, 0.0);
+        let f_lin = a.column(1) * fy + a.column(2) * fz;
         let beta = fit(&f, &f_lin, fmax);
         f += f_lin * beta;
         let saturated = att_saturated || alpha < 1.0 || beta < 1.0;
@@ -371,6 +375,7 @@ impl WaypointController {
 mod tests {
     use super::*;
     use crate::vehicle::Vehicle;
+    use nalgebra::Vector5;
 
     const DT: f64 = 0.01;
 

@@ -26,7 +26,6 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
 use crate::measurement::{Measurement, MeasurementKind};
-use crate::metrics::consistency::nees;
 use crate::metrics::pcrlb::{self, PcrlbRun};
 use crate::metrics::smoothing_bound;
 use crate::metrics::table::{error, PAPER_RMSE_POSITION};
@@ -38,7 +37,10 @@ use crate::scenario::Scenario;
 use crate::sim::{Simulation, Truth};
 use crate::state::State12;
 use crate::stepper::Stepper;
+
+mod nees;
 use crate::vehicle::Vehicle;
+use nees::nees;
 
 /// Default evaluation step of a mission, s (the IMU rate of Table 6).
 pub const EVAL_STEP: f64 = 0.02;
