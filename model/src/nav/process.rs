@@ -227,6 +227,8 @@ impl Process {
     }
 
     /// Integrates the state over `dt` with Heun's method (two evaluations of eq. 6), ψ wrapped.
+    /// The second stage's sines and cosines come from the first stage's by angle addition
+    /// ([`EulerTrig::stepped`]).
     pub fn propagate(
         &self,
         x: &State12,
@@ -238,7 +240,9 @@ impl Process {
     }
 
     /// [`Process::propagate`] with the sines and cosines of x's Euler angles given (those of
-    /// Heun's first stage; the second stage, at another state, takes its own).
+    /// Heun's first stage; the second stage's, at x + k₁·dt, follow from them by angle
+    /// addition, [`EulerTrig::stepped`], as in the simulator's RK4 stages: a few ulps from
+    /// `sin_cos`'s values, not the same bits).
     #[inline]
     fn propagate_with(
         &self,
@@ -250,7 +254,8 @@ impl Process {
     ) -> State12 {
         let k1 = self.f_with(x, trig, tau, current);
         let x1 = x + k1 * dt;
-        let k2 = self.f(&x1, tau, current);
+        let trig1 = trig.stepped([x[3], x[4], x[5]], [x1[3], x1[4], x1[5]]);
+        let k2 = self.f_with(&x1, &trig1, tau, current);
         let mut out = x + (k1 + k2) * (0.5 * dt);
         out[5] = wrap_pi(out[5]);
         out
@@ -359,7 +364,8 @@ impl Process {
 /// diagonal (`qd`). Only the upper triangle of P and its navigation block (both triangles
 /// of the first 12 rows and columns) are read — what the default mode's updates keep
 /// current, [`update_upper`](super::update::update_upper) — and all of P is written, so P
-/// comes out exactly symmetric whatever the rest of its lower triangle held.
+/// comes out exactly symmetric whatever the rest of its lower triangle held
+/// ([`predict_covariance_upper`] writes only what it reads).
 ///
 /// Every product is accumulated with a fused multiply-add (`f64::mul_add`, one rounding),
 /// so the result differs from the dense Φ P Φᵀ + Q by rounding only. The loops run over
@@ -374,13 +380,44 @@ pub fn predict_covariance<const N: usize>(
     decay: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) {
+    dispatch::<N, true>(p, f, coupling, dt, decay, qd);
+}
+
+/// [`predict_covariance`] writing only what it reads: the upper triangle of P and its
+/// navigation block, the layout the default mode's updates keep current
+/// ([`update_upper`](super::update::update_upper)); the rest of the strict lower triangle
+/// is left as it was (stale). The same values in the elements written, without the
+/// strided stores of the mirror (the bias rows: about 340 of the 29-state prediction's
+/// elements).
+pub fn predict_covariance_upper<const N: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    f: &SMatrix<f64, 12, 12>,
+    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
+    dt: f64,
+    decay: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
+    dispatch::<N, false>(p, f, coupling, dt, decay, qd);
+}
+
+/// The AVX2 + FMA copy where the CPU has both, the portable one otherwise; `LOWER`: also
+/// write the strict lower triangle outside the navigation block.
+#[inline(always)]
+fn dispatch<const N: usize, const LOWER: bool>(
+    p: &mut SMatrix<f64, N, N>,
+    f: &SMatrix<f64, 12, 12>,
+    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
+    dt: f64,
+    decay: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
     #[cfg(target_arch = "x86_64")]
     if fma() {
         // SAFETY: the CPU supports AVX2 and FMA (checked at run time just above).
-        unsafe { predict_covariance_fma(p, f, coupling, dt, decay, qd) };
+        unsafe { predict_covariance_fma::<N, LOWER>(p, f, coupling, dt, decay, qd) };
         return;
     }
-    predict_covariance_body(p, f, coupling, dt, decay, qd);
+    predict_covariance_body::<N, LOWER>(p, f, coupling, dt, decay, qd);
 }
 
 /// True when the CPU has AVX2 and FMA (the prediction's vectorised copy needs both).
@@ -394,7 +431,7 @@ fn fma() -> bool {
 /// portable copy: the same roundings).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn predict_covariance_fma<const N: usize>(
+unsafe fn predict_covariance_fma<const N: usize, const LOWER: bool>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
     coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
@@ -402,7 +439,7 @@ unsafe fn predict_covariance_fma<const N: usize>(
     decay: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) {
-    predict_covariance_body(p, f, coupling, dt, decay, qd);
+    predict_covariance_body::<N, LOWER>(p, f, coupling, dt, decay, qd);
 }
 
 /// One column of 12 navigation rows.
@@ -433,7 +470,7 @@ fn phi_p_column(col: &[f64], fd: &[Col12; 9], coupled: Option<(&[Col12; 2], [f64
 }
 
 #[inline(always)]
-pub(crate) fn predict_covariance_body<const N: usize>(
+pub(crate) fn predict_covariance_body<const N: usize, const LOWER: bool>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
     coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
@@ -498,12 +535,16 @@ pub(crate) fn predict_covariance_body<const N: usize>(
         for (r, v) in tc.iter().enumerate() {
             let v = dc * v;
             p[(r, c)] = v;
-            p[(c, r)] = v;
+            if LOWER {
+                p[(c, r)] = v;
+            }
         }
         for r in 12..=c {
             let v = p[(r, c)] * (decay[r] * dc);
             p[(r, c)] = v;
-            p[(c, r)] = v;
+            if LOWER {
+                p[(c, r)] = v;
+            }
         }
         p[(c, c)] += qd[c];
     }
@@ -687,7 +728,7 @@ mod tests {
         predict_covariance(&mut stale, &f, Some((&g, 13)), 0.02, &decay, &qd);
         assert_eq!(stale, p);
         // the dispatched (AVX2 where available) and the portable paths agree to the bit
-        predict_covariance_body(&mut portable, &f, Some((&g, 13)), 0.02, &decay, &qd);
+        predict_covariance_body::<15, true>(&mut portable, &f, Some((&g, 13)), 0.02, &decay, &qd);
         assert_eq!(p, portable);
     }
 
@@ -793,10 +834,29 @@ mod tests {
                     stale[(r, c)] = f64::NAN;
                 }
             }
+            let mut upper = stale;
             predict_covariance(&mut stale, &f, Some((&g, 19)), dt, &decay, &qd);
             proptest::prop_assert_eq!(stale, p);
+            // the upper-triangle variant: the same bits where it writes, the stale rest
+            // untouched
+            predict_covariance_upper(&mut upper, &f, Some((&g, 19)), dt, &decay, &qd);
+            let mut portable_upper = p0;
+            predict_covariance_body::<N, false>(&mut portable_upper, &f, Some((&g, 19)), dt, &decay, &qd);
+            for c in 0..N {
+                for r in 0..N {
+                    let kept = r < crate::nav::update::rows_kept::<N>(c);
+                    let (u, pu) = (upper[(r, c)], portable_upper[(r, c)]);
+                    if kept {
+                        proptest::prop_assert_eq!(u.to_bits(), p[(r, c)].to_bits(), "({}, {})", r, c);
+                        proptest::prop_assert_eq!(pu.to_bits(), p[(r, c)].to_bits(), "({}, {})", r, c);
+                    } else {
+                        proptest::prop_assert!(u.is_nan(), "({}, {})", r, c);
+                        proptest::prop_assert_eq!(pu.to_bits(), p0[(r, c)].to_bits(), "({}, {})", r, c);
+                    }
+                }
+            }
             let mut portable = p0;
-            predict_covariance_body(&mut portable, &f, Some((&g, 19)), dt, &decay, &qd);
+            predict_covariance_body::<N, true>(&mut portable, &f, Some((&g, 19)), dt, &decay, &qd);
             proptest::prop_assert_eq!(portable, p);
 
             let (p0, f, _) = random_case::<12>(&xs, &seed, (0.0, 0.0));
@@ -812,7 +872,7 @@ mod tests {
             }
             proptest::prop_assert_eq!(p, p.transpose());
             let mut portable = p0;
-            predict_covariance_body(&mut portable, &f, None, dt, &ones, &q12);
+            predict_covariance_body::<12, true>(&mut portable, &f, None, dt, &ones, &q12);
             proptest::prop_assert_eq!(portable, p);
         }
 

@@ -14,7 +14,7 @@
 //!
 //! The buoys follow the scenario's buoy model: ḃ_i = v_s + w_i (surface drift plus a random
 //! walk of intensity `buoy_walk_sigma`), v_s a Gauss–Markov process. The drift couples the
-//! buoy positions to the surface current, which [`predict_covariance`] (whose coupling is for
+//! buoy positions to the surface current, which [`predict_covariance_upper`] (whose coupling is for
 //! the navigation rows only) does not know: [`apply_buoy_drift`] applies that part of Φ as a
 //! congruence first. The paper's filter knows the buoy positions exactly from the pings; here
 //! the broadcast GPS positions are measurements of the buoy states, so a noisy buoy fix
@@ -29,7 +29,7 @@
 use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector6};
 
 use super::config::NavConfig;
-use super::process::{condition, predict_covariance, Process};
+use super::process::{condition, predict_covariance_upper, Process};
 use super::update::{update_upper, Batch, Row, UpdateResult};
 use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
@@ -198,11 +198,11 @@ pub fn process_noise_with(cfg: &NavConfig, dt: f64, d: &StateN) -> StateN {
 
 /// The buoy part of Φ over `dt`: b_i ← b_i + v_s·dt (the surface drift, ḃ = v_s), applied to
 /// the mean and as the congruence P ← A P Aᵀ with A = I + dt·E, E[b_i, v_s] = 1. Applied
-/// *before* [`predict_covariance`], this gives Φ = Φ_pc·A, which is the full transition (the
+/// *before* [`predict_covariance_upper`], this gives Φ = Φ_pc·A, which is the full transition (the
 /// rows of Φ_pc for the buoy positions are the identity, and no navigation row reads a buoy
 /// column). Reads and writes only the upper triangle of P (the buoy states are outside the
-/// navigation block): the lower triangle of the buoy rows is left to [`predict_covariance`],
-/// which reads only the upper triangle there and writes all of P.
+/// navigation block), as [`predict_covariance_upper`] after it does: the lower triangle of
+/// the buoy rows stays stale.
 ///
 /// Element by element (B the buoy-position indices, v(b) the surface-current index of b's
 /// axis, P the matrix before): (b, c) for c ∉ B is P_bc + dt·P_v(b)c; (b, b) is
@@ -461,9 +461,8 @@ pub struct TightFilter {
     pub x: StateN,
     /// Its covariance: the upper triangle (P_ij, i ≤ j) and the navigation block (the first
     /// 12 rows and columns) are always current; the rest of the strict lower triangle is
-    /// current after a prediction and stale after an update (the updates write only the
-    /// elements kept current, the next prediction writes all of P: see
-    /// [`update_upper`]). Read it through
+    /// stale (the updates and the prediction write only the elements kept current: see
+    /// [`update_upper`] and [`predict_covariance_upper`]). Read it through
     /// [`TightFilter::covariance`] or [`update::upper`](super::update::upper).
     pub p: CovN,
     /// Which buoys' states have been initialised from a first fix.
@@ -507,7 +506,7 @@ impl TightFilter {
         for i in 12..N {
             self.x[i] *= d[i];
         }
-        predict_covariance(
+        predict_covariance_upper(
             &mut self.p,
             &f,
             Some((&g, CURRENT)),
