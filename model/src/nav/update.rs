@@ -479,8 +479,11 @@ const WPAD: usize = 32;
 
 /// [`update_m_body`] on the upper triangle and the [`NAV`] block ([`update_upper`]): the
 /// same operations in the same order for every element kept current, arranged for the
-/// 29-state filter. The gathered columns are padded to whole vectors; W = C L⁻ᵀ, the new
-/// diagonal and the apply run element by element over them; each column of P is processed
+/// 29-state filter. The gathered columns are padded to whole vectors (W = C L⁻ᵀ runs over
+/// whole padded columns, the new diagonal and the apply element by element; the rows of a
+/// column beyond those kept current are read from its row, by whole columns of P rather
+/// than by a computed index per element: that halved the gather's time in a
+/// cycle-counter profile of the update); each column of P is processed
 /// only down to the rows kept current, rounded up to whole blocks of four (the rows beyond
 /// are outside the elements kept current: what they get is not read). Against the layout
 /// of [`update_m_body`] (unpadded columns, W column by column) this took about 15 % less
@@ -507,11 +510,12 @@ fn update_upper_body<const N: usize, const M: usize>(
             // the rows kept current from column idx, the rest from row idx (P_r,idx =
             // P_idx,r): the same values, summed in the same order, as the full column
             let kept = rows_kept::<N>(idx);
-            for (ci, pi) in ca.iter_mut().zip(&ps[idx * N..idx * N + kept]) {
+            let (head, tail) = ca[..N].split_at_mut(kept);
+            for (ci, pi) in head.iter_mut().zip(&ps[idx * N..]) {
                 *ci = madd(*ci, v, *pi);
             }
-            for (i, ci) in ca.iter_mut().enumerate().take(N).skip(kept) {
-                *ci = madd(*ci, v, ps[i * N + idx]);
+            for (ci, col) in tail.iter_mut().zip(ps[kept * N..].chunks_exact(N)) {
+                *ci = madd(*ci, v, col[idx]);
             }
         }
     }
@@ -519,18 +523,20 @@ fn update_upper_body<const N: usize, const M: usize>(
         Ok(f) => f,
         Err(r) => return r,
     };
-    // W = C L⁻ᵀ element by element (forward substitution over the components)
-    let chunks = N.div_ceil(4);
-    for q in 0..chunks {
-        for l4 in 0..4 {
-            let i = 4 * q + l4;
-            for a in 0..M {
-                let mut v = w[a][i];
-                for k in 0..a {
-                    v = nmadd(v, l[a][k], w[k][i]);
-                }
-                w[a][i] = v * inv_diag[a];
+    // W = C L⁻ᵀ, column by column (forward substitution over the components, in place, each
+    // step over whole padded columns: the same operations per element as element by element)
+    for a in 0..M {
+        let (done, rest) = w.split_at_mut(a);
+        let wa = &mut rest[0];
+        for k in 0..a {
+            let lk = l[a][k];
+            for (wi, wk) in wa.iter_mut().zip(&done[k]) {
+                *wi = nmadd(*wi, lk, *wk);
             }
+        }
+        let d = inv_diag[a];
+        for wi in wa.iter_mut() {
+            *wi *= d;
         }
     }
     let mut positive = true;
