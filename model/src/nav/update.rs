@@ -175,7 +175,8 @@ pub fn nis<const N: usize>(p: &SMatrix<f64, N, N>, b: &Batch) -> Option<f64> {
 /// innovations must already be wrapped.
 ///
 /// With C = P Hᵀ (a gather of a few columns: H is sparse), S = H C + R = L Lᵀ (Cholesky,
-/// m ≤ 3, by hand) and W = C L⁻ᵀ, the optimal-gain update is
+/// m ≤ 3, by hand, from the root-free L̃ D L̃ᵀ with L = L̃ D^½) and W = C L⁻ᵀ, the
+/// optimal-gain update is
 /// K = C S⁻¹ = W L⁻¹, x ← x + W (L⁻¹ y), P ← P − K S Kᵀ = P − W Wᵀ, NIS = ‖L⁻¹ y‖².
 /// For a measurement that selects one state (H = e_i) this is the rank-one column operation
 /// P ← P − P[:, i] P[i, :] / (P_ii + R). Each element is P_ij − Σ_a W_ia W_ja with the same
@@ -432,25 +433,41 @@ fn factor<const M: usize, const W: usize>(
         }
         s[a][a] += b.r[a];
     }
-    // S = L Lᵀ; a pivot that is not positive (or NaN) means S is not positive definite
-    let mut l = [[0.0f64; M]; M];
-    let mut inv_diag = [0.0f64; M];
+    // S = L̃ D L̃ᵀ (L̃ unit lower triangular): the pivots d_a chain through one division each,
+    // the square roots of the symmetric factor L = L̃ D^½ are taken beside that chain rather
+    // than on it (a departure from the Cholesky recurrence by rounding only); a pivot that is
+    // not positive (or NaN) means S is not positive definite
+    let mut lt = [[0.0f64; M]; M];
+    let mut u = [[0.0f64; M]; M];
+    let mut rd = [0.0f64; M];
     for a in 0..M {
-        for bb in 0..=a {
+        for bb in 0..a {
+            // u_ab = l̃_ab d_b = s_ab − Σ_k l̃_ak l̃_bk d_k
             let mut v = s[a][bb];
             for k in 0..bb {
-                v = nmadd(v, l[a][k], l[bb][k]);
+                v = nmadd(v, lt[a][k], u[bb][k]);
             }
-            if a == bb {
-                if !(v > 0.0) || !v.is_finite() {
-                    return Err(UpdateResult::Refused);
-                }
-                let d = v.sqrt();
-                l[a][a] = d;
-                inv_diag[a] = 1.0 / d;
-            } else {
-                l[a][bb] = v * inv_diag[bb];
-            }
+            u[a][bb] = v;
+            lt[a][bb] = v * rd[bb];
+        }
+        let mut v = s[a][a];
+        for k in 0..a {
+            v = nmadd(v, lt[a][k], u[a][k]);
+        }
+        if !(v > 0.0) || !v.is_finite() {
+            return Err(UpdateResult::Refused);
+        }
+        rd[a] = 1.0 / v;
+        u[a][a] = v;
+    }
+    let mut l = [[0.0f64; M]; M];
+    let mut inv_diag = [0.0f64; M];
+    let mut root = [0.0f64; M];
+    for a in 0..M {
+        root[a] = u[a][a].sqrt();
+        inv_diag[a] = 1.0 / root[a];
+        for k in 0..a {
+            l[a][k] = lt[a][k] * root[k];
         }
     }
     // z = L⁻¹ y; NIS = ‖z‖²
