@@ -64,7 +64,7 @@ impl PaperFilter {
         }
         predict_covariance(
             &mut self.p,
-            &f,
+            f,
             None,
             dt,
             &SVector::<f64, 12>::from_element(1.0),

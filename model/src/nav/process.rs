@@ -163,6 +163,16 @@ pub struct Process {
     dyn_valid: bool,
     /// ∂ν̇/∂[c_N, c_E], 6 × 2, refreshed with `dyn_jacobian`.
     current_jac: SMatrix<f64, 6, 2>,
+    /// The whole F of the last linearisation, kept so that each prediction rewrites only its
+    /// kinematic rows in place (the hydrodynamic rows when `dyn_jacobian` is refreshed, the
+    /// structural zeros never) instead of building, copying and returning 12 × 12. Derived
+    /// from the fields above and `x`, so not serialized: a restored process has
+    /// `f_synced` false and copies `dyn_jacobian` in at its next linearisation.
+    #[serde(skip, default = "SMatrix::zeros")]
+    f: SMatrix<f64, 12, 12>,
+    /// `f`'s hydrodynamic rows hold `dyn_jacobian`.
+    #[serde(skip)]
+    f_synced: bool,
 }
 
 impl Process {
@@ -176,6 +186,8 @@ impl Process {
             dyn_age: 0.0,
             dyn_valid: false,
             current_jac: SMatrix::zeros(),
+            f: SMatrix::zeros(),
+            f_synced: false,
         }
     }
 
@@ -271,10 +283,11 @@ impl Process {
         tau: &Vector6<f64>,
         current: &Vector3<f64>,
         dt: f64,
-    ) -> (SMatrix<f64, 12, 12>, State12) {
+    ) -> (&SMatrix<f64, 12, 12>, State12) {
         let trig = EulerTrig::new(x[3], x[4], x[5]);
-        let f = self.jacobian_with(x, &trig, tau, current, dt, false);
-        (f, self.propagate_with(x, &trig, tau, current, dt))
+        self.linearise(x, &trig, tau, current, dt, false);
+        let next = self.propagate_with(x, &trig, tau, current, dt);
+        (&self.f, next)
     }
 
     /// Refreshes the hydrodynamic Jacobian block if it is older than `jacobian_period` (or
@@ -288,19 +301,21 @@ impl Process {
         dt: f64,
         force: bool,
     ) -> SMatrix<f64, 12, 12> {
-        self.jacobian_with(
+        self.linearise(
             x,
             &EulerTrig::new(x[3], x[4], x[5]),
             tau,
             current,
             dt,
             force,
-        )
+        );
+        self.f
     }
 
-    /// [`Process::jacobian`] with the sines and cosines of x's Euler angles given.
+    /// [`Process::jacobian`] into `self.f`, with the sines and cosines of x's Euler angles
+    /// given.
     #[inline]
-    fn jacobian_with(
+    fn linearise(
         &mut self,
         x: &State12,
         trig: &EulerTrig,
@@ -308,7 +323,7 @@ impl Process {
         current: &Vector3<f64>,
         dt: f64,
         force: bool,
-    ) -> SMatrix<f64, 12, 12> {
+    ) {
         self.dyn_age += dt;
         if self.kind == ProcessKind::Vehicle
             && (force || !self.dyn_valid || self.dyn_age >= self.jacobian_period)
@@ -316,14 +331,16 @@ impl Process {
             self.dyn_jacobian = self.dynamics_jacobian(x, tau, current);
             self.dyn_age = 0.0;
             self.dyn_valid = true;
+            self.f_synced = false;
         }
-        let mut f = SMatrix::<f64, 12, 12>::zeros();
-        write_kinematics_jacobian(&mut f, x, trig);
-        if self.kind == ProcessKind::Vehicle {
-            f.fixed_view_mut::<6, 12>(6, 0)
+        write_kinematics_jacobian(&mut self.f, x, trig);
+        if !self.f_synced {
+            // zero without the vehicle model (and before the first refresh)
+            self.f
+                .fixed_view_mut::<6, 12>(6, 0)
                 .copy_from(&self.dyn_jacobian);
+            self.f_synced = true;
         }
-        f
     }
 
     /// ∂ẋ/∂[c_N, c_E] (12 × 2; rows 6..12 only), refreshed with the hydrodynamic block.
@@ -732,6 +749,33 @@ mod tests {
         assert_eq!(p, portable);
     }
 
+    /// The F kept between linearisations is not serialized: a restored process rebuilds it
+    /// and gives the same F as the one it was saved from, before and after a refresh of
+    /// the hydrodynamic rows.
+    #[test]
+    fn a_restored_process_linearises_as_the_original() {
+        let tau = Vector6::new(20.0, 1.0, -2.0, 0.1, 0.5, -0.3);
+        let c = Vector3::new(0.1, -0.05, 0.0);
+        let mut a = Process::new(Vehicle::mmt300(), ProcessKind::Vehicle, 0.1);
+        let mut x = sample();
+        for _ in 0..3 {
+            let _ = a.linearise_and_propagate(&x, &tau, &c, 0.02);
+            x[6] += 0.05;
+        }
+        let mut b: Process = postcard::from_bytes(&postcard::to_allocvec(&a).unwrap()).unwrap();
+        for _ in 0..8 {
+            let (fa, na) = a.linearise_and_propagate(&x, &tau, &c, 0.02);
+            let fa = *fa;
+            let (fb, nb) = b.linearise_and_propagate(&x, &tau, &c, 0.02);
+            assert_eq!(fa, *fb);
+            assert_eq!(na, nb);
+            assert_eq!(a.current_jacobian(), b.current_jacobian());
+            // the hydrodynamic rows are there (not the zeros of a fresh matrix)
+            assert!(fa.fixed_view::<6, 6>(6, 6).abs().max() > 0.0);
+            x = na;
+        }
+    }
+
     /// Φ P Φᵀ + Q the straightforward way (dense N × N products), with the element-wise
     /// bound of its rounding error: both it and the structured form sum at most 14 products
     /// per element in each of their two products (12 navigation columns of Φ and the two
@@ -890,6 +934,7 @@ mod tests {
                 let mut a = Process::new(Vehicle::mmt300(), kind, 0.1);
                 let mut b = a.clone();
                 let (f, next) = a.linearise_and_propagate(&x, &tau, &c, 0.02);
+                let f = *f;
                 let fb = b.jacobian(&x, &tau, &c, 0.02, false);
                 let nb = b.propagate(&x, &tau, &c, 0.02);
                 proptest::prop_assert_eq!(f, fb);

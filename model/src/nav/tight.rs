@@ -497,6 +497,7 @@ impl TightFilter {
         let nav: State12 = self.x.fixed_rows::<12>(0).into_owned();
         let c = current(&self.x);
         let (f, next) = process.linearise_and_propagate(&nav, tau, &c, dt);
+        let f = *f;
         let g = process.current_jacobian();
         if next.iter().all(|v| v.is_finite()) {
             self.x.fixed_rows_mut::<12>(0).copy_from(&next);
