@@ -1,0 +1,42 @@
+//! The accuracy target on the noiseless paper scenario: the default mode within 2 × the
+//! truth's posterior Cramér–Rao bound on every axis after convergence, with its position NEES
+//! inside its per-step bounds (the verdict, ≥ 90 % of the steps). `cargo xtask demo` reports
+//! the 20-run figures; five seeds keep this quick.
+
+use auvnav_model::mission::{monte_carlo_with, MonteCarloOptions};
+use auvnav_model::nav::{FilterMode, NavConfig};
+use auvnav_model::scenario::Scenario;
+
+/// Measured on seeds 1–5 (after 20 s): RMSE x/y/z 0.0019/0.0033/0.0006 m against a PCRLB of
+/// 0.0023/0.0038/0.0008 m (0.82/0.86/0.76 ×: below the bound within the scatter of five runs,
+/// whose errors are dominated by a few slowly varying components; 20 runs give
+/// 0.87/0.91/1.02 ×), position NEES inside on 93 % of the steps. With the hand floors the Q
+/// had before they were measured (10⁻⁵ on ν, 10⁻⁶ on the position) the 20-run ratio was
+/// 3.93/2.48/6.92 ×.
+#[test]
+fn paper_default_mode_is_within_twice_the_truths_bound() {
+    let s = Scenario::paper();
+    let tight = NavConfig::both_modes(&s)[0].clone();
+    assert_eq!(tight.mode, FilterMode::Tight);
+    let options = MonteCarloOptions::default();
+    assert!(options.pcrlb);
+    let report = monte_carlo_with(&s, &[tight], 5, 1, &options, |_, _| {});
+    let m = &report.modes[0];
+    let bound = m.pcrlb_position_converged.expect("the PCRLB is computed");
+    let rmse = m.rmse_position_converged;
+    println!("RMSE {rmse:?} PCRLB {bound:?} NEES3 {:?}", m.nees_position);
+    for k in 0..3 {
+        assert!(
+            rmse[k].is_finite() && rmse[k] <= 2.0 * bound[k],
+            "axis {k}: RMSE {} > 2 x PCRLB {}",
+            rmse[k],
+            bound[k]
+        );
+    }
+    assert!(
+        m.nees_position.fraction_inside >= 0.9,
+        "{:?}",
+        m.nees_position
+    );
+    assert_eq!(m.divergent_runs, 0);
+}
