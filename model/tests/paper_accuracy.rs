@@ -40,3 +40,35 @@ fn paper_default_mode_is_within_twice_the_truths_bound() {
     );
     assert_eq!(m.divergent_runs, 0);
 }
+
+/// A noiseless vehicle in a current at the vehicle (paper.toml with (0.1, 0.05, 0) m/s there):
+/// the current states are estimated and the EKF's linearisation of the drag about the
+/// uncertain relative velocity is a model error the measured floors do not cover. Measured
+/// (20 runs, seeds 1–20, after 20 s): position NEES inside on 28 % of the steps (72 % above)
+/// with u, v, w at the floor 10⁻¹³, 95 % with the estimated current's lower bound 10⁻⁶.
+#[test]
+fn a_noiseless_vehicle_in_a_current_stays_consistent() {
+    let mut s = Scenario::paper();
+    s.current.at_vehicle = Some([0.1, 0.05, 0.0]);
+    let tight = NavConfig::both_modes(&s)[0].clone();
+    assert!(tight.current_sigma > 0.0);
+    let options = MonteCarloOptions {
+        pcrlb: false,
+        ..MonteCarloOptions::default()
+    };
+    let report = monte_carlo_with(&s, &[tight], 5, 1, &options, |_, _| {});
+    let m = &report.modes[0];
+    println!(
+        "RMSE {:?} NEES3 {:?}",
+        m.rmse_position_converged, m.nees_position
+    );
+    assert!(m
+        .rmse_position_converged
+        .iter()
+        .all(|r| r.is_finite() && *r < 0.02));
+    assert!(
+        m.nees_position.fraction_inside >= 0.8,
+        "{:?}",
+        m.nees_position
+    );
+}

@@ -37,6 +37,31 @@ pub const Q_RATE_FLOOR: f64 = Q_MODEL_FLOOR;
 /// above. The kinematics η̇₁ = R(η₂)ν₁ (eq. 1) are otherwise exact.
 pub const Q_POSITION_FLOOR: f64 = 1e-12;
 
+/// Smallest white process noise on the body velocity (u, v, w; m²/s³) while the filter
+/// estimates the water current at the vehicle ([`current_estimated`]), a lower bound on each
+/// axis's derived value. The floors above cover the model's error from the true state; an
+/// estimated current adds the EKF's own error, the drag's linearisation about an uncertain
+/// relative velocity ν_r = ν − ν_c (eqs. 18–22 are quadratic in ν_r), which no measurement
+/// of the one-step error from the true state can see. Measured on paper.toml with a current
+/// at the vehicle ((0.1, 0.05, 0) m/s, noiseless vehicle, 20 runs, position NEES steps inside
+/// after 20 s): at the floor 10⁻¹³ 28 % (72 % above: overconfident), 10⁻⁸ 62 %, 10⁻⁶ 95 %,
+/// 10⁻⁵ 85 %, 3.3·10⁻⁵ 81 %; RMSE x/y/z 0.0155/0.0112/0.0040 m at the floor,
+/// 0.0088/0.0091/0.0044 m at 10⁻⁶. Not a second-order derivation (the drag's curvature times
+/// the current's variance gives 2·10⁻⁸ with its posterior σ, 3·10⁻⁵ with its prior, and the
+/// sweep is not monotonic between): a measured decade, the best of the sweep. Every shipped
+/// scenario that estimates the current derives more on u, v, w (≥ 1.4·10⁻⁴), so this bound
+/// binds only a vehicle without `[disturbance]` in a current.
+pub const Q_ESTIMATED_CURRENT_FLOOR: f64 = 1e-6;
+
+/// Whether [`NavConfig::tuned_for`] leaves the current at the vehicle to be estimated: the
+/// `[filter]` does not pin it (`current_sigma` > 0) and the scenario has a current at the
+/// vehicle or a horizontal gust (in still water the states are pinned at zero).
+pub fn current_estimated(scenario: &Scenario) -> bool {
+    let g = &scenario.disturbance.gust;
+    let gusty = g.sigma_horizontal > 0.0 && g.tau_horizontal > 0.0;
+    scenario.filter.current_sigma > 0.0 && (scenario.current.at_vehicle.is_some() || gusty)
+}
+
 /// A constant unmodelled acceleration `a` on an axis whose velocity is measured with white
 /// noise of spectral density `r`: the smallest white process-noise PSD q for which the
 /// filter's steady-state lag stays within its own 1σ. A random-walk velocity observed
@@ -80,7 +105,9 @@ pub fn lag_covering_psd(a: f64, r: f64) -> f64 {
 ///   Measured on survey.toml (5 runs), where the turns and depth changes work pitch: with the
 ///   rate floor alone on q the 12-D NEES is inside on 32 % of the steps, with the pitch
 ///   term (9.9·10⁻⁵) 84 %;
-/// - **the floors** [`Q_MODEL_FLOOR`], [`Q_RATE_FLOOR`]: the filter's own model error.
+/// - **the floors** [`Q_MODEL_FLOOR`], [`Q_RATE_FLOOR`]: the filter's own model error; and
+///   while the current at the vehicle is estimated, at least [`Q_ESTIMATED_CURRENT_FLOOR`] on
+///   u, v, w (a lower bound, not a summand).
 ///
 /// One departure from the sum, measured: when the DVL does not report w, heave gets at least
 /// the surge's q. With the derived heave q (1.3·10⁻⁴ m²/s³ on paper-disturbed.toml, whose
@@ -163,6 +190,11 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     if !s.dvl.heave {
         q1[2] = q1[2].max(q1[0]);
     }
+    if current_estimated(scenario) {
+        for q in &mut q1 {
+            *q = q.max(Q_ESTIMATED_CURRENT_FLOOR);
+        }
+    }
     (q1, q2)
 }
 
@@ -217,9 +249,10 @@ pub fn gyro_bias_fraction(scenario: &Scenario, q_rate: [f64; 3], r_gyro: f64) ->
 /// lag-covering PSD of the whole σ_g (2.9·10⁻⁵): 0.91 and 0.81 (100 % of the steps below:
 /// slightly conservative; roll, 0.47, is held by the restoring moment and the AHRS more
 /// tightly than the bias needs), and the position NEES goes from 88 % to 93 % inside. On
-/// paper.toml that whole-σ_g PSD held x/y at 0.0095/0.0073 m against 0.0029/0.0038 m with
-/// the floor (20 runs, the other Q at their floors): the rates there follow the exact model,
-/// not the gyro, so its bias never reaches the attitude.
+/// paper.toml that whole-σ_g PSD (2.9·10⁻⁵) gives x/y/z 0.0093/0.0079/0.0039 m against
+/// 0.0020/0.0035/0.0008 m with f·σ_g (20 runs, after 20 s; position NEES inside 16 % against
+/// 98 %): the rates there follow the exact model, not the gyro, so its bias never reaches
+/// the attitude.
 pub fn attitude_process_noise(scenario: &Scenario) -> f64 {
     let s = &scenario.sensors;
     let (a, g) = (&s.attitude, &s.angular_rate);
@@ -321,11 +354,11 @@ impl NavConfig {
         // still water at the vehicle (no `current.at_vehicle`, no horizontal gust): the
         // current states are pinned at zero (current_sigma = 0), as the scenario says. Their
         // prior (0.3 m/s) and driving noise (10⁻⁴ m²/s³ through ν_r) cost paper.toml x/y/z
-        // 0.0020/0.0034/0.0008 → 0.0086/0.0082/0.0054 m with the other Q at their floors (20
-        // runs, after 20 s; position NEES inside 97 % → 28 %, 72 % above)
-        let g = &scenario.disturbance.gust;
-        let gusty = g.sigma_horizontal > 0.0 && g.tau_horizontal > 0.0;
-        if cur.at_vehicle.is_none() && !gusty {
+        // 0.0020/0.0035/0.0008 → 0.0093/0.0083/0.0087 m with the measured floors (20 runs,
+        // after 20 s; position NEES inside 98 % → 25 %, 75 % above: the floors cover the
+        // model's error from the true state, not the EKF's linearisation of the drag about
+        // an uncertain relative velocity)
+        if !current_estimated(scenario) {
             c.current_sigma = 0.0;
         }
         // the current at the vehicle (states north, east, unless pinned at zero by
@@ -397,10 +430,12 @@ mod q_tests {
             "{v:?}"
         );
         assert_eq!([v[0], v[1]], [Q_MODEL_FLOOR; 2]);
-        // a horizontal gust is carried by the current states; without them it enters u, v
+        // a horizontal gust is carried by the current states (u, v get the estimated
+        // current's lower bound); without them it enters u, v
         s.disturbance.gust.sigma_horizontal = 0.3;
         s.disturbance.gust.tau_horizontal = 20.0;
-        assert_eq!(body_process_noise(&s).0[0], Q_MODEL_FLOOR);
+        assert!(current_estimated(&s));
+        assert_eq!(body_process_noise(&s).0[0], Q_ESTIMATED_CURRENT_FLOOR);
         s.filter.current_sigma = 0.0;
         let (v, _) = body_process_noise(&s);
         assert!(
@@ -480,6 +515,23 @@ mod q_tests {
         // survey.toml: a current at the vehicle, both currents varying
         let s = NavConfig::tuned_for(&Scenario::survey());
         assert!(s.current_sigma > 0.0 && s.surface_current_tau < 1e9);
+        // an estimated current bounds u, v, w from below; the shipped scenarios that
+        // estimate it derive more, so the bound changes none of them
+        let mut p = Scenario::paper();
+        p.current.at_vehicle = Some([0.1, 0.05, 0.0]);
+        assert!(current_estimated(&p));
+        assert_eq!(body_process_noise(&p).0, [Q_ESTIMATED_CURRENT_FLOOR; 3]);
+        for sc in [
+            Scenario::field(),
+            Scenario::paper_disturbed(),
+            Scenario::survey(),
+        ] {
+            assert!(current_estimated(&sc));
+            assert!(body_process_noise(&sc)
+                .0
+                .iter()
+                .all(|q| *q > Q_ESTIMATED_CURRENT_FLOOR));
+        }
     }
 
     #[test]
