@@ -891,6 +891,50 @@ mod tests {
         assert!(Row::default().is_empty());
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+        /// The root-free factor (L = L̃ D^½, the pivots through divisions, the roots beside)
+        /// against nalgebra's Cholesky of the same S, and z = L⁻¹ y, NIS = yᵀ S⁻¹ y against
+        /// its solve: equal to rounding. S = A Aᵀ + 0.5 I + R with |A_ij| ≤ 1 has its
+        /// eigenvalues in [0.5, 10.5] (‖A‖₂ ≤ ‖A‖_F ≤ 3, R ≤ I): well conditioned, so each entry
+        /// agrees to a few ulps of the largest (1e-13 relative).
+        #[test]
+        fn root_free_factor_matches_the_cholesky_factor(
+            a in proptest::array::uniform9(-1.0f64..1.0),
+            r in proptest::array::uniform3(1e-3f64..1.0),
+            y in proptest::array::uniform3(-3.0f64..3.0),
+        ) {
+            let am = Matrix3::from_row_slice(&a);
+            let p = am * am.transpose() + Matrix3::identity() * 0.5;
+            let mut b = Batch::default();
+            for i in 0..3 {
+                b.push(Row::unit(i), y[i], r[i]);
+            }
+            // C = P Hᵀ = P for H = I
+            let w: [[f64; 3]; 3] = std::array::from_fn(|c| std::array::from_fn(|i| p[(i, c)]));
+            let Ok((l, inv_diag, z, nis)) = factor::<3, 3>(&w, &b, f64::INFINITY) else {
+                return Err(proptest::test_runner::TestCaseError::fail("refused"));
+            };
+            let s = p + Matrix3::from_diagonal(&Vector3::new(r[0], r[1], r[2]));
+            let chol = s.cholesky().unwrap();
+            let lr = chol.l();
+            let scale = lr.abs().max();
+            for i in 0..3 {
+                proptest::prop_assert!((1.0 / inv_diag[i] - lr[(i, i)]).abs() <= 1e-13 * scale);
+                for k in 0..i {
+                    proptest::prop_assert!((l[i][k] - lr[(i, k)]).abs() <= 1e-13 * scale);
+                }
+            }
+            let yv = Vector3::new(y[0], y[1], y[2]);
+            let zr = lr.solve_lower_triangular(&yv).unwrap();
+            let nr = yv.dot(&chol.solve(&yv));
+            for i in 0..3 {
+                proptest::prop_assert!((z[i] - zr[i]).abs() <= 1e-12 * (1.0 + zr.abs().max()));
+            }
+            proptest::prop_assert!((nis - nr).abs() <= 1e-12 * (1.0 + nr));
+        }
+    }
+
     #[test]
     fn vector_nis_by_hand() {
         // P = I, R = I, y = [1, 2]: S = 2I, NIS = (1 + 4)/2
