@@ -384,11 +384,12 @@ impl Process {
 /// comes out exactly symmetric whatever the rest of its lower triangle held
 /// ([`predict_covariance_upper`] writes only what it reads).
 ///
-/// Every product is accumulated with a fused multiply-add (`f64::mul_add`, one rounding),
-/// so the result differs from the dense Φ P Φᵀ + Q by rounding only. The loops run over
-/// fixed 12-element columns; an AVX2 + FMA copy is taken when the CPU has both. The
-/// portable copy computes the same fused operations (a software `fma` where the CPU has
-/// none), so both give the same bits.
+/// The sums run in another order than the dense Φ P Φᵀ + Q's (and the upper triangle is
+/// mirrored instead of both triangles averaged), so the result differs from it by rounding
+/// only. The loops run over fixed 12-element columns; an AVX2 copy is taken when the CPU
+/// has it (the same operations in the same order: the same bits). Not fused multiply-adds:
+/// their longer latency (a chain of 9–11 dependent multiply-adds per column) made the
+/// 12-state prediction slower, measured.
 pub fn predict_covariance<const N: usize>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
@@ -417,7 +418,7 @@ pub fn predict_covariance_upper<const N: usize>(
     dispatch::<N, false>(p, f, coupling, dt, decay, qd);
 }
 
-/// The AVX2 + FMA copy where the CPU has both, the portable one otherwise; `LOWER`: also
+/// The AVX2 copy where the CPU has it, the portable one otherwise; `LOWER`: also
 /// write the strict lower triangle outside the navigation block.
 #[inline(always)]
 fn dispatch<const N: usize, const LOWER: bool>(
@@ -429,26 +430,19 @@ fn dispatch<const N: usize, const LOWER: bool>(
     qd: &SVector<f64, N>,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if fma() {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time just above).
-        unsafe { predict_covariance_fma::<N, LOWER>(p, f, coupling, dt, decay, qd) };
+    if super::update::avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time just above).
+        unsafe { predict_covariance_avx2::<N, LOWER>(p, f, coupling, dt, decay, qd) };
         return;
     }
     predict_covariance_body::<N, LOWER>(p, f, coupling, dt, decay, qd);
 }
 
-/// True when the CPU has AVX2 and FMA (the prediction's vectorised copy needs both).
+/// [`predict_covariance_body`] compiled for AVX2 (no FMA: the same roundings as the
+/// portable copy).
 #[cfg(target_arch = "x86_64")]
-#[inline]
-fn fma() -> bool {
-    super::update::avx2() && std::arch::is_x86_feature_detected!("fma")
-}
-
-/// [`predict_covariance_body`] compiled for AVX2 and FMA (the same fused operations as the
-/// portable copy: the same roundings).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn predict_covariance_fma<const N: usize, const LOWER: bool>(
+#[target_feature(enable = "avx2")]
+unsafe fn predict_covariance_avx2<const N: usize, const LOWER: bool>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
     coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
@@ -462,11 +456,11 @@ unsafe fn predict_covariance_fma<const N: usize, const LOWER: bool>(
 /// One column of 12 navigation rows.
 type Col12 = [f64; 12];
 
-/// acc ← s·v + acc, element by element, each a fused multiply-add.
+/// acc ← acc + s·v, element by element.
 #[inline(always)]
 fn axpy12(acc: &mut Col12, s: f64, v: &Col12) {
     for r in 0..12 {
-        acc[r] = s.mul_add(v[r], acc[r]);
+        acc[r] += s * v[r];
     }
 }
 
@@ -601,19 +595,19 @@ fn store_nav_column<const N: usize, const ROWS: usize>(
     let mut col = [0.0f64; ROWS];
     col.copy_from_slice(&t[j][..ROWS]);
     // without a test for the zeros of row j (a branch per term costs more than the
-    // multiply-adds it would save; a zero adds exactly nothing)
+    // multiply-adds it would save; a zero term adds exactly nothing)
     for (k, fk) in fd.iter().enumerate() {
         let a = fk[j];
         let tk = &t[k + 3];
         for r in 0..ROWS {
-            col[r] = a.mul_add(tk[r], col[r]);
+            col[r] += a * tk[r];
         }
     }
     if let Some((gd, tg)) = coupled {
         for (gk, tk) in gd.iter().zip(tg) {
             let a = gk[j];
             for r in 0..ROWS {
-                col[r] = a.mul_add(tk[r], col[r]);
+                col[r] += a * tk[r];
             }
         }
     }
