@@ -5,99 +5,20 @@
 //!
 //! `cargo bench -p auvnav-model --bench filter -- --warm-up-time 1 --measurement-time 3`
 
-use auvnav_model::measurement::{Measurement, MeasurementKind};
+use auvnav_model::measurement::Measurement;
 use auvnav_model::mission::{Mission, MissionOptions};
-use auvnav_model::nav::{FilterMode, NavConfig, Navigator, ProcessKind};
+use auvnav_model::nav::{FilterMode, NavConfig, ProcessKind};
 use auvnav_model::scenario::Scenario;
-use auvnav_model::state::State12;
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use nalgebra::Vector3;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 #[path = "support/thread_cpu.rs"]
 mod thread_cpu;
 use thread_cpu::thread_cpu;
-
-/// The measurements of 50 Hz cycle `k` of a straight track at 1 m/s (DVL every 2nd cycle,
-/// ranges to both buoys every 50th).
-fn cycle(k: u64) -> Vec<Measurement> {
-    let t = k as f64 * 0.02;
-    let p = Vector3::new(t * 0.88, t * 0.48, 15.0);
-    let buoys = [
-        Vector3::new(-20.0, 60.0, 0.0),
-        Vector3::new(80.0, 60.0, 0.0),
-    ];
-    let mut out = vec![
-        Measurement {
-            t,
-            kind: MeasurementKind::ThrusterCodes([60.0, 60.0, 60.0, 60.0, 0.0, 0.0]),
-        },
-        Measurement {
-            t,
-            kind: MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.001, 0.0)),
-        },
-        Measurement {
-            t,
-            kind: MeasurementKind::Attitude(Vector3::new(0.0, 0.0, 0.5)),
-        },
-        Measurement {
-            t,
-            kind: MeasurementKind::AngularRate(Vector3::zeros()),
-        },
-        Measurement {
-            t,
-            kind: MeasurementKind::Depth(15.0),
-        },
-    ];
-    if k.is_multiple_of(2) {
-        out.push(Measurement {
-            t,
-            kind: MeasurementKind::Dvl {
-                u: 1.0,
-                v: 0.0,
-                w: Some(0.0),
-            },
-        });
-    }
-    if k.is_multiple_of(50) {
-        for (i, b) in buoys.iter().enumerate() {
-            out.push(Measurement {
-                t,
-                kind: MeasurementKind::SlantRange {
-                    buoy: i,
-                    range: (p - b).norm(),
-                    buoy_position: *b,
-                    emitted: None,
-                },
-            });
-        }
-    }
-    out
-}
-
-fn warmed(process: ProcessKind) -> Navigator {
-    warmed_in(FilterMode::Tight, process)
-}
-
-fn warmed_in(mode: FilterMode, process: ProcessKind) -> Navigator {
-    let cfg = NavConfig {
-        mode,
-        process,
-        ..NavConfig::default()
-    };
-    let mut x0 = State12::zeros();
-    x0[2] = 15.0;
-    x0[5] = 0.5;
-    x0[6] = 1.0;
-    let mut nav = Navigator::new(&cfg, &x0, 0.0);
-    for k in 0..500 {
-        for m in cycle(k) {
-            let _ = nav.push(&m);
-        }
-    }
-    nav
-}
+#[path = "support/cycle.rs"]
+mod workload;
+use workload::{cycle, warmed};
 
 fn filter_cycle(c: &mut Criterion) {
     for (name, process) in [
@@ -111,7 +32,7 @@ fn filter_cycle(c: &mut Criterion) {
         let with_dvl = cycle(502);
         let without = cycle(503);
         c.bench_function(&format!("{name}_with_dvl"), |b| {
-            let nav = warmed(process);
+            let nav = warmed(FilterMode::Tight, process);
             b.iter_batched_ref(
                 || nav.clone(),
                 |n| {
@@ -123,7 +44,7 @@ fn filter_cycle(c: &mut Criterion) {
             )
         });
         c.bench_function(&format!("{name}_without_dvl"), |b| {
-            let nav = warmed(process);
+            let nav = warmed(FilterMode::Tight, process);
             b.iter_batched_ref(
                 || nav.clone(),
                 |n| {
@@ -149,7 +70,7 @@ fn filter_cycle_cpu(c: &mut Criterion) {
         ("tight_cycle_50hz_vehicle_model_cpu_time", FilterMode::Tight),
         ("paper_cycle_50hz_vehicle_model_cpu_time", FilterMode::Paper),
     ] {
-        let warm = warmed_in(mode, ProcessKind::Vehicle);
+        let warm = warmed(mode, ProcessKind::Vehicle);
         c.bench_function(name, |b| {
             b.iter_custom(|iters| {
                 let mut spent = Duration::ZERO;

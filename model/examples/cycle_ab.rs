@@ -15,90 +15,17 @@
 
 use auvnav_model::measurement::{Measurement, MeasurementKind};
 use auvnav_model::mission::{Mission, MissionOptions};
-use auvnav_model::nav::{FilterMode, NavConfig, Navigator, ProcessKind};
+use auvnav_model::nav::{FilterMode, NavConfig, ProcessKind};
 use auvnav_model::scenario::Scenario;
-use auvnav_model::state::State12;
-use nalgebra::Vector3;
 use std::hint::black_box;
 use std::io::Write;
 
 #[path = "../benches/support/thread_cpu.rs"]
 mod thread_cpu;
 use thread_cpu::thread_cpu;
-
-fn cycle(k: u64) -> Vec<Measurement> {
-    let t = k as f64 * 0.02;
-    let p = Vector3::new(t * 0.88, t * 0.48, 15.0);
-    let buoys = [
-        Vector3::new(-20.0, 60.0, 0.0),
-        Vector3::new(80.0, 60.0, 0.0),
-    ];
-    let mut out = vec![
-        Measurement {
-            t,
-            kind: MeasurementKind::ThrusterCodes([60.0, 60.0, 60.0, 60.0, 0.0, 0.0]),
-        },
-        Measurement {
-            t,
-            kind: MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.001, 0.0)),
-        },
-        Measurement {
-            t,
-            kind: MeasurementKind::Attitude(Vector3::new(0.0, 0.0, 0.5)),
-        },
-        Measurement {
-            t,
-            kind: MeasurementKind::AngularRate(Vector3::zeros()),
-        },
-        Measurement {
-            t,
-            kind: MeasurementKind::Depth(15.0),
-        },
-    ];
-    if k.is_multiple_of(2) {
-        out.push(Measurement {
-            t,
-            kind: MeasurementKind::Dvl {
-                u: 1.0,
-                v: 0.0,
-                w: Some(0.0),
-            },
-        });
-    }
-    if k.is_multiple_of(50) {
-        for (i, b) in buoys.iter().enumerate() {
-            out.push(Measurement {
-                t,
-                kind: MeasurementKind::SlantRange {
-                    buoy: i,
-                    range: (p - b).norm(),
-                    buoy_position: *b,
-                    emitted: None,
-                },
-            });
-        }
-    }
-    out
-}
-
-fn warmed(mode: FilterMode) -> Navigator {
-    let cfg = NavConfig {
-        mode,
-        process: ProcessKind::Vehicle,
-        ..NavConfig::default()
-    };
-    let mut x0 = State12::zeros();
-    x0[2] = 15.0;
-    x0[5] = 0.5;
-    x0[6] = 1.0;
-    let mut nav = Navigator::new(&cfg, &x0, 0.0);
-    for k in 0..500 {
-        for m in cycle(k) {
-            let _ = nav.push(&m);
-        }
-    }
-    nav
-}
+#[path = "../benches/support/cycle.rs"]
+mod workload;
+use workload::{cycle, warmed};
 
 fn mode_of(s: &str) -> FilterMode {
     match s {
@@ -113,7 +40,7 @@ fn main() {
         Some("cycle") => {
             let mode = mode_of(&a[2]);
             let chunks: usize = a[3].parse().unwrap();
-            let warm = warmed(mode);
+            let warm = warmed(mode, ProcessKind::Vehicle);
             let cycles: Vec<Vec<Measurement>> = (500..600).map(cycle).collect();
             let mut t = Vec::with_capacity(chunks);
             for _ in 0..chunks {
@@ -133,7 +60,7 @@ fn main() {
             // the measurement side alone: the cycle's measurements fused into a copy of the
             // warmed default-mode filter (no prediction), 100 rounds per chunk
             let chunks: usize = a[2].parse().unwrap();
-            let nav = warmed(FilterMode::Tight);
+            let nav = warmed(FilterMode::Tight, ProcessKind::Vehicle);
             let f0 = nav.augmented().unwrap().clone();
             let cfg = nav.config().clone();
             let g = if a.len() > 3 { 0.0 } else { f64::INFINITY };

@@ -7,9 +7,13 @@ use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use auvnav_model::measurement::{Measurement, MeasurementKind};
-use auvnav_model::nav::{FilterMode, NavConfig, Navigator, ProcessKind};
-use auvnav_model::state::State12;
+use auvnav_model::nav::{FilterMode, ProcessKind};
 use nalgebra::Vector3;
+
+#[path = "../benches/support/cycle.rs"]
+#[allow(dead_code)] // the benchmarks' cycle is not used here, only their start
+mod workload;
+use workload::started;
 
 struct Counting;
 
@@ -99,16 +103,7 @@ fn filter_cycle_does_not_allocate() {
     for mode in [FilterMode::Tight, FilterMode::Paper] {
         // the vehicle model is the physics owner's; exercise it when it is available
         for process in [ProcessKind::ConstantVelocity, ProcessKind::Vehicle] {
-            let cfg = NavConfig {
-                mode,
-                process,
-                ..NavConfig::default()
-            };
-            let mut x0 = State12::zeros();
-            x0[2] = 15.0;
-            x0[5] = 0.5;
-            x0[6] = 1.0;
-            let mut nav = Navigator::new(&cfg, &x0, 0.0);
+            let mut nav = started(mode, process);
             for k in 0..100 {
                 for j in 0..10 {
                     if let Some(m) = measurement(k, j, false) {
