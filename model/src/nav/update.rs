@@ -346,21 +346,7 @@ pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
         Ok(f) => f,
         Err(r) => return r,
     };
-    // W = C L⁻ᵀ, column by column (forward substitution over the components, in place)
-    for a in 0..M {
-        let (done, rest) = w.split_at_mut(a);
-        let wa = &mut rest[0];
-        for k in 0..a {
-            let lk = l[a][k];
-            for (wi, wk) in wa.iter_mut().zip(&done[k]) {
-                *wi = nmadd(*wi, lk, *wk);
-            }
-        }
-        let d = inv_diag[a];
-        for wi in wa.iter_mut() {
-            *wi *= d;
-        }
-    }
+    whiten_columns(&mut w, &l, &inv_diag);
     // the new diagonal, P_ii − Σ_a W_ia², exactly as it will be written, must stay positive
     // (all of it checked without an early exit: no branch per element; NaN fails too)
     let mut positive = true;
@@ -540,22 +526,7 @@ fn update_upper_body<const N: usize, const M: usize>(
         Ok(f) => f,
         Err(r) => return r,
     };
-    // W = C L⁻ᵀ, column by column (forward substitution over the components, in place, each
-    // step over whole padded columns: the same operations per element as element by element)
-    for a in 0..M {
-        let (done, rest) = w.split_at_mut(a);
-        let wa = &mut rest[0];
-        for k in 0..a {
-            let lk = l[a][k];
-            for (wi, wk) in wa.iter_mut().zip(&done[k]) {
-                *wi = nmadd(*wi, lk, *wk);
-            }
-        }
-        let d = inv_diag[a];
-        for wi in wa.iter_mut() {
-            *wi *= d;
-        }
-    }
+    whiten_columns(&mut w, &l, &inv_diag);
     let mut positive = true;
     for i in 0..N {
         positive &= downdate::<WPAD, M>(ps[i * (N + 1)], &w, i, i) > MIN_VARIANCE;
@@ -594,6 +565,31 @@ fn update_upper_body<const N: usize, const M: usize>(
     }
     add_gain(x, &w, &z);
     UpdateResult::Applied { nis, dof: M }
+}
+
+/// W = C L⁻ᵀ in place (`w` holds C on entry), column by column: forward substitution over
+/// the components, each step over whole columns (`W` is the column length, `N` or the padded
+/// one: the same operations per element either way). The one whitening of both layouts.
+#[inline(always)]
+fn whiten_columns<const W: usize, const M: usize>(
+    w: &mut [[f64; W]; M],
+    l: &[[f64; M]; M],
+    inv_diag: &[f64; M],
+) {
+    for a in 0..M {
+        let (done, rest) = w.split_at_mut(a);
+        let wa = &mut rest[0];
+        for k in 0..a {
+            let lk = l[a][k];
+            for (wi, wk) in wa.iter_mut().zip(&done[k]) {
+                *wi = nmadd(*wi, lk, *wk);
+            }
+        }
+        let d = inv_diag[a];
+        for wi in wa.iter_mut() {
+            *wi *= d;
+        }
+    }
 }
 
 /// x ← x + W z (the gain times the whitened innovation, K y = W L⁻¹ y), summed over the
