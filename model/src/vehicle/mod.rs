@@ -65,8 +65,6 @@ pub struct Vehicle {
     /// M⁻¹, precomputed for eq. (6).
     pub mass_inverse: Matrix6<f64>,
     blocks: MassBlocks,
-    /// diag(M⁻¹) when M is diagonal (r_g = 0, the MMT-300), so eq. (6) needs 6 products, not 36.
-    inverse_diagonal: Option<Vector6<f64>>,
     /// diag(M) and diag(M⁻¹) when M is exactly diagonal: the scalar form of eq. (6)
     /// ([`Vehicle::derivative_with`]) uses them.
     diagonal: Option<Diagonal>,
@@ -130,16 +128,18 @@ impl Vehicle {
         let mass_inverse = mass_matrix.try_inverse().unwrap_or_else(Matrix6::zeros);
         let damping = DampingCoefficients::new(&params);
         let thrusters = Thrusters::new(&params, damping.axial_drag(params.top_speed));
-        let off_diagonal = (0..6).any(|i| (0..6).any(|j| i != j && mass_inverse[(i, j)] != 0.0));
-        let inverse_diagonal = (!off_diagonal).then(|| mass_inverse.diagonal());
-        let m_diagonal = (0..6).all(|i| (0..6).all(|j| i == j || mass_matrix[(i, j)] == 0.0));
-        let diagonal = inverse_diagonal
-            .filter(|_| m_diagonal)
-            .map(|inv| Diagonal::new(std::array::from_fn(|i| mass_matrix[(i, i)]), inv.into()));
+        let exactly_diagonal =
+            |m: &Matrix6<f64>| (0..6).all(|i| (0..6).all(|j| i == j || m[(i, j)] == 0.0));
+        let diagonal =
+            (exactly_diagonal(&mass_matrix) && exactly_diagonal(&mass_inverse)).then(|| {
+                Diagonal::new(
+                    std::array::from_fn(|i| mass_matrix[(i, i)]),
+                    std::array::from_fn(|i| mass_inverse[(i, i)]),
+                )
+            });
         Self {
             diagonal,
             blocks: MassBlocks::new(&mass_matrix),
-            inverse_diagonal,
             mass_matrix,
             mass_inverse,
             damping,
@@ -262,10 +262,7 @@ impl Vehicle {
         let g = restoring::restoring_from_net(self.net, t.phi, t.theta);
         // eq. (6)
         let rhs = tau - c - d - g;
-        let nu_dot = match &self.inverse_diagonal {
-            Some(diag) => diag.component_mul(&rhs),
-            None => self.mass_inverse * rhs,
-        };
+        let nu_dot = self.mass_inverse * rhs;
         State12::from_column_slice(&[
             p_dot.x,
             p_dot.y,
@@ -398,8 +395,8 @@ impl Vehicle {
         // ∂r/∂ν_r
         let jr = -(coriolis_jacobian(&self.blocks, &v1r, &v2)
             + self.damping.damping_jacobian(&v1r, &v2));
-        let minv = |v: &Vector6<f64>| match &self.inverse_diagonal {
-            Some(diag) => diag.component_mul(v),
+        let minv = |v: &Vector6<f64>| match &self.diagonal {
+            Some(d) => Vector6::from(d.inv).component_mul(v),
             None => self.mass_inverse * v,
         };
         let mut j = SMatrix::<f64, 6, 12>::zeros();
