@@ -90,6 +90,30 @@ def simulate(tmp, *args, **kw):
                           timeout=kw.pop("timeout", 120), **kw)
 
 
+def start_simulate(mission, speed, seed, *args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL):
+    """`auvnav-bridge simulate` of the fixture's mission in the background, writing its truth and
+    the in-process navigator's estimates (`--nav-csv`) beside the fixture's files."""
+    tmp = mission["tmp"]
+    return subprocess.Popen([BRIDGE, "simulate", "--config", mission["base"], "--speed", str(speed), "--seed",
+                             str(seed), "--truth", str(tmp / "truth.csv"), "--nav-csv", str(tmp / "inproc.csv"),
+                             "--log-level", "warn", *args], cwd=tmp, stdout=stdout, stderr=stderr)
+
+
+def rmse_beside_in_process(tmp, samples, t_min):
+    """The samples' per-axis RMSE against the simulation's truth and the in-process navigator's
+    on the same measurements, both for t >= t_min."""
+    truth = read_csv(tmp / "truth.csv")
+    inproc = [(r["t"], r["x"], r["y"], r["z"]) for r in read_csv(tmp / "inproc.csv")]
+    return rmse(samples, truth, t_min), rmse(inproc, truth, t_min)
+
+
+def assert_as_good_as_in_process(got, ref):
+    """Within 1.2x the in-process RMSE plus 1 cm: MAVLink's float32/mm/degE7 quantisation and
+    the ground station's sampling of the estimates."""
+    for k in "xyz":
+        assert got[k] <= 1.2 * ref[k] + 0.01, (k, got, ref)
+
+
 @pytest.fixture
 def mission(tmp_path):
     base = write_config(tmp_path / "base.toml", BASE)
@@ -113,10 +137,7 @@ def test_simulated_mission_through_mavproxy_reaches_the_ground_station_within_ta
         hb = recv(gcs, "HEARTBEAT", 15.0, cond=lambda m: m.get_srcSystem() == 1 and m.get_srcComponent() == 1)
         assert hb is not None, "no HEARTBEAT through MAVProxy\n" + bridge.text()
         assert hb.type == d.MAV_TYPE_SUBMARINE
-        sim = subprocess.Popen([BRIDGE, "simulate", "--config", mission["base"], "--speed", "25", "--seed", "3",
-                                "--truth", str(tmp / "truth.csv"), "--nav-csv", str(tmp / "inproc.csv"),
-                                "--output", f"udpout:127.0.0.1:{p_in}", "--log-level", "warn"],
-                               cwd=tmp, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        sim = start_simulate(mission, 25, 3, "--output", f"udpout:127.0.0.1:{p_in}", stderr=subprocess.PIPE)
         local, glob, rss = [], [], []
         t_end = time.monotonic() + 60.0
         while time.monotonic() < t_end:
@@ -142,19 +163,15 @@ def test_simulated_mission_through_mavproxy_reaches_the_ground_station_within_ta
         mp.terminate()
         mp.wait(5)
         gcs.close()
-    truth = read_csv(tmp / "truth.csv")
-    inproc = read_csv(tmp / "inproc.csv")
     assert len(local) > 100, bridge.text()[-3000:]
     # Positions near the origin (lat 44.58, lon 33.46): within ~1 km.
     assert glob and all(abs(la - 44.58) < 0.01 and abs(lo - 33.46) < 0.015 for la, lo in glob)
     # The first 10 s are the filter's convergence from x0; Table 7's figures are over the mission.
-    bridge_rmse = rmse(local, truth, 10.0)
-    ref = rmse([(r["t"], r["x"], r["y"], r["z"]) for r in inproc], truth, 10.0)
+    bridge_rmse, ref = rmse_beside_in_process(tmp, local, 10.0)
     print("bridge RMSE", bridge_rmse, "in-process RMSE", ref)
     for k in "xyz":
         assert bridge_rmse[k] <= PAPER_RMSE[k], (k, bridge_rmse, ref)
-        # Same as in-process up to MAVLink's float32/mm/degE7 quantisation and sampling.
-        assert bridge_rmse[k] <= 1.2 * ref[k] + 0.01, (k, bridge_rmse, ref)
+    assert_as_good_as_in_process(bridge_rmse, ref)
     assert max(rss) <= 20 * 1024, f"VmRSS {max(rss)} kB"
 
 
@@ -162,10 +179,7 @@ def test_simulate_piped_into_the_bridge_matches_the_in_process_navigator(mission
     tmp = mission["tmp"]
     p_gcs = free_port()
     gcs = connect(f"udpin:127.0.0.1:{p_gcs}")
-    sim = subprocess.Popen([BRIDGE, "simulate", "--config", mission["base"], "--speed", "30", "--seed", "5",
-                            "--duration", "90", "--truth", str(tmp / "truth.csv"), "--nav-csv",
-                            str(tmp / "inproc.csv"), "--log-level", "warn"],
-                           cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    sim = start_simulate(mission, 30, 5, "--duration", "90", stdout=subprocess.PIPE)
     bridge = Bridge(["--config", mission["cfg"], "--input", "stdin", "--output", f"udpout:127.0.0.1:{p_gcs}"], tmp,
                     stdin=sim.stdout)
     sim.stdout.close()
@@ -187,14 +201,10 @@ def test_simulate_piped_into_the_bridge_matches_the_in_process_navigator(mission
         gcs.close()
     log = bridge.text()
     assert "end of input" in log and "rejected_nav=" in log, log[-2000:]
-    truth = read_csv(tmp / "truth.csv")
-    inproc = read_csv(tmp / "inproc.csv")
     assert len(local) > 50, log[-2000:]
-    got = rmse(local, truth, 10.0)
-    ref = rmse([(r["t"], r["x"], r["y"], r["z"]) for r in inproc], truth, 10.0)
+    got, ref = rmse_beside_in_process(tmp, local, 10.0)
     print("pipe RMSE", got, "in-process", ref)
-    for k in "xyz":
-        assert got[k] <= 1.2 * ref[k] + 0.01, (k, got, ref)
+    assert_as_good_as_in_process(got, ref)
 
 
 def test_bad_values_during_a_mission_leave_the_estimate_unharmed(mission):
@@ -203,10 +213,7 @@ def test_bad_values_during_a_mission_leave_the_estimate_unharmed(mission):
     gcs = connect(f"udpin:127.0.0.1:{p_gcs}")
     bridge = Bridge(["--config", mission["cfg"], "--input", f"udpin:127.0.0.1:{p_in}",
                      "--output", f"udpout:127.0.0.1:{p_gcs}"], tmp)
-    sim = subprocess.Popen([BRIDGE, "simulate", "--config", mission["base"], "--speed", "20", "--seed", "7",
-                            "--duration", "60", "--truth", str(tmp / "truth.csv"), "--nav-csv",
-                            str(tmp / "inproc.csv"), "--output", f"udpout:127.0.0.1:{p_in}", "--log-level", "warn"],
-                           cwd=tmp, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    sim = start_simulate(mission, 20, 7, "--duration", "60", "--output", f"udpout:127.0.0.1:{p_in}")
     bad = Sensors(f"udpout:127.0.0.1:{p_in}")
     local, texts, injected = [], [], False
     try:
@@ -238,12 +245,7 @@ def test_bad_values_during_a_mission_leave_the_estimate_unharmed(mission):
     assert injected, bridge.text()[-2000:]
     assert st.rejected_decode >= base.rejected_decode + 4
     assert any("rejected" in t for t in texts), texts
-    truth = read_csv(tmp / "truth.csv")
-    inproc = read_csv(tmp / "inproc.csv")
-    got = rmse(local, truth, 10.0)
-    ref = rmse([(r["t"], r["x"], r["y"], r["z"]) for r in inproc], truth, 10.0)
-    for k in "xyz":
-        assert got[k] <= 1.2 * ref[k] + 0.01, (k, got, ref)
+    assert_as_good_as_in_process(*rmse_beside_in_process(tmp, local, 10.0))
     # No jump: consecutive estimates 40 ms apart move less than the vehicle can.
     after = [s for s in local if s[0] > 29.0]
     for a, b in zip(after, after[1:]):
@@ -264,10 +266,7 @@ def test_real_time_on_the_wall_clock_matches_the_in_process_navigator(mission):
     gcs = connect(f"udpin:127.0.0.1:{p_gcs}")
     bridge = Bridge(["--config", cfg, "--input", f"udpin:127.0.0.1:{p_in}", "--output", f"udpout:127.0.0.1:{p_gcs}"],
                     tmp)
-    sim = subprocess.Popen([BRIDGE, "simulate", "--config", mission["base"], "--speed", "1", "--seed", "11",
-                            "--duration", "25", "--truth", str(tmp / "truth.csv"), "--nav-csv",
-                            str(tmp / "inproc.csv"), "--output", f"udpout:127.0.0.1:{p_in}", "--log-level", "warn"],
-                           cwd=tmp, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    sim = start_simulate(mission, 1, 11, "--duration", "25", "--output", f"udpout:127.0.0.1:{p_in}")
     local = []
     try:
         t_end = time.monotonic() + 40.0
@@ -322,11 +321,8 @@ def test_a_silent_sensor_source_degrades_health_and_the_estimate_recovers(missio
     gcs = connect(f"udpin:127.0.0.1:{p_gcs}")
     bridge = Bridge(["--config", cfg, "--input", f"udpin:127.0.0.1:{p_in}", "--output", f"udpout:127.0.0.1:{p_gcs}"],
                     tmp)
-    sim = subprocess.Popen([BRIDGE, "simulate", "--config", mission["base"], "--speed", "20", "--seed", "13",
-                            "--duration", "120", "--blackout", "40,30", "--truth", str(tmp / "truth.csv"),
-                            "--nav-csv", str(tmp / "inproc.csv"), "--output", f"udpout:127.0.0.1:{p_in}",
-                            "--log-level", "warn"],
-                           cwd=tmp, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    sim = start_simulate(mission, 20, 13, "--duration", "120", "--blackout", "40,30",
+                         "--output", f"udpout:127.0.0.1:{p_in}")
     local, texts, states = [], [], []
     try:
         t_end = time.monotonic() + 30.0
@@ -357,12 +353,8 @@ def test_a_silent_sensor_source_degrades_health_and_the_estimate_recovers(missio
     assert d.MAV_STATE_CRITICAL in states, states
     crit = states.index(d.MAV_STATE_CRITICAL)
     assert d.MAV_STATE_ACTIVE in states[crit:], states
-    truth = read_csv(tmp / "truth.csv")
-    inproc = read_csv(tmp / "inproc.csv")
     after = [s for s in local if s[0] >= 90.0]
     assert len(after) > 50, bridge.text()[-2000:]
-    got = rmse(after, truth, 90.0)
-    ref = rmse([(r["t"], r["x"], r["y"], r["z"]) for r in inproc], truth, 90.0)
+    got, ref = rmse_beside_in_process(tmp, after, 90.0)
     print("after the silence: bridge RMSE", got, "in-process", ref)
-    for k in "xyz":
-        assert got[k] <= 1.2 * ref[k] + 0.01, (k, got, ref)
+    assert_as_good_as_in_process(got, ref)

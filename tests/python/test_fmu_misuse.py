@@ -151,20 +151,23 @@ def test_truncated_or_foreign_serialized_state(fmu):
     good = s.serializeFMUstate(st)
     s.freeFMUstate(st)
     f = raw(s, "fmi2DeSerializeFMUstate")
-    for bad in [good[:-1], good[:10], b"", b"PK\x03\x04" + good[4:], bytes(len(good))]:
+
+    def deserialize(data):
+        """fmi2DeSerializeFMUstate called directly (fmpy's wrapper raises before the status can be
+        seen): its status and the state pointer it wrote."""
         out = ctypes.c_void_p()
-        buf = ctypes.create_string_buffer(bad, len(bad))
-        assert f(s.component, buf, ctypes.c_size_t(len(bad)), ctypes.byref(out)) == fmi2Error
-        assert not out.value
+        buf = ctypes.create_string_buffer(data, len(data))
+        return f(s.component, buf, ctypes.c_size_t(len(data)), ctypes.byref(out)), out.value
+
+    for bad in [good[:-1], good[:10], b"", b"PK\x03\x04" + good[4:], bytes(len(good))]:
+        assert deserialize(bad) == (fmi2Error, None)
     assert len(log.errors()) >= 5
     # A state of the other model is foreign too.
     other, omd = slave(FILTER if fmu == MISSION else MISSION)
     init(other, md=omd)
     ost = other.getFMUstate()
     obytes = other.serializeFMUstate(ost)
-    out = ctypes.c_void_p()
-    buf = ctypes.create_string_buffer(obytes, len(obytes))
-    assert f(s.component, buf, ctypes.c_size_t(len(obytes)), ctypes.byref(out)) == fmi2Error
+    assert deserialize(obytes) == (fmi2Error, None)
     other.freeFMUstate(ost)
     other.freeInstance()
     s.freeInstance()
