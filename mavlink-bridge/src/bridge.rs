@@ -1130,6 +1130,13 @@ mod tests {
         })
     }
 
+    impl<E: Estimator> Core<E> {
+        /// `msg` from component `comp` of system 1 on an input link, arriving at `at`.
+        fn feed(&mut self, comp: u8, msg: &MavMessage, at: Instant, out: &mut Vec<Out>) {
+            self.on_frame(true, &hdr(comp), msg, at, out);
+        }
+    }
+
     fn hdr(comp: u8) -> MavHeader {
         MavHeader {
             system_id: 1,
@@ -1146,15 +1153,15 @@ mod tests {
         let (mut c, start) = core(cfg);
         let mut out = Vec::new();
         let p = 1013.25 + 50.0;
-        c.on_frame(true, &hdr(compid::DEPTH), &depth(1000, p), start, &mut out);
+        c.feed(compid::DEPTH, &depth(1000, p), start, &mut out);
         // The same message again (two routes): dropped as a duplicate.
-        c.on_frame(true, &hdr(compid::DEPTH), &depth(1000, p), start, &mut out);
+        c.feed(compid::DEPTH, &depth(1000, p), start, &mut out);
         // An attitude 30 ms older than the filter time: fused at the filter time.
         let att = attitude(970);
-        c.on_frame(true, &hdr(compid::AHRS), &att, start, &mut out);
+        c.feed(compid::AHRS, &att, start, &mut out);
         // One 200 ms older: refused as late.
         let att_old = attitude(800);
-        c.on_frame(true, &hdr(compid::AHRS), &att_old, start, &mut out);
+        c.feed(compid::AHRS, &att_old, start, &mut out);
         let got = &c.est.as_ref().unwrap().got;
         assert_eq!(got.len(), 2);
         assert_eq!(got[0].t, 1.0);
@@ -1183,17 +1190,10 @@ mod tests {
     fn navigator_rejections_are_counted_and_reported() {
         let (mut c, start) = core(Config::default());
         let mut out = Vec::new();
-        c.on_frame(
-            true,
-            &hdr(compid::DEPTH),
-            &depth(1000, 1020.0),
-            start,
-            &mut out,
-        );
+        c.feed(compid::DEPTH, &depth(1000, 1020.0), start, &mut out);
         // 1100 m deep: the recorder refuses it.
-        c.on_frame(
-            true,
-            &hdr(compid::DEPTH),
+        c.feed(
+            compid::DEPTH,
             &depth(1100, 1013.25 + 111_000.0),
             start,
             &mut out,
@@ -1224,7 +1224,7 @@ mod tests {
             lon,
             ..Default::default()
         });
-        c.on_frame(true, &hdr(compid::MODEM), &r, start, &mut out);
+        c.feed(compid::MODEM, &r, start, &mut out);
         let out = ticked(&mut c, start + Duration::from_millis(100));
         let hb = |out: &[MavMessage]| {
             out.iter().find_map(|m| match m {
@@ -1245,9 +1245,8 @@ mod tests {
             ..Default::default()
         });
         let mut out = Vec::new();
-        c.on_frame(
-            true,
-            &hdr(compid::MODEM),
+        c.feed(
+            compid::MODEM,
             &r2,
             start + Duration::from_millis(1200),
             &mut out,
@@ -1295,18 +1294,12 @@ mod tests {
             let p = 1013.25 + 50.0;
             for k in 0..20u32 {
                 let ms = 1000 + 100 * k;
-                c.on_frame(true, &hdr(compid::DEPTH), &depth(ms, p), at(ms), &mut out);
+                c.feed(compid::DEPTH, &depth(ms, p), at(ms), &mut out);
             }
             let before = c.estimate().unwrap().clone();
             // CRC-valid, configured source, two days ahead.
             let bad = 2900 + 172_800_000;
-            c.on_frame(
-                true,
-                &hdr(compid::DEPTH),
-                &depth(bad, p),
-                at(3000),
-                &mut out,
-            );
+            c.feed(compid::DEPTH, &depth(bad, p), at(3000), &mut out);
             let after = c.estimate().unwrap();
             assert_eq!(after.t, before.t, "{clock:?}");
             assert_eq!(after.state, before.state, "{clock:?}");
@@ -1315,7 +1308,7 @@ mod tests {
             let fused = c.counters.fused;
             for k in 0..10u32 {
                 let ms = 3000 + 100 * k;
-                c.on_frame(true, &hdr(compid::DEPTH), &depth(ms, p), at(ms), &mut out);
+                c.feed(compid::DEPTH, &depth(ms, p), at(ms), &mut out);
             }
             assert_eq!(c.counters.fused, fused + 10, "{clock:?}");
             let e = c.estimate().unwrap();
@@ -1335,8 +1328,8 @@ mod tests {
         // The sender's clock is 500 s ahead of the bridge's; depth and IMU at 10 Hz.
         let send = |c: &mut Core<Navigator>, k: u64, out: &mut Vec<Out>, d_ms: u32, i_us: u64| {
             let arrival = start + Duration::from_millis(100 * k + 2);
-            c.on_frame(true, &hdr(compid::DEPTH), &depth(d_ms, p), arrival, out);
-            c.on_frame(true, &hdr(compid::IMU), &imu(i_us), arrival, out);
+            c.feed(compid::DEPTH, &depth(d_ms, p), arrival, out);
+            c.feed(compid::IMU, &imu(i_us), arrival, out);
         };
         for k in 0..30u64 {
             send(
@@ -1380,18 +1373,12 @@ mod tests {
         let (mut c, start) = core(cfg);
         let mut out = Vec::new();
         let p = 1013.25 + 50.0;
-        c.on_frame(true, &hdr(compid::DEPTH), &depth(1000, p), start, &mut out);
+        c.feed(compid::DEPTH, &depth(1000, p), start, &mut out);
         // 20 s of silence, then the stream resumes (10 Hz): refused for a second, then a
         // restart at the new time.
         for k in 0..12u32 {
             let at = start + Duration::from_millis(20_000 + 100 * k as u64);
-            c.on_frame(
-                true,
-                &hdr(compid::DEPTH),
-                &depth(21_000 + 100 * k, p),
-                at,
-                &mut out,
-            );
+            c.feed(compid::DEPTH, &depth(21_000 + 100 * k, p), at, &mut out);
         }
         assert_eq!(c.restarts, 1);
         assert_eq!(c.rejections.predict_too_far, 10);
@@ -1409,21 +1396,15 @@ mod tests {
         let (mut c, start) = core(cfg);
         let mut out = Vec::new();
         let p = 1013.25 + 50.0;
-        c.on_frame(true, &hdr(compid::DEPTH), &depth(1000, p), start, &mut out);
+        c.feed(compid::DEPTH, &depth(1000, p), start, &mut out);
         // Our own ids (1/1).
-        c.on_frame(true, &hdr(1), &depth(1100, p), start, &mut out);
+        c.feed(1, &depth(1100, p), start, &mut out);
         // Above the surface.
-        c.on_frame(
-            true,
-            &hdr(compid::DEPTH),
-            &depth(1200, 900.0),
-            start,
-            &mut out,
-        );
+        c.feed(compid::DEPTH, &depth(1200, 900.0), start, &mut out);
         // In the past, and late.
-        c.on_frame(true, &hdr(compid::DEPTH), &depth(900, p), start, &mut out);
+        c.feed(compid::DEPTH, &depth(900, p), start, &mut out);
         let late_att = attitude(500);
-        c.on_frame(true, &hdr(compid::AHRS), &late_att, start, &mut out);
+        c.feed(compid::AHRS, &late_att, start, &mut out);
         // A buoy fix without a fix.
         let nofix = MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
             time_usec: 2_000_000,
@@ -1483,7 +1464,7 @@ mod tests {
             for k in 0..40u32 {
                 let ms = 1000 + 100 * k;
                 let d = depth(ms, p_hpa);
-                core.on_frame(true, &hdr(compid::DEPTH), &d, start, &mut out);
+                core.feed(compid::DEPTH, &d, start, &mut out);
                 let m = Measurement {
                     t: ms as f64 * 1e-3,
                     kind: MeasurementKind::Depth(z),
@@ -1513,7 +1494,7 @@ mod tests {
                     alt: f32::NAN,
                     ..Default::default()
                 });
-                core.on_frame(true, &hdr(compid::MODEM), &ping, start, &mut out);
+                core.feed(compid::MODEM, &ping, start, &mut out);
                 for (list, emitted) in [(&mut want, Some(emitted)), (&mut without, None)] {
                     list.push(Measurement {
                         t,
