@@ -200,6 +200,12 @@ impl InformationRecursion {
     /// pairs) and noise variance `r` > 0; B ← B − (Bh)(Bh)ᵀ / (hᵀBh + r), exactly symmetric.
     /// A non-positive or non-finite `r`, or a non-finite row, is ignored.
     pub fn measure(&mut self, h: &[(usize, f64)], r: f64) {
+        self.measure_with(h, r, |_| {});
+    }
+
+    /// [`Self::measure`], handing the update to `visit` (as [`Event::Update`], with B h and
+    /// hᵀBh + r of the B it applies to) when it is applied.
+    pub fn measure_with(&mut self, h: &[(usize, f64)], r: f64, mut visit: impl FnMut(Event)) {
         if !(r > 0.0 && r.is_finite()) || h.iter().any(|(_, v)| !v.is_finite()) {
             return;
         }
@@ -214,6 +220,7 @@ impl InformationRecursion {
         if !(s > 0.0) {
             return;
         }
+        visit(Event::Update { h, bh: &self.bh, s });
         for j in 0..n {
             let gj = self.bh[j] / s;
             if gj == 0.0 {
@@ -236,6 +243,23 @@ impl InformationRecursion {
             }
         }
     }
+}
+
+/// One step of the recursion, as [`Pcrlb::predict_with`] and [`Pcrlb::measure_with`] hand
+/// it to their visitor (the smoothing bound, [`super::smoothing_bound`], records them).
+#[derive(Debug, Clone, Copy)]
+pub enum Event<'a> {
+    /// A prediction sub-step, before it is applied.
+    Predict(&'a Transition<'a>),
+    /// A scalar measurement update B ← B − (Bh)(Bh)ᵀ/s, before it is applied.
+    Update {
+        /// The sparse row h: (index, value) pairs.
+        h: &'a [(usize, f64)],
+        /// B h.
+        bh: &'a DVector<f64>,
+        /// s = hᵀBh + r.
+        s: f64,
+    },
 }
 
 /// One prediction sub-step of the bound, B ← Φ B Φᵀ + Q, in the structured form of
@@ -535,7 +559,7 @@ impl Pcrlb {
 
     /// [`Self::predict`], handing each prediction sub-step to `visit` before it is applied
     /// (the smoothing bound, [`super::smoothing_bound`], records them).
-    pub fn predict_with(&mut self, at: &TruthPoint, t: f64, mut visit: impl FnMut(&Transition)) {
+    pub fn predict_with(&mut self, at: &TruthPoint, t: f64, mut visit: impl FnMut(Event)) {
         let mut remaining = t - self.t;
         if !(remaining > 1e-12) {
             return;
@@ -550,7 +574,7 @@ impl Pcrlb {
         self.t = t;
     }
 
-    fn predict_step(&mut self, at: &TruthPoint, h: f64, visit: &mut impl FnMut(&Transition)) {
+    fn predict_step(&mut self, at: &TruthPoint, h: f64, visit: &mut impl FnMut(Event)) {
         let f = self
             .process
             .jacobian(&at.x, &self.tau, &at.current, h, true);
@@ -622,14 +646,14 @@ impl Pcrlb {
             q
         });
         let gust_first = self.layout.gust();
-        visit(&Transition {
+        visit(Event::Predict(&Transition {
             before: self.core.bound(),
             a: &a,
             coupling: coupling.as_ref().map(|c| (c, gust_first)),
             decay: &self.decay,
             q: &self.q,
             q_top: q_top.as_ref(),
-        });
+        }));
         self.core.predict_structured(
             &a,
             coupling.as_ref().map(|c| (c, gust_first)),
@@ -642,6 +666,16 @@ impl Pcrlb {
     /// J ← J + HᵀR⁻¹H for one measurement, H at the true point `at`. Thruster codes set the
     /// known input from now on; channels the truth does not describe are ignored.
     pub fn measure(&mut self, at: &TruthPoint, kind: &MeasurementKind) {
+        self.measure_with(at, kind, |_| {});
+    }
+
+    /// [`Self::measure`], handing each scalar update to `visit` when it is applied.
+    pub fn measure_with(
+        &mut self,
+        at: &TruthPoint,
+        kind: &MeasurementKind,
+        mut visit: impl FnMut(Event),
+    ) {
         let noise = self.noise.clone();
         let x = &at.x;
         match kind {
@@ -654,34 +688,35 @@ impl Pcrlb {
             }
             MeasurementKind::ImuVelocity(_) => {
                 // eq. (24): ν₁ + b + w
-                self.three(state::U, Layout::IMU_BIAS, noise.imu.0);
+                self.three(state::U, Layout::IMU_BIAS, noise.imu.0, &mut visit);
             }
             MeasurementKind::Attitude(_) => {
                 // eq. (25): η₂ + b + w
-                self.three(state::PHI, Layout::ATT_BIAS, noise.attitude.0);
+                self.three(state::PHI, Layout::ATT_BIAS, noise.attitude.0, &mut visit);
             }
             MeasurementKind::AngularRate(_) => {
-                self.three(state::P, Layout::RATE_BIAS, noise.rate.0);
+                self.three(state::P, Layout::RATE_BIAS, noise.rate.0, &mut visit);
             }
             MeasurementKind::Dvl { w, .. } => {
                 // eq. (27)
                 let r = noise.dvl.powi(2);
-                self.core.measure(&[(state::U, 1.0)], r);
-                self.core.measure(&[(state::V, 1.0)], r);
+                self.core.measure_with(&[(state::U, 1.0)], r, &mut visit);
+                self.core.measure_with(&[(state::V, 1.0)], r, &mut visit);
                 if w.is_some() {
-                    self.core.measure(&[(state::W, 1.0)], r);
+                    self.core.measure_with(&[(state::W, 1.0)], r, &mut visit);
                 }
             }
             MeasurementKind::Depth(_) => {
                 // eq. (26)
-                self.core.measure(&[(state::Z, 1.0)], noise.depth.powi(2));
+                self.core
+                    .measure_with(&[(state::Z, 1.0)], noise.depth.powi(2), &mut visit);
             }
             MeasurementKind::BuoyFix { buoy, .. } => {
                 if *buoy < self.layout.buoys {
                     let r = noise.buoy_fix[*buoy].powi(2);
                     let j = self.layout.buoy(*buoy);
-                    self.core.measure(&[(j, 1.0)], r);
-                    self.core.measure(&[(j + 1, 1.0)], r);
+                    self.core.measure_with(&[(j, 1.0)], r, &mut visit);
+                    self.core.measure_with(&[(j + 1, 1.0)], r, &mut visit);
                 }
             }
             MeasurementKind::SlantRange { buoy, .. } => {
@@ -708,17 +743,19 @@ impl Pcrlb {
                     (self.layout.range_bias(i), 1.0),
                 ]);
                 let row = std::mem::take(&mut self.row);
-                self.core.measure(&row, noise.range.powi(2));
+                self.core
+                    .measure_with(&row, noise.range.powi(2), &mut visit);
                 self.row = row;
             }
         }
     }
 
     /// A three-axis channel: state + bias + white noise of σ `sigma`.
-    fn three(&mut self, first: usize, bias: usize, sigma: f64) {
+    fn three(&mut self, first: usize, bias: usize, sigma: f64, visit: &mut impl FnMut(Event)) {
         let r = sigma * sigma;
         for i in 0..3 {
-            self.core.measure(&[(first + i, 1.0), (bias + i, 1.0)], r);
+            self.core
+                .measure_with(&[(first + i, 1.0), (bias + i, 1.0)], r, &mut *visit);
         }
     }
 }

@@ -13,42 +13,63 @@
 //! convention of [`super::pcrlb`]: one true trajectory per run, the bound averaged over the
 //! runs), those blocks are the information matrix of a linear-Gaussian system with the
 //! bound's own Φ_k, Q_k, H_k, R_k, and the diagonal blocks of its inverse are that system's
-//! Rauch–Tung–Striebel covariances. So the smoothing bound is the RTS backward pass run on the
-//! forward bound B_k = J_k⁻¹:
+//! Rauch–Tung–Striebel covariances, B^s_k = B_k + C_k (B^s_{k+1} − B⁻_{k+1}) C_kᵀ with
+//! C_k = B_k Φ_kᵀ (B⁻_{k+1})⁻¹.
+//!
+//! # Why not that RTS form: the adjoint (modified Bryson–Frazier) form
+//!
+//! The RTS form inverts the predicted bound B⁻_{k+1}. On a truth whose vehicle has no process
+//! noise (paper.toml) the bound on the vehicle's states collapses along the directions the
+//! known, damped dynamics determine: along the paper truth (seed 2) the smallest eigenvalue of
+//! the forward bound scaled to unit diagonal falls from 0.04 at 1 s to 5·10⁻⁴ at 4 s and
+//! 2·10⁻⁹ at 7 s and reaches the rounding floor (±10⁻¹⁵, either sign) at ≈ 9.5 s. From there B⁻
+//! is singular to working precision; its inverse (Cholesky, or a pseudo-inverse whose rank
+//! decision is a coin toss at that level: 860–1 035 of the 1 500 sub-steps of a 30 s run,
+//! varying with the perturbation) amplified a change of the truth of 10⁻¹⁵ relative into a
+//! change of the smoothing bound of 2.5× (seed 2) and one of 10⁻¹² into 10⁴× (seed 1), the
+//! smoothed bound 1 083× *above* the forward one at one step. The forward bound itself moved
+//! by ≤ 4·10⁻¹³ relative under the same perturbations (≤ 3·10⁻¹² with gusts and thrust
+//! noise): the fault was the backward step's inverse, not the forward recursion (measured with [`along_truth_jittered`]; the test
+//! `insensitive_to_a_rounding_level_change_of_the_truth` pins it).
+//!
+//! The backward pass therefore runs the same smoother in its adjoint form, which inverts
+//! nothing (Bryson & Frazier 1963; Bierman, *Factorization Methods for Discrete Sequential
+//! Estimation*, 1977, the "modified Bryson–Frazier" smoother): with the adjoint Λ, the
+//! smoothed bound at any point of the forward pass is
 //!
 //! ```text
-//! B⁻_{k+1}  = Φ_k B_k Φ_kᵀ + Q_k                       (the forward prediction, recomputed bit for bit)
-//! C_k       = B_k Φ_kᵀ (B⁻_{k+1})⁻¹
-//! B^s_k     = B_k + C_k (B^s_{k+1} − B⁻_{k+1}) C_kᵀ,   B^s_N = B_N
+//! B^s = B − B Λ B,                                      Λ = 0 at the end of the run
+//! back through a prediction B ← Φ B Φᵀ + Q:             Λ ← Φᵀ Λ Φ
+//! back through a scalar update B ← B − (Bh)(Bh)ᵀ/s:     Λ ← AᵀΛA + h hᵀ/s,  A = I − (Bh/s) hᵀ
 //! ```
 //!
-//! over every prediction sub-step of the forward bound (a measurement update does not change
-//! the smoothed bound of its instant; it enters through B_k). This covariance form needs
-//! neither Q nor J invertible, only B⁻_{k+1} on the states that are random at all: a state the
-//! truth knows exactly (a bias of σ = 0, a gust that is off) has zero rows in every B and is
-//! left out of the inverse (its smoothed bound is 0, as its forward one). If B⁻ is singular on
-//! the remaining states the step uses the pseudo-inverse (counted:
-//! [`SmoothedBoundRun::pseudo_inverse_steps`]); if even that fails, the forward bound is kept
-//! at that step (counted: [`SmoothedBoundRun::fallback_steps`]; there the figure is not a
-//! valid smoothing bound, and the reports say so).
+//! (substitute B⁻ − B⁻ΛB⁻ into the RTS step and the update's B⁺ = A B⁻: both sides agree
+//! without any inverse). Λ only meets Φ, h and the scalar s = hᵀBh + r > 0, so a singular B
+//! or Q, states known exactly (a bias of σ = 0: zero rows) and the noiseless vehicle need no
+//! special case, and B Λ B ≥ 0 gives B^s ≤ B whatever the conditioning. A sample whose
+//! smoothed variance still came out outside (0, B] would keep the forward bound there
+//! (counted: [`SmoothedBoundRun::fallback_steps`], 0 in every run measured).
 //!
 //! Consequences, tested below: B^s_k ≤ B_k at every step (the smoother knows more), B^s_N =
-//! B_N (at the last instant both have seen the same data), and on a linear-Gaussian model
-//! the bound equals the closed-form RTS covariance.
-//!
+//! B_N (at the last instant both have seen the same data), on a linear-Gaussian model the
+//! bound equals the closed-form RTS covariance, and a change of the truth of 10⁻¹⁵–10⁻¹²
+//! relative moves it by ≤ 1.4·10⁻¹⁰ relative (30 s, seeds 1–3, seven sizes, paper and paper
+//! with gusts and thrust noise: 42 perturbed runs against their unperturbed ones).
+
 //! # Memory: a checkpointed forward pass
 //!
-//! The backward pass needs every sub-step's B_k and Φ_k, Q_k (≈ 7 kB a sub-step for two
-//! buoys: 1.3 GB for the one-hour survey). Instead the forward pass keeps a copy of the truth
-//! and of the bound every [`SEGMENT`] evaluation steps; the backward pass replays one segment
-//! at a time from its checkpoint (the same seeded simulation, so bit for bit the same truth and
-//! the same B_k: checked, [`SmoothedBoundRun::replay_mismatches`]), records it and runs the RTS
-//! step back through it. Memory is O(run/SEGMENT + SEGMENT) instead of O(run); the cost is a
-//! second forward pass.
+//! The backward pass needs every sub-step's Φ_k and every update's h, Bh and s, and B's first
+//! columns at each evaluation instant (≈ 8 kB per 0.02 s sub-step for two buoys, the updates
+//! dominating: 1.4 GB for the one-hour survey). Instead the forward pass keeps a copy of the
+//! truth and of the bound every [`SEGMENT`] evaluation steps; the backward pass replays one
+//! segment at a time from its checkpoint (the same seeded simulation, so bit for bit the same
+//! truth and the same B_k: checked, [`SmoothedBoundRun::replay_mismatches`]), records it and
+//! runs the adjoint back through it. Memory is O(run/SEGMENT + SEGMENT) instead of O(run); the
+//! cost is a second forward pass.
 
 use nalgebra::{DMatrix, DVector};
 
-use super::pcrlb::{InformationRecursion, Pcrlb, PcrlbRun, Transition, TruthPoint};
+use super::pcrlb::{Event, Pcrlb, PcrlbRun, TruthPoint};
 use crate::measurement::Measurement;
 use crate::scenario::Scenario;
 use crate::sim::Simulation;
@@ -56,10 +77,23 @@ use crate::sim::Simulation;
 /// Evaluation steps between two checkpoints of the forward pass (10 s at 0.02 s).
 pub const SEGMENT: usize = 500;
 
-/// The forward bound's prediction sub-steps of one segment, recorded for the backward pass:
-/// per sub-step B_k (upper triangle) and Φ_k, Q_k in the structured form of
-/// [`InformationRecursion::predict_structured`], in one flat buffer reused segment after
-/// segment.
+/// What one recorded operation of the forward pass is, and where its numbers start in
+/// [`Recording`]'s buffer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Op {
+    /// A prediction sub-step: A (k × k), a flag and C (k × m), decay (n).
+    Predict { at: usize },
+    /// A scalar update: `nnz` (index, value) pairs of h, then B h (n) and s.
+    Update { at: usize, nnz: usize },
+    /// An evaluation instant: the first `cols` columns of B there (cols · n).
+    Sample { at: usize },
+}
+
+/// The forward bound's operations over one segment, recorded for the backward pass: per
+/// prediction sub-step Φ in the structured form of
+/// [`super::pcrlb::InformationRecursion::predict_structured`] (Q is not needed backward), per scalar update
+/// its row h, B h and s = hᵀBh + r, per evaluation instant the first columns of B; one flat
+/// buffer reused segment after segment.
 #[derive(Debug, Clone)]
 pub struct Recording {
     n: usize,
@@ -67,238 +101,241 @@ pub struct Recording {
     /// Coupling columns m and first column c0 (m = 0: none).
     m: usize,
     c0: usize,
-    stride: usize,
+    /// Columns of B kept per sample (the smoothed block returned is cols × cols).
+    cols: usize,
     data: Vec<f64>,
-    len: usize,
-    /// Sub-steps whose shape did not match the declared one (not recorded).
+    ops: Vec<Op>,
+    predictions: usize,
+    samples: usize,
+    /// Operations whose shape did not match the declared one (not recorded).
     pub mismatched: u64,
 }
 
 impl Recording {
-    /// For states of dimension `n`, a dense top block of size `k` and an optional coupling of
-    /// `m` columns from column `c0`.
-    pub fn new(n: usize, k: usize, coupling: Option<(usize, usize)>) -> Self {
+    /// For states of dimension `n`, a dense top block of size `k`, an optional coupling of
+    /// `m` columns from column `c0`, and the smoothed block of the first `cols` states at each
+    /// sample.
+    pub fn new(n: usize, k: usize, coupling: Option<(usize, usize)>, cols: usize) -> Self {
         let (m, c0) = coupling.unwrap_or((0, 0));
-        let stride = n * (n + 1) / 2 + k * k + 1 + k * m + 2 * n + 1 + k * k;
         Self {
             n,
             k,
             m,
             c0,
-            stride,
+            cols: cols.min(n),
             data: Vec::new(),
-            len: 0,
+            ops: Vec::new(),
+            predictions: 0,
+            samples: 0,
             mismatched: 0,
         }
     }
 
-    /// Bytes one recorded sub-step takes.
+    /// Bytes of one recorded prediction sub-step (the updates and samples between two
+    /// sub-steps come on top: [`Self::bytes`]).
     pub fn bytes_per_step(&self) -> usize {
-        self.stride * std::mem::size_of::<f64>()
+        (self.k * self.k + 1 + self.k * self.m + self.n) * std::mem::size_of::<f64>()
     }
 
-    /// Recorded sub-steps.
+    /// Bytes recorded now (numbers and operations).
+    pub fn bytes(&self) -> usize {
+        self.data.len() * std::mem::size_of::<f64>() + self.ops.len() * std::mem::size_of::<Op>()
+    }
+
+    /// Recorded prediction sub-steps.
     pub fn len(&self) -> usize {
-        self.len
+        self.predictions
+    }
+
+    /// Recorded samples.
+    pub fn samples(&self) -> usize {
+        self.samples
     }
 
     /// True when nothing is recorded.
     pub fn is_empty(&self) -> bool {
-        self.len == 0
+        self.ops.is_empty()
     }
 
-    /// Forgets the sub-steps (keeps the buffer).
+    /// Forgets the operations (keeps the buffers).
     pub fn clear(&mut self) {
         self.data.clear();
-        self.len = 0;
+        self.ops.clear();
+        self.predictions = 0;
+        self.samples = 0;
     }
 
-    /// Appends one sub-step; false (and nothing stored) when its shape is not the declared one.
-    pub fn push(&mut self, tr: &Transition) -> bool {
+    /// Appends one operation of the forward pass; false (and nothing stored) when its shape is
+    /// not the declared one.
+    pub fn push(&mut self, e: &Event) -> bool {
         let (n, k, m) = (self.n, self.k, self.m);
-        let coupling_ok = match tr.coupling {
-            None => true,
-            Some((c, c0)) => c.nrows() == k && c.ncols() == m && c0 == self.c0,
-        };
-        if tr.before.nrows() != n
-            || tr.a.nrows() != k
-            || tr.a.ncols() != k
-            || tr.decay.len() != n
-            || tr.q.len() != n
-            || tr.q_top.is_some_and(|q| q.nrows() != k || q.ncols() != k)
-            || !coupling_ok
-        {
-            self.mismatched += 1;
-            return false;
-        }
-        let d = &mut self.data;
-        for c in 0..n {
-            for r in 0..=c {
-                d.push(tr.before[(r, c)]);
+        let at = self.data.len();
+        match *e {
+            Event::Predict(tr) => {
+                let coupling_ok = match tr.coupling {
+                    None => true,
+                    Some((c, c0)) => c.nrows() == k && c.ncols() == m && c0 == self.c0,
+                };
+                if tr.a.nrows() != k || tr.a.ncols() != k || tr.decay.len() != n || !coupling_ok {
+                    self.mismatched += 1;
+                    return false;
+                }
+                let d = &mut self.data;
+                d.extend(tr.a.iter());
+                match tr.coupling {
+                    Some((c, _)) => {
+                        d.push(1.0);
+                        d.extend(c.iter());
+                    }
+                    None => {
+                        d.push(0.0);
+                        d.extend(std::iter::repeat_n(0.0, k * m));
+                    }
+                }
+                d.extend(tr.decay.iter());
+                self.ops.push(Op::Predict { at });
+                self.predictions += 1;
+            }
+            Event::Update { h, bh, s } => {
+                if bh.len() != n || h.iter().any(|&(j, _)| j >= n) {
+                    self.mismatched += 1;
+                    return false;
+                }
+                let d = &mut self.data;
+                for &(j, v) in h {
+                    d.extend([j as f64, v]);
+                }
+                d.extend(bh.iter());
+                d.push(s);
+                self.ops.push(Op::Update { at, nnz: h.len() });
             }
         }
-        d.extend(tr.a.iter());
-        match tr.coupling {
-            Some((c, _)) => {
-                d.push(1.0);
-                d.extend(c.iter());
-            }
-            None => {
-                d.push(0.0);
-                d.extend(std::iter::repeat_n(0.0, k * m));
-            }
-        }
-        d.extend(tr.decay.iter());
-        d.extend(tr.q.iter());
-        match tr.q_top {
-            Some(q) => {
-                d.push(1.0);
-                d.extend(q.iter());
-            }
-            None => {
-                d.push(0.0);
-                d.extend(std::iter::repeat_n(0.0, k * k));
-            }
-        }
-        self.len += 1;
         true
     }
 
-    /// Sub-step `i` unpacked: B, A, the coupling, decay, q, q_top.
-    fn get(&self, i: usize) -> Unpacked {
-        let (n, k, m) = (self.n, self.k, self.m);
-        let s = &self.data[i * self.stride..(i + 1) * self.stride];
-        let mut b = DMatrix::zeros(n, n);
-        let mut o = 0;
-        for c in 0..n {
-            for r in 0..=c {
-                b[(r, c)] = s[o];
-                b[(c, r)] = s[o];
-                o += 1;
-            }
+    /// Records an evaluation instant with the forward bound `b` there.
+    pub fn sample(&mut self, b: &DMatrix<f64>) -> bool {
+        if b.nrows() != self.n || b.ncols() != self.n {
+            self.mismatched += 1;
+            return false;
         }
-        let a = DMatrix::from_column_slice(k, k, &s[o..o + k * k]);
-        o += k * k;
-        let has_c = s[o] != 0.0;
-        o += 1;
-        let coupling = has_c.then(|| DMatrix::from_column_slice(k, m, &s[o..o + k * m]));
-        o += k * m;
-        let decay = DVector::from_column_slice(&s[o..o + n]);
-        o += n;
-        let q = DVector::from_column_slice(&s[o..o + n]);
-        o += n;
-        let has_q = s[o] != 0.0;
-        o += 1;
-        let q_top = has_q.then(|| DMatrix::from_column_slice(k, k, &s[o..o + k * k]));
-        Unpacked {
-            b,
-            a,
-            coupling,
-            decay,
-            q,
-            q_top,
-        }
+        let at = self.data.len();
+        self.data
+            .extend_from_slice(&b.as_slice()[..self.cols * self.n]);
+        self.ops.push(Op::Sample { at });
+        self.samples += 1;
+        true
     }
 
-    /// The RTS step back through sub-step `i`: B^s_i from B^s_{i+1} (module docs).
-    pub fn backward(&self, i: usize, next: &DMatrix<f64>) -> Backward {
-        let u = self.get(i);
-        let (n, k) = (self.n, self.k);
-        // B⁻ exactly as the forward pass computed it
-        let mut pred = InformationRecursion::new(u.b.clone());
-        pred.predict_structured(
-            &u.a,
-            u.coupling.as_ref().map(|c| (c, self.c0)),
-            &u.decay,
-            &u.q,
-            u.q_top.as_ref(),
-        );
-        let bp = pred.bound();
-        // dense Φ: [[A, 0, C at c0], [0, diag(decay)]]
-        let mut phi = DMatrix::zeros(n, n);
-        phi.view_mut((0, 0), (k, k)).copy_from(&u.a);
-        if let Some(c) = &u.coupling {
-            phi.view_mut((0, self.c0), (k, self.m)).copy_from(c);
-        }
-        for j in k..n {
-            phi[(j, j)] = u.decay[j];
-        }
-        // the states that are random at all
-        let active: Vec<usize> = (0..n).filter(|&j| bp[(j, j)] > 0.0).collect();
-        let sel = |mat: &DMatrix<f64>| {
-            DMatrix::from_fn(active.len(), active.len(), |r, c| {
-                mat[(active[r], active[c])]
-            })
-        };
-        let (b, p, f, s) = (sel(&u.b), sel(bp), sel(&phi), sel(next));
-        let fb = &f * &b;
-        let (ct, how) = match p.clone().cholesky() {
-            Some(ch) => (Some(ch.solve(&fb)), How::Cholesky),
-            None => (
-                p.clone()
-                    .pseudo_inverse(1e-12 * p.amax())
-                    .ok()
-                    .map(|pi| pi * &fb),
-                How::PseudoInverse,
-            ),
-        };
-        let smoothed = ct.and_then(|ct| {
-            let c = ct.transpose();
-            let mut bs = &b + &c * (&s - &p) * &ct;
-            for r in 0..bs.nrows() {
-                for q in (r + 1)..bs.ncols() {
-                    let v = 0.5 * (bs[(r, q)] + bs[(q, r)]);
-                    bs[(r, q)] = v;
-                    bs[(q, r)] = v;
-                }
-            }
-            bs.iter().all(|v| v.is_finite()).then_some(bs)
-        });
-        match smoothed {
-            Some(bs) => {
-                let mut out = DMatrix::zeros(n, n);
-                for (r, &i) in active.iter().enumerate() {
-                    for (c, &j) in active.iter().enumerate() {
-                        out[(i, j)] = bs[(r, c)];
+    /// The backward pass over the recording, from the adjoint `lambda` at its end (0 at the
+    /// end of the run) to its start, where `lambda` is left: at each sample, newest first,
+    /// `visit(ordinal, smoothed)` with the sample's ordinal in the recording and the smoothed
+    /// bound's leading cols × cols block, B − B Λ B (module docs).
+    pub fn backward(&self, lambda: &mut DMatrix<f64>, mut visit: impl FnMut(usize, &DMatrix<f64>)) {
+        let (n, k, m, cols) = (self.n, self.k, self.m, self.cols);
+        let mut u = DVector::zeros(n);
+        let mut sample = self.samples;
+        let mut block = DMatrix::zeros(cols, cols);
+        for op in self.ops.iter().rev() {
+            match *op {
+                Op::Sample { at } => {
+                    sample -= 1;
+                    let p = DMatrix::from_column_slice(n, cols, &self.data[at..at + cols * n]);
+                    let lp = &*lambda * &p;
+                    for j in 0..cols {
+                        for i in 0..cols {
+                            block[(i, j)] = p[(i, j)] - p.column(i).dot(&lp.column(j));
+                        }
                     }
+                    visit(sample, &block);
                 }
-                Backward { bound: out, how }
+                Op::Update { at, nnz } => {
+                    // Λ ← AᵀΛA + hhᵀ/s, A = I − k hᵀ, k = Bh/s:
+                    // = Λ − h uᵀ − u hᵀ + (kᵀu + 1/s) h hᵀ with u = Λ k
+                    let d = &self.data[at..];
+                    let h: Vec<(usize, f64)> = (0..nnz)
+                        .map(|i| (d[2 * i] as usize, d[2 * i + 1]))
+                        .collect();
+                    let bh = &d[2 * nnz..2 * nnz + n];
+                    let s = d[2 * nnz + n];
+                    let bh = nalgebra::DVectorView::from_slice(bh, n);
+                    u.gemv(1.0 / s, lambda, &bh, 0.0);
+                    let alpha = u.dot(&bh) / s + 1.0 / s;
+                    for &(j, v) in &h {
+                        for i in 0..n {
+                            lambda[(j, i)] -= v * u[i];
+                        }
+                        for i in 0..n {
+                            lambda[(i, j)] -= v * u[i];
+                        }
+                    }
+                    for &(i, vi) in &h {
+                        for &(j, vj) in &h {
+                            lambda[(i, j)] += alpha * vi * vj;
+                        }
+                    }
+                    symmetrise(lambda);
+                }
+                Op::Predict { at } => {
+                    let d = &self.data[at..];
+                    let a = DMatrix::from_column_slice(k, k, &d[..k * k]);
+                    let mut o = k * k;
+                    let has_c = d[o] != 0.0;
+                    o += 1;
+                    let c = has_c.then(|| DMatrix::from_column_slice(k, m, &d[o..o + k * m]));
+                    o += k * m;
+                    let decay = &d[o..o + n];
+                    transpose_congruence(lambda, &a, c.as_ref().map(|c| (c, self.c0)), decay);
+                }
             }
-            None => Backward {
-                bound: u.b,
-                how: How::Fallback,
-            },
         }
     }
 }
 
-struct Unpacked {
-    b: DMatrix<f64>,
-    a: DMatrix<f64>,
-    coupling: Option<DMatrix<f64>>,
-    decay: DVector<f64>,
-    q: DVector<f64>,
-    q_top: Option<DMatrix<f64>>,
+/// Λ ← Φᵀ Λ Φ for Φ = [[A, C at columns c0.., 0], [0, diag(decay)]] (the structured form of
+/// [`super::pcrlb::InformationRecursion::predict_structured`]), in O(n·k·(k + m)).
+fn transpose_congruence(
+    lambda: &mut DMatrix<f64>,
+    a: &DMatrix<f64>,
+    coupling: Option<(&DMatrix<f64>, usize)>,
+    decay: &[f64],
+) {
+    let n = lambda.nrows();
+    let k = a.nrows();
+    // W = Λ Φ: columns j ≥ k scaled by decay_j, then the top block's columns
+    let top = lambda.columns(0, k).into_owned();
+    for j in k..n {
+        lambda.column_mut(j).scale_mut(decay[j]);
+    }
+    lambda.columns_mut(0, k).copy_from(&(&top * a));
+    if let Some((c, c0)) = coupling {
+        let add = &top * c;
+        let mut v = lambda.columns_mut(c0, c.ncols());
+        v += add;
+    }
+    // Λ' = Φᵀ W: rows likewise
+    let top = lambda.rows(0, k).into_owned();
+    for i in k..n {
+        lambda.row_mut(i).scale_mut(decay[i]);
+    }
+    lambda.rows_mut(0, k).copy_from(&(a.transpose() * &top));
+    if let Some((c, c0)) = coupling {
+        let add = c.transpose() * &top;
+        let mut v = lambda.rows_mut(c0, c.ncols());
+        v += add;
+    }
+    symmetrise(lambda);
 }
 
-/// How a backward step inverted B⁻.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum How {
-    /// Positive definite: Cholesky.
-    Cholesky,
-    /// Singular on the random states: the pseudo-inverse.
-    PseudoInverse,
-    /// Neither worked: the forward bound kept.
-    Fallback,
-}
-
-/// One backward step's result.
-#[derive(Debug, Clone)]
-pub struct Backward {
-    /// B^s_i.
-    pub bound: DMatrix<f64>,
-    /// How it was computed.
-    pub how: How,
+fn symmetrise(m: &mut DMatrix<f64>) {
+    let n = m.nrows();
+    for j in 0..n {
+        for i in (j + 1)..n {
+            let v = 0.5 * (m[(i, j)] + m[(j, i)]);
+            m[(i, j)] = v;
+            m[(j, i)] = v;
+        }
+    }
 }
 
 /// The forward and the smoothing bound of one run on the evaluation grid.
@@ -310,14 +347,17 @@ pub struct SmoothedBoundRun {
     pub smoothed: PcrlbRun,
     /// Prediction sub-steps of the run.
     pub sub_steps: u64,
-    /// Backward steps that needed the pseudo-inverse.
+    /// Always 0: the adjoint backward pass (module docs) inverts nothing. Kept while the
+    /// smoother's report (`mission::SmootherReport`) still prints it.
     pub pseudo_inverse_steps: u64,
-    /// Backward steps that kept the forward bound (not a valid smoothing bound there).
+    /// Samples whose smoothed variance came out outside (0, forward] and kept the forward
+    /// bound (not a valid smoothing bound there; module docs).
     pub fallback_steps: u64,
     /// Samples whose replayed forward bound differed from the first pass (0 when the
     /// checkpoints replay the run exactly) plus sub-steps not recorded.
     pub replay_mismatches: u64,
-    /// Bytes one recorded sub-step takes.
+    /// Bytes the recording takes per prediction sub-step (its largest segment's bytes over
+    /// that segment's sub-steps: Φ, the updates between and the samples).
     pub bytes_per_sub_step: usize,
 }
 
@@ -330,33 +370,69 @@ struct Walker {
     start: TruthPoint,
     k: u64,
     buf: Vec<Measurement>,
+    /// Relative size of the perturbation of the truth point ([`jitter`]); 0: none.
+    jitter: f64,
+}
+
+/// Perturbs the vehicle state and the buoy positions of `p` by `size`·(1 + |v|)·w per
+/// component, w ∈ [−1, 1) a fixed pseudo-random function of the step `k` and the component (so
+/// a checkpoint replays it bit for bit). The truth the bound sees then differs from the
+/// simulator's by about `size` relative — the size of a change of the simulator's
+/// floating-point arithmetic (a tabulated sin/cos moved the truth by ≤ 1e-14 m), which no
+/// bound may be sensitive to.
+fn jitter(p: &mut TruthPoint, k: u64, size: f64) {
+    if size == 0.0 {
+        return;
+    }
+    let w = |i: u64| {
+        // splitmix64 of (k, i)
+        let mut z = k
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .wrapping_add(i.wrapping_mul(0xBF58_476D_1CE4_E5B9));
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    };
+    for i in 0..12 {
+        p.x[i] += size * (1.0 + p.x[i].abs()) * w(i as u64);
+    }
+    for (b, buoy) in p.buoys.iter_mut().enumerate() {
+        for c in 0..3 {
+            let i = 12 + 3 * b as u64 + c as u64;
+            buoy[c] += size * (1.0 + buoy[c].abs()) * w(i);
+        }
+    }
 }
 
 impl Walker {
-    fn new(scenario: &Scenario, seed: u64, prior_variance: f64) -> Self {
+    fn new(scenario: &Scenario, seed: u64, prior_variance: f64, size: f64) -> Self {
         let sim = Simulation::new(scenario, seed);
         let bound = Pcrlb::new(scenario, prior_variance, sim.time());
-        let start = TruthPoint::of(sim.truth(), sim.sensors().range_biases().1);
+        let mut start = TruthPoint::of(sim.truth(), sim.sensors().range_biases().1);
+        jitter(&mut start, 0, size);
         Self {
             sim,
             bound,
             start,
             k: 0,
             buf: Vec::with_capacity(64),
+            jitter: size,
         }
     }
 
     /// One evaluation step; each prediction sub-step goes to `visit`. The bound's position
     /// variance at the step end.
-    fn step(&mut self, step: f64, visit: &mut impl FnMut(&Transition)) -> (f64, [f64; 3]) {
+    fn step(&mut self, step: f64, visit: &mut impl FnMut(Event)) -> (f64, [f64; 3]) {
         self.k += 1;
         let t = self.k as f64 * step;
         self.buf.clear();
         self.sim.advance(t, &mut self.buf);
-        let end = TruthPoint::of(self.sim.truth(), self.sim.sensors().range_biases().1);
+        let mut end = TruthPoint::of(self.sim.truth(), self.sim.sensors().range_biases().1);
+        jitter(&mut end, self.k, self.jitter);
         for m in &self.buf {
             self.bound.predict_with(&self.start, m.t, &mut *visit);
-            self.bound.measure(&end, &m.kind);
+            self.bound.measure_with(&end, &m.kind, &mut *visit);
         }
         self.bound.predict_with(&self.start, t, &mut *visit);
         self.start = end;
@@ -383,8 +459,21 @@ pub fn along_truth_segmented(
     step: f64,
     segment: usize,
 ) -> SmoothedBoundRun {
+    along_truth_jittered(scenario, seed, prior_variance, step, segment, 0.0)
+}
+
+/// [`along_truth_segmented`] along a truth perturbed by `size` relative ([`jitter`]): the
+/// bound's sensitivity to rounding-level changes of the simulator (tests).
+pub fn along_truth_jittered(
+    scenario: &Scenario,
+    seed: u64,
+    prior_variance: f64,
+    step: f64,
+    segment: usize,
+    size: f64,
+) -> SmoothedBoundRun {
     let segment = segment.max(1);
-    let mut w = Walker::new(scenario, seed, prior_variance);
+    let mut w = Walker::new(scenario, seed, prior_variance, size);
     let layout = w.bound.layout();
     let mut out = SmoothedBoundRun::default();
     let mut checkpoints: Vec<(usize, Walker)> = Vec::new();
@@ -394,7 +483,11 @@ pub fn along_truth_segmented(
         if samples.is_multiple_of(segment) {
             checkpoints.push((samples, w.clone()));
         }
-        let (t, v) = w.step(step, &mut |_: &Transition| sub_steps += 1);
+        let (t, v) = w.step(step, &mut |e: Event| {
+            if matches!(e, Event::Predict(_)) {
+                sub_steps += 1;
+            }
+        });
         out.forward.t.push(t);
         out.forward.position_variance.push(v);
         samples += 1;
@@ -402,48 +495,42 @@ pub fn along_truth_segmented(
     out.forward.noiseless_vehicle = w.bound.noiseless_vehicle();
     out.sub_steps = sub_steps;
     out.smoothed = out.forward.clone();
-    let mut rec = Recording::new(layout.dim(), 12, Some((3, layout.gust())));
-    out.bytes_per_sub_step = rec.bytes_per_step();
-    // B^s at the end of the run is the forward bound there
-    let mut next = w.bound.bound().clone();
+    let n = layout.dim();
+    let mut rec = Recording::new(n, 12, Some((3, layout.gust())), 3);
+    // Λ = 0 at the end of the run: there the smoothing bound is the forward bound
+    let mut lambda = DMatrix::zeros(n, n);
     let mut end = samples;
-    let mut at: Vec<(usize, usize)> = Vec::with_capacity(segment.min(samples));
     for (first, cp) in checkpoints.iter().rev() {
+        let first = *first;
         let mut cw = cp.clone();
         rec.clear();
-        at.clear();
-        for g in *first..end {
-            let (_, v) = cw.step(step, &mut |tr: &Transition| {
-                rec.push(tr);
+        for g in first..end {
+            let (_, v) = cw.step(step, &mut |e: Event| {
+                rec.push(&e);
             });
+            rec.sample(cw.bound.bound());
             if v != out.forward.position_variance[g] {
                 out.replay_mismatches += 1;
             }
-            // the sample at this step end is where the next sub-step starts
-            at.push((g, rec.len()));
         }
         out.replay_mismatches += std::mem::take(&mut rec.mismatched);
-        let mut j = at.len();
-        let mut i = rec.len();
-        loop {
-            while j > 0 && at[j - 1].1 == i {
-                j -= 1;
-                let g = at[j].0;
-                out.smoothed.position_variance[g] = [next[(0, 0)], next[(1, 1)], next[(2, 2)]];
+        out.bytes_per_sub_step = out.bytes_per_sub_step.max(rec.bytes() / rec.len().max(1));
+        let (forward, smoothed) = (
+            &out.forward.position_variance,
+            &mut out.smoothed.position_variance,
+        );
+        let mut invalid = 0;
+        rec.backward(&mut lambda, |i, block| {
+            let g = first + i;
+            let v = [block[(0, 0)], block[(1, 1)], block[(2, 2)]];
+            if v.iter().zip(&forward[g]).all(|(s, f)| *s > 0.0 && s <= f) {
+                smoothed[g] = v;
+            } else {
+                invalid += 1;
             }
-            if i == 0 {
-                break;
-            }
-            i -= 1;
-            let b = rec.backward(i, &next);
-            match b.how {
-                How::Cholesky => {}
-                How::PseudoInverse => out.pseudo_inverse_steps += 1,
-                How::Fallback => out.fallback_steps += 1,
-            }
-            next = b.bound;
-        }
-        end = *first;
+        });
+        out.fallback_steps += invalid;
+        end = first;
     }
     out
 }
@@ -451,7 +538,7 @@ pub fn along_truth_segmented(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::metrics::pcrlb;
+    use crate::metrics::pcrlb::{self, InformationRecursion, Transition};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
     use rand_distr::{Distribution, StandardNormal};
@@ -501,24 +588,27 @@ mod tests {
             (vec![(6, 1.0), (3, 0.5)], 0.2),
         ];
         let steps = 30;
-        // the bound's recursion, recorded
+        // the bound's recursion, recorded (every column of B at each sample: the whole
+        // smoothed matrix comes back)
         let mut bound = InformationRecursion::new(b0.clone());
-        let mut rec = Recording::new(n, k, Some((2, 5)));
+        let mut rec = Recording::new(n, k, Some((2, 5)), n);
         let mut forward = Vec::new();
+        assert!(rec.sample(bound.bound()));
         for s in 0..steps {
-            assert!(rec.push(&Transition {
+            assert!(rec.push(&Event::Predict(&Transition {
                 before: bound.bound(),
                 a: &a,
                 coupling: Some((&c, 5)),
                 decay: &decay,
                 q: &q,
                 q_top: Some(&q_top),
-            }));
+            })));
             bound.predict_structured(&a, Some((&c, 5)), &decay, &q, Some(&q_top));
             for (h, r) in &rows[..1 + s % 3] {
-                bound.measure(h, *r);
+                bound.measure_with(h, *r, |e| assert!(rec.push(&e)));
             }
             forward.push(bound.bound().clone());
+            assert!(rec.sample(bound.bound()));
         }
         // the textbook filter and RTS smoother (dense)
         let mut p = b0.clone();
@@ -559,20 +649,24 @@ mod tests {
                 }
             }
         }
-        // the recorded backward pass
-        let mut next = bound.bound().clone();
+        // the recorded backward pass: no inverse anywhere
         assert!((forward[steps - 1].clone() - &filt[steps]).abs().max() < 1e-12);
-        for s in (0..steps).rev() {
-            let b = rec.backward(s, &next);
-            assert_eq!(b.how, How::Cholesky);
-            next = b.bound;
-            let err = (&next - &smooth[s]).abs().max();
-            assert!(err < 1e-10, "step {s}: {err}\n{next}\n{}", smooth[s]);
+        let mut lambda = DMatrix::zeros(n, n);
+        let mut seen = 0;
+        rec.backward(&mut lambda, |s, got| {
+            seen += 1;
+            let err = (got - &smooth[s]).abs().max();
+            assert!(err < 1e-10, "step {s}: {err}\n{got}\n{}", smooth[s]);
             for j in 0..n {
-                assert!(next[(j, j)] <= filt[s][(j, j)] * (1.0 + 1e-12) + 1e-15);
+                assert!(got[(j, j)] <= filt[s][(j, j)] * (1.0 + 1e-12) + 1e-15);
             }
-            assert_eq!(next[(4, 4)], 0.0);
-        }
+            assert_eq!(got[(4, 4)], 0.0);
+            if s == steps {
+                // Λ = 0 at the end: exactly the forward bound
+                assert_eq!(got, &forward[steps - 1]);
+            }
+        });
+        assert_eq!(seen, steps + 1);
         // smoothing helps somewhere in the middle
         assert!(smooth[steps / 2][(0, 0)] < 0.9 * filt[steps / 2][(0, 0)]);
     }
@@ -617,6 +711,61 @@ mod tests {
             for (a, b) in whole.smoothed.position_variance.iter().zip(sm) {
                 for k in 0..3 {
                     assert!((a[k] - b[k]).abs() <= 1e-12 * a[k], "{a:?} vs {b:?}");
+                }
+            }
+        }
+    }
+
+    /// The smoothing bound is a property of the truth, not of the simulator's rounding: a
+    /// change of the truth of 10⁻¹⁵–10⁻¹² relative ([`along_truth_jittered`], the size of a
+    /// tabulated sin/cos in the simulator) moves the forward bound by ≤ 4·10⁻¹³ relative and
+    /// must move the smoothing bound by no more than 10⁻⁸ relative, keeping it ≤ the forward
+    /// bound. The RTS form that inverted the predicted bound failed this on the noiseless
+    /// paper vehicle (module docs: the smoothing bound moved 2.5× for a 10⁻¹⁵ change, seed 2,
+    /// and rose 1 083× above the forward bound for a 10⁻¹² one, seed 1).
+    #[test]
+    fn insensitive_to_a_rounding_level_change_of_the_truth() {
+        let mut s = Scenario::paper();
+        s.duration = 30.0;
+        for seed in [1, 2, 3] {
+            let base = along_truth_segmented(&s, seed, 0.05, 0.02, 7);
+            for size in [1e-15, 1e-14, 1e-12] {
+                let run = along_truth_jittered(&s, seed, 0.05, 0.02, 7, size);
+                assert_eq!(run.fallback_steps, 0);
+                assert_eq!(run.replay_mismatches, 0);
+                let rel = |a: &PcrlbRun, b: &PcrlbRun| {
+                    let mut worst = 0.0f64;
+                    for (x, y) in a.position_variance.iter().zip(&b.position_variance) {
+                        for k in 0..3 {
+                            worst = worst.max(((x[k] - y[k]) / y[k]).abs());
+                        }
+                    }
+                    worst
+                };
+                let (f, sm) = (
+                    rel(&run.forward, &base.forward),
+                    rel(&run.smoothed, &base.smoothed),
+                );
+                assert!(
+                    f > 0.0 && f < 1e-12,
+                    "seed {seed}, {size:e}: forward moved {f:e}"
+                );
+                assert!(
+                    sm < 1e-8,
+                    "seed {seed}, {size:e}: smoothing bound moved {sm:e}"
+                );
+                for (a, b) in run
+                    .forward
+                    .position_variance
+                    .iter()
+                    .zip(&run.smoothed.position_variance)
+                {
+                    for k in 0..3 {
+                        assert!(
+                            b[k] > 0.0 && b[k] <= a[k],
+                            "seed {seed}, {size:e}: {b:?} vs {a:?}"
+                        );
+                    }
                 }
             }
         }
