@@ -11,6 +11,8 @@
 //!   p25 per fuse in ns (`g`: every gate at 0, so each update stops after its gate).
 //! - `cycle_ab dump paper|field tight|paper SEED FILE`: a 300 s mission, every 0.02 s the
 //!   12-state estimate, its covariance and (default mode) the augmented state and P, as f64.
+//! - `cycle_ab mission paper|field tight|paper SEED REPS`: REPS 300 s missions (as `dump`,
+//!   without the dump), thread CPU time of each; prints the p25 in ms.
 //! - `cycle_ab compare FILE_A FILE_B`: max |Δ| of the position estimate and of everything.
 
 use auvnav_model::measurement::{Measurement, MeasurementKind};
@@ -82,6 +84,33 @@ fn main() {
             t.sort_by(f64::total_cmp);
             println!("{:.1}", t[t.len() / 4]);
         }
+        Some("mission") => {
+            let scenario = match a[2].as_str() {
+                "field" => Scenario::field(),
+                _ => Scenario::paper(),
+            };
+            let cfg = NavConfig {
+                mode: mode_of(&a[3]),
+                ..NavConfig::tuned_for(&scenario)
+            };
+            let seed: u64 = a[4].parse().unwrap();
+            let reps: usize = a[5].parse().unwrap();
+            let opts = MissionOptions {
+                filter_model_bound: false,
+                record: false,
+                ..MissionOptions::default()
+            };
+            let mut t = Vec::with_capacity(reps);
+            for _ in 0..reps {
+                let s = thread_cpu().unwrap();
+                let mut m = Mission::new(&scenario, seed, &cfg, opts);
+                m.run_to_end();
+                black_box(m.summary());
+                t.push((thread_cpu().unwrap() - s).as_nanos() as f64 / 1e6);
+            }
+            t.sort_by(f64::total_cmp);
+            println!("{:.2}", t[t.len() / 4]);
+        }
         Some("dump") => {
             let scenario = match a[2].as_str() {
                 "field" => Scenario::field(),
@@ -128,8 +157,10 @@ fn main() {
                     .collect()
             };
             let (va, vb) = (f(&ra), f(&rb));
-            let rec = if va.len() % (12 + 144 + 29 + 841) == 0 {
-                12 + 144 + 29 + 841
+            // a default-mode record carries the augmented state and its covariance too
+            const NA: usize = auvnav_model::nav::tight::N;
+            let rec = if va.len() % (12 + 144 + NA + NA * NA) == 0 {
+                12 + 144 + NA + NA * NA
             } else {
                 12 + 144
             };
