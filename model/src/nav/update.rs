@@ -31,13 +31,19 @@ pub struct Row {
 
 impl Row {
     /// A row with a single 1 at state `i` (rows of C = I).
+    #[inline(always)]
     pub fn unit(i: usize) -> Self {
         Self::new(&[(i, 1.0)])
     }
 
     /// A row from (state index, value) pairs; extra pairs beyond [`ROW_NNZ`] are ignored.
     /// An index above 255 is stored as 255, which is beyond every filter's state: the update
-    /// refuses such a row.
+    /// refuses such a row. Inlined, so that a row built from a fixed list of pairs is
+    /// assembled in registers and stored once where the batch keeps it (built out of line,
+    /// its index bytes were written one by one and read back by the copy into the batch
+    /// through wider loads: a store-forwarding stall on every component, measured ≈ 7 % of a
+    /// default-mode fusion).
+    #[inline(always)]
     pub fn new(entries: &[(usize, f64)]) -> Self {
         let mut r = Row::default();
         for (k, &(i, v)) in entries.iter().take(ROW_NNZ).enumerate() {
@@ -104,6 +110,7 @@ pub struct Batch {
 
 impl Batch {
     /// Appends one component.
+    #[inline(always)]
     pub fn push(&mut self, row: Row, y: f64, r: f64) {
         if self.m < 3 {
             self.rows[self.m] = row;
@@ -527,9 +534,15 @@ fn update_upper_body<const N: usize, const M: usize>(
         Err(r) => return r,
     };
     whiten_columns(&mut w, &l, &inv_diag);
+    // the new diagonal over whole padded vectors: P's diagonal gathered first (the padding
+    // rows 1, with W zero there: positive), then the same downdate per element
+    let mut dg = [1.0f64; WPAD];
+    for (i, d) in dg.iter_mut().enumerate().take(N) {
+        *d = ps[i * (N + 1)];
+    }
     let mut positive = true;
-    for i in 0..N {
-        positive &= downdate::<WPAD, M>(ps[i * (N + 1)], &w, i, i) > MIN_VARIANCE;
+    for (i, d) in dg.iter().enumerate() {
+        positive &= downdate::<WPAD, M>(*d, &w, i, i) > MIN_VARIANCE;
     }
     if !positive {
         return UpdateResult::Refused;
