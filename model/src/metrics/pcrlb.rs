@@ -42,8 +42,10 @@
 //! | 18..21 | angular-rate bias | Gauss–Markov | correlated in time |
 //! | 21 | sound-speed fraction s | Gauss–Markov, shared by all buoys | correlated, common to all ranges |
 //! | 22..22+n | range bias b_i per buoy | Gauss–Markov (eq. 28) | correlated in time |
-//! | then 2n | buoy i's north, east | drift with the (known) surface current + random walk σ_w | ranges and fixes see it |
-//! | last 3 | gust g (north, east, down) | `[disturbance.gust]`: Gauss–Markov σ_h, τ_h / σ_v, τ_v, added to the current at the vehicle | correlated, drives ν̇ through the relative velocity |
+//! | then 2n | buoy i's north, east | drift with the surface current + random walk σ_w | ranges and fixes see it |
+//! | then 3 | gust g (north, east, down) | `[disturbance.gust]`: Gauss–Markov σ_h, τ_h / σ_v, τ_v, added to the current at the vehicle | correlated, drives ν̇ through the relative velocity |
+//! | then 2 | current at the vehicle c (north, east) | `[current] at_vehicle`·f(t): a random constant c times the scenario's known variation f(t) = 1 + A sin(2πt/T) | unknown to any estimator told what the filter is told; drives ν̇ through the relative velocity |
+//! | last 2 | surface current s (north, east) | `[current] surface`·f(t), likewise | unknown likewise; drives the buoys' drift |
 //!
 //! **Process noise on the vehicle** (`[disturbance.thrust]`): each thruster's force error
 //! e_i (σ_i² = σ_f²F_i² + σ_N², F_i the commanded force) held over a control period 1/f_c gives
@@ -55,13 +57,28 @@
 //! bound uses the truth's own parameters (the mismatch is deterministic, so it is not noise;
 //! it only handicaps a filter built on the unscaled model).
 //!
+//! **The currents** are random states, not known inputs (a Bayesian CRLB over them: the
+//! filter is not told either current, it estimates both, so a bound that knew them would be
+//! of an easier problem than the filter's). Each is the truth's own model, a random constant
+//! times the scenario's variation f(t) (deterministic and of known shape, as the scenario
+//! states it; an estimator told the shape could use it, so the bound does). The current at
+//! the vehicle enters like the gust, through the coupling block (I + F h/2)·G_{n,e}·∫f
+//! (∫f over the sub-step); the surface current drives buoy i's north and east by ∫f·s, a
+//! shear B ← (I + E) B (I + E)ᵀ applied after the structured prediction
+//! ([`InformationRecursion::shear`]; exact because s is a constant without noise, so
+//! (I + E)Φ₁ = Φ₁ + E and (I + E)Q(I + E)ᵀ = Q). The vertical current at the vehicle is not a
+//! state: the filter does not estimate it either (it assumes it is the scenario's, zero in
+//! every shipped scenario). In still water — no `[current] at_vehicle` and no horizontal gust
+//! — the current at the vehicle is known to be zero (the scenario says so, and the filter pins
+//! it there, `scenario::tuning::current_estimated`): its states then have zero rows.
+//!
 //! Measurement noise that is white in the truth (the channels' σ, the buoy GPS σ, the range
 //! σ) is R. The buoy position a ping carries is the buoy's latest GPS fix, which the filter
 //! also receives as a `BuoyFix`: its information is counted once, by the fix (H = I on the
 //! buoy's state), and the range depends on the true buoy position. Deterministic inputs are
 //! known, not states: the thruster codes (the filter's known input; that the controller
-//! computed them from the true state is information the bound does not use), the scenario's
-//! water currents, the buoys' depths, outage windows. A lost ping or gated outlier is simply a
+//! computed them from the true state is information the bound does not use), the shape of
+//! the currents' variation, the buoys' depths, outage windows. A lost ping or gated outlier is simply a
 //! measurement that is absent or present: the bound uses exactly the measurements that arrived.
 //! Multipath outliers (U(0, M) added with probability p_o) make the range noise non-Gaussian;
 //! the bound counts every range at the Gaussian information 1/σ², which is at least the
@@ -73,7 +90,17 @@
 //! η, ν: N(x̂0, `prior_variance`·I), the distribution the filter's x̂0 is drawn from (eq. 37,
 //! 0.05 read as a variance). Biases: their stationary N(0, σ²) (the truth starts them there).
 //! Buoys: σ = [`BUOY_PRIOR_SIGMA`] per axis (uninformative: the filter is not told where the
-//! buoys start, only their fixes).
+//! buoys start, only their fixes). Currents (north and east of each, when
+//! random): N(the scenario's, [`CURRENT_PRIOR_SIGMA`]²) per axis — the prior of an estimator
+//! that is told only that it is in water a vehicle of this class can work in. The prior's
+//! width is the one choice of this bound that the scenario does not dictate, and it hardly
+//! matters: the currents are learned from the measurements (survey.toml, seed 1: at the end
+//! of the hour the bound is 3.8 mm/s on the current at the vehicle, 0.12 mm/s on the surface
+//! current), and the survey's position bound after 20 s is 0.1010 / 0.1559 / 0.0041 m with
+//! σ = 1 m/s, the same to 6·10⁻⁷ relative with σ = 0.3 or 3 m/s, against 0.1005 / 0.1449 /
+//! 0.0041 m with both currents known (σ = 0, the bound before they were states); measured
+//! with `SCN=survey cargo test --release -p auvnav-model --lib current_prior_sensitivity --
+//! --ignored --nocapture`.
 //!
 //! # A noiseless vehicle
 //!
@@ -111,6 +138,12 @@ use crate::vehicle::Vehicle;
 /// Prior σ of each buoy's north and east position, m: far beyond any fix error, so the
 /// bound learns the buoys from their fixes and ranges only.
 pub const BUOY_PRIOR_SIGMA: f64 = 100.0;
+
+/// Prior σ of each random current (north and east of the current at the vehicle and of the
+/// surface current), m/s: two-thirds of the vehicle's 1.5 m/s cruise speed, beyond the
+/// currents a small AUV is flown in, so the bound learns the currents from the measurements
+/// (module docs, "Prior").
+pub const CURRENT_PRIOR_SIGMA: f64 = 1.0;
 
 /// Longest prediction sub-step of the bound, s.
 pub const MAX_STEP: f64 = 0.02;
@@ -196,6 +229,30 @@ impl InformationRecursion {
         self.symmetrise();
     }
 
+    /// B ← (I + E) B (I + E)ᵀ for E = Σ v·e_i e_jᵀ over the (i, j, v) of `shear` (state i
+    /// gains v times state j). Every j must be a state without noise whose row of the
+    /// preceding Φ is the identity's (a random constant) and no j an i: then applying this
+    /// after a prediction with Φ₁, Q is the prediction with Φ = Φ₁ + E and the same Q, exactly.
+    pub fn shear(&mut self, shear: &[(usize, usize, f64)]) {
+        let n = self.dim();
+        for &(i, j, v) in shear {
+            if i >= n || j >= n || i == j || v == 0.0 {
+                continue;
+            }
+            for c in 0..n {
+                let x = self.b[(j, c)];
+                self.b[(i, c)] += v * x;
+            }
+            for r in 0..n {
+                let x = self.b[(r, j)];
+                self.b[(r, i)] += v * x;
+            }
+        }
+        if !shear.is_empty() {
+            self.symmetrise();
+        }
+    }
+
     /// J ← J + hᵀ h / r for one scalar measurement with sparse row `h` ((index, value)
     /// pairs) and noise variance `r` > 0; B ← B − (Bh)(Bh)ᵀ / (hᵀBh + r), exactly symmetric.
     /// A non-positive or non-finite `r`, or a non-finite row, is ignored.
@@ -278,6 +335,8 @@ pub struct Transition<'a> {
     pub q: &'a DVector<f64>,
     /// Q's dense top block.
     pub q_top: Option<&'a DMatrix<f64>>,
+    /// The shear applied after the structured step ([`InformationRecursion::shear`]).
+    pub shear: &'a [(usize, usize, f64)],
 }
 
 /// Where each truth state sits in the bound's state vector (module docs, table).
@@ -308,9 +367,22 @@ impl Layout {
     pub fn gust(&self) -> usize {
         22 + 3 * self.buoys
     }
+    /// North current at the vehicle (east is the next index), before the variation.
+    pub fn current(&self) -> usize {
+        self.gust() + 3
+    }
+    /// North surface current (east is the next index), before the variation.
+    pub fn surface_current(&self) -> usize {
+        self.gust() + 5
+    }
+    /// The coupling of Φ's top block: (columns, first column) — the gust and the current at
+    /// the vehicle.
+    pub fn coupling(&self) -> (usize, usize) {
+        (5, self.gust())
+    }
     /// State dimension.
     pub fn dim(&self) -> usize {
-        22 + 3 * self.buoys + 3
+        22 + 3 * self.buoys + 7
     }
 }
 
@@ -456,6 +528,11 @@ pub struct Pcrlb {
     /// ∂ν̇/∂τ = M⁻¹ of the truth (6 × 6).
     minv: nalgebra::Matrix6<f64>,
     codes: [f64; 6],
+    /// The currents' variation f(t) = 1 + A sin(2πt/T): (A, T).
+    variation: (f64, f64),
+    /// Whether the current at the vehicle is random (module docs, "The currents").
+    current_unknown: bool,
+    shear: Vec<(usize, usize, f64)>,
 }
 
 impl Pcrlb {
@@ -487,6 +564,16 @@ impl Pcrlb {
         for (k, g) in noise.gust.iter().enumerate() {
             let j = layout.gust() + k;
             b0[(j, j)] = g.sigma.powi(2);
+        }
+        let gust = &scenario.disturbance.gust;
+        let current_unknown = scenario.current.at_vehicle.is_some()
+            || (gust.sigma_horizontal > 0.0 && gust.tau_horizontal > 0.0);
+        let c2 = CURRENT_PRIOR_SIGMA * CURRENT_PRIOR_SIGMA;
+        for k in 0..2 {
+            if current_unknown {
+                b0[(layout.current() + k, layout.current() + k)] = c2;
+            }
+            b0[(layout.surface_current() + k, layout.surface_current() + k)] = c2;
         }
         // the truth's own vehicle (mismatch applied); its hydrodynamic Jacobian refreshed at
         // every step
@@ -522,7 +609,47 @@ impl Pcrlb {
             q: DVector::zeros(n),
             row: Vec::with_capacity(8),
             vehicle_noise,
+            variation: (
+                scenario.current.variation_amplitude,
+                scenario.current.variation_period,
+            ),
+            current_unknown,
+            shear: Vec::with_capacity(2 * layout.buoys),
         }
+    }
+
+    /// [`Self::new`] with the currents' prior σ `sigma` (m/s, per axis) instead of
+    /// [`CURRENT_PRIOR_SIGMA`]: the prior's sensitivity (tests).
+    pub fn with_current_prior(
+        scenario: &Scenario,
+        prior_variance: f64,
+        t0: f64,
+        sigma: f64,
+    ) -> Self {
+        let mut b = Self::new(scenario, prior_variance, t0);
+        let l = b.layout;
+        let mut b0 = b.core.bound().clone();
+        for k in 0..2 {
+            if b.current_unknown {
+                b0[(l.current() + k, l.current() + k)] = sigma * sigma;
+            }
+            b0[(l.surface_current() + k, l.surface_current() + k)] = sigma * sigma;
+        }
+        b.core = InformationRecursion::new(b0);
+        b
+    }
+
+    /// ∫f over [t0, t0 + h], f(t) = 1 + A sin(2πt/T) the currents' variation: the factor by
+    /// which a current's constant moves the state over a sub-step (the truth holds f(t_n)
+    /// over each RK step; the difference is O(A·h_rk/T) relative, below 10⁻⁴).
+    fn variation_integral(&self, t0: f64, h: f64) -> f64 {
+        let (a, period) = self.variation;
+        if a == 0.0 || !(period > 0.0) {
+            return h;
+        }
+        // h + (A/ω)(cos ωt0 − cos ω(t0 + h)), written without the cancellation
+        let w = std::f64::consts::TAU / period;
+        h + 2.0 * a / w * (w * (t0 + 0.5 * h)).sin() * (0.5 * w * h).sin()
     }
 
     /// The bound's time, s.
@@ -566,15 +693,17 @@ impl Pcrlb {
         }
         let steps = (remaining / MAX_STEP).ceil().max(1.0) as u64;
         let dt = remaining / steps as f64;
+        let mut t0 = self.t;
         for k in 0..steps {
             let h = if k + 1 == steps { remaining } else { dt };
-            self.predict_step(at, h, &mut visit);
+            self.predict_step(at, t0, h, &mut visit);
             remaining -= h;
+            t0 += h;
         }
         self.t = t;
     }
 
-    fn predict_step(&mut self, at: &TruthPoint, h: f64, visit: &mut impl FnMut(Event)) {
+    fn predict_step(&mut self, at: &TruthPoint, t0: f64, h: f64, visit: &mut impl FnMut(Event)) {
         let f = self
             .process
             .jacobian(&at.x, &self.tau, &at.current, h, true);
@@ -613,9 +742,11 @@ impl Pcrlb {
             self.q[j] = g.q(h);
         }
         debug_assert_eq!(self.q.len(), n);
-        // gust coupling: G = ∂ẋ/∂current (rows ν̇), C = (I + F h/2)·G·h
+        // gust and current coupling: G = ∂ẋ/∂current (rows ν̇), C = (I + F h/2)·G·h on the
+        // gust, (I + F h/2)·G_{n,e}·∫f on the current at the vehicle
         let gust_on = noise.gust.iter().any(|g| g.sigma > 0.0);
-        let coupling = gust_on.then(|| {
+        let fi = self.variation_integral(t0, h);
+        let coupling = (gust_on || self.current_unknown).then(|| {
             let base = self.vehicle.derivative(&at.x, &self.tau, &at.current);
             let mut g = nalgebra::SMatrix::<f64, 12, 3>::zeros();
             for c in 0..3 {
@@ -628,9 +759,29 @@ impl Pcrlb {
                 }
             }
             let half = nalgebra::SMatrix::<f64, 12, 12>::identity() + fh * 0.5;
-            let c = half * g * h;
-            DMatrix::from_iterator(12, 3, c.iter().copied())
+            let hg = half * g;
+            let mut c = DMatrix::zeros(12, 5);
+            for r in 0..12 {
+                for k in 0..3 {
+                    c[(r, k)] = hg[(r, k)] * h;
+                }
+                for k in 0..2 {
+                    c[(r, 3 + k)] = hg[(r, k)] * fi;
+                }
+            }
+            c
         });
+        // the surface current drives the buoys: buoy i += ∫f·s (north, east)
+        self.shear.clear();
+        for i in 0..self.layout.buoys {
+            for k in 0..2 {
+                self.shear.push((
+                    self.layout.buoy(i) + k,
+                    self.layout.surface_current() + k,
+                    fi,
+                ));
+            }
+        }
         // thrust noise: Q_ν = M⁻¹ T Σ Tᵀ M⁻ᵀ · h / f_c
         let q_top = (noise.thrust_fraction > 0.0 || noise.thrust_newton > 0.0).then(|| {
             let th = &self.vehicle.thrusters;
@@ -653,6 +804,7 @@ impl Pcrlb {
             decay: &self.decay,
             q: &self.q,
             q_top: q_top.as_ref(),
+            shear: &self.shear,
         }));
         self.core.predict_structured(
             &a,
@@ -661,6 +813,7 @@ impl Pcrlb {
             &self.q,
             q_top.as_ref(),
         );
+        self.core.shear(&self.shear);
     }
 
     /// J ← J + HᵀR⁻¹H for one measurement, H at the true point `at`. Thruster codes set the
@@ -799,8 +952,22 @@ impl PcrlbRun {
 /// Runs `scenario`'s truth (seed `seed`, the same stream the filter sees) and the bound along
 /// it, sampled every `step` seconds (the mission's evaluation grid) from `step` to the end.
 pub fn along_truth(scenario: &Scenario, seed: u64, prior_variance: f64, step: f64) -> PcrlbRun {
+    along_truth_with(scenario, seed, step, |t0| {
+        Pcrlb::new(scenario, prior_variance, t0)
+    })
+    .0
+}
+
+/// [`along_truth`] from the bound `make(t0)` (of `scenario`, at the simulation's start time
+/// t0), which is returned at the end of the run.
+pub fn along_truth_with(
+    scenario: &Scenario,
+    seed: u64,
+    step: f64,
+    make: impl FnOnce(f64) -> Pcrlb,
+) -> (PcrlbRun, Pcrlb) {
     let mut sim = Simulation::new(scenario, seed);
-    let mut bound = Pcrlb::new(scenario, prior_variance, sim.time());
+    let mut bound = make(sim.time());
     let sound = |sim: &Simulation| sim.sensors().range_biases().1;
     let mut start = TruthPoint::of(sim.truth(), sound(&sim));
     let mut end = start.clone();
@@ -823,7 +990,7 @@ pub fn along_truth(scenario: &Scenario, seed: u64, prior_variance: f64, step: f6
         run.position_variance.push(bound.position_variance());
     }
     run.noiseless_vehicle = bound.noiseless_vehicle();
-    run
+    (run, bound)
 }
 
 #[cfg(test)]
@@ -1039,13 +1206,14 @@ mod tests {
     }
 
     /// On the truth model: a buoy's position bound under its random walk and GPS fixes alone
-    /// (no ranges) is the scalar steady-state Riccati solution with q = σ_w²Δt, r = σ_fix².
+    /// (no ranges), the surface current known (prior σ 0; random, it is the regression of the
+    /// next test), is the scalar steady-state Riccati solution with q = σ_w²Δt, r = σ_fix².
     #[test]
     fn buoy_position_bound_is_the_walk_and_fix_riccati_solution() {
         let mut s = Scenario::paper();
         s.buoys[0].walk_sigma = 0.05;
         s.buoys[0].fix_sigma = 0.3;
-        let mut b = Pcrlb::new(&s, 0.05, 0.0);
+        let mut b = Pcrlb::with_current_prior(&s, 0.05, 0.0, 0.0);
         let at = at_rest(&s);
         for k in 1..=400 {
             b.predict(&at, k as f64);
@@ -1128,5 +1296,137 @@ mod tests {
         let first = run.position_variance[0];
         assert!(last[0] < 0.01 * first[0], "{last:?} vs {first:?}");
         assert!(last[2] < 0.05f64.powi(2) / 100.0, "{last:?}");
+    }
+
+    /// The surface current is a random state learned from the buoys' drift: one buoy without
+    /// a random walk fixed every second (σ_fix = 0.3 m) for 200 s, the other never. Per axis
+    /// the fixed buoy's position is b₀ + s·t, so the bound is the closed-form linear
+    /// regression J = diag(1/σ_b², 1/σ_c²) + Σ_k [1, t_k]ᵀ[1, t_k]/r: on s its J⁻¹[1, 1], on the
+    /// fixed buoy at T its [1, T] J⁻¹ [1, T]ᵀ, and the unfixed buoy, independent at the start,
+    /// drifts with the same s: σ_b² + T²·J⁻¹[1, 1].
+    #[test]
+    fn the_surface_current_is_learned_from_the_buoy_drift_as_a_linear_regression() {
+        let mut s = Scenario::paper();
+        for b in &mut s.buoys {
+            b.walk_sigma = 0.0;
+            b.fix_sigma = 0.3;
+        }
+        s.current.variation_amplitude = 0.0;
+        let mut b = Pcrlb::new(&s, 0.05, 0.0);
+        let at = at_rest(&s);
+        let n = 200;
+        for k in 1..=n {
+            b.predict(&at, k as f64);
+            b.measure(
+                &at,
+                &MeasurementKind::BuoyFix {
+                    buoy: 0,
+                    position: at.buoys[0],
+                },
+            );
+        }
+        let r = 0.3f64.powi(2);
+        let mut j = nalgebra::Matrix2::new(
+            1.0 / BUOY_PRIOR_SIGMA.powi(2),
+            0.0,
+            0.0,
+            1.0 / CURRENT_PRIOR_SIGMA.powi(2),
+        );
+        for k in 1..=n {
+            let h = nalgebra::Vector2::new(1.0, k as f64);
+            j += h * h.transpose() / r;
+        }
+        let jinv = j.try_inverse().unwrap();
+        let t = n as f64;
+        let ht = nalgebra::Vector2::new(1.0, t);
+        let want_buoy = (ht.transpose() * jinv * ht)[(0, 0)];
+        let want_current = jinv[(1, 1)];
+        let want_other = BUOY_PRIOR_SIGMA.powi(2) + t * t * want_current;
+        let l = b.layout();
+        for k in 0..2 {
+            let got = b.bound()[(l.surface_current() + k, l.surface_current() + k)];
+            assert!(
+                (got / want_current - 1.0).abs() < 1e-9,
+                "{got} vs {want_current}"
+            );
+            let got = b.bound()[(l.buoy(0) + k, l.buoy(0) + k)];
+            assert!((got / want_buoy - 1.0).abs() < 1e-9, "{got} vs {want_buoy}");
+            let got = b.bound()[(l.buoy(1) + k, l.buoy(1) + k)];
+            assert!(
+                (got / want_other - 1.0).abs() < 1e-9,
+                "{got} vs {want_other}"
+            );
+        }
+        // still water at the vehicle (paper.toml): its current is known, zero rows
+        assert_eq!(b.bound()[(l.current(), l.current())], 0.0);
+    }
+
+    /// The current at the vehicle is a random state where the scenario has one: along 60 s of
+    /// the paper truth in a 0.2 m/s current with thrust noise, the bound on it falls well
+    /// below its prior (learned through the drag, from the DVL and the known thrust), and the
+    /// position bound with it random is at least the one with it known (prior σ → 0: the
+    /// Bayesian bound grows with the prior) at every sample, and strictly above it on average.
+    #[test]
+    fn an_unknown_current_at_the_vehicle_is_learned_and_loosens_the_bound() {
+        let mut s = Scenario::paper();
+        s.duration = 60.0;
+        s.current.at_vehicle = Some([0.2, 0.1, 0.0]);
+        s.disturbance.thrust.sigma_newton = 0.5;
+        let random = along_truth_with(&s, 1, 0.02, |t0| Pcrlb::new(&s, 0.05, t0));
+        let known = along_truth_with(&s, 1, 0.02, |t0| {
+            Pcrlb::with_current_prior(&s, 0.05, t0, 0.0)
+        });
+        let (mut sr, mut sk) = (0.0, 0.0);
+        for (r, k) in random
+            .0
+            .position_variance
+            .iter()
+            .zip(&known.0.position_variance)
+        {
+            for a in 0..3 {
+                assert!(r[a] >= k[a] * (1.0 - 1e-9), "{r:?} vs {k:?}");
+                sr += r[a];
+                sk += k[a];
+            }
+        }
+        assert!(sr > 1.01 * sk, "{sr} vs {sk}");
+        let l = random.1.layout();
+        for k in 0..2 {
+            let c = random.1.bound()[(l.current() + k, l.current() + k)];
+            assert!(c < 0.01 * CURRENT_PRIOR_SIGMA.powi(2), "{c}");
+            assert_eq!(known.1.bound()[(l.current() + k, l.current() + k)], 0.0);
+        }
+    }
+
+    /// Harness (module docs, "Prior"): the bound along seed 1 of scenario `SCN` (default
+    /// survey) with the currents' prior σ 0 (known), 0.3, 1 and 3 m/s — the position bound
+    /// after 20 s and the currents' bound at the end.
+    #[test]
+    #[ignore]
+    fn current_prior_sensitivity() {
+        let name = std::env::var("SCN").unwrap_or_else(|_| "survey".into());
+        let s = Scenario::load(std::path::Path::new(&format!(
+            "{}/scenarios/{name}.toml",
+            env!("CARGO_MANIFEST_DIR")
+        )))
+        .unwrap();
+        for sigma in [0.0, 0.3, 1.0, 3.0] {
+            let (run, b) = along_truth_with(&s, 1, 0.02, |t0| {
+                Pcrlb::with_current_prior(&s, 0.05, t0, sigma)
+            });
+            let (v, n) = run.mean_variance(20.0);
+            let l = b.layout();
+            eprintln!(
+                "{name} σ_c {sigma}: PCRLB after 20 s {:?}; current bound at end {:?}",
+                v.map(|x| (x / n as f64).sqrt()),
+                [
+                    l.current(),
+                    l.current() + 1,
+                    l.surface_current(),
+                    l.surface_current() + 1
+                ]
+                .map(|j| b.bound()[(j, j)].sqrt())
+            );
+        }
     }
 }

@@ -81,8 +81,9 @@ pub const SEGMENT: usize = 500;
 /// [`Recording`]'s buffer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Op {
-    /// A prediction sub-step: A (k × k), a flag and C (k × m), decay (n).
-    Predict { at: usize },
+    /// A prediction sub-step: A (k × k), a flag and C (k × m), decay (n), then `shear`
+    /// (i, j, v) triples.
+    Predict { at: usize, shear: usize },
     /// A scalar update: `nnz` (index, value) pairs of h, then B h (n) and s.
     Update { at: usize, nnz: usize },
     /// An evaluation instant: the first `cols` columns of B there (cols · n).
@@ -176,7 +177,12 @@ impl Recording {
                     None => true,
                     Some((c, c0)) => c.nrows() == k && c.ncols() == m && c0 == self.c0,
                 };
-                if tr.a.nrows() != k || tr.a.ncols() != k || tr.decay.len() != n || !coupling_ok {
+                if tr.a.nrows() != k
+                    || tr.a.ncols() != k
+                    || tr.decay.len() != n
+                    || !coupling_ok
+                    || tr.shear.iter().any(|&(i, j, _)| i >= n || j >= n || i < k)
+                {
                     self.mismatched += 1;
                     return false;
                 }
@@ -193,7 +199,13 @@ impl Recording {
                     }
                 }
                 d.extend(tr.decay.iter());
-                self.ops.push(Op::Predict { at });
+                for &(i, j, v) in tr.shear {
+                    d.extend([i as f64, j as f64, v]);
+                }
+                self.ops.push(Op::Predict {
+                    at,
+                    shear: tr.shear.len(),
+                });
                 self.predictions += 1;
             }
             Event::Update { h, bh, s } => {
@@ -276,7 +288,7 @@ impl Recording {
                     }
                     symmetrise(lambda);
                 }
-                Op::Predict { at } => {
+                Op::Predict { at, shear } => {
                     let d = &self.data[at..];
                     let a = DMatrix::from_column_slice(k, k, &d[..k * k]);
                     let mut o = k * k;
@@ -285,6 +297,20 @@ impl Recording {
                     let c = has_c.then(|| DMatrix::from_column_slice(k, m, &d[o..o + k * m]));
                     o += k * m;
                     let decay = &d[o..o + n];
+                    o += n;
+                    // Φ = (I + E) Φ₁: Λ ← Φ₁ᵀ (I + E)ᵀ Λ (I + E) Φ₁
+                    for e in 0..shear {
+                        let t = &d[o + 3 * e..o + 3 * e + 3];
+                        let (i, j, v) = (t[0] as usize, t[1] as usize, t[2]);
+                        for r in 0..n {
+                            let x = lambda[(r, i)];
+                            lambda[(r, j)] += v * x;
+                        }
+                        for r in 0..n {
+                            let x = lambda[(i, r)];
+                            lambda[(j, r)] += v * x;
+                        }
+                    }
                     transpose_congruence(lambda, &a, c.as_ref().map(|c| (c, self.c0)), decay);
                 }
             }
@@ -496,7 +522,7 @@ pub fn along_truth_jittered(
     out.sub_steps = sub_steps;
     out.smoothed = out.forward.clone();
     let n = layout.dim();
-    let mut rec = Recording::new(n, 12, Some((3, layout.gust())), 3);
+    let mut rec = Recording::new(n, 12, Some(layout.coupling()), 3);
     // Λ = 0 at the end of the run: there the smoothing bound is the forward bound
     let mut lambda = DMatrix::zeros(n, n);
     let mut end = samples;
@@ -543,24 +569,26 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
     use rand_distr::{Distribution, StandardNormal};
 
-    /// A linear-Gaussian model in the bound's structured form — n = 7 states, a dense top
+    /// A linear-Gaussian model in the bound's structured form — n = 9 states, a dense top
     /// block of 4 (two constant-velocity axes), a coupling of the top block to states 5–6,
-    /// Gauss–Markov states 4–6 with their decays, state 4 known exactly (σ = 0: zero rows),
-    /// rank-one measurements on mixed rows — recorded through [`Recording`] and smoothed: the
+    /// Gauss–Markov states 4–6 with their decays, state 4 known exactly (σ = 0: zero rows), a
+    /// random constant 7 driving a random walk 8 through the shear (as the surface current
+    /// drives a buoy), rank-one measurements on mixed rows — recorded through [`Recording`] and smoothed: the
     /// result equals the closed-form RTS covariance of the dense textbook Kalman filter and
     /// smoother with the same Φ, Q, H, R, to 1e-10; it is ≤ the forward bound at every step and
     /// equal to it at the last.
     #[test]
     fn equals_the_closed_form_rts_covariance_on_a_linear_gaussian_model() {
-        let (n, k, dt): (usize, usize, f64) = (7, 4, 0.5);
+        let (n, k, dt): (usize, usize, f64) = (9, 4, 0.5);
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let mut z = move || -> f64 { StandardNormal.sample(&mut rng) };
         let mut a = DMatrix::identity(k, k);
         a[(0, 2)] = dt;
         a[(1, 3)] = dt;
         let c = DMatrix::from_fn(k, 2, |_, _| 0.3 * z());
-        let decay = DVector::from_column_slice(&[1.0, 1.0, 1.0, 1.0, 0.8, 0.9, 0.95]);
-        let q = DVector::from_column_slice(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.05, 0.02]);
+        let decay = DVector::from_column_slice(&[1.0, 1.0, 1.0, 1.0, 0.8, 0.9, 0.95, 1.0, 1.0]);
+        let q = DVector::from_column_slice(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.05, 0.02, 0.0, 0.01]);
+        let shear = [(8, 7, 0.7)];
         let mut q_top = DMatrix::zeros(k, k);
         for ax in 0..2 {
             q_top[(ax, ax)] = 0.2 * dt.powi(3) / 3.0;
@@ -569,7 +597,7 @@ mod tests {
             q_top[(ax + 2, ax + 2)] = 0.2 * dt;
         }
         let mut b0 = DMatrix::from_diagonal(&DVector::from_column_slice(&[
-            4.0, 4.0, 1.0, 1.0, 0.0, 0.3, 0.1,
+            4.0, 4.0, 1.0, 1.0, 0.0, 0.3, 0.1, 0.5, 2.0,
         ]));
         b0[(0, 1)] = 0.5;
         b0[(1, 0)] = 0.5;
@@ -580,12 +608,13 @@ mod tests {
         for j in k..n {
             phi[(j, j)] = decay[j];
         }
+        phi[(8, 7)] = 0.7;
         let mut qd = DMatrix::from_diagonal(&q);
         qd.view_mut((0, 0), (k, k)).copy_from(&q_top);
         let rows: [(Vec<(usize, f64)>, f64); 3] = [
             (vec![(0, 1.0), (5, 1.0)], 0.4),
             (vec![(1, 1.0), (2, 0.3)], 0.9),
-            (vec![(6, 1.0), (3, 0.5)], 0.2),
+            (vec![(6, 1.0), (3, 0.5), (8, 1.0)], 0.2),
         ];
         let steps = 30;
         // the bound's recursion, recorded (every column of B at each sample: the whole
@@ -602,8 +631,10 @@ mod tests {
                 decay: &decay,
                 q: &q,
                 q_top: Some(&q_top),
+                shear: &shear,
             })));
             bound.predict_structured(&a, Some((&c, 5)), &decay, &q, Some(&q_top));
+            bound.shear(&shear);
             for (h, r) in &rows[..1 + s % 3] {
                 bound.measure_with(h, *r, |e| assert!(rec.push(&e)));
             }
