@@ -1,6 +1,7 @@
 //! Cost of one fmi2DoStep of 0.02 s through the exported C functions, for both models
-//! (outputs read with fmi2GetReal as an importer would; filter inputs re-stamped each step so
-//! every channel is fused). Each also as `… cpu_time`: the thread's CPU time instead of wall
+//! (the estimate outputs `est.*` read with fmi2GetReal as an importer would; filter inputs
+//! re-stamped each step so every channel is fused; every call's status is checked, so an
+//! error path is never what is timed). Each also as `… cpu_time`: the thread's CPU time instead of wall
 //! time (what `cargo xtask bench` reports; other processes on a shared machine inflate the
 //! wall time).
 
@@ -52,8 +53,10 @@ fn instance(guid: &str) -> *mut c_void {
 
 fn bench(cr: &mut Criterion) {
     let h = 0.02;
-    let outs: Vec<u32> = (0..24).collect();
-    let mut vals = vec![0.0; outs.len()];
+    let md = auvnav_fmu::model_description::<auvnav_fmu::filter::Filter>();
+    let mmd = auvnav_fmu::model_description::<auvnav_fmu::mission::Mission>();
+    let (m_outs, f_outs) = (estimate_outputs(&mmd), estimate_outputs(&md));
+    let mut vals = vec![0.0; m_outs.len()];
 
     let m = instance(auvnav_fmu::mission::Mission::GUID);
     let mut k = 0u64;
@@ -65,9 +68,13 @@ fn bench(cr: &mut Criterion) {
         // SAFETY: an initialised instance; the FMI 2.0 calling sequence.
         let s = unsafe { fmi2DoStep(m, k as f64 * h, h, 1) };
         k += 1;
-        // SAFETY: `outs` and `vals` are live buffers of the length passed.
-        unsafe { fmi2GetReal(m, outs.as_ptr(), outs.len(), vals.as_mut_ptr()) };
-        s
+        // SAFETY: `m_outs` and `vals` are live buffers of the length passed.
+        let g = unsafe { fmi2GetReal(m, m_outs.as_ptr(), m_outs.len(), vals.as_mut_ptr()) };
+        assert_eq!(
+            (s as i32, g as i32),
+            (0, 0),
+            "the step and the read succeed"
+        );
     };
     cr.bench_function("AuvNavMission fmi2DoStep 0.02 s", |b| {
         b.iter(&mut mission_step)
@@ -82,8 +89,6 @@ fn bench(cr: &mut Criterion) {
 
     // The filter is fed the mission FMU's channel outputs of a 300 s paper mission, recorded
     // first, so each step fuses what a real mission delivers in it.
-    let md = auvnav_fmu::model_description::<auvnav_fmu::filter::Filter>();
-    let mmd = auvnav_fmu::model_description::<auvnav_fmu::mission::Mission>();
     let inputs: Vec<(u32, u32)> = md
         .model_variables
         .variables
@@ -123,13 +128,17 @@ fn bench(cr: &mut Criterion) {
         }
         let row = &tape[k as usize * f_vrs.len()..(k as usize + 1) * f_vrs.len()];
         // SAFETY: `f_vrs` and `row` are live buffers of the length passed.
-        unsafe { fmi2SetReal(f, f_vrs.as_ptr(), f_vrs.len(), row.as_ptr()) };
+        let i = unsafe { fmi2SetReal(f, f_vrs.as_ptr(), f_vrs.len(), row.as_ptr()) };
         // SAFETY: an initialised instance; the FMI 2.0 calling sequence.
         let s = unsafe { fmi2DoStep(f, k as f64 * h, h, 1) };
         k += 1;
-        // SAFETY: `outs` and `vals` are live buffers of the length passed.
-        unsafe { fmi2GetReal(f, outs.as_ptr(), outs.len(), vals.as_mut_ptr()) };
-        s
+        // SAFETY: `f_outs` and `vals` are live buffers of the length passed.
+        let g = unsafe { fmi2GetReal(f, f_outs.as_ptr(), f_outs.len(), vals.as_mut_ptr()) };
+        assert_eq!(
+            (i as i32, s as i32, g as i32),
+            (0, 0, 0),
+            "the inputs, the step and the read succeed"
+        );
     };
     cr.bench_function(
         "AuvNavFilter fmi2DoStep 0.02 s (fed a recorded mission)",
@@ -142,6 +151,21 @@ fn bench(cr: &mut Criterion) {
     );
     // SAFETY: the instance is not used after this.
     unsafe { fmi2FreeInstance(f) };
+}
+
+/// The value references of a model's estimate outputs (`est.*`: the 12 states, their σ and
+/// the position covariances), what an importer reads after each step.
+fn estimate_outputs(md: &auvnav_xml::ModelDescription) -> Vec<u32> {
+    md.model_variables
+        .variables
+        .iter()
+        .filter(|v| {
+            v.causality == Some(auvnav_xml::Causality::Output)
+                && matches!(v.kind, auvnav_xml::VariableKind::Real(_))
+                && v.name.starts_with("est.")
+        })
+        .map(|v| v.value_reference)
+        .collect()
 }
 
 /// `step` timed by the thread's CPU time (skipped where the OS does not give it).
