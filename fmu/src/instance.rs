@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::StateError;
 use crate::ffi::*;
-use crate::table::{Role, Table, Ty, Values};
+use crate::table::{Access, Role, Table, Ty, Values};
 
 /// A model behind the wrapper.
 pub trait Model: Clone + Serialize + DeserializeOwned + 'static {
@@ -187,6 +187,8 @@ pub struct Instance<M: Model> {
     categories: [bool; CATEGORIES.len()],
     ctx: InitContext,
     table: Table,
+    /// `table.access()`: what the per-value checks of the getters and setters read.
+    access: Vec<Access>,
     core: Core<M>,
     strings_out: Vec<CString>,
 }
@@ -232,6 +234,7 @@ impl<M: Model> Instance<M> {
             ctx: InitContext {
                 resources: resources.and_then(resource_path),
             },
+            access: table.access(),
             table,
             core,
             strings_out: Vec::new(),
@@ -437,6 +440,26 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// True when every value reference is a variable of type `ty`: the getters' checks
+    /// read from [`Access`] (on a `false` the getter runs [`Self::check_vr`], which names the
+    /// first offender).
+    fn all_of(&self, vrs: &[u32], ty: Ty) -> bool {
+        vrs.iter()
+            .all(|&vr| self.access.get(vr as usize).is_some_and(|a| a.ty == ty))
+    }
+
+    /// True when every value may be set now: a variable of type `ty` settable in this phase,
+    /// the value within its bounds (`x` of each value; finite). The setters' checks read from
+    /// [`Access`]; on a `false` the setter runs its own checks, which name the first offender.
+    fn all_settable<T: Copy>(&self, vrs: &[u32], vals: &[T], ty: Ty, x: impl Fn(T) -> f64) -> bool {
+        let phase = self.core.phase.bit();
+        vrs.iter().zip(vals).all(|(&vr, &v)| {
+            self.access
+                .get(vr as usize)
+                .is_some_and(|a| a.ty == ty && a.settable & phase != 0 && a.admits(x(v)))
+        })
+    }
+
     const GET_MASK: u8 = mask::INIT | mask::STEP | mask::TERM | mask::ERR;
     const SET_MASK: u8 = mask::INST | mask::INIT | mask::STEP;
 
@@ -445,9 +468,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.allowed("fmi2GetReal", Self::GET_MASK) {
             return s;
         }
-        for vr in vrs {
-            if let Err(s) = self.check_vr("fmi2GetReal", *vr, Ty::Real) {
-                return s;
+        if !self.all_of(vrs, Ty::Real) {
+            for vr in vrs {
+                if let Err(s) = self.check_vr("fmi2GetReal", *vr, Ty::Real) {
+                    return s;
+                }
             }
         }
         for (o, vr) in out.iter_mut().zip(vrs) {
@@ -461,9 +486,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.allowed("fmi2GetInteger", Self::GET_MASK) {
             return s;
         }
-        for vr in vrs {
-            if let Err(s) = self.check_vr("fmi2GetInteger", *vr, Ty::Integer) {
-                return s;
+        if !self.all_of(vrs, Ty::Integer) {
+            for vr in vrs {
+                if let Err(s) = self.check_vr("fmi2GetInteger", *vr, Ty::Integer) {
+                    return s;
+                }
             }
         }
         for (o, vr) in out.iter_mut().zip(vrs) {
@@ -477,9 +504,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.allowed("fmi2GetBoolean", Self::GET_MASK) {
             return s;
         }
-        for vr in vrs {
-            if let Err(s) = self.check_vr("fmi2GetBoolean", *vr, Ty::Boolean) {
-                return s;
+        if !self.all_of(vrs, Ty::Boolean) {
+            for vr in vrs {
+                if let Err(s) = self.check_vr("fmi2GetBoolean", *vr, Ty::Boolean) {
+                    return s;
+                }
             }
         }
         for (o, vr) in out.iter_mut().zip(vrs) {
@@ -515,6 +544,12 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.allowed("fmi2SetReal", Self::SET_MASK) {
             return s;
         }
+        if self.all_settable(vrs, vals, Ty::Real, |x| x) {
+            for (vr, x) in vrs.iter().zip(vals) {
+                self.core.values.reals[*vr as usize] = *x;
+            }
+            return Fmi2Status::Ok;
+        }
         for (vr, x) in vrs.iter().zip(vals) {
             if let Err(s) = self.check_settable("fmi2SetReal", *vr, Ty::Real) {
                 return s;
@@ -543,6 +578,12 @@ impl<M: Model> Instance<M> {
     pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Fmi2Status {
         if let Err(s) = self.allowed("fmi2SetInteger", Self::SET_MASK) {
             return s;
+        }
+        if self.all_settable(vrs, vals, Ty::Integer, f64::from) {
+            for (vr, x) in vrs.iter().zip(vals) {
+                self.core.values.ints[*vr as usize] = *x;
+            }
+            return Fmi2Status::Ok;
         }
         for (vr, x) in vrs.iter().zip(vals) {
             if let Err(s) = self.check_settable("fmi2SetInteger", *vr, Ty::Integer) {

@@ -11,6 +11,8 @@
 use auvnav_xml as x;
 use serde::{Deserialize, Serialize};
 
+use crate::instance::mask;
+
 macro_rules! handle {
     ($(#[$m:meta])* $name:ident) => {
         $(#[$m])*
@@ -144,6 +146,31 @@ pub enum Start {
     Boolean(bool),
     /// String start.
     Str(&'static str),
+}
+
+/// What the per-value checks of fmi2Get*/fmi2Set* read about a variable, in 24 bytes instead
+/// of its [`Var`] record (name, description, …): an importer's get or set of dozens of values
+/// every step then reads a few cache lines, not one per variable. The checks' verdicts are the
+/// ones [`Var`] gives (the instance's slow path, which names the offending variable, is taken
+/// only when one fails).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Access {
+    /// The variable's type.
+    pub ty: Ty,
+    /// The phases ([`mask`] bits) in which it may be set.
+    pub settable: u8,
+    /// Its lower bound (−∞ when it has none).
+    pub min: f64,
+    /// Its upper bound (+∞ when it has none).
+    pub max: f64,
+}
+
+impl Access {
+    /// True when a finite `x` is within the bounds (a non-finite one never is).
+    #[inline]
+    pub fn admits(&self, x: f64) -> bool {
+        x.is_finite() && x >= self.min && x <= self.max
+    }
 }
 
 /// One variable.
@@ -318,6 +345,25 @@ impl Table {
     /// The variable behind a value reference.
     pub fn get(&self, vr: u32) -> Option<&Var> {
         self.vars.get(vr as usize)
+    }
+
+    /// Each variable's [`Access`], indexed by value reference.
+    pub fn access(&self) -> Vec<Access> {
+        self.vars
+            .iter()
+            .map(|v| Access {
+                ty: v.ty,
+                // every variable but an output before the steps; tunable parameters and
+                // inputs between them too
+                settable: match v.role {
+                    Role::Output => 0,
+                    Role::Fixed => mask::INST | mask::INIT,
+                    Role::Tunable | Role::Input => mask::INST | mask::INIT | mask::STEP,
+                },
+                min: v.min.unwrap_or(f64::NEG_INFINITY),
+                max: v.max.unwrap_or(f64::INFINITY),
+            })
+            .collect()
     }
 
     /// A value store holding every start value.

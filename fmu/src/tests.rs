@@ -745,3 +745,112 @@ fn filter_fuses_a_range_with_its_emission_time() {
         assert_eq!(accepted[0], 1);
     }
 }
+
+/// The setters' and getters' fast checks ([`crate::table::Access`]) give the verdicts of the
+/// per-variable checks they stand in for: over every variable of both models, every phase a
+/// value may be set in, and values in and out of their bounds (and NaN, ±∞), `set_real` /
+/// `set_integer` accept exactly what the reference accepts (type, causality for the phase,
+/// finite, within [min, max]), a refused batch writes nothing, and `get_real` of every Real
+/// succeeds while one non-Real in a batch fails it.
+#[test]
+fn fast_set_and_get_checks_agree_with_the_variables() {
+    use crate::table::{Start, Ty, Var};
+    fn reference(v: &Var, ty: Ty, phase: Phase, x: f64) -> bool {
+        let settable = match (v.role, phase) {
+            (Role::Output, _) => false,
+            (_, Phase::Instantiated | Phase::InitializationMode) => true,
+            (Role::Tunable | Role::Input, Phase::StepComplete) => true,
+            _ => false,
+        };
+        v.ty == ty
+            && settable
+            && x.is_finite()
+            && !v.min.is_some_and(|m| x < m)
+            && !v.max.is_some_and(|m| x > m)
+    }
+    fn check<M: Model>() {
+        let table = M::table();
+        let reals: Vec<u32> = (0..table.len() as u32)
+            .filter(|&vr| table.vars[vr as usize].ty == Ty::Real)
+            .collect();
+        for phase in [Phase::Instantiated, Phase::StepComplete] {
+            let mut i = Instance::<M>::new("m", None, None, false);
+            if phase == Phase::StepComplete {
+                assert_eq!(i.setup_experiment(0.0, None), FOk);
+                assert_eq!(i.enter_initialization_mode(), FOk);
+                assert_eq!(i.exit_initialization_mode(), FOk);
+            }
+            assert_eq!(i.phase(), phase);
+            // values are read after initialisation only
+            let readable = phase == Phase::StepComplete;
+            let mut all = vec![0.0; reals.len()];
+            if readable {
+                assert_eq!(i.get_real(&reals, &mut all), FOk, "every Real reads");
+            }
+            let mut one = [0.0; 2];
+            for (vr, v) in table.vars.iter().enumerate() {
+                let vr = vr as u32;
+                if readable && v.ty != Ty::Real {
+                    assert_eq!(i.get_real(&[reals[0], vr], &mut one), Error, "{}", v.name);
+                }
+                let start = match v.start {
+                    Some(Start::Real(x)) => x,
+                    Some(Start::Integer(x)) => x as f64,
+                    _ => 0.0,
+                };
+                let probes = [
+                    start,
+                    v.min.unwrap_or(-1.0) - 1.0,
+                    v.max.unwrap_or(1.0) + 1.0,
+                    v.min.unwrap_or(-1e300),
+                    v.max.unwrap_or(1e300),
+                    f64::NAN,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                ];
+                for x in probes {
+                    let want = if reference(v, Ty::Real, phase, x) {
+                        FOk
+                    } else {
+                        Error
+                    };
+                    // a good first value: a refused batch must not write it either
+                    let first = reals.iter().copied().find(|&r| {
+                        r != vr && reference(&table.vars[r as usize], Ty::Real, phase, 0.5)
+                    });
+                    let got = match first {
+                        Some(r) if readable => {
+                            let mut before = [0.0];
+                            assert_eq!(i.get_real(&[r], &mut before), FOk);
+                            let got = i.set_real(&[r, vr], &[0.5, x]);
+                            let mut after = [0.0];
+                            assert_eq!(i.get_real(&[r], &mut after), FOk);
+                            if got == Error {
+                                assert_eq!(after[0].to_bits(), before[0].to_bits(), "{}", v.name);
+                            }
+                            got
+                        }
+                        Some(r) => i.set_real(&[r, vr], &[0.5, x]),
+                        None => i.set_real(&[vr], &[x]),
+                    };
+                    assert_eq!(got, want, "set_real {} = {x} in {phase}", v.name);
+                    if x.is_finite() && x.abs() < 2e9 && x == x.trunc() {
+                        let want = if reference(v, Ty::Integer, phase, x) {
+                            FOk
+                        } else {
+                            Error
+                        };
+                        assert_eq!(
+                            i.set_integer(&[vr], &[x as i32]),
+                            want,
+                            "set_integer {} = {x} in {phase}",
+                            v.name
+                        );
+                    }
+                }
+            }
+        }
+    }
+    check::<crate::mission::Mission>();
+    check::<crate::filter::Filter>();
+}
