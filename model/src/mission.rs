@@ -19,7 +19,6 @@
 // the x, y, z loops index several arrays at once.
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
-use nalgebra::{Matrix3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -40,7 +39,7 @@ use crate::stepper::Stepper;
 
 mod nees;
 use crate::vehicle::Vehicle;
-use nees::nees;
+use nees::NeesBatch;
 
 /// Default evaluation step of a mission, s (the IMU rate of Table 6).
 pub const EVAL_STEP: f64 = 0.02;
@@ -144,8 +143,11 @@ pub struct Mission {
     nis: NisAccumulator,
     /// Time of each scored step, s.
     times: Vec<f64>,
+    /// Per-step NEES, position and full: NaN at the steps still in `nees_batch` (read
+    /// them through [`Mission::nees_series`], which computes those first).
     nees_position: Vec<f64>,
     nees_full: Vec<f64>,
+    nees_batch: NeesBatch,
     horizontal_error: Vec<f64>,
     series: Vec<SeriesSample>,
     finite: bool,
@@ -200,6 +202,7 @@ impl Mission {
             times: Vec::new(),
             nees_position: Vec::new(),
             nees_full: Vec::new(),
+            nees_batch: NeesBatch::default(),
             horizontal_error: Vec::new(),
             series: Vec::new(),
             finite: true,
@@ -331,12 +334,14 @@ impl Mission {
             self.errors_converged.add(truth, &x);
         }
         let e = error(truth, &x);
-        let ep = Vector3::new(e[0], e[1], e[2]);
-        let pp: Matrix3<f64> = est.covariance.fixed_view::<3, 3>(0, 0).into_owned();
         self.times.push(t);
-        self.nees_position.push(nees(&ep, &pp).unwrap_or(f64::NAN));
-        self.nees_full
-            .push(nees(&e, &est.covariance).unwrap_or(f64::NAN));
+        // position (the leading 3 × 3 block) and full, computed a few steps at a time
+        self.nees_batch.push(
+            &e,
+            &est.covariance,
+            &mut self.nees_position,
+            &mut self.nees_full,
+        );
         let eh = e[0].hypot(e[1]);
         self.horizontal_error.push(eh);
         self.max_horizontal_error = self.max_horizontal_error.max(eh);
@@ -386,6 +391,15 @@ impl Mission {
             filter_model_bound_position: self.bound.as_ref().map(|_| rms(0)),
             filter_model_bound_position_converged: self.bound.as_ref().map(|_| rms(1)),
         }
+    }
+
+    /// The per-step NEES, position (3 dof) and full (12 dof), at the scored steps (NaN
+    /// where the covariance is not positive definite), the steps still pending in the
+    /// batch computed first.
+    fn nees_series(&mut self) -> (&[f64], &[f64]) {
+        self.nees_batch
+            .flush(&mut self.nees_position, &mut self.nees_full);
+        (&self.nees_position, &self.nees_full)
     }
 
     /// Horizontal position error at each scored step, m (times: [`Mission::times`]).
@@ -902,8 +916,9 @@ pub fn monte_carlo_with(
             a.pooled.merge(&m.errors);
             a.pooled_converged.merge(&m.errors_converged);
             a.nis.merge(&m.nis);
-            a.nees_p.add_run(&m.nees_position);
-            a.nees_f.add_run(&m.nees_full);
+            let (nees_p, nees_f) = m.nees_series();
+            a.nees_p.add_run(nees_p);
+            a.nees_f.add_run(nees_f);
             if a.first_converged.is_none() {
                 a.first_converged = Some(m.times.iter().take_while(|t| **t < t_c - 1e-9).count());
             }
@@ -1244,6 +1259,58 @@ impl std::fmt::Display for MonteCarloReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The per-step NEES the batch fills in is the reference's (`consistency::nees` of the
+    /// leading 3 × 3 block and of all of P, computed here step by step from the same truth
+    /// and estimate) at every step, bit for bit, in both modes: a run that ends mid-batch
+    /// (503 steps) read after its end, and one stopped early, mid-batch (101 steps), read
+    /// there.
+    #[test]
+    fn batched_nees_is_the_reference_at_every_step() {
+        use crate::metrics::consistency::nees;
+        for mode in [FilterMode::Tight, FilterMode::Paper] {
+            for (duration, stop) in [(10.06, u64::MAX), (40.0, 101)] {
+                let mut s = Scenario::paper();
+                s.duration = duration;
+                let cfg = NavConfig {
+                    mode,
+                    ..NavConfig::tuned_for(&s)
+                };
+                let opts = MissionOptions {
+                    filter_model_bound: false,
+                    record: false,
+                    ..MissionOptions::default()
+                };
+                let mut m = Mission::new(&s, 3, &cfg, opts);
+                let bits = |v: Option<f64>| v.unwrap_or(f64::NAN).to_bits();
+                let mut want = Vec::new();
+                let mut k = 0u64;
+                while !m.finished() && k < stop {
+                    k += 1;
+                    m.step_to(k as f64 * opts.step);
+                    let est = m.estimate();
+                    let e = error(&m.truth().vehicle, &est.state);
+                    let e3 = nalgebra::Vector3::new(e[0], e[1], e[2]);
+                    let p3: nalgebra::Matrix3<f64> =
+                        est.covariance.fixed_view::<3, 3>(0, 0).into_owned();
+                    want.push((bits(nees(&e3, &p3)), bits(nees(&e, &est.covariance))));
+                }
+                assert_eq!(k, if stop == u64::MAX { 503 } else { 101 });
+                // mid-batch, with finite figures at the last steps: what a missing flush
+                // would leave NaN
+                assert!(!k.is_multiple_of(nees::LANES as u64));
+                let nan = f64::NAN.to_bits();
+                assert!(want.iter().rev().take(3).all(|w| w.0 != nan && w.1 != nan));
+                let (np, nf) = m.nees_series();
+                let got: Vec<(u64, u64)> = np
+                    .iter()
+                    .zip(nf)
+                    .map(|(a, b)| (a.to_bits(), b.to_bits()))
+                    .collect();
+                assert_eq!(got, want, "{mode:?} {duration}");
+            }
+        }
+    }
 
     /// `smooth` and `tof_ignored` on a short run of the paper mission with ranges by time of
     /// flight, gusts and thrust noise: the default mode gets a smoother report (one complete
