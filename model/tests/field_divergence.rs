@@ -290,11 +290,17 @@ fn health_events_over_field_seeds() {
 /// 1..=RUNS, default 1 000; paper mode left out, which halves the cost):
 /// `RUNS=1000 cargo test --release -p auvnav-model --test field_divergence -- --ignored
 /// --nocapture field_monte_carlo`. Prints the report `cargo xtask demo` prints for the mode.
+/// `SCENARIO=paper|paper-disturbed|survey` runs that shipped scenario instead.
 #[test]
 #[ignore]
 fn field_monte_carlo_default_mode() {
     let runs: usize = env_or("RUNS", 1000);
-    let s = Scenario::field();
+    let s = match env_or("SCENARIO", String::from("field")).as_str() {
+        "paper" => Scenario::paper(),
+        "paper-disturbed" => Scenario::paper_disturbed(),
+        "survey" => Scenario::survey(),
+        _ => Scenario::field(),
+    };
     let cfg = NavConfig::tuned_for(&s);
     let started = std::time::Instant::now();
     let report = monte_carlo_with(

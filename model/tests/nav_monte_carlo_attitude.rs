@@ -1,7 +1,9 @@
-//! The attitude's consistency on the field scenario: the gyro's Gauss–Markov bias is not a
-//! filter state, so the rate estimate carries it and the attitude integrates it; the derived
-//! `q_attitude` (`scenario::tuning::attitude_process_noise`) covers that. With the earlier
-//! hand value 10⁻⁶ the heading error was twice its σ (200 runs).
+//! The attitude's consistency on the field scenario: the gyro's Gauss–Markov bias is a
+//! filter state (`nav::tight`, N = 32), so the rate estimate is unbiased and the attitude,
+//! whose kinematics (eq. 2) are exact, needs only the floor of process noise. With the bias
+//! unmodelled (its states pinned, its variance added to the rate R as white noise, as before
+//! the states) the rate estimate carries the bias, the attitude integrates it, and the pitch
+//! and heading errors leave their σ.
 
 use auvnav_model::metrics::table::error;
 use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};
@@ -37,21 +39,24 @@ fn attitude_error_over_sigma(s: &Scenario, cfg: &NavConfig, runs: u64) -> [f64; 
 }
 
 #[test]
-fn the_derived_attitude_noise_keeps_pitch_and_heading_within_their_sigma() {
+fn the_gyro_bias_states_keep_pitch_and_heading_within_their_sigma() {
     let s = Scenario::field();
     let cfg = NavConfig::both_modes(&s)[0].clone();
-    let derived = attitude_error_over_sigma(&s, &cfg, 8);
-    let hand = NavConfig {
-        q_attitude: 1e-6,
+    assert!(cfg.rate_bias_sigma > 0.0);
+    let with = attitude_error_over_sigma(&s, &cfg, 8);
+    // the bias unmodelled: states pinned (σ 0), its variance white in R, as before the states
+    let pinned = NavConfig {
+        rate_bias_sigma: 0.0,
+        sigma_rate: cfg.sigma_rate.hypot(cfg.rate_bias_sigma),
         ..cfg
     };
-    let before = attitude_error_over_sigma(&s, &hand, 8);
-    println!("θ, ψ error / σ: derived {derived:?}, q_attitude 1e-6 {before:?}");
-    // measured on these 8 seeds: derived 0.92 / 1.04, hand value 1.26 / 1.61 (200 runs:
-    // 0.81 / 0.91 against 1.61 / 2.04)
-    assert!(derived.iter().all(|r| *r < 1.2), "{derived:?}");
+    let without = attitude_error_over_sigma(&s, &pinned, 8);
+    println!("θ, ψ error / σ: with the gyro-bias states {with:?}, without {without:?}");
+    // measured on these 8 seeds: with 1.11 / 1.11, without 3.69 / 3.36 (200 runs: with
+    // 0.96 / 0.98)
+    assert!(with.iter().all(|r| *r < 1.2), "{with:?}");
     assert!(
-        before[1] > 1.4 && before[1] > 1.3 * derived[1],
-        "{before:?}"
+        without[1] > 1.4 && without[1] > 1.3 * with[1],
+        "{without:?}"
     );
 }

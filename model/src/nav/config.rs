@@ -67,8 +67,11 @@ pub struct NavConfig {
     pub attitude_bias_tau: f64,
     /// Angular-rate channel white noise, rad/s.
     pub sigma_rate: f64,
-    /// Angular-rate bias σ, rad/s: not a state; its variance is added to the rate R.
+    /// Angular-rate (gyro) Gauss–Markov bias σ, rad/s: three default-mode states (p, q, r),
+    /// a departure from the paper, whose gyro has no bias model (`tight` module docs).
     pub rate_bias_sigma: f64,
+    /// Angular-rate bias time constant, s.
+    pub rate_bias_tau: f64,
     /// Slant-range white noise, m.
     pub sigma_range: f64,
     /// Relative range (sound-speed) Gauss–Markov bias σ, dimensionless (0.001 = 0.1 %).
@@ -107,8 +110,8 @@ pub struct NavConfig {
 
     /// Process noise on position, m²/s (unmodelled drift).
     pub q_position: f64,
-    /// Process noise on the Euler angles, rad²/s (`tuned_for` derives it from the gyro's
-    /// bias, which is not a state: `scenario::tuning::attitude_process_noise`).
+    /// Process noise on the Euler angles, rad²/s (`tuned_for` gives the measured model floor:
+    /// the kinematics of eq. 2 are exact, and the gyro's bias is a state).
     pub q_attitude: f64,
     /// Process noise on the body linear velocity, m²/s³ (unmodelled forces, current).
     pub q_velocity: f64,
@@ -159,6 +162,7 @@ impl Default for NavConfig {
             attitude_bias_tau: 500.0,
             sigma_rate: 0.005,
             rate_bias_sigma: 0.001,
+            rate_bias_tau: 500.0,
             sigma_range: 0.01,
             range_scale_sigma: 1e-4,
             range_scale_tau: 600.0,
@@ -214,7 +218,7 @@ impl NavConfig {
                 format!("must be in 1..={MAX_BUOYS}"),
             ));
         }
-        let positive: [(&'static str, f64); 18] = [
+        let positive: [(&'static str, f64); 19] = [
             ("current_tau", self.current_tau),
             ("surface_current_tau", self.surface_current_tau),
             ("health_window", self.health_window),
@@ -226,6 +230,7 @@ impl NavConfig {
             ("sigma_attitude", self.sigma_attitude),
             ("attitude_bias_tau", self.attitude_bias_tau),
             ("sigma_rate", self.sigma_rate),
+            ("rate_bias_tau", self.rate_bias_tau),
             ("sigma_range", self.sigma_range),
             ("range_scale_tau", self.range_scale_tau),
             ("range_bias_tau", self.range_bias_tau),

@@ -405,7 +405,7 @@ pub fn predict_covariance<const N: usize>(
 /// navigation block, the layout the default mode's updates keep current
 /// ([`update_upper`](super::update::update_upper)); the rest of the strict lower triangle
 /// is left as it was (stale). The same values in the elements written, without the
-/// strided stores of the mirror (the bias rows: about 340 of the 29-state prediction's
+/// strided stores of the mirror (the bias rows: about 430 of the 32-state prediction's
 /// elements).
 pub fn predict_covariance_upper<const N: usize>(
     p: &mut SMatrix<f64, N, N>,
@@ -837,7 +837,7 @@ mod tests {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
         /// The structured prediction against the dense Φ P Φᵀ + Q, within the rounding bound
         /// of [`dense_reference`], over random states, Jacobians, covariances, steps, decays
-        /// and noise: 29 states coupled to the current at 19 (the default mode's layout) and
+        /// and noise: 32 states coupled to the current at 19 (the default mode's layout) and
         /// 12 uncoupled (paper mode). Exactly symmetric; the same bits from a P whose lower
         /// triangle outside the navigation block is NaN; the portable copy gives the same
         /// bits as the dispatched one.
@@ -847,10 +847,10 @@ mod tests {
             seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
             current in (-0.3f64..0.3, -0.3f64..0.3),
             dt in 1e-3f64..0.1,
-            decays in proptest::collection::vec(0.5f64..1.0, 17),
-            qs in proptest::collection::vec(0.0f64..1e-2, 29),
+            decays in proptest::collection::vec(0.5f64..1.0, 20),
+            qs in proptest::collection::vec(0.0f64..1e-2, 32),
         ) {
-            const N: usize = 29;
+            const N: usize = crate::nav::tight::N;
             let (p0, f, g) = random_case::<N>(&xs, &seed, current);
             let decay = SVector::<f64, N>::from_fn(|i, _| if i < 12 { 1.0 } else { decays[i - 12] });
             let qd = SVector::<f64, N>::from_column_slice(&qs);

@@ -17,8 +17,9 @@
 //! [`tight::apply_buoy_drift`] and [`predict_covariance`](super::process::predict_covariance)
 //! apply it) and Q_k its process noise. Angle differences are wrapped.
 //!
-//! Memory is linear in the run: one [`Step`] per prediction sub-step, 4 488 B with N = 29
-//! (67 MB for a 300 s mission at 50 Hz, 0.81 GB for the one-hour survey), down from 5 328 B:
+//! Memory is linear in the run: one [`Step`] per prediction sub-step, 5 280 B with N = 32
+//! (79 MB for a 300 s mission at 50 Hz, 0.95 GB for the one-hour survey; 4 488 B with the
+//! 29 states before the gyro-bias states, where the storage below cut it from 5 328 B):
 //! P is stored as its upper triangle, inline (no heap block per step); of F only the
 //! hydrodynamic rows' non-zero columns (∂ν̇/∂(φ, θ, ψ, ν), 6 × 9) are stored, the kinematic
 //! rows being recomputed from the recorded x̂ ([`kinematics_jacobian`], the function the
@@ -473,7 +474,7 @@ mod tests {
             assert_eq!(s.f(), *f);
             assert_eq!(s.g(), *g);
         }
-        assert_eq!(r.bytes_per_step(), 4488);
+        assert_eq!(r.bytes_per_step(), 5280);
         let mut r = Recorder::with_capacity(2);
         let (x, p, mut f, g) = structured(9);
         f[(6, 0)] = 1.0;

@@ -608,16 +608,19 @@ fn current_states_estimate_the_water_current() {
 /// Runs the default mode along a vehicle-model truth with `current`; returns (horizontal
 /// RMS, mean 2-D NEES, navigator).
 fn vehicle_track(cfg: &NavConfig, current: Vector3<f64>) -> (f64, f64, Navigator) {
-    vehicle_track_biased(cfg, current, false).0
+    vehicle_track_biased(cfg, current, false, Vector3::zeros()).0
 }
 
 /// As [`vehicle_track`], optionally with Gauss–Markov biases on the IMU velocity and attitude
-/// channels drawn from the configuration's bias models; also returns the mean 12-D NEES.
+/// channels drawn from the configuration's bias models, and the constant `gyro_bias` (rad/s)
+/// on every angular-rate sample; also returns the mean 12-D NEES and the mean NEES of the
+/// rates (p, q, r, 3 degrees of freedom), both after 5 s.
 fn vehicle_track_biased(
     cfg: &NavConfig,
     current: Vector3<f64>,
     biased: bool,
-) -> ((f64, f64, Navigator), f64) {
+    gyro_bias: Vector3<f64>,
+) -> ((f64, f64, Navigator), f64, f64) {
     use crate::vehicle::Vehicle;
     let vehicle = Vehicle::mmt300();
     let codes = [90.0, 95.0, 90.0, 85.0, 0.0, 0.0];
@@ -636,7 +639,7 @@ fn vehicle_track_biased(
         kind: MeasurementKind::ThrusterCodes(codes),
     })
     .unwrap();
-    let (mut se, mut cnt, mut nees_sum, mut nees12) = (0.0, 0.0, 0.0, 0.0);
+    let (mut se, mut cnt, mut nees_sum, mut nees12, mut nees_rate) = (0.0, 0.0, 0.0, 0.0, 0.0);
     let gm = |s: f64, tau: f64, b: f64, rng: &mut ChaCha8Rng| {
         let a = (-0.02 / tau).exp();
         a * b + n(s * (1.0 - a * a).sqrt(), rng)
@@ -674,9 +677,9 @@ fn vehicle_track_biased(
                 x[5] + ba.z + n(cfg.sigma_attitude, &mut rng),
             )),
             MeasurementKind::AngularRate(v3(
-                x[9] + n(cfg.sigma_rate, &mut rng),
-                x[10] + n(cfg.sigma_rate, &mut rng),
-                x[11] + n(cfg.sigma_rate, &mut rng),
+                x[9] + gyro_bias.x + n(cfg.sigma_rate, &mut rng),
+                x[10] + gyro_bias.y + n(cfg.sigma_rate, &mut rng),
+                x[11] + gyro_bias.z + n(cfg.sigma_rate, &mut rng),
             )),
             MeasurementKind::Depth(x[2] + n(cfg.sigma_depth, &mut rng)),
         ];
@@ -713,6 +716,9 @@ fn vehicle_track_biased(
             let mut e12 = crate::metrics::table::error(&x, &e.state);
             e12[5] = crate::angle::wrap_pi(e12[5]);
             nees12 += crate::metrics::consistency::nees(&e12, &e.covariance).unwrap_or(f64::NAN);
+            let er = e12.fixed_rows::<3>(9).into_owned();
+            let pr = e.covariance.fixed_view::<3, 3>(9, 9).into_owned();
+            nees_rate += er.dot(&(pr.try_inverse().unwrap() * er));
         }
     }
     // the vehicle moved: at 60 s it is tens of metres from the start
@@ -721,7 +727,7 @@ fn vehicle_track_biased(
     let nees = nees_sum / cnt;
     eprintln!("vehicle-model track: horizontal RMS {rms:.4} m, mean 2-D NEES {nees:.3}");
     assert_eq!(nav.estimate().health.rejected_by_reason.refused, 0);
-    ((rms, nees, nav), nees12 / cnt)
+    ((rms, nees, nav), nees12 / cnt, nees_rate / cnt)
 }
 
 /// Biased IMU and attitude channels (the eq. 24–25 Gauss–Markov models): the default
@@ -741,7 +747,8 @@ fn bias_states_keep_the_default_mode_consistent() {
         ..NavConfig::default()
     };
     let current = Vector3::new(0.15, 0.05, 0.0);
-    let ((rms, nees2, nav), nees12) = vehicle_track_biased(&cfg, current, true);
+    let ((rms, nees2, nav), nees12, _) =
+        vehicle_track_biased(&cfg, current, true, Vector3::zeros());
     eprintln!(
         "biased sensors: RMS {rms:.4} m, 2-D NEES {nees2:.2}, 12-D NEES {nees12:.2}, biases {:?}",
         nav.estimate().biases
@@ -749,6 +756,63 @@ fn bias_states_keep_the_default_mode_consistent() {
     assert!(rms < 0.05, "{rms}");
     assert!(nees2 > 0.5 && nees2 < 5.0, "{nees2}");
     assert!(nees12 > 4.0 && nees12 < 24.0, "{nees12}");
+}
+
+/// A gyro bias (the angular-rate channel's Gauss–Markov bias, three states since N = 32) is
+/// recovered, and the navigation states stay consistent. A constant offset of 2–3 σ_g on each
+/// gyro axis (the truth's rates are otherwise exact) along the vehicle-model track: the
+/// attitude separates it from the rate (eq. 2 integrates the rate, the AHRS reads the
+/// attitude), so after 60 s each bias estimate is within 3σ of its own variance and within
+/// 25 % of the offset, and the 12-D NEES mean is at most 12 (not overconfident). Measured:
+/// with the states the estimate is within 0.23 mrad/s (σ 0.28 mrad/s) on every axis, 12-D
+/// NEES 6.55, rate NEES 2.10, RMS 0.0075 m; without them (the rate row without its bias
+/// column, the bias variance added to R as before) 12-D NEES 17.78, rate NEES 3.10, RMS
+/// 0.0127 m.
+#[test]
+fn a_gyro_bias_is_recovered_and_the_rates_stay_consistent() {
+    let cfg = NavConfig {
+        process: ProcessKind::Vehicle,
+        range_bias_sigma: 0.0,
+        range_scale_sigma: 0.0,
+        sigma_buoy_position: 0.0,
+        surface_current_sigma: 0.0,
+        buoy_walk_sigma: 0.0,
+        rate_bias_sigma: 1e-3,
+        rate_bias_tau: 500.0,
+        ..NavConfig::default()
+    };
+    let bias = Vector3::new(2e-3, -2.5e-3, 3e-3);
+    let ((rms, _, nav), nees12, nees_rate) =
+        vehicle_track_biased(&cfg, Vector3::new(0.15, 0.05, 0.0), false, bias);
+    let f = nav.augmented().expect("default mode");
+    let p = f.covariance();
+    let est = f.x.fixed_rows::<3>(tight::GYRO_BIAS).into_owned();
+    eprintln!(
+        "gyro bias {bias:?}: estimated {est:?}, σ {:?}; rate NEES {nees_rate:.2}, 12-D NEES \
+         {nees12:.2}, RMS {rms:.4} m",
+        (0..3)
+            .map(|i| p[(tight::GYRO_BIAS + i, tight::GYRO_BIAS + i)].sqrt())
+            .collect::<Vec<_>>()
+    );
+    for i in 0..3 {
+        let sigma = p[(tight::GYRO_BIAS + i, tight::GYRO_BIAS + i)].sqrt();
+        let err = (est[i] - bias[i]).abs();
+        assert!(
+            err <= 3.0 * sigma,
+            "axis {i}: {} vs {} (σ {sigma})",
+            est[i],
+            bias[i]
+        );
+        assert!(
+            err <= 0.25 * bias[i].abs(),
+            "axis {i}: {} vs {}",
+            est[i],
+            bias[i]
+        );
+    }
+    assert!(nees12 <= 12.0, "12-D NEES {nees12}");
+    assert!(nees_rate > 1.0 && nees_rate < 6.0, "rate NEES {nees_rate}");
+    assert!(rms < 0.05, "{rms}");
 }
 
 /// A default-mode state away from every singularity (no angle near ±π, vehicle off the
@@ -765,6 +829,7 @@ fn fd_state() -> tight::StateN {
     for i in 0..3 {
         x[tight::IMU_BIAS + i] = 0.01 * (i as f64 + 1.0);
         x[tight::ATT_BIAS + i] = -0.002 * (i as f64 + 1.0);
+        x[tight::GYRO_BIAS + i] = 4e-4 * (i as f64 - 1.0);
     }
     x[tight::RANGE_SCALE] = 8e-4;
     x[tight::CURRENT] = 0.12;

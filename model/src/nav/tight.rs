@@ -4,13 +4,27 @@
 //! ArduPilot EKF3 and PX4 EKF2 fuse range beacons), each buoy fix a 2-D update of that buoy's
 //! position states.
 //!
-//! State layout ([`N`] = 29): `0..12` [η; ν]; `12..15` IMU velocity bias (eq. 24);
+//! State layout ([`N`] = 32): `0..12` [η; ν]; `12..15` IMU velocity bias (eq. 24);
 //! `15..18` attitude (AHRS) bias (eq. 25); `18` relative range scale error s (sound speed);
 //! `19..21` the water current at the vehicle, north and east (m/s), which enters eq. (3)
 //! through the relative velocity and which the paper's filter does not model; `21..23` the
 //! surface current that drives the buoys (north, east, m/s); then per buoy with states
 //! (the first [`BUOY_STATES`]) its north and east position (m) and its additive range bias
-//! β_i (m, eq. 28).
+//! β_i (m, eq. 28); last, `29..32` the gyro (angular-rate) bias b_g on p, q, r (rad/s).
+//!
+//! The gyro bias is a 1st-order Gauss–Markov process with the gyro's σ and τ
+//! (`[sensors.angular_rate]`), as the IMU-velocity and attitude biases of eqs. (24)–(25): the
+//! rate measurement is ω + b_g + noise, its row has two non-zeros (ω_i and b_g,i). The paper
+//! gives the gyro no bias model (eq. 6's ν is measured directly); this is a departure, named
+//! here and in the model README. The bias is separable from the rate through the attitude:
+//! η̇₂ = T(η₂)ν₂ (eq. 2) integrates the rate, and the AHRS reads η₂, so a gyro offset that the
+//! attitude does not follow is the bias. Before it was a state its variance was added to the
+//! rate R as white noise, which it is not (τ = 500 s): the rate estimate carried the bias,
+//! the attitude integrated it, and the rate NIS was inside its bounds on 8 % of the steps
+//! (field, 200 runs). The states are appended after the buoys' so that every other index
+//! (and every consumer of them: smoother, bounds, navigator, bridge) stays where it was; the
+//! updates already pad their gathered columns to 32 rows (`WPAD` in `update.rs`), so N = 32
+//! costs no padding.
 //!
 //! The buoys follow the scenario's buoy model: ḃ_i = v_s + w_i (surface drift plus a random
 //! walk of intensity `buoy_walk_sigma`), v_s a Gauss–Markov process. The drift couples the
@@ -23,8 +37,6 @@
 //!
 //! Buoys beyond the first [`BUOY_STATES`] keep the white-noise model: the broadcast position
 //! is used as given and its variance (and the range-bias variance) added to the range R.
-//! Angular-rate bias is not a state (the rates barely touch position): its variance is added
-//! to the rate R.
 
 use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector6};
 
@@ -45,8 +57,11 @@ pub const SURFACE: usize = 21;
 /// Index of buoy 0's north position; buoy i's states are `BUOY + 3i + {0: north, 1: east,
 /// 2: range bias}`.
 pub const BUOY: usize = 23;
+/// First gyro (angular-rate) bias index (p, q, r): after the buoys' states, so that no other
+/// index moves (module docs).
+pub const GYRO_BIAS: usize = BUOY + 3 * BUOY_STATES;
 /// State dimension of the default mode.
-pub const N: usize = BUOY + 3 * BUOY_STATES;
+pub const N: usize = GYRO_BIAS + 3;
 /// First IMU velocity bias index.
 pub const IMU_BIAS: usize = 12;
 /// First attitude bias index.
@@ -86,6 +101,7 @@ pub fn initial_covariance(cfg: &NavConfig) -> CovN {
     for i in 0..3 {
         p[(IMU_BIAS + i, IMU_BIAS + i)] = cfg.imu_bias_sigma.powi(2).max(1e-12);
         p[(ATT_BIAS + i, ATT_BIAS + i)] = cfg.attitude_bias_sigma.powi(2).max(1e-12);
+        p[(GYRO_BIAS + i, GYRO_BIAS + i)] = cfg.rate_bias_sigma.powi(2).max(1e-12);
     }
     p[(RANGE_SCALE, RANGE_SCALE)] = cfg.range_scale_sigma.powi(2).max(1e-14);
     for i in 0..2 {
@@ -108,9 +124,11 @@ pub fn bias_caps(cfg: &NavConfig) -> StateN {
     let mut c = StateN::from_element(10.0 * cfg.init_variance);
     let imu = 10.0 * cfg.imu_bias_sigma.powi(2).max(1e-12);
     let att = 10.0 * cfg.attitude_bias_sigma.powi(2).max(1e-12);
+    let gyro = 10.0 * cfg.rate_bias_sigma.powi(2).max(1e-12);
     for i in 0..3 {
         c[IMU_BIAS + i] = imu;
         c[ATT_BIAS + i] = att;
+        c[GYRO_BIAS + i] = gyro;
     }
     c[RANGE_SCALE] = 10.0 * cfg.range_scale_sigma.powi(2).max(1e-14);
     let cur = 10.0 * cfg.current_sigma.powi(2).max(1e-14);
@@ -135,9 +153,11 @@ pub fn decay(cfg: &NavConfig, dt: f64) -> StateN {
     let mut d = StateN::from_element(1.0);
     let a = (-dt / cfg.imu_bias_tau).exp();
     let b = (-dt / cfg.attitude_bias_tau).exp();
+    let g = (-dt / cfg.rate_bias_tau).exp();
     for i in 0..3 {
         d[IMU_BIAS + i] = a;
         d[ATT_BIAS + i] = b;
+        d[GYRO_BIAS + i] = g;
     }
     d[RANGE_SCALE] = (-dt / cfg.range_scale_tau).exp();
     let c = (-dt / cfg.current_tau).exp();
@@ -174,6 +194,8 @@ pub fn process_noise_with(cfg: &NavConfig, dt: f64, d: &StateN) -> StateN {
         q[IMU_BIAS + i] = cfg.imu_bias_sigma.powi(2) * (1.0 - a * a);
         let b = d[ATT_BIAS + i];
         q[ATT_BIAS + i] = cfg.attitude_bias_sigma.powi(2) * (1.0 - b * b);
+        let g = d[GYRO_BIAS + i];
+        q[GYRO_BIAS + i] = cfg.rate_bias_sigma.powi(2) * (1.0 - g * g);
     }
     let s = d[RANGE_SCALE];
     q[RANGE_SCALE] = cfg.range_scale_sigma.powi(2) * (1.0 - s * s);
@@ -367,9 +389,11 @@ fn fill_batch(
             }
         }
         MeasurementKind::AngularRate(z) => {
-            let r = cfg.sigma_rate.powi(2) + cfg.rate_bias_sigma.powi(2);
+            // h = ω + b_g (the gyro bias is a state: module docs)
+            let r = cfg.sigma_rate.powi(2);
             for i in 0..3 {
-                b.push(Row::unit(state::P + i), z[i] - x[state::P + i], r);
+                let row = Row::new(&[(state::P + i, 1.0), (GYRO_BIAS + i, 1.0)]);
+                b.push(row, z[i] - x[state::P + i] - x[GYRO_BIAS + i], r);
             }
         }
         MeasurementKind::SlantRange {

@@ -198,86 +198,6 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     (q1, q2)
 }
 
-/// The fraction of a constant gyro bias that reaches the filter's rate estimate, per body
-/// axis (p, q, r), given the rate process noise `q_rate` (rad²/s³) and the gyro's white PSD
-/// `r_gyro` (rad²/s). The filter's rate model is the vehicle's: linearised about rest, a
-/// first-order decay ω̇ = −a ω + w (a = K/I, the linear rotational damping over the inertia
-/// with added mass, eqs. 12–15; the restoring moment on roll and pitch only pulls a constant
-/// offset further back, so the fraction is an upper bound there). Its steady-state Kalman
-/// filter against white measurements has P = r(√(a² + q/r) − a) and gain k = P/r, and its DC
-/// response to a constant measurement offset b is b·k/(a + k) = b·(1 − a/√(a² + q/r)): all of
-/// the bias when q ≫ a²r (the rates follow the gyro: field.toml's derived pitch and yaw q,
-/// 0.98), none when the model is trusted (q → 0: the noiseless paper vehicle, whose rates
-/// come from the thruster codes).
-pub fn gyro_bias_fraction(scenario: &Scenario, q_rate: [f64; 3], r_gyro: f64) -> [f64; 3] {
-    let p = &scenario.vehicle;
-    let minv = crate::vehicle::Vehicle::new(p.clone()).mass_inverse;
-    std::array::from_fn(|i| {
-        let a = (p.rot_damping_linear[i] * minv[(3 + i, 3 + i)]).max(0.0);
-        if !(r_gyro > 0.0 && r_gyro.is_finite()) {
-            return 0.0;
-        }
-        let s = (a * a + q_rate[i].max(0.0) / r_gyro).sqrt();
-        if s > 0.0 {
-            1.0 - a / s
-        } else {
-            0.0
-        }
-    })
-}
-
-/// The white process-noise PSD on the Euler angles (rad²/s, each axis) that `scenario`'s
-/// gyro implies: the attitude kinematics η̇₂ = T(η₂)ν₂ (eq. 2) are exact, so what the
-/// filter's attitude model lacks is the gyro's Gauss–Markov bias (`[sensors.angular_rate]`
-/// σ_g, τ_g), which is not a state: its variance enters the rate R as if it were white. The
-/// filter's rates follow the gyro, so they carry the bias — a rate error of order σ_g that
-/// stays for τ_g (500 s) and that the attitude integrates, a constant input on η̇₂ that the
-/// attitude sensor must pull back. How much of the bias the rate estimate carries depends on
-/// how far it follows the gyro rather than the vehicle model: [`gyro_bias_fraction`] f of
-/// the derived rate Q ([`body_process_noise`]), the largest over the axes. That sensor (the
-/// AHRS, eq. 25) reads η₂ with white noise σ_a at f_a plus its own Gauss–Markov bias (σ_ab,
-/// τ_ab), a state but not separable from the attitude on the time scale of the lag: as white
-/// noise its PSD is σ_a²/f_a + 2σ_ab²τ_ab (the Gauss–Markov spectral density at zero
-/// frequency). The PSD is then [`lag_covering_psd`] of f·σ_g against it, plus
-/// [`Q_MODEL_FLOOR`]: on field.toml (σ_g 10⁻³ rad/s, AHRS 0.01 rad at 50 Hz, bias 0.005 rad
-/// over 500 s, f = 0.98) 2.8·10⁻⁵; on the noiseless paper vehicle (f ≈ 10⁻⁶) the floor.
-///
-/// Measured on field.toml (200 runs, after 20 s, NEES steps inside their per-step bounds):
-/// with the earlier hand value 10⁻⁶ the attitude block (φ, θ, ψ) is inside on 2.5 % of the
-/// steps, 97.5 % above, the ψ and θ errors 2.0 and 1.6 times their σ; the same truth
-/// without the gyro bias puts them at 0.95 and 0.87 — the bias is the cause. With the
-/// lag-covering PSD of the whole σ_g (2.9·10⁻⁵): 0.91 and 0.81 (100 % of the steps below:
-/// slightly conservative; roll, 0.47, is held by the restoring moment and the AHRS more
-/// tightly than the bias needs), and the position NEES goes from 88 % to 93 % inside. On
-/// paper.toml that whole-σ_g PSD (2.9·10⁻⁵) gives x/y/z 0.0093/0.0079/0.0039 m against
-/// 0.0020/0.0035/0.0008 m with f·σ_g (20 runs, after 20 s; position NEES inside 16 % against
-/// 98 %): the rates there follow the exact model, not the gyro, so its bias never reaches
-/// the attitude.
-pub fn attitude_process_noise(scenario: &Scenario) -> f64 {
-    let s = &scenario.sensors;
-    let (a, g) = (&s.attitude, &s.angular_rate);
-    let white = if a.sigma > 0.0 && a.rate > 0.0 {
-        a.sigma * a.sigma / a.rate
-    } else {
-        f64::INFINITY
-    };
-    let bias = if a.bias_sigma > 0.0 && a.bias_tau > 0.0 {
-        2.0 * a.bias_sigma * a.bias_sigma * a.bias_tau
-    } else {
-        0.0
-    };
-    let r_gyro = if g.sigma > 0.0 && g.rate > 0.0 {
-        g.sigma * g.sigma / g.rate
-    } else {
-        f64::INFINITY
-    };
-    let (_, q_rate) = body_process_noise(scenario);
-    let f = gyro_bias_fraction(scenario, q_rate, r_gyro)
-        .into_iter()
-        .fold(0.0, f64::max);
-    lag_covering_psd(f * g.bias_sigma, white + bias) + Q_MODEL_FLOOR
-}
-
 impl NavConfig {
     /// The same tuning for `scenario` in both designs, `[default (tight), paper]`: what the
     /// demo's Monte Carlo and the accuracy tests compare.
@@ -298,9 +218,10 @@ impl NavConfig {
     /// The default-mode tuning for `scenario`: the filter's sensor noise models copied from
     /// the scenario's sensor models, the rest from the scenario's `[filter]` section.
     /// Every noise and bias model of the filter is overwritten from `[sensors]` and
-    /// `[[buoys]]`, the process noise on the attitude, body velocity and rates is derived
-    /// (`attitude_process_noise`, `body_process_noise`); the other keys (mode,
-    /// `q_position`, gate, …) keep the `[filter]` values.
+    /// `[[buoys]]` (the gyro's bias model included: it is a state), the process noise on the
+    /// body velocity and rates is derived (`body_process_noise`), on the position and the
+    /// attitude it is the measured floor (their kinematics, eqs. 1–2, are exact); the other
+    /// keys (mode, gate, …) keep the `[filter]` values.
     pub fn tuned_for(scenario: &Scenario) -> Self {
         let s = &scenario.sensors;
         let mut c = scenario.filter.clone();
@@ -312,7 +233,9 @@ impl NavConfig {
         c.attitude_bias_sigma = s.attitude.bias_sigma;
         c.attitude_bias_tau = s.attitude.bias_tau;
         c.sigma_rate = s.angular_rate.sigma;
+        // the gyro bias: three default-mode states, Gauss–Markov with the gyro's σ and τ
         c.rate_bias_sigma = s.angular_rate.bias_sigma;
+        c.rate_bias_tau = s.angular_rate.bias_tau;
         c.sigma_dvl = s.dvl.sigma;
         c.sigma_depth = s.depth.sigma;
         c.sigma_range = s.range.sigma;
@@ -374,7 +297,20 @@ impl NavConfig {
         }
         // the position kinematics η̇₁ = R(η₂)ν₁ (eq. 1) are exact: the measured floor
         c.q_position = Q_POSITION_FLOOR;
-        c.q_attitude = attitude_process_noise(scenario);
+        // the attitude kinematics η̇₂ = T(η₂)ν₂ (eq. 2) are exact, and with the gyro bias a
+        // state (`nav::tight`, rate_bias_sigma / rate_bias_tau above) the rate estimate is
+        // unbiased: the measured floor. While the bias was not a state its variance went into
+        // the rate R, the rate estimate carried the fraction f of it that it follows
+        // (f = 1 − a/√(a² + q/r), a the axis's rotational damping over inertia), and the
+        // attitude integrated it: q_attitude was then the lag-covering PSD of f·σ_g against
+        // the AHRS (2.8·10⁻⁵ rad²/s on field.toml). Measured on field.toml (20 runs cut to
+        // 120 s, after 20 s; test field_consistency) with the bias states: that PSD left the
+        // rate NIS inside on 87 % of the steps and the 12-D NEES on 1.6 %, the floor 92 % and
+        // 12 %; without the states (and that PSD) 84 % and 1.9 %. At 200 runs (300 s, after
+        // 20 s; field_monte_carlo_default_mode): rate NIS 22 % inside with that PSD, 58 % with
+        // the floor (8 % without the states); θ/ψ RMSE 2.8/4.2 mrad against 2.3/3.8 mrad;
+        // position NEES 97 % and 98 %; RMSE ÷ PCRLB 1.03/1.17/1.18 and 1.04/1.17/1.17
+        c.q_attitude = Q_MODEL_FLOOR;
         let (q_nu1, q_nu2) = body_process_noise(scenario);
         let top1 = q_nu1.iter().copied().fold(0.0, f64::max);
         let top2 = q_nu2.iter().copied().fold(0.0, f64::max);
@@ -398,6 +334,7 @@ impl NavConfig {
         for t in [
             &mut c.imu_bias_tau,
             &mut c.attitude_bias_tau,
+            &mut c.rate_bias_tau,
             &mut c.range_bias_tau,
             &mut c.range_scale_tau,
         ] {
@@ -471,35 +408,25 @@ mod q_tests {
         assert_eq!(NavConfig::tuned_for(&s).buoy_walk_sigma, 0.04);
     }
 
+    /// The gyro's bias model reaches the filter's bias states, and the attitude gets the
+    /// floor: its kinematics (eq. 2) are exact once the rate estimate is unbiased.
     #[test]
-    fn attitude_process_noise_covers_the_gyro_bias_against_the_ahrs() {
+    fn the_gyro_bias_is_a_state_and_the_attitude_gets_the_floor() {
         let mut s = Scenario::field();
-        let (a, g) = (&s.sensors.attitude, &s.sensors.angular_rate);
-        let r = a.sigma.powi(2) / a.rate + 2.0 * a.bias_sigma.powi(2) * a.bias_tau;
-        let r_gyro = g.sigma.powi(2) / g.rate;
-        let f = gyro_bias_fraction(&s, body_process_noise(&s).1, r_gyro);
-        let top = f.iter().copied().fold(0.0, f64::max);
-        let q = attitude_process_noise(&s);
-        assert_eq!(q, lag_covering_psd(top * g.bias_sigma, r) + Q_MODEL_FLOOR);
-        // field.toml: σ_g 1e-3 rad/s, AHRS 0.01 rad at 50 Hz with a 0.005 rad, 500 s bias;
-        // the derived pitch and yaw Q make the rates follow the gyro (f ≈ 0.98)
-        assert!(top > 0.95 && top < 1.0, "{f:?}");
-        assert!(q > 2.6e-5 && q < 2.924e-5, "{q:e}");
-        assert_eq!(NavConfig::tuned_for(&s).q_attitude, q);
-        // a larger gyro bias needs more; a gyro without bias needs none (exact kinematics)
         s.sensors.angular_rate.bias_sigma = 2e-3;
-        assert!(attitude_process_noise(&s) > q);
+        s.sensors.angular_rate.bias_tau = 300.0;
+        let c = NavConfig::tuned_for(&s);
+        assert_eq!((c.rate_bias_sigma, c.rate_bias_tau), (2e-3, 300.0));
+        assert_eq!(c.q_attitude, Q_MODEL_FLOOR);
+        // a gyro without a bias model: τ = 0 is "none", as the other biases' τ
         s.sensors.angular_rate.bias_sigma = 0.0;
-        assert_eq!(attitude_process_noise(&s), Q_MODEL_FLOOR);
-        // the noiseless paper vehicle: its rates follow the exact model, not the gyro
-        let p = Scenario::paper();
-        let f = gyro_bias_fraction(&p, body_process_noise(&p).1, r_gyro);
-        assert!(f.iter().all(|f| *f < 1e-4), "{f:?}");
-        assert!(attitude_process_noise(&p) < 1e-10);
-        // the DC response of the steady-state filter by hand: a = 0.35 /s, q/r = 200
-        let (a, qr) = (0.35f64, 200.0f64);
-        let k = (a * a + qr).sqrt() - a;
-        assert!(((k / (a + k)) - (1.0 - a / (a * a + qr).sqrt())).abs() < 1e-12);
+        s.sensors.angular_rate.bias_tau = 0.0;
+        let c = NavConfig::tuned_for(&s);
+        assert!(c.validate().is_ok());
+        assert_eq!(c.rate_bias_tau, 1e9);
+        let p = crate::nav::tight::initial_covariance(&c);
+        let g = crate::nav::tight::GYRO_BIAS;
+        assert_eq!(p[(g, g)], 1e-12);
     }
 
     #[test]

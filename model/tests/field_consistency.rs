@@ -1,0 +1,49 @@
+//! The default mode's gyro channel on the field scenario: with the gyro (angular-rate) bias
+//! as three filter states (`nav::tight`, N = 32) the rate NIS is inside its per-step bounds
+//! on at least 90 % of the steps after convergence (the verdict of
+//! `metrics::consistency`), over a short seeded Monte Carlo. Before the states, the bias's
+//! variance was added to the rate R as white noise: the rate estimate carried the bias and the
+//! NIS fell below its bounds (see the figures in the test's doc).
+
+use auvnav_model::mission::{monte_carlo_with, MonteCarloOptions};
+use auvnav_model::nav::NavConfig;
+use auvnav_model::scenario::Scenario;
+use auvnav_model::Channel;
+
+/// Runs of the Monte Carlo (seeds 1..=RUNS) and the mission length, s: enough steps after
+/// the 20 s convergence time for the verdict, short enough for the test suite.
+const RUNS: usize = 20;
+const DURATION: f64 = 120.0;
+
+/// Measured (seeds 1–20, field.toml cut to 120 s, after 20 s): the rate NIS inside on 92 % of
+/// the steps (7 % below), 12-D NEES 12 %, position NEES 93 %; without the states (the rate
+/// row without its bias column, the bias variance added to R, q_attitude the lag-covering
+/// PSD of the bias it then needed) 84 % (16 % below), 12-D NEES 1.9 %. The 200-run figures
+/// are in `scenario::tuning` (`tuned_for`) and the model README.
+#[test]
+fn field_rate_nis_is_inside_its_bounds_with_the_gyro_bias_states() {
+    let mut s = Scenario::field();
+    s.duration = DURATION;
+    let cfg = NavConfig::tuned_for(&s);
+    let options = MonteCarloOptions {
+        pcrlb: false,
+        ..MonteCarloOptions::default()
+    };
+    let report = monte_carlo_with(&s, &[cfg], RUNS, 1, &options, |_, _| {});
+    let m = &report.modes[0];
+    let rate = m
+        .nis
+        .iter()
+        .find(|c| c.channel == Channel::AngularRate)
+        .expect("the gyro is fused");
+    println!(
+        "rate NIS {:?}\nposition NEES {:?}\n12-D NEES {:?}",
+        rate.converged, m.nees_position, m.nees_full
+    );
+    assert_eq!(m.divergent_runs, 0);
+    assert!(
+        rate.converged.fraction_inside >= 0.9,
+        "{:?}",
+        rate.converged
+    );
+}
