@@ -488,7 +488,7 @@ pub fn along_truth_segmented(
     along_truth_jittered(scenario, seed, prior_variance, step, segment, 0.0)
 }
 
-/// [`along_truth_segmented`] along a truth perturbed by `size` relative ([`jitter`]): the
+/// [`along_truth_segmented`] along a truth perturbed by `size` relative (the private `jitter`): the
 /// bound's sensitivity to rounding-level changes of the simulator (tests).
 pub fn along_truth_jittered(
     scenario: &Scenario,
