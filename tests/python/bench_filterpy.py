@@ -3,18 +3,19 @@
 Not part of the test suite (it asserts nothing); `cargo xtask bench` runs it next to the Rust
 benchmarks, or by hand:
 
-    target/venv/bin/python tests/python/bench_filterpy.py [--states 29] [--seconds 20] [--json]
+    target/venv/bin/python tests/python/bench_filterpy.py [--states 32] [--seconds 20] [--json]
 
 It builds the filter the way model/src/nav does: [eta; nu] (12 states) plus, with
 --states 21, the IMU velocity bias (3), attitude bias (3), range scale (1) and water current
 (north, east; it enters the drag through the relative velocity) as Gauss-Markov states, and
-with --states 29 (the default mode, model/src/nav/tight.rs) also the surface current (north,
-east) and per buoy its north and east position (driven by the surface current: b' = v_s) and
-its range bias; the process is eq. (6) of the paper (kinematics J(eta) nu and a
+with --states 29 also the surface current (north, east) and per buoy its north and east
+position (driven by the surface current: b' = v_s) and its range bias, and with --states 32
+(the default mode, model/src/nav/tight.rs) also the gyro bias (3, after the buoys: the rate
+rows are omega + b_g); the process is eq. (6) of the paper (kinematics J(eta) nu and a
 diagonal-mass MMT-300-like hydrodynamic model: quadratic drag, restoring forces), integrated
 with Heun's method, F = I + dt * (analytic kinematics + finite-difference dynamics). Per 50 Hz
 cycle: predict, IMU velocity (3), attitude (3), rates (3), depth (1), DVL (3, every 2nd
-cycle), two slant ranges (every 50th cycle; with 29 states h = (1 + s)|p - b_i| + beta_i on the
+cycle), two slant ranges (every 50th cycle; with 29 or more states h = (1 + s)|p - b_i| + beta_i on the
 buoy states), each an `update` call (filterpy's update uses the Joseph form). filterpy's `predict` is linear only, so the nonlinear prediction is done by
 hand on `x` and `P`, as its documentation recommends.
 
@@ -100,7 +101,7 @@ def jacobian(x, tau, current):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--states", type=int, default=29, choices=[12, 21, 29])
+    ap.add_argument("--states", type=int, default=32, choices=[12, 21, 29, 32])
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args()
@@ -110,7 +111,8 @@ def main():
     ekf.x = np.zeros(n)
     ekf.x[2], ekf.x[5], ekf.x[6] = 15.0, 0.5, 1.0
     ekf.P = np.eye(n) * 0.05
-    if n == 29:
+    buoys = n >= 29
+    if buoys:
         for i, b in enumerate(BUOYS):
             ekf.x[23 + 3 * i : 25 + 3 * i] = b[0:2]
     q = np.zeros(n)
@@ -130,7 +132,7 @@ def main():
 
     H_imu = unit_rows([6, 7, 8], [12, 13, 14])
     H_att = unit_rows([3, 4, 5], [15, 16, 17])
-    H_rate = unit_rows([9, 10, 11])
+    H_rate = unit_rows([9, 10, 11], [29, 30, 31] if n == 32 else None)
     H_dvl = unit_rows([6, 7, 8])
     H_depth = unit_rows([2])
 
@@ -141,7 +143,7 @@ def main():
         bi = 23 + 3 * next(i for i, c in enumerate(BUOYS) if c is b)
 
         def buoy(x):
-            return np.array([x[bi], x[bi + 1], b[2]]) if n == 29 else b
+            return np.array([x[bi], x[bi + 1], b[2]]) if buoys else b
 
         def hj(x):
             d = x[0:3] - buoy(x)
@@ -151,14 +153,14 @@ def main():
             H[0, 0:3] = s * d / rho
             if n > 12:
                 H[0, 18] = rho
-            if n == 29:
+            if buoys:
                 H[0, bi : bi + 2] = -s * d[0:2] / rho
                 H[0, bi + 2] = 1.0
             return H
 
         def hx(x):
             s = 1.0 + (x[18] if n > 12 else 0.0)
-            beta = x[bi + 2] if n == 29 else 0.0
+            beta = x[bi + 2] if buoys else 0.0
             return np.array([s * np.linalg.norm(x[0:3] - buoy(x)) + beta])
 
         return hj, hx
@@ -178,7 +180,7 @@ def main():
         Phi[:12, :12] += dt * Fc[:, :12]
         if n > 12:
             Phi[:12, 19:21] = dt * Fc[:, 12:]
-        if n == 29:
+        if buoys:
             # the buoys drift with the surface current
             for i in range(2):
                 for a in range(2):
