@@ -1,7 +1,7 @@
 //! `cargo xtask bench`: the project's performance figures in one run and one table — the
 //! filter cycle (both modes), the 300 s mission, the simulator, the FMU `fmi2DoStep` and the
 //! bridge's decode + fuse throughput (criterion, short runs), and filterpy on the same
-//! 29-state cycle (`tests/python/bench_filterpy.py` with `target/venv`'s Python), each with its target
+//! default-mode cycle of [`N`] states (`tests/python/bench_filterpy.py --states N` with `target/venv`'s Python), each with its target
 //! and, for the filter cycle, the ratio to filterpy. Thread CPU time where the benchmark has
 //! it (wall time otherwise, marked); the load average is read before and after each part.
 
@@ -14,6 +14,9 @@ use clap::Args;
 use serde::Deserialize;
 
 use crate::repo_root;
+
+/// The default mode's state dimension: the cycle the table names and filterpy repeats.
+use auvnav_model::nav::tight::N;
 
 /// Options of `cargo xtask bench`.
 #[derive(Debug, Args)]
@@ -102,6 +105,7 @@ enum Kind {
 
 /// One row of the table.
 struct Figure {
+    /// The row's label (`{N}` stands for [`N`]).
     label: &'static str,
     id: &'static str,
     kind: Kind,
@@ -113,7 +117,7 @@ struct Figure {
 
 const FIGURES: [Figure; 9] = [
     Figure {
-        label: "50 Hz default-mode cycle (29 states: with the buoy and range-bias states)",
+        label: "50 Hz default-mode cycle ({N} states)",
         id: "tight_cycle_50hz_vehicle_model_cpu_time",
         kind: Kind::Micros { target: Some(1.5) },
         cpu: true,
@@ -326,7 +330,7 @@ fn filterpy(root: &Path, seconds: f64) -> Result<FilterpyJson, BenchError> {
         .args([
             "tests/python/bench_filterpy.py",
             "--states",
-            "29",
+            &N.to_string(),
             "--json",
             "--seconds",
         ])
@@ -408,7 +412,7 @@ fn render(found: &HashMap<String, f64>, py: &FilterpyJson, dir: &Path) -> String
         let _ = writeln!(
             s,
             "| {} | {} | {measured} | {} | {} | {ratio} |",
-            f.label,
+            f.label.replace("{N}", &N.to_string()),
             if f.cpu { "thread CPU" } else { "wall" },
             target.unwrap_or_else(|| "—".into()),
             match met {
@@ -420,7 +424,7 @@ fn render(found: &HashMap<String, f64>, py: &FilterpyJson, dir: &Path) -> String
     }
     let _ = writeln!(
         s,
-        "| filterpy 2.0, the same 29-state default-mode cycle ({} cycles) | process CPU | {:.3} ms ({:.3} ms wall) | — | — | 1× |",
+        "| filterpy 2.0, the same {N}-state default-mode cycle ({} cycles) | process CPU | {:.3} ms ({:.3} ms wall) | — | — | 1× |",
         py.cycles,
         py.cpu_s_per_cycle * 1e3,
         py.wall_s_per_cycle * 1e3
@@ -446,7 +450,12 @@ mod tests {
         let t = render(&found, &py, Path::new("x"));
         assert_eq!(t.lines().count(), 2 + FIGURES.len() + 1);
         // 2 µs against a 1 µs target; filterpy 900 µs / 2 µs = 450×
-        assert!(t.contains("| 50 Hz default-mode cycle (29 states: with the buoy and range-bias states) | thread CPU | 2.000 µs | ≤ 1.5 µs | no | 450× (met) |"), "{t}");
+        let row = format!("| 50 Hz default-mode cycle ({N} states) | thread CPU | 2.000 µs | ≤ 1.5 µs | no | 450× (met) |");
+        assert!(t.contains(&row), "{t}");
+        assert!(
+            t.contains(&format!("the same {N}-state default-mode cycle")),
+            "{t}"
+        );
         assert!(t.contains("≥ 15000×"));
         let mut missing = found.clone();
         missing.remove("bridge/decode_fuse");
