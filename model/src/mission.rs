@@ -624,11 +624,9 @@ pub struct SmootherReport {
     pub bytes_per_step: usize,
     /// Most sub-steps one run recorded.
     pub max_steps: usize,
-    /// Backward steps of the smoothing bound that kept the forward bound (where the figure is
-    /// not a valid smoothing bound; 0 expected) and that needed a pseudo-inverse.
+    /// Samples of the smoothing bound that kept the forward bound (where the figure is not a
+    /// valid smoothing bound; 0 expected).
     pub bound_fallback_steps: u64,
-    /// See `bound_fallback_steps`.
-    pub bound_pseudo_inverse_steps: u64,
 }
 
 impl SmootherReport {
@@ -758,7 +756,6 @@ struct SmootherAcc {
     /// Σ of the smoothing and forward PCRLB's variance after convergence, and the count.
     bound: ([f64; 3], [f64; 3], usize),
     fallback: u64,
-    pseudo_inverse: u64,
 }
 
 impl SmootherAcc {
@@ -802,7 +799,6 @@ impl SmootherAcc {
         }
         self.bound.2 += n;
         self.fallback += b.fallback_steps;
-        self.pseudo_inverse += b.pseudo_inverse_steps;
     }
 
     fn report(&self, bounds: bool) -> SmootherReport {
@@ -821,7 +817,6 @@ impl SmootherAcc {
             bytes_per_step: self.bytes_per_step,
             max_steps: self.max_steps,
             bound_fallback_steps: self.fallback,
-            bound_pseudo_inverse_steps: self.pseudo_inverse,
         }
     }
 }
@@ -1105,7 +1100,7 @@ fn show_smoother(
     let (bound_ok, below) = sm.targets_met();
     writeln!(
         f,
-        "targets: RMSE ≤ 1.2 × smoothing PCRLB on every axis: {}; below the forward filter on every axis: {}; {} samples ({} unmatched); recording {} B per sub-step, up to {} sub-steps a run ({:.1} MB); bound: {} fallback, {} pseudo-inverse steps",
+        "targets: RMSE ≤ 1.2 × smoothing PCRLB on every axis: {}; below the forward filter on every axis: {}; {} samples ({} unmatched); recording {} B per sub-step, up to {} sub-steps a run ({:.1} MB); bound: {} fallback",
         if bound_ok { "met" } else { "NOT met" },
         if below { "met" } else { "NOT met" },
         sm.samples,
@@ -1113,8 +1108,7 @@ fn show_smoother(
         sm.bytes_per_step,
         sm.max_steps,
         (sm.bytes_per_step * sm.max_steps) as f64 / 1e6,
-        sm.bound_fallback_steps,
-        sm.bound_pseudo_inverse_steps
+        sm.bound_fallback_steps
     )
 }
 

@@ -373,9 +373,6 @@ pub struct SmoothedBoundRun {
     pub smoothed: PcrlbRun,
     /// Prediction sub-steps of the run.
     pub sub_steps: u64,
-    /// Always 0: the adjoint backward pass (module docs) inverts nothing. Kept while the
-    /// smoother's report (`mission::SmootherReport`) still prints it.
-    pub pseudo_inverse_steps: u64,
     /// Samples whose smoothed variance came out outside (0, forward] and kept the forward
     /// bound (not a valid smoothing bound there; module docs).
     pub fallback_steps: u64,
