@@ -1011,6 +1011,22 @@ mod tests {
         }
     }
 
+    /// `n` one-second predictions of `b`, each followed by a fix of buoy 0 at the scenario's
+    /// position, the vehicle at rest.
+    fn fix_buoy_0_each_second(b: &mut Pcrlb, s: &Scenario, n: usize) {
+        let at = at_rest(s);
+        for k in 1..=n {
+            b.predict(&at, k as f64);
+            b.measure(
+                &at,
+                &MeasurementKind::BuoyFix {
+                    buoy: 0,
+                    position: at.buoys[0],
+                },
+            );
+        }
+    }
+
     /// Scalar random walk x_{k+1} = x_k + w (var q) measured directly (var r): the bound
     /// converges to the steady state of the Riccati equation, P⁻ = (q + √(q² + 4qr))/2 before
     /// the update and P = P⁻r/(P⁻ + r) after it.
@@ -1214,17 +1230,7 @@ mod tests {
         s.buoys[0].walk_sigma = 0.05;
         s.buoys[0].fix_sigma = 0.3;
         let mut b = Pcrlb::with_current_prior(&s, 0.05, 0.0, 0.0);
-        let at = at_rest(&s);
-        for k in 1..=400 {
-            b.predict(&at, k as f64);
-            b.measure(
-                &at,
-                &MeasurementKind::BuoyFix {
-                    buoy: 0,
-                    position: at.buoys[0],
-                },
-            );
-        }
+        fix_buoy_0_each_second(&mut b, &s, 400);
         let (q, r) = (0.05f64.powi(2) * 1.0, 0.3f64.powi(2));
         let pm = 0.5 * (q + (q * q + 4.0 * q * r).sqrt());
         let want = pm * r / (pm + r);
@@ -1313,18 +1319,8 @@ mod tests {
         }
         s.current.variation_amplitude = 0.0;
         let mut b = Pcrlb::new(&s, 0.05, 0.0);
-        let at = at_rest(&s);
         let n = 200;
-        for k in 1..=n {
-            b.predict(&at, k as f64);
-            b.measure(
-                &at,
-                &MeasurementKind::BuoyFix {
-                    buoy: 0,
-                    position: at.buoys[0],
-                },
-            );
-        }
+        fix_buoy_0_each_second(&mut b, &s, n);
         let r = 0.3f64.powi(2);
         let mut j = nalgebra::Matrix2::new(
             1.0 / BUOY_PRIOR_SIGMA.powi(2),

@@ -730,14 +730,10 @@ fn vehicle_track_biased(
     ((rms, nees, nav), nees12 / cnt, nees_rate / cnt)
 }
 
-/// Biased IMU and attitude channels (the eq. 24–25 Gauss–Markov models): the default
-/// configuration, whose bias states model them, stays accurate and consistent in all 12
-/// navigation states.
-#[test]
-fn bias_states_keep_the_default_mode_consistent() {
-    // the truth of `vehicle_track_biased` has no range bias or buoy-position noise, and its
-    // buoys do not move
-    let cfg = NavConfig {
+/// The vehicle-model configuration for `vehicle_track_biased`, whose truth has no range bias
+/// or buoy-position noise and whose buoys do not move.
+fn vehicle_track_config() -> NavConfig {
+    NavConfig {
         process: ProcessKind::Vehicle,
         range_bias_sigma: 0.0,
         range_scale_sigma: 0.0,
@@ -745,7 +741,15 @@ fn bias_states_keep_the_default_mode_consistent() {
         surface_current_sigma: 0.0,
         buoy_walk_sigma: 0.0,
         ..NavConfig::default()
-    };
+    }
+}
+
+/// Biased IMU and attitude channels (the eq. 24–25 Gauss–Markov models): the default
+/// configuration, whose bias states model them, stays accurate and consistent in all 12
+/// navigation states.
+#[test]
+fn bias_states_keep_the_default_mode_consistent() {
+    let cfg = vehicle_track_config();
     let current = Vector3::new(0.15, 0.05, 0.0);
     let ((rms, nees2, nav), nees12, _) =
         vehicle_track_biased(&cfg, current, true, Vector3::zeros());
@@ -771,15 +775,9 @@ fn bias_states_keep_the_default_mode_consistent() {
 #[test]
 fn a_gyro_bias_is_recovered_and_the_rates_stay_consistent() {
     let cfg = NavConfig {
-        process: ProcessKind::Vehicle,
-        range_bias_sigma: 0.0,
-        range_scale_sigma: 0.0,
-        sigma_buoy_position: 0.0,
-        surface_current_sigma: 0.0,
-        buoy_walk_sigma: 0.0,
         rate_bias_sigma: 1e-3,
         rate_bias_tau: 500.0,
-        ..NavConfig::default()
+        ..vehicle_track_config()
     };
     let bias = Vector3::new(2e-3, -2.5e-3, 3e-3);
     let ((rms, _, nav), nees12, nees_rate) =
