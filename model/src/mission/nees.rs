@@ -28,11 +28,12 @@ use serde::{Deserialize, Serialize};
 /// divisions is waited for once per four steps instead of once per step.
 pub(crate) const LANES: usize = 4;
 
-/// The (ε, P) of scored steps waiting for a full set of [`LANES`], each with the index its
-/// NEES takes in the mission's series (which holds NaN there until [`NeesBatch::flush`]).
+/// The (ε, P) of scored steps waiting for a full set of [`LANES`]. They are always the last
+/// `pending.len()` entries of the mission's series (which hold NaN there until
+/// [`NeesBatch::flush`]): [`NeesBatch::push`] appends, and a flush empties the batch.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub(crate) struct NeesBatch {
-    pending: Vec<(SVector<f64, 12>, SMatrix<f64, 12, 12>, usize)>,
+    pending: Vec<(SVector<f64, 12>, SMatrix<f64, 12, 12>)>,
 }
 
 impl NeesBatch {
@@ -45,21 +46,20 @@ impl NeesBatch {
         position: &mut Vec<f64>,
         full: &mut Vec<f64>,
     ) {
-        let at = position.len();
         position.push(f64::NAN);
         full.push(f64::NAN);
         if self.pending.capacity() == 0 {
             self.pending.reserve_exact(LANES);
         }
-        self.pending.push((*e, *p, at));
+        self.pending.push((*e, *p));
         if self.pending.len() == LANES {
             self.flush(position, full);
         }
     }
 
-    /// Computes the pending steps' NEES into their places in `position` and `full` (a
-    /// partial set fills its idle lanes with a copy of its first step; their results are
-    /// dropped).
+    /// Computes the pending steps' NEES into their places, the last entries of `position`
+    /// and `full` (the series [`Self::push`] appended to; a partial set fills its idle lanes
+    /// with a copy of its first step, whose results are dropped).
     pub(crate) fn flush(&mut self, position: &mut [f64], full: &mut [f64]) {
         let Some(first) = self.pending.first() else {
             return;
@@ -69,11 +69,14 @@ impl NeesBatch {
         let p: [&SMatrix<f64, 12, 12>; LANES] =
             std::array::from_fn(|l| &self.pending.get(l).unwrap_or(first).1);
         let r = nees_lanes::<3, 12, LANES>(&e, &p);
-        for ((_, _, at), (np, nf)) in self.pending.iter().zip(r) {
-            if let (Some(a), Some(b)) = (position.get_mut(*at), full.get_mut(*at)) {
-                *a = np.unwrap_or(f64::NAN);
-                *b = nf.unwrap_or(f64::NAN);
-            }
+        let (position_from, full_from) = (
+            position.len() - self.pending.len(),
+            full.len() - self.pending.len(),
+        );
+        let (position, full) = (&mut position[position_from..], &mut full[full_from..]);
+        for ((a, b), (np, nf)) in position.iter_mut().zip(full.iter_mut()).zip(r) {
+            *a = np.unwrap_or(f64::NAN);
+            *b = nf.unwrap_or(f64::NAN);
         }
         self.pending.clear();
     }
