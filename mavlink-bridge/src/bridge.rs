@@ -328,6 +328,15 @@ impl<E: Estimator> Core<E> {
         e.1 += 1;
     }
 
+    /// Refuses a measurement before the navigator sees it. The caller counts the reason; this
+    /// counts the refusal, logs `detail` and queues `what` for the rate-limited STATUSTEXT, so
+    /// every refusal reaches the operator the same way.
+    fn reject(&mut self, detail: &str, what: String) {
+        self.counters.rejected_decode += 1;
+        self.log(LogLevel::Warn, &format!("rejected: {detail}"));
+        self.report(MavSeverity::MAV_SEVERITY_WARNING, what);
+    }
+
     fn attitude_estimate(&self) -> Vector3<f64> {
         match self.estimate() {
             Some(e) => Vector3::new(e.state[PHI], e.state[THETA], e.state[PSI]),
@@ -352,11 +361,9 @@ impl<E: Estimator> Core<E> {
             Outcome::SetOrigin { lat, lon, alt } => self.set_origin(lat, lon, alt, msg, out),
             Outcome::Rejected(e) => {
                 if input_link {
-                    self.counters.rejected_decode += 1;
                     self.rejections.count(&e);
                     let m = e.to_string();
-                    self.log(LogLevel::Warn, &format!("rejected: {m}"));
-                    self.report(MavSeverity::MAV_SEVERITY_WARNING, format!("rejected {m}"));
+                    self.reject(&m, format!("rejected {m}"));
                 }
             }
             Outcome::Data(d) if input_link => {
@@ -368,14 +375,12 @@ impl<E: Estimator> Core<E> {
                         return;
                     }
                     Err(e) => {
-                        self.counters.rejected_decode += 1;
                         self.rejections.count_clock(&e);
                         let m = format!(
                             "{}: {e}",
                             d.kinds[0].map(|k| k.channel().name()).unwrap_or("?")
                         );
-                        self.log(LogLevel::Warn, &format!("rejected: {m}"));
-                        self.report(MavSeverity::MAV_SEVERITY_WARNING, format!("rejected {m}"));
+                        self.reject(&m, format!("rejected {m}"));
                         return;
                     }
                 };
@@ -695,14 +700,9 @@ impl<E: Estimator> Core<E> {
         if t - now_t > self.cfg.timing.max_predict_s {
             let since = *self.too_far_since.get_or_insert(arrival);
             if arrival.saturating_duration_since(since) < Duration::from_secs(1) {
-                self.counters.rejected_decode += 1;
                 self.rejections.predict_too_far += 1;
                 let m = format!("{} {:.3} s ahead of the filter", kind.channel(), t - now_t);
-                self.log(LogLevel::Warn, &format!("rejected: {m}"));
-                self.report(
-                    MavSeverity::MAV_SEVERITY_WARNING,
-                    format!("rejected {}: too far ahead", kind.channel()),
-                );
+                self.reject(&m, format!("rejected {}: too far ahead", kind.channel()));
                 return;
             }
             let make = &mut self.make;
@@ -731,14 +731,9 @@ impl<E: Estimator> Core<E> {
             if now_t - t <= self.cfg.timing.late_tolerance_s {
                 t = now_t;
             } else {
-                self.counters.rejected_decode += 1;
                 self.rejections.late += 1;
                 let m = format!("{} late by {:.3} s", kind.channel(), now_t - t);
-                self.log(LogLevel::Warn, &format!("rejected: {m}"));
-                self.report(
-                    MavSeverity::MAV_SEVERITY_WARNING,
-                    format!("rejected {}: late", kind.channel()),
-                );
+                self.reject(&m, format!("rejected {}: late", kind.channel()));
                 return;
             }
         }
