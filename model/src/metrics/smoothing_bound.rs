@@ -29,7 +29,8 @@
 //! change of the smoothing bound of 2.5× (seed 2) and one of 10⁻¹² into 10⁴× (seed 1), the
 //! smoothed bound 1 083× *above* the forward one at one step. The forward bound itself moved
 //! by ≤ 4·10⁻¹³ relative under the same perturbations (≤ 3·10⁻¹² with gusts and thrust
-//! noise): the fault was the backward step's inverse, not the forward recursion (measured with [`along_truth_jittered`]; the test
+//! noise): the fault was the backward step's inverse, not the forward recursion (measured with
+//! the module's private `along_truth_jittered`; the test
 //! `insensitive_to_a_rounding_level_change_of_the_truth` pins it).
 //!
 //! The backward pass therefore runs the same smoother in its adjoint form, which inverts
@@ -59,8 +60,12 @@
 //! # Memory: a checkpointed forward pass
 //!
 //! The backward pass needs every sub-step's Φ_k and every update's h, Bh and s, and B's first
-//! columns at each evaluation instant (≈ 8 kB per 0.02 s sub-step for two buoys, the updates
-//! dominating: 1.4 GB for the one-hour survey). Instead the forward pass keeps a copy of the
+//! columns at each evaluation instant: 6.1–6.6 kB per prediction sub-step for two buoys, the
+//! updates dominating ([`SmoothedBoundRun::bytes_per_sub_step`], seed 1: paper 6 200 B,
+//! paper-disturbed 6 056 B, field 6 197 B, survey 6 590 B; test
+//! `recording_bytes_per_sub_step`). A sub-step ends at every measurement time as well as every
+//! 0.02 s, so there are more than 50 a second (22 056–22 402 in the 300 s scenarios, 207 741 in
+//! the one-hour survey): recorded whole, the survey would take 1.4 GB. Instead the forward pass keeps a copy of the
 //! truth and of the bound every [`SEGMENT`] evaluation steps; the backward pass replays one
 //! segment at a time from its checkpoint (the same seeded simulation, so bit for bit the same
 //! truth and the same B_k: checked, [`SmoothedBoundRun::replay_mismatches`]), records it and
@@ -485,9 +490,11 @@ pub fn along_truth_segmented(
     along_truth_jittered(scenario, seed, prior_variance, step, segment, 0.0)
 }
 
-/// [`along_truth_segmented`] along a truth perturbed by `size` relative (the private `jitter`): the
-/// bound's sensitivity to rounding-level changes of the simulator (tests).
-pub fn along_truth_jittered(
+/// [`along_truth_segmented`] along a truth perturbed by `size` relative ([`jitter`]): the
+/// bound's sensitivity to rounding-level changes of the simulator. Private: only this
+/// module's test `insensitive_to_a_rounding_level_change_of_the_truth` perturbs the truth;
+/// everything else runs it with `size` = 0 through [`along_truth_segmented`].
+fn along_truth_jittered(
     scenario: &Scenario,
     seed: u64,
     prior_variance: f64,
@@ -745,7 +752,7 @@ mod tests {
     }
 
     /// The smoothing bound is a property of the truth, not of the simulator's rounding: a
-    /// change of the truth of 10⁻¹⁵–10⁻¹² relative ([`along_truth_jittered`], the size of a
+    /// change of the truth of 10⁻¹⁵–10⁻¹² relative (`along_truth_jittered`, the size of a
     /// tabulated sin/cos in the simulator) moves the forward bound by ≤ 4·10⁻¹³ relative and
     /// must move the smoothing bound by no more than 10⁻⁸ relative, keeping it ≤ the forward
     /// bound. The RTS form that inverted the predicted bound failed this on the noiseless
@@ -796,6 +803,32 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// The recording's size per prediction sub-step and the sub-step count of a whole run,
+    /// seed 1, every shipped scenario (the module docs' "Memory" figures; the survey's hour
+    /// takes ≈ 20 s in release). Prints them; asserts only that they are what a recording of
+    /// Φ (12² + 1 + 12·5 + n numbers), the updates and the samples can be.
+    #[test]
+    #[ignore = "measurement: cargo test --release -p auvnav-model --lib recording_bytes_per_sub_step -- --ignored --nocapture"]
+    fn recording_bytes_per_sub_step() {
+        for s in [
+            Scenario::paper(),
+            Scenario::paper_disturbed(),
+            Scenario::field(),
+            Scenario::survey(),
+        ] {
+            let r = along_truth(&s, 1, 0.05, 0.02);
+            println!(
+                "{}: {} B per sub-step, {} sub-steps in {} s",
+                s.name, r.bytes_per_sub_step, r.sub_steps, s.duration
+            );
+            let n = 22 + 3 * s.buoys.len() + 7;
+            let phi = (12 * 12 + 1 + 12 * 5 + n) * std::mem::size_of::<f64>();
+            assert!(r.bytes_per_sub_step > phi, "{}", r.bytes_per_sub_step);
+            assert!(r.sub_steps as f64 >= s.duration / 0.02);
+            assert_eq!(r.fallback_steps, 0);
         }
     }
 }
