@@ -9,6 +9,9 @@
 //! - `cycle_ab fuse CHUNKS [g]`: the measurement side alone: the cycle's measurements fused
 //!   into a copy of the warmed default-mode filter (no prediction), 100 rounds per chunk;
 //!   p25 per fuse in ns (`g`: every gate at 0, so each update stops after its gate).
+//! - `cycle_ab pfuse CHUNKS`: paper mode's measurement side alone: the cycle's attitude,
+//!   rate, depth and (combined) velocity fused into a copy of the warmed paper-mode filter's
+//!   state and covariance (no prediction), 100 rounds per chunk; p25 per fusion in ns.
 //! - `cycle_ab dump paper|field tight|paper SEED FILE`: a 300 s mission, every 0.02 s the
 //!   12-state estimate, its covariance and (default mode) the augmented state and P, as f64.
 //! - `cycle_ab mission paper|field tight|paper SEED REPS`: REPS 300 s missions (as `dump`,
@@ -80,6 +83,44 @@ fn main() {
                     }
                 }
                 t.push((thread_cpu().unwrap() - s).as_nanos() as f64 / 100.0 / kinds.len() as f64);
+            }
+            t.sort_by(f64::total_cmp);
+            println!("{:.1}", t[t.len() / 4]);
+        }
+        Some("pfuse") => {
+            let chunks: usize = a[2].parse().unwrap();
+            let nav = warmed(FilterMode::Paper, ProcessKind::Vehicle);
+            let cfg = nav.config().clone();
+            let mut f0 = auvnav_model::nav::paper::PaperFilter::new(&nav.estimate().state, &cfg);
+            f0.p = nav.estimate().covariance;
+            let kinds: Vec<MeasurementKind> = cycle(550)
+                .into_iter()
+                .filter(|m| {
+                    matches!(
+                        m.kind,
+                        MeasurementKind::Attitude(_)
+                            | MeasurementKind::AngularRate(_)
+                            | MeasurementKind::Depth(_)
+                    )
+                })
+                .map(|m| m.kind)
+                .collect();
+            let vel = [Some(1.0), Some(0.001), Some(0.0)];
+            let mut t = Vec::with_capacity(chunks);
+            for _ in 0..chunks {
+                let mut f = f0.clone();
+                let s = thread_cpu().unwrap();
+                for _ in 0..100 {
+                    for k in &kinds {
+                        let _ = black_box(f.fuse_direct(k, &cfg));
+                    }
+                    let _ = black_box(f.fuse_rows(auvnav_model::state::U, &vel, &cfg));
+                }
+                t.push(
+                    (thread_cpu().unwrap() - s).as_nanos() as f64
+                        / 100.0
+                        / (kinds.len() + 1) as f64,
+                );
             }
             t.sort_by(f64::total_cmp);
             println!("{:.1}", t[t.len() / 4]);
