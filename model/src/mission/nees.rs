@@ -68,7 +68,7 @@ impl NeesBatch {
             std::array::from_fn(|l| self.pending.get(l).unwrap_or(first).0);
         let p: [&SMatrix<f64, 12, 12>; LANES] =
             std::array::from_fn(|l| &self.pending.get(l).unwrap_or(first).1);
-        let r = nees_lanes::<3, 12, LANES>(&e, &p);
+        let r = nees_lanes_dispatch::<3, 12, LANES>(&e, &p);
         let (position_from, full_from) = (
             position.len() - self.pending.len(),
             full.len() - self.pending.len(),
@@ -94,19 +94,55 @@ pub(crate) fn nees_pair<const K: usize, const D: usize>(
     nees_lanes::<K, D, 1>(&[*e], &[p])[0]
 }
 
+/// [`nees_lanes`] through the AVX copy where the CPU has it (x86-64, detected at run time;
+/// the build targets baseline x86-64, whose SSE2 vectors hold two lanes: the four lanes then
+/// take two instructions per operation, one with AVX). The same operations, no fused
+/// multiply–adds: the same bits.
+#[inline]
+#[allow(
+    unsafe_code,
+    reason = "the AVX build of the NEES lanes, called after a run-time CPU check"
+)]
+fn nees_lanes_dispatch<const K: usize, const D: usize, const L: usize>(
+    e: &[SVector<f64, D>; L],
+    p: &[&SMatrix<f64, D, D>; L],
+) -> [(Option<f64>, Option<f64>); L] {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU supports AVX (checked at run time just above).
+        return unsafe { nees_lanes_avx::<K, D, L>(e, p) };
+    }
+    nees_lanes::<K, D, L>(e, p)
+}
+
+/// [`nees_lanes`] compiled for AVX (without FMA).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[allow(
+    unsafe_code,
+    reason = "a target-feature function: callers check the CPU"
+)]
+unsafe fn nees_lanes_avx<const K: usize, const D: usize, const L: usize>(
+    e: &[SVector<f64, D>; L],
+    p: &[&SMatrix<f64, D, D>; L],
+) -> [(Option<f64>, Option<f64>); L] {
+    nees_lanes::<K, D, L>(e, p)
+}
+
 /// [`nees_pair`] of `L` steps, lane by lane the same operations (lane `l` is step `l`).
+#[inline(always)]
 fn nees_lanes<const K: usize, const D: usize, const L: usize>(
     e: &[SVector<f64, D>; L],
     p: &[&SMatrix<f64, D, D>; L],
 ) -> [(Option<f64>, Option<f64>); L] {
     const { assert!(K <= D) };
     type V<const L: usize> = [f64; L];
-    // The factor by rows (lr[i][k] = L_ik, for the running sums) and by columns
-    // (lc[k][i] = L_ik, for the back substitution), each entry a lane vector. nalgebra
-    // updates column j in place, L_ij ← (−L_jk)·L_ik + L_ij for k = 0, 1, …, j − 1, then
-    // divides it by √L_jj; each element's sum is formed here in the same order, so the same
-    // bits.
-    let mut lr = [[[0.0f64; L]; D]; D];
+    // The factor by columns (lc[k][i] = L_ik), each entry a lane vector. nalgebra updates
+    // column j in place, L_ij ← (−L_jk)·L_ik + L_ij for k = 0, 1, …, j − 1, then divides it
+    // by √L_jj; each element's sum is formed here in the same order, so the same bits. (The
+    // running sums read row j and row i of the factor across the columns already done: a
+    // stride of one column, 4.6 KB in all, in the first-level cache; a second copy of the
+    // factor by rows, and the copy of row j each column took, cost more than the stride.)
     let mut lc = [[[0.0f64; L]; D]; D];
     // the forward substitution L y = ε: nalgebra's b_r ← (−y_i)·L_ri + b_r for i = 0, 1, …,
     // r − 1, then y_r = b_r / L_rr; y_j is taken as soon as row j of the factor is known
@@ -115,17 +151,16 @@ fn nees_lanes<const K: usize, const D: usize, const L: usize>(
     // goes on with meaningless values, which are dropped
     let mut failed = [D; L];
     for j in 0..D {
-        let row_j = lr[j];
-        let sum = |i: usize, row_i: &[V<L>; D]| {
+        let sum = |i: usize, lc: &[[V<L>; D]; D]| {
             let mut acc: V<L> = std::array::from_fn(|l| p[l][(i, j)]);
-            for k in 0..j {
+            for col in &lc[..j] {
                 for l in 0..L {
-                    acc[l] += -row_j[k][l] * row_i[k][l];
+                    acc[l] += -col[j][l] * col[i][l];
                 }
             }
             acc
         };
-        let diag = sum(j, &row_j);
+        let diag = sum(j, &lc);
         let mut denom = [0.0f64; L];
         for l in 0..L {
             // nalgebra: a zero diagonal, or one whose square root fails (negative, NaN), is
@@ -138,24 +173,22 @@ fn nees_lanes<const K: usize, const D: usize, const L: usize>(
         if failed.iter().all(|f| *f < D) {
             break;
         }
-        lr[j][j] = denom;
         lc[j][j] = denom;
         let mut acc: V<L> = std::array::from_fn(|l| e[l][j]);
-        for i in 0..j {
+        for (yi, col) in y[..j].iter().zip(&lc[..j]) {
             for l in 0..L {
-                acc[l] += -y[i][l] * row_j[i][l];
+                acc[l] += -yi[l] * col[j][l];
             }
         }
         for l in 0..L {
             y[j][l] = acc[l] / denom[l];
         }
         for i in j + 1..D {
-            let s = sum(i, &lr[i]);
+            let s = sum(i, &lc);
             let mut v = [0.0f64; L];
             for l in 0..L {
                 v[l] = s[l] / denom[l];
             }
-            lr[i][j] = v;
             lc[j][i] = v;
         }
     }
