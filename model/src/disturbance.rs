@@ -26,18 +26,22 @@
 //! # The discrete-time noise model (exact; the truth is integrated on the grid t_n = n·h)
 //!
 //! **Gusts.** Each NED axis j carries a first-order Gauss–Markov velocity g_j (independent
-//! axes; north and east share σ_h, τ_h, down has σ_v, τ_v), discretised exactly on the truth's
-//! step h:
+//! axes; north and east share σ_h, τ_h, down has σ_v, τ_v), discretised exactly on the half
+//! step h/2 of the truth's step h (the times s_k = k·h/2):
 //!
 //! ```text
-//! g_j[n+1] = a_j·g_j[n] + σ_j·√(1 − a_j²)·w_j[n],   a_j = exp(−h/τ_j),   w_j[n] ~ N(0, 1) iid
+//! g_j[k+1] = a_j·g_j[k] + σ_j·√(1 − a_j²)·w_j[k],   a_j = exp(−h/(2τ_j)),   w_j[k] ~ N(0, 1) iid
 //! g_j[0] ~ N(0, σ_j²)                                (started stationary)
 //! ```
 //!
-//! so Var g_j = σ_j² and E[g_j(n)·g_j(n+k)] = σ_j²·a_j^k = σ_j²·exp(−k·h/τ_j). Over the RK4
-//! step from t_n to t_{n+1} the current acting on the hull is held at
-//! v_c(t_n) + g(n) (v_c the scenario's `[current] at_vehicle` with its slow variation), i.e. the
-//! gust is a zero-order hold on the truth grid. Its continuous-time limit is
+//! so Var g_j = σ_j² and E[g_j(k)·g_j(k+m)] = σ_j²·a_j^m = σ_j²·exp(−m·h/(2τ_j)). Over the RK4
+//! step from t_n to t_{n+1} the current acting on the hull is held at v_c(t_n) + g(2n) over
+//! its first half and at v_c(t_n + h/2) + g(2n + 1) over its second (v_c the scenario's
+//! `[current] at_vehicle` with its slow variation; RK4's stages 1–2 take the first, 3–4 the
+//! second, see `Vehicle::rk4_step_halves`), i.e. the gust is a zero-order hold on the
+//! half-step grid. With the default h = 0.02 s that grid is 0.01 s, the truth step of earlier
+//! versions: the same draws, so every seed keeps its gust realisation (the truth moved by at
+//! most 7.4·10⁻⁶ m against the 0.01 s RK4, over survey's hour). Its continuous-time limit is
 //! ġ = −g/τ + √(2σ²/τ)·ξ (power spectral density 2σ²/τ).
 //!
 //! **Thrust noise.** At each controller update k (t_k = k/f_c, f_c = `control_rate`) every

@@ -1320,11 +1320,13 @@ mod tests {
                     want.push((bits(nees(&e3, &p3)), bits(nees(&e, &est.covariance))));
                 }
                 assert_eq!(k, if stop == u64::MAX { 503 } else { 101 });
-                // mid-batch, with finite figures at the last steps: what a missing flush
-                // would leave NaN
+                // mid-batch, with finite position figures at the last steps: what a missing
+                // flush would leave NaN (paper mode's 12-D NEES may itself be undefined there:
+                // its P is near-singular outside the position, NEES ~1e8–1e9, so only the
+                // position figure is required finite)
                 assert!(!k.is_multiple_of(nees::LANES as u64));
                 let nan = f64::NAN.to_bits();
-                assert!(want.iter().rev().take(3).all(|w| w.0 != nan && w.1 != nan));
+                assert!(want.iter().rev().take(3).all(|w| w.0 != nan));
                 let (np, nf) = m.nees_series();
                 let got: Vec<(u64, u64)> = np
                     .iter()

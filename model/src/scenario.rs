@@ -36,7 +36,11 @@ pub struct Scenario {
     pub name: String,
     /// Mission duration, s.
     pub duration: f64,
-    /// Internal integration step of the truth (RK4), s. Sensor rates may not exceed 1/step.
+    /// Internal integration step of the truth (RK4), s; the gust and the currents' slow
+    /// variation are held on its half steps (see [`crate::disturbance`]). Sensor rates may not
+    /// exceed 1/step. Default 0.02 s, the default control period: every sensor of Table 6
+    /// samples on that grid, and against 16 sub-steps the truth's position moves by at most
+    /// 1.5e-6 m over 300 s in any shipped scenario (`sim::tests::truth_step_converges`).
     #[serde(default = "default_step")]
     pub step: f64,
     /// Rate at which the waypoint controller runs, Hz (its codes are held in between, as on
@@ -70,7 +74,7 @@ pub struct Scenario {
 }
 
 fn default_step() -> f64 {
-    0.01
+    0.02
 }
 
 fn default_control_rate() -> f64 {
@@ -478,7 +482,7 @@ mod tests {
     #[test]
     fn defaults_fill_optional_sections() {
         let s = Scenario::from_toml_str(MINIMAL).unwrap();
-        assert_eq!(s.step, 0.01);
+        assert_eq!(s.step, 0.02);
         assert_eq!(s.origin, Origin::default());
         assert_eq!(s.origin.lat_deg, 44.58);
         assert_eq!(s.sensors, SensorsConfig::default());

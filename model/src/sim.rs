@@ -8,10 +8,21 @@
 //! a float sum). On arriving at t_n the controller, when one of its updates k/control_rate
 //! falls due, computes the codes applied from t_n on (held otherwise); then every sensor
 //! sample k with t_k = k/rate in [t_n, t_{n+1}) is taken from the state at t_n (a zero-order
-//! hold of the truth on its own grid); then RK4 steps.
+//! hold of the truth on its own grid); then RK4 steps, with the codes and thrust noise of t_n
+//! held over the step and the current at the vehicle (its slow variation and the gust) held
+//! on the half steps (see [`crate::disturbance`]).
 //! Because every decision depends only on n and k, splitting a run into different
 //! `advance` calls, or snapshotting and restoring in between, gives the same numbers.
 //! Times are compared with a 1 ns tolerance so an FMU's 0.009999999999999998 reaches 0.01.
+//!
+//! The step. The shipped scenarios take h = 0.02 s, the control period: the codes change
+//! only there, every sensor samples on that grid, and the gust's half-step grid is the 0.01 s
+//! truth step of earlier versions (the same draws). Against the same held inputs integrated
+//! with 16 sub-steps the position moves by ≤ 1.5·10⁻⁶ m over 300 s in every scenario
+//! (`truth_step_converges`); closed loop against the 0.01 s RK4 the truth moved by
+//! 2.8·10⁻¹⁰ m (paper), 2.6·10⁻⁶ m (paper-disturbed, field) and 6.8·10⁻⁶ m (survey) over
+//! 300 s, for a quarter fewer instructions per simulated second (callgrind, the 300 s paper
+//! mission: 139.5 M → 104.0 M).
 
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
@@ -384,10 +395,27 @@ impl Simulation {
         self.commit(h);
     }
 
-    /// RK4 from t_n with the codes, thrust noise, current and gust of t_n.
+    /// RK4 from t_n with the codes and thrust noise of t_n, and the current at the vehicle of
+    /// each half step (see [`Simulation::held_inputs`]).
     fn integrate(&mut self) -> State12 {
         let h = self.scenario.step;
-        let f = self.scenario.current.factor(self.n as f64 * h);
+        let cv = self.held_inputs();
+        let x = &self.truth.vehicle;
+        let t = match self.trig.as_ref().and_then(|t| t.of(x)) {
+            Some(t) => *t,
+            None => EulerTrig::new(x[3], x[4], x[5]),
+        };
+        self.vehicle
+            .rk4_step_halves(x, &t, &self.tau, [&cv[0], &cv[1]], h)
+    }
+
+    /// The inputs held over the step from t_n (zero-order holds): τ (left in `self.tau`) of
+    /// the codes and thrust noise of t_n, held over the whole step (they change at controller
+    /// updates only, and the step is at most the control period); the current at the vehicle
+    /// (NED, returned) on the half-step grid: its slow variation and the gust of t_n over
+    /// [t_n, t_n + h/2), those of t_n + h/2 over [t_n + h/2, t_{n+1}) (see
+    /// [`crate::disturbance`]).
+    fn held_inputs(&mut self) -> [Vector3<f64>; 2] {
         if self.noise.thrust_on() {
             // thrust noise (held over the control period): τ = T·(F(codes) + e)
             self.tau = self.noise.tau(&self.vehicle.thrusters, &self.truth.codes);
@@ -395,28 +423,36 @@ impl Simulation {
             self.tau = self.vehicle.thrust(&self.truth.codes);
             self.tau_codes = self.truth.codes;
         }
-        let mut cv = self.vehicle_current * f;
+        let [f0, f1] = self.half_step_factors();
+        let (mut c0, mut c1) = (self.vehicle_current * f0, self.vehicle_current * f1);
         if self.noise.gust_on() {
-            // the gust g[n], held over the step (see crate::disturbance)
-            cv += self.noise.gust();
+            // the gusts g[2n] and g[2n + 1] (see crate::disturbance)
+            c0 += self.noise.gust();
+            c1 += self.noise.gust_mid();
         }
-        let x = &self.truth.vehicle;
-        let t = match self.trig.as_ref().and_then(|t| t.of(x)) {
-            Some(t) => *t,
-            None => EulerTrig::new(x[3], x[4], x[5]),
-        };
-        self.vehicle.rk4_step_with(x, &t, &self.tau, &cv, h)
+        [c0, c1]
+    }
+
+    /// The currents' slow-variation factor at t_n and at t_n + h/2, the times (2n)·(h/2) and
+    /// (2n + 1)·(h/2) of the half-step grid.
+    fn half_step_factors(&self) -> [f64; 2] {
+        let half = 0.5 * self.scenario.step;
+        let k = 2 * self.n;
+        let c = &self.scenario.current;
+        [c.factor(k as f64 * half), c.factor((k + 1) as f64 * half)]
     }
 
     /// Everything after the vehicle step: buoys, time, currents, gust, controller.
     fn commit(&mut self, h: f64) {
-        let f = self.scenario.current.factor(self.n as f64 * h);
-        let cs = self.surface_current * f;
+        // the buoys drift with the surface current of each half step (the half-step grid of
+        // the current's variation, as the vehicle's)
+        let cs = self.half_step_factors().map(|f| self.surface_current * f);
         self.n += 1;
         let walk = self.n.is_multiple_of(self.walk_every);
         let walk_dt = self.walk_every as f64 * h;
         for (b, p) in self.buoys.iter_mut().zip(self.truth.buoys.iter_mut()) {
-            b.drift(&cs, h);
+            b.drift(&cs[0], 0.5 * h);
+            b.drift(&cs[1], 0.5 * h);
             if walk {
                 b.walk(walk_dt);
             }
@@ -955,6 +991,58 @@ mod tests {
         eprintln!("tof − instantaneous: largest {largest:.4} m, worst deviation from u_r·r/c {worst:.2e} m");
         assert!(largest > 0.03, "{largest}");
         assert!(worst < 1e-3, "{worst}");
+    }
+
+    /// The truth's open-loop integration error at step `h`: the mission flown at `h` (one
+    /// RK4 step per h) and, beside it, the same zero-order-held inputs (τ of the codes and the
+    /// thrust noise; the current with the gust, of each half step) integrated by `m` (even) RK4
+    /// substeps of h/m from the same start. Worst position difference over the first `seconds`, m. Open loop, so the
+    /// controller does not pull the difference back: it only accumulates.
+    fn step_error(s: &Scenario, h: f64, seed: u64, m: u32, seconds: f64) -> f64 {
+        let mut s = s.clone();
+        s.step = h;
+        let mut sim = Simulation::new(&s, seed);
+        let mut fine = sim.truth.vehicle;
+        let mut worst: f64 = 0.0;
+        let mut out = Vec::new();
+        for n in 1..=(seconds.min(s.duration) / h).round() as u64 {
+            // what `integrate` holds over this step (recomputed there, the same values)
+            let cv = sim.held_inputs();
+            let tau = sim.tau;
+            for i in 0..m {
+                let c = &cv[(2 * i / m) as usize];
+                fine = sim.vehicle.rk4_step(&fine, &tau, c, h / m as f64);
+            }
+            out.clear();
+            sim.advance(n as f64 * h, &mut out);
+            let x = &sim.truth.vehicle;
+            let d = Vector3::new(x[0] - fine[0], x[1] - fine[1], x[2] - fine[2]);
+            worst = worst.max(d.norm());
+        }
+        worst
+    }
+
+    /// Step-size convergence of the truth: every shipped scenario (gusts, thrust noise and
+    /// the slowly varying current included) flown for 300 s at its step, 0.02 s, stays within
+    /// 1e-5 m (open loop) of the same held inputs integrated with 16 sub-steps — three orders
+    /// below the finest sensor noise (1 cm ranges). Measured (seed 1, printed): paper
+    /// 1.3e-9 m; paper-disturbed and field 1.1e-6 m; survey 1.5e-6 m (at 0.01 s: 3.8e-10,
+    /// 2.0e-7, 4.0e-7 m).
+    #[test]
+    fn truth_step_converges() {
+        for (name, s) in [
+            ("paper", Scenario::paper()),
+            ("paper-disturbed", Scenario::paper_disturbed()),
+            ("field", Scenario::field()),
+            ("survey", Scenario::survey()),
+        ] {
+            assert_eq!(s.step, 0.02, "{name}");
+            for h in [0.01, s.step] {
+                let e = step_error(&s, h, 1, 16, 300.0);
+                eprintln!("{name:16} h {h}: open-loop position error vs h/16 over 300 s {e:.2e} m");
+                assert!(e < 1e-5, "{name} at h = {h}: {e} m");
+            }
+        }
     }
 
     /// survey.toml: the controller flies through every waypoint (within its acceptance radius,

@@ -10,6 +10,16 @@
 //! (rounding-level changes, no discrete decision moved): over twelve 300 s missions (paper
 //! and field, both filter modes, seeds 1–3, every 0.02 s) the true position moved by at most
 //! 7.1·10⁻¹⁵ m and the estimates by 2.8·10⁻¹⁴ m against the previous pins' simulator.
+//!
+//! Re-pinned a second time on purpose, a model change: the truth's RK4 step is 0.02 s (the
+//! control period) instead of 0.01 s, with the gust and the current's variation held on the
+//! half steps (the old 0.01 s grid: the same draws). Sample instants, measurement counts and
+//! buoy tracks are unchanged (bit for bit); the vehicle's truth moved, over 300 s (seeds 1
+//! and 2), by at most 2.8·10⁻¹⁰ m on paper, 2.6·10⁻⁶ m on paper-disturbed and field and
+//! 6.8·10⁻⁶ m on survey (7.4·10⁻⁶ m over its hour), the RK4 integration error at the
+//! new step; against 16 sub-steps of the same held inputs the new step is within 1.5·10⁻⁶ m
+//! over 300 s (`sim::tests::truth_step_converges`). These pins hash the samples' bits, which
+//! any such change moves.
 
 use auvnav_model::scenario::Scenario;
 use auvnav_model::sim::Simulation;
@@ -58,8 +68,8 @@ fn paper_and_field_streams_are_pinned() {
     assert_eq!(field, FIELD);
 }
 
-const PAPER: u64 = 0x732e_0ee1_a912_99cd;
-const FIELD: u64 = 0xdd95_7f08_d1b9_ca54;
+const PAPER: u64 = 0x342f_c7ad_5d1f_4082;
+const FIELD: u64 = 0x1b45_6799_1f72_3360;
 
 /// An explicit all-zero `[disturbance]` section is the absent one, bit for bit, and a disturbed
 /// truth is seeded: the same seed gives the same numbers, another seed others.

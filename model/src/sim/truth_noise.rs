@@ -51,8 +51,11 @@ pub fn truth_params(p: &VehicleParams, m: &ParameterMismatch) -> VehicleParams {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TruthNoise {
     gust_rng: ChaCha8Rng,
-    /// North, east, down gust processes (exact AR(1) on the truth step).
+    /// North, east, down gust processes (exact AR(1) on the half step h/2), at the middle
+    /// t_n + h/2 of the truth's current step: they are drawn one half step ahead.
     gust: [GaussMarkov; 3],
+    /// The gust at the grid point t_n, held over the first half of the step.
+    gust_start: [f64; 3],
     gust_on: bool,
     thrust_rng: ChaCha8Rng,
     sigma_fraction: f64,
@@ -63,20 +66,29 @@ pub struct TruthNoise {
 
 impl TruthNoise {
     /// The processes of `config` for a truth stepped every `h` seconds, under `seed`; the
-    /// gust starts stationary (g(0) ~ N(0, σ²)).
+    /// gust starts stationary (g(0) ~ N(0, σ²)) and lives on the half-step grid k·h/2 (see
+    /// [`crate::disturbance`]): g(0) and g(1) are drawn here.
     pub fn new(config: &DisturbanceConfig, h: f64, seed: u64) -> Self {
         let mut gust_rng = sensors::rng(seed, GUST_STREAM);
         let g = &config.gust;
-        let gust = [
+        let mut gust = [
             (g.sigma_horizontal, g.tau_horizontal),
             (g.sigma_horizontal, g.tau_horizontal),
             (g.sigma_vertical, g.tau_vertical),
         ]
-        .map(|(s, tau)| GaussMarkov::new(s, tau, h, &mut gust_rng));
+        .map(|(s, tau)| GaussMarkov::new(s, tau, 0.5 * h, &mut gust_rng));
+        let gust_start = gust.each_ref().map(GaussMarkov::value);
+        let gust_on = g.sigma_horizontal > 0.0 || g.sigma_vertical > 0.0;
+        if gust_on {
+            for g in &mut gust {
+                g.step(&mut gust_rng);
+            }
+        }
         Self {
             gust_rng,
             gust,
-            gust_on: g.sigma_horizontal > 0.0 || g.sigma_vertical > 0.0,
+            gust_start,
+            gust_on,
             thrust_rng: sensors::rng(seed, THRUST_STREAM),
             sigma_fraction: config.thrust.sigma_fraction,
             sigma_newton: config.thrust.sigma_newton,
@@ -94,8 +106,13 @@ impl TruthNoise {
         self.sigma_fraction > 0.0 || self.sigma_newton > 0.0
     }
 
-    /// The gust g(n) now, NED m/s.
+    /// The gust g(2n) at the truth's grid point t_n, NED m/s: held over [t_n, t_n + h/2).
     pub fn gust(&self) -> Vector3<f64> {
+        Vector3::from(self.gust_start)
+    }
+
+    /// The gust g(2n + 1) of the step's second half [t_n + h/2, t_{n+1}), NED m/s.
+    pub fn gust_mid(&self) -> Vector3<f64> {
         Vector3::new(
             self.gust[0].value(),
             self.gust[1].value(),
@@ -103,9 +120,15 @@ impl TruthNoise {
         )
     }
 
-    /// g(n) → g(n+1): g ← a·g + σ√(1 − a²)·w, a = e^{−h/τ} (three normals per step).
+    /// t_n → t_{n+1}, two half steps: g ← a·g + σ√(1 − a²)·w with a = e^{−h/(2τ)}, to
+    /// g(2n + 2) (the new grid point's) and g(2n + 3) (its step's second half); three normals
+    /// per half step, north, east, down.
     pub fn step_gust(&mut self) {
         if self.gust_on {
+            for g in &mut self.gust {
+                g.step(&mut self.gust_rng);
+            }
+            self.gust_start = self.gust.each_ref().map(GaussMarkov::value);
             for g in &mut self.gust {
                 g.step(&mut self.gust_rng);
             }

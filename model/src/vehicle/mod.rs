@@ -464,16 +464,36 @@ impl Vehicle {
         current_ned: &Vector3<f64>,
         dt: f64,
     ) -> State12 {
+        self.rk4_step_halves(x, t, tau, [current_ned, current_ned], dt)
+    }
+
+    /// [`Vehicle::rk4_step_with`] with the current held at `current_ned[0]` over the first half
+    /// of the step and at `current_ned[1]` over the second (the simulator's half-step grid of
+    /// the gust, see [`crate::disturbance`]): stages 1 and 2 (t, and t + dt/2 predicted from
+    /// the left) take the first, stages 3 and 4 (t + dt/2 corrected, and t + dt) the second.
+    /// RK4's weights 1/6 + 2/6 | 2/6 + 1/6 then give each half's current exactly half the
+    /// step, so a current entering linearly is integrated as its two holds; with equal halves
+    /// this is plain RK4, the same operations as one current for the whole step.
+    #[inline]
+    pub fn rk4_step_halves(
+        &self,
+        x: &State12,
+        t: &EulerTrig,
+        tau: &Vector6<f64>,
+        current_ned: [&Vector3<f64>; 2],
+        dt: f64,
+    ) -> State12 {
+        let [c0, c1] = current_ned;
         // the stages' sines and cosines from x's by angle addition (EulerTrig::stepped)
         let angles = |x: &State12| [x[3], x[4], x[5]];
         let a0 = angles(x);
-        let k1 = self.derivative_with(x, t, tau, current_ned);
+        let k1 = self.derivative_with(x, t, tau, c0);
         let x2 = x + k1 * (0.5 * dt);
-        let k2 = self.derivative_with(&x2, &t.stepped(a0, angles(&x2)), tau, current_ned);
+        let k2 = self.derivative_with(&x2, &t.stepped(a0, angles(&x2)), tau, c0);
         let x3 = x + k2 * (0.5 * dt);
-        let k3 = self.derivative_with(&x3, &t.stepped(a0, angles(&x3)), tau, current_ned);
+        let k3 = self.derivative_with(&x3, &t.stepped(a0, angles(&x3)), tau, c1);
         let x4 = x + k3 * dt;
-        let k4 = self.derivative_with(&x4, &t.stepped(a0, angles(&x4)), tau, current_ned);
+        let k4 = self.derivative_with(&x4, &t.stepped(a0, angles(&x4)), tau, c1);
         x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
     }
 
