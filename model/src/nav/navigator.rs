@@ -15,7 +15,7 @@ use super::paper::{PaperFilter, SAME_INSTANT};
 use super::process::Process;
 use super::smoother::Recorder;
 use super::tight::{self, TightFilter};
-use super::update::UpdateResult;
+use super::update::{copy_nav_block, UpdateResult};
 use super::{Action, Biases, Estimate, FilterMode, FixReport, Fused, Health, Rejection};
 use crate::channel::Channel;
 use crate::measurement::{Measurement, MeasurementKind};
@@ -337,7 +337,7 @@ impl Navigator {
         if let Filter::Tight(f) = &self.filter {
             let e = &mut self.estimate;
             e.state.copy_from(&f.x.fixed_rows::<12>(0));
-            e.covariance.copy_from(&f.p.fixed_view::<12, 12>(0, 0));
+            copy_nav_block(&f.p, &mut e.covariance);
         }
     }
 
@@ -820,7 +820,7 @@ impl Navigator {
             Filter::Tight(f) => {
                 e.state.copy_from(&f.x.fixed_rows::<12>(0));
                 // the navigation block is kept whole by the updates (`update_upper`)
-                e.covariance.copy_from(&f.p.fixed_view::<12, 12>(0, 0));
+                copy_nav_block(&f.p, &mut e.covariance);
                 let mut buoys = [None; tight::BUOY_STATES];
                 let mut range_bias = [0.0; tight::BUOY_STATES];
                 for (i, (b, r)) in buoys.iter_mut().zip(&mut range_bias).enumerate() {

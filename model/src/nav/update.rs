@@ -251,6 +251,50 @@ pub fn rows_kept<const N: usize>(j: usize) -> usize {
     (j + 1).max(NAV).min(N)
 }
 
+/// Copies the [`NAV`] × [`NAV`] block of P (kept whole by [`update_upper`]) into `out`,
+/// column by column in blocks of four rows — with AVX, one 32-byte load and store each. The
+/// estimate copies this block after every measurement, right after an update has stored it
+/// in those same blocks of four (the apply's AVX2 stores): loads of the same width and
+/// address take their values straight from those stores, where the element-wise copy's
+/// narrower loads (baseline x86-64: 16 bytes) waited for the stores to complete (perf: the
+/// copy was ~4 % of the default cycle).
+pub fn copy_nav_block<const N: usize>(p: &SMatrix<f64, N, N>, out: &mut SMatrix<f64, NAV, NAV>) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time just above).
+        unsafe { copy_nav_block_avx::<N>(p, out) };
+        return;
+    }
+    copy_nav_block_body::<N>(p, out);
+}
+
+/// [`copy_nav_block_body`] compiled for AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn copy_nav_block_avx<const N: usize>(
+    p: &SMatrix<f64, N, N>,
+    out: &mut SMatrix<f64, NAV, NAV>,
+) {
+    copy_nav_block_body::<N>(p, out);
+}
+
+#[inline(always)]
+fn copy_nav_block_body<const N: usize>(p: &SMatrix<f64, N, N>, out: &mut SMatrix<f64, NAV, NAV>) {
+    const { assert!(NAV <= N) };
+    let src = p.as_slice();
+    for (j, col) in out.as_mut_slice().chunks_exact_mut(NAV).enumerate() {
+        let from = &src[j * N..j * N + NAV];
+        for (d, s) in col
+            .as_chunks_mut::<4>()
+            .0
+            .iter_mut()
+            .zip(from.as_chunks::<4>().0)
+        {
+            *d = *s;
+        }
+    }
+}
+
 /// Copies the upper triangle of P onto the lower one (P_ji ← P_ij for i < j): what a P
 /// last written by [`update_upper`] needs before anything reads its lower triangle.
 pub fn mirror_lower<const N: usize>(p: &mut SMatrix<f64, N, N>) {
@@ -942,6 +986,23 @@ mod tests {
             }
             proptest::prop_assert!((nis - nr).abs() <= 1e-12 * (1.0 + nr));
         }
+    }
+
+    #[test]
+    fn copy_nav_block_is_the_leading_block() {
+        fn check<const N: usize>() {
+            let p = SMatrix::<f64, N, N>::from_fn(|i, j| (i * 100 + j) as f64 + 0.5);
+            let want: SMatrix<f64, NAV, NAV> = p.fixed_view::<NAV, NAV>(0, 0).into_owned();
+            let mut got = SMatrix::<f64, NAV, NAV>::from_element(f64::NAN);
+            copy_nav_block(&p, &mut got);
+            assert_eq!(got, want);
+            let mut body = SMatrix::<f64, NAV, NAV>::from_element(f64::NAN);
+            copy_nav_block_body(&p, &mut body);
+            assert_eq!(body, want);
+        }
+        check::<12>();
+        check::<NT>();
+        check::<37>();
     }
 
     #[test]
