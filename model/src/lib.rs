@@ -1,7 +1,8 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
-// Safe Rust throughout, except the AVX2 builds of three kernels (`nav::process`, `nav::update`,
-// `mission::nees`), which carry their own narrow `allow` and a SAFETY comment at each call.
+// Safe Rust throughout, except the AVX and AVX2 builds of three kernels (`nav::process`,
+// `nav::update`, `mission::nees`), which carry their own narrow `allow` and a SAFETY comment at
+// each call.
 #![deny(unsafe_code)]
 
 pub mod angle;
