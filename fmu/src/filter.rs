@@ -166,11 +166,13 @@ impl Model for Filter {
         }; NCH];
         let mut n = 0;
         for ch in 0..NCH {
-            let mut m = self.vars.ch.read(v, ch);
-            if m.t <= self.last[ch] {
+            // the stamp first: a held channel (fused already; about half of them in a 0.02 s
+            // step at Table 6 rates) is not read further
+            let stamp = v.get(self.vars.ch.t(ch));
+            if stamp <= self.last[ch] {
                 continue; // held: fused already
             }
-            let stamp = m.t;
+            let mut m = self.vars.ch.read(v, ch);
             self.last[ch] = stamp;
             m.t = self.elapsed(stamp);
             if let MeasurementKind::SlantRange {
