@@ -123,6 +123,26 @@
 //! truth draws it every 0.1 s; a Brownian increment is exact over any interval). Measurement
 //! Jacobians use the truth at the end of the evaluation step in which the sample falls (every
 //! channel of the shipped scenarios is sampled on that grid).
+//!
+//! # Where the default filter is above this bound
+//!
+//! The bound is of the truth's own model; the default filter's model is narrower, and the
+//! ratio RMSE ÷ bound says by how much. Measured with the harness
+//! `above_the_bound_by_truth_part` (`SCN=NAME cargo test --release -p auvnav-model --lib
+//! above_the_bound_by_truth_part -- --ignored --nocapture`: 20 seeds, after 20 s, one part of
+//! the truth switched off at a time with the filter re-tuned for it, and "exact": the filter
+//! and the controller given the truth's parameters), paper-disturbed z: as shipped 1.44×,
+//! the exact model 1.48×, the exact model with only the vertical gust 1.53× (and x 14×,
+//! 0.0376 m against 0.0026 m), with only the horizontal gust 2.22×, without disturbances
+//! 1.03×. So z is not the mismatch: it is the water's vertical velocity, which this bound
+//! carries as a state (the gust's down component) and the filter does not (it puts the
+//! gust's driving noise 2σ_v²/τ_v on w, `scenario::tuning::body_process_noise`). Its effect
+//! on ν̇ goes through the relative velocity and so grows with speed: in the dive it moves w,
+//! u and the pitch, at hold hardly anything, which no constant white noise on w matches.
+//! On the survey the y excess is the currents' variation: the bound knows its shape (a
+//! random constant times the scenario's f(t), module docs above) and the filter models it
+//! as a Gauss–Markov process; without the variation the filter's y error falls and the
+//! bound stays where it was (`SCN=survey RUNS=5`).
 
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
@@ -1423,6 +1443,111 @@ mod tests {
                 ]
                 .map(|j| b.bound()[(j, j)].sqrt())
             );
+        }
+    }
+
+    /// Harness (issue 13: where the default mode is above the bound): scenario `SCN`
+    /// (default paper-disturbed), seeds 1..=`RUNS` (default 20), after 20 s — the default
+    /// mode's RMSE, the PCRLB, their ratio and the filter's own σ on x, y, z, with the
+    /// truth's parts switched off one at a time (the filter re-tuned, `NavConfig::tuned_for`,
+    /// for the switched scenario) and with the filter and the controller given the truth's
+    /// own parameters ("exact": `[disturbance.mismatch]` folded into `[vehicle]`, so the
+    /// filter's model is the truth's). The bound of each variant is of that variant's truth.
+    /// `cargo test --release -p auvnav-model --lib above_the_bound_by_truth_part -- --ignored
+    /// --nocapture` (≈ 10 s a variant for the 300 s scenarios; `ONLY=shipped,variation`
+    /// runs only the variants whose label contains one of the words; RUNS=5 for the survey).
+    #[test]
+    #[ignore]
+    fn above_the_bound_by_truth_part() {
+        use crate::mission::{Mission, MissionOptions};
+        use crate::nav::config::NavConfig;
+        let name = std::env::var("SCN").unwrap_or_else(|_| "paper-disturbed".into());
+        let runs: u64 = std::env::var("RUNS").map_or(20, |v| v.parse().unwrap());
+        let base = Scenario::load(std::path::Path::new(&format!(
+            "{}/scenarios/{name}.toml",
+            env!("CARGO_MANIFEST_DIR")
+        )))
+        .unwrap();
+        type Edit = fn(&mut Scenario);
+        let exact: Edit = |s| {
+            s.vehicle = truth_params(&s.vehicle, &s.disturbance.mismatch);
+            s.disturbance.mismatch = Default::default();
+        };
+        let no_vertical: Edit = |s| s.disturbance.gust.sigma_vertical = 0.0;
+        let no_horizontal: Edit = |s| s.disturbance.gust.sigma_horizontal = 0.0;
+        let no_thrust: Edit = |s| s.disturbance.thrust = Default::default();
+        let no_mismatch: Edit = |s| s.disturbance.mismatch = Default::default();
+        let no_variation: Edit = |s| s.current.variation_amplitude = 0.0;
+        let variants: [(&str, Vec<Edit>); 10] = [
+            ("as shipped", vec![]),
+            ("vertical gust off", vec![no_vertical]),
+            ("horizontal gust off", vec![no_horizontal]),
+            ("thrust noise off", vec![no_thrust]),
+            ("mismatch off", vec![no_mismatch]),
+            ("currents' variation off", vec![no_variation]),
+            ("exact model", vec![exact]),
+            (
+                "exact, vertical gust only",
+                vec![exact, no_horizontal, no_thrust],
+            ),
+            (
+                "exact, horizontal gust only",
+                vec![exact, no_vertical, no_thrust],
+            ),
+            (
+                "exact, no disturbance",
+                vec![exact, no_vertical, no_horizontal, no_thrust],
+            ),
+        ];
+        // ONLY=a,b: just the variants whose label contains a or b
+        let only = std::env::var("ONLY").unwrap_or_default();
+        for (label, edits) in variants {
+            if !only.is_empty() && !only.split(',').any(|o| label.contains(o)) {
+                continue;
+            }
+            let mut s = base.clone();
+            for e in &edits {
+                e(&mut s);
+            }
+            let cfg = NavConfig::tuned_for(&s);
+            let (mut e2, mut b2, mut p2, mut n) = ([0.0; 3], [0.0; 3], [0.0; 3], 0usize);
+            for seed in 1..=runs {
+                let bound = along_truth(&s, seed, cfg.init_variance, 0.02);
+                let options = MissionOptions {
+                    filter_model_bound: false,
+                    record: false,
+                    step: 0.02,
+                    converged_after: 20.0,
+                };
+                let mut m = Mission::new(&s, seed, &cfg, options);
+                let mut k: u64 = (m.time() / 0.02).round() as u64;
+                let mut j = 0;
+                while !m.finished() {
+                    k += 1;
+                    m.step_to(k as f64 * 0.02);
+                    let t = m.time();
+                    while j < bound.t.len() && bound.t[j] < t - 1e-9 {
+                        j += 1;
+                    }
+                    if t < 20.0 - 1e-9 || j >= bound.t.len() {
+                        continue;
+                    }
+                    let (x, est) = (m.truth().vehicle, m.estimate());
+                    for i in 0..3 {
+                        e2[i] += (est.state[i] - x[i]).powi(2);
+                        b2[i] += bound.position_variance[j][i];
+                        p2[i] += est.covariance[(i, i)];
+                    }
+                    n += 1;
+                }
+            }
+            let f = |v: [f64; 3]| v.map(|x| (x / n.max(1) as f64).sqrt());
+            let (e, b, p) = (f(e2), f(b2), f(p2));
+            println!(
+                "{name:16} {label:28} RMSE {:.4} {:.4} {:.5} | PCRLB {:.4} {:.4} {:.5} | ratio {:.2} {:.2} {:.2} | filter σ {:.4} {:.4} {:.5}",
+                e[0], e[1], e[2], b[0], b[1], b[2], e[0] / b[0], e[1] / b[1], e[2] / b[2], p[0], p[1], p[2]
+            );
+            assert!(e.iter().chain(&b).all(|v| v.is_finite()));
         }
     }
 }
