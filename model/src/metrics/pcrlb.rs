@@ -131,7 +131,7 @@
 //! `above_the_bound_by_truth_part` (`SCN=NAME cargo test --release -p auvnav-model --lib
 //! above_the_bound_by_truth_part -- --ignored --nocapture`: 20 seeds, after 20 s, one part of
 //! the truth switched off at a time with the filter re-tuned for it, and "exact": the filter
-//! and the controller given the truth's parameters), paper-disturbed z: as shipped 1.44×,
+//! and the controller given the truth's parameters; main at 02459b3), paper-disturbed z: as shipped 1.44×,
 //! the exact model 1.48×, the exact model with only the vertical gust 1.53× (and x 14×,
 //! 0.0376 m against 0.0026 m), with only the horizontal gust 2.22×, without disturbances
 //! 1.03×. So z is not the mismatch: it is the water's vertical velocity, which this bound
@@ -141,8 +141,12 @@
 //! u and the pitch, at hold hardly anything, which no constant white noise on w matches.
 //! On the survey the y excess is the currents' variation: the bound knows its shape (a
 //! random constant times the scenario's f(t), module docs above) and the filter models it
-//! as a Gauss–Markov process; without the variation the filter's y error falls and the
-//! bound stays where it was (`SCN=survey RUNS=5`).
+//! as a Gauss–Markov process; without the variation (`SCN=survey RUNS=5
+//! ONLY=shipped,variation`) the filter's y falls from 1.42× to 1.19× and the bound stays
+//! where it was (0.1549 → 0.1551 m). A deterministic sinusoid of known phase is the
+//! simulator's schedule, which a real filter is not told, so the fix is not to tell the
+//! filter: the variation should become a random process of the scenario, in the truth, this
+//! bound and the filter alike.
 
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
