@@ -73,7 +73,7 @@ pub struct Scenario {
     pub disturbance: DisturbanceConfig,
 }
 
-fn default_step() -> f64 {
+pub(crate) fn default_step() -> f64 {
     0.02
 }
 

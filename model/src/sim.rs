@@ -166,12 +166,12 @@ impl Simulation {
     /// (every constructor of [`Scenario`] validates).
     ///
     /// An unvalidated scenario cannot hang or poison the run: a step that is not in
-    /// (0, 1] s becomes 0.01 s, a control rate that is not positive or above 1/step becomes
+    /// (0, 1] s becomes the default step (0.02 s, the shipped scenarios'), a control rate that is not positive or above 1/step becomes
     /// 1/step, and a channel with a non-positive rate is silent.
     pub fn new(scenario: &Scenario, seed: u64) -> Self {
         let mut scenario = scenario.clone();
         if !(scenario.step.is_finite() && scenario.step > 0.0 && scenario.step <= 1.0) {
-            scenario.step = 0.01;
+            scenario.step = crate::scenario::default_step();
         }
         let max_rate = 1.0 / scenario.step;
         if !(scenario.control_rate.is_finite()
@@ -1107,6 +1107,11 @@ mod tests {
         s.sensors.dvl.rate = -25.0;
         s.sensors.depth.rate = 0.0;
         let mut sim = Simulation::new(&s, 1);
+        assert_eq!(
+            sim.scenario().step,
+            0.02,
+            "the default step, the shipped scenarios'"
+        );
         let out = run(&mut sim, 2.0);
         assert!(!out.is_empty());
         assert!(out
