@@ -56,6 +56,9 @@ pub struct Biases {
     pub imu_velocity: Vector3<f64>,
     /// Attitude channel bias, rad (eq. 25).
     pub attitude: Vector3<f64>,
+    /// Gyro (angular-rate) bias on p, q, r, rad/s (default-mode states; the paper's gyro
+    /// has no bias model).
+    pub angular_rate: Vector3<f64>,
     /// Relative slant-range scale error (sound speed), dimensionless.
     pub range_scale: f64,
     /// Estimated water current at the vehicle, NED m/s (down component zero).

@@ -283,10 +283,14 @@ impl Navigator {
         res
     }
 
-    /// Recovery from a divergence verdict (default mode, on its rising edge): the navigation
-    /// and current states' covariance goes back to its initial value, decoupled from the
-    /// rest, so the filter listens to its sensors again (a position far off is then gated
-    /// range after range and re-initialised from a two-circle fix); the NIS window restarts.
+    /// Recovery from a divergence verdict (default mode, on its rising edge): the covariance
+    /// of the navigation states, the current at the vehicle and the gyro bias goes back to
+    /// its initial value, decoupled from the rest, so the filter listens to its sensors again
+    /// (a position far off is then gated range after range and re-initialised from a
+    /// two-circle fix); the NIS window restarts. The gyro bias is reset with the navigation
+    /// states because the rate rows (ω + b_g) split a diverged rate estimate's error into it:
+    /// left confident, it would hold the wrong rate after the reset. The means stay (as the
+    /// current's): the reset is of the confidence.
     fn recover(&mut self) {
         let was = self.was_diverging;
         let now = self
@@ -302,7 +306,10 @@ impl Navigator {
             return;
         };
         let p0 = tight::initial_covariance(&self.config);
-        for i in (0..12).chain([tight::CURRENT, tight::CURRENT + 1]) {
+        let reset = (0..12)
+            .chain([tight::CURRENT, tight::CURRENT + 1])
+            .chain(tight::GYRO_BIAS..tight::GYRO_BIAS + 3);
+        for i in reset {
             for j in 0..tight::N {
                 f.p[(i, j)] = 0.0;
                 f.p[(j, i)] = 0.0;
@@ -833,6 +840,7 @@ impl Navigator {
                 e.biases = Biases {
                     imu_velocity: f.x.fixed_rows::<3>(tight::IMU_BIAS).into_owned(),
                     attitude: f.x.fixed_rows::<3>(tight::ATT_BIAS).into_owned(),
+                    angular_rate: f.x.fixed_rows::<3>(tight::GYRO_BIAS).into_owned(),
                     range_scale: f.x[tight::RANGE_SCALE],
                     current: tight::current(&f.x),
                     surface_current: tight::surface_current(&f.x),

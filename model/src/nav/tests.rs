@@ -1102,6 +1102,53 @@ fn a_faulty_sensor_trips_the_nis_verdict_and_the_recovery() {
     assert!(nav.estimate().state.iter().all(|v| v.is_finite()));
 }
 
+/// The recovery from a divergence verdict resets the gyro-bias covariance with the
+/// navigation states': at the verdict (the faulty DVL of
+/// `a_faulty_sensor_trips_the_nis_verdict_and_the_recovery`, with the gyro-bias states on)
+/// their variances are the initial ones and their rows are decoupled from every other state,
+/// after they had learnt (a variance below 0.9 of its prior before the verdict). Before, the
+/// gyro bias kept the confidence it had learnt from a diverged rate estimate. The estimate
+/// reports the bias (`Biases::angular_rate`).
+#[test]
+fn the_recovery_resets_the_gyro_bias_states() {
+    let mut cfg = cv_config(FilterMode::Tight);
+    cfg.rate_bias_sigma = 1e-3;
+    let tr = track();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut nav = Navigator::new(&cfg, &tr.truth(0.0), 0.0);
+    let mut ms = tr.measurements(&cfg, 0, 2500, &mut rng, |_, _| false);
+    for m in &mut ms {
+        if let MeasurementKind::Dvl { u, .. } = &mut m.kind {
+            if m.t >= 20.0 {
+                *u += 0.3;
+            }
+        }
+    }
+    let p0 = tight::initial_covariance(&cfg);
+    let reset = tight::GYRO_BIAS..tight::GYRO_BIAS + 3;
+    let mut learnt = false;
+    for m in &ms {
+        let _ = nav.push(m);
+        let f = nav.augmented().unwrap();
+        let g = f.x.fixed_rows::<3>(tight::GYRO_BIAS).into_owned();
+        assert_eq!(nav.estimate().biases.angular_rate, g);
+        let p = f.covariance();
+        if !nav.estimate().health.diverging {
+            learnt |= reset.clone().any(|i| p[(i, i)] < 0.9 * p0[(i, i)]);
+            continue;
+        }
+        assert!(learnt, "nothing to reset");
+        for i in reset {
+            assert_eq!(p[(i, i)], p0[(i, i)], "state {i}");
+            for j in (0..tight::N).filter(|&j| j != i) {
+                assert_eq!(p[(i, j)], 0.0, "({i}, {j})");
+            }
+        }
+        return;
+    }
+    panic!("the fault was never flagged");
+}
+
 /// Ranges by time of flight on a 1.5 m/s track: each buoy pings on the 1 Hz grid (t_e), the
 /// vehicle hears it at t_r = t_e + r/c with r = ‖p(t_r) − b(t_e)‖ (c = 1500 m/s, ≈ 0.05 s at
 /// these distances). Fused as they are (`t` = reception, `emitted` = t_e) the error is that of
