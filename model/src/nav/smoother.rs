@@ -18,7 +18,8 @@
 //! apply it) and Q_k its process noise. Angle differences are wrapped.
 //!
 //! Memory is linear in the run: one [`Step`] per prediction sub-step, 5 280 B with N = 32
-//! (79 MB for a 300 s mission at 50 Hz, 0.95 GB for the one-hour survey; 4 488 B with the
+//! (79.2 MB for the paper mission's 15 001 sub-steps, 988 MB for the one-hour survey's 187 133,
+//! measured by `cargo xtask demo --smooth`; 4 488 B with the
 //! 29 states before the gyro-bias states, where the storage below cut it from 5 328 B):
 //! P is stored as its upper triangle, inline (no heap block per step); of F only the
 //! hydrodynamic rows' non-zero columns (∂ν̇/∂(φ, θ, ψ, ν), 6 × 9) are stored, the kinematic
