@@ -39,6 +39,47 @@ fn mode_of(s: &str) -> FilterMode {
     }
 }
 
+/// The lower quartile of `runs` timed calls of `body`, each on a fresh `setup()` made outside
+/// the timing, in thread-CPU nanoseconds divided by `per` (the operations one call performs).
+/// The quartile rather than the median: on a shared machine the noise only ever adds time.
+fn p25<S>(
+    runs: usize,
+    per: f64,
+    mut setup: impl FnMut() -> S,
+    mut body: impl FnMut(&mut S),
+) -> f64 {
+    let mut t = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let mut state = setup();
+        let start = thread_cpu().unwrap();
+        body(&mut state);
+        t.push((thread_cpu().unwrap() - start).as_nanos() as f64 / per);
+    }
+    t.sort_by(f64::total_cmp);
+    t[t.len() / 4]
+}
+
+/// [`p25`] of 100 rounds of `round` per run, each run on a copy of `filter`, per operation
+/// (`ops_per_round` fusions a round).
+fn p25_of_rounds<F: Clone>(
+    runs: usize,
+    ops_per_round: usize,
+    filter: &F,
+    mut round: impl FnMut(&mut F),
+) -> f64 {
+    let per = 100.0 * ops_per_round as f64;
+    p25(
+        runs,
+        per,
+        || filter.clone(),
+        |f| {
+            for _ in 0..100 {
+                round(f)
+            }
+        },
+    )
+}
+
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     match a.get(1).map(String::as_str) {
@@ -47,19 +88,19 @@ fn main() {
             let chunks: usize = a[3].parse().unwrap();
             let warm = warmed(mode, ProcessKind::Vehicle);
             let cycles: Vec<Vec<Measurement>> = (500..600).map(cycle).collect();
-            let mut t = Vec::with_capacity(chunks);
-            for _ in 0..chunks {
-                let mut nav = warm.clone();
-                let s = thread_cpu().unwrap();
-                for c in &cycles {
-                    for m in c {
-                        let _ = black_box(nav.push(m));
+            let ns = p25(
+                chunks,
+                100.0,
+                || warm.clone(),
+                |nav| {
+                    for c in &cycles {
+                        for m in c {
+                            let _ = black_box(nav.push(m));
+                        }
                     }
-                }
-                t.push((thread_cpu().unwrap() - s).as_nanos() as f64 / 100.0);
-            }
-            t.sort_by(f64::total_cmp);
-            println!("{:.1}", t[t.len() / 4]);
+                },
+            );
+            println!("{ns:.1}");
         }
         Some("fuse") => {
             // the measurement side alone: the cycle's measurements fused into a copy of the
@@ -73,19 +114,12 @@ fn main() {
             let ctx = auvnav_model::nav::tight::Context::default();
             let kinds: Vec<MeasurementKind> =
                 cycle(550).into_iter().skip(1).map(|m| m.kind).collect();
-            let mut t = Vec::with_capacity(chunks);
-            for _ in 0..chunks {
-                let mut f = f0.clone();
-                let s = thread_cpu().unwrap();
-                for _ in 0..100 {
-                    for k in &kinds {
-                        let _ = black_box(f.fuse(k, &cfg, &gates, &ctx));
-                    }
+            let ns = p25_of_rounds(chunks, kinds.len(), &f0, |f| {
+                for k in &kinds {
+                    let _ = black_box(f.fuse(k, &cfg, &gates, &ctx));
                 }
-                t.push((thread_cpu().unwrap() - s).as_nanos() as f64 / 100.0 / kinds.len() as f64);
-            }
-            t.sort_by(f64::total_cmp);
-            println!("{:.1}", t[t.len() / 4]);
+            });
+            println!("{ns:.1}");
         }
         Some("pfuse") => {
             let chunks: usize = a[2].parse().unwrap();
@@ -106,24 +140,13 @@ fn main() {
                 .map(|m| m.kind)
                 .collect();
             let vel = [Some(1.0), Some(0.001), Some(0.0)];
-            let mut t = Vec::with_capacity(chunks);
-            for _ in 0..chunks {
-                let mut f = f0.clone();
-                let s = thread_cpu().unwrap();
-                for _ in 0..100 {
-                    for k in &kinds {
-                        let _ = black_box(f.fuse_direct(k, &cfg));
-                    }
-                    let _ = black_box(f.fuse_rows(auvnav_model::state::U, &vel, &cfg));
+            let ns = p25_of_rounds(chunks, kinds.len() + 1, &f0, |f| {
+                for k in &kinds {
+                    let _ = black_box(f.fuse_direct(k, &cfg));
                 }
-                t.push(
-                    (thread_cpu().unwrap() - s).as_nanos() as f64
-                        / 100.0
-                        / (kinds.len() + 1) as f64,
-                );
-            }
-            t.sort_by(f64::total_cmp);
-            println!("{:.1}", t[t.len() / 4]);
+                let _ = black_box(f.fuse_rows(auvnav_model::state::U, &vel, &cfg));
+            });
+            println!("{ns:.1}");
         }
         Some("mission") => {
             let scenario = match a[2].as_str() {
@@ -141,16 +164,17 @@ fn main() {
                 record: false,
                 ..MissionOptions::default()
             };
-            let mut t = Vec::with_capacity(reps);
-            for _ in 0..reps {
-                let s = thread_cpu().unwrap();
-                let mut m = Mission::new(&scenario, seed, &cfg, opts);
-                m.run_to_end();
-                black_box(m.summary());
-                t.push((thread_cpu().unwrap() - s).as_nanos() as f64 / 1e6);
-            }
-            t.sort_by(f64::total_cmp);
-            println!("{:.2}", t[t.len() / 4]);
+            let ms = p25(
+                reps,
+                1e6,
+                || (),
+                |_| {
+                    let mut m = Mission::new(&scenario, seed, &cfg, opts);
+                    m.run_to_end();
+                    black_box(m.summary());
+                },
+            );
+            println!("{ms:.2}");
         }
         Some("dump") => {
             let scenario = match a[2].as_str() {

@@ -1063,16 +1063,11 @@ fn a_current_above_top_speed_is_flagged_within_30_s() {
     assert!(max_err < 1.0, "{max_err}");
 }
 
-/// A faulty DVL (a 0.3 m/s surge offset from t = 20 s on, 30σ of its noise, which the IMU
-/// velocity contradicts): the windowed NIS trips the verdict within one window, the recovery
-/// re-initialises the covariance, and before the fault the verdict never comes.
-#[test]
-fn a_faulty_sensor_trips_the_nis_verdict_and_the_recovery() {
-    let cfg = cv_config(FilterMode::Tight);
-    let tr = track();
+/// `track()`'s measurements (seed 11, 2 500 steps) from a faulty DVL: a 0.3 m/s surge offset
+/// from t = 20 s on, 30σ of its noise, which the IMU velocity contradicts.
+fn faulty_dvl_measurements(cfg: &NavConfig) -> Vec<Measurement> {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let mut nav = Navigator::new(&cfg, &tr.truth(0.0), 0.0);
-    let mut ms = tr.measurements(&cfg, 0, 2500, &mut rng, |_, _| false);
+    let mut ms = track().measurements(cfg, 0, 2500, &mut rng, |_, _| false);
     for m in &mut ms {
         if let MeasurementKind::Dvl { u, .. } = &mut m.kind {
             if m.t >= 20.0 {
@@ -1080,6 +1075,17 @@ fn a_faulty_sensor_trips_the_nis_verdict_and_the_recovery() {
             }
         }
     }
+    ms
+}
+
+/// A faulty DVL (a 0.3 m/s surge offset from t = 20 s on, 30σ of its noise, which the IMU
+/// velocity contradicts): the windowed NIS trips the verdict within one window, the recovery
+/// re-initialises the covariance, and before the fault the verdict never comes.
+#[test]
+fn a_faulty_sensor_trips_the_nis_verdict_and_the_recovery() {
+    let cfg = cv_config(FilterMode::Tight);
+    let mut nav = Navigator::new(&cfg, &track().truth(0.0), 0.0);
+    let ms = faulty_dvl_measurements(&cfg);
     let mut first = None;
     for m in &ms {
         let _ = nav.push(m);
@@ -1113,17 +1119,8 @@ fn a_faulty_sensor_trips_the_nis_verdict_and_the_recovery() {
 fn the_recovery_resets_the_gyro_bias_states() {
     let mut cfg = cv_config(FilterMode::Tight);
     cfg.rate_bias_sigma = 1e-3;
-    let tr = track();
-    let mut rng = ChaCha8Rng::seed_from_u64(11);
-    let mut nav = Navigator::new(&cfg, &tr.truth(0.0), 0.0);
-    let mut ms = tr.measurements(&cfg, 0, 2500, &mut rng, |_, _| false);
-    for m in &mut ms {
-        if let MeasurementKind::Dvl { u, .. } = &mut m.kind {
-            if m.t >= 20.0 {
-                *u += 0.3;
-            }
-        }
-    }
+    let mut nav = Navigator::new(&cfg, &track().truth(0.0), 0.0);
+    let ms = faulty_dvl_measurements(&cfg);
     let p0 = tight::initial_covariance(&cfg);
     let reset = tight::GYRO_BIAS..tight::GYRO_BIAS + 3;
     let mut learnt = false;
