@@ -1450,7 +1450,7 @@ mod tests {
         }
     }
 
-    /// Harness (issue 13: where the default mode is above the bound): scenario `SCN`
+    /// Harness (where the default mode is above the bound, and why): scenario `SCN`
     /// (default paper-disturbed), seeds 1..=`RUNS` (default 20), after 20 s — the default
     /// mode's RMSE, the PCRLB, their ratio and the filter's own σ on x, y, z, with the
     /// truth's parts switched off one at a time (the filter re-tuned, `NavConfig::tuned_for`,
