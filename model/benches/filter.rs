@@ -111,11 +111,7 @@ fn paper_mission(c: &mut Criterion) {
                     let start = thread_cpu().unwrap_or_default();
                     let wall = Instant::now();
                     for _ in 0..iters {
-                        let opts = MissionOptions {
-                            filter_model_bound: false,
-                            record: false,
-                            ..MissionOptions::default()
-                        };
+                        let opts = MissionOptions::estimates_only();
                         let mut m = Mission::new(&scenario, 1, &cfg, opts);
                         m.run_to_end();
                         black_box(m.estimate().state);
@@ -129,11 +125,7 @@ fn paper_mission(c: &mut Criterion) {
         );
         g.bench_function(format!("paper_300s_{mode:?}").to_lowercase(), |b| {
             b.iter(|| {
-                let opts = MissionOptions {
-                    filter_model_bound: false,
-                    record: false,
-                    ..MissionOptions::default()
-                };
+                let opts = MissionOptions::estimates_only();
                 let mut m = Mission::new(&scenario, 1, &cfg, opts);
                 m.run_to_end();
                 black_box(m.estimate().state)

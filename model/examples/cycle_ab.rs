@@ -159,11 +159,7 @@ fn main() {
             };
             let seed: u64 = a[4].parse().unwrap();
             let reps: usize = a[5].parse().unwrap();
-            let opts = MissionOptions {
-                filter_model_bound: false,
-                record: false,
-                ..MissionOptions::default()
-            };
+            let opts = MissionOptions::estimates_only();
             let ms = p25(
                 reps,
                 1e6,
@@ -187,11 +183,7 @@ fn main() {
                 mode,
                 ..NavConfig::tuned_for(&scenario)
             };
-            let opts = MissionOptions {
-                filter_model_bound: false,
-                record: false,
-                ..MissionOptions::default()
-            };
+            let opts = MissionOptions::estimates_only();
             let mut m = Mission::new(&scenario, seed, &cfg, opts);
             let mut out = std::io::BufWriter::new(std::fs::File::create(&a[5]).unwrap());
             let mut k = 0u64;

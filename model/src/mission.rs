@@ -74,6 +74,18 @@ pub struct MissionOptions {
     pub converged_after: f64,
 }
 
+impl MissionOptions {
+    /// The estimates and their scores alone: no filter-model bound (a second covariance
+    /// recursion every step) and no recording. What benchmarks, A/B harnesses and Monte Carlo
+    /// tests run.
+    pub fn estimates_only() -> Self {
+        Self {
+            filter_model_bound: false,
+            ..Self::default()
+        }
+    }
+}
+
 impl Default for MissionOptions {
     fn default() -> Self {
         Self {
@@ -167,10 +179,8 @@ impl Mission {
     pub fn paper_default(step: f64) -> Self {
         let scenario = Scenario::paper();
         let options = MissionOptions {
-            filter_model_bound: false,
-            record: false,
             step,
-            ..MissionOptions::default()
+            ..MissionOptions::estimates_only()
         };
         Self::new(&scenario, 1, &NavConfig::tuned_for(&scenario), options)
     }
@@ -1300,11 +1310,7 @@ mod tests {
                     mode,
                     ..NavConfig::tuned_for(&s)
                 };
-                let opts = MissionOptions {
-                    filter_model_bound: false,
-                    record: false,
-                    ..MissionOptions::default()
-                };
+                let opts = MissionOptions::estimates_only();
                 let mut m = Mission::new(&s, 3, &cfg, opts);
                 let bits = |v: Option<f64>| v.unwrap_or(f64::NAN).to_bits();
                 let mut want = Vec::new();

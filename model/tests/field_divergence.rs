@@ -42,10 +42,7 @@ fn the_field_seeds_that_diverged_stay_within_the_bound() {
     let s = Scenario::field();
     let cfg = NavConfig::tuned_for(&s);
     let rule = DivergenceRule::default();
-    let opts = MissionOptions {
-        filter_model_bound: false,
-        ..MissionOptions::default()
-    };
+    let opts = MissionOptions::estimates_only();
     for seed in SEEDS {
         let bound = pcrlb::along_truth(&s, seed, cfg.init_variance, EVAL_STEP);
         let mut m = Mission::new(&s, seed, &cfg, opts);
@@ -233,10 +230,7 @@ fn health_events_over_field_seeds() {
     let (runs, first): (u64, u64) = (env_or("RUNS", 200), env_or("FROM_SEED", 1));
     let s = Scenario::field();
     let cfg = NavConfig::tuned_for(&s);
-    let opts = MissionOptions {
-        filter_model_bound: false,
-        ..MissionOptions::default()
-    };
+    let opts = MissionOptions::estimates_only();
     let (mut buoy, mut flagged, mut resets, mut reinit) = (0u64, 0u64, 0u64, 0u64);
     let mut kinds = std::collections::BTreeMap::<String, u64>::new();
     let started = std::time::Instant::now();

@@ -14,10 +14,7 @@ use auvnav_model::scenario::Scenario;
 fn attitude_error_over_sigma(s: &Scenario, cfg: &NavConfig, runs: u64) -> [f64; 2] {
     let (mut e2, mut p) = ([0.0f64; 2], [0.0f64; 2]);
     for seed in 1..=runs {
-        let opt = MissionOptions {
-            filter_model_bound: false,
-            ..MissionOptions::default()
-        };
+        let opt = MissionOptions::estimates_only();
         let mut m = Mission::new(s, seed, cfg, opt);
         let step = opt.step;
         let mut k = (m.time() / step).round() as u64;

@@ -1518,10 +1518,9 @@ mod tests {
             for seed in 1..=runs {
                 let bound = along_truth(&s, seed, cfg.init_variance, 0.02);
                 let options = MissionOptions {
-                    filter_model_bound: false,
-                    record: false,
                     step: 0.02,
                     converged_after: 20.0,
+                    ..MissionOptions::estimates_only()
                 };
                 let mut m = Mission::new(&s, seed, &cfg, options);
                 let mut k: u64 = (m.time() / 0.02).round() as u64;
