@@ -255,10 +255,20 @@ impl<M: Model> Instance<M> {
         self.core.phase
     }
 
+    /// Logs `msg` in category `cat` when that category is on. Inlined: the check, which
+    /// every call makes (each fmi2 function logs its call in `logCalls`, off by default), costs
+    /// no call of its own; the formatting and the logger's call stay out of line in
+    /// [`Self::log_to_importer`].
+    #[inline]
     fn log(&self, status: Fmi2Status, cat: usize, msg: &str) {
-        if !self.categories[cat] {
-            return;
+        if self.categories[cat] {
+            self.log_to_importer(status, cat, msg);
         }
+    }
+
+    #[inline(never)]
+    #[cold]
+    fn log_to_importer(&self, status: Fmi2Status, cat: usize, msg: &str) {
         let Some(logger) = self.logger else { return };
         let text = log_text(msg);
         let category = CString::new(CATEGORIES[cat].0).unwrap_or_default();
@@ -475,8 +485,9 @@ impl<M: Model> Instance<M> {
                 }
             }
         }
+        let reals = &self.core.values.reals[..];
         for (o, vr) in out.iter_mut().zip(vrs) {
-            *o = self.core.values.reals[*vr as usize];
+            *o = reals[*vr as usize];
         }
         Fmi2Status::Ok
     }
@@ -545,8 +556,10 @@ impl<M: Model> Instance<M> {
             return s;
         }
         if self.all_settable(vrs, vals, Ty::Real, |x| x) {
+            // the store's slice once (not its pointer and length re-read per value)
+            let reals = &mut self.core.values.reals[..];
             for (vr, x) in vrs.iter().zip(vals) {
-                self.core.values.reals[*vr as usize] = *x;
+                reals[*vr as usize] = *x;
             }
             return Fmi2Status::Ok;
         }

@@ -159,17 +159,19 @@ pub struct Access {
     pub ty: Ty,
     /// The phases ([`mask`] bits) in which it may be set.
     pub settable: u8,
-    /// Its lower bound (−∞ when it has none).
+    /// Its lower bound, at least −`f64::MAX` (−`f64::MAX` when it has none).
     pub min: f64,
-    /// Its upper bound (+∞ when it has none).
+    /// Its upper bound, at most `f64::MAX` (`f64::MAX` when it has none).
     pub max: f64,
 }
 
 impl Access {
-    /// True when a finite `x` is within the bounds (a non-finite one never is).
+    /// True when a finite `x` is within the bounds (a non-finite one never is). The bounds
+    /// are finite, so the two comparisons are the whole check: ±∞ falls outside them and NaN
+    /// compares false (no separate finiteness test in the setters' per-value loop).
     #[inline]
     pub fn admits(&self, x: f64) -> bool {
-        x.is_finite() && x >= self.min && x <= self.max
+        x >= self.min && x <= self.max
     }
 }
 
@@ -360,8 +362,8 @@ impl Table {
                     Role::Fixed => mask::INST | mask::INIT,
                     Role::Tunable | Role::Input => mask::INST | mask::INIT | mask::STEP,
                 },
-                min: v.min.unwrap_or(f64::NEG_INFINITY),
-                max: v.max.unwrap_or(f64::INFINITY),
+                min: v.min.unwrap_or(f64::NEG_INFINITY).max(-f64::MAX),
+                max: v.max.unwrap_or(f64::INFINITY).min(f64::MAX),
             })
             .collect()
     }
