@@ -92,7 +92,12 @@ impl FilterModelBound {
                 .process
                 .jacobian(truth, &self.tau, &self.current, h, false);
             let g = self.process.current_jacobian();
-            // the buoy drift part of the filter's Φ (its mean is not needed here)
+            // the vertical current's and the buoy drift's parts of the filter's Φ (their
+            // means are not needed here), as the filter applies them
+            if tight::vertical_current_on(&self.config) {
+                let g_d = self.process.vertical_current_jacobian();
+                tight::apply_vertical_current(&mut self.b, &g_d, h);
+            }
             tight::apply_buoy_drift(&mut StateN::zeros(), &mut self.b, h);
             predict_covariance(
                 &mut self.b,

@@ -87,6 +87,17 @@ pub struct NavConfig {
     pub current_sigma: f64,
     /// Current time constant, s.
     pub current_tau: f64,
+    /// Vertical (down) water velocity at the vehicle, a default-mode Gauss–Markov state
+    /// (`tight::VERTICAL_CURRENT`, a departure from the paper, whose current is horizontal
+    /// and not estimated): stationary σ, m/s. 0 (the default) switches the state off: it
+    /// stays at zero and the filter is the one without it. A vertical water velocity that no
+    /// state carries is white process noise on w; the default `q_velocity` (10⁻³ m²/s³)
+    /// covers a σ 0.01 m/s, τ 10 s one (driving noise 2σ²/τ = 2·10⁻⁵) fifty times over, so a
+    /// configuration without a vertical-current model needs none. `tuned_for` takes it from
+    /// the scenario's vertical gust.
+    pub vertical_current_sigma: f64,
+    /// Vertical water velocity time constant, s.
+    pub vertical_current_tau: f64,
     /// Noise of the broadcast buoy positions (GPS fixes and the positions in the pings), m
     /// per horizontal axis.
     pub sigma_buoy_position: f64,
@@ -170,6 +181,8 @@ impl Default for NavConfig {
             range_bias_tau: 300.0,
             current_sigma: 0.3,
             current_tau: 1800.0,
+            vertical_current_sigma: 0.0,
+            vertical_current_tau: 10.0,
             sigma_buoy_position: 0.02,
             buoy_walk_sigma: 0.01,
             surface_current_sigma: 0.3,
@@ -218,8 +231,9 @@ impl NavConfig {
                 format!("must be in 1..={MAX_BUOYS}"),
             ));
         }
-        let positive: [(&'static str, f64); 19] = [
+        let positive: [(&'static str, f64); 20] = [
             ("current_tau", self.current_tau),
+            ("vertical_current_tau", self.vertical_current_tau),
             ("surface_current_tau", self.surface_current_tau),
             ("health_window", self.health_window),
             ("divergence_nis", self.divergence_nis),
@@ -244,11 +258,12 @@ impl NavConfig {
                 return Err(ConfigError::new(key, v, "must be finite and > 0"));
             }
         }
-        let non_negative: [(&'static str, f64); 17] = [
+        let non_negative: [(&'static str, f64); 18] = [
             ("buoy_walk_sigma", self.buoy_walk_sigma),
             ("surface_current_sigma", self.surface_current_sigma),
             ("range_delay_horizon", self.range_delay_horizon),
             ("current_sigma", self.current_sigma),
+            ("vertical_current_sigma", self.vertical_current_sigma),
             ("imu_bias_sigma", self.imu_bias_sigma),
             ("attitude_bias_sigma", self.attitude_bias_sigma),
             ("rate_bias_sigma", self.rate_bias_sigma),

@@ -61,7 +61,8 @@ pub struct Biases {
     pub angular_rate: Vector3<f64>,
     /// Relative slant-range scale error (sound speed), dimensionless.
     pub range_scale: f64,
-    /// Estimated water current at the vehicle, NED m/s (down component zero).
+    /// Estimated water current at the vehicle, NED m/s (down: the vertical-current state,
+    /// zero while that is off).
     pub current: Vector3<f64>,
     /// Estimated surface current that drives the buoys, NED m/s (down zero; default mode).
     pub surface_current: Vector3<f64>,

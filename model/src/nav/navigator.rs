@@ -284,7 +284,8 @@ impl Navigator {
     }
 
     /// Recovery from a divergence verdict (default mode, on its rising edge): the covariance
-    /// of the navigation states, the current at the vehicle and the gyro bias goes back to
+    /// of the navigation states, the current at the vehicle (north, east and the vertical
+    /// state) and the gyro bias goes back to
     /// its initial value, decoupled from the rest, so the filter listens to its sensors again
     /// (a position far off is then gated range after range and re-initialised from a
     /// two-circle fix); the NIS window restarts. The gyro bias is reset with the navigation
@@ -307,7 +308,7 @@ impl Navigator {
         };
         let p0 = tight::initial_covariance(&self.config);
         let reset = (0..12)
-            .chain([tight::CURRENT, tight::CURRENT + 1])
+            .chain([tight::CURRENT, tight::CURRENT + 1, tight::VERTICAL_CURRENT])
             .chain(tight::GYRO_BIAS..tight::GYRO_BIAS + 3);
         for i in reset {
             for j in 0..tight::N {
@@ -438,8 +439,8 @@ impl Navigator {
         let mut r = self.recorder.0.take()?;
         if let Filter::Tight(f) = &self.filter {
             let z12 = nalgebra::SMatrix::<f64, 12, 12>::zeros();
-            let z2 = nalgebra::SMatrix::<f64, 12, 2>::zeros();
-            r.push(self.t, &f.x, &f.p, &z12, &z2, 0.0, &f.x);
+            let z3 = nalgebra::SMatrix::<f64, 12, 3>::zeros();
+            r.push(self.t, &f.x, &f.p, &z12, &z3, 0.0, &f.x);
         }
         Some(r)
     }

@@ -161,8 +161,9 @@ pub struct Process {
     dyn_jacobian: SMatrix<f64, 6, 12>,
     dyn_age: f64,
     dyn_valid: bool,
-    /// ∂ν̇/∂[c_N, c_E], 6 × 2, refreshed with `dyn_jacobian`.
-    current_jac: SMatrix<f64, 6, 2>,
+    /// ∂ν̇/∂[c_N, c_E, c_D], 6 × 3, refreshed with `dyn_jacobian` (the third column couples
+    /// the default mode's vertical-current state, `tight::VERTICAL_CURRENT`).
+    current_jac: SMatrix<f64, 6, 3>,
     /// The whole F of the last linearisation, kept so that each prediction rewrites only its
     /// kinematic rows in place (the hydrodynamic rows when `dyn_jacobian` is refreshed, the
     /// structural zeros never) instead of building, copying and returning 12 × 12. Derived
@@ -346,11 +347,20 @@ impl Process {
     /// ∂ẋ/∂[c_N, c_E] (12 × 2; rows 6..12 only), refreshed with the hydrodynamic block.
     pub fn current_jacobian(&self) -> SMatrix<f64, 12, 2> {
         let mut g = SMatrix::<f64, 12, 2>::zeros();
-        g.fixed_view_mut::<6, 2>(6, 0).copy_from(&self.current_jac);
+        g.fixed_view_mut::<6, 2>(6, 0)
+            .copy_from(&self.current_jac.fixed_view::<6, 2>(0, 0));
         g
     }
 
-    /// ∂ν̇/∂x and ∂ν̇/∂[c_N, c_E] in closed form ([`Vehicle::dynamics_jacobian`]; τ enters
+    /// ∂ν̇/∂c_D, the sensitivity of the body accelerations to the vertical water velocity
+    /// (the third column of [`Vehicle::dynamics_jacobian`]'s current block), refreshed with
+    /// the hydrodynamic block: the coupling of the default mode's vertical-current state
+    /// ([`tight::apply_vertical_current`](super::tight::apply_vertical_current)).
+    pub fn vertical_current_jacobian(&self) -> Vector6<f64> {
+        self.current_jac.column(2).into_owned()
+    }
+
+    /// ∂ν̇/∂x and ∂ν̇/∂[c_N, c_E, c_D] in closed form ([`Vehicle::dynamics_jacobian`]; τ enters
     /// additively, so it does not appear), zero where the model is not finite (as
     /// [`Process::f`] zeroes a non-finite ν̇).
     fn dynamics_jacobian(
@@ -837,7 +847,7 @@ mod tests {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
         /// The structured prediction against the dense Φ P Φᵀ + Q, within the rounding bound
         /// of [`dense_reference`], over random states, Jacobians, covariances, steps, decays
-        /// and noise: 32 states coupled to the current at 19 (the default mode's layout) and
+        /// and noise: the default mode's N states coupled to the current at 19 (its layout) and
         /// 12 uncoupled (paper mode). Exactly symmetric; the same bits from a P whose lower
         /// triangle outside the navigation block is NaN; the portable copy gives the same
         /// bits as the dispatched one.
@@ -847,8 +857,8 @@ mod tests {
             seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
             current in (-0.3f64..0.3, -0.3f64..0.3),
             dt in 1e-3f64..0.1,
-            decays in proptest::collection::vec(0.5f64..1.0, 20),
-            qs in proptest::collection::vec(0.0f64..1e-2, 32),
+            decays in proptest::collection::vec(0.5f64..1.0, crate::nav::tight::N - 12),
+            qs in proptest::collection::vec(0.0f64..1e-2, crate::nav::tight::N),
         ) {
             const N: usize = crate::nav::tight::N;
             let (p0, f, g) = random_case::<N>(&xs, &seed, current);

@@ -13,14 +13,16 @@
 //! ```
 //!
 //! with Φ_k the filter's own transition over the sub-step (I + F·dt on the navigation states,
-//! the current coupling G·dt, the Gauss–Markov decays and the buoy drift, as
-//! [`tight::apply_buoy_drift`] and [`predict_covariance`](super::process::predict_covariance)
+//! the horizontal current coupling G·dt, the vertical current's (Φ_pc·A_z, as
+//! [`tight::apply_vertical_current`] applies it), the Gauss–Markov decays and the buoy drift,
+//! as [`tight::apply_buoy_drift`] and [`predict_covariance`](super::process::predict_covariance)
 //! apply it) and Q_k its process noise. Angle differences are wrapped.
 //!
-//! Memory is linear in the run: one [`Step`] per prediction sub-step, 5 280 B with N = 32
-//! (79.2 MB for the paper mission's 15 001 sub-steps, 988 MB for the one-hour survey's 187 133,
-//! measured by `cargo xtask demo --smooth`; 4 488 B with the
-//! 29 states before the gyro-bias states, where the storage below cut it from 5 328 B):
+//! Memory is linear in the run: one [`Step`] per prediction sub-step, 5 608 B with N = 33
+//! (84.1 MB for the paper mission's 15 001 sub-steps, 1.05 GB for the one-hour survey's
+//! 187 133, sub-steps counted by `cargo xtask demo --smooth`; 5 280 B with N = 32 before the
+//! vertical-current state, 4 488 B with the 29 states before the gyro-bias states, where the
+//! storage below cut it from 5 328 B):
 //! P is stored as its upper triangle, inline (no heap block per step); of F only the
 //! hydrodynamic rows' non-zero columns (∂ν̇/∂(φ, θ, ψ, ν), 6 × 9) are stored, the kinematic
 //! rows being recomputed from the recorded x̂ ([`kinematics_jacobian`], the function the
@@ -56,8 +58,8 @@ pub struct Step {
     p: [f64; PACKED],
     /// ∂ν̇/∂(φ, θ, ψ, ν): F's hydrodynamic rows 6..12, columns 3..12.
     f_dyn: SMatrix<f64, 6, 9>,
-    /// ∂ν̇/∂(current): G's rows 6..12.
-    g_dyn: SMatrix<f64, 6, 2>,
+    /// ∂ν̇/∂(current north, east, down): G's rows 6..12.
+    g_dyn: SMatrix<f64, 6, 3>,
     /// Predicted mean x̂_k+1|k.
     pub x_pred: StateN,
 }
@@ -78,10 +80,11 @@ impl Step {
         f
     }
 
-    /// G = ∂ẋ/∂(current), the current coupling.
-    pub fn g(&self) -> SMatrix<f64, 12, 2> {
-        let mut g = SMatrix::<f64, 12, 2>::zeros();
-        g.fixed_view_mut::<6, 2>(6, 0).copy_from(&self.g_dyn);
+    /// G = ∂ẋ/∂(current north, east, down), the current coupling (the down column zero
+    /// while the vertical-current state is off).
+    pub fn g(&self) -> SMatrix<f64, 12, 3> {
+        let mut g = SMatrix::<f64, 12, 3>::zeros();
+        g.fixed_view_mut::<6, 3>(6, 0).copy_from(&self.g_dyn);
         g
     }
 }
@@ -151,7 +154,7 @@ impl Recorder {
         x: &StateN,
         p: &CovN,
         f: &SMatrix<f64, 12, 12>,
-        g: &SMatrix<f64, 12, 2>,
+        g: &SMatrix<f64, 12, 3>,
         dt: f64,
         x_pred: &StateN,
     ) {
@@ -164,7 +167,7 @@ impl Recorder {
         s.x = *x;
         pack(p, &mut s.p);
         s.f_dyn.copy_from(&f.fixed_view::<6, 9>(6, 3));
-        s.g_dyn.copy_from(&g.fixed_view::<6, 2>(6, 0));
+        s.g_dyn.copy_from(&g.fixed_view::<6, 3>(6, 0));
         s.x_pred = *x_pred;
         self.used += 1;
         if dt > 0.0 && (s.f() != *f || s.g() != *g) {
@@ -208,7 +211,7 @@ pub struct Smoothed {
 /// in structured form).
 pub fn transition(
     f: &SMatrix<f64, 12, 12>,
-    g: &SMatrix<f64, 12, 2>,
+    g: &SMatrix<f64, 12, 3>,
     dt: f64,
     decay: &StateN,
 ) -> CovN {
@@ -225,6 +228,15 @@ pub fn transition(
     }
     for i in 12..N {
         phi[(i, i)] = decay[i];
+    }
+    // Φ = Φ_pc·A_z, A_z = I + dt·g_D e_Dᵀ on the ν rows (the vertical current,
+    // `tight::apply_vertical_current`): column c_D gains dt·Σ_r g_D,r × column ν_r of Φ_pc
+    // (zero while the state is off: G's down column is zero)
+    for k in 0..6 {
+        let a = g[(6 + k, 2)] * dt;
+        for r in 0..12 {
+            phi[(r, tight::VERTICAL_CURRENT)] += a * phi[(r, 6 + k)];
+        }
     }
     // Φ = Φ_pc·A, A = I + dt·E (buoy drift): column v_s gains dt × column b of Φ_pc, which
     // is the unit vector of b (decay 1)
@@ -430,7 +442,7 @@ mod tests {
 
     /// A random linearisation with the model's structure: the kinematic rows of F from x,
     /// random hydrodynamic rows with zero x, y, z columns, G zero on the kinematic rows.
-    fn structured(seed: u64) -> (StateN, CovN, SMatrix<f64, 12, 12>, SMatrix<f64, 12, 2>) {
+    fn structured(seed: u64) -> (StateN, CovN, SMatrix<f64, 12, 12>, SMatrix<f64, 12, 3>) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let n = Normal::new(0.0, 1.0).unwrap();
         let x = StateN::from_fn(|_, _| n.sample(&mut rng));
@@ -445,9 +457,9 @@ mod tests {
                 f[(r, c)] = n.sample(&mut rng);
             }
         }
-        let mut g = SMatrix::<f64, 12, 2>::zeros();
+        let mut g = SMatrix::<f64, 12, 3>::zeros();
         for r in 6..12 {
-            for c in 0..2 {
+            for c in 0..3 {
                 g[(r, c)] = n.sample(&mut rng);
             }
         }
@@ -475,13 +487,72 @@ mod tests {
             assert_eq!(s.f(), *f);
             assert_eq!(s.g(), *g);
         }
-        assert_eq!(r.bytes_per_step(), 5280);
+        assert_eq!(r.bytes_per_step(), 5608);
         let mut r = Recorder::with_capacity(2);
         let (x, p, mut f, g) = structured(9);
         f[(6, 0)] = 1.0;
         r.push(0.0, &x, &p, &f, &g, 0.02, &x);
         assert_eq!((r.dropped, r.inexact), (0, 1));
         assert!(!r.complete());
+    }
+
+    /// The smoother's Φ is the forward pass's, the vertical current's column included: one
+    /// [`tight::TightFilter::predict`] (state on, paper-disturbed tuning, a pitched vehicle
+    /// at speed, a correlated P) equals [`transition`]·P·Φᵀ + Q_d, the dense form, to
+    /// rounding (relative to |Φ||P||Φ|ᵀ); without Φ's c_D column the two differ.
+    #[test]
+    fn transition_is_the_forward_prediction_with_the_vertical_current() {
+        let s = crate::scenario::Scenario::paper_disturbed();
+        let cfg = NavConfig::tuned_for(&s);
+        assert!(tight::vertical_current_on(&cfg));
+        let vehicle = crate::vehicle::Vehicle::new(s.vehicle.clone());
+        let mut process =
+            super::super::process::Process::new(vehicle, cfg.process, cfg.jacobian_period);
+        let x12 = State12::from_column_slice(&[
+            1.0, 2.0, 5.0, 0.05, 0.2, 0.4, 1.2, 0.05, 0.1, 0.01, 0.02, -0.03,
+        ]);
+        let mut filter = tight::TightFilter::new(&x12, &cfg);
+        filter.x[tight::VERTICAL_CURRENT] = 0.01;
+        filter.x[tight::CURRENT] = 0.1;
+        // a correlated P with the filter's initial variances (within every cap)
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let n = Normal::new(0.0, 1.0).unwrap();
+        let l = CovN::from_fn(|_, _| n.sample(&mut rng));
+        let c = l * l.transpose() + CovN::identity() * (N as f64);
+        let sd = tight::initial_covariance(&cfg).diagonal().map(f64::sqrt);
+        let p0 = CovN::from_fn(|i, j| c[(i, j)] / (c[(i, i)] * c[(j, j)]).sqrt() * sd[i] * sd[j]);
+        filter.p = p0;
+        let tau = process.thrust(&[60.0, 60.0, -40.0, -40.0, 10.0, 10.0]);
+        let dt = 0.02;
+        let (f, g) = filter.predict(&mut process, &tau, dt, &cfg);
+        assert!(g.fixed_view::<6, 1>(6, 2).abs().max() > 1e-3, "{g}");
+        let d = tight::decay(&cfg, dt);
+        let q = CovN::from_diagonal(&tight::process_noise_with(&cfg, dt, &d));
+        let dense = |phi: &CovN| phi * p0 * phi.transpose() + q;
+        let phi = transition(&f, &g, dt, &d);
+        let want = dense(&phi);
+        let tol = (phi.abs() * p0.abs() * phi.abs().transpose() + q) * (64.0 * f64::EPSILON);
+        let got = filter.covariance();
+        let mut worst = 0.0f64;
+        for c in 0..N {
+            for r in 0..N {
+                let e = (got[(r, c)] - want[(r, c)]).abs();
+                assert!(
+                    e <= tol[(r, c)],
+                    "({r}, {c}): {} vs {}",
+                    got[(r, c)],
+                    want[(r, c)]
+                );
+                worst = worst.max(e / tol[(r, c)]);
+            }
+        }
+        let mut g2 = g;
+        g2.fixed_view_mut::<12, 1>(0, 2).fill(0.0);
+        let without = dense(&transition(&f, &g2, dt, &d));
+        let off = (0..N)
+            .flat_map(|c| (0..N).map(move |r| (r, c)))
+            .any(|(r, c)| (got[(r, c)] - without[(r, c)]).abs() > 10.0 * tol[(r, c)]);
+        assert!(off, "the c_D column makes no difference (worst {worst})");
     }
 
     /// The RTS smoother over recorded paper missions (seeds 3–8, 120 s each, pooled after

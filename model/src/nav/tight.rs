@@ -4,13 +4,38 @@
 //! ArduPilot EKF3 and PX4 EKF2 fuse range beacons), each buoy fix a 2-D update of that buoy's
 //! position states.
 //!
-//! State layout ([`N`] = 32): `0..12` [η; ν]; `12..15` IMU velocity bias (eq. 24);
-//! `15..18` attitude (AHRS) bias (eq. 25); `18` relative range scale error s (sound speed);
-//! `19..21` the water current at the vehicle, north and east (m/s), which enters eq. (3)
-//! through the relative velocity and which the paper's filter does not model; `21..23` the
-//! surface current that drives the buoys (north, east, m/s); then per buoy with states
-//! (the first [`BUOY_STATES`]) its north and east position (m) and its additive range bias
-//! β_i (m, eq. 28); last, `29..32` the gyro (angular-rate) bias b_g on p, q, r (rad/s).
+//! State layout ([`N`] = 33):
+//!
+//! | index | state | unit |
+//! |---|---|---|
+//! | `0..12` | [η; ν] (eq. 6) | m, rad, m/s, rad/s |
+//! | `12..15` | IMU velocity bias (eq. 24) | m/s |
+//! | `15..18` | attitude (AHRS) bias (eq. 25) | rad |
+//! | `18` | relative range scale error s (sound speed) | 1 |
+//! | `19..21` | water current at the vehicle, north and east ([`CURRENT`]) | m/s |
+//! | `21..23` | surface current that drives the buoys, north and east ([`SURFACE`]) | m/s |
+//! | `23..29` | per buoy with states (the first [`BUOY_STATES`]): north, east position, range bias β_i (eq. 28) | m |
+//! | `29..32` | gyro (angular-rate) bias b_g on p, q, r ([`GYRO_BIAS`]) | rad/s |
+//! | `32` | vertical (down) water velocity at the vehicle c_D ([`VERTICAL_CURRENT`]) | m/s |
+//!
+//! The water current (north, east, down) enters eq. (3) through the relative velocity
+//! ν_r = ν − [Rᵀc; 0]; the paper's filter does not model it.
+//!
+//! The vertical water velocity c_D is a 1st-order Gauss–Markov state with σ, τ
+//! (`vertical_current_sigma`, `vertical_current_tau`; `tuned_for` takes the scenario's
+//! vertical gust, off without one; off by default: σ = 0 leaves it at zero, uncoupled, and
+//! the filter's numbers are those without it). A departure from the paper, named here and in
+//! the model README. Why a state and not white noise on w: through the relative velocity a
+//! vertical water velocity moves w, and in a pitched vehicle u, and through the drag and
+//! Coriolis terms the pitch rate, in proportion to the speed (the third column of
+//! [`Vehicle::dynamics_jacobian`](crate::vehicle::Vehicle::dynamics_jacobian)'s current
+//! block), and it is correlated over τ: no white q on w fitted both the dive and the hold, and
+//! z stayed at 1.44× the truth's PCRLB on paper-disturbed.toml (20 runs, after 20 s). The
+//! coupling is Φ[ν, c_D] = g_D·dt, applied as the sparse congruence
+//! [`apply_vertical_current`] before the structured prediction; the state follows the gyro
+//! bias so that no other index moves. With it the gust's 2σ²/τ and the "heave ≥ surge" rule
+//! leave the white q on w (`scenario::tuning::body_process_noise`). N = 33 pads the updates'
+//! gathered columns to 36 rows (`WPAD` in `update.rs`).
 //!
 //! The gyro bias is a 1st-order Gauss–Markov process with the gyro's σ and τ
 //! (`[sensors.angular_rate]`), as the IMU-velocity and attitude biases of eqs. (24)–(25): the
@@ -22,9 +47,7 @@
 //! rate R as white noise, which it is not (τ = 500 s): the rate estimate carried the bias,
 //! the attitude integrated it, and the rate NIS was inside its bounds on 8 % of the steps
 //! (field, 200 runs). The states are appended after the buoys' so that every other index
-//! (and every consumer of them: smoother, bounds, navigator, bridge) stays where it was; the
-//! updates already pad their gathered columns to 32 rows (`WPAD` in `update.rs`), so N = 32
-//! costs no padding.
+//! (and every consumer of them: smoother, bounds, navigator, bridge) stays where it was.
 //!
 //! The buoys follow the scenario's buoy model: ḃ_i = v_s + w_i (surface drift plus a random
 //! walk of intensity `buoy_walk_sigma`), v_s a Gauss–Markov process. The drift couples the
@@ -60,8 +83,11 @@ pub const BUOY: usize = 23;
 /// First gyro (angular-rate) bias index (p, q, r): after the buoys' states, so that no other
 /// index moves (module docs).
 pub const GYRO_BIAS: usize = BUOY + 3 * BUOY_STATES;
+/// The vertical (down) water velocity at the vehicle, m/s: after the gyro bias, so that no
+/// other index moves (module docs).
+pub const VERTICAL_CURRENT: usize = GYRO_BIAS + 3;
 /// State dimension of the default mode.
-pub const N: usize = GYRO_BIAS + 3;
+pub const N: usize = VERTICAL_CURRENT + 1;
 /// First IMU velocity bias index.
 pub const IMU_BIAS: usize = 12;
 /// First attitude bias index.
@@ -104,6 +130,7 @@ pub fn initial_covariance(cfg: &NavConfig) -> CovN {
         p[(GYRO_BIAS + i, GYRO_BIAS + i)] = cfg.rate_bias_sigma.powi(2).max(1e-12);
     }
     p[(RANGE_SCALE, RANGE_SCALE)] = cfg.range_scale_sigma.powi(2).max(1e-14);
+    p[(VERTICAL_CURRENT, VERTICAL_CURRENT)] = cfg.vertical_current_sigma.powi(2).max(1e-14);
     for i in 0..2 {
         p[(CURRENT + i, CURRENT + i)] = cfg.current_sigma.powi(2).max(1e-14);
         p[(SURFACE + i, SURFACE + i)] = cfg.surface_current_sigma.powi(2).max(1e-14);
@@ -131,6 +158,7 @@ pub fn bias_caps(cfg: &NavConfig) -> StateN {
         c[GYRO_BIAS + i] = gyro;
     }
     c[RANGE_SCALE] = 10.0 * cfg.range_scale_sigma.powi(2).max(1e-14);
+    c[VERTICAL_CURRENT] = 10.0 * cfg.vertical_current_sigma.powi(2).max(1e-14);
     let cur = 10.0 * cfg.current_sigma.powi(2).max(1e-14);
     let sur = 10.0 * cfg.surface_current_sigma.powi(2).max(1e-14);
     for i in 0..2 {
@@ -160,6 +188,7 @@ pub fn decay(cfg: &NavConfig, dt: f64) -> StateN {
         d[GYRO_BIAS + i] = g;
     }
     d[RANGE_SCALE] = (-dt / cfg.range_scale_tau).exp();
+    d[VERTICAL_CURRENT] = (-dt / cfg.vertical_current_tau).exp();
     let c = (-dt / cfg.current_tau).exp();
     let sc = (-dt / cfg.surface_current_tau).exp();
     for i in 0..2 {
@@ -199,6 +228,8 @@ pub fn process_noise_with(cfg: &NavConfig, dt: f64, d: &StateN) -> StateN {
     }
     let s = d[RANGE_SCALE];
     q[RANGE_SCALE] = cfg.range_scale_sigma.powi(2) * (1.0 - s * s);
+    let v = d[VERTICAL_CURRENT];
+    q[VERTICAL_CURRENT] = cfg.vertical_current_sigma.powi(2) * (1.0 - v * v);
     let c = d[CURRENT];
     let qc = cfg.current_sigma.powi(2) * (1.0 - c * c);
     let sc = d[SURFACE];
@@ -291,9 +322,57 @@ pub fn apply_buoy_drift(x: &mut StateN, p: &mut CovN, dt: f64) {
     }
 }
 
-/// The current estimate as a NED vector (down component zero).
+/// The current estimate at the vehicle as a NED vector: north and east from the current
+/// states, down from the vertical-current state (zero while that is off).
 pub fn current(x: &StateN) -> Vector3<f64> {
-    Vector3::new(x[CURRENT], x[CURRENT + 1], 0.0)
+    Vector3::new(x[CURRENT], x[CURRENT + 1], x[VERTICAL_CURRENT])
+}
+
+/// Whether the vertical-current state is on (`vertical_current_sigma` > 0); off, it stays
+/// at zero, uncoupled, and the filter is the one without it (the same numbers).
+pub fn vertical_current_on(cfg: &NavConfig) -> bool {
+    cfg.vertical_current_sigma > 0.0
+}
+
+/// The vertical current's part of Φ over `dt`: ν ← ν + dt·g_D c_D (g_D = ∂ν̇/∂c_D, the third
+/// current column of [`Vehicle::dynamics_jacobian`](crate::vehicle::Vehicle::dynamics_jacobian)),
+/// applied to P as the congruence P ← A P Aᵀ with A = I + dt·E, E[6 + r, c_D] = g_D,r (the
+/// mean's effect is in the propagation, which reads c_D through [`current`]). Applied *before*
+/// [`predict_covariance_upper`] (and with [`apply_buoy_drift`], which it commutes with: the two
+/// E's products are zero), it makes Φ = Φ_pc·A, whose c_D column is (I + F·dt)[:, ν]·g_D·dt
+/// on the navigation rows: the first-order coupling g_D·dt on ν, like the horizontal current's
+/// G·dt, plus its second-order carry into η. A 6-row × 1-column update, not a dense A P Aᵀ:
+/// the ν rows gain dt·g_D times row c_D, and the ν block also dt·g_D times column c_D (and
+/// dt²·g_D g_Dᵀ P_DD). Reads and writes only the upper triangle and the navigation block
+/// (both triangles), as the updates keep them.
+pub fn apply_vertical_current(p: &mut CovN, g_d: &Vector6<f64>, dt: f64) {
+    const D: usize = VERTICAL_CURRENT;
+    let gd: [f64; 6] = std::array::from_fn(|r| g_d[r] * dt);
+    // row D of P before (the upper triangle's column D; row D itself is stale below it)
+    let rd: [f64; N] = std::array::from_fn(|c| super::update::upper(p, D, c));
+    let pdd = rd[D];
+    // the ν block first (both triangles: inside the navigation block), from P before
+    for i in 0..6 {
+        for j in i..6 {
+            let (a, b) = (6 + i, 6 + j);
+            let v = p[(a, b)] + gd[i] * rd[b] + gd[j] * rd[a] + gd[i] * gd[j] * pdd;
+            p[(a, b)] = v;
+            p[(b, a)] = v;
+        }
+    }
+    // the ν rows against every other column: P_ac += dt·g_a P_Dc (c outside ν); inside the
+    // navigation block both triangles, outside it the upper one (a < c)
+    for i in 0..6 {
+        let a = 6 + i;
+        for c in 0..6 {
+            let v = p[(a, c)] + gd[i] * rd[c];
+            p[(a, c)] = v;
+            p[(c, a)] = v;
+        }
+        for c in 12..N {
+            p[(a, c)] += gd[i] * rd[c];
+        }
+    }
 }
 
 /// The estimated surface current that drives the buoys (NED, down zero).
@@ -510,14 +589,15 @@ impl TightFilter {
     }
 
     /// One prediction step of `dt` seconds. Returns the F and G it linearised with (what a
-    /// smoother's record needs).
+    /// smoother's record needs): G = ∂ẋ/∂(c_N, c_E, c_D), its third column zero while the
+    /// vertical-current state is off (it is then not coupled).
     pub fn predict(
         &mut self,
         process: &mut Process,
         tau: &Vector6<f64>,
         dt: f64,
         cfg: &NavConfig,
-    ) -> (SMatrix<f64, 12, 12>, SMatrix<f64, 12, 2>) {
+    ) -> (SMatrix<f64, 12, 12>, SMatrix<f64, 12, 3>) {
         let nav: State12 = self.x.fixed_rows::<12>(0).into_owned();
         let c = current(&self.x);
         let (f, next) = process.linearise_and_propagate(&nav, tau, &c, dt);
@@ -525,6 +605,13 @@ impl TightFilter {
         let g = process.current_jacobian();
         if next.iter().all(|v| v.is_finite()) {
             self.x.fixed_rows_mut::<12>(0).copy_from(&next);
+        }
+        let mut g3 = SMatrix::<f64, 12, 3>::zeros();
+        g3.fixed_view_mut::<12, 2>(0, 0).copy_from(&g);
+        if vertical_current_on(cfg) {
+            let g_d = process.vertical_current_jacobian();
+            g3.fixed_view_mut::<6, 1>(6, 2).copy_from(&g_d);
+            apply_vertical_current(&mut self.p, &g_d, dt);
         }
         apply_buoy_drift(&mut self.x, &mut self.p, dt);
         let d = decay(cfg, dt);
@@ -540,7 +627,7 @@ impl TightFilter {
             &process_noise_with(cfg, dt, &d),
         );
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
-        (f, g)
+        (f, g3)
     }
 
     /// Fuses one measurement through the shared update step.
@@ -650,6 +737,52 @@ mod tests {
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// The vertical current's 6-row × 1-column congruence against the dense A P Aᵀ
+        /// (A = I + dt·E, E[6 + r, c_D] = g_D,r) on every element kept current (the upper
+        /// triangle and the navigation block), within the rounding of the two forms (at most
+        /// four non-zero terms per element in each: 16ε of |A||P||A|ᵀ bounds both errors);
+        /// reading only those (a NaN in the rest of the lower triangle gives the same bits)
+        /// and leaving that rest untouched.
+        #[test]
+        fn vertical_current_congruence_is_the_dense_one(
+            seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
+            g in proptest::array::uniform6(-3.0f64..3.0),
+            dt in 1e-4f64..0.5,
+        ) {
+            let a = CovN::from_fn(|i, j| seed[(i * 5 + j * 3) % seed.len()] * (1.0 + (i % 4) as f64));
+            let p0 = a * a.transpose() + CovN::identity() * 0.1;
+            let g_d = Vector6::from(g);
+            let mut e = CovN::identity();
+            for r in 0..6 {
+                e[(6 + r, VERTICAL_CURRENT)] = g_d[r] * dt;
+            }
+            let want = e * p0 * e.transpose();
+            let tol = (e.abs() * p0.abs() * e.abs().transpose()) * (16.0 * f64::EPSILON);
+            let mut stale = p0;
+            for c in 0..N {
+                for r in super::super::update::rows_kept::<N>(c)..N {
+                    stale[(r, c)] = f64::NAN;
+                }
+            }
+            let mut p = p0;
+            apply_vertical_current(&mut p, &g_d, dt);
+            apply_vertical_current(&mut stale, &g_d, dt);
+            for c in 0..N {
+                for r in 0..N {
+                    let kept = r < super::super::update::rows_kept::<N>(c);
+                    if kept {
+                        proptest::prop_assert!(
+                            (p[(r, c)] - want[(r, c)]).abs() <= tol[(r, c)],
+                            "({}, {}): {} vs {}", r, c, p[(r, c)], want[(r, c)]
+                        );
+                        proptest::prop_assert_eq!(stale[(r, c)].to_bits(), p[(r, c)].to_bits());
+                    } else {
+                        proptest::prop_assert!(stale[(r, c)].is_nan(), "({}, {})", r, c);
+                    }
+                }
+            }
+        }
+
         /// The structured drift equals the straightforward one bit for bit on the upper
         /// triangle, reading only that (a NaN lower triangle gives the same result).
         #[test]

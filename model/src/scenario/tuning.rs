@@ -62,6 +62,17 @@ pub fn current_estimated(scenario: &Scenario) -> bool {
     scenario.filter.current_sigma > 0.0 && (scenario.current.at_vehicle.is_some() || gusty)
 }
 
+/// Whether [`NavConfig::tuned_for`] gives the filter its vertical-current state
+/// (`vertical_current_sigma` > 0, `nav::tight::VERTICAL_CURRENT`): the scenario has a
+/// vertical gust (`[disturbance.gust]` σ_v, τ_v both positive), the truth's vertical water
+/// velocity, a Gauss–Markov process the state then models with the same σ and τ. Without
+/// one the state is off (pinned at zero, uncoupled), as the horizontal current's states are
+/// pinned in still water.
+pub fn vertical_current_estimated(scenario: &Scenario) -> bool {
+    let g = &scenario.disturbance.gust;
+    g.sigma_vertical > 0.0 && g.tau_vertical > 0.0
+}
+
 /// A constant unmodelled acceleration `a` on an axis whose velocity is measured with white
 /// noise of spectral density `r`: the smallest white process-noise PSD q for which the
 /// filter's steady-state lag stays within its own 1σ. A random-walk velocity observed
@@ -89,7 +100,12 @@ pub fn lag_covering_psd(a: f64, r: f64) -> f64 {
 ///   within its damping time (shorter than τ), so ν̇ carries the gust's driving noise, PSD
 ///   2σ²/τ. The horizontal gust is a current at the vehicle, which the filter's current
 ///   states (north, east) carry when they are on (`current_sigma` > 0); the vertical gust
-///   has no state and enters w;
+///   is the vertical-current state's ([`vertical_current_estimated`]: whenever there is one),
+///   so no gust enters w. Before that state it entered w as white noise, which it is not:
+///   through the third column of ∂ν̇/∂c (`Vehicle::dynamics_jacobian`) a vertical water
+///   velocity moves w, u and q in proportion to the speed, so no white q on w fitted both
+///   the dive and the hold (paper-disturbed.toml, 20 runs, after 20 s: z RMSE ÷ PCRLB 1.44
+///   with the white term; with the state the figures of the `nav::tight` module docs);
 /// - **model mismatch** (`[disturbance.mismatch]`): factors on mass, added mass, damping and
 ///   thrust make the model's ν̇ wrong by up to a = δ·(|M⁻¹| |T| F_max)_i on axis i (the
 ///   largest force or moment the thrusters can put on the axis, through the model's inverse
@@ -109,8 +125,11 @@ pub fn lag_covering_psd(a: f64, r: f64) -> f64 {
 ///   while the current at the vehicle is estimated, at least [`Q_ESTIMATED_CURRENT_FLOOR`] on
 ///   u, v, w (a lower bound, not a summand).
 ///
-/// One departure from the sum, measured: when the DVL does not report w, heave gets at least
-/// the surge's q. With the derived heave q (1.3·10⁻⁴ m²/s³ on paper-disturbed.toml, whose
+/// One departure from the sum, measured, that applies only without the vertical-current state
+/// (a scenario without a vertical gust): when the DVL does not report w, heave gets at least
+/// the surge's q. It was there for the vertical gust (the state's measurements in the
+/// `nav::tight` module docs); the text below is the measurement that introduced it, before the
+/// state. With the derived heave q (1.3·10⁻⁴ m²/s³ on paper-disturbed.toml, whose
 /// DVL does not report w) the 12-D NEES is inside on 6 % of the steps (20 runs) against 61 %
 /// with the surge's; the heave model error in a dive (the Coriolis and added-mass coupling of
 /// eq. 6 at cruise, which the full-thrust bound does not see) is larger than the bound, and
@@ -171,10 +190,17 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     } else {
         gust(g.sigma_horizontal, g.tau_horizontal)
     };
+    // the vertical gust is the vertical-current state's when there is one (always, when
+    // `gust` below is non-zero): no white term on w
+    let vertical_state = vertical_current_estimated(scenario);
     let gusts = [
         horizontal,
         horizontal,
-        gust(g.sigma_vertical, g.tau_vertical),
+        if vertical_state {
+            0.0
+        } else {
+            gust(g.sigma_vertical, g.tau_vertical)
+        },
     ];
     let mut q1 = [0.0; 3];
     let mut q2 = [0.0; 3];
@@ -187,7 +213,7 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     for i in 1..3 {
         q2[i] += lag_covering_psd(delta * reach[3 + i], r_rot);
     }
-    if !s.dvl.heave {
+    if !s.dvl.heave && !vertical_state {
         q1[2] = q1[2].max(q1[0]);
     }
     if current_estimated(scenario) {
@@ -295,6 +321,16 @@ impl NavConfig {
                 c.current_sigma = c.current_sigma.max(sigma);
             }
         }
+        // the vertical water velocity at the vehicle: the scenario's vertical gust, modelled
+        // by the filter's vertical-current state with the gust's σ and τ; off without one
+        // (`vertical_current_estimated`)
+        let g = &scenario.disturbance.gust;
+        if vertical_current_estimated(scenario) {
+            c.vertical_current_sigma = g.sigma_vertical;
+            c.vertical_current_tau = g.tau_vertical;
+        } else {
+            c.vertical_current_sigma = 0.0;
+        }
         // the position kinematics η̇₁ = R(η₂)ν₁ (eq. 1) are exact: the measured floor
         c.q_position = Q_POSITION_FLOOR;
         // the attitude kinematics η̇₂ = T(η₂)ν₂ (eq. 2) are exact, and with the gyro bias a
@@ -358,15 +394,21 @@ mod q_tests {
             c.body_process_noise(),
             ([Q_MODEL_FLOOR; 3], [Q_RATE_FLOOR; 3])
         );
-        // a vertical gust enters w as its driving noise 2σ²/τ (heave at least the surge's)
+        assert_eq!(
+            c.vertical_current_sigma, 0.0,
+            "no vertical gust: the state is off"
+        );
+        // a vertical gust is the vertical-current state's (its σ and τ), not w's white noise
         s.disturbance.gust.sigma_vertical = 0.1;
         s.disturbance.gust.tau_vertical = 10.0;
-        let (v, _) = body_process_noise(&s);
-        assert!(
-            (v[2] - Q_MODEL_FLOOR - 2.0 * 0.01 / 10.0).abs() < 1e-15,
-            "{v:?}"
+        assert!(vertical_current_estimated(&s));
+        let c = NavConfig::tuned_for(&s);
+        assert_eq!(
+            (c.vertical_current_sigma, c.vertical_current_tau),
+            (0.1, 10.0)
         );
-        assert_eq!([v[0], v[1]], [Q_MODEL_FLOOR; 2]);
+        let (v, _) = body_process_noise(&s);
+        assert_eq!(v, [Q_MODEL_FLOOR; 3]);
         // a horizontal gust is carried by the current states (u, v get the estimated
         // current's lower bound); without them it enters u, v
         s.disturbance.gust.sigma_horizontal = 0.3;

@@ -372,20 +372,22 @@ impl Vehicle {
         ])
     }
 
-    /// ∂ν̇/∂x (6 × 12; the position columns are zero) and ∂ν̇/∂[c_N, c_E] (6 × 2) of
+    /// ∂ν̇/∂x (6 × 12; the position columns are zero) and ∂ν̇/∂[c_N, c_E, c_D] (6 × 3) of
     /// [`Vehicle::derivative`] in closed form (C(ν)ν and D(ν)ν are polynomial in ν, g(η) is
     /// trigonometric in φ, θ; τ enters additively). With ν_r = [ν₁ − v_c; ν₂], v_c = Rᵀc and
     /// r(ν_r, η) = τ − C(ν_r)ν_r − D(ν_r)ν_r − g(η), ν̇ = M⁻¹ r + [v_c × ν₂; 0]:
     /// ∂ν̇/∂ν = M⁻¹ ∂r/∂ν_r + [[0, S(v_c)], [0, 0]];
     /// ∂ν̇/∂α = M⁻¹(−∂r/∂ν_r1 · ∂v_c/∂α − ∂g/∂α) − [S(ν₂) ∂v_c/∂α; 0] for α = φ, θ, ψ with
-    /// ∂v_c/∂α = (∂R/∂α)ᵀc; the current columns likewise with ∂v_c/∂c_k = Rᵀe_k.
-    /// The filter's process model uses it in place of forward differences (a test checks it
+    /// ∂v_c/∂α = (∂R/∂α)ᵀc; the current columns likewise with ∂v_c/∂c_k = Rᵀe_k. The third
+    /// (down) column is the vertical water velocity's, a default-mode state (`nav::tight`,
+    /// `VERTICAL_CURRENT`): in a pitched vehicle it moves u as well as w, and through the
+    /// drag and Coriolis terms q, in proportion to the speed. The filter's process model uses it in place of forward differences (a test checks it
     /// against central differences of [`Vehicle::derivative`]).
     pub fn dynamics_jacobian(
         &self,
         x: &State12,
         current_ned: &Vector3<f64>,
-    ) -> (SMatrix<f64, 6, 12>, SMatrix<f64, 6, 2>) {
+    ) -> (SMatrix<f64, 6, 12>, SMatrix<f64, 6, 3>) {
         let t = EulerTrig::new(x[3], x[4], x[5]);
         let rot = kinematics::rotation(&t);
         let v1 = Vector3::new(x[6], x[7], x[8]);
@@ -429,8 +431,8 @@ impl Vehicle {
             let dvc = parts[k].transpose() * current_ned;
             j.set_column(3 + k, &through_current(&dvc, &dgs[k]));
         }
-        let mut jc = SMatrix::<f64, 6, 2>::zeros();
-        for k in 0..2 {
+        let mut jc = SMatrix::<f64, 6, 3>::zeros();
+        for k in 0..3 {
             let dvc = rot.row(k).transpose();
             jc.set_column(k, &through_current(&dvc, &Vector6::zeros()));
         }

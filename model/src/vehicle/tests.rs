@@ -331,7 +331,9 @@ proptest! {
                 let (a, b) = (j[(r, col)], d[(r, col)]);
                 prop_assert!((a - b).abs() <= 1e-5 * (1.0 + b.abs()), "({}, {}) {} vs {}", r, col, a, b);
             }
-            for (r, k) in (0..6).flat_map(|r| (0..2).map(move |k| (r, k))) {
+            // all three current columns: north, east and the down one (the vertical current
+            // state's, `nav::tight::VERTICAL_CURRENT`)
+            for (r, k) in (0..6).flat_map(|r| (0..3).map(move |k| (r, k))) {
                 let (a, b) = (jc[(r, k)], dc[(r, k)]);
                 prop_assert!((a - b).abs() <= 1e-5 * (1.0 + b.abs()), "current ({}, {}) {} vs {}", r, k, a, b);
             }
