@@ -29,9 +29,18 @@
 //! vertical water velocity moves w, and in a pitched vehicle u, and through the drag and
 //! Coriolis terms the pitch rate, in proportion to the speed (the third column of
 //! [`Vehicle::dynamics_jacobian`](crate::vehicle::Vehicle::dynamics_jacobian)'s current
-//! block), and it is correlated over τ: no white q on w fitted both the dive and the hold, and
-//! z stayed at 1.44× the truth's PCRLB on paper-disturbed.toml (20 runs, after 20 s). The
-//! coupling is Φ[ν, c_D] = g_D·dt, applied as the sparse congruence
+//! block), and it is correlated over τ: no white q on w fitted both the dive and the hold.
+//! Measured (20 runs, after 20 s, `SCENARIO=… RUNS=20 cargo test --release -p auvnav-model
+//! --test field_divergence -- --ignored --nocapture field_monte_carlo`, before = the filter
+//! without the state and with the gust as white noise on w): paper-disturbed.toml RMSE ÷
+//! PCRLB x/y/z 1.11/1.09/1.44 → 1.10/1.09/1.37, θ RMSE 5.8 → 2.8 mrad, w 11.5 → 6.8 mm/s,
+//! position NEES inside on 95 → 96 % of the steps, every NIS as before; field.toml
+//! 0.88/0.97/1.18 → 0.85/0.97/1.18 (position NEES 93 → 91 %); survey.toml (5 runs)
+//! 1.21/1.42/1.40 → 1.20/1.42/1.33; paper.toml (no vertical gust: off) the same figures. On
+//! a vehicle whose only disturbance is the vertical gust (test `vertical_current`) the depth
+//! RMSE falls 0.0090 → 0.0051 m and the position NEES is inside on 96 % of the steps against
+//! 7 %. The rest of the z gap on paper-disturbed is the model mismatch's (the white lag term
+//! still on w). The coupling is Φ[ν, c_D] = g_D·dt, applied as the sparse congruence
 //! [`apply_vertical_current`] before the structured prediction; the state follows the gyro
 //! bias so that no other index moves. With it the gust's 2σ²/τ and the "heave ≥ surge" rule
 //! leave the white q on w (`scenario::tuning::body_process_noise`). N = 33 pads the updates'

@@ -105,7 +105,7 @@ pub fn lag_covering_psd(a: f64, r: f64) -> f64 {
 ///   through the third column of ∂ν̇/∂c (`Vehicle::dynamics_jacobian`) a vertical water
 ///   velocity moves w, u and q in proportion to the speed, so no white q on w fitted both
 ///   the dive and the hold (paper-disturbed.toml, 20 runs, after 20 s: z RMSE ÷ PCRLB 1.44
-///   with the white term; with the state the figures of the `nav::tight` module docs);
+///   with the white term, 1.37 with the state; the figures in the `nav::tight` module docs);
 /// - **model mismatch** (`[disturbance.mismatch]`): factors on mass, added mass, damping and
 ///   thrust make the model's ν̇ wrong by up to a = δ·(|M⁻¹| |T| F_max)_i on axis i (the
 ///   largest force or moment the thrusters can put on the axis, through the model's inverse
@@ -127,9 +127,12 @@ pub fn lag_covering_psd(a: f64, r: f64) -> f64 {
 ///
 /// One departure from the sum, measured, that applies only without the vertical-current state
 /// (a scenario without a vertical gust): when the DVL does not report w, heave gets at least
-/// the surge's q. It was there for the vertical gust (the state's measurements in the
-/// `nav::tight` module docs); the text below is the measurement that introduced it, before the
-/// state. With the derived heave q (1.3·10⁻⁴ m²/s³ on paper-disturbed.toml, whose
+/// the surge's q. It was there for the vertical gust: with the state, on paper-disturbed.toml
+/// (20 runs, after 20 s; the derived heave q 2.2·10⁻⁴ m²/s³ against the surge's 1.05·10⁻³;
+/// `VARIANT=rule` of the ignored harness `variants` in `tests/vertical_current.rs`) the rule
+/// costs z RMSE ÷ PCRLB 1.37 → 1.43, θ RMSE 2.8 → 3.1 mrad, w 6.8 → 10.2 mm/s (position NEES
+/// 96 % either way, 12-D NEES 1 % and 6 % inside, both below), so with the state it goes. The
+/// text below is the measurement that introduced it, before the state. With the derived heave q (1.3·10⁻⁴ m²/s³ on paper-disturbed.toml, whose
 /// DVL does not report w) the 12-D NEES is inside on 6 % of the steps (20 runs) against 61 %
 /// with the surge's; the heave model error in a dive (the Coriolis and added-mass coupling of
 /// eq. 6 at cruise, which the full-thrust bound does not see) is larger than the bound, and
