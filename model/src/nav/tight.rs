@@ -197,7 +197,13 @@ pub fn decay(cfg: &NavConfig, dt: f64) -> StateN {
         d[GYRO_BIAS + i] = g;
     }
     d[RANGE_SCALE] = (-dt / cfg.range_scale_tau).exp();
-    d[VERTICAL_CURRENT] = (-dt / cfg.vertical_current_tau).exp();
+    // off (σ = 0): a constant zero, not decaying (its 10⁻¹⁴ variance floor would otherwise
+    // decay into subnormals over an hour)
+    d[VERTICAL_CURRENT] = if vertical_current_on(cfg) {
+        (-dt / cfg.vertical_current_tau).exp()
+    } else {
+        1.0
+    };
     let c = (-dt / cfg.current_tau).exp();
     let sc = (-dt / cfg.surface_current_tau).exp();
     for i in 0..2 {
