@@ -121,7 +121,18 @@ pub struct MissionConfig {
 }
 
 /// Currents: the surface current drives the buoys (section 4); the vehicle feels
-/// `at_vehicle` (none in the paper). Both are scaled by 1 + A·sin(2πt/T) for a slow variation.
+/// `at_vehicle` (none in the paper). Both vary slowly about their means, by `variation`:
+///
+/// - `"sinusoid"` (the default, the paper-reproduction scenarios'): both are scaled by the
+///   deterministic f(t) = 1 + A·sin(2πt/T) (`variation_amplitude` A, `variation_period` T);
+/// - `"gauss-markov"`: each current is c(t) = c̄ + δ(t), c̄ the configured value and δ a
+///   random first-order Gauss–Markov process per horizontal axis (north, east; the down
+///   component stays c̄'s), stationary σ_δ = `variation_sigma`·|c̄| (|c̄| the current's
+///   horizontal speed: still water stays still) and correlation time `variation_tau`, each
+///   current and axis independent (`sim::current_variation` has the exact discrete model).
+///
+/// A sinusoid of known phase is a schedule an estimator could be told; the Gauss–Markov
+/// variation is a random process no estimator knows in advance (the survey's).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CurrentConfig {
@@ -130,12 +141,35 @@ pub struct CurrentConfig {
     /// Current at the vehicle's depth, NED m/s (absent: still water, as in the paper).
     #[serde(default)]
     pub at_vehicle: Option<[f64; 3]>,
-    /// Relative amplitude A of the slow variation, in [0, 1].
+    /// The kind of slow variation (default `"sinusoid"`).
+    #[serde(default)]
+    pub variation: CurrentVariation,
+    /// Relative amplitude A of the sinusoidal variation, in [0, 1] (`"sinusoid"` only).
     #[serde(default)]
     pub variation_amplitude: f64,
-    /// Period T of the slow variation, s.
+    /// Period T of the sinusoidal variation, s (ignored by `"gauss-markov"`).
     #[serde(default = "default_period")]
     pub variation_period: f64,
+    /// Stationary σ of the Gauss–Markov variation per horizontal axis, as a **fraction of
+    /// the current's horizontal speed** |c̄| (so σ_δ = `variation_sigma`·|c̄| m/s), in [0, 1]
+    /// (`"gauss-markov"` only; 0: no variation).
+    #[serde(default)]
+    pub variation_sigma: f64,
+    /// Correlation time τ of the Gauss–Markov variation, s (> 0 when `variation_sigma` > 0;
+    /// `"gauss-markov"` only).
+    #[serde(default)]
+    pub variation_tau: f64,
+}
+
+/// The kind of the currents' slow variation (`[current] variation`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CurrentVariation {
+    /// Deterministic: both currents scaled by 1 + A·sin(2πt/T).
+    #[default]
+    Sinusoid,
+    /// Random: c̄ + δ(t), δ Gauss–Markov per horizontal axis.
+    GaussMarkov,
 }
 
 fn default_period() -> f64 {
@@ -143,7 +177,8 @@ fn default_period() -> f64 {
 }
 
 impl CurrentConfig {
-    /// The variation factor 1 + A·sin(2πt/T) at time `t`.
+    /// The sinusoidal variation's factor 1 + A·sin(2πt/T) at time `t` (1 for a Gauss–Markov
+    /// variation, whose A is 0).
     pub fn factor(&self, t: f64) -> f64 {
         if self.variation_amplitude == 0.0 {
             1.0
@@ -156,6 +191,66 @@ impl CurrentConfig {
     /// The current at the vehicle, NED m/s, before the variation.
     pub fn at_vehicle(&self) -> Vector3<f64> {
         self.at_vehicle.map_or_else(Vector3::zeros, Vector3::from)
+    }
+
+    /// True when the currents carry a Gauss–Markov variation of non-zero σ.
+    pub fn gauss_markov(&self) -> bool {
+        self.variation == CurrentVariation::GaussMarkov && self.variation_sigma > 0.0
+    }
+
+    /// Stationary σ_δ (m/s, per horizontal axis) of the Gauss–Markov variation of the
+    /// current `c` (NED m/s): `variation_sigma`·|c̄| (0 without a Gauss–Markov variation).
+    pub fn gauss_markov_sigma(&self, c: &Vector3<f64>) -> f64 {
+        if self.gauss_markov() {
+            self.variation_sigma * c.x.hypot(c.y)
+        } else {
+            0.0
+        }
+    }
+
+    /// Checks the `[current]` section, naming the key (`current.variation_sigma`).
+    fn validate(&self) -> Result<(), ConfigError> {
+        for (k, v) in self.surface.iter().enumerate() {
+            validate::finite(&format!("current.surface[{k}]"), *v)?;
+        }
+        if let Some(c) = self.at_vehicle {
+            for (k, v) in c.iter().enumerate() {
+                validate::finite(&format!("current.at_vehicle[{k}]"), *v)?;
+            }
+        }
+        validate::within(
+            "current.variation_amplitude",
+            self.variation_amplitude,
+            0.0,
+            1.0,
+        )?;
+        validate::positive("current.variation_period", self.variation_period)?;
+        validate::within("current.variation_sigma", self.variation_sigma, 0.0, 1.0)?;
+        validate::tau(
+            "current.variation_tau",
+            self.variation_tau,
+            self.variation_sigma,
+        )?;
+        let only = |key: &str, v: f64, kind: &str| {
+            if v == 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::new(
+                    format!("current.{key}"),
+                    v,
+                    format!("applies to variation = \"{kind}\" only"),
+                ))
+            }
+        };
+        match self.variation {
+            CurrentVariation::Sinusoid => {
+                only("variation_sigma", self.variation_sigma, "gauss-markov")?;
+                only("variation_tau", self.variation_tau, "gauss-markov")
+            }
+            CurrentVariation::GaussMarkov => {
+                only("variation_amplitude", self.variation_amplitude, "sinusoid")
+            }
+        }
     }
 }
 
@@ -277,21 +372,7 @@ impl Scenario {
             }
             validate::non_negative(&format!("mission.waypoints[{i}][2]"), w[2])?;
         }
-        for (k, v) in self.current.surface.iter().enumerate() {
-            validate::finite(&format!("current.surface[{k}]"), *v)?;
-        }
-        if let Some(c) = self.current.at_vehicle {
-            for (k, v) in c.iter().enumerate() {
-                validate::finite(&format!("current.at_vehicle[{k}]"), *v)?;
-            }
-        }
-        validate::within(
-            "current.variation_amplitude",
-            self.current.variation_amplitude,
-            0.0,
-            1.0,
-        )?;
-        validate::positive("current.variation_period", self.current.variation_period)?;
+        self.current.validate()?;
         if self.buoys.len() < 2 {
             return Err(ConfigError {
                 key: "buoys".into(),
@@ -673,6 +754,70 @@ fix_sigma = 0.02
         assert_eq!(invalid_key(&text).0, "disturbance.mismatch.mass");
         let msg = parse_msg(&format!("{MINIMAL}\n[disturbance.thrust]\nsigma = 0.1\n"));
         assert!(msg.contains("`disturbance.thrust.sigma`"), "{msg}");
+    }
+
+    /// `[current] variation`: the survey's Gauss–Markov keys parse, round-trip and are
+    /// validated; a key of the other kind is rejected by name.
+    #[test]
+    fn current_variation_keys_are_validated() {
+        let s = Scenario::survey();
+        assert_eq!(s.current.variation, CurrentVariation::GaussMarkov);
+        assert!(s.current.gauss_markov());
+        assert_eq!(s.current.variation_amplitude, 0.0);
+        let sigma = s
+            .current
+            .gauss_markov_sigma(&Vector3::from(s.current.surface));
+        assert!((sigma - 0.2 * 0.02f64.hypot(0.03)).abs() < 1e-15, "{sigma}");
+        assert_eq!(
+            Scenario::paper().current.variation,
+            CurrentVariation::Sinusoid
+        );
+        assert!(!Scenario::paper().current.gauss_markov());
+        let text = toml::to_string(&s).unwrap();
+        assert_eq!(Scenario::from_toml_str(&text).unwrap(), s);
+        let gm = |extra: &str| {
+            MINIMAL.replace(
+                "surface = [0.1, 0.0, 0.0]",
+                &format!("surface = [0.1, 0.0, 0.0]\nvariation = \"gauss-markov\"\n{extra}"),
+            )
+        };
+        let ok = Scenario::from_toml_str(&gm("variation_sigma = 0.1\nvariation_tau = 300.0"));
+        assert!(ok.unwrap().current.gauss_markov());
+        for (extra, key) in [
+            (
+                "variation_sigma = 0.1\nvariation_tau = 0.0",
+                "current.variation_tau",
+            ),
+            (
+                "variation_sigma = -0.1\nvariation_tau = 9.0",
+                "current.variation_sigma",
+            ),
+            (
+                "variation_sigma = 1.5\nvariation_tau = 9.0",
+                "current.variation_sigma",
+            ),
+            (
+                "variation_sigma = 0.1\nvariation_tau = nan",
+                "current.variation_tau",
+            ),
+            ("variation_amplitude = 0.2", "current.variation_amplitude"),
+        ] {
+            assert_eq!(invalid_key(&gm(extra)).0, key, "{extra}");
+        }
+        let sine = MINIMAL.replace(
+            "surface = [0.1, 0.0, 0.0]",
+            "surface = [0.1, 0.0, 0.0]\nvariation_sigma = 0.1\nvariation_tau = 300.0",
+        );
+        let err = Scenario::from_toml_str(&sine).unwrap_err().to_string();
+        assert!(
+            err.contains("`current.variation_sigma`") && err.contains("gauss-markov"),
+            "{err}"
+        );
+        let msg = parse_msg(&MINIMAL.replace(
+            "surface = [0.1, 0.0, 0.0]",
+            "surface = [0.1, 0.0, 0.0]\nvariation = \"random\"",
+        ));
+        assert!(msg.contains("`current.variation`"), "{msg}");
     }
 
     #[test]

@@ -27,8 +27,10 @@
 use nalgebra::{Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
+pub(crate) mod current_variation;
 pub(crate) mod truth_noise;
 
+pub use current_variation::{CurrentVariationState, Currents, CURRENT_VARIATION_STREAM};
 pub use truth_noise::{truth_params, TruthNoise};
 
 use crate::buoy::Buoy;
@@ -58,7 +60,7 @@ pub struct Truth {
     /// Surface current driving the buoys now, NED m/s.
     pub current: Vector3<f64>,
     /// Current acting on the vehicle now, NED m/s: `[current] at_vehicle` with its slow
-    /// variation, plus the gust.
+    /// variation (sinusoid or Gauss–Markov), plus the gust.
     pub current_at_vehicle: Vector3<f64>,
     /// The `[disturbance.gust]` part of `current_at_vehicle`, NED m/s (zero without gusts).
     pub gust: Vector3<f64>,
@@ -92,6 +94,8 @@ pub struct Simulation {
     diverged: bool,
     /// Gusts and thrust noise (`[disturbance]`).
     noise: TruthNoise,
+    /// The currents' slow variation (`[current] variation`).
+    variation: CurrentVariationState,
     /// The truth at t_{n+1} once computed (time-of-flight ranges need it before the step).
     lookahead: Option<State12>,
     /// The trig of `truth.vehicle` when the controller computed it (not serialized: a
@@ -225,7 +229,8 @@ impl Simulation {
         };
         let surface_current = Vector3::from(scenario.current.surface);
         let vehicle_current = scenario.current.at_vehicle();
-        let f = scenario.current.factor(0.0);
+        let variation = CurrentVariationState::new(&scenario.current, scenario.step, seed);
+        let now = variation.at_grid(&surface_current, &vehicle_current, 0.0);
         let gust = noise.gust();
         Self {
             truth: Truth {
@@ -233,8 +238,8 @@ impl Simulation {
                 vehicle: x0,
                 buoys: positions,
                 codes,
-                current: surface_current * f,
-                current_at_vehicle: vehicle_current * f + gust,
+                current: now.surface,
+                current_at_vehicle: now.vehicle + gust,
                 gust,
             },
             scenario: scenario.clone(),
@@ -255,6 +260,7 @@ impl Simulation {
             suppressed: 0,
             diverged: false,
             noise,
+            variation,
             lookahead: None,
             trig: Some(trig),
             waypoints,
@@ -423,8 +429,8 @@ impl Simulation {
             self.tau = self.vehicle.thrust(&self.truth.codes);
             self.tau_codes = self.truth.codes;
         }
-        let [f0, f1] = self.half_step_factors();
-        let (mut c0, mut c1) = (self.vehicle_current * f0, self.vehicle_current * f1);
+        let [h0, h1] = self.half_step_currents();
+        let (mut c0, mut c1) = (h0.vehicle, h1.vehicle);
         if self.noise.gust_on() {
             // the gusts g[2n] and g[2n + 1] (see crate::disturbance)
             c0 += self.noise.gust();
@@ -433,20 +439,28 @@ impl Simulation {
         [c0, c1]
     }
 
-    /// The currents' slow-variation factor at t_n and at t_n + h/2, the times (2n)·(h/2) and
-    /// (2n + 1)·(h/2) of the half-step grid.
-    fn half_step_factors(&self) -> [f64; 2] {
-        let half = 0.5 * self.scenario.step;
-        let k = 2 * self.n;
-        let c = &self.scenario.current;
-        [c.factor(k as f64 * half), c.factor((k + 1) as f64 * half)]
+    /// The currents with their slow variation at t_n and at t_n + h/2, the times (2n)·(h/2)
+    /// and (2n + 1)·(h/2) of the half-step grid.
+    fn half_step_currents(&self) -> [Currents; 2] {
+        self.variation.half_steps(
+            &self.surface_current,
+            &self.vehicle_current,
+            self.n,
+            self.scenario.step,
+        )
+    }
+
+    /// The currents with their slow variation at the truth's grid point now.
+    fn currents_now(&self) -> Currents {
+        self.variation
+            .at_grid(&self.surface_current, &self.vehicle_current, self.truth.t)
     }
 
     /// Everything after the vehicle step: buoys, time, currents, gust, controller.
     fn commit(&mut self, h: f64) {
         // the buoys drift with the surface current of each half step (the half-step grid of
         // the current's variation, as the vehicle's)
-        let cs = self.half_step_factors().map(|f| self.surface_current * f);
+        let cs = self.half_step_currents().map(|c| c.surface);
         self.n += 1;
         let walk = self.n.is_multiple_of(self.walk_every);
         let walk_dt = self.walk_every as f64 * h;
@@ -460,11 +474,12 @@ impl Simulation {
         }
         let t = self.n as f64 * h;
         self.truth.t = t;
-        let f1 = self.scenario.current.factor(t);
         self.noise.step_gust();
+        self.variation.step();
+        let now = self.currents_now();
         self.truth.gust = self.noise.gust();
-        self.truth.current = self.surface_current * f1;
-        self.truth.current_at_vehicle = self.vehicle_current * f1 + self.truth.gust;
+        self.truth.current = now.surface;
+        self.truth.current_at_vehicle = now.vehicle + self.truth.gust;
         // The controller runs at its own rate; its codes are held in between.
         let rate = self.scenario.control_rate;
         let mut due = false;
@@ -533,21 +548,22 @@ impl Simulation {
     }
 
     /// Sets the surface current (NED, m/s) that drives the buoys (before the scenario's slow
-    /// variation factor). Non-finite values are ignored.
+    /// variation: its factor, or c̄ + |c̄|·ε with this current as c̄). Non-finite values are
+    /// ignored.
     pub fn set_surface_current(&mut self, current: Vector3<f64>) {
         if current.iter().all(|v| v.is_finite()) {
             self.surface_current = current;
-            self.truth.current = current * self.scenario.current.factor(self.truth.t);
+            self.truth.current = self.currents_now().surface;
         }
     }
 
-    /// Sets the current acting on the vehicle (NED, m/s). Non-finite values are ignored.
+    /// Sets the current acting on the vehicle (NED, m/s; before the slow variation, as
+    /// [`Self::set_surface_current`]). Non-finite values are ignored.
     pub fn set_vehicle_current(&mut self, current: Vector3<f64>) {
         if current.iter().all(|v| v.is_finite()) {
             self.vehicle_current = current;
             self.lookahead = None;
-            self.truth.current_at_vehicle =
-                current * self.scenario.current.factor(self.truth.t) + self.truth.gust;
+            self.truth.current_at_vehicle = self.currents_now().vehicle + self.truth.gust;
         }
     }
 }

@@ -44,8 +44,10 @@
 //! | 22..22+n | range bias b_i per buoy | Gauss–Markov (eq. 28) | correlated in time |
 //! | then 2n | buoy i's north, east | drift with the surface current + random walk σ_w | ranges and fixes see it |
 //! | then 3 | gust g (north, east, down) | `[disturbance.gust]`: Gauss–Markov σ_h, τ_h / σ_v, τ_v, added to the current at the vehicle | correlated, drives ν̇ through the relative velocity |
-//! | then 2 | current at the vehicle c (north, east) | `[current] at_vehicle`·f(t): a random constant c times the scenario's known variation f(t) = 1 + A sin(2πt/T) | unknown to any estimator told what the filter is told; drives ν̇ through the relative velocity |
-//! | last 2 | surface current s (north, east) | `[current] surface`·f(t), likewise | unknown likewise; drives the buoys' drift |
+//! | then 2 | current at the vehicle c (north, east) | `[current] at_vehicle`·f(t): a random constant c times the scenario's known variation f(t) = 1 + A sin(2πt/T) (f = 1 with a Gauss–Markov variation) | unknown to any estimator told what the filter is told; drives ν̇ through the relative velocity |
+//! | then 2, with `variation = "gauss-markov"` | its variation δ_c (north, east) | Gauss–Markov σ_δ = `variation_sigma`·\|c\|, τ = `variation_tau` (`sim::current_variation`), added to c | correlated, drives ν̇ as c does |
+//! | then 2 | surface current s (north, east) | `[current] surface`·f(t), likewise | unknown likewise; drives the buoys' drift |
+//! | last 2, with `variation = "gauss-markov"` | its variation δ_s (north, east) | Gauss–Markov, likewise | correlated, drives the buoys' drift |
 //!
 //! **Process noise on the vehicle** (`[disturbance.thrust]`): each thruster's force error
 //! e_i (σ_i² = σ_f²F_i² + σ_N², F_i the commanded force) held over a control period 1/f_c gives
@@ -59,14 +61,21 @@
 //!
 //! **The currents** are random states, not known inputs (a Bayesian CRLB over them: the
 //! filter is not told either current, it estimates both, so a bound that knew them would be
-//! of an easier problem than the filter's). Each is the truth's own model, a random constant
-//! times the scenario's variation f(t) (deterministic and of known shape, as the scenario
-//! states it; an estimator told the shape could use it, so the bound does). The current at
-//! the vehicle enters like the gust, through the coupling block (I + F h/2)·G_{n,e}·∫f
-//! (∫f over the sub-step); the surface current drives buoy i's north and east by ∫f·s, a
-//! shear B ← (I + E) B (I + E)ᵀ applied after the structured prediction
-//! ([`InformationRecursion::shear`]; exact because s is a constant without noise, so
-//! (I + E)Φ₁ = Φ₁ + E and (I + E)Q(I + E)ᵀ = Q). The vertical current at the vehicle is not a
+//! of an easier problem than the filter's). Each is the truth's own model: with
+//! `variation = "sinusoid"` a random constant times the scenario's variation f(t)
+//! (deterministic and of known shape, as the scenario states it; an estimator told the shape
+//! could use it, so the bound does); with `variation = "gauss-markov"` a random constant plus
+//! the variation δ, a Gauss–Markov state pair per current (decay e^{−h/τ}, Q = σ_δ²(1 −
+//! e^{−2h/τ}); its prior the stationary σ_δ², as the truth starts it), which no estimator knows
+//! in advance. The current at the vehicle enters like the gust, through the coupling block
+//! (I + F h/2)·G_{n,e}·∫f (∫f over the sub-step), its δ through (I + F h/2)·G_{n,e}·h; the
+//! surface current drives buoy i's north and east by ∫f·s, a shear B ← (I + E) B (I + E)ᵀ
+//! applied after the structured prediction ([`InformationRecursion::shear`]; exact because s
+//! is a constant without noise, so (I + E)Φ₁ = Φ₁ + E and (I + E)Q(I + E)ᵀ = Q), and by h·δ_s,
+//! the same shear on δ_s: the model is then x' = (I + E)(Φ₁x + w), the buoy drifting with
+//! δ_s at the sub-step's end where the truth holds it over each 0.01 s half step (a shift of
+//! ≤ one 0.02 s sub-step in a process of τ = 286.5 s on the survey: O(h/τ) = 7·10⁻⁵
+//! relative, test `a_gauss_markov_current_alone_matches_its_closed_form`). The vertical current at the vehicle is not a
 //! state: the filter does not estimate it either (it assumes it is the scenario's, zero in
 //! every shipped scenario). In still water — no `[current] at_vehicle` and no horizontal gust
 //! — the current at the vehicle is known to be zero (the scenario says so, and the filter pins
@@ -78,7 +87,7 @@
 //! buoy's state), and the range depends on the true buoy position. Deterministic inputs are
 //! known, not states: the thruster codes (the filter's known input; that the controller
 //! computed them from the true state is information the bound does not use), the shape of
-//! the currents' variation, the buoys' depths, outage windows. A lost ping or gated outlier is simply a
+//! a sinusoidal variation of the currents, the buoys' depths, outage windows. A lost ping or gated outlier is simply a
 //! measurement that is absent or present: the bound uses exactly the measurements that arrived.
 //! Multipath outliers (U(0, M) added with probability p_o) make the range noise non-Gaussian;
 //! the bound counts every range at the Gaussian information 1/σ², which is at least the
@@ -254,9 +263,12 @@ impl InformationRecursion {
     }
 
     /// B ← (I + E) B (I + E)ᵀ for E = Σ v·e_i e_jᵀ over the (i, j, v) of `shear` (state i
-    /// gains v times state j). Every j must be a state without noise whose row of the
-    /// preceding Φ is the identity's (a random constant) and no j an i: then applying this
-    /// after a prediction with Φ₁, Q is the prediction with Φ = Φ₁ + E and the same Q, exactly.
+    /// gains v times state j; no j may be an i). Applied after a prediction with Φ₁, Q it is
+    /// the prediction of x' = (I + E)(Φ₁x + w): Φ = (I + E)Φ₁ (what the smoothing bound's
+    /// backward pass uses), Q' = (I + E)Q(I + E)ᵀ. For a j without noise whose row of Φ₁ is
+    /// the identity's (a random constant) that is Φ = Φ₁ + E with the same Q, exactly; for a
+    /// j with dynamics (a Gauss–Markov current variation) state i takes j's value at the
+    /// step's end.
     pub fn shear(&mut self, shear: &[(usize, usize, f64)]) {
         let n = self.dim();
         for &(i, j, v) in shear {
@@ -368,6 +380,9 @@ pub struct Transition<'a> {
 pub struct Layout {
     /// Number of buoys.
     pub buoys: usize,
+    /// Whether the currents carry a Gauss–Markov variation (`[current] variation =
+    /// "gauss-markov"`): its δ states, north and east of each current, are then present.
+    pub variation: bool,
 }
 
 impl Layout {
@@ -395,18 +410,36 @@ impl Layout {
     pub fn current(&self) -> usize {
         self.gust() + 3
     }
+    /// North Gauss–Markov variation δ of the current at the vehicle (east is the next
+    /// index), when [`Self::variation`]; it directly follows [`Self::current`].
+    pub fn current_variation(&self) -> Option<usize> {
+        self.variation.then(|| self.gust() + 5)
+    }
     /// North surface current (east is the next index), before the variation.
     pub fn surface_current(&self) -> usize {
-        self.gust() + 5
+        self.gust() + 5 + self.extra()
     }
-    /// The coupling of Φ's top block: (columns, first column) — the gust and the current at
-    /// the vehicle.
+    /// North Gauss–Markov variation δ of the surface current (east is the next index), when
+    /// [`Self::variation`].
+    pub fn surface_variation(&self) -> Option<usize> {
+        self.variation.then(|| self.surface_current() + 2)
+    }
+    /// The coupling of Φ's top block: (columns, first column) — the gust, the current at
+    /// the vehicle and its variation.
     pub fn coupling(&self) -> (usize, usize) {
-        (5, self.gust())
+        (5 + self.extra(), self.gust())
     }
     /// State dimension.
     pub fn dim(&self) -> usize {
-        22 + 3 * self.buoys + 7
+        22 + 3 * self.buoys + 7 + 2 * self.extra()
+    }
+    /// 2 with the variation states (one pair per current), else 0.
+    fn extra(&self) -> usize {
+        if self.variation {
+            2
+        } else {
+            0
+        }
     }
 }
 
@@ -450,6 +483,9 @@ struct TruthNoise {
     sound_speed: Gm,
     buoy_walk: Vec<f64>,
     buoy_fix: Vec<f64>,
+    /// The currents' Gauss–Markov variation δ per horizontal axis: (at the vehicle, surface);
+    /// σ = 0 without one.
+    variation: (Gm, Gm),
 }
 
 impl TruthNoise {
@@ -497,6 +533,14 @@ impl TruthNoise {
             },
             buoy_walk: s.buoys.iter().map(|b| b.walk_sigma).collect(),
             buoy_fix: s.buoys.iter().map(|b| b.fix_sigma).collect(),
+            variation: {
+                let c = &s.current;
+                let gm = |v: &Vector3<f64>| Gm {
+                    sigma: c.gauss_markov_sigma(v),
+                    tau: c.variation_tau,
+                };
+                (gm(&c.at_vehicle()), gm(&Vector3::from(c.surface)))
+            },
         }
     }
 }
@@ -564,6 +608,7 @@ impl Pcrlb {
     pub fn new(scenario: &Scenario, prior_variance: f64, t0: f64) -> Self {
         let layout = Layout {
             buoys: scenario.buoys.len(),
+            variation: scenario.current.gauss_markov(),
         };
         let noise = TruthNoise::of(scenario);
         let n = layout.dim();
@@ -598,6 +643,17 @@ impl Pcrlb {
                 b0[(layout.current() + k, layout.current() + k)] = c2;
             }
             b0[(layout.surface_current() + k, layout.surface_current() + k)] = c2;
+        }
+        // the variation δ starts stationary (the truth's, `sim::current_variation`)
+        for (first, gm) in [
+            (layout.current_variation(), noise.variation.0),
+            (layout.surface_variation(), noise.variation.1),
+        ] {
+            if let Some(j) = first {
+                for k in 0..2 {
+                    b0[(j + k, j + k)] = gm.sigma.powi(2);
+                }
+            }
         }
         // the truth's own vehicle (mismatch applied); its hydrodynamic Jacobian refreshed at
         // every step
@@ -638,7 +694,7 @@ impl Pcrlb {
                 scenario.current.variation_period,
             ),
             current_unknown,
-            shear: Vec::with_capacity(2 * layout.buoys),
+            shear: Vec::with_capacity(4 * layout.buoys),
         }
     }
 
@@ -765,9 +821,22 @@ impl Pcrlb {
             self.decay[j] = g.decay(h);
             self.q[j] = g.q(h);
         }
+        // the currents' Gauss–Markov variation: δ ← e^{−h/τ}δ + w, Var w = σ_δ²(1 − e^{−2h/τ})
+        for (first, gm) in [
+            (self.layout.current_variation(), noise.variation.0),
+            (self.layout.surface_variation(), noise.variation.1),
+        ] {
+            if let Some(j) = first {
+                for k in 0..2 {
+                    self.decay[j + k] = gm.decay(h);
+                    self.q[j + k] = gm.q(h);
+                }
+            }
+        }
         debug_assert_eq!(self.q.len(), n);
         // gust and current coupling: G = ∂ẋ/∂current (rows ν̇), C = (I + F h/2)·G·h on the
-        // gust, (I + F h/2)·G_{n,e}·∫f on the current at the vehicle
+        // gust, (I + F h/2)·G_{n,e}·∫f on the current at the vehicle, (I + F h/2)·G_{n,e}·h on
+        // its Gauss–Markov variation
         let gust_on = noise.gust.iter().any(|g| g.sigma > 0.0);
         let fi = self.variation_integral(t0, h);
         let coupling = (gust_on || self.current_unknown).then(|| {
@@ -784,7 +853,7 @@ impl Pcrlb {
             }
             let half = nalgebra::SMatrix::<f64, 12, 12>::identity() + fh * 0.5;
             let hg = half * g;
-            let mut c = DMatrix::zeros(12, 5);
+            let mut c = DMatrix::zeros(12, self.layout.coupling().0);
             for r in 0..12 {
                 for k in 0..3 {
                     c[(r, k)] = hg[(r, k)] * h;
@@ -792,10 +861,16 @@ impl Pcrlb {
                 for k in 0..2 {
                     c[(r, 3 + k)] = hg[(r, k)] * fi;
                 }
+                if self.layout.variation {
+                    for k in 0..2 {
+                        c[(r, 5 + k)] = hg[(r, k)] * h;
+                    }
+                }
             }
             c
         });
-        // the surface current drives the buoys: buoy i += ∫f·s (north, east)
+        // the surface current drives the buoys: buoy i += ∫f·s (north, east), and += h·δ_s
+        // with its Gauss–Markov variation (δ_s at the sub-step's end, module docs)
         self.shear.clear();
         for i in 0..self.layout.buoys {
             for k in 0..2 {
@@ -804,6 +879,9 @@ impl Pcrlb {
                     self.layout.surface_current() + k,
                     fi,
                 ));
+                if let Some(j) = self.layout.surface_variation() {
+                    self.shear.push((self.layout.buoy(i) + k, j + k, h));
+                }
             }
         }
         // thrust noise: Q_ν = M⁻¹ T Σ Tᵀ M⁻ᵀ · h / f_c
@@ -1381,6 +1459,67 @@ mod tests {
         assert_eq!(b.bound()[(l.current(), l.current())], 0.0);
     }
 
+    /// A Gauss–Markov surface current alone: the surface current's mean known (prior σ 0), no
+    /// fix, so a buoy without a random walk moves only by the integrated variation. The
+    /// bound on δ stays at its stationary σ_δ² (the steady state of an unobserved GM), and the
+    /// buoy's variance grows from its prior by the closed-form variance of h·Σ_{k=1}^{N} δ_k
+    /// (the recursion's model: δ at each sub-step's end), σ_δ²h²[N(1 + d)/(1 − d) −
+    /// 2d(1 − d^N)/(1 − d)²], d = e^{−h/τ}, which is the continuous integral's
+    /// 2σ_δ²τ²(t/τ − 1 + e^{−t/τ}) to O(h/τ); their covariance is
+    /// σ_δ²h(1 − d^N)/(1 − d) (→ σ_δ²τ(1 − e^{−t/τ})).
+    #[test]
+    fn a_gauss_markov_current_alone_matches_its_closed_form() {
+        let mut s = Scenario::paper();
+        for b in &mut s.buoys {
+            b.walk_sigma = 0.0;
+        }
+        s.current.surface = [0.6, 0.8, 0.0];
+        s.current.variation = crate::scenario::CurrentVariation::GaussMarkov;
+        s.current.variation_sigma = 0.5;
+        s.current.variation_tau = 20.0;
+        s.validate().unwrap();
+        let mut b = Pcrlb::with_current_prior(&s, 0.05, 0.0, 0.0);
+        let l = b.layout();
+        assert_eq!(l.dim(), 22 + 3 * 2 + 11);
+        let (sv, j) = (l.surface_variation().unwrap(), l.buoy(0));
+        let sigma2 = 0.25; // (0.5 · |(0.6, 0.8)|)²
+        assert_eq!(b.bound()[(sv, sv)], sigma2);
+        let at = at_rest(&s);
+        let t = 100.0;
+        for k in 1..=100 {
+            b.predict(&at, k as f64 * t / 100.0);
+        }
+        let (h, tau) = (MAX_STEP, 20.0);
+        let n = (t / h).round();
+        let d = (-h / tau).exp();
+        let discrete = sigma2
+            * h
+            * h
+            * (n * (1.0 + d) / (1.0 - d) - 2.0 * d * (1.0 - d.powf(n)) / (1.0 - d).powi(2));
+        let continuous = 2.0 * sigma2 * tau * tau * (t / tau - 1.0 + (-t / tau).exp());
+        let cross = sigma2 * h * (1.0 - d.powf(n)) / (1.0 - d);
+        for k in 0..2 {
+            let got = b.bound()[(sv + k, sv + k)];
+            assert!((got / sigma2 - 1.0).abs() < 1e-12, "δ {got}");
+            let grown = b.bound()[(j + k, j + k)] - BUOY_PRIOR_SIGMA.powi(2);
+            assert!(
+                (grown / discrete - 1.0).abs() < 1e-9,
+                "{grown} vs {discrete}"
+            );
+            assert!(
+                (grown / continuous - 1.0).abs() < 2.0 * h / tau,
+                "{grown} vs {continuous}"
+            );
+            let c = b.bound()[(j + k, sv + k)];
+            assert!((c / cross - 1.0).abs() < 1e-9, "{c} vs {cross}");
+        }
+        // north and east are independent, and the current at the vehicle (still water) has
+        // no variation
+        assert_eq!(b.bound()[(sv, sv + 1)], 0.0);
+        let cv = l.current_variation().unwrap();
+        assert_eq!(b.bound()[(cv, cv)], 0.0);
+    }
+
     /// The current at the vehicle is a random state where the scenario has one: along 60 s of
     /// the paper truth in a 0.2 m/s current with thrust noise, the bound on it falls well
     /// below its prior (learned through the drag, from the DVL and the known thrust), and the
@@ -1481,7 +1620,11 @@ mod tests {
         let no_horizontal: Edit = |s| s.disturbance.gust.sigma_horizontal = 0.0;
         let no_thrust: Edit = |s| s.disturbance.thrust = Default::default();
         let no_mismatch: Edit = |s| s.disturbance.mismatch = Default::default();
-        let no_variation: Edit = |s| s.current.variation_amplitude = 0.0;
+        let no_variation: Edit = |s| {
+            s.current.variation_amplitude = 0.0;
+            s.current.variation_sigma = 0.0;
+            s.current.variation_tau = 0.0;
+        };
         let variants: [(&str, Vec<Edit>); 10] = [
             ("as shipped", vec![]),
             ("vertical gust off", vec![no_vertical]),

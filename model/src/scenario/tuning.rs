@@ -286,7 +286,8 @@ impl NavConfig {
             .map(|b| b.walk_sigma)
             .fold(0.0, f64::max);
         let cur = &scenario.current;
-        if cur.variation_amplitude > 0.0 && cur.variation_period > 0.0 {
+        let sinusoid = cur.variation_amplitude > 0.0 && cur.variation_period > 0.0;
+        if sinusoid {
             let surface = nalgebra::Vector3::from(cur.surface).norm();
             c.surface_current_tau = c
                 .surface_current_tau
@@ -300,8 +301,18 @@ impl NavConfig {
         // `[filter]` value. Measured on paper.toml (20 runs, after 20 s, floors derived): τ =
         // 3 600 s (driving noise 2σ²/τ = 5·10⁻⁵ m²/s³ on the buoys' drift) left the buoy-fix
         // NIS at 1.82 of 2 (90 % of the steps inside), the constant 1.99 (95 %)
-        if !(cur.variation_amplitude > 0.0 && cur.variation_period > 0.0) {
+        if !sinusoid {
             c.surface_current_tau = 1e9;
+        }
+        // a Gauss–Markov variation c̄ + δ (`[current] variation = "gauss-markov"`, σ_δ, τ_δ):
+        // the surface current as a random walk of δ's low-frequency PSD 2σ_δ²/τ_δ (its prior
+        // σ the `[filter]` value: c̄ is unknown), i.e. the state's Gauss–Markov τ =
+        // σ_prior²·τ_δ/σ_δ² (2σ_prior²/τ = 2σ_δ²/τ_δ); no new states. Not the GM (σ_δ, τ_δ)
+        // itself: that would be a prior of σ_δ on c̄ (the filter would be told the mean)
+        let sigma_s = cur.gauss_markov_sigma(&nalgebra::Vector3::from(cur.surface));
+        if sigma_s > 0.0 {
+            c.surface_current_tau =
+                (c.surface_current_sigma.powi(2) * cur.variation_tau / sigma_s.powi(2)).min(1e9);
         }
         // still water at the vehicle (no `current.at_vehicle`, no horizontal gust): the
         // current states are pinned at zero (current_sigma = 0), as the scenario says. Their
@@ -317,10 +328,21 @@ impl NavConfig {
         // current_sigma = 0) carries the horizontal gust: its driving noise 2σ²/τ covers
         // the gust's 2σ_h²/τ_h. Its prior σ stays the `[filter]` value (a prior as large as
         // a strong current makes the first seconds' estimate swing and trip the monitor)
+        // (and a Gauss–Markov variation of the current: 2σ_h²/τ_h + 2σ_δ²/τ_δ)
         if c.current_sigma > 0.0 {
             let g = &scenario.disturbance.gust;
             if g.sigma_horizontal > 0.0 && g.tau_horizontal > 0.0 {
                 let sigma = g.sigma_horizontal * (c.current_tau / g.tau_horizontal).sqrt();
+                c.current_sigma = c.current_sigma.max(sigma);
+            }
+            let sigma_v = cur.gauss_markov_sigma(&cur.at_vehicle());
+            if sigma_v > 0.0 {
+                let gust = if g.sigma_horizontal > 0.0 && g.tau_horizontal > 0.0 {
+                    g.sigma_horizontal.powi(2) / g.tau_horizontal
+                } else {
+                    0.0
+                };
+                let sigma = ((gust + sigma_v.powi(2) / cur.variation_tau) * c.current_tau).sqrt();
                 c.current_sigma = c.current_sigma.max(sigma);
             }
         }
