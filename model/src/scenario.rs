@@ -40,7 +40,8 @@ pub struct Scenario {
     /// variation are held on its half steps (see [`crate::disturbance`]). Sensor rates may not
     /// exceed 1/step. Default 0.02 s, the default control period: every sensor of Table 6
     /// samples on that grid, and against 16 sub-steps the truth's position moves by at most
-    /// 1.5e-6 m over 300 s in any shipped scenario (`sim::tests::truth_step_converges`).
+    /// 1.1e-6 m over 300 s in paper, paper-disturbed and field (`sim::tests::truth_step_converges`;
+    /// survey.toml takes 0.01 s for its cross current, 5.5e-6 m).
     #[serde(default = "default_step")]
     pub step: f64,
     /// Rate at which the waypoint controller runs, Hz (its codes are held in between, as on

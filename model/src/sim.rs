@@ -18,8 +18,10 @@
 //! The step. The shipped scenarios take h = 0.02 s, the control period: the codes change
 //! only there, every sensor samples on that grid, and the gust's half-step grid is the 0.01 s
 //! truth step of earlier versions (the same draws). Against the same held inputs integrated
-//! with 16 sub-steps the position moves by ≤ 1.5·10⁻⁶ m over 300 s in every scenario
-//! (`truth_step_converges`); closed loop against the 0.01 s RK4 the truth moved by
+//! with 16 sub-steps the position moves by ≤ 1.1·10⁻⁶ m over 300 s in these scenarios
+//! (`truth_step_converges`). The survey takes 0.01 s: its current at the vehicle has an east
+//! component (its random variation), the lateral drag's kink at zero relative velocity makes
+//! the 0.02 s RK4 2.1·10⁻⁵ m off its sub-steps, 0.01 s 5.5·10⁻⁶ m. Closed loop against the 0.01 s RK4 the truth moved by
 //! 2.8·10⁻¹⁰ m (paper), 2.6·10⁻⁶ m (paper-disturbed, field) and 6.8·10⁻⁶ m (survey) over
 //! 300 s, for a quarter fewer instructions per simulated second (callgrind, the 300 s paper
 //! mission: 139.5 M → 104.0 M).
@@ -1039,21 +1041,25 @@ mod tests {
     }
 
     /// Step-size convergence of the truth: every shipped scenario (gusts, thrust noise and
-    /// the slowly varying current included) flown for 300 s at its step, 0.02 s, stays within
-    /// 1e-5 m (open loop) of the same held inputs integrated with 16 sub-steps — three orders
-    /// below the finest sensor noise (1 cm ranges). Measured (seed 1, printed): paper
-    /// 1.3e-9 m; paper-disturbed and field 1.1e-6 m; survey 1.5e-6 m (at 0.01 s: 3.8e-10,
-    /// 2.0e-7, 4.0e-7 m).
+    /// the slowly varying current included) flown for 300 s at its step (0.02 s; the survey
+    /// 0.01 s) stays within 1e-5 m (open loop) of the same held inputs integrated with 16
+    /// sub-steps — three orders below the finest sensor noise (1 cm ranges); so does half its
+    /// step. Measured (seed 1, printed): paper 1.3e-9 m; paper-disturbed and field 1.1e-6 m
+    /// (at 0.01 s: 3.8e-10, 2.0e-7 m); survey 5.5e-6 m at its 0.01 s. The survey's 0.02 s
+    /// was 2.1e-5 m once its current at the vehicle gained an east component (the random
+    /// variation δ; the same 0.006 m/s east as a constant alone gives 1.8e-5 m, a purely
+    /// north current 1.5e-6 m): the lateral drag |v_r|v_r has a kink at v_r = 0, which a
+    /// cross current makes the relative velocity cross, and RK4 converges there only as h².
     #[test]
     fn truth_step_converges() {
-        for (name, s) in [
-            ("paper", Scenario::paper()),
-            ("paper-disturbed", Scenario::paper_disturbed()),
-            ("field", Scenario::field()),
-            ("survey", Scenario::survey()),
+        for (name, s, step) in [
+            ("paper", Scenario::paper(), 0.02),
+            ("paper-disturbed", Scenario::paper_disturbed(), 0.02),
+            ("field", Scenario::field(), 0.02),
+            ("survey", Scenario::survey(), 0.01),
         ] {
-            assert_eq!(s.step, 0.02, "{name}");
-            for h in [0.01, s.step] {
+            assert_eq!(s.step, step, "{name}");
+            for h in [0.5 * s.step, s.step] {
                 let e = step_error(&s, h, 1, 16, 300.0);
                 eprintln!("{name:16} h {h}: open-loop position error vs h/16 over 300 s {e:.2e} m");
                 assert!(e < 1e-5, "{name} at h = {h}: {e} m");

@@ -506,9 +506,18 @@ mod q_tests {
         // field.toml: a horizontal gust, carried by the current states
         let f = NavConfig::tuned_for(&Scenario::field());
         assert!(f.current_sigma > 0.0);
-        // survey.toml: a current at the vehicle, both currents varying
-        let s = NavConfig::tuned_for(&Scenario::survey());
+        // survey.toml: a current at the vehicle, both currents varying randomly: the surface
+        // current a random walk of δ's PSD 2σ_δ²/τ_δ from the `[filter]` prior σ
+        let sv = Scenario::survey();
+        let s = NavConfig::tuned_for(&sv);
         assert!(s.current_sigma > 0.0 && s.surface_current_tau < 1e9);
+        assert_eq!(s.surface_current_sigma, sv.filter.surface_current_sigma);
+        let sigma_d = sv
+            .current
+            .gauss_markov_sigma(&nalgebra::Vector3::from(sv.current.surface));
+        let psd = 2.0 * s.surface_current_sigma.powi(2) / s.surface_current_tau;
+        let want = 2.0 * sigma_d.powi(2) / sv.current.variation_tau;
+        assert!((psd / want - 1.0).abs() < 1e-12, "{psd} vs {want}");
         // an estimated current bounds u, v, w from below; the shipped scenarios that
         // estimate it derive more, so the bound changes none of them
         let mut p = Scenario::paper();
