@@ -148,14 +148,21 @@
 //! gust's driving noise 2σ_v²/τ_v on w, `scenario::tuning::body_process_noise`). Its effect
 //! on ν̇ goes through the relative velocity and so grows with speed: in the dive it moves w,
 //! u and the pitch, at hold hardly anything, which no constant white noise on w matches.
-//! On the survey the y excess is the currents' variation: the bound knows its shape (a
-//! random constant times the scenario's f(t), module docs above) and the filter models it
+//! On the survey the y excess was the currents' variation while it was a sinusoid: the bound
+//! knew its shape (a random constant times the scenario's f(t)) and the filter modelled it
 //! as a Gauss–Markov process; without the variation (`SCN=survey RUNS=5
-//! ONLY=shipped,variation`) the filter's y falls from 1.42× to 1.19× and the bound stays
-//! where it was (0.1549 → 0.1551 m). A deterministic sinusoid of known phase is the
-//! simulator's schedule, which a real filter is not told, so the fix is not to tell the
-//! filter: the variation should become a random process of the scenario, in the truth, this
-//! bound and the filter alike.
+//! ONLY=shipped,variation`, main at 02459b3) the filter's y fell from 1.42× to 1.19× and the
+//! bound stayed where it was (0.1549 → 0.1551 m). A deterministic sinusoid of known phase
+//! is the simulator's schedule, which a real filter is not told, so the fix was not to tell
+//! the filter: survey.toml's variation is now a random process (`variation =
+//! "gauss-markov"`, σ_δ 20 % of each current's speed, τ 286.5 s), in the truth, this bound
+//! (the δ states) and the filter (the surface current a random walk of PSD 2σ_δ²/τ,
+//! `scenario::tuning`) alike. Survey, 20 runs, after 20 s (`SCENARIO=survey RUNS=20 cargo
+//! test --release -p auvnav-model --test field_divergence -- --ignored --nocapture
+//! field_monte_carlo`): RMSE ÷ PCRLB 1.28 / 1.42 / 1.40 with the sinusoid (main at ee5e883),
+//! 1.12 / 1.21 / 1.40 with the random variation (the bound 0.1009 / 0.1543 → 0.1049 / 0.1716
+//! m on x / y: a random variation is harder to follow than a known one; the RMSE 0.1287 /
+//! 0.2186 → 0.1176 / 0.2076 m).
 
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
