@@ -104,12 +104,14 @@
 //! that is told only that it is in water a vehicle of this class can work in. The prior's
 //! width is the one choice of this bound that the scenario does not dictate, and it hardly
 //! matters: the currents are learned from the measurements (survey.toml, seed 1: at the end
-//! of the hour the bound is 3.8 mm/s on the current at the vehicle, 0.12 mm/s on the surface
-//! current), and the survey's position bound after 20 s is 0.1010 / 0.1559 / 0.0041 m with
-//! σ = 1 m/s, the same to 6·10⁻⁷ relative with σ = 0.3 or 3 m/s, against 0.1005 / 0.1449 /
-//! 0.0041 m with both currents known (σ = 0, the bound before they were states); measured
-//! with `SCN=survey cargo test --release -p auvnav-model --lib current_prior_sensitivity --
-//! --ignored --nocapture`.
+//! of the hour the bound on the mean c̄ is 4.5 mm/s for the current at the vehicle and 2.7
+//! mm/s for the surface current — only c̄ + δ is seen, so c̄ is known to about σ_δ√(2τ/T),
+//! not better), and the survey's position bound after 20 s is 0.1053 / 0.1724 / 0.0041 m
+//! with σ = 1 m/s, the same to 5·10⁻⁷ relative with σ = 0.3 or 3 m/s, against 0.1053 /
+//! 0.1711 / 0.0041 m with both means known (σ = 0); measured with `SCN=survey cargo test
+//! --release -p auvnav-model --lib current_prior_sensitivity -- --ignored --nocapture` (with
+//! the sinusoidal variation survey.toml had before, 0.1010 / 0.1559 / 0.0041 m and 0.1005 /
+//! 0.1449 / 0.0041 m known).
 //!
 //! # A noiseless vehicle
 //!
