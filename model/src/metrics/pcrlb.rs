@@ -105,8 +105,8 @@
 //! width is the one choice of this bound that the scenario does not dictate, and it hardly
 //! matters: the currents are learned from the measurements (survey.toml, seed 1: at the end
 //! of the hour the bound on the mean c̄ is 4.5 mm/s for the current at the vehicle and 2.7
-//! mm/s for the surface current — only c̄ + δ is seen, so c̄ is known to about σ_δ√(2τ/T),
-//! not better), and the survey's position bound after 20 s is 0.1053 / 0.1724 / 0.0041 m
+//! mm/s for the surface current — only c̄ + δ is seen, and the mean of a Gauss–Markov
+//! process over T is not known better than σ_δ√(2τ/T): 2.4 and 2.9 mm/s), and the survey's position bound after 20 s is 0.1053 / 0.1724 / 0.0041 m
 //! with σ = 1 m/s, the same to 5·10⁻⁷ relative with σ = 0.3 or 3 m/s, against 0.1053 /
 //! 0.1711 / 0.0041 m with both means known (σ = 0); measured with `SCN=survey cargo test
 //! --release -p auvnav-model --lib current_prior_sensitivity -- --ignored --nocapture` (with
