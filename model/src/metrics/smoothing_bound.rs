@@ -60,12 +60,12 @@
 //! # Memory: a checkpointed forward pass
 //!
 //! The backward pass needs every sub-step's Φ_k and every update's h, Bh and s, and B's first
-//! columns at each evaluation instant: 6.1–6.6 kB per prediction sub-step for two buoys, the
+//! columns at each evaluation instant: 6.1–7.4 kB per prediction sub-step for two buoys, the
 //! updates dominating ([`SmoothedBoundRun::bytes_per_sub_step`], seed 1: paper 6 200 B,
-//! paper-disturbed 6 056 B, field 6 197 B, survey 6 590 B; test
-//! `recording_bytes_per_sub_step`). A sub-step ends at every measurement time as well as every
-//! 0.02 s, so there are more than 50 a second (22 056–22 402 in the 300 s scenarios, 207 741 in
-//! the one-hour survey): recorded whole, the survey would take 1.4 GB. Instead the forward pass keeps a copy of the
+//! paper-disturbed 6 056 B, field 6 197 B, survey 7 351 B with its four current-variation
+//! states; test `recording_bytes_per_sub_step`). A sub-step ends at every measurement time as
+//! well as every 0.02 s, so there are more than 50 a second (22 056–22 402 in the 300 s
+//! scenarios, 207 727 in the one-hour survey): recorded whole, the survey would take 1.5 GB. Instead the forward pass keeps a copy of the
 //! truth and of the bound every [`SEGMENT`] evaluation steps; the backward pass replays one
 //! segment at a time from its checkpoint (the same seeded simulation, so bit for bit the same
 //! truth and the same B_k: checked, [`SmoothedBoundRun::replay_mismatches`]), records it and
@@ -809,7 +809,8 @@ mod tests {
     /// The recording's size per prediction sub-step and the sub-step count of a whole run,
     /// seed 1, every shipped scenario (the module docs' "Memory" figures; the survey's hour
     /// takes ≈ 20 s in release). Prints them; asserts only that they are what a recording of
-    /// Φ (12² + 1 + 12·5 + n numbers), the updates and the samples can be.
+    /// Φ (12² + 1 + 12·m + n numbers, m the coupling's columns: 5, or 7 with a Gauss–Markov
+    /// current variation), the updates and the samples can be.
     #[test]
     #[ignore = "measurement: cargo test --release -p auvnav-model --lib recording_bytes_per_sub_step -- --ignored --nocapture"]
     fn recording_bytes_per_sub_step() {
@@ -824,8 +825,8 @@ mod tests {
                 "{}: {} B per sub-step, {} sub-steps in {} s",
                 s.name, r.bytes_per_sub_step, r.sub_steps, s.duration
             );
-            let n = 22 + 3 * s.buoys.len() + 7;
-            let phi = (12 * 12 + 1 + 12 * 5 + n) * std::mem::size_of::<f64>();
+            let l = Pcrlb::new(&s, 0.05, 0.0).layout();
+            let phi = (12 * 12 + 1 + 12 * l.coupling().0 + l.dim()) * std::mem::size_of::<f64>();
             assert!(r.bytes_per_sub_step > phi, "{}", r.bytes_per_sub_step);
             assert!(r.sub_steps as f64 >= s.duration / 0.02);
             assert_eq!(r.fallback_steps, 0);
