@@ -161,10 +161,12 @@
 //! (the δ states) and the filter (the surface current a random walk of PSD 2σ_δ²/τ,
 //! `scenario::tuning`) alike. Survey, 20 runs, after 20 s (`SCENARIO=survey RUNS=20 cargo
 //! test --release -p auvnav-model --test field_divergence -- --ignored --nocapture
-//! field_monte_carlo`): RMSE ÷ PCRLB 1.28 / 1.42 / 1.40 with the sinusoid (main at ee5e883),
-//! 1.12 / 1.21 / 1.40 with the random variation (the bound 0.1009 / 0.1543 → 0.1049 / 0.1716
-//! m on x / y: a random variation is harder to follow than a known one; the RMSE 0.1287 /
-//! 0.2186 → 0.1176 / 0.2076 m).
+//! field_monte_carlo`): RMSE ÷ PCRLB 1.27 / 1.42 / 1.33 with the sinusoid (main at e73be2d),
+//! 1.12 / 1.21 / 1.33 with the random variation (the bound 0.1009 / 0.1543 → 0.1049 / 0.1716
+//! m on x / y: a random variation is harder to follow than a known one; the RMSE 0.1283 /
+//! 0.2188 → 0.1172 / 0.2079 m). The filter's surface current as a Gauss–Markov state of
+//! σ 0.3 m/s and τ = τ_δ instead (the mapping the sinusoid had) gave 1.22 / 1.28 / 1.40
+//! (before the vertical-current state): the random walk of δ's PSD is the better model.
 
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
