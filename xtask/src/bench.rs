@@ -221,8 +221,8 @@ struct FilterpyJson {
     cpu_s_per_cycle: f64,
 }
 
-/// The 1-, 5- and 15-minute load averages (empty where /proc/loadavg does not exist).
-/// The 1-, 5- and 15-minute load averages (Linux).
+/// The 1-, 5- and 15-minute load averages ("n/a" where /proc/loadavg cannot be read:
+/// not Linux).
 pub(crate) fn load_average() -> String {
     std::fs::read_to_string("/proc/loadavg")
         .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
