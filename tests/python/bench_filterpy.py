@@ -3,15 +3,16 @@
 Not part of the test suite (it asserts nothing); `cargo xtask bench` runs it next to the Rust
 benchmarks, or by hand:
 
-    target/venv/bin/python tests/python/bench_filterpy.py [--states 32] [--seconds 20] [--json]
+    target/venv/bin/python tests/python/bench_filterpy.py [--states 33] [--seconds 20] [--json]
 
 It builds the filter the way model/src/nav does: [eta; nu] (12 states) plus, with
 --states 21, the IMU velocity bias (3), attitude bias (3), range scale (1) and water current
 (north, east; it enters the drag through the relative velocity) as Gauss-Markov states, and
 with --states 29 also the surface current (north, east) and per buoy its north and east
 position (driven by the surface current: b' = v_s) and its range bias, and with --states 32
-(the default mode, model/src/nav/tight.rs) also the gyro bias (3, after the buoys: the rate
-rows are omega + b_g); the process is eq. (6) of the paper (kinematics J(eta) nu and a
+also the gyro bias (3, after the buoys: the rate rows are omega + b_g), and with --states 33
+(the default mode, model/src/nav/tight.rs) also the vertical water velocity c_D (state 32,
+the current's down component in the relative velocity); the process is eq. (6) of the paper (kinematics J(eta) nu and a
 diagonal-mass MMT-300-like hydrodynamic model: quadratic drag, restoring forces), integrated
 with Heun's method, F = I + dt * (analytic kinematics + finite-difference dynamics). Per 50 Hz
 cycle: predict, IMU velocity (3), attitude (3), rates (3), depth (1), DVL (3, every 2nd
@@ -61,7 +62,8 @@ def euler_rate(phi, theta):
 
 def dynamics(x, tau, current=np.zeros(2)):
     nu = x[6:12].copy()
-    nu[0:3] -= rotation(*x[3:6]).T @ np.array([current[0], current[1], 0.0])
+    down = current[2] if len(current) > 2 else 0.0
+    nu[0:3] -= rotation(*x[3:6]).T @ np.array([current[0], current[1], down])
     g = np.array(
         [
             (W - B) * np.sin(x[4]),
@@ -84,15 +86,16 @@ def f(x, tau, current=np.zeros(2)):
 
 
 def jacobian(x, tau, current):
-    """df/d[x, current]: 12 x 14 by forward differences (as the Rust dynamics block)."""
-    F = np.zeros((12, 14))
+    """df/d[x, current]: 12 x (12 + len(current)) by forward differences (as the Rust dynamics
+    block)."""
+    F = np.zeros((12, 12 + len(current)))
     h = 1e-6
     base = f(x, tau, current)
     for c in range(3, 12):
         xp = x.copy()
         xp[c] += h
         F[:, c] = (f(xp, tau, current) - base) / h
-    for c in range(2):
+    for c in range(len(current)):
         cp = current.copy()
         cp[c] += h
         F[:, 12 + c] = (f(x, tau, cp) - base) / h
@@ -101,7 +104,7 @@ def jacobian(x, tau, current):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--states", type=int, default=32, choices=[12, 21, 29, 32])
+    ap.add_argument("--states", type=int, default=33, choices=[12, 21, 29, 32, 33])
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args()
@@ -132,7 +135,7 @@ def main():
 
     H_imu = unit_rows([6, 7, 8], [12, 13, 14])
     H_att = unit_rows([3, 4, 5], [15, 16, 17])
-    H_rate = unit_rows([9, 10, 11], [29, 30, 31] if n == 32 else None)
+    H_rate = unit_rows([9, 10, 11], [29, 30, 31] if n >= 32 else None)
     H_dvl = unit_rows([6, 7, 8])
     H_depth = unit_rows([2])
 
@@ -173,13 +176,17 @@ def main():
         # nonlinear predict (Heun) + covariance with F = I + dt * df/dx
         x12 = ekf.x[:12]
         cur = ekf.x[19:21] if n > 12 else np.zeros(2)
+        if n == 33:
+            cur = np.append(cur, ekf.x[32])
         k1 = f(x12, tau, cur)
         k2 = f(x12 + dt * k1, tau, cur)
         Fc = jacobian(x12, tau, cur)
         Phi = np.eye(n)
         Phi[:12, :12] += dt * Fc[:, :12]
         if n > 12:
-            Phi[:12, 19:21] = dt * Fc[:, 12:]
+            Phi[:12, 19:21] = dt * Fc[:, 12:14]
+        if n == 33:
+            Phi[:12, 32] = dt * Fc[:, 14]
         if buoys:
             # the buoys drift with the surface current
             for i in range(2):
