@@ -436,6 +436,28 @@ fn render(found: &HashMap<String, f64>, py: &FilterpyJson, dir: &Path) -> String
 mod tests {
     use super::*;
 
+    /// The filterpy script accepts the default mode's state dimension, which the run passes
+    /// as `--states N` (at N = 33 it did not, and `cargo xtask bench` exited before its table):
+    /// read from the script's `--states` choices.
+    #[test]
+    fn bench_filterpy_accepts_the_filters_state_dimension() {
+        let path = repo_root().join("tests/python/bench_filterpy.py");
+        let script = std::fs::read_to_string(&path).expect("tests/python/bench_filterpy.py");
+        let line = script
+            .lines()
+            .find(|l| l.contains("\"--states\""))
+            .expect("a --states argument");
+        let choices = line
+            .split("choices=[")
+            .nth(1)
+            .and_then(|c| c.split(']').next())
+            .expect("its choices");
+        assert!(
+            choices.split(',').any(|c| c.trim() == N.to_string()),
+            "--states choices [{choices}] lack N = {N}"
+        );
+    }
+
     #[test]
     fn the_table_has_every_figure_with_its_target_and_the_ratio() {
         let found: HashMap<String, f64> = FIGURES
