@@ -47,3 +47,32 @@ fn field_rate_nis_is_inside_its_bounds_with_the_gyro_bias_states() {
         rate.converged
     );
 }
+
+/// The process noise from the commanded thrust (`nav::process_noise`): on the same short
+/// field runs the rate NIS's mean per step and the 12-D NEES's fraction inside move from
+/// below the bounds toward them. Measured (seeds 1–20, 120 s, after 20 s): rate NIS mean
+/// 2.699 of 3 with the constant full-thrust Q (`command_noise.enabled = false`), 2.838 with
+/// the per-step Q; 12-D NEES inside on 12 % and 23 % of the steps (mean 8.83 and 9.21 of 12);
+/// DVL NIS mean 2.824 and 2.863. The thresholds sit between the two.
+#[test]
+fn the_commanded_process_noise_brings_the_rate_nis_and_the_full_nees_up() {
+    let mut s = Scenario::field();
+    s.duration = DURATION;
+    let cfg = NavConfig::tuned_for(&s);
+    assert!(cfg.command_noise.enabled);
+    let options = MonteCarloOptions {
+        pcrlb: false,
+        ..MonteCarloOptions::default()
+    };
+    let report = monte_carlo_with(&s, &[cfg], RUNS, 1, &options, |_, _| {});
+    let m = &report.modes[0];
+    let rate = m
+        .nis
+        .iter()
+        .find(|c| c.channel == Channel::AngularRate)
+        .expect("the gyro is fused");
+    println!("rate NIS {:?}\n12-D NEES {:?}", rate.converged, m.nees_full);
+    assert_eq!(m.divergent_runs, 0);
+    assert!(rate.converged.mean > 2.77, "{:?}", rate.converged);
+    assert!(m.nees_full.fraction_inside > 0.18, "{:?}", m.nees_full);
+}

@@ -155,6 +155,111 @@ pub struct NavConfig {
     pub paper_p0: f64,
     /// Paper mode: R of eq. (37) for [x y z φ θ ψ u v w p q r].
     pub paper_r: [f64; 12],
+
+    /// Default mode: the process noise on ν from the commanded thrust
+    /// ([`nav::process_noise`](super::process_noise)), per prediction step; off by default, and
+    /// then (or while no thruster codes have arrived) `q_velocity`/`q_rate` apply as given.
+    /// [`NavConfig::tuned_for`](crate::scenario) fills it from the scenario's `[disturbance]`.
+    pub command_noise: CommandNoise,
+}
+
+/// The constant parts of the process noise from the commanded thrust (`[filter.command_noise]`;
+/// the derivation is in [`nav::process_noise`](super::process_noise) and
+/// `scenario::tuning::command_noise`). Per axis arrays are [u, v, w, p, q, r].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct CommandNoise {
+    /// Whether the per-step model replaces the constant `q_velocity`/`q_rate` (which stay
+    /// the bound for a filter without thruster codes).
+    pub enabled: bool,
+    /// Thrust noise per thruster as a fraction of its commanded force, σ_f.
+    pub thrust_sigma_fraction: f64,
+    /// Thrust noise per thruster in newtons, σ_N.
+    pub thrust_sigma_newton: f64,
+    /// Rate at which the thrust noise is drawn and held (the control rate f_c), Hz.
+    pub control_rate: f64,
+    /// |1 − thrust factor| of the model mismatch: the relative error of every thrust.
+    pub thrust_error: f64,
+    /// |1 − damping factor|: the relative error of every damping term D(ν)ν.
+    pub damping_error: f64,
+    /// Bound on |M_truth − M_model| per diagonal entry (kg, kg·m²).
+    pub mass_error: [f64; 6],
+    /// Bound on the error of the Coriolis coefficients of eq. (16) for a diagonal M, the
+    /// differences [m₃ − m₂, m₁ − m₃, m₂ − m₁, m₆ − m₅, m₄ − m₆, m₅ − m₄].
+    pub coriolis_error: [f64; 6],
+    /// Bound on the error of eq. (17)'s constant factors [w − b, x, y, z moment coefficient].
+    pub restoring_error: [f64; 4],
+    /// Cube root of the white-noise PSD of the measurements of each axis' velocity (the lag
+    /// term, `scenario::tuning::lag_covering_psd`); 0: no mismatch lag term on that axis.
+    pub lag_measurement_cbrt: [f64; 6],
+    /// The input-independent part per axis (the floors and the gust), m²/s³ and rad²/s³.
+    pub base: [f64; 6],
+    /// A lower bound per axis (the estimated current's floor on u, v, w), applied last.
+    pub lower: [f64; 6],
+    /// Heave gets at least the surge's value (a DVL without w; `scenario::tuning`).
+    pub heave_at_least_surge: bool,
+    /// A lower bound per axis on the mismatch's lag term alone (surge and pitch keep the
+    /// full-thrust bound's, `scenario::tuning::command_noise`).
+    pub lag_floor: [f64; 6],
+    /// Stationary σ of the water velocity at the vehicle that no state carries, per body
+    /// axis [u, v, w] (m/s; the vertical gust, and the horizontal one when the current is
+    /// not estimated): it acts on ν̇ through the model's ∂ν̇/∂ν₁ (a water velocity δ changes
+    /// ν_r by −δ), a slowly varying acceleration error |∂ν̇_i/∂ν_j|·σ_j on axis i.
+    pub water_sigma: [f64; 3],
+}
+
+impl CommandNoise {
+    /// Checks every value: finite and ≥ 0, a positive control rate when enabled.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let scalars = [
+            (
+                "command_noise.thrust_sigma_fraction",
+                self.thrust_sigma_fraction,
+            ),
+            (
+                "command_noise.thrust_sigma_newton",
+                self.thrust_sigma_newton,
+            ),
+            ("command_noise.control_rate", self.control_rate),
+            ("command_noise.thrust_error", self.thrust_error),
+            ("command_noise.damping_error", self.damping_error),
+        ];
+        for (key, v) in scalars {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ConfigError::new(key, v, "must be finite and >= 0"));
+            }
+        }
+        if self.enabled && !(self.control_rate > 0.0) {
+            return Err(ConfigError::new(
+                "command_noise.control_rate",
+                self.control_rate,
+                "must be > 0 when enabled",
+            ));
+        }
+        let arrays: [(&'static str, &[f64]); 8] = [
+            ("command_noise.mass_error", &self.mass_error),
+            ("command_noise.coriolis_error", &self.coriolis_error),
+            ("command_noise.restoring_error", &self.restoring_error),
+            (
+                "command_noise.lag_measurement_cbrt",
+                &self.lag_measurement_cbrt,
+            ),
+            ("command_noise.base", &self.base),
+            ("command_noise.lower", &self.lower),
+            ("command_noise.water_sigma", &self.water_sigma),
+            ("command_noise.lag_floor", &self.lag_floor),
+        ];
+        for (key, a) in arrays {
+            if let Some(v) = a.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                return Err(ConfigError::new(
+                    key,
+                    v,
+                    "every entry must be finite and >= 0",
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Default for NavConfig {
@@ -207,6 +312,7 @@ impl Default for NavConfig {
             paper_r: [
                 0.8, 0.8, 0.102, 0.15, 0.15, 0.15, 0.25, 0.25, 0.35, 0.14, 0.14, 0.14,
             ],
+            command_noise: CommandNoise::default(),
         }
     }
 }
@@ -305,7 +411,7 @@ impl NavConfig {
                 "every entry must be finite and > 0",
             ));
         }
-        Ok(())
+        self.command_noise.validate()
     }
 }
 

@@ -8,7 +8,8 @@
 //! [`Rejection`]. `push` returns a [`Fused`] describing what the measurement did.
 //!
 //! Submodules, one job each: [`chi2`] (normal and χ² quantiles, the innovation gate), [`geometry`] (the two-circle fix, HDOP), [`mrc`] (eqs. 35–36),
-//! [`process`] (the shared process model, its Jacobian and covariance prediction), [`update`]
+//! [`process`] (the shared process model, its Jacobian and covariance prediction),
+//! [`process_noise`] (the default mode's process noise on ν from the commanded thrust), [`update`]
 //! (the shared gated Joseph-form update), [`paper`] and [`tight`] (the two modes),
 //! [`config`], and the [`Navigator`] that ties them together.
 
@@ -29,6 +30,7 @@ pub mod paper;
     reason = "the AVX2 build of the covariance prediction, called after a run-time CPU check"
 )]
 pub mod process;
+pub mod process_noise;
 pub mod smoother;
 pub mod tight;
 #[allow(

@@ -128,7 +128,8 @@ impl Navigator {
             t: t0,
             tau: Vector6::zeros(),
             codes: [0.0; 6],
-            process: Process::new(vehicle, config.process, config.jacobian_period),
+            process: Process::new(vehicle, config.process, config.jacobian_period)
+                .with_command_noise(&config.command_noise),
             filter,
             ranges: [None; MAX_BUOYS],
             last_range_t: [None; MAX_BUOYS],
@@ -402,7 +403,8 @@ impl Navigator {
                     let after = Vector3::new(f.x[state::X], f.x[state::Y], f.x[state::Z]);
                     self.history.push(now + h, &(after - before));
                     if let (Some(r), Some((x0, p0))) = (&mut self.recorder.0, snapshot) {
-                        r.push(now, &x0, &p0, &jf, &jg, h, &f.x);
+                        let q = self.process.noise().last();
+                        r.push(now, &x0, &p0, &jf, &jg, h, &f.x, &q);
                     }
                 }
             }
@@ -440,7 +442,7 @@ impl Navigator {
         if let Filter::Tight(f) = &self.filter {
             let z12 = nalgebra::SMatrix::<f64, 12, 12>::zeros();
             let z3 = nalgebra::SMatrix::<f64, 12, 3>::zeros();
-            r.push(self.t, &f.x, &f.p, &z12, &z3, 0.0, &f.x);
+            r.push(self.t, &f.x, &f.p, &z12, &z3, 0.0, &f.x, &[0.0; 6]);
         }
         Some(r)
     }
@@ -488,8 +490,8 @@ impl Navigator {
         let channel = m.kind.channel();
         match &m.kind {
             MeasurementKind::ThrusterCodes(c) => {
-                if *c != self.codes {
-                    let tau = self.process.thrust(c);
+                if *c != self.codes || !self.process.noise().commanded() {
+                    let tau = self.process.command(c);
                     if tau.iter().all(|v| v.is_finite()) {
                         self.tau = tau;
                         self.codes = *c;

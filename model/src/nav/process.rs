@@ -11,7 +11,8 @@
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
-use super::config::ProcessKind;
+use super::config::{CommandNoise, NavConfig, ProcessKind};
+use super::process_noise::{ProcessNoise, Step};
 use crate::angle::wrap_pi;
 use crate::state::State12;
 use crate::vehicle::kinematics::{
@@ -174,11 +175,14 @@ pub struct Process {
     /// `f`'s hydrodynamic rows hold `dyn_jacobian`.
     #[serde(skip)]
     f_synced: bool,
+    /// The process noise on ν from the commanded thrust ([`super::process_noise`]).
+    noise: ProcessNoise,
 }
 
 impl Process {
     /// A process model over `vehicle` (ignored for [`ProcessKind::ConstantVelocity`]).
     pub fn new(vehicle: Vehicle, kind: ProcessKind, jacobian_period: f64) -> Self {
+        let noise = ProcessNoise::new(&vehicle, kind, &CommandNoise::default());
         Self {
             vehicle,
             kind,
@@ -189,7 +193,61 @@ impl Process {
             current_jac: SMatrix::zeros(),
             f: SMatrix::zeros(),
             f_synced: false,
+            noise,
         }
+    }
+
+    /// The same process with the process noise from the commanded thrust of `cn` (the
+    /// filter's [`NavConfig::command_noise`](super::config::NavConfig)).
+    pub fn with_command_noise(mut self, cn: &CommandNoise) -> Self {
+        self.noise = ProcessNoise::new(&self.vehicle, self.kind, cn);
+        self
+    }
+
+    /// Body forces τ for the commanded thruster codes ([`Process::thrust`]), and the thrust
+    /// noise at those forces for the process noise ([`ProcessNoise::command`]; taken only when
+    /// τ is finite, as the navigator takes τ).
+    pub fn command(&mut self, codes: &[f64; 6]) -> Vector6<f64> {
+        match self.kind {
+            ProcessKind::Vehicle => {
+                let th = &self.vehicle.thrusters;
+                let forces: [f64; 6] = std::array::from_fn(|i| th.force(codes[i]));
+                // the product of Thrusters::tau, the same bits as Process::thrust
+                let tau = th.unit * Vector6::from(forces);
+                if tau.iter().all(|v| v.is_finite()) {
+                    self.noise.command(&forces, &tau);
+                }
+                tau
+            }
+            ProcessKind::ConstantVelocity => Vector6::zeros(),
+        }
+    }
+
+    /// The process noise's state ([`ProcessNoise`]).
+    pub fn noise(&self) -> &ProcessNoise {
+        &self.noise
+    }
+
+    /// The white process-noise PSD on [u v w p q r] for one prediction step
+    /// ([`ProcessNoise::body_psd`]): from the commanded thrust when it applies, `cfg`'s
+    /// constant values otherwise.
+    pub fn body_noise(
+        &mut self,
+        cfg: &NavConfig,
+        f: &SMatrix<f64, 12, 12>,
+        x: &State12,
+        next: &State12,
+        current: &Vector3<f64>,
+        dt: f64,
+    ) -> [f64; 6] {
+        let step = Step {
+            f,
+            x,
+            next,
+            current,
+            dt,
+        };
+        self.noise.body_psd(cfg, &self.vehicle, &step)
     }
 
     /// The vehicle model in use.

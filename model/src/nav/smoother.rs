@@ -18,9 +18,10 @@
 //! as [`tight::apply_buoy_drift`] and [`predict_covariance`](super::process::predict_covariance)
 //! apply it) and Q_k its process noise. Angle differences are wrapped.
 //!
-//! Memory is linear in the run: one [`Step`] per prediction sub-step, 5 608 B with N = 33
-//! (84.1 MB for the paper mission's 15 001 sub-steps, 1.05 GB for the one-hour survey's
-//! 187 133, sub-steps counted by `cargo xtask demo --smooth`; 5 280 B with N = 32 before the
+//! Memory is linear in the run: one [`Step`] per prediction sub-step, 5 656 B with N = 33 and
+//! the step's process noise on ν (5 608 B before it was recorded: 84.1 MB for the paper
+//! mission's 15 001 sub-steps, 1.05 GB for the one-hour survey's 187 133, sub-steps counted
+//! by `cargo xtask demo --smooth`; now 48 B more per step; 5 280 B with N = 32 before the
 //! vertical-current state, 4 488 B with the 29 states before the gyro-bias states, where the
 //! storage below cut it from 5 328 B):
 //! P is stored as its upper triangle, inline (no heap block per step); of F only the
@@ -62,6 +63,10 @@ pub struct Step {
     g_dyn: SMatrix<f64, 6, 3>,
     /// Predicted mean x̂_k+1|k.
     pub x_pred: StateN,
+    /// The white process-noise PSD on [u v w p q r] the forward pass used over the
+    /// sub-step (from the commanded thrust, `nav::process_noise`: not a function of the
+    /// configuration alone).
+    pub q_nu: [f64; 6],
 }
 
 impl Step {
@@ -135,6 +140,7 @@ impl Recorder {
             f_dyn: SMatrix::zeros(),
             g_dyn: SMatrix::zeros(),
             x_pred: StateN::zeros(),
+            q_nu: [0.0; 6],
         };
         Self {
             steps: vec![blank; capacity],
@@ -157,6 +163,7 @@ impl Recorder {
         g: &SMatrix<f64, 12, 3>,
         dt: f64,
         x_pred: &StateN,
+        q_nu: &[f64; 6],
     ) {
         let Some(s) = self.steps.get_mut(self.used) else {
             self.dropped += 1;
@@ -169,6 +176,7 @@ impl Recorder {
         s.f_dyn.copy_from(&f.fixed_view::<6, 9>(6, 3));
         s.g_dyn.copy_from(&g.fixed_view::<6, 3>(6, 0));
         s.x_pred = *x_pred;
+        s.q_nu = *q_nu;
         self.used += 1;
         if dt > 0.0 && (s.f() != *f || s.g() != *g) {
             self.inexact += 1;
@@ -308,7 +316,7 @@ impl Smoother {
             let d = tight::decay(config, s.dt);
             let phi = transition(&s.f(), &s.g(), s.dt, &d);
             let mut p_pred = phi * p * phi.transpose();
-            let q = tight::process_noise_with(config, s.dt, &d);
+            let q = tight::process_noise_for(config, s.dt, &d, &s.q_nu);
             for i in 0..N {
                 p_pred[(i, i)] += q[i];
             }
@@ -475,7 +483,7 @@ mod tests {
         let before = (r.steps.as_ptr(), r.steps.capacity());
         let cases: Vec<_> = (0..3).map(structured).collect();
         for (k, (x, p, f, g)) in cases.iter().enumerate() {
-            r.push(k as f64, x, p, f, g, 0.02, x);
+            r.push(k as f64, x, p, f, g, 0.02, x, &[0.0; 6]);
         }
         assert_eq!((r.steps.as_ptr(), r.steps.capacity()), before);
         assert_eq!(r.steps().len(), 2);
@@ -487,11 +495,11 @@ mod tests {
             assert_eq!(s.f(), *f);
             assert_eq!(s.g(), *g);
         }
-        assert_eq!(r.bytes_per_step(), 5608);
+        assert_eq!(r.bytes_per_step(), 5656);
         let mut r = Recorder::with_capacity(2);
         let (x, p, mut f, g) = structured(9);
         f[(6, 0)] = 1.0;
-        r.push(0.0, &x, &p, &f, &g, 0.02, &x);
+        r.push(0.0, &x, &p, &f, &g, 0.02, &x, &[0.0; 6]);
         assert_eq!((r.dropped, r.inexact), (0, 1));
         assert!(!r.complete());
     }

@@ -227,13 +227,19 @@ pub fn process_noise(cfg: &NavConfig, dt: f64) -> StateN {
 /// [`process_noise`] from the decay factors of the same `dt` (e^{−2dt/τ} = d², which saves
 /// the exponentials in the prediction).
 pub fn process_noise_with(cfg: &NavConfig, dt: f64, d: &StateN) -> StateN {
+    let (a, b) = cfg.body_process_noise();
+    process_noise_for(cfg, dt, d, &[a[0], a[1], a[2], b[0], b[1], b[2]])
+}
+
+/// [`process_noise_with`] with the white PSD on [u v w p q r] given (`q_nu`: the step's own,
+/// from the commanded thrust, [`Process::body_noise`]).
+pub fn process_noise_for(cfg: &NavConfig, dt: f64, d: &StateN, q_nu: &[f64; 6]) -> StateN {
     let mut q = StateN::zeros();
-    let (q_nu1, q_nu2) = cfg.body_process_noise();
     for i in 0..3 {
         q[state::X + i] = cfg.q_position * dt;
         q[state::PHI + i] = cfg.q_attitude * dt;
-        q[state::U + i] = q_nu1[i] * dt;
-        q[state::P + i] = q_nu2[i] * dt;
+        q[state::U + i] = q_nu[i] * dt;
+        q[state::P + i] = q_nu[3 + i] * dt;
         let a = d[IMU_BIAS + i];
         q[IMU_BIAS + i] = cfg.imu_bias_sigma.powi(2) * (1.0 - a * a);
         let b = d[ATT_BIAS + i];
@@ -618,6 +624,7 @@ impl TightFilter {
         let (f, next) = process.linearise_and_propagate(&nav, tau, &c, dt);
         let f = *f;
         let g = process.current_jacobian();
+        let q_nu = process.body_noise(cfg, &f, &nav, &next, &c, dt);
         if next.iter().all(|v| v.is_finite()) {
             self.x.fixed_rows_mut::<12>(0).copy_from(&next);
         }
@@ -639,7 +646,7 @@ impl TightFilter {
             Some((&g, CURRENT)),
             dt,
             &d,
-            &process_noise_with(cfg, dt, &d),
+            &process_noise_for(cfg, dt, &d, &q_nu),
         );
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
         (f, g3)

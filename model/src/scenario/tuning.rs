@@ -6,7 +6,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::Scenario;
-use crate::nav::config::{FilterMode, NavConfig, MAX_BUOYS};
+use crate::nav::config::{CommandNoise, FilterMode, NavConfig, MAX_BUOYS};
 
 /// Smallest white process noise on the attitude (rad²/s), body velocity (m²/s³) and rates
 /// (rad²/s³): the filter's own model error on a noiseless truth, measured. From the true
@@ -87,6 +87,46 @@ pub fn lag_covering_psd(a: f64, r: f64) -> f64 {
     }
 }
 
+/// The white-noise PSD of each axis's velocity measurements (m²/s on u, v, w: the DVL and
+/// the IMU velocity combined, the IMU alone on w when the DVL does not report it; rad²/s on
+/// p, q, r: the gyro), σ²/rate per sensor; infinite for an axis nothing measures.
+pub fn velocity_measurement_psd(scenario: &Scenario) -> [f64; 6] {
+    let s = &scenario.sensors;
+    let psd = |sigma: f64, rate: f64| {
+        if sigma > 0.0 && rate > 0.0 {
+            sigma * sigma / rate
+        } else {
+            f64::INFINITY
+        }
+    };
+    let combine = |a: f64, b: f64| 1.0 / (1.0 / a + 1.0 / b);
+    let imu = psd(s.imu_velocity.sigma, s.imu_velocity.rate);
+    let dvl = psd(s.dvl.sigma, s.dvl.rate);
+    let r_rot = psd(s.angular_rate.sigma, s.angular_rate.rate);
+    [
+        combine(imu, dvl),
+        combine(imu, dvl),
+        if s.dvl.heave { combine(imu, dvl) } else { imu },
+        r_rot,
+        r_rot,
+        r_rot,
+    ]
+}
+
+/// The full-thrust bound on the model mismatch's acceleration error per axis of ν (m/s²,
+/// rad/s²): δ·(|M⁻¹| |T| F_max)_i with δ = |1 − thrust| + |1 − damping| + max(|1 − mass|,
+/// |1 − added_mass|) (see [`body_process_noise`]).
+fn full_thrust_mismatch(scenario: &Scenario, vehicle: &crate::vehicle::Vehicle) -> [f64; 6] {
+    let m = &scenario.disturbance.mismatch;
+    let th = &vehicle.thrusters;
+    let delta = (1.0 - m.thrust).abs()
+        + (1.0 - m.damping).abs()
+        + (1.0 - m.mass).abs().max((1.0 - m.added_mass).abs());
+    let reach = vehicle.mass_inverse.abs()
+        * (th.unit.abs() * nalgebra::Vector6::from_element(th.max_force.abs()));
+    std::array::from_fn(|i| delta * reach[i])
+}
+
 /// The white process-noise PSD on the body velocity (u, v, w; m²/s³) and rates (p, q, r;
 /// rad²/s³) that `scenario`'s truth implies for the filter's model (eq. 6 with the model's
 /// parameters), per axis, each the sum of:
@@ -158,28 +198,10 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     let sigma2 = (d.thrust.sigma_fraction * f_max).powi(2) + d.thrust.sigma_newton.powi(2);
     let mt = minv * th.unit;
     let q_thrust = (mt * mt.transpose()).diagonal() * (sigma2 / f_c);
-    let m = &d.mismatch;
-    let delta = (1.0 - m.thrust).abs()
-        + (1.0 - m.damping).abs()
-        + (1.0 - m.mass).abs().max((1.0 - m.added_mass).abs());
-    let reach = minv.abs() * (th.unit.abs() * nalgebra::Vector6::from_element(f_max));
+    let a = full_thrust_mismatch(scenario, &vehicle);
     let s = &scenario.sensors;
-    let psd = |sigma: f64, rate: f64| {
-        if sigma > 0.0 && rate > 0.0 {
-            sigma * sigma / rate
-        } else {
-            f64::INFINITY
-        }
-    };
-    let combine = |a: f64, b: f64| 1.0 / (1.0 / a + 1.0 / b);
-    let imu = psd(s.imu_velocity.sigma, s.imu_velocity.rate);
-    let dvl = psd(s.dvl.sigma, s.dvl.rate);
-    let r_rot = psd(s.angular_rate.sigma, s.angular_rate.rate);
-    let r_lin = [
-        combine(imu, dvl),
-        combine(imu, dvl),
-        if s.dvl.heave { combine(imu, dvl) } else { imu },
-    ];
+    let r = velocity_measurement_psd(scenario);
+    let (r_lin, r_rot) = ([r[0], r[1], r[2]], r[4]);
     let gust = |sigma: f64, tau: f64| {
         if sigma > 0.0 && tau > 0.0 {
             2.0 * sigma * sigma / tau
@@ -208,13 +230,12 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     let mut q1 = [0.0; 3];
     let mut q2 = [0.0; 3];
     for i in 0..3 {
-        q1[i] =
-            q_thrust[i] + gusts[i] + lag_covering_psd(delta * reach[i], r_lin[i]) + Q_MODEL_FLOOR;
+        q1[i] = q_thrust[i] + gusts[i] + lag_covering_psd(a[i], r_lin[i]) + Q_MODEL_FLOOR;
         q2[i] = q_thrust[3 + i] + Q_RATE_FLOOR;
     }
     // pitch and yaw: the controller's moments M, N (roll is not steered)
     for i in 1..3 {
-        q2[i] += lag_covering_psd(delta * reach[3 + i], r_rot);
+        q2[i] += lag_covering_psd(a[3 + i], r_rot);
     }
     if !s.dvl.heave && !vertical_state {
         q1[2] = q1[2].max(q1[0]);
@@ -225,6 +246,201 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
         }
     }
     (q1, q2)
+}
+
+/// The constant parts of the process noise from the commanded thrust (`nav::process_noise`,
+/// which documents the per-step model) that `scenario` implies:
+///
+/// - the truth's thrust-noise σ_f, σ_N and control rate (`[disturbance.thrust]`,
+///   `control_rate`): at full thrust on every thruster the per-step thrust term is
+///   [`body_process_noise`]'s, at zero command the σ_N part alone;
+/// - bounds on what each factor of `[disturbance.mismatch]` changes in the model's eq. (6):
+///   |1 − thrust| on τ, |1 − damping| on D(ν)ν, and on the diagonal masses, their differences
+///   (eq. 16's coefficients for a diagonal M) and eq. (17)'s constant factors the sum of the
+///   changes that the mass factor alone and the added-mass factor alone make
+///   ([`crate::sim::truth_params`]: the triangle bound, whatever the factors' signs). Checked
+///   along the field mission with the gust and the thrust noise off: the bound is above the
+///   true acceleration error of the model (truth's RK4 against the filter's Heun step from
+///   the true state) on every step and axis, and its RMS within 1.0–2.0× of the error's
+///   (surge 3.25·10⁻² against 3.15·10⁻² m/s² in the transit; test
+///   `the_mismatch_bound_covers_the_model_error`);
+/// - the lag term's measurement: ∛(4 r) per axis, r the PSD of the axis's velocity
+///   measurements ([`velocity_measurement_psd`]), so that the per-step term is
+///   q = 2^{2/3} a^{4/3} r^{1/3}, the smallest q for which the filter is *consistent* with the
+///   lag of a slowly varying input a (its mean-square error equals its variance P): with the
+///   steady-state gain ω = √(q/r) the error obeys ė = −ω e + a − ω v (v the measurement noise),
+///   so its mean is the lag a/ω and its variance ω r/2 = P/2; a²/ω² + P/2 = P ⇔
+///   q = 2^{2/3} a^{4/3} r^{1/3}, 1.59 × [`lag_covering_psd`] (whose lag of 1σ leaves a
+///   mean-square error of 1.5 P: enough while a was the full-thrust bound, overconfident at
+///   the commanded a: field.toml, 40 runs of 150 s, 12-D NEES mean 15.3 of 12, 57 % of the
+///   steps above, against 11.6 and 15 % with the factor);
+/// - the input-independent rest of [`body_process_noise`]: the floors and the gust term, the
+///   estimated current's lower bound, the heave ≥ surge rule (both only without the
+///   vertical-current state); and the σ of the water velocity no state carries (the vertical
+///   gust without the vertical-current state, the horizontal one when the current is not
+///   estimated), whose effect on ν̇ goes through the model's ∂ν̇/∂ν₁ per step.
+///
+/// Two departures, measured:
+///
+/// - **surge and pitch keep at least the full-thrust bound's lag term** (`lag_floor`). With
+///   the commanded term alone the pitch's error leaves its σ: θ error ÷ σ after 20 s, pooled
+///   over field.toml seeds 1–8 (nav_monte_carlo_attitude's measure, limit 1.2), 1.86 against
+///   1.11 with the constant bound; with the floor on pitch alone 1.24, on surge and pitch
+///   1.12. The mismatch's moment error persists over the transit and the filter explains it
+///   in part by θ, which the model makes observable through the restoring moment
+///   (∂q̇/∂θ = −0.36 s⁻² for the MMT-300) and the depth kinematics (ż = −u sin θ + …), and
+///   which the AHRS bias (τ = 500 s) lets drift; white noise of the commanded size does not
+///   cover that (the model-error states tried in the previous session failed the same test).
+///   A first version without the floors (and with [`lag_covering_psd`], without the
+///   water-velocity term) had on field.toml (200 runs, after 20 s) the rate and DVL NIS
+///   inside on 94 % and 94 % of the steps but the position NEES on 78 % (22 % above) and the
+///   12-D NEES on 8 % (89 % above);
+/// - **roll gets the lag term** that [`body_process_noise`] leaves out: here it is of what
+///   the mismatch perturbs on roll (the damping and the restoring moment at the step's roll
+///   rate and attitude, the sway thrust's roll moment), not the full-thrust 5.9·10⁻⁴ rad²/s³.
+///   Without it φ's error is 1.78 of its σ in the hold (field.toml seeds 1–8), with it 0.57.
+///
+/// Measured (field.toml, 200 runs, after 20 s; `RUNS=200 cargo test --release -p
+/// auvnav-model --test field_divergence -- --ignored --nocapture field_monte_carlo`): NIS
+/// inside angular rate 58 → 86 %, DVL 74 → 85 %, the others unchanged (92–95 %); position
+/// NEES 98 → 98 %; 12-D NEES 0 → 0 % (mean 8.31 → 8.83); RMSE ÷ PCRLB 1.02/1.03/1.17 →
+/// 1.02/1.03/1.16; 0 divergent; θ, ψ error ÷ σ (seeds 1–8) 1.11/1.12 → 1.12/1.08.
+pub fn command_noise(scenario: &Scenario) -> CommandNoise {
+    use crate::disturbance::ParameterMismatch;
+    use crate::vehicle::{restoring, Vehicle, VehicleParams};
+    let d = &scenario.disturbance;
+    let m = &d.mismatch;
+    let params = &scenario.vehicle;
+    let model = Vehicle::new(params.clone());
+    let diag = |v: &Vehicle| -> [f64; 6] { std::array::from_fn(|i| v.mass_matrix[(i, i)]) };
+    let differences = |m: &[f64; 6]| {
+        [
+            m[2] - m[1],
+            m[0] - m[2],
+            m[1] - m[0],
+            m[5] - m[4],
+            m[3] - m[5],
+            m[4] - m[3],
+        ]
+    };
+    let net = |p: &VehicleParams| {
+        let (a, b, c, e) = restoring::net(
+            p.weight(),
+            p.buoyancy_n(),
+            &nalgebra::Vector3::from(p.r_g),
+            &nalgebra::Vector3::from(p.r_b),
+        );
+        [a, b, c, e]
+    };
+    let m0 = diag(&model);
+    let (c0, g0) = (differences(&m0), net(params));
+    let mut mass_error = [0.0; 6];
+    let mut coriolis_error = [0.0; 6];
+    let mut restoring_error = [0.0; 4];
+    for alone in [
+        ParameterMismatch {
+            mass: m.mass,
+            ..Default::default()
+        },
+        ParameterMismatch {
+            added_mass: m.added_mass,
+            ..Default::default()
+        },
+    ] {
+        let p = crate::sim::truth_params(params, &alone);
+        let mi = diag(&Vehicle::new(p.clone()));
+        let ci = differences(&mi);
+        let gi = net(&p);
+        for k in 0..6 {
+            mass_error[k] += (mi[k] - m0[k]).abs();
+            coriolis_error[k] += (ci[k] - c0[k]).abs();
+        }
+        for k in 0..4 {
+            restoring_error[k] += (gi[k] - g0[k]).abs();
+        }
+    }
+    let s = &scenario.sensors;
+    let r = velocity_measurement_psd(scenario);
+    // the consistent lag PSD 2^{2/3} a^{4/3} r^{1/3} = a·∛a·∛(4r) (see the doc)
+    let lag_measurement_cbrt = r.map(|r| {
+        if r > 0.0 && r.is_finite() {
+            (4.0 * r).cbrt()
+        } else {
+            0.0
+        }
+    });
+    // surge and pitch: at least the full-thrust bound's lag term (see the doc)
+    let full = full_thrust_mismatch(scenario, &model);
+    let mut lag_floor = [0.0; 6];
+    for i in [0, 4] {
+        lag_floor[i] = lag_covering_psd(full[i], r[i]);
+    }
+    let gust = |sigma: f64, tau: f64| {
+        if sigma > 0.0 && tau > 0.0 {
+            2.0 * sigma * sigma / tau
+        } else {
+            0.0
+        }
+    };
+    let g = &d.gust;
+    let horizontal = if scenario.filter.current_sigma > 0.0 {
+        0.0
+    } else {
+        gust(g.sigma_horizontal, g.tau_horizontal)
+    };
+    // the vertical gust is the vertical-current state's when there is one (as in
+    // body_process_noise): no white term, nothing through ∂ν̇/∂w, no heave ≥ surge rule
+    let vertical_state = vertical_current_estimated(scenario);
+    let vertical = if vertical_state {
+        0.0
+    } else {
+        gust(g.sigma_vertical, g.tau_vertical)
+    };
+    let lower = if current_estimated(scenario) {
+        Q_ESTIMATED_CURRENT_FLOOR
+    } else {
+        0.0
+    };
+    CommandNoise {
+        enabled: true,
+        thrust_sigma_fraction: d.thrust.sigma_fraction,
+        thrust_sigma_newton: d.thrust.sigma_newton,
+        control_rate: scenario.control_rate.max(1e-9),
+        thrust_error: (1.0 - m.thrust).abs(),
+        damping_error: (1.0 - m.damping).abs(),
+        mass_error,
+        coriolis_error,
+        restoring_error,
+        lag_measurement_cbrt,
+        base: [
+            Q_MODEL_FLOOR + horizontal,
+            Q_MODEL_FLOOR + horizontal,
+            Q_MODEL_FLOOR + vertical,
+            Q_RATE_FLOOR,
+            Q_RATE_FLOOR,
+            Q_RATE_FLOOR,
+        ],
+        lower: [lower, lower, lower, 0.0, 0.0, 0.0],
+        heave_at_least_surge: !s.dvl.heave && !vertical_state,
+        lag_floor,
+        water_sigma: [
+            if horizontal > 0.0 {
+                g.sigma_horizontal
+            } else {
+                0.0
+            },
+            if horizontal > 0.0 {
+                g.sigma_horizontal
+            } else {
+                0.0
+            },
+            if vertical > 0.0 {
+                g.sigma_vertical
+            } else {
+                0.0
+            },
+        ],
+    }
 }
 
 impl NavConfig {
@@ -379,6 +595,9 @@ impl NavConfig {
         c.q_velocity_axes = q_nu1.map(|q| q / top1);
         c.q_rate = top2;
         c.q_rate_axes = q_nu2.map(|q| q / top2);
+        // per prediction step from the commanded thrust (the constants above stay the noise
+        // of a filter without thruster codes)
+        c.command_noise = command_noise(scenario);
         // a noise-free channel (σ = 0) would make R singular: keep a tiny floor
         for v in [
             &mut c.sigma_imu_velocity,
@@ -535,6 +754,162 @@ mod q_tests {
                 .iter()
                 .all(|q| *q > Q_ESTIMATED_CURRENT_FLOOR));
         }
+    }
+
+    /// The process noise from the commanded thrust (field.toml): before any thruster codes
+    /// the constant (full-thrust) bound; at zero command from rest the floors, the gust and
+    /// the σ_N part of the thrust noise alone (plus the surge and pitch lag floors); at full
+    /// thrust on every thruster the thrust-noise term is the full-thrust bound's
+    /// (body_process_noise's q_thrust); a non-finite state or no vehicle model falls back to
+    /// the constant bound.
+    #[test]
+    fn the_commanded_noise_is_the_sigma_n_floor_at_rest_and_the_bound_at_full_thrust() {
+        use crate::nav::process::Process;
+        use crate::nav::ProcessKind;
+        let s = Scenario::field();
+        let cfg = NavConfig::tuned_for(&s);
+        let cn = &cfg.command_noise;
+        assert!(cn.enabled && cfg.validate().is_ok());
+        let vehicle = crate::vehicle::Vehicle::new(s.vehicle.clone());
+        let mut process =
+            Process::new(vehicle.clone(), ProcessKind::Vehicle, 0.1).with_command_noise(cn);
+        let (a, b) = cfg.body_process_noise();
+        let constant = [a[0], a[1], a[2], b[0], b[1], b[2]];
+        let x = crate::state::State12::zeros();
+        let c = nalgebra::Vector3::zeros();
+        let step = |process: &mut Process, x: &crate::state::State12, tau| {
+            let f = process.jacobian(x, &tau, &c, 0.02, true);
+            let next = process.propagate(x, &tau, &c, 0.02);
+            process.body_noise(&cfg, &f, x, &next, &c, 0.02)
+        };
+        assert_eq!(step(&mut process, &x, nalgebra::Vector6::zeros()), constant);
+        // zero command, at rest, level, neutral: every mismatch term is zero
+        let tau = process.command(&[0.0; 6]);
+        assert_eq!(tau, nalgebra::Vector6::zeros());
+        let mt = vehicle.mass_inverse * vehicle.thrusters.unit;
+        let f_c = s.control_rate;
+        let sn2 = s.disturbance.thrust.sigma_newton.powi(2);
+        let q = step(&mut process, &x, tau);
+        for i in 0..6 {
+            let sigma_n: f64 = (0..6).map(|j| mt[(i, j)].powi(2)).sum::<f64>() * sn2 / f_c;
+            let want = (cn.base[i] + sigma_n + cn.lag_floor[i]).max(cn.lower[i]);
+            assert!(
+                (q[i] - want).abs() <= 1e-12 * want,
+                "{i}: {} vs {want}",
+                q[i]
+            );
+            assert!(q[i] <= constant[i], "{i}");
+        }
+        assert!(
+            q[3] < 0.1 * constant[3],
+            "roll: {} vs {}",
+            q[3],
+            constant[3]
+        );
+        // full thrust on every thruster: the full-thrust bound's thrust-noise term
+        let f_max = vehicle.thrusters.max_force.abs();
+        let sigma2 = (s.disturbance.thrust.sigma_fraction * f_max).powi(2) + sn2;
+        let bound = (mt * mt.transpose()).diagonal() * (sigma2 / f_c);
+        let tau = process.command(&[128.0; 6]);
+        let thrust = process.noise().thrust_psd();
+        for i in 0..6 {
+            assert!((thrust[i] - bound[i]).abs() <= 1e-12 * bound[i], "{i}");
+        }
+        let q = step(&mut process, &x, tau);
+        assert!((0..6).all(|i| q[i] >= thrust[i] + cn.base[i]), "{q:?}");
+        // a non-finite state: the constant bound, never a NaN
+        let mut bad = x;
+        bad[10] = f64::NAN;
+        let f = process.jacobian(&x, &tau, &c, 0.02, true);
+        assert_eq!(process.body_noise(&cfg, &f, &bad, &x, &c, 0.02), constant);
+        // no vehicle model: the constant bound
+        let mut cv =
+            Process::new(vehicle, ProcessKind::ConstantVelocity, 0.1).with_command_noise(cn);
+        let _ = cv.command(&[128.0; 6]);
+        assert!(!cv.noise().commanded());
+        assert_eq!(step(&mut cv, &x, nalgebra::Vector6::zeros()), constant);
+        // paper.toml (no disturbance): the floors, as the constant values
+        let p = Scenario::paper();
+        let cp = NavConfig::tuned_for(&p);
+        let mut pp = Process::new(
+            crate::vehicle::Vehicle::new(p.vehicle.clone()),
+            ProcessKind::Vehicle,
+            0.1,
+        )
+        .with_command_noise(&cp.command_noise);
+        let tau = pp.command(&[128.0, 128.0, 128.0, 128.0, 0.0, 0.0]);
+        let f = pp.jacobian(&x, &tau, &c, 0.02, true);
+        let next = pp.propagate(&x, &tau, &c, 0.02);
+        let (a, b) = cp.body_process_noise();
+        assert_eq!(
+            pp.body_noise(&cp, &f, &x, &next, &c, 0.02),
+            [a[0], a[1], a[2], b[0], b[1], b[2]]
+        );
+    }
+
+    /// The mismatch bound of the per-step model covers the model's true acceleration error:
+    /// along field.toml's mission with the gust and the thrust noise off (the mismatch
+    /// alone), the filter's Heun step from the true state against the truth's RK4 over the
+    /// same 0.02 s, |Δν̇_i| ≤ a_i on every step and axis (measured: the largest error ÷
+    /// bound 0.98; over the transit, 20–80 s, the bound's RMS over the error's 1.03 on
+    /// surge, 1.09 on heave, 3.1 on pitch).
+    #[test]
+    fn the_mismatch_bound_covers_the_model_error() {
+        use crate::nav::process::Process;
+        use crate::nav::ProcessKind;
+        let mut s = Scenario::field();
+        s.disturbance.gust = Default::default();
+        s.disturbance.thrust = Default::default();
+        let cfg = NavConfig::tuned_for(&s);
+        let cn = &cfg.command_noise;
+        let mut process = Process::new(
+            crate::vehicle::Vehicle::new(s.vehicle.clone()),
+            ProcessKind::Vehicle,
+            0.1,
+        )
+        .with_command_noise(cn);
+        let mut sim = crate::sim::Simulation::new(&s, 1);
+        let h = 0.02;
+        let (mut buf, mut k, mut worst) = (Vec::new(), 0u64, 0.0f64);
+        let c = nalgebra::Vector3::zeros();
+        while !sim.finished() {
+            let (x, codes) = {
+                let t = sim.truth();
+                (t.vehicle, t.codes)
+            };
+            k += 1;
+            buf.clear();
+            sim.advance(k as f64 * h, &mut buf);
+            let tau = process.command(&codes);
+            let f = process.jacobian(&x, &tau, &c, h, true);
+            let next = process.propagate(&x, &tau, &c, h);
+            let step = crate::nav::process_noise::Step {
+                f: &f,
+                x: &x,
+                next: &next,
+                current: &c,
+                dt: h,
+            };
+            let a = process
+                .noise()
+                .mismatch_acceleration(cn, process.vehicle(), &step);
+            let truth = sim.truth().vehicle;
+            for i in 0..6 {
+                let err = ((truth[6 + i] - next[6 + i]) / h).abs();
+                // the Heun step's own error (the floor's, ≤ 10⁻⁶ m/s² here) is not the
+                // mismatch's: compared with a margin of that size
+                assert!(
+                    err <= a[i] + 1e-6,
+                    "step {k}, axis {i}: {err:e} > {:e}",
+                    a[i]
+                );
+                if a[i] > 0.0 {
+                    worst = worst.max(err / a[i]);
+                }
+            }
+        }
+        println!("largest error / bound: {worst:.3}");
+        assert!(worst > 0.5, "the bound is not loose by orders: {worst}");
     }
 
     #[test]
