@@ -258,7 +258,7 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
 ///   |1 − thrust| on τ, |1 − damping| on D(ν)ν, and on the diagonal masses, their differences
 ///   (eq. 16's coefficients for a diagonal M) and eq. (17)'s constant factors the sum of the
 ///   changes that the mass factor alone and the added-mass factor alone make
-///   ([`crate::sim::truth_params`]: the triangle bound, whatever the factors' signs). Checked
+///   (as `sim::truth_params` applies them: the triangle bound, whatever the factors' signs). Checked
 ///   along the field mission with the gust and the thrust noise off: the bound is above the
 ///   true acceleration error of the model (truth's RK4 against the filter's Heun step from
 ///   the true state) on every step and axis, and its RMS within 1.0–2.0× of the error's
@@ -306,7 +306,6 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
 /// NEES 98 → 98 %; 12-D NEES 0 → 0 % (mean 8.31 → 8.83); RMSE ÷ PCRLB 1.02/1.03/1.17 →
 /// 1.02/1.03/1.16; 0 divergent; θ, ψ error ÷ σ (seeds 1–8) 1.11/1.12 → 1.12/1.08.
 pub fn command_noise(scenario: &Scenario) -> CommandNoise {
-    use crate::disturbance::ParameterMismatch;
     use crate::vehicle::{restoring, Vehicle, VehicleParams};
     let d = &scenario.disturbance;
     let m = &d.mismatch;
@@ -337,17 +336,15 @@ pub fn command_noise(scenario: &Scenario) -> CommandNoise {
     let mut mass_error = [0.0; 6];
     let mut coriolis_error = [0.0; 6];
     let mut restoring_error = [0.0; 4];
-    for alone in [
-        ParameterMismatch {
-            mass: m.mass,
-            ..Default::default()
-        },
-        ParameterMismatch {
-            added_mass: m.added_mass,
-            ..Default::default()
-        },
-    ] {
-        let p = crate::sim::truth_params(params, &alone);
+    // each factor alone as the truth's vehicle applies it (`sim::truth_params`, a layer above
+    // this one; a test checks the two agree): the mass factor on m (rigid body, X_u̇ and a
+    // buoyancy that follows the weight), the added-mass factor on ρ, which only the added
+    // masses read of what is used here (truth_params divides the drag coefficients by it)
+    let mut with_mass = params.clone();
+    with_mass.mass *= m.mass;
+    let mut with_added_mass = params.clone();
+    with_added_mass.rho *= m.added_mass;
+    for p in [with_mass, with_added_mass] {
         let mi = diag(&Vehicle::new(p.clone()));
         let ci = differences(&mi);
         let gi = net(&p);
@@ -845,6 +842,44 @@ mod q_tests {
             pp.body_noise(&cp, &f, &x, &next, &c, 0.02),
             [a[0], a[1], a[2], b[0], b[1], b[2]]
         );
+    }
+
+    /// The factors applied one at a time as the truth applies them: `command_noise`'s own
+    /// application (a layer below `sim`) gives the masses and restoring factors of
+    /// `sim::truth_params`.
+    #[test]
+    fn command_noise_applies_the_mismatch_as_the_truth_does() {
+        use crate::disturbance::ParameterMismatch;
+        use crate::vehicle::Vehicle;
+        let s = Scenario::field();
+        let cn = command_noise(&s);
+        let m = &s.disturbance.mismatch;
+        let model = Vehicle::new(s.vehicle.clone());
+        let mut mass = [0.0; 6];
+        for alone in [
+            ParameterMismatch {
+                mass: m.mass,
+                ..Default::default()
+            },
+            ParameterMismatch {
+                added_mass: m.added_mass,
+                ..Default::default()
+            },
+        ] {
+            let t = Vehicle::new(crate::sim::truth_params(&s.vehicle, &alone));
+            for (k, e) in mass.iter_mut().enumerate() {
+                *e += (t.mass_matrix[(k, k)] - model.mass_matrix[(k, k)]).abs();
+            }
+        }
+        assert_eq!(cn.mass_error, mass);
+        assert!(
+            cn.mass_error.iter().all(|e| *e > 0.0),
+            "{:?}",
+            cn.mass_error
+        );
+        // the neutral MMT-300 (buoyancy follows the weight): only the moment factor moves
+        assert_eq!(&cn.restoring_error[..3], &[0.0; 3]);
+        assert!(cn.restoring_error[3] > 0.0);
     }
 
     /// The mismatch bound of the per-step model covers the model's true acceleration error:
