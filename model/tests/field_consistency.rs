@@ -49,11 +49,12 @@ fn field_rate_nis_is_inside_its_bounds_with_the_gyro_bias_states() {
 }
 
 /// The process noise from the commanded thrust (`nav::process_noise`): on the same short
-/// field runs the rate NIS's mean per step and the 12-D NEES's fraction inside move from
-/// below the bounds toward them. Measured (seeds 1–20, 120 s, after 20 s): rate NIS mean
-/// 2.699 of 3 with the constant full-thrust Q (`command_noise.enabled = false`), 2.838 with
-/// the per-step Q; 12-D NEES inside on 12 % and 23 % of the steps (mean 8.83 and 9.21 of 12);
-/// DVL NIS mean 2.824 and 2.863. The thresholds sit between the two.
+/// field runs the rate NIS's and the 12-D NEES's means per step move from below their
+/// bounds toward them. Measured (seeds 1–20, 120 s, after 20 s, with the vertical-current
+/// state): rate NIS mean 2.697 of 3 with the constant full-thrust Q
+/// (`command_noise.enabled = false`), 2.834 with the per-step Q; 12-D NEES mean 7.73 and 8.32
+/// of 12 (inside on 0 % and 3 % of the steps); DVL NIS mean 2.795 and 2.865. The thresholds
+/// sit between the two.
 #[test]
 fn the_commanded_process_noise_brings_the_rate_nis_and_the_full_nees_up() {
     let mut s = Scenario::field();
@@ -74,5 +75,5 @@ fn the_commanded_process_noise_brings_the_rate_nis_and_the_full_nees_up() {
     println!("rate NIS {:?}\n12-D NEES {:?}", rate.converged, m.nees_full);
     assert_eq!(m.divergent_runs, 0);
     assert!(rate.converged.mean > 2.77, "{:?}", rate.converged);
-    assert!(m.nees_full.fraction_inside > 0.18, "{:?}", m.nees_full);
+    assert!(m.nees_full.mean > 8.0, "{:?}", m.nees_full);
 }
