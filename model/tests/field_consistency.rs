@@ -52,9 +52,8 @@ fn field_rate_nis_is_inside_its_bounds_with_the_gyro_bias_states() {
 /// field runs the rate NIS's and the 12-D NEES's means per step move from below their
 /// bounds toward them. Measured (seeds 1–20, 120 s, after 20 s, with the vertical-current
 /// state): rate NIS mean 2.697 of 3 with the constant full-thrust Q
-/// (`command_noise.enabled = false`), 2.834 with the per-step Q; 12-D NEES mean 7.73 and 8.32
-/// of 12 (inside on 0 % and 3 % of the steps); DVL NIS mean 2.795 and 2.865. The thresholds
-/// sit between the two.
+/// (`command_noise.enabled = false`), 2.929 with the per-step Q; 12-D NEES mean 7.73 and 8.71
+/// of 12 (inside on 0 % and 16 % of the steps). The thresholds sit between the two.
 #[test]
 fn the_commanded_process_noise_brings_the_rate_nis_and_the_full_nees_up() {
     let mut s = Scenario::field();
@@ -74,6 +73,6 @@ fn the_commanded_process_noise_brings_the_rate_nis_and_the_full_nees_up() {
         .expect("the gyro is fused");
     println!("rate NIS {:?}\n12-D NEES {:?}", rate.converged, m.nees_full);
     assert_eq!(m.divergent_runs, 0);
-    assert!(rate.converged.mean > 2.77, "{:?}", rate.converged);
-    assert!(m.nees_full.mean > 8.0, "{:?}", m.nees_full);
+    assert!(rate.converged.mean > 2.81, "{:?}", rate.converged);
+    assert!(m.nees_full.mean > 8.2, "{:?}", m.nees_full);
 }

@@ -198,9 +198,6 @@ pub struct CommandNoise {
     pub lower: [f64; 6],
     /// Heave gets at least the surge's value (a DVL without w; `scenario::tuning`).
     pub heave_at_least_surge: bool,
-    /// A lower bound per axis on the mismatch's lag term alone (surge and pitch keep the
-    /// full-thrust bound's, `scenario::tuning::command_noise`).
-    pub lag_floor: [f64; 6],
     /// Stationary σ of the water velocity at the vehicle that no state carries, per body
     /// axis [u, v, w] (m/s; the vertical gust, and the horizontal one when the current is
     /// not estimated): it acts on ν̇ through the model's ∂ν̇/∂ν₁ (a water velocity δ changes
@@ -236,7 +233,7 @@ impl CommandNoise {
                 "must be > 0 when enabled",
             ));
         }
-        let arrays: [(&'static str, &[f64]); 8] = [
+        let arrays: [(&'static str, &[f64]); 7] = [
             ("command_noise.mass_error", &self.mass_error),
             ("command_noise.coriolis_error", &self.coriolis_error),
             ("command_noise.restoring_error", &self.restoring_error),
@@ -247,7 +244,6 @@ impl CommandNoise {
             ("command_noise.base", &self.base),
             ("command_noise.lower", &self.lower),
             ("command_noise.water_sigma", &self.water_sigma),
-            ("command_noise.lag_floor", &self.lag_floor),
         ];
         for (key, a) in arrays {
             if let Some(v) = a.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {

@@ -177,7 +177,7 @@ impl ProcessNoise {
             } else {
                 0.0
             };
-            out[i] = cn.base[i] + self.thrust[i] + lag.max(cn.lag_floor[i]);
+            out[i] = cn.base[i] + self.thrust[i] + lag;
         }
         if !out.iter().all(|v| v.is_finite()) {
             return None;

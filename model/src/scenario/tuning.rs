@@ -280,31 +280,29 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
 ///   gust without the vertical-current state, the horizontal one when the current is not
 ///   estimated), whose effect on ν̇ goes through the model's ∂ν̇/∂ν₁ per step.
 ///
-/// Two departures, measured:
+/// One departure, measured: **roll gets the lag term** that [`body_process_noise`] leaves
+/// out: here it is of what the mismatch perturbs on roll (the damping and the restoring
+/// moment at the step's roll rate and attitude, the sway thrust's roll moment), not the
+/// full-thrust 5.9·10⁻⁴ rad²/s³. Without it φ's error is 1.78 of its σ in the hold
+/// (field.toml seeds 1–8), with it 0.57.
 ///
-/// - **surge and pitch keep at least the full-thrust bound's lag term** (`lag_floor`). With
-///   the commanded term alone the pitch's error leaves its σ: θ error ÷ σ after 20 s, pooled
-///   over field.toml seeds 1–8 (nav_monte_carlo_attitude's measure, limit 1.2), 1.86 against
-///   1.11 with the constant bound; with the floor on pitch alone 1.24, on surge and pitch
-///   1.12. The mismatch's moment error persists over the transit and the filter explains it
-///   in part by θ, which the model makes observable through the restoring moment
-///   (∂q̇/∂θ = −0.36 s⁻² for the MMT-300) and the depth kinematics (ż = −u sin θ + …), and
-///   which the AHRS bias (τ = 500 s) lets drift; white noise of the commanded size does not
-///   cover that (the model-error states tried in the previous session failed the same test).
-///   A first version without the floors (and with [`lag_covering_psd`], without the
-///   water-velocity term) had on field.toml (200 runs, after 20 s) the rate and DVL NIS
-///   inside on 94 % and 94 % of the steps but the position NEES on 78 % (22 % above) and the
-///   12-D NEES on 8 % (89 % above);
-/// - **roll gets the lag term** that [`body_process_noise`] leaves out: here it is of what
-///   the mismatch perturbs on roll (the damping and the restoring moment at the step's roll
-///   rate and attitude, the sway thrust's roll moment), not the full-thrust 5.9·10⁻⁴ rad²/s³.
-///   Without it φ's error is 1.78 of its σ in the hold (field.toml seeds 1–8), with it 0.57.
+/// Measured before the vertical-current state: the commanded term alone left the pitch's
+/// error outside its σ (θ error ÷ σ after 20 s, pooled over field.toml seeds 1–8, the measure
+/// of nav_monte_carlo_attitude, limit 1.2: 1.86 against 1.11 with the constant bound; the
+/// vertical gust's pitch moment, which only the state carries, was absorbed into θ through
+/// the restoring moment, ∂q̇/∂θ = −0.36 s⁻², with the AHRS bias, τ = 500 s, free to drift),
+/// and a floor at the full-thrust lag term on surge and pitch was needed (1.12). With the
+/// state: 1.07 without any floor (0.97 with the floors, 1.01 with the constant bound), so
+/// there is none.
 ///
-/// Measured (field.toml, 200 runs, after 20 s; `RUNS=200 cargo test --release -p
-/// auvnav-model --test field_divergence -- --ignored --nocapture field_monte_carlo`): NIS
-/// inside angular rate 58 → 86 %, DVL 74 → 85 %, the others unchanged (92–95 %); position
-/// NEES 98 → 98 %; 12-D NEES 0 → 0 % (mean 8.31 → 8.83); RMSE ÷ PCRLB 1.02/1.03/1.17 →
-/// 1.02/1.03/1.16; 0 divergent; θ, ψ error ÷ σ (seeds 1–8) 1.11/1.12 → 1.12/1.08.
+/// Measured (field.toml, 200 runs, after 20 s, with the vertical-current state; `RUNS=200
+/// cargo test --release -p auvnav-model --test field_divergence -- --ignored --nocapture
+/// field_monte_carlo`; before: the constant full-thrust values, `command_noise.enabled =
+/// false`): NIS inside angular rate 58 → 94 % of the steps (mean 2.71 → 2.96 of 3), DVL
+/// 73 → 94 % (2.77 → 2.97), the others unchanged (93–95 %); position NEES 99 → 99 %; 12-D NEES
+/// 0 → 1 % (mean 7.86 → 9.74 of 12: still below, from roll, φ and p at 0.5–0.65 of their σ
+/// with the roll lag term, and q, u, w at 0.7–0.9; seeds 1–8); RMSE ÷ PCRLB 1.01/1.03/1.17 → 1.01/1.03/1.09; 0 divergent; θ, ψ
+/// error ÷ σ (seeds 1–8) 1.01/1.11 → 1.07/1.09.
 pub fn command_noise(scenario: &Scenario) -> CommandNoise {
     use crate::vehicle::{restoring, Vehicle, VehicleParams};
     let d = &scenario.disturbance;
@@ -366,12 +364,7 @@ pub fn command_noise(scenario: &Scenario) -> CommandNoise {
             0.0
         }
     });
-    // surge and pitch: at least the full-thrust bound's lag term (see the doc)
-    let full = full_thrust_mismatch(scenario, &model);
-    let mut lag_floor = [0.0; 6];
-    for i in [0, 4] {
-        lag_floor[i] = lag_covering_psd(full[i], r[i]);
-    }
+
     let gust = |sigma: f64, tau: f64| {
         if sigma > 0.0 && tau > 0.0 {
             2.0 * sigma * sigma / tau
@@ -419,7 +412,6 @@ pub fn command_noise(scenario: &Scenario) -> CommandNoise {
         ],
         lower: [lower, lower, lower, 0.0, 0.0, 0.0],
         heave_at_least_surge: !s.dvl.heave && !vertical_state,
-        lag_floor,
         water_sigma: [
             if horizontal > 0.0 {
                 g.sigma_horizontal
@@ -754,8 +746,8 @@ mod q_tests {
     }
 
     /// The process noise from the commanded thrust (field.toml): before any thruster codes
-    /// the constant (full-thrust) bound; at zero command from rest the floors, the gust and
-    /// the σ_N part of the thrust noise alone (plus the surge and pitch lag floors); at full
+    /// the constant (full-thrust) bound; at zero command from rest the floors and the σ_N
+    /// part of the thrust noise alone; at full
     /// thrust on every thruster the thrust-noise term is the full-thrust bound's
     /// (body_process_noise's q_thrust); a non-finite state or no vehicle model falls back to
     /// the constant bound.
@@ -789,7 +781,7 @@ mod q_tests {
         let q = step(&mut process, &x, tau);
         for i in 0..6 {
             let sigma_n: f64 = (0..6).map(|j| mt[(i, j)].powi(2)).sum::<f64>() * sn2 / f_c;
-            let want = (cn.base[i] + sigma_n + cn.lag_floor[i]).max(cn.lower[i]);
+            let want = (cn.base[i] + sigma_n).max(cn.lower[i]);
             assert!(
                 (q[i] - want).abs() <= 1e-12 * want,
                 "{i}: {} vs {want}",
