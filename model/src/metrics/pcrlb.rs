@@ -167,14 +167,15 @@
 //! 0.2188 → 0.1172 / 0.2079 m). The filter's surface current as a Gauss–Markov state of
 //! σ 0.3 m/s and τ = τ_δ instead (the mapping the sinusoid had) gave 1.22 / 1.28 / 1.40
 //! (before the vertical-current state): the random walk of δ's PSD is the better model.
-//! The survey's z (1.33×) is the parameter mismatch's share of the filter's tuning, not a
-//! truth part the filter fails to model: `SCN=survey RUNS=3 ONLY='as shipped,mismatch
-//! off,exact model'` (main at 55c0b66) gives z 1.33× as shipped, 1.05× with the mismatch
-//! off and the filter re-tuned, 1.05× with the filter given the truth's parameters; with an
-//! exact truth but the filter tuned for the mismatch (a diagnostic outside this harness) z
-//! stays 1.33× (w RMSE 3.9 mm/s against 2.3 re-tuned): the wider process noise the tuning
-//! derives for the mismatch, not the mismatch's own error, sets z. It is uniform over the
-//! hour and the phases (dive 1.23×, turns 1.28×, straight at depth 1.35×).
+//! The survey's z (1.33× at 55c0b66) was the parameter mismatch's share of the filter's
+//! tuning, not a truth part the filter fails to model: `SCN=survey RUNS=3 ONLY='as
+//! shipped,mismatch off,exact model'` gave z 1.33× as shipped, 1.05× with the mismatch off
+//! and the filter re-tuned, 1.05× with the filter given the truth's parameters; with an exact
+//! truth but the filter tuned for the mismatch (a diagnostic outside this harness) z stayed
+//! 1.33× (w RMSE 3.9 mm/s against 2.3 re-tuned): the wider process noise the tuning derived
+//! for the mismatch set z, uniformly over the hour and the phases (dive 1.23×, turns 1.28×,
+//! straight at depth 1.35×). With the process noise from the commanded thrust (5b05a28) the
+//! same command gives 1.18× / 1.05× / 1.05×.
 
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
