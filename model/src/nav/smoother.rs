@@ -563,6 +563,55 @@ mod tests {
         assert!(off, "the c_D column makes no difference (worst {worst})");
     }
 
+    /// Along a recorded default-mode run (paper-disturbed tuning: the vertical current on)
+    /// fed only its thruster codes, every recorded step is a prediction and the next
+    /// recorded posterior is the forward pass's P_k+1|k: the smoother's recomputed
+    /// Φ_k P_k|k Φ_kᵀ + Q_k, from the recorded linearisation, step and process noise,
+    /// equals it to rounding (relative to |Φ||P||Φ|ᵀ + Q) on every step, through the dive
+    /// and the hold: the backward pass runs on the forward pass's own model.
+    #[test]
+    fn the_smoothers_prediction_is_the_forward_one_along_a_run() {
+        use crate::measurement::MeasurementKind;
+        let mut s = crate::scenario::Scenario::paper_disturbed();
+        s.duration = 40.0;
+        let cfg = NavConfig::tuned_for(&s);
+        assert!(tight::vertical_current_on(&cfg));
+        let mut sim = crate::sim::Simulation::new(&s, 1);
+        let mut nav = crate::stepper::navigator(&s, &cfg, &s.initial_state(), 0.0);
+        assert!(nav.start_recording(2100));
+        let mut out = Vec::with_capacity(64);
+        for k in 1..=2000u64 {
+            out.clear();
+            sim.advance(k as f64 * 0.02, &mut out);
+            for m in out.iter().filter(|m| matches!(m.kind, MeasurementKind::ThrusterCodes(_))) {
+                let _ = nav.push(m);
+            }
+        }
+        let rec = nav.finish_recording().unwrap();
+        assert!(rec.complete());
+        let steps = rec.steps();
+        assert!(steps.len() > 1900, "{}", steps.len());
+        let mut coupled = 0;
+        for w in steps.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            let d = tight::decay(&cfg, a.dt);
+            let phi = transition(&a.f(), &a.g(), a.dt, &d);
+            let p = a.covariance();
+            let q = CovN::from_diagonal(&tight::process_noise_for(&cfg, a.dt, &d, &a.q_nu));
+            let want = phi * p * phi.transpose() + q;
+            let tol = (phi.abs() * p.abs() * phi.abs().transpose() + q) * (64.0 * f64::EPSILON);
+            let got = b.covariance();
+            for c in 0..N {
+                for r in 0..=c {
+                    let e = (got[(r, c)] - want[(r, c)]).abs();
+                    assert!(e <= tol[(r, c)], "t {} ({r}, {c}): {} vs {}", a.t, got[(r, c)], want[(r, c)]);
+                }
+            }
+            coupled += usize::from(a.g().fixed_view::<6, 1>(6, 2).abs().max() > 0.0);
+        }
+        assert!(coupled > 1900, "{coupled} steps with the c_D column");
+    }
+
     /// The RTS smoother over recorded paper missions (seeds 3–8, 120 s each, pooled after
     /// 20 s): below the forward filter's RMSE on every position axis (both against the truth
     /// at the same instants), and its covariance never above the filter's. Pooled because a
