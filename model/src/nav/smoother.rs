@@ -583,7 +583,10 @@ mod tests {
         for k in 1..=2000u64 {
             out.clear();
             sim.advance(k as f64 * 0.02, &mut out);
-            for m in out.iter().filter(|m| matches!(m.kind, MeasurementKind::ThrusterCodes(_))) {
+            for m in out
+                .iter()
+                .filter(|m| matches!(m.kind, MeasurementKind::ThrusterCodes(_)))
+            {
                 let _ = nav.push(m);
             }
         }
@@ -604,7 +607,13 @@ mod tests {
             for c in 0..N {
                 for r in 0..=c {
                     let e = (got[(r, c)] - want[(r, c)]).abs();
-                    assert!(e <= tol[(r, c)], "t {} ({r}, {c}): {} vs {}", a.t, got[(r, c)], want[(r, c)]);
+                    assert!(
+                        e <= tol[(r, c)],
+                        "t {} ({r}, {c}): {} vs {}",
+                        a.t,
+                        got[(r, c)],
+                        want[(r, c)]
+                    );
                 }
             }
             coupled += usize::from(a.g().fixed_view::<6, 1>(6, 2).abs().max() > 0.0);
