@@ -5,7 +5,8 @@
 //! variance was added to the rate R as white noise: the rate estimate carried the bias and the
 //! NIS fell below its bounds (see the figures in the test's doc).
 
-use auvnav_model::mission::{monte_carlo_with, MonteCarloOptions};
+use auvnav_model::metrics::ChannelNis;
+use auvnav_model::mission::{monte_carlo_with, ModeReport, MonteCarloOptions, MonteCarloReport};
 use auvnav_model::nav::NavConfig;
 use auvnav_model::scenario::Scenario;
 use auvnav_model::Channel;
@@ -15,6 +16,31 @@ use auvnav_model::Channel;
 const RUNS: usize = 20;
 const DURATION: f64 = 120.0;
 
+/// The short seeded field Monte Carlo both tests read (seeds 1..=RUNS, DURATION s, default
+/// mode as `tuned_for` gives it, no PCRLB).
+fn short_field_run() -> MonteCarloReport {
+    let mut s = Scenario::field();
+    s.duration = DURATION;
+    let cfg = NavConfig::tuned_for(&s);
+    assert!(
+        cfg.command_noise.enabled,
+        "field's tuning has thruster codes to use"
+    );
+    let options = MonteCarloOptions {
+        pcrlb: false,
+        ..MonteCarloOptions::default()
+    };
+    monte_carlo_with(&s, &[cfg], RUNS, 1, &options, |_, _| {})
+}
+
+/// The angular-rate channel's NIS verdicts of a mode's report.
+fn rate_nis(m: &ModeReport) -> &ChannelNis {
+    m.nis
+        .iter()
+        .find(|c| c.channel == Channel::AngularRate)
+        .expect("the gyro is fused")
+}
+
 /// Measured (seeds 1–20, field.toml cut to 120 s, after 20 s): the rate NIS inside on 92 % of
 /// the steps (7 % below), 12-D NEES 12 %, position NEES 93 %; without the states (the rate
 /// row without its bias column, the bias variance added to R, q_attitude the lag-covering
@@ -22,20 +48,9 @@ const DURATION: f64 = 120.0;
 /// are in `scenario::tuning` (`tuned_for`) and the model README.
 #[test]
 fn field_rate_nis_is_inside_its_bounds_with_the_gyro_bias_states() {
-    let mut s = Scenario::field();
-    s.duration = DURATION;
-    let cfg = NavConfig::tuned_for(&s);
-    let options = MonteCarloOptions {
-        pcrlb: false,
-        ..MonteCarloOptions::default()
-    };
-    let report = monte_carlo_with(&s, &[cfg], RUNS, 1, &options, |_, _| {});
+    let report = short_field_run();
     let m = &report.modes[0];
-    let rate = m
-        .nis
-        .iter()
-        .find(|c| c.channel == Channel::AngularRate)
-        .expect("the gyro is fused");
+    let rate = rate_nis(m);
     println!(
         "rate NIS {:?}\nposition NEES {:?}\n12-D NEES {:?}",
         rate.converged, m.nees_position, m.nees_full
@@ -56,21 +71,9 @@ fn field_rate_nis_is_inside_its_bounds_with_the_gyro_bias_states() {
 /// of 12 (inside on 0 % and 16 % of the steps). The thresholds sit between the two.
 #[test]
 fn the_commanded_process_noise_brings_the_rate_nis_and_the_full_nees_up() {
-    let mut s = Scenario::field();
-    s.duration = DURATION;
-    let cfg = NavConfig::tuned_for(&s);
-    assert!(cfg.command_noise.enabled);
-    let options = MonteCarloOptions {
-        pcrlb: false,
-        ..MonteCarloOptions::default()
-    };
-    let report = monte_carlo_with(&s, &[cfg], RUNS, 1, &options, |_, _| {});
+    let report = short_field_run();
     let m = &report.modes[0];
-    let rate = m
-        .nis
-        .iter()
-        .find(|c| c.channel == Channel::AngularRate)
-        .expect("the gyro is fused");
+    let rate = rate_nis(m);
     println!("rate NIS {:?}\n12-D NEES {:?}", rate.converged, m.nees_full);
     assert_eq!(m.divergent_runs, 0);
     assert!(rate.converged.mean > 2.81, "{:?}", rate.converged);

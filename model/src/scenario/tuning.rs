@@ -73,6 +73,32 @@ pub fn vertical_current_estimated(scenario: &Scenario) -> bool {
     g.sigma_vertical > 0.0 && g.tau_vertical > 0.0
 }
 
+/// The gust's white part on u, v, w (m²/s³): its driving-noise PSD 2σ²/τ on each axis no
+/// state carries — the horizontal gust is the current states' when they are on
+/// (`current_sigma` > 0), the vertical one the vertical-current state's when there is one —
+/// so that no disturbance is counted twice, once as a state and once as white noise.
+fn white_gust_psd(scenario: &Scenario) -> [f64; 3] {
+    let gust = |sigma: f64, tau: f64| {
+        if sigma > 0.0 && tau > 0.0 {
+            2.0 * sigma * sigma / tau
+        } else {
+            0.0
+        }
+    };
+    let g = &scenario.disturbance.gust;
+    let horizontal = if scenario.filter.current_sigma > 0.0 {
+        0.0
+    } else {
+        gust(g.sigma_horizontal, g.tau_horizontal)
+    };
+    let vertical = if vertical_current_estimated(scenario) {
+        0.0
+    } else {
+        gust(g.sigma_vertical, g.tau_vertical)
+    };
+    [horizontal, horizontal, vertical]
+}
+
 /// A constant unmodelled acceleration `a` on an axis whose velocity is measured with white
 /// noise of spectral density `r`: the smallest white process-noise PSD q for which the
 /// filter's steady-state lag stays within its own 1σ. A random-walk velocity observed
@@ -202,31 +228,8 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     let s = &scenario.sensors;
     let r = velocity_measurement_psd(scenario);
     let (r_lin, r_rot) = ([r[0], r[1], r[2]], r[4]);
-    let gust = |sigma: f64, tau: f64| {
-        if sigma > 0.0 && tau > 0.0 {
-            2.0 * sigma * sigma / tau
-        } else {
-            0.0
-        }
-    };
-    let g = &d.gust;
-    let horizontal = if scenario.filter.current_sigma > 0.0 {
-        0.0
-    } else {
-        gust(g.sigma_horizontal, g.tau_horizontal)
-    };
-    // the vertical gust is the vertical-current state's when there is one (always, when
-    // `gust` below is non-zero): no white term on w
+    let gusts = white_gust_psd(scenario);
     let vertical_state = vertical_current_estimated(scenario);
-    let gusts = [
-        horizontal,
-        horizontal,
-        if vertical_state {
-            0.0
-        } else {
-            gust(g.sigma_vertical, g.tau_vertical)
-        },
-    ];
     let mut q1 = [0.0; 3];
     let mut q2 = [0.0; 3];
     for i in 0..3 {
@@ -310,16 +313,6 @@ pub fn command_noise(scenario: &Scenario) -> CommandNoise {
     let params = &scenario.vehicle;
     let model = Vehicle::new(params.clone());
     let diag = |v: &Vehicle| -> [f64; 6] { std::array::from_fn(|i| v.mass_matrix[(i, i)]) };
-    let differences = |m: &[f64; 6]| {
-        [
-            m[2] - m[1],
-            m[0] - m[2],
-            m[1] - m[0],
-            m[5] - m[4],
-            m[3] - m[5],
-            m[4] - m[3],
-        ]
-    };
     let net = |p: &VehicleParams| {
         let (a, b, c, e) = restoring::net(
             p.weight(),
@@ -330,7 +323,7 @@ pub fn command_noise(scenario: &Scenario) -> CommandNoise {
         [a, b, c, e]
     };
     let m0 = diag(&model);
-    let (c0, g0) = (differences(&m0), net(params));
+    let (c0, g0) = (crate::vehicle::mass_differences(&m0), net(params));
     let mut mass_error = [0.0; 6];
     let mut coriolis_error = [0.0; 6];
     let mut restoring_error = [0.0; 4];
@@ -344,7 +337,7 @@ pub fn command_noise(scenario: &Scenario) -> CommandNoise {
     with_added_mass.rho *= m.added_mass;
     for p in [with_mass, with_added_mass] {
         let mi = diag(&Vehicle::new(p.clone()));
-        let ci = differences(&mi);
+        let ci = crate::vehicle::mass_differences(&mi);
         let gi = net(&p);
         for k in 0..6 {
             mass_error[k] += (mi[k] - m0[k]).abs();
@@ -365,27 +358,11 @@ pub fn command_noise(scenario: &Scenario) -> CommandNoise {
         }
     });
 
-    let gust = |sigma: f64, tau: f64| {
-        if sigma > 0.0 && tau > 0.0 {
-            2.0 * sigma * sigma / tau
-        } else {
-            0.0
-        }
-    };
     let g = &d.gust;
-    let horizontal = if scenario.filter.current_sigma > 0.0 {
-        0.0
-    } else {
-        gust(g.sigma_horizontal, g.tau_horizontal)
-    };
     // the vertical gust is the vertical-current state's when there is one (as in
     // body_process_noise): no white term, nothing through ∂ν̇/∂w, no heave ≥ surge rule
+    let [horizontal, _, vertical] = white_gust_psd(scenario);
     let vertical_state = vertical_current_estimated(scenario);
-    let vertical = if vertical_state {
-        0.0
-    } else {
-        gust(g.sigma_vertical, g.tau_vertical)
-    };
     let lower = if current_estimated(scenario) {
         Q_ESTIMATED_CURRENT_FLOOR
     } else {

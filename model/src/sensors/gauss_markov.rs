@@ -111,6 +111,20 @@ impl GaussMarkov3 {
     }
 }
 
+/// A sample's variance (about its own mean) and its correlation coefficient at `lag` samples:
+/// what the Gauss–Markov processes' tests compare with σ² and e^{−lag·h/τ}.
+#[cfg(test)]
+pub(crate) fn variance_and_lag_correlation(x: &[f64], lag: usize) -> (f64, f64) {
+    let n = x.len();
+    let m = x.iter().sum::<f64>() / n as f64;
+    let var = x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n as f64;
+    let cov = (0..n - lag)
+        .map(|i| (x[i] - m) * (x[i + lag] - m))
+        .sum::<f64>()
+        / (n - lag) as f64;
+    (var, cov / var)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -126,15 +140,8 @@ mod tests {
         let mut gm = GaussMarkov::new(sigma, tau, dt, &mut rng);
         let n = 400_000;
         let xs: Vec<f64> = (0..n).map(|_| gm.step(&mut rng)).collect();
-        let mean = xs.iter().sum::<f64>() / n as f64;
-        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
         let lag = (tau / dt) as usize; // lag τ
-        let cov = xs
-            .windows(lag + 1)
-            .map(|w| (w[0] - mean) * (w[lag] - mean))
-            .sum::<f64>()
-            / (n - lag) as f64;
-        let rho = cov / var;
+        let (var, rho) = variance_and_lag_correlation(&xs, lag);
         // Effective sample size of a strongly correlated series: n·(1−a)/(1+a).
         let a = (-dt / tau).exp();
         let n_eff = n as f64 * (1.0 - a) / (1.0 + a);

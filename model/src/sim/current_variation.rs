@@ -201,23 +201,13 @@ mod tests {
         let lag = (tau / h) as usize;
         let tol = 4.0 * (2.0 * tau / (steps as f64 * h)).sqrt();
         for (k, want) in [(0, 0.5 * sigma), (1, 0.5 * sigma), (2, 0.1 * sigma)] {
-            let x = &d[k];
-            let m = x.iter().sum::<f64>() / steps as f64;
-            let var = x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / steps as f64;
-            let cov = (0..steps - lag)
-                .map(|i| (x[i] - m) * (x[i + lag] - m))
-                .sum::<f64>()
-                / (steps - lag) as f64;
+            let (var, rho) = sensors::gauss_markov::variance_and_lag_correlation(&d[k], lag);
             assert!(
                 (var.sqrt() / want - 1.0).abs() < tol,
                 "{k}: σ {} vs {want}",
                 var.sqrt()
             );
-            assert!(
-                (cov / var - (-1f64).exp()).abs() < tol,
-                "{k}: ρ(τ) {}",
-                cov / var
-            );
+            assert!((rho - (-1f64).exp()).abs() < tol, "{k}: ρ(τ) {rho}");
         }
         let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
         for (a, b) in d[0].iter().zip(&d[2]) {

@@ -192,15 +192,8 @@ mod tests {
             n.step_gust();
         }
         for (k, (s, t)) in [(sigma, tau), (0.5 * sigma, 0.5 * tau)].iter().enumerate() {
-            let x = &xs[k];
             let lag = (t / h) as usize;
-            let m = x.iter().sum::<f64>() / steps as f64;
-            let var = x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / steps as f64;
-            let cov = (0..steps - lag)
-                .map(|i| (x[i] - m) * (x[i + lag] - m))
-                .sum::<f64>()
-                / (steps - lag) as f64;
-            let rho = cov / var;
+            let (var, rho) = sensors::gauss_markov::variance_and_lag_correlation(&xs[k], lag);
             let tol = 4.0 * (t / (steps as f64 * h)).sqrt() * 2f64.sqrt();
             eprintln!(
                 "axis {k}: σ {:.5} (want {s}), ρ(τ) {rho:.4} (want {:.4})",

@@ -90,17 +90,25 @@ struct Diagonal {
     differences: [f64; 6],
 }
 
+/// The differences of a diagonal mass matrix's entries that the Coriolis and centripetal
+/// terms of a diagonal M multiply (eqs. 16–17): [m₃ − m₂, m₁ − m₃, m₂ − m₁, m₆ − m₅,
+/// m₄ − m₆, m₅ − m₄]. Shared with the tuning, which bounds the error a mismatched mass puts on
+/// those terms.
+pub(crate) fn mass_differences(m: &[f64; 6]) -> [f64; 6] {
+    [
+        m[2] - m[1],
+        m[0] - m[2],
+        m[1] - m[0],
+        m[5] - m[4],
+        m[3] - m[5],
+        m[4] - m[3],
+    ]
+}
+
 impl Diagonal {
     fn new(m: [f64; 6], inv: [f64; 6]) -> Self {
         Self {
-            differences: [
-                m[2] - m[1],
-                m[0] - m[2],
-                m[1] - m[0],
-                m[5] - m[4],
-                m[3] - m[5],
-                m[4] - m[3],
-            ],
+            differences: mass_differences(&m),
             m,
             inv,
         }
