@@ -35,12 +35,14 @@
 //! without the state and with the gust as white noise on w): paper-disturbed.toml RMSE ÷
 //! PCRLB x/y/z 1.11/1.09/1.44 → 1.10/1.09/1.37, θ RMSE 5.8 → 2.8 mrad, w 11.5 → 6.8 mm/s,
 //! position NEES inside on 95 → 96 % of the steps, every NIS as before; field.toml
-//! 0.88/0.97/1.18 → 0.85/0.97/1.18 (position NEES 93 → 91 %); survey.toml (5 runs)
-//! 1.21/1.42/1.40 → 1.20/1.42/1.33; paper.toml (no vertical gust: off) the same figures. On
+//! 0.88/0.97/1.18 → 0.85/0.97/1.18 (position NEES 93 → 91 %); survey.toml (5 runs, its
+//! currents' sinusoidal variation of before 7fa2a15) 1.21/1.42/1.40 → 1.20/1.42/1.33; paper.toml (no vertical gust: off) the same figures. On
 //! a vehicle whose only disturbance is the vertical gust (test `vertical_current`) the depth
 //! RMSE falls 0.0090 → 0.0051 m and the position NEES is inside on 96 % of the steps against
-//! 7 %. The rest of the z gap on paper-disturbed is the model mismatch's (the white lag term
-//! still on w). The coupling is Φ[ν, c_D] = g_D·dt, applied as the sparse congruence
+//! 7 %. The rest of the z gap on paper-disturbed was the model mismatch's white lag term on w,
+//! which the process noise from the commanded thrust ([`super::process_noise`], 5b05a28)
+//! shrinks to the command's: with both, paper-disturbed 1.10/1.06/1.12 (`cargo xtask demo
+//! --all-scenarios --runs 20 --no-fmu`). The coupling is Φ[ν, c_D] = g_D·dt, applied as the sparse congruence
 //! [`apply_vertical_current`] before the structured prediction; the state follows the gyro
 //! bias so that no other index moves. With it the gust's 2σ²/τ and the "heave ≥ surge" rule
 //! leave the white q on w (`scenario::tuning::body_process_noise`). N = 33 pads the updates'
