@@ -323,6 +323,13 @@ impl NavConfig {
         )
     }
 
+    /// [`NavConfig::body_process_noise`] as one PSD on ν = [u v w p q r], the order of the
+    /// per-step process noise (`nav::process_noise`) that falls back to it.
+    pub fn body_process_noise_nu(&self) -> [f64; 6] {
+        let (a, b) = self.body_process_noise();
+        [a[0], a[1], a[2], b[0], b[1], b[2]]
+    }
+
     /// Checks every value; on failure names the offending key as written in `[filter]`
     /// (`gate_sigma`, not `filter.gate_sigma`), the value and what is allowed.
     pub fn validate(&self) -> Result<(), ConfigError> {

@@ -154,10 +154,7 @@ impl ProcessNoise {
         } else {
             None
         };
-        let q = q.unwrap_or_else(|| {
-            let (a, b) = cfg.body_process_noise();
-            [a[0], a[1], a[2], b[0], b[1], b[2]]
-        });
+        let q = q.unwrap_or_else(|| cfg.body_process_noise_nu());
         self.last = q;
         q
     }

@@ -229,8 +229,7 @@ pub fn process_noise(cfg: &NavConfig, dt: f64) -> StateN {
 /// [`process_noise`] from the decay factors of the same `dt` (e^{−2dt/τ} = d², which saves
 /// the exponentials in the prediction).
 pub fn process_noise_with(cfg: &NavConfig, dt: f64, d: &StateN) -> StateN {
-    let (a, b) = cfg.body_process_noise();
-    process_noise_for(cfg, dt, d, &[a[0], a[1], a[2], b[0], b[1], b[2]])
+    process_noise_for(cfg, dt, d, &cfg.body_process_noise_nu())
 }
 
 /// [`process_noise_with`] with the white PSD on [u v w p q r] given (`q_nu`: the step's own,

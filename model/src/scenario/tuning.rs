@@ -739,8 +739,7 @@ mod q_tests {
         let vehicle = crate::vehicle::Vehicle::new(s.vehicle.clone());
         let mut process =
             Process::new(vehicle.clone(), ProcessKind::Vehicle, 0.1).with_command_noise(cn);
-        let (a, b) = cfg.body_process_noise();
-        let constant = [a[0], a[1], a[2], b[0], b[1], b[2]];
+        let constant = cfg.body_process_noise_nu();
         let x = crate::state::State12::zeros();
         let c = nalgebra::Vector3::zeros();
         let step = |process: &mut Process, x: &crate::state::State12, tau| {
@@ -806,10 +805,9 @@ mod q_tests {
         let tau = pp.command(&[128.0, 128.0, 128.0, 128.0, 0.0, 0.0]);
         let f = pp.jacobian(&x, &tau, &c, 0.02, true);
         let next = pp.propagate(&x, &tau, &c, 0.02);
-        let (a, b) = cp.body_process_noise();
         assert_eq!(
             pp.body_noise(&cp, &f, &x, &next, &c, 0.02),
-            [a[0], a[1], a[2], b[0], b[1], b[2]]
+            cp.body_process_noise_nu()
         );
     }
 
