@@ -100,8 +100,13 @@ pub fn condition<const N: usize>(
     x[3] = wrap_pi(x[3]);
     x[4] = x[4].clamp(-MAX_PITCH, MAX_PITCH);
     x[5] = wrap_pi(x[5]);
-    // the common case (every variance positive and within its cap) without a branch per
-    // state; the scaling factors only when a cap is exceeded
+    // the common case (every variance positive and within its cap) answered first, without
+    // a branch per state ([`within_caps`]); which check failed only when one did. The
+    // branchy per-state form with the cap chosen by index was ≈ 530 instructions per call
+    // for N = 33, called after every update and prediction (≈ 6 % of the default cycle).
+    if within_caps(p, bias_caps) {
+        return;
+    }
     let cap = |i: usize| {
         if i < 12 {
             MAX_VARIANCE[i]
@@ -147,6 +152,26 @@ pub fn condition<const N: usize>(
             }
         }
     }
+}
+
+/// True when every variance P_ii is positive and at most its cap ([`MAX_VARIANCE`] on the
+/// navigation states, `bias_caps` beyond; NaN fails): the common case of [`condition`], one
+/// loop per kind of cap so that neither chooses its cap by a branch (the compiler pairs the
+/// compares in vectors).
+#[inline(always)]
+fn within_caps<const N: usize>(p: &SMatrix<f64, N, N>, bias_caps: &SVector<f64, N>) -> bool {
+    let ps = p.as_slice();
+    let nav = N.min(12);
+    let mut ok = true;
+    for (i, c) in MAX_VARIANCE.iter().enumerate().take(nav) {
+        let v = ps[i * (N + 1)];
+        ok &= (v > 0.0) & (v <= *c);
+    }
+    for (i, c) in bias_caps.as_slice().iter().enumerate().skip(nav) {
+        let v = ps[i * (N + 1)];
+        ok &= (v > 0.0) & (v <= *c);
+    }
+    ok
 }
 
 /// The variance given to a state whose variance was lost to rounding.
@@ -685,6 +710,79 @@ fn store_nav_column<const N: usize, const ROWS: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`condition`]'s covariance part in its straightforward form (the cap chosen per
+    /// state, any and bad found by one pass): what the fast path must reproduce.
+    fn condition_reference<const N: usize>(p: &mut SMatrix<f64, N, N>, caps: &SVector<f64, N>) {
+        let cap = |i: usize| if i < 12 { MAX_VARIANCE[i] } else { caps[i] };
+        let any = (0..N).any(|i| !(p[(i, i)] <= cap(i)));
+        let bad = (0..N).any(|i| !(p[(i, i)] > 0.0));
+        if any {
+            let d = SVector::<f64, N>::from_fn(|i, _| {
+                let v = p[(i, i)];
+                match (v <= cap(i), v.is_finite()) {
+                    (true, _) => 1.0,
+                    (false, true) => (cap(i) / v).sqrt(),
+                    (false, false) => 0.0,
+                }
+            });
+            for c in 0..N {
+                for r in 0..N {
+                    p[(r, c)] *= d[r] * d[c];
+                }
+            }
+        }
+        if any || bad {
+            for i in 0..N {
+                if !(p[(i, i)] > 0.0) || !p[(i, i)].is_finite() {
+                    for j in 0..N {
+                        p[(i, j)] = 0.0;
+                        p[(j, i)] = 0.0;
+                    }
+                    p[(i, i)] = RESET_VARIANCE;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn condition_matches_its_straightforward_form() {
+        const N: usize = 33;
+        let caps = SVector::<f64, N>::from_fn(|i, _| 0.5 + i as f64);
+        let base = SMatrix::<f64, N, N>::from_fn(|r, c| {
+            if r == c {
+                0.25
+            } else {
+                0.01 / (1.0 + (r + c) as f64)
+            }
+        });
+        // (state, variance): inside every cap, above a navigation cap, above a bias cap,
+        // zero, negative, NaN, +∞, and two at once
+        let cases: [&[(usize, f64)]; 9] = [
+            &[],
+            &[(3, 11.0)],
+            &[(20, 30.0)],
+            &[(7, 0.0)],
+            &[(14, -1e-9)],
+            &[(25, f64::NAN)],
+            &[(1, f64::INFINITY)],
+            &[(0, 2e8), (32, 0.0)],
+            &[(11, MAX_VARIANCE[11]), (12, caps[12])],
+        ];
+        for case in cases {
+            let mut p = base;
+            for &(i, v) in case {
+                p[(i, i)] = v;
+            }
+            let mut want = p;
+            condition_reference(&mut want, &caps);
+            let mut x = SVector::<f64, N>::zeros();
+            condition(&mut x, &mut p, &caps);
+            for (a, b) in p.iter().zip(want.iter()) {
+                assert_eq!(a.to_bits(), b.to_bits(), "case {case:?}");
+            }
+        }
+    }
 
     fn sample() -> State12 {
         State12::from_column_slice(&[
