@@ -1,10 +1,9 @@
 //! The buoys' own GPS fixes (Table 6 "GPS", 1 Hz). The latest fix is also what each buoy
 //! embeds in its acoustic ping (Figure 1c), so the range channel reads [`BuoyFixChannel::reported`].
 
+use super::normal::standard_normal;
 use nalgebra::Vector3;
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use super::hold::SampleClock;
@@ -79,7 +78,7 @@ impl BuoyFixChannel {
 /// p + σ·(n_x, n_y, 0): GPS noise on the horizontal axes only; a floating transducer's depth
 /// is known.
 fn noisy(p: &Vector3<f64>, sigma: f64, rng: &mut ChaCha8Rng) -> Vector3<f64> {
-    let nx: f64 = rng.sample(StandardNormal);
-    let ny: f64 = rng.sample(StandardNormal);
+    let nx: f64 = standard_normal(rng);
+    let ny: f64 = standard_normal(rng);
     Vector3::new(p.x + sigma * nx, p.y + sigma * ny, p.z)
 }

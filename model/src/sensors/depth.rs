@@ -1,8 +1,7 @@
 //! Pressure depth sensor, eq. (26): z̃ = z + w_z.
 
-use rand::Rng;
+use super::normal::standard_normal;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use super::config::DepthConfig;
@@ -29,7 +28,7 @@ impl DepthChannel {
 
     /// One sample of true depth `z` (m, positive down).
     pub fn sample(&mut self, z: f64) -> f64 {
-        let w: f64 = self.rng.sample(StandardNormal);
+        let w: f64 = standard_normal(&mut self.rng);
         z + self.sigma * w
     }
 }

@@ -1,9 +1,8 @@
 //! Doppler velocity log, eq. (27): body u, v (and w when configured) + white noise.
 
+use super::normal::standard_normal;
 use nalgebra::Vector3;
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use super::config::DvlConfig;
@@ -36,7 +35,7 @@ impl DvlChannel {
     pub fn sample(&mut self, v: &Vector3<f64>) -> MeasurementKind {
         let mut n = [0.0; 3];
         for x in &mut n {
-            *x = self.rng.sample(StandardNormal);
+            *x = standard_normal(&mut self.rng);
         }
         MeasurementKind::Dvl {
             u: v[0] + self.sigma * n[0],

@@ -2,9 +2,9 @@
 //! discretised exactly at the channel's sample interval so the process has the configured
 //! stationary σ and time constant whatever the rate.
 
+use super::normal::standard_normal;
 use nalgebra::Vector3;
 use rand::Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 /// Coefficients of the exact AR(1) discretisation b ← a·b + c·w, w ~ N(0, 1), with
@@ -54,7 +54,7 @@ impl GaussMarkov {
     /// its initial value drawn from N(0, σ²).
     pub fn new<R: Rng>(sigma: f64, tau: f64, dt: f64, rng: &mut R) -> Self {
         let ar = Ar1::new(sigma, tau, dt);
-        let w: f64 = rng.sample(StandardNormal);
+        let w: f64 = standard_normal(rng);
         Self {
             ar,
             value: ar.stationary_sigma() * w,
@@ -64,7 +64,7 @@ impl GaussMarkov {
     /// Advances one step and returns the new value. Always draws one normal, so the RNG
     /// stream does not depend on whether σ is zero.
     pub fn step<R: Rng>(&mut self, rng: &mut R) -> f64 {
-        let w: f64 = rng.sample(StandardNormal);
+        let w: f64 = standard_normal(rng);
         self.value = self.ar.a * self.value + self.ar.c * w;
         self.value
     }
@@ -92,14 +92,14 @@ impl GaussMarkov3 {
     pub fn new<R: Rng>(sigma: f64, tau: f64, dt: f64, rng: &mut R) -> Self {
         let ar = Ar1::new(sigma, tau, dt);
         let s = ar.stationary_sigma();
-        let value = Vector3::from_fn(|_, _| s * rng.sample::<f64, _>(StandardNormal));
+        let value = Vector3::from_fn(|_, _| s * standard_normal(rng));
         Self { ar, value }
     }
 
     /// Advances one step (three normals drawn) and returns the new bias vector.
     pub fn step<R: Rng>(&mut self, rng: &mut R) -> Vector3<f64> {
         for i in 0..3 {
-            let w: f64 = rng.sample(StandardNormal);
+            let w: f64 = standard_normal(rng);
             self.value[i] = self.ar.a * self.value[i] + self.ar.c * w;
         }
         self.value

@@ -2,10 +2,9 @@
 //! read as an AHRS output of φ θ ψ: the paper calls it a gyro that outputs Euler angles) and gyro angular rate. Each is
 //! truth + white noise + 1st-order Gauss–Markov bias.
 
+use super::normal::standard_normal;
 use nalgebra::Vector3;
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use super::config::Vec3ChannelConfig;
@@ -41,7 +40,7 @@ impl Vec3Channel {
         let b = self.bias.step(&mut self.rng);
         let mut y = *truth + b;
         for i in 0..3 {
-            let w: f64 = self.rng.sample(StandardNormal);
+            let w: f64 = standard_normal(&mut self.rng);
             y[i] += self.sigma * w;
         }
         y

@@ -20,10 +20,10 @@
 //!   models differ by the geometry alone: by ≈ u_r·r/c for a vehicle moving at u_r along the
 //!   line of sight (10 cm at 1.5 m/s and 100 m).
 
+use super::normal::standard_normal;
 use nalgebra::Vector3;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use super::config::RangeConfig;
@@ -176,7 +176,7 @@ impl RangeChannel {
         let s = self.sound_speed.step(&mut self.sound_rng);
         for (i, link) in self.links.iter_mut().enumerate() {
             let b = link.bias.step(&mut link.rng);
-            let w: f64 = link.rng.sample(StandardNormal);
+            let w: f64 = standard_normal(&mut link.rng);
             let u_drop: f64 = link.rng.gen();
             let u_out: f64 = link.rng.gen();
             let u_mag: f64 = link.rng.gen();
