@@ -159,8 +159,7 @@ impl Thrusters {
         let t = &tb.value;
         let target = (force.abs() / self.scale).min(t[128]);
         // the interval [lo, lo + 1] with t[lo] ≤ target ≤ t[lo + 1]
-        let bin = (target * tb.per_bin) as usize;
-        let mut lo = tb.first[bin.min(BINS - 1)] as usize;
+        let mut lo = tb.first[bin_of(target * tb.per_bin)] as usize;
         while lo < 127 && t[lo + 1] < target {
             lo += 1;
         }
@@ -198,15 +197,15 @@ impl Thrusters {
         let mut code = [0.0; N];
         // a force with no code (non-finite, zero, or no thrust scale) is inverted as a zero
         // target and its code set to 0 at the end
-        let live = forces.map(|f| f.is_finite() && f != 0.0 && self.scale > 0.0);
+        // finite and non-zero as two comparisons of |f| (NaN fails both)
+        let live = forces.map(|f| 0.0 < f.abs() && f.abs() < f64::INFINITY && self.scale > 0.0);
         for i in 0..N {
             if live[i] {
                 target[i] = (forces[i].abs() / self.scale).min(t[128]);
             }
         }
         for i in 0..N {
-            let bin = (target[i] * tb.per_bin) as usize;
-            let mut k = tb.first[bin.min(BINS - 1)] as usize;
+            let mut k = tb.first[bin_of(target[i] * tb.per_bin)] as usize;
             while k < 127 && t[k + 1] < target[i] {
                 k += 1;
             }
@@ -239,6 +238,15 @@ impl Thrusters {
         }
         code
     }
+}
+
+/// The bin of a shape value scaled to bins (`value · per_bin`, in [0, BINS] for the targets,
+/// which are clamped to the table's end): its integer part, at most `BINS − 1`. Through `i32`
+/// (one truncating conversion, where `as usize` from f64 takes a longer saturating sequence),
+/// the same index for every value in that range.
+#[inline(always)]
+fn bin_of(scaled: f64) -> usize {
+    (scaled as i32).clamp(0, BINS as i32 - 1) as usize
 }
 
 /// F(c) − F(0), dF/dc and d²F/dc² of eq. (11) in one Horner pass.
