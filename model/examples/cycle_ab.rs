@@ -17,6 +17,9 @@
 //! - `cycle_ab mission paper|field tight|paper SEED REPS`: REPS 300 s missions (as `dump`,
 //!   without the dump), thread CPU time of each; prints the p25 in ms.
 //! - `cycle_ab compare FILE_A FILE_B`: max |Δ| of the position estimate and of everything.
+//! - `cycle_ab sim paper|field SEED REPS`: REPS 300 s simulations alone (truth, controller and
+//!   sensors, `Simulation::advance` in 1 s chunks as `benches/simulator.rs`), thread CPU time of
+//!   each; prints the p25 in ms.
 
 use auvnav_model::measurement::{Measurement, MeasurementKind};
 use auvnav_model::mission::{Mission, MissionOptions};
@@ -242,6 +245,29 @@ fn main() {
                 va.len()
             );
         }
-        _ => eprintln!("usage: cycle_ab cycle|dump|compare ..."),
+        Some("sim") => {
+            let scenario = match a[2].as_str() {
+                "field" => Scenario::field(),
+                _ => Scenario::paper(),
+            };
+            let seed: u64 = a[3].parse().unwrap();
+            let reps: usize = a[4].parse().unwrap();
+            let mut out = Vec::with_capacity(1024);
+            let ms = p25(
+                reps,
+                1e6,
+                || (),
+                |_| {
+                    let mut sim = auvnav_model::sim::Simulation::new(&scenario, seed);
+                    for k in 1..=(scenario.duration as u64) {
+                        out.clear();
+                        sim.advance(k as f64, &mut out);
+                    }
+                    black_box(sim.truth().vehicle);
+                },
+            );
+            println!("{ms:.3}");
+        }
+        _ => eprintln!("usage: cycle_ab cycle|fuse|pfuse|mission|dump|compare|sim ..."),
     }
 }
