@@ -357,6 +357,26 @@ pub fn order(k: &MeasurementKind) -> Option<usize> {
     })
 }
 
+/// [`sort`] for samples gathered in channel order, one per channel at most (the filter's step
+/// reads the channels in [`order`]'s order): the same order, by a stable insertion sort on the
+/// time alone — among equal times the gathering order is the channel order already. One time
+/// comparison per sample when they are in time order too (a step's channels all sampled at its
+/// end), where [`sort`] compares (time, channel order) pairs.
+pub fn sort_gathered(ms: &mut [Measurement]) {
+    debug_assert!(
+        ms.windows(2)
+            .all(|w| order(&w[0].kind).unwrap_or(usize::MAX)
+                < order(&w[1].kind).unwrap_or(usize::MAX))
+    );
+    for i in 1..ms.len() {
+        let mut j = i;
+        while j > 0 && ms[j - 1].t.total_cmp(&ms[j].t).is_gt() {
+            ms.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+}
+
 /// Sorts by (time, channel order) without allocating.
 pub fn sort(ms: &mut [Measurement]) {
     ms.sort_unstable_by(|a, b| {

@@ -54,12 +54,28 @@ fn register(h: Box<Handle>) -> Fmi2Component {
     p as Fmi2Component
 }
 
+/// The component the latest registry lookup found live, or 0. An importer calls one
+/// instance's functions in turn (fmi2SetReal, fmi2DoStep, fmi2GetReal every step), and a call
+/// on the component of the call before it is answered from here without taking the registry's
+/// lock. It is only ever set to a component found in the registry, under the registry's lock,
+/// and [`unregister`] clears it under that lock before the box is freed: a component equal to
+/// it is in the registry (a freed one never matches, nor a new instance at a freed one's
+/// address until it has been looked up in the registry itself).
+static LAST: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
 /// The handle behind `c`, if `c` is a live handle.
 fn handle<'a>(c: Fmi2Component) -> Option<&'a mut Handle> {
-    if !live().contains(&(c as usize)) {
-        return None;
+    use std::sync::atomic::Ordering;
+    let addr = c as usize;
+    if addr == 0 || LAST.load(Ordering::Acquire) != addr {
+        let set = live();
+        if !set.contains(&addr) {
+            return None;
+        }
+        LAST.store(addr, Ordering::Release);
     }
-    // SAFETY: `c` is in the registry, so it is a pointer made by Box::into_raw in `register`
+    // SAFETY: `c` is in the registry (looked up just above, or equal to `LAST`, which holds
+    // only registered components), so it is a pointer made by Box::into_raw in `register`
     // and not yet freed by `unregister`; the FMI standard forbids calling one instance's
     // functions concurrently, so no other reference to it is live.
     Some(unsafe { &mut *(c as *mut Handle) })
@@ -67,8 +83,13 @@ fn handle<'a>(c: Fmi2Component) -> Option<&'a mut Handle> {
 
 /// Takes a live handle out of the registry, giving back its box; None for anything else.
 fn unregister(c: Fmi2Component) -> Option<Box<Handle>> {
-    if !live().remove(&(c as usize)) {
-        return None;
+    {
+        let mut set = live();
+        if !set.remove(&(c as usize)) {
+            return None;
+        }
+        // no lookup may answer from `LAST` for a component being freed
+        LAST.store(0, std::sync::atomic::Ordering::Release);
     }
     // SAFETY: it was in the registry (made by Box::into_raw, not freed) and is now out of it,
     // so this is the one and only Box::from_raw of that pointer.

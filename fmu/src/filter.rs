@@ -202,7 +202,8 @@ impl Model for Filter {
                 n += 1;
             }
         }
-        channels::sort(&mut due[..n]);
+        // gathered in channel order above
+        channels::sort_gathered(&mut due[..n]);
         for m in &due[..n] {
             let r = self.nav.push(m);
             self.nis.add(&r);

@@ -191,6 +191,51 @@ pub struct Instance<M: Model> {
     access: Vec<Access>,
     core: Core<M>,
     strings_out: Vec<CString>,
+    /// The last accepted fmi2SetReal batch's value references (see [`BatchCache`]).
+    set_cache: BatchCache,
+    /// The last accepted fmi2GetReal batch's value references.
+    get_cache: BatchCache,
+}
+
+/// The value references of the last batch a getter or setter accepted, in the phase it was
+/// accepted in, and (setters) each one's bounds in batch order. An importer passes the same
+/// references every step: when `vrs` is that batch again in the same phase, the checks that
+/// depend only on the references (each names a variable of the right type, settable in this
+/// phase) have passed already, and what is left per value is its bounds, read from one
+/// contiguous array instead of a table lookup per value. Any other batch takes the full
+/// checks (and, accepted, becomes the cached one); the verdicts are the same either way.
+#[derive(Debug, Default)]
+struct BatchCache {
+    /// [`Phase::bit`] of the phase the batch was accepted in; 0 (no phase): none yet.
+    phase: u8,
+    vrs: Vec<u32>,
+    /// Per reference, its variable's [`Access::min`] (setters only).
+    min: Vec<f64>,
+    /// Per reference, its variable's [`Access::max`] (setters only).
+    max: Vec<f64>,
+}
+
+impl BatchCache {
+    /// True when `vrs` is the cached batch, accepted in `phase`.
+    #[inline]
+    fn hit(&self, phase: u8, vrs: &[u32]) -> bool {
+        self.phase == phase && self.vrs == vrs
+    }
+
+    /// Caches `vrs`, accepted in `phase` (with their bounds from `access` when `bounds`).
+    fn store(&mut self, phase: u8, vrs: &[u32], access: &[Access], bounds: bool) {
+        self.phase = phase;
+        self.vrs.clear();
+        self.vrs.extend_from_slice(vrs);
+        self.min.clear();
+        self.max.clear();
+        if bounds {
+            self.min
+                .extend(vrs.iter().map(|&vr| access[vr as usize].min));
+            self.max
+                .extend(vrs.iter().map(|&vr| access[vr as usize].max));
+        }
+    }
 }
 
 /// Parses an fmuResourceLocation URI (`file:///dir`, `file:/dir`, `file://localhost/dir`)
@@ -238,6 +283,8 @@ impl<M: Model> Instance<M> {
             table,
             core,
             strings_out: Vec::new(),
+            set_cache: BatchCache::default(),
+            get_cache: BatchCache::default(),
         };
         inst.event(&format!(
             "instantiated {} (resources {})",
@@ -474,16 +521,20 @@ impl<M: Model> Instance<M> {
     const SET_MASK: u8 = mask::INST | mask::INIT | mask::STEP;
 
     /// fmi2GetReal.
-    pub fn get_real(&self, vrs: &[u32], out: &mut [f64]) -> Fmi2Status {
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Fmi2Status {
         if let Err(s) = self.allowed("fmi2GetReal", Self::GET_MASK) {
             return s;
         }
-        if !self.all_of(vrs, Ty::Real) {
-            for vr in vrs {
-                if let Err(s) = self.check_vr("fmi2GetReal", *vr, Ty::Real) {
-                    return s;
+        // the type check does not depend on the phase: one cached batch for every phase
+        if !self.get_cache.hit(1, vrs) {
+            if !self.all_of(vrs, Ty::Real) {
+                for vr in vrs {
+                    if let Err(s) = self.check_vr("fmi2GetReal", *vr, Ty::Real) {
+                        return s;
+                    }
                 }
             }
+            self.get_cache.store(1, vrs, &self.access, false);
         }
         let reals = &self.core.values.reals[..];
         for (o, vr) in out.iter_mut().zip(vrs) {
@@ -555,7 +606,20 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.allowed("fmi2SetReal", Self::SET_MASK) {
             return s;
         }
-        if self.all_settable(vrs, vals, Ty::Real, |x| x) {
+        let phase = self.core.phase.bit();
+        let accepted = if self.set_cache.hit(phase, vrs) {
+            // every value within its bounds (NaN and ±∞ never are), no early exit
+            let c = &self.set_cache;
+            vals.iter()
+                .zip(c.min.iter().zip(&c.max))
+                .fold(true, |ok, (x, (lo, hi))| ok & (*x >= *lo) & (*x <= *hi))
+        } else if self.all_settable(vrs, vals, Ty::Real, |x| x) {
+            self.set_cache.store(phase, vrs, &self.access, true);
+            true
+        } else {
+            false
+        };
+        if accepted {
             // the store's slice once (not its pointer and length re-read per value)
             let reals = &mut self.core.values.reals[..];
             for (vr, x) in vrs.iter().zip(vals) {

@@ -854,3 +854,60 @@ fn fast_set_and_get_checks_agree_with_the_variables() {
     check::<crate::mission::Mission>();
     check::<crate::filter::Filter>();
 }
+
+/// The filter's sort of a step's samples (gathered in channel order) gives [`channels::sort`]'s
+/// order: every subset of the ten channels (in channel order), with times drawn from three
+/// instants so that ties between channels are common.
+#[test]
+fn sorting_gathered_samples_is_the_channel_sort() {
+    use crate::channels::{self, NB, NCH};
+    use auvnav_model::{Measurement, MeasurementKind as K};
+    use nalgebra::Vector3;
+    let v = Vector3::new(1.0, 2.0, 3.0);
+    let kind = |ch: usize| match ch {
+        0 => K::ThrusterCodes([1.0; 6]),
+        1 => K::ImuVelocity(v),
+        2 => K::Attitude(v),
+        3 => K::AngularRate(v),
+        4 => K::Dvl {
+            u: 1.0,
+            v: 2.0,
+            w: None,
+        },
+        5 => K::Depth(3.0),
+        c if c < 6 + NB => K::BuoyFix {
+            buoy: c - 6,
+            position: v,
+        },
+        c => K::SlantRange {
+            buoy: c - 6 - NB,
+            range: 5.0,
+            buoy_position: v,
+            emitted: None,
+        },
+    };
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut tried = 0;
+    for subset in 1u32..(1 << NCH) {
+        for _ in 0..4 {
+            let mut ms: Vec<Measurement> = (0..NCH)
+                .filter(|ch| subset & (1 << ch) != 0)
+                .map(|ch| {
+                    state ^= state << 13;
+                    state ^= state >> 7;
+                    state ^= state << 17;
+                    Measurement {
+                        t: [0.98, 0.99, 1.0][(state % 3) as usize],
+                        kind: kind(ch),
+                    }
+                })
+                .collect();
+            let mut want = ms.clone();
+            channels::sort(&mut want);
+            channels::sort_gathered(&mut ms);
+            assert_eq!(ms, want);
+            tried += 1;
+        }
+    }
+    assert_eq!(tried, 4 * ((1 << NCH) - 1));
+}
