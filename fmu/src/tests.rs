@@ -107,7 +107,7 @@ fn ready(stop: Option<f64>) -> Instance<Toy> {
     i
 }
 
-fn y(i: &Instance<Toy>) -> f64 {
+fn y(i: &mut Instance<Toy>) -> f64 {
     let mut o = [0.0];
     assert_eq!(i.get_real(&[y_vr()], &mut o), FOk);
     o[0]
@@ -160,7 +160,7 @@ fn causality_and_value_checks() {
     assert_eq!(i.get_real(&[999], &mut o), Error);
     // A refused call leaves the values as they were: u is still 2.
     assert_eq!(i.do_step(0.0, 1.0), FOk);
-    assert!((y(&i) - 6.0).abs() < 1e-2, "{}", y(&i));
+    assert!((y(&mut i) - 6.0).abs() < 1e-2, "{}", y(&mut i));
 }
 
 #[test]
