@@ -18,7 +18,7 @@ mod thread_cpu;
 use thread_cpu::thread_cpu;
 #[path = "support/cycle.rs"]
 mod workload;
-use workload::{cycle, warmed};
+use workload::{cycle, field_config, warmed, warmed_with};
 
 fn filter_cycle(c: &mut Criterion) {
     for (name, process) in [
@@ -60,17 +60,26 @@ fn filter_cycle(c: &mut Criterion) {
 
 /// Consecutive cycles (DVL every other one, ranges every 50th) on one navigator, timed by
 /// thread CPU time where the OS gives it (wall time otherwise): the load-independent figure.
-/// Both modes (`paper_cycle_…`: the article's filter on the same measurements).
+/// Both modes (`paper_cycle_…`: the article's filter on the same measurements), and the
+/// default mode as the field scenario configures it (`field_cycle_…`).
 fn filter_cycle_cpu(c: &mut Criterion) {
     if thread_cpu().is_none() {
         return;
     }
     let cycles: Vec<Vec<Measurement>> = (500..600).map(cycle).collect();
-    for (name, mode) in [
-        ("tight_cycle_50hz_vehicle_model_cpu_time", FilterMode::Tight),
-        ("paper_cycle_50hz_vehicle_model_cpu_time", FilterMode::Paper),
+    for (name, warm) in [
+        (
+            "tight_cycle_50hz_vehicle_model_cpu_time",
+            warmed(FilterMode::Tight, ProcessKind::Vehicle),
+        ),
+        (
+            "paper_cycle_50hz_vehicle_model_cpu_time",
+            warmed(FilterMode::Paper, ProcessKind::Vehicle),
+        ),
+        // the default mode as the field scenario configures it: the process noise from the
+        // commanded thrust and the vertical-current state on (both off in the default config)
+        ("field_cycle_50hz_cpu_time", warmed_with(&field_config())),
     ] {
-        let warm = warmed(mode, ProcessKind::Vehicle);
         c.bench_function(name, |b| {
             b.iter_custom(|iters| {
                 let mut spent = Duration::ZERO;

@@ -3,9 +3,10 @@
 //! run the copies alternately: at this machine's load that resolves a few per cent where
 //! criterion does not.
 //!
-//! - `cycle_ab cycle tight|paper CHUNKS`: the bench's 50 Hz cycle (as `benches/filter.rs`),
+//! - `cycle_ab cycle tight|paper|field CHUNKS`: the bench's 50 Hz cycle (as `benches/filter.rs`),
 //!   the navigator warmed 500 cycles, then CHUNKS chunks of 100 consecutive cycles from a
-//!   clone of it; thread CPU time per chunk; prints the p25 per cycle in ns.
+//!   clone of it; thread CPU time per chunk; prints the p25 per cycle in ns (`field`: the
+//!   default mode configured as for the field scenario, command noise and c_D on).
 //! - `cycle_ab fuse CHUNKS [g]`: the measurement side alone: the cycle's measurements fused
 //!   into a copy of the warmed default-mode filter (no prediction), 100 rounds per chunk;
 //!   p25 per fuse in ns (`g`: every gate at 0, so each update stops after its gate).
@@ -33,7 +34,7 @@ mod thread_cpu;
 use thread_cpu::thread_cpu;
 #[path = "../benches/support/cycle.rs"]
 mod workload;
-use workload::{cycle, warmed};
+use workload::{cycle, field_config, warmed, warmed_with};
 
 fn mode_of(s: &str) -> FilterMode {
     match s {
@@ -87,9 +88,12 @@ fn main() {
     let a: Vec<String> = std::env::args().collect();
     match a.get(1).map(String::as_str) {
         Some("cycle") => {
-            let mode = mode_of(&a[2]);
             let chunks: usize = a[3].parse().unwrap();
-            let warm = warmed(mode, ProcessKind::Vehicle);
+            let warm = match a[2].as_str() {
+                // the default mode as the field scenario configures it
+                "field" => warmed_with(&field_config()),
+                m => warmed(mode_of(m), ProcessKind::Vehicle),
+            };
             let cycles: Vec<Vec<Measurement>> = (500..600).map(cycle).collect();
             let ns = p25(
                 chunks,

@@ -1,5 +1,6 @@
 //! `cargo xtask bench`: the project's performance figures in one run and one table — the
-//! filter cycle (both modes), the 300 s mission, the simulator, the FMU `fmi2DoStep` and the
+//! filter cycle (both modes, and the default mode as the field scenario configures it), the
+//! 300 s mission, the simulator, the FMU `fmi2DoStep` and the
 //! bridge's decode + fuse throughput (criterion, short runs), and filterpy on the same
 //! default-mode cycle of [`N`] states (`tests/python/bench_filterpy.py --states N` with `target/venv`'s Python), each with its target
 //! and, for the filter cycle, the ratio to filterpy. Thread CPU time where the benchmark has
@@ -61,7 +62,7 @@ const BENCHES: [&str; 4] = ["filter", "simulator", "dostep", "throughput"];
 const PARTS: [Part; 4] = [
     Part {
         name: "filter",
-        filter: "^((tight|paper)_cycle_50hz_vehicle_model_cpu_time|mission/paper_300s_(tight|paper)_cpu_time)$",
+        filter: "^((tight|paper)_cycle_50hz_vehicle_model_cpu_time|field_cycle_50hz_cpu_time|mission/paper_300s_(tight|paper)_cpu_time)$",
     },
     Part {
         name: "simulator",
@@ -115,13 +116,23 @@ struct Figure {
     vs_filterpy: bool,
 }
 
-const FIGURES: [Figure; 9] = [
+const FIGURES: [Figure; 10] = [
     Figure {
         label: "50 Hz default-mode cycle ({N} states)",
         id: "tight_cycle_50hz_vehicle_model_cpu_time",
         kind: Kind::Micros { target: Some(1.5) },
         cpu: true,
         vs_filterpy: true,
+    },
+    // the same cycle as the field scenario configures the filter (the process noise from the
+    // commanded thrust and the vertical-current state on, both off in the row above): what
+    // those cost, beside it; no target of its own
+    Figure {
+        label: "the same, as field.toml configures it (command noise, c_D on)",
+        id: "field_cycle_50hz_cpu_time",
+        kind: Kind::Micros { target: None },
+        cpu: true,
+        vs_filterpy: false,
     },
     Figure {
         label: "50 Hz paper-mode cycle (12 states)",
@@ -479,6 +490,11 @@ mod tests {
             "{t}"
         );
         assert!(t.contains("≥ 15000×"));
+        // the field-configured cycle: measured beside it, no target, no ratio
+        assert!(
+            t.contains("| the same, as field.toml configures it (command noise, c_D on) | thread CPU | 2.000 µs | — | — | — |"),
+            "{t}"
+        );
         let mut missing = found.clone();
         missing.remove("bridge/decode_fuse");
         let t = render(&missing, &py, Path::new("x"));

@@ -67,21 +67,54 @@ pub fn cycle(k: u64) -> Vec<Measurement> {
 /// A navigator in `mode` with `process`, started at t = 0 at 15 m depth heading 0.5 rad at
 /// 1 m/s (the start the benchmarks and the no-allocation test share).
 pub fn started(mode: FilterMode, process: ProcessKind) -> Navigator {
-    let cfg = NavConfig {
+    started_with(&NavConfig {
         mode,
         process,
         ..NavConfig::default()
+    })
+}
+
+/// The default-mode configuration the field scenario runs with
+/// (`NavConfig::tuned_for(&Scenario::field())`): the process noise from the commanded thrust
+/// and the vertical-current state c_D on, which [`started`]'s `NavConfig::default()` leaves
+/// off. Panics if either is off (the benchmark would then not time what its name says).
+#[allow(dead_code)]
+pub fn field_config() -> NavConfig {
+    let cfg = NavConfig {
+        mode: FilterMode::Tight,
+        process: ProcessKind::Vehicle,
+        ..NavConfig::tuned_for(&auvnav_model::scenario::Scenario::field())
     };
+    assert!(cfg.command_noise.enabled, "field: command noise off");
+    assert!(
+        auvnav_model::nav::tight::vertical_current_on(&cfg),
+        "field: vertical current off"
+    );
+    cfg
+}
+
+/// A navigator with `cfg`, started as [`started`].
+pub fn started_with(cfg: &NavConfig) -> Navigator {
     let mut x0 = State12::zeros();
     x0[2] = 15.0;
     x0[5] = 0.5;
     x0[6] = 1.0;
-    Navigator::new(&cfg, &x0, 0.0)
+    Navigator::new(cfg, &x0, 0.0)
 }
 
 /// [`started`], warmed by cycles 0–499 (past the start-up transient, buoys initialised).
 pub fn warmed(mode: FilterMode, process: ProcessKind) -> Navigator {
-    let mut nav = started(mode, process);
+    warm(started(mode, process))
+}
+
+/// [`started_with`] `cfg`, warmed as [`warmed`].
+#[allow(dead_code)]
+pub fn warmed_with(cfg: &NavConfig) -> Navigator {
+    warm(started_with(cfg))
+}
+
+/// `nav` fed cycles 0–499.
+fn warm(mut nav: Navigator) -> Navigator {
     for k in 0..500 {
         for m in cycle(k) {
             let _ = nav.push(&m);
