@@ -153,8 +153,9 @@ fn bench(cr: &mut Criterion) {
     unsafe { fmi2FreeInstance(f) };
 }
 
-/// The value references of a model's estimate outputs (`est.*`: the 12 states, their σ and
-/// the position covariances), what an importer reads after each step.
+/// The value references of a model's estimate outputs (`est.*`: the 12 states, their σ, the
+/// position covariances and, since STATE_VERSION 12, the gyro bias and vertical current: 31
+/// values, 4 more than the figures before), what an importer reads after each step.
 fn estimate_outputs(md: &auvnav_xml::ModelDescription) -> Vec<u32> {
     md.model_variables
         .variables

@@ -191,6 +191,48 @@ impl HealthVars {
     }
 }
 
+/// The estimates of the filter's states beyond the 12 of [`EstimateVars`] that an importer
+/// asks for most: the gyro bias (default mode's states, eq. 25's rate channel; zero in paper
+/// mode, whose gyro has no bias model) and the vertical water velocity c_D (default mode's
+/// `VERTICAL_CURRENT` state; zero while it is off, as in the shipped scenarios' default
+/// tuning). Values only: [`Estimate`] carries no covariance of them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct BiasVars {
+    /// est.bias.gyro.p, est.bias.gyro.q, est.bias.gyro.r.
+    pub gyro: RealVec<3>,
+    /// est.current.d.
+    pub current_down: RealVar,
+}
+
+impl BiasVars {
+    /// Adds the outputs (at the end of a table, so no other value reference moves).
+    pub fn add(t: &mut Table) -> Self {
+        let gyro = t.reals(Role::Output, None, |i| {
+            let c = ["p", "q", "r"][i];
+            (
+                format!("est.bias.gyro.{c}"),
+                Some("rad/s"),
+                format!("estimated gyro bias on {c} (default mode; 0 in paper mode)"),
+            )
+        });
+        let current_down = t.real(
+            "est.current.d",
+            Role::Output,
+            Some("m/s"),
+            None,
+            "estimated vertical water velocity at the vehicle, NED down (default mode's c_D state; 0 while it is off)",
+        );
+        BiasVars { gyro, current_down }
+    }
+
+    /// Writes them (a non-finite value reads as 0: outputs are never NaN).
+    pub fn write(&self, v: &mut Values, e: &Estimate) {
+        let fin = |x: f64| if x.is_finite() { x } else { 0.0 };
+        v.set(self.gyro, e.biases.angular_rate.map(fin));
+        v.set(self.current_down, fin(e.biases.current.z));
+    }
+}
+
 /// The scenario an FMU's parameters name: `scenario.name` (value reference `name`) with the
 /// `scenario.set` TOML (`set`) merged over it and the `filter.mode` override (`mode`) applied.
 /// Both FMUs initialise from it.

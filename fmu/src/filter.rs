@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::channels::{self, Channels, NCH};
 use crate::common::{
-    add_scenario_set, add_state, configured_scenario, EstimateVars, HealthVars, NisSum,
+    add_scenario_set, add_state, configured_scenario, BiasVars, EstimateVars, HealthVars, NisSum,
 };
 use crate::error::ModelError;
 use crate::instance::{InitContext, Model};
@@ -26,6 +26,7 @@ struct Vars {
     est: EstimateVars,
     ch: Channels,
     health: HealthVars,
+    bias: BiasVars,
 }
 
 fn build() -> (Table, Vars) {
@@ -60,8 +61,10 @@ fn build() -> (Table, Vars) {
     let est = EstimateVars::add(&mut t);
     let ch = Channels::add(&mut t, Role::Input);
     let health = HealthVars::add(&mut t);
+    let bias = BiasVars::add(&mut t);
     let vars = Vars {
         health,
+        bias,
         scenario,
         mode,
         use_ranges,
@@ -152,6 +155,7 @@ impl Model for Filter {
         }
         vars.est.write(v, f.nav.estimate())?;
         vars.health.write(v, f.nav.estimate(), &f.nis);
+        vars.bias.write(v, f.nav.estimate());
         Ok(f)
     }
 
@@ -218,6 +222,7 @@ impl Model for Filter {
         };
         self.vars.est.write(v, e)?;
         self.vars.health.write(v, e, &self.nis);
+        self.vars.bias.write(v, e);
         Ok(())
     }
 }

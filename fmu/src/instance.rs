@@ -167,7 +167,7 @@ const CAT_CALLS: usize = 3;
 /// Magic of the serialized FMU state format.
 pub const STATE_MAGIC: &[u8; 8] = b"AUVNAVFS";
 /// Version of the serialized FMU state format; bump on any layout change.
-pub const STATE_VERSION: u32 = 11;
+pub const STATE_VERSION: u32 = 12;
 /// Header: magic, version (u32 LE), payload length (u64 LE).
 const HEADER_LEN: usize = 8 + 4 + 8;
 

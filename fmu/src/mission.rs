@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::channels::{Channels, NB};
 use crate::common::{
-    add_scenario_set, add_state, configured_scenario, EstimateVars, HealthVars, NisSum,
+    add_scenario_set, add_state, configured_scenario, BiasVars, EstimateVars, HealthVars, NisSum,
 };
 use crate::error::ModelError;
 use crate::instance::{InitContext, Model};
@@ -40,6 +40,7 @@ struct Vars {
     est: EstimateVars,
     ch: Channels,
     health: HealthVars,
+    bias: BiasVars,
 }
 
 fn build() -> (Table, Vars) {
@@ -146,8 +147,10 @@ fn build() -> (Table, Vars) {
     let est = EstimateVars::add(&mut t);
     let ch = Channels::add(&mut t, Role::Output);
     let health = HealthVars::add(&mut t);
+    let bias = BiasVars::add(&mut t);
     let vars = Vars {
         health,
+        bias,
         scenario,
         seed,
         mode,
@@ -227,6 +230,7 @@ impl Mission {
         let e = self.stepper.estimate();
         self.vars.est.write(v, e)?;
         self.vars.health.write(v, e, &self.nis);
+        self.vars.bias.write(v, e);
         Ok(())
     }
 }

@@ -911,3 +911,133 @@ fn sorting_gathered_samples_is_the_channel_sort() {
     }
     assert_eq!(tried, 4 * ((1 << NCH) - 1));
 }
+
+/// The registry's last-component shortcut (`exports::LAST`) with instances on two threads, as
+/// a libcosim master runs them: one thread steps and reads its instance throughout while the
+/// other instantiates, steps and frees instances of its own; every call on a live instance
+/// succeeds, and a freed one is refused (never read) — also when it was the component of the
+/// call just before its free.
+#[test]
+fn freeing_on_one_thread_while_another_steps() {
+    use crate::exports::*;
+    use crate::filter::Filter;
+    use std::ffi::CString;
+    let table = Filter::table();
+    let outs: Vec<u32> = table
+        .vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.role == Role::Output && v.ty == crate::table::Ty::Real)
+        .map(|(i, _)| i as u32)
+        .collect();
+    assert!(outs.len() > 20);
+    let new = || -> usize {
+        let name = CString::new("t").unwrap();
+        let guid = CString::new(Filter::GUID).unwrap();
+        let cs = crate::ffi::Fmi2Type::CoSimulation as i32;
+        // SAFETY: the FMI 2.0 calling sequence with valid arguments.
+        unsafe {
+            let c = fmi2Instantiate(
+                name.as_ptr(),
+                cs,
+                guid.as_ptr(),
+                std::ptr::null(),
+                std::ptr::null(),
+                0,
+                0,
+            );
+            assert!(!c.is_null());
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), FOk);
+            assert_eq!(fmi2EnterInitializationMode(c), FOk);
+            assert_eq!(fmi2ExitInitializationMode(c), FOk);
+            c as usize
+        }
+    };
+    let steps = |c: usize, n: u64, outs: &[u32]| {
+        let c = c as crate::ffi::Fmi2Component;
+        let mut vals = vec![0.0; outs.len()];
+        for k in 0..n {
+            // SAFETY: a live instance; `outs` and `vals` are buffers of the length passed.
+            unsafe {
+                assert_eq!(fmi2DoStep(c, k as f64 * 0.02, 0.02, 1), FOk);
+                assert_eq!(
+                    fmi2GetReal(c, outs.as_ptr(), outs.len(), vals.as_mut_ptr()),
+                    FOk
+                );
+            }
+        }
+    };
+    let a = new();
+    std::thread::scope(|s| {
+        s.spawn(|| steps(a, 1500, &outs));
+        s.spawn(|| {
+            for _ in 0..20 {
+                let b = new();
+                steps(b, 10, &outs);
+                let c = b as crate::ffi::Fmi2Component;
+                // SAFETY: `b` is freed once; the calls after it pass a freed component,
+                // which the registry must refuse without reading it.
+                unsafe {
+                    fmi2FreeInstance(c);
+                    assert_eq!(fmi2DoStep(c, 0.2, 0.02, 1), Error);
+                    assert_eq!(fmi2GetReal(c, outs.as_ptr(), 1, [0.0].as_mut_ptr()), Error);
+                }
+            }
+        });
+    });
+    // SAFETY: `a` is live; freed once.
+    unsafe { fmi2FreeInstance(a as crate::ffi::Fmi2Component) };
+}
+
+/// The gyro-bias and vertical-current outputs are the navigator's estimates: a minute of the
+/// field mission (default mode, its vertical gust turns the vertical-current state on) through
+/// the mission FMU reads `est.bias.gyro.*` and `est.current.d` equal, to the bit, to the
+/// in-process stepper's `biases` on the same grid — and not zero.
+#[test]
+fn mission_outputs_the_gyro_bias_and_vertical_current() {
+    use crate::mission::Mission;
+    use auvnav_model::nav::NavConfig;
+    use auvnav_model::scenario::Scenario;
+    use auvnav_model::stepper::Stepper;
+    let table = Mission::table();
+    let vr = |n: &str| {
+        table
+            .vars
+            .iter()
+            .position(|v| v.name == n)
+            .unwrap_or_else(|| panic!("{n}")) as u32
+    };
+    let names = [
+        "est.bias.gyro.p",
+        "est.bias.gyro.q",
+        "est.bias.gyro.r",
+        "est.current.d",
+    ];
+    let mut i = Instance::<Mission>::new("m", None, None, false);
+    assert_eq!(i.setup_experiment(0.0, None), FOk);
+    assert_eq!(i.enter_initialization_mode(), FOk);
+    assert_eq!(i.set_string(&[vr("scenario.name")], &["field".into()]), FOk);
+    assert_eq!(i.exit_initialization_mode(), FOk);
+    let sc = Scenario::field();
+    let x0 = auvnav_model::mission::initial_guess(&sc.initial_state(), sc.filter.init_variance, 1);
+    let mut st = Stepper::new(&sc, 1, &NavConfig::tuned_for(&sc), &x0);
+    for k in 0..3000u64 {
+        assert_eq!(i.do_step(k as f64 * 0.02, 0.02), FOk);
+        st.step_to((k + 1) as f64 * 0.02, |_| true, |_, _| {});
+    }
+    let mut got = [0.0; 4];
+    assert_eq!(i.get_real(&names.map(vr), &mut got), FOk);
+    let b = &st.estimate().biases;
+    let want = [
+        b.angular_rate.x,
+        b.angular_rate.y,
+        b.angular_rate.z,
+        b.current.z,
+    ];
+    assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits));
+    assert!(
+        got[..3].iter().any(|x| *x != 0.0),
+        "the gyro bias is estimated"
+    );
+    assert!(got[3] != 0.0, "the vertical-current state is on");
+}

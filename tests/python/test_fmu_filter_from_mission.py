@@ -25,7 +25,9 @@ def test_filter_fmu_reproduces_mission_estimates(mode):
     reals = [v.name for v in fmd.modelVariables if v.causality == "input" and v.type == "Real"]
     bools = [v.name for v in fmd.modelVariables if v.causality == "input" and v.type == "Boolean"]
     assert len(reals) > 20 and all(n in mv for n in reals + bools)
-    est = [f"est.{s}" for s in STATE] + [f"est.sigma.{s}" for s in STATE]
+    # with the bias outputs (gyro bias, vertical current): the same navigator's
+    est = [f"est.{s}" for s in STATE] + [f"est.sigma.{s}" for s in STATE] + \
+        [f"est.bias.gyro.{c}" for c in "pqr"] + ["est.current.d"]
     m_out, f_out = [mv[n] for n in reals], [fv[n] for n in reals]
     mb_out, fb_out = [mv[n] for n in bools], [fv[n] for n in bools]
     for k in range(STEPS):
