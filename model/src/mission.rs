@@ -308,6 +308,9 @@ impl Mission {
         let truth = self.stepper.truth().vehicle;
         let now = self.stepper.time();
         if let Some(c) = &mut self.bound {
+            // linearised at the truth's water current at the vehicle (mean, variation and
+            // gust: what the filter's current states carry), as at its state
+            c.set_current(self.stepper.truth().current_at_vehicle);
             for m in self.stepper.measurements() {
                 c.predict(&truth, m.t);
                 c.measure(&truth, &m.kind);

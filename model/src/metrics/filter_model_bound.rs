@@ -1,8 +1,27 @@
 //! The **filter-model bound**: the posterior Cramér–Rao recursion (Tichavský, Muravchik &
 //! Nehorai 1998) run with the *default mode's own* stochastic model — its states, its tuned
 //! Q and its sensor R — along the true trajectory: J ← (Q + F J⁻¹ Fᵀ)⁻¹ between measurements
-//! and J ← J + Σ HᵀR⁻¹H at each, F and H evaluated at the truth, in covariance form
+//! and J ← J + Σ HᵀR⁻¹H at each, F and H evaluated at the truth (its state and, through
+//! [`FilterModelBound::set_current`], its water current at the vehicle), in covariance form
 //! (B = J⁻¹: B ← F B Fᵀ + Q, B ← (B⁻¹ + hᵀ r⁻¹ h)⁻¹ one scalar at a time).
+//!
+//! Q is the filter's own per prediction sub-step: the white PSD on ν = [u v w p q r] from the
+//! commanded thrust ([`crate::nav::process_noise`], through [`Process::body_noise`], the call
+//! the filter's prediction makes) at the bound's linearisation point, then
+//! [`tight::process_noise_for`], the function the filter's prediction and the smoother's
+//! backward pass build Q with. The constant full-thrust Q of the configuration
+//! ([`NavConfig::body_process_noise_nu`]) is what [`Process::body_noise`] falls back to where
+//! the commanded model does not apply (before the first thruster codes, model off). The bound
+//! ran that constant Q while the filter ran the per-step one (from 5b05a28 to bec7ea0), so it
+//! was the bound of a filter wider than the one it reports on, and it linearised at zero water
+//! current. Measured with `cargo xtask demo --all-scenarios --runs 20 --no-fmu` (seeds 1–20,
+//! after 20 s, x / y / z m; every other figure of the table and of `metrics.json` identical):
+//! paper-disturbed 0.0095 / 0.0095 / 0.0071 → 0.0093 / 0.0093 / 0.0056, field 0.1192 / 0.1630
+//! / 0.0051 → 0.1191 / 0.1630 / 0.0048, survey 0.1193 / 0.2029 / 0.0055 → 0.1188 / 0.2020 /
+//! 0.0050, paper unchanged (0.0023 / 0.0039 / 0.0008: no disturbance, the constant floors).
+//! The change is z's: the commanded thrust's Q on w is below the full-thrust bound, and with
+//! it the bound's z meets the filter's RMSE (0.0056, 0.0048, 0.0048 m), where the constant Q
+//! had made the filter look 1.06–1.27× conservative in z.
 //!
 //! It is **not a lower bound on what a filter can reach**: it is what the filter's covariance
 //! would be if the filter's model were the truth, so "RMSE ≈ filter-model bound" says the
@@ -47,7 +66,10 @@ impl FilterModelBound {
     pub fn new(config: &NavConfig, vehicle: Vehicle, t0: f64) -> Self {
         Self {
             b: tight::initial_covariance(config),
-            process: Process::new(vehicle, config.process, config.jacobian_period),
+            // the filter's process model, its commanded-thrust process noise included
+            // (`Navigator::new` builds it the same way)
+            process: Process::new(vehicle, config.process, config.jacobian_period)
+                .with_command_noise(&config.command_noise),
             config: config.clone(),
             t: t0,
             tau: Vector6::zeros(),
@@ -70,15 +92,18 @@ impl FilterModelBound {
         }
     }
 
-    /// Known thruster codes from now on.
+    /// Known thruster codes from now on: τ and the commanded forces' thrust noise
+    /// ([`Process::command`], as the navigator takes them).
     pub fn set_codes(&mut self, codes: &[f64; 6]) {
-        let tau = self.process.thrust(codes);
+        let tau = self.process.command(codes);
         if tau.iter().all(|v| v.is_finite()) {
             self.tau = tau;
         }
     }
 
-    /// J ← (Q + F J⁻¹ Fᵀ)⁻¹ from the bound's time to `t`, F at the true state.
+    /// J ← (Q + F J⁻¹ Fᵀ)⁻¹ from the bound's time to `t`, F and the per-step Q at the true
+    /// state (the model's propagation of it over the sub-step gives Q's mean acceleration,
+    /// as the filter's propagated estimate gives the filter's).
     pub fn predict(&mut self, truth: &State12, t: f64) {
         let mut remaining = t - self.t;
         if !(remaining > 0.0) {
@@ -88,28 +113,41 @@ impl FilterModelBound {
         let dt = remaining / steps as f64;
         for k in 0..steps {
             let h = if k + 1 == steps { remaining } else { dt };
-            let f = self
-                .process
-                .jacobian(truth, &self.tau, &self.current, h, false);
-            let g = self.process.current_jacobian();
-            // the vertical current's and the buoy drift's parts of the filter's Φ (their
-            // means are not needed here), as the filter applies them
-            if tight::vertical_current_on(&self.config) {
-                let g_d = self.process.vertical_current_jacobian();
-                tight::apply_vertical_current(&mut self.b, &g_d, h);
-            }
-            tight::apply_buoy_drift(&mut StateN::zeros(), &mut self.b, h);
-            predict_covariance(
-                &mut self.b,
-                &f,
-                Some((&g, tight::CURRENT)),
-                h,
-                &tight::decay(&self.config, h),
-                &tight::process_noise(&self.config, h),
-            );
+            self.step(truth, h);
             remaining -= h;
         }
         self.t = t;
+    }
+
+    /// One prediction sub-step of `h` seconds linearised at `truth`, the filter's
+    /// `TightFilter::predict` in covariance form.
+    fn step(&mut self, truth: &State12, h: f64) {
+        // the same F as `Process::jacobian` (the filter's call), and the model's
+        // propagated state that the per-step Q reads
+        let (f, next) = self
+            .process
+            .linearise_and_propagate(truth, &self.tau, &self.current, h);
+        let f = *f;
+        let g = self.process.current_jacobian();
+        let q_nu = self
+            .process
+            .body_noise(&self.config, &f, truth, &next, &self.current, h);
+        // the vertical current's and the buoy drift's parts of the filter's Φ (their
+        // means are not needed here), as the filter applies them
+        if tight::vertical_current_on(&self.config) {
+            let g_d = self.process.vertical_current_jacobian();
+            tight::apply_vertical_current(&mut self.b, &g_d, h);
+        }
+        tight::apply_buoy_drift(&mut StateN::zeros(), &mut self.b, h);
+        let d = tight::decay(&self.config, h);
+        predict_covariance(
+            &mut self.b,
+            &f,
+            Some((&g, tight::CURRENT)),
+            h,
+            &d,
+            &tight::process_noise_for(&self.config, h, &d, &q_nu),
+        );
     }
 
     /// J ← J + HᵀR⁻¹H for one measurement, H at the true state.
@@ -260,5 +298,87 @@ mod tests {
         assert!((c.rms_bound()[0] - v[0].sqrt()).abs() < 1e-15);
         c.predict(&truth, 1.0);
         assert!(c.position_variance()[0] > v[0]);
+    }
+    /// The bound's prediction is the filter's own P recursion: along a recorded default-mode
+    /// run (paper-disturbed tuning: the commanded-thrust Q and the vertical current on) fed
+    /// only its thruster codes, the bound run on its own from the filter's initial covariance,
+    /// linearised at the filter's recorded estimate (state and current) and given the same
+    /// codes at the same instants and the same sub-steps, equals the filter's P at every
+    /// recorded step to 1e-9 of √(P_ii P_jj) (the two accumulate rounding independently over
+    /// 2 000 steps), through the dive and the hold; with the configuration's constant Q
+    /// (what the bound ran before) it does not.
+    #[test]
+    fn the_bounds_prediction_is_the_filters_p_recursion_along_a_run() {
+        use crate::nav::tight::N;
+        let mut s = crate::scenario::Scenario::paper_disturbed();
+        s.duration = 40.0;
+        let cfg = NavConfig::tuned_for(&s);
+        assert!(tight::vertical_current_on(&cfg) && cfg.command_noise.enabled);
+        let vehicle = Vehicle::new(s.vehicle.clone());
+        let mut sim = crate::sim::Simulation::new(&s, 1);
+        let x0 = s.initial_state();
+        let mut nav = crate::stepper::navigator(&s, &cfg, &x0, 0.0);
+        assert!(nav.start_recording(2100));
+        let mut codes: Vec<(f64, [f64; 6])> = Vec::new();
+        let mut out = Vec::with_capacity(64);
+        for k in 1..=2000u64 {
+            out.clear();
+            sim.advance(k as f64 * 0.02, &mut out);
+            for m in &out {
+                if let MeasurementKind::ThrusterCodes(c) = m.kind {
+                    let _ = nav.push(m);
+                    codes.push((m.t, c));
+                }
+            }
+        }
+        let rec = nav.finish_recording().unwrap();
+        assert!(rec.complete());
+        let steps = rec.steps();
+        assert!(steps.len() > 1900, "{}", steps.len());
+        assert!(codes.len() > 1900, "{}", codes.len());
+        // the bound replayed: codes received at t take effect from the sub-step starting at t
+        let run = |constant_q: bool| {
+            // constant Q: the per-step model off, the configuration's full-thrust PSD
+            let mut bound_cfg = cfg.clone();
+            bound_cfg.command_noise.enabled = !constant_q;
+            let mut c = FilterModelBound::new(&bound_cfg, vehicle.clone(), 0.0);
+            assert_eq!(c.b, tight::initial_covariance(&cfg));
+            let mut next_code = 0;
+            let mut worst = 0.0f64;
+            let mut commanded = 0;
+            for w in steps.windows(2) {
+                let (a, b) = (&w[0], &w[1]);
+                while next_code < codes.len() && codes[next_code].0 <= a.t + 1e-9 {
+                    c.measure(
+                        &State12::zeros(),
+                        &MeasurementKind::ThrusterCodes(codes[next_code].1),
+                    );
+                    next_code += 1;
+                }
+                let x: State12 = a.x.fixed_rows::<12>(0).into_owned();
+                c.set_current(tight::current(&a.x));
+                c.step(&x, a.dt);
+                commanded += usize::from(c.process.noise().commanded());
+                if !constant_q {
+                    // the very same q_nu the filter recorded for the smoother
+                    assert_eq!(c.process.noise().last(), a.q_nu, "t {}", a.t);
+                }
+                let p = b.covariance();
+                for col in 0..N {
+                    for row in 0..=col {
+                        let scale = (p[(row, row)] * p[(col, col)]).sqrt();
+                        let e = (c.b[(row, col)] - p[(row, col)]).abs() / scale;
+                        worst = worst.max(e);
+                    }
+                }
+            }
+            (worst, commanded)
+        };
+        let (worst, commanded) = run(false);
+        assert!(commanded > 1900, "{commanded} steps with the commanded Q");
+        assert!(worst < 1e-9, "worst relative difference {worst:e}");
+        let (worst_constant, _) = run(true);
+        eprintln!("relative difference to the filter's P: {worst:e}; with the constant Q {worst_constant:e}");
+        assert!(worst_constant > 1e-3, "constant Q: {worst_constant:e}");
     }
 }

@@ -1615,7 +1615,10 @@ mod tests {
     /// truth's parts switched off one at a time (the filter re-tuned, `NavConfig::tuned_for`,
     /// for the switched scenario) and with the filter and the controller given the truth's
     /// own parameters ("exact": `[disturbance.mismatch]` folded into `[vehicle]`, so the
-    /// filter's model is the truth's). The bound of each variant is of that variant's truth.
+    /// filter's model is the truth's), and two that split the mismatch into the error it
+    /// makes and the process noise the tuning derives for it: the exact truth with the filter
+    /// tuned for the shipped mismatch, and the shipped truth with the filter tuned as if there
+    /// were none. The bound of each variant is of that variant's truth.
     /// `cargo test --release -p auvnav-model --lib above_the_bound_by_truth_part -- --ignored
     /// --nocapture` (≈ 10 s a variant for the 300 s scenarios; `ONLY=shipped,variation`
     /// runs only the variants whose label contains one of the words; RUNS=5 for the survey).
@@ -1645,6 +1648,7 @@ mod tests {
             s.current.variation_sigma = 0.0;
             s.current.variation_tau = 0.0;
         };
+        // (label, the truth's edits): the filter tuned for the edited scenario
         let variants: [(&str, Vec<Edit>); 10] = [
             ("as shipped", vec![]),
             ("vertical gust off", vec![no_vertical]),
@@ -1666,9 +1670,20 @@ mod tests {
                 vec![exact, no_vertical, no_horizontal, no_thrust],
             ),
         ];
+        // (label, the truth's edits, the edits of the scenario the filter is tuned for): the
+        // tuning's share of a part apart from the part itself (the filter's vehicle model is
+        // the truth scenario's `[vehicle]` either way)
+        let split: [(&str, Vec<Edit>, Vec<Edit>); 2] = [
+            ("exact truth, tuned for the mismatch", vec![exact], vec![]),
+            ("mismatch truth, tuned without", vec![], vec![no_mismatch]),
+        ];
+        let variants = variants
+            .into_iter()
+            .map(|(l, e)| (l, e.clone(), e))
+            .chain(split);
         // ONLY=a,b: just the variants whose label contains a or b
         let only = std::env::var("ONLY").unwrap_or_default();
-        for (label, edits) in variants {
+        for (label, edits, tune_edits) in variants {
             if !only.is_empty() && !only.split(',').any(|o| label.contains(o)) {
                 continue;
             }
@@ -1676,7 +1691,11 @@ mod tests {
             for e in &edits {
                 e(&mut s);
             }
-            let cfg = NavConfig::tuned_for(&s);
+            let mut tuned = base.clone();
+            for e in &tune_edits {
+                e(&mut tuned);
+            }
+            let cfg = NavConfig::tuned_for(&tuned);
             let (mut e2, mut b2, mut p2, mut n) = ([0.0; 3], [0.0; 3], [0.0; 3], 0usize);
             for seed in 1..=runs {
                 let bound = along_truth(&s, seed, cfg.init_variance, 0.02);
