@@ -184,7 +184,8 @@ fn full_thrust_mismatch(scenario: &Scenario, vehicle: &crate::vehicle::Vehicle) 
 ///   moment is −0.03 m × a sway force, Table 4) and the restoring moment holds: there the
 ///   bound would be 5.9·10⁻⁴ rad²/s³ on field.toml against a measured mean roll-acceleration
 ///   error of 1.6·10⁻³ rad/s² (lag PSD 1.5·10⁻⁶), and the rate NIS falls to 73 % inside.
-///   Measured on survey.toml (5 runs), where the turns and depth changes work pitch: with the
+///   Measured on the sinusoid survey.toml (5 runs, f4cdd85: before its currents' variation
+///   became a random process), where the turns and depth changes work pitch: with the
 ///   rate floor alone on q the 12-D NEES is inside on 32 % of the steps, with the pitch
 ///   term (9.9·10⁻⁵) 84 %;
 /// - **the floors** [`Q_MODEL_FLOOR`], [`Q_RATE_FLOOR`]: the filter's own model error; and
@@ -207,7 +208,8 @@ fn full_thrust_mismatch(scenario: &Scenario, vehicle: &crate::vehicle::Vehicle) 
 /// 1.66·10⁻⁴ made w's error 0.72 of its σ (conservative) and 7.2 mm RMS against 4.5 mm, the
 /// DVL NIS inside on 55 % of the steps against 74 %, the position NEES 93.5 % against 96.7 %,
 /// the RMSE x/y/z 0.1279/0.1882/0.00515 m against 0.1294/0.1850/0.00512 m; survey.toml
-/// (5 runs) is indifferent (0.1224/0.2491/0.0056 against 0.1225/0.2492/0.0057 m).
+/// (the sinusoid survey of cdd5a75, 5 runs) is indifferent (0.1224/0.2491/0.0056 against
+/// 0.1225/0.2492/0.0057 m).
 ///
 /// Why the rate Q matters for the rate NIS: the gyro (σ 0.005 rad/s at 50 Hz) sees the rates
 /// directly, so with q_rate = 10⁻³ the prediction adds q·dt = 2·10⁻⁵ rad²/s² per step,
