@@ -176,6 +176,18 @@
 //! for the mismatch set z, uniformly over the hour and the phases (dive 1.23×, turns 1.28×,
 //! straight at depth 1.35×). With the process noise from the commanded thrust (5b05a28) the
 //! same command gives 1.18× / 1.05× / 1.05×.
+//! The survey's y (1.24× at 20 runs on 5b05a28, the one survey axis above 1.2×) is the
+//! mismatch too, half its process noise and half its error. `SCN=survey RUNS=3` on bec7ea0,
+//! x / y / z: as shipped 1.14 / 1.28 / 1.18, mismatch off 1.15 / 1.13 / 1.05, exact model
+//! 1.13 / 1.14 / 1.05, currents' variation off 1.18 / 1.22 / 1.18 (the bound's y 0.170 →
+//! 0.154 m), horizontal gust off 1.16 / 1.26 / 1.18; and the two split variants (`ONLY=tuned`):
+//! the exact truth with the filter tuned for the mismatch 1.16 / 1.21 / 1.17 (y RMSE 0.2068
+//! m, its σ 0.2046), the shipped truth with the filter tuned as if there were none diverges
+//! (y 2.92 m). So of y's excess over the exact model (1.14 → 1.28) the widening the tuning
+//! derives for the mismatch takes 1.14 → 1.21 and the mismatch's own error, slowly varying,
+//! which the white Q covers but does not follow, 1.21 → 1.28. The currents' variation costs
+//! less (off: 1.28 → 1.22, the bound falling with it); its exact model (c̄ + δ, δ
+//! Gauss–Markov) would need a state more per axis than the filter's random walk.
 
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
