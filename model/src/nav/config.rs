@@ -98,6 +98,14 @@ pub struct NavConfig {
     pub vertical_current_sigma: f64,
     /// Vertical water velocity time constant, s.
     pub vertical_current_tau: f64,
+    /// The model-mismatch factors [thrust, damping, added mass, mass] as default-mode
+    /// random-constant states (`tight::MISMATCH`, [`nav::mismatch`](super::mismatch); a
+    /// departure from the paper, whose model is exact): their prior σ about 1 (fractions).
+    /// 0 (the default) switches a factor off: it stays at 1, uncoupled, and the filter is the
+    /// one without it. `tuned_for` takes |1 − factor| of the scenario's
+    /// `[disturbance.mismatch]` — the magnitude of the model's uncertainty, not the truth's
+    /// signed value, which the filter is not told.
+    pub mismatch_sigma: [f64; 4],
     /// Noise of the broadcast buoy positions (GPS fixes and the positions in the pings), m
     /// per horizontal axis.
     pub sigma_buoy_position: f64,
@@ -203,6 +211,12 @@ pub struct CommandNoise {
     /// not estimated): it acts on ν̇ through the model's ∂ν̇/∂ν₁ (a water velocity δ changes
     /// ν_r by −δ), a slowly varying acceleration error |∂ν̇_i/∂ν_j|·σ_j on axis i.
     pub water_sigma: [f64; 3],
+    /// The fraction per axis of the model mismatch's terms that the white lag term still
+    /// covers when the mismatch factors are filter states (`mismatch_sigma`,
+    /// [`nav::mismatch`](super::mismatch)): their first-order model leaves M⁻¹ΔM times the
+    /// mismatch's acceleration, |ΔM_ii|/M_ii on axis i of a diagonal M. `None` (the default):
+    /// all of it, the factors not being states.
+    pub mismatch_residual: Option<[f64; 6]>,
 }
 
 impl CommandNoise {
@@ -284,6 +298,7 @@ impl Default for NavConfig {
             current_tau: 1800.0,
             vertical_current_sigma: 0.0,
             vertical_current_tau: 10.0,
+            mismatch_sigma: [0.0; 4],
             sigma_buoy_position: 0.02,
             buoy_walk_sigma: 0.01,
             surface_current_sigma: 0.3,
@@ -406,6 +421,17 @@ impl NavConfig {
                     "every entry must be finite and >= 0",
                 ));
             }
+        }
+        if let Some(v) = self
+            .mismatch_sigma
+            .iter()
+            .find(|v| !(v.is_finite() && **v >= 0.0))
+        {
+            return Err(ConfigError::new(
+                "mismatch_sigma",
+                v,
+                "every entry must be finite and >= 0",
+            ));
         }
         if let Some(v) = self.paper_r.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
             return Err(ConfigError::new(

@@ -22,6 +22,7 @@ pub mod config;
 pub mod geometry;
 pub mod health;
 pub mod history;
+pub mod mismatch;
 pub mod mrc;
 pub mod navigator;
 pub mod paper;

@@ -441,7 +441,7 @@ impl Navigator {
         let mut r = self.recorder.0.take()?;
         if let Filter::Tight(f) = &self.filter {
             let z12 = nalgebra::SMatrix::<f64, 12, 12>::zeros();
-            let z3 = nalgebra::SMatrix::<f64, 12, 3>::zeros();
+            let z3 = tight::Coupling::zeros();
             r.push(self.t, &f.x, &f.p, &z12, &z3, 0.0, &f.x, &[0.0; 6]);
         }
         Some(r)

@@ -12,6 +12,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::config::{CommandNoise, NavConfig, ProcessKind};
+use super::mismatch::{MismatchColumns, FACTORS};
 use super::process_noise::{ProcessNoise, Step};
 use crate::angle::wrap_pi;
 use crate::state::State12;
@@ -202,12 +203,15 @@ pub struct Process {
     f_synced: bool,
     /// The process noise on ν from the commanded thrust ([`super::process_noise`]).
     noise: ProcessNoise,
+    /// The mismatch factors' columns ∂ν̇/∂k ([`super::mismatch`]).
+    mismatch: MismatchColumns,
 }
 
 impl Process {
     /// A process model over `vehicle` (ignored for [`ProcessKind::ConstantVelocity`]).
     pub fn new(vehicle: Vehicle, kind: ProcessKind, jacobian_period: f64) -> Self {
         let noise = ProcessNoise::new(&vehicle, kind, &CommandNoise::default());
+        let mismatch = MismatchColumns::new(&vehicle);
         Self {
             vehicle,
             kind,
@@ -219,6 +223,7 @@ impl Process {
             f: SMatrix::zeros(),
             f_synced: false,
             noise,
+            mismatch,
         }
     }
 
@@ -273,6 +278,30 @@ impl Process {
             dt,
         };
         self.noise.body_psd(cfg, &self.vehicle, &step)
+    }
+
+    /// ∂ν̇/∂k of the model-mismatch factors for one prediction step ([`super::mismatch`]):
+    /// zero without a vehicle model.
+    pub fn mismatch_columns(
+        &self,
+        f: &SMatrix<f64, 12, 12>,
+        x: &State12,
+        next: &State12,
+        tau: &Vector6<f64>,
+        current: &Vector3<f64>,
+        dt: f64,
+    ) -> SMatrix<f64, 6, FACTORS> {
+        if self.kind != ProcessKind::Vehicle {
+            return SMatrix::zeros();
+        }
+        let step = Step {
+            f,
+            x,
+            next,
+            current,
+            dt,
+        };
+        self.mismatch.columns(&self.vehicle, &step, tau)
     }
 
     /// The vehicle model in use.

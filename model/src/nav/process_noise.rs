@@ -31,6 +31,13 @@
 //!   q = a^{4/3} r^{1/3} against the axis's velocity measurements of PSD r
 //!   (`scenario::tuning::lag_covering_psd`), computed as a·∛a·∛r with ∛r precomputed.
 //!
+//! With the mismatch factors as filter states ([`super::mismatch`], `nav::tight::MISMATCH`)
+//! their first-order model carries the signed sum, and the lag term covers only what it
+//! leaves: M_t⁻¹ r_t − [ν̇ + M⁻¹(Δr − ΔM ν̇)] = −M⁻¹ΔM (ν̇_t − ν̇) exactly for a diagonal M, at
+//! most |ΔM_ii|/M_ii × a_i on axis i (`CommandNoise::mismatch_residual`, 0.02–0.067 on
+//! field.toml) times the factor terms of a_i (the water term is not the factors' and is kept
+//! whole). Checked along the field mission (test `the_mismatch_bound_covers_the_model_error`).
+//!
 //! The constant parts (the factors' bounds, ∛r, the floors and the gust term, the thrust
 //! noise's σ) are [`CommandNoise`] in the filter's configuration, derived by
 //! `scenario::tuning::command_noise`; the matrix (M⁻¹T)² is built here once from the
@@ -247,13 +254,16 @@ impl ProcessNoise {
             let water = cn.water_sigma[0] * f[(6 + i, 6)].abs()
                 + cn.water_sigma[1] * f[(6 + i, 7)].abs()
                 + cn.water_sigma[2] * f[(6 + i, 8)].abs();
-            self.inv_mass[i]
-                * (cn.thrust_error * self.abs_tau[i]
-                    + cn.damping_error * d[i].abs()
-                    + coriolis[i]
-                    + restoring[i]
-                    + m[i] * nu_dot.abs())
-                + water
+            let factors = cn.thrust_error * self.abs_tau[i]
+                + cn.damping_error * d[i].abs()
+                + coriolis[i]
+                + restoring[i]
+                + m[i] * nu_dot.abs();
+            let factors = match &cn.mismatch_residual {
+                Some(r) => r[i] * factors,
+                None => factors,
+            };
+            self.inv_mass[i] * factors + water
         })
     }
 }

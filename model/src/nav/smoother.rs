@@ -14,11 +14,14 @@
 //!
 //! with Φ_k the filter's own transition over the sub-step (I + F·dt on the navigation states,
 //! the horizontal current coupling G·dt, the vertical current's (Φ_pc·A_z, as
-//! [`tight::apply_vertical_current`] applies it), the Gauss–Markov decays and the buoy drift,
+//! [`tight::apply_vertical_current`] applies it) and the mismatch factors' likewise
+//! ([`tight::apply_mismatch`]), the Gauss–Markov decays and the buoy drift,
 //! as [`tight::apply_buoy_drift`] and [`predict_covariance`](super::process::predict_covariance)
 //! apply it) and Q_k its process noise. Angle differences are wrapped.
 //!
-//! Memory is linear in the run: one [`Step`] per prediction sub-step, 5 656 B with N = 33 and
+//! Memory is linear in the run: one [`Step`] per prediction sub-step, 7 048 B with N = 37 and
+//! the mismatch factors' four columns of G (5 656 B with N = 33 before them, 1.32 GB for the
+//! one-hour survey's 187 133 sub-steps with them; the figures below are of before), and
 //! the step's process noise on ν (5 608 B before it was recorded: 84.1 MB for the paper
 //! mission's 15 001 sub-steps, 1.05 GB for the one-hour survey's 187 133, sub-steps counted
 //! by `cargo xtask demo --smooth`; now 48 B more per step; 5 280 B with N = 32 before the
@@ -39,7 +42,7 @@ use nalgebra::{SMatrix, SVector};
 
 use super::config::NavConfig;
 use super::process::kinematics_jacobian;
-use super::tight::{self, CovN, StateN, N};
+use super::tight::{self, Coupling, CovN, StateN, COUPLED, N};
 use crate::angle::wrap_pi;
 use crate::state::{Cov12, State12};
 
@@ -59,8 +62,8 @@ pub struct Step {
     p: [f64; PACKED],
     /// ∂ν̇/∂(φ, θ, ψ, ν): F's hydrodynamic rows 6..12, columns 3..12.
     f_dyn: SMatrix<f64, 6, 9>,
-    /// ∂ν̇/∂(current north, east, down): G's rows 6..12.
-    g_dyn: SMatrix<f64, 6, 3>,
+    /// ∂ν̇/∂(current north, east, down; the mismatch factors): G's rows 6..12.
+    g_dyn: SMatrix<f64, 6, COUPLED>,
     /// Predicted mean x̂_k+1|k.
     pub x_pred: StateN,
     /// The white process-noise PSD on [u v w p q r] the forward pass used over the
@@ -85,11 +88,12 @@ impl Step {
         f
     }
 
-    /// G = ∂ẋ/∂(current north, east, down), the current coupling (the down column zero
-    /// while the vertical-current state is off).
-    pub fn g(&self) -> SMatrix<f64, 12, 3> {
-        let mut g = SMatrix::<f64, 12, 3>::zeros();
-        g.fixed_view_mut::<6, 3>(6, 0).copy_from(&self.g_dyn);
+    /// G = ∂ẋ/∂(current north, east, down; k_T, k_D, k_A, k_m), the current's and the
+    /// mismatch factors' coupling (the down column zero while the vertical-current state is
+    /// off, the factors' while they are off).
+    pub fn g(&self) -> Coupling {
+        let mut g = Coupling::zeros();
+        g.fixed_view_mut::<6, COUPLED>(6, 0).copy_from(&self.g_dyn);
         g
     }
 }
@@ -160,7 +164,7 @@ impl Recorder {
         x: &StateN,
         p: &CovN,
         f: &SMatrix<f64, 12, 12>,
-        g: &SMatrix<f64, 12, 3>,
+        g: &Coupling,
         dt: f64,
         x_pred: &StateN,
         q_nu: &[f64; 6],
@@ -174,7 +178,7 @@ impl Recorder {
         s.x = *x;
         pack(p, &mut s.p);
         s.f_dyn.copy_from(&f.fixed_view::<6, 9>(6, 3));
-        s.g_dyn.copy_from(&g.fixed_view::<6, 3>(6, 0));
+        s.g_dyn.copy_from(&g.fixed_view::<6, COUPLED>(6, 0));
         s.x_pred = *x_pred;
         s.q_nu = *q_nu;
         self.used += 1;
@@ -217,12 +221,7 @@ pub struct Smoothed {
 
 /// The transition Φ of one sub-step of the default mode, dense (what the forward pass applies
 /// in structured form).
-pub fn transition(
-    f: &SMatrix<f64, 12, 12>,
-    g: &SMatrix<f64, 12, 3>,
-    dt: f64,
-    decay: &StateN,
-) -> CovN {
+pub fn transition(f: &SMatrix<f64, 12, 12>, g: &Coupling, dt: f64, decay: &StateN) -> CovN {
     let mut phi = CovN::identity();
     for c in 0..12 {
         for r in 0..12 {
@@ -244,6 +243,18 @@ pub fn transition(
         let a = g[(6 + k, 2)] * dt;
         for r in 0..12 {
             phi[(r, tight::VERTICAL_CURRENT)] += a * phi[(r, 6 + k)];
+        }
+    }
+    // the same for the mismatch factors (`tight::apply_mismatch`): column k gains
+    // dt·Σ_r J_rk × column ν_r of Φ_pc (zero while they are off)
+    for m in 0..super::mismatch::FACTORS {
+        for k in 0..6 {
+            let a = g[(6 + k, 3 + m)] * dt;
+            if a != 0.0 {
+                for r in 0..12 {
+                    phi[(r, tight::MISMATCH + m)] += a * phi[(r, 6 + k)];
+                }
+            }
         }
     }
     // Φ = Φ_pc·A, A = I + dt·E (buoy drift): column v_s gains dt × column b of Φ_pc, which
@@ -450,7 +461,7 @@ mod tests {
 
     /// A random linearisation with the model's structure: the kinematic rows of F from x,
     /// random hydrodynamic rows with zero x, y, z columns, G zero on the kinematic rows.
-    fn structured(seed: u64) -> (StateN, CovN, SMatrix<f64, 12, 12>, SMatrix<f64, 12, 3>) {
+    fn structured(seed: u64) -> (StateN, CovN, SMatrix<f64, 12, 12>, Coupling) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let n = Normal::new(0.0, 1.0).unwrap();
         let x = StateN::from_fn(|_, _| n.sample(&mut rng));
@@ -465,9 +476,9 @@ mod tests {
                 f[(r, c)] = n.sample(&mut rng);
             }
         }
-        let mut g = SMatrix::<f64, 12, 3>::zeros();
+        let mut g = Coupling::zeros();
         for r in 6..12 {
-            for c in 0..3 {
+            for c in 0..COUPLED {
                 g[(r, c)] = n.sample(&mut rng);
             }
         }
@@ -495,7 +506,7 @@ mod tests {
             assert_eq!(s.f(), *f);
             assert_eq!(s.g(), *g);
         }
-        assert_eq!(r.bytes_per_step(), 5656);
+        assert_eq!(r.bytes_per_step(), 7048);
         let mut r = Recorder::with_capacity(2);
         let (x, p, mut f, g) = structured(9);
         f[(6, 0)] = 1.0;
@@ -561,6 +572,15 @@ mod tests {
             .flat_map(|c| (0..N).map(move |r| (r, c)))
             .any(|(r, c)| (got[(r, c)] - without[(r, c)]).abs() > 10.0 * tol[(r, c)]);
         assert!(off, "the c_D column makes no difference (worst {worst})");
+        // and the mismatch factors' columns (on in paper-disturbed's tuning)
+        assert!(tight::mismatch_on(&cfg));
+        let mut g3 = g;
+        g3.fixed_view_mut::<12, 4>(0, 3).fill(0.0);
+        let without = dense(&transition(&f, &g3, dt, &d));
+        let off = (0..N)
+            .flat_map(|c| (0..N).map(move |r| (r, c)))
+            .any(|(r, c)| (got[(r, c)] - without[(r, c)]).abs() > 10.0 * tol[(r, c)]);
+        assert!(off, "the mismatch columns make no difference");
     }
 
     /// Along a recorded default-mode run (paper-disturbed tuning: the vertical current on)
@@ -594,7 +614,7 @@ mod tests {
         assert!(rec.complete());
         let steps = rec.steps();
         assert!(steps.len() > 1900, "{}", steps.len());
-        let mut coupled = 0;
+        let (mut coupled, mut factors) = (0, 0);
         for w in steps.windows(2) {
             let (a, b) = (&w[0], &w[1]);
             let d = tight::decay(&cfg, a.dt);
@@ -617,8 +637,10 @@ mod tests {
                 }
             }
             coupled += usize::from(a.g().fixed_view::<6, 1>(6, 2).abs().max() > 0.0);
+            factors += usize::from(a.g().fixed_view::<6, 4>(6, 3).abs().max() > 0.0);
         }
         assert!(coupled > 1900, "{coupled} steps with the c_D column");
+        assert!(factors > 1900, "{factors} steps with the mismatch columns");
     }
 
     /// The RTS smoother over recorded paper missions (seeds 3–8, 120 s each, pooled after

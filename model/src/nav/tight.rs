@@ -4,7 +4,7 @@
 //! ArduPilot EKF3 and PX4 EKF2 fuse range beacons), each buoy fix a 2-D update of that buoy's
 //! position states.
 //!
-//! State layout ([`N`] = 33):
+//! State layout ([`N`] = 37):
 //!
 //! | index | state | unit |
 //! |---|---|---|
@@ -17,6 +17,7 @@
 //! | `23..29` | per buoy with states (the first [`BUOY_STATES`]): north, east position, range bias β_i (eq. 28) | m |
 //! | `29..32` | gyro (angular-rate) bias b_g on p, q, r ([`GYRO_BIAS`]) | rad/s |
 //! | `32` | vertical (down) water velocity at the vehicle c_D ([`VERTICAL_CURRENT`]) | m/s |
+//! | `33..37` | model-mismatch factors k − 1: thrust, damping, added mass, mass ([`MISMATCH`]) | 1 |
 //!
 //! The water current (north, east, down) enters eq. (3) through the relative velocity
 //! ν_r = ν − [Rᵀc; 0]; the paper's filter does not model it.
@@ -46,7 +47,28 @@
 //! [`apply_vertical_current`] before the structured prediction; the state follows the gyro
 //! bias so that no other index moves. With it the gust's 2σ²/τ and the "heave ≥ surge" rule
 //! leave the white q on w (`scenario::tuning::body_process_noise`). N = 33 pads the updates'
-//! gathered columns to 36 rows (`WPAD` in `update.rs`).
+//! gathered columns to 36 rows (`WPAD` in `update.rs`; 40 with the mismatch factors' N = 37).
+//!
+//! The model-mismatch factors (`[disturbance.mismatch]`'s thrust k_T, damping k_D, added
+//! mass k_A and mass k_m, stored as k − 1) are random constants with prior mean 1 and prior
+//! σ `mismatch_sigma` (`tuned_for`: |1 − factor| of the scenario, the magnitude of the
+//! model's uncertainty, not the truth's value; off by default: σ = 0 leaves them at 1,
+//! uncoupled, and the filter's numbers are those without them). A departure from the paper,
+//! whose model is exact, named here and in the model README. Their columns of Φ are
+//! J·dt, J = ∂ν̇/∂k in closed form ([`super::mismatch`]), applied as the sparse 6 × 4
+//! congruence [`apply_mismatch`] before the structured prediction (as the c_D column is), and
+//! the mean is ν + J·(k̂ − 1)·dt, first order in the factors. Why states: the mismatch's
+//! acceleration error is the signed sum of a few constant factors times quantities the
+//! filter knows at every step (τ, D(ν_r)ν_r, the masses' terms), a correlated error that the
+//! white lag term of its bound ([`super::process_noise`]) covered conservatively; with the
+//! states that term keeps only what their first-order model leaves, M⁻¹ΔM of the mismatch
+//! (`CommandNoise::mismatch_residual`). Measured (`RUNS=200 cargo test --release -p
+//! auvnav-model --test field_divergence -- --ignored --nocapture field_monte_carlo`, field.toml,
+//! after 20 s; before: the lag term of the whole bound): 12-D NEES inside its per-step bounds
+//! on 1 → 10 % of the steps (mean 9.74 → 12.57 of 12: from below to slightly above, 34 %
+//! below and 56 % above), position NEES 99 → 100 %, every NIS 93–95 % inside as before, RMSE ÷
+//! PCRLB x/y/z 1.01/1.03/1.09 → 1.02/1.03/1.04, 0 divergent; the 20-run figures of
+//! field.toml and paper-disturbed.toml are in `scenario::tuning::mismatch_sigma`.
 //!
 //! The gyro bias is a 1st-order Gauss–Markov process with the gyro's σ and τ
 //! (`[sensors.angular_rate]`), as the IMU-velocity and attitude biases of eqs. (24)–(25): the
@@ -75,6 +97,7 @@
 use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector6};
 
 use super::config::NavConfig;
+use super::mismatch::FACTORS;
 use super::process::{condition, predict_covariance_upper, Process};
 use super::update::{update_upper, Batch, Row, UpdateResult};
 use crate::angle::wrap_pi;
@@ -97,8 +120,17 @@ pub const GYRO_BIAS: usize = BUOY + 3 * BUOY_STATES;
 /// The vertical (down) water velocity at the vehicle, m/s: after the gyro bias, so that no
 /// other index moves (module docs).
 pub const VERTICAL_CURRENT: usize = GYRO_BIAS + 3;
+/// The first of the model-mismatch factors' states (thrust, damping, added mass, mass: the
+/// deviation k − 1 of each, [`super::mismatch`]): after the vertical current, so that no
+/// other index moves (module docs).
+pub const MISMATCH: usize = VERTICAL_CURRENT + 1;
 /// State dimension of the default mode.
-pub const N: usize = VERTICAL_CURRENT + 1;
+pub const N: usize = MISMATCH + FACTORS;
+/// Columns of the recorded coupling G = ∂ẋ/∂(c_N, c_E, c_D, k_T, k_D, k_A, k_m): the
+/// current's three and the mismatch factors' four (what the smoother's transition reads).
+pub const COUPLED: usize = 3 + FACTORS;
+/// The coupling G of one prediction step (rows 6..12 non-zero).
+pub type Coupling = SMatrix<f64, 12, COUPLED>;
 /// First IMU velocity bias index.
 pub const IMU_BIAS: usize = 12;
 /// First attitude bias index.
@@ -142,6 +174,9 @@ pub fn initial_covariance(cfg: &NavConfig) -> CovN {
     }
     p[(RANGE_SCALE, RANGE_SCALE)] = cfg.range_scale_sigma.powi(2).max(1e-14);
     p[(VERTICAL_CURRENT, VERTICAL_CURRENT)] = cfg.vertical_current_sigma.powi(2).max(1e-14);
+    for (k, s) in cfg.mismatch_sigma.iter().enumerate() {
+        p[(MISMATCH + k, MISMATCH + k)] = s.powi(2).max(1e-14);
+    }
     for i in 0..2 {
         p[(CURRENT + i, CURRENT + i)] = cfg.current_sigma.powi(2).max(1e-14);
         p[(SURFACE + i, SURFACE + i)] = cfg.surface_current_sigma.powi(2).max(1e-14);
@@ -170,6 +205,9 @@ pub fn bias_caps(cfg: &NavConfig) -> StateN {
     }
     c[RANGE_SCALE] = 10.0 * cfg.range_scale_sigma.powi(2).max(1e-14);
     c[VERTICAL_CURRENT] = 10.0 * cfg.vertical_current_sigma.powi(2).max(1e-14);
+    for (k, s) in cfg.mismatch_sigma.iter().enumerate() {
+        c[MISMATCH + k] = 10.0 * s.powi(2).max(1e-14);
+    }
     let cur = 10.0 * cfg.current_sigma.powi(2).max(1e-14);
     let sur = 10.0 * cfg.surface_current_sigma.powi(2).max(1e-14);
     for i in 0..2 {
@@ -397,6 +435,57 @@ pub fn apply_vertical_current(p: &mut CovN, g_d: &Vector6<f64>, dt: f64) {
     }
 }
 
+/// Whether any model-mismatch factor is a state (`mismatch_sigma` > 0 for one); off, the
+/// factors stay at 1 (deviation 0), uncoupled, and the filter is the one without them.
+pub fn mismatch_on(cfg: &NavConfig) -> bool {
+    cfg.mismatch_sigma.iter().any(|s| *s > 0.0)
+}
+
+/// The mismatch factors' part of Φ over `dt`: ν ← ν + dt·J δk (J = ∂ν̇/∂k,
+/// [`super::mismatch`]), applied to P as the congruence P ← A P Aᵀ with A = I + dt·E,
+/// E[6 + r, MISMATCH + k] = J_rk — [`apply_vertical_current`]'s 6-row × 1-column update with
+/// four columns (a 6 × 4 block; the mean's effect is applied by [`TightFilter::predict`]).
+/// Applied before [`predict_covariance_upper`], with [`apply_vertical_current`] and
+/// [`apply_buoy_drift`] (the E's products are zero, so the order does not matter: Φ =
+/// Φ_pc·(I + dt·ΣE)). Reads and writes only the upper triangle and the navigation block
+/// (both triangles), as the updates keep them.
+pub fn apply_mismatch(p: &mut CovN, j: &SMatrix<f64, 6, FACTORS>, dt: f64) {
+    const K: usize = FACTORS;
+    let g: [[f64; K]; 6] = std::array::from_fn(|r| std::array::from_fn(|k| j[(r, k)] * dt));
+    // rows of the factor states of P before (the upper triangle's columns)
+    let rk: [[f64; N]; K] =
+        std::array::from_fn(|k| std::array::from_fn(|c| super::update::upper(p, MISMATCH + k, c)));
+    let gr = |i: usize, c: usize| -> f64 { (0..K).map(|k| g[i][k] * rk[k][c]).sum() };
+    // the ν block first (both triangles: inside the navigation block), from P before
+    for i in 0..6 {
+        for jj in i..6 {
+            let (a, b) = (6 + i, 6 + jj);
+            let mut gpg = 0.0;
+            for k in 0..K {
+                for l in 0..K {
+                    gpg += g[i][k] * g[jj][l] * rk[k][MISMATCH + l];
+                }
+            }
+            let v = p[(a, b)] + gr(i, b) + gr(jj, a) + gpg;
+            p[(a, b)] = v;
+            p[(b, a)] = v;
+        }
+    }
+    // the ν rows against every other column: P_ac += dt·Σ_k J_ak P_kc (c outside ν); inside
+    // the navigation block both triangles, outside it the upper one (a < c)
+    for i in 0..6 {
+        let a = 6 + i;
+        for c in 0..6 {
+            let v = p[(a, c)] + gr(i, c);
+            p[(a, c)] = v;
+            p[(c, a)] = v;
+        }
+        for c in 12..N {
+            p[(a, c)] += gr(i, c);
+        }
+    }
+}
+
 /// The estimated surface current that drives the buoys (NED, down zero).
 pub fn surface_current(x: &StateN) -> Vector3<f64> {
     Vector3::new(x[SURFACE], x[SURFACE + 1], 0.0)
@@ -619,17 +708,34 @@ impl TightFilter {
         tau: &Vector6<f64>,
         dt: f64,
         cfg: &NavConfig,
-    ) -> (SMatrix<f64, 12, 12>, SMatrix<f64, 12, 3>) {
+    ) -> (SMatrix<f64, 12, 12>, Coupling) {
         let nav: State12 = self.x.fixed_rows::<12>(0).into_owned();
         let c = current(&self.x);
         let (f, next) = process.linearise_and_propagate(&nav, tau, &c, dt);
         let f = *f;
+        let mut next = next;
         let g = process.current_jacobian();
+        let mut g3 = Coupling::zeros();
+        if mismatch_on(cfg) {
+            let mut j = process.mismatch_columns(&f, &nav, &next, tau, &c, dt);
+            for (k, s) in cfg.mismatch_sigma.iter().enumerate() {
+                if !(*s > 0.0) {
+                    j.column_mut(k).fill(0.0);
+                }
+            }
+            // the mean: ν + dt·J·(k̂ − 1), first order in the factors (nav::mismatch)
+            let dk = self.x.fixed_rows::<FACTORS>(MISMATCH).into_owned();
+            let dnu = j * dk * dt;
+            for i in 0..6 {
+                next[6 + i] += dnu[i];
+            }
+            g3.fixed_view_mut::<6, FACTORS>(6, 3).copy_from(&j);
+            apply_mismatch(&mut self.p, &j, dt);
+        }
         let q_nu = process.body_noise(cfg, &f, &nav, &next, &c, dt);
         if next.iter().all(|v| v.is_finite()) {
             self.x.fixed_rows_mut::<12>(0).copy_from(&next);
         }
-        let mut g3 = SMatrix::<f64, 12, 3>::zeros();
         g3.fixed_view_mut::<12, 2>(0, 0).copy_from(&g);
         if vertical_current_on(cfg) {
             let g_d = process.vertical_current_jacobian();
@@ -790,6 +896,53 @@ mod tests {
             let mut p = p0;
             apply_vertical_current(&mut p, &g_d, dt);
             apply_vertical_current(&mut stale, &g_d, dt);
+            for c in 0..N {
+                for r in 0..N {
+                    let kept = r < super::super::update::rows_kept::<N>(c);
+                    if kept {
+                        proptest::prop_assert!(
+                            (p[(r, c)] - want[(r, c)]).abs() <= tol[(r, c)],
+                            "({}, {}): {} vs {}", r, c, p[(r, c)], want[(r, c)]
+                        );
+                        proptest::prop_assert_eq!(stale[(r, c)].to_bits(), p[(r, c)].to_bits());
+                    } else {
+                        proptest::prop_assert!(stale[(r, c)].is_nan(), "({}, {})", r, c);
+                    }
+                }
+            }
+        }
+
+        /// The mismatch factors' 6-row × 4-column congruence against the dense A P Aᵀ
+        /// (A = I + dt·E, E[6 + r, MISMATCH + k] = J_rk) on every element kept current, within
+        /// the rounding of the two forms (at most 25 non-zero terms per element: 64ε of
+        /// |A||P||A|ᵀ bounds both errors); reading only those and leaving the rest of the
+        /// lower triangle untouched.
+        #[test]
+        fn mismatch_congruence_is_the_dense_one(
+            seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
+            js in proptest::collection::vec(-3.0f64..3.0, 24),
+            dt in 1e-4f64..0.5,
+        ) {
+            let a = CovN::from_fn(|i, j| seed[(i * 5 + j * 3) % seed.len()] * (1.0 + (i % 4) as f64));
+            let p0 = a * a.transpose() + CovN::identity() * 0.1;
+            let j = SMatrix::<f64, 6, FACTORS>::from_column_slice(&js);
+            let mut e = CovN::identity();
+            for r in 0..6 {
+                for k in 0..FACTORS {
+                    e[(6 + r, MISMATCH + k)] = j[(r, k)] * dt;
+                }
+            }
+            let want = e * p0 * e.transpose();
+            let tol = (e.abs() * p0.abs() * e.abs().transpose()) * (64.0 * f64::EPSILON);
+            let mut stale = p0;
+            for c in 0..N {
+                for r in super::super::update::rows_kept::<N>(c)..N {
+                    stale[(r, c)] = f64::NAN;
+                }
+            }
+            let mut p = p0;
+            apply_mismatch(&mut p, &j, dt);
+            apply_mismatch(&mut stale, &j, dt);
             for c in 0..N {
                 for r in 0..N {
                     let kept = r < super::super::update::rows_kept::<N>(c);

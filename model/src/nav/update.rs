@@ -528,9 +528,9 @@ fn factor<const M: usize, const W: usize>(
 }
 
 /// Width of the gathered columns in [`update_upper_body`]: whole AVX2 vectors for every
-/// N ≤ 36 (the padding rows stay zero; the default mode's N is 33 since the vertical-current
-/// state, `tight::VERTICAL_CURRENT`).
-const WPAD: usize = 36;
+/// N ≤ 40 (the padding rows stay zero; the default mode's N is 37 since the model-mismatch
+/// factor states, `tight::MISMATCH`; 40 is the smallest whole-vector pad ≥ 37).
+const WPAD: usize = 40;
 
 /// [`update_m_body`] on the upper triangle and the [`NAV`] block ([`update_upper`]): the
 /// same operations in the same order for every element kept current, arranged for the

@@ -139,6 +139,41 @@ pub fn velocity_measurement_psd(scenario: &Scenario) -> [f64; 6] {
     ]
 }
 
+/// Whether [`NavConfig::tuned_for`] makes the model mismatch's factors filter states
+/// (`mismatch_sigma`, `nav::mismatch`): the scenario's `[disturbance.mismatch]` is not the
+/// identity (a truth whose vehicle is the model's needs none).
+pub fn mismatch_estimated(scenario: &Scenario) -> bool {
+    !scenario.disturbance.mismatch.is_identity()
+}
+
+/// The prior σ of the mismatch factors' states [thrust, damping, added mass, mass]:
+/// |1 − factor| of `[disturbance.mismatch]` (zero, i.e. off, for a factor of 1 and for all
+/// when [`mismatch_estimated`] is false). The scenario states the factors as the truth's
+/// values; the filter takes only their magnitude as its uncertainty about the model (as
+/// [`command_noise`]'s bounds do), with prior mean 1: it is not told the truth's sign or value.
+///
+/// Why states and not the white lag term alone: the mismatch's acceleration error is the
+/// signed sum M⁻¹[(k_T − 1)τ − (k_D − 1)D ν_r − …] of a few constant factors times
+/// quantities the filter knows at every step, a correlated error; as white noise it needs
+/// the lag-covering PSD of its bound (the triangle sum of the terms), which the error stays
+/// below most of the time, so the filter was conservative where the mismatch dominates.
+/// Measured (`RUNS=20 [SCENARIO=paper-disturbed] cargo test --release -p auvnav-model --test
+/// field_divergence -- --ignored --nocapture field_monte_carlo`, after 20 s; before: the lag
+/// term of the whole bound): 12-D NEES inside its per-step bounds on field.toml 25 → 57 % of
+/// the steps (mean 9.19 → 11.89 of 12), paper-disturbed.toml 26 → 53 % (9.08 → 11.92);
+/// position NEES 93 → 93 % and 96 → 93 %; every NIS 93–96 % inside either way; RMSE ÷
+/// PCRLB x/y/z 0.85/0.97/1.11 → 0.87/0.97/1.06 and 1.10/1.06/1.12 → 1.12/1.06/1.05.
+/// Measured beside it and not kept: the lag term of the root-sum-square of the terms (thrust,
+/// damping, the masses' together) instead of their sum, the factors independent: 12-D NEES
+/// 42 % and 40 % (means 9.91, 9.82).
+pub fn mismatch_sigma(scenario: &Scenario) -> [f64; 4] {
+    if !mismatch_estimated(scenario) {
+        return [0.0; 4];
+    }
+    let m = &scenario.disturbance.mismatch;
+    [m.thrust, m.damping, m.added_mass, m.mass].map(|k| (1.0 - k).abs())
+}
+
 /// The full-thrust bound on the model mismatch's acceleration error per axis of ν (m/s²,
 /// rad/s²): δ·(|M⁻¹| |T| F_max)_i with δ = |1 − thrust| + |1 − damping| + max(|1 − mass|,
 /// |1 − added_mass|) (see [`body_process_noise`]).
@@ -279,6 +314,9 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
 ///   mean-square error of 1.5 P: enough while a was the full-thrust bound, overconfident at
 ///   the commanded a: field.toml, 40 runs of 150 s, 12-D NEES mean 15.3 of 12, 57 % of the
 ///   steps above, against 11.6 and 15 % with the factor);
+/// - with the mismatch factors as filter states ([`mismatch_estimated`]), the fraction of the
+///   factor terms the lag term keeps, |ΔM_ii|/M_ii per axis (`mismatch_residual`: what their
+///   first-order model leaves, `nav::process_noise`'s docs; none of it otherwise);
 /// - the input-independent rest of [`body_process_noise`]: the floors and the gust term, the
 ///   estimated current's lower bound, the heave ≥ surge rule (both only without the
 ///   vertical-current state); and the σ of the water velocity no state carries (the vertical
@@ -408,6 +446,10 @@ pub fn command_noise(scenario: &Scenario) -> CommandNoise {
                 0.0
             },
         ],
+        // the factors as states (mismatch_estimated): the lag term keeps M⁻¹ΔM of the
+        // mismatch, |ΔM_ii|/M_ii per axis of the diagonal M (see the doc)
+        mismatch_residual: mismatch_estimated(scenario)
+            .then(|| std::array::from_fn(|i| mass_error[i] / m0[i])),
     }
 }
 
@@ -566,6 +608,10 @@ impl NavConfig {
         // per prediction step from the commanded thrust (the constants above stay the noise
         // of a filter without thruster codes)
         c.command_noise = command_noise(scenario);
+        // the model mismatch's factors as random-constant states with prior σ |1 − factor|
+        // (nav::mismatch; the magnitude of the model's uncertainty, not the truth's signed
+        // value); command_noise's lag term then covers only their first-order remainder
+        c.mismatch_sigma = mismatch_sigma(scenario);
         // a noise-free channel (σ = 0) would make R singular: keep a tiny floor
         for v in [
             &mut c.sigma_imu_velocity,
@@ -865,16 +911,30 @@ mod q_tests {
         s.disturbance.gust = Default::default();
         s.disturbance.thrust = Default::default();
         let cfg = NavConfig::tuned_for(&s);
-        let cn = &cfg.command_noise;
+        // the whole bound (the factors not states) and the residual with them
+        let residual = cfg.command_noise.clone();
+        assert!(residual.mismatch_residual.is_some());
+        let cn = &CommandNoise {
+            mismatch_residual: None,
+            ..residual.clone()
+        };
         let mut process = Process::new(
             crate::vehicle::Vehicle::new(s.vehicle.clone()),
             ProcessKind::Vehicle,
             0.1,
         )
         .with_command_noise(cn);
+        let m = &s.disturbance.mismatch;
+        let dk = nalgebra::Vector4::new(
+            m.thrust - 1.0,
+            m.damping - 1.0,
+            m.added_mass - 1.0,
+            m.mass - 1.0,
+        );
         let mut sim = crate::sim::Simulation::new(&s, 1);
         let h = 0.02;
         let (mut buf, mut k, mut worst) = (Vec::new(), 0u64, 0.0f64);
+        let (mut worst_residual, mut e2, mut r2) = (0.0f64, 0.0f64, 0.0f64);
         let c = nalgebra::Vector3::zeros();
         while !sim.finished() {
             let (x, codes) = {
@@ -911,9 +971,94 @@ mod q_tests {
                     worst = worst.max(err / a[i]);
                 }
             }
+            // the model with the factors to first order (nav::mismatch) at the truth's
+            // values: its error is within the residual bound
+            let j = process.mismatch_columns(&f, &x, &next, &tau, &c, h);
+            let corrected = j * dk;
+            let a_res = process
+                .noise()
+                .mismatch_acceleration(&residual, process.vehicle(), &step);
+            for i in 0..6 {
+                let err = ((truth[6 + i] - next[6 + i]) / h - corrected[i]).abs();
+                // the two trajectories part within the step by the mismatch itself, which
+                // moves ν̇ by ∂ν̇/∂ν·(J δk)·s at time s into it: on average over the step
+                // ½ h |∂ν̇/∂ν| |J δk| (the filter's F carries it from the next step on)
+                let drift: f64 = (0..6)
+                    .map(|c| 0.5 * h * f[(6 + i, 6 + c)].abs() * corrected[c].abs())
+                    .sum();
+                assert!(
+                    err <= a_res[i] + drift + 1e-6,
+                    "step {k}, axis {i}: first-order error {err:e} > {:e} + {drift:e}",
+                    a_res[i]
+                );
+                if a_res[i] + drift > 0.0 {
+                    worst_residual = worst_residual.max(err / (a_res[i] + drift));
+                }
+                if i == 0 {
+                    e2 += err * err;
+                    r2 += ((truth[6] - next[6]) / h).powi(2);
+                }
+            }
         }
-        println!("largest error / bound: {worst:.3}");
+        println!(
+            "largest error / bound: {worst:.3}; with the factors to first order {worst_residual:.3}, \
+             surge RMS error with ÷ without {:.4}",
+            (e2 / r2).sqrt()
+        );
         assert!(worst > 0.5, "the bound is not loose by orders: {worst}");
+    }
+
+    /// The mismatch factors' columns ∂ν̇/∂k (`nav::mismatch`) are the derivative of the
+    /// truth's eq. (6) in each factor as `sim::truth_params` applies it: central differences
+    /// of the truth's ν̇ at k = 1 ± h against the closed form, at a state moving on every
+    /// axis, pitched and rolled, with every thruster commanded; the model's mean acceleration
+    /// over the step taken as its ν̇ at the state (an Euler step), which is what the mass
+    /// column multiplies.
+    #[test]
+    fn the_mismatch_columns_are_the_truths_derivative_in_each_factor() {
+        use crate::disturbance::ParameterMismatch;
+        use crate::nav::process::Process;
+        use crate::nav::ProcessKind;
+        use crate::vehicle::Vehicle;
+        let s = Scenario::field();
+        let model = Vehicle::new(s.vehicle.clone());
+        let mut process = Process::new(model.clone(), ProcessKind::Vehicle, 0.1);
+        let x = crate::state::State12::from([
+            3.0, -2.0, 10.0, 0.05, -0.12, 0.7, 1.2, 0.15, -0.1, 0.03, -0.04, 0.06,
+        ]);
+        let tau = process.command(&[90.0, -40.0, 60.0, 100.0, -70.0, 30.0]);
+        let c = nalgebra::Vector3::zeros();
+        let dt = 0.02;
+        let f = process.jacobian(&x, &tau, &c, dt, true);
+        let next = x + model.derivative(&x, &tau, &c) * dt;
+        let j = process.mismatch_columns(&f, &x, &next, &tau, &c, dt);
+        let h = 1e-5;
+        for k in 0..4 {
+            let at = |v: f64| {
+                let mut m = ParameterMismatch::default();
+                match k {
+                    0 => m.thrust = v,
+                    1 => m.damping = v,
+                    2 => m.added_mass = v,
+                    _ => m.mass = v,
+                }
+                Vehicle::new(crate::sim::truth_params(&s.vehicle, &m)).derivative(
+                    &x,
+                    &(tau * m.thrust),
+                    &c,
+                )
+            };
+            let fd = (at(1.0 + h) - at(1.0 - h)) / (2.0 * h);
+            for i in 0..6 {
+                let want = fd[6 + i];
+                assert!(
+                    (j[(i, k)] - want).abs() <= 1e-6 * want.abs().max(1e-3),
+                    "factor {k}, axis {i}: {} vs {want}",
+                    j[(i, k)]
+                );
+            }
+            assert!(j.column(k).amax() > 1e-4, "factor {k} moves something");
+        }
     }
 
     #[test]

@@ -1,0 +1,189 @@
+//! The model-mismatch factors as filter states (default mode, `nav::tight::MISMATCH`): the
+//! columns ∂ν̇/∂k of the four `[disturbance.mismatch]` factors k = [thrust k_T, damping k_D,
+//! added mass k_A, mass k_m] at k = 1, in closed form.
+//!
+//! The truth's vehicle is the model's with τ_t = k_T τ, D_t = k_D D, and the masses, their
+//! Coriolis differences (eq. 16 for a diagonal M) and eq. (17)'s constant factors of a vehicle
+//! whose mass is k_m m and whose water density is k_A ρ (`sim::truth_params`). Each of those is
+//! linear in its factor, so the model's eq. (6) with the factors, to first order in k − 1
+//! (M_t⁻¹ ≈ M⁻¹ − M⁻¹ΔM M⁻¹), is
+//!
+//! ```text
+//! ν̇(k) ≈ ν̇ + M⁻¹ [ τ, −D(ν_r)ν_r, −(∂M/∂k_A ν̇ + ∂C/∂k_A(ν_r)ν_r + ∂g/∂k_A),
+//!                   −(∂M/∂k_m ν̇ + ∂C/∂k_m(ν_r)ν_r + ∂g/∂k_m) ] (k − 1)
+//! ```
+//!
+//! the signed versions of the terms whose magnitudes `process_noise::ProcessNoise::
+//! mismatch_acceleration` sums as a bound (that module's docs, with ν_r the relative velocity
+//! and ν̇ the model's mean acceleration over the step). ∂M/∂k is the change of the diagonal
+//! masses between the factor at 2 and at 1 (exact: every mass is linear in m and in ρ), and
+//! likewise the Coriolis differences and the restoring factors.
+//!
+//! A departure from the paper (whose model is exact), named here, in `nav::tight` and in the
+//! model README: the filter's transition gets Φ[ν, k] = J·dt and its mean ν + J·(k̂ − 1)·dt,
+//! so the correlated part of the model error is carried in P, not as white noise.
+//! Inactive (zero columns) for a non-diagonal M.
+
+use nalgebra::{SMatrix, Vector3, Vector6};
+use serde::{Deserialize, Serialize};
+
+use super::process_noise::Step;
+use crate::vehicle::{restoring, Vehicle, VehicleParams};
+
+/// The number of factor states: thrust, damping, added mass, mass.
+pub const FACTORS: usize = 4;
+
+/// The per-unit-factor constants of the two mass-like factors (added mass, mass).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MismatchColumns {
+    /// diag M⁻¹ of the model.
+    inv_mass: [f64; 6],
+    /// ∂(diag M)/∂k for k_A and k_m.
+    mass: [[f64; 6]; 2],
+    /// ∂(Coriolis differences of eq. 16)/∂k for k_A and k_m.
+    coriolis: [[f64; 6]; 2],
+    /// ∂(w − b, r_g w − r_b b)/∂k for k_A and k_m (eq. 17's constant factors).
+    restoring: [[f64; 4]; 2],
+    /// M is diagonal (the closed form applies).
+    active: bool,
+}
+
+fn diag(v: &Vehicle) -> [f64; 6] {
+    std::array::from_fn(|i| v.mass_matrix[(i, i)])
+}
+
+fn net(p: &VehicleParams) -> [f64; 4] {
+    let (a, b, c, e) = restoring::net(
+        p.weight(),
+        p.buoyancy_n(),
+        &Vector3::from(p.r_g),
+        &Vector3::from(p.r_b),
+    );
+    [a, b, c, e]
+}
+
+impl MismatchColumns {
+    /// The constants of `vehicle` (the filter's model).
+    pub fn new(vehicle: &Vehicle) -> Self {
+        let minv = vehicle.mass_inverse;
+        let m = &vehicle.mass_matrix;
+        let diagonal =
+            (0..6).all(|i| (0..6).all(|j| i == j || (minv[(i, j)] == 0.0 && m[(i, j)] == 0.0)));
+        let p = &vehicle.params;
+        let m0 = diag(vehicle);
+        let c0 = crate::vehicle::mass_differences(&m0);
+        let g0 = net(p);
+        // the factor at 2 against at 1: each quantity is linear in m and in ρ
+        let mut with_added = p.clone();
+        with_added.rho *= 2.0;
+        let mut with_mass = p.clone();
+        with_mass.mass *= 2.0;
+        let mut mass = [[0.0; 6]; 2];
+        let mut coriolis = [[0.0; 6]; 2];
+        let mut rest = [[0.0; 4]; 2];
+        for (f, q) in [with_added, with_mass].into_iter().enumerate() {
+            let mi = diag(&Vehicle::new(q.clone()));
+            let ci = crate::vehicle::mass_differences(&mi);
+            let gi = net(&q);
+            for k in 0..6 {
+                mass[f][k] = mi[k] - m0[k];
+                coriolis[f][k] = ci[k] - c0[k];
+            }
+            for k in 0..4 {
+                rest[f][k] = gi[k] - g0[k];
+            }
+        }
+        let all_finite = mass
+            .iter()
+            .chain(&coriolis)
+            .flatten()
+            .chain(rest.iter().flatten())
+            .all(|v| v.is_finite());
+        Self {
+            inv_mass: std::array::from_fn(|i| minv[(i, i)]),
+            mass,
+            coriolis,
+            restoring: rest,
+            active: diagonal && all_finite,
+        }
+    }
+
+    /// ∂ν̇/∂k (6 × [`FACTORS`]) at k = 1 for the step (module docs); τ the commanded body
+    /// force. Zero columns when inactive or where a value is not finite (the factors are then
+    /// uncoupled for the step, never a NaN).
+    #[inline]
+    pub fn columns(
+        &self,
+        vehicle: &Vehicle,
+        step: &Step,
+        tau: &Vector6<f64>,
+    ) -> SMatrix<f64, 6, FACTORS> {
+        let mut j = SMatrix::<f64, 6, FACTORS>::zeros();
+        if !self.active || !(step.dt > 0.0) {
+            return j;
+        }
+        let Step {
+            f,
+            x,
+            next,
+            current,
+            dt,
+        } = *step;
+        // R(η₂) from F's kinematic rows (∂ṗ/∂ν₁ = R, eq. 1)
+        let r = |i: usize, k: usize| f[(i, 6 + k)];
+        let (c_n, c_e, c_d) = (current.x, current.y, current.z);
+        // ν_r = ν₁ − Rᵀc (eq. 3)
+        let vr: [f64; 3] =
+            std::array::from_fn(|k| x[6 + k] - (r(0, k) * c_n + r(1, k) * c_e + r(2, k) * c_d));
+        let (u, v, w) = (vr[0], vr[1], vr[2]);
+        let (p, q, rr) = (x[9], x[10], x[11]);
+        // eq. (22) at ν_r
+        let d = vehicle
+            .damping
+            .damping(&Vector3::new(u, v, w), &Vector3::new(p, q, rr));
+        // eq. (17)'s trigonometric factors: sin θ = −R₂₀, cos θ sin φ = R₂₁, cos θ cos φ = R₂₂
+        let (sth, ctsf, ctcf) = (-r(2, 0), r(2, 1), r(2, 2));
+        let inv_dt = 1.0 / dt;
+        for i in 0..6 {
+            j[(i, 0)] = self.inv_mass[i] * tau[i];
+            j[(i, 1)] = -self.inv_mass[i] * d[i];
+        }
+        for fct in 0..2 {
+            let dm = &self.mass[fct];
+            let dd = &self.coriolis[fct];
+            let (wb, mx, my, mz) = (
+                self.restoring[fct][0],
+                self.restoring[fct][1],
+                self.restoring[fct][2],
+                self.restoring[fct][3],
+            );
+            // eq. (16) with the mass change: [ν₂ × a₁; ν_r1 × a₁ + ν₂ × a₂], a₁ = ΔM₁₁ν_r1
+            let (a1x, a1y, a1z) = (dm[0] * u, dm[1] * v, dm[2] * w);
+            let c = [
+                q * a1z - rr * a1y,
+                rr * a1x - p * a1z,
+                p * a1y - q * a1x,
+                dd[0] * v * w + dd[3] * q * rr,
+                dd[1] * w * u + dd[4] * rr * p,
+                dd[2] * u * v + dd[5] * p * q,
+            ];
+            // eq. (17) with the change of its constant factors (restoring::restoring_from_net)
+            let g = [
+                wb * sth,
+                -wb * ctsf,
+                -wb * ctcf,
+                -my * ctcf + mz * ctsf,
+                mz * sth + mx * ctcf,
+                -mx * ctsf - my * sth,
+            ];
+            for i in 0..6 {
+                let nu_dot = (next[6 + i] - x[6 + i]) * inv_dt;
+                j[(i, 2 + fct)] = -self.inv_mass[i] * (dm[i] * nu_dot + c[i] + g[i]);
+            }
+        }
+        if !j.iter().all(|v| v.is_finite()) {
+            j.fill(0.0);
+        }
+        j
+    }
+}
