@@ -44,8 +44,10 @@ fn rate_nis(m: &ModeReport) -> &ChannelNis {
 /// Measured (seeds 1–20, field.toml cut to 120 s, after 20 s): the rate NIS inside on 92 % of
 /// the steps (7 % below), 12-D NEES 12 %, position NEES 93 %; without the states (the rate
 /// row without its bias column, the bias variance added to R, q_attitude the lag-covering
-/// PSD of the bias it then needed) 84 % (16 % below), 12-D NEES 1.9 %. The 200-run figures
-/// are in `scenario::tuning` (`tuned_for`) and the model README.
+/// PSD of the bias it then needed) 84 % (16 % below), 12-D NEES 1.9 %. With the model-mismatch
+/// factors as states (`nav::mismatch`, N = 37): rate NIS 95 % inside, 12-D NEES 38 % (mean
+/// 9.85 of 12), position NEES 89 %. The 200-run figures are in `scenario::tuning`
+/// (`tuned_for`), `nav::tight` and the model README.
 #[test]
 fn field_rate_nis_is_inside_its_bounds_with_the_gyro_bias_states() {
     let report = short_field_run();
@@ -68,7 +70,9 @@ fn field_rate_nis_is_inside_its_bounds_with_the_gyro_bias_states() {
 /// bounds toward them. Measured (seeds 1–20, 120 s, after 20 s, with the vertical-current
 /// state): rate NIS mean 2.697 of 3 with the constant full-thrust Q
 /// (`command_noise.enabled = false`), 2.929 with the per-step Q; 12-D NEES mean 7.73 and 8.71
-/// of 12 (inside on 0 % and 16 % of the steps). The thresholds sit between the two.
+/// of 12 (inside on 0 % and 16 % of the steps). The thresholds sit between the two. With the
+/// mismatch factors as states (and the lag term of their remainder): rate NIS mean 2.980,
+/// 12-D NEES 9.85 (38 % inside).
 #[test]
 fn the_commanded_process_noise_brings_the_rate_nis_and_the_full_nees_up() {
     let report = short_field_run();
