@@ -132,8 +132,20 @@ impl FilterModelBound {
         let q_nu = self
             .process
             .body_noise(&self.config, &f, truth, &next, &self.current, h);
-        // the vertical current's and the buoy drift's parts of the filter's Φ (their
-        // means are not needed here), as the filter applies them
+        // the mismatch factors', the vertical current's and the buoy drift's parts of the
+        // filter's Φ (their means are not needed here), as the filter applies them
+        if let Some(j) = tight::mismatch_columns(
+            &self.process,
+            &self.config,
+            &f,
+            truth,
+            &next,
+            &self.tau,
+            &self.current,
+            h,
+        ) {
+            tight::apply_mismatch(&mut self.b, &j, h);
+        }
         if tight::vertical_current_on(&self.config) {
             let g_d = self.process.vertical_current_jacobian();
             tight::apply_vertical_current(&mut self.b, &g_d, h);

@@ -441,6 +441,33 @@ pub fn mismatch_on(cfg: &NavConfig) -> bool {
     cfg.mismatch_sigma.iter().any(|s| *s > 0.0)
 }
 
+/// The mismatch factors' columns J = ∂ν̇/∂k of one prediction step ([`super::mismatch`],
+/// `next` the model's propagation of `x` without them), a factor's column zero while it is
+/// off; `None` while every factor is off. What [`TightFilter::predict`] couples through
+/// [`apply_mismatch`] (and the filter-model bound with it).
+#[allow(clippy::too_many_arguments)]
+pub fn mismatch_columns(
+    process: &Process,
+    cfg: &NavConfig,
+    f: &SMatrix<f64, 12, 12>,
+    x: &State12,
+    next: &State12,
+    tau: &Vector6<f64>,
+    current: &Vector3<f64>,
+    dt: f64,
+) -> Option<SMatrix<f64, 6, FACTORS>> {
+    if !mismatch_on(cfg) {
+        return None;
+    }
+    let mut j = process.mismatch_columns(f, x, next, tau, current, dt);
+    for (k, s) in cfg.mismatch_sigma.iter().enumerate() {
+        if !(*s > 0.0) {
+            j.column_mut(k).fill(0.0);
+        }
+    }
+    Some(j)
+}
+
 /// The mismatch factors' part of Φ over `dt`: ν ← ν + dt·J δk (J = ∂ν̇/∂k,
 /// [`super::mismatch`]), applied to P as the congruence P ← A P Aᵀ with A = I + dt·E,
 /// E[6 + r, MISMATCH + k] = J_rk — [`apply_vertical_current`]'s 6-row × 1-column update with
@@ -716,13 +743,7 @@ impl TightFilter {
         let mut next = next;
         let g = process.current_jacobian();
         let mut g3 = Coupling::zeros();
-        if mismatch_on(cfg) {
-            let mut j = process.mismatch_columns(&f, &nav, &next, tau, &c, dt);
-            for (k, s) in cfg.mismatch_sigma.iter().enumerate() {
-                if !(*s > 0.0) {
-                    j.column_mut(k).fill(0.0);
-                }
-            }
+        if let Some(j) = mismatch_columns(process, cfg, &f, &nav, &next, tau, &c, dt) {
             // the mean: ν + dt·J·(k̂ − 1), first order in the factors (nav::mismatch)
             let dk = self.x.fixed_rows::<FACTORS>(MISMATCH).into_owned();
             let dnu = j * dk * dt;
