@@ -162,7 +162,16 @@ pub fn mismatch_estimated(scenario: &Scenario) -> bool {
 /// term of the whole bound): 12-D NEES inside its per-step bounds on field.toml 25 → 57 % of
 /// the steps (mean 9.19 → 11.89 of 12), paper-disturbed.toml 26 → 53 % (9.08 → 11.92);
 /// position NEES 93 → 93 % and 96 → 93 %; every NIS 93–96 % inside either way; RMSE ÷
-/// PCRLB x/y/z 0.85/0.97/1.11 → 0.87/0.97/1.06 and 1.10/1.06/1.12 → 1.12/1.06/1.05.
+/// PCRLB x/y/z 0.85/0.97/1.11 → 0.87/0.97/1.06 and 1.10/1.06/1.12 → 1.12/1.06/1.05;
+/// survey.toml (`SCENARIO=survey`) 12-D NEES 20 → 15 % inside (mean 9.78 → 11.20: 72 % below,
+/// 13 % above), position NEES 95 → 93 %, RMSE ÷ PCRLB 1.12/1.24/1.17 → 1.10/1.17/1.05.
+/// The smoother on paper-disturbed.toml (`cargo xtask demo --scenario paper-disturbed
+/// --no-fmu --runs 20 --smooth`): smoothed ÷ smoothing PCRLB 1.17/1.09/1.17 (bec7ea0) →
+/// 1.16/1.06/1.08, below the forward filter on every axis. What stays off 1 per state
+/// (field.toml, 20 runs; the ignored harness `tests/field_state_consistency.rs`): roll φ and
+/// p at 0.68–0.75 of their σ on every window (the states do not move them in the transit),
+/// θ 1.16–1.20 and ψ 1.04–1.17 in the hold; the 12-D NEES mean is 8.7–9.6 in the transit
+/// (20–80 s) and 12.5–12.7 in the hold.
 /// Measured beside it and not kept: the lag term of the root-sum-square of the terms (thrust,
 /// damping, the masses' together) instead of their sum, the factors independent: 12-D NEES
 /// 42 % and 40 % (means 9.91, 9.82).
