@@ -21,7 +21,10 @@
 //! 0.0050, paper unchanged (0.0023 / 0.0039 / 0.0008: no disturbance, the constant floors).
 //! The change is z's: the commanded thrust's Q on w is below the full-thrust bound, and with
 //! it the bound's z meets the filter's RMSE (0.0056, 0.0048, 0.0048 m), where the constant Q
-//! had made the filter look 1.06–1.27× conservative in z.
+//! had made the filter look 1.06–1.27× conservative in z. Apart (the same command with the
+//! per-step Q alone): pd 0.0093 / 0.0094 / 0.0055, field 0.1191 / 0.1630 / 0.0047, survey
+//! 0.1192 / 0.2027 / 0.0050, so z is the Q's and the true current moves the survey's x / y by
+//! −0.0004 / −0.0007 m and z elsewhere by +0.0001 m.
 //!
 //! It is **not a lower bound on what a filter can reach**: it is what the filter's covariance
 //! would be if the filter's model were the truth, so "RMSE ≈ filter-model bound" says the
