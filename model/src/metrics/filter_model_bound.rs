@@ -14,7 +14,8 @@
 //! the commanded model does not apply (before the first thruster codes, model off). The bound
 //! ran that constant Q while the filter ran the per-step one (from 5b05a28 to bec7ea0), so it
 //! was the bound of a filter wider than the one it reports on, and it linearised at zero water
-//! current. Measured with `cargo xtask demo --all-scenarios --runs 20 --no-fmu` (seeds 1–20,
+//! current. Measured with `cargo xtask demo --all-scenarios --runs 20 --no-fmu` on bec7ea0
+//! and with the change (9fc2cee; before the mismatch factor states of d3012f1) (seeds 1–20,
 //! after 20 s, x / y / z m; every other figure of the table and of `metrics.json` identical):
 //! paper-disturbed 0.0095 / 0.0095 / 0.0071 → 0.0093 / 0.0093 / 0.0056, field 0.1192 / 0.1630
 //! / 0.0051 → 0.1191 / 0.1630 / 0.0048, survey 0.1193 / 0.2029 / 0.0055 → 0.1188 / 0.2020 /
