@@ -5,13 +5,12 @@
 //! sensor's numbers.
 
 use nalgebra::{Vector3, Vector6};
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use crate::disturbance::{DisturbanceConfig, ParameterMismatch};
 use crate::sensors::gauss_markov::GaussMarkov;
+use crate::sensors::normal::standard_normal;
 use crate::sensors::{self};
 use crate::vehicle::thrusters::Thrusters;
 use crate::vehicle::VehicleParams;
@@ -142,8 +141,8 @@ impl TruthNoise {
             return;
         }
         for (i, e) in self.thrust_error.iter_mut().enumerate() {
-            let w1: f64 = self.thrust_rng.sample(StandardNormal);
-            let w2: f64 = self.thrust_rng.sample(StandardNormal);
+            let w1: f64 = standard_normal(&mut self.thrust_rng);
+            let w2: f64 = standard_normal(&mut self.thrust_rng);
             *e =
                 self.sigma_fraction * thrusters.force(codes[i]).abs() * w1 + self.sigma_newton * w2;
         }
