@@ -309,13 +309,16 @@ impl Model for Mission {
             |m| use_ranges || !matches!(m.kind, auvnav_model::MeasurementKind::SlantRange { .. }),
             |_, r| nis.add(r),
         );
-        // Every finite sample is published, fused or not; the navigator counts rejections
-        // (a non-finite one is never published: outputs are never NaN). Within a step the
-        // latest sample of each channel is the one the outputs hold.
+        // Every sample is published, fused or not; the navigator counts rejections. Within a
+        // step the latest sample of each channel is the one the outputs hold. No finiteness
+        // check here: `Stepper::measurements` are the samples `Simulation::advance` pushed in
+        // this `step_to` (it clears them first), and each of its four push sites (the sensor
+        // suite's `emit`, the buoy fixes, the ranges at emission and at reception) pushes a
+        // sample only after `MeasurementKind::is_finite` held on that same value, so the
+        // outputs are never NaN without checking again (≈ 144 instructions a step).
         for m in self.stepper.measurements() {
-            if m.kind.is_finite() {
-                self.vars.ch.write(v, m, self.t0)?;
-            }
+            debug_assert!(m.kind.is_finite());
+            self.vars.ch.write(v, m, self.t0)?;
         }
         self.write_truth(v)
     }

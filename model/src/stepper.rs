@@ -122,7 +122,10 @@ impl Stepper {
         }
     }
 
-    /// The measurements of the last step, in time order (fused or not).
+    /// The measurements of the last step, in time order (fused or not). Every number in them
+    /// is finite: they are exactly what [`Simulation::advance`] pushed in that step, and it
+    /// pushes a sample only after [`MeasurementKind::is_finite`](crate::MeasurementKind::is_finite)
+    /// held on it (the mission FMU publishes them without checking again).
     pub fn measurements(&self) -> &[Measurement] {
         &self.last
     }
