@@ -84,8 +84,9 @@ impl MeasurementKind {
     ///
     /// `#[inline]`: the sensors ask it of every sample they make (≈ 280 a simulated second),
     /// where the variant is known at the call site and the inlined match reduces to the
-    /// variant's own checks; called, it cost ≈ 26 instructions a sample.
-    #[inline]
+    /// variant's own checks; called, it cost ≈ 26 instructions a sample. `always`: a plain
+    /// `#[inline]` was dropped by the optimiser in some builds (callgrind: still called).
+    #[inline(always)]
     pub fn is_finite(&self) -> bool {
         let v3 = |v: &Vector3<f64>| v.iter().all(|x| x.is_finite());
         match self {
