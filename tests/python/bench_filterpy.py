@@ -3,16 +3,18 @@
 Not part of the test suite (it asserts nothing); `cargo xtask bench` runs it next to the Rust
 benchmarks, or by hand:
 
-    target/venv/bin/python tests/python/bench_filterpy.py [--states 33] [--seconds 20] [--json]
+    target/venv/bin/python tests/python/bench_filterpy.py [--states 37] [--seconds 20] [--json]
 
 It builds the filter the way model/src/nav does: [eta; nu] (12 states) plus, with
 --states 21, the IMU velocity bias (3), attitude bias (3), range scale (1) and water current
 (north, east; it enters the drag through the relative velocity) as Gauss-Markov states, and
 with --states 29 also the surface current (north, east) and per buoy its north and east
 position (driven by the surface current: b' = v_s) and its range bias, and with --states 32
-also the gyro bias (3, after the buoys: the rate rows are omega + b_g), and with --states 33
-(the default mode, model/src/nav/tight.rs) also the vertical water velocity c_D (state 32,
-the current's down component in the relative velocity); the process is eq. (6) of the paper (kinematics J(eta) nu and a
+also the gyro bias (3, after the buoys: the rate rows are omega + b_g), with --states 33
+also the vertical water velocity c_D (state 32, the current's down component in the relative
+velocity), and with --states 37 (the default mode, model/src/nav/tight.rs) also the four
+model-mismatch factors (states 33..37: random constants; in the default configuration the
+Rust benchmark times they are off, so their columns of F are zero here too); the process is eq. (6) of the paper (kinematics J(eta) nu and a
 diagonal-mass MMT-300-like hydrodynamic model: quadratic drag, restoring forces), integrated
 with Heun's method, F = I + dt * (analytic kinematics + finite-difference dynamics). Per 50 Hz
 cycle: predict, IMU velocity (3), attitude (3), rates (3), depth (1), DVL (3, every 2nd
@@ -104,7 +106,7 @@ def jacobian(x, tau, current):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--states", type=int, default=33, choices=[12, 21, 29, 32, 33])
+    ap.add_argument("--states", type=int, default=37, choices=[12, 21, 29, 32, 33, 37])
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args()
@@ -176,7 +178,7 @@ def main():
         # nonlinear predict (Heun) + covariance with F = I + dt * df/dx
         x12 = ekf.x[:12]
         cur = ekf.x[19:21] if n > 12 else np.zeros(2)
-        if n == 33:
+        if n >= 33:
             cur = np.append(cur, ekf.x[32])
         k1 = f(x12, tau, cur)
         k2 = f(x12 + dt * k1, tau, cur)
@@ -185,7 +187,7 @@ def main():
         Phi[:12, :12] += dt * Fc[:, :12]
         if n > 12:
             Phi[:12, 19:21] = dt * Fc[:, 12:14]
-        if n == 33:
+        if n >= 33:
             Phi[:12, 32] = dt * Fc[:, 14]
         if buoys:
             # the buoys drift with the surface current
