@@ -125,10 +125,11 @@ const FIGURES: [Figure; 10] = [
         vs_filterpy: true,
     },
     // the same cycle as the field scenario configures the filter (the process noise from the
-    // commanded thrust and the vertical-current state on, both off in the row above): what
+    // commanded thrust, the vertical-current state and the mismatch factors on, all off in the row above): what
     // those cost, beside it; no target of its own
     Figure {
-        label: "the same, as field.toml configures it (command noise, c_D on)",
+        label:
+            "the same, as field.toml configures it (command noise, c_D and the mismatch factors on)",
         id: "field_cycle_50hz_cpu_time",
         kind: Kind::Micros { target: None },
         cpu: true,
@@ -492,7 +493,7 @@ mod tests {
         assert!(t.contains("≥ 15000×"));
         // the field-configured cycle: measured beside it, no target, no ratio
         assert!(
-            t.contains("| the same, as field.toml configures it (command noise, c_D on) | thread CPU | 2.000 µs | — | — | — |"),
+            t.contains("| the same, as field.toml configures it (command noise, c_D and the mismatch factors on) | thread CPU | 2.000 µs | — | — | — |"),
             "{t}"
         );
         let mut missing = found.clone();

@@ -76,8 +76,9 @@ pub fn started(mode: FilterMode, process: ProcessKind) -> Navigator {
 
 /// The default-mode configuration the field scenario runs with
 /// (`NavConfig::tuned_for(&Scenario::field())`): the process noise from the commanded thrust
-/// and the vertical-current state c_D on, which [`started`]'s `NavConfig::default()` leaves
-/// off. Panics if either is off (the benchmark would then not time what its name says).
+/// the vertical-current state c_D and the model-mismatch factor states on, which [`started`]'s
+/// `NavConfig::default()` leaves off. Panics if any is off (the benchmark would then not time
+/// what its name says).
 #[allow(dead_code)]
 pub fn field_config() -> NavConfig {
     let cfg = NavConfig {
@@ -89,6 +90,10 @@ pub fn field_config() -> NavConfig {
     assert!(
         auvnav_model::nav::tight::vertical_current_on(&cfg),
         "field: vertical current off"
+    );
+    assert!(
+        cfg.mismatch_sigma.iter().any(|s| *s > 0.0),
+        "field: mismatch factor states off"
     );
     cfg
 }
