@@ -3,8 +3,8 @@
 //! bounds. `SCENARIO=field|paper-disturbed|survey RUNS=8 cargo test --release -p auvnav-model
 //! --test field_state_consistency -- --ignored --nocapture`.
 
-use auvnav_model::metrics::table::error;
-use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};
+mod support;
+
 use auvnav_model::nav::NavConfig;
 use auvnav_model::scenario::Scenario;
 
@@ -32,19 +32,8 @@ fn per_state_error_over_sigma() {
     let (mut e2, mut p) = (vec![[0.0f64; 12]; w], vec![[0.0f64; 12]; w]);
     let (mut nees, mut n) = (vec![0.0; w], vec![0usize; w]);
     for seed in 1..=runs {
-        let opt = MissionOptions::estimates_only();
-        let mut m = Mission::new(&s, seed, &cfg, opt);
-        let step = opt.step;
-        let mut k = (m.time() / step).round() as u64;
-        while !m.finished() {
-            k += 1;
-            m.step_to(k as f64 * step);
-            if m.time() < CONVERGED_AFTER {
-                continue;
-            }
-            let est = m.estimate();
-            let e = error(&m.truth().vehicle, &est.state);
-            let part = (0..w).find(|&k| m.time() < edges[k + 1]).unwrap_or(w - 1);
+        support::for_each_converged_step(&s, seed, &cfg, |t, e, est| {
+            let part = (0..w).find(|&k| t < edges[k + 1]).unwrap_or(w - 1);
             for i in 0..12 {
                 e2[part][i] += e[i] * e[i];
                 p[part][i] += est.covariance[(i, i)];
@@ -54,7 +43,7 @@ fn per_state_error_over_sigma() {
                 nees[part] += (ev.transpose() * inv * ev)[0];
                 n[part] += 1;
             }
-        }
+        });
     }
     let names = [
         "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",

@@ -5,8 +5,8 @@
 //! the states) the rate estimate carries the bias, the attitude integrates it, and the pitch
 //! and heading errors leave their σ.
 
-use auvnav_model::metrics::table::error;
-use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};
+mod support;
+
 use auvnav_model::nav::NavConfig;
 use auvnav_model::scenario::Scenario;
 
@@ -14,23 +14,12 @@ use auvnav_model::scenario::Scenario;
 fn attitude_error_over_sigma(s: &Scenario, cfg: &NavConfig, runs: u64) -> [f64; 2] {
     let (mut e2, mut p) = ([0.0f64; 2], [0.0f64; 2]);
     for seed in 1..=runs {
-        let opt = MissionOptions::estimates_only();
-        let mut m = Mission::new(s, seed, cfg, opt);
-        let step = opt.step;
-        let mut k = (m.time() / step).round() as u64;
-        while !m.finished() {
-            k += 1;
-            m.step_to(k as f64 * step);
-            if m.time() < CONVERGED_AFTER {
-                continue;
-            }
-            let est = m.estimate();
-            let e = error(&m.truth().vehicle, &est.state);
+        support::for_each_converged_step(s, seed, cfg, |_, e, est| {
             for (j, i) in [4, 5].into_iter().enumerate() {
                 e2[j] += e[i] * e[i];
                 p[j] += est.covariance[(i, i)];
             }
-        }
+        });
     }
     [(e2[0] / p[0]).sqrt(), (e2[1] / p[1]).sqrt()]
 }

@@ -885,6 +885,48 @@ mod tests {
         }
     }
 
+    /// A sparse congruence `apply` against its dense result `want`: within `tol` on every
+    /// element kept current (the upper triangle and the navigation block), reading only those
+    /// (a NaN in the rest of the lower triangle gives the same bits) and leaving that rest
+    /// untouched.
+    fn sparse_congruence_matches(
+        p0: &CovN,
+        want: &CovN,
+        tol: &CovN,
+        apply: impl Fn(&mut CovN),
+    ) -> Result<(), proptest::test_runner::TestCaseError> {
+        let kept = |r: usize, c: usize| r < super::super::update::rows_kept::<N>(c);
+        let mut stale = *p0;
+        for c in 0..N {
+            for r in 0..N {
+                if !kept(r, c) {
+                    stale[(r, c)] = f64::NAN;
+                }
+            }
+        }
+        let mut p = *p0;
+        apply(&mut p);
+        apply(&mut stale);
+        for c in 0..N {
+            for r in 0..N {
+                if kept(r, c) {
+                    proptest::prop_assert!(
+                        (p[(r, c)] - want[(r, c)]).abs() <= tol[(r, c)],
+                        "({}, {}): {} vs {}",
+                        r,
+                        c,
+                        p[(r, c)],
+                        want[(r, c)]
+                    );
+                    proptest::prop_assert_eq!(stale[(r, c)].to_bits(), p[(r, c)].to_bits());
+                } else {
+                    proptest::prop_assert!(stale[(r, c)].is_nan(), "({}, {})", r, c);
+                }
+            }
+        }
+        Ok(())
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
         /// The vertical current's 6-row × 1-column congruence against the dense A P Aᵀ
@@ -908,29 +950,7 @@ mod tests {
             }
             let want = e * p0 * e.transpose();
             let tol = (e.abs() * p0.abs() * e.abs().transpose()) * (16.0 * f64::EPSILON);
-            let mut stale = p0;
-            for c in 0..N {
-                for r in super::super::update::rows_kept::<N>(c)..N {
-                    stale[(r, c)] = f64::NAN;
-                }
-            }
-            let mut p = p0;
-            apply_vertical_current(&mut p, &g_d, dt);
-            apply_vertical_current(&mut stale, &g_d, dt);
-            for c in 0..N {
-                for r in 0..N {
-                    let kept = r < super::super::update::rows_kept::<N>(c);
-                    if kept {
-                        proptest::prop_assert!(
-                            (p[(r, c)] - want[(r, c)]).abs() <= tol[(r, c)],
-                            "({}, {}): {} vs {}", r, c, p[(r, c)], want[(r, c)]
-                        );
-                        proptest::prop_assert_eq!(stale[(r, c)].to_bits(), p[(r, c)].to_bits());
-                    } else {
-                        proptest::prop_assert!(stale[(r, c)].is_nan(), "({}, {})", r, c);
-                    }
-                }
-            }
+            sparse_congruence_matches(&p0, &want, &tol, |p| apply_vertical_current(p, &g_d, dt))?;
         }
 
         /// The mismatch factors' 6-row × 4-column congruence against the dense A P Aᵀ
@@ -955,29 +975,7 @@ mod tests {
             }
             let want = e * p0 * e.transpose();
             let tol = (e.abs() * p0.abs() * e.abs().transpose()) * (64.0 * f64::EPSILON);
-            let mut stale = p0;
-            for c in 0..N {
-                for r in super::super::update::rows_kept::<N>(c)..N {
-                    stale[(r, c)] = f64::NAN;
-                }
-            }
-            let mut p = p0;
-            apply_mismatch(&mut p, &j, dt);
-            apply_mismatch(&mut stale, &j, dt);
-            for c in 0..N {
-                for r in 0..N {
-                    let kept = r < super::super::update::rows_kept::<N>(c);
-                    if kept {
-                        proptest::prop_assert!(
-                            (p[(r, c)] - want[(r, c)]).abs() <= tol[(r, c)],
-                            "({}, {}): {} vs {}", r, c, p[(r, c)], want[(r, c)]
-                        );
-                        proptest::prop_assert_eq!(stale[(r, c)].to_bits(), p[(r, c)].to_bits());
-                    } else {
-                        proptest::prop_assert!(stale[(r, c)].is_nan(), "({}, {})", r, c);
-                    }
-                }
-            }
+            sparse_congruence_matches(&p0, &want, &tol, |p| apply_mismatch(p, &j, dt))?;
         }
 
         /// The structured drift equals the straightforward one bit for bit on the upper

@@ -1,0 +1,32 @@
+//! What the Monte Carlo consistency tests share.
+
+use auvnav_model::metrics::table::error;
+use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};
+use auvnav_model::nav::{Estimate, NavConfig};
+use auvnav_model::scenario::Scenario;
+use auvnav_model::state::State12;
+
+/// Runs seed `seed` of `s` under `cfg` at the mission's output step and calls
+/// `visit(t, error, estimate)` at every step after convergence (t ≥ `CONVERGED_AFTER`), the
+/// error being the estimate's minus the truth's navigation state (angles wrapped).
+pub fn for_each_converged_step(
+    s: &Scenario,
+    seed: u64,
+    cfg: &NavConfig,
+    mut visit: impl FnMut(f64, &State12, &Estimate),
+) {
+    let opt = MissionOptions::estimates_only();
+    let mut m = Mission::new(s, seed, cfg, opt);
+    let step = opt.step;
+    let mut k = (m.time() / step).round() as u64;
+    while !m.finished() {
+        k += 1;
+        m.step_to(k as f64 * step);
+        if m.time() < CONVERGED_AFTER {
+            continue;
+        }
+        let est = m.estimate();
+        let e = error(&m.truth().vehicle, &est.state);
+        visit(m.time(), &e, est);
+    }
+}
