@@ -627,13 +627,7 @@ fn every_channel_round_trips_through_its_variables() {
 fn mission_exposes_range_nis_covariance_and_divergence() {
     use crate::mission::Mission;
     let table = Mission::table();
-    let vr = |n: &str| {
-        table
-            .vars
-            .iter()
-            .position(|v| v.name == n)
-            .unwrap_or_else(|| panic!("{n}")) as u32
-    };
+    let vr = |n: &str| vr_named(&table, n);
     let mut i = Instance::<Mission>::new("m", None, None, false);
     assert_eq!(i.setup_experiment(0.0, None), FOk);
     assert_eq!(i.enter_initialization_mode(), FOk);
@@ -686,13 +680,7 @@ fn filter_fuses_a_range_with_its_emission_time() {
     assert_eq!(emission(-1e-9), None);
     assert_eq!(emission(0.0), Some(0.0));
     let table = Filter::table();
-    let vr = |n: &str| {
-        table
-            .vars
-            .iter()
-            .position(|v| v.name == n)
-            .unwrap_or_else(|| panic!("{n}")) as u32
-    };
+    let vr = |n: &str| vr_named(&table, n);
     assert!(matches!(
         table.vars[vr("range[1].emitted") as usize].start,
         Some(crate::table::Start::Real(v)) if v == EMISSION_UNKNOWN
@@ -1000,13 +988,7 @@ fn mission_outputs_the_gyro_bias_and_vertical_current() {
     use auvnav_model::scenario::Scenario;
     use auvnav_model::stepper::Stepper;
     let table = Mission::table();
-    let vr = |n: &str| {
-        table
-            .vars
-            .iter()
-            .position(|v| v.name == n)
-            .unwrap_or_else(|| panic!("{n}")) as u32
-    };
+    let vr = |n: &str| vr_named(&table, n);
     let names = [
         "est.bias.gyro.p",
         "est.bias.gyro.q",
@@ -1040,4 +1022,13 @@ fn mission_outputs_the_gyro_bias_and_vertical_current() {
         "the gyro bias is estimated"
     );
     assert!(got[3] != 0.0, "the vertical-current state is on");
+}
+
+/// The value reference of the variable named `name` in `table` (panics naming it if absent).
+fn vr_named(table: &Table, name: &str) -> u32 {
+    table
+        .vars
+        .iter()
+        .position(|v| v.name == name)
+        .unwrap_or_else(|| panic!("{name}")) as u32
 }
