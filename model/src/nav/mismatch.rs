@@ -158,15 +158,7 @@ impl MismatchColumns {
                 self.restoring[fct][3],
             );
             // eq. (16) with the mass change: [ν₂ × a₁; ν_r1 × a₁ + ν₂ × a₂], a₁ = ΔM₁₁ν_r1
-            let (a1x, a1y, a1z) = (dm[0] * u, dm[1] * v, dm[2] * w);
-            let c = [
-                q * a1z - rr * a1y,
-                rr * a1x - p * a1z,
-                p * a1y - q * a1x,
-                dd[0] * v * w + dd[3] * q * rr,
-                dd[1] * w * u + dd[4] * rr * p,
-                dd[2] * u * v + dd[5] * p * q,
-            ];
+            let c = crate::vehicle::coriolis_diagonal(dm, dd, [u, v, w], [p, q, rr]);
             // eq. (17) with the change of its constant factors (restoring::restoring_from_net)
             let g = [
                 wb * sth,

@@ -346,17 +346,7 @@ impl Vehicle {
             )
         };
         // eq. (16): C(ν_r)ν_r = [ν₂ × a₁; ν_r1 × a₁ + ν₂ × a₂]
-        let m = &dg.m;
-        let (a1x, a1y, a1z) = (m[0] * ur, m[1] * vr, m[2] * wr);
-        let dm = &dg.differences;
-        let c = [
-            q * a1z - r * a1y,
-            r * a1x - p * a1z,
-            p * a1y - q * a1x,
-            dm[0] * vr * wr + dm[3] * q * r,
-            dm[1] * wr * ur + dm[4] * r * p,
-            dm[2] * ur * vr + dm[5] * p * q,
-        ];
+        let c = coriolis_diagonal(&dg.m, &dg.differences, [ur, vr, wr], [p, q, r]);
         // eq. (22) and eq. (17)
         let d = self
             .damping
@@ -531,4 +521,30 @@ impl Vehicle {
                 (x[3], x[4]),
             )
     }
+}
+
+/// Eq. (16) for a diagonal mass matrix, C(ν_r)ν_r = [ν₂ × a₁; ν_r1 × a₁ + ν₂ × a₂] with
+/// a₁ = M₁₁ν_r1, written out: `m` the diagonal masses (the first three are read), `differences` the six mass
+/// differences that multiply the products of ν (the moment rows), `nu_r1` = [u v w]_r,
+/// `nu2` = [p q r]. The vehicle's dynamics and the mismatch factors' columns
+/// (`nav::mismatch`, with the masses' changes in place of the masses) share it.
+#[inline(always)]
+pub(crate) fn coriolis_diagonal(
+    m: &[f64; 6],
+    differences: &[f64; 6],
+    nu_r1: [f64; 3],
+    nu2: [f64; 3],
+) -> [f64; 6] {
+    let [u, v, w] = nu_r1;
+    let [p, q, r] = nu2;
+    let (a1x, a1y, a1z) = (m[0] * u, m[1] * v, m[2] * w);
+    let dm = differences;
+    [
+        q * a1z - r * a1y,
+        r * a1x - p * a1z,
+        p * a1y - q * a1x,
+        dm[0] * v * w + dm[3] * q * r,
+        dm[1] * w * u + dm[4] * r * p,
+        dm[2] * u * v + dm[5] * p * q,
+    ]
 }
