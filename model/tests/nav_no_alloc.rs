@@ -1,19 +1,23 @@
 //! The filter cycle performs no heap allocation: a counting global allocator wraps the system
 //! one, and a warmed-up navigator processes several seconds of measurements (every channel,
 //! both modes, gated outliers and re-initialisation included) while the count must not move.
+//! Besides the default configurations of both modes, the default mode as the field scenario
+//! configures it (`NavConfig::tuned_for(&Scenario::field())`: the process noise from the
+//! commanded thrust, the vertical-current state c_D and the model-mismatch factor states on),
+//! whose extra states and noise terms run code the default configuration skips.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use auvnav_model::measurement::{Measurement, MeasurementKind};
-use auvnav_model::nav::{FilterMode, ProcessKind};
+use auvnav_model::nav::{FilterMode, Navigator, ProcessKind};
 use nalgebra::Vector3;
 
 #[path = "../benches/support/cycle.rs"]
 #[allow(dead_code)] // the benchmarks' cycle is not used here, only their start
 mod workload;
-use workload::started;
+use workload::{field_config, started, started_with};
 
 struct Counting;
 
@@ -98,51 +102,56 @@ fn measurement(k: u64, j: usize, outlier: bool) -> Option<Measurement> {
     Some(Measurement { t, kind })
 }
 
+/// The navigators checked: both modes with either process model in the default
+/// configuration, and the default mode configured for the field scenario.
+fn navigators() -> Vec<(String, Navigator)> {
+    let mut navs = Vec::new();
+    for mode in [FilterMode::Tight, FilterMode::Paper] {
+        for process in [ProcessKind::ConstantVelocity, ProcessKind::Vehicle] {
+            navs.push((format!("{mode:?}/{process:?}"), started(mode, process)));
+        }
+    }
+    // panics if the field configuration no longer turns on what it is here to exercise
+    navs.push(("field".to_string(), started_with(&field_config())));
+    navs
+}
+
 #[test]
 fn filter_cycle_does_not_allocate() {
-    for mode in [FilterMode::Tight, FilterMode::Paper] {
-        // the vehicle model is the physics owner's; exercise it when it is available
-        for process in [ProcessKind::ConstantVelocity, ProcessKind::Vehicle] {
-            let mut nav = started(mode, process);
-            for k in 0..100 {
-                for j in 0..10 {
-                    if let Some(m) = measurement(k, j, false) {
-                        let _ = nav.push(&m);
-                    }
+    for (name, mut nav) in navigators() {
+        for k in 0..100 {
+            for j in 0..10 {
+                if let Some(m) = measurement(k, j, false) {
+                    let _ = nav.push(&m);
                 }
             }
-            // The counter works: an allocation on this thread while counting is seen.
-            COUNTING.with(|c| c.set(true));
-            let probe = ALLOCATIONS.load(Ordering::Relaxed);
-            std::hint::black_box(Box::new(k_probe()));
-            assert!(
-                ALLOCATIONS.load(Ordering::Relaxed) > probe,
-                "allocation counter is blind"
-            );
-            let before = ALLOCATIONS.load(Ordering::Relaxed);
-            let mut fused = 0u32;
-            for k in 100..600 {
-                // outliers from 6 s to 8 s: gated, then a re-initialisation in tight mode
-                let outlier = (300..400).contains(&k);
-                for j in 0..10 {
-                    if let Some(m) = measurement(k, j, outlier) {
-                        if nav.push(&m).is_ok() {
-                            fused += 1;
-                        }
-                    }
-                }
-                let _ = nav.predict_to(k as f64 * 0.02 + 0.01);
-                std::hint::black_box(nav.estimate());
-            }
-            let after = ALLOCATIONS.load(Ordering::Relaxed);
-            COUNTING.with(|c| c.set(false));
-            assert!(fused > 1000);
-            assert_eq!(
-                after - before,
-                0,
-                "{mode:?}/{process:?}: {} allocations",
-                after - before
-            );
         }
+        // The counter works: an allocation on this thread while counting is seen.
+        COUNTING.with(|c| c.set(true));
+        let probe = ALLOCATIONS.load(Ordering::Relaxed);
+        std::hint::black_box(Box::new(k_probe()));
+        assert!(
+            ALLOCATIONS.load(Ordering::Relaxed) > probe,
+            "allocation counter is blind"
+        );
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let mut fused = 0u32;
+        for k in 100..600 {
+            // outliers from 6 s to 8 s: gated, then a re-initialisation in tight mode
+            let outlier = (300..400).contains(&k);
+            for j in 0..10 {
+                if let Some(m) = measurement(k, j, outlier) {
+                    if nav.push(&m).is_ok() {
+                        fused += 1;
+                    }
+                }
+            }
+            let _ = nav.predict_to(k as f64 * 0.02 + 0.01);
+            std::hint::black_box(nav.estimate());
+        }
+        let after = ALLOCATIONS.load(Ordering::Relaxed);
+        COUNTING.with(|c| c.set(false));
+        assert!(fused > 1000);
+        assert_eq!(after - before, 0, "{name}: {} allocations", after - before);
     }
 }
