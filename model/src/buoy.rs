@@ -11,11 +11,10 @@
 //! who wants the rigid-body buoy.
 
 use nalgebra::{Matrix3, Vector3};
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
+use crate::normal::standard_normal;
 use crate::validate::{self, ConfigError};
 
 /// Table 5: buoy mass, kg.
@@ -103,8 +102,9 @@ impl Buoy {
     /// an interval is exact whatever the interval, and the walk is far below the drift.
     pub fn walk(&mut self, dt: f64) {
         let s = self.walk_sigma * dt.sqrt();
-        let nx: f64 = self.rng.sample(StandardNormal);
-        let ny: f64 = self.rng.sample(StandardNormal);
+        // `rand_distr::StandardNormal`'s draws, inlined (crate::normal)
+        let nx = standard_normal(&mut self.rng);
+        let ny = standard_normal(&mut self.rng);
         self.position.x += s * nx;
         self.position.y += s * ny;
     }

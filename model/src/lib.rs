@@ -14,6 +14,7 @@ pub mod measurement;
 pub mod metrics;
 pub mod mission;
 pub mod nav;
+pub(crate) mod normal;
 pub mod scenario;
 pub mod sensors;
 pub mod sim;

@@ -13,6 +13,8 @@ const LAYERS: &[&str] = &[
     // leaf: plain types and the validation helpers
     "validate",
     "angle",
+    // the inlined standard normal sampler the sensors, the buoys and the truth noise draw with
+    "normal",
     "state",
     "channel",
     "measurement",

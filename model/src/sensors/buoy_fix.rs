@@ -1,7 +1,7 @@
 //! The buoys' own GPS fixes (Table 6 "GPS", 1 Hz). The latest fix is also what each buoy
 //! embeds in its acoustic ping (Figure 1c), so the range channel reads [`BuoyFixChannel::reported`].
 
-use super::normal::standard_normal;
+use crate::normal::standard_normal;
 use nalgebra::Vector3;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};

@@ -1,6 +1,6 @@
 //! Pressure depth sensor, eq. (26): z̃ = z + w_z.
 
-use super::normal::standard_normal;
+use crate::normal::standard_normal;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 

@@ -1,6 +1,6 @@
 //! Doppler velocity log, eq. (27): body u, v (and w when configured) + white noise.
 
-use super::normal::standard_normal;
+use crate::normal::standard_normal;
 use nalgebra::Vector3;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};

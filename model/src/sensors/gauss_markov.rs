@@ -2,7 +2,7 @@
 //! discretised exactly at the channel's sample interval so the process has the configured
 //! stationary σ and time constant whatever the rate.
 
-use super::normal::standard_normal;
+use crate::normal::standard_normal;
 use nalgebra::Vector3;
 use rand::Rng;
 use serde::{Deserialize, Serialize};

@@ -2,7 +2,7 @@
 //! read as an AHRS output of φ θ ψ: the paper calls it a gyro that outputs Euler angles) and gyro angular rate. Each is
 //! truth + white noise + 1st-order Gauss–Markov bias.
 
-use super::normal::standard_normal;
+use crate::normal::standard_normal;
 use nalgebra::Vector3;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};

@@ -12,7 +12,6 @@ pub mod dvl;
 pub mod gauss_markov;
 pub mod hold;
 pub mod inertial;
-pub(crate) mod normal;
 pub mod range;
 
 use nalgebra::Vector3;

@@ -20,7 +20,7 @@
 //!   models differ by the geometry alone: by ≈ u_r·r/c for a vehicle moving at u_r along the
 //!   line of sight (10 cm at 1.5 m/s and 100 m).
 
-use super::normal::standard_normal;
+use crate::normal::standard_normal;
 use nalgebra::Vector3;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;

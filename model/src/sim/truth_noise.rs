@@ -9,8 +9,8 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::disturbance::{DisturbanceConfig, ParameterMismatch};
+use crate::normal::standard_normal;
 use crate::sensors::gauss_markov::GaussMarkov;
-use crate::sensors::normal::standard_normal;
 use crate::sensors::{self};
 use crate::vehicle::thrusters::Thrusters;
 use crate::vehicle::VehicleParams;

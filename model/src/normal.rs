@@ -2,7 +2,9 @@
 //! with the common case inlined at the call site.
 //!
 //! Why: the sensors draw ≈ 1 000 normals per simulated second (Table 6 rates: three white and
-//! three bias normals per inertial sample); `StandardNormal::sample` is not inlined into them,
+//! three bias normals per inertial sample), the truth's thrust errors and the buoys' random
+//! walks more (a leaf module, so `buoy`, below `sensors`, can use it too);
+//! `StandardNormal::sample` is not inlined into them,
 //! and its call — the register saves and restores of a function that holds the whole
 //! ziggurat with its `exp`/`ln` slow paths — cost about as much as the draw's arithmetic.
 //! [`standard_normal`] is the same ZIGNOR ziggurat (Doornik 2005) as `rand_distr`'s, its
