@@ -187,9 +187,30 @@ impl Thrusters {
     /// dependent operations (two divisions, a Horner pass); interleaving the independent
     /// chains lets the CPU overlap them instead of waiting on each in turn — the controller
     /// inverts six forces per update.
+    ///
+    /// Up to eight forces go through a copy written with AVX vectors (four lanes to a
+    /// register) where the CPU has AVX (x86-64, detected at run time; the build targets
+    /// baseline x86-64, whose compiler leaves these stages scalar): each lane takes the
+    /// operations of [`Thrusters::code_for_force`] in its order, without fused
+    /// multiply–adds, so the codes are the same bits (a test checks both copies against it).
+    #[inline]
+    #[allow(
+        unsafe_code,
+        reason = "the AVX copy of the batch inversion, called after a run-time CPU check"
+    )]
+    pub fn codes_for_forces<const N: usize>(&self, forces: &[f64; N]) -> [f64; N] {
+        #[cfg(target_arch = "x86_64")]
+        if N <= avx::LANES && std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU supports AVX (checked at run time just above).
+            return unsafe { avx::codes_for_forces(self, forces) };
+        }
+        self.codes_for_forces_portable(forces)
+    }
+
+    /// [`Thrusters::codes_for_forces`] in plain scalar code, for any CPU and any N.
     // lanes index several arrays at once
     #[allow(clippy::needless_range_loop)]
-    pub fn codes_for_forces<const N: usize>(&self, forces: &[f64; N]) -> [f64; N] {
+    fn codes_for_forces_portable<const N: usize>(&self, forces: &[f64; N]) -> [f64; N] {
         let tb = &self.table;
         let t = &tb.value;
         let mut target = [0.0; N];
@@ -247,6 +268,153 @@ impl Thrusters {
 #[inline(always)]
 fn bin_of(scaled: f64) -> usize {
     (scaled as i32).clamp(0, BINS as i32 - 1) as usize
+}
+
+/// The batch inversion with AVX vectors: see [`Thrusters::codes_for_forces`].
+#[cfg(target_arch = "x86_64")]
+#[allow(
+    unsafe_code,
+    reason = "AVX intrinsics on the lanes' arrays, behind the caller's run-time CPU check"
+)]
+mod avx {
+    use super::{bin_of, Thrusters};
+    use std::arch::x86_64::*;
+
+    /// The most forces one call inverts: two registers of four.
+    pub(super) const LANES: usize = 8;
+
+    /// Eight lanes as two AVX registers.
+    type Pair = [__m256d; 2];
+
+    /// `lanes` loaded as two registers.
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn load(lanes: &[f64; LANES]) -> Pair {
+        // SAFETY: both four-lane loads read inside `lanes` (8 values); unaligned loads.
+        unsafe {
+            [
+                _mm256_loadu_pd(lanes.as_ptr()),
+                _mm256_loadu_pd(lanes.as_ptr().add(4)),
+            ]
+        }
+    }
+
+    /// [`Thrusters::code_for_force`] of every force (N ≤ [`LANES`]), stage by stage as
+    /// `codes_for_forces_portable`: the live mask and targets (vectors), the interval
+    /// search and the table rows (scalar, per force), the Hermite guess, the Horner pass and
+    /// the Halley step (vectors). `f64::min` and `f64::clamp` become `min_pd`/`max_pd` with
+    /// the operands ordered so that each returns what the comparison `clamp` makes would
+    /// (`max_pd(lo, x)` is `lo > x ? lo : x`, which keeps x when x is NaN or a zero equal to
+    /// lo), the branch on the step's denominator a blend; padding lanes hold zero forces,
+    /// whose codes are dropped.
+    ///
+    /// # Safety
+    /// The CPU must support AVX.
+    #[target_feature(enable = "avx")]
+    pub(super) unsafe fn codes_for_forces<const N: usize>(
+        th: &Thrusters,
+        forces: &[f64; N],
+    ) -> [f64; N] {
+        let mut codes = [0.0; N];
+        // (a NaN scale is no scale, as in the portable copy)
+        let scaled = th.scale > 0.0;
+        if !scaled || N > LANES {
+            // no thrust scale: every code is 0 (more lanes are never passed)
+            return codes;
+        }
+        let tb = &th.table;
+        let t = &tb.value;
+        let mut f = [0.0; LANES];
+        f[..N].copy_from_slice(forces);
+        let f = load(&f);
+        let zero = _mm256_setzero_pd();
+        let one = _mm256_set1_pd(1.0);
+        let two = _mm256_set1_pd(2.0);
+        let three = _mm256_set1_pd(3.0);
+        let sign = _mm256_set1_pd(-0.0);
+        // a force with no code (non-finite or zero) is inverted as a zero target and its code
+        // set to 0 at the end: finite and non-zero as 0 < |f| < ∞ (NaN fails both)
+        let (scale, top, inf) = (
+            _mm256_set1_pd(th.scale),
+            _mm256_set1_pd(t[128]),
+            _mm256_set1_pd(f64::INFINITY),
+        );
+        let mut live = [zero; 2];
+        let mut target = [0.0; LANES];
+        for h in 0..2 {
+            let a = _mm256_andnot_pd(sign, f[h]);
+            live[h] = _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_LT_OQ>(zero, a),
+                _mm256_cmp_pd::<_CMP_LT_OQ>(a, inf),
+            );
+            // (|f| / scale).min(top): min_pd(q, top) is q < top ? q : top
+            let q = _mm256_min_pd(_mm256_div_pd(a, scale), top);
+            // SAFETY: stores four lanes inside `target` (8 values) at 0 or 4.
+            unsafe { _mm256_storeu_pd(target.as_mut_ptr().add(4 * h), _mm256_and_pd(live[h], q)) };
+        }
+        // the interval [lo, lo + 1] with t[lo] ≤ target ≤ t[lo + 1], and its table row
+        let (mut lo, mut t_lo) = ([0.0; LANES], [0.0; LANES]);
+        let (mut inv_w, mut m0, mut m1) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+        for i in 0..N {
+            let mut k = tb.first[bin_of(target[i] * tb.per_bin)] as usize;
+            while k < 127 && t[k + 1] < target[i] {
+                k += 1;
+            }
+            lo[i] = k as f64;
+            t_lo[i] = t[k];
+            [inv_w[i], m0[i], m1[i]] = tb.interval[k];
+        }
+        let (target, lo, t_lo) = (load(&target), load(&lo), load(&t_lo));
+        let (inv_w, m0, m1) = (load(&inv_w), load(&m0), load(&m1));
+        let mut out = [0.0; LANES];
+        for h in 0..2 {
+            // cubic Hermite of the inverse: u ∈ [0, 1] across the interval, end slopes w/F′
+            let u = _mm256_mul_pd(_mm256_sub_pd(target[h], t_lo[h]), inv_w[h]);
+            let u = _mm256_min_pd(one, _mm256_max_pd(zero, u));
+            let u2 = _mm256_mul_pd(u, u);
+            let u3 = _mm256_mul_pd(u2, u);
+            // lo + (u3 − 2u2 + u)·m0 + (3u2 − 2u3) + (u3 − u2)·m1, left to right
+            let a = _mm256_add_pd(_mm256_sub_pd(u3, _mm256_mul_pd(two, u2)), u);
+            let b = _mm256_sub_pd(_mm256_mul_pd(three, u2), _mm256_mul_pd(two, u3));
+            let c = _mm256_sub_pd(u3, u2);
+            let code = _mm256_add_pd(
+                _mm256_add_pd(_mm256_add_pd(lo[h], _mm256_mul_pd(a, m0[h])), b),
+                _mm256_mul_pd(c, m1[h]),
+            );
+            // one Halley step: F − F(0) − target, F′ and F″ in one Horner pass
+            let (mut p, mut d1, mut d2) = (_mm256_set1_pd(th.poly[5]), zero, zero);
+            for k in (0..5).rev() {
+                d2 = _mm256_add_pd(_mm256_mul_pd(d2, code), _mm256_mul_pd(two, d1));
+                d1 = _mm256_add_pd(_mm256_mul_pd(d1, code), p);
+                p = _mm256_add_pd(_mm256_mul_pd(p, code), _mm256_set1_pd(th.poly[k]));
+            }
+            let fv = _mm256_sub_pd(_mm256_sub_pd(p, _mm256_set1_pd(th.poly[0])), target[h]);
+            let den = _mm256_sub_pd(
+                _mm256_mul_pd(_mm256_mul_pd(two, d1), d1),
+                _mm256_mul_pd(fv, d2),
+            );
+            let step = _mm256_sub_pd(
+                code,
+                _mm256_div_pd(_mm256_mul_pd(_mm256_mul_pd(two, fv), d1), den),
+            );
+            // .clamp(lo, lo + 1)
+            let step = _mm256_max_pd(lo[h], step);
+            let step = _mm256_min_pd(_mm256_add_pd(lo[h], one), step);
+            let defined = _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_GT_OQ>(den, zero),
+                _mm256_cmp_pd::<_CMP_GT_OQ>(d1, zero),
+            );
+            let code = _mm256_blendv_pd(code, step, defined);
+            // code.copysign(force), 0 where there is no code
+            let signed = _mm256_or_pd(_mm256_andnot_pd(sign, code), _mm256_and_pd(sign, f[h]));
+            // SAFETY: stores four lanes inside `out` (8 values) at 0 or 4.
+            unsafe {
+                _mm256_storeu_pd(out.as_mut_ptr().add(4 * h), _mm256_and_pd(live[h], signed))
+            };
+        }
+        codes.copy_from_slice(&out[..N]);
+        codes
+    }
 }
 
 /// F(c) − F(0), dF/dc and d²F/dc² of eq. (11) in one Horner pass.
@@ -391,13 +559,21 @@ mod tests {
             let mut six = [0.0; 6];
             six[..chunk.len()].copy_from_slice(chunk);
             let batch = t.codes_for_forces(&six);
-            for (f, c) in six.iter().zip(batch) {
+            let portable = t.codes_for_forces_portable(&six);
+            for ((f, c), p) in six.iter().zip(batch).zip(portable) {
                 assert_eq!(c.to_bits(), t.code_for_force(*f).to_bits(), "{f} N");
+                assert_eq!(p.to_bits(), t.code_for_force(*f).to_bits(), "{f} N");
             }
         }
         let mut dead = t.clone();
         dead.scale = 0.0;
         assert_eq!(dead.codes_for_forces(&[1.0, -2.0]), [0.0, 0.0]);
+        assert_eq!(dead.codes_for_forces_portable(&[1.0, -2.0]), [0.0, 0.0]);
+        // more forces than the vector copy's lanes: the portable copy, the same values
+        let many: [f64; 9] = std::array::from_fn(|i| t.max_force * (i as f64 - 4.0) / 5.0);
+        for (f, c) in many.iter().zip(t.codes_for_forces(&many)) {
+            assert_eq!(c.to_bits(), t.code_for_force(*f).to_bits(), "{f} N");
+        }
     }
 
     #[test]
