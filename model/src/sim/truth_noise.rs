@@ -155,8 +155,8 @@ impl TruthNoise {
 
     /// τ = T·(F(codes) + e), eqs. (4), (8)–(11) with the held errors.
     pub fn tau(&self, thrusters: &Thrusters, codes: &[f64; 6]) -> Vector6<f64> {
-        let f = Vector6::from_fn(|i, _| thrusters.force(codes[i]) + self.thrust_error[i]);
-        thrusters.unit * f
+        let f = thrusters.forces(codes);
+        thrusters.unit_times(&std::array::from_fn(|i| f[i] + self.thrust_error[i]))
     }
 }
 

@@ -138,10 +138,45 @@ impl Thrusters {
         self.scale * signed_shape(&self.poly, code)
     }
 
-    /// τ = T(code)·u with full load u = 1, eqs. (4), (9).
+    /// τ = T(code)·u with full load u = 1, eqs. (4), (9): [`Thrusters::unit_times`] of
+    /// [`Thrusters::forces`].
+    #[inline]
     pub fn tau(&self, codes: &[f64; 6]) -> Vector6<f64> {
-        let f = Vector6::from_fn(|i, _| self.force(codes[i]));
-        self.unit * f
+        self.unit_times(&self.forces(codes))
+    }
+
+    /// [`Thrusters::force`] of each of the six codes. Through an AVX copy where the CPU has
+    /// AVX (run-time check; the six Horner passes side by side in two registers, the sign
+    /// and NaN branches as masks): the same operations per code, the same bits (tested).
+    #[inline]
+    #[allow(
+        unsafe_code,
+        reason = "the AVX copy of the thrust curve, called after a run-time CPU check"
+    )]
+    pub fn forces(&self, codes: &[f64; 6]) -> [f64; 6] {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU supports AVX (checked at run time just above).
+            return unsafe { avx::forces(self, codes) };
+        }
+        std::array::from_fn(|i| self.force(codes[i]))
+    }
+
+    /// T·f for the six thruster forces f (N): eq. (4)'s τ with full load. nalgebra's
+    /// `unit * f` (column by column, τ = Σ_j t_j f_j in the order j = 1…6); through an AVX
+    /// copy of the same sums where the CPU has AVX (run-time check), the same bits (tested).
+    #[inline]
+    #[allow(
+        unsafe_code,
+        reason = "the AVX copy of the allocation product, called after a run-time CPU check"
+    )]
+    pub fn unit_times(&self, f: &[f64; 6]) -> Vector6<f64> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU supports AVX (checked at run time just above).
+            return Vector6::from(unsafe { avx::unit_times(&self.unit, f) });
+        }
+        self.unit * Vector6::from(*f)
     }
 
     /// The code in [−128, 128] whose force is `force` N (saturating): the inverse of
@@ -277,8 +312,71 @@ fn bin_of(scaled: f64) -> usize {
     reason = "AVX intrinsics on the lanes' arrays, behind the caller's run-time CPU check"
 )]
 mod avx {
-    use super::{bin_of, Thrusters};
+    use super::{bin_of, Thrusters, CODE_MAX};
+    use nalgebra::Matrix6;
     use std::arch::x86_64::*;
+
+    /// [`Thrusters::force`] of six codes: lanes 0–3 and 4–5 (two padding zeros) of two
+    /// registers. Per lane the operations of `signed_shape` (the code clamped to
+    /// [−128, 128] as `max_pd(−128, c)` then `min_pd(128, ·)`, which keep a NaN; Horner's
+    /// rule from 0 as `polynomial` folds it, first product included; v = F(|c|) − F(0);
+    /// v for c > 0, −v for c < 0, 0 otherwise, so a NaN code gives 0) and the scale's product.
+    #[target_feature(enable = "avx")]
+    pub(super) fn forces(th: &Thrusters, codes: &[f64; 6]) -> [f64; 6] {
+        let mut c = [0.0; LANES];
+        c[..6].copy_from_slice(codes);
+        let c = load(&c);
+        let zero = _mm256_setzero_pd();
+        let sign = _mm256_set1_pd(-0.0);
+        let (lo, hi) = (_mm256_set1_pd(-CODE_MAX), _mm256_set1_pd(CODE_MAX));
+        let scale = _mm256_set1_pd(th.scale);
+        let mut out = [0.0; LANES];
+        for (h, ch) in c.into_iter().enumerate() {
+            let x = _mm256_min_pd(hi, _mm256_max_pd(lo, ch));
+            let a = _mm256_andnot_pd(sign, x);
+            let mut acc = zero;
+            for k in (0..6).rev() {
+                acc = _mm256_add_pd(_mm256_mul_pd(acc, a), _mm256_set1_pd(th.poly[k]));
+            }
+            let v = _mm256_sub_pd(acc, _mm256_set1_pd(th.poly[0]));
+            let pos = _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(x, zero), v);
+            let neg = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(x, zero), _mm256_xor_pd(v, sign));
+            let f = _mm256_mul_pd(scale, _mm256_or_pd(pos, neg));
+            // SAFETY: stores four lanes inside `out` (8 values) at 0 or 4.
+            unsafe { _mm256_storeu_pd(out.as_mut_ptr().add(4 * h), f) };
+        }
+        std::array::from_fn(|i| out[i])
+    }
+
+    /// `unit · f` as nalgebra computes it (y = t₁f₁, then y ← t_j f_j + y for j = 2…6, row
+    /// by row), rows 0–3 in one register and rows 4–5 in a half one.
+    #[target_feature(enable = "avx")]
+    pub(super) fn unit_times(unit: &Matrix6<f64>, f: &[f64; 6]) -> [f64; 6] {
+        let m = unit.as_slice();
+        // SAFETY: column j of the column-major 6 × 6 is m[6j..6j + 6]; the loads read
+        // m[6j..6j + 4] and m[6j + 4..6j + 6], inside the 36 values.
+        let col = |j: usize| unsafe {
+            (
+                _mm256_loadu_pd(m.as_ptr().add(6 * j)),
+                _mm_loadu_pd(m.as_ptr().add(6 * j + 4)),
+            )
+        };
+        let (c0, d0) = col(0);
+        let mut top = _mm256_mul_pd(c0, _mm256_set1_pd(f[0]));
+        let mut low = _mm_mul_pd(d0, _mm_set1_pd(f[0]));
+        for (j, fj) in f.iter().enumerate().skip(1) {
+            let (c, d) = col(j);
+            top = _mm256_add_pd(_mm256_mul_pd(c, _mm256_set1_pd(*fj)), top);
+            low = _mm_add_pd(_mm_mul_pd(d, _mm_set1_pd(*fj)), low);
+        }
+        let mut out = [0.0; 6];
+        // SAFETY: stores rows 0–3 and 4–5 inside `out` (6 values).
+        unsafe {
+            _mm256_storeu_pd(out.as_mut_ptr(), top);
+            _mm_storeu_pd(out.as_mut_ptr().add(4), low);
+        }
+        out
+    }
 
     /// The most forces one call inverts: two registers of four.
     pub(super) const LANES: usize = 8;
@@ -573,6 +671,41 @@ mod tests {
         let many: [f64; 9] = std::array::from_fn(|i| t.max_force * (i as f64 - 4.0) / 5.0);
         for (f, c) in many.iter().zip(t.codes_for_forces(&many)) {
             assert_eq!(c.to_bits(), t.code_for_force(*f).to_bits(), "{f} N");
+        }
+    }
+
+    /// τ through `forces` and `unit_times` (the AVX copies on a CPU with AVX) is the
+    /// portable `force` per code and nalgebra's `unit * f`, bit for bit: codes across the
+    /// range and beyond, ±0, NaN and infinities, in mixed sets of six.
+    #[test]
+    fn tau_is_force_and_nalgebra_product_bit_for_bit() {
+        let t = thrusters();
+        let mut codes: Vec<f64> = (0..=4000)
+            .flat_map(|k| {
+                let c = 150.0 * k as f64 / 4000.0;
+                [c, -c, c * 1e-9]
+            })
+            .collect();
+        codes.extend([
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            128.0,
+            -128.0,
+        ]);
+        for chunk in codes.chunks(6) {
+            let mut six = [0.0; 6];
+            six[..chunk.len()].copy_from_slice(chunk);
+            let f = t.forces(&six);
+            let want: [f64; 6] = std::array::from_fn(|i| t.force(six[i]));
+            assert_eq!(f.map(f64::to_bits), want.map(f64::to_bits), "{six:?}");
+            let tau = t.tau(&six);
+            let want = t.unit * Vector6::from(want);
+            for (a, b) in tau.iter().zip(want.iter()) {
+                assert_eq!(a.to_bits(), b.to_bits(), "{six:?}");
+            }
         }
     }
 
