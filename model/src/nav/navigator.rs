@@ -160,7 +160,10 @@ impl Navigator {
     /// Replaces the tuning while running (a ground station changing a parameter), after
     /// [`NavConfig::validate`]. The estimate, its covariance and every history are kept; the new
     /// noise models, process noise, gate and re-initialisation rules apply from the next
-    /// prediction or update. What shapes the state or was consumed at start cannot change:
+    /// prediction or update; a state the new tuning switches off (`vertical_current_sigma`, a
+    /// `mismatch_sigma` from positive to 0) is decoupled at its prior mean
+    /// ([`TightFilter::switch_off`](super::tight::TightFilter::switch_off)). What shapes the
+    /// state or was consumed at start cannot change:
     /// `mode`, `process`, `buoys`, `jacobian_period` and the initial covariance (`init_variance`,
     /// `paper_p0`) are refused with their key when they differ. On any error nothing changes.
     pub fn reconfigure(&mut self, config: &NavConfig) -> Result<(), ConfigError> {
@@ -195,6 +198,10 @@ impl Navigator {
             gate_threshold(2, config.gate_sigma),
             gate_threshold(3, config.gate_sigma),
         ];
+        // a state switched off is decoupled (the loops over the live states need it)
+        if let Filter::Tight(f) = &mut self.filter {
+            f.switch_off(&self.config, config);
+        }
         self.config = config.clone();
         self.refresh();
         Ok(())
@@ -1010,6 +1017,79 @@ mod reconfigure_tests {
         assert_eq!(nav.estimate().state, before.estimate().state);
         assert!(nav.push(&depth(0.2, 40.0)).is_ok());
         assert!(nav.estimate().state[crate::state::Z] > 1.0);
+    }
+}
+
+#[cfg(test)]
+mod switch_off_tests {
+    use super::*;
+    use crate::nav::tight;
+    use crate::scenario::Scenario;
+
+    fn at(t: f64, kind: MeasurementKind) -> Measurement {
+        Measurement { t, kind }
+    }
+
+    /// The field tuning (the vertical current and the mismatch factors on) run for 2 s, then
+    /// reconfigured with both off: those states are decoupled at zero, and the filter's next
+    /// update over the live states only is the full update bit for bit.
+    #[test]
+    fn a_state_switched_off_is_decoupled_and_the_live_update_stays_exact() {
+        let cfg = NavConfig::tuned_for(&Scenario::field());
+        assert_eq!(tight::live(&cfg), tight::N);
+        let mut nav = Navigator::new(&cfg, &State12::zeros(), 0.0);
+        for k in 1..=100 {
+            let t = k as f64 * 0.02;
+            for kind in [
+                MeasurementKind::ThrusterCodes([60.0, 60.0, 60.0, 60.0, 0.0, 0.0]),
+                MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.001, 0.0)),
+                MeasurementKind::Attitude(Vector3::new(0.0, 0.01, 0.5)),
+                MeasurementKind::AngularRate(Vector3::zeros()),
+                MeasurementKind::Depth(0.1),
+            ] {
+                let _ = nav.push(&at(t, kind));
+            }
+        }
+        let f = nav.augmented().unwrap();
+        let coupled = |f: &tight::TightFilter, i: usize| {
+            (0..tight::N).any(|j| j != i && tight::TightFilter::covariance(f)[(i, j)] != 0.0)
+        };
+        assert!(coupled(f, tight::VERTICAL_CURRENT) && coupled(f, tight::MISMATCH));
+        let off = NavConfig {
+            vertical_current_sigma: 0.0,
+            mismatch_sigma: [0.0; 4],
+            ..cfg.clone()
+        };
+        nav.reconfigure(&off).unwrap();
+        assert_eq!(tight::live(&off), tight::VERTICAL_CURRENT);
+        let f = nav.augmented().unwrap().clone();
+        let p0 = tight::initial_covariance(&off);
+        for i in tight::VERTICAL_CURRENT..tight::N {
+            assert!(!coupled(&f, i), "state {i}");
+            assert_eq!(f.x[i], 0.0);
+            assert_eq!(f.p[(i, i)], p0[(i, i)]);
+        }
+        // the next update: the live one (through `fuse`) against the full one
+        let kind = MeasurementKind::Depth(0.3);
+        let mut live = f.clone();
+        let r = live.fuse(
+            &kind,
+            &off,
+            &[0.0, 25.0, 25.0, 25.0],
+            &tight::Context::default(),
+        );
+        let b = tight::batch(&f.x, &kind, &off, 0.0).unwrap();
+        let mut full = f.clone();
+        let r2 = crate::nav::update::update_upper(&mut full.x, &mut full.p, &b, 25.0);
+        crate::nav::process::condition(&mut full.x, &mut full.p, &tight::bias_caps(&off));
+        assert_eq!(r, Some(r2));
+        assert!(matches!(r2, UpdateResult::Applied { .. }));
+        // bit for bit (not `==`: the unset buoy fixes are NaN)
+        let bits = |f: &tight::TightFilter| {
+            let v: Vec<u64> = f.x.iter().chain(f.p.iter()).map(|v| v.to_bits()).collect();
+            v
+        };
+        assert_eq!(bits(&live), bits(&full));
     }
 }
 

@@ -99,7 +99,7 @@ use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector6};
 use super::config::NavConfig;
 use super::mismatch::FACTORS;
 use super::process::{condition, predict_covariance_upper, Process};
-use super::update::{update_upper, Batch, Row, UpdateResult};
+use super::update::{update_upper, update_upper_live, Batch, Row, UpdateResult};
 use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
 use crate::state::{self, State12};
@@ -432,6 +432,25 @@ pub fn apply_vertical_current(p: &mut CovN, g_d: &Vector6<f64>, dt: f64) {
         for c in 12..N {
             p[(a, c)] += gd[i] * rd[c];
         }
+    }
+}
+
+/// The leading states that can be coupled under `cfg`: [`N`] with a mismatch factor on,
+/// else [`MISMATCH`] with the vertical current on, else [`VERTICAL_CURRENT`]. The states
+/// beyond are off: uncoupled (zero rows and columns of P off the diagonal: their initial
+/// covariance is diagonal, no prediction couples them and no measurement reads them) and at
+/// their prior mean, so the updates and the covariance prediction leave them as they are and
+/// need not loop over them (the same bits, [`update_upper_live`]). The filter keeps this
+/// for its lifetime as long as a state that is off stays off;
+/// [`Navigator::reconfigure`](super::Navigator::reconfigure) decouples a state it switches
+/// off.
+pub fn live(cfg: &NavConfig) -> usize {
+    if mismatch_on(cfg) {
+        N
+    } else if vertical_current_on(cfg) {
+        MISMATCH
+    } else {
+        VERTICAL_CURRENT
     }
 }
 
@@ -792,7 +811,14 @@ impl TightFilter {
         if !fill_batch(&mut b, &self.x, kind, cfg, ctx) {
             return None;
         }
-        let res = update_upper(&mut self.x, &mut self.p, &b, gates[b.m]);
+        let (x, p, g) = (&mut self.x, &mut self.p, gates[b.m]);
+        // the states beyond `live` are off: the update over the leading ones only, the
+        // same bits (`update_upper_live`)
+        let res = match live(cfg) {
+            VERTICAL_CURRENT => update_upper_live::<N, VERTICAL_CURRENT, 32>(x, p, &b, g),
+            MISMATCH => update_upper_live::<N, MISMATCH, 36>(x, p, &b, g),
+            _ => update_upper(x, p, &b, g),
+        };
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
         Some(res)
     }
@@ -823,6 +849,33 @@ impl TightFilter {
         self.buoy_ready[i] = true;
         self.last_fix[i] = pos.xy();
         true
+    }
+
+    /// Decouples the states that `new` switches off and `old` had on (the vertical current,
+    /// a mismatch factor: σ > 0 → 0): each goes back to its prior mean (zero) with the floor
+    /// variance of [`initial_covariance`] and no correlation, which is what "off" means
+    /// ([`vertical_current_on`], [`mismatch_on`]: uncoupled, at zero, the filter the one
+    /// without it) and what the updates' and the prediction's loops over the [`live`] states
+    /// rely on. A state switched on starts from where it is.
+    pub fn switch_off(&mut self, old: &NavConfig, new: &NavConfig) {
+        let p0 = initial_covariance(new);
+        let vertical = std::iter::once((
+            VERTICAL_CURRENT,
+            old.vertical_current_sigma,
+            new.vertical_current_sigma,
+        ));
+        let factors =
+            (0..FACTORS).map(|k| (MISMATCH + k, old.mismatch_sigma[k], new.mismatch_sigma[k]));
+        for (i, was, now) in vertical.chain(factors) {
+            if was > 0.0 && !(now > 0.0) {
+                self.x[i] = 0.0;
+                for j in 0..N {
+                    self.p[(i, j)] = 0.0;
+                    self.p[(j, i)] = 0.0;
+                }
+                self.p[(i, i)] = p0[(i, i)];
+            }
+        }
     }
 
     /// Controlled re-initialisation of the horizontal position to a two-circle fix with

@@ -198,7 +198,7 @@ pub fn update<const N: usize>(
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
-    update_dispatch::<N, false>(x, p, b, threshold)
+    update_dispatch::<N, N, WPAD, false>(x, p, b, threshold)
 }
 
 /// [`update`] on the upper triangle of P and its leading [`NAV`] × [`NAV`] block (the
@@ -220,13 +220,48 @@ pub fn update_upper<const N: usize>(
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
-    update_dispatch::<N, true>(x, p, b, threshold)
+    update_dispatch::<N, N, WPAD, true>(x, p, b, threshold)
+}
+
+/// [`update_upper`] over the leading `L` states only: the states `L..N` must be *off* —
+/// uncoupled (their rows and columns of P zero off the diagonal) and read by no row of the
+/// batch — as the default mode's vertical-current and model-mismatch states are while their
+/// σ is 0 (`tight::live`). `W` is `L` rounded up to whole AVX2 vectors (the gathered
+/// columns' length: [`WPAD`] for `L` = 37, 36 for 33, 32 for 32).
+///
+/// The result is bit-identical to [`update_upper`]'s: for an off state j the gathered C_j is
+/// Σ h·0 = +0, so W_j = +0, its column gets P_ij − W_i·0 (the same value: +0 stays +0, the
+/// diagonal its variance), its row's new elements likewise and x_j += +0·z changes nothing;
+/// the loops that skip those states leave the same values where they were. A batch with a
+/// row on a state at or beyond `L` takes [`update_upper`] (no off state is ever measured;
+/// the check is a few byte comparisons).
+///
+/// Why a bound fixed at compile time and not found at run time: the run-time forms measured
+/// before (a scan of P for zero columns in the update, 1.037×; the zero components of the
+/// gain, 1.032×, PERFORMANCE.md) pay a scan per update and turn the column loops' trip counts
+/// into run-time values; here the loops are those of an `L`-state filter (the 32-state
+/// filter's code, padded to 32 rather than 40), chosen once per update by a match.
+pub fn update_upper_live<const N: usize, const L: usize, const W: usize>(
+    x: &mut SVector<f64, N>,
+    p: &mut SMatrix<f64, N, N>,
+    b: &Batch,
+    threshold: f64,
+) -> UpdateResult {
+    const { assert!(L <= N && L <= W && W % 4 == 0 && W < L + 4 && NAV <= L) };
+    let beyond = b.rows[..b.m.min(3)]
+        .iter()
+        .any(|r| r.idx[..r.len()].iter().any(|&i| usize::from(i) >= L));
+    if beyond {
+        return update_upper(x, p, b, threshold);
+    }
+    update_dispatch::<N, L, W, true>(x, p, b, threshold)
 }
 
 /// The batch's component count m as the const parameter of [`update_m`] (one copy of the
-/// match for [`update`] and [`update_upper`]).
+/// match for [`update`], [`update_upper`] and [`update_upper_live`]; `L`, `W` the live
+/// bound and its padded length, used by the upper-triangle form only).
 #[inline(always)]
-fn update_dispatch<const N: usize, const UPPER: bool>(
+fn update_dispatch<const N: usize, const L: usize, const W: usize, const UPPER: bool>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     b: &Batch,
@@ -234,9 +269,9 @@ fn update_dispatch<const N: usize, const UPPER: bool>(
 ) -> UpdateResult {
     match b.m {
         0 => UpdateResult::Refused,
-        1 => update_m::<N, 1, UPPER>(x, p, b, threshold),
-        2 => update_m::<N, 2, UPPER>(x, p, b, threshold),
-        _ => update_m::<N, 3, UPPER>(x, p, b, threshold),
+        1 => update_m::<N, L, W, 1, UPPER>(x, p, b, threshold),
+        2 => update_m::<N, L, W, 2, UPPER>(x, p, b, threshold),
+        _ => update_m::<N, L, W, 3, UPPER>(x, p, b, threshold),
     }
 }
 
@@ -319,7 +354,7 @@ pub fn upper<const N: usize>(p: &SMatrix<f64, N, N>, i: usize, j: usize) -> f64 
 /// [`update`] for exactly `M` components, through the widest vector unit the CPU has (the
 /// same operations in the same order on every path: the results are bit-identical).
 #[inline]
-fn update_m<const N: usize, const M: usize, const UPPER: bool>(
+fn update_m<const N: usize, const L: usize, const W: usize, const M: usize, const UPPER: bool>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     b: &Batch,
@@ -328,9 +363,9 @@ fn update_m<const N: usize, const M: usize, const UPPER: bool>(
     #[cfg(target_arch = "x86_64")]
     if avx2_fma() {
         // SAFETY: the CPU supports AVX2 and FMA (checked at run time just above).
-        return unsafe { update_m_avx2::<N, M, UPPER>(x, p, b, threshold) };
+        return unsafe { update_m_avx2::<N, L, W, M, UPPER>(x, p, b, threshold) };
     }
-    update_m_body::<N, M, UPPER>(x, p, b, threshold)
+    update_m_body_live::<N, L, W, M, UPPER>(x, p, b, threshold)
 }
 
 /// [`update_m_body`] compiled for AVX2 and FMA: every `f64::mul_add` of the update becomes
@@ -339,13 +374,19 @@ fn update_m<const N: usize, const M: usize, const UPPER: bool>(
 /// FMA unit, the same bits).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn update_m_avx2<const N: usize, const M: usize, const UPPER: bool>(
+unsafe fn update_m_avx2<
+    const N: usize,
+    const L: usize,
+    const W: usize,
+    const M: usize,
+    const UPPER: bool,
+>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
-    update_m_body::<N, M, UPPER>(x, p, b, threshold)
+    update_m_body_live::<N, L, W, M, UPPER>(x, p, b, threshold)
 }
 
 /// a − b·c rounded once (fused multiply–add): every accumulation of the update.
@@ -369,14 +410,33 @@ fn madd(a: f64, b: f64, c: f64) -> f64 {
 /// from the plain products and sums by rounding only: a 300 s mission's position estimates
 /// move by less than 1e-9 m.)
 #[inline(always)]
+#[cfg(test)]
 pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
+    update_m_body_live::<N, N, WPAD, M, UPPER>(x, p, b, threshold)
+}
+
+/// [`update_m_body`] with the live bound `L` and its padded length `W` of the
+/// upper-triangle form ([`update_upper_live`]; the full form reads neither).
+#[inline(always)]
+pub(crate) fn update_m_body_live<
+    const N: usize,
+    const L: usize,
+    const W: usize,
+    const M: usize,
+    const UPPER: bool,
+>(
+    x: &mut SVector<f64, N>,
+    p: &mut SMatrix<f64, N, N>,
+    b: &Batch,
+    threshold: f64,
+) -> UpdateResult {
     if UPPER {
-        return update_upper_body::<N, M>(x, p, b, threshold);
+        return update_upper_body::<N, L, W, M>(x, p, b, threshold);
     }
     let ps = p.as_mut_slice();
     // C = P Hᵀ, one gathered column per component (later turned into W in place)
@@ -435,7 +495,7 @@ pub(crate) fn update_m_body<const N: usize, const M: usize, const UPPER: bool>(
             *ci = t;
         }
     }
-    add_gain(x, &w, &z);
+    add_gain(x, &w, &z, N);
     UpdateResult::Applied { nis, dof: M }
 }
 
@@ -545,27 +605,29 @@ const WPAD: usize = 40;
 /// time per 29-state update in a micro-benchmark; for the 12 states of paper mode it took
 /// about 10 % more, so the full update keeps that layout.
 #[inline(always)]
-fn update_upper_body<const N: usize, const M: usize>(
+fn update_upper_body<const N: usize, const L: usize, const W: usize, const M: usize>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
-    const { assert!(N <= WPAD) };
+    // `L` ≤ N live states ([`update_upper_live`]; N for [`update_upper`]), gathered into
+    // columns of `W` rows (whole vectors)
+    const { assert!(N <= WPAD && L <= N && L <= W && W % 4 == 0) };
     let ps = p.as_mut_slice();
     // C = P Hᵀ, one gathered column per component (later turned into W in place)
-    let mut w = [[0.0f64; WPAD]; M];
+    let mut w = [[0.0f64; W]; M];
     for (a, ca) in w.iter_mut().enumerate() {
         let row = &b.rows[a];
         for k in 0..row.len() {
             let (idx, v) = row.entry(k);
-            if idx >= N {
+            if idx >= L {
                 return UpdateResult::Refused;
             }
             // the rows kept current from column idx, the rest from row idx (P_r,idx =
             // P_idx,r): the same values, summed in the same order, as the full column
-            let kept = rows_kept::<N>(idx);
-            let (head, tail) = ca[..N].split_at_mut(kept);
+            let kept = rows_kept::<L>(idx);
+            let (head, tail) = ca[..L].split_at_mut(kept);
             for (ci, pi) in head.iter_mut().zip(&ps[idx * N..]) {
                 *ci = madd(*ci, v, *pi);
             }
@@ -581,25 +643,26 @@ fn update_upper_body<const N: usize, const M: usize>(
     whiten_columns(&mut w, &l, &inv_diag);
     // the new diagonal over whole padded vectors: P's diagonal gathered first (the padding
     // rows 1, with W zero there: positive), then the same downdate per element
-    let mut dg = [1.0f64; WPAD];
-    for (i, d) in dg.iter_mut().enumerate().take(N) {
+    let mut dg = [1.0f64; W];
+    for (i, d) in dg.iter_mut().enumerate().take(L) {
         *d = ps[i * (N + 1)];
     }
     let mut positive = true;
     for (i, d) in dg.iter().enumerate() {
-        positive &= downdate::<WPAD, M>(*d, &w, i, i) > MIN_VARIANCE;
+        positive &= downdate::<W, M>(*d, &w, i, i) > MIN_VARIANCE;
     }
     if !positive {
         return UpdateResult::Refused;
     }
-    for j in 0..N {
+    // whole blocks of four rows within both the column (N rows) and W's (W rows)
+    let full = W.min(N) / 4;
+    for j in 0..L {
         let mut wj = [0.0f64; M];
         for a in 0..M {
             wj[a] = w[a][j];
         }
-        let rows = rows_kept::<N>(j);
+        let rows = rows_kept::<L>(j);
         let col = &mut ps[j * N..j * N + N];
-        let full = N / 4;
         let nq = rows.div_ceil(4).min(full);
         for q in 0..nq {
             for l4 in 0..4 {
@@ -612,7 +675,7 @@ fn update_upper_body<const N: usize, const M: usize>(
             }
         }
         if rows > 4 * full {
-            for i in 4 * full..N {
+            for i in 4 * full..L {
                 let mut t = col[i];
                 for a in 0..M {
                     t = nmadd(t, w[a][i], wj[a]);
@@ -621,7 +684,7 @@ fn update_upper_body<const N: usize, const M: usize>(
             }
         }
     }
-    add_gain(x, &w, &z);
+    add_gain(x, &w, &z, L);
     UpdateResult::Applied { nis, dof: M }
 }
 
@@ -652,14 +715,16 @@ fn whiten_columns<const W: usize, const M: usize>(
 
 /// x ← x + W z (the gain times the whitened innovation, K y = W L⁻¹ y), summed over the
 /// components in order: the one state increment of both layouts (`W` is the column length,
-/// `N` or the padded one).
+/// `N` or the padded one), over the states `0..live` (the rest are off and their gain is
+/// zero, [`update_upper_live`]).
 #[inline(always)]
 fn add_gain<const N: usize, const W: usize, const M: usize>(
     x: &mut SVector<f64, N>,
     w: &[[f64; W]; M],
     z: &[f64; M],
+    live: usize,
 ) {
-    for i in 0..N {
+    for i in 0..live.min(N) {
         let mut dx = w[0][i] * z[0];
         for a in 1..M {
             dx = madd(dx, w[a][i], z[a]);
@@ -904,6 +969,77 @@ mod tests {
             proptest::prop_assert!((p3 - p).abs().max() <= 1e-10 * scale);
             proptest::prop_assert!((x3 - x).abs().max() <= 1e-9 * (1.0 + x.abs().max()));
             proptest::prop_assert!((nis3 - nis).abs() <= 1e-9 * (1.0 + nis));
+        }
+    }
+
+    /// [`update_upper_live`] for a live bound `L` against [`update_upper`], from a P whose
+    /// states `L..` are off (zero rows and columns, the floor variance on the diagonal) and
+    /// whose stale lower triangle is NaN: the same result, state and kept elements bit for
+    /// bit, the rest NaN in both. Rows on a state beyond `L` (the `i % NT` of `row_of`)
+    /// take the fallback.
+    fn live_matches<const L: usize, const W: usize>(
+        seed: &[f64],
+        xs: &[f64],
+        comps: &[(u8, usize, f64, f64)],
+        v: &[f64; 4],
+    ) -> Result<(), proptest::test_runner::TestCaseError> {
+        let mut p0 = spd(seed);
+        let mut x0 = SVector::<f64, NT>::from_column_slice(xs);
+        for i in L..NT {
+            for j in 0..NT {
+                p0[(i, j)] = 0.0;
+                p0[(j, i)] = 0.0;
+            }
+            p0[(i, i)] = 1e-14;
+            x0[i] = 0.0;
+        }
+        for c in 0..NT {
+            for r in rows_kept::<NT>(c)..NT {
+                p0[(r, c)] = f64::NAN;
+            }
+        }
+        let mut b = Batch::default();
+        for &(kind, i, y, r) in comps {
+            b.push(row_of(kind, i, v), y, r);
+        }
+        let (mut x1, mut p1) = (x0, p0);
+        let r1 = update_upper(&mut x1, &mut p1, &b, 30.0);
+        let (mut x2, mut p2) = (x0, p0);
+        let r2 = update_upper_live::<NT, L, W>(&mut x2, &mut p2, &b, 30.0);
+        proptest::prop_assert_eq!(r1, r2);
+        for i in 0..NT {
+            proptest::prop_assert_eq!(x1[i].to_bits(), x2[i].to_bits(), "x {}", i);
+        }
+        for c in 0..NT {
+            for r in 0..NT {
+                if r < rows_kept::<NT>(c) {
+                    proptest::prop_assert_eq!(
+                        p1[(r, c)].to_bits(),
+                        p2[(r, c)].to_bits(),
+                        "({}, {})",
+                        r,
+                        c
+                    );
+                } else {
+                    proptest::prop_assert!(p1[(r, c)].is_nan() && p2[(r, c)].is_nan());
+                }
+            }
+        }
+        Ok(())
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+        #[test]
+        fn the_live_update_is_the_full_one_bit_for_bit(
+            seed in proptest::collection::vec(-1.0f64..1.0, 11..40),
+            xs in proptest::collection::vec(-10.0f64..10.0, NT),
+            comps in proptest::collection::vec((0u8..4, 0usize..NT, -2.0f64..2.0, 1e-4f64..1.0), 1..4),
+            v in proptest::array::uniform4(-1.0f64..1.0),
+        ) {
+            live_matches::<32, 32>(&seed, &xs, &comps, &v)?;
+            live_matches::<33, 36>(&seed, &xs, &comps, &v)?;
+            live_matches::<NT, 40>(&seed, &xs, &comps, &v)?;
         }
     }
 
