@@ -520,7 +520,7 @@ pub fn predict_covariance<const N: usize>(
     decay: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) {
-    dispatch::<N, true>(p, f, coupling, dt, decay, qd);
+    dispatch::<N, N, true>(p, f, coupling, dt, decay, qd);
 }
 
 /// [`predict_covariance`] writing only what it reads: the upper triangle of P and its
@@ -537,13 +537,35 @@ pub fn predict_covariance_upper<const N: usize>(
     decay: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) {
-    dispatch::<N, false>(p, f, coupling, dt, decay, qd);
+    dispatch::<N, N, false>(p, f, coupling, dt, decay, qd);
+}
+
+/// [`predict_covariance_upper`] over the leading `L` states: the states `L..N` must be off
+/// (uncoupled: their rows and columns of P zero off the diagonal, decay 1, Q 0, not the
+/// coupling's), as the default mode's vertical-current and mismatch states are while their
+/// σ is 0 (`tight::live`). Bit-identical to [`predict_covariance_upper`]: for an off column
+/// c its navigation rows are d_c·(0 + Σ F·dt·0) = +0, its bias rows 0·d_r·d_c = +0 and its
+/// variance P_cc·1·1 + 0, the values it holds; the loops skip those columns.
+pub fn predict_covariance_upper_live<const N: usize, const L: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    f: &SMatrix<f64, 12, 12>,
+    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
+    dt: f64,
+    decay: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
+    const { assert!(12 <= L && L <= N) };
+    if coupling.is_some_and(|(_, i0)| i0 + 2 > L) {
+        // a coupling beyond the live states (not the default mode's): the whole prediction
+        return predict_covariance_upper(p, f, coupling, dt, decay, qd);
+    }
+    dispatch::<N, L, false>(p, f, coupling, dt, decay, qd);
 }
 
 /// The AVX2 copy where the CPU has it, the portable one otherwise; `LOWER`: also
 /// write the strict lower triangle outside the navigation block.
 #[inline(always)]
-fn dispatch<const N: usize, const LOWER: bool>(
+fn dispatch<const N: usize, const L: usize, const LOWER: bool>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
     coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
@@ -554,17 +576,17 @@ fn dispatch<const N: usize, const LOWER: bool>(
     #[cfg(target_arch = "x86_64")]
     if super::update::avx2() {
         // SAFETY: the CPU supports AVX2 (checked at run time just above).
-        unsafe { predict_covariance_avx2::<N, LOWER>(p, f, coupling, dt, decay, qd) };
+        unsafe { predict_covariance_avx2::<N, L, LOWER>(p, f, coupling, dt, decay, qd) };
         return;
     }
-    predict_covariance_body::<N, LOWER>(p, f, coupling, dt, decay, qd);
+    predict_covariance_body::<N, L, LOWER>(p, f, coupling, dt, decay, qd);
 }
 
 /// [`predict_covariance_body`] compiled for AVX2 (no FMA: the same roundings as the
 /// portable copy).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn predict_covariance_avx2<const N: usize, const LOWER: bool>(
+unsafe fn predict_covariance_avx2<const N: usize, const L: usize, const LOWER: bool>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
     coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
@@ -572,7 +594,7 @@ unsafe fn predict_covariance_avx2<const N: usize, const LOWER: bool>(
     decay: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) {
-    predict_covariance_body::<N, LOWER>(p, f, coupling, dt, decay, qd);
+    predict_covariance_body::<N, L, LOWER>(p, f, coupling, dt, decay, qd);
 }
 
 /// One column of 12 navigation rows.
@@ -603,7 +625,7 @@ fn phi_p_column(col: &[f64], fd: &[Col12; 9], coupled: Option<(&[Col12; 2], [f64
 }
 
 #[inline(always)]
-pub(crate) fn predict_covariance_body<const N: usize, const LOWER: bool>(
+pub(crate) fn predict_covariance_body<const N: usize, const L: usize, const LOWER: bool>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
     coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
@@ -614,8 +636,9 @@ pub(crate) fn predict_covariance_body<const N: usize, const LOWER: bool>(
     // Φ = [[I + F·dt, G·dt at columns i0, i0+1], [0, diag(decay)]]; F has zero columns
     // x, y, z (nothing depends on position), so only columns 3..12 of F contribute.
     let mut gd = [[0.0f64; 12]; 2];
+    // the states L..N are off ([`predict_covariance_upper_live`]): left as they are
     let i0 = match coupling {
-        Some((g, i0)) if i0 + 2 <= N && i0 >= 12 => {
+        Some((g, i0)) if i0 + 2 <= L && i0 >= 12 => {
             for (k, gk) in gd.iter_mut().enumerate() {
                 for r in 0..12 {
                     gk[r] = g[(r, k)] * dt;
@@ -630,7 +653,7 @@ pub(crate) fn predict_covariance_body<const N: usize, const LOWER: bool>(
     // left the rest of the lower triangle stale, see `update_upper`); every element is
     // written, so P leaves exactly symmetric. Rows i0, i0 + 1 are gathered from the upper
     // triangle first (the bias columns' navigation rows are overwritten below).
-    let mut grow = [[0.0f64; N]; 2];
+    let mut grow = [[0.0f64; L]; 2];
     if coupled {
         for (k, gk) in grow.iter_mut().enumerate() {
             for (c, v) in gk.iter_mut().enumerate() {
@@ -659,7 +682,7 @@ pub(crate) fn predict_covariance_body<const N: usize, const LOWER: bool>(
     // P they were computed from (no other column reads them: rows i0, i0 + 1 were gathered),
     // mirrored into row c; then the bias block (d_r d_c) P_rc from the upper triangle,
     // written to both triangles
-    for c in 12..N {
+    for c in 12..L {
         let dc = decay[c];
         let tc = phi_p_column(&p.as_slice()[c * N..c * N + 12], &fd, g_at(c));
         if coupled && (c == i0 || c == i0 + 1) {
@@ -934,7 +957,14 @@ mod tests {
         predict_covariance(&mut stale, &f, Some((&g, 13)), 0.02, &decay, &qd);
         assert_eq!(stale, p);
         // the dispatched (AVX2 where available) and the portable paths agree to the bit
-        predict_covariance_body::<15, true>(&mut portable, &f, Some((&g, 13)), 0.02, &decay, &qd);
+        predict_covariance_body::<15, 15, true>(
+            &mut portable,
+            &f,
+            Some((&g, 13)),
+            0.02,
+            &decay,
+            &qd,
+        );
         assert_eq!(p, portable);
     }
 
@@ -1074,7 +1104,7 @@ mod tests {
             // untouched
             predict_covariance_upper(&mut upper, &f, Some((&g, 19)), dt, &decay, &qd);
             let mut portable_upper = p0;
-            predict_covariance_body::<N, false>(&mut portable_upper, &f, Some((&g, 19)), dt, &decay, &qd);
+            predict_covariance_body::<N, N, false>(&mut portable_upper, &f, Some((&g, 19)), dt, &decay, &qd);
             for c in 0..N {
                 for r in 0..N {
                     let kept = r < crate::nav::update::rows_kept::<N>(c);
@@ -1089,7 +1119,7 @@ mod tests {
                 }
             }
             let mut portable = p0;
-            predict_covariance_body::<N, true>(&mut portable, &f, Some((&g, 19)), dt, &decay, &qd);
+            predict_covariance_body::<N, N, true>(&mut portable, &f, Some((&g, 19)), dt, &decay, &qd);
             proptest::prop_assert_eq!(portable, p);
 
             let (p0, f, _) = random_case::<12>(&xs, &seed, (0.0, 0.0));
@@ -1105,8 +1135,69 @@ mod tests {
             }
             proptest::prop_assert_eq!(p, p.transpose());
             let mut portable = p0;
-            predict_covariance_body::<12, true>(&mut portable, &f, None, dt, &ones, &q12);
+            predict_covariance_body::<12, 12, true>(&mut portable, &f, None, dt, &ones, &q12);
             proptest::prop_assert_eq!(portable, p);
+        }
+
+        /// [`predict_covariance_upper_live`] against [`predict_covariance_upper`] with the
+        /// states beyond the bound off (zero rows and columns, the floor variance, decay 1,
+        /// Q 0) and the stale lower triangle NaN: the same bits on every element kept
+        /// current, the rest NaN in both.
+        #[test]
+        fn the_live_prediction_is_the_whole_one_bit_for_bit(
+            xs in proptest::collection::vec(-2.0f64..2.0, 18),
+            seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
+            current in (-0.3f64..0.3, -0.3f64..0.3),
+            dt in 1e-3f64..0.1,
+            decays in proptest::collection::vec(0.5f64..1.0, crate::nav::tight::N - 12),
+            qs in proptest::collection::vec(0.0f64..1e-2, crate::nav::tight::N),
+        ) {
+            const N: usize = crate::nav::tight::N;
+            fn check<const L: usize>(
+                p0: &SMatrix<f64, N, N>,
+                f: &SMatrix<f64, 12, 12>,
+                g: &SMatrix<f64, 12, 2>,
+                dt: f64,
+                decays: &[f64],
+                qs: &[f64],
+            ) -> Result<(), proptest::test_runner::TestCaseError> {
+                let mut p0 = *p0;
+                for i in L..N {
+                    for j in 0..N {
+                        p0[(i, j)] = 0.0;
+                        p0[(j, i)] = 0.0;
+                    }
+                    p0[(i, i)] = 1e-14;
+                }
+                for c in 0..N {
+                    for r in crate::nav::update::rows_kept::<N>(c)..N {
+                        p0[(r, c)] = f64::NAN;
+                    }
+                }
+                let decay = SVector::<f64, N>::from_fn(|i, _| match i {
+                    0..12 => 1.0,
+                    _ if i < L => decays[i - 12],
+                    _ => 1.0,
+                });
+                let qd = SVector::<f64, N>::from_fn(|i, _| if i < L { qs[i] } else { 0.0 });
+                let (mut whole, mut live) = (p0, p0);
+                predict_covariance_upper(&mut whole, f, Some((g, 19)), dt, &decay, &qd);
+                predict_covariance_upper_live::<N, L>(&mut live, f, Some((g, 19)), dt, &decay, &qd);
+                for c in 0..N {
+                    for r in 0..N {
+                        if r < crate::nav::update::rows_kept::<N>(c) {
+                            proptest::prop_assert_eq!(whole[(r, c)].to_bits(), live[(r, c)].to_bits(), "({}, {})", r, c);
+                        } else {
+                            proptest::prop_assert!(whole[(r, c)].is_nan() && live[(r, c)].is_nan());
+                        }
+                    }
+                }
+                Ok(())
+            }
+            let (p0, f, g) = random_case::<N>(&xs, &seed, current);
+            check::<32>(&p0, &f, &g, dt, &decays, &qs)?;
+            check::<33>(&p0, &f, &g, dt, &decays, &qs)?;
+            check::<N>(&p0, &f, &g, dt, &decays, &qs)?;
         }
 
         /// One prediction step through [`Process::linearise_and_propagate`] gives the bits of

@@ -98,7 +98,7 @@ use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector6};
 
 use super::config::NavConfig;
 use super::mismatch::FACTORS;
-use super::process::{condition, predict_covariance_upper, Process};
+use super::process::{condition, predict_covariance_upper, predict_covariance_upper_live, Process};
 use super::update::{update_upper, update_upper_live, Batch, Row, UpdateResult};
 use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
@@ -787,14 +787,17 @@ impl TightFilter {
         for i in 12..N {
             self.x[i] *= d[i];
         }
-        predict_covariance_upper(
-            &mut self.p,
-            &f,
-            Some((&g, CURRENT)),
-            dt,
-            &d,
-            &process_noise_for(cfg, dt, &d, &q_nu),
-        );
+        let qd = process_noise_for(cfg, dt, &d, &q_nu);
+        let (p, coupling) = (&mut self.p, Some((&g, CURRENT)));
+        // the states beyond `live` are off: the prediction over the leading ones only, the
+        // same bits (`predict_covariance_upper_live`)
+        match live(cfg) {
+            VERTICAL_CURRENT => {
+                predict_covariance_upper_live::<N, VERTICAL_CURRENT>(p, &f, coupling, dt, &d, &qd)
+            }
+            MISMATCH => predict_covariance_upper_live::<N, MISMATCH>(p, &f, coupling, dt, &d, &qd),
+            _ => predict_covariance_upper(p, &f, coupling, dt, &d, &qd),
+        }
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
         (f, g3)
     }
