@@ -496,38 +496,91 @@ pub fn mismatch_columns(
 /// Φ_pc·(I + dt·ΣE)). Reads and writes only the upper triangle and the navigation block
 /// (both triangles), as the updates keep them.
 pub fn apply_mismatch(p: &mut CovN, j: &SMatrix<f64, 6, FACTORS>, dt: f64) {
+    /// [`apply_mismatch_body`] as a kernel compiled twice (portable and AVX2).
+    struct Body<'a>(&'a mut CovN, &'a SMatrix<f64, 6, FACTORS>, f64);
+    impl super::update::Kernel for Body<'_> {
+        type Out = ();
+        #[inline(always)]
+        fn run(self) {
+            apply_mismatch_body(self.0, self.1, self.2)
+        }
+    }
+    super::update::with_avx2(Body(p, j, dt));
+}
+
+/// [`apply_mismatch`]: the sums of the form as first written (each element's terms in the
+/// same order), computed for the six ν rows side by side (vector lanes) — a test checks the
+/// bits against that form.
+#[inline(always)]
+fn apply_mismatch_body(p: &mut CovN, j: &SMatrix<f64, 6, FACTORS>, dt: f64) {
     const K: usize = FACTORS;
-    let g: [[f64; K]; 6] = std::array::from_fn(|r| std::array::from_fn(|k| j[(r, k)] * dt));
-    // rows of the factor states of P before (the upper triangle's columns)
-    let rk: [[f64; N]; K] =
-        std::array::from_fn(|k| std::array::from_fn(|c| super::update::upper(p, MISMATCH + k, c)));
-    let gr = |i: usize, c: usize| -> f64 { (0..K).map(|k| g[i][k] * rk[k][c]).sum() };
+    // g[k][i] = dt·J_ik: column k over the six ν rows
+    let g: [[f64; 6]; K] = std::array::from_fn(|k| std::array::from_fn(|i| j[(i, k)] * dt));
+    // per column c of P before: gr[c][i] = dt·Σ_k J_ik P_kc for the six ν rows i (P_kc from
+    // the upper triangle: column k above its diagonal, row k from it), summed over k in
+    // order; and the factor block P_kl
+    let ps = p.as_slice();
+    // r[c][k] = P_kc: for c below the factor block, row c of the factor columns (upper
+    // triangle); inside it, from the upper triangle either way
+    let mut r = [[0.0f64; K]; N];
+    for (c, rc) in r.iter_mut().enumerate().take(MISMATCH) {
+        for (k, v) in rc.iter_mut().enumerate() {
+            *v = ps[(MISMATCH + k) * N + c];
+        }
+    }
+    for (c, rc) in r.iter_mut().enumerate().skip(MISMATCH) {
+        for (k, v) in rc.iter_mut().enumerate() {
+            *v = super::update::upper(p, MISMATCH + k, c);
+        }
+    }
+    let rkk: [[f64; K]; K] = std::array::from_fn(|k| std::array::from_fn(|l| r[MISMATCH + l][k]));
+    let mut gr = [[0.0f64; 6]; N];
+    for (grc, rc) in gr.iter_mut().zip(&r) {
+        for (i, a) in grc.iter_mut().enumerate() {
+            let mut v = g[0][i] * rc[0];
+            for k in 1..K {
+                v += g[k][i] * rc[k];
+            }
+            *a = v;
+        }
+    }
+    // gpg[i][jj] = Σ_k Σ_l (g_ik g_jj,l) P_kl, from +0 over k then l in order
+    let mut gpg = [[0.0f64; 6]; 6];
+    for (i, gi) in gpg.iter_mut().enumerate() {
+        for k in 0..K {
+            let a = g[k][i];
+            for l in 0..K {
+                let rl = rkk[k][l];
+                for (v, gl) in gi.iter_mut().zip(&g[l]) {
+                    *v += a * gl * rl;
+                }
+            }
+        }
+    }
     // the ν block first (both triangles: inside the navigation block), from P before
     for i in 0..6 {
         for jj in i..6 {
             let (a, b) = (6 + i, 6 + jj);
-            let mut gpg = 0.0;
-            for k in 0..K {
-                for l in 0..K {
-                    gpg += g[i][k] * g[jj][l] * rk[k][MISMATCH + l];
-                }
-            }
-            let v = p[(a, b)] + gr(i, b) + gr(jj, a) + gpg;
+            let v = p[(a, b)] + gr[b][i] + gr[a][jj] + gpg[i][jj];
             p[(a, b)] = v;
             p[(b, a)] = v;
         }
     }
     // the ν rows against every other column: P_ac += dt·Σ_k J_ak P_kc (c outside ν); inside
-    // the navigation block both triangles, outside it the upper one (a < c)
-    for i in 0..6 {
-        let a = 6 + i;
-        for c in 0..6 {
-            let v = p[(a, c)] + gr(i, c);
+    // the navigation block both triangles, outside it the upper one (a < c: six contiguous
+    // rows of column c)
+    for c in 0..6 {
+        for i in 0..6 {
+            let a = 6 + i;
+            let v = p[(a, c)] + gr[c][i];
             p[(a, c)] = v;
             p[(c, a)] = v;
         }
-        for c in 12..N {
-            p[(a, c)] += gr(i, c);
+    }
+    let ps = p.as_mut_slice();
+    for (col, grc) in ps.chunks_exact_mut(N).zip(&gr).skip(12) {
+        for (v, d) in col[6..12].iter_mut().zip(grc) {
+            *v += d;
         }
     }
 }
@@ -941,6 +994,46 @@ mod tests {
         }
     }
 
+    /// [`apply_mismatch`] as first written (each ν row's sum per element, from the factor
+    /// rows gathered first): the bits the restructured form must give.
+    fn apply_mismatch_reference(p: &mut CovN, j: &SMatrix<f64, 6, FACTORS>, dt: f64) {
+        const K: usize = FACTORS;
+        let g: [[f64; K]; 6] = std::array::from_fn(|r| std::array::from_fn(|k| j[(r, k)] * dt));
+        // rows of the factor states of P before (the upper triangle's columns)
+        let rk: [[f64; N]; K] = std::array::from_fn(|k| {
+            std::array::from_fn(|c| super::super::update::upper(p, MISMATCH + k, c))
+        });
+        let gr = |i: usize, c: usize| -> f64 { (0..K).map(|k| g[i][k] * rk[k][c]).sum() };
+        // the ν block first (both triangles: inside the navigation block), from P before
+        for i in 0..6 {
+            for jj in i..6 {
+                let (a, b) = (6 + i, 6 + jj);
+                let mut gpg = 0.0;
+                for k in 0..K {
+                    for l in 0..K {
+                        gpg += g[i][k] * g[jj][l] * rk[k][MISMATCH + l];
+                    }
+                }
+                let v = p[(a, b)] + gr(i, b) + gr(jj, a) + gpg;
+                p[(a, b)] = v;
+                p[(b, a)] = v;
+            }
+        }
+        // the ν rows against every other column: P_ac += dt·Σ_k J_ak P_kc (c outside ν); inside
+        // the navigation block both triangles, outside it the upper one (a < c)
+        for i in 0..6 {
+            let a = 6 + i;
+            for c in 0..6 {
+                let v = p[(a, c)] + gr(i, c);
+                p[(a, c)] = v;
+                p[(c, a)] = v;
+            }
+            for c in 12..N {
+                p[(a, c)] += gr(i, c);
+            }
+        }
+    }
+
     /// A sparse congruence `apply` against its dense result `want`: within `tol` on every
     /// element kept current (the upper triangle and the navigation block), reading only those
     /// (a NaN in the rest of the lower triangle gives the same bits) and leaving that rest
@@ -1032,6 +1125,30 @@ mod tests {
             let want = e * p0 * e.transpose();
             let tol = (e.abs() * p0.abs() * e.abs().transpose()) * (64.0 * f64::EPSILON);
             sparse_congruence_matches(&p0, &want, &tol, |p| apply_mismatch(p, &j, dt))?;
+        }
+
+        /// The per-column form of the mismatch congruence gives the bits of the form as
+        /// first written, on every element (the stale lower triangle NaN in both).
+        #[test]
+        fn mismatch_congruence_is_the_first_form_bit_for_bit(
+            seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
+            js in proptest::collection::vec(-3.0f64..3.0, 24),
+            dt in 1e-4f64..0.5,
+        ) {
+            let a = CovN::from_fn(|i, j| seed[(i * 5 + j * 3) % seed.len()] * (1.0 + (i % 4) as f64));
+            let mut p0 = a * a.transpose() + CovN::identity() * 0.1;
+            for c in 0..N {
+                for r in super::super::update::rows_kept::<N>(c)..N {
+                    p0[(r, c)] = f64::NAN;
+                }
+            }
+            let j = SMatrix::<f64, 6, FACTORS>::from_column_slice(&js);
+            let (mut p1, mut p2) = (p0, p0);
+            apply_mismatch_reference(&mut p1, &j, dt);
+            apply_mismatch(&mut p2, &j, dt);
+            for (u, v) in p1.iter().zip(p2.iter()) {
+                proptest::prop_assert!(u.to_bits() == v.to_bits() || (u.is_nan() && v.is_nan()));
+            }
         }
 
         /// The structured drift equals the straightforward one bit for bit on the upper

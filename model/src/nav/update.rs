@@ -247,7 +247,7 @@ pub fn update_upper_live<const N: usize, const L: usize, const W: usize>(
     b: &Batch,
     threshold: f64,
 ) -> UpdateResult {
-    const { assert!(L <= N && L <= W && W % 4 == 0 && W < L + 4 && NAV <= L) };
+    const { assert!(L <= N && L <= W && W.is_multiple_of(4) && W < L + 4 && NAV <= L) };
     let beyond = b.rows[..b.m.min(3)]
         .iter()
         .any(|r| r.idx[..r.len()].iter().any(|&i| usize::from(i) >= L));
@@ -613,7 +613,7 @@ fn update_upper_body<const N: usize, const L: usize, const W: usize, const M: us
 ) -> UpdateResult {
     // `L` ≤ N live states ([`update_upper_live`]; N for [`update_upper`]), gathered into
     // columns of `W` rows (whole vectors)
-    const { assert!(N <= WPAD && L <= N && L <= W && W % 4 == 0) };
+    const { assert!(N <= WPAD && L <= N && L <= W && W.is_multiple_of(4)) };
     let ps = p.as_mut_slice();
     // C = P Hᵀ, one gathered column per component (later turned into W in place)
     let mut w = [[0.0f64; W]; M];
@@ -742,6 +742,34 @@ fn downdate<const W: usize, const M: usize>(p: f64, w: &[[f64; W]; M], i: usize,
         t = nmadd(t, w[a][i], w[a][j]);
     }
     t
+}
+
+/// A small kernel outside this module that [`with_avx2`] compiles twice: its `run` must be
+/// `#[inline(always)]` (so that it is inlined into the AVX2 copy; a closure is not).
+pub(crate) trait Kernel {
+    /// What the kernel returns.
+    type Out;
+    /// The kernel's body.
+    fn run(self) -> Self::Out;
+}
+
+/// `k.run()` compiled for AVX2 (without FMA: the same roundings as the portable build) where
+/// the CPU has it, the portable build otherwise.
+#[inline(always)]
+pub(crate) fn with_avx2<K: Kernel>(k: K) -> K::Out {
+    #[cfg(target_arch = "x86_64")]
+    if avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time just above).
+        return unsafe { run_avx2(k) };
+    }
+    k.run()
+}
+
+/// [`with_avx2`]'s AVX2 copy.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn run_avx2<K: Kernel>(k: K) -> K::Out {
+    k.run()
 }
 
 /// True when the CPU has AVX2 (x86-64, detected once at run time; the build itself targets
