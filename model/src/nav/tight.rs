@@ -47,7 +47,10 @@
 //! [`apply_vertical_current`] before the structured prediction; the state follows the gyro
 //! bias so that no other index moves. With it the gust's 2σ²/τ and the "heave ≥ surge" rule
 //! leave the white q on w (`scenario::tuning::body_process_noise`). N = 33 pads the updates'
-//! gathered columns to 36 rows (`WPAD` in `update.rs`; 40 with the mismatch factors' N = 37).
+//! gathered columns to 36 rows (`WPAD` in `update.rs`; 40 with the mismatch factors' N = 37):
+//! with c_D and the factors off (or the factors alone), the updates and the covariance
+//! prediction loop over the [`live`] states only (32 or 33, padded to 32 or 36),
+//! bit-identically.
 //!
 //! The model-mismatch factors (`[disturbance.mismatch]`'s thrust k_T, damping k_D, added
 //! mass k_A and mass k_m, stored as k − 1) are random constants with prior mean 1 and prior
