@@ -227,7 +227,7 @@ pub fn update_upper<const N: usize>(
 /// uncoupled (their rows and columns of P zero off the diagonal) and read by no row of the
 /// batch — as the default mode's vertical-current and model-mismatch states are while their
 /// σ is 0 (`tight::live`). `W` is `L` rounded up to whole AVX2 vectors (the gathered
-/// columns' length: [`WPAD`] for `L` = 37, 36 for 33, 32 for 32).
+/// columns' length: 40 for `L` = 37, 36 for 33, 32 for 32).
 ///
 /// The result is bit-identical to [`update_upper`]'s: for an off state j the gathered C_j is
 /// Σ h·0 = +0, so W_j = +0, its column gets P_ij − W_i·0 (the same value: +0 stays +0, the
