@@ -1,0 +1,222 @@
+//! A diagnostic harness (ignored): which part of the truth makes the default mode's pitch
+//! and heading overconfident in the station hold. One part of the truth switched off at a
+//! time (the filter re-tuned for the edited scenario, as `metrics::pcrlb`'s
+//! `above_the_bound_by_truth_part` does), per window (the transit 20–80 s, the hold from
+//! 80 s) the RMS error ÷ RMS σ of θ, ψ, q, of the states they lean on in the hold (the AHRS
+//! bias on θ and ψ, the gyro bias on q) and of the current at the vehicle (north, east,
+//! down), and the mean 12-D NEES. `SCENARIO=field RUNS=100 ONLY='as shipped,exact' cargo test
+//! --release -p auvnav-model --test hold_attitude -- --ignored --nocapture` (`FROM=k` starts
+//! at seed k; `TRACE=1` prints seed, t, the north current's error and σ and θ's every 5 s).
+//!
+//! # What it found (field.toml, main at e9868f2, 100 runs; hold = t ≥ 80 s)
+//!
+//! | truth | θ | ψ | q | north current | 12-D NEES | RMS θ |
+//! |---|---|---|---|---|---|---|
+//! | as shipped | 1.23 | 1.06 | 1.03 | 2.30 | 13.2 | 0.88 mrad |
+//! | vertical gust off | 1.10 | 1.08 | 0.84 | 2.21 (50 runs) | 10.9 | 0.50 |
+//! | horizontal gust off (current states pinned at 0) | 0.81 | 0.94 | 0.73 | – | 11.6 | 0.22 |
+//! | thrust noise off | 1.21 | 1.08 | 1.03 | – | 13.4 | 0.86 |
+//! | mismatch off | 1.14 | 1.10 | 1.06 | – | 13.4 | 0.76 |
+//! | exact model (filter given the truth's parameters) | 1.14 | 1.13 | 1.05 | 2.54 | 13.7 | 0.81 |
+//! | exact model, stabiliser lift off (truth and model) | 0.97 | 1.01 | 0.98 | 1.15 | 12.0 | 0.84 |
+//! | AHRS bias off / gyro bias off | 1.14 / 1.22 | 1.06 / 1.03 | | | 12.8 / 13.1 | |
+//!
+//! So the hold's θ (and most of ψ's excess) is the horizontal gust through the stabiliser
+//! lift, with the mismatch adding 1.14 → 1.23; the thrust noise and the sensor biases are
+//! not it. The stabilisers' force k_f|u_r|·(w_r − q·x_f) (`vehicle::damping`, a project
+//! addition) has a kink at u_r = 0, and in the hold u_r is the gust, a few cm/s either
+//! side: the filter linearises at its û_r, so its pitch-moment uncertainty from the water
+//! (∝ |û_r|·σ of the cross-flow) vanishes whenever û_r crosses zero, while the truth's |u_r|
+//! stays the gust's; σ_θ swings 0.2–1.1 mrad within seconds (`TRACE=1`). The slope sign(û_r)
+//! also feeds the north (surge-axis) current wrong-signed information: with the exact model
+//! its error is 11 mm/s (0.82 σ) in the transit and 53 mm/s (2.5 σ, σ 21 mm/s) in the hold,
+//! above the 30 mm/s of the gust itself, which no information at all would leave.
+//!
+//! Tried in the filter and not kept (50 runs, as shipped, hold θ / ψ / north current / NEES
+//! against 1.24 / 1.04 / 2.28 / 12.8): |u| smoothed to √(u² + ε²) in the filter's model,
+//! ε = 0.01 m/s 1.14 / 1.03 / 1.75 / 11.7, ε = 0.03 1.27 / 3.11 / 1.29 / 29.4 (heading
+//! off); only on the vertical plane's fin force, ε = 0.01–0.03, 1.18–1.24 / 1.01–1.03 /
+//! 2.08–2.25 / 11.5–12.0; the slope sign(û) replaced by erf(û/(σ√2)) (the slope of E|u|),
+//! σ = 0.01 / 0.03 / 0.1: 1.22 / 1.20 / 1.28, ψ 0.99 / 1.02 / 2.13; a white pitch-rate noise of
+//! the fin moment's second-order remainder (σ of |u_r| 0.03 m/s, τ 10 s): θ 0.84 but its RMS
+//! 0.88 → 1.27 mrad and q 0.68 (the gyro sees q: white noise there lets θ wander). A fix
+//! needs the water's uncertainty in the fin term's coefficient (E|u_r| under the filter's P,
+//! not |û_r|) without the spurious heading information a wrong north current then gives
+//! through the lateral fin force; not done.
+
+use auvnav_model::metrics::table::error;
+use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};
+use auvnav_model::nav::tight::{ATT_BIAS, CURRENT, GYRO_BIAS, VERTICAL_CURRENT};
+use auvnav_model::nav::NavConfig;
+use auvnav_model::scenario::Scenario;
+use auvnav_model::sim::truth_params;
+
+fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
+    std::env::var(key)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+type Edit = fn(&mut Scenario);
+
+/// The truth's parts, one off at a time (the filter tuned for the edited scenario).
+fn variants() -> Vec<(&'static str, Vec<Edit>)> {
+    let exact: Edit = |s| {
+        s.vehicle = truth_params(&s.vehicle, &s.disturbance.mismatch);
+        s.disturbance.mismatch = Default::default();
+    };
+    let no_vertical: Edit = |s| s.disturbance.gust.sigma_vertical = 0.0;
+    let no_horizontal: Edit = |s| s.disturbance.gust.sigma_horizontal = 0.0;
+    let no_thrust: Edit = |s| s.disturbance.thrust = Default::default();
+    let no_thrust_floor: Edit = |s| s.disturbance.thrust.sigma_newton = 0.0;
+    let no_mismatch: Edit = |s| s.disturbance.mismatch = Default::default();
+    let no_att_bias: Edit = |s| s.sensors.attitude.bias_sigma = 0.0;
+    let no_gyro_bias: Edit = |s| s.sensors.angular_rate.bias_sigma = 0.0;
+    let no_fins: Edit = |s| s.vehicle.fin_lift_coefficient = 0.0;
+    vec![
+        ("as shipped", vec![]),
+        ("vertical gust off", vec![no_vertical]),
+        ("horizontal gust off", vec![no_horizontal]),
+        ("thrust noise off", vec![no_thrust]),
+        ("thrust noise's newton part off", vec![no_thrust_floor]),
+        ("mismatch off", vec![no_mismatch]),
+        ("exact model", vec![exact]),
+        (
+            "no disturbance",
+            vec![no_vertical, no_horizontal, no_thrust, no_mismatch],
+        ),
+        ("AHRS bias off", vec![no_att_bias]),
+        ("gyro bias off", vec![no_gyro_bias]),
+        ("stabiliser lift off (truth and model)", vec![no_fins]),
+        ("exact model, stabiliser lift off", vec![exact, no_fins]),
+    ]
+}
+
+/// Prints, per variant and window (20–80 s transit, from 80 s the hold), RMS error ÷
+/// RMS σ of θ, ψ, q, the AHRS bias on θ and ψ and the gyro bias on q, the RMS θ and ψ error
+/// (mrad) and the mean 12-D NEES.
+#[test]
+#[ignore = "diagnostic: prints the hold's attitude consistency by truth part"]
+fn hold_attitude_by_truth_part() {
+    let runs: u64 = env_or("RUNS", 20);
+    let base = match env_or("SCENARIO", String::from("field")).as_str() {
+        "paper-disturbed" => Scenario::paper_disturbed(),
+        "survey" => Scenario::survey(),
+        _ => Scenario::field(),
+    };
+    let only = std::env::var("ONLY").unwrap_or_default();
+    let edges = [CONVERGED_AFTER, 80.0, 1e9];
+    let w = edges.len() - 1;
+    // the columns: θ ψ q, AHRS bias θ ψ, gyro bias q (state index; the bias's truth below)
+    let cols = [
+        4usize,
+        5,
+        10,
+        ATT_BIAS + 1,
+        ATT_BIAS + 2,
+        GYRO_BIAS + 1,
+        CURRENT,
+        CURRENT + 1,
+        VERTICAL_CURRENT,
+    ];
+    let names = ["θ", "ψ", "q", "bθ", "bψ", "bq", "cN", "cE", "cD"];
+    let nc = cols.len();
+    for (label, edits) in variants() {
+        if !only.is_empty() && !only.split(',').any(|o| label.contains(o)) {
+            continue;
+        }
+        let mut s = base.clone();
+        for e in &edits {
+            e(&mut s);
+        }
+        let cfg = NavConfig::both_modes(&s)[0].clone();
+        let (mut e2, mut p2) = (vec![[0.0f64; 9]; w], vec![[0.0f64; 9]; w]);
+        let (mut nees, mut n) = (vec![0.0; w], vec![0usize; w]);
+        for seed in env_or("FROM", 1u64)..=runs {
+            let opt = MissionOptions::estimates_only();
+            let mut m = Mission::new(&s, seed, &cfg, opt);
+            let mut k = (m.time() / opt.step).round() as u64;
+            while !m.finished() {
+                k += 1;
+                m.step_to(k as f64 * opt.step);
+                let t = m.time();
+                if t < CONVERGED_AFTER {
+                    continue;
+                }
+                let part = (0..w).find(|&k| t < edges[k + 1]).unwrap_or(w - 1);
+                let est = m.estimate().clone();
+                let e = error(&m.truth().vehicle, &est.state);
+                let [_, att, gyro] = m.simulation_mut().sensors().inertial_biases();
+                let Some(f) = m.navigator().augmented() else {
+                    continue;
+                };
+                let p = f.covariance();
+                let errs = [
+                    e[4],
+                    e[5],
+                    e[10],
+                    f.x[ATT_BIAS + 1] - att[1],
+                    f.x[ATT_BIAS + 2] - att[2],
+                    f.x[GYRO_BIAS + 1] - gyro[1],
+                    f.x[CURRENT] - m.truth().current_at_vehicle.x,
+                    f.x[CURRENT + 1] - m.truth().current_at_vehicle.y,
+                    f.x[VERTICAL_CURRENT] - m.truth().current_at_vehicle.z,
+                ];
+                if std::env::var("TRACE").is_ok() && ((t * 50.0).round() as u64).is_multiple_of(250)
+                {
+                    println!(
+                        "seed {seed} t {t:6.1} u {:.3} cN err {:+.4} σ {:.4} ĉN {:+.4} true {:+.4} | θ err {:+.5} σ {:.5}",
+                        m.truth().vehicle[6],
+                        errs[6],
+                        p[(CURRENT, CURRENT)].sqrt(),
+                        f.x[CURRENT],
+                        m.truth().current_at_vehicle.x,
+                        errs[0],
+                        est.covariance[(4, 4)].sqrt()
+                    );
+                }
+                for (c, &i) in cols.iter().enumerate() {
+                    e2[part][c] += errs[c] * errs[c];
+                    p2[part][c] += if i < 12 {
+                        est.covariance[(i, i)]
+                    } else {
+                        p[(i, i)]
+                    };
+                }
+                if let Some(inv) = est.covariance.try_inverse() {
+                    let ev = nalgebra::SVector::<f64, 12>::from_fn(|i, _| e[i]);
+                    nees[part] += (ev.transpose() * inv * ev)[0];
+                    n[part] += 1;
+                }
+            }
+        }
+        for part in 0..w {
+            if n[part] == 0 {
+                continue;
+            }
+            let r: Vec<String> = (0..nc)
+                .map(|c| {
+                    format!(
+                        "{} {:.2}",
+                        names[c],
+                        (e2[part][c] / p2[part][c].max(1e-300)).sqrt()
+                    )
+                })
+                .collect();
+            let rms = |c: usize| 1e3 * (e2[part][c] / n[part] as f64).sqrt();
+            let sd = |c: usize| 1e3 * (p2[part][c] / n[part] as f64).sqrt();
+            println!(
+                "{label:32} {:>4}-{:<4} s: NEES {:5.2}  {}  | RMS θ {:.2} ψ {:.2} mrad, cN {:.1} mm/s (σ {:.1})",
+                edges[part],
+                edges[part + 1].min(9999.0),
+                nees[part] / n[part] as f64,
+                r.join(" "),
+                rms(0),
+                rms(1),
+                rms(6),
+                sd(6),
+            );
+        }
+    }
+}
