@@ -61,3 +61,242 @@ fn per_state_error_over_sigma() {
         );
     }
 }
+
+/// Prints, per window after convergence, roll's budget: RMS error ÷ RMS σ of φ, the AHRS
+/// roll bias b_φ, their sum φ + b_φ (what the AHRS reads), p, the gyro's p bias b_p and
+/// p + b_p (what the gyro reads), and the correlation of the φ and b_φ errors against the
+/// filter's own, and the RMS of the truth's φ and p and of the estimate's p. `TRUTH=` runs
+/// the truth without a disturbance (`no-mismatch`, `no-damping`, `no-mass`, `no-gust`,
+/// `no-thrust`, `thrust-only`) under the scenario's tuning. `SCENARIO=… RUNS=20 cargo test
+/// --release -p auvnav-model --test field_state_consistency -- --ignored --nocapture
+/// roll_budget`.
+#[test]
+#[ignore = "diagnostic: prints roll's error budget"]
+fn roll_budget() {
+    use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};
+    use auvnav_model::nav::tight::{ATT_BIAS, GYRO_BIAS};
+    let runs: u64 = env_or("RUNS", 8);
+    let s = match env_or("SCENARIO", String::from("field")).as_str() {
+        "paper-disturbed" => Scenario::paper_disturbed(),
+        "survey" => Scenario::survey(),
+        _ => Scenario::field(),
+    };
+    let cfg = NavConfig::both_modes(&s)[0].clone();
+    // TRUTH=… runs the truth with one disturbance removed (the filter keeps the tuning)
+    let mut s = s;
+    match env_or("TRUTH", String::new()).as_str() {
+        "no-mismatch" => s.disturbance.mismatch = Default::default(),
+        "no-gust" => s.disturbance.gust = Default::default(),
+        "no-thrust" => s.disturbance.thrust = Default::default(),
+        "no-damping" => s.disturbance.mismatch.damping = 1.0,
+        "thrust-only" => {
+            s.disturbance.mismatch = Default::default();
+            s.disturbance.gust = Default::default();
+        }
+        "no-mass" => {
+            s.disturbance.mismatch.mass = 1.0;
+            s.disturbance.mismatch.added_mass = 1.0;
+        }
+        _ => {}
+    }
+    let edges = [20.0, 80.0, 150.0, 1e9];
+    let w = edges.len() - 1;
+    // per window: [e², σ²] of φ, b_φ, φ+b_φ, p, b_p, p+b_p; and Σ e_φ e_b, Σ P_φb
+    let mut acc = vec![[[0.0f64; 2]; 6]; w];
+    let mut cross = vec![[0.0f64; 2]; w];
+    let mut cnt = vec![0usize; w];
+    // Σ of the truth's φ², p² and the estimate's p̂²
+    let mut truth2 = vec![[0.0f64; 3]; w];
+    for seed in 1..=runs {
+        let opt = MissionOptions::estimates_only();
+        let mut m = Mission::new(&s, seed, &cfg, opt);
+        let step = opt.step;
+        let mut k = (m.time() / step).round() as u64;
+        while !m.finished() {
+            k += 1;
+            m.step_to(k as f64 * step);
+            let t = m.time();
+            if t < CONVERGED_AFTER {
+                continue;
+            }
+            let Some(f) = m.navigator().augmented() else {
+                continue;
+            };
+            let (x, p) = (f.x, f.covariance());
+            let truth = m.truth().vehicle;
+            let [_, att, gyro] = m.simulation_mut().sensors().inertial_biases();
+            let part = (0..w).find(|&j| t < edges[j + 1]).unwrap_or(w - 1);
+            let e_phi = auvnav_model::angle::wrap_pi(x[3] - truth[3]);
+            let e_b = x[ATT_BIAS] - att[0];
+            let e_p = x[9] - truth[9];
+            let e_g = x[GYRO_BIAS] - gyro[0];
+            let (a, b, c, d) = (3, ATT_BIAS, 9, GYRO_BIAS);
+            let rows = [
+                (e_phi, p[(a, a)]),
+                (e_b, p[(b, b)]),
+                (e_phi + e_b, p[(a, a)] + p[(b, b)] + 2.0 * p[(a, b)]),
+                (e_p, p[(c, c)]),
+                (e_g, p[(d, d)]),
+                (e_p + e_g, p[(c, c)] + p[(d, d)] + 2.0 * p[(c, d)]),
+            ];
+            for (slot, (e, v)) in acc[part].iter_mut().zip(rows) {
+                slot[0] += e * e;
+                slot[1] += v;
+            }
+            truth2[part][0] += truth[3] * truth[3];
+            truth2[part][1] += truth[9] * truth[9];
+            truth2[part][2] += x[9] * x[9];
+            cross[part][0] += e_phi * e_b;
+            cross[part][1] += p[(a, b)];
+            cnt[part] += 1;
+        }
+    }
+    let names = ["phi", "b_phi", "phi+b", "p", "b_p", "p+b_p"];
+    for part in 0..w {
+        let r: Vec<String> = (0..6)
+            .map(|i| {
+                let [e2, v] = acc[part][i];
+                let n = cnt[part].max(1) as f64;
+                format!(
+                    "{} {:.2} (σ {:.2e})",
+                    names[i],
+                    (e2 / v).sqrt(),
+                    (v / n).sqrt()
+                )
+            })
+            .collect();
+        let [e2p, vp] = acc[part][0];
+        let [e2b, vb] = acc[part][1];
+        let corr_e = cross[part][0] / (e2p * e2b).sqrt();
+        let corr_p = cross[part][1] / (vp * vb).sqrt();
+        let n = cnt[part].max(1) as f64;
+        println!(
+            "{:>4}-{:<4} s: {}; corr(e_phi, e_b) {:.2} vs filter's {:.2}; RMS truth φ {:.2e} p {:.2e}, estimate p {:.2e}",
+            edges[part],
+            edges[part + 1].min(9999.0),
+            r.join(" "),
+            corr_e,
+            corr_p,
+            (truth2[part][0] / n).sqrt(),
+            (truth2[part][1] / n).sqrt(),
+            (truth2[part][2] / n).sqrt(),
+        );
+    }
+}
+
+/// Prints the process noise the filter puts on each rate of ν₂ (p, q, r) against the truth's
+/// own disturbance of that rate, along field.toml's mission: the filter's one-step Heun
+/// prediction from the true state (the truth's current at the vehicle, the codes the truth
+/// holds) against the truth's RK4, the residual's white-equivalent PSD (variance of its sum
+/// over blocks of n steps, per second), raw and after the mismatch factors' first-order
+/// model at the truth's values (what the factor states leave to white noise); beside it the
+/// filter's PSD (`ProcessNoise::body_psd`) split into its floor, thrust noise and lag term.
+/// Per disturbance alone (`thrust`, `gust`, `mismatch`) and all together.
+/// `cargo test --release -p auvnav-model --test field_state_consistency -- --ignored
+/// --nocapture rate_noise_budget`.
+#[test]
+#[ignore = "diagnostic: prints the rates' process noise against the truth's"]
+fn rate_noise_budget() {
+    use auvnav_model::nav::process::Process;
+    use auvnav_model::nav::ProcessKind;
+    let base = Scenario::field();
+    let t_from: f64 = env_or("FROM", 20.0);
+    let t_to: f64 = env_or("TO", 1e9);
+    for variant in ["all", "thrust", "gust", "mismatch"] {
+        let mut s = base.clone();
+        if variant != "all" {
+            if variant != "thrust" {
+                s.disturbance.thrust = Default::default();
+            }
+            if variant != "gust" {
+                s.disturbance.gust = Default::default();
+            }
+            if variant != "mismatch" {
+                s.disturbance.mismatch = Default::default();
+            }
+        }
+        // the filter's tuning is field.toml's in every variant: its Q against each part
+        let cfg = NavConfig::both_modes(&base)[0].clone();
+        let cn = &cfg.command_noise;
+        let mut process = Process::new(
+            auvnav_model::vehicle::Vehicle::new(s.vehicle.clone()),
+            ProcessKind::Vehicle,
+            0.1,
+        )
+        .with_command_noise(cn);
+        let m = &s.disturbance.mismatch;
+        let dk = nalgebra::Vector4::new(
+            m.thrust - 1.0,
+            m.damping - 1.0,
+            m.added_mass - 1.0,
+            m.mass - 1.0,
+        );
+        let mut sim = auvnav_model::sim::Simulation::new(&s, 1);
+        let h = 0.02;
+        let (mut buf, mut k) = (Vec::new(), 0u64);
+        let (mut raw, mut left) = (Vec::new(), Vec::new());
+        let mut q_sum = [[0.0f64; 3]; 3]; // per rate: [total, thrust, lag]
+        while !sim.finished() {
+            let (x, codes, c) = {
+                let t = sim.truth();
+                (t.vehicle, t.codes, t.current_at_vehicle)
+            };
+            k += 1;
+            buf.clear();
+            sim.advance(k as f64 * h, &mut buf);
+            let t = k as f64 * h;
+            let tau = process.command(&codes);
+            let f = process.jacobian(&x, &tau, &c, h, true);
+            let next = process.propagate(&x, &tau, &c, h);
+            let q = process.body_noise(&cfg, &f, &x, &next, &c, h);
+            let j = process.mismatch_columns(&f, &x, &next, &tau, &c, h);
+            let corr = j * dk * h;
+            if t < t_from || t >= t_to {
+                continue;
+            }
+            let truth = sim.truth().vehicle;
+            let thrust = process.noise().thrust_psd();
+            let r: [f64; 3] = std::array::from_fn(|i| truth[9 + i] - next[9 + i]);
+            raw.push(r);
+            left.push(std::array::from_fn::<f64, 3, _>(|i| r[i] - corr[3 + i]));
+            for i in 0..3 {
+                q_sum[i][0] += q[3 + i];
+                q_sum[i][1] += thrust[3 + i];
+                q_sum[i][2] += q[3 + i] - thrust[3 + i] - cn.base[3 + i];
+            }
+        }
+        let n = raw.len() as f64;
+        let psd = |v: &[[f64; 3]], block: usize, i: usize| {
+            let sums: Vec<f64> = v
+                .chunks_exact(block)
+                .map(|c| c.iter().map(|r| r[i]).sum::<f64>())
+                .collect();
+            let mean = sums.iter().sum::<f64>() / sums.len() as f64;
+            let var = sums.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / sums.len() as f64;
+            (var / (block as f64 * h), mean / (block as f64 * h))
+        };
+        for (i, name) in ["p", "q", "r"].iter().enumerate() {
+            let blocks = [1usize, 5, 25, 100, 500];
+            let fmt = |v: &[[f64; 3]]| {
+                blocks
+                    .iter()
+                    .map(|&b| {
+                        let (p, mean) = psd(v, b, i);
+                        format!("{p:.1e}/{mean:+.0e}")
+                    })
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            };
+            println!(
+                "{variant:>8} {name}: filter PSD {:.2e} (thrust {:.2e}, lag {:.2e}, floor {:.0e}); \
+                 truth PSD/mean drift by block {blocks:?}: raw {}; after the factors {}",
+                q_sum[i][0] / n,
+                q_sum[i][1] / n,
+                q_sum[i][2] / n,
+                cn.base[3 + i],
+                fmt(&raw),
+                fmt(&left)
+            );
+        }
+    }
+}
