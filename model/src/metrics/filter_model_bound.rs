@@ -37,7 +37,7 @@ use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
 
 use crate::measurement::MeasurementKind;
-use crate::nav::process::{predict_covariance, Process};
+use crate::nav::process::{heun_linearisation, predict_covariance, Process};
 use crate::nav::tight::{self, CovN, StateN};
 use crate::nav::update::{update, Batch};
 use crate::nav::NavConfig;
@@ -156,6 +156,8 @@ impl FilterModelBound {
         }
         tight::apply_buoy_drift(&mut StateN::zeros(), &mut self.b, h);
         let d = tight::decay(&self.config, h);
+        // Φ to the Heun step's order, as the filter's
+        let (f, g) = heun_linearisation(&f, &g, h);
         predict_covariance(
             &mut self.b,
             &f,

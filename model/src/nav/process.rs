@@ -492,8 +492,56 @@ impl Process {
     }
 }
 
+/// The F′ and G′ whose first-order transition I + F′·dt (with the coupling G′·dt) is the
+/// Jacobian of one Heun step of the mean ([`Process::propagate`]) to its order:
+/// F′ = F + F·F·dt/2 and G′ = G + F·G·dt/2, i.e. Φ = I + F·dt + F²·dt²/2 and
+/// Φ_G = G·dt + F·G·dt²/2 (the Heun step x + dt/2·(f(x) + f(x + dt·f(x))) differentiated,
+/// with F at the intermediate point taken as F at x, as the step's one linearisation is; the
+/// current c is held over the step). The default mode's prediction
+/// ([`TightFilter::predict`](super::tight::TightFilter::predict)), its smoother's
+/// transition and the filter-model bound use it; paper mode keeps the first-order I + F·dt.
+///
+/// Why: the mean is second order, and a first-order Φ misstates a stiff mode's damping.
+/// Roll is one (MMT-300: ∂ṗ/∂φ = −63 s⁻², ∂ṗ/∂p = −3.1 s⁻¹, ω·dt = 0.16 at 50 Hz):
+/// det(I + F·dt) of its 2 × 2 block is 1 − d·dt + ω²·dt² = 0.963 against the true
+/// e^{−d·dt} = 0.940, so P's roll decayed at 1.9 s⁻¹ instead of 3.1 s⁻¹ and its stationary
+/// P_p, ∝ q/d, was 1.65× the process's; with Φ to second order the determinant is 0.9395
+/// (3.12 s⁻¹). Measured on field.toml (20 runs, after 20 s, `RUNS=20 cargo test --release
+/// -p auvnav-model --test field_state_consistency -- --ignored --nocapture`): φ error ÷ σ
+/// 0.70–0.74 → 0.89–0.95 per window, p 0.68–0.73 → 0.86–0.87, the other states within 0.03;
+/// with a truth whose only disturbance is the thrust noise (whose PSD on p the filter's Q
+/// matches to 7 %, `rate_noise_budget`) φ and p were at 0.77 with the first-order Φ.
+///
+/// F's position columns are zero (nothing depends on position), and so are F′'s: only
+/// columns 3..12 of the product are formed (9 × 9 × 12 multiply-adds; G′ 9 × 2 × 12).
+pub fn heun_linearisation(
+    f: &SMatrix<f64, 12, 12>,
+    g: &SMatrix<f64, 12, 2>,
+    dt: f64,
+) -> (SMatrix<f64, 12, 12>, SMatrix<f64, 12, 2>) {
+    let h = 0.5 * dt;
+    let mut f2 = *f;
+    let mut g2 = *g;
+    for k in 3..12 {
+        let fk: [f64; 12] = std::array::from_fn(|r| f[(r, k)]);
+        for c in 3..12 {
+            let a = f[(k, c)] * h;
+            for (r, v) in fk.iter().enumerate() {
+                f2[(r, c)] += v * a;
+            }
+        }
+        for c in 0..2 {
+            let a = g[(k, c)] * h;
+            for (r, v) in fk.iter().enumerate() {
+                g2[(r, c)] += v * a;
+            }
+        }
+    }
+    (f2, g2)
+}
+
 /// P ← Φ P Φᵀ + Q_d for an N-state filter whose first 12 states follow eq. (6) (Φ_nn =
-/// I + F·dt) and whose remaining states are independent Gauss–Markov processes with decay
+/// I + F·dt for the F given: the default mode gives [`heun_linearisation`]'s F′) and whose remaining states are independent Gauss–Markov processes with decay
 /// factors `decay`, except that the navigation states may be driven by two of them
 /// (`coupling` = (G, first index): Φ[0..12, i..i+2] = G·dt — the water current). Exploits
 /// that block structure: the 12 navigation rows of Φ P column by column (F has zero
@@ -916,6 +964,73 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// [`heun_linearisation`]'s Φ = I + F′·dt is the linearised model's transition e^{F·dt}
+    /// to second order and closer to the Heun step's Jacobian (central differences of
+    /// [`Process::propagate`]; the rest is the change of F along the step) than the
+    /// first-order I + F·dt, at a moving, rolled and pitched state with every axis commanded
+    /// and a current. Measured (largest entry of the difference, F′ against F): e^{F·dt}
+    /// 4.2·10⁻³ against 4.3·10⁻², within the third-order term F³dt³/6 (4.3·10⁻³); the Heun
+    /// step 1.4·10⁻³ against 4.0·10⁻²; its current columns 3.7·10⁻⁴ against 1.3·10⁻³. On
+    /// roll's 2 × 2 block (φ, p) the determinant, the decay of P's roll mode over the step,
+    /// is e^{−d·dt} (d = −∂ṗ/∂p) to 4.8·10⁻⁴ with F′ and 2.5·10⁻² off with F.
+    #[test]
+    fn heun_linearisation_is_the_heun_steps_jacobian() {
+        let x = sample();
+        let tau = Vector6::new(20.0, 1.0, -2.0, 0.1, 0.5, -0.3);
+        let current = Vector3::new(0.15, -0.1, 0.0);
+        let dt = 0.02;
+        let mut proc = Process::new(Vehicle::mmt300(), ProcessKind::Vehicle, 0.1);
+        let f = proc.jacobian(&x, &tau, &current, dt, true);
+        let g = proc.current_jacobian();
+        let (f2, g2) = heun_linearisation(&f, &g, dt);
+        assert!((0..12).all(|r| (0..3).all(|c| f2[(r, c)] == 0.0)));
+        let eye = SMatrix::<f64, 12, 12>::identity();
+        let (phi1, phi2) = (eye + f * dt, eye + f2 * dt);
+        let exact = (f * dt).exp();
+        let (e1, e2) = ((phi1 - exact).abs().max(), (phi2 - exact).abs().max());
+        // the third-order term F³dt³/6
+        let third = (f * f * f).abs().max() * dt.powi(3) / 6.0;
+        assert!(
+            e2 <= 2.0 * third && e2 < 0.2 * e1,
+            "e^(F dt): {e2:e} vs {e1:e} (F³dt³/6 {third:e})"
+        );
+        // the Heun step's Jacobian, central differences
+        let mut jac = SMatrix::<f64, 12, 12>::zeros();
+        for c in 0..12 {
+            let h = 1e-6 * (1.0 + x[c].abs());
+            let (mut xp, mut xm) = (x, x);
+            xp[c] += h;
+            xm[c] -= h;
+            let d = (proc.propagate(&xp, &tau, &current, dt)
+                - proc.propagate(&xm, &tau, &current, dt))
+                / (2.0 * h);
+            jac.set_column(c, &d);
+        }
+        let (j1, j2) = ((phi1 - jac).abs().max(), (phi2 - jac).abs().max());
+        assert!(j2 < 0.2 * j1, "Heun step: {j2:e} vs {j1:e}");
+        let mut jc = SMatrix::<f64, 12, 2>::zeros();
+        for k in 0..2 {
+            let h = 1e-6;
+            let (mut cp, mut cm) = (current, current);
+            cp[k] += h;
+            cm[k] -= h;
+            let d =
+                (proc.propagate(&x, &tau, &cp, dt) - proc.propagate(&x, &tau, &cm, dt)) / (2.0 * h);
+            jc.set_column(k, &d);
+        }
+        let (c1, c2) = ((g * dt - jc).abs().max(), (g2 * dt - jc).abs().max());
+        assert!(c2 < 0.5 * c1, "current: {c2:e} vs {c1:e}");
+        // roll's block (φ = 3, p = 9)
+        let det = |m: &SMatrix<f64, 12, 12>| m[(3, 3)] * m[(9, 9)] - m[(3, 9)] * m[(9, 3)];
+        let decay = (f[(9, 9)] * dt).exp();
+        let (r1, r2) = (
+            (det(&phi1) / decay - 1.0).abs(),
+            (det(&phi2) / decay - 1.0).abs(),
+        );
+        assert!(r2 < 1e-3 && r1 > 2e-2, "roll: {r2:e} vs {r1:e}");
+        eprintln!("e^(F dt) {e2:e} vs {e1:e}; Heun step {j2:e} vs {j1:e}; current {c2:e} vs {c1:e}; roll det {r2:e} vs {r1:e}");
     }
 
     #[test]

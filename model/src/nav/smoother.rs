@@ -12,8 +12,10 @@
 //! P_k|N   = P_k|k + C_k (P_k+1|N − P_k+1|k) C_kᵀ
 //! ```
 //!
-//! with Φ_k the filter's own transition over the sub-step (I + F·dt on the navigation states,
-//! the horizontal current coupling G·dt, the vertical current's (Φ_pc·A_z, as
+//! with Φ_k the filter's own transition over the sub-step (I + F·dt + F²·dt²/2 on the
+//! navigation states and G·dt + F·G·dt²/2 for the horizontal current's coupling, the
+//! second-order transition of [`heun_linearisation`](super::process::heun_linearisation)
+//! built from the recorded F and G, the vertical current's (Φ_pc·A_z, as
 //! [`tight::apply_vertical_current`] applies it) and the mismatch factors' likewise
 //! ([`tight::apply_mismatch`]), the Gauss–Markov decays and the buoy drift,
 //! as [`tight::apply_buoy_drift`] and [`predict_covariance`](super::process::predict_covariance)
@@ -223,6 +225,10 @@ pub struct Smoothed {
 /// in structured form).
 pub fn transition(f: &SMatrix<f64, 12, 12>, g: &Coupling, dt: f64, decay: &StateN) -> CovN {
     let mut phi = CovN::identity();
+    // the navigation block and the horizontal current's coupling to the Heun step's order,
+    // as the forward pass (`process::heun_linearisation`)
+    let (f, gc) =
+        super::process::heun_linearisation(f, &g.fixed_view::<12, 2>(0, 0).into_owned(), dt);
     for c in 0..12 {
         for r in 0..12 {
             phi[(r, c)] += f[(r, c)] * dt;
@@ -230,7 +236,7 @@ pub fn transition(f: &SMatrix<f64, 12, 12>, g: &Coupling, dt: f64, decay: &State
     }
     for k in 0..2 {
         for r in 0..12 {
-            phi[(r, tight::CURRENT + k)] = g[(r, k)] * dt;
+            phi[(r, tight::CURRENT + k)] = gc[(r, k)] * dt;
         }
     }
     for i in 12..N {

@@ -73,6 +73,29 @@
 //! PCRLB x/y/z 1.01/1.03/1.09 → 1.02/1.03/1.04, 0 divergent; the 20-run figures of
 //! field.toml and paper-disturbed.toml are in `scenario::tuning::mismatch_sigma`.
 //!
+//! The covariance's transition is the Heun step's to second order, Φ = I + F·dt + F²·dt²/2
+//! on the navigation states and G·dt + F·G·dt²/2 for the horizontal current
+//! ([`heun_linearisation`], the same F and G; paper mode keeps the first-order I + F·dt).
+//! The paper states the filter in continuous time (the Riccati equation of eq. 33), so the
+//! discretisation is the project's; it is named here and in the model README. Why: the mean
+//! is integrated by Heun (second order), and a first-order Φ misstates a stiff mode's decay.
+//! Roll is one: ∂ṗ/∂φ = −63 s⁻² and ∂ṗ/∂p = −3.1 s⁻¹ on the MMT-300, ω·dt = 0.16 at 50 Hz,
+//! so det(I + F·dt) of its block was 0.963 where the mode decays by e^{−d·dt} = 0.940: P's
+//! roll damping 1.9 s⁻¹ instead of 3.1 s⁻¹, its stationary P_p (∝ q/d) 1.65× the process's.
+//! That, not the process noise, made φ and p conservative: with a truth whose only
+//! disturbance is the thrust noise, whose PSD on p the filter's Q matches to 7 %, φ and p
+//! were at 0.77 of their σ. Measured on field.toml (20 runs, after 20 s; `RUNS=20 cargo test
+//! --release -p auvnav-model --test field_state_consistency -- --ignored --nocapture`):
+//! φ error ÷ σ 0.70–0.74 → 0.89–0.95 per window, p 0.68–0.73 → 0.86–0.87, the other states
+//! within 0.03 (θ in the hold 1.16–1.20 → 1.17); what is left on p is its process noise's
+//! margin over the truth's (`rate_noise_budget` in that file: the filter's PSD on p
+//! 1.32·10⁻⁷ rad²/s³ in the hold, the truth's 0.93–1.0·10⁻⁷ once the factors are known: the
+//! thrust noise at the commanded force, the truth's being at k_T = 0.95 of it, and the lag
+//! term's bound). The mismatch factors' and the vertical current's columns keep their
+//! congruence before the structured prediction (Φ = Φ_pc·A), as before: their carry into
+//! the next step is (I + F′·dt)·J·dt, whose second-order part F·J·dt² is twice the Heun
+//! step's F·g_D·dt²/2 for c_D (and absent from the factors' mean, added after the step).
+//!
 //! The gyro bias is a 1st-order Gauss–Markov process with the gyro's σ and τ
 //! (`[sensors.angular_rate]`), as the IMU-velocity and attitude biases of eqs. (24)–(25): the
 //! rate measurement is ω + b_g + noise, its row has two non-zeros (ω_i and b_g,i). The paper
@@ -101,7 +124,9 @@ use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector6};
 
 use super::config::NavConfig;
 use super::mismatch::FACTORS;
-use super::process::{condition, predict_covariance_upper, predict_covariance_upper_live, Process};
+use super::process::{
+    condition, heun_linearisation, predict_covariance_upper, predict_covariance_upper_live, Process,
+};
 use super::update::{update_upper, update_upper_live, Batch, Row, UpdateResult};
 use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
@@ -844,15 +869,17 @@ impl TightFilter {
             self.x[i] *= d[i];
         }
         let qd = process_noise_for(cfg, dt, &d, &q_nu);
-        let (p, coupling) = (&mut self.p, Some((&g, CURRENT)));
+        // Φ to the Heun step's order (process::heun_linearisation)
+        let (f2, g2) = heun_linearisation(&f, &g, dt);
+        let (p, coupling) = (&mut self.p, Some((&g2, CURRENT)));
         // the states beyond `live` are off: the prediction over the leading ones only, the
         // same bits (`predict_covariance_upper_live`)
         match live(cfg) {
             VERTICAL_CURRENT => {
-                predict_covariance_upper_live::<N, VERTICAL_CURRENT>(p, &f, coupling, dt, &d, &qd)
+                predict_covariance_upper_live::<N, VERTICAL_CURRENT>(p, &f2, coupling, dt, &d, &qd)
             }
-            MISMATCH => predict_covariance_upper_live::<N, MISMATCH>(p, &f, coupling, dt, &d, &qd),
-            _ => predict_covariance_upper(p, &f, coupling, dt, &d, &qd),
+            MISMATCH => predict_covariance_upper_live::<N, MISMATCH>(p, &f2, coupling, dt, &d, &qd),
+            _ => predict_covariance_upper(p, &f2, coupling, dt, &d, &qd),
         }
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
         (f, g3)

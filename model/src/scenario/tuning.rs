@@ -167,11 +167,14 @@ pub fn mismatch_estimated(scenario: &Scenario) -> bool {
 /// 13 % above), position NEES 95 → 93 %, RMSE ÷ PCRLB 1.12/1.24/1.17 → 1.10/1.17/1.05.
 /// The smoother on paper-disturbed.toml (`cargo xtask demo --scenario paper-disturbed
 /// --no-fmu --runs 20 --smooth`): smoothed ÷ smoothing PCRLB 1.17/1.09/1.17 (bec7ea0) →
-/// 1.16/1.06/1.08, below the forward filter on every axis. What stays off 1 per state
+/// 1.16/1.06/1.08, below the forward filter on every axis. What stayed off 1 per state
 /// (field.toml, 20 runs; the ignored harness `tests/field_state_consistency.rs`): roll φ and
 /// p at 0.68–0.75 of their σ on every window (the states do not move them in the transit),
 /// θ 1.16–1.20 and ψ 1.04–1.17 in the hold; the 12-D NEES mean is 8.7–9.6 in the transit
-/// (20–80 s) and 12.5–12.7 in the hold.
+/// (20–80 s) and 12.5–12.7 in the hold. Roll's was the covariance transition's order, not the
+/// mismatch (`nav::tight` module docs): with Φ to the Heun step's second order φ is at
+/// 0.87–0.95 and p at 0.85–0.90, the 12-D NEES mean 9.35–10.12 in the transit and
+/// 12.80–13.27 in the hold (θ and ψ as before).
 /// Measured beside it and not kept: the lag term of the root-sum-square of the terms (thrust,
 /// damping, the masses' together) instead of their sum, the factors independent: 12-D NEES
 /// 42 % and 40 % (means 9.91, 9.82).
