@@ -1062,23 +1062,34 @@ fn mode_name(m: FilterMode) -> &'static str {
     }
 }
 
-/// "0.947 inside (95 % of steps inside, 2 % below, 3 % above)".
+/// "95 % of 14001 steps inside [2.024, 4.165] (2 % below, 3 % above; mean 2.988): consistent".
 fn show_consistency(c: &Consistency) -> String {
     format!(
-        "{:.0} % of {} steps inside [{:.3}, {:.3}] ({:.0} % below, {:.0} % above; mean {:.3}): {}",
+        "{:.0} % of {} steps inside [{:.3}, {:.3}] ({:.0} % below, {:.0} % above; mean {}): {}",
         100.0 * c.fraction_inside,
         c.steps,
         c.bounds[0],
         c.bounds[1],
         100.0 * c.fraction_below,
         100.0 * c.fraction_above,
-        c.mean,
+        show_statistic(c.mean),
         if c.inside {
             "consistent"
         } else {
             "NOT consistent"
         }
     )
+}
+
+/// A NEES or NIS mean to three decimals, or in exponent form once it is far off its bounds: a
+/// diverged filter's mean (1e290 on the survey's paper mode) would otherwise print hundreds
+/// of digits.
+fn show_statistic(value: f64) -> String {
+    if value.is_finite() && value.abs() >= 1e6 {
+        format!("{value:.3e}")
+    } else {
+        format!("{value:.3}")
+    }
 }
 
 /// The smoother's block of a mode: smoothed and forward RMSE after convergence beside the
@@ -1273,6 +1284,14 @@ fn all_finite(v: &[f64]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_diverged_mean_prints_in_exponent_form_and_a_sane_one_to_three_decimals() {
+        assert_eq!(show_statistic(2.98765), "2.988");
+        assert_eq!(show_statistic(4.9e290), "4.900e290");
+        assert_eq!(show_statistic(f64::NAN), "NaN");
+        assert!(show_statistic(1.5e30).len() < 12);
+    }
 
     #[test]
     fn all_finite_is_iter_all_is_finite() {
