@@ -163,46 +163,49 @@ impl SensorSuite {
         let t = self.clock(c).next_time();
         let x = world.x;
         let v3 = |i: usize| Vector3::new(x[i], x[i + 1], x[i + 2]);
-        let kind = match c {
+        // Each arm pushes its own variant (`push_finite`) rather than all arms merging into
+        // one `Option<MeasurementKind>` that is checked and pushed after the match: one
+        // stack copy of the sample fewer (the merged value was stored field by field and
+        // reloaded by wider loads, which cannot be forwarded from those stores).
+        match c {
             Channel::ThrusterCodes => {
                 self.codes.pop();
-                Some(MeasurementKind::ThrusterCodes(*world.codes))
+                push_finite(out, t, MeasurementKind::ThrusterCodes(*world.codes))
             }
             Channel::ImuVelocity => {
                 self.imu_velocity.clock.pop();
                 // eq. (24)
-                Some(MeasurementKind::ImuVelocity(
-                    self.imu_velocity.sample(&v3(6)),
-                ))
+                let v = self.imu_velocity.sample(&v3(6));
+                push_finite(out, t, MeasurementKind::ImuVelocity(v))
             }
             Channel::Attitude => {
                 self.attitude.clock.pop();
                 // eq. (25) as corrected: attitude φ θ ψ with roll and heading wrapped
-                Some(MeasurementKind::Attitude(wrap_attitude(
-                    self.attitude.sample(&v3(3)),
-                )))
+                let a = wrap_attitude(self.attitude.sample(&v3(3)));
+                push_finite(out, t, MeasurementKind::Attitude(a))
             }
             Channel::AngularRate => {
                 self.angular_rate.clock.pop();
-                Some(MeasurementKind::AngularRate(
-                    self.angular_rate.sample(&v3(9)),
-                ))
+                let w = self.angular_rate.sample(&v3(9));
+                push_finite(out, t, MeasurementKind::AngularRate(w))
             }
             Channel::Dvl => {
                 self.dvl.clock.pop();
                 // eq. (27)
-                Some(self.dvl.sample(&v3(6)))
+                let kind = self.dvl.sample(&v3(6));
+                push_finite(out, t, kind)
             }
             Channel::Depth => {
                 self.depth.clock.pop();
                 // eq. (26)
-                Some(MeasurementKind::Depth(self.depth.sample(x[2])))
+                let z = self.depth.sample(x[2]);
+                push_finite(out, t, MeasurementKind::Depth(z))
             }
             Channel::BuoyFix => {
                 self.buoy_fix.clock.pop();
                 self.buoy_fix
                     .sample(t, world.buoys, world.buoy_positions, out);
-                None
+                0
             }
             Channel::SlantRange => {
                 self.range.clock.pop();
@@ -214,16 +217,8 @@ impl SensorSuite {
                     self.buoy_fix.reported(),
                     out,
                 );
-                None
-            }
-        };
-        match kind {
-            Some(kind) if kind.is_finite() => {
-                out.push(Measurement { t, kind });
                 0
             }
-            Some(_) => 1,
-            None => 0,
         }
     }
 
@@ -267,6 +262,17 @@ impl SensorSuite {
     /// Per-buoy range biases and the sound-speed fraction now.
     pub fn range_biases(&self) -> (Vec<f64>, f64) {
         self.range.biases()
+    }
+}
+
+/// Pushes the sample `kind` at `t` onto `out` if it is finite; the count dropped (0 or 1).
+#[inline(always)]
+fn push_finite(out: &mut Vec<Measurement>, t: f64, kind: MeasurementKind) -> u64 {
+    if kind.is_finite() {
+        out.push(Measurement { t, kind });
+        0
+    } else {
+        1
     }
 }
 
