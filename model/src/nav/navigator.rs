@@ -406,10 +406,18 @@ impl Navigator {
                     // the posterior before the step, copied only when recording (the
                     // recorder keeps the upper triangle, which is current)
                     let snapshot = self.recorder.0.as_ref().map(|_| (f.x, f.p));
-                    let (jf, jg) = f.predict(&mut self.process, &self.tau, h, &self.config);
+                    // F and G only for the recorder (copies of ≈ 1.8 KB a step otherwise)
+                    let jac = if snapshot.is_some() {
+                        Some(f.predict(&mut self.process, &self.tau, h, &self.config))
+                    } else {
+                        f.predict_step(&mut self.process, &self.tau, h, &self.config);
+                        None
+                    };
                     let after = Vector3::new(f.x[state::X], f.x[state::Y], f.x[state::Z]);
                     self.history.push(now + h, &(after - before));
-                    if let (Some(r), Some((x0, p0))) = (&mut self.recorder.0, snapshot) {
+                    if let (Some(r), Some((x0, p0)), Some((jf, jg))) =
+                        (&mut self.recorder.0, snapshot, jac)
+                    {
                         let q = self.process.noise().last();
                         r.push(now, &x0, &p0, &jf, &jg, h, &f.x, &q);
                     }

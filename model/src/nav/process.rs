@@ -280,6 +280,31 @@ impl Process {
         self.noise.body_psd(cfg, &self.vehicle, &step)
     }
 
+    /// The Jacobian F of the last [`Process::linearise_and_propagate`] (what it returned).
+    pub fn last_jacobian(&self) -> &SMatrix<f64, 12, 12> {
+        &self.f
+    }
+
+    /// [`Process::body_noise`] with F the last [`Process::linearise_and_propagate`]'s (read
+    /// in place: the default mode's prediction needs no copy of it).
+    pub fn body_noise_last(
+        &mut self,
+        cfg: &NavConfig,
+        x: &State12,
+        next: &State12,
+        current: &Vector3<f64>,
+        dt: f64,
+    ) -> [f64; 6] {
+        let step = Step {
+            f: &self.f,
+            x,
+            next,
+            current,
+            dt,
+        };
+        self.noise.body_psd(cfg, &self.vehicle, &step)
+    }
+
     /// ∂ν̇/∂k of the model-mismatch factors for one prediction step ([`super::mismatch`]):
     /// zero without a vehicle model.
     pub fn mismatch_columns(

@@ -827,8 +827,9 @@ impl TightFilter {
     }
 
     /// One prediction step of `dt` seconds. Returns the F and G it linearised with (what a
-    /// smoother's record needs): G = ∂ẋ/∂(c_N, c_E, c_D), its third column zero while the
-    /// vertical-current state is off (it is then not coupled).
+    /// smoother's record needs): G = ∂ẋ/∂(c_N, c_E, c_D, k_T, k_D, k_A, k_m), its c_D column
+    /// zero while the vertical-current state is off (it is then not coupled) and a factor's
+    /// column zero while that factor is off.
     pub fn predict(
         &mut self,
         process: &mut Process,
@@ -836,31 +837,70 @@ impl TightFilter {
         dt: f64,
         cfg: &NavConfig,
     ) -> (SMatrix<f64, 12, 12>, Coupling) {
+        let mut g3 = Coupling::zeros();
+        self.predict_body(process, tau, dt, cfg, Some(&mut g3));
+        (*process.last_jacobian(), g3)
+    }
+
+    /// [`TightFilter::predict`] without its record (F and G): the same step, without the
+    /// copies of F and G (≈ 1.8 KB a step) that only a smoother's recorder reads.
+    pub fn predict_step(
+        &mut self,
+        process: &mut Process,
+        tau: &Vector6<f64>,
+        dt: f64,
+        cfg: &NavConfig,
+    ) {
+        self.predict_body(process, tau, dt, cfg, None);
+    }
+
+    /// The prediction step; G written into `record` when given.
+    #[inline(always)]
+    fn predict_body(
+        &mut self,
+        process: &mut Process,
+        tau: &Vector6<f64>,
+        dt: f64,
+        cfg: &NavConfig,
+        mut record: Option<&mut Coupling>,
+    ) {
         let nav: State12 = self.x.fixed_rows::<12>(0).into_owned();
         let c = current(&self.x);
-        let (f, next) = process.linearise_and_propagate(&nav, tau, &c, dt);
-        let f = *f;
-        let mut next = next;
-        let g = process.current_jacobian();
-        let mut g3 = Coupling::zeros();
-        if let Some(j) = mismatch_columns(process, cfg, &f, &nav, &next, tau, &c, dt) {
+        let mut next = process.linearise_and_propagate(&nav, tau, &c, dt).1;
+        if let Some(j) = mismatch_columns(
+            process,
+            cfg,
+            process.last_jacobian(),
+            &nav,
+            &next,
+            tau,
+            &c,
+            dt,
+        ) {
             // the mean: ν + dt·J·(k̂ − 1), first order in the factors (nav::mismatch)
             let dk = self.x.fixed_rows::<FACTORS>(MISMATCH).into_owned();
             let dnu = j * dk * dt;
             for i in 0..6 {
                 next[6 + i] += dnu[i];
             }
-            g3.fixed_view_mut::<6, FACTORS>(6, 3).copy_from(&j);
+            if let Some(g3) = record.as_deref_mut() {
+                g3.fixed_view_mut::<6, FACTORS>(6, 3).copy_from(&j);
+            }
             apply_mismatch(&mut self.p, &j, dt);
         }
-        let q_nu = process.body_noise(cfg, &f, &nav, &next, &c, dt);
+        let q_nu = process.body_noise_last(cfg, &nav, &next, &c, dt);
         if next.iter().all(|v| v.is_finite()) {
             self.x.fixed_rows_mut::<12>(0).copy_from(&next);
         }
-        g3.fixed_view_mut::<12, 2>(0, 0).copy_from(&g);
+        let g = process.current_jacobian();
+        if let Some(g3) = record.as_deref_mut() {
+            g3.fixed_view_mut::<12, 2>(0, 0).copy_from(&g);
+        }
         if vertical_current_on(cfg) {
             let g_d = process.vertical_current_jacobian();
-            g3.fixed_view_mut::<6, 1>(6, 2).copy_from(&g_d);
+            if let Some(g3) = record.as_deref_mut() {
+                g3.fixed_view_mut::<6, 1>(6, 2).copy_from(&g_d);
+            }
             apply_vertical_current(&mut self.p, &g_d, dt);
         }
         apply_buoy_drift(&mut self.x, &mut self.p, dt);
@@ -870,7 +910,7 @@ impl TightFilter {
         }
         let qd = process_noise_for(cfg, dt, &d, &q_nu);
         // Φ to the Heun step's order (process::heun_linearisation)
-        let (f2, g2) = heun_linearisation(&f, &g, dt);
+        let (f2, g2) = heun_linearisation(process.last_jacobian(), &g, dt);
         let (p, coupling) = (&mut self.p, Some((&g2, CURRENT)));
         // the states beyond `live` are off: the prediction over the leading ones only, the
         // same bits (`predict_covariance_upper_live`)
@@ -882,7 +922,6 @@ impl TightFilter {
             _ => predict_covariance_upper(p, &f2, coupling, dt, &d, &qd),
         }
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
-        (f, g3)
     }
 
     /// Fuses one measurement through the shared update step.
