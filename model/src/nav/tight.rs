@@ -898,7 +898,7 @@ impl TightFilter {
         }
         if vertical_current_on(cfg) {
             let g_d = process.vertical_current_jacobian();
-            if let Some(g3) = record.as_deref_mut() {
+            if let Some(g3) = record {
                 g3.fixed_view_mut::<6, 1>(6, 2).copy_from(&g_d);
             }
             apply_vertical_current(&mut self.p, &g_d, dt);
