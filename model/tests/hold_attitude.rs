@@ -43,6 +43,19 @@
 //! needs the water's uncertainty in the fin term's coefficient (E|u_r| under the filter's P,
 //! not |û_r|) without the spurious heading information a wrong north current then gives
 //! through the lateral fin force; not done.
+//!
+//! The statistical linearisation itself (Gelb 1974 §6.2), measured and not kept (branch
+//! `fin-proto`; main 58b9fd6, 100 runs, `RUNS=100 ONLY='as shipped'`): the filter's |u_r|
+//! replaced by E|u_r| = σ√(2/π)·exp(−μ²/2σ²) + μ·erf(μ/(σ√2)) and its slope sign(û_r) by
+//! erf(μ/(σ√2)), σ the filter's own σ of u_r from P (u and the north/east current through
+//! R, per step), the truth unchanged. Hold θ / ψ / north current / 12-D NEES / RMS θ / RMS
+//! ψ, against 1.24 / 1.06 / 2.27 / 13.95 / 0.88 / 3.77 mrad as shipped: both planes 1.07 /
+//! 1.65 / 1.33 / 16.2 / 0.85 / 5.83 mrad (θ and the current fixed, heading broken: the AHRS
+//! ψ bias 1.05 → 1.59); the vertical plane only (the lateral keeps |û_r|) 1.16 / 1.09 /
+//! 2.20 / 12.4 / 0.87 / 3.88 mrad (little, ψ a little worse). So an E|u_r| coefficient on
+//! the lateral fin force feeds heading information the gust does not give (not diagnosed
+//! further; the residual Var|u_r| − erf²·σ² as process noise on the fin terms was not
+//! tried).
 
 use auvnav_model::metrics::table::error;
 use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};
