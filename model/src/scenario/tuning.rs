@@ -335,11 +335,25 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
 ///   gust without the vertical-current state, the horizontal one when the current is not
 ///   estimated), whose effect on ν̇ goes through the model's ∂ν̇/∂ν₁ per step.
 ///
-/// One departure, measured: **roll gets the lag term** that [`body_process_noise`] leaves
-/// out: here it is of what the mismatch perturbs on roll (the damping and the restoring
-/// moment at the step's roll rate and attitude, the sway thrust's roll moment), not the
-/// full-thrust 5.9·10⁻⁴ rad²/s³. Without it φ's error is 1.78 of its σ in the hold
-/// (field.toml seeds 1–8), with it 0.57.
+/// Roll gets the lag term only while the mismatch factors are not states: of what the
+/// mismatch perturbs on roll (the damping and the restoring moment at the step's roll rate
+/// and attitude, the sway thrust's roll moment), not the full-thrust 5.9·10⁻⁴ rad²/s³.
+/// Without it, before the factor states, φ's error was 1.78 of its σ in the hold (field.toml
+/// seeds 1–8), with it 0.57: the thrust factor's error on the static roll moment of the sway
+/// thrust (−0.03 m × Y) offsets φ by (1 − k_T)·K/(BG·W), which only white noise on p could
+/// cover. With the factors as states that term is theirs, signed, and the lag term would
+/// cover only their first-order remainder (`mismatch_residual`, 2 % on roll), which on a
+/// restored axis does not accumulate: roll's restoring (∂ṗ/∂φ = −63 s⁻², ω = 7.9 rad/s) is
+/// far faster than the gyro's tracking bandwidth √(q/r) ≈ 0.5 rad/s that the lag PSD's
+/// derivation assumes (a random-walk rate tracked by its measurement), so a slow residual
+/// torque a leaves a static φ offset a/ω² (≈ 2·10⁻⁶ rad for a = 10⁻⁴ rad/s², the truth's
+/// mean residual in the hold, `rate_noise_budget` in `tests/field_state_consistency.rs`)
+/// against σ_φ ≈ 1.6·10⁻⁵ rad. Measured with the second-order covariance transition
+/// (`nav::process::heun_linearisation`; field.toml, 20 runs, after 20 s, `RUNS=20 cargo test
+/// --release -p auvnav-model --test field_state_consistency -- --ignored --nocapture
+/// roll_budget`): the lag term kept φ at 0.89–0.95 of its σ and p at 0.86–0.87 (its PSD on
+/// p in the hold 2.9·10⁻⁸ of 1.32·10⁻⁷ rad²/s³), without it φ 0.90–1.01 and p 0.88–0.94
+/// (the transit, where the term is 5·10⁻¹⁰, unchanged).
 ///
 /// Measured before the vertical-current state: the commanded term alone left the pitch's
 /// error outside its σ (θ error ÷ σ after 20 s, pooled over field.toml seeds 1–8, the measure
@@ -402,13 +416,18 @@ pub fn command_noise(scenario: &Scenario) -> CommandNoise {
     let s = &scenario.sensors;
     let r = velocity_measurement_psd(scenario);
     // the consistent lag PSD 2^{2/3} a^{4/3} r^{1/3} = a·∛a·∛(4r) (see the doc)
-    let lag_measurement_cbrt = r.map(|r| {
+    let mut lag_measurement_cbrt = r.map(|r| {
         if r > 0.0 && r.is_finite() {
             (4.0 * r).cbrt()
         } else {
             0.0
         }
     });
+    // roll: no lag term while the factors are states (restored far faster than the gyro
+    // tracks it, see the doc)
+    if mismatch_estimated(scenario) {
+        lag_measurement_cbrt[3] = 0.0;
+    }
 
     let g = &d.gust;
     // the vertical gust is the vertical-current state's when there is one (as in
