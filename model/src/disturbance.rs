@@ -131,6 +131,13 @@ impl ParameterMismatch {
     pub fn is_identity(&self) -> bool {
         *self == Self::default()
     }
+
+    /// k − 1 per factor, in the order of the filter's factor states (thrust, damping, added
+    /// mass, mass: `nav::tight`'s indices 33..37): the truth's deviation from the model that
+    /// the tuning bounds by magnitude and the diagnostics compare the filter's columns with.
+    pub fn deviations(&self) -> [f64; 4] {
+        [self.thrust, self.damping, self.added_mass, self.mass].map(|k| k - 1.0)
+    }
 }
 
 /// Smallest and largest allowed mismatch factor.

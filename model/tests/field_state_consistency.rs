@@ -224,13 +224,7 @@ fn rate_noise_budget() {
             0.1,
         )
         .with_command_noise(cn);
-        let m = &s.disturbance.mismatch;
-        let dk = nalgebra::Vector4::new(
-            m.thrust - 1.0,
-            m.damping - 1.0,
-            m.added_mass - 1.0,
-            m.mass - 1.0,
-        );
+        let dk = nalgebra::Vector4::from(s.disturbance.mismatch.deviations());
         let mut sim = auvnav_model::sim::Simulation::new(&s, 1);
         let h = 0.02;
         let (mut buf, mut k) = (Vec::new(), 0u64);

@@ -182,8 +182,7 @@ pub fn mismatch_sigma(scenario: &Scenario) -> [f64; 4] {
     if !mismatch_estimated(scenario) {
         return [0.0; 4];
     }
-    let m = &scenario.disturbance.mismatch;
-    [m.thrust, m.damping, m.added_mass, m.mass].map(|k| (1.0 - k).abs())
+    scenario.disturbance.mismatch.deviations().map(f64::abs)
 }
 
 /// The full-thrust bound on the model mismatch's acceleration error per axis of ν (m/s²,
@@ -955,13 +954,7 @@ mod q_tests {
             0.1,
         )
         .with_command_noise(cn);
-        let m = &s.disturbance.mismatch;
-        let dk = nalgebra::Vector4::new(
-            m.thrust - 1.0,
-            m.damping - 1.0,
-            m.added_mass - 1.0,
-            m.mass - 1.0,
-        );
+        let dk = nalgebra::Vector4::from(s.disturbance.mismatch.deviations());
         let mut sim = crate::sim::Simulation::new(&s, 1);
         let h = 0.02;
         let (mut buf, mut k, mut worst) = (Vec::new(), 0u64, 0.0f64);
