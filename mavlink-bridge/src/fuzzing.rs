@@ -150,6 +150,9 @@ pub fn decode_bytes(data: &[u8]) -> u64 {
     for clock in [ClockMode::Source, ClockMode::Wall] {
         let mut cfg = Config::default();
         cfg.timing.clock = clock;
+        // The built-in origin, named as given: otherwise every input warns about it on
+        // stderr (the brief CI fuzz run printed 930 000 such lines, a 95 MB log).
+        cfg.origin.given = true;
         let tol = cfg.water.above_surface_tolerance_m;
         let start = Instant::now();
         let mut core = Core::new(
