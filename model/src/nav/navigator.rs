@@ -161,8 +161,9 @@ impl Navigator {
     /// [`NavConfig::validate`]. The estimate, its covariance and every history are kept; the new
     /// noise models, process noise, gate and re-initialisation rules apply from the next
     /// prediction or update; a state the new tuning switches off (`vertical_current_sigma`, a
-    /// `mismatch_sigma` from positive to 0) is decoupled at its prior mean
-    /// ([`TightFilter::switch_off`](super::tight::TightFilter::switch_off)). What shapes the
+    /// `mismatch_sigma` from positive to 0) is decoupled at its prior mean, and one it switches
+    /// on starts at its prior
+    /// ([`TightFilter::switch_states`](super::tight::TightFilter::switch_states)). What shapes the
     /// state or was consumed at start cannot change:
     /// `mode`, `process`, `buoys`, `jacobian_period` and the initial covariance (`init_variance`,
     /// `paper_p0`) are refused with their key when they differ. On any error nothing changes.
@@ -198,9 +199,10 @@ impl Navigator {
             gate_threshold(2, config.gate_sigma),
             gate_threshold(3, config.gate_sigma),
         ];
-        // a state switched off is decoupled (the loops over the live states need it)
+        // a state switched off is decoupled (the loops over the live states need it); one
+        // switched on starts from its prior variance
         if let Filter::Tight(f) = &mut self.filter {
-            f.switch_off(&self.config, config);
+            f.switch_states(&self.config, config);
         }
         self.config = config.clone();
         self.refresh();
@@ -1029,7 +1031,7 @@ mod reconfigure_tests {
 }
 
 #[cfg(test)]
-mod switch_off_tests {
+mod switch_states_tests {
     use super::*;
     use crate::nav::tight;
     use crate::scenario::Scenario;
@@ -1098,6 +1100,48 @@ mod switch_off_tests {
             v
         };
         assert_eq!(bits(&live), bits(&full));
+    }
+
+    /// The field tuning with the mismatch factors off, then switched on: each factor starts at
+    /// its prior (zero, uncorrelated, variance σ²), not at the floor, and the next updates
+    /// move it (it is a random constant: from the floor it never would).
+    #[test]
+    fn a_state_switched_on_starts_from_its_prior_variance() {
+        let on = NavConfig::tuned_for(&Scenario::field());
+        let off = NavConfig {
+            mismatch_sigma: [0.0; 4],
+            ..on.clone()
+        };
+        let mut nav = Navigator::new(&off, &State12::zeros(), 0.0);
+        let _ = nav.push(&at(0.02, MeasurementKind::Depth(0.1)));
+        nav.reconfigure(&on).unwrap();
+        let f = nav.augmented().unwrap();
+        for k in 0..4 {
+            let i = tight::MISMATCH + k;
+            assert!(on.mismatch_sigma[k] > 0.0);
+            assert_eq!(f.p[(i, i)], on.mismatch_sigma[k].powi(2), "factor {k}");
+            assert_eq!(f.x[i], 0.0);
+        }
+        for k in 2..=200 {
+            let t = k as f64 * 0.02;
+            for kind in [
+                MeasurementKind::ThrusterCodes([60.0, 60.0, 60.0, 60.0, 0.0, 0.0]),
+                MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.001, 0.0)),
+                MeasurementKind::Attitude(Vector3::new(0.0, 0.01, 0.5)),
+                MeasurementKind::AngularRate(Vector3::zeros()),
+                MeasurementKind::Depth(0.1),
+            ] {
+                let _ = nav.push(&at(t, kind));
+            }
+        }
+        let f = nav.augmented().unwrap();
+        let i = tight::MISMATCH;
+        assert!(
+            f.x[i] != 0.0 && f.x[i].is_finite(),
+            "thrust factor {}",
+            f.x[i]
+        );
+        assert!(f.p[(i, i)] < on.mismatch_sigma[0].powi(2));
     }
 }
 

@@ -981,8 +981,10 @@ impl TightFilter {
     /// variance of [`initial_covariance`] and no correlation, which is what "off" means
     /// ([`vertical_current_on`], [`mismatch_on`]: uncoupled, at zero, the filter the one
     /// without it) and what the updates' and the prediction's loops over the [`live`] states
-    /// rely on. A state switched on starts from where it is.
-    pub fn switch_off(&mut self, old: &NavConfig, new: &NavConfig) {
+    /// rely on. A state switched on (σ 0 → > 0) starts at its prior: it was off, so at zero and
+    /// uncorrelated; its variance goes from the floor to the new σ² of [`initial_covariance`].
+    /// Why: a random constant has no process noise, so from the floor it would never move.
+    pub fn switch_states(&mut self, old: &NavConfig, new: &NavConfig) {
         let p0 = initial_covariance(new);
         let vertical = std::iter::once((
             VERTICAL_CURRENT,
@@ -998,6 +1000,8 @@ impl TightFilter {
                     self.p[(i, j)] = 0.0;
                     self.p[(j, i)] = 0.0;
                 }
+                self.p[(i, i)] = p0[(i, i)];
+            } else if !(was > 0.0) && now > 0.0 {
                 self.p[(i, i)] = p0[(i, i)];
             }
         }
