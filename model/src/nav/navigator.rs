@@ -1040,16 +1040,11 @@ mod switch_states_tests {
         Measurement { t, kind }
     }
 
-    /// The field tuning (the vertical current and the mismatch factors on) run for 2 s, then
-    /// reconfigured with both off: those states are decoupled at zero, and the filter's next
-    /// update over the live states only is the full update bit for bit.
-    #[test]
-    fn a_state_switched_off_is_decoupled_and_the_live_update_stays_exact() {
-        let cfg = NavConfig::tuned_for(&Scenario::field());
-        assert_eq!(tight::live(&cfg), tight::N);
-        let mut nav = Navigator::new(&cfg, &State12::zeros(), 0.0);
-        for k in 1..=100 {
-            let t = k as f64 * 0.02;
+    /// A 50 Hz surge at steady thrust over the 0.02 s ticks `ticks`: thruster codes, IMU
+    /// velocity, attitude, rates and depth each tick.
+    fn drive(nav: &mut Navigator, ticks: std::ops::RangeInclusive<u32>) {
+        for k in ticks {
+            let t = f64::from(k) * 0.02;
             for kind in [
                 MeasurementKind::ThrusterCodes([60.0, 60.0, 60.0, 60.0, 0.0, 0.0]),
                 MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.001, 0.0)),
@@ -1060,6 +1055,17 @@ mod switch_states_tests {
                 let _ = nav.push(&at(t, kind));
             }
         }
+    }
+
+    /// The field tuning (the vertical current and the mismatch factors on) run for 2 s, then
+    /// reconfigured with both off: those states are decoupled at zero, and the filter's next
+    /// update over the live states only is the full update bit for bit.
+    #[test]
+    fn a_state_switched_off_is_decoupled_and_the_live_update_stays_exact() {
+        let cfg = NavConfig::tuned_for(&Scenario::field());
+        assert_eq!(tight::live(&cfg), tight::N);
+        let mut nav = Navigator::new(&cfg, &State12::zeros(), 0.0);
+        drive(&mut nav, 1..=100);
         let f = nav.augmented().unwrap();
         let coupled = |f: &tight::TightFilter, i: usize| {
             (0..tight::N).any(|j| j != i && tight::TightFilter::covariance(f)[(i, j)] != 0.0)
@@ -1122,18 +1128,7 @@ mod switch_states_tests {
             assert_eq!(f.p[(i, i)], on.mismatch_sigma[k].powi(2), "factor {k}");
             assert_eq!(f.x[i], 0.0);
         }
-        for k in 2..=200 {
-            let t = k as f64 * 0.02;
-            for kind in [
-                MeasurementKind::ThrusterCodes([60.0, 60.0, 60.0, 60.0, 0.0, 0.0]),
-                MeasurementKind::ImuVelocity(Vector3::new(1.0, 0.001, 0.0)),
-                MeasurementKind::Attitude(Vector3::new(0.0, 0.01, 0.5)),
-                MeasurementKind::AngularRate(Vector3::zeros()),
-                MeasurementKind::Depth(0.1),
-            ] {
-                let _ = nav.push(&at(t, kind));
-            }
-        }
+        drive(&mut nav, 2..=200);
         let f = nav.augmented().unwrap();
         let i = tight::MISMATCH;
         assert!(
