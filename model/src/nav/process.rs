@@ -539,7 +539,29 @@ impl Process {
 ///
 /// F's position columns are zero (nothing depends on position), and so are F′'s: only
 /// columns 3..12 of the product are formed (9 × 9 × 12 multiply-adds; G′ 9 × 2 × 12).
+/// Compiled twice, the AVX2 copy taken where the CPU has it (`update::with_avx2`: the
+/// 12-row columns are three 4-wide vectors instead of six 2-wide ones; separate multiplies
+/// and adds in both copies, no FMA: the same bits).
 pub fn heun_linearisation(
+    f: &SMatrix<f64, 12, 12>,
+    g: &SMatrix<f64, 12, 2>,
+    dt: f64,
+) -> (SMatrix<f64, 12, 12>, SMatrix<f64, 12, 2>) {
+    /// [`heun_linearisation_body`] as a kernel compiled twice (portable and AVX2).
+    struct Body<'a>(&'a SMatrix<f64, 12, 12>, &'a SMatrix<f64, 12, 2>, f64);
+    impl super::update::Kernel for Body<'_> {
+        type Out = (SMatrix<f64, 12, 12>, SMatrix<f64, 12, 2>);
+        #[inline(always)]
+        fn run(self) -> Self::Out {
+            heun_linearisation_body(self.0, self.1, self.2)
+        }
+    }
+    super::update::with_avx2(Body(f, g, dt))
+}
+
+/// [`heun_linearisation`]'s arithmetic (one copy for both builds).
+#[inline(always)]
+fn heun_linearisation_body(
     f: &SMatrix<f64, 12, 12>,
     g: &SMatrix<f64, 12, 2>,
     dt: f64,
@@ -1200,6 +1222,40 @@ mod tests {
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
+        /// [`heun_linearisation`] (the AVX2 copy where the CPU has it) against the plain
+        /// form F + F·(F·h), G + F·(G·h) written element by element — each product's terms
+        /// over k = 3..12 in order, the dt/2 applied to F_kc (G_kc) first — bit for bit,
+        /// over random Jacobians and steps; F′'s position columns stay F's (zero).
+        #[test]
+        fn heun_linearisation_is_its_plain_form_bit_for_bit(
+            xs in proptest::collection::vec(-2.0f64..2.0, 18),
+            seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
+            current in (-0.3f64..0.3, -0.3f64..0.3),
+            dt in 1e-3f64..0.1,
+        ) {
+            let (_, f, g) = random_case::<12>(&xs, &seed, current);
+            let (f2, g2) = heun_linearisation(&f, &g, dt);
+            let h = 0.5 * dt;
+            for r in 0..12 {
+                for c in 0..12 {
+                    let mut want = f[(r, c)];
+                    if c >= 3 {
+                        for k in 3..12 {
+                            want += f[(r, k)] * (f[(k, c)] * h);
+                        }
+                    }
+                    proptest::prop_assert_eq!(f2[(r, c)].to_bits(), want.to_bits(), "F ({}, {})", r, c);
+                }
+                for c in 0..2 {
+                    let mut want = g[(r, c)];
+                    for k in 3..12 {
+                        want += f[(r, k)] * (g[(k, c)] * h);
+                    }
+                    proptest::prop_assert_eq!(g2[(r, c)].to_bits(), want.to_bits(), "G ({}, {})", r, c);
+                }
+            }
+        }
+
         /// The structured prediction against the dense Φ P Φᵀ + Q, within the rounding bound
         /// of [`dense_reference`], over random states, Jacobians, covariances, steps, decays
         /// and noise: the default mode's N states coupled to the current at 19 (its layout) and
