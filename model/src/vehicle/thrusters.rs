@@ -185,9 +185,16 @@ impl Thrusters {
     /// steps forward from the bin's first interval), a cubic Hermite interpolant of the inverse
     /// curve over it (end values k, k + 1 and end slopes 1/F′) gives the code to ≈ 6·10⁻⁴, and
     /// one Halley step on eq. (11) (cubic convergence) takes it to ≈ 10⁻¹².
+    ///
+    /// A force with no code — non-finite or zero — and a curve with no thrust scale (not > 0,
+    /// NaN included: a NaN scale makes every force NaN, so no code is known to give any
+    /// force) give 0, as in the batch copies ([`Thrusters::codes_for_forces`]).
     #[inline]
     pub fn code_for_force(&self, force: f64) -> f64 {
-        if !force.is_finite() || force == 0.0 || self.scale <= 0.0 {
+        // `scale > 0` negated, not `scale <= 0`: a NaN scale fails both comparisons, and
+        // `<=` let it through to a NaN target that `min` replaced by the table's end (±128)
+        let scaled = self.scale > 0.0;
+        if !force.is_finite() || force == 0.0 || !scaled {
             return 0.0;
         }
         let tb = &self.table;
@@ -663,10 +670,19 @@ mod tests {
                 assert_eq!(p.to_bits(), t.code_for_force(*f).to_bits(), "{f} N");
             }
         }
-        let mut dead = t.clone();
-        dead.scale = 0.0;
-        assert_eq!(dead.codes_for_forces(&[1.0, -2.0]), [0.0, 0.0]);
-        assert_eq!(dead.codes_for_forces_portable(&[1.0, -2.0]), [0.0, 0.0]);
+        // no thrust scale (zero, negative or NaN): every copy gives code 0 for every force
+        for scale in [0.0, -1.0, f64::NAN] {
+            let mut dead = t.clone();
+            dead.scale = scale;
+            let forces = [1.0, -2.0, t.max_force, 1e9, f64::NAN, 0.0];
+            let zeros = [0u64; 6];
+            let one_by_one = forces.map(|f| dead.code_for_force(f).to_bits());
+            assert_eq!(one_by_one, zeros, "code_for_force, scale {scale}");
+            let batch = dead.codes_for_forces(&forces).map(f64::to_bits);
+            assert_eq!(batch, zeros, "codes_for_forces, scale {scale}");
+            let portable = dead.codes_for_forces_portable(&forces).map(f64::to_bits);
+            assert_eq!(portable, zeros, "portable, scale {scale}");
+        }
         // more forces than the vector copy's lanes: the portable copy, the same values
         let many: [f64; 9] = std::array::from_fn(|i| t.max_force * (i as f64 - 4.0) / 5.0);
         for (f, c) in many.iter().zip(t.codes_for_forces(&many)) {
