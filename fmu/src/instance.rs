@@ -205,11 +205,20 @@ pub struct Instance<M: Model> {
 /// phase) have passed already, and what is left per value is its bounds, read from one
 /// contiguous array instead of a table lookup per value. Any other batch takes the full
 /// checks (and, accepted, becomes the cached one); the verdicts are the same either way.
+///
+/// The batch is also kept as its runs of consecutive value references (an importer lists a
+/// model's inputs or outputs in their table order: the filter's 45 Real inputs are two runs,
+/// broken by the Boolean `dvl.w_valid`), so a cached batch's values are moved run by run as
+/// slice copies instead of one indexed load and store per value. The values moved are the
+/// same, in the same order (a reference repeated in a batch starts a new run, so the last
+/// value given for it is the one kept, as value by value).
 #[derive(Debug, Default)]
 struct BatchCache {
     /// [`Phase::bit`] of the phase the batch was accepted in; 0 (no phase): none yet.
     phase: u8,
     vrs: Vec<u32>,
+    /// `vrs` as (first reference, length) runs of consecutive references, in batch order.
+    runs: Vec<(usize, usize)>,
     /// Per reference, its variable's [`Access::min`] (setters only).
     min: Vec<f64>,
     /// Per reference, its variable's [`Access::max`] (setters only).
@@ -228,6 +237,14 @@ impl BatchCache {
         self.phase = phase;
         self.vrs.clear();
         self.vrs.extend_from_slice(vrs);
+        self.runs.clear();
+        for &vr in vrs {
+            let vr = vr as usize;
+            match self.runs.last_mut() {
+                Some((first, len)) if *first + *len == vr => *len += 1,
+                _ => self.runs.push((vr, 1)),
+            }
+        }
         self.min.clear();
         self.max.clear();
         if bounds {
@@ -526,6 +543,9 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.allowed("fmi2GetReal", Self::GET_MASK) {
             return s;
         }
+        // the pairs (reference, value) there are (the FMI functions pass n of each)
+        let n = vrs.len().min(out.len());
+        let (vrs, out) = (&vrs[..n], &mut out[..n]);
         // the type check does not depend on the phase: one cached batch for every phase
         if !self.get_cache.hit(1, vrs) {
             if !self.all_of(vrs, Ty::Real) {
@@ -537,9 +557,12 @@ impl<M: Model> Instance<M> {
             }
             self.get_cache.store(1, vrs, &self.access, false);
         }
+        // the cached batch is `vrs` now: its runs cover `out` in order
         let reals = &self.core.values.reals[..];
-        for (o, vr) in out.iter_mut().zip(vrs) {
-            *o = reals[*vr as usize];
+        let mut at = 0;
+        for &(vr, len) in &self.get_cache.runs {
+            out[at..at + len].copy_from_slice(&reals[vr..vr + len]);
+            at += len;
         }
         Fmi2Status::Ok
     }
@@ -607,6 +630,9 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.allowed("fmi2SetReal", Self::SET_MASK) {
             return s;
         }
+        // the pairs (reference, value) there are (the FMI functions pass n of each)
+        let n = vrs.len().min(vals.len());
+        let (vrs, vals) = (&vrs[..n], &vals[..n]);
         let phase = self.core.phase.bit();
         let accepted = if self.set_cache.hit(phase, vrs) {
             // every value within its bounds (NaN and ±∞ never are), no early exit
@@ -621,10 +647,12 @@ impl<M: Model> Instance<M> {
             false
         };
         if accepted {
-            // the store's slice once (not its pointer and length re-read per value)
+            // the cached batch is `vrs` now: its runs cover `vals` in order
             let reals = &mut self.core.values.reals[..];
-            for (vr, x) in vrs.iter().zip(vals) {
-                reals[*vr as usize] = *x;
+            let mut at = 0;
+            for &(vr, len) in &self.set_cache.runs {
+                reals[vr..vr + len].copy_from_slice(&vals[at..at + len]);
+                at += len;
             }
             return Fmi2Status::Ok;
         }

@@ -1032,3 +1032,75 @@ fn vr_named(table: &Table, name: &str) -> u32 {
         .position(|v| v.name == name)
         .unwrap_or_else(|| panic!("{name}")) as u32
 }
+
+/// A batch moved through the setters' and getters' cached runs of consecutive references
+/// (`BatchCache`) gives what the value-by-value rule gives — each (reference, value) pair
+/// taken in batch order, the last value given for a reference kept, each output read from its
+/// own reference — for batches in table order, reversed, with gaps, with a reference
+/// repeated and with runs broken and resumed; each set twice (the first call fills the cache,
+/// the second is answered from it) and read back by batches of every shape.
+#[test]
+fn cached_batches_move_the_values_the_references_name() {
+    use crate::table::Ty;
+    let table = crate::filter::Filter::table();
+    let mut i = Instance::<crate::filter::Filter>::new("f", None, None, false);
+    assert_eq!(i.setup_experiment(0.0, None), FOk);
+    assert_eq!(i.enter_initialization_mode(), FOk);
+    assert_eq!(i.exit_initialization_mode(), FOk);
+    let inputs: Vec<u32> = (0..table.len() as u32)
+        .filter(|&vr| {
+            let v = &table.vars[vr as usize];
+            v.ty == Ty::Real && v.role == Role::Input
+        })
+        .collect();
+    let reals: Vec<u32> = (0..table.len() as u32)
+        .filter(|&vr| table.vars[vr as usize].ty == Ty::Real)
+        .collect();
+    assert!(
+        inputs.windows(2).any(|w| w[1] != w[0] + 1),
+        "the inputs have a gap"
+    );
+    let (a, b) = (inputs[0], inputs[1]);
+    let mut batches: Vec<Vec<u32>> = vec![
+        inputs.clone(),
+        inputs.iter().rev().copied().collect(),
+        inputs.iter().step_by(2).copied().collect(),
+        vec![a, b, a, b, inputs[2]],
+        vec![b, b, b],
+        inputs[..3].iter().chain(&inputs[1..5]).copied().collect(),
+    ];
+    batches.push(vec![inputs[4]]);
+    // what each Real holds, by the value-by-value rule
+    let mut want = vec![0.0; table.len()];
+    let mut all = vec![0.0; reals.len()];
+    assert_eq!(i.get_real(&reals, &mut all), FOk);
+    for (vr, x) in reals.iter().zip(&all) {
+        want[*vr as usize] = *x;
+    }
+    let mut next = 0.25;
+    for batch in &batches {
+        for _ in 0..2 {
+            // values within every input's bounds (the thruster codes' [-128, 128])
+            let vals: Vec<f64> = batch
+                .iter()
+                .map(|_| {
+                    next = (next * 1.618_033_988_75 + 0.1) % 100.0;
+                    next
+                })
+                .collect();
+            assert_eq!(i.set_real(batch, &vals), FOk, "{batch:?}");
+            for (vr, x) in batch.iter().zip(&vals) {
+                want[*vr as usize] = *x;
+            }
+            for read in [&reals, batch, &batches[1]] {
+                for _ in 0..2 {
+                    let mut got = vec![f64::NAN; read.len()];
+                    assert_eq!(i.get_real(read, &mut got), FOk);
+                    for (vr, g) in read.iter().zip(&got) {
+                        assert_eq!(g.to_bits(), want[*vr as usize].to_bits(), "vr {vr}");
+                    }
+                }
+            }
+        }
+    }
+}
