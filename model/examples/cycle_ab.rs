@@ -132,8 +132,13 @@ fn main() {
             let chunks: usize = a[2].parse().unwrap();
             let nav = warmed(FilterMode::Paper, ProcessKind::Vehicle);
             let cfg = nav.config().clone();
-            let mut f0 = auvnav_model::nav::paper::PaperFilter::new(&nav.estimate().state, &cfg);
-            f0.p = nav.estimate().covariance;
+            // the filter's x̂, P and held velocity, copied per chunk
+            let e = nav.estimate();
+            let f0 = (
+                e.state,
+                e.covariance,
+                auvnav_model::nav::paper::PaperFilter::default(),
+            );
             let kinds: Vec<MeasurementKind> = cycle(550)
                 .into_iter()
                 .filter(|m| {
@@ -147,7 +152,8 @@ fn main() {
                 .map(|m| m.kind)
                 .collect();
             let vel = [Some(1.0), Some(0.001), Some(0.0)];
-            let ns = p25_of_rounds(chunks, kinds.len() + 1, &f0, |f| {
+            let ns = p25_of_rounds(chunks, kinds.len() + 1, &f0, |(x, p, f)| {
+                let mut f = f.view(x, p);
                 for k in &kinds {
                     let _ = black_box(f.fuse_direct(k, &cfg));
                 }

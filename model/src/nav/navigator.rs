@@ -11,7 +11,7 @@ use super::config::{NavConfig, MAX_BUOYS};
 use super::geometry::slant_range_fix;
 use super::health::{Divergence, NisWindow, AIDING_GATED_NIS_CAP, MIN_DOF};
 use super::history::History;
-use super::paper::{PaperFilter, SAME_INSTANT};
+use super::paper::{self, PaperFilter, SAME_INSTANT};
 use super::process::Process;
 use super::smoother::Recorder;
 use super::tight::{self, TightFilter};
@@ -19,7 +19,7 @@ use super::update::{copy_nav_block, UpdateResult};
 use super::{Action, Biases, Estimate, FilterMode, FixReport, Fused, Health, Rejection};
 use crate::channel::Channel;
 use crate::measurement::{Measurement, MeasurementKind};
-use crate::state::{self, Cov12, State12};
+use crate::state::{self, State12};
 use crate::vehicle::Vehicle;
 
 /// Ranges of one buoy gated shorter than predicted with none of its ranges fused between,
@@ -113,7 +113,7 @@ impl Navigator {
             State12::zeros()
         };
         let filter = match config.mode {
-            FilterMode::Paper => Filter::Paper(PaperFilter::new(&x0, config)),
+            FilterMode::Paper => Filter::Paper(PaperFilter::default()),
             FilterMode::Tight => Filter::Tight(TightFilter::new(&x0, config)),
         };
         let gates = [
@@ -144,8 +144,10 @@ impl Navigator {
             gates,
             estimate: Estimate {
                 t: t0,
+                // paper mode's x̂ and P are these (`paper` module docs); the default mode's
+                // refresh overwrites them
                 state: x0,
-                covariance: Cov12::identity(),
+                covariance: paper::initial_covariance(config),
                 health: Health {
                     ok: true,
                     ..Health::default()
@@ -378,6 +380,8 @@ impl Navigator {
     fn flush_pending_before(&mut self, t: f64) {
         if let Filter::Paper(f) = &mut self.filter {
             if f.pending.is_some_and(|p| p.t < t - SAME_INSTANT) {
+                let e = &mut self.estimate;
+                let mut f = f.view(&mut e.state, &mut e.covariance);
                 if let Some(UpdateResult::Refused) = f.flush(&self.config) {
                     self.estimate.health.rejected_by_reason.refused += 1;
                 }
@@ -399,9 +403,14 @@ impl Navigator {
             let h = if k + 1 == n { remaining } else { dt };
             match &mut self.filter {
                 Filter::Paper(f) => {
-                    let before = position(&f.x);
-                    f.predict(&mut self.process, &self.tau, h);
-                    self.history.push(now + h, &(position(&f.x) - before));
+                    let e = &mut self.estimate;
+                    let before = position(&e.state);
+                    f.view(&mut e.state, &mut e.covariance).predict(
+                        &mut self.process,
+                        &self.tau,
+                        h,
+                    );
+                    self.history.push(now + h, &(position(&e.state) - before));
                 }
                 Filter::Tight(f) => {
                     let before = Vector3::new(f.x[state::X], f.x[state::Y], f.x[state::Z]);
@@ -541,44 +550,48 @@ impl Navigator {
             _ => None,
         };
         match &mut self.filter {
-            Filter::Paper(f) => match &m.kind {
-                MeasurementKind::ImuVelocity(_) | MeasurementKind::Dvl { .. } => {
-                    let r = f.hold_velocity(m.t, &m.kind, &self.config);
-                    Self::result_to(channel, r, None)
-                }
-                MeasurementKind::SlantRange { buoy, .. } => {
-                    let buoy = *buoy;
-                    let Some(partner) = partner else {
-                        return Self::result_to(channel, None, None);
-                    };
-                    let reference = Vector2::new(f.x[state::X], f.x[state::Y]);
-                    let (a, b) = (self.ranges[buoy].unwrap(), self.ranges[partner].unwrap());
-                    let fix = slant_range_fix(
-                        &a.buoy_position,
-                        a.range,
-                        &b.buoy_position,
-                        b.range,
-                        f.x[state::Z],
-                        &reference,
-                    )?;
-                    for i in [buoy, partner] {
-                        if let Some(s) = &mut self.ranges[i] {
-                            s.used = true;
-                        }
+            Filter::Paper(f) => {
+                let e = &mut self.estimate;
+                let mut f = f.view(&mut e.state, &mut e.covariance);
+                match &m.kind {
+                    MeasurementKind::ImuVelocity(_) | MeasurementKind::Dvl { .. } => {
+                        let r = f.hold_velocity(m.t, &m.kind, &self.config);
+                        Self::result_to(channel, r, None)
                     }
-                    let report = FixReport {
-                        position: fix.position,
-                        branch: fix.branch,
-                        hdop: fix.hdop,
-                    };
-                    let r = f.fuse_fix(&fix.position, &self.config);
-                    Self::result_to(channel, r, Some(report))
+                    MeasurementKind::SlantRange { buoy, .. } => {
+                        let buoy = *buoy;
+                        let Some(partner) = partner else {
+                            return Self::result_to(channel, None, None);
+                        };
+                        let reference = Vector2::new(f.x[state::X], f.x[state::Y]);
+                        let (a, b) = (self.ranges[buoy].unwrap(), self.ranges[partner].unwrap());
+                        let fix = slant_range_fix(
+                            &a.buoy_position,
+                            a.range,
+                            &b.buoy_position,
+                            b.range,
+                            f.x[state::Z],
+                            &reference,
+                        )?;
+                        for i in [buoy, partner] {
+                            if let Some(s) = &mut self.ranges[i] {
+                                s.used = true;
+                            }
+                        }
+                        let report = FixReport {
+                            position: fix.position,
+                            branch: fix.branch,
+                            hdop: fix.hdop,
+                        };
+                        let r = f.fuse_fix(&fix.position, &self.config);
+                        Self::result_to(channel, r, Some(report))
+                    }
+                    _ => {
+                        let r = f.fuse_direct(&m.kind, &self.config);
+                        Self::result_to(channel, r, None)
+                    }
                 }
-                _ => {
-                    let r = f.fuse_direct(&m.kind, &self.config);
-                    Self::result_to(channel, r, None)
-                }
-            },
+            }
             Filter::Tight(_) => self.dispatch_tight(m),
         }
     }
@@ -839,11 +852,9 @@ impl Navigator {
         let e = &mut self.estimate;
         e.t = self.t;
         match &self.filter {
-            Filter::Paper(f) => {
-                e.state = f.x;
-                e.covariance = f.p;
-                e.biases = Biases::default();
-            }
+            // x̂ and P are the estimate's own (`paper` module docs); `biases` keeps the
+            // default it started with
+            Filter::Paper(_) => {}
             Filter::Tight(f) => {
                 e.state.copy_from(&f.x.fixed_rows::<12>(0));
                 // the navigation block is kept whole by the updates (`update_upper`)
@@ -1204,5 +1215,79 @@ mod divergence_tests {
             assert!(resets >= 1, "seed {seed}");
             assert_eq!(violation, None, "seed {seed}: divergent");
         }
+    }
+}
+
+#[cfg(test)]
+mod paper_state_tests {
+    use super::*;
+
+    /// 50 Hz ticks `ticks` of paper mode's sensors: codes, IMU velocity, attitude, rates and
+    /// depth each tick, the DVL every second one (its MRC partner; on the other ticks the
+    /// IMU velocity is held until time moves on).
+    fn drive(nav: &mut Navigator, ticks: std::ops::RangeInclusive<u32>) -> Vec<Option<f64>> {
+        let mut nis = Vec::new();
+        for k in ticks {
+            let t = f64::from(k) * 0.02;
+            let s = (0.3 * t).sin();
+            let mut kinds = vec![
+                MeasurementKind::ThrusterCodes([60.0, 60.0, 60.0, 60.0, 0.0, 0.0]),
+                MeasurementKind::ImuVelocity(Vector3::new(1.0 + 0.1 * s, 0.01 * s, 0.0)),
+                MeasurementKind::Attitude(Vector3::new(0.01 * s, 0.02, 0.5 + 0.1 * s)),
+                MeasurementKind::AngularRate(Vector3::new(0.0, 0.0, 0.03 * s)),
+                MeasurementKind::Depth(15.0 + s),
+            ];
+            if k % 2 == 0 {
+                kinds.push(MeasurementKind::Dvl {
+                    u: 1.0 + 0.05 * s,
+                    v: 0.0,
+                    w: Some(0.0),
+                });
+            }
+            for kind in kinds {
+                nis.push(nav.push(&Measurement { t, kind }).ok().and_then(|f| f.nis));
+            }
+        }
+        nis
+    }
+
+    fn paper() -> Navigator {
+        let cfg = NavConfig {
+            mode: FilterMode::Paper,
+            ..NavConfig::default()
+        };
+        let mut x0 = State12::zeros();
+        x0[state::Z] = 15.0;
+        x0[state::PSI] = 0.5;
+        x0[state::U] = 1.0;
+        Navigator::new(&cfg, &x0, 0.0)
+    }
+
+    /// Paper mode keeps x̂ and P in the estimate alone (`paper` module docs): it starts at
+    /// x̂0 and P0 = `paper_p0`·I, and a serialized navigator (an odd tick: an IMU velocity
+    /// held for its partner) continues bit-identically from what it restores.
+    #[test]
+    fn the_paper_estimate_is_the_filter_and_round_trips() {
+        let nav = paper();
+        let e = nav.estimate();
+        assert_eq!(
+            e.covariance,
+            crate::state::Cov12::identity() * nav.config().paper_p0
+        );
+        assert_eq!((e.state[state::Z], e.state[state::U]), (15.0, 1.0));
+        let mut a = nav;
+        let fused = drive(&mut a, 1..=101);
+        assert!(fused.iter().filter(|n| n.is_some()).count() > 300);
+        assert!(matches!(&a.filter, Filter::Paper(f) if f.pending.is_some()));
+        let mut b: Navigator = postcard::from_bytes(&postcard::to_allocvec(&a).unwrap()).unwrap();
+        assert_eq!(drive(&mut a, 102..=300), drive(&mut b, 102..=300));
+        let (ea, eb) = (a.estimate(), b.estimate());
+        assert_eq!(ea, eb);
+        assert!(ea.covariance != crate::state::Cov12::identity() * a.config().paper_p0);
+        assert!(
+            (ea.state[state::Z] - 15.0).abs() < 1.5,
+            "{}",
+            ea.state[state::Z]
+        );
     }
 }

@@ -8,6 +8,12 @@
 //! MRC (eq. 36) needs the IMU and DVL velocities of the same instant: the first of the two to
 //! arrive is held until its partner with the same timestamp arrives, or until time moves on,
 //! when it is fused alone with its own channel.
+//!
+//! Where the state lives: the filter's x̂ and P are the navigator's
+//! [`Estimate`](super::Estimate)'s `state` and `covariance` themselves, borrowed for each
+//! operation through a [`PaperView`]; [`PaperFilter`] keeps only what the estimate does not
+//! (the held velocity). Why: with its own copy, the navigator copied P (1152 bytes) into the
+//! estimate after every measurement, ≈ 6 % of the paper-mode cycle (PERFORMANCE.md).
 
 use nalgebra::{SVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
@@ -31,46 +37,62 @@ pub struct PendingVelocity {
     pub dvl: Option<[Option<f64>; 3]>,
 }
 
-/// The paper-mode filter state.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The paper-mode filter's state besides x̂ and P (which the navigator's estimate holds,
+/// module docs).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PaperFilter {
-    /// [η; ν] estimate.
-    pub x: State12,
-    /// Its covariance.
-    pub p: Cov12,
     /// Velocity held for MRC pairing.
     pub pending: Option<PendingVelocity>,
+}
+
+impl PaperFilter {
+    /// The filter `pending` over x̂ = `x`, P = `p`, for one operation.
+    pub fn view<'a>(&'a mut self, x: &'a mut State12, p: &'a mut Cov12) -> PaperView<'a> {
+        PaperView {
+            x,
+            p,
+            pending: &mut self.pending,
+        }
+    }
+}
+
+/// P0 = `paper_p0`·I (eq. 37), the covariance x̂0 starts with.
+pub fn initial_covariance(cfg: &NavConfig) -> Cov12 {
+    Cov12::identity() * cfg.paper_p0
+}
+
+/// The paper-mode filter: x̂ and P where they are kept (the navigator's estimate, or any
+/// pair a caller owns) and the held velocity.
+#[derive(Debug)]
+pub struct PaperView<'a> {
+    /// [η; ν] estimate.
+    pub x: &'a mut State12,
+    /// Its covariance.
+    pub p: &'a mut Cov12,
+    /// Velocity held for MRC pairing.
+    pub pending: &'a mut Option<PendingVelocity>,
 }
 
 /// Timestamps closer than this are "the same instant" for MRC pairing, s.
 pub const SAME_INSTANT: f64 = 1e-9;
 
-impl PaperFilter {
-    /// x̂0 with P0 = `paper_p0`·I (eq. 37).
-    pub fn new(x0: &State12, cfg: &NavConfig) -> Self {
-        Self {
-            x: *x0,
-            p: Cov12::identity() * cfg.paper_p0,
-            pending: None,
-        }
-    }
-
+impl PaperView<'_> {
     /// One prediction step with Q = 0.
     pub fn predict(&mut self, process: &mut Process, tau: &Vector6<f64>, dt: f64) {
         // the paper's model has no current: f_e = 0
-        let (f, next) = process.linearise_and_propagate(&self.x, tau, &Vector3::zeros(), dt);
+        let (f, next) = process.linearise_and_propagate(self.x, tau, &Vector3::zeros(), dt);
         if next.iter().all(|v| v.is_finite()) {
-            self.x = next;
+            *self.x = next;
         }
         predict_covariance(
-            &mut self.p,
+            self.p,
             f,
             None,
             dt,
             &SVector::<f64, 12>::from_element(1.0),
             &SVector::<f64, 12>::zeros(), // Q = 0, eq. (37)
         );
-        condition(&mut self.x, &mut self.p, &SVector::zeros());
+        condition(self.x, self.p, &SVector::zeros());
     }
 
     /// Fuses rows `first..first+n` of C = I with values `z` (angles wrapped for φ θ ψ).
@@ -94,8 +116,8 @@ impl PaperFilter {
         if b.m == 0 {
             return None;
         }
-        let res = update(&mut self.x, &mut self.p, &b, f64::INFINITY);
-        condition(&mut self.x, &mut self.p, &SVector::zeros());
+        let res = update(self.x, self.p, &b, f64::INFINITY);
+        condition(self.x, self.p, &SVector::zeros());
         Some(res)
     }
 
@@ -132,7 +154,7 @@ impl PaperFilter {
                     _ => p.dvl.is_none(),
                 }
         };
-        if let Some(p) = &self.pending {
+        if let Some(p) = &*self.pending {
             if !fits(p) {
                 out = self.flush(cfg);
             }
