@@ -16,7 +16,12 @@ fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
 }
 
 /// Prints RMS error ÷ RMS σ of each of the 12 states of eq. (6) after convergence, split
-/// into the transit (t < 80 s) and the rest, and the mean 12-D NEES.
+/// into the transit (t < 80 s) and the rest, and the mean 12-D NEES. Experiment knobs (none
+/// set: the scenario as tuned): `TRUTH=no-mismatch|no-gust|no-thrust|thrust-only|none`
+/// removes disturbances from the truth, `TUNE=truth` tunes the filter for that truth instead
+/// of the scenario's; `LAG=s` scales the lag term's PSD on every axis, `LOWER=q` replaces the
+/// estimated current's lower bound on u, v, w, `CUR_SIGMA`, `CUR_TAU`, `SURF_SIGMA` the
+/// current's and the surface current's Gauss–Markov σ, τ.
 #[test]
 #[ignore = "diagnostic: prints per-state consistency"]
 fn per_state_error_over_sigma() {
@@ -26,7 +31,46 @@ fn per_state_error_over_sigma() {
         "survey" => Scenario::survey(),
         _ => Scenario::field(),
     };
-    let cfg = NavConfig::both_modes(&s)[0].clone();
+    // TRUTH=… removes a disturbance from the truth (as `roll_budget`); TUNE=truth tunes the
+    // filter for that truth instead of the scenario's
+    let mut s = s;
+    let tuned_for_scenario = NavConfig::both_modes(&s)[0].clone();
+    match env_or("TRUTH", String::new()).as_str() {
+        "no-mismatch" => s.disturbance.mismatch = Default::default(),
+        "no-gust" => s.disturbance.gust = Default::default(),
+        "no-thrust" => s.disturbance.thrust = Default::default(),
+        "thrust-only" => {
+            s.disturbance.mismatch = Default::default();
+            s.disturbance.gust = Default::default();
+        }
+        "none" => s.disturbance = Default::default(),
+        _ => {}
+    }
+    let mut cfg = if env_or("TUNE", String::new()) == "truth" {
+        NavConfig::both_modes(&s)[0].clone()
+    } else {
+        tuned_for_scenario
+    };
+    // experiment knobs (diagnostic): LAG scales the lag term's PSD on every axis, LOWER
+    // replaces the lower bound on u, v, w
+    let lag: f64 = env_or("LAG", 1.0);
+    for c in &mut cfg.command_noise.lag_measurement_cbrt {
+        *c *= lag;
+    }
+    if let Some(l) = std::env::var("LOWER").ok().and_then(|v| v.parse::<f64>().ok()) {
+        for v in &mut cfg.command_noise.lower[..3] {
+            *v = l;
+        }
+    }
+    if let Some(v) = std::env::var("CUR_SIGMA").ok().and_then(|v| v.parse::<f64>().ok()) {
+        cfg.current_sigma = v;
+    }
+    if let Some(v) = std::env::var("CUR_TAU").ok().and_then(|v| v.parse::<f64>().ok()) {
+        cfg.current_tau = v;
+    }
+    if let Some(v) = std::env::var("SURF_SIGMA").ok().and_then(|v| v.parse::<f64>().ok()) {
+        cfg.surface_current_sigma = v;
+    }
     let edges = [20.0, 40.0, 60.0, 80.0, 150.0, 1e9];
     let w = edges.len() - 1;
     let (mut e2, mut p) = (vec![[0.0f64; 12]; w], vec![[0.0f64; 12]; w]);
@@ -184,14 +228,18 @@ fn roll_budget() {
     }
 }
 
-/// Prints the process noise the filter puts on each rate of ν₂ (p, q, r) against the truth's
+/// Prints the process noise the filter puts on each axis of ν against the truth's
 /// own disturbance of that rate, along field.toml's mission: the filter's one-step Heun
 /// prediction from the true state (the truth's current at the vehicle, the codes the truth
 /// holds) against the truth's RK4, the residual's white-equivalent PSD (variance of its sum
 /// over blocks of n steps, per second), raw and after the mismatch factors' first-order
 /// model at the truth's values (what the factor states leave to white noise); beside it the
-/// filter's PSD (`ProcessNoise::body_psd`) split into its floor, thrust noise and lag term.
-/// Per disturbance alone (`thrust`, `gust`, `mismatch`) and all together.
+/// filter's PSD (`ProcessNoise::body_psd`) split into its floor, thrust noise and lag term
+/// (the lag column is the rest: lag term and lower bound). On every axis of ν (u, v, w, p,
+/// q, r); the factors' model also to all orders (M/M_t × J δk, `MismatchColumns::all_orders`
+/// at the truth's factors). Per disturbance alone (`thrust`, `gust`, `mismatch`) and all
+/// together; `FROM`, `TO` (s) select a window. The filter's thrust noise here is at the
+/// commanded force (no factor estimate given).
 /// `cargo test --release -p auvnav-model --test field_state_consistency -- --ignored
 /// --nocapture rate_noise_budget`.
 #[test]
@@ -225,11 +273,20 @@ fn rate_noise_budget() {
         )
         .with_command_noise(cn);
         let dk = nalgebra::Vector4::from(s.disturbance.mismatch.deviations());
+        // the factors' term to all orders for a diagonal M: M/M_t × J δk per axis
+        let m_model = auvnav_model::vehicle::Vehicle::new(s.vehicle.clone()).mass_matrix;
+        let m_truth = auvnav_model::vehicle::Vehicle::new(auvnav_model::sim::truth_params(
+            &s.vehicle,
+            &s.disturbance.mismatch,
+        ))
+        .mass_matrix;
+        let ratio: [f64; 6] = std::array::from_fn(|i| m_model[(i, i)] / m_truth[(i, i)]);
+        let mut exact = Vec::new();
         let mut sim = auvnav_model::sim::Simulation::new(&s, 1);
         let h = 0.02;
         let (mut buf, mut k) = (Vec::new(), 0u64);
         let (mut raw, mut left) = (Vec::new(), Vec::new());
-        let mut q_sum = [[0.0f64; 3]; 3]; // per rate: [total, thrust, lag]
+        let mut q_sum = [[0.0f64; 3]; 6]; // per axis of ν: [total, thrust, lag]
         while !sim.finished() {
             let (x, codes, c) = {
                 let t = sim.truth();
@@ -250,17 +307,18 @@ fn rate_noise_budget() {
             }
             let truth = sim.truth().vehicle;
             let thrust = process.noise().thrust_psd();
-            let r: [f64; 3] = std::array::from_fn(|i| truth[9 + i] - next[9 + i]);
+            let r: [f64; 6] = std::array::from_fn(|i| truth[6 + i] - next[6 + i]);
             raw.push(r);
-            left.push(std::array::from_fn::<f64, 3, _>(|i| r[i] - corr[3 + i]));
-            for i in 0..3 {
-                q_sum[i][0] += q[3 + i];
-                q_sum[i][1] += thrust[3 + i];
-                q_sum[i][2] += q[3 + i] - thrust[3 + i] - cn.base[3 + i];
+            left.push(std::array::from_fn::<f64, 6, _>(|i| r[i] - corr[i]));
+            exact.push(std::array::from_fn::<f64, 6, _>(|i| r[i] - ratio[i] * corr[i]));
+            for i in 0..6 {
+                q_sum[i][0] += q[i];
+                q_sum[i][1] += thrust[i];
+                q_sum[i][2] += q[i] - thrust[i] - cn.base[i];
             }
         }
         let n = raw.len() as f64;
-        let psd = |v: &[[f64; 3]], block: usize, i: usize| {
+        let psd = |v: &[[f64; 6]], block: usize, i: usize| {
             let sums: Vec<f64> = v
                 .chunks_exact(block)
                 .map(|c| c.iter().map(|r| r[i]).sum::<f64>())
@@ -269,9 +327,9 @@ fn rate_noise_budget() {
             let var = sums.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / sums.len() as f64;
             (var / (block as f64 * h), mean / (block as f64 * h))
         };
-        for (i, name) in ["p", "q", "r"].iter().enumerate() {
+        for (i, name) in ["u", "v", "w", "p", "q", "r"].iter().enumerate() {
             let blocks = [1usize, 5, 25, 100, 500];
-            let fmt = |v: &[[f64; 3]]| {
+            let fmt = |v: &[[f64; 6]]| {
                 blocks
                     .iter()
                     .map(|&b| {
@@ -283,13 +341,15 @@ fn rate_noise_budget() {
             };
             println!(
                 "{variant:>8} {name}: filter PSD {:.2e} (thrust {:.2e}, lag {:.2e}, floor {:.0e}); \
-                 truth PSD/mean drift by block {blocks:?}: raw {}; after the factors {}",
+                 truth PSD/mean drift by block {blocks:?}: raw {}; after the factors {}; \
+                 after the factors to all orders {}",
                 q_sum[i][0] / n,
                 q_sum[i][1] / n,
                 q_sum[i][2] / n,
-                cn.base[3 + i],
+                cn.base[i],
                 fmt(&raw),
-                fmt(&left)
+                fmt(&left),
+                fmt(&exact)
             );
         }
     }
