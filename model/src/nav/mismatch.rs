@@ -21,10 +21,15 @@
 //!
 //! A departure from the paper (whose model is exact), named here, in `nav::tight` and in the
 //! model README: the filter's transition gets Φ[ν, k] = J·dt and its mean ν + J·(k̂ − 1)·dt,
-//! so the correlated part of the model error is carried in P, not as white noise.
+//! so the correlated part of the model error is carried in P, not as white noise. The mean
+//! and Φ's columns are taken to all orders in k − 1 for the diagonal M
+//! ([`MismatchColumns::all_orders`]: per axis M/M_t(k̂)·J δk, exact; the first-order mean
+//! left −(ΔM/M)·J δk, in the transit of field.toml a mean residual of 6–7·10⁻⁴ m/s² on u and
+//! w and 4–5·10⁻⁴ rad/s² on q at the truth's factors, against 0.7–1·10⁻⁴ and 2·10⁻⁴ to all
+//! orders; `rate_noise_budget` in `tests/field_state_consistency.rs`).
 //! Inactive (zero columns) for a non-diagonal M.
 
-use nalgebra::{SMatrix, Vector3, Vector6};
+use nalgebra::{SMatrix, SVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::process_noise::Step;
@@ -177,5 +182,77 @@ impl MismatchColumns {
             j.fill(0.0);
         }
         j
+    }
+
+    /// M_ii / M̂_t,ii per axis at the estimate `dk` = k̂ − 1: the model's diagonal mass over
+    /// the truth's with the estimated added-mass and mass factors (ΔM_ii = ΔM_ii,A δk_A +
+    /// ΔM_ii,m δk_m, each mass linear in its factor); 1 where a mass would fall below half
+    /// the model's, a value is not finite, or the closed form does not apply.
+    #[inline]
+    pub fn mass_scale(&self, dk: &SVector<f64, FACTORS>) -> [f64; 6] {
+        std::array::from_fn(|i| {
+            let ratio = self.inv_mass[i] * (self.mass[0][i] * dk[2] + self.mass[1][i] * dk[3]);
+            if self.active && ratio > -0.5 && ratio.is_finite() {
+                1.0 / (1.0 + ratio)
+            } else {
+                1.0
+            }
+        })
+    }
+
+    /// The factors' term of ν̇ to all orders in k − 1 and its Jacobian, from the first-order
+    /// columns `j` ([`MismatchColumns::columns`]) at the estimate `dk` = k̂ − 1: per axis of
+    /// the diagonal M,
+    ///
+    /// ```text
+    /// ν̇(k) − ν̇(1) = s_i(k)·(J δk)_i,   s_i = M_ii / (M_ii + ΔM_ii(δk))
+    /// ∂/∂δk_l = s_i J_il − s_i² (J δk)_i ΔM_ii,l / M_ii
+    /// ```
+    ///
+    /// with ΔM_ii(δk) = ΔM_ii,A δk_A + ΔM_ii,m δk_m (each mass is linear in its factor). Exact
+    /// for a diagonal M: with r the model's forces and Δr their change (linear in k, as the
+    /// columns are), ν̇(k) − ν̇(1) = (r + Δr)/(M + ΔM) − r/M = M/(M + ΔM)·(Δr − ΔM r/M)/M.
+    /// Why: the first-order mean J δk leaves −(ΔM/M)·J δk, which the lag term covered as a
+    /// bound (`CommandNoise::mismatch_residual`, the prior's |ΔM|/M), a signed, slowly varying
+    /// error the states can carry instead. Returns the rate correction (ν̇(k) − ν̇(1), to be
+    /// multiplied by dt) and the Jacobian; the first-order pair (J δk, J) where a mass would
+    /// fall below half the model's or a value is not finite (never a NaN). At δk = 0 both are
+    /// J's own values, bit for bit.
+    #[inline]
+    pub fn all_orders(
+        &self,
+        j: &SMatrix<f64, 6, FACTORS>,
+        dk: &SVector<f64, FACTORS>,
+    ) -> (Vector6<f64>, SMatrix<f64, 6, FACTORS>) {
+        let y = j * dk;
+        if !self.active {
+            return (y, *j);
+        }
+        let mut rate = y;
+        let mut jac = *j;
+        for i in 0..6 {
+            let dm_a = self.mass[0][i];
+            let dm_m = self.mass[1][i];
+            let ratio = self.inv_mass[i] * (dm_a * dk[2] + dm_m * dk[3]);
+            if !(ratio > -0.5) || !ratio.is_finite() {
+                continue;
+            }
+            let s = 1.0 / (1.0 + ratio);
+            let g = s * s * self.inv_mass[i] * y[i];
+            let row = [
+                s * j[(i, 0)],
+                s * j[(i, 1)],
+                s * j[(i, 2)] - g * dm_a,
+                s * j[(i, 3)] - g * dm_m,
+            ];
+            let r = s * y[i];
+            if r.is_finite() && row.iter().all(|v| v.is_finite()) {
+                rate[i] = r;
+                for (l, v) in row.into_iter().enumerate() {
+                    jac[(i, l)] = v;
+                }
+            }
+        }
+        (rate, jac)
     }
 }

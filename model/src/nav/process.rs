@@ -329,6 +329,24 @@ impl Process {
         self.mismatch.columns(&self.vehicle, &step, tau)
     }
 
+    /// The mismatch factors' rate correction and Jacobian to all orders at the estimate `dk`
+    /// = k̂ − 1, from the first-order columns `j` ([`MismatchColumns::all_orders`]).
+    pub fn mismatch_all_orders(
+        &self,
+        j: &SMatrix<f64, 6, FACTORS>,
+        dk: &nalgebra::SVector<f64, FACTORS>,
+    ) -> (nalgebra::Vector6<f64>, SMatrix<f64, 6, FACTORS>) {
+        self.mismatch.all_orders(j, dk)
+    }
+
+    /// Gives the commanded-thrust noise the mismatch factors' estimate `dk` = k̂ − 1 (order
+    /// thrust, damping, added mass, mass): the truth's force error scales with k_T and acts
+    /// through the truth's masses ([`ProcessNoise::set_factors`]).
+    pub fn set_mismatch_estimate(&mut self, dk: &nalgebra::SVector<f64, FACTORS>) {
+        let scale = self.mismatch.mass_scale(dk);
+        self.noise.set_factors(1.0 + dk[0], &scale);
+    }
+
     /// The vehicle model in use.
     pub fn vehicle(&self) -> &Vehicle {
         &self.vehicle

@@ -27,9 +27,15 @@
 //!   |cos θ sin φ|, |cos θ cos φ| (read from the rotation matrix R(η₂) the step's F carries
 //!   in its kinematic rows), ν_r = ν₁ − Rᵀc with the estimated current c, and ν̇ the model's
 //!   mean acceleration over the step (the propagated ν minus the prior ν, over dt). The filter
-//!   tracks a slowly varying acceleration error a with the lag-covering PSD
-//!   q = a^{4/3} r^{1/3} against the axis's velocity measurements of PSD r
-//!   (`scenario::tuning::lag_covering_psd`), computed as a·∛a·∛r with ∛r precomputed.
+//!   tracks a slowly varying acceleration error a with the consistent lag PSD against the
+//!   axis's velocity measurements of PSD r and the axis's own damping λ = −∂ν̇_i/∂ν_i (F's
+//!   diagonal): the root of q³/r + λ²q² = 4a⁴ ([`damped_lag_psd`]), which is
+//!   2^{2/3} a^{4/3} r^{1/3} = a·∛a·∛(4r) (∛(4r) precomputed) on an undamped axis and tends
+//!   to 2a²/λ on a strongly damped one. The estimated current's lower bound on u, v, w is
+//!   damped the same way ([`damped`]).
+//!
+//! The thrust noise is the truth's at the estimated mismatch factors while they are states
+//! ([`ProcessNoise::set_factors`]): the delivered force k_T·F, through the truth's masses.
 //!
 //! With the mismatch factors as filter states ([`super::mismatch`], `nav::tight::MISMATCH`)
 //! their first-order model carries the signed sum, and the lag term covers only what it
@@ -55,6 +61,55 @@ use serde::{Deserialize, Serialize};
 use super::config::{CommandNoise, NavConfig, ProcessKind};
 use crate::state::State12;
 use crate::vehicle::Vehicle;
+
+/// The consistent lag PSD q of a slowly varying acceleration error `a` on a velocity axis
+/// with damping λ (s⁻¹; ≤ 0 or not finite: none) whose velocity is measured with white
+/// noise of PSD r, given as `cbrt_4r` = ∛(4r): the root of q³/r + λ²q² = 4a⁴, which is
+/// (4a⁴r)^{1/3} = 2^{2/3} a^{4/3} r^{1/3} at λ = 0 (the undamped form of
+/// `scenario::tuning::command_noise`) and tends to 2a²/λ for a strongly damped axis.
+///
+/// Derivation (the undamped one with the axis's own dynamics): the error obeys
+/// ė = −λe + a − K(e + v) with the steady-state gain K = β − λ, β = √(λ² + q/r) (the
+/// Riccati equation 0 = −2λP + q − P²/r gives P = K r); its mean is a/β and its variance
+/// from the noise K²r/(2β). Consistency, mean² + variance = P, reduces to a² = βq/2. Why:
+/// the undamped form assumes a random-walk velocity, whose lag a/ω only the measurements
+/// correct; the model's own damping (the drag's 2k|u| on surge, the stabilisers' k_f|u| on
+/// sway, heave, pitch and yaw, proportional to the speed) also pulls the error back, and the
+/// model has it (F's diagonal). In the transit the undamped form was several times the
+/// truth's residual (`rate_noise_budget` in `tests/field_state_consistency.rs`). A departure
+/// from the paper's constant Q, named in the model README.
+#[inline]
+pub fn damped_lag_psd(a: f64, cbrt_4r: f64, lambda: f64) -> f64 {
+    damped(a * a.cbrt() * cbrt_4r, cbrt_4r, lambda)
+}
+
+/// The damped form of an undamped lag PSD `q0` = (4a⁴r)^{1/3} ([`damped_lag_psd`], whose
+/// docs derive it), `cbrt_4r` = ∛(4r); `q0` itself for λ ≤ 0, no measurement or a value
+/// not finite.
+#[inline]
+pub fn damped(q0: f64, cbrt_4r: f64, lambda: f64) -> f64 {
+    if !(lambda > 0.0 && q0 > 0.0 && cbrt_4r > 0.0 && q0.is_finite() && lambda.is_finite()) {
+        return q0;
+    }
+    // q = q0·x with x³ + c·x² = 1, c = λ²r/q0: Newton from above (f convex and rising on
+    // x > 0, f(1) = c ≥ 0 and f(1/√c) = c^{−3/2} > 0), so it decreases monotonically
+    let r = 0.25 * cbrt_4r * cbrt_4r * cbrt_4r;
+    let c = lambda * lambda * r / q0;
+    let mut x = if c > 1.0 { 1.0 / c.sqrt() } else { 1.0 };
+    for _ in 0..40 {
+        let f = x * x * (x + c) - 1.0;
+        let step = f / (x * (3.0 * x + 2.0 * c));
+        x -= step;
+        if !(step.abs() > 1e-13 * x) {
+            break;
+        }
+    }
+    if x.is_finite() && x > 0.0 {
+        q0 * x
+    } else {
+        q0
+    }
+}
 
 /// One prediction step as the per-step model reads it.
 #[derive(Debug, Clone, Copy)]
@@ -86,6 +141,12 @@ pub struct ProcessNoise {
     commanded: bool,
     /// The thrust noise's PSD per axis at the current command.
     thrust: [f64; 6],
+    /// Its force-proportional part, Σ_j (M⁻¹T)_ij² σ_f² F_j²/f_c (`thrust` − `floor`).
+    fraction: [f64; 6],
+    /// The mismatch factors' estimate applied to the thrust noise
+    /// ([`ProcessNoise::set_factors`]): k̂_T² on the force-proportional part and
+    /// (M/M̂_t)² per axis on both; `None` while the factors are not states.
+    factors: Option<([f64; 6], f64)>,
     /// |τ| per axis at the current command.
     abs_tau: [f64; 6],
     /// The PSD per axis of the last prediction step (what the smoother's record needs).
@@ -118,6 +179,8 @@ impl ProcessNoise {
             active,
             commanded: false,
             thrust: floor,
+            fraction: [0.0; 6],
+            factors: None,
             abs_tau: [0.0; 6],
             last: [0.0; 6],
         }
@@ -132,14 +195,37 @@ impl ProcessNoise {
     /// thrust noise's PSD per axis, Σ_j (M⁻¹T)_ij² ((σ_f F_j)² + σ_N²)/f_c, and |τ|.
     pub fn command(&mut self, forces: &[f64; 6], tau: &Vector6<f64>) {
         let mut q = self.floor;
-        for (qi, g) in q.iter_mut().zip(&self.gain) {
+        let mut fraction = [0.0; 6];
+        for ((qi, si), g) in q.iter_mut().zip(&mut fraction).zip(&self.gain) {
             for (gij, fj) in g.iter().zip(forces) {
-                *qi += gij * (fj * fj);
+                let v = gij * (fj * fj);
+                *qi += v;
+                *si += v;
             }
         }
         self.thrust = q;
+        self.fraction = fraction;
         self.abs_tau = std::array::from_fn(|i| tau[i].abs());
         self.commanded = true;
+    }
+
+    /// Takes the mismatch factors' estimate for the thrust noise: the truth's thruster
+    /// delivers k_T·F (`sim::truth_params` scales the thrust with the thrust factor), so its
+    /// force error has σ_f·k_T·|F_j|, and the force acts through the truth's masses, M_t⁻¹ =
+    /// (M/M_t)·M⁻¹ per axis of a diagonal M. The PSD per axis becomes
+    /// `mass_scale`_i² (σ_N part + k̂_T² × the σ_f part), with `thrust_factor` = k̂_T and
+    /// `mass_scale` = M/M̂_t ([`super::mismatch::MismatchColumns::mass_scale`]). Why: at the
+    /// commanded force alone the filter's PSD on p in the transit was 2.04·10⁻⁷ rad²/s³
+    /// against the truth's 1.6–1.8·10⁻⁷ (field.toml, k_T = 0.95; `rate_noise_budget` in
+    /// `tests/field_state_consistency.rs`), which left roll φ and p at 0.85–0.92 of their σ.
+    /// At the prior (k̂_T = 1, M/M̂_t = 1) the PSD is the commanded one, bit for bit; a value
+    /// that is not finite leaves the last estimate in use.
+    pub fn set_factors(&mut self, thrust_factor: f64, mass_scale: &[f64; 6]) {
+        if thrust_factor == 1.0 && mass_scale.iter().all(|s| *s == 1.0) {
+            self.factors = None;
+        } else if thrust_factor.is_finite() && mass_scale.iter().all(|s| s.is_finite()) {
+            self.factors = Some((mass_scale.map(|s| s * s), thrust_factor * thrust_factor));
+        }
     }
 
     /// The PSD on [u v w p q r] of the last [`ProcessNoise::body_psd`] (0 before one).
@@ -175,13 +261,18 @@ impl ProcessNoise {
         }
         let mut out = [0.0; 6];
         for i in 0..6 {
-            // the consistent lag PSD 2^{2/3} a^{4/3} r^{1/3} (scenario::tuning::command_noise)
+            // the consistent lag PSD of a on an axis with the model's damping λ = −∂ν̇_i/∂ν_i
+            // (damped_lag_psd; 2^{2/3} a^{4/3} r^{1/3} at λ = 0, scenario::tuning::command_noise)
             let lag = if a[i] > 0.0 {
-                a[i] * a[i].cbrt() * cn.lag_measurement_cbrt[i]
+                damped_lag_psd(a[i], cn.lag_measurement_cbrt[i], -step.f[(6 + i, 6 + i)])
             } else {
                 0.0
             };
-            out[i] = cn.base[i] + self.thrust[i] + lag;
+            let thrust = match &self.factors {
+                Some((scale, gain)) => scale[i] * (self.floor[i] + gain * self.fraction[i]),
+                None => self.thrust[i],
+            };
+            out[i] = cn.base[i] + thrust + lag;
         }
         if !out.iter().all(|v| v.is_finite()) {
             return None;
@@ -189,8 +280,16 @@ impl ProcessNoise {
         if cn.heave_at_least_surge {
             out[2] = out[2].max(out[0]);
         }
-        for (o, l) in out.iter_mut().zip(&cn.lower) {
-            *o = o.max(*l);
+        // the estimated current's lower bound is the undamped lag PSD of the drag's
+        // linearisation error about an uncertain relative velocity (scenario::tuning::
+        // Q_ESTIMATED_CURRENT_FLOOR), damped as the lag term is
+        for (i, (o, l)) in out.iter_mut().zip(&cn.lower).enumerate() {
+            let l = if *l > 0.0 {
+                damped(*l, cn.lag_measurement_cbrt[i], -step.f[(6 + i, 6 + i)])
+            } else {
+                *l
+            };
+            *o = o.max(l);
         }
         Some(out)
     }
@@ -265,5 +364,79 @@ impl ProcessNoise {
             };
             self.inv_mass[i] * factors + water
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// The damped lag PSD is the root of q³/r + λ²q² = 4a⁴: at λ = 0 the undamped
+    /// a·∛a·∛(4r) bit for bit, the cubic's residual at rounding for λ from 10⁻³ to 10³ s⁻¹,
+    /// and 2a²/λ to 1 % on a strongly damped axis.
+    #[test]
+    fn the_damped_lag_psd_solves_its_cubic() {
+        let (a, r) = (3e-4f64, 1.2e-5f64);
+        let cbrt = (4.0 * r).cbrt();
+        let q0 = a * a.cbrt() * cbrt;
+        assert_eq!(damped_lag_psd(a, cbrt, 0.0), q0);
+        assert_eq!(damped_lag_psd(a, cbrt, -1.0), q0);
+        assert_eq!(damped_lag_psd(a, cbrt, f64::NAN), q0);
+        let r_back = 0.25 * cbrt * cbrt * cbrt;
+        for lambda in [1e-3, 0.01, 0.1, 0.25, 1.0, 1.25, 10.0, 1e3] {
+            let q = damped_lag_psd(a, cbrt, lambda);
+            assert!(q > 0.0 && q <= q0, "λ {lambda}: {q} vs {q0}");
+            let residual = q * q * q / r_back + lambda * lambda * q * q - 4.0 * a.powi(4);
+            assert!(
+                residual.abs() <= 1e-10 * 4.0 * a.powi(4),
+                "λ {lambda}: residual {residual:e}"
+            );
+        }
+        let lambda = 1e3;
+        let q = damped_lag_psd(a, cbrt, lambda);
+        assert!((q / (2.0 * a * a / lambda) - 1.0).abs() < 0.01, "{q}");
+    }
+
+    /// What the damped form is for: a scalar Kalman filter on a damped velocity
+    /// v̇ = −λv (the model) whose truth adds a constant acceleration a, measured with white
+    /// noise of PSD r (1 ms steps, 400 s after a 20 s transient, seeded): with the damped q its
+    /// mean-square error equals its own variance P within 5 % (measured 0.99); with the
+    /// undamped q (the form before, 1.76× the damped one at these values) it is below 0.85 of
+    /// P (measured 0.56) — conservative, as the transit's rates and velocities were.
+    #[test]
+    fn the_damped_lag_psd_is_consistent_on_a_damped_axis() {
+        let (a, r, lambda) = (0.01f64, 1e-4f64, 2.0f64);
+        let cbrt = (4.0 * r).cbrt();
+        let run = |q: f64| {
+            let dt = 1e-3f64;
+            let phi = (-lambda * dt).exp();
+            let big_r = r / dt;
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+            let (mut v, mut est, mut p) = (0.0f64, 0.0f64, 1e-2f64);
+            let (mut e2, mut ps, mut n) = (0.0, 0.0, 0.0);
+            for k in 0..420_000 {
+                v = phi * v + a * dt;
+                est *= phi;
+                p = phi * phi * p + q * dt;
+                let z = v + big_r.sqrt() * crate::normal::standard_normal(&mut rng);
+                let gain = p / (p + big_r);
+                est += gain * (z - est);
+                p *= 1.0 - gain;
+                if k >= 20_000 {
+                    e2 += (est - v) * (est - v);
+                    ps += p;
+                    n += 1.0;
+                }
+            }
+            (e2 / n) / (ps / n)
+        };
+        let q = damped_lag_psd(a, cbrt, lambda);
+        let q0 = damped_lag_psd(a, cbrt, 0.0);
+        assert!(q0 > 1.5 * q, "{q0} vs {q}");
+        let consistent = run(q);
+        assert!((consistent - 1.0).abs() < 0.05, "damped: {consistent}");
+        let undamped = run(q0);
+        assert!(undamped < 0.85, "undamped: {undamped}");
     }
 }

@@ -60,7 +60,10 @@
 //! whose model is exact, named here and in the model README. Their columns of Φ are
 //! J·dt, J = ∂ν̇/∂k in closed form ([`super::mismatch`]), applied as the sparse 6 × 4
 //! congruence [`apply_mismatch`] before the structured prediction (as the c_D column is), and
-//! the mean is ν + J·(k̂ − 1)·dt, first order in the factors. Why states: the mismatch's
+//! the mean is ν + J·(k̂ − 1)·dt, taken to all orders in the factors for the diagonal M
+//! (M/M_t(k̂) per axis, [`super::mismatch::MismatchColumns::all_orders`], with the columns
+//! its Jacobian at k̂), and the commanded-thrust noise is the truth's at k̂ (the delivered
+//! force k_T·F through the truth's masses, `ProcessNoise::set_factors`). Why states: the mismatch's
 //! acceleration error is the signed sum of a few constant factors times quantities the
 //! filter knows at every step (τ, D(ν_r)ν_r, the masses' terms), a correlated error that the
 //! white lag term of its bound ([`super::process_noise`]) covered conservatively; with the
@@ -877,11 +880,14 @@ impl TightFilter {
             &c,
             dt,
         ) {
-            // the mean: ν + dt·J·(k̂ − 1), first order in the factors (nav::mismatch)
+            // the mean: ν + dt·s·J·(k̂ − 1), to all orders in the factors for a diagonal M,
+            // and Φ's columns its Jacobian at k̂ (nav::mismatch::MismatchColumns::all_orders)
             let dk = self.x.fixed_rows::<FACTORS>(MISMATCH).into_owned();
-            let dnu = j * dk * dt;
+            let (rate, j) = process.mismatch_all_orders(&j, &dk);
+            // the thrust noise at the truth's force and masses (ProcessNoise::set_factors)
+            process.set_mismatch_estimate(&dk);
             for i in 0..6 {
-                next[6 + i] += dnu[i];
+                next[6 + i] += rate[i] * dt;
             }
             if let Some(g3) = record.as_deref_mut() {
                 g3.fixed_view_mut::<6, FACTORS>(6, 3).copy_from(&j);

@@ -50,7 +50,16 @@ pub const Q_POSITION_FLOOR: f64 = 1e-12;
 /// the current's variance gives 2·10⁻⁸ with its posterior σ, 3·10⁻⁵ with its prior, and the
 /// sweep is not monotonic between): a measured decade, the best of the sweep. Every shipped
 /// scenario that estimates the current derives more on u, v, w (≥ 1.4·10⁻⁴), so this bound
-/// binds only a vehicle without `[disturbance]` in a current.
+/// binds only a vehicle without `[disturbance]` in a current — as the constant fallback; the
+/// per-step model from the commanded thrust (`nav::process_noise`) puts less than it on v and
+/// w, where it binds. There it is taken as what it covers, the undamped lag PSD of a slowly
+/// varying acceleration error (the drag's linearisation error follows the current's error,
+/// correlated over its time scale), and damped with the axis's own damping as the lag term
+/// is (`nav::process_noise::damped`): whole where the drag is quadratic about ν_r ≈ 0 (the
+/// station hold, where it is needed: without it u's error is 2.3–3.0 of its σ, field.toml,
+/// 20 runs, `LOWER=0` in `tests/field_state_consistency.rs`), a fraction of it on sway and
+/// heave at speed, where the stabilisers' k_f|u| damps them (v's error 0.89–0.91 of its σ in
+/// the transit with it whole, 0.93–0.95 damped).
 pub const Q_ESTIMATED_CURRENT_FLOOR: f64 = 1e-6;
 
 /// Whether [`NavConfig::tuned_for`] leaves the current at the vehicle to be estimated: the
@@ -324,7 +333,16 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
 ///   q = 2^{2/3} a^{4/3} r^{1/3}, 1.59 × [`lag_covering_psd`] (whose lag of 1σ leaves a
 ///   mean-square error of 1.5 P: enough while a was the full-thrust bound, overconfident at
 ///   the commanded a: field.toml, 40 runs of 150 s, 12-D NEES mean 15.3 of 12, 57 % of the
-///   steps above, against 11.6 and 15 % with the factor);
+///   steps above, against 11.6 and 15 % with the factor). That derivation takes the axis as
+///   undamped (a random-walk velocity); the filter applies it with the axis's own damping
+///   λ = −∂ν̇_i/∂ν_i of the step's F, the root of q³/r + λ²q² = 4a⁴
+///   (`nav::process_noise::damped_lag_psd`, derived there), equal to the form above at
+///   λ = 0 and below it wherever the drag or the stabilisers damp the axis — at speed. Why:
+///   in the transit the undamped form put 9.6·10⁻⁷ rad²/s³ on q against the truth's
+///   3.4–6.7·10⁻⁸ once the factors are known (`rate_noise_budget` in
+///   `tests/field_state_consistency.rs`, 20–80 s), and a truth without the gust showed it
+///   (q at 0.37–0.50 of its σ, w 0.40–0.56, u 0.58–0.69; `TRUTH=no-gust TUNE=truth` in that
+///   harness). The estimated current's lower bound below is damped the same way;
 /// - with the mismatch factors as filter states ([`mismatch_estimated`]), the fraction of the
 ///   factor terms the lag term keeps, |ΔM_ii|/M_ii per axis (`mismatch_residual`: what their
 ///   first-order model leaves, `nav::process_noise`'s docs; none of it otherwise);
@@ -1083,6 +1101,70 @@ mod q_tests {
             }
             assert!(j.column(k).amax() > 1e-4, "factor {k} moves something");
         }
+    }
+
+    /// The factors' term to all orders (`nav::mismatch::MismatchColumns::all_orders`) is the
+    /// truth's ν̇ − the model's at the truth's factors (field.toml's, every factor off 1),
+    /// at a state moving on every axis with every thruster commanded: to rounding (1e-9 of
+    /// the difference), where the first-order J δk is off by |ΔM|/M of it (≥ 10⁻³ on an
+    /// axis); its Jacobian is the central difference of the rate in each factor.
+    #[test]
+    fn the_mismatch_term_to_all_orders_is_the_truths() {
+        use crate::nav::process::Process;
+        use crate::nav::ProcessKind;
+        use crate::vehicle::Vehicle;
+        let s = Scenario::field();
+        let m = s.disturbance.mismatch.clone();
+        let model = Vehicle::new(s.vehicle.clone());
+        let truth = Vehicle::new(crate::sim::truth_params(&s.vehicle, &m));
+        let mut process = Process::new(model.clone(), ProcessKind::Vehicle, 0.1);
+        let x = crate::state::State12::from([
+            3.0, -2.0, 10.0, 0.05, -0.12, 0.7, 1.2, 0.15, -0.1, 0.03, -0.04, 0.06,
+        ]);
+        let tau = process.command(&[90.0, -40.0, 60.0, 100.0, -70.0, 30.0]);
+        let c = nalgebra::Vector3::zeros();
+        let dt = 0.02;
+        let f = process.jacobian(&x, &tau, &c, dt, true);
+        let next = x + model.derivative(&x, &tau, &c) * dt;
+        let j = process.mismatch_columns(&f, &x, &next, &tau, &c, dt);
+        let dk = nalgebra::SVector::<f64, 4>::from(m.deviations());
+        let (rate, jac) = process.mismatch_all_orders(&j, &dk);
+        let want = truth.derivative(&x, &(tau * m.thrust), &c) - model.derivative(&x, &tau, &c);
+        let first = j * dk;
+        let mut worst_first = 0.0f64;
+        for i in 0..6 {
+            let w = want[6 + i];
+            assert!(
+                (rate[i] - w).abs() <= 1e-9 * w.abs().max(1e-6),
+                "axis {i}: {} vs {w}",
+                rate[i]
+            );
+            worst_first = worst_first.max((first[i] - w).abs() / w.abs().max(1e-6));
+        }
+        assert!(worst_first > 1e-3, "first order off by {worst_first}");
+        let h = 1e-6;
+        for l in 0..4 {
+            let mut up = dk;
+            up[l] += h;
+            let mut down = dk;
+            down[l] -= h;
+            let fd = (process.mismatch_all_orders(&j, &up).0
+                - process.mismatch_all_orders(&j, &down).0)
+                / (2.0 * h);
+            for i in 0..6 {
+                assert!(
+                    (jac[(i, l)] - fd[i]).abs() <= 1e-6 * fd[i].abs().max(1e-3),
+                    "factor {l}, axis {i}: {} vs {}",
+                    jac[(i, l)],
+                    fd[i]
+                );
+            }
+        }
+        // at the prior the first-order pair, bit for bit
+        let zero = nalgebra::SVector::<f64, 4>::zeros();
+        let (r0, j0) = process.mismatch_all_orders(&j, &zero);
+        assert_eq!(r0, j * zero);
+        assert_eq!(j0, j);
     }
 
     #[test]
