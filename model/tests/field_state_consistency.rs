@@ -8,6 +8,10 @@ mod support;
 use auvnav_model::nav::NavConfig;
 use auvnav_model::scenario::Scenario;
 
+fn env_f64(key: &str) -> Option<f64> {
+    std::env::var(key).ok().and_then(|v| v.parse().ok())
+}
+
 fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
     std::env::var(key)
         .ok()
@@ -57,18 +61,18 @@ fn per_state_error_over_sigma() {
     for c in &mut cfg.command_noise.lag_measurement_cbrt {
         *c *= lag;
     }
-    if let Some(l) = std::env::var("LOWER").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(l) = env_f64("LOWER") {
         for v in &mut cfg.command_noise.lower[..3] {
             *v = l;
         }
     }
-    if let Some(v) = std::env::var("CUR_SIGMA").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(v) = env_f64("CUR_SIGMA") {
         cfg.current_sigma = v;
     }
-    if let Some(v) = std::env::var("CUR_TAU").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(v) = env_f64("CUR_TAU") {
         cfg.current_tau = v;
     }
-    if let Some(v) = std::env::var("SURF_SIGMA").ok().and_then(|v| v.parse::<f64>().ok()) {
+    if let Some(v) = env_f64("SURF_SIGMA") {
         cfg.surface_current_sigma = v;
     }
     let edges = [20.0, 40.0, 60.0, 80.0, 150.0, 1e9];
@@ -310,7 +314,9 @@ fn rate_noise_budget() {
             let r: [f64; 6] = std::array::from_fn(|i| truth[6 + i] - next[6 + i]);
             raw.push(r);
             left.push(std::array::from_fn::<f64, 6, _>(|i| r[i] - corr[i]));
-            exact.push(std::array::from_fn::<f64, 6, _>(|i| r[i] - ratio[i] * corr[i]));
+            exact.push(std::array::from_fn::<f64, 6, _>(|i| {
+                r[i] - ratio[i] * corr[i]
+            }));
             for i in 0..6 {
                 q_sum[i][0] += q[i];
                 q_sum[i][1] += thrust[i];
