@@ -801,18 +801,24 @@ pub(crate) fn predict_covariance_body<const N: usize, const L: usize, const LOWE
         if coupled && (c == i0 || c == i0 + 1) {
             tg[c - i0] = tc;
         }
-        for (r, v) in tc.iter().enumerate() {
-            let v = dc * v;
-            p[(r, c)] = v;
-            if LOWER {
-                p[(c, r)] = v;
-            }
+        // column c's rows 0..=c are contiguous: written as slices (the compiler vectorises
+        // them; indexed one by one, with a bounds check each and the inclusive range, the
+        // bias block alone was ≈ 1 200 instructions of the default mode's prediction), the
+        // same product per element; the mirror into row c (`LOWER`) element by element
+        let (col, decay_c) = (
+            &mut p.as_mut_slice()[c * N..c * N + c + 1],
+            &decay.as_slice()[12..=c],
+        );
+        let (nav, bias) = col.split_at_mut(12);
+        for (v, t) in nav.iter_mut().zip(&tc) {
+            *v = dc * t;
         }
-        for r in 12..=c {
-            let v = p[(r, c)] * (decay[r] * dc);
-            p[(r, c)] = v;
-            if LOWER {
-                p[(c, r)] = v;
+        for (v, d) in bias.iter_mut().zip(decay_c) {
+            *v *= d * dc;
+        }
+        if LOWER {
+            for r in 0..=c {
+                p[(c, r)] = p[(r, c)];
             }
         }
         p[(c, c)] += qd[c];
