@@ -225,6 +225,11 @@ struct BatchCache {
     min: Vec<f64>,
     /// Per reference, its variable's [`Access::max`] (setters only).
     max: Vec<f64>,
+    /// True when no reference of the batch has bounds of its own (every `min` −`f64::MAX`,
+    /// every `max` `f64::MAX`, as for all of the filter's inputs): a value is then admitted
+    /// exactly when it is finite, one comparison of |x| with `f64::MAX` (NaN compares false)
+    /// instead of two against the bounds read per value.
+    unbounded: bool,
 }
 
 impl BatchCache {
@@ -255,6 +260,9 @@ impl BatchCache {
             self.max
                 .extend(vrs.iter().map(|&vr| access[vr as usize].max));
         }
+        self.unbounded = bounds
+            && self.min.iter().all(|&m| m == -f64::MAX)
+            && self.max.iter().all(|&m| m == f64::MAX);
     }
 }
 
@@ -639,9 +647,13 @@ impl<M: Model> Instance<M> {
         let accepted = if self.set_cache.hit(phase, vrs) {
             // every value within its bounds (NaN and ±∞ never are), no early exit
             let c = &self.set_cache;
-            vals.iter()
-                .zip(c.min.iter().zip(&c.max))
-                .fold(true, |ok, (x, (lo, hi))| ok & (*x >= *lo) & (*x <= *hi))
+            if c.unbounded {
+                vals.iter().fold(true, |ok, x| ok & (x.abs() <= f64::MAX))
+            } else {
+                vals.iter()
+                    .zip(c.min.iter().zip(&c.max))
+                    .fold(true, |ok, (x, (lo, hi))| ok & (*x >= *lo) & (*x <= *hi))
+            }
         } else if self.all_settable(vrs, vals, Ty::Real, |x| x) {
             self.set_cache.store(phase, vrs, &self.access, true);
             true

@@ -1104,3 +1104,62 @@ fn cached_batches_move_the_values_the_references_name() {
         }
     }
 }
+
+/// A cached batch's values are checked as a new batch's are: after the batch of every Real
+/// settable after initialisation was accepted (and cached), the same batch with one value
+/// not finite or outside its variable's bounds — at every position — is refused and writes
+/// nothing, and is accepted again once the value is good. Both models: the filter's batch has
+/// no bounds of its own (finiteness alone), the mission's has the thruster codes' [−128, 128].
+#[test]
+fn cached_batches_refuse_what_new_batches_refuse() {
+    use crate::table::Ty;
+    fn check<M: Model>() {
+        let table = M::table();
+        let mut i = Instance::<M>::new("m", None, None, false);
+        assert_eq!(i.setup_experiment(0.0, None), FOk);
+        assert_eq!(i.enter_initialization_mode(), FOk);
+        assert_eq!(i.exit_initialization_mode(), FOk);
+        let batch: Vec<u32> = (0..table.len() as u32)
+            .filter(|&vr| {
+                let v = &table.vars[vr as usize];
+                v.ty == Ty::Real && matches!(v.role, Role::Input | Role::Tunable)
+            })
+            .collect();
+        assert!(!batch.is_empty(), "{}", M::NAME);
+        // a good value for each: its start (within its bounds)
+        let good: Vec<f64> = batch
+            .iter()
+            .map(|&vr| match table.vars[vr as usize].start {
+                Some(crate::table::Start::Real(x)) => x,
+                _ => 0.0,
+            })
+            .collect();
+        assert_eq!(i.set_real(&batch, &good), FOk, "{}", M::NAME);
+        assert_eq!(i.set_real(&batch, &good), FOk, "{} (cached)", M::NAME);
+        for k in 0..batch.len() {
+            let v = &table.vars[batch[k] as usize];
+            let mut bad = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+            bad.extend(v.min.filter(|m| m.is_finite()).map(|m| m - 1.0));
+            bad.extend(v.max.filter(|m| m.is_finite()).map(|m| m + 1.0));
+            for x in bad {
+                let mut vals = good.clone();
+                // every other value changed, so a partial write would show
+                for (j, y) in vals.iter_mut().enumerate() {
+                    if j != k {
+                        *y = if *y == 0.0 { 0.5 } else { *y * 0.5 };
+                    }
+                }
+                vals[k] = x;
+                assert_eq!(i.set_real(&batch, &vals), Error, "{} = {x}", v.name);
+                let mut got = vec![0.0; batch.len()];
+                assert_eq!(i.get_real(&batch, &mut got), FOk);
+                for (g, w) in got.iter().zip(&good) {
+                    assert_eq!(g.to_bits(), w.to_bits(), "{} = {x} wrote", v.name);
+                }
+                assert_eq!(i.set_real(&batch, &good), FOk, "{}", v.name);
+            }
+        }
+    }
+    check::<crate::filter::Filter>();
+    check::<crate::mission::Mission>();
+}
