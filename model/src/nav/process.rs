@@ -347,6 +347,16 @@ impl Process {
         self.noise.set_factors(1.0 + dk[0], &scale);
     }
 
+    /// Sets the σ of the relative surge speed under which the vehicle model's stabilizer
+    /// |u_r| is statistically linearised ([`DampingCoefficients::fin_speed_sigma`]; 0: the
+    /// exact |u_r|). The default-mode filter sets it from its covariance before each
+    /// prediction step; a restored process starts at 0 until then (not serialized).
+    ///
+    /// [`DampingCoefficients::fin_speed_sigma`]: crate::vehicle::damping::DampingCoefficients::fin_speed_sigma
+    pub fn set_fin_speed_sigma(&mut self, sigma: f64) {
+        self.vehicle.damping.fin_speed_sigma = sigma;
+    }
+
     /// The vehicle model in use.
     pub fn vehicle(&self) -> &Vehicle {
         &self.vehicle

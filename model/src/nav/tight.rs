@@ -419,6 +419,30 @@ pub fn current(x: &StateN) -> Vector3<f64> {
     Vector3::new(x[CURRENT], x[CURRENT + 1], x[VERTICAL_CURRENT])
 }
 
+/// The filter's standard deviation of the relative surge speed u_r = u − (Rᵀc)_x, m/s:
+/// √(aᵀPa) over u and the north and east current states, a = [1, −R₀₀, −R₁₀] (R₀₀ = cψcθ,
+/// R₁₀ = sψcθ, the body x axis's north and east components); 0 when that is not a finite
+/// positive number. The vertical current's part (−R₂₀ = sθ, small in level flight) and the
+/// attitude's (through R, times the small current) are left out. The σ under which the
+/// stabilizers' |u_r| is statistically linearised
+/// ([`expected_abs`](crate::vehicle::damping::expected_abs)).
+pub fn relative_surge_sigma(x: &StateN, p: &CovN) -> f64 {
+    let (theta, psi) = (x[state::THETA], x[state::PSI]);
+    let ((sp, cp), ct) = (psi.sin_cos(), theta.cos());
+    let (a_n, a_e) = (-cp * ct, -sp * ct);
+    let (u, n, e) = (state::U, CURRENT, CURRENT + 1);
+    // the upper triangle (u < the current's indices; n < e) is current
+    let var = p[(u, u)]
+        + a_n * a_n * p[(n, n)]
+        + a_e * a_e * p[(e, e)]
+        + 2.0 * (a_n * p[(u, n)] + a_e * p[(u, e)] + a_n * a_e * p[(n, e)]);
+    if var.is_finite() && var > 0.0 {
+        var.sqrt()
+    } else {
+        0.0
+    }
+}
+
 /// Whether the vertical-current state is on (`vertical_current_sigma` > 0); off, it stays
 /// at zero, uncoupled, and the filter is the one without it (the same numbers).
 pub fn vertical_current_on(cfg: &NavConfig) -> bool {
@@ -869,6 +893,8 @@ impl TightFilter {
     ) {
         let nav: State12 = self.x.fixed_rows::<12>(0).into_owned();
         let c = current(&self.x);
+        // the stabilizers' |u_r| under the filter's own σ of u_r (a departure: vehicle::damping)
+        process.set_fin_speed_sigma(relative_surge_sigma(&self.x, &self.p));
         let mut next = process.linearise_and_propagate(&nav, tau, &c, dt).1;
         if let Some(j) = mismatch_columns(
             process,

@@ -27,6 +27,13 @@ pub struct DampingCoefficients {
     pub fin_lift: f64,
     /// Body x of the stabilizers, m.
     pub fin_x: f64,
+    /// The filter's standard deviation of the relative surge speed u_r, m/s: when positive
+    /// the stabilizers' |u_r| is statistically linearised under it ([`expected_abs`]);
+    /// zero (the default, and always in the truth) keeps the exact |u_r| and sign(u_r).
+    /// Set per prediction step by the default-mode filter from its covariance
+    /// ([`crate::nav::tight::relative_surge_sigma`]); not part of the parameters, so not
+    /// serialized (the filter sets it again before each use).
+    pub fin_speed_sigma: f64,
 }
 
 impl DampingCoefficients {
@@ -41,6 +48,20 @@ impl DampingCoefficients {
             rot_quadratic: Vector3::from(p.rot_damping_quadratic),
             fin_lift: p.fin_lift_coefficient,
             fin_x: p.fin_position_x,
+            fin_speed_sigma: 0.0,
+        }
+    }
+
+    /// The stabilizers' speed factor and its slope over u_r: |u| and sign(u) (+1 at 0)
+    /// when `fin_speed_sigma` is zero (the truth, the paper mode: the exact model bit for
+    /// bit), E|u_r| and ∂E|u_r|/∂μ under N(u, σ²) otherwise ([`expected_abs`]).
+    #[inline]
+    fn fin_speed(&self, u: f64) -> (f64, f64) {
+        let s = self.fin_speed_sigma;
+        if s > 0.0 {
+            expected_abs(u, s)
+        } else {
+            (u.abs(), if u >= 0.0 { 1.0 } else { -1.0 })
         }
     }
 
@@ -54,8 +75,9 @@ impl DampingCoefficients {
         let rq = &self.rot_quadratic;
         // Stabilizers at r_f = [x_f, 0, 0]: cross-flow there is v + r·x_f, w − q·x_f; the
         // (resisting) force is k_f|u|·(cross-flow), its moment r_f × f. Its power is
-        // −k_f|u|·|cross-flow|² ≤ 0, so it only dissipates.
-        let kf = self.fin_lift * v1.x.abs();
+        // −k_f|u|·|cross-flow|² ≤ 0, so it only dissipates. In the filter |u| may be E|u_r|
+        // (`fin_speed_sigma`, a departure named at [`expected_abs`]).
+        let kf = self.fin_lift * self.fin_speed(v1.x).0;
         let fy = kf * (v1.y + v2.z * self.fin_x);
         let fz = kf * (v1.z - v2.y * self.fin_x);
         Vector6::new(
@@ -70,13 +92,14 @@ impl DampingCoefficients {
 
     /// ∂(D(ν_r)ν_r)/∂[ν_r1; ν₂] (6 × 6) of [`DampingCoefficients::damping`] in closed form:
     /// ∂(k v|v|)/∂v = 2k|v|, and the stabilizer's |u| differentiated as sign(u) with +1 at
-    /// u = 0 (the side a forward difference takes).
+    /// u = 0 (the side a forward difference takes); with `fin_speed_sigma` > 0, E|u_r| and
+    /// its slope erf(μ/(σ√2)) ([`expected_abs`]).
     pub fn damping_jacobian(&self, v1: &Vector3<f64>, v2: &Vector3<f64>) -> Matrix6<f64> {
         let rl = &self.rot_linear;
         let rq = &self.rot_quadratic;
         let xf = self.fin_x;
-        let su = if v1.x >= 0.0 { 1.0 } else { -1.0 };
-        let kf = self.fin_lift * v1.x.abs();
+        let (speed, su) = self.fin_speed(v1.x);
+        let kf = self.fin_lift * speed;
         let dkf = self.fin_lift * su;
         // fy = kf (v + r x_f), fz = kf (w − q x_f): their partials over u, v, w, q, r
         let cy = v1.y + v2.z * xf;
@@ -104,6 +127,27 @@ impl DampingCoefficients {
     pub fn axial_drag(&self, u: f64) -> f64 {
         self.k_axial * u * u.abs()
     }
+}
+
+/// E|u| and ∂E|u|/∂μ for u ~ N(μ, σ²), σ > 0: σ√(2/π)·exp(−μ²/2σ²) + μ·erf(μ/(σ√2)) and
+/// erf(μ/(σ√2)) — the statistical linearisation of |u| (Gelb, *Applied Optimal
+/// Estimation*, 1974, §6.2: the describing function of a memoryless nonlinearity under a
+/// Gaussian input, the value and slope that minimise the mean-square error of the
+/// linearised term).
+///
+/// A departure from the exact model, in the filter only (the stabilizers themselves are a
+/// project addition, [`VehicleParams::fin_lift_coefficient`]): in the station hold u_r is
+/// the gust, a few cm/s either side of 0, where |u| has its kink; linearised at its
+/// estimate û_r the fin force k_f|û_r|·(cross-flow) and its uncertainty vanish whenever û_r
+/// crosses 0, and sign(û_r) feeds the current wrongly-signed information
+/// (`model/tests/hold_attitude.rs`). Under the filter's own σ of u_r the coefficient is the
+/// expected |u_r| instead. As σ/|μ| → 0 it is |μ| and sign(μ) (to the last bit once
+/// |μ| > 9σ: erf rounds to ±1 and the exponential under-flows against μ).
+pub fn expected_abs(mu: f64, sigma: f64) -> (f64, f64) {
+    let z = mu / (sigma * std::f64::consts::SQRT_2);
+    let slope = libm::erf(z);
+    let density = sigma * std::f64::consts::FRAC_2_SQRT_PI * std::f64::consts::FRAC_1_SQRT_2;
+    (density * (-z * z).exp() + mu * slope, slope)
 }
 
 /// The moment of eq. (21), M_DAMP = ν₁ × M_A^Tr ν₁ (the Munk moment). Already part of
@@ -169,6 +213,93 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// E|u| and its slope against a quadrature of |u| under N(μ, σ²) (Simpson over ±12σ)
+    /// and a central difference of the value; far from the kink they are |μ| and sign(μ)
+    /// to the last bit.
+    #[test]
+    fn expected_abs_is_the_gaussian_mean_of_abs_u() {
+        for (mu, sigma) in [
+            (0.0, 0.02),
+            (0.01, 0.02),
+            (-0.03, 0.02),
+            (0.2, 0.1),
+            (-1.0, 0.5),
+        ] {
+            let n = 40_000;
+            let h = 24.0 * sigma / n as f64;
+            let pdf = |u: f64| {
+                (-(u - mu) * (u - mu) / (2.0 * sigma * sigma)).exp()
+                    / (sigma * (2.0 * std::f64::consts::PI).sqrt())
+            };
+            let mut sum = 0.0;
+            for k in 0..=n {
+                let u = mu - 12.0 * sigma + k as f64 * h;
+                let w = if k == 0 || k == n {
+                    1.0
+                } else if k % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                sum += w * u.abs() * pdf(u);
+            }
+            let quad = sum * h / 3.0;
+            let (value, slope) = expected_abs(mu, sigma);
+            assert!((value - quad).abs() < 1e-9, "E|u| {value} vs {quad}");
+            let e = 1e-6;
+            let fd = (expected_abs(mu + e, sigma).0 - expected_abs(mu - e, sigma).0) / (2.0 * e);
+            assert!((slope - fd).abs() < 1e-7, "slope {slope} vs {fd}");
+        }
+        for mu in [0.5, -0.5, 1.5, -1.2] {
+            assert_eq!(expected_abs(mu, mu.abs() / 9.5), (mu.abs(), mu.signum()));
+        }
+    }
+
+    /// With the filter's σ of u_r set, the closed-form Jacobian is the derivative of the
+    /// statistically linearised force (u_r at and around the kink); with it zero the force
+    /// is the exact model's.
+    #[test]
+    fn statistically_linearised_fin_term_and_its_jacobian() {
+        let exact = DampingCoefficients::new(&VehicleParams::default());
+        let mut d = exact;
+        d.fin_speed_sigma = 0.02;
+        for u in [0.0, 0.004, -0.015, 0.05] {
+            let nu = Vector6::new(u, -0.03, 0.04, 0.1, -0.2, 0.3);
+            let f = |n: &Vector6<f64>| {
+                d.damping(
+                    &n.fixed_rows::<3>(0).into_owned(),
+                    &n.fixed_rows::<3>(3).into_owned(),
+                )
+            };
+            let (v1, v2) = (
+                nu.fixed_rows::<3>(0).into_owned(),
+                nu.fixed_rows::<3>(3).into_owned(),
+            );
+            let j = d.damping_jacobian(&v1, &v2);
+            let fd = crate::vehicle::central_differences(f, &nu, 1e-8);
+            for c in 0..6 {
+                for r in 0..6 {
+                    let (a, b) = (j[(r, c)], fd[(r, c)]);
+                    assert!(
+                        (a - b).abs() < 1e-6 * (1.0 + b.abs()),
+                        "u {u} ({r},{c}) {a} vs {b}"
+                    );
+                }
+            }
+            // the fin's pitch moment keeps a coefficient at u_r = 0: k_f σ√(2/π) > 0
+            let kf = d.fin_lift * expected_abs(u, d.fin_speed_sigma).0;
+            assert!(kf > 0.0 && (f(&nu)[2] - exact.damping(&v1, &v2)[2]).abs() > 0.0);
+        }
+        let v1 = Vector3::<f64>::new(-0.02, 0.1, -0.05);
+        let v2 = Vector3::new(0.1, 0.05, -0.2);
+        let kf = exact.fin_lift * v1.x.abs();
+        let fz = kf * (v1.z - v2.y * exact.fin_x);
+        assert_eq!(
+            exact.damping(&v1, &v2)[2],
+            exact.k_lateral * v1.z * v1.z.abs() + fz
+        );
     }
 
     /// The Munk moment of eq. (21) is contained exactly once in C_A(ν)ν: for a purely
