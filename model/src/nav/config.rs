@@ -98,6 +98,12 @@ pub struct NavConfig {
     pub vertical_current_sigma: f64,
     /// Vertical water velocity time constant, s.
     pub vertical_current_tau: f64,
+    /// Correlation time of the stabilizers' linearisation remainder, s (the default mode's
+    /// process noise from the fin term's |u_r|, `tight::fin_remainder`, a departure from the
+    /// paper): the remainder follows the relative surge speed u_r, which in a station hold is
+    /// the horizontal gust, so `tuned_for` takes the gust's time constant. 0 (the default)
+    /// switches the remainder off.
+    pub fin_remainder_tau: f64,
     /// The model-mismatch factors [thrust, damping, added mass, mass] as default-mode
     /// random-constant states (`tight::MISMATCH`, [`nav::mismatch`](super::mismatch); a
     /// departure from the paper, whose model is exact): their prior σ about 1 (fractions).
@@ -298,6 +304,7 @@ impl Default for NavConfig {
             current_tau: 1800.0,
             vertical_current_sigma: 0.0,
             vertical_current_tau: 10.0,
+            fin_remainder_tau: 0.0,
             mismatch_sigma: [0.0; 4],
             sigma_buoy_position: 0.02,
             buoy_walk_sigma: 0.01,
@@ -382,12 +389,13 @@ impl NavConfig {
                 return Err(ConfigError::new(key, v, "must be finite and > 0"));
             }
         }
-        let non_negative: [(&'static str, f64); 18] = [
+        let non_negative: [(&'static str, f64); 19] = [
             ("buoy_walk_sigma", self.buoy_walk_sigma),
             ("surface_current_sigma", self.surface_current_sigma),
             ("range_delay_horizon", self.range_delay_horizon),
             ("current_sigma", self.current_sigma),
             ("vertical_current_sigma", self.vertical_current_sigma),
+            ("fin_remainder_tau", self.fin_remainder_tau),
             ("imu_bias_sigma", self.imu_bias_sigma),
             ("attitude_bias_sigma", self.attitude_bias_sigma),
             ("rate_bias_sigma", self.rate_bias_sigma),

@@ -205,6 +205,9 @@ pub struct Process {
     noise: ProcessNoise,
     /// The mismatch factors' columns ∂ν̇/∂k ([`super::mismatch`]).
     mismatch: MismatchColumns,
+    /// The last default-mode prediction's stabilizer remainder ([`Process::set_fin_remainder`]).
+    #[serde(skip, default = "Vector6::zeros")]
+    fin_remainder: Vector6<f64>,
 }
 
 impl Process {
@@ -224,6 +227,7 @@ impl Process {
             f_synced: false,
             noise,
             mismatch,
+            fin_remainder: Vector6::zeros(),
         }
     }
 
@@ -355,6 +359,18 @@ impl Process {
     /// [`DampingCoefficients::fin_speed_sigma`]: crate::vehicle::damping::DampingCoefficients::fin_speed_sigma
     pub fn set_fin_speed_sigma(&mut self, sigma: f64) {
         self.vehicle.damping.fin_speed_sigma = sigma;
+    }
+
+    /// Records the stabilizers' linearisation remainder of the last default-mode prediction
+    /// ([`tight::fin_remainder`](super::tight::fin_remainder): the noise vector g, Q = g·gᵀ·dt;
+    /// zero when there was none) for a smoother's recorder. Not serialized.
+    pub fn set_fin_remainder(&mut self, g: Vector6<f64>) {
+        self.fin_remainder = g;
+    }
+
+    /// The last prediction's remainder noise vector ([`Process::set_fin_remainder`]).
+    pub fn fin_remainder(&self) -> Vector6<f64> {
+        self.fin_remainder
     }
 
     /// The vehicle model in use.

@@ -443,6 +443,95 @@ pub fn relative_surge_sigma(x: &StateN, p: &CovN) -> f64 {
     }
 }
 
+/// The stabilizers' statistical-linearisation remainder as process noise on ν: the noise
+/// vector g (m/s² per √Hz, body ν order) whose white noise the prediction adds as
+/// Q = g·gᵀ·dt ([`apply_fin_remainder`]); `None` when there is none (no stabilizers, σ of
+/// u_r zero, `tau` ≤ 0 or a non-finite value). A departure from the paper in the filter
+/// only (the stabilizers themselves are a project addition,
+/// [`VehicleParams::fin_lift_coefficient`](crate::vehicle::VehicleParams::fin_lift_coefficient)).
+///
+/// The fin force is k_f|u_r|·ĉ on the cross-flow at the fins, c = (v_r + r·x_f,
+/// w_r − q·x_f). The filter's model keeps the statistically linearised part of |u_r|
+/// ([`expected_abs`](crate::vehicle::damping::expected_abs): E|u_r| + s·(u_r − û_r) under
+/// u_r ~ N(û_r, σ_u²), σ_u = [`relative_surge_sigma`]); the remainder e of |u_r|,
+/// uncorrelated with the linear part, of variance Var e
+/// ([`abs_residual_variances`](crate::vehicle::damping::abs_residual_variances), Gelb 1974
+/// §6.1), is a force k_f·e·(0, ĉ_y, ĉ_z, 0, −x_f ĉ_z, x_f ĉ_y) the linearised model does
+/// not have: through M⁻¹ an acceleration a·e. Without it, E|u_r| > 0 lets the lateral plane
+/// claim heading information from the fin force that the truth's force does not give
+/// (`model/tests/hold_attitude.rs`: ψ 1.06 → 1.65 of its σ with E|u_r| alone).
+///
+/// Its colour: e follows u_r's error, correlated over `tau` (the gust's time constant,
+/// `NavConfig::fin_remainder_tau`); e's autocorrelation is a series in the powers ρⁿ, n ≥ 2,
+/// of u_r's (ρ = e^{−|Δt|/τ}; Hermite expansion of |u| under a Gaussian, the n = 2 term 88 %
+/// of Var e at the kink), so it decorrelates at τ/2 and its white equivalent at low
+/// frequency is 2·(τ/2)·Var e = τ·Var e (a Gauss–Markov process of variance v and time T
+/// has 2vT). That is what a DOF without restoring (sway, heave, yaw: position and heading
+/// integrate them) accumulates. A DOF with a restoring stiffness (pitch; roll gets no fin
+/// force) answers a force slower than its own period quasi-statically, Var θ = v/K², where
+/// a white PSD S gives S/(2cK) (c the damping, K the stiffness, from F's diagonal
+/// −∂ν̇_i/∂ν_i and −∂ν̇_i/∂η_i): its white equivalent is 2c·v/K (≈ 1.9 s on the MMT-300
+/// in the hold, against τ = 30 s). Per row, κ_i = 1/(1/τ + K_i/(2c_i)) (the two limits,
+/// combined as the exact first-order-lag result 2Tτ′/(T + τ′) combines them), and
+/// g_i = √(κ_i·Var e)·a_i. Measured (field, 100 runs, hold): white per step (κ = dt) does
+/// nothing (ψ 1.56); κ = τ on every row fixes ψ but the pitch takes the remainder as
+/// white and RMS θ rises (`model/tests/hold_attitude.rs`).
+///
+/// Left out (named): the attitude's part of u_r and c through Rᵀc (as in
+/// [`relative_surge_sigma`]), the cross-covariance of u_r and c, and the product's second
+/// remainder Var|u_r|·Σ_c (c's own uncertainty times |u_r|'s: measured and not kept, it
+/// raises RMS θ, `hold_attitude.rs`).
+pub fn fin_remainder(
+    x: &StateN,
+    p: &CovN,
+    vehicle: &crate::vehicle::Vehicle,
+    f: &SMatrix<f64, 12, 12>,
+    tau: f64,
+) -> Option<Vector6<f64>> {
+    let d = &vehicle.damping;
+    if d.fin_lift == 0.0 || !(tau > 0.0) {
+        return None;
+    }
+    let sigma_u = relative_surge_sigma(x, p);
+    if sigma_u <= 0.0 {
+        return None;
+    }
+    let t =
+        crate::vehicle::kinematics::EulerTrig::new(x[state::PHI], x[state::THETA], x[state::PSI]);
+    let vc = crate::vehicle::kinematics::rotation(&t).transpose() * current(x);
+    let xf = d.fin_x;
+    let (_, var_e) = crate::vehicle::damping::abs_residual_variances(x[state::U] - vc.x, sigma_u);
+    // the cross-flows at the fins at the estimate
+    let cy = x[state::V] - vc.y + x[state::R] * xf;
+    let cz = x[state::W] - vc.z - x[state::Q] * xf;
+    let force = Vector6::new(0.0, cy, cz, 0.0, -xf * cz, xf * cy) * d.fin_lift;
+    let a = vehicle.mass_inverse * force;
+    let mut g = Vector6::zeros();
+    for i in 0..6 {
+        let mut kappa = tau;
+        if i >= 3 {
+            // a restored DOF (φ, θ, ψ rows): damping c and stiffness K per unit inertia
+            let c = -f[(6 + i, 6 + i)];
+            let stiffness = -f[(6 + i, i)];
+            if c > 0.0 && stiffness > 0.0 {
+                kappa = 1.0 / (1.0 / tau + stiffness / (2.0 * c));
+            }
+        }
+        g[i] = (kappa * var_e).sqrt() * a[i];
+    }
+    g.iter().all(|v| v.is_finite()).then_some(g)
+}
+
+/// Adds the white noise of vector `g` over `dt` to P's ν block: P_νν += g·gᵀ·dt (the
+/// navigation block is kept whole, both triangles; [`fin_remainder`]).
+pub fn apply_fin_remainder(p: &mut CovN, g: &Vector6<f64>, dt: f64) {
+    for i in 0..6 {
+        for j in 0..6 {
+            p[(state::U + i, state::U + j)] += g[i] * g[j] * dt;
+        }
+    }
+}
+
 /// Whether the vertical-current state is on (`vertical_current_sigma` > 0); off, it stays
 /// at zero, uncoupled, and the filter is the one without it (the same numbers).
 pub fn vertical_current_on(cfg: &NavConfig) -> bool {
@@ -953,6 +1042,18 @@ impl TightFilter {
             MISMATCH => predict_covariance_upper_live::<N, MISMATCH>(p, &f2, coupling, dt, &d, &qd),
             _ => predict_covariance_upper(p, &f2, coupling, dt, &d, &qd),
         }
+        // the stabilizers' linearisation remainder (fin_remainder: a departure)
+        let g = fin_remainder(
+            &self.x,
+            &self.p,
+            process.vehicle(),
+            process.last_jacobian(),
+            cfg.fin_remainder_tau,
+        );
+        if let Some(g) = &g {
+            apply_fin_remainder(&mut self.p, g, dt);
+        }
+        process.set_fin_remainder(g.unwrap_or_else(Vector6::zeros));
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
     }
 

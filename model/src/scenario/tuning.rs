@@ -630,6 +630,13 @@ impl NavConfig {
         } else {
             c.vertical_current_sigma = 0.0;
         }
+        // the stabilizers' linearisation remainder follows u_r, which in a hold is the
+        // horizontal gust: its correlation time is the gust's (`tight::fin_remainder`)
+        c.fin_remainder_tau = if g.sigma_horizontal > 0.0 && g.tau_horizontal > 0.0 {
+            g.tau_horizontal
+        } else {
+            0.0
+        };
         // the position kinematics η̇₁ = R(η₂)ν₁ (eq. 1) are exact: the measured floor
         c.q_position = Q_POSITION_FLOOR;
         // the attitude kinematics η̇₂ = T(η₂)ν₂ (eq. 2) are exact, and with the gyro bias a

@@ -150,6 +150,19 @@ pub fn expected_abs(mu: f64, sigma: f64) -> (f64, f64) {
     (density * (-z * z).exp() + mu * slope, slope)
 }
 
+/// Var|u| and Var e for u ~ N(μ, σ²), σ > 0, e = |u| − E|u| − s·(u − μ) the remainder of
+/// the statistical linearisation of [`expected_abs`] (s = erf(μ/(σ√2)) its slope): Var|u| =
+/// μ² + σ² − (E|u|)², and, e being uncorrelated with u − μ by the choice of s (Gelb 1974
+/// §6.1), Var e = Var|u| − s²σ². Both ≥ 0 (clamped against rounding: far from the kink,
+/// |μ| ≫ σ, Var|u| → σ² and Var e → 0 through a cancellation). What the linearised fin term
+/// leaves out ([`crate::nav::tight::apply_fin_residual`]).
+pub fn abs_residual_variances(mu: f64, sigma: f64) -> (f64, f64) {
+    let (mean, slope) = expected_abs(mu, sigma);
+    let var_abs = ((mu * mu + sigma * sigma) - mean * mean).max(0.0);
+    let var_e = (var_abs - slope * slope * sigma * sigma).max(0.0);
+    (var_abs, var_e)
+}
+
 /// The moment of eq. (21), M_DAMP = ν₁ × M_A^Tr ν₁ (the Munk moment). Already part of
 /// C_A(ν)ν, so the dynamics do not add it a second time; kept for tests and analysis.
 pub fn munk_moment(ma_tr_diag: &Vector3<f64>, v1: &Vector3<f64>) -> Vector3<f64> {
@@ -248,6 +261,33 @@ mod tests {
             let quad = sum * h / 3.0;
             let (value, slope) = expected_abs(mu, sigma);
             assert!((value - quad).abs() < 1e-9, "E|u| {value} vs {quad}");
+            // Var|u| and the remainder's variance by the same quadrature
+            let (mut s_abs, mut s_e) = (0.0, 0.0);
+            for k in 0..=n {
+                let u = mu - 12.0 * sigma + k as f64 * h;
+                let w = if k == 0 || k == n {
+                    1.0
+                } else if k % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                let d = u.abs() - value;
+                let e = d - slope * (u - mu);
+                s_abs += w * d * d * pdf(u);
+                s_e += w * e * e * pdf(u);
+            }
+            let (var_abs, var_e) = abs_residual_variances(mu, sigma);
+            let (q_abs, q_e) = (s_abs * h / 3.0, s_e * h / 3.0);
+            assert!(
+                (var_abs - q_abs).abs() < 1e-9 * sigma * sigma,
+                "Var|u| {var_abs} vs {q_abs}"
+            );
+            assert!(
+                (var_e - q_e).abs() < 1e-9 * sigma * sigma,
+                "Var e {var_e} vs {q_e}"
+            );
+            assert!(var_e <= var_abs && var_e >= 0.0);
             let e = 1e-6;
             let fd = (expected_abs(mu + e, sigma).0 - expected_abs(mu - e, sigma).0) / (2.0 * e);
             assert!((slope - fd).abs() < 1e-7, "slope {slope} vs {fd}");
@@ -255,6 +295,12 @@ mod tests {
         for mu in [0.5, -0.5, 1.5, -1.2] {
             assert_eq!(expected_abs(mu, mu.abs() / 9.5), (mu.abs(), mu.signum()));
         }
+        // at the kink Var|u| = σ²(1 − 2/π) and e is all of it (the slope is 0); far from it
+        // |u| is linear: no remainder
+        let (va, ve) = abs_residual_variances(0.0, 0.02);
+        let exact = 0.02f64.powi(2) * (1.0 - 2.0 / std::f64::consts::PI);
+        assert!((va - exact).abs() < 1e-15 && (ve - exact).abs() < 1e-15);
+        assert!(abs_residual_variances(1.0, 0.01).1 < 1e-12);
     }
 
     /// With the filter's σ of u_r set, the closed-form Jacobian is the derivative of the
