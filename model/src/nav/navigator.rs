@@ -430,7 +430,8 @@ impl Navigator {
                         (&mut self.recorder.0, snapshot, jac)
                     {
                         let q = self.process.noise().last();
-                        r.push(now, &x0, &p0, &jf, &jg, h, &f.x, &q);
+                        let fin: [f64; 6] = self.process.fin_remainder().into();
+                        r.push(now, &x0, &p0, &jf, &jg, h, &f.x, &q, &fin);
                     }
                 }
             }
@@ -468,7 +469,9 @@ impl Navigator {
         if let Filter::Tight(f) = &self.filter {
             let z12 = nalgebra::SMatrix::<f64, 12, 12>::zeros();
             let z3 = tight::Coupling::zeros();
-            r.push(self.t, &f.x, &f.p, &z12, &z3, 0.0, &f.x, &[0.0; 6]);
+            r.push(
+                self.t, &f.x, &f.p, &z12, &z3, 0.0, &f.x, &[0.0; 6], &[0.0; 6],
+            );
         }
         Some(r)
     }

@@ -21,8 +21,9 @@
 //! as [`tight::apply_buoy_drift`] and [`predict_covariance`](super::process::predict_covariance)
 //! apply it) and Q_k its process noise. Angle differences are wrapped.
 //!
-//! Memory is linear in the run: one [`Step`] per prediction sub-step, 7 048 B with N = 37 and
-//! the mismatch factors' four columns of G (5 656 B with N = 33 before them, 1.32 GB for the
+//! Memory is linear in the run: one [`Step`] per prediction sub-step, 7 096 B with N = 37,
+//! the stabilizer remainder's noise vector ([`tight::fin_remainder`], 48 B; 7 048 B before)
+//! and the mismatch factors' four columns of G (5 656 B with N = 33 before them, 1.32 GB for the
 //! one-hour survey's 187 133 sub-steps with them; the figures below are of before), and
 //! the step's process noise on ν (5 608 B before it was recorded: 84.1 MB for the paper
 //! mission's 15 001 sub-steps, 1.05 GB for the one-hour survey's 187 133, sub-steps counted
@@ -46,7 +47,7 @@ use super::config::NavConfig;
 use super::process::kinematics_jacobian;
 use super::tight::{self, Coupling, CovN, StateN, COUPLED, N};
 use crate::angle::wrap_pi;
-use crate::state::{Cov12, State12};
+use crate::state::{self, Cov12, State12};
 
 /// Entries of a packed upper triangle of an N × N matrix.
 pub const PACKED: usize = N * (N + 1) / 2;
@@ -72,6 +73,10 @@ pub struct Step {
     /// sub-step (from the commanded thrust, `nav::process_noise`: not a function of the
     /// configuration alone).
     pub q_nu: [f64; 6],
+    /// The stabilizers' linearisation remainder's noise vector g of the sub-step
+    /// ([`tight::fin_remainder`]: the forward pass added g·gᵀ·dt to P's ν block; zero
+    /// without it).
+    pub fin: [f64; 6],
 }
 
 impl Step {
@@ -147,6 +152,7 @@ impl Recorder {
             g_dyn: SMatrix::zeros(),
             x_pred: StateN::zeros(),
             q_nu: [0.0; 6],
+            fin: [0.0; 6],
         };
         Self {
             steps: vec![blank; capacity],
@@ -170,6 +176,7 @@ impl Recorder {
         dt: f64,
         x_pred: &StateN,
         q_nu: &[f64; 6],
+        fin: &[f64; 6],
     ) {
         let Some(s) = self.steps.get_mut(self.used) else {
             self.dropped += 1;
@@ -183,6 +190,7 @@ impl Recorder {
         s.g_dyn.copy_from(&g.fixed_view::<6, COUPLED>(6, 0));
         s.x_pred = *x_pred;
         s.q_nu = *q_nu;
+        s.fin = *fin;
         self.used += 1;
         if dt > 0.0 && (s.f() != *f || s.g() != *g) {
             self.inexact += 1;
@@ -336,6 +344,12 @@ impl Smoother {
             let q = tight::process_noise_for(config, s.dt, &d, &s.q_nu);
             for i in 0..N {
                 p_pred[(i, i)] += q[i];
+            }
+            // the forward pass's stabilizer remainder, g·gᵀ·dt on the ν block
+            for i in 0..6 {
+                for j in 0..6 {
+                    p_pred[(state::U + i, state::U + j)] += s.fin[i] * s.fin[j] * s.dt;
+                }
             }
             super::update::symmetrise(&mut p_pred);
             match rts_step(&s.x, &p, &phi, &p_pred, &s.x_pred, &xs, &ps, &[3, 5]) {
@@ -500,7 +514,7 @@ mod tests {
         let before = (r.steps.as_ptr(), r.steps.capacity());
         let cases: Vec<_> = (0..3).map(structured).collect();
         for (k, (x, p, f, g)) in cases.iter().enumerate() {
-            r.push(k as f64, x, p, f, g, 0.02, x, &[0.0; 6]);
+            r.push(k as f64, x, p, f, g, 0.02, x, &[0.0; 6], &[0.0; 6]);
         }
         assert_eq!((r.steps.as_ptr(), r.steps.capacity()), before);
         assert_eq!(r.steps().len(), 2);
@@ -512,11 +526,11 @@ mod tests {
             assert_eq!(s.f(), *f);
             assert_eq!(s.g(), *g);
         }
-        assert_eq!(r.bytes_per_step(), 7048);
+        assert_eq!(r.bytes_per_step(), 7096);
         let mut r = Recorder::with_capacity(2);
         let (x, p, mut f, g) = structured(9);
         f[(6, 0)] = 1.0;
-        r.push(0.0, &x, &p, &f, &g, 0.02, &x, &[0.0; 6]);
+        r.push(0.0, &x, &p, &f, &g, 0.02, &x, &[0.0; 6], &[0.0; 6]);
         assert_eq!((r.dropped, r.inexact), (0, 1));
         assert!(!r.complete());
     }
