@@ -1396,7 +1396,7 @@ mod tests {
             (1, 0, 0)
         );
         assert!(sm.samples > 900, "{}", sm.samples);
-        assert_eq!(sm.bytes_per_step, 7048);
+        assert_eq!(sm.bytes_per_step, 7096);
         let (b, fb) = (
             sm.smoothing_pcrlb_position_converged.unwrap(),
             sm.pcrlb_position_converged.unwrap(),

@@ -128,10 +128,25 @@ impl FilterModelBound {
     fn step(&mut self, truth: &State12, h: f64) {
         // the same F as `Process::jacobian` (the filter's call), and the model's
         // propagated state that the per-step Q reads
+        // the stabilizers' |u_r| under the bound's σ of u_r and their remainder, as the
+        // filter's prediction takes them from its own P (`tight::fin_remainder`)
+        let mut xa = augmented(truth);
+        xa[tight::CURRENT] = self.current.x;
+        xa[tight::CURRENT + 1] = self.current.y;
+        xa[tight::VERTICAL_CURRENT] = self.current.z;
+        self.process
+            .set_fin_speed_sigma(tight::relative_surge_sigma(&xa, &self.b));
         let (f, next) = self
             .process
             .linearise_and_propagate(truth, &self.tau, &self.current, h);
         let f = *f;
+        let fin = tight::fin_remainder(
+            &xa,
+            &self.b,
+            self.process.vehicle(),
+            &f,
+            self.config.fin_remainder_tau,
+        );
         let g = self.process.current_jacobian();
         let q_nu = self
             .process
@@ -166,6 +181,9 @@ impl FilterModelBound {
             &d,
             &tight::process_noise_for(&self.config, h, &d, &q_nu),
         );
+        if let Some(g) = &fin {
+            tight::apply_fin_remainder(&mut self.b, g, h);
+        }
     }
 
     /// J ← J + HᵀR⁻¹H for one measurement, H at the true state.

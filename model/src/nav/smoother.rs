@@ -566,11 +566,19 @@ mod tests {
         let (f, g) = filter.predict(&mut process, &tau, dt, &cfg);
         assert!(g.fixed_view::<6, 1>(6, 2).abs().max() > 1e-3, "{g}");
         let d = tight::decay(&cfg, dt);
-        let q = CovN::from_diagonal(&tight::process_noise_with(&cfg, dt, &d));
+        let mut q = CovN::from_diagonal(&tight::process_noise_with(&cfg, dt, &d));
+        // the stabilizers' remainder (tight::fin_remainder), g·gᵀ·dt on the ν block
+        let fin = process.fin_remainder();
+        assert!(fin.abs().max() > 0.0, "the remainder must be exercised");
+        for i in 0..6 {
+            for j in 0..6 {
+                q[(state::U + i, state::U + j)] += fin[i] * fin[j] * dt;
+            }
+        }
         let dense = |phi: &CovN| phi * p0 * phi.transpose() + q;
         let phi = transition(&f, &g, dt, &d);
         let want = dense(&phi);
-        let tol = (phi.abs() * p0.abs() * phi.abs().transpose() + q) * (64.0 * f64::EPSILON);
+        let tol = (phi.abs() * p0.abs() * phi.abs().transpose() + q.abs()) * (64.0 * f64::EPSILON);
         let got = filter.covariance();
         let mut worst = 0.0f64;
         for c in 0..N {
@@ -640,9 +648,16 @@ mod tests {
             let d = tight::decay(&cfg, a.dt);
             let phi = transition(&a.f(), &a.g(), a.dt, &d);
             let p = a.covariance();
-            let q = CovN::from_diagonal(&tight::process_noise_for(&cfg, a.dt, &d, &a.q_nu));
+            let mut q = CovN::from_diagonal(&tight::process_noise_for(&cfg, a.dt, &d, &a.q_nu));
+            for i in 0..6 {
+                for j in 0..6 {
+                    q[(state::U + i, state::U + j)] += a.fin[i] * a.fin[j] * a.dt;
+                }
+            }
             let want = phi * p * phi.transpose() + q;
-            let tol = (phi.abs() * p.abs() * phi.abs().transpose() + q) * (64.0 * f64::EPSILON);
+            // |Q|: the remainder's off-diagonal products can be negative
+            let tol =
+                (phi.abs() * p.abs() * phi.abs().transpose() + q.abs()) * (64.0 * f64::EPSILON);
             let got = b.covariance();
             for c in 0..N {
                 for r in 0..=c {

@@ -985,6 +985,15 @@ impl TightFilter {
         // the stabilizers' |u_r| under the filter's own σ of u_r (a departure: vehicle::damping)
         process.set_fin_speed_sigma(relative_surge_sigma(&self.x, &self.p));
         let mut next = process.linearise_and_propagate(&nav, tau, &c, dt).1;
+        // the stabilizers' linearisation remainder at x̂_k|k, P_k|k and this step's F
+        // (fin_remainder: a departure), added after the covariance prediction
+        let fin = fin_remainder(
+            &self.x,
+            &self.p,
+            process.vehicle(),
+            process.last_jacobian(),
+            cfg.fin_remainder_tau,
+        );
         if let Some(j) = mismatch_columns(
             process,
             cfg,
@@ -1042,18 +1051,10 @@ impl TightFilter {
             MISMATCH => predict_covariance_upper_live::<N, MISMATCH>(p, &f2, coupling, dt, &d, &qd),
             _ => predict_covariance_upper(p, &f2, coupling, dt, &d, &qd),
         }
-        // the stabilizers' linearisation remainder (fin_remainder: a departure)
-        let g = fin_remainder(
-            &self.x,
-            &self.p,
-            process.vehicle(),
-            process.last_jacobian(),
-            cfg.fin_remainder_tau,
-        );
-        if let Some(g) = &g {
+        if let Some(g) = &fin {
             apply_fin_remainder(&mut self.p, g, dt);
         }
-        process.set_fin_remainder(g.unwrap_or_else(Vector6::zeros));
+        process.set_fin_remainder(fin.unwrap_or_else(Vector6::zeros));
         condition(&mut self.x, &mut self.p, &bias_caps(cfg));
     }
 
