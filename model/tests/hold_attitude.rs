@@ -56,6 +56,40 @@
 //! the lateral fin force feeds heading information the gust does not give (not diagnosed
 //! further; the residual Var|u_r| − erf²·σ² as process noise on the fin terms was not
 //! tried).
+//!
+//! # Kept: E|u_r| and its remainder as process noise (main 9f1c48e + this change)
+//!
+//! The statistical linearisation above on both planes, plus the remainder e of |u_r|
+//! (Var e = Var|u_r| − erf²·σ², `vehicle::damping::abs_residual_variances`) as a force
+//! k_f·e·ĉ the linearised model does not have, white noise on ν through M⁻¹, rank 1
+//! (heave–pitch and sway–yaw correlated), per step from the filter's x̂ and P
+//! (`nav::tight::fin_remainder`), correlated over the horizontal gust's τ
+//! (`NavConfig::fin_remainder_tau`, `tuned_for`: 30 s on field.toml). Field, 100 runs, hold,
+//! `RUNS=100 ONLY='as shipped'` (one session, the same binary with the parts switched by a
+//! prototype environment switch, since removed): θ / ψ / q / AHRS ψ bias / north current /
+//! 12-D NEES / RMS θ / RMS ψ
+//!
+//! | filter | θ | ψ | q | bψ | cN | NEES | RMS θ | RMS ψ |
+//! |---|---|---|---|---|---|---|---|---|
+//! | as on main (exact \|û_r\|) | 1.24 | 1.06 | 1.03 | 1.05 | 2.27 | 14.15 | 0.88 | 3.77 mrad |
+//! | E\|u_r\| alone | 1.07 | 1.65 | 0.98 | 1.59 | 1.33 | 16.38 | 0.85 | 5.83 |
+//! | + Var e·ĉĉᵀ white per step (κ = dt) | 1.06 | 1.56 | 0.98 | 1.51 | 1.31 | 15.48 | 0.85 | 5.54 |
+//! | + Var e·ĉĉᵀ, κ = τ on every row | 0.87 | 0.97 | 0.73 | 0.97 | 0.73 | 9.49 | 0.83 | 3.50 |
+//! | **+ Var e·ĉĉᵀ, κ per row (kept)** | **1.00** | **0.97** | **0.88** | **0.97** | **0.76** | **10.13** | **0.86** | **3.52** |
+//! | kept + Var\|u_r\|·Σ_c (the product's second remainder) | 0.94 | 0.97 | 0.69 | 0.97 | 0.70 | 9.51 | 0.92 | 3.54 |
+//! | kept, heave–pitch / sway–yaw correlation dropped (diagonal) | 0.93 | 0.97 | 0.79 | 0.97 | 0.71 | 9.39 | 0.88 | 3.52 |
+//!
+//! κ is the remainder's white-equivalent time: κ = τ on the rows without restoring (sway,
+//! heave, yaw: e decorrelates at τ/2, its low-frequency PSD 2·(τ/2)·Var e), and the
+//! quasi-static 2c/K (≈ 1.9 s) combined with it on pitch, whose restoring answers a slow
+//! force as a static offset (`fin_remainder`'s docs). With κ = τ on the pitch row too, θ
+//! and q go conservative (the fourth row); with κ = τ everywhere and the product's second
+//! remainder RMS θ rises to 1.22 mrad (that remainder alone: 1.16). Sensitivity, not a fit (κ = τ on every
+//! row, τ = 1 / 3 / 10 / 30 / 60 s): θ 1.00 / 0.95 / 0.89 / 0.87 / 0.88, north current 1.02
+//! / 0.90 / 0.75 / 0.73 / 0.73; τ is the gust's, not chosen from these. The transit (20–80 s)
+//! moves little: NEES 9.94 → 9.80, θ 0.91 → 0.88, north current 1.80 → 1.08. The hold is
+//! now on the conservative side in q and the current (0.88, 0.76) and its 12-D NEES 10.1 is
+//! below 12.
 
 use auvnav_model::metrics::table::error;
 use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};

@@ -474,8 +474,9 @@ pub fn relative_surge_sigma(x: &StateN, p: &CovN) -> f64 {
 /// in the hold, against τ = 30 s). Per row, κ_i = 1/(1/τ + K_i/(2c_i)) (the two limits,
 /// combined as the exact first-order-lag result 2Tτ′/(T + τ′) combines them), and
 /// g_i = √(κ_i·Var e)·a_i. Measured (field, 100 runs, hold): white per step (κ = dt) does
-/// nothing (ψ 1.56); κ = τ on every row fixes ψ but the pitch takes the remainder as
-/// white and RMS θ rises (`model/tests/hold_attitude.rs`).
+/// nothing (ψ 1.56); κ = τ on every row fixes ψ but takes θ, q and the current to 0.87,
+/// 0.73, 0.73 of their σ; per row as here 1.00, 0.88, 0.76, RMS θ and ψ 0.88 → 0.86 and
+/// 3.77 → 3.52 mrad (`model/tests/hold_attitude.rs`).
 ///
 /// Left out (named): the attitude's part of u_r and c through Rᵀc (as in
 /// [`relative_surge_sigma`]), the cross-covariance of u_r and c, and the product's second
