@@ -155,7 +155,7 @@ pub fn expected_abs(mu: f64, sigma: f64) -> (f64, f64) {
 /// μ² + σ² − (E|u|)², and, e being uncorrelated with u − μ by the choice of s (Gelb 1974
 /// §6.1), Var e = Var|u| − s²σ². Both ≥ 0 (clamped against rounding: far from the kink,
 /// |μ| ≫ σ, Var|u| → σ² and Var e → 0 through a cancellation). What the linearised fin term
-/// leaves out ([`crate::nav::tight::apply_fin_residual`]).
+/// leaves out ([`crate::nav::tight::fin_remainder`]).
 pub fn abs_residual_variances(mu: f64, sigma: f64) -> (f64, f64) {
     let (mean, slope) = expected_abs(mu, sigma);
     let var_abs = ((mu * mu + sigma * sigma) - mean * mean).max(0.0);
