@@ -98,6 +98,13 @@
 //! congruence before the structured prediction (Φ = Φ_pc·A), as before: their carry into
 //! the next step is (I + F′·dt)·J·dt, whose second-order part F·J·dt² is twice the Heun
 //! step's F·g_D·dt²/2 for c_D (and absent from the factors' mean, added after the step).
+//! Kept, measured: the Heun-consistent carry F·J·dt²/2 lies between that and none, and none
+//! (the two congruences applied after the structured prediction, Φ = A·Φ_pc, whose columns
+//! are J·dt and g_D·dt exactly) moved the field's 12-D NEES mean by at most 0.04 per window
+//! and the states' error ÷ σ by at most 0.05 (q 0.97–0.98 → 0.92–0.94 in the transit, θ
+//! 0.93 → 0.96; field.toml, 60 runs, `RUNS=60 cargo test --release -p auvnav-model --test
+//! field_state_consistency -- --ignored --nocapture per_state_error_over_sigma`, on 0a7b064),
+//! so the half-way term would move them by less: not worth a 12-row congruence.
 //!
 //! The gyro bias is a 1st-order Gauss–Markov process with the gyro's σ and τ
 //! (`[sensors.angular_rate]`), as the IMU-velocity and attitude biases of eqs. (24)–(25): the
