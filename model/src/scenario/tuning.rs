@@ -1057,6 +1057,47 @@ mod q_tests {
         assert!(worst > 0.5, "the bound is not loose by orders: {worst}");
     }
 
+    /// field.toml's filter model at a state moving on every axis, pitched and rolled, with
+    /// every thruster commanded, and its mismatch factors' columns over a 0.02 s step (the
+    /// model's mean acceleration over the step taken as its ν̇ at the state, an Euler step):
+    /// the case the mismatch-column tests check against the truth.
+    struct MismatchCase {
+        model: crate::vehicle::Vehicle,
+        process: crate::nav::process::Process,
+        x: crate::state::State12,
+        tau: nalgebra::Vector6<f64>,
+        c: nalgebra::Vector3<f64>,
+        j: nalgebra::SMatrix<f64, 6, 4>,
+    }
+
+    impl MismatchCase {
+        fn field() -> Self {
+            use crate::nav::process::Process;
+            use crate::nav::ProcessKind;
+            use crate::vehicle::Vehicle;
+            let s = Scenario::field();
+            let model = Vehicle::new(s.vehicle.clone());
+            let mut process = Process::new(model.clone(), ProcessKind::Vehicle, 0.1);
+            let x = crate::state::State12::from([
+                3.0, -2.0, 10.0, 0.05, -0.12, 0.7, 1.2, 0.15, -0.1, 0.03, -0.04, 0.06,
+            ]);
+            let tau = process.command(&[90.0, -40.0, 60.0, 100.0, -70.0, 30.0]);
+            let c = nalgebra::Vector3::zeros();
+            let dt = 0.02;
+            let f = process.jacobian(&x, &tau, &c, dt, true);
+            let next = x + model.derivative(&x, &tau, &c) * dt;
+            let j = process.mismatch_columns(&f, &x, &next, &tau, &c, dt);
+            MismatchCase {
+                model,
+                process,
+                x,
+                tau,
+                c,
+                j,
+            }
+        }
+    }
+
     /// The mismatch factors' columns ∂ν̇/∂k (`nav::mismatch`) are the derivative of the
     /// truth's eq. (6) in each factor as `sim::truth_params` applies it: central differences
     /// of the truth's ν̇ at k = 1 ± h against the closed form, at a state moving on every
@@ -1066,21 +1107,9 @@ mod q_tests {
     #[test]
     fn the_mismatch_columns_are_the_truths_derivative_in_each_factor() {
         use crate::disturbance::ParameterMismatch;
-        use crate::nav::process::Process;
-        use crate::nav::ProcessKind;
         use crate::vehicle::Vehicle;
         let s = Scenario::field();
-        let model = Vehicle::new(s.vehicle.clone());
-        let mut process = Process::new(model.clone(), ProcessKind::Vehicle, 0.1);
-        let x = crate::state::State12::from([
-            3.0, -2.0, 10.0, 0.05, -0.12, 0.7, 1.2, 0.15, -0.1, 0.03, -0.04, 0.06,
-        ]);
-        let tau = process.command(&[90.0, -40.0, 60.0, 100.0, -70.0, 30.0]);
-        let c = nalgebra::Vector3::zeros();
-        let dt = 0.02;
-        let f = process.jacobian(&x, &tau, &c, dt, true);
-        let next = x + model.derivative(&x, &tau, &c) * dt;
-        let j = process.mismatch_columns(&f, &x, &next, &tau, &c, dt);
+        let MismatchCase { x, tau, c, j, .. } = MismatchCase::field();
         let h = 1e-5;
         for k in 0..4 {
             let at = |v: f64| {
@@ -1117,23 +1146,18 @@ mod q_tests {
     /// axis); its Jacobian is the central difference of the rate in each factor.
     #[test]
     fn the_mismatch_term_to_all_orders_is_the_truths() {
-        use crate::nav::process::Process;
-        use crate::nav::ProcessKind;
         use crate::vehicle::Vehicle;
         let s = Scenario::field();
         let m = s.disturbance.mismatch.clone();
-        let model = Vehicle::new(s.vehicle.clone());
         let truth = Vehicle::new(crate::sim::truth_params(&s.vehicle, &m));
-        let mut process = Process::new(model.clone(), ProcessKind::Vehicle, 0.1);
-        let x = crate::state::State12::from([
-            3.0, -2.0, 10.0, 0.05, -0.12, 0.7, 1.2, 0.15, -0.1, 0.03, -0.04, 0.06,
-        ]);
-        let tau = process.command(&[90.0, -40.0, 60.0, 100.0, -70.0, 30.0]);
-        let c = nalgebra::Vector3::zeros();
-        let dt = 0.02;
-        let f = process.jacobian(&x, &tau, &c, dt, true);
-        let next = x + model.derivative(&x, &tau, &c) * dt;
-        let j = process.mismatch_columns(&f, &x, &next, &tau, &c, dt);
+        let MismatchCase {
+            model,
+            process,
+            x,
+            tau,
+            c,
+            j,
+        } = MismatchCase::field();
         let dk = nalgebra::SVector::<f64, 4>::from(m.deviations());
         let (rate, jac) = process.mismatch_all_orders(&j, &dk);
         let want = truth.derivative(&x, &(tau * m.thrust), &c) - model.derivative(&x, &tau, &c);

@@ -246,16 +246,17 @@ mod tests {
                 (-(u - mu) * (u - mu) / (2.0 * sigma * sigma)).exp()
                     / (sigma * (2.0 * std::f64::consts::PI).sqrt())
             };
+            // Simpson's rule over ±12 σ: its nodes and weights
+            let node = |k: usize| mu - 12.0 * sigma + k as f64 * h;
+            let weight = |k: usize| match k {
+                0 => 1.0,
+                _ if k == n => 1.0,
+                _ if k % 2 == 1 => 4.0,
+                _ => 2.0,
+            };
             let mut sum = 0.0;
             for k in 0..=n {
-                let u = mu - 12.0 * sigma + k as f64 * h;
-                let w = if k == 0 || k == n {
-                    1.0
-                } else if k % 2 == 1 {
-                    4.0
-                } else {
-                    2.0
-                };
+                let (u, w) = (node(k), weight(k));
                 sum += w * u.abs() * pdf(u);
             }
             let quad = sum * h / 3.0;
@@ -264,14 +265,7 @@ mod tests {
             // Var|u| and the remainder's variance by the same quadrature
             let (mut s_abs, mut s_e) = (0.0, 0.0);
             for k in 0..=n {
-                let u = mu - 12.0 * sigma + k as f64 * h;
-                let w = if k == 0 || k == n {
-                    1.0
-                } else if k % 2 == 1 {
-                    4.0
-                } else {
-                    2.0
-                };
+                let (u, w) = (node(k), weight(k));
                 let d = u.abs() - value;
                 let e = d - slope * (u - mu);
                 s_abs += w * d * d * pdf(u);
