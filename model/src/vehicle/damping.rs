@@ -200,6 +200,20 @@ mod tests {
         assert!((d.axial_drag(-2.0) + 13.578 * 4.0).abs() < 0.02);
     }
 
+    /// Every entry of a closed-form 6 × 6 Jacobian within 1e-6·(1 + |fd|) of its central
+    /// difference (`what` names the case in the message).
+    fn assert_jacobian_near(j: &Matrix6<f64>, fd: &Matrix6<f64>, what: &str) {
+        for c in 0..6 {
+            for r in 0..6 {
+                let (a, b) = (j[(r, c)], fd[(r, c)]);
+                assert!(
+                    (a - b).abs() < 1e-6 * (1.0 + b.abs()),
+                    "{what} ({r},{c}) {a} vs {b}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn closed_form_jacobian_matches_central_differences() {
         let d = DampingCoefficients::new(&VehicleParams::default());
@@ -216,15 +230,7 @@ mod tests {
                 &nu.fixed_rows::<3>(3).into_owned(),
             );
             let fd = crate::vehicle::central_differences(f, &nu, 1e-6);
-            for c in 0..6 {
-                for r in 0..6 {
-                    let (a, b) = (j[(r, c)], fd[(r, c)]);
-                    assert!(
-                        (a - b).abs() < 1e-6 * (1.0 + b.abs()),
-                        "({r},{c}) {a} vs {b}"
-                    );
-                }
-            }
+            assert_jacobian_near(&j, &fd, "");
         }
     }
 
@@ -319,15 +325,7 @@ mod tests {
             );
             let j = d.damping_jacobian(&v1, &v2);
             let fd = crate::vehicle::central_differences(f, &nu, 1e-8);
-            for c in 0..6 {
-                for r in 0..6 {
-                    let (a, b) = (j[(r, c)], fd[(r, c)]);
-                    assert!(
-                        (a - b).abs() < 1e-6 * (1.0 + b.abs()),
-                        "u {u} ({r},{c}) {a} vs {b}"
-                    );
-                }
-            }
+            assert_jacobian_near(&j, &fd, &format!("u {u}"));
             // the fin's pitch moment keeps a coefficient at u_r = 0: k_f σ√(2/π) > 0
             let kf = d.fin_lift * expected_abs(u, d.fin_speed_sigma).0;
             assert!(kf > 0.0 && (f(&nu)[2] - exact.damping(&v1, &v2)[2]).abs() > 0.0);
