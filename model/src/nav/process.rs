@@ -603,7 +603,9 @@ pub fn heun_linearisation(
     super::update::with_avx2(Body(f, g, dt))
 }
 
-/// [`heun_linearisation`]'s arithmetic (one copy for both builds).
+/// [`heun_linearisation`]'s arithmetic (one copy for both builds), column by column through
+/// [`heun_column`] (the copy the covariance prediction with the Heun step computes in place,
+/// [`predict_covariance_heun_upper_live`]).
 #[inline(always)]
 fn heun_linearisation_body(
     f: &SMatrix<f64, 12, 12>,
@@ -613,22 +615,41 @@ fn heun_linearisation_body(
     let h = 0.5 * dt;
     let mut f2 = *f;
     let mut g2 = *g;
-    for k in 3..12 {
-        let fk: [f64; 12] = std::array::from_fn(|r| f[(r, k)]);
-        for c in 3..12 {
-            let a = f[(k, c)] * h;
-            for (r, v) in fk.iter().enumerate() {
-                f2[(r, c)] += v * a;
-            }
-        }
-        for c in 0..2 {
-            let a = g[(k, c)] * h;
-            for (r, v) in fk.iter().enumerate() {
-                g2[(r, c)] += v * a;
-            }
-        }
+    for c in 3..12 {
+        let col = heun_column(f, &column12(f.as_slice(), c), h);
+        f2.as_mut_slice()[c * 12..c * 12 + 12].copy_from_slice(&col);
+    }
+    for c in 0..2 {
+        let col = heun_column(f, &column12(g.as_slice(), c), h);
+        g2.as_mut_slice()[c * 12..c * 12 + 12].copy_from_slice(&col);
     }
     (f2, g2)
+}
+
+/// Column `c` of a column-major matrix of 12 rows (`s` its elements).
+#[inline(always)]
+fn column12(s: &[f64], c: usize) -> Col12 {
+    let mut v: Col12 = [0.0; 12];
+    v.copy_from_slice(&s[c * 12..c * 12 + 12]);
+    v
+}
+
+/// v + Σ_{k=3..12} F[:, k]·(v_k·h), the terms in increasing k: column c of F′ = F + F·F·h
+/// for v = F[:, c], of G′ = G + F·G·h for v = G[:, c] (h = dt/2, [`heun_linearisation`];
+/// F's position columns are zero, so k starts at 3). The one copy of the Heun columns'
+/// arithmetic.
+#[inline(always)]
+fn heun_column(f: &SMatrix<f64, 12, 12>, v: &Col12, h: f64) -> Col12 {
+    let fs = f.as_slice();
+    let mut acc = *v;
+    for k in 3..12 {
+        let a = v[k] * h;
+        let fk = &fs[k * 12..k * 12 + 12];
+        for r in 0..12 {
+            acc[r] += fk[r] * a;
+        }
+    }
+    acc
 }
 
 /// P ← Φ P Φᵀ + Q_d for an N-state filter whose first 12 states follow eq. (6) (Φ_nn =
@@ -659,7 +680,7 @@ pub fn predict_covariance<const N: usize>(
     decay: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) {
-    dispatch::<N, N, true>(p, f, coupling, dt, decay, qd);
+    dispatch::<N, N, true, false>(p, f, coupling, dt, decay, qd);
 }
 
 /// [`predict_covariance`] writing only what it reads: the upper triangle of P and its
@@ -676,7 +697,7 @@ pub fn predict_covariance_upper<const N: usize>(
     decay: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) {
-    dispatch::<N, N, false>(p, f, coupling, dt, decay, qd);
+    dispatch::<N, N, false, false>(p, f, coupling, dt, decay, qd);
 }
 
 /// [`predict_covariance_upper`] over the leading `L` states: the states `L..N` must be off
@@ -698,13 +719,40 @@ pub fn predict_covariance_upper_live<const N: usize, const L: usize>(
         // a coupling beyond the live states (not the default mode's): the whole prediction
         return predict_covariance_upper(p, f, coupling, dt, decay, qd);
     }
-    dispatch::<N, L, false>(p, f, coupling, dt, decay, qd);
+    dispatch::<N, L, false, false>(p, f, coupling, dt, decay, qd);
+}
+
+/// [`predict_covariance_upper_live`] with Φ to the Heun step's order: from the plain F and
+/// G of the step, the transition of [`heun_linearisation`]'s F′ = F + F·F·dt/2 and
+/// G′ = G + F·G·dt/2 — the default mode's prediction. Bit-identical to
+/// [`heun_linearisation`] followed by [`predict_covariance_upper_live`] with its F′ and G′
+/// (each column of F′·dt and G′·dt is computed by the same [`heun_column`] and multiplied by
+/// dt as the plain form's F·dt is), without F′ and G′ as matrices: the prediction computes
+/// the nine columns of F′·dt and the two of G′·dt it reads straight into its own arrays,
+/// inside its AVX2 copy, where the separate step built two matrices (1.3 KB) and moved
+/// them through three copies before this read them (≈ 2 % of the default cycle's
+/// instructions, callgrind).
+pub fn predict_covariance_heun_upper_live<const N: usize, const L: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    f: &SMatrix<f64, 12, 12>,
+    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
+    dt: f64,
+    decay: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
+    const { assert!(12 <= L && L <= N) };
+    if coupling.is_some_and(|(_, i0)| i0 + 2 > L) {
+        // a coupling beyond the live states (not the default mode's): the whole prediction
+        return dispatch::<N, N, false, true>(p, f, coupling, dt, decay, qd);
+    }
+    dispatch::<N, L, false, true>(p, f, coupling, dt, decay, qd);
 }
 
 /// The AVX2 copy where the CPU has it, the portable one otherwise; `LOWER`: also
-/// write the strict lower triangle outside the navigation block.
+/// write the strict lower triangle outside the navigation block; `HEUN`: `f` and the
+/// coupling's G are the plain ones, Φ is built from [`heun_linearisation`]'s F′ and G′.
 #[inline(always)]
-fn dispatch<const N: usize, const L: usize, const LOWER: bool>(
+fn dispatch<const N: usize, const L: usize, const LOWER: bool, const HEUN: bool>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
     coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
@@ -715,17 +763,22 @@ fn dispatch<const N: usize, const L: usize, const LOWER: bool>(
     #[cfg(target_arch = "x86_64")]
     if super::update::avx2() {
         // SAFETY: the CPU supports AVX2 (checked at run time just above).
-        unsafe { predict_covariance_avx2::<N, L, LOWER>(p, f, coupling, dt, decay, qd) };
+        unsafe { predict_covariance_avx2::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd) };
         return;
     }
-    predict_covariance_body::<N, L, LOWER>(p, f, coupling, dt, decay, qd);
+    predict_covariance_kernel::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd);
 }
 
 /// [`predict_covariance_body`] compiled for AVX2 (no FMA: the same roundings as the
 /// portable copy).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn predict_covariance_avx2<const N: usize, const L: usize, const LOWER: bool>(
+unsafe fn predict_covariance_avx2<
+    const N: usize,
+    const L: usize,
+    const LOWER: bool,
+    const HEUN: bool,
+>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
     coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
@@ -733,7 +786,7 @@ unsafe fn predict_covariance_avx2<const N: usize, const L: usize, const LOWER: b
     decay: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) {
-    predict_covariance_body::<N, L, LOWER>(p, f, coupling, dt, decay, qd);
+    predict_covariance_kernel::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd);
 }
 
 /// One column of 12 navigation rows.
@@ -763,6 +816,9 @@ fn phi_p_column(col: &[f64], fd: &[Col12; 9], coupled: Option<(&[Col12; 2], [f64
     acc
 }
 
+/// The portable prediction with the plain Φ = I + F·dt (the tests' handle on the portable
+/// copy).
+#[cfg(test)]
 #[inline(always)]
 pub(crate) fn predict_covariance_body<const N: usize, const L: usize, const LOWER: bool>(
     p: &mut SMatrix<f64, N, N>,
@@ -772,6 +828,26 @@ pub(crate) fn predict_covariance_body<const N: usize, const L: usize, const LOWE
     decay: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) {
+    predict_covariance_kernel::<N, L, LOWER, false>(p, f, coupling, dt, decay, qd);
+}
+
+/// The prediction's arithmetic, one copy for every form (`HEUN`: Φ from F′ and G′,
+/// [`predict_covariance_heun_upper_live`]).
+#[inline(always)]
+pub(crate) fn predict_covariance_kernel<
+    const N: usize,
+    const L: usize,
+    const LOWER: bool,
+    const HEUN: bool,
+>(
+    p: &mut SMatrix<f64, N, N>,
+    f: &SMatrix<f64, 12, 12>,
+    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
+    dt: f64,
+    decay: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
+    let h = 0.5 * dt;
     // Φ = [[I + F·dt, G·dt at columns i0, i0+1], [0, diag(decay)]]; F has zero columns
     // x, y, z (nothing depends on position), so only columns 3..12 of F contribute.
     let mut gd = [[0.0f64; 12]; 2];
@@ -779,8 +855,12 @@ pub(crate) fn predict_covariance_body<const N: usize, const L: usize, const LOWE
     let i0 = match coupling {
         Some((g, i0)) if i0 + 2 <= L && i0 >= 12 => {
             for (k, gk) in gd.iter_mut().enumerate() {
+                let mut gc = column12(g.as_slice(), k);
+                if HEUN {
+                    gc = heun_column(f, &gc, h);
+                }
                 for r in 0..12 {
-                    gk[r] = g[(r, k)] * dt;
+                    gk[r] = gc[r] * dt;
                 }
             }
             i0
@@ -801,11 +881,15 @@ pub(crate) fn predict_covariance_body<const N: usize, const L: usize, const LOWE
         }
     }
     let g_at = |c: usize| coupled.then(|| (&gd, [grow[0][c], grow[1][c]]));
-    // columns 3..12 of F·dt
+    // columns 3..12 of F·dt (of F′·dt with `HEUN`)
     let mut fd = [[0.0f64; 12]; 9];
     for (k, fk) in fd.iter_mut().enumerate() {
+        let mut fc = column12(f.as_slice(), k + 3);
+        if HEUN {
+            fc = heun_column(f, &fc, h);
+        }
         for r in 0..12 {
-            fk[r] = f[(r, k + 3)] * dt;
+            fk[r] = fc[r] * dt;
         }
     }
     // T = Φ_top P (rows 0..12 of Φ P), column by column; the bias rows of Φ P are not needed
@@ -1435,6 +1519,72 @@ mod tests {
                             proptest::prop_assert_eq!(whole[(r, c)].to_bits(), live[(r, c)].to_bits(), "({}, {})", r, c);
                         } else {
                             proptest::prop_assert!(whole[(r, c)].is_nan() && live[(r, c)].is_nan());
+                        }
+                    }
+                }
+                Ok(())
+            }
+            let (p0, f, g) = random_case::<N>(&xs, &seed, current);
+            check::<32>(&p0, &f, &g, dt, &decays, &qs)?;
+            check::<33>(&p0, &f, &g, dt, &decays, &qs)?;
+            check::<N>(&p0, &f, &g, dt, &decays, &qs)?;
+        }
+
+        /// [`predict_covariance_heun_upper_live`] (Φ from the plain F and G) against
+        /// [`heun_linearisation`] followed by [`predict_covariance_upper_live`] with its F′
+        /// and G′, bit for bit on every element kept current (the stale rest NaN in both),
+        /// for the live bounds the default mode uses and the whole state; the portable copy
+        /// gives the same bits as the dispatched one.
+        #[test]
+        fn the_heun_prediction_is_heun_then_predict_bit_for_bit(
+            xs in proptest::collection::vec(-2.0f64..2.0, 18),
+            seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
+            current in (-0.3f64..0.3, -0.3f64..0.3),
+            dt in 1e-3f64..0.1,
+            decays in proptest::collection::vec(0.5f64..1.0, crate::nav::tight::N - 12),
+            qs in proptest::collection::vec(0.0f64..1e-2, crate::nav::tight::N),
+        ) {
+            const N: usize = crate::nav::tight::N;
+            fn check<const L: usize>(
+                p0: &SMatrix<f64, N, N>,
+                f: &SMatrix<f64, 12, 12>,
+                g: &SMatrix<f64, 12, 2>,
+                dt: f64,
+                decays: &[f64],
+                qs: &[f64],
+            ) -> Result<(), proptest::test_runner::TestCaseError> {
+                let mut p0 = *p0;
+                for i in L..N {
+                    for j in 0..N {
+                        p0[(i, j)] = 0.0;
+                        p0[(j, i)] = 0.0;
+                    }
+                    p0[(i, i)] = 1e-14;
+                }
+                for c in 0..N {
+                    for r in crate::nav::update::rows_kept::<N>(c)..N {
+                        p0[(r, c)] = f64::NAN;
+                    }
+                }
+                let decay = SVector::<f64, N>::from_fn(|i, _| match i {
+                    0..12 => 1.0,
+                    _ if i < L => decays[i - 12],
+                    _ => 1.0,
+                });
+                let qd = SVector::<f64, N>::from_fn(|i, _| if i < L { qs[i] } else { 0.0 });
+                let (f2, g2) = heun_linearisation(f, g, dt);
+                let (mut two_steps, mut fused, mut portable) = (p0, p0, p0);
+                predict_covariance_upper_live::<N, L>(&mut two_steps, &f2, Some((&g2, 19)), dt, &decay, &qd);
+                predict_covariance_heun_upper_live::<N, L>(&mut fused, f, Some((g, 19)), dt, &decay, &qd);
+                predict_covariance_kernel::<N, L, false, true>(&mut portable, f, Some((g, 19)), dt, &decay, &qd);
+                for c in 0..N {
+                    for r in 0..N {
+                        let (a, b, q) = (two_steps[(r, c)], fused[(r, c)], portable[(r, c)]);
+                        if r < crate::nav::update::rows_kept::<N>(c) {
+                            proptest::prop_assert_eq!(a.to_bits(), b.to_bits(), "({}, {})", r, c);
+                            proptest::prop_assert_eq!(a.to_bits(), q.to_bits(), "({}, {})", r, c);
+                        } else {
+                            proptest::prop_assert!(a.is_nan() && b.is_nan() && q.is_nan());
                         }
                     }
                 }

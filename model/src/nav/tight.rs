@@ -78,7 +78,7 @@
 //!
 //! The covariance's transition is the Heun step's to second order, Φ = I + F·dt + F²·dt²/2
 //! on the navigation states and G·dt + F·G·dt²/2 for the horizontal current
-//! ([`heun_linearisation`], the same F and G; paper mode keeps the first-order I + F·dt).
+//! ([`heun_linearisation`](super::process::heun_linearisation), the same F and G; paper mode keeps the first-order I + F·dt).
 //! The paper states the filter in continuous time (the Riccati equation of eq. 33), so the
 //! discretisation is the project's; it is named here and in the model README. Why: the mean
 //! is integrated by Heun (second order), and a first-order Φ misstates a stiff mode's decay.
@@ -120,7 +120,7 @@
 //!
 //! The buoys follow the scenario's buoy model: ḃ_i = v_s + w_i (surface drift plus a random
 //! walk of intensity `buoy_walk_sigma`), v_s a Gauss–Markov process. The drift couples the
-//! buoy positions to the surface current, which [`predict_covariance_upper`] (whose coupling is for
+//! buoy positions to the surface current, which [`predict_covariance_upper`](super::process::predict_covariance_upper) (whose coupling is for
 //! the navigation rows only) does not know: [`apply_buoy_drift`] applies that part of Φ as a
 //! congruence first. The paper's filter knows the buoy positions exactly from the pings; here
 //! the broadcast GPS positions are measurements of the buoy states, so a noisy buoy fix
@@ -134,9 +134,7 @@ use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector6};
 
 use super::config::NavConfig;
 use super::mismatch::FACTORS;
-use super::process::{
-    condition, heun_linearisation, predict_covariance_upper, predict_covariance_upper_live, Process,
-};
+use super::process::{condition, predict_covariance_heun_upper_live, Process};
 use super::update::{update_upper, update_upper_live, Batch, Row, UpdateResult};
 use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
@@ -349,10 +347,10 @@ pub fn process_noise_for(cfg: &NavConfig, dt: f64, d: &StateN, q_nu: &[f64; 6]) 
 
 /// The buoy part of Φ over `dt`: b_i ← b_i + v_s·dt (the surface drift, ḃ = v_s), applied to
 /// the mean and as the congruence P ← A P Aᵀ with A = I + dt·E, E[b_i, v_s] = 1. Applied
-/// *before* [`predict_covariance_upper`], this gives Φ = Φ_pc·A, which is the full transition (the
+/// *before* [`predict_covariance_upper`](super::process::predict_covariance_upper), this gives Φ = Φ_pc·A, which is the full transition (the
 /// rows of Φ_pc for the buoy positions are the identity, and no navigation row reads a buoy
 /// column). Reads and writes only the upper triangle of P (the buoy states are outside the
-/// navigation block), as [`predict_covariance_upper`] after it does: the lower triangle of
+/// navigation block), as [`predict_covariance_upper`](super::process::predict_covariance_upper) after it does: the lower triangle of
 /// the buoy rows stays stale.
 ///
 /// Element by element (B the buoy-position indices, v(b) the surface-current index of b's
@@ -550,7 +548,7 @@ pub fn vertical_current_on(cfg: &NavConfig) -> bool {
 /// current column of [`Vehicle::dynamics_jacobian`](crate::vehicle::Vehicle::dynamics_jacobian)),
 /// applied to P as the congruence P ← A P Aᵀ with A = I + dt·E, E[6 + r, c_D] = g_D,r (the
 /// mean's effect is in the propagation, which reads c_D through [`current`]). Applied *before*
-/// [`predict_covariance_upper`] (and with [`apply_buoy_drift`], which it commutes with: the two
+/// [`predict_covariance_upper`](super::process::predict_covariance_upper) (and with [`apply_buoy_drift`], which it commutes with: the two
 /// E's products are zero), it makes Φ = Φ_pc·A, whose c_D column is (I + F·dt)[:, ν]·g_D·dt
 /// on the navigation rows: the first-order coupling g_D·dt on ν, like the horizontal current's
 /// G·dt, plus its second-order carry into η. A 6-row × 1-column update, not a dense A P Aᵀ:
@@ -643,7 +641,7 @@ pub fn mismatch_columns(
 /// [`super::mismatch`]), applied to P as the congruence P ← A P Aᵀ with A = I + dt·E,
 /// E[6 + r, MISMATCH + k] = J_rk — [`apply_vertical_current`]'s 6-row × 1-column update with
 /// four columns (a 6 × 4 block; the mean's effect is applied by [`TightFilter::predict`]).
-/// Applied before [`predict_covariance_upper`], with [`apply_vertical_current`] and
+/// Applied before [`predict_covariance_upper`](super::process::predict_covariance_upper), with [`apply_vertical_current`] and
 /// [`apply_buoy_drift`] (the E's products are zero, so the order does not matter: Φ =
 /// Φ_pc·(I + dt·ΣE)). Reads and writes only the upper triangle and the navigation block
 /// (both triangles), as the updates keep them.
@@ -927,7 +925,7 @@ pub struct TightFilter {
     /// Its covariance: the upper triangle (P_ij, i ≤ j) and the navigation block (the first
     /// 12 rows and columns) are always current; the rest of the strict lower triangle is
     /// stale (the updates and the prediction write only the elements kept current: see
-    /// [`update_upper`] and [`predict_covariance_upper`]). Read it through
+    /// [`update_upper`] and [`predict_covariance_upper`](super::process::predict_covariance_upper)). Read it through
     /// [`TightFilter::covariance`] or [`update::upper`](super::update::upper).
     pub p: CovN,
     /// Which buoys' states have been initialised from a first fix.
@@ -1047,17 +1045,18 @@ impl TightFilter {
             self.x[i] *= d[i];
         }
         let qd = process_noise_for(cfg, dt, &d, &q_nu);
-        // Φ to the Heun step's order (process::heun_linearisation)
-        let (f2, g2) = heun_linearisation(process.last_jacobian(), &g, dt);
-        let (p, coupling) = (&mut self.p, Some((&g2, CURRENT)));
-        // the states beyond `live` are off: the prediction over the leading ones only, the
-        // same bits (`predict_covariance_upper_live`)
+        // Φ to the Heun step's order (process::heun_linearisation), built inside the
+        // prediction from F and G; the states beyond `live` are off: the prediction over the
+        // leading ones only, the same bits (`predict_covariance_heun_upper_live`)
+        let (p, f, coupling) = (&mut self.p, process.last_jacobian(), Some((&g, CURRENT)));
         match live(cfg) {
-            VERTICAL_CURRENT => {
-                predict_covariance_upper_live::<N, VERTICAL_CURRENT>(p, &f2, coupling, dt, &d, &qd)
+            VERTICAL_CURRENT => predict_covariance_heun_upper_live::<N, VERTICAL_CURRENT>(
+                p, f, coupling, dt, &d, &qd,
+            ),
+            MISMATCH => {
+                predict_covariance_heun_upper_live::<N, MISMATCH>(p, f, coupling, dt, &d, &qd)
             }
-            MISMATCH => predict_covariance_upper_live::<N, MISMATCH>(p, &f2, coupling, dt, &d, &qd),
-            _ => predict_covariance_upper(p, &f2, coupling, dt, &d, &qd),
+            _ => predict_covariance_heun_upper_live::<N, N>(p, f, coupling, dt, &d, &qd),
         }
         if let Some(g) = &fin {
             apply_fin_remainder(&mut self.p, g, dt);
