@@ -81,6 +81,12 @@ pub struct Navigator {
     recorder: RecorderSlot,
     /// χ² gate thresholds indexed by degrees of freedom (index 0 unused).
     gates: [f64; 4],
+    /// `tight::bias_caps(&config)`, the default mode's variance caps, built at the first
+    /// prediction or measurement after a start, a restore or a reconfiguration instead of
+    /// after every one (≈ 100 instructions a call, five or six calls a cycle). Derived from
+    /// the configuration, so not serialized: a restored navigator builds it again.
+    #[serde(skip)]
+    caps: Option<tight::StateN>,
     pub(super) estimate: Estimate,
 }
 
@@ -142,6 +148,7 @@ impl Navigator {
             buoy_reset_after: BUOY_RESET_AFTER,
             recorder: RecorderSlot(None),
             gates,
+            caps: None,
             estimate: Estimate {
                 t: t0,
                 // paper mode's x̂ and P are these (`paper` module docs); the default mode's
@@ -207,6 +214,7 @@ impl Navigator {
             f.switch_states(&self.config, config);
         }
         self.config = config.clone();
+        self.caps = None;
         self.refresh();
         Ok(())
     }
@@ -421,7 +429,10 @@ impl Navigator {
                     let jac = if snapshot.is_some() {
                         Some(f.predict(&mut self.process, &self.tau, h, &self.config))
                     } else {
-                        f.predict_step(&mut self.process, &self.tau, h, &self.config);
+                        let caps = self
+                            .caps
+                            .get_or_insert_with(|| tight::bias_caps(&self.config));
+                        f.predict_step_capped(&mut self.process, &self.tau, h, &self.config, caps);
                         None
                     };
                     let after = Vector3::new(f.x[state::X], f.x[state::Y], f.x[state::Z]);
@@ -734,7 +745,8 @@ impl Navigator {
                 }
             }
             _ => {
-                let r = f.fuse(&m.kind, cfg, &self.gates, &tight::Context::default());
+                let caps = self.caps.get_or_insert_with(|| tight::bias_caps(cfg));
+                let r = f.fuse_capped(&m.kind, cfg, caps, &self.gates, &tight::Context::default());
                 monitor(&mut self.nis_window, cfg.health_window, m.t, &r);
                 Self::result_to(channel, r.or(Some(UpdateResult::Refused)), None)
             }
@@ -990,6 +1002,39 @@ mod reconfigure_tests {
             t,
             kind: MeasurementKind::Depth(z),
         }
+    }
+
+    /// The variance caps the navigator keeps are `tight::bias_caps` of its configuration:
+    /// built at the first step, rebuilt after a reconfiguration and after a restore (not
+    /// serialized), and the restored navigator continues bit-identically.
+    #[test]
+    fn the_kept_variance_caps_follow_the_configuration() {
+        let cfg = NavConfig::default();
+        let mut nav = Navigator::new(&cfg, &State12::zeros(), 0.0);
+        assert_eq!(nav.caps, None);
+        nav.push(&depth(0.02, 0.0)).unwrap();
+        assert_eq!(nav.caps, Some(tight::bias_caps(&cfg)));
+        let wider = NavConfig {
+            imu_bias_sigma: 4.0 * cfg.imu_bias_sigma,
+            range_bias_sigma: 3.0 * cfg.range_bias_sigma,
+            ..cfg.clone()
+        };
+        assert_ne!(tight::bias_caps(&wider), tight::bias_caps(&cfg));
+        nav.reconfigure(&wider).unwrap();
+        nav.push(&depth(0.04, 0.0)).unwrap();
+        assert_eq!(nav.caps, Some(tight::bias_caps(&wider)));
+        let mut restored: Navigator =
+            postcard::from_bytes(&postcard::to_allocvec(&nav).unwrap()).unwrap();
+        assert_eq!(restored.caps, None);
+        for k in 3..60 {
+            let (a, b) = (
+                nav.push(&depth(0.02 * k as f64, 0.1)),
+                restored.push(&depth(0.02 * k as f64, 0.1)),
+            );
+            assert_eq!(a, b);
+        }
+        assert_eq!(restored.caps, Some(tight::bias_caps(&wider)));
+        assert_eq!(nav.estimate(), restored.estimate());
     }
 
     #[test]

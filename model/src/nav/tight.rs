@@ -960,7 +960,7 @@ impl TightFilter {
         cfg: &NavConfig,
     ) -> (SMatrix<f64, 12, 12>, Coupling) {
         let mut g3 = Coupling::zeros();
-        self.predict_body(process, tau, dt, cfg, Some(&mut g3));
+        self.predict_body(process, tau, dt, cfg, &bias_caps(cfg), Some(&mut g3));
         (*process.last_jacobian(), g3)
     }
 
@@ -973,7 +973,22 @@ impl TightFilter {
         dt: f64,
         cfg: &NavConfig,
     ) {
-        self.predict_body(process, tau, dt, cfg, None);
+        self.predict_step_capped(process, tau, dt, cfg, &bias_caps(cfg));
+    }
+
+    /// [`TightFilter::predict_step`] with `caps` = [`bias_caps`]`(cfg)` given: the navigator
+    /// keeps them per configuration instead of building them after every step and
+    /// measurement (≈ 100 instructions a call, five or six calls a cycle). The same step
+    /// when `caps` is that; other caps condition P against them.
+    pub fn predict_step_capped(
+        &mut self,
+        process: &mut Process,
+        tau: &Vector6<f64>,
+        dt: f64,
+        cfg: &NavConfig,
+        caps: &StateN,
+    ) {
+        self.predict_body(process, tau, dt, cfg, caps, None);
     }
 
     /// The prediction step; G written into `record` when given.
@@ -984,6 +999,7 @@ impl TightFilter {
         tau: &Vector6<f64>,
         dt: f64,
         cfg: &NavConfig,
+        caps: &StateN,
         mut record: Option<&mut Coupling>,
     ) {
         let nav: State12 = self.x.fixed_rows::<12>(0).into_owned();
@@ -1062,7 +1078,7 @@ impl TightFilter {
             apply_fin_remainder(&mut self.p, g, dt);
         }
         process.set_fin_remainder(fin.unwrap_or_else(Vector6::zeros));
-        condition(&mut self.x, &mut self.p, &bias_caps(cfg));
+        condition(&mut self.x, &mut self.p, caps);
     }
 
     /// Fuses one measurement through the shared update step.
@@ -1070,6 +1086,19 @@ impl TightFilter {
         &mut self,
         kind: &MeasurementKind,
         cfg: &NavConfig,
+        gates: &[f64; 4],
+        ctx: &Context,
+    ) -> Option<UpdateResult> {
+        self.fuse_capped(kind, cfg, &bias_caps(cfg), gates, ctx)
+    }
+
+    /// [`TightFilter::fuse`] with `caps` = [`bias_caps`]`(cfg)` given (as
+    /// [`TightFilter::predict_step_capped`]).
+    pub fn fuse_capped(
+        &mut self,
+        kind: &MeasurementKind,
+        cfg: &NavConfig,
+        caps: &StateN,
         gates: &[f64; 4],
         ctx: &Context,
     ) -> Option<UpdateResult> {
@@ -1085,7 +1114,7 @@ impl TightFilter {
             MISMATCH => update_upper_live::<N, MISMATCH, 36>(x, p, &b, g),
             _ => update_upper(x, p, &b, g),
         };
-        condition(&mut self.x, &mut self.p, &bias_caps(cfg));
+        condition(&mut self.x, &mut self.p, caps);
         Some(res)
     }
 
