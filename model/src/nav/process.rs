@@ -726,7 +726,7 @@ pub fn predict_covariance_upper_live<const N: usize, const L: usize>(
 /// G of the step, the transition of [`heun_linearisation`]'s F′ = F + F·F·dt/2 and
 /// G′ = G + F·G·dt/2 — the default mode's prediction. Bit-identical to
 /// [`heun_linearisation`] followed by [`predict_covariance_upper_live`] with its F′ and G′
-/// (each column of F′·dt and G′·dt is computed by the same [`heun_column`] and multiplied by
+/// (each column of F′·dt and G′·dt is computed by the same `heun_column` and multiplied by
 /// dt as the plain form's F·dt is), without F′ and G′ as matrices: the prediction computes
 /// the nine columns of F′·dt and the two of G′·dt it reads straight into its own arrays,
 /// inside its AVX2 copy, where the separate step built two matrices (1.3 KB) and moved
