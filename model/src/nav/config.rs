@@ -219,9 +219,11 @@ pub struct CommandNoise {
     pub water_sigma: [f64; 3],
     /// The fraction per axis of the model mismatch's terms that the white lag term still
     /// covers when the mismatch factors are filter states (`mismatch_sigma`,
-    /// [`nav::mismatch`](super::mismatch)): their first-order model leaves M⁻¹ΔM times the
-    /// mismatch's acceleration, |ΔM_ii|/M_ii on axis i of a diagonal M. `None` (the default):
-    /// all of it, the factors not being states.
+    /// [`nav::mismatch`](super::mismatch)): their first-order model would leave M⁻¹ΔM times
+    /// the mismatch's acceleration, |ΔM_ii|/M_ii on axis i of a diagonal M; their mean to all
+    /// orders, carried through the Heun step, leaves a tenth of that at most, so
+    /// `scenario::tuning::command_noise` gives zero. `None` (the default): all of it, the
+    /// factors not being states.
     pub mismatch_residual: Option<[f64; 6]>,
 }
 

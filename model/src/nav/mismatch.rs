@@ -26,7 +26,12 @@
 //! ([`MismatchColumns::all_orders`]: per axis M/M_t(k̂)·J δk, exact; the first-order mean
 //! left −(ΔM/M)·J δk, in the transit of field.toml a mean residual of 6–7·10⁻⁴ m/s² on u and
 //! w and 4–5·10⁻⁴ rad/s² on q at the truth's factors, against 0.7–1·10⁻⁴ and 2·10⁻⁴ to all
-//! orders; `rate_noise_budget` in `tests/field_state_consistency.rs`).
+//! orders; `rate_noise_budget` in `tests/field_state_consistency.rs`). The mean is carried
+//! through the Heun step ([`heun_increment`]: dt·a + dt²/2·F·a for the rate correction a,
+//! not dt·a added after it), which leaves 7·10⁻⁶ rad/s² on q, 7·10⁻⁵ and −3·10⁻⁵ m/s² on u
+//! and w, as the filter's Heun step with the truth's own parameters does (2·10⁻⁵, 6·10⁻⁵,
+//! −2·10⁻⁵: the thrust noise's and the integrator's). The lag term then covers none of the
+//! mismatch (`CommandNoise::mismatch_residual` zero, `scenario::tuning::command_noise`).
 //! Inactive (zero columns) for a non-diagonal M.
 
 use nalgebra::{SMatrix, SVector, Vector3, Vector6};
@@ -34,6 +39,40 @@ use serde::{Deserialize, Serialize};
 
 use super::process_noise::Step;
 use crate::vehicle::{restoring, Vehicle, VehicleParams};
+
+/// The factors' increment of the navigation state over one Heun step of `dt`, for their
+/// rate correction a = `rate` on ν (ν̇(k̂) − ν̇(1), [`MismatchColumns::all_orders`]) and the
+/// step's F (∂ẋ/∂x of eq. 6 at the prior state): dt·[0; a] + dt²/2·F·[0; a].
+///
+/// Why: Heun's step of ẋ = f(x) + [0; a] is x + dt/2·(k₁ + k₂) with k₁ = f(x) + [0; a] and
+/// k₂ = f(x + dt·k₁) + [0; a] ≈ f(x + dt·f(x)) + F·dt·[0; a] + [0; a], so it exceeds the
+/// step without the factors by dt·[0; a] + dt²/2·F·[0; a] (exactly, for a linear f): the
+/// axis's own damping acting on the correction within the step, and its carry into the
+/// position and attitude rows. Added after the step as dt·a alone, the correction missed
+/// λ·dt/2 of itself on an axis with damping λ (pitch: 2·10⁻⁴ of a 4·10⁻³ rad/s² mismatch in
+/// the transit of field.toml, `rate_noise_budget` in `tests/field_state_consistency.rs`), a
+/// signed, steady error that the factor estimates and the lag term absorbed. The
+/// discretisation is the project's (the paper's model is continuous and has no factors).
+#[inline]
+pub fn heun_increment(
+    f: &SMatrix<f64, 12, 12>,
+    rate: &Vector6<f64>,
+    dt: f64,
+) -> crate::state::State12 {
+    let h = 0.5 * dt * dt;
+    let mut out = crate::state::State12::zeros();
+    for r in 0..12 {
+        let mut v = 0.0;
+        for (k, a) in rate.iter().enumerate() {
+            v += f[(r, 6 + k)] * a;
+        }
+        out[r] = h * v;
+    }
+    for (k, a) in rate.iter().enumerate() {
+        out[6 + k] += a * dt;
+    }
+    out
+}
 
 /// The number of factor states: thrust, damping, added mass, mass.
 pub const FACTORS: usize = 4;
@@ -214,8 +253,8 @@ impl MismatchColumns {
     /// columns are), ν̇(k) − ν̇(1) = (r + Δr)/(M + ΔM) − r/M = M/(M + ΔM)·(Δr − ΔM r/M)/M.
     /// Why: the first-order mean J δk leaves −(ΔM/M)·J δk, which the lag term covered as a
     /// bound (`CommandNoise::mismatch_residual`, the prior's |ΔM|/M), a signed, slowly varying
-    /// error the states can carry instead. Returns the rate correction (ν̇(k) − ν̇(1), to be
-    /// multiplied by dt) and the Jacobian; the first-order pair (J δk, J) where a mass would
+    /// error the states can carry instead. Returns the rate correction (ν̇(k) − ν̇(1), which
+    /// [`heun_increment`] integrates over the step) and the Jacobian; the first-order pair (J δk, J) where a mass would
     /// fall below half the model's or a value is not finite (never a NaN). At δk = 0 both are
     /// J's own values, bit for bit.
     #[inline]
@@ -254,5 +293,42 @@ impl MismatchColumns {
             }
         }
         (rate, jac)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::state::State12;
+
+    /// Heun's step of a linear ẋ = F·x + [0; a] exceeds the step of ẋ = F·x by exactly the
+    /// increment (to rounding), for an F with every block filled (kinematic rows too).
+    #[test]
+    fn the_heun_increment_is_the_heun_step_of_the_correction() {
+        let f = SMatrix::<f64, 12, 12>::from_fn(|r, c| ((r * 7 + c * 3) % 11) as f64 * 0.1 - 0.5);
+        let x = State12::from_fn(|r, _| (r as f64 * 0.37).sin());
+        let a = Vector6::new(3e-2, -1e-3, 7e-3, 2e-4, -4e-3, 1e-3);
+        let b = State12::from_fn(|r, _| if r >= 6 { a[r - 6] } else { 0.0 });
+        let dt = 0.02;
+        let heun = |b: &State12| {
+            let k1 = f * x + b;
+            let k2 = f * (x + k1 * dt) + b;
+            x + (k1 + k2) * (0.5 * dt)
+        };
+        let want = heun(&b) - heun(&State12::zeros());
+        let got = heun_increment(&f, &a, dt);
+        for r in 0..12 {
+            assert!(
+                (got[r] - want[r]).abs() <= 1e-15,
+                "row {r}: {} vs {}",
+                got[r],
+                want[r]
+            );
+        }
+        // the carry is what dt·a alone leaves out: nonzero in every row here
+        for r in 0..12 {
+            let alone = if r >= 6 { a[r - 6] * dt } else { 0.0 };
+            assert!((got[r] - alone).abs() > 1e-9, "row {r}");
+        }
     }
 }

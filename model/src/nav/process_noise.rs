@@ -38,11 +38,13 @@
 //! ([`ProcessNoise::set_factors`]): the delivered force k_T·F, through the truth's masses.
 //!
 //! With the mismatch factors as filter states ([`super::mismatch`], `nav::tight::MISMATCH`)
-//! their first-order model carries the signed sum, and the lag term covers only what it
-//! leaves: M_t⁻¹ r_t − [ν̇ + M⁻¹(Δr − ΔM ν̇)] = −M⁻¹ΔM (ν̇_t − ν̇) exactly for a diagonal M, at
-//! most |ΔM_ii|/M_ii × a_i on axis i (`CommandNoise::mismatch_residual`, 0.02–0.067 on
-//! field.toml) times the factor terms of a_i (the water term is not the factors' and is kept
-//! whole). Checked along the field mission (test `the_mismatch_bound_covers_the_model_error`).
+//! their model carries the signed sum, and the lag term covers the fraction
+//! `CommandNoise::mismatch_residual` of the factor terms of a_i (the water term is not the
+//! factors' and is kept whole). Their first-order model left M_t⁻¹ r_t − [ν̇ + M⁻¹(Δr − ΔM ν̇)]
+//! = −M⁻¹ΔM (ν̇_t − ν̇) for a diagonal M, at most |ΔM_ii|/M_ii × a_i on axis i (0.02–0.067 on
+//! field.toml); their mean is now taken to all orders and carried through the Heun step,
+//! which leaves a tenth of that at most, and `scenario::tuning::command_noise` sets the
+//! fraction to zero (test `the_mismatch_bound_covers_the_model_error`).
 //!
 //! The constant parts (the factors' bounds, ∛r, the floors and the gust term, the thrust
 //! noise's σ) are [`CommandNoise`] in the filter's configuration, derived by

@@ -62,13 +62,15 @@
 //! congruence [`apply_mismatch`] before the structured prediction (as the c_D column is), and
 //! the mean is ν + J·(k̂ − 1)·dt, taken to all orders in the factors for the diagonal M
 //! (M/M_t(k̂) per axis, [`super::mismatch::MismatchColumns::all_orders`], with the columns
-//! its Jacobian at k̂), and the commanded-thrust noise is the truth's at k̂ (the delivered
+//! its Jacobian at k̂) and carried through the Heun step ([`super::mismatch::heun_increment`]),
+//! and the commanded-thrust noise is the truth's at k̂ (the delivered
 //! force k_T·F through the truth's masses, `ProcessNoise::set_factors`). Why states: the mismatch's
 //! acceleration error is the signed sum of a few constant factors times quantities the
 //! filter knows at every step (τ, D(ν_r)ν_r, the masses' terms), a correlated error that the
 //! white lag term of its bound ([`super::process_noise`]) covered conservatively; with the
-//! states that term keeps only what their first-order model leaves, M⁻¹ΔM of the mismatch
-//! (`CommandNoise::mismatch_residual`). Measured (`RUNS=200 cargo test --release -p
+//! states that term kept only what their first-order model leaves, M⁻¹ΔM of the mismatch
+//! (`CommandNoise::mismatch_residual`), and with the mean to all orders and carried, none.
+//! Measured (`RUNS=200 cargo test --release -p
 //! auvnav-model --test field_divergence -- --ignored --nocapture field_monte_carlo`, field.toml,
 //! after 20 s; before: the lag term of the whole bound): 12-D NEES inside its per-step bounds
 //! on 1 → 10 % of the steps (mean 9.74 → 12.57 of 12: from below to slightly above, 34 %
@@ -97,7 +99,8 @@
 //! term's bound). The mismatch factors' and the vertical current's columns keep their
 //! congruence before the structured prediction (Φ = Φ_pc·A), as before: their carry into
 //! the next step is (I + F′·dt)·J·dt, whose second-order part F·J·dt² is twice the Heun
-//! step's F·g_D·dt²/2 for c_D (and absent from the factors' mean, added after the step).
+//! step's F·g_D·dt²/2 for c_D (the factors' mean carries F·J·δk·dt²/2, the Heun step's,
+//! [`super::mismatch::heun_increment`]).
 //! Kept, measured: the Heun-consistent carry F·J·dt²/2 lies between that and none, and none
 //! (the two congruences applied after the structured prediction, Φ = A·Φ_pc, whose columns
 //! are J·dt and g_D·dt exactly) moved the field's 12-D NEES mean by at most 0.04 per window
@@ -1027,14 +1030,13 @@ impl TightFilter {
             dt,
         ) {
             // the mean: ν + dt·s·J·(k̂ − 1), to all orders in the factors for a diagonal M,
-            // and Φ's columns its Jacobian at k̂ (nav::mismatch::MismatchColumns::all_orders)
+            // carried through the Heun step (nav::mismatch::heun_increment), and Φ's columns
+            // its Jacobian at k̂ (nav::mismatch::MismatchColumns::all_orders)
             let dk = self.x.fixed_rows::<FACTORS>(MISMATCH).into_owned();
             let (rate, j) = process.mismatch_all_orders(&j, &dk);
             // the thrust noise at the truth's force and masses (ProcessNoise::set_factors)
             process.set_mismatch_estimate(&dk);
-            for i in 0..6 {
-                next[6 + i] += rate[i] * dt;
-            }
+            next += super::mismatch::heun_increment(process.last_jacobian(), &rate, dt);
             if let Some(g3) = record.as_deref_mut() {
                 g3.fixed_view_mut::<6, FACTORS>(6, 3).copy_from(&j);
             }

@@ -344,8 +344,18 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
 ///   (q at 0.37–0.50 of its σ, w 0.40–0.56, u 0.58–0.69; `TRUTH=no-gust TUNE=truth` in that
 ///   harness). The estimated current's lower bound below is damped the same way;
 /// - with the mismatch factors as filter states ([`mismatch_estimated`]), the fraction of the
-///   factor terms the lag term keeps, |ΔM_ii|/M_ii per axis (`mismatch_residual`: what their
-///   first-order model leaves, `nav::process_noise`'s docs; none of it otherwise);
+///   factor terms the lag term keeps (`mismatch_residual`): none. Their mean is taken to all
+///   orders in the factors (`nav::mismatch::MismatchColumns::all_orders`) and carried
+///   through the Heun step (`nav::mismatch::heun_increment`), which leaves at the truth's
+///   factors at most a tenth of the first-order remainder |ΔM_ii|/M_ii × a_i that the lag
+///   term covered before, and a mean 1 % of it (test `the_mismatch_bound_covers_the_model_error`);
+///   the factors' own error is in P through their columns. Measured (field.toml, 60 runs,
+///   after 20 s, with the carry; `RESIDUAL=` in `per_state_error_over_sigma` of
+///   `tests/field_state_consistency.rs`): with the remainder's lag term the transit's (20–80 s)
+///   12-D NEES mean was 10.15–10.32 of 12 and θ's error 0.86–0.93 of its σ, without it
+///   10.78–10.82 and 0.94–0.99 (q 0.97 → 1.05–1.08); the hold within 0.2. The lag
+///   term's PSD in the transit was 1.9·10⁻⁶ m²/s³ on u against the truth's white 1.7·10⁻⁷
+///   (`rate_noise_budget`), 4.6·10⁻⁷ rad²/s³ on q against 3.4·10⁻⁸;
 /// - the input-independent rest of [`body_process_noise`]: the floors and the gust term, the
 ///   estimated current's lower bound, the heave ≥ surge rule (both only without the
 ///   vertical-current state); and the σ of the water velocity no state carries (the vertical
@@ -359,7 +369,8 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
 /// seeds 1–8), with it 0.57: the thrust factor's error on the static roll moment of the sway
 /// thrust (−0.03 m × Y) offsets φ by (1 − k_T)·K/(BG·W), which only white noise on p could
 /// cover. With the factors as states that term is theirs, signed, and the lag term would
-/// cover only their first-order remainder (`mismatch_residual`, 2 % on roll), which on a
+/// cover only their first-order remainder (2 % on roll; none since their mean is taken to
+/// all orders, `mismatch_residual`), which on a
 /// restored axis does not accumulate: roll's restoring (∂ṗ/∂φ = −63 s⁻², ω = 7.9 rad/s) is
 /// far faster than the gyro's tracking bandwidth √(q/r) ≈ 0.5 rad/s that the lag PSD's
 /// derivation assumes (a random-walk rate tracked by its measurement), so a slow residual
@@ -494,10 +505,9 @@ pub fn command_noise(scenario: &Scenario) -> CommandNoise {
                 0.0
             },
         ],
-        // the factors as states (mismatch_estimated): the lag term keeps M⁻¹ΔM of the
-        // mismatch, |ΔM_ii|/M_ii per axis of the diagonal M (see the doc)
-        mismatch_residual: mismatch_estimated(scenario)
-            .then(|| std::array::from_fn(|i| mass_error[i] / m0[i])),
+        // the factors as states (mismatch_estimated): their mean, to all orders and carried
+        // through the Heun step, leaves the lag term none of the mismatch (see the doc)
+        mismatch_residual: mismatch_estimated(scenario).then_some([0.0; 6]),
     }
 }
 
@@ -957,7 +967,13 @@ mod q_tests {
     /// alone), the filter's Heun step from the true state against the truth's RK4 over the
     /// same 0.02 s, |Δν̇_i| ≤ a_i on every step and axis (measured: the largest error ÷
     /// bound 0.98; over the transit, 20–80 s, the bound's RMS over the error's 1.03 on
-    /// surge, 1.09 on heave, 3.1 on pitch).
+    /// surge, 1.09 on heave, 3.1 on pitch). And what the factor states' mean leaves at the
+    /// truth's factors (to all orders, carried through the Heun step: what the filter
+    /// applies) is below a fifth of the first-order residual bound |ΔM_ii|/M_ii × a_i that the
+    /// lag term covered before, on every step (measured 0.095; 4.9 without the carry), and
+    /// its mean over the mission below 5 % of that bound's (measured ≤ 1.3 %: −3·10⁻⁷,
+    /// −2·10⁻⁶, −3·10⁻⁶ on u, w, q against 1.7, 1.5, 2.3·10⁻⁴; without the carry 1.8, 3.2,
+    /// 4.4·10⁻⁵): why `mismatch_residual` is zero (`command_noise`).
     #[test]
     fn the_mismatch_bound_covers_the_model_error() {
         use crate::nav::process::Process;
@@ -984,6 +1000,7 @@ mod q_tests {
         let h = 0.02;
         let (mut buf, mut k, mut worst) = (Vec::new(), 0u64, 0.0f64);
         let (mut worst_residual, mut e2, mut r2) = (0.0f64, 0.0f64, 0.0f64);
+        let (mut e_max, mut sum_err, mut sum_res, mut n) = ([0.0f64; 6], [0.0; 6], [0.0; 6], 0.0);
         let c = nalgebra::Vector3::zeros();
         while !sim.finished() {
             let (x, codes) = {
@@ -1020,41 +1037,63 @@ mod q_tests {
                     worst = worst.max(err / a[i]);
                 }
             }
-            // the model with the factors to first order (nav::mismatch) at the truth's
-            // values: its error is within the residual bound
+            // the filter's mean with the factors at the truth's values: to all orders
+            // (nav::mismatch::MismatchColumns::all_orders) and carried through the Heun
+            // step (nav::mismatch::heun_increment); against the first-order residual
+            // bound the lag term covered before, |ΔM_ii|/M_ii × a_i
             let j = process.mismatch_columns(&f, &x, &next, &tau, &c, h);
-            let corrected = j * dk;
-            let a_res = process
-                .noise()
-                .mismatch_acceleration(&residual, process.vehicle(), &step);
+            let (rate, _) = process.mismatch_all_orders(&j, &dk);
+            let inc = crate::nav::mismatch::heun_increment(&f, &rate, h);
+            let first_order = CommandNoise {
+                mismatch_residual: Some(std::array::from_fn(|i| {
+                    cn.mass_error[i] / process.vehicle().mass_matrix[(i, i)]
+                })),
+                ..residual.clone()
+            };
+            let a_res =
+                process
+                    .noise()
+                    .mismatch_acceleration(&first_order, process.vehicle(), &step);
             for i in 0..6 {
-                let err = ((truth[6 + i] - next[6 + i]) / h - corrected[i]).abs();
-                // the two trajectories part within the step by the mismatch itself, which
-                // moves ν̇ by ∂ν̇/∂ν·(J δk)·s at time s into it: on average over the step
-                // ½ h |∂ν̇/∂ν| |J δk| (the filter's F carries it from the next step on)
-                let drift: f64 = (0..6)
-                    .map(|c| 0.5 * h * f[(6 + i, 6 + c)].abs() * corrected[c].abs())
-                    .sum();
+                let err = ((truth[6 + i] - next[6 + i] - inc[6 + i]) / h).abs();
+                // the Heun step's own error margin as above
                 assert!(
-                    err <= a_res[i] + drift + 1e-6,
-                    "step {k}, axis {i}: first-order error {err:e} > {:e} + {drift:e}",
+                    err <= 0.2 * a_res[i] + 1e-6,
+                    "step {k}, axis {i}: the factors' mean leaves {err:e} > 0.2 × {:e}",
                     a_res[i]
                 );
-                if a_res[i] + drift > 0.0 {
-                    worst_residual = worst_residual.max(err / (a_res[i] + drift));
+                e_max[i] = e_max[i].max(err);
+                sum_err[i] += (truth[6 + i] - next[6 + i] - inc[6 + i]) / h;
+                sum_res[i] += a_res[i];
+                if a_res[i] > 0.0 {
+                    worst_residual = worst_residual.max(err / a_res[i]);
                 }
                 if i == 0 {
                     e2 += err * err;
                     r2 += ((truth[6] - next[6]) / h).powi(2);
                 }
             }
+            n += 1.0;
         }
+        let e = |v: [f64; 6]| v.map(|x| format!("{x:.1e}")).join(" ");
         println!(
-            "largest error / bound: {worst:.3}; with the factors to first order {worst_residual:.3}, \
-             surge RMS error with ÷ without {:.4}",
+            "largest error / bound: {worst:.3}; with the factors to all orders and carried, \
+             largest error / first-order residual bound {worst_residual:.3}, largest error \
+             per axis {}, mean {} against the bound's {}, surge RMS error with ÷ without {:.4}",
+            e(e_max),
+            e(sum_err.map(|v| v / n)),
+            e(sum_res.map(|v| v / n)),
             (e2 / r2).sqrt()
         );
         assert!(worst > 0.5, "the bound is not loose by orders: {worst}");
+        for i in 0..6 {
+            assert!(
+                (sum_err[i] / n).abs() <= 0.05 * sum_res[i] / n,
+                "axis {i}: mean error {:e} against the first-order residual bound's {:e}",
+                sum_err[i] / n,
+                sum_res[i] / n
+            );
+        }
     }
 
     /// field.toml's filter model at a state moving on every axis, pitched and rolled, with
