@@ -609,25 +609,34 @@ impl NavConfig {
             c.current_sigma = 0.0;
         }
         // the current at the vehicle (states north, east, unless pinned at zero by
-        // current_sigma = 0) carries the horizontal gust: its driving noise 2σ²/τ covers
-        // the gust's 2σ_h²/τ_h. Its prior σ stays the `[filter]` value (a prior as large as
-        // a strong current makes the first seconds' estimate swing and trip the monitor)
-        // (and a Gauss–Markov variation of the current: 2σ_h²/τ_h + 2σ_δ²/τ_δ)
+        // current_sigma = 0) carries the horizontal gust: its driving noise 2σ²/τ is the
+        // gust's 2σ_h²/τ_h (and a Gauss–Markov variation of the current: 2σ_h²/τ_h +
+        // 2σ_δ²/τ_δ). Its prior σ is the `[filter]` value (a prior as large as a strong
+        // current makes the first seconds' estimate swing and trip the monitor), raised if
+        // the `[filter]` τ needs more, and τ = σ²/(σ_h²/τ_h + σ_δ²/τ_δ) (the `[filter]` τ
+        // when σ was raised): a state whose driving noise equals the water's, as the surface
+        // current's Gauss–Markov variation is modelled above. Why: σ = 0.3 m/s at the
+        // `[filter]` τ = 1 800 s drove it with 1.0·10⁻⁴ m²/s³ against field.toml's gust's
+        // 6·10⁻⁵, and through ν_r the current's excess variance made the rates and
+        // velocities conservative (field.toml, 60 runs, after 20 s, `CUR_TAU=` in
+        // `per_state_error_over_sigma` of `tests/field_state_consistency.rs`: in the transit
+        // r's error 0.90–0.94 of its σ → 1.00–1.04, the 12-D NEES mean 10.15–10.32 →
+        // 10.47–10.64 of 12; the hold's 10.56/9.55 → 10.97/9.90). Still the slow random
+        // walk of a current whose mean is unknown (σ 0.3 m/s), not the gust's own
+        // Gauss–Markov process
         if c.current_sigma > 0.0 {
             let g = &scenario.disturbance.gust;
+            let mut psd_half = 0.0;
             if g.sigma_horizontal > 0.0 && g.tau_horizontal > 0.0 {
-                let sigma = g.sigma_horizontal * (c.current_tau / g.tau_horizontal).sqrt();
-                c.current_sigma = c.current_sigma.max(sigma);
+                psd_half += g.sigma_horizontal.powi(2) / g.tau_horizontal;
             }
             let sigma_v = cur.gauss_markov_sigma(&cur.at_vehicle());
             if sigma_v > 0.0 {
-                let gust = if g.sigma_horizontal > 0.0 && g.tau_horizontal > 0.0 {
-                    g.sigma_horizontal.powi(2) / g.tau_horizontal
-                } else {
-                    0.0
-                };
-                let sigma = ((gust + sigma_v.powi(2) / cur.variation_tau) * c.current_tau).sqrt();
-                c.current_sigma = c.current_sigma.max(sigma);
+                psd_half += sigma_v.powi(2) / cur.variation_tau;
+            }
+            if psd_half > 0.0 {
+                c.current_sigma = c.current_sigma.max((psd_half * c.current_tau).sqrt());
+                c.current_tau = c.current_sigma.powi(2) / psd_half;
             }
         }
         // the vertical water velocity at the vehicle: the scenario's vertical gust, modelled
