@@ -72,6 +72,13 @@ fn per_state_error_over_sigma() {
     if let Some(v) = env_f64("CUR_TAU") {
         cfg.current_tau = v;
     }
+    if let Some(v) = env_f64("RESIDUAL") {
+        if let Some(r) = &mut cfg.command_noise.mismatch_residual {
+            for x in r.iter_mut() {
+                *x *= v;
+            }
+        }
+    }
     if let Some(v) = env_f64("SURF_SIGMA") {
         cfg.surface_current_sigma = v;
     }
@@ -286,6 +293,17 @@ fn rate_noise_budget() {
         .mass_matrix;
         let ratio: [f64; 6] = std::array::from_fn(|i| m_model[(i, i)] / m_truth[(i, i)]);
         let mut exact = Vec::new();
+        // the filter's Heun step with the truth's own parameters: what is left is the
+        // integrator and the inputs, not the factors
+        let mut with_truth_params = Process::new(
+            auvnav_model::vehicle::Vehicle::new(auvnav_model::sim::truth_params(
+                &s.vehicle,
+                &s.disturbance.mismatch,
+            )),
+            ProcessKind::Vehicle,
+            0.1,
+        );
+        let mut own = Vec::new();
         let mut sim = auvnav_model::sim::Simulation::new(&s, 1);
         let h = 0.02;
         let (mut buf, mut k) = (Vec::new(), 0u64);
@@ -306,6 +324,8 @@ fn rate_noise_budget() {
             let q = process.body_noise(&cfg, &f, &x, &next, &c, h);
             let j = process.mismatch_columns(&f, &x, &next, &tau, &c, h);
             let corr = j * dk * h;
+            let tau_t = with_truth_params.command(&codes);
+            let next_t = with_truth_params.propagate(&x, &tau_t, &c, h);
             if t < t_from || t >= t_to {
                 continue;
             }
@@ -313,10 +333,15 @@ fn rate_noise_budget() {
             let thrust = process.noise().thrust_psd();
             let r: [f64; 6] = std::array::from_fn(|i| truth[6 + i] - next[6 + i]);
             raw.push(r);
-            left.push(std::array::from_fn::<f64, 6, _>(|i| r[i] - corr[i]));
-            exact.push(std::array::from_fn::<f64, 6, _>(|i| {
-                r[i] - ratio[i] * corr[i]
+            own.push(std::array::from_fn::<f64, 6, _>(|i| {
+                truth[6 + i] - next_t[6 + i]
             }));
+            left.push(std::array::from_fn::<f64, 6, _>(|i| r[i] - corr[i]));
+            // the factors' term to all orders with its carry through the Heun step
+            // (`nav::mismatch::heun_increment`)
+            let rate = nalgebra::Vector6::from_fn(|i, _| ratio[i] * corr[i] / h);
+            let inc = auvnav_model::nav::mismatch::heun_increment(&f, &rate, h);
+            exact.push(std::array::from_fn::<f64, 6, _>(|i| r[i] - inc[6 + i]));
             for i in 0..6 {
                 q_sum[i][0] += q[i];
                 q_sum[i][1] += thrust[i];
@@ -348,15 +373,120 @@ fn rate_noise_budget() {
             println!(
                 "{variant:>8} {name}: filter PSD {:.2e} (thrust {:.2e}, lag {:.2e}, floor {:.0e}); \
                  truth PSD/mean drift by block {blocks:?}: raw {}; after the factors {}; \
-                 after the factors to all orders {}",
+                 after the factors to all orders with the Heun carry {}; the model with the truth's parameters {}",
                 q_sum[i][0] / n,
                 q_sum[i][1] / n,
                 q_sum[i][2] / n,
                 cn.base[i],
                 fmt(&raw),
                 fmt(&left),
-                fmt(&exact)
+                fmt(&exact),
+                fmt(&own)
             );
         }
+    }
+}
+
+/// Prints, per window after convergence, the RMS error ÷ RMS σ of the default mode's
+/// augmented states the 12-D NEES does not see but that feed it: the current at the vehicle
+/// (north, east), the vertical current, the four mismatch factors (thrust, damping, added
+/// mass, mass; the truth's are the scenario's), the gyro, AHRS and IMU-velocity biases (per
+/// axis pooled). Knobs as `per_state_error_over_sigma`'s `CUR_SIGMA`, `CUR_TAU`.
+/// `RUNS=60 cargo test --release -p auvnav-model --test field_state_consistency -- --ignored
+/// --nocapture augmented_error_over_sigma`.
+#[test]
+#[ignore = "diagnostic: prints the augmented states' consistency"]
+fn augmented_error_over_sigma() {
+    use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};
+    use auvnav_model::nav::tight::{
+        ATT_BIAS, CURRENT, GYRO_BIAS, IMU_BIAS, MISMATCH, VERTICAL_CURRENT,
+    };
+    let runs: u64 = env_or("RUNS", 8);
+    let s = match env_or("SCENARIO", String::from("field")).as_str() {
+        "paper-disturbed" => Scenario::paper_disturbed(),
+        "survey" => Scenario::survey(),
+        _ => Scenario::field(),
+    };
+    let mut cfg = NavConfig::both_modes(&s)[0].clone();
+    if let Some(v) = env_f64("CUR_SIGMA") {
+        cfg.current_sigma = v;
+    }
+    if let Some(v) = env_f64("CUR_TAU") {
+        cfg.current_tau = v;
+    }
+    let dk = s.disturbance.mismatch.deviations();
+    let edges = [20.0, 40.0, 60.0, 80.0, 150.0, 1e9];
+    let w = edges.len() - 1;
+    let names = [
+        "cN", "cE", "cD", "kT", "kD", "kA", "km", "bg", "batt", "bimu",
+    ];
+    // per window, per row: [Σ e², Σ σ², Σ e, n]
+    let mut acc = vec![[[0.0f64; 4]; 10]; w];
+    for seed in 1..=runs {
+        let opt = MissionOptions::estimates_only();
+        let mut m = Mission::new(&s, seed, &cfg, opt);
+        let step = opt.step;
+        let mut k = (m.time() / step).round() as u64;
+        while !m.finished() {
+            k += 1;
+            m.step_to(k as f64 * step);
+            let t = m.time();
+            if t < CONVERGED_AFTER {
+                continue;
+            }
+            let Some(f) = m.navigator().augmented() else {
+                continue;
+            };
+            let (x, p) = (f.x, f.covariance());
+            let c = m.truth().current_at_vehicle;
+            let [imu, att, gyro] = m.simulation_mut().sensors().inertial_biases();
+            let part = (0..w).find(|&j| t < edges[j + 1]).unwrap_or(w - 1);
+            let mut add = |row: usize, e: f64, v: f64| {
+                acc[part][row][0] += e * e;
+                acc[part][row][1] += v;
+                acc[part][row][2] += e;
+                acc[part][row][3] += 1.0;
+            };
+            add(0, x[CURRENT] - c.x, p[(CURRENT, CURRENT)]);
+            add(1, x[CURRENT + 1] - c.y, p[(CURRENT + 1, CURRENT + 1)]);
+            add(
+                2,
+                x[VERTICAL_CURRENT] - c.z,
+                p[(VERTICAL_CURRENT, VERTICAL_CURRENT)],
+            );
+            for (j, d) in dk.iter().enumerate() {
+                let i = MISMATCH + j;
+                add(3 + j, x[i] - d, p[(i, i)]);
+            }
+            for a in 0..3 {
+                add(
+                    7,
+                    x[GYRO_BIAS + a] - gyro[a],
+                    p[(GYRO_BIAS + a, GYRO_BIAS + a)],
+                );
+                add(8, x[ATT_BIAS + a] - att[a], p[(ATT_BIAS + a, ATT_BIAS + a)]);
+                add(9, x[IMU_BIAS + a] - imu[a], p[(IMU_BIAS + a, IMU_BIAS + a)]);
+            }
+        }
+    }
+    for part in 0..w {
+        let r: Vec<String> = (0..10)
+            .map(|i| {
+                let [e2, v, e, n] = acc[part][i];
+                // the mean error as a fraction of the RMS error
+                format!(
+                    "{} {:.2} ({:+.2})",
+                    names[i],
+                    (e2 / v).sqrt(),
+                    (e / n) / (e2 / n).sqrt()
+                )
+            })
+            .collect();
+        println!(
+            "{:>4}-{:<4} s: {}",
+            edges[part],
+            edges[part + 1].min(9999.0),
+            r.join(" ")
+        );
     }
 }
