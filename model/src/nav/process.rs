@@ -855,12 +855,15 @@ pub(crate) fn predict_covariance_kernel<
     let i0 = match coupling {
         Some((g, i0)) if i0 + 2 <= L && i0 >= 12 => {
             for (k, gk) in gd.iter_mut().enumerate() {
-                let mut gc = column12(g.as_slice(), k);
                 if HEUN {
-                    gc = heun_column(f, &gc, h);
-                }
-                for r in 0..12 {
-                    gk[r] = gc[r] * dt;
+                    let gc = heun_column(f, &column12(g.as_slice(), k), h);
+                    for r in 0..12 {
+                        gk[r] = gc[r] * dt;
+                    }
+                } else {
+                    for r in 0..12 {
+                        gk[r] = g[(r, k)] * dt;
+                    }
                 }
             }
             i0
@@ -883,13 +886,18 @@ pub(crate) fn predict_covariance_kernel<
     let g_at = |c: usize| coupled.then(|| (&gd, [grow[0][c], grow[1][c]]));
     // columns 3..12 of F·dt (of F′·dt with `HEUN`)
     let mut fd = [[0.0f64; 12]; 9];
+    // (the plain form element by element from F: through a copy of each column, as the
+    // Heun form reads it, paper mode's prediction took 3.6 % more instructions)
     for (k, fk) in fd.iter_mut().enumerate() {
-        let mut fc = column12(f.as_slice(), k + 3);
         if HEUN {
-            fc = heun_column(f, &fc, h);
-        }
-        for r in 0..12 {
-            fk[r] = fc[r] * dt;
+            let fc = heun_column(f, &column12(f.as_slice(), k + 3), h);
+            for r in 0..12 {
+                fk[r] = fc[r] * dt;
+            }
+        } else {
+            for r in 0..12 {
+                fk[r] = f[(r, k + 3)] * dt;
+            }
         }
     }
     // T = Φ_top P (rows 0..12 of Φ P), column by column; the bias rows of Φ P are not needed
