@@ -34,6 +34,27 @@ pub(crate) const LANES: usize = 4;
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub(crate) struct NeesBatch {
     pending: Vec<(SVector<f64, 12>, SMatrix<f64, 12, 12>)>,
+    /// The factor's storage, kept from batch to batch (not serialized, not cloned).
+    #[serde(skip)]
+    scratch: Scratch,
+}
+
+/// The lanes' Cholesky factor by columns, as [`nees_lanes`] fills it (4.6 KB).
+type Factor<const L: usize, const D: usize> = [[[f64; L]; D]; D];
+
+/// Working storage for [`nees_lanes_in`], allocated at the first flush and reused: each
+/// batch writes every element of the factor it then reads, so what a previous batch left
+/// there is never read (a batch whose lanes all fail stops early, and the elements it did
+/// not write feed only the results it drops). Zeroed per batch as a local, it was a
+/// `memset` of 4.6 KB every four steps (callgrind: 2.7 % of a 300 s default-mode
+/// mission's instructions). A clone starts without one.
+#[derive(Debug, Default)]
+struct Scratch(Option<Box<Factor<LANES, 12>>>);
+
+impl Clone for Scratch {
+    fn clone(&self) -> Self {
+        Scratch(None)
+    }
 }
 
 impl NeesBatch {
@@ -68,7 +89,11 @@ impl NeesBatch {
             std::array::from_fn(|l| self.pending.get(l).unwrap_or(first).0);
         let p: [&SMatrix<f64, 12, 12>; LANES] =
             std::array::from_fn(|l| &self.pending.get(l).unwrap_or(first).1);
-        let r = nees_lanes_dispatch::<3, 12, LANES>(&e, &p);
+        let lc = self
+            .scratch
+            .0
+            .get_or_insert_with(|| Box::new([[[0.0; LANES]; 12]; 12]));
+        let r = nees_lanes_dispatch::<3, 12, LANES>(&e, &p, lc);
         let (position_from, full_from) = (
             position.len() - self.pending.len(),
             full.len() - self.pending.len(),
@@ -106,13 +131,14 @@ pub(crate) fn nees_pair<const K: usize, const D: usize>(
 fn nees_lanes_dispatch<const K: usize, const D: usize, const L: usize>(
     e: &[SVector<f64, D>; L],
     p: &[&SMatrix<f64, D, D>; L],
+    lc: &mut Factor<L, D>,
 ) -> [(Option<f64>, Option<f64>); L] {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx") {
         // SAFETY: the CPU supports AVX (checked at run time just above).
-        return unsafe { nees_lanes_avx::<K, D, L>(e, p) };
+        return unsafe { nees_lanes_avx::<K, D, L>(e, p, lc) };
     }
-    nees_lanes::<K, D, L>(e, p)
+    nees_lanes_in::<K, D, L>(e, p, lc)
 }
 
 /// [`nees_lanes`] compiled for AVX (without FMA).
@@ -125,15 +151,27 @@ fn nees_lanes_dispatch<const K: usize, const D: usize, const L: usize>(
 unsafe fn nees_lanes_avx<const K: usize, const D: usize, const L: usize>(
     e: &[SVector<f64, D>; L],
     p: &[&SMatrix<f64, D, D>; L],
+    lc: &mut Factor<L, D>,
 ) -> [(Option<f64>, Option<f64>); L] {
-    nees_lanes::<K, D, L>(e, p)
+    nees_lanes_in::<K, D, L>(e, p, lc)
 }
 
-/// [`nees_pair`] of `L` steps, lane by lane the same operations (lane `l` is step `l`).
-#[inline(always)]
+/// [`nees_pair`] of `L` steps, lane by lane the same operations (lane `l` is step `l`),
+/// with a factor storage of its own (zeroed; the tests' form).
+#[cfg(test)]
 fn nees_lanes<const K: usize, const D: usize, const L: usize>(
     e: &[SVector<f64, D>; L],
     p: &[&SMatrix<f64, D, D>; L],
+) -> [(Option<f64>, Option<f64>); L] {
+    nees_lanes_in::<K, D, L>(e, p, &mut [[[0.0; L]; D]; D])
+}
+
+/// [`nees_lanes`] in the factor storage `lc`, whatever it holds ([`Scratch`]).
+#[inline(always)]
+fn nees_lanes_in<const K: usize, const D: usize, const L: usize>(
+    e: &[SVector<f64, D>; L],
+    p: &[&SMatrix<f64, D, D>; L],
+    lc: &mut Factor<L, D>,
 ) -> [(Option<f64>, Option<f64>); L] {
     const { assert!(K <= D) };
     type V<const L: usize> = [f64; L];
@@ -143,7 +181,7 @@ fn nees_lanes<const K: usize, const D: usize, const L: usize>(
     // running sums read row j and row i of the factor across the columns already done: a
     // stride of one column, 4.6 KB in all, in the first-level cache; a second copy of the
     // factor by rows, and the copy of row j each column took, cost more than the stride.)
-    let mut lc = [[[0.0f64; L]; D]; D];
+    // Column j's rows j.. are written at step j, before any later step reads them.
     // the forward substitution L y = ε: nalgebra's b_r ← (−y_i)·L_ri + b_r for i = 0, 1, …,
     // r − 1, then y_r = b_r / L_rr; y_j is taken as soon as row j of the factor is known
     let mut y = [[0.0f64; L]; D];
@@ -160,7 +198,7 @@ fn nees_lanes<const K: usize, const D: usize, const L: usize>(
             }
             acc
         };
-        let diag = sum(j, &lc);
+        let diag = sum(j, lc);
         let mut denom = [0.0f64; L];
         for l in 0..L {
             // nalgebra: a zero diagonal, or one whose square root fails (negative, NaN), is
@@ -184,7 +222,7 @@ fn nees_lanes<const K: usize, const D: usize, const L: usize>(
             y[j][l] = acc[l] / denom[l];
         }
         for i in j + 1..D {
-            let s = sum(i, &lc);
+            let s = sum(i, lc);
             let mut v = [0.0f64; L];
             for l in 0..L {
                 v[l] = s[l] / denom[l];
@@ -192,8 +230,8 @@ fn nees_lanes<const K: usize, const D: usize, const L: usize>(
             lc[j][i] = v;
         }
     }
-    let position = back_substitute::<K, D, L>(e, &lc, &y);
-    let full = back_substitute::<D, D, L>(e, &lc, &y);
+    let position = back_substitute::<K, D, L>(e, lc, &y);
+    let full = back_substitute::<D, D, L>(e, lc, &y);
     std::array::from_fn(|l| {
         (
             (failed[l] >= K).then_some(position[l]).flatten(),
@@ -314,7 +352,8 @@ mod tests {
 
         /// Four different steps side by side, some not positive definite (wholly or past the
         /// position block): each lane's pair is the reference's, bit for bit, whatever the
-        /// other lanes hold — and so through a batch pushed into a series, partial or full.
+        /// other lanes hold and whatever the factor storage held before — and so through a
+        /// batch pushed into a series, partial or full (one storage reused batch after batch).
         #[test]
         fn lanes_are_independent_and_the_reference_bit_for_bit(
             cases in proptest::collection::vec((
@@ -346,8 +385,11 @@ mod tests {
                 let e: [SVector<f64, 12>; LANES] = std::array::from_fn(|l| steps[l].0);
                 let p: [&SMatrix<f64, 12, 12>; LANES] = std::array::from_fn(|l| &steps[l].1);
                 let got = nees_lanes::<3, 12, LANES>(&e, &p);
+                // in a factor storage holding NaN (what a previous batch leaves is never read)
+                let stale = nees_lanes_in::<3, 12, LANES>(&e, &p, &mut [[[f64::NAN; LANES]; 12]; 12]);
                 for l in 0..LANES {
                     prop_assert_eq!((bits(got[l].0), bits(got[l].1)), want[l]);
+                    prop_assert_eq!((bits(stale[l].0), bits(stale[l].1)), want[l]);
                 }
             }
             let mut batch = NeesBatch::default();
