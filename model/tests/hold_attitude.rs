@@ -90,6 +90,26 @@
 //! moves little: NEES 9.94 → 9.80, θ 0.91 → 0.88, north current 1.80 → 1.08. The hold is
 //! now on the conservative side in q and the current (0.88, 0.76) and its 12-D NEES 10.1 is
 //! below 12.
+//!
+//! # Kept: the drag's x|x| statistically linearised, its remainder derived (main 73564ae + it)
+//!
+//! The hold was covered twice: by the remainder above and by the estimated current's measured
+//! lower bound 10⁻⁶ on u, v, w (`Q_ESTIMATED_CURRENT_FLOOR`), which stood for the drag's
+//! linearisation about an uncertain ν_r. The drag k·x|x| (eq. 20) now takes E[x|x|] and
+//! E[2|x|] under the filter's σ of u_r, v_r, w_r (`vehicle::damping::expected_signed_square`,
+//! `nav::tight::relative_velocity_sigma`), its remainder enters as process noise of its
+//! variance and colour (`nav::process_noise::drag_remainder_psd`: the Hermite terms n ≥ 2,
+//! correlated over the filter's own decay time of ν_r's error, ≈ 4 s on v in the hold), and the
+//! bound is gone. `RUNS=100 ONLY='as shipped'`, hold (t ≥ 80 s), main 73564ae → this:
+//!
+//! | filter | θ | ψ | q | bθ | bψ | cN | cE | NEES | RMS θ | RMS ψ | cN RMS (σ) |
+//! |---|---|---|---|---|---|---|---|---|---|---|---|
+//! | main (the bound) | 1.01 | 0.97 | 0.90 | 1.01 | 0.98 | 0.77 | 0.79 | 10.25 | 0.86 | 3.48 mrad | 30.6 (40.0) mm/s |
+//! | **drag statistically linearised (kept)** | **1.06** | **1.00** | **0.91** | **1.05** | **1.01** | **0.75** | **0.80** | **11.87** | **0.79** | **3.48** | **22.6 (30.1)** |
+//!
+//! The transit (20–80 s): NEES 10.26 → 10.41, θ, ψ, q unchanged to 0.01. The north current
+//! remains conservative (0.75); the yaw rate r too (0.73 in `field_state_consistency`'s
+//! `per_state_error_over_sigma`, before and after).
 
 use auvnav_model::metrics::table::error;
 use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};

@@ -45,7 +45,11 @@ fn paper_default_mode_is_within_twice_the_truths_bound() {
 /// the current states are estimated and the EKF's linearisation of the drag about the
 /// uncertain relative velocity is a model error the measured floors do not cover. Measured
 /// (20 runs, seeds 1–20, after 20 s): position NEES inside on 28 % of the steps (72 % above)
-/// with u, v, w at the floor 10⁻¹³, 95 % with the estimated current's lower bound 10⁻⁶.
+/// with u, v, w at the floor 10⁻¹³ and the drag linearised at its estimate, 95 % with the
+/// estimated current's measured lower bound 10⁻⁶ (RMSE x/y/z 0.0088/0.0091/0.0044 m), and
+/// 92.9 % (0.4 % below, 6.7 % above; RMSE 0.0080/0.0083/0.0011 m) with the drag's x|x|
+/// statistically linearised and its remainder derived (`nav::process_noise::
+/// drag_remainder_psd`, which replaced the bound; this test at 20 runs instead of 5).
 #[test]
 fn a_noiseless_vehicle_in_a_current_stays_consistent() {
     let mut s = Scenario::paper();

@@ -136,6 +136,8 @@ impl FilterModelBound {
         xa[tight::VERTICAL_CURRENT] = self.current.z;
         self.process
             .set_fin_speed_sigma(tight::relative_surge_sigma(&xa, &self.b));
+        self.process
+            .set_drag_sigma(tight::relative_velocity_sigma(&xa, &self.b));
         let (f, next) = self
             .process
             .linearise_and_propagate(truth, &self.tau, &self.current, h);

@@ -208,7 +208,8 @@ pub struct CommandNoise {
     pub lag_measurement_cbrt: [f64; 6],
     /// The input-independent part per axis (the floors and the gust), m²/s³ and rad²/s³.
     pub base: [f64; 6],
-    /// A lower bound per axis (the estimated current's floor on u, v, w), applied last.
+    /// A lower bound per axis, applied last (zero as tuned: the estimated current's floor
+    /// on u, v, w it held is now the drag's derived remainder, `nav::process_noise`).
     pub lower: [f64; 6],
     /// Heave gets at least the surge's value (a DVL without w; `scenario::tuning`).
     pub heave_at_least_surge: bool,

@@ -361,6 +361,17 @@ impl Process {
         self.vehicle.damping.fin_speed_sigma = sigma;
     }
 
+    /// Sets the σ of the relative velocity [u_r, v_r, w_r] under which the vehicle model's
+    /// quadratic drag is statistically linearised ([`DampingCoefficients::drag_sigma`]; 0:
+    /// the exact x|x|) and whose remainder the per-step process noise carries
+    /// ([`ProcessNoise::body_psd`]). Set by the default-mode filter before each prediction
+    /// step; a restored process starts at 0 until then (not serialized).
+    ///
+    /// [`DampingCoefficients::drag_sigma`]: crate::vehicle::damping::DampingCoefficients::drag_sigma
+    pub fn set_drag_sigma(&mut self, sigma: [f64; 3]) {
+        self.vehicle.damping.drag_sigma = sigma;
+    }
+
     /// Records the stabilizers' linearisation remainder of the last default-mode prediction
     /// ([`tight::fin_remainder`](super::tight::fin_remainder): the noise vector g, Q = g·gᵀ·dt;
     /// zero when there was none) for a smoother's recorder. Not serialized.

@@ -31,8 +31,13 @@
 //!   axis's velocity measurements of PSD r and the axis's own damping λ = −∂ν̇_i/∂ν_i (F's
 //!   diagonal): the root of q³/r + λ²q² = 4a⁴ ([`damped_lag_psd`]), which is
 //!   2^{2/3} a^{4/3} r^{1/3} = a·∛a·∛(4r) (∛(4r) precomputed) on an undamped axis and tends
-//!   to 2a²/λ on a strongly damped one. The estimated current's lower bound on u, v, w is
-//!   damped the same way ([`damped`]).
+//!   to 2a²/λ on a strongly damped one. A configured lower bound per axis
+//!   (`CommandNoise::lower`, zero as tuned) is damped the same way ([`damped`]).
+//! - **the drag's linearisation remainder** ([`drag_remainder_psd`]): the default mode
+//!   statistically linearises eq. (20)'s x|x| under its own σ of ν_r, and what that leaves
+//!   enters as white noise of the remainder's variance and colour, per step, on top of the
+//!   model or its constant fallback. It replaced the estimated current's measured lower
+//!   bound 10⁻⁶ on u, v, w.
 //!
 //! The thrust noise is the truth's at the estimated mismatch factors while they are states
 //! ([`ProcessNoise::set_factors`]): the delivered force k_T·F, through the truth's masses.
@@ -249,7 +254,12 @@ impl ProcessNoise {
         } else {
             None
         };
-        let q = q.unwrap_or_else(|| cfg.body_process_noise_nu());
+        let mut q = q.unwrap_or_else(|| cfg.body_process_noise_nu());
+        // the drag's linearisation remainder under the filter's σ of ν_r (zero without one)
+        let drag = drag_remainder_psd(vehicle, step, cfg, &q);
+        for (qi, di) in q.iter_mut().zip(drag) {
+            *qi += di;
+        }
         self.last = q;
         q
     }
@@ -282,9 +292,9 @@ impl ProcessNoise {
         if cn.heave_at_least_surge {
             out[2] = out[2].max(out[0]);
         }
-        // the estimated current's lower bound is the undamped lag PSD of the drag's
-        // linearisation error about an uncertain relative velocity (scenario::tuning::
-        // Q_ESTIMATED_CURRENT_FLOOR), damped as the lag term is
+        // a configured lower bound (none as tuned: the drag's remainder that the estimated
+        // current's bound stood for is drag_remainder_psd), taken as an undamped lag PSD and
+        // damped as the lag term is
         for (i, (o, l)) in out.iter_mut().zip(&cn.lower).enumerate() {
             let l = if *l > 0.0 {
                 damped(*l, cn.lag_measurement_cbrt[i], -step.f[(6 + i, 6 + i)])
@@ -367,6 +377,126 @@ impl ProcessNoise {
             self.inv_mass[i] * factors + water
         })
     }
+}
+
+/// The quadratic drag's statistical-linearisation remainder as white process noise on
+/// [u v w p q r] (m²/s³, rad²/s³), added to the step's PSD `q_nu` (which it reads): what
+/// the filter's model of eq. (20) leaves out when it takes E[x|x|] and its slope under its
+/// own σ of each relative velocity component (`vehicle.damping.drag_sigma`, set from P by the
+/// default mode: [`crate::nav::tight::relative_velocity_sigma`]; zero: none, as in the paper
+/// mode). A departure from the paper, in the filter only. It replaces the estimated
+/// current's measured lower bound of 10⁻⁶ on u, v, w (`scenario::tuning`), which stood for
+/// this error: the drag's linearisation about an uncertain ν_r.
+///
+/// The remainder e_j of x|x| on axis j (x = u_r, v_r, w_r at the step's ν_r = ν₁ − Rᵀc) has
+/// variance Var e_j and white-equivalent time w_j/β_j
+/// ([`signed_square_remainder`](crate::vehicle::damping::signed_square_remainder) derives
+/// Var e and w for an error decorrelating as e^{−β|Δt|}). β_j is the decay rate of ν_r,j's
+/// error under the filter's own model, a scalar view of it: the error is driven by the white
+/// PSD q_j = q_ν,j + (R₀ⱼ² + R₁ⱼ²)·q_h + R₂ⱼ²·q_v (the axis's own process noise and the
+/// current states' Gauss–Markov driving noise 2σ²/τ through the rotation) and, without
+/// measurements, decays at ρ_j = (q_ν,j·λ_j + (R₀ⱼ² + R₁ⱼ²)·q_h/τ_h + R₂ⱼ²·q_v/τ_v)/q_j
+/// (the q-weighted mean of the axis's damping λ_j = −∂ν̇_j/∂ν_j and the current states'
+/// 1/τ). A scalar Gauss–Markov error of decay ρ and driving PSD q whose filter holds it at the
+/// variance P decays at β = q/P − ρ (the Riccati equation 0 = −2ρP + q − P²/r and the
+/// closed-loop rate β = ρ + P/r), and at no less than ρ (no measurement: P = q/2ρ), so β_j =
+/// max(q_j/σ_j² − ρ_j, ρ_j). In the field hold σ of v_r is about 0.02 m/s and β ≈ 0.25 s⁻¹
+/// (4 s against the gust's 30 s: the measurements correct the current's error faster than
+/// the gust changes). Measured with the gust's τ instead (the stabilizers' remainder's
+/// colour, `NavConfig::fin_remainder_tau`; field, 60 runs, t ≥ 80 s): v at 0.77–0.80 of
+/// its σ, 12-D NEES mean 10.46/9.76 (80–150 s / after), below the statistical linearisation
+/// without a remainder (11.98/11.77): not kept.
+///
+/// The force k_j·e_j acts on ν̇ through column j of M⁻¹; on a row without a restoring
+/// stiffness its PSD is (w_j/β_j)·Var e_j·(M⁻¹_ij k_j)², on a restored one (pitch, roll:
+/// damping c and stiffness K from F's diagonal) the quasi-static white equivalent combined
+/// as in [`crate::nav::tight::fin_remainder`], κ = 1/(β_j/w_j + K/(2c)). The white
+/// equivalent is the limit of a correlation time short against the axis's filter; in the
+/// other limit (an uncertain P far above its steady state: the first seconds, β_j → ρ_j)
+/// the remainder is a constant acceleration error of mean square a² = Var e_j·(M⁻¹_ij k_j)²,
+/// which the consistent lag PSD against the axis's velocity measurements covers
+/// ([`damped_lag_psd`], the mismatch's lag term; exact for a random constant, whose
+/// mean-square lag is that of a constant of RMS a). A coloured input of either form needs
+/// no more than the smaller (the filter low-passes it: less error than white noise of the
+/// same low-frequency PSD, and less than the constant of the same variance), so each row
+/// takes the smaller of the two; an axis without velocity measurements
+/// (`lag_measurement_cbrt` zero) the white equivalent. Only with the per-step model on
+/// (`CommandNoise::enabled`, as tuned): the untuned filter keeps its constant Q.
+/// Left out, named:
+/// the off-diagonal terms (the e_j are treated as uncorrelated: their Hermite terms correlate
+/// through the current states' cross-covariance; for a diagonal M, the MMT-300's, each force
+/// reaches only its own row), and the rotational drag's p|p|, q|q|, r|r|, which keep their
+/// exact form (the rates are the gyro's, not relative to the water, and their σ is small).
+pub fn drag_remainder_psd(
+    vehicle: &Vehicle,
+    step: &Step,
+    cfg: &NavConfig,
+    q_nu: &[f64; 6],
+) -> [f64; 6] {
+    let d = &vehicle.damping;
+    let cn = &cfg.command_noise;
+    let mut out = [0.0; 6];
+    if !cn.enabled || d.drag_sigma == [0.0; 3] {
+        return out;
+    }
+    let f = step.f;
+    let (x, c) = (step.x, step.current);
+    // R(η₂) from F's kinematic rows; ν_r = ν₁ − Rᵀc (eq. 3's relative velocity)
+    let r = |i: usize, j: usize| f[(i, 6 + j)];
+    let k = [d.k_axial, d.k_lateral, d.k_lateral];
+    let minv = &vehicle.mass_inverse;
+    // the current states' Gauss–Markov driving PSD 2σ²/τ and decay 1/τ (zero when off)
+    let gm = |sigma: f64, tau: f64| {
+        if sigma > 0.0 && tau > 0.0 && tau.is_finite() {
+            (2.0 * sigma * sigma / tau, 1.0 / tau)
+        } else {
+            (0.0, 0.0)
+        }
+    };
+    let (q_h, b_h) = gm(cfg.current_sigma, cfg.current_tau);
+    let (q_v, b_v) = gm(cfg.vertical_current_sigma, cfg.vertical_current_tau);
+    for j in 0..3 {
+        let sigma = d.drag_sigma[j];
+        if sigma.is_nan() || sigma <= 0.0 {
+            continue;
+        }
+        let nu_r = x[6 + j] - (r(0, j) * c.x + r(1, j) * c.y + r(2, j) * c.z);
+        let (var, w) = crate::vehicle::damping::signed_square_remainder(nu_r, sigma);
+        // the correlation time of ν_r's error under the filter's own model (see the doc)
+        let (h2, v2) = (r(0, j) * r(0, j) + r(1, j) * r(1, j), r(2, j) * r(2, j));
+        let lambda = (-f[(6 + j, 6 + j)]).max(0.0);
+        let q = q_nu[j] + h2 * q_h + v2 * q_v;
+        let open = (q_nu[j] * lambda + h2 * q_h * b_h + v2 * q_v * b_v) / q;
+        let beta = (q / (sigma * sigma) - open).max(open);
+        if !(beta > 0.0 && beta.is_finite()) {
+            continue;
+        }
+        let white = w / beta;
+        for (i, o) in out.iter_mut().enumerate() {
+            let a = minv[(i, j)] * k[j];
+            if a == 0.0 {
+                continue;
+            }
+            let lambda_i = -f[(6 + i, 6 + i)];
+            let mut kappa = white;
+            if i >= 3 {
+                let stiffness = -f[(6 + i, i)];
+                if lambda_i > 0.0 && stiffness > 0.0 {
+                    kappa = 1.0 / (1.0 / white + stiffness / (2.0 * lambda_i));
+                }
+            }
+            let coloured = kappa * var * a * a;
+            // at most the consistent lag PSD of its RMS as a constant acceleration error
+            // (the limit of a long correlation time, see the doc)
+            let cbrt = cn.lag_measurement_cbrt[i];
+            *o += if cbrt > 0.0 {
+                coloured.min(damped_lag_psd(var.sqrt() * a.abs(), cbrt, lambda_i))
+            } else {
+                coloured
+            };
+        }
+    }
+    out
 }
 
 #[cfg(test)]

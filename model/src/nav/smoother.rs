@@ -566,7 +566,10 @@ mod tests {
         let (f, g) = filter.predict(&mut process, &tau, dt, &cfg);
         assert!(g.fixed_view::<6, 1>(6, 2).abs().max() > 1e-3, "{g}");
         let d = tight::decay(&cfg, dt);
-        let mut q = CovN::from_diagonal(&tight::process_noise_with(&cfg, dt, &d));
+        // the step's own PSD on ν (the constant one plus the drag's remainder,
+        // nav::process_noise::drag_remainder_psd)
+        let q_nu = process.noise().last();
+        let mut q = CovN::from_diagonal(&tight::process_noise_for(&cfg, dt, &d, &q_nu));
         // the stabilizers' remainder (tight::fin_remainder), g·gᵀ·dt on the ν block
         let fin = process.fin_remainder();
         assert!(fin.abs().max() > 0.0, "the remainder must be exercised");

@@ -451,6 +451,39 @@ pub fn relative_surge_sigma(x: &StateN, p: &CovN) -> f64 {
     }
 }
 
+/// The filter's standard deviations of the relative velocity ν_r = ν₁ − Rᵀc, [u_r, v_r, w_r]
+/// (m/s): √(a_iᵀPa_i) over ν₁'s component i and the current states (north, east and the
+/// vertical one, zero while that is off), a_i = [1, −R₀ᵢ, −R₁ᵢ, −R₂ᵢ] (column i of R(η₂) is
+/// body axis i in NED); 0 for a component that is not a finite positive number. The
+/// attitude's part (through R, times the small current) is left out, as in
+/// [`relative_surge_sigma`] (which also leaves out the vertical current's −R₂₀ = sθ on u_r:
+/// the stabilizers' σ keeps that form, bit for bit). The σ under which eq. (20)'s quadratic
+/// drag is statistically linearised
+/// ([`expected_signed_square`](crate::vehicle::damping::expected_signed_square)).
+pub fn relative_velocity_sigma(x: &StateN, p: &CovN) -> [f64; 3] {
+    let t =
+        crate::vehicle::kinematics::EulerTrig::new(x[state::PHI], x[state::THETA], x[state::PSI]);
+    let r = crate::vehicle::kinematics::rotation(&t);
+    let c = [CURRENT, CURRENT + 1, VERTICAL_CURRENT];
+    std::array::from_fn(|i| {
+        let idx = [state::U + i, c[0], c[1], c[2]];
+        let a = [1.0, -r[(0, i)], -r[(1, i)], -r[(2, i)]];
+        // the upper triangle is current (ν₁ < the current's indices, which are ascending)
+        let mut var = 0.0;
+        for j in 0..4 {
+            var += a[j] * a[j] * p[(idx[j], idx[j])];
+            for k in j + 1..4 {
+                var += 2.0 * a[j] * a[k] * p[(idx[j], idx[k])];
+            }
+        }
+        if var.is_finite() && var > 0.0 {
+            var.sqrt()
+        } else {
+            0.0
+        }
+    })
+}
+
 /// The stabilizers' statistical-linearisation remainder as process noise on ν: the noise
 /// vector g (m/s² per √Hz, body ν order) whose white noise the prediction adds as
 /// Q = g·gᵀ·dt ([`apply_fin_remainder`]); `None` when there is none (no stabilizers, σ of
@@ -1009,6 +1042,9 @@ impl TightFilter {
         let c = current(&self.x);
         // the stabilizers' |u_r| under the filter's own σ of u_r (a departure: vehicle::damping)
         process.set_fin_speed_sigma(relative_surge_sigma(&self.x, &self.p));
+        // and the drag's x|x| under its σ of ν_r (vehicle::damping::expected_signed_square),
+        // whose remainder the step's process noise carries (nav::process_noise)
+        process.set_drag_sigma(relative_velocity_sigma(&self.x, &self.p));
         let mut next = process.linearise_and_propagate(&nav, tau, &c, dt).1;
         // the stabilizers' linearisation remainder at x̂_k|k, P_k|k and this step's F
         // (fin_remainder: a departure), added after the covariance prediction
@@ -1197,6 +1233,61 @@ impl TightFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The σ of ν_r is √(aᵀPa) with the dense a over [ν₁, c_N, c_E, c_D] and a symmetric P
+    /// (the function reads the upper triangle only: the lower one is poisoned); its u_r is
+    /// [`relative_surge_sigma`] when the vertical current has no variance.
+    #[test]
+    fn relative_velocity_sigma_is_the_quadratic_form() {
+        let mut x = StateN::zeros();
+        x[state::PHI] = 0.1;
+        x[state::THETA] = -0.2;
+        x[state::PSI] = 2.0;
+        let idx = [
+            state::U,
+            state::V,
+            state::W,
+            CURRENT,
+            CURRENT + 1,
+            VERTICAL_CURRENT,
+        ];
+        // a positive definite 6 × 6 on those states, the rest of P identity
+        let l = SMatrix::<f64, 6, 6>::from_fn(|i, j| {
+            if j <= i {
+                0.01 * (1.0 + (i * 7 + j * 3) as f64 % 5.0) / (1.0 + (i - j) as f64)
+            } else {
+                0.0
+            }
+        });
+        let small = l * l.transpose();
+        let mut p = CovN::identity();
+        for i in 0..6 {
+            for j in 0..6 {
+                let (a, b) = (idx[i], idx[j]);
+                p[(a, b)] = if a <= b { small[(i, j)] } else { f64::NAN };
+            }
+        }
+        let t = crate::vehicle::kinematics::EulerTrig::new(0.1, -0.2, 2.0);
+        let r = crate::vehicle::kinematics::rotation(&t);
+        let s = relative_velocity_sigma(&x, &p);
+        for i in 0..3 {
+            let mut a = nalgebra::SVector::<f64, 6>::zeros();
+            a[i] = 1.0;
+            for k in 0..3 {
+                a[3 + k] = -r[(k, i)];
+            }
+            let want = (a.transpose() * small * a)[0].sqrt();
+            assert!((s[i] - want).abs() < 1e-14, "{i}: {} vs {want}", s[i]);
+        }
+        for j in 0..6 {
+            let (a, b) = (idx[j].min(VERTICAL_CURRENT), VERTICAL_CURRENT);
+            p[(a, b)] = 0.0;
+        }
+        let s = relative_velocity_sigma(&x, &p);
+        assert!((s[0] - relative_surge_sigma(&x, &p)).abs() < 1e-15);
+        p[(state::U, state::U)] = f64::NAN;
+        assert_eq!(relative_velocity_sigma(&x, &p)[0], 0.0);
+    }
 
     /// The buoy drift as first written: rows b += dt·row v(b) over all of P, then columns
     /// b += dt·column v(b), then the buoy block averaged with its transpose.

@@ -37,31 +37,6 @@ pub const Q_RATE_FLOOR: f64 = Q_MODEL_FLOOR;
 /// above. The kinematics η̇₁ = R(η₂)ν₁ (eq. 1) are otherwise exact.
 pub const Q_POSITION_FLOOR: f64 = 1e-12;
 
-/// Smallest white process noise on the body velocity (u, v, w; m²/s³) while the filter
-/// estimates the water current at the vehicle ([`current_estimated`]), a lower bound on each
-/// axis's derived value. The floors above cover the model's error from the true state; an
-/// estimated current adds the EKF's own error, the drag's linearisation about an uncertain
-/// relative velocity ν_r = ν − ν_c (eqs. 18–22 are quadratic in ν_r), which no measurement
-/// of the one-step error from the true state can see. Measured on paper.toml with a current
-/// at the vehicle ((0.1, 0.05, 0) m/s, noiseless vehicle, 20 runs, position NEES steps inside
-/// after 20 s): at the floor 10⁻¹³ 28 % (72 % above: overconfident), 10⁻⁸ 62 %, 10⁻⁶ 95 %,
-/// 10⁻⁵ 85 %, 3.3·10⁻⁵ 81 %; RMSE x/y/z 0.0155/0.0112/0.0040 m at the floor,
-/// 0.0088/0.0091/0.0044 m at 10⁻⁶. Not a second-order derivation (the drag's curvature times
-/// the current's variance gives 2·10⁻⁸ with its posterior σ, 3·10⁻⁵ with its prior, and the
-/// sweep is not monotonic between): a measured decade, the best of the sweep. Every shipped
-/// scenario that estimates the current derives more on u, v, w (≥ 1.4·10⁻⁴), so this bound
-/// binds only a vehicle without `[disturbance]` in a current — as the constant fallback; the
-/// per-step model from the commanded thrust (`nav::process_noise`) puts less than it on v and
-/// w, where it binds. There it is taken as what it covers, the undamped lag PSD of a slowly
-/// varying acceleration error (the drag's linearisation error follows the current's error,
-/// correlated over its time scale), and damped with the axis's own damping as the lag term
-/// is (`nav::process_noise::damped`): whole where the drag is quadratic about ν_r ≈ 0 (the
-/// station hold, where it is needed: without it u's error is 2.3–3.0 of its σ, field.toml,
-/// 20 runs, `LOWER=0` in `tests/field_state_consistency.rs`), a fraction of it on sway and
-/// heave at speed, where the stabilisers' k_f|u| damps them (v's error 0.89–0.91 of its σ in
-/// the transit with it whole, 0.93–0.95 damped).
-pub const Q_ESTIMATED_CURRENT_FLOOR: f64 = 1e-6;
-
 /// Whether [`NavConfig::tuned_for`] leaves the current at the vehicle to be estimated: the
 /// `[filter]` does not pin it (`current_sigma` > 0) and the scenario has a current at the
 /// vehicle or a horizontal gust (in still water the states are pinned at zero).
@@ -243,9 +218,19 @@ fn full_thrust_mismatch(scenario: &Scenario, vehicle: &crate::vehicle::Vehicle) 
 ///   became a random process), where the turns and depth changes work pitch: with the
 ///   rate floor alone on q the 12-D NEES is inside on 32 % of the steps, with the pitch
 ///   term (9.9·10⁻⁵) 84 %;
-/// - **the floors** [`Q_MODEL_FLOOR`], [`Q_RATE_FLOOR`]: the filter's own model error; and
-///   while the current at the vehicle is estimated, at least [`Q_ESTIMATED_CURRENT_FLOOR`] on
-///   u, v, w (a lower bound, not a summand).
+/// - **the floors** [`Q_MODEL_FLOOR`], [`Q_RATE_FLOOR`]: the filter's own model error from
+///   the true state. The EKF's own error while the current at the vehicle is estimated, the
+///   drag's linearisation about an uncertain relative velocity ν_r = ν − ν_c (eqs. 18–22 are
+///   quadratic in ν_r), is no constant: the default mode statistically linearises x|x| under
+///   its σ of ν_r and adds the remainder per step (`nav::process_noise::drag_remainder_psd`,
+///   on top of these values too). It replaced a measured lower bound of 10⁻⁶ on u, v, w
+///   while the current was estimated (`Q_ESTIMATED_CURRENT_FLOOR`, the best decade of a sweep
+///   on paper.toml with a current at the vehicle, noiseless vehicle, 20 runs: position NEES
+///   inside on 28 % of the steps at 10⁻¹³, 95 % at 10⁻⁶). Field, 60 runs (`RUNS=60 cargo test
+///   --release -p auvnav-model --test field_state_consistency -- --ignored --nocapture
+///   per_state_error_over_sigma`), 12-D NEES mean 20–40/40–60/60–80/80–150/150– s: with the
+///   bound 10.33/10.27/10.17/10.61/9.56 (u 0.77, w 0.82, r 0.73 of their σ after 150 s);
+///   derived 10.40/10.35/10.45/11.61/11.31 (u 0.90, w 1.00, r 0.73).
 ///
 /// One departure from the sum, measured, that applies only without the vertical-current state
 /// (a scenario without a vertical gust): when the DVL does not report w, heave gets at least
@@ -300,11 +285,6 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
     if !s.dvl.heave && !vertical_state {
         q1[2] = q1[2].max(q1[0]);
     }
-    if current_estimated(scenario) {
-        for q in &mut q1 {
-            *q = q.max(Q_ESTIMATED_CURRENT_FLOOR);
-        }
-    }
     (q1, q2)
 }
 
@@ -342,7 +322,7 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
 ///   3.4–6.7·10⁻⁸ once the factors are known (`rate_noise_budget` in
 ///   `tests/field_state_consistency.rs`, 20–80 s), and a truth without the gust showed it
 ///   (q at 0.37–0.50 of its σ, w 0.40–0.56, u 0.58–0.69; `TRUTH=no-gust TUNE=truth` in that
-///   harness). The estimated current's lower bound below is damped the same way;
+///   harness).;
 /// - with the mismatch factors as filter states ([`mismatch_estimated`]), the fraction of the
 ///   factor terms the lag term keeps (`mismatch_residual`): none. Their mean is taken to all
 ///   orders in the factors (`nav::mismatch::MismatchColumns::all_orders`) and carried
@@ -357,7 +337,7 @@ pub fn body_process_noise(scenario: &Scenario) -> ([f64; 3], [f64; 3]) {
 ///   term's PSD in the transit was 1.9·10⁻⁶ m²/s³ on u against the truth's white 1.7·10⁻⁷
 ///   (`rate_noise_budget`), 4.6·10⁻⁷ rad²/s³ on q against 3.4·10⁻⁸;
 /// - the input-independent rest of [`body_process_noise`]: the floors and the gust term, the
-///   estimated current's lower bound, the heave ≥ surge rule (both only without the
+///   heave ≥ surge rule (both only without the
 ///   vertical-current state); and the σ of the water velocity no state carries (the vertical
 ///   gust without the vertical-current state, the horizontal one when the current is not
 ///   estimated), whose effect on ν̇ goes through the model's ∂ν̇/∂ν₁ per step.
@@ -462,11 +442,6 @@ pub fn command_noise(scenario: &Scenario) -> CommandNoise {
     // body_process_noise): no white term, nothing through ∂ν̇/∂w, no heave ≥ surge rule
     let [horizontal, _, vertical] = white_gust_psd(scenario);
     let vertical_state = vertical_current_estimated(scenario);
-    let lower = if current_estimated(scenario) {
-        Q_ESTIMATED_CURRENT_FLOOR
-    } else {
-        0.0
-    };
     CommandNoise {
         enabled: true,
         thrust_sigma_fraction: d.thrust.sigma_fraction,
@@ -486,7 +461,10 @@ pub fn command_noise(scenario: &Scenario) -> CommandNoise {
             Q_RATE_FLOOR,
             Q_RATE_FLOOR,
         ],
-        lower: [lower, lower, lower, 0.0, 0.0, 0.0],
+        // no lower bound: the drag's linearisation remainder that the estimated current's
+        // bound (10⁻⁶ on u, v, w) stood for is derived per step (nav::process_noise::
+        // drag_remainder_psd)
+        lower: [0.0; 6],
         heave_at_least_surge: !s.dvl.heave && !vertical_state,
         water_sigma: [
             if horizontal > 0.0 {
@@ -741,12 +719,12 @@ mod q_tests {
         );
         let (v, _) = body_process_noise(&s);
         assert_eq!(v, [Q_MODEL_FLOOR; 3]);
-        // a horizontal gust is carried by the current states (u, v get the estimated
-        // current's lower bound); without them it enters u, v
+        // a horizontal gust is carried by the current states (u, v keep the floor: the
+        // drag's remainder is the filter's per step); without them it enters u, v
         s.disturbance.gust.sigma_horizontal = 0.3;
         s.disturbance.gust.tau_horizontal = 20.0;
         assert!(current_estimated(&s));
-        assert_eq!(body_process_noise(&s).0[0], Q_ESTIMATED_CURRENT_FLOOR);
+        assert_eq!(body_process_noise(&s).0[0], Q_MODEL_FLOOR);
         s.filter.current_sigma = 0.0;
         let (v, _) = body_process_noise(&s);
         assert!(
@@ -825,23 +803,13 @@ mod q_tests {
         let psd = 2.0 * s.surface_current_sigma.powi(2) / s.surface_current_tau;
         let want = 2.0 * sigma_d.powi(2) / sv.current.variation_tau;
         assert!((psd / want - 1.0).abs() < 1e-12, "{psd} vs {want}");
-        // an estimated current bounds u, v, w from below; the shipped scenarios that
-        // estimate it derive more, so the bound changes none of them
+        // an estimated current puts no lower bound on u, v, w (the drag's linearisation
+        // remainder is derived per step in the filter, nav::process_noise::drag_remainder_psd)
         let mut p = Scenario::paper();
         p.current.at_vehicle = Some([0.1, 0.05, 0.0]);
         assert!(current_estimated(&p));
-        assert_eq!(body_process_noise(&p).0, [Q_ESTIMATED_CURRENT_FLOOR; 3]);
-        for sc in [
-            Scenario::field(),
-            Scenario::paper_disturbed(),
-            Scenario::survey(),
-        ] {
-            assert!(current_estimated(&sc));
-            assert!(body_process_noise(&sc)
-                .0
-                .iter()
-                .all(|q| *q > Q_ESTIMATED_CURRENT_FLOOR));
-        }
+        assert_eq!(body_process_noise(&p).0, [Q_MODEL_FLOOR; 3]);
+        assert_eq!(command_noise(&p).lower, [0.0; 6]);
     }
 
     /// The process noise from the commanded thrust (field.toml): before any thruster codes

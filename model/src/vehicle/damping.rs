@@ -34,6 +34,13 @@ pub struct DampingCoefficients {
     /// ([`crate::nav::tight::relative_surge_sigma`]); not part of the parameters, so not
     /// serialized (the filter sets it again before each use).
     pub fin_speed_sigma: f64,
+    /// The filter's standard deviations of the relative velocity [u_r, v_r, w_r], m/s: where
+    /// positive, that axis's quadratic drag k·x|x| is statistically linearised under it
+    /// ([`expected_signed_square`]); zero (the default, and always in the truth) keeps the
+    /// exact x|x| and 2|x|. Set per prediction step by the default-mode filter from its
+    /// covariance ([`crate::nav::tight::relative_velocity_sigma`]); not serialized, as
+    /// `fin_speed_sigma`.
+    pub drag_sigma: [f64; 3],
 }
 
 impl DampingCoefficients {
@@ -49,6 +56,20 @@ impl DampingCoefficients {
             fin_lift: p.fin_lift_coefficient,
             fin_x: p.fin_position_x,
             fin_speed_sigma: 0.0,
+            drag_sigma: [0.0; 3],
+        }
+    }
+
+    /// Axis `i`'s (u, v, w) signed square x|x| and its slope: exactly x|x| and 2|x| when
+    /// `drag_sigma[i]` is zero (the truth, the paper mode: the same bits as before it),
+    /// E[x|x|] and ∂E[x|x|]/∂μ = 2E|x| under N(x, σ²) otherwise ([`expected_signed_square`]).
+    #[inline]
+    fn signed_square(&self, i: usize, x: f64) -> (f64, f64) {
+        let s = self.drag_sigma[i];
+        if s > 0.0 {
+            expected_signed_square(x, s)
+        } else {
+            (x * x.abs(), 2.0 * x.abs())
         }
     }
 
@@ -80,10 +101,25 @@ impl DampingCoefficients {
         let kf = self.fin_lift * self.fin_speed(v1.x).0;
         let fy = kf * (v1.y + v2.z * self.fin_x);
         let fz = kf * (v1.z - v2.y * self.fin_x);
+        // eq. (20)'s k·x|x|; in the filter E[x|x|] (`drag_sigma`, [`expected_signed_square`])
+        // (the exact products in their order of before: the truth's bits)
+        let (du, dv, dw) = if self.drag_sigma == [0.0; 3] {
+            (
+                self.k_axial * v1.x * v1.x.abs(),
+                self.k_lateral * v1.y * v1.y.abs(),
+                self.k_lateral * v1.z * v1.z.abs(),
+            )
+        } else {
+            (
+                self.k_axial * self.signed_square(0, v1.x).0,
+                self.k_lateral * self.signed_square(1, v1.y).0,
+                self.k_lateral * self.signed_square(2, v1.z).0,
+            )
+        };
         Vector6::new(
-            self.k_axial * v1.x * v1.x.abs(),
-            self.k_lateral * v1.y * v1.y.abs() + fy,
-            self.k_lateral * v1.z * v1.z.abs() + fz,
+            du,
+            dv + fy,
+            dw + fz,
             rl.x * v2.x + rq.x * v2.x * v2.x.abs(),
             rl.y * v2.y + rq.y * v2.y * v2.y.abs() - self.fin_x * fz,
             rl.z * v2.z + rq.z * v2.z * v2.z.abs() + self.fin_x * fy,
@@ -105,12 +141,26 @@ impl DampingCoefficients {
         let cy = v1.y + v2.z * xf;
         let cz = v1.z - v2.y * xf;
         let mut j = Matrix6::zeros();
-        j[(0, 0)] = 2.0 * self.k_axial * v1.x.abs();
+        // ∂(k x|x|)/∂x = 2k|x|, or k·2E|x| under `drag_sigma` ([`expected_signed_square`])
+        let (du, dv, dw) = if self.drag_sigma == [0.0; 3] {
+            (
+                2.0 * self.k_axial * v1.x.abs(),
+                2.0 * self.k_lateral * v1.y.abs(),
+                2.0 * self.k_lateral * v1.z.abs(),
+            )
+        } else {
+            (
+                self.k_axial * self.signed_square(0, v1.x).1,
+                self.k_lateral * self.signed_square(1, v1.y).1,
+                self.k_lateral * self.signed_square(2, v1.z).1,
+            )
+        };
+        j[(0, 0)] = du;
         j[(1, 0)] = dkf * cy;
-        j[(1, 1)] = 2.0 * self.k_lateral * v1.y.abs() + kf;
+        j[(1, 1)] = dv + kf;
         j[(1, 5)] = kf * xf;
         j[(2, 0)] = dkf * cz;
-        j[(2, 2)] = 2.0 * self.k_lateral * v1.z.abs() + kf;
+        j[(2, 2)] = dw + kf;
         j[(2, 4)] = -kf * xf;
         j[(3, 3)] = rl.x + 2.0 * rq.x * v2.x.abs();
         // row 4: − x_f fz; row 5: + x_f fy
@@ -161,6 +211,81 @@ pub fn abs_residual_variances(mu: f64, sigma: f64) -> (f64, f64) {
     let var_abs = ((mu * mu + sigma * sigma) - mean * mean).max(0.0);
     let var_e = (var_abs - slope * slope * sigma * sigma).max(0.0);
     (var_abs, var_e)
+}
+
+/// E[x|x|] and its slope ∂E[x|x|]/∂μ = E[2|x|] for x ~ N(μ, σ²), σ > 0: with m = μ/σ,
+/// E = erf(m/√2) and φ = φ(m) the standard normal density, E[x|x|] = (μ² + σ²)E + 2μσφ and
+/// E[2|x|] = 2(2σφ + μE) (the derivative of the first, and by Stein's lemma the slope that
+/// minimises the mean-square error of the linearised term: Gelb 1974 §6.1, as
+/// [`expected_abs`] for |u|). The statistical linearisation of eq. (20)'s quadratic drag
+/// k·x|x| about an uncertain relative velocity.
+///
+/// A departure from the exact model, in the filter only: linearised at its estimate x̂ the
+/// drag's slope 2k|x̂| vanishes at x̂ = 0 (the station hold, where v_r and w_r are the gust
+/// either side of 0), while under the filter's own σ of x the drag's expected slope is
+/// 2k·σ√(2/π) there. As σ/|μ| → 0 it is x|x| + σ²·sign(μ) (the mean of x² is μ² + σ²) and
+/// 2|μ|.
+pub fn expected_signed_square(mu: f64, sigma: f64) -> (f64, f64) {
+    let m = mu / sigma;
+    let e = libm::erf(m * std::f64::consts::FRAC_1_SQRT_2);
+    let phi = standard_density(m);
+    (
+        (mu * mu + sigma * sigma) * e + 2.0 * mu * sigma * phi,
+        2.0 * (2.0 * sigma * phi + mu * e),
+    )
+}
+
+/// The standard normal density φ(m).
+#[inline]
+fn standard_density(m: f64) -> f64 {
+    const INV_SQRT_TAU: f64 = 0.398_942_280_401_432_7; // 1/√(2π)
+    INV_SQRT_TAU * (-0.5 * m * m).exp()
+}
+
+/// The remainder of [`expected_signed_square`]'s linearisation, e = x|x| − E[x|x|] −
+/// s·(x − μ) for x ~ N(μ, σ²), σ > 0: its variance Var e, and the white-noise equivalent
+/// time w of e when x's error is a Gauss–Markov process of time constant τ (e's PSD at low
+/// frequency is w·τ·Var e; w ∈ (0, 1]).
+///
+/// Var e = E[x⁴] − (E[x|x|])² − s²σ² (e is uncorrelated with x − μ by the choice of s), in a
+/// form without the cancellation of μ⁴ terms far from the kink: with m = |μ|/σ, δ =
+/// erfc(m/√2), φ = φ(m), A = (m² + 1)δ − 2mφ and B = 2φ − mδ,
+/// Var e / σ⁴ = 2 + 2(m² + 1)A − A² − 8mB − 4B² (even in μ): (3 − 8/π)σ⁴ at the kink, 2σ⁴
+/// (x²'s remainder) far from it.
+///
+/// The colour, derived as [`crate::nav::tight::fin_remainder`]'s for |u|: in the Hermite
+/// expansion x|x| = Σ c_n He_n(z), z = (x − μ)/σ, c_n = σⁿ E[f⁽ⁿ⁾(x)]/n! (Gaussian
+/// integration by parts), the remainder is the terms n ≥ 2, of variances v_n = n! c_n²:
+/// f'' = 2 sign x gives v₂ = 2σ⁴ erf²(m/√2), f''' = 4δ(x) and its derivatives give v_n =
+/// 16σ⁴ φ(m)² He_{n−3}(m)²/n! for n ≥ 3. Two samples whose z are correlated by ρ have
+/// Cov(He_n, He_n) = n! ρⁿ (zero across n), so e's autocorrelation is Σ v_n ρⁿ, and with ρ =
+/// e^{−|Δt|/τ} its integral is 2τ Σ v_n/n: w = 2 Σ v_n/n ÷ Var e, v₂ … v₅ exactly and the
+/// rest (Var e − v₂ − … − v₅, under 2 % of Var e at the kink) at n = 6, its largest share.
+/// Far from the kink all of e is n = 2 (w = 1, τ·Var e: the fin's form); at the kink none
+/// of it (x|x| is odd), 94 % is n = 3 and w ≈ 0.67.
+pub fn signed_square_remainder(mu: f64, sigma: f64) -> (f64, f64) {
+    let m = (mu / sigma).abs();
+    let delta = libm::erfc(m * std::f64::consts::FRAC_1_SQRT_2);
+    let phi = standard_density(m);
+    let m2 = m * m;
+    let a = (m2 + 1.0) * delta - 2.0 * m * phi;
+    let b = 2.0 * phi - m * delta;
+    let s4 = sigma * sigma * sigma * sigma;
+    let var = (2.0 + 2.0 * (m2 + 1.0) * a - a * a - 8.0 * m * b - 4.0 * b * b).max(0.0) * s4;
+    if !var.is_finite() || var <= 0.0 {
+        return (0.0, 1.0);
+    }
+    let e = 1.0 - delta;
+    let p2 = phi * phi;
+    let v = [
+        2.0 * e * e * s4,
+        8.0 / 3.0 * p2 * s4,
+        2.0 / 3.0 * m2 * p2 * s4,
+        2.0 / 15.0 * (m2 - 1.0) * (m2 - 1.0) * p2 * s4,
+    ];
+    let rest = (var - v.iter().sum::<f64>()).max(0.0);
+    let weighted = v[0] / 2.0 + v[1] / 3.0 + v[2] / 4.0 + v[3] / 5.0 + rest / 6.0;
+    (var, (2.0 * weighted / var).min(1.0))
 }
 
 /// The moment of eq. (21), M_DAMP = ν₁ × M_A^Tr ν₁ (the Munk moment). Already part of
@@ -303,15 +428,147 @@ mod tests {
         assert!(abs_residual_variances(1.0, 0.01).1 < 1e-12);
     }
 
-    /// With the filter's σ of u_r set, the closed-form Jacobian is the derivative of the
-    /// statistically linearised force (u_r at and around the kink); with it zero the force
-    /// is the exact model's.
+    /// Simpson's rule over ±12σ of g(x) under N(μ, σ²) (40 000 intervals).
+    fn gaussian_mean(mu: f64, sigma: f64, g: impl Fn(f64) -> f64) -> f64 {
+        let n = 40_000;
+        let h = 24.0 * sigma / n as f64;
+        let mut sum = 0.0;
+        for k in 0..=n {
+            let x = mu - 12.0 * sigma + k as f64 * h;
+            let w = match k {
+                0 => 1.0,
+                _ if k == n => 1.0,
+                _ if k % 2 == 1 => 4.0,
+                _ => 2.0,
+            };
+            let pdf = (-(x - mu) * (x - mu) / (2.0 * sigma * sigma)).exp()
+                / (sigma * (2.0 * std::f64::consts::PI).sqrt());
+            sum += w * g(x) * pdf;
+        }
+        sum * h / 3.0
+    }
+
+    /// E[x|x|], its slope and the remainder's variance against quadratures of x|x| under
+    /// N(μ, σ²), the slope also against a central difference of the value; the closed forms
+    /// at the kink ((3 − 8/π)σ⁴) and far from it (x² + σ², 2σ⁴).
+    #[test]
+    fn expected_signed_square_is_the_gaussian_mean_of_x_abs_x() {
+        for (mu, sigma) in [
+            (0.0, 0.02),
+            (0.01, 0.02),
+            (-0.03, 0.02),
+            (0.05, 0.02),
+            (0.2, 0.1),
+            (-1.0, 0.5),
+            (1.4, 0.03),
+        ] {
+            let scale = sigma * sigma * (1.0 + (mu / sigma) * (mu / sigma));
+            let (value, slope) = expected_signed_square(mu, sigma);
+            let quad = gaussian_mean(mu, sigma, |x| x * x.abs());
+            assert!(
+                (value - quad).abs() < 1e-9 * scale,
+                "E x|x| {value} vs {quad}"
+            );
+            let quad_slope = gaussian_mean(mu, sigma, |x| 2.0 * x.abs());
+            assert!((slope - quad_slope).abs() < 1e-9 * (1.0 + slope.abs()));
+            let e = 1e-6 * sigma;
+            let fd = (expected_signed_square(mu + e, sigma).0
+                - expected_signed_square(mu - e, sigma).0)
+                / (2.0 * e);
+            assert!(
+                (slope - fd).abs() < 1e-6 * (1.0 + slope.abs()),
+                "{slope} vs {fd}"
+            );
+            let (var_e, w) = signed_square_remainder(mu, sigma);
+            let q_e = gaussian_mean(mu, sigma, |x| {
+                let r = x * x.abs() - value - slope * (x - mu);
+                r * r
+            });
+            let s4 = sigma.powi(4);
+            assert!(
+                (var_e - q_e).abs() < 1e-8 * s4,
+                "Var e {var_e} vs {q_e} ({mu}, {sigma})"
+            );
+            assert!(w > 0.0 && w <= 1.0, "{w}");
+            assert_eq!(signed_square_remainder(-mu, sigma), (var_e, w));
+        }
+        let s4 = 0.02f64.powi(4);
+        let (v0, w0) = signed_square_remainder(0.0, 0.02);
+        assert!((v0 / s4 - (3.0 - 8.0 / std::f64::consts::PI)).abs() < 1e-14);
+        assert!((w0 - 0.648).abs() < 1e-3, "{w0}");
+        let (vf, wf) = signed_square_remainder(1.0, 0.01);
+        assert!((vf / 1e-8 - 2.0).abs() < 1e-12 && wf == 1.0, "{vf} {wf}");
+        let (m, s) = expected_signed_square(1.0, 0.01);
+        assert_eq!((m, s), (1.0 + 1e-4, 2.0));
+    }
+
+    /// The remainder's white-equivalent time against its autocorrelation integrated by
+    /// quadrature: with x's error a Gauss–Markov process (correlation ρ = e^{−|Δt|/τ}),
+    /// ∫ Cov(e(0), e(Δt)) dΔt = 2τ ∫₀¹ C(ρ)/ρ dρ, C(ρ) = E[e(x₁)e(x₂)] over the bivariate
+    /// normal of correlation ρ (Simpson in z₁, z₂ over ±8 and in ρ): w = that ÷ (τ Var e),
+    /// within 0.5 % (w takes the terms beyond n = 5 at n = 6, their largest share).
+    #[test]
+    fn the_signed_square_remainders_colour_is_its_hermite_series() {
+        let simpson = |n: usize, k: usize| match k {
+            0 => 1.0,
+            _ if k == n => 1.0,
+            _ if k % 2 == 1 => 4.0,
+            _ => 2.0,
+        };
+        for (mu, sigma) in [(0.0, 1.0), (0.7, 1.0), (1.5, 1.0), (3.0, 1.0)] {
+            let (value, slope) = expected_signed_square(mu, sigma);
+            let e = |x: f64| x * x.abs() - value - slope * (x - mu);
+            let (var_e, w) = signed_square_remainder(mu, sigma);
+            let nz = 320;
+            let hz = 16.0 / nz as f64;
+            let z: Vec<f64> = (0..=nz).map(|k| -8.0 + k as f64 * hz).collect();
+            let wz: Vec<f64> = (0..=nz)
+                .map(|k| {
+                    simpson(nz, k) * hz / 3.0 * (-0.5 * z[k] * z[k]).exp()
+                        / (2.0 * std::f64::consts::PI).sqrt()
+                })
+                .collect();
+            let c = |rho: f64| {
+                let s = (1.0 - rho * rho).sqrt();
+                let mut sum = 0.0;
+                for (z1, w1) in z.iter().zip(&wz) {
+                    let e1 = e(mu + sigma * z1);
+                    for (z2, w2) in z.iter().zip(&wz) {
+                        sum += w1 * w2 * e1 * e(mu + sigma * (rho * z1 + s * z2));
+                    }
+                }
+                sum
+            };
+            let nr = 40;
+            let hr = 1.0 / nr as f64;
+            let mut integral = 0.0;
+            for k in 1..=nr {
+                let rho = k as f64 * hr;
+                let cr = if k == nr { var_e } else { c(rho) };
+                integral += simpson(nr, k) * cr / rho;
+            }
+            let w_quad = 2.0 * integral * hr / 3.0 / var_e;
+            assert!(
+                (w - w_quad).abs() < 5e-3 * w_quad,
+                "μ {mu}: w {w} vs {w_quad}"
+            );
+        }
+    }
+
+    /// With the filter's σ of u_r set (and of u_r, v_r, w_r for the drag), the closed-form
+    /// Jacobian is the derivative of the statistically linearised force (u_r at and around
+    /// the kink); with them zero the force is the exact model's.
     #[test]
     fn statistically_linearised_fin_term_and_its_jacobian() {
         let exact = DampingCoefficients::new(&VehicleParams::default());
         let mut d = exact;
         d.fin_speed_sigma = 0.02;
-        for u in [0.0, 0.004, -0.015, 0.05] {
+        let mut with_drag = d;
+        with_drag.drag_sigma = [0.02, 0.01, 0.005];
+        for (d, u) in [0.0, 0.004, -0.015, 0.05]
+            .into_iter()
+            .flat_map(|u| [(d, u), (with_drag, u)])
+        {
             let nu = Vector6::new(u, -0.03, 0.04, 0.1, -0.2, 0.3);
             let f = |n: &Vector6<f64>| {
                 d.damping(
