@@ -247,7 +247,7 @@ fn standard_density(m: f64) -> f64 {
 /// time w of e when x's error is a Gauss–Markov process of time constant τ (e's PSD at low
 /// frequency is w·τ·Var e; w ∈ (0, 1]).
 ///
-/// Var e = E[x⁴] − (E[x|x|])² − s²σ² (e is uncorrelated with x − μ by the choice of s), in a
+/// Var e = E x⁴ − (E[x|x|])² − s²σ² (e is uncorrelated with x − μ by the choice of s), in a
 /// form without the cancellation of μ⁴ terms far from the kink: with m = |μ|/σ, δ =
 /// erfc(m/√2), φ = φ(m), A = (m² + 1)δ − 2mφ and B = 2φ − mδ,
 /// Var e / σ⁴ = 2 + 2(m² + 1)A − A² − 8mB − 4B² (even in μ): (3 − 8/π)σ⁴ at the kink, 2σ⁴
