@@ -110,6 +110,27 @@
 //! The transit (20–80 s): NEES 10.26 → 10.41, θ, ψ, q unchanged to 0.01. The north current
 //! remains conservative (0.75); the yaw rate r too (0.73 in `field_state_consistency`'s
 //! `per_state_error_over_sigma`, before and after).
+//!
+//! With the transit's changes landed before it (88d7aac..a40c602: the factors' Heun carry,
+//! the current state's τ matched to the gust's PSD), on main 61809b1, the same command: hold
+//! NEES 12.95, θ 1.13, ψ 1.01, q 1.01, bθ 1.07, cN 0.90, RMS θ 0.78 mrad, ψ 3.50 mrad, cN
+//! 22.5 mm/s (σ 25.1); transit 11.81. The hold's θ is now the overconfident state (the 12-D
+//! mean 13.56 over 80–150 s in `per_state_error_over_sigma`, 12.04 after).
+//!
+//! # The hold's yaw rate r at 0.73–0.77 of its σ: the yaw row's white equivalent
+//!
+//! Not the lower bound on v through the sway–yaw coupling: with the bound gone r is
+//! unchanged (0.75 / 0.73 over 80–150 s / after, 60 runs). It is the stabilizers' remainder
+//! on the yaw row (`nav::tight::fin_remainder`, κ = τ = 30 s there, no restoring): printed
+//! along seed 1's hold its PSD on r is 10⁻⁶–6·10⁻⁵ rad²/s³ against 6·10⁻⁹ of everything else
+//! on r, and P_rr rises 2·10⁻⁷ → 5·10⁻⁶ rad²/s² with it. κ = τ is the white equivalent at
+//! low frequency, right for what integrates r (ψ), but r itself is damped (λ_r ≈ 0.40 s⁻¹ in
+//! the hold, F's diagonal) and answers a force correlated over τ ≫ 1/λ_r quasi-statically,
+//! Var r = v/λ², where the white equivalent gives τ·v/(2λ): τλ/2 ≈ 6 times more. One white
+//! noise cannot give both r and ψ their variance: `FIN_TAU` (a local harness knob, not kept)
+//! 12 s gives r 0.80 / 0.76, ψ 0.93 / 0.95; the remainder off r 1.17 / 1.21 but ψ 1.16 /
+//! 2.12 (main 61809b1, 60 runs). The model that fits is the remainder as a coloured state (a
+//! Gauss–Markov shaping state driving ν through g): not done (a state-layout change).
 
 use auvnav_model::metrics::table::error;
 use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};

@@ -403,7 +403,7 @@ impl ProcessNoise {
 /// max(q_j/σ_j² − ρ_j, ρ_j). In the field hold σ of v_r is about 0.02 m/s and β ≈ 0.25 s⁻¹
 /// (4 s against the gust's 30 s: the measurements correct the current's error faster than
 /// the gust changes). Measured with the gust's τ instead (the stabilizers' remainder's
-/// colour, `NavConfig::fin_remainder_tau`; field, 60 runs, t ≥ 80 s): v at 0.77–0.80 of
+/// colour, `NavConfig::fin_remainder_tau`; field, 60 runs, t ≥ 80 s, on 73564ae): v at 0.77–0.80 of
 /// its σ, 12-D NEES mean 10.46/9.76 (80–150 s / after), below the statistical linearisation
 /// without a remainder (11.98/11.77): not kept.
 ///

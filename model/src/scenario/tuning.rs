@@ -230,7 +230,10 @@ fn full_thrust_mismatch(scenario: &Scenario, vehicle: &crate::vehicle::Vehicle) 
 ///   --release -p auvnav-model --test field_state_consistency -- --ignored --nocapture
 ///   per_state_error_over_sigma`), 12-D NEES mean 20–40/40–60/60–80/80–150/150– s: with the
 ///   bound 10.33/10.27/10.17/10.61/9.56 (u 0.77, w 0.82, r 0.73 of their σ after 150 s);
-///   derived 10.40/10.35/10.45/11.61/11.31 (u 0.90, w 1.00, r 0.73).
+///   derived 10.40/10.38/10.43/11.64/11.31 (u 0.90, w 1.00, r 0.73), both on 73564ae. With
+///   the transit's changes of 88d7aac..a40c602 (the factors' Heun carry, the current state's
+///   τ matched to the gust's PSD): bound 11.15/11.19/11.15/11.22/9.91, derived (main 61809b1)
+///   11.57/11.77/11.94/13.56/12.04 (80–150 s above 12: θ 1.13, u 1.07).
 ///
 /// One departure from the sum, measured, that applies only without the vertical-current state
 /// (a scenario without a vertical gust): when the DVL does not report w, heave gets at least
