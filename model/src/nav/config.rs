@@ -160,6 +160,15 @@ pub struct NavConfig {
     pub pair_window: f64,
     /// A buoy unheard for longer than this marks the solution degraded, s.
     pub stale_range: f64,
+    /// Thruster codes older than this are no longer the known input, s. The prediction keeps
+    /// the last codes' τ (a zero-order hold) as its mean, but its process noise on ν becomes
+    /// that of an unknown command (`nav::process_noise::ProcessNoise::expire`): the vehicle
+    /// may have been sent anything since. Without it a sensor blackout (codes lost with
+    /// everything else) was predicted as if the vehicle still followed its last codes, and
+    /// the estimate stayed 3 m off after it (`tests/python/test_bridge_e2e.py`, the silent
+    /// sensor source; `model/tests/sensor_blackout.rs`). Every shipped scenario samples the
+    /// codes with the IMU at 50 Hz: 0.5 s is 25 missed samples, which jitter never reaches.
+    pub input_timeout: f64,
     /// Longest single prediction step, s (longer gaps are sub-stepped).
     pub max_step: f64,
     /// Period at which the hydrodynamic block of the process Jacobian is refreshed, s.
@@ -327,6 +336,7 @@ impl Default for NavConfig {
             reinit_after: 5,
             pair_window: 0.5,
             stale_range: 5.0,
+            input_timeout: 0.5,
             max_step: 0.05,
             jacobian_period: 0.1,
             paper_p0: 1.0,
@@ -417,6 +427,13 @@ impl NavConfig {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(ConfigError::new(key, v, "must be finite and >= 0"));
             }
+        }
+        if !(self.input_timeout.is_finite() && self.input_timeout > 0.0) {
+            return Err(ConfigError::new(
+                "input_timeout",
+                self.input_timeout,
+                "must be finite and > 0",
+            ));
         }
         if self.reinit_after == 0 {
             return Err(ConfigError::new("reinit_after", 0, "must be >= 1"));

@@ -57,6 +57,9 @@ pub struct Navigator {
     tau: Vector6<f64>,
     /// The codes `tau` was computed from (τ is recomputed only when they change).
     codes: [f64; 6],
+    /// When the codes last arrived (`None`: never, or not taken): older than
+    /// `input_timeout`, the command is forgotten for the process noise.
+    codes_t: Option<f64>,
     process: Process,
     filter: Filter,
     ranges: [Option<RangeSample>; MAX_BUOYS],
@@ -72,6 +75,10 @@ pub struct Navigator {
     /// Per buoy: its ranges gated in a row, and whether its latest range was fused (the
     /// evidence that tells a wrong buoy state from a wrong vehicle position).
     buoy_gated: [u32; MAX_BUOYS],
+    /// When a range was still gated right after its buoy was reset from the position it
+    /// broadcast: the vehicle's position is at fault, and the next range within
+    /// `pair_window` re-initialises it from the pair.
+    vehicle_suspect: Option<f64>,
     buoy_fused: [bool; MAX_BUOYS],
     /// [`BUOY_RESET_AFTER`] (a test switches the rule off to exercise the NIS verdict alone).
     buoy_reset_after: u32,
@@ -134,6 +141,7 @@ impl Navigator {
             t: t0,
             tau: Vector6::zeros(),
             codes: [0.0; 6],
+            codes_t: None,
             process: Process::new(vehicle, config.process, config.jacobian_period)
                 .with_command_noise(&config.command_noise),
             filter,
@@ -144,6 +152,7 @@ impl Navigator {
             aiding_window: NisWindow::with_cap(t0, AIDING_GATED_NIS_CAP),
             was_diverging: false,
             buoy_gated: [0; MAX_BUOYS],
+            vehicle_suspect: None,
             buoy_fused: [false; MAX_BUOYS],
             buoy_reset_after: BUOY_RESET_AFTER,
             recorder: RecorderSlot(None),
@@ -403,6 +412,15 @@ impl Navigator {
         if !(remaining > 0.0) {
             return;
         }
+        // codes older than the timeout are no longer the known input (the whole step takes
+        // the full-thrust bound: conservative by at most `input_timeout`)
+        if self
+            .codes_t
+            .is_some_and(|tc| t - tc > self.config.input_timeout)
+        {
+            self.process.expire_command();
+            self.codes_t = None;
+        }
         let steps = (remaining / self.config.max_step).ceil().max(1.0);
         let dt = remaining / steps;
         let n = steps as u64;
@@ -536,6 +554,10 @@ impl Navigator {
                         self.tau = tau;
                         self.codes = *c;
                     }
+                }
+                // taken (finite): the known input from now, for `input_timeout`
+                if *c == self.codes && self.process.noise().commanded() {
+                    self.codes_t = Some(m.t);
                 }
                 return Ok(Self::input(channel));
             }
@@ -715,6 +737,17 @@ impl Navigator {
                             return Self::result_to(channel, Some(UpdateResult::Refused), None);
                         };
                         r = f.fuse(&m.kind, &self.config, &self.gates, &ctx);
+                        // still gated against the position the buoy itself broadcast (its
+                        // state at the fix variance): the buoy was not the fault, the
+                        // vehicle's position is. Another buoy's fused range agrees with the
+                        // vehicle only along its own line of sight, so without this an error
+                        // across that line (3 m after a 30 s blackout, `tests/sensor_blackout.rs`)
+                        // reset this buoy every other ping and never reached `reinit_after`.
+                        // The partner's range of the same ping is usually pushed after this
+                        // one (channel order), so the fix waits for it (`vehicle_suspect`).
+                        if matches!(r, Some(UpdateResult::Gated { .. })) {
+                            self.vehicle_suspect = Some(m.t);
+                        }
                     }
                 }
                 let cfg = &self.config;
@@ -724,6 +757,18 @@ impl Navigator {
                 self.buoy_fused[buoy] = applied;
                 if applied {
                     self.buoy_gated[buoy] = 0;
+                }
+                // a vehicle fault found within `pair_window`: re-initialise from this range
+                // and the accusing one
+                if self
+                    .vehicle_suspect
+                    .is_some_and(|ts| m.t - ts <= self.config.pair_window)
+                {
+                    if let Some(fused) = self.reinitialise(buoy, m.t) {
+                        self.vehicle_suspect = None;
+                        self.buoy_gated = [0; MAX_BUOYS];
+                        return Ok(fused);
+                    }
                 }
                 match r {
                     Some(UpdateResult::Applied { .. }) => {

@@ -257,6 +257,12 @@ impl Process {
         }
     }
 
+    /// Forgets the command for the process noise ([`ProcessNoise::expire`]); τ is the
+    /// caller's and stays as it was.
+    pub fn expire_command(&mut self) {
+        self.noise.expire();
+    }
+
     /// The process noise's state ([`ProcessNoise`]).
     pub fn noise(&self) -> &ProcessNoise {
         &self.noise

@@ -146,6 +146,12 @@ pub struct ProcessNoise {
     active: bool,
     /// Thruster codes have arrived.
     commanded: bool,
+    /// The codes stopped arriving ([`ProcessNoise::expire`]) and none came since.
+    expired: bool,
+    /// The PSD per axis of a command known only to lie in the thrusters' range:
+    /// Σ_j (M⁻¹T)_ij² F_max²/3 / f_c (each thruster's force uniform in ±F_max, drawn anew
+    /// every control period, the thrust noise's own colour).
+    unknown: [f64; 6],
     /// The thrust noise's PSD per axis at the current command.
     thrust: [f64; 6],
     /// Its force-proportional part, Σ_j (M⁻¹T)_ij² σ_f² F_j²/f_c (`thrust` − `floor`).
@@ -179,12 +185,21 @@ impl ProcessNoise {
         };
         let gain = std::array::from_fn(|i| std::array::from_fn(|j| mt[(i, j)].powi(2) * sf2));
         let floor = std::array::from_fn(|i| (0..6).map(|j| mt[(i, j)].powi(2)).sum::<f64>() * sn2);
+        let range2 = if f_c > 0.0 {
+            vehicle.thrusters.max_force.powi(2) / 3.0 / f_c
+        } else {
+            0.0
+        };
+        let unknown =
+            std::array::from_fn(|i| (0..6).map(|j| mt[(i, j)].powi(2)).sum::<f64>() * range2);
         Self {
             gain,
             floor,
             inv_mass: std::array::from_fn(|i| minv[(i, i)]),
             active,
             commanded: false,
+            expired: false,
+            unknown,
             thrust: floor,
             fraction: [0.0; 6],
             factors: None,
@@ -196,6 +211,19 @@ impl ProcessNoise {
     /// Whether thruster codes have arrived (the commanded model is in use once they have).
     pub fn commanded(&self) -> bool {
         self.commanded
+    }
+
+    /// Forgets the command: the thruster codes stopped arriving (`NavConfig::input_timeout`).
+    /// Until [`ProcessNoise::command`] is called again the steps take the constant values of
+    /// a filter without codes plus the noise of a command known only to lie in the
+    /// thrusters' range (the held τ stays the mean): the vehicle may have been sent anything
+    /// since. The constant values alone are not enough: they are the thrust *noise* at full
+    /// thrust, zero for a noiseless truth (paper.toml), and a vehicle that stopped at its
+    /// station while the filter held its last full-ahead codes stayed 3 m off after the
+    /// sensors returned (`tests/sensor_blackout.rs`).
+    pub fn expire(&mut self) {
+        self.commanded = false;
+        self.expired = true;
     }
 
     /// Takes the thrusters' commanded forces `forces` (N) and the body force τ they give: the
@@ -214,6 +242,7 @@ impl ProcessNoise {
         self.fraction = fraction;
         self.abs_tau = std::array::from_fn(|i| tau[i].abs());
         self.commanded = true;
+        self.expired = false;
     }
 
     /// Takes the mismatch factors' estimate for the thrust noise: the truth's thruster
@@ -255,6 +284,11 @@ impl ProcessNoise {
             None
         };
         let mut q = q.unwrap_or_else(|| cfg.body_process_noise_nu());
+        if self.expired {
+            for (qi, ui) in q.iter_mut().zip(self.unknown) {
+                *qi += ui;
+            }
+        }
         // the drag's linearisation remainder under the filter's σ of ν_r (zero without one)
         let drag = drag_remainder_psd(vehicle, step, cfg, &q);
         for (qi, di) in q.iter_mut().zip(drag) {

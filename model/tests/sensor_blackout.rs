@@ -1,0 +1,94 @@
+//! Every sensor silent for 30 s, thruster codes included (a cable, a bus or a bridge link
+//! down): the navigator dead-reckons on the last codes and must come back to the truth once
+//! the sensors return. The paper mission's blackout 40–70 s covers the end of its transit:
+//! the vehicle reaches its station at ≈ 62 s and stops, while the last codes the filter had
+//! still say full ahead, so the estimate is ≈ 3 m ahead of the truth when the sensors return.
+//!
+//! Measured (paper.toml, default mode, seed 13 as the bridge's end-to-end test runs it), the
+//! horizontal error after 90 s: 2.9–3.0 m before the two changes these tests pin, 0.015 m
+//! with them.
+//! - A range still gated after its buoy was reset from the position it broadcast accuses the
+//!   vehicle (`Navigator`'s `vehicle_suspect`): before, the other buoy's fused range (which
+//!   agrees with the vehicle only along its own line of sight) reset the run of gated ranges
+//!   every ping, so `reinit_after` was never reached and the buoy was reset every 2 s for
+//!   the rest of the run.
+//! - Codes older than `input_timeout` are no longer the known input: the process noise
+//!   becomes that of an unknown command, and the horizontal σ at the blackout's end is
+//!   0.53 m instead of 0.018 m against a 3.05 m error. Still overconfident: the unknown command is
+//!   modelled as redrawn every control period (the thrust noise's colour), which understates
+//!   a command held for seconds; the re-initialisation is what recovers.
+
+use auvnav_model::nav::NavConfig;
+use auvnav_model::scenario::Scenario;
+use auvnav_model::stepper::Stepper;
+
+const BLACKOUT: (f64, f64) = (40.0, 70.0);
+
+/// Per 0.1 s step (t, horizontal error m, horizontal σ m) of the estimate against the truth,
+/// every measurement in the blackout withheld from the navigator.
+fn run(scenario: &Scenario, config: &NavConfig, seed: u64, until: f64) -> Vec<(f64, f64, f64)> {
+    let x0 = scenario.initial_state();
+    let mut stepper = Stepper::new(scenario, seed, config, &x0);
+    let mut out = Vec::new();
+    for k in 1..=(until * 10.0).round() as u32 {
+        let t = f64::from(k) * 0.1;
+        stepper.step_to(t, |m| !(m.t >= BLACKOUT.0 && m.t < BLACKOUT.1), |_, _| {});
+        let (e, truth) = (stepper.estimate(), &stepper.truth().vehicle);
+        assert!(
+            e.state.iter().all(|v| v.is_finite()),
+            "non-finite estimate at {t}"
+        );
+        let error = (e.state[0] - truth[0]).hypot(e.state[1] - truth[1]);
+        let sigma = (e.covariance[(0, 0)] + e.covariance[(1, 1)]).sqrt();
+        out.push((t, error, sigma));
+    }
+    out
+}
+
+/// The largest error at or after `from` s.
+fn worst(steps: &[(f64, f64, f64)], from: f64) -> f64 {
+    steps
+        .iter()
+        .filter(|(t, ..)| *t >= from)
+        .map(|(_, e, _)| *e)
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_blackout_of_every_sensor_is_recovered_from() {
+    let s = Scenario::paper();
+    let tuned = NavConfig::tuned_for(&s);
+    let held = NavConfig {
+        input_timeout: f64::MAX,
+        ..tuned.clone()
+    };
+    let timeout = run(&s, &tuned, 13, 120.0);
+    let codes_held = run(&s, &held, 13, 120.0);
+    // the step before the sensors return (t = 69.9 s)
+    let end = 698;
+    println!(
+        "before the blackout (20-40 s) worst {:.4} m; at its end error {:.3} / {:.3} m, sigma \
+         {:.3} / {:.4} m; after 90 s worst {:.4} / {:.4} m (timeout / codes held)",
+        worst(&timeout[199..400], 0.0),
+        timeout[end].1,
+        codes_held[end].1,
+        timeout[end].2,
+        codes_held[end].2,
+        worst(&timeout, 90.0),
+        worst(&codes_held, 90.0),
+    );
+    // the same filter up to the blackout
+    assert_eq!(timeout[..400], codes_held[..400]);
+    assert!(worst(&timeout[199..400], 0.0) < 0.05);
+    // the held codes put the estimate metres ahead of a vehicle that stopped ...
+    assert!(timeout[end].1 > 1.0 && codes_held[end].1 > 1.0);
+    // ... the timeout widens σ by more than an order of magnitude ...
+    assert!(timeout[end].2 > 10.0 * codes_held[end].2);
+    // ... and either way the vehicle's re-initialisation brings it back within 5 cm
+    assert!(worst(&timeout, 90.0) < 0.05, "{}", worst(&timeout, 90.0));
+    assert!(
+        worst(&codes_held, 90.0) < 0.05,
+        "{}",
+        worst(&codes_held, 90.0)
+    );
+}
