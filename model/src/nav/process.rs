@@ -1379,6 +1379,41 @@ mod tests {
         )
     }
 
+    /// A prior for a prediction over the first `L` of N states: the states beyond `L` off
+    /// (zero rows and columns, the floor variance, decay 1, Q 0) and the stale lower
+    /// triangle NaN, with `decays` (states 12..) and `qs` the live states' decay and Q.
+    fn live_case<const L: usize>(
+        p0: &SMatrix<f64, { crate::nav::tight::N }, { crate::nav::tight::N }>,
+        decays: &[f64],
+        qs: &[f64],
+    ) -> (
+        SMatrix<f64, { crate::nav::tight::N }, { crate::nav::tight::N }>,
+        SVector<f64, { crate::nav::tight::N }>,
+        SVector<f64, { crate::nav::tight::N }>,
+    ) {
+        const N: usize = crate::nav::tight::N;
+        let mut p0 = *p0;
+        for i in L..N {
+            for j in 0..N {
+                p0[(i, j)] = 0.0;
+                p0[(j, i)] = 0.0;
+            }
+            p0[(i, i)] = 1e-14;
+        }
+        for c in 0..N {
+            for r in crate::nav::update::rows_kept::<N>(c)..N {
+                p0[(r, c)] = f64::NAN;
+            }
+        }
+        let decay = SVector::<f64, N>::from_fn(|i, _| match i {
+            0..12 => 1.0,
+            _ if i < L => decays[i - 12],
+            _ => 1.0,
+        });
+        let qd = SVector::<f64, N>::from_fn(|i, _| if i < L { qs[i] } else { 0.0 });
+        (p0, decay, qd)
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
         /// [`heun_linearisation`] (the AVX2 copy where the CPU has it) against the plain
@@ -1516,25 +1551,7 @@ mod tests {
                 decays: &[f64],
                 qs: &[f64],
             ) -> Result<(), proptest::test_runner::TestCaseError> {
-                let mut p0 = *p0;
-                for i in L..N {
-                    for j in 0..N {
-                        p0[(i, j)] = 0.0;
-                        p0[(j, i)] = 0.0;
-                    }
-                    p0[(i, i)] = 1e-14;
-                }
-                for c in 0..N {
-                    for r in crate::nav::update::rows_kept::<N>(c)..N {
-                        p0[(r, c)] = f64::NAN;
-                    }
-                }
-                let decay = SVector::<f64, N>::from_fn(|i, _| match i {
-                    0..12 => 1.0,
-                    _ if i < L => decays[i - 12],
-                    _ => 1.0,
-                });
-                let qd = SVector::<f64, N>::from_fn(|i, _| if i < L { qs[i] } else { 0.0 });
+                let (p0, decay, qd) = live_case::<L>(p0, decays, qs);
                 let (mut whole, mut live) = (p0, p0);
                 predict_covariance_upper(&mut whole, f, Some((g, 19)), dt, &decay, &qd);
                 predict_covariance_upper_live::<N, L>(&mut live, f, Some((g, 19)), dt, &decay, &qd);
@@ -1578,25 +1595,7 @@ mod tests {
                 decays: &[f64],
                 qs: &[f64],
             ) -> Result<(), proptest::test_runner::TestCaseError> {
-                let mut p0 = *p0;
-                for i in L..N {
-                    for j in 0..N {
-                        p0[(i, j)] = 0.0;
-                        p0[(j, i)] = 0.0;
-                    }
-                    p0[(i, i)] = 1e-14;
-                }
-                for c in 0..N {
-                    for r in crate::nav::update::rows_kept::<N>(c)..N {
-                        p0[(r, c)] = f64::NAN;
-                    }
-                }
-                let decay = SVector::<f64, N>::from_fn(|i, _| match i {
-                    0..12 => 1.0,
-                    _ if i < L => decays[i - 12],
-                    _ => 1.0,
-                });
-                let qd = SVector::<f64, N>::from_fn(|i, _| if i < L { qs[i] } else { 0.0 });
+                let (p0, decay, qd) = live_case::<L>(p0, decays, qs);
                 let (f2, g2) = heun_linearisation(f, g, dt);
                 let (mut two_steps, mut fused, mut portable) = (p0, p0, p0);
                 predict_covariance_upper_live::<N, L>(&mut two_steps, &f2, Some((&g2, 19)), dt, &decay, &qd);
