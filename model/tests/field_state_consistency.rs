@@ -128,7 +128,6 @@ fn per_state_error_over_sigma() {
 #[test]
 #[ignore = "diagnostic: prints roll's error budget"]
 fn roll_budget() {
-    use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};
     use auvnav_model::nav::tight::{ATT_BIAS, GYRO_BIAS};
     let runs: u64 = env_or("RUNS", 8);
     let s = match env_or("SCENARIO", String::from("field")).as_str() {
@@ -163,19 +162,9 @@ fn roll_budget() {
     // Σ of the truth's φ², p² and the estimate's p̂²
     let mut truth2 = vec![[0.0f64; 3]; w];
     for seed in 1..=runs {
-        let opt = MissionOptions::estimates_only();
-        let mut m = Mission::new(&s, seed, &cfg, opt);
-        let step = opt.step;
-        let mut k = (m.time() / step).round() as u64;
-        while !m.finished() {
-            k += 1;
-            m.step_to(k as f64 * step);
-            let t = m.time();
-            if t < CONVERGED_AFTER {
-                continue;
-            }
+        support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
             let Some(f) = m.navigator().augmented() else {
-                continue;
+                return;
             };
             let (x, p) = (f.x, f.covariance());
             let truth = m.truth().vehicle;
@@ -204,7 +193,7 @@ fn roll_budget() {
             cross[part][0] += e_phi * e_b;
             cross[part][1] += p[(a, b)];
             cnt[part] += 1;
-        }
+        });
     }
     let names = ["phi", "b_phi", "phi+b", "p", "b_p", "p+b_p"];
     for part in 0..w {
@@ -397,7 +386,6 @@ fn rate_noise_budget() {
 #[test]
 #[ignore = "diagnostic: prints the augmented states' consistency"]
 fn augmented_error_over_sigma() {
-    use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};
     use auvnav_model::nav::tight::{
         ATT_BIAS, CURRENT, GYRO_BIAS, IMU_BIAS, MISMATCH, VERTICAL_CURRENT,
     };
@@ -423,19 +411,9 @@ fn augmented_error_over_sigma() {
     // per window, per row: [Σ e², Σ σ², Σ e, n]
     let mut acc = vec![[[0.0f64; 4]; 10]; w];
     for seed in 1..=runs {
-        let opt = MissionOptions::estimates_only();
-        let mut m = Mission::new(&s, seed, &cfg, opt);
-        let step = opt.step;
-        let mut k = (m.time() / step).round() as u64;
-        while !m.finished() {
-            k += 1;
-            m.step_to(k as f64 * step);
-            let t = m.time();
-            if t < CONVERGED_AFTER {
-                continue;
-            }
+        support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
             let Some(f) = m.navigator().augmented() else {
-                continue;
+                return;
             };
             let (x, p) = (f.x, f.covariance());
             let c = m.truth().current_at_vehicle;
@@ -467,7 +445,7 @@ fn augmented_error_over_sigma() {
                 add(8, x[ATT_BIAS + a] - att[a], p[(ATT_BIAS + a, ATT_BIAS + a)]);
                 add(9, x[IMU_BIAS + a] - imu[a], p[(IMU_BIAS + a, IMU_BIAS + a)]);
             }
-        }
+        });
     }
     for part in 0..w {
         let r: Vec<String> = (0..10)

@@ -15,6 +15,23 @@ pub fn for_each_converged_step(
     cfg: &NavConfig,
     mut visit: impl FnMut(f64, &State12, &Estimate),
 ) {
+    for_each_converged_mission_step(s, seed, cfg, |t, m| {
+        let est = m.estimate();
+        let e = error(&m.truth().vehicle, &est.state);
+        visit(t, &e, est);
+    });
+}
+
+/// [`for_each_converged_step`] handing `visit(t, mission)` the mission itself, for a
+/// harness that reads what the estimate does not carry (the augmented filter, the sensors'
+/// true biases).
+#[allow(dead_code)] // not every test binary that includes `support` uses it
+pub fn for_each_converged_mission_step(
+    s: &Scenario,
+    seed: u64,
+    cfg: &NavConfig,
+    mut visit: impl FnMut(f64, &mut Mission),
+) {
     let opt = MissionOptions::estimates_only();
     let mut m = Mission::new(s, seed, cfg, opt);
     let step = opt.step;
@@ -25,8 +42,6 @@ pub fn for_each_converged_step(
         if m.time() < CONVERGED_AFTER {
             continue;
         }
-        let est = m.estimate();
-        let e = error(&m.truth().vehicle, &est.state);
-        visit(m.time(), &e, est);
+        visit(m.time(), &mut m);
     }
 }
