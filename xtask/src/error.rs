@@ -27,6 +27,14 @@ pub enum Error {
         /// Its standard error when it was captured (empty when it went to the terminal).
         stderr: String,
     },
+    /// A build step finished but the file a later step needs is not there.
+    #[error("{} was not built by {built_by}", path.display())]
+    MissingArtifact {
+        /// The file expected.
+        path: PathBuf,
+        /// The command that should have built it.
+        built_by: String,
+    },
     /// Reading or writing a file or folder.
     #[error("{}: {source}", path.display())]
     Io {

@@ -59,8 +59,10 @@ pub fn run_briefly() -> Result<(), Error> {
         .args([
             "test",
             "--release",
-            "-p",
-            "auvnav-mavlink-bridge",
+            // --workspace, not -p: the same feature resolution as the suite's test build,
+            // so the fuzz test reuses its artifacts instead of compiling the dependencies
+            // again.
+            "--workspace",
             "--test",
             "fuzz_decode",
             "--",

@@ -12,6 +12,7 @@ mod apt;
 mod bench;
 mod campaign;
 mod demo;
+mod disk;
 mod error;
 mod fmu;
 mod fmusim;

@@ -68,13 +68,18 @@ fn steps(root: &Path) -> Result<(), Error> {
         "--doc",
     ]))?;
 
-    step("building the bridge: cargo build --release -p auvnav-mavlink-bridge");
-    run(Command::new(cargo()).current_dir(&root).args([
-        "build",
-        "--release",
-        "-p",
-        "auvnav-mavlink-bridge",
-    ]))?;
+    // `cargo test --all-targets` has just built the bridge binary (its integration tests
+    // need it). A separate `cargo build -p auvnav-mavlink-bridge` would resolve features for
+    // that one package without dev-dependencies and compile every dependency a second time:
+    // 85 s and several hundred MB of target/ on a fresh clone, for the same program.
+    step("the bridge binary: target/release/auvnav-bridge, from the test build");
+    let bridge = root.join("target/release/auvnav-bridge");
+    if !bridge.is_file() {
+        return Err(Error::MissingArtifact {
+            path: bridge,
+            built_by: "cargo test --release --workspace --all-targets".into(),
+        });
+    }
 
     step("fmusim, a third FMI importer (built from ../shared/tools/fmusim when present)");
     let fmusim = crate::fmusim::build(&root)?;
@@ -119,10 +124,11 @@ fn static_checks(root: &Path) -> Result<(), Error> {
         "-D",
         "warnings",
     ]))?;
-    step("docs: RUSTDOCFLAGS=-D warnings cargo doc --no-deps --workspace");
+    // --release: the dependencies' metadata is clippy's, not a second (debug) set.
+    step("docs: RUSTDOCFLAGS=-D warnings cargo doc --no-deps --workspace --release");
     run(Command::new(cargo())
         .current_dir(root)
-        .args(["doc", "--no-deps", "--workspace"])
+        .args(["doc", "--no-deps", "--workspace", "--release"])
         .env("RUSTDOCFLAGS", "-D warnings"))?;
     step("rust-version: the declared minimum against every locked dependency");
     let (declared, needed) = rust_versions(root)?;
@@ -212,14 +218,28 @@ fn rust_versions(root: &Path) -> Result<(Vec<u64>, Vec<u64>), Error> {
     Ok((declared, needed.0))
 }
 
-/// The steps begun so far: name and start time.
-static STEPS: Mutex<Vec<(String, Instant)>> = Mutex::new(Vec::new());
+/// A step begun: its name, when, and the disk space free then (under the repository).
+#[derive(Clone)]
+struct Begun {
+    name: String,
+    at: Instant,
+    free: Option<u64>,
+}
 
-/// Starts a step: prints its name and records when it began (it ends where the next begins).
+/// The steps begun so far.
+static STEPS: Mutex<Vec<Begun>> = Mutex::new(Vec::new());
+
+/// Starts a step: prints its name and records when it began (it ends where the next begins)
+/// and how much disk was free, so a step that fills the disk is seen in the report.
 fn step(what: &str) {
     println!("\n==> {what}");
+    let free = crate::disk::free_bytes(&repo_root());
     if let Ok(mut steps) = STEPS.lock() {
-        steps.push((what.to_string(), Instant::now()));
+        steps.push(Begun {
+            name: what.to_string(),
+            at: Instant::now(),
+            free,
+        });
     }
 }
 
@@ -229,10 +249,12 @@ fn report_times(root: &Path, total: Duration, passed: bool) {
     let end = Instant::now();
     let steps = STEPS.lock().map(|s| s.clone()).unwrap_or_default();
     let mut table = String::new();
-    for (i, (name, began)) in steps.iter().enumerate() {
-        let until = steps.get(i + 1).map_or(end, |next| next.1);
-        let secs = until.duration_since(*began).as_secs_f64();
-        table.push_str(&format!("{secs:8.1} s  {name}\n"));
+    table.push_str("    wall   disk free at start  step\n");
+    for (i, begun) in steps.iter().enumerate() {
+        let until = steps.get(i + 1).map_or(end, |next| next.at);
+        let secs = until.duration_since(begun.at).as_secs_f64();
+        let free = crate::disk::show(begun.free);
+        table.push_str(&format!("{secs:8.1} s  {free:>9}  {}\n", begun.name));
     }
     let verdict = if passed {
         "all steps passed"
@@ -240,8 +262,9 @@ fn report_times(root: &Path, total: Duration, passed: bool) {
         "FAILED in the last step"
     };
     table.push_str(&format!(
-        "{:8.1} s  total ({verdict}; load average {})\n",
+        "{:8.1} s  {:>9}  total ({verdict}; load average {}; disk free at the end)\n",
         total.as_secs_f64(),
+        crate::disk::show(crate::disk::free_bytes(root)),
         crate::bench::load_average()
     ));
     println!("\nxtask test: wall time per step\n{table}");
