@@ -8,8 +8,10 @@ import os
 
 os.environ["MAVLINK20"] = "1"  # before pymavlink is imported
 
+import atexit
 import importlib.util
 import pathlib
+import shutil
 import signal
 import socket
 import subprocess
@@ -31,7 +33,10 @@ def dialect():
     """The pymavlink module generated from xml/mavlink/auvnav.xml (same XML as the Rust side)."""
     global _dialect
     if _dialect is None:
-        out = pathlib.Path(tempfile.mkdtemp(prefix="auvnav-pymav-")) / "auvnav.py"
+        tmp = tempfile.mkdtemp(prefix="auvnav-pymav-")
+        # Removed when the test process ends: every pytest run made one and left it in /tmp.
+        atexit.register(shutil.rmtree, tmp, True)
+        out = pathlib.Path(tmp) / "auvnav.py"
         opts = mavgen.Opts(str(out), wire_protocol="2.0", language="Python", validate=False)
         assert mavgen.mavgen(opts, [str(XML)]), "mavgen failed"
         spec = importlib.util.spec_from_file_location("auvnav_dialect", out)
