@@ -483,9 +483,21 @@ impl Process {
         current: &Vector3<f64>,
         dt: f64,
     ) -> (&SMatrix<f64, 12, 12>, State12) {
-        let trig = EulerTrig::new(x[3], x[4], x[5]);
-        self.linearise(x, &trig, tau, current, dt, false);
-        let next = self.propagate_with(x, &trig, tau, current, dt);
+        self.linearise_and_propagate_at(x, &EulerTrig::new(x[3], x[4], x[5]), tau, current, dt)
+    }
+
+    /// [`Process::linearise_and_propagate`] with the sines and cosines of x's Euler angles
+    /// given (the default-mode step has them already: `tight::StepAttitude`).
+    pub fn linearise_and_propagate_at(
+        &mut self,
+        x: &State12,
+        trig: &EulerTrig,
+        tau: &Vector6<f64>,
+        current: &Vector3<f64>,
+        dt: f64,
+    ) -> (&SMatrix<f64, 12, 12>, State12) {
+        self.linearise(x, trig, tau, current, dt, false);
+        let next = self.propagate_with(x, trig, tau, current, dt);
         (&self.f, next)
     }
 

@@ -435,8 +435,43 @@ pub fn current(x: &StateN) -> Vector3<f64> {
 /// stabilizers' |u_r| is statistically linearised
 /// ([`expected_abs`](crate::vehicle::damping::expected_abs)).
 pub fn relative_surge_sigma(x: &StateN, p: &CovN) -> f64 {
-    let (theta, psi) = (x[state::THETA], x[state::PSI]);
-    let ((sp, cp), ct) = (psi.sin_cos(), theta.cos());
+    relative_surge_sigma_at(p, &StepAttitude::of(x).trig)
+}
+
+/// The sines and cosines of x̂'s Euler angles and R(η₂) from them, computed once per
+/// prediction step for the step's σ of ν_r ([`relative_surge_sigma`],
+/// [`relative_velocity_sigma`]), the stabilizers' remainder ([`fin_remainder`]) and the
+/// process model's linearisation and Heun step, each of which computed its own before (four
+/// sets of `sin_cos`, ≈ 20 calls a step where six serve; the same bits: `sin_cos` is `sin`
+/// and `cos`, and the products are those each formed).
+#[derive(Debug, Clone, Copy)]
+pub struct StepAttitude {
+    /// sin and cos of φ, θ, ψ.
+    pub trig: crate::vehicle::kinematics::EulerTrig,
+    /// R(η₂) ([`crate::vehicle::kinematics::rotation`]).
+    pub rot: nalgebra::Matrix3<f64>,
+}
+
+impl StepAttitude {
+    /// The attitude of the augmented state `x`.
+    #[inline]
+    pub fn of(x: &StateN) -> Self {
+        let trig = crate::vehicle::kinematics::EulerTrig::new(
+            x[state::PHI],
+            x[state::THETA],
+            x[state::PSI],
+        );
+        Self {
+            trig,
+            rot: crate::vehicle::kinematics::rotation(&trig),
+        }
+    }
+}
+
+/// [`relative_surge_sigma`] from the sines and cosines of x̂'s angles.
+#[inline]
+fn relative_surge_sigma_at(p: &CovN, t: &crate::vehicle::kinematics::EulerTrig) -> f64 {
+    let ((sp, cp), ct) = (t.psi, t.theta.1);
     let (a_n, a_e) = (-cp * ct, -sp * ct);
     let (u, n, e) = (state::U, CURRENT, CURRENT + 1);
     // the upper triangle (u < the current's indices; n < e) is current
@@ -461,9 +496,12 @@ pub fn relative_surge_sigma(x: &StateN, p: &CovN) -> f64 {
 /// drag is statistically linearised
 /// ([`expected_signed_square`](crate::vehicle::damping::expected_signed_square)).
 pub fn relative_velocity_sigma(x: &StateN, p: &CovN) -> [f64; 3] {
-    let t =
-        crate::vehicle::kinematics::EulerTrig::new(x[state::PHI], x[state::THETA], x[state::PSI]);
-    let r = crate::vehicle::kinematics::rotation(&t);
+    relative_velocity_sigma_at(p, &StepAttitude::of(x).rot)
+}
+
+/// [`relative_velocity_sigma`] from R(η₂) at x̂.
+#[inline]
+fn relative_velocity_sigma_at(p: &CovN, r: &nalgebra::Matrix3<f64>) -> [f64; 3] {
     let c = [CURRENT, CURRENT + 1, VERTICAL_CURRENT];
     std::array::from_fn(|i| {
         let idx = [state::U + i, c[0], c[1], c[2]];
@@ -530,17 +568,36 @@ pub fn fin_remainder(
     f: &SMatrix<f64, 12, 12>,
     tau: f64,
 ) -> Option<Vector6<f64>> {
+    let at = StepAttitude::of(x);
+    fin_remainder_at(
+        x,
+        vehicle,
+        f,
+        tau,
+        relative_surge_sigma_at(p, &at.trig),
+        &at.rot,
+    )
+}
+
+/// [`fin_remainder`] with σ_u = [`relative_surge_sigma`] and R(η₂) at x̂ given (the
+/// prediction step has both already).
+#[inline]
+fn fin_remainder_at(
+    x: &StateN,
+    vehicle: &crate::vehicle::Vehicle,
+    f: &SMatrix<f64, 12, 12>,
+    tau: f64,
+    sigma_u: f64,
+    rot: &nalgebra::Matrix3<f64>,
+) -> Option<Vector6<f64>> {
     let d = &vehicle.damping;
     if d.fin_lift == 0.0 || !(tau > 0.0) {
         return None;
     }
-    let sigma_u = relative_surge_sigma(x, p);
     if sigma_u <= 0.0 {
         return None;
     }
-    let t =
-        crate::vehicle::kinematics::EulerTrig::new(x[state::PHI], x[state::THETA], x[state::PSI]);
-    let vc = crate::vehicle::kinematics::rotation(&t).transpose() * current(x);
+    let vc = rot.transpose() * current(x);
     let xf = d.fin_x;
     let (_, var_e) = crate::vehicle::damping::abs_residual_variances(x[state::U] - vc.x, sigma_u);
     // the cross-flows at the fins at the estimate
@@ -1040,20 +1097,26 @@ impl TightFilter {
     ) {
         let nav: State12 = self.x.fixed_rows::<12>(0).into_owned();
         let c = current(&self.x);
+        // x̂'s sines, cosines and R, once for the step's σ's, remainder and linearisation
+        let at = StepAttitude::of(&self.x);
         // the stabilizers' |u_r| under the filter's own σ of u_r (a departure: vehicle::damping)
-        process.set_fin_speed_sigma(relative_surge_sigma(&self.x, &self.p));
+        let sigma_u = relative_surge_sigma_at(&self.p, &at.trig);
+        process.set_fin_speed_sigma(sigma_u);
         // and the drag's x|x| under its σ of ν_r (vehicle::damping::expected_signed_square),
         // whose remainder the step's process noise carries (nav::process_noise)
-        process.set_drag_sigma(relative_velocity_sigma(&self.x, &self.p));
-        let mut next = process.linearise_and_propagate(&nav, tau, &c, dt).1;
+        process.set_drag_sigma(relative_velocity_sigma_at(&self.p, &at.rot));
+        let mut next = process
+            .linearise_and_propagate_at(&nav, &at.trig, tau, &c, dt)
+            .1;
         // the stabilizers' linearisation remainder at x̂_k|k, P_k|k and this step's F
         // (fin_remainder: a departure), added after the covariance prediction
-        let fin = fin_remainder(
+        let fin = fin_remainder_at(
             &self.x,
-            &self.p,
             process.vehicle(),
             process.last_jacobian(),
             cfg.fin_remainder_tau,
+            sigma_u,
+            &at.rot,
         );
         if let Some(j) = mismatch_columns(
             process,
@@ -1287,6 +1350,77 @@ mod tests {
         assert!((s[0] - relative_surge_sigma(&x, &p)).abs() < 1e-15);
         p[(state::U, state::U)] = f64::NAN;
         assert_eq!(relative_velocity_sigma(&x, &p)[0], 0.0);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+
+        /// The prediction step's shared [`StepAttitude`] gives the bits each of its users
+        /// computed for itself: [`relative_surge_sigma`] as first written (ψ's `sin_cos`
+        /// and θ's `cos`), [`relative_velocity_sigma`] and [`fin_remainder`] from their own
+        /// `EulerTrig` and R, over random angles (beyond ±π too), velocities, currents and
+        /// covariances.
+        #[test]
+        fn the_step_attitude_gives_each_users_own_bits(
+            angles in proptest::collection::vec(-7.0f64..7.0, 3),
+            nu in proptest::collection::vec(-2.0f64..2.0, 6),
+            cur in proptest::collection::vec(-0.5f64..0.5, 3),
+            l in proptest::collection::vec(-0.1f64..0.1, 36),
+        ) {
+            let mut x = StateN::zeros();
+            x[state::PHI] = angles[0];
+            x[state::THETA] = angles[1];
+            x[state::PSI] = angles[2];
+            for (i, v) in nu.iter().enumerate() {
+                x[state::U + i] = *v;
+            }
+            x[CURRENT] = cur[0];
+            x[CURRENT + 1] = cur[1];
+            x[VERTICAL_CURRENT] = cur[2];
+            let idx = [state::U, state::V, state::W, CURRENT, CURRENT + 1, VERTICAL_CURRENT];
+            let l = SMatrix::<f64, 6, 6>::from_fn(|i, j| if j <= i { l[i * 6 + j] } else { 0.0 });
+            let small = l * l.transpose();
+            let mut p = CovN::identity();
+            for i in 0..6 {
+                for j in 0..6 {
+                    p[(idx[i], idx[j])] = small[(i, j)];
+                }
+            }
+            // relative_surge_sigma as first written
+            let (theta, psi) = (x[state::THETA], x[state::PSI]);
+            let ((sp, cp), ct) = (psi.sin_cos(), theta.cos());
+            let (a_n, a_e) = (-cp * ct, -sp * ct);
+            let (u, n, e) = (state::U, CURRENT, CURRENT + 1);
+            let var = p[(u, u)]
+                + a_n * a_n * p[(n, n)]
+                + a_e * a_e * p[(e, e)]
+                + 2.0 * (a_n * p[(u, n)] + a_e * p[(u, e)] + a_n * a_e * p[(n, e)]);
+            let want = if var.is_finite() && var > 0.0 { var.sqrt() } else { 0.0 };
+            let at = StepAttitude::of(&x);
+            let sigma_u = relative_surge_sigma_at(&p, &at.trig);
+            proptest::prop_assert_eq!(sigma_u.to_bits(), want.to_bits());
+            proptest::prop_assert_eq!(relative_surge_sigma(&x, &p).to_bits(), want.to_bits());
+            // relative_velocity_sigma and fin_remainder with their own EulerTrig and R
+            let t = crate::vehicle::kinematics::EulerTrig::new(angles[0], angles[1], angles[2]);
+            let r = crate::vehicle::kinematics::rotation(&t);
+            let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
+            proptest::prop_assert_eq!(
+                bits(&relative_velocity_sigma_at(&p, &at.rot)),
+                bits(&relative_velocity_sigma_at(&p, &r))
+            );
+            let vehicle = crate::vehicle::Vehicle::new(crate::vehicle::VehicleParams::default());
+            let f = SMatrix::<f64, 12, 12>::from_fn(|i, j| -0.1 * (1 + i + 2 * j) as f64);
+            let own = fin_remainder_at(&x, &vehicle, &f, 30.0, want, &r);
+            let shared = fin_remainder_at(&x, &vehicle, &f, 30.0, sigma_u, &at.rot);
+            proptest::prop_assert_eq!(
+                own.map(|g| bits(g.as_slice())),
+                shared.map(|g| bits(g.as_slice()))
+            );
+            proptest::prop_assert_eq!(
+                fin_remainder(&x, &p, &vehicle, &f, 30.0).map(|g| bits(g.as_slice())),
+                shared.map(|g| bits(g.as_slice()))
+            );
+        }
     }
 
     /// The buoy drift as first written: rows b += dt·row v(b) over all of P, then columns

@@ -193,8 +193,24 @@ impl DampingCoefficients {
 /// (`model/tests/hold_attitude.rs`). Under the filter's own σ of u_r the coefficient is the
 /// expected |u_r| instead. As σ/|μ| → 0 it is |μ| and sign(μ) (to the last bit once
 /// |μ| > 9σ: erf rounds to ±1 and the exponential under-flows against μ).
+///
+/// Far from the kink, |z| = |μ|/(σ√2) ≥ 6.5, it returns |μ| and sign(μ) without `erf` and
+/// `exp`: the same bits as the full form, which there has erf(z) = ±1 exactly (libm's erf
+/// is 1 − 2⁻¹⁰²² from |z| ≥ 6) and adds σ√(2/π)·e^{−z²} < 4·10⁻²⁰·|μ|, under half an ulp
+/// of |μ| (a property test checks the bits against the full form). The filter's surge
+/// in transit, |u_r| ≈ 1 m/s against σ of a few cm/s, takes it in both Heun stages.
 pub fn expected_abs(mu: f64, sigma: f64) -> (f64, f64) {
     let z = mu / (sigma * std::f64::consts::SQRT_2);
+    if z.abs() >= 6.5 && mu.is_normal() {
+        let s = if z > 0.0 { 1.0 } else { -1.0 };
+        return (mu * s, s);
+    }
+    expected_abs_full(mu, z, sigma)
+}
+
+/// [`expected_abs`]'s full form at z = μ/(σ√2) (the fast path's reference).
+#[inline]
+fn expected_abs_full(mu: f64, z: f64, sigma: f64) -> (f64, f64) {
     let slope = libm::erf(z);
     let density = sigma * std::f64::consts::FRAC_2_SQRT_PI * std::f64::consts::FRAC_1_SQRT_2;
     (density * (-z * z).exp() + mu * slope, slope)
@@ -225,8 +241,27 @@ pub fn abs_residual_variances(mu: f64, sigma: f64) -> (f64, f64) {
 /// either side of 0), while under the filter's own σ of x the drag's expected slope is
 /// 2k·σ√(2/π) there. As σ/|μ| → 0 it is x|x| + σ²·sign(μ) (the mean of x² is μ² + σ²) and
 /// 2|μ|.
+///
+/// Far from the kink, |m| ≥ 9, it returns (μ² + σ²)·sign(μ) and 2|μ| without `erf` and
+/// `exp`: the same bits as the full form, which there has erf(m/√2) = ±1 exactly (libm's
+/// erf is 1 − 2⁻¹⁰²² from 6) and adds 2μσφ(m) < 2.3·10⁻¹⁹·(μ² + σ²) and 2σφ(m) <
+/// 2.3·10⁻¹⁹·|μ|, each under half an ulp of what it is added to (a property test checks
+/// the bits against the full form). The filter's surge in transit takes it.
 pub fn expected_signed_square(mu: f64, sigma: f64) -> (f64, f64) {
     let m = mu / sigma;
+    if m.abs() >= 9.0 {
+        let s2 = mu * mu + sigma * sigma;
+        if s2.is_normal() {
+            let e = if m > 0.0 { 1.0 } else { -1.0 };
+            return (s2 * e, 2.0 * (mu * e));
+        }
+    }
+    expected_signed_square_full(mu, m, sigma)
+}
+
+/// [`expected_signed_square`]'s full form at m = μ/σ (the fast path's reference).
+#[inline]
+fn expected_signed_square_full(mu: f64, m: f64, sigma: f64) -> (f64, f64) {
     let e = libm::erf(m * std::f64::consts::FRAC_1_SQRT_2);
     let phi = standard_density(m);
     (
@@ -263,8 +298,27 @@ fn standard_density(m: f64) -> f64 {
 /// rest (Var e − v₂ − … − v₅, under 2 % of Var e at the kink) at n = 6, its largest share.
 /// Far from the kink all of e is n = 2 (w = 1, τ·Var e: the fin's form); at the kink none
 /// of it (x|x| is odd), 94 % is n = 3 and w ≈ 0.67.
+///
+/// Far from the kink, 12 ≤ m ≤ 10¹⁵⁰, it returns (2σ⁴, 1) without `erfc` and `exp`: the
+/// same bits as the full form, whose terms in δ and φ there are below 10⁻²⁷ of the sums
+/// they enter (δ, φ < 3·10⁻³² at m = 12 and falling faster than any power of m grows), so
+/// each sum rounds to its leading term (a property test checks the bits against the full
+/// form; towards m² 's overflow the full form's ∞·0 gives its own answer, so not there).
 pub fn signed_square_remainder(mu: f64, sigma: f64) -> (f64, f64) {
     let m = (mu / sigma).abs();
+    if (12.0..=1e150).contains(&m) {
+        let s4 = sigma * sigma * sigma * sigma;
+        let var = 2.0 * s4;
+        if s4.is_normal() && var.is_finite() {
+            return (var, 1.0);
+        }
+    }
+    signed_square_remainder_full(m, sigma)
+}
+
+/// [`signed_square_remainder`]'s full form at m = |μ/σ| (the fast path's reference).
+#[inline]
+fn signed_square_remainder_full(m: f64, sigma: f64) -> (f64, f64) {
     let delta = libm::erfc(m * std::f64::consts::FRAC_1_SQRT_2);
     let phi = standard_density(m);
     let m2 = m * m;
@@ -614,5 +668,80 @@ mod tests {
             munk_moment(&ma_tr, &v1).norm() > 10.0,
             "the test must exercise a real moment"
         );
+    }
+
+    /// (μ, σ) over the ranges the fast paths' thresholds cut: σ log-uniform over 10⁻³⁰⁰ …
+    /// 10³⁰⁰ (the filter's are 10⁻⁴ … 1 m/s) and m = μ/σ of either sign log-uniform over
+    /// 10⁻³ … 10²⁰⁰, with a third of the cases within 1 of a threshold (6.5·√2, 9, 12).
+    fn far_case(ls: f64, lm: f64, near: f64, pick: u8, neg: bool) -> (f64, f64) {
+        let sigma = 10f64.powf(ls);
+        let m = match pick % 3 {
+            0 => 10f64.powf(lm),
+            _ => [6.5 * std::f64::consts::SQRT_2, 9.0, 12.0][(pick / 3 % 3) as usize] + near,
+        };
+        (if neg { -m * sigma } else { m * sigma }, sigma)
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(4096))]
+
+        /// The far-from-kink fast paths of [`expected_abs`], [`expected_signed_square`] and
+        /// [`signed_square_remainder`] give the full forms' bits (the value, the slope, the
+        /// variance and the white-equivalent factor), wherever either is taken.
+        #[test]
+        fn far_from_the_kink_the_fast_paths_are_the_full_forms(
+            ls in -300.0f64..300.0,
+            lm in -3.0f64..200.0,
+            near in -1.0f64..1.0,
+            pick in 0u8..9,
+            neg: bool,
+        ) {
+            let (mu, sigma) = far_case(ls, lm, near, pick, neg);
+            let bits = |(a, b): (f64, f64)| (a.to_bits(), b.to_bits());
+            let z = mu / (sigma * std::f64::consts::SQRT_2);
+            proptest::prop_assert_eq!(
+                bits(expected_abs(mu, sigma)),
+                bits(expected_abs_full(mu, z, sigma)),
+                "E|u| at mu {} sigma {}", mu, sigma
+            );
+            proptest::prop_assert_eq!(
+                bits(expected_signed_square(mu, sigma)),
+                bits(expected_signed_square_full(mu, mu / sigma, sigma)),
+                "E x|x| at mu {} sigma {}", mu, sigma
+            );
+            proptest::prop_assert_eq!(
+                bits(signed_square_remainder(mu, sigma)),
+                bits(signed_square_remainder_full((mu / sigma).abs(), sigma)),
+                "remainder at mu {} sigma {}", mu, sigma
+            );
+        }
+    }
+
+    /// The fast paths are taken where the filter's surge is in transit (|u_r| ≈ 1 m/s, σ of a
+    /// few cm/s) and not at the kink, and give there what the far-field limits say.
+    #[test]
+    fn the_fast_paths_cover_the_transit_surge() {
+        let (mu, sigma) = (1.0, 0.03);
+        assert_eq!(expected_abs(mu, sigma), (1.0, 1.0));
+        assert_eq!(expected_abs(-mu, sigma), (1.0, -1.0));
+        assert_eq!(
+            expected_signed_square(mu, sigma),
+            (mu * mu + sigma * sigma, 2.0)
+        );
+        assert_eq!(
+            expected_signed_square(-mu, sigma),
+            (-(mu * mu + sigma * sigma), 2.0)
+        );
+        assert_eq!(
+            signed_square_remainder(mu, sigma),
+            (2.0 * (sigma * sigma * sigma * sigma), 1.0)
+        );
+        // at the kink the full forms
+        assert_eq!(
+            expected_abs(0.01, sigma),
+            expected_abs_full(0.01, 0.01 / (sigma * std::f64::consts::SQRT_2), sigma)
+        );
+        assert!(expected_signed_square(0.01, sigma).1 > 2.0 * 0.01);
+        assert!(signed_square_remainder(0.01, sigma).1 < 1.0);
     }
 }
