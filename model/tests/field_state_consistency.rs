@@ -12,6 +12,15 @@ fn env_f64(key: &str) -> Option<f64> {
     std::env::var(key).ok().and_then(|v| v.parse().ok())
 }
 
+/// `s` with the stabilizers' lift off in the truth and the model when `FIN=off` (a knob of
+/// the per-seed harnesses: whether a seed's excess comes through the fins).
+fn without_fins_if_asked(mut s: Scenario) -> Scenario {
+    if env_or("FIN", String::new()) == "off" {
+        s.vehicle.fin_lift_coefficient = 0.0;
+    }
+    s
+}
+
 fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
     std::env::var(key)
         .ok()
@@ -380,7 +389,22 @@ fn rate_noise_budget() {
 /// augmented states the 12-D NEES does not see but that feed it: the current at the vehicle
 /// (north, east), the vertical current, the four mismatch factors (thrust, damping, added
 /// mass, mass; the truth's are the scenario's), the gyro, AHRS and IMU-velocity biases (per
-/// axis pooled). Knobs as `per_state_error_over_sigma`'s `CUR_SIGMA`, `CUR_TAU`.
+/// axis pooled); in brackets the mean error as a fraction of the RMS error (a bias). Then
+/// the error correlations of the drag's near-degenerate states (north current, k_T, k_D)
+/// against the filter's own: a steady speed through the water says only k_T/k_D, and the
+/// DVL's speed over ground only that plus the current. Knobs as
+/// `per_state_error_over_sigma`'s `CUR_SIGMA`, `CUR_TAU`.
+///
+/// Found (field.toml, 60 runs, main 7afdb1c): in the transit (20–60 s) the north current's
+/// error is 1.14 of its σ with a mean of −0.45 to −0.50 of its RMS, k_D's 1.37–1.41 (−0.74
+/// to −0.75) and their errors correlate at +0.85–0.89 against the filter's own +0.66–0.70:
+/// the speed the truth loses to k_T = 0.95 and k_D = 1.15 (prior σ 0.05 and 0.15: the
+/// truth sits at +1σ of both) is put on a head current, which the current state's prior (σ
+/// 0.3 m/s, τ 3 000 s) makes cheaper than the factors, while the truth's current is the
+/// gust alone (σ 0.03 m/s, τ 30 s, zero mean). With the state as the gust's Gauss–Markov
+/// process (`CUR_SIGMA=0.03 CUR_TAU=30`) the transit's current is at 1.02–1.04 (mean −0.13
+/// to −0.16), k_D at 1.08–1.11, k_T 0.69–0.74 → 0.87–0.88; the hold's current then 1.05 →
+/// 1.31 (80–150 s) and k_T 1.09 → 1.26 after 150 s: not kept (`per_seed_nees`).
 /// `RUNS=60 cargo test --release -p auvnav-model --test field_state_consistency -- --ignored
 /// --nocapture augmented_error_over_sigma`.
 #[test]
@@ -410,6 +434,9 @@ fn augmented_error_over_sigma() {
     ];
     // per window, per row: [Σ e², Σ σ², Σ e, n]
     let mut acc = vec![[[0.0f64; 4]; 10]; w];
+    // per window, per pair of (cN, kT, kD): [Σ e_a e_b, Σ P_ab]
+    let pairs = [(0usize, 3usize), (0, 4), (3, 4)];
+    let mut cross = vec![[[0.0f64; 2]; 3]; w];
     for seed in 1..=runs {
         support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
             let Some(f) = m.navigator().augmented() else {
@@ -436,6 +463,25 @@ fn augmented_error_over_sigma() {
                 let i = MISMATCH + j;
                 add(3 + j, x[i] - d, p[(i, i)]);
             }
+            // the rows' indices and errors of the drag's three near-degenerate states
+            let idx = |row: usize| {
+                if row == 0 {
+                    CURRENT
+                } else {
+                    MISMATCH + row - 3
+                }
+            };
+            let err = |row: usize| {
+                if row == 0 {
+                    x[CURRENT] - c.x
+                } else {
+                    x[MISMATCH + row - 3] - dk[row - 3]
+                }
+            };
+            for (k, &(a, b)) in pairs.iter().enumerate() {
+                cross[part][k][0] += err(a) * err(b);
+                cross[part][k][1] += p[(idx(a), idx(b))];
+            }
             for a in 0..3 {
                 add(
                     7,
@@ -460,11 +506,290 @@ fn augmented_error_over_sigma() {
                 )
             })
             .collect();
+        // the error correlation of each pair against the filter's own
+        let corr: Vec<String> = pairs
+            .iter()
+            .enumerate()
+            .map(|(k, &(a, b))| {
+                let [ee, pp] = cross[part][k];
+                let (ea, eb) = (acc[part][a][0], acc[part][b][0]);
+                let (pa, pb) = (acc[part][a][1], acc[part][b][1]);
+                format!(
+                    "corr({},{}) {:+.2} vs filter's {:+.2}",
+                    names[a],
+                    names[b],
+                    ee / (ea * eb).sqrt(),
+                    pp / (pa * pb).sqrt()
+                )
+            })
+            .collect();
         println!(
-            "{:>4}-{:<4} s: {}",
+            "{:>4}-{:<4} s: {}; {}",
             edges[part],
             edges[part + 1].min(9999.0),
-            r.join(" ")
+            r.join(" "),
+            corr.join(", ")
         );
     }
+}
+
+/// Per seed, the 12-D NEES after convergence: its time mean per window and over the run, its
+/// largest step and when, the per-state mean of (error/σ)², and the health events (buoy
+/// resets, divergence resets, re-initialisations); then, per group of seeds (`SPLIT`, default
+/// 200: seeds up to it against the rest), the mean of the seeds' means, its median, the
+/// mean without the heaviest seeds, and the pooled per-state (error/σ)². What makes one
+/// group of seeds heavier than the other: a few seeds (their health events) or a broad shift.
+/// The mean of the seeds' means is the Monte Carlo's time mean of the per-step average
+/// (every seed scores the same steps). `RUNS=1000 cargo test --release -p auvnav-model --test
+/// field_state_consistency -- --ignored --nocapture per_seed_nees` (233 s on one core).
+/// Knobs: `CUR_SIGMA`, `CUR_TAU` as `per_state_error_over_sigma`'s; `FIN=off` takes the
+/// stabilizers' lift out of the truth and the model.
+///
+/// # What it found (field.toml, main 7afdb1c)
+///
+/// Why 1 000 runs give a 12-D mean of 13.545 and 200 runs 12.804 (the Monte Carlo's
+/// figures, which this reproduces to the digit): a few seeds, not a broad shift. Without
+/// the heaviest 2 % of each group seeds 1–200 give 12.49 and 201–1000 12.56 (all: 12.545);
+/// the median seed is 12.23 (1–200: 12.15). Seeds 1–200 hold no extreme seed (the heaviest,
+/// 142, 33.8: one buoy reset), 201–1000 hold 834, 957, 767 (160, 153, 138: the 150– s
+/// window at 247–290, u's mean (error/σ)² 38–58) and 401, 286, 612 (87, 71, 57: the 80–150 s
+/// window, u or ψ), none with a health event. The standard deviation of a seed's mean is
+/// 3.07 over 1–200 and 10.33 over 201–1000: the 200-run figure is a sample without the
+/// tail, not a better filter. `trace_seed_nees` shows the mechanism (seeds 834 and 401): in
+/// the hold, when the gust turns the truth's u_r negative (−0.02 to −0.08 m/s), the
+/// filter's û_r stays positive and grows (+0.01 → +0.13 m/s over 174–190 s in 834) by the
+/// north current's estimate running the wrong way, its error −0.02 → −0.28 m/s while its
+/// σ falls 0.030 → 0.014; u's error reaches −0.036 m/s against σ 0.0015 (the DVL fused
+/// throughout), the 12-D NEES 1 527. With the stabilizers' lift off in the truth and the
+/// model (`FIN=off`) seed 834 stays at 5–19 with the current's error within 0.02 m/s: the
+/// information comes through the fins' |u_r| term (as `tests/hold_attitude.rs` found for
+/// the hold's mean). The current state as the gust's own Gauss–Markov process
+/// (`CUR_SIGMA=0.03 CUR_TAU=30`) does not stop it: 834 at 170, its current error −0.27 m/s,
+/// nine of that process's stationary σ; over 1 000 seeds 13.442 (1–200: 13.448, median
+/// 12.63 against 12.23: θ 1.12 → 1.18, q 1.03 → 1.10 of their σ).
+#[test]
+#[ignore = "diagnostic: prints the 12-D NEES per seed"]
+fn per_seed_nees() {
+    use auvnav_model::metrics::consistency::nees;
+    let runs: u64 = env_or("RUNS", 1000);
+    let first: u64 = env_or("FROM_SEED", 1);
+    let split: u64 = env_or("SPLIT", 200);
+    let s = match env_or("SCENARIO", String::from("field")).as_str() {
+        "paper-disturbed" => Scenario::paper_disturbed(),
+        "survey" => Scenario::survey(),
+        _ => Scenario::field(),
+    };
+    let s = without_fins_if_asked(s);
+    let mut cfg = NavConfig::both_modes(&s)[0].clone();
+    if let Some(v) = env_f64("CUR_SIGMA") {
+        cfg.current_sigma = v;
+    }
+    if let Some(v) = env_f64("CUR_TAU") {
+        cfg.current_tau = v;
+    }
+    let edges = [20.0, 40.0, 60.0, 80.0, 150.0, 1e9];
+    let w = edges.len() - 1;
+    let names = [
+        "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+    ];
+    struct Seed {
+        seed: u64,
+        mean: f64,
+        windows: Vec<f64>,
+        states: [f64; 12],
+        events: [u64; 3],
+    }
+    let mut all: Vec<Seed> = Vec::new();
+    let started = std::time::Instant::now();
+    for seed in first..first + runs {
+        let (mut sum, mut n) = (vec![0.0; w], vec![0usize; w]);
+        let mut states = [0.0f64; 12];
+        let (mut max, mut t_max, mut undefined) = (0.0f64, 0.0, 0usize);
+        let mut events = [0u64; 3];
+        support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
+            let est = m.estimate();
+            let e = auvnav_model::metrics::table::error(&m.truth().vehicle, &est.state);
+            let Some(v) = nees(&e, &est.covariance) else {
+                undefined += 1;
+                return;
+            };
+            let part = (0..w).find(|&k| t < edges[k + 1]).unwrap_or(w - 1);
+            sum[part] += v;
+            n[part] += 1;
+            if v > max {
+                (max, t_max) = (v, t);
+            }
+            for (i, s) in states.iter_mut().enumerate() {
+                *s += e[i] * e[i] / est.covariance[(i, i)];
+            }
+            let h = &est.health;
+            events = [h.buoy_resets, h.divergence_resets, h.reinitialisations];
+        });
+        let total: usize = n.iter().sum();
+        let mean = sum.iter().sum::<f64>() / total.max(1) as f64;
+        let windows: Vec<f64> = (0..w).map(|k| sum[k] / n[k].max(1) as f64).collect();
+        let states = states.map(|v| v / total.max(1) as f64);
+        let worst = (0..12)
+            .max_by(|&a, &b| states[a].total_cmp(&states[b]))
+            .unwrap();
+        println!(
+            "seed {seed:4} mean {mean:7.2} windows {} max {max:9.1} at {t_max:6.1} s undefined {undefined} \
+             resets buoy/div/reinit {}/{}/{} worst {} {:.2}",
+            windows
+                .iter()
+                .map(|v| format!("{v:6.2}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+            events[0],
+            events[1],
+            events[2],
+            names[worst],
+            states[worst]
+        );
+        all.push(Seed {
+            seed,
+            mean,
+            windows,
+            states,
+            events,
+        });
+    }
+    type Keep = fn(&Seed, u64) -> bool;
+    let groups: [(&str, Keep); 5] = [
+        ("all", |_, _| true),
+        ("<= SPLIT", |r, split| r.seed <= split),
+        ("> SPLIT", |r, split| r.seed > split),
+        ("with a reset", |r, _| r.events[2] > 0),
+        ("without", |r, _| r.events[2] == 0),
+    ];
+    for (label, keep) in &groups {
+        let mut g: Vec<&Seed> = all.iter().filter(|r| keep(r, split)).collect();
+        if g.is_empty() {
+            continue;
+        }
+        g.sort_by(|a, b| b.mean.total_cmp(&a.mean));
+        let k = g.len() as f64;
+        let mean = g.iter().map(|r| r.mean).sum::<f64>() / k;
+        let trimmed = |drop: usize| {
+            let rest = &g[drop.min(g.len())..];
+            rest.iter().map(|r| r.mean).sum::<f64>() / rest.len().max(1) as f64
+        };
+        let sd =
+            (g.iter().map(|r| (r.mean - mean).powi(2)).sum::<f64>() / (k - 1.0).max(1.0)).sqrt();
+        let windows: Vec<String> = (0..w)
+            .map(|j| format!("{:.2}", g.iter().map(|r| r.windows[j]).sum::<f64>() / k))
+            .collect();
+        let states: Vec<String> = (0..12)
+            .map(|i| {
+                let v = g.iter().map(|r| r.states[i]).sum::<f64>() / k;
+                format!("{} {:.2}", names[i], v.sqrt())
+            })
+            .collect();
+        println!(
+            "{label}: {} seeds, mean {mean:.3} (sd of a seed's mean {sd:.2}, standard error {:.3}), \
+             median {:.2}, without the top 1/5/10/2 % {:.3}/{:.3}/{:.3}/{:.3}; windows {}; \
+             rms error/sigma {}; top seeds {:?}",
+            g.len(),
+            sd / k.sqrt(),
+            g[g.len() / 2].mean,
+            trimmed(1),
+            trimmed(5),
+            trimmed(10),
+            trimmed(g.len() / 50),
+            windows.join("/"),
+            states.join(" "),
+            g.iter()
+                .take(10)
+                .map(|r| (r.seed, (r.mean * 10.0).round() / 10.0))
+                .collect::<Vec<_>>()
+        );
+    }
+    println!("{runs} seeds in {:.0} s", started.elapsed().as_secs_f64());
+}
+
+/// One seed's 12-D NEES over time with what it is made of: every `EVERY` s from `FROM` to
+/// `TO` (and at every step whose NEES exceeds `ABOVE`), the NEES, the three largest
+/// (error/σ)² of the 12 states, u's error and σ, the truth's u and surge speed through the
+/// water u_r, the north/east current's error and σ, the damping factor's error and σ, and
+/// the DVL's accepted/gated counts. `SEED=834 FROM=150 cargo test --release -p auvnav-model
+/// --test field_state_consistency -- --ignored --nocapture trace_seed_nees`.
+#[test]
+#[ignore = "diagnostic: traces one seed's 12-D NEES"]
+fn trace_seed_nees() {
+    use auvnav_model::metrics::consistency::nees;
+    use auvnav_model::nav::tight::{CURRENT, MISMATCH};
+    use auvnav_model::Channel;
+    let seed: u64 = env_or("SEED", 834);
+    let (from, to): (f64, f64) = (env_or("FROM", 20.0), env_or("TO", 1e9));
+    let every: f64 = env_or("EVERY", 1.0);
+    let above: f64 = env_or("ABOVE", 1e9);
+    let s = without_fins_if_asked(Scenario::field());
+    let mut cfg = NavConfig::both_modes(&s)[0].clone();
+    if let Some(v) = env_f64("CUR_SIGMA") {
+        cfg.current_sigma = v;
+    }
+    if let Some(v) = env_f64("CUR_TAU") {
+        cfg.current_tau = v;
+    }
+    let dk = s.disturbance.mismatch.deviations();
+    let names = [
+        "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
+    ];
+    let mut next = from;
+    support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
+        if t < from - 1e-9 || t > to {
+            return;
+        }
+        let est = m.estimate().clone();
+        let truth = m.truth().clone();
+        let e = auvnav_model::metrics::table::error(&truth.vehicle, &est.state);
+        let v = nees(&e, &est.covariance).unwrap_or(f64::NAN);
+        let on_grid = t >= next - 1e-9;
+        if !(on_grid || v > above) {
+            return;
+        }
+        if on_grid {
+            next += every;
+        }
+        let mut r: Vec<(usize, f64)> = (0..12)
+            .map(|i| (i, e[i] * e[i] / est.covariance[(i, i)]))
+            .collect();
+        r.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let top: Vec<String> = r
+            .iter()
+            .take(3)
+            .map(|(i, q)| format!("{} {q:.1}", names[*i]))
+            .collect();
+        let f = m.navigator().augmented().unwrap();
+        let (x, p) = (f.x, f.covariance());
+        let sd = |i: usize| p[(i, i)].max(0.0).sqrt();
+        let c = truth.current_at_vehicle;
+        let psi = truth.vehicle[5];
+        let u_r = truth.vehicle[6] - (psi.cos() * c.x + psi.sin() * c.y);
+        let psi_hat = x[5];
+        let u_r_hat = x[6] - (psi_hat.cos() * x[CURRENT] + psi_hat.sin() * x[CURRENT + 1]);
+        let h = &est.health;
+        println!(
+            "t {t:6.1} nees {v:7.1} [{}] u err {:+.4} σ {:.4} truth u {:+.4} u_r {:+.4} (filter's {:+.4}) \
+             θ err {:+.5} q err {:+.5} w err {:+.4} \
+             cN err {:+.4} σ {:.4} cE err {:+.4} σ {:.4} kD err {:+.3} σ {:.3} dvl {}/{}",
+            top.join(", "),
+            e[6],
+            est.covariance[(6, 6)].sqrt(),
+            truth.vehicle[6],
+            u_r,
+            u_r_hat,
+            e[4],
+            e[10],
+            e[8],
+            x[CURRENT] - c.x,
+            sd(CURRENT),
+            x[CURRENT + 1] - c.y,
+            sd(CURRENT + 1),
+            x[MISMATCH + 1] - dk[1],
+            sd(MISMATCH + 1),
+            h.accepted_by_channel[Channel::Dvl],
+            h.rejected_by_channel[Channel::Dvl],
+        );
+    });
 }
