@@ -171,8 +171,9 @@ pub const STATE_MAGIC: &[u8; 8] = b"AUVNAVFS";
 /// paper mode's x̂ and P kept in the navigator's estimate only, no longer in its filter; 15:
 /// the commanded-thrust noise's force-proportional part and mismatch-factor estimate; 16:
 /// the configuration's `fin_remainder_tau`; 17: `input_timeout` and the navigator's time of
-/// the last thruster codes).
-pub const STATE_VERSION: u32 = 17;
+/// the last thruster codes; 18: how long the command has been unknown, for the held
+/// command's process noise).
+pub const STATE_VERSION: u32 = 18;
 /// Header: magic, version (u32 LE), payload length (u64 LE).
 const HEADER_LEN: usize = 8 + 4 + 8;
 

@@ -146,12 +146,15 @@ pub struct ProcessNoise {
     active: bool,
     /// Thruster codes have arrived.
     commanded: bool,
-    /// The codes stopped arriving ([`ProcessNoise::expire`]) and none came since.
-    expired: bool,
+    /// How long the command has been unknown (s of prediction since
+    /// [`ProcessNoise::expire`]); `None` while it is known or was never given.
+    unknown_for: Option<f64>,
     /// The PSD per axis of a command known only to lie in the thrusters' range:
     /// Σ_j (M⁻¹T)_ij² F_max²/3 / f_c (each thruster's force uniform in ±F_max, drawn anew
     /// every control period, the thrust noise's own colour).
     unknown: [f64; 6],
+    /// 1/f_c, s: the period `unknown` is white over.
+    control_period: f64,
     /// The thrust noise's PSD per axis at the current command.
     thrust: [f64; 6],
     /// Its force-proportional part, Σ_j (M⁻¹T)_ij² σ_f² F_j²/f_c (`thrust` − `floor`).
@@ -164,6 +167,24 @@ pub struct ProcessNoise {
     abs_tau: [f64; 6],
     /// The PSD per axis of the last prediction step (what the smoother's record needs).
     last: [f64; 6],
+}
+
+/// The factor on the unknown command's per-period PSD after `age` s without codes:
+/// max(1, 2·age/period). Why: an unknown command is not redrawn every control period but
+/// held — the controller's last command, or whatever the vehicle was sent since — so its
+/// force error is closer to a random constant over the outage than to white noise. A
+/// constant acceleration error of variance σ_a² on a damped axis (rate λ) gives a velocity
+/// error σ_a/λ and a position error σ_a·t/λ, variance σ_a²t²/λ²; a white PSD S(t) on the
+/// acceleration grows the position variance at S(t)/λ², so S(t) = d/dt(σ_a²t²) = 2σ_a²·t
+/// matches it at every t (the velocity variance it gives, S/2λ = σ_a²t/λ, is above the
+/// constant's σ_a²/λ² once t > 1/λ: conservative there). Before the first period the
+/// per-period white value σ_a²·period is the larger.
+pub fn held_command_scale(age: f64, period: f64) -> f64 {
+    if period > 0.0 && age.is_finite() {
+        (2.0 * age / period).max(1.0)
+    } else {
+        1.0
+    }
 }
 
 impl ProcessNoise {
@@ -198,8 +219,9 @@ impl ProcessNoise {
             inv_mass: std::array::from_fn(|i| minv[(i, i)]),
             active,
             commanded: false,
-            expired: false,
+            unknown_for: None,
             unknown,
+            control_period: if f_c > 0.0 { 1.0 / f_c } else { 0.0 },
             thrust: floor,
             fraction: [0.0; 6],
             factors: None,
@@ -216,14 +238,14 @@ impl ProcessNoise {
     /// Forgets the command: the thruster codes stopped arriving (`NavConfig::input_timeout`).
     /// Until [`ProcessNoise::command`] is called again the steps take the constant values of
     /// a filter without codes plus the noise of a command known only to lie in the
-    /// thrusters' range (the held τ stays the mean): the vehicle may have been sent anything
-    /// since. The constant values alone are not enough: they are the thrust *noise* at full
+    /// thrusters' range and held since (the held τ stays the mean; the PSD grows with the
+    /// outage, [`held_command_scale`]): the vehicle may have been sent anything since. The constant values alone are not enough: they are the thrust *noise* at full
     /// thrust, zero for a noiseless truth (paper.toml), and a vehicle that stopped at its
     /// station while the filter held its last full-ahead codes stayed 3 m off after the
     /// sensors returned (`tests/sensor_blackout.rs`).
     pub fn expire(&mut self) {
         self.commanded = false;
-        self.expired = true;
+        self.unknown_for = Some(0.0);
     }
 
     /// Takes the thrusters' commanded forces `forces` (N) and the body force τ they give: the
@@ -242,7 +264,7 @@ impl ProcessNoise {
         self.fraction = fraction;
         self.abs_tau = std::array::from_fn(|i| tau[i].abs());
         self.commanded = true;
-        self.expired = false;
+        self.unknown_for = None;
     }
 
     /// Takes the mismatch factors' estimate for the thrust noise: the truth's thruster
@@ -284,10 +306,12 @@ impl ProcessNoise {
             None
         };
         let mut q = q.unwrap_or_else(|| cfg.body_process_noise_nu());
-        if self.expired {
+        if let Some(age) = &mut self.unknown_for {
+            let held = held_command_scale(*age, self.control_period);
             for (qi, ui) in q.iter_mut().zip(self.unknown) {
-                *qi += ui;
+                *qi += ui * held;
             }
+            *age += step.dt.max(0.0);
         }
         // the drag's linearisation remainder under the filter's σ of ν_r (zero without one)
         let drag = drag_remainder_psd(vehicle, step, cfg, &q);
@@ -537,6 +561,21 @@ pub fn drag_remainder_psd(
 mod tests {
     use super::*;
     use rand::SeedableRng;
+
+    /// The held command's factor: the per-period value until half a period has passed, then
+    /// 2·age/period (the PSD 2σ_a²·age); 1 for a degenerate period or age.
+    #[test]
+    fn the_held_command_grows_from_the_per_period_value() {
+        let period = 0.02;
+        assert_eq!(held_command_scale(0.0, period), 1.0);
+        assert_eq!(held_command_scale(0.005, period), 1.0);
+        assert_eq!(held_command_scale(0.01, period), 1.0);
+        assert!((held_command_scale(1.0, period) - 100.0).abs() < 1e-12);
+        assert!((held_command_scale(30.0, period) - 3000.0).abs() < 1e-9);
+        assert_eq!(held_command_scale(30.0, 0.0), 1.0);
+        assert_eq!(held_command_scale(f64::INFINITY, period), 1.0);
+        assert_eq!(held_command_scale(f64::NAN, period), 1.0);
+    }
 
     /// The damped lag PSD is the root of q³/r + λ²q² = 4a⁴: at λ = 0 the undamped
     /// a·∛a·∛(4r) bit for bit, the cubic's residual at rounding for λ from 10⁻³ to 10³ s⁻¹,
