@@ -131,6 +131,67 @@
 //! 12 s gives r 0.80 / 0.76, ψ 0.93 / 0.95; the remainder off r 1.17 / 1.21 but ψ 1.16 /
 //! 2.12 (main 61809b1, 60 runs). The model that fits is the remainder as a coloured state (a
 //! Gauss–Markov shaping state driving ν through g): not done (a state-layout change).
+//!
+//! # The hold's θ and u above their σ after the drag change: what the one-step residual shows
+//!
+//! On main 7afdb1c (the drag statistically linearised, the current state's τ matched to the
+//! gust) the hold is the overconfident part of the 12-D NEES: `RUNS=60 cargo test --release
+//! -p auvnav-model --test field_state_consistency -- --ignored --nocapture
+//! per_state_error_over_sigma`, 80–150 s / after: NEES 13.56 / 12.04, θ 1.13 / 1.09, u 1.07
+//! / 0.96, q 1.02 / 1.00, r 0.77 / 0.74 (the transit 11.57–11.94). Here, 60 runs from 80 s:
+//! θ 1.11 as shipped, 1.14 with the vertical gust off, 1.01 with the horizontal gust off,
+//! 1.17 with the stabiliser lift off (truth and model) and 1.02 with that and the exact model:
+//! θ's excess needs the horizontal gust, and is there without the stabilisers.
+//!
+//! `hold_model_residual` (below) measures what the filter's one-step prediction leaves to
+//! its Q along its own estimate (`RUNS=20 … hold_model_residual`, 80–150 s):
+//!
+//! - **the body-x current is overconfident**: the error² of u_r = u − (Rᵀc)_x is 6.97·10⁻⁴
+//!   against the filter's σ² 3.93·10⁻⁴ (its water part 7.58·10⁻⁴ against 4.14·10⁻⁴, u's
+//!   3.3·10⁻⁶ against 1.7·10⁻⁶; the filter's σ² grows 2.0 → 5.6·10⁻⁴ over the window), and
+//!   u_r's error is correlated over ≈ 13 s (autocorrelation 0.67 at 5 s, 0.46 at 10 s) where
+//!   `drag_remainder_psd`'s decay time reads 4.5 s (v_r: 1.6 s measured, 1.4 s; w_r: 2.6 s, 1.7
+//!   s). The scalar rate β = q/σ² − ρ is right at the actual error variance (q/σ² at 6.97·10⁻⁴
+//!   gives 11.6 s), not at the filter's.
+//! - **u's residual is coloured**: its white-equivalent PSD by block of 1 … 500 steps (0.02–10
+//!   s) rises 3.3·10⁻⁸ → 3.0·10⁻⁷ m²/s³ (the axial drag's linearisation remainder 7.6·10⁻¹⁰ →
+//!   2.8·10⁻⁷), against the filter's 4.4·10⁻⁸ (of it the drag remainder 1.1·10⁻⁸); along the
+//!   truth with the truth's model the residual is white, 3.2·10⁻⁸.
+//! - **the stabilisers' |u_r| remainder is 5× its modelled variance on pitch**: mean (e·ĉ_z)²
+//!   7.7·10⁻⁸ against the filter's Var e·ĉ_z² 1.5·10⁻⁸ (e² 2.3·10⁻⁴ against Var e 7.6·10⁻⁵:
+//!   Var e falls steeply with |û_r|/σ, 3.5 on average, and σ is too small). θ driven open-loop
+//!   by the q residual through the pitch oscillator (c 0.42 s⁻¹, K 0.36 s⁻²) is 1.37 mrad
+//!   against 0.51 mrad from the filter's white PSD on q (S/2cK); by part: e·ĉ 1.19, the
+//!   product's second remainder (|u_r| − E|u_r|)·δc 0.46, the rest of eq. (6) (the Munk
+//!   moment's bilinear u_r·w_r remainder, restoring, ν̇_c) 0.41 mrad.
+//! - θ's error (RMS 0.95 mrad, σ 0.85) correlates with the north current's at −0.11, where the
+//!   filter's P has +0.23: it ties θ to u_r more than the truth does.
+//!
+//! So u and the current along the body x are overconfident through information on u_r the
+//! filter over-extracts from the surge drag and the stabilisers' moment, and a small σ of u_r
+//! shrinks the remainders that should limit it (a loop). Tried with prototype environment
+//! switches (branch `bound-knobs`, 8e72443; not kept), per_state 60 runs, NEES 80–150 / after
+//! (θ; u; q), against 13.56 / 12.04 (1.13 / 1.09; 1.07 / 0.96; 1.02 / 1.00):
+//!
+//! | switch | NEES | θ | u | q | other |
+//! |---|---|---|---|---|---|
+//! | u's drag remainder correlated over 30 s (100 s, 1000 s: capped by the lag bound, the same 13.27 / 11.87) | 13.30 / 11.91 | 1.13 / 1.09 | 1.03 / 0.92 | 1.02 / 1.00 | |
+//! | white 3·10⁻⁷ added on u (the residual's 10 s level) | 12.74 / 11.64 | 1.12 / 1.10 | 0.87 / 0.81 | 1.01 / 0.99 | |
+//! | + Var\|u_r\|·σ_c² (the product's remainder) in `fin_remainder`'s g | 12.82 / 11.50 | 1.16 / 1.09 | 0.93 / 0.93 | 1.00 / 0.93 | ψ 0.90, r 0.72; transit 11.41–11.64 |
+//! | Var e at 1.33σ / 1.6σ of u_r | 12.44 / 11.71, 12.31 / 11.67 | 1.11, 1.10 | 0.91, 0.90 | 0.96, 0.93 | |
+//! | the Munk moment's remainder σ_a²σ_b² (coloured as the drag's, quasi-static on pitch) | 12.49 / 10.81 | 1.11 / 1.04 | 1.04 / 0.93 | 0.98 / 0.89 | transit −0.02 … −0.07 |
+//! | Var e at 1.6σ and white 3·10⁻⁷ on u | 12.24 / 11.42 | 1.10 / 1.11 | 0.80 / 0.82 | 0.92 / 0.92 | |
+//! | white 3·10⁻⁷ added on q | 11.05 / 9.71 | 0.94 / 0.83 | 1.03 / 0.91 | 0.73 / 0.64 | |
+//!
+//! The pair "Var e at 1.6σ and white on u" makes u_r consistent in the residual harness (20
+//! runs: error² 4.2·10⁻⁴ against σ² 5.0·10⁻⁴, e² 1.16·10⁻⁴ against Var e 1.05·10⁻⁴, and
+//! smaller errors: u_r's error² 7.0 → 4.2·10⁻⁴), so the loop is real; but θ stays at 1.10 at
+//! 60 runs, and only white noise on q moves it (taking q to 0.73). None is a derived fix: θ's
+//! excess is not located. The current state as the gust's own Gauss–Markov process
+//! (`CUR_SIGMA=0.03 CUR_TAU=30`, a knob of both harnesses) makes the hold worse: 80–150 /
+//! after 17.15 / 12.98 (u 1.51, θ 1.23; hold_attitude 100 runs from 80 s 12.95 → 14.22),
+//! body-x water part 6.4·10⁻⁴ against 3.1·10⁻⁴, with the u remainder coloured and the Munk
+//! remainder still 15.14 / 11.46 (u 1.39, θ 1.21).
 
 use auvnav_model::metrics::table::error;
 use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};
@@ -144,6 +205,17 @@ fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(default)
+}
+
+/// Experiment knobs on the filter's tuning (diagnostic; none set: as tuned): `CUR_SIGMA`,
+/// `CUR_TAU` the current-at-vehicle state's Gauss–Markov σ (m/s) and τ (s).
+fn knobs(cfg: &mut NavConfig) {
+    if let Some(v) = std::env::var("CUR_SIGMA").ok().and_then(|v| v.parse().ok()) {
+        cfg.current_sigma = v;
+    }
+    if let Some(v) = std::env::var("CUR_TAU").ok().and_then(|v| v.parse().ok()) {
+        cfg.current_tau = v;
+    }
 }
 
 type Edit = fn(&mut Scenario);
@@ -218,7 +290,8 @@ fn hold_attitude_by_truth_part() {
         for e in &edits {
             e(&mut s);
         }
-        let cfg = NavConfig::both_modes(&s)[0].clone();
+        let mut cfg = NavConfig::both_modes(&s)[0].clone();
+        knobs(&mut cfg);
         let (mut e2, mut p2) = (vec![[0.0f64; 9]; w], vec![[0.0f64; 9]; w]);
         let (mut nees, mut n) = (vec![0.0; w], vec![0usize; w]);
         for seed in env_or("FROM", 1u64)..=runs {
@@ -306,5 +379,558 @@ fn hold_attitude_by_truth_part() {
                 sd(6),
             );
         }
+    }
+}
+
+/// Prints, over a window (`FROM`..`TO` s, default the hold 80–150 s; field.toml, knobs as
+/// [`knobs`]), what the default mode's one-step prediction leaves to its process noise
+/// along its own estimate, and what that does to the states the remainders read:
+///
+/// - per axis of ν, the residual: the truth's step minus the filter's Heun step from x̂
+///   (its own statistical linearisation, factors and current, as `TightFilter::predict_body`)
+///   minus the filter's linear propagation of the true error (Heun's Φ·e on the navigation
+///   states, the current, c_D and the factors), i.e. what Q must hold, as a white-equivalent
+///   PSD by block of n steps (variance of the block sums per second: flat is white, rising is
+///   coloured) with its mean drift, beside the filter's own white PSD on that axis (`q_nu`,
+///   which carries the drag's remainder, and the stabilisers' remainder g²); "split" is the
+///   residual along the truth with the truth's exact model (the integrator, the thrust noise
+///   and the within-step gust: what is not linearisation);
+/// - the residual's parts: eq. (6)'s continuous-time linearisation remainder per term
+///   (stabilisers, axial and cross-flow drag, the rest), and the stabilisers' split into e·ĉ
+///   (what `fin_remainder` models) and (|u_r| − E|u_r|)·δc;
+/// - the θ the q residual (and each part) drives open-loop through the pitch oscillator
+///   θ̈ + cθ̇ + Kθ = a (c, K from F), against the filter's white PSD on q, S/(2cK);
+/// - the relative velocity's error against the filter's σ (u_r split into u and the water
+///   part), its autocorrelation and correlation time against `drag_remainder_psd`'s decay
+///   time 1/β, and the |u_r| remainder's mean square against its Var e;
+/// - θ's error and its correlation with the errors of u, w, q, the current, c_D, the AHRS θ
+///   bias and the factors, actual against the filter's P.
+///
+/// `RUNS=20 cargo test --release -p auvnav-model --test hold_attitude -- --ignored
+/// --nocapture hold_model_residual`; its findings are in the module docs.
+#[test]
+#[ignore = "diagnostic: prints the hold's one-step model residual against Q"]
+fn hold_model_residual() {
+    use auvnav_model::nav::mismatch::{heun_increment, FACTORS};
+    use auvnav_model::nav::process::Process;
+    use auvnav_model::nav::tight::{
+        current, fin_remainder, mismatch_columns, relative_surge_sigma, relative_velocity_sigma,
+        MISMATCH,
+    };
+    use auvnav_model::vehicle::Vehicle;
+    let runs: u64 = env_or("RUNS", 20);
+    let (t_from, t_to): (f64, f64) = (env_or("FROM", 80.0), env_or("TO", 150.0));
+    let s = Scenario::field();
+    let mut cfg = NavConfig::both_modes(&s)[0].clone();
+    knobs(&mut cfg);
+    let truth_vehicle = Vehicle::new(truth_params(&s.vehicle, &s.disturbance.mismatch));
+    let dk_true = nalgebra::SVector::<f64, FACTORS>::from(s.disturbance.mismatch.deviations());
+    let opt = MissionOptions::estimates_only();
+    let h = opt.step;
+    // per step: the residual along the estimate, along the truth, and the filter's PSDs
+    let (mut along_est, mut along_truth) = (Vec::new(), Vec::new());
+    // the residual's parts: eq. (6)'s continuous-time linearisation remainder at the step's
+    // start (times h) of the model's stabilisers, axial drag, cross-flow drag and the rest
+    // (Coriolis and added mass, restoring, ν̇_c), each with model parameters: what the term
+    // at the truth leaves after the filter's (statistically linearised) value at x̂ and its
+    // slope times the true error
+    let part_names = [
+        "fin",
+        "axial drag",
+        "cross-flow drag",
+        "rest",
+        "fin e·ĉ",
+        "fin (|u|−E|u|)·δc",
+    ];
+    let mut parts: Vec<Vec<Vec<[f64; 6]>>> = vec![Vec::new(); 6];
+    // Σ (e·ĉ)² and Σ Var e·ĉ² on the pitch row (the truth's e against the filter's variance)
+    let mut fin_var = [0.0f64; 8];
+    let mut ur_stats = [0.0f64; 6];
+    // the relative velocity's error per step and the filter's decay rate β of it (as
+    // drag_remainder_psd computes it), per axis
+    let mut rel_err: Vec<Vec<[f64; 6]>> = Vec::new();
+    let mut beta_sum = [0.0f64; 3];
+    let mut sig_ends = [[0.0f64; 3]; 2];
+    // u_r's error split: ν part e_u and water part e_w = (Rᵀc)_x's error; Σ e_u², Σ e_w²,
+    // Σ e_u e_w against the filter's Σ P_uu, Σ a_wᵀP a_w, Σ the cross term
+    let mut split = [0.0f64; 6];
+    // Σ drag_remainder_psd per axis of u, v, w
+    let mut drag_sum = [0.0f64; 3];
+    // θ's error against other errors: Σ e_θ e_k, Σ e_k², and the filter's Σ P_θk, Σ P_kk
+    // (k: u, w, q, the north and east current, c_D, the AHRS θ bias, the four factors)
+    let corr_names = [
+        "u", "w", "q", "cN", "cE", "cD", "bθ", "kT", "kD", "kA", "km",
+    ];
+    let mut corr = [[0.0f64; 4]; 11];
+    let mut th = [0.0f64; 3];
+    let mut q_sum = [[0.0f64; 2]; 6];
+    // Σ θ² driven by the q residual, Σ S/(2cK) (total, q_nu alone), count, Σ c, Σ K
+    let mut theta_acc = [0.0f64; 6];
+    // the terms of the residual's variance the filter's P carries per step: Φ·e's part
+    for seed in 1..=runs {
+        let mut m = Mission::new(&s, seed, &cfg, opt);
+        let mut process = Process::new(
+            Vehicle::new(s.vehicle.clone()),
+            cfg.process,
+            cfg.jacobian_period,
+        )
+        .with_command_noise(&cfg.command_noise);
+        let mut exact = Process::new(truth_vehicle.clone(), cfg.process, cfg.jacobian_period);
+        let mut k = (m.time() / h).round() as u64;
+        let mut run_est = Vec::new();
+        let mut run_parts: Vec<Vec<[f64; 6]>> = vec![Vec::new(); 6];
+        let mut run_rel = Vec::new();
+        let mut run_truth = Vec::new();
+        let mut theta_res = (0.0f64, 0.0f64);
+        while !m.finished() {
+            let t0 = m.time();
+            let inside = t0 >= t_from && t0 + h <= t_to;
+            let prior = if inside {
+                let f = m.navigator().augmented().expect("default mode");
+                Some((f.x, f.covariance(), m.truth().clone()))
+            } else {
+                None
+            };
+            k += 1;
+            m.step_to(k as f64 * h);
+            let Some((x, p, truth)) = prior else {
+                continue;
+            };
+            let next_truth = m.truth().vehicle;
+            let nav: auvnav_model::state::State12 = x.fixed_rows::<12>(0).into_owned();
+            let c = current(&x);
+            // the filter's step (nav::tight::TightFilter::predict_body's mean)
+            process.set_fin_speed_sigma(relative_surge_sigma(&x, &p));
+            process.set_drag_sigma(relative_velocity_sigma(&x, &p));
+            let tau = process.command(&truth.codes);
+            let f = process.jacobian(&nav, &tau, &c, h, true);
+            let mut next = process.propagate(&nav, &tau, &c, h);
+            let fin = fin_remainder(&x, &p, process.vehicle(), &f, cfg.fin_remainder_tau);
+            let dk = x.fixed_rows::<FACTORS>(MISMATCH).into_owned();
+            let mut jall = nalgebra::SMatrix::<f64, 6, FACTORS>::zeros();
+            if let Some(j) = mismatch_columns(&process, &cfg, &f, &nav, &next, &tau, &c, h) {
+                let (rate, j) = process.mismatch_all_orders(&j, &dk);
+                process.set_mismatch_estimate(&dk);
+                next += heun_increment(&f, &rate, h);
+                jall = j;
+            }
+            let q_nu = process.body_noise(&cfg, &f, &nav, &next, &c, h);
+            {
+                let step = auvnav_model::nav::process_noise::Step {
+                    f: &f,
+                    x: &nav,
+                    next: &next,
+                    current: &c,
+                    dt: h,
+                };
+                let d = auvnav_model::nav::process_noise::drag_remainder_psd(
+                    process.vehicle(),
+                    &step,
+                    &cfg,
+                    &process.noise().thrust_psd(),
+                );
+                for j in 0..3 {
+                    drag_sum[j] += d[j];
+                }
+            }
+            let g = process.current_jacobian();
+            let g_d = process.vertical_current_jacobian();
+            // the true error and its linear propagation (Heun's Φ = I + F h + F² h²/2)
+            let mut e = truth.vehicle - nav;
+            for a in 3..6 {
+                e[a] = auvnav_model::angle::wrap_pi(e[a]);
+            }
+            let ec = truth.current_at_vehicle - c;
+            let ek = dk_true - dk;
+            {
+                use auvnav_model::nav::tight::{ATT_BIAS, CURRENT, VERTICAL_CURRENT};
+                let [_, att, _] = m.simulation_mut().sensors().inertial_biases();
+                let idx = [
+                    6,
+                    8,
+                    10,
+                    CURRENT,
+                    CURRENT + 1,
+                    VERTICAL_CURRENT,
+                    ATT_BIAS + 1,
+                    MISMATCH,
+                    MISMATCH + 1,
+                    MISMATCH + 2,
+                    MISMATCH + 3,
+                ];
+                // errors as truth − estimate
+                let ek_all = [
+                    e[6],
+                    e[8],
+                    e[10],
+                    ec.x,
+                    ec.y,
+                    ec.z,
+                    att[1] - x[ATT_BIAS + 1],
+                    ek[0],
+                    ek[1],
+                    ek[2],
+                    ek[3],
+                ];
+                for (k, (&i, &ei)) in idx.iter().zip(&ek_all).enumerate() {
+                    corr[k][0] += e[4] * ei;
+                    corr[k][1] += ei * ei;
+                    corr[k][2] += p[(4, i)];
+                    corr[k][3] += p[(i, i)];
+                }
+                th[0] += e[4];
+                th[1] += e[4] * e[4];
+                th[2] += p[(4, 4)];
+            }
+            let fe = f * e;
+            let phi_e = e + fe * h + f * fe * (0.5 * h * h);
+            let gc = g * nalgebra::Vector2::new(ec.x, ec.y);
+            let cur_e = gc * h + f * gc * (0.5 * h * h);
+            let lin: [f64; 6] = std::array::from_fn(|i| {
+                phi_e[6 + i] + cur_e[6 + i] + g_d[i] * ec.z * h + (jall * ek)[i] * h
+            });
+            run_est.push(std::array::from_fn::<f64, 6, _>(|i| {
+                next_truth[6 + i] - (next[6 + i] + lin[i])
+            }));
+            {
+                let model = process.vehicle();
+                let remainder = |edit: &dyn Fn(&mut Vehicle)| -> [f64; 6] {
+                    let mut vf = model.clone();
+                    edit(&mut vf);
+                    let mut vt = vf.clone();
+                    vt.damping.fin_speed_sigma = 0.0;
+                    vt.damping.drag_sigma = [0.0; 3];
+                    let at_truth = vt.derivative(&truth.vehicle, &tau, &truth.current_at_vehicle);
+                    let at_est = vf.derivative(&nav, &tau, &c);
+                    let (jx, jc) = vf.dynamics_jacobian(&nav, &c);
+                    let lin = jx * e + jc * ec;
+                    std::array::from_fn(|i| (at_truth[6 + i] - at_est[6 + i] - lin[i]) * h)
+                };
+                let full = remainder(&|_| {});
+                let no_fin = remainder(&|v| v.damping.fin_lift = 0.0);
+                let no_axial = remainder(&|v| v.damping.k_axial = 0.0);
+                let no_lateral = remainder(&|v| v.damping.k_lateral = 0.0);
+                let fin_p: [f64; 6] = std::array::from_fn(|i| full[i] - no_fin[i]);
+                let ax: [f64; 6] = std::array::from_fn(|i| full[i] - no_axial[i]);
+                let lat: [f64; 6] = std::array::from_fn(|i| full[i] - no_lateral[i]);
+                let rest: [f64; 6] = std::array::from_fn(|i| full[i] - fin_p[i] - ax[i] - lat[i]);
+                // the stabilisers' remainder split: k_f|u_r|·c = k_f(E|u| + s δu + e)(ĉ + δc)
+                // leaves e·ĉ (what fin_remainder models) and (|u_r| − E|u_r|)·δc
+                let d = &model.damping;
+                let rot = |x: &auvnav_model::state::State12, c: &nalgebra::Vector3<f64>| {
+                    let t = auvnav_model::vehicle::kinematics::EulerTrig::new(x[3], x[4], x[5]);
+                    auvnav_model::vehicle::kinematics::rotation(&t).transpose() * c
+                };
+                let (vc_t, vc_e) = (
+                    rot(&truth.vehicle, &truth.current_at_vehicle),
+                    rot(&nav, &c),
+                );
+                let xv = &truth.vehicle;
+                let (u_t, u_e) = (xv[6] - vc_t.x, nav[6] - vc_e.x);
+                let cross = |x: &auvnav_model::state::State12, vc: &nalgebra::Vector3<f64>| {
+                    (x[7] - vc.y + x[11] * d.fin_x, x[8] - vc.z - x[10] * d.fin_x)
+                };
+                let (cy_t, cz_t) = cross(xv, &vc_t);
+                let (cy_e, cz_e) = cross(&nav, &vc_e);
+                let sigma_u = d.fin_speed_sigma;
+                let (mean, slope) = auvnav_model::vehicle::damping::expected_abs(u_e, sigma_u);
+                let e_abs = u_t.abs() - mean - slope * (u_t - u_e);
+                let force = |cy: f64, cz: f64, k: f64| {
+                    let f = nalgebra::Vector6::new(0.0, cy, cz, 0.0, -d.fin_x * cz, d.fin_x * cy)
+                        * (d.fin_lift * k);
+                    let a = model.mass_inverse * f;
+                    std::array::from_fn::<f64, 6, _>(|i| -a[i] * h)
+                };
+                let e_c = force(cy_e, cz_e, e_abs);
+                let prod = force(cy_t - cy_e, cz_t - cz_e, u_t.abs() - mean);
+                let (_, var_e) =
+                    auvnav_model::vehicle::damping::abs_residual_variances(u_e, sigma_u);
+                fin_var[0] += (e_abs * cz_e).powi(2);
+                fin_var[1] += var_e * cz_e * cz_e;
+                run_rel.push([
+                    u_t - u_e,
+                    (xv[7] - vc_t.y) - (nav[7] - vc_e.y),
+                    (xv[8] - vc_t.z) - (nav[8] - vc_e.z),
+                    0.0,
+                    0.0,
+                    0.0,
+                ]);
+                {
+                    let sig = relative_velocity_sigma(&x, &p);
+                    if run_rel.len() == 1 {
+                        for j in 0..3 {
+                            sig_ends[0][j] += sig[j] * sig[j];
+                        }
+                    }
+                    if t0 + 2.0 * h > t_to {
+                        for j in 0..3 {
+                            sig_ends[1][j] += sig[j] * sig[j];
+                        }
+                    }
+                    let gm = |sigma: f64, tau: f64| (2.0 * sigma * sigma / tau, 1.0 / tau);
+                    let (q_h, b_h) = gm(cfg.current_sigma, cfg.current_tau);
+                    let (q_v, b_v) = gm(cfg.vertical_current_sigma, cfg.vertical_current_tau);
+                    for j in 0..3 {
+                        let r = |i: usize| f[(i, 6 + j)];
+                        let (h2, v2) = (r(0) * r(0) + r(1) * r(1), r(2) * r(2));
+                        let lambda = (-f[(6 + j, 6 + j)]).max(0.0);
+                        let qq = q_nu[j] + h2 * q_h + v2 * q_v;
+                        let open = (q_nu[j] * lambda + h2 * q_h * b_h + v2 * q_v * b_v) / qq;
+                        beta_sum[j] += (qq / (sig[j] * sig[j]) - open).max(open);
+                    }
+                }
+                {
+                    let (eu, ew) = (xv[6] - nav[6], vc_t.x - vc_e.x);
+                    let t =
+                        auvnav_model::vehicle::kinematics::EulerTrig::new(nav[3], nav[4], nav[5]);
+                    let r = auvnav_model::vehicle::kinematics::rotation(&t);
+                    use auvnav_model::nav::tight::{CURRENT, VERTICAL_CURRENT};
+                    let idx = [CURRENT, CURRENT + 1, VERTICAL_CURRENT];
+                    let a = [r[(0, 0)], r[(1, 0)], r[(2, 0)]];
+                    let (mut pww, mut puw) = (0.0, 0.0);
+                    for j in 0..3 {
+                        puw += a[j] * p[(6, idx[j])];
+                        for k in 0..3 {
+                            pww += a[j] * a[k] * p[(idx[j], idx[k])];
+                        }
+                    }
+                    split[0] += eu * eu;
+                    split[1] += ew * ew;
+                    split[2] += eu * ew;
+                    split[3] += p[(6, 6)];
+                    split[4] += pww;
+                    split[5] += puw;
+                }
+                fin_var[2] += (u_t - u_e).powi(2);
+                fin_var[3] += sigma_u * sigma_u;
+                fin_var[4] += e_abs * e_abs;
+                fin_var[5] += var_e;
+                fin_var[6] += e_abs;
+                fin_var[7] += u_e.abs() / sigma_u;
+                ur_stats[0] += u_e.abs();
+                ur_stats[1] += u_t.abs();
+                ur_stats[2] += u_e;
+                ur_stats[3] += u_t;
+                ur_stats[4] += sigma_u;
+                ur_stats[5] += xv[6].abs();
+                for (run, v) in run_parts.iter_mut().zip([fin_p, ax, lat, rest, e_c, prod]) {
+                    run.push(v);
+                }
+            }
+            // along the truth: the exact model with the truth's parameters and current
+            let tau_t = exact.command(&truth.codes);
+            let next_t = exact.propagate(&truth.vehicle, &tau_t, &truth.current_at_vehicle, h);
+            run_truth.push(std::array::from_fn::<f64, 6, _>(|i| {
+                next_truth[6 + i] - next_t[6 + i]
+            }));
+            for i in 0..6 {
+                q_sum[i][0] += q_nu[i];
+                q_sum[i][1] += fin.map_or(0.0, |g| g[i] * g[i]);
+            }
+            // pitch as a damped oscillator θ̈ + cθ̇ + Kθ = a (c, K from F's pitch row):
+            // the θ the residual on q drives open-loop, against the filter's own S/(2cK)
+            let (cq, kq) = (-f[(10, 10)], -f[(10, 4)]);
+            let wq = run_est.last().map_or(0.0, |r| r[4]);
+            theta_res.1 += (-kq * theta_res.0 - cq * theta_res.1) * h + wq;
+            theta_res.0 += theta_res.1 * h;
+            if t0 >= t_from + 10.0 {
+                theta_acc[0] += theta_res.0 * theta_res.0;
+                let s_f = q_nu[4] + fin.map_or(0.0, |g| g[4] * g[4]);
+                theta_acc[1] += s_f / (2.0 * cq * kq);
+                theta_acc[2] += q_nu[4] / (2.0 * cq * kq);
+                theta_acc[3] += 1.0;
+                theta_acc[4] += cq;
+                theta_acc[5] += kq;
+            }
+        }
+        along_est.push(run_est);
+        rel_err.push(run_rel);
+        for (all, run) in parts.iter_mut().zip(run_parts) {
+            all.push(run);
+        }
+        along_truth.push(run_truth);
+    }
+    let n: usize = along_est.iter().map(Vec::len).sum();
+    // white-equivalent PSD by block of `block` steps within each run (variance of the
+    // block sums per second) and the mean drift (per second)
+    let psd = |v: &[Vec<[f64; 6]>], block: usize, i: usize| {
+        let sums: Vec<f64> = v
+            .iter()
+            .flat_map(|run| {
+                run.chunks_exact(block)
+                    .map(|c| c.iter().map(|r| r[i]).sum::<f64>())
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let mean = sums.iter().sum::<f64>() / sums.len() as f64;
+        let var = sums.iter().map(|s| s * s).sum::<f64>() / sums.len() as f64;
+        (var / (block as f64 * h), mean / (block as f64 * h))
+    };
+    println!("window {t_from}-{t_to} s, {runs} runs, {n} steps");
+    let nt = theta_acc[3].max(1.0);
+    println!(
+        "θ driven open-loop by the q residual (after 10 s of the window): RMS {:.3} mrad; by the filter's white PSD on q, S/(2cK): {:.3} mrad (q_nu alone {:.3}); mean c {:.3} 1/s, K {:.3} 1/s²",
+        1e3 * (theta_acc[0] / nt).sqrt(),
+        1e3 * (theta_acc[1] / nt).sqrt(),
+        1e3 * (theta_acc[2] / nt).sqrt(),
+        theta_acc[4] / nt,
+        theta_acc[5] / nt
+    );
+    // the θ each part's q residual drives open-loop (c, K at their window means)
+    let (cq, kq) = (theta_acc[4] / nt, theta_acc[5] / nt);
+    let theta_of = |v: &[Vec<[f64; 6]>]| {
+        let (mut s2, mut n) = (0.0, 0.0);
+        for run in v {
+            let (mut th, mut om) = (0.0f64, 0.0f64);
+            for (k, r) in run.iter().enumerate() {
+                om += (-kq * th - cq * om) * h + r[4];
+                th += om * h;
+                if k as f64 * h >= 10.0 {
+                    s2 += th * th;
+                    n += 1.0;
+                }
+            }
+        }
+        1e3 * (s2 / f64::max(n, 1.0)).sqrt()
+    };
+    println!(
+        "θ (mrad) the q residual drives at the mean c, K: all {:.3}; eq. (6)'s remainder by part: {}",
+        theta_of(&along_est),
+        part_names
+            .iter()
+            .zip(&parts)
+            .map(|(n, v)| format!("{n} {:.3}", theta_of(v)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    println!(
+        "pitch row: mean (e·ĉ_z)² {:.3e} against the filter's Var e·ĉ_z² {:.3e}",
+        fin_var[0] / n as f64,
+        fin_var[1] / n as f64
+    );
+    println!(
+        "u_r: mean error² {:.3e} against the filter's σ² {:.3e}; |u_r|'s remainder e: mean e² {:.3e}, filter's Var e {:.3e}, mean e {:+.2e}; mean |û_r|/σ {:.2}",
+        fin_var[2] / n as f64,
+        fin_var[3] / n as f64,
+        fin_var[4] / n as f64,
+        fin_var[5] / n as f64,
+        fin_var[6] / n as f64,
+        fin_var[7] / n as f64
+    );
+    println!(
+        "drag_remainder_psd mean on u, v, w: {:.2e} {:.2e} {:.2e}",
+        drag_sum[0] / n as f64,
+        drag_sum[1] / n as f64,
+        drag_sum[2] / n as f64
+    );
+    println!(
+        "θ error: mean {:+.3} mrad, RMS {:.3} mrad, filter σ {:.3} mrad; correlation with (actual / filter's): {}",
+        1e3 * th[0] / n as f64,
+        1e3 * (th[1] / n as f64).sqrt(),
+        1e3 * (th[2] / n as f64).sqrt(),
+        corr_names
+            .iter()
+            .zip(&corr)
+            .map(|(nm, c)| format!(
+                "{nm} {:+.2}/{:+.2}",
+                c[0] / (th[1] * c[1]).sqrt(),
+                c[2] / (th[2] * c[3]).sqrt()
+            ))
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    let us = |k: usize| 1e3 * ur_stats[k] / n as f64;
+    println!(
+        "u_r (mm/s): mean |û_r| {:.1}, |u_r| {:.1}; mean û_r {:+.1}, u_r {:+.1}; mean σ_u {:.1}; mean |u| {:.1}",
+        us(0),
+        us(1),
+        us(2),
+        us(3),
+        us(4),
+        us(5)
+    );
+    let sn = |k: usize| split[k] / n as f64;
+    println!(
+        "u_r = u − (Rᵀc)_x: error² of u {:.3e} (filter {:.3e}), of the water part {:.3e} (filter {:.3e}), their product {:+.3e} (filter {:+.3e})",
+        sn(0),
+        sn(3),
+        sn(1),
+        sn(4),
+        sn(2),
+        sn(5)
+    );
+    // the errors' autocorrelation at lags (s), pooled over runs (not mean-removed), and the
+    // filter's σ² growth rate over the window
+    let lags = [0.5f64, 1.0, 2.0, 5.0, 10.0, 20.0, 40.0];
+    for (j, name) in ["u_r", "v_r", "w_r"].iter().enumerate() {
+        let acf: Vec<String> = lags
+            .iter()
+            .map(|&l| {
+                let k = (l / h).round() as usize;
+                let (mut c, mut v) = (0.0, 0.0);
+                for run in &rel_err {
+                    for t in 0..run.len().saturating_sub(k) {
+                        c += run[t][j] * run[t + k][j];
+                        v += run[t][j] * run[t][j];
+                    }
+                }
+                format!("{:.2}", c / v)
+            })
+            .collect();
+        println!(
+            "{name} error autocorrelation at {lags:?} s: {}; filter's σ² at the window's start / end (mean over runs) {:.3e} / {:.3e}",
+            acf.join(" "),
+            sig_ends[0][j] / runs as f64,
+            sig_ends[1][j] / runs as f64
+        );
+    }
+    for (j, name) in ["u_r", "v_r", "w_r"].iter().enumerate() {
+        let var = psd(&rel_err, 1, j).0 * h;
+        let cols: Vec<String> = [25usize, 100, 250, 500, 1000, 2000]
+            .iter()
+            .map(|&b| format!("{:.1}", psd(&rel_err, b, j).0 / (2.0 * var)))
+            .collect();
+        println!(
+            "{name} error: RMS {:.4} m/s, correlation time PSD/(2 var) by block [25, 100, 250, 500, 1000, 2000]: {} s; the filter's 1/β {:.1} s",
+            var.sqrt(),
+            cols.join(" "),
+            n as f64 / beta_sum[j]
+        );
+    }
+    for (i, name) in ["u", "v", "w", "p", "q", "r"].iter().enumerate() {
+        let blocks = [1usize, 5, 25, 100, 250, 500];
+        let fmt_parts = || {
+            part_names
+                .iter()
+                .zip(&parts)
+                .map(|(n, v)| {
+                    let cols: Vec<String> = blocks
+                        .iter()
+                        .map(|&b| format!("{:.1e}", psd(v, b, i).0))
+                        .collect();
+                    format!("{n} {}", cols.join(" "))
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        };
+        println!("{name} parts: {}", fmt_parts());
+        let fmt = |v: &[Vec<[f64; 6]>]| {
+            blocks
+                .iter()
+                .map(|&b| {
+                    let (p, mean) = psd(v, b, i);
+                    format!("{p:.2e}/{mean:+.0e}")
+                })
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        println!(
+            "{name}: filter PSD {:.2e} (q_nu {:.2e}, fin {:.2e}); residual PSD/drift by block {blocks:?} along the estimate {}; split (along the truth, exact model) {}",
+            (q_sum[i][0] + q_sum[i][1]) / n as f64,
+            q_sum[i][0] / n as f64,
+            q_sum[i][1] / n as f64,
+            fmt(&along_est),
+            fmt(&along_truth),
+        );
     }
 }
