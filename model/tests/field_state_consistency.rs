@@ -7,6 +7,7 @@ mod support;
 
 use auvnav_model::nav::NavConfig;
 use auvnav_model::scenario::Scenario;
+use support::env_or;
 
 fn env_f64(key: &str) -> Option<f64> {
     std::env::var(key).ok().and_then(|v| v.parse().ok())
@@ -19,13 +20,6 @@ fn without_fins_if_asked(mut s: Scenario) -> Scenario {
         s.vehicle.fin_lift_coefficient = 0.0;
     }
     s
-}
-
-fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
-    std::env::var(key)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
 }
 
 /// Prints RMS error ÷ RMS σ of each of the 12 states of eq. (6) after convergence, split
@@ -75,12 +69,7 @@ fn per_state_error_over_sigma() {
             *v = l;
         }
     }
-    if let Some(v) = env_f64("CUR_SIGMA") {
-        cfg.current_sigma = v;
-    }
-    if let Some(v) = env_f64("CUR_TAU") {
-        cfg.current_tau = v;
-    }
+    support::current_knobs(&mut cfg);
     if let Some(v) = env_f64("RESIDUAL") {
         if let Some(r) = &mut cfg.command_noise.mismatch_residual {
             for x in r.iter_mut() {
@@ -420,12 +409,7 @@ fn augmented_error_over_sigma() {
         _ => Scenario::field(),
     };
     let mut cfg = NavConfig::both_modes(&s)[0].clone();
-    if let Some(v) = env_f64("CUR_SIGMA") {
-        cfg.current_sigma = v;
-    }
-    if let Some(v) = env_f64("CUR_TAU") {
-        cfg.current_tau = v;
-    }
+    support::current_knobs(&mut cfg);
     let dk = s.disturbance.mismatch.deviations();
     let edges = [20.0, 40.0, 60.0, 80.0, 150.0, 1e9];
     let w = edges.len() - 1;
@@ -581,12 +565,7 @@ fn per_seed_nees() {
     };
     let s = without_fins_if_asked(s);
     let mut cfg = NavConfig::both_modes(&s)[0].clone();
-    if let Some(v) = env_f64("CUR_SIGMA") {
-        cfg.current_sigma = v;
-    }
-    if let Some(v) = env_f64("CUR_TAU") {
-        cfg.current_tau = v;
-    }
+    support::current_knobs(&mut cfg);
     let edges = [20.0, 40.0, 60.0, 80.0, 150.0, 1e9];
     let w = edges.len() - 1;
     let names = [
@@ -725,12 +704,7 @@ fn trace_seed_nees() {
     let above: f64 = env_or("ABOVE", 1e9);
     let s = without_fins_if_asked(Scenario::field());
     let mut cfg = NavConfig::both_modes(&s)[0].clone();
-    if let Some(v) = env_f64("CUR_SIGMA") {
-        cfg.current_sigma = v;
-    }
-    if let Some(v) = env_f64("CUR_TAU") {
-        cfg.current_tau = v;
-    }
+    support::current_knobs(&mut cfg);
     let dk = s.disturbance.mismatch.deviations();
     let names = [
         "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",

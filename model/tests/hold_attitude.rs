@@ -193,30 +193,15 @@
 //! body-x water part 6.4·10⁻⁴ against 3.1·10⁻⁴, with the u remainder coloured and the Munk
 //! remainder still 15.14 / 11.46 (u 1.39, θ 1.21).
 
+mod support;
+
 use auvnav_model::metrics::table::error;
 use auvnav_model::mission::{Mission, MissionOptions, CONVERGED_AFTER};
 use auvnav_model::nav::tight::{ATT_BIAS, CURRENT, GYRO_BIAS, VERTICAL_CURRENT};
 use auvnav_model::nav::NavConfig;
 use auvnav_model::scenario::Scenario;
 use auvnav_model::sim::truth_params;
-
-fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
-    std::env::var(key)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
-
-/// Experiment knobs on the filter's tuning (diagnostic; none set: as tuned): `CUR_SIGMA`,
-/// `CUR_TAU` the current-at-vehicle state's Gauss–Markov σ (m/s) and τ (s).
-fn knobs(cfg: &mut NavConfig) {
-    if let Some(v) = std::env::var("CUR_SIGMA").ok().and_then(|v| v.parse().ok()) {
-        cfg.current_sigma = v;
-    }
-    if let Some(v) = std::env::var("CUR_TAU").ok().and_then(|v| v.parse().ok()) {
-        cfg.current_tau = v;
-    }
-}
+use support::env_or;
 
 type Edit = fn(&mut Scenario);
 
@@ -291,7 +276,7 @@ fn hold_attitude_by_truth_part() {
             e(&mut s);
         }
         let mut cfg = NavConfig::both_modes(&s)[0].clone();
-        knobs(&mut cfg);
+        support::current_knobs(&mut cfg);
         let (mut e2, mut p2) = (vec![[0.0f64; 9]; w], vec![[0.0f64; 9]; w]);
         let (mut nees, mut n) = (vec![0.0; w], vec![0usize; w]);
         for seed in env_or("FROM", 1u64)..=runs {
@@ -422,7 +407,7 @@ fn hold_model_residual() {
     let (t_from, t_to): (f64, f64) = (env_or("FROM", 80.0), env_or("TO", 150.0));
     let s = Scenario::field();
     let mut cfg = NavConfig::both_modes(&s)[0].clone();
-    knobs(&mut cfg);
+    support::current_knobs(&mut cfg);
     let truth_vehicle = Vehicle::new(truth_params(&s.vehicle, &s.disturbance.mismatch));
     let dk_true = nalgebra::SVector::<f64, FACTORS>::from(s.disturbance.mismatch.deviations());
     let opt = MissionOptions::estimates_only();

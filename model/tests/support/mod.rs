@@ -9,6 +9,7 @@ use auvnav_model::state::State12;
 /// Runs seed `seed` of `s` under `cfg` at the mission's output step and calls
 /// `visit(t, error, estimate)` at every step after convergence (t ≥ `CONVERGED_AFTER`), the
 /// error being the estimate's minus the truth's navigation state (angles wrapped).
+#[allow(dead_code)] // not every test binary that includes `support` uses it
 pub fn for_each_converged_step(
     s: &Scenario,
     seed: u64,
@@ -43,5 +44,26 @@ pub fn for_each_converged_mission_step(
             continue;
         }
         visit(m.time(), &mut m);
+    }
+}
+
+/// A harness knob from the environment: `default` when it is unset or does not parse.
+#[allow(dead_code)] // not every test binary that includes `support` has knobs
+pub fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
+    std::env::var(key)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+/// The diagnostic harnesses' knobs on the current-at-vehicle state (none set: as tuned):
+/// `CUR_SIGMA` its Gauss–Markov σ (m/s), `CUR_TAU` its τ (s).
+#[allow(dead_code)]
+pub fn current_knobs(cfg: &mut NavConfig) {
+    if let Some(v) = std::env::var("CUR_SIGMA").ok().and_then(|v| v.parse().ok()) {
+        cfg.current_sigma = v;
+    }
+    if let Some(v) = std::env::var("CUR_TAU").ok().and_then(|v| v.parse().ok()) {
+        cfg.current_tau = v;
     }
 }
