@@ -170,7 +170,7 @@ pub struct ProcessNoise {
 }
 
 /// The factor on the unknown command's per-period PSD after `age` s without codes:
-/// max(1, 2·age/period). Why: an unknown command is not redrawn every control period but
+/// max(1, 2·age/period) (departure 34 in model/README.md: the paper always knows the command). Why: an unknown command is not redrawn every control period but
 /// held — the controller's last command, or whatever the vehicle was sent since — so its
 /// force error is closer to a random constant over the outage than to white noise. A
 /// constant acceleration error of variance σ_a² on a damped axis (rate λ) gives a velocity
