@@ -2,6 +2,7 @@
 
 The FMUs are read from $AUVNAV_FMU_DIR (set by `cargo xtask test`), default <repo>/target/fmu.
 """
+import atexit
 import ctypes
 import os
 import pathlib
@@ -27,7 +28,10 @@ def unzipped(fmu):
     """One extraction per FMU per session (simulate_fmu then skips unzipping)."""
     fmu = str(fmu)
     if fmu not in _extracted:
-        _extracted[fmu] = (extract(fmu), read_model_description(fmu))
+        d = extract(fmu)
+        # removed when the test process ends (every pytest run left two in the temp folder)
+        atexit.register(shutil.rmtree, d, True)
+        _extracted[fmu] = (d, read_model_description(fmu))
     return _extracted[fmu]
 
 

@@ -11,6 +11,7 @@ import pathlib
 import shutil
 import tempfile
 import time
+import weakref
 
 import numpy as np
 
@@ -37,6 +38,9 @@ class Mission:
         self.fmu_path = str(fmu_path)
         self.md = read_model_description(self.fmu_path)
         self.dir = extract(self.fmu_path)
+        # The extracted copy goes when the Mission does (or at interpreter exit): every
+        # campaign left one folder of ~3 MB per worker in the temp directory.
+        self._remove_dir = weakref.finalize(self, shutil.rmtree, self.dir, True)
         self.vars = fmuvars.resolve(self.md)
         self.log = []
         self.slave = FMU2Slave(
