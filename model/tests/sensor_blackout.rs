@@ -25,19 +25,25 @@
 use auvnav_model::nav::NavConfig;
 use auvnav_model::scenario::Scenario;
 use auvnav_model::stepper::Stepper;
-use auvnav_model::MeasurementKind;
+use auvnav_model::{Measurement, MeasurementKind};
 
 const BLACKOUT: (f64, f64) = (40.0, 70.0);
 
 /// Per 0.1 s step (t, horizontal error m, horizontal σ m) of the estimate against the truth,
-/// every measurement in the blackout withheld from the navigator.
-fn run(scenario: &Scenario, config: &NavConfig, seed: u64, until: f64) -> Vec<(f64, f64, f64)> {
+/// the navigator given only the measurements `keep` accepts.
+fn run(
+    scenario: &Scenario,
+    config: &NavConfig,
+    seed: u64,
+    until: f64,
+    keep: impl Fn(&Measurement) -> bool,
+) -> Vec<(f64, f64, f64)> {
     let x0 = scenario.initial_state();
     let mut stepper = Stepper::new(scenario, seed, config, &x0);
     let mut out = Vec::new();
     for k in 1..=(until * 10.0).round() as u32 {
         let t = f64::from(k) * 0.1;
-        stepper.step_to(t, |m| !(m.t >= BLACKOUT.0 && m.t < BLACKOUT.1), |_, _| {});
+        stepper.step_to(t, &keep, |_, _| {});
         let (e, truth) = (stepper.estimate(), &stepper.truth().vehicle);
         assert!(
             e.state.iter().all(|v| v.is_finite()),
@@ -48,6 +54,18 @@ fn run(scenario: &Scenario, config: &NavConfig, seed: u64, until: f64) -> Vec<(f
         out.push((t, error, sigma));
     }
     out
+}
+
+/// Every measurement in the blackout withheld.
+fn outside_blackout(m: &Measurement) -> bool {
+    !(m.t >= BLACKOUT.0 && m.t < BLACKOUT.1)
+}
+
+/// Only the thruster codes in [`CODES_OUT`] withheld (every other sensor keeps coming).
+fn outside_codes_outage(m: &Measurement) -> bool {
+    !(matches!(m.kind, MeasurementKind::ThrusterCodes(_))
+        && m.t >= CODES_OUT.0
+        && m.t < CODES_OUT.1)
 }
 
 /// The largest error at or after `from` s.
@@ -67,8 +85,8 @@ fn a_blackout_of_every_sensor_is_recovered_from() {
         input_timeout: f64::MAX,
         ..tuned.clone()
     };
-    let timeout = run(&s, &tuned, 13, 120.0);
-    let codes_held = run(&s, &held, 13, 120.0);
+    let timeout = run(&s, &tuned, 13, 120.0, outside_blackout);
+    let codes_held = run(&s, &held, 13, 120.0, outside_blackout);
     // the step before the sensors return (t = 69.9 s)
     let end = 698;
     println!(
@@ -108,37 +126,6 @@ fn a_blackout_of_every_sensor_is_recovered_from() {
     );
 }
 
-/// Per 0.1 s step (t, horizontal error m, horizontal σ m) with only the thruster codes
-/// withheld in `window` (every other sensor keeps coming).
-fn run_without_codes(
-    scenario: &Scenario,
-    config: &NavConfig,
-    seed: u64,
-    window: (f64, f64),
-    until: f64,
-) -> Vec<(f64, f64, f64)> {
-    let x0 = scenario.initial_state();
-    let mut stepper = Stepper::new(scenario, seed, config, &x0);
-    let mut out = Vec::new();
-    for k in 1..=(until * 10.0).round() as u32 {
-        let t = f64::from(k) * 0.1;
-        stepper.step_to(
-            t,
-            |m| {
-                !(matches!(m.kind, MeasurementKind::ThrusterCodes(_))
-                    && m.t >= window.0
-                    && m.t < window.1)
-            },
-            |_, _| {},
-        );
-        let (e, truth) = (stepper.estimate(), &stepper.truth().vehicle);
-        let error = (e.state[0] - truth[0]).hypot(e.state[1] - truth[1]);
-        let sigma = (e.covariance[(0, 0)] + e.covariance[(1, 1)]).sqrt();
-        out.push((t, error, sigma));
-    }
-    out
-}
-
 /// The share of the steps in [`CODES_OUT`] whose horizontal error is within 2σ (98 % for a
 /// consistent isotropic 2-D Gaussian).
 fn inside_two_sigma(steps: &[(f64, f64, f64)]) -> f64 {
@@ -165,8 +152,8 @@ fn a_thruster_codes_outage_keeps_sigma_honest() {
             input_timeout: f64::MAX,
             ..tuned.clone()
         };
-        let timeout = inside_two_sigma(&run_without_codes(&s, &tuned, 13, CODES_OUT, 200.0));
-        let codes_held = inside_two_sigma(&run_without_codes(&s, &held, 13, CODES_OUT, 200.0));
+        let timeout = inside_two_sigma(&run(&s, &tuned, 13, 200.0, outside_codes_outage));
+        let codes_held = inside_two_sigma(&run(&s, &held, 13, 200.0, outside_codes_outage));
         println!("{name}: inside 2σ {timeout:.3} (timeout) / {codes_held:.3} (codes held)");
         assert!(timeout >= 0.9, "{name}: {timeout}");
         if name == "paper" {
