@@ -192,6 +192,42 @@
 //! after 17.15 / 12.98 (u 1.51, θ 1.23; hold_attitude 100 runs from 80 s 12.95 → 14.22),
 //! body-x water part 6.4·10⁻⁴ against 3.1·10⁻⁴, with the u remainder coloured and the Munk
 //! remainder still 15.14 / 11.46 (u 1.39, θ 1.21).
+//!
+//! # Where in the hold: the arrival, 100–130 s (ninth session, main 7d78651)
+//!
+//! `RUNS=60 … hold_nees_blocks` (below; seeds 1–60) splits the 80–150 s window: the 12-D
+//! NEES is inside its bounds through the deceleration (80–100 s: 11.61 / 11.31 / 12.27 in 80–90
+//! / 90–95 / 95–100 s) and leaves them when the vehicle comes to rest: 12.64 (100–105 s),
+//! 15.83, 17.73, 15.26 (105–120 s), 14.63 (120–130 s), 13.06 / 13.08 (130–150 s), then 12.44
+//! (150–180 s), 12.30 (180–240 s), 11.58 (after 240 s). The block that carries it is the
+//! linear velocity's (3-D marginal NEES 3.56 / 4.56 / 4.28 in 105–120 s) with u at 1.33 /
+//! 1.87 / 1.47 of its σ; θ is at 1.12–1.25 from 95 s to 150 s (the attitude block 3.3–3.5),
+//! position and rates are not it (2.8–3.1, 2.5–3.0). `hold_arrival_trace` (below) shows the
+//! cause is u_r's crossing of the kink: the mean u falls 0.27 m/s (80 s) → 0.01 (100 s) → 0
+//! (107 s) under a braking thrust (τ_x −3.7 N → −0.2 N), the ratio |û_r|/σ falls 19 → 1.7 →
+//! 1.4, and u_r's error over its σ, 0.86–1.07 until 100 s, rises to 1.27 / 1.44 / 1.59 / 1.49
+//! at 102.5 / 105 / 107.5 / 110 s, u's with it to 1.51 / 1.95 at 107.5 / 110 s, back to
+//! 1.0–1.2 by 120–125 s. `FROM=100 TO=120 hold_model_residual` (20 runs): u_r's error² 1.38·10⁻³
+//! against σ² 3.77·10⁻⁴ (water part 1.53·10⁻³ against 3.93·10⁻⁴), its autocorrelation 0.77 at
+//! 5 s and 0.59 at 10 s where `drag_remainder_psd`'s 1/β is 4.4 s; u's residual by 10 s block
+//! 9.3·10⁻⁷ m²/s³, all of it the axial drag's linearisation remainder, against the filter's
+//! 3.6·10⁻⁸ (its drag remainder 8.4·10⁻⁹); the filter's σ² of u_r grows 2.4 → 9.3·10⁻⁴ over
+//! the 20 s, where the current's driving noise alone (6·10⁻⁵ m²/s³) would give 2.4 → 14·10⁻⁴.
+//!
+//! Note on `drag_remainder_psd`'s decay rate: β = q/σ² − ρ is the closed-loop rate of a
+//! scalar filter *in steady state*; the Riccati equation Ṗ = q − 2ρP − P²/r gives
+//! β = ρ + P/r = q/P − ρ − Ṗ/P in general, which is ρ (no correction) while P grows at its
+//! open-loop rate. In 100–120 s P grows at ≈ 3.5·10⁻⁵ of q ≈ 6·10⁻⁵ m²/s³: β ≈ 0.05 s⁻¹ (20 s,
+//! the error's measured correlation time) against the steady-state 0.16 s⁻¹. Not yet tried
+//! in the filter.
+//!
+//! Tried and not kept: the stabilisers' remainder as a Gauss–Markov shaping state (N 38: ε of
+//! |u_r| = E|u_r| + s·δu_r + ε, variance Var e per step, time τ/2 = 15 s, coupled into ν
+//! by ∂ν̇/∂ε in place of the white g·gᵀ; prototype on 7d78651, `RUNS=60 hold_nees_blocks`): r
+//! becomes consistent (0.72–0.76 → 0.98–1.12 of its σ) but u and θ worse (u 1.44 / 1.66 / 1.74
+//! in 100–120 / 120–150 / 150–180 s, θ 1.18 / 1.30 / 1.34): the 12-D NEES 15.61 / 17.98 /
+//! 18.11 / 15.78 / 13.54 in 100–120 / 120–150 / 150–180 / 180–240 / 240– s against 15.37 /
+//! 13.59 / 12.44 / 12.30 / 11.58; the transit unchanged (11.61 / 11.81 / 12.18).
 
 mod support;
 
@@ -916,6 +952,202 @@ fn hold_model_residual() {
             q_sum[i][1] / n as f64,
             fmt(&along_est),
             fmt(&along_truth),
+        );
+    }
+}
+
+/// Prints, per window (`EDGES`, comma-separated s; default 20, 40, 60, 80, 100, 120, 150,
+/// 180, 240, end: the transit, the hold's first 70 s in three parts, the second buoy's outage
+/// 120–180 s and the rest), the mean 12-D NEES and the NEES of its four 3-D marginal blocks
+/// (position x y z, attitude φ θ ψ, linear velocity u v w, rates p q r: each 3 when
+/// consistent), RMS error ÷ RMS σ per state, and the fraction of the window's steps whose
+/// mean 12-D NEES over the runs lies inside its per-step two-sided 95 % bounds
+/// (`metrics::stats::averaged_chi2_bounds`; with `RUNS` runs, not the verdict's 200: the
+/// bounds are wider) with the fractions below and above. `RUNS=60 cargo test --release -p
+/// auvnav-model --test hold_attitude -- --ignored --nocapture hold_nees_blocks`
+/// (`CUR_SIGMA`/`CUR_TAU` as the other harnesses; `FROM` the first seed).
+#[test]
+#[ignore = "diagnostic: prints the 12-D NEES by window and 3-D block"]
+fn hold_nees_blocks() {
+    use auvnav_model::metrics::stats::averaged_chi2_bounds;
+    let runs: u64 = env_or("RUNS", 20);
+    let from: u64 = env_or("FROM", 1);
+    let s = Scenario::field();
+    let mut cfg = NavConfig::both_modes(&s)[0].clone();
+    support::current_knobs(&mut cfg);
+    let edges: Vec<f64> = std::env::var("EDGES")
+        .ok()
+        .map(|v| v.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+        .unwrap_or_else(|| {
+            vec![
+                20.0, 40.0, 60.0, 80.0, 100.0, 120.0, 150.0, 180.0, 240.0, 1e9,
+            ]
+        });
+    let w = edges.len() - 1;
+    let h = MissionOptions::estimates_only().step;
+    // per window: Σ NEES12, Σ block NEES ×4, count; Σ e², Σ σ² per state
+    let mut sums = vec![[0.0f64; 6]; w];
+    let (mut e2, mut p2) = (vec![[0.0f64; 12]; w], vec![[0.0f64; 12]; w]);
+    // per step after convergence: Σ NEES12 over the runs and the count
+    let mut per_step: Vec<(f64, f64, usize)> = Vec::new();
+    for seed in from..from + runs {
+        support::for_each_converged_step(&s, seed, &cfg, |t, e, est| {
+            let Some(part) = (0..w).find(|&k| t >= edges[k] && t < edges[k + 1]) else {
+                return;
+            };
+            let pc = &est.covariance;
+            let ev = nalgebra::SVector::<f64, 12>::from_fn(|i, _| e[i]);
+            let Some(inv) = pc.try_inverse() else {
+                return;
+            };
+            let nees = (ev.transpose() * inv * ev)[0];
+            sums[part][0] += nees;
+            for b in 0..4 {
+                let pb = pc.fixed_view::<3, 3>(3 * b, 3 * b).into_owned();
+                let eb = ev.fixed_rows::<3>(3 * b).into_owned();
+                if let Some(ib) = pb.try_inverse() {
+                    sums[part][1 + b] += (eb.transpose() * ib * eb)[0];
+                }
+            }
+            sums[part][5] += 1.0;
+            for i in 0..12 {
+                e2[part][i] += e[i] * e[i];
+                p2[part][i] += pc[(i, i)];
+            }
+            let k = ((t - CONVERGED_AFTER) / h).round() as usize;
+            if per_step.len() <= k {
+                per_step.resize(k + 1, (0.0, 0.0, 0));
+            }
+            per_step[k].0 = t;
+            per_step[k].1 += nees;
+            per_step[k].2 += 1;
+        });
+    }
+    let names = ["x", "y", "z", "φ", "θ", "ψ", "u", "v", "w", "p", "q", "r"];
+    println!("field, seeds {from}–{}, {runs} runs", from + runs - 1);
+    for part in 0..w {
+        let n = sums[part][5];
+        if n == 0.0 {
+            continue;
+        }
+        // the steps of the window: mean NEES over the runs against its per-step bounds
+        let (mut inside, mut below, mut above, mut steps) = (0usize, 0usize, 0usize, 0usize);
+        for &(t, sum, count) in &per_step {
+            if count == 0 || t < edges[part] || t >= edges[part + 1] {
+                continue;
+            }
+            let [lo, hi] = averaged_chi2_bounds(12, count);
+            let mean = sum / count as f64;
+            steps += 1;
+            if mean < lo {
+                below += 1;
+            } else if mean > hi {
+                above += 1;
+            } else {
+                inside += 1;
+            }
+        }
+        let pct = |k: usize| 100.0 * k as f64 / steps.max(1) as f64;
+        let r: Vec<String> = (0..12)
+            .map(|i| format!("{} {:.2}", names[i], (e2[part][i] / p2[part][i]).sqrt()))
+            .collect();
+        println!(
+            "{:>4}-{:<4} s: NEES12 {:5.2} (inside {:3.0} %, below {:3.0} %, above {:3.0} %) | blocks pos {:.2} att {:.2} vel {:.2} rate {:.2} | {}",
+            edges[part],
+            edges[part + 1].min(9999.0),
+            sums[part][0] / n,
+            pct(inside),
+            pct(below),
+            pct(above),
+            sums[part][1] / n,
+            sums[part][2] / n,
+            sums[part][3] / n,
+            sums[part][4] / n,
+            r.join(" ")
+        );
+    }
+}
+
+/// Prints, per bin of `BIN` s (default 2.5) over `FROM`..`TO` s (default 80–160), pooled over
+/// `RUNS` seeds: the truth's mean u and u_r and RMS u_r, the RMS error ÷ RMS σ of u and of
+/// u_r (u − (Rᵀc)_x, the filter's σ from P: `nav::tight::relative_surge_sigma`), the RMS σ of
+/// u_r, the mean |û_r|/σ, the mean commanded surge force τ_x and the mean 12-D NEES — the
+/// vehicle's arrival at its station, where u_r crosses the drag's and the stabilisers' kink.
+/// `RUNS=60 cargo test --release -p auvnav-model --test hold_attitude -- --ignored
+/// --nocapture hold_arrival_trace`.
+#[test]
+#[ignore = "diagnostic: prints the arrival's surge consistency over time"]
+fn hold_arrival_trace() {
+    use auvnav_model::nav::tight::relative_surge_sigma;
+    let runs: u64 = env_or("RUNS", 20);
+    let (t_from, t_to, bin): (f64, f64, f64) = (
+        env_or("FROM", 80.0),
+        env_or("TO", 160.0),
+        env_or("BIN", 2.5),
+    );
+    let s = Scenario::field();
+    let mut cfg = NavConfig::both_modes(&s)[0].clone();
+    support::current_knobs(&mut cfg);
+    let nb = ((t_to - t_from) / bin).ceil() as usize;
+    let vehicle = auvnav_model::vehicle::Vehicle::new(s.vehicle.clone());
+    // Σ u, u_r, u_r², e_u², σ_u², e_ur², σ_ur², |û_r|/σ, τ_x, NEES, count
+    let mut acc = vec![[0.0f64; 11]; nb];
+    for seed in 1..=runs {
+        support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
+            if t < t_from || t >= t_to {
+                return;
+            }
+            let b = ((t - t_from) / bin) as usize;
+            let truth = m.truth().clone();
+            let est = m.estimate().clone();
+            let e = error(&truth.vehicle, &est.state);
+            let Some(f) = m.navigator().augmented() else {
+                return;
+            };
+            let p = f.covariance();
+            let rot = |x: &[f64]| {
+                let t = auvnav_model::vehicle::kinematics::EulerTrig::new(x[3], x[4], x[5]);
+                auvnav_model::vehicle::kinematics::rotation(&t)
+            };
+            let xv = truth.vehicle;
+            let ur_t = xv[6] - (rot(xv.as_slice()).transpose() * truth.current_at_vehicle).x;
+            let xe: Vec<f64> = f.x.iter().copied().collect();
+            let ur_e = xe[6] - (rot(&xe).transpose() * auvnav_model::nav::tight::current(&f.x)).x;
+            let s_ur = relative_surge_sigma(&f.x, &p);
+            let tau = vehicle.thrusters.unit
+                * nalgebra::Vector6::from(vehicle.thrusters.forces(&truth.codes));
+            let a = &mut acc[b.min(nb - 1)];
+            a[0] += xv[6];
+            a[1] += ur_t;
+            a[2] += ur_t * ur_t;
+            a[3] += e[6] * e[6];
+            a[4] += est.covariance[(6, 6)];
+            a[5] += (ur_t - ur_e).powi(2);
+            a[6] += s_ur * s_ur;
+            a[7] += ur_e.abs() / s_ur.max(1e-12);
+            a[8] += tau[0];
+            if let Some(inv) = est.covariance.try_inverse() {
+                let ev = nalgebra::SVector::<f64, 12>::from_fn(|i, _| e[i]);
+                a[9] += (ev.transpose() * inv * ev)[0];
+            }
+            a[10] += 1.0;
+        });
+    }
+    println!("field, {runs} runs: t | mean u, u_r, RMS u_r (m/s) | u err/σ | u_r err/σ, RMS σ_ur | mean |û_r|/σ | mean τ_x (N) | NEES12");
+    for (b, a) in acc.iter().enumerate() {
+        let n = a[10].max(1.0);
+        println!(
+            "{:6.1} | {:+.3} {:+.4} {:.4} | {:.2} | {:.2} {:.4} | {:5.2} | {:+8.3} | {:5.2}",
+            t_from + b as f64 * bin,
+            a[0] / n,
+            a[1] / n,
+            (a[2] / n).sqrt(),
+            (a[3] / a[4]).sqrt(),
+            (a[5] / a[6]).sqrt(),
+            (a[6] / n).sqrt(),
+            a[7] / n,
+            a[8] / n,
+            a[9] / n
         );
     }
 }
