@@ -5,7 +5,13 @@
 //!
 //! ```text
 //! cargo run --release -p auvnav-model --example sim_parts [REPS]
+//! cargo run --release -p auvnav-model --example sim_parts hash
 //! ```
+//!
+//! `hash`: the bit-identity check of a simulator change: an FNV-1a hash of every
+//! measurement (postcard bytes) and of the true vehicle, buoys, codes and currents at every
+//! 0.1 s of the 300 s paper, paper-disturbed, field and survey scenarios (seeds 1–3 each),
+//! one line per run, to diff against the same command on the commit before.
 //!
 //! A 300 s paper simulation (seed 1) is recorded first: the truth and its codes at each of the
 //! 15 000 steps. Each part then runs over the recorded inputs, one call per step as the
@@ -48,7 +54,53 @@ fn p25(reps: usize, calls: usize, mut pass: impl FnMut() -> f64) -> f64 {
     t[t.len() / 4]
 }
 
+/// FNV-1a over bytes.
+fn fnv(h: &mut u64, bytes: &[u8]) {
+    for b in bytes {
+        *h ^= *b as u64;
+        *h = h.wrapping_mul(0x100_0000_01b3);
+    }
+}
+
+/// The `hash` mode (see the module doc).
+fn hashes() {
+    for (name, sc) in [
+        ("paper", Scenario::paper()),
+        ("paper-disturbed", Scenario::paper_disturbed()),
+        ("field", Scenario::field()),
+        ("survey", Scenario::survey()),
+    ] {
+        for seed in 1..=3 {
+            let mut sim = Simulation::new(&sc, seed);
+            let mut h = 0xcbf2_9ce4_8422_2325u64;
+            let mut out = Vec::new();
+            let mut count = 0usize;
+            for k in 1..=3000u64 {
+                out.clear();
+                sim.advance(k as f64 * 0.1, &mut out);
+                count += out.len();
+                fnv(&mut h, &postcard::to_allocvec(&out).expect("postcard"));
+                let tr = sim.truth();
+                let values = tr
+                    .vehicle
+                    .iter()
+                    .chain(tr.buoys.iter().flat_map(|b| b.iter()))
+                    .chain(tr.codes.iter())
+                    .chain(tr.current.iter())
+                    .chain(tr.current_at_vehicle.iter());
+                for v in values {
+                    fnv(&mut h, &v.to_bits().to_le_bytes());
+                }
+            }
+            println!("{name} seed {seed}: {count} measurements, hash {h:#018x}");
+        }
+    }
+}
+
 fn main() {
+    if std::env::args().nth(1).as_deref() == Some("hash") {
+        return hashes();
+    }
     let reps: usize = std::env::args()
         .nth(1)
         .and_then(|s| s.parse().ok())

@@ -207,7 +207,27 @@ fn trig(x: &State12) -> EulerTrig {
 }
 
 /// Largest α ∈ [0, 1] with |base_i + α·add_i| ≤ fmax for every thruster.
+///
+/// When every thruster stays within its limit at α = 1 — fmax − base_i ≥ add_i for each
+/// add_i > 10⁻¹², −fmax − base_i ≤ add_i for each add_i < −10⁻¹², the differences rounded as
+/// below — every quotient below is ≥ 1 exactly, so rounds to ≥ 1, and α is 1: returned
+/// without the divisions (the same value; the controller is rarely saturated).
+#[inline]
 fn fit(base: &nalgebra::Vector6<f64>, add: &nalgebra::Vector6<f64>, fmax: f64) -> f64 {
+    let mut within = true;
+    for i in 0..6 {
+        let s = add[i];
+        // (each side true where its branch below does not divide)
+        within &= (s <= 1e-12 || fmax - base[i] >= s) && (s >= -1e-12 || -fmax - base[i] <= s);
+    }
+    if within {
+        return 1.0;
+    }
+    fit_divided(base, add, fmax)
+}
+
+/// [`fit`] by its quotients (the reference its shortcut is tested against).
+fn fit_divided(base: &nalgebra::Vector6<f64>, add: &nalgebra::Vector6<f64>, fmax: f64) -> f64 {
     let mut alpha: f64 = 1.0;
     for i in 0..6 {
         let s = add[i];
@@ -503,6 +523,35 @@ mod tests {
 mod proptests {
     use super::*;
     use proptest::prelude::*;
+
+    /// A thruster's force: mostly within the limit, sometimes beyond it, sometimes at a
+    /// boundary value exactly (where a shortcut could differ by a rounding), NaN now and then.
+    fn force() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            8 => -60.0f64..60.0,
+            2 => -200.0f64..200.0,
+            1 => prop::sample::select(vec![0.0, -0.0, 1e-12, -1e-12, 1e-13, 50.0, -50.0, 100.0, f64::NAN]),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 4096, ..ProptestConfig::default() })]
+
+        /// `fit`'s shortcut (α = 1 without dividing when every thruster fits) returns the
+        /// bits of the quotients' minimum, `fit_divided`, whatever the forces.
+        #[test]
+        fn fit_shortcut_is_the_quotients_minimum(
+            base in prop::array::uniform6(force()),
+            add in prop::array::uniform6(force()),
+            fmax in prop_oneof![Just(50.0), Just(100.0), 1.0f64..150.0],
+        ) {
+            let (b, a) = (nalgebra::Vector6::from(base), nalgebra::Vector6::from(add));
+            prop_assert_eq!(fit(&b, &a, fmax).to_bits(), fit_divided(&b, &a, fmax).to_bits());
+            // the boundary itself: add_i = fmax − base_i exactly
+            let edge = nalgebra::Vector6::from_fn(|i, _| if i % 2 == 0 { fmax - base[i] } else { -fmax - base[i] });
+            prop_assert_eq!(fit(&b, &edge, fmax).to_bits(), fit_divided(&b, &edge, fmax).to_bits());
+        }
+    }
 
     proptest! {
         #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]

@@ -104,6 +104,11 @@ pub struct Simulation {
     /// restored run recomputes the same values).
     #[serde(skip)]
     trig: Option<StateTrig>,
+    /// The surface current of the two half steps of step n as `held_inputs` computed them
+    /// (for the buoys' drift in `commit`, the same values; not serialized, and cleared when
+    /// the surface current is set: then recomputed).
+    #[serde(skip)]
+    surface_halves: Option<[Vector3<f64>; 2]>,
     /// The mission's waypoints, flown through before `target`.
     waypoints: Vec<Vector3<f64>>,
     /// Index of the waypoint being flown to (= waypoints.len(): the target).
@@ -265,6 +270,7 @@ impl Simulation {
             variation,
             lookahead: None,
             trig: Some(trig),
+            surface_halves: None,
             waypoints,
             leg,
         }
@@ -316,29 +322,44 @@ impl Simulation {
         let h = self.scenario.step;
         loop {
             let t_next = (self.n + 1) as f64 * h;
-            loop {
-                let (c, t) = self.sensors.next();
+            // The samples in time order (ties in EMISSION_ORDER), the channels due at one
+            // instant taken together from one scan of the clocks (`SensorSuite::next_due`:
+            // the order of one `SensorSuite::next` per sample).
+            'samples: loop {
+                let (t, mut due) = self.sensors.next_due();
                 let sample_due = t < t_next - TIME_TOL && t <= until + TIME_TOL;
-                // Time of flight: a ping in the water reaches the vehicle on this step's segment.
-                if self.sensors.pings_in_flight() {
-                    if let Some((k, t_r)) = self.reception(t_next) {
-                        if t_r <= until + TIME_TOL && (!sample_due || t_r < t) {
-                            let p = self.position_at(t_r, t_next);
-                            self.suppressed += self.sensors.receive(k, t_r, &p, out);
-                            continue;
+                loop {
+                    // Time of flight: a ping in the water reaches the vehicle on this step's
+                    // segment (received, then the clocks scanned again).
+                    if self.sensors.pings_in_flight() {
+                        if let Some((k, t_r)) = self.reception(t_next) {
+                            if t_r <= until + TIME_TOL && (!sample_due || t_r < t) {
+                                let p = self.position_at(t_r, t_next);
+                                self.suppressed += self.sensors.receive(k, t_r, &p, out);
+                                continue 'samples;
+                            }
                         }
                     }
+                    if !sample_due {
+                        break 'samples;
+                    }
+                    // (`due` is not empty here: t is one of the clocks' times)
+                    let Some(&c) = sensors::EMISSION_ORDER.get(due.trailing_zeros() as usize)
+                    else {
+                        break 'samples;
+                    };
+                    due &= due - 1;
+                    let world = World {
+                        x: &self.truth.vehicle,
+                        codes: &self.truth.codes,
+                        buoys: &self.scenario.buoys,
+                        buoy_positions: &self.truth.buoys,
+                    };
+                    self.suppressed += self.sensors.emit(c, &world, out);
+                    if due == 0 {
+                        continue 'samples;
+                    }
                 }
-                if !sample_due {
-                    break;
-                }
-                let world = World {
-                    x: &self.truth.vehicle,
-                    codes: &self.truth.codes,
-                    buoys: &self.scenario.buoys,
-                    buoy_positions: &self.truth.buoys,
-                };
-                self.suppressed += self.sensors.emit(c, &world, out);
             }
             if t_next > until + TIME_TOL {
                 break;
@@ -432,6 +453,7 @@ impl Simulation {
             self.tau_codes = self.truth.codes;
         }
         let [h0, h1] = self.half_step_currents();
+        self.surface_halves = Some([h0.surface, h1.surface]);
         let (mut c0, mut c1) = (h0.vehicle, h1.vehicle);
         if self.noise.gust_on() {
             // the gusts g[2n] and g[2n + 1] (see crate::disturbance)
@@ -462,7 +484,10 @@ impl Simulation {
     fn commit(&mut self, h: f64) {
         // the buoys drift with the surface current of each half step (the half-step grid of
         // the current's variation, as the vehicle's)
-        let cs = self.half_step_currents().map(|c| c.surface);
+        let cs = match self.surface_halves.take() {
+            Some(cs) => cs,
+            None => self.half_step_currents().map(|c| c.surface),
+        };
         self.n += 1;
         let walk = self.n.is_multiple_of(self.walk_every);
         let walk_dt = self.walk_every as f64 * h;
@@ -555,6 +580,7 @@ impl Simulation {
     pub fn set_surface_current(&mut self, current: Vector3<f64>) {
         if current.iter().all(|v| v.is_finite()) {
             self.surface_current = current;
+            self.surface_halves = None;
             self.truth.current = self.currents_now().surface;
         }
     }

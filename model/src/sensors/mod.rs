@@ -156,6 +156,30 @@ impl SensorSuite {
         best
     }
 
+    /// The earliest pending sample time and every channel whose next sample is at exactly
+    /// that time, as a mask over [`EMISSION_ORDER`] (bit i: `EMISSION_ORDER[i]`). Emitting
+    /// those channels in the order of their bits is what [`Self::next`] and [`Self::emit`]
+    /// called in turn do (a pop only moves a channel's time later, strictly, so the
+    /// channels left in the mask stay the earliest, in that order), with one scan of the
+    /// clocks instead of one per sample: at the Table 6 rates every 0.02 s step has its
+    /// samples at one instant, five to eight of them.
+    #[inline]
+    pub fn next_due(&self) -> (f64, u8) {
+        let times = EMISSION_ORDER.map(|c| self.clock(c).next_time());
+        // the minimum as `next` finds it (the first of equal times; never NaN)
+        let mut t = times[0];
+        for &ti in &times[1..] {
+            if ti < t {
+                t = ti;
+            }
+        }
+        let mut due = 0u8;
+        for (i, &ti) in times.iter().enumerate() {
+            due |= u8::from(ti == t) << i;
+        }
+        (t, due)
+    }
+
     /// Takes channel `c`'s pending sample of `world`, pushes it (or, for buoys, one per buoy)
     /// onto `out` and moves that channel's clock on. Non-finite samples are dropped, never
     /// emitted; the count dropped is returned.

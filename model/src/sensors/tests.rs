@@ -388,3 +388,58 @@ fn biases_start_stationary() {
     }
     assert_stats("initial IMU bias", &xs, 0.0, cfg.imu_velocity.bias_sigma);
 }
+
+/// `next_due` groups what `next` gives one by one: emitting each due channel in the order
+/// of its bits reproduces the sequence of `next` + `emit` (channels, times and samples) at
+/// rates that do and do not share instants (50, 25, 1 Hz; 40, 7, 3 Hz; 100 Hz against 0.3).
+#[test]
+fn next_due_is_next_taken_by_instant() {
+    let buoys = buoys(0.02, None);
+    let pos: Vec<Vector3<f64>> = buoys.iter().map(|b| Vector3::from(b.position)).collect();
+    let x = truth_state();
+    let codes = [10.0, -20.0, 30.0, 0.0, 5.0, -5.0];
+    let world = World {
+        x: &x,
+        codes: &codes,
+        buoys: &buoys,
+        buoy_positions: &pos,
+    };
+    let mut odd = SensorsConfig::default();
+    (
+        odd.imu_velocity.rate,
+        odd.dvl.rate,
+        odd.depth.rate,
+        odd.range.rate,
+    ) = (40.0, 7.0, 3.0, 0.3);
+    odd.attitude.rate = 100.0;
+    for config in [SensorsConfig::default(), odd] {
+        let mut a = SensorSuite::new(&config, &buoys, &pos, 5);
+        let mut b = a.clone();
+        let (mut one, mut grouped) = (Vec::new(), Vec::new());
+        let (mut seq_a, mut seq_b) = (Vec::new(), Vec::new());
+        loop {
+            let (c, t) = a.next();
+            if t > 30.0 {
+                break;
+            }
+            seq_a.push((c, t));
+            a.emit(c, &world, &mut one);
+        }
+        loop {
+            let (t, mut due) = b.next_due();
+            if t > 30.0 {
+                break;
+            }
+            assert_ne!(due, 0);
+            while due != 0 {
+                let c = EMISSION_ORDER[due.trailing_zeros() as usize];
+                due &= due - 1;
+                seq_b.push((c, t));
+                b.emit(c, &world, &mut grouped);
+            }
+        }
+        assert!(seq_a.len() > 1000);
+        assert_eq!(seq_a, seq_b);
+        assert_eq!(one, grouped);
+    }
+}

@@ -92,30 +92,69 @@ impl DampingCoefficients {
     /// velocity relative to the water, `v2` the angular rate.
     #[inline]
     pub fn damping(&self, v1: &Vector3<f64>, v2: &Vector3<f64>) -> Vector6<f64> {
-        let rl = &self.rot_linear;
-        let rq = &self.rot_quadratic;
         // Stabilizers at r_f = [x_f, 0, 0]: cross-flow there is v + r·x_f, w − q·x_f; the
         // (resisting) force is k_f|u|·(cross-flow), its moment r_f × f. Its power is
         // −k_f|u|·|cross-flow|² ≤ 0, so it only dissipates. In the filter |u| may be E|u_r|
         // (`fin_speed_sigma`, a departure named at [`expected_abs`]).
         let kf = self.fin_lift * self.fin_speed(v1.x).0;
-        let fy = kf * (v1.y + v2.z * self.fin_x);
-        let fz = kf * (v1.z - v2.y * self.fin_x);
         // eq. (20)'s k·x|x|; in the filter E[x|x|] (`drag_sigma`, [`expected_signed_square`])
         // (the exact products in their order of before: the truth's bits)
-        let (du, dv, dw) = if self.drag_sigma == [0.0; 3] {
-            (
-                self.k_axial * v1.x * v1.x.abs(),
-                self.k_lateral * v1.y * v1.y.abs(),
-                self.k_lateral * v1.z * v1.z.abs(),
-            )
+        let drag = if self.drag_sigma == [0.0; 3] {
+            self.exact_drag(v1)
         } else {
-            (
+            [
                 self.k_axial * self.signed_square(0, v1.x).0,
                 self.k_lateral * self.signed_square(1, v1.y).0,
                 self.k_lateral * self.signed_square(2, v1.z).0,
-            )
+            ]
         };
+        self.assemble(kf, drag, v1, v2)
+    }
+
+    /// True when [`Self::damping`] is the exact model: no statistical linearisation
+    /// (`fin_speed_sigma` not positive, every `drag_sigma` zero) — always in the truth and
+    /// in paper mode. Then [`Self::damping_exact`] gives the same bits.
+    #[inline(always)]
+    pub fn is_exact(&self) -> bool {
+        !(self.fin_speed_sigma > 0.0) && self.drag_sigma == [0.0; 3]
+    }
+
+    /// [`Self::damping`] when [`Self::is_exact`] holds, the same operations in the same
+    /// order (the same bits), always inlined: no call inside eq. (6), so its caller keeps its
+    /// values in registers instead of saving them around a call (the truth's RK4 evaluates
+    /// eq. (6) four times a step).
+    #[inline(always)]
+    pub fn damping_exact(&self, v1: &Vector3<f64>, v2: &Vector3<f64>) -> Vector6<f64> {
+        let kf = self.fin_lift * v1.x.abs();
+        self.assemble(kf, self.exact_drag(v1), v1, v2)
+    }
+
+    /// Eq. (20)'s k·x|x| of the three axes, exactly.
+    #[inline(always)]
+    fn exact_drag(&self, v1: &Vector3<f64>) -> [f64; 3] {
+        [
+            self.k_axial * v1.x * v1.x.abs(),
+            self.k_lateral * v1.y * v1.y.abs(),
+            self.k_lateral * v1.z * v1.z.abs(),
+        ]
+    }
+
+    /// D(ν_r)ν_r from the stabilizers' coefficient k_f|u| (`kf`) and the quadratic drag of
+    /// the three axes (`drag`): the stabilizers' force and moment and the rotational damping
+    /// added (shared by [`Self::damping`] and [`Self::damping_exact`]).
+    #[inline(always)]
+    fn assemble(
+        &self,
+        kf: f64,
+        drag: [f64; 3],
+        v1: &Vector3<f64>,
+        v2: &Vector3<f64>,
+    ) -> Vector6<f64> {
+        let rl = &self.rot_linear;
+        let rq = &self.rot_quadratic;
+        let fy = kf * (v1.y + v2.z * self.fin_x);
+        let fz = kf * (v1.z - v2.y * self.fin_x);
+        let [du, dv, dw] = drag;
         Vector6::new(
             du,
             dv + fy,

@@ -233,7 +233,11 @@ impl Vehicle {
         current_ned: &Vector3<f64>,
     ) -> State12 {
         match &self.diagonal {
-            Some(d) => Self::derivative_diagonal(self, d, x, t, tau, current_ned),
+            // the truth and paper mode: D(ν_r)ν_r inlined (`damping_exact`, the same bits)
+            Some(d) if self.damping.is_exact() => {
+                Self::derivative_diagonal::<true>(self, d, x, t, tau, current_ned)
+            }
+            Some(d) => Self::derivative_diagonal::<false>(self, d, x, t, tau, current_ned),
             None => self.derivative_matrix(x, t, tau, current_ned),
         }
     }
@@ -294,8 +298,27 @@ impl Vehicle {
     /// and g(η) (eq. 17) as their scalar formulas. The matrix form
     /// ([`Vehicle::derivative_matrix`]) sums the same terms with its zero products and in
     /// another order: the two agree to rounding (a test checks 10⁻¹³ relative).
+    ///
+    /// `EXACT` (the caller has checked [`DampingCoefficients::is_exact`]): D(ν_r)ν_r through
+    /// [`DampingCoefficients::damping_exact`], always inlined, the same operations as
+    /// [`DampingCoefficients::damping`] — without the call, across which every live value
+    /// of this function was saved to the stack and reloaded (all vector registers are the
+    /// caller's to save).
     #[inline]
-    fn derivative_diagonal(
+    fn derivative_diagonal<const EXACT: bool>(
+        &self,
+        dg: &Diagonal,
+        x: &State12,
+        t: &EulerTrig,
+        tau: &Vector6<f64>,
+        current_ned: &Vector3<f64>,
+    ) -> State12 {
+        self.derivative_diagonal_body::<EXACT>(dg, x, t, tau, current_ned)
+    }
+
+    /// The body of `derivative_diagonal`.
+    #[inline(always)]
+    fn derivative_diagonal_body<const EXACT: bool>(
         &self,
         dg: &Diagonal,
         x: &State12,
@@ -348,9 +371,12 @@ impl Vehicle {
         // eq. (16): C(ν_r)ν_r = [ν₂ × a₁; ν_r1 × a₁ + ν₂ × a₂]
         let c = coriolis_diagonal(&dg.m, &dg.differences, [ur, vr, wr], [p, q, r]);
         // eq. (22) and eq. (17)
-        let d = self
-            .damping
-            .damping(&Vector3::new(ur, vr, wr), &Vector3::new(p, q, r));
+        let (v1r, v2) = (Vector3::new(ur, vr, wr), Vector3::new(p, q, r));
+        let d = if EXACT {
+            self.damping.damping_exact(&v1r, &v2)
+        } else {
+            self.damping.damping(&v1r, &v2)
+        };
         let g = restoring::restoring_from_net(self.net, t.phi, t.theta);
         // eq. (6): ν̇ = M⁻¹(τ − C − D − g) + ν̇_c
         let nu = |i: usize| dg.inv[i] * (tau[i] - c[i] - d[i] - g[i]);
@@ -483,17 +509,55 @@ impl Vehicle {
         current_ned: [&Vector3<f64>; 2],
         dt: f64,
     ) -> State12 {
+        match &self.diagonal {
+            // the truth's vehicle (and paper mode's process model)
+            Some(d) if self.damping.is_exact() => {
+                self.rk4_exact_diagonal(d, x, t, tau, current_ned, dt)
+            }
+            _ => Self::rk4_stages(&General { v: self, tau }, x, t, current_ned, dt),
+        }
+    }
+
+    /// [`Vehicle::rk4_step_halves`] for a diagonal M and the exact damping: the stages of
+    /// [`Vehicle::rk4_stages`] calling `derivative_diagonal::<true>` (what
+    /// [`Vehicle::derivative_with`] calls in this case: the same operations, the same bits)
+    /// without the dispatch of each call.
+    #[inline(never)]
+    fn rk4_exact_diagonal(
+        &self,
+        d: &Diagonal,
+        x: &State12,
+        t: &EulerTrig,
+        tau: &Vector6<f64>,
+        current_ned: [&Vector3<f64>; 2],
+        dt: f64,
+    ) -> State12 {
+        Self::rk4_stages(&ExactDiagonal { v: self, d, tau }, x, t, current_ned, dt)
+    }
+
+    /// RK4 of ẋ = `f(x, trig(x), current)` over `dt`, the current `current_ned[0]` in the
+    /// first two stages and `current_ned[1]` in the last two (see
+    /// [`Vehicle::rk4_step_halves`]); stages 2–4 take their sines and cosines from x's by
+    /// angle addition ([`EulerTrig::stepped`]).
+    #[inline(always)]
+    fn rk4_stages(
+        f: &impl Eq6,
+        x: &State12,
+        t: &EulerTrig,
+        current_ned: [&Vector3<f64>; 2],
+        dt: f64,
+    ) -> State12 {
         let [c0, c1] = current_ned;
         // the stages' sines and cosines from x's by angle addition (EulerTrig::stepped)
         let angles = |x: &State12| [x[3], x[4], x[5]];
         let a0 = angles(x);
-        let k1 = self.derivative_with(x, t, tau, c0);
+        let k1 = f.eval(x, t, c0);
         let x2 = x + k1 * (0.5 * dt);
-        let k2 = self.derivative_with(&x2, &t.stepped(a0, angles(&x2)), tau, c0);
+        let k2 = f.eval(&x2, &t.stepped(a0, angles(&x2)), c0);
         let x3 = x + k2 * (0.5 * dt);
-        let k3 = self.derivative_with(&x3, &t.stepped(a0, angles(&x3)), tau, c1);
+        let k3 = f.eval(&x3, &t.stepped(a0, angles(&x3)), c1);
         let x4 = x + k3 * dt;
-        let k4 = self.derivative_with(&x4, &t.stepped(a0, angles(&x4)), tau, c1);
+        let k4 = f.eval(&x4, &t.stepped(a0, angles(&x4)), c1);
         x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
     }
 
@@ -520,6 +584,45 @@ impl Vehicle {
                 x[2],
                 (x[3], x[4]),
             )
+    }
+}
+
+/// Eq. (6) with τ held, as [`Vehicle::rk4_stages`] evaluates it.
+trait Eq6 {
+    /// ẋ at `x` (`t` its Euler angles' sines and cosines) with the current `c` (NED).
+    fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12;
+}
+
+/// Eq. (6) through [`Vehicle::derivative_with`], any vehicle.
+struct General<'a> {
+    v: &'a Vehicle,
+    tau: &'a Vector6<f64>,
+}
+
+impl Eq6 for General<'_> {
+    #[inline(always)]
+    fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12 {
+        self.v.derivative_with(x, t, self.tau, c)
+    }
+}
+
+/// Eq. (6) for a diagonal M and the exact damping (`derivative_diagonal::<true>`, what
+/// [`Vehicle::derivative_with`] evaluates for such a vehicle), without the dispatch.
+///
+/// Not inlined into the RK4 step: the four evaluations inlined into one body took fewer
+/// instructions (callgrind of the 300 s paper simulation 85.9 M → 83.7 M) and more time
+/// (1.05×, 25 interleaved pairs of `cycle_ab sim paper 1 5`, load ≈ 8).
+struct ExactDiagonal<'a> {
+    v: &'a Vehicle,
+    d: &'a Diagonal,
+    tau: &'a Vector6<f64>,
+}
+
+impl Eq6 for ExactDiagonal<'_> {
+    #[inline(never)]
+    fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12 {
+        self.v
+            .derivative_diagonal_body::<true>(self.d, x, t, self.tau, c)
     }
 }
 

@@ -418,3 +418,44 @@ fn rk4_step_is_plain_rk4_to_rounding() {
     assert!(worst <= 1e-10, "{worst}");
     assert!((a - State12::zeros()).amax() > 10.0, "the vehicle moved");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// The truth's fast paths are their references bit for bit: `damping_exact` is
+    /// `damping` with the filter's linearisation off, and the RK4 step of a diagonal M with
+    /// the exact damping (`rk4_exact_diagonal`, eq. 6 without the per-call dispatch) is the
+    /// stages through `derivative_with` — at any state, in still water and in a current (two
+    /// halves), the stages' angle steps past `STEP_MAX` (the `sin_cos` fallback) included.
+    #[test]
+    fn truth_fast_paths_are_their_references_bit_for_bit(
+        eta in proptest::array::uniform6(-4.0f64..4.0),
+        nu in proptest::array::uniform6(-3.0f64..3.0),
+        tau in proptest::array::uniform6(-200.0f64..200.0),
+        c0 in proptest::array::uniform3(-0.5f64..0.5),
+        c1 in proptest::array::uniform3(-0.5f64..0.5),
+        still in any::<bool>(),
+        dt in prop_oneof![Just(0.02), Just(0.01), 0.001f64..0.1],
+    ) {
+        let v = Vehicle::mmt300();
+        prop_assert!(v.damping.is_exact());
+        let x = state(eta, nu);
+        let (v1, v2) = (Vector3::new(nu[0], nu[1], nu[2]), Vector3::new(nu[3], nu[4], nu[5]));
+        let (fast, reference) = (v.damping.damping_exact(&v1, &v2), v.damping.damping(&v1, &v2));
+        for i in 0..6 {
+            prop_assert_eq!(fast[i].to_bits(), reference[i].to_bits());
+        }
+        let tau = Vector6::from(tau);
+        let (c0, c1) = if still {
+            (Vector3::zeros(), Vector3::zeros())
+        } else {
+            (Vector3::from(c0), Vector3::from(c1))
+        };
+        let t = EulerTrig::new(x[3], x[4], x[5]);
+        let fast = v.rk4_step_halves(&x, &t, &tau, [&c0, &c1], dt);
+        let reference = Vehicle::rk4_stages(&General { v: &v, tau: &tau }, &x, &t, [&c0, &c1], dt);
+        for i in 0..12 {
+            prop_assert_eq!(fast[i].to_bits(), reference[i].to_bits(), "component {}", i);
+        }
+    }
+}
