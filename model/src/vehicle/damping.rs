@@ -116,7 +116,12 @@ impl DampingCoefficients {
     /// in paper mode. Then [`Self::damping_exact`] gives the same bits.
     #[inline(always)]
     pub fn is_exact(&self) -> bool {
-        !(self.fin_speed_sigma > 0.0) && self.drag_sigma == [0.0; 3]
+        // (`fin_speed`'s test, `s > 0`, negated: a NaN σ is the exact |u| there too)
+        if self.fin_speed_sigma > 0.0 {
+            false
+        } else {
+            self.drag_sigma == [0.0; 3]
+        }
     }
 
     /// [`Self::damping`] when [`Self::is_exact`] holds, the same operations in the same
