@@ -159,8 +159,27 @@ pub fn condition<const N: usize>(
 /// navigation states, `bias_caps` beyond; NaN fails): the common case of [`condition`], one
 /// loop per kind of cap so that neither chooses its cap by a branch (the compiler pairs the
 /// compares in vectors).
+///
+/// Through [`within_caps_avx`] where the CPU has AVX2 (the same verdict: a property test
+/// checks both against each other); the portable form is the reference.
 #[inline(always)]
 fn within_caps<const N: usize>(p: &SMatrix<f64, N, N>, bias_caps: &SVector<f64, N>) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if super::update::avx2() {
+        // SAFETY: the CPU supports AVX2, hence AVX (checked at run time just above).
+        return unsafe { within_caps_avx(p, bias_caps) };
+    }
+    within_caps_portable(p, bias_caps)
+}
+
+/// [`within_caps`] in baseline x86-64 (SSE2) code: the compiler pairs the compares, then
+/// packs every pair's mask down to bytes for one test (≈ 250 instructions a call for N = 37,
+/// ≈ 4 % of the default cycle: `condition` runs after every update and prediction).
+#[inline(always)]
+fn within_caps_portable<const N: usize>(
+    p: &SMatrix<f64, N, N>,
+    bias_caps: &SVector<f64, N>,
+) -> bool {
     let ps = p.as_slice();
     let nav = N.min(12);
     let mut ok = true;
@@ -173,6 +192,57 @@ fn within_caps<const N: usize>(p: &SMatrix<f64, N, N>, bias_caps: &SVector<f64, 
         ok &= (v > 0.0) & (v <= *c);
     }
     ok
+}
+
+/// [`within_caps`] with AVX vectors: the diagonal four variances to a register (scalar
+/// loads: they are N + 1 apart), compared with the four caps (`MAX_VARIANCE` below 12 and
+/// `bias_caps` from 12, a multiple of four: no group straddles the two), the verdicts
+/// and-ed as masks and tested once (ordered compares: NaN fails both, as `>` and `<=` do;
+/// −0 is not > 0). The same verdict as [`within_caps_portable`] in about a third of its
+/// instructions.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn within_caps_avx<const N: usize>(
+    p: &SMatrix<f64, N, N>,
+    bias_caps: &SVector<f64, N>,
+) -> bool {
+    use std::arch::x86_64::{
+        _mm256_and_pd, _mm256_cmp_pd, _mm256_loadu_pd, _mm256_movemask_pd, _mm256_set_pd,
+        _mm256_setzero_pd, _CMP_GT_OQ, _CMP_LE_OQ,
+    };
+    const { assert!(MAX_VARIANCE.len().is_multiple_of(4)) };
+    let ps = p.as_slice();
+    let caps = bias_caps.as_slice();
+    let d = |i: usize| ps[i * (N + 1)];
+    let zero = _mm256_setzero_pd();
+    let mut ok = _mm256_cmp_pd::<_CMP_LE_OQ>(zero, zero);
+    let whole = N / 4 * 4;
+    for i in (0..whole).step_by(4) {
+        let v = _mm256_set_pd(d(i + 3), d(i + 2), d(i + 1), d(i));
+        let c = if i < MAX_VARIANCE.len() {
+            // SAFETY: i + 4 ≤ 12 = MAX_VARIANCE.len() (i is a multiple of four below 12)
+            unsafe { _mm256_loadu_pd(MAX_VARIANCE.as_ptr().add(i)) }
+        } else {
+            // SAFETY: i + 4 ≤ whole ≤ N = caps.len()
+            unsafe { _mm256_loadu_pd(caps.as_ptr().add(i)) }
+        };
+        let inside = _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_GT_OQ>(v, zero),
+            _mm256_cmp_pd::<_CMP_LE_OQ>(v, c),
+        );
+        ok = _mm256_and_pd(ok, inside);
+    }
+    let mut all = _mm256_movemask_pd(ok) == 0b1111;
+    for i in whole..N {
+        let v = d(i);
+        let c = if i < MAX_VARIANCE.len() {
+            MAX_VARIANCE[i]
+        } else {
+            caps[i]
+        };
+        all &= (v > 0.0) & (v <= c);
+    }
+    all
 }
 
 /// The variance given to a state whose variance was lost to rounding.
@@ -1099,6 +1169,79 @@ mod tests {
             for (a, b) in p.iter().zip(want.iter()) {
                 assert_eq!(a.to_bits(), b.to_bits(), "case {case:?}");
             }
+        }
+    }
+
+    /// A covariance of `N` states with the diagonal `diag` (the rest a small pattern) and
+    /// the caps `caps`, for [`within_caps`]'s two forms.
+    fn caps_case<const N: usize>(
+        diag: &[f64],
+        caps: &[f64],
+    ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+        let p = SMatrix::<f64, N, N>::from_fn(|r, c| {
+            if r == c {
+                diag[r]
+            } else {
+                0.01 / (1.0 + (r + c) as f64)
+            }
+        });
+        (p, SVector::<f64, N>::from_fn(|i, _| caps[i]))
+    }
+
+    /// The variance a (kind, u) pick stands for against cap `c`: inside (u·c, u > 0), at
+    /// the cap, one ulp above it, far above, zero of either sign, negative, NaN, +∞, the
+    /// smallest subnormal.
+    fn caps_pick(kind: usize, u: f64, c: f64) -> f64 {
+        match kind {
+            0 => c * u.max(1e-300),
+            1 => c,
+            2 => c.next_up(),
+            3 => 2.0 * c + 1.0,
+            4 => 0.0,
+            5 => -0.0,
+            6 => -u - 1e-12,
+            7 => f64::NAN,
+            8 => f64::INFINITY,
+            _ => f64::from_bits(1),
+        }
+    }
+
+    /// [`within_caps`] (the AVX copy where the CPU has it) gives [`within_caps_portable`]'s
+    /// verdict for the filters' sizes (12, 37) and sizes with a tail (6, 13, 38), over
+    /// diagonals inside every cap with up to three picks at or beyond an edge, and caps
+    /// with up to two that are zero, negative, NaN or +∞.
+    fn check_caps<const N: usize>(
+        base: &[(f64, f64)],
+        picks: &[(usize, usize, f64)],
+        cap_picks: &[(usize, usize)],
+    ) -> Result<(), proptest::test_runner::TestCaseError> {
+        let mut caps: Vec<f64> = base.iter().take(N).map(|&(c, _)| c).collect();
+        for &(i, k) in cap_picks {
+            caps[i % N] = [0.0, -1.0, f64::NAN, f64::INFINITY][k];
+        }
+        let cap = |i: usize| if i < 12 { MAX_VARIANCE[i] } else { caps[i] };
+        let mut diag: Vec<f64> = (0..N).map(|i| cap(i) * base[i].1).collect();
+        for &(i, kind, u) in picks {
+            diag[i % N] = caps_pick(kind, u, cap(i % N));
+        }
+        let (p, c) = caps_case::<N>(&diag, &caps);
+        proptest::prop_assert_eq!(within_caps(&p, &c), within_caps_portable(&p, &c));
+        Ok(())
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(512))]
+        #[test]
+        fn within_caps_has_one_verdict_on_every_path(
+            base in proptest::collection::vec((1e-14f64..1e4, 1e-6f64..=1.0), 38),
+            picks in proptest::collection::vec((0usize..38, 0usize..10, 0.0f64..1.0), 0..=3),
+            cap_picks in proptest::collection::vec((12usize..38, 0usize..4), 0..=2),
+        ) {
+            check_caps::<12>(&base, &picks, &[])?;
+            check_caps::<37>(&base, &picks, &cap_picks)?;
+            check_caps::<6>(&base, &picks, &[])?;
+            check_caps::<13>(&base, &picks, &cap_picks)?;
+            check_caps::<38>(&base, &picks, &cap_picks)?;
         }
     }
 
