@@ -21,6 +21,8 @@
 //! added_mass = 1.1            # on the truth's ρ-derived added masses Y_v̇, Z_ẇ, M_q̇, N_ṙ
 //! damping = 1.15              # on every damping term (C_D, C_L, rotational, stabilisers)
 //! thrust = 0.95               # on every thruster's force
+//! draw = "fixed"              # "fixed" (default): every seed's truth carries these factors;
+//!                             # "per-seed": each seed's truth draws its own (below)
 //! ```
 //!
 //! # The discrete-time noise model (exact; the truth is integrated on the grid t_n = n·h)
@@ -53,9 +55,27 @@
 //! covariance times 1/f_c. With `thruster_codes` overridden (an FMU input), the noise is drawn
 //! at the same instants around the overriding codes.
 //!
-//! **Parameter mismatch.** Deterministic: the truth's vehicle is built from the scenario's
-//! `[vehicle]` parameters with the factors applied; the filter and the controller keep the
-//! unscaled parameters. A factor of exactly 1 changes nothing (bit for bit).
+//! **Parameter mismatch.** The truth's vehicle is built from the scenario's `[vehicle]`
+//! parameters with the factors applied; the filter and the controller keep the unscaled
+//! parameters. A factor of exactly 1 changes nothing (bit for bit). The filter is told only
+//! each factor's uncertainty, σ_i = |1 − k_i| of the listed k_i, as the prior N(1, σ_i²) of its
+//! factor states (`scenario::tuning::mismatch_sigma`). With `draw`:
+//!
+//! - `"fixed"` (the default): every seed's truth carries the listed factors — a deterministic
+//!   error, the same +1σ deviation in every run of a Monte Carlo, so the ensemble NEES is not
+//!   an ensemble over the factors;
+//! - `"per-seed"`: seed s's truth draws its factors from the prior the filter is told,
+//!
+//!   ```text
+//!   k_i(s) = 1 + σ_i·w_i(s),   σ_i = |1 − listed k_i|,   w_i(s) ~ N(0, 1) iid
+//!   ```
+//!
+//!   on an RNG stream of its own ([`MISMATCH_STREAM`]; the order thrust, damping, added mass,
+//!   mass of [`ParameterMismatch::deviations`]), clamped to [`MISMATCH_RANGE`] (unreachable
+//!   for σ_i < 0.15: 5σ). A factor listed as 1 stays 1. The truth's PCRLB then carries the
+//!   four factors as random constants with that prior (`metrics::pcrlb`), as the filter does;
+//!   with `"fixed"` it knows them (a deterministic input). `Scenario::truth_mismatch(seed)`
+//!   returns a seed's factors (the simulator and the bound read them there).
 
 use serde::{Deserialize, Serialize};
 
@@ -99,6 +119,23 @@ pub struct ThrustNoiseConfig {
     pub sigma_newton: f64,
 }
 
+/// How the truth's mismatch factors are chosen per seed (`[disturbance.mismatch] draw`; the
+/// module docs give the distribution).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MismatchDraw {
+    /// Every seed's truth carries the listed factors.
+    #[default]
+    Fixed,
+    /// Each seed's truth draws k_i = 1 + |1 − listed k_i|·w_i, w_i ~ N(0, 1): the prior the
+    /// filter is told.
+    PerSeed,
+}
+
+/// RNG stream of the per-seed mismatch draw (the sensors use 1–6 and 1000–3999, the truth's
+/// gust, thrust noise and current variation 4000–4002).
+pub const MISMATCH_STREAM: u64 = 4003;
+
 /// Scale factors applied to the truth's vehicle only (1 = the model is exact).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -113,6 +150,9 @@ pub struct ParameterMismatch {
     pub damping: f64,
     /// Factor on every thruster's force (eq. 11's scale).
     pub thrust: f64,
+    /// The listed factors for every seed (`fixed`, the default) or each seed's own draw
+    /// with σ_i = |1 − factor| (`per-seed`; module docs).
+    pub draw: MismatchDraw,
 }
 
 impl Default for ParameterMismatch {
@@ -122,14 +162,54 @@ impl Default for ParameterMismatch {
             added_mass: 1.0,
             damping: 1.0,
             thrust: 1.0,
+            draw: MismatchDraw::Fixed,
         }
     }
 }
 
 impl ParameterMismatch {
-    /// True when every factor is exactly 1 (the truth's vehicle is the model's).
+    /// True when every factor is exactly 1 (the truth's vehicle is the model's, whatever
+    /// `draw` says: a factor of 1 has σ = 0 and is never drawn away from 1).
     pub fn is_identity(&self) -> bool {
-        *self == Self::default()
+        [self.mass, self.added_mass, self.damping, self.thrust] == [1.0; 4]
+    }
+
+    /// The same factors in the order of [`Self::deviations`] (thrust, damping, added mass,
+    /// mass), `draw` kept.
+    pub fn with_factors(&self, k: [f64; 4]) -> Self {
+        Self {
+            thrust: k[0],
+            damping: k[1],
+            added_mass: k[2],
+            mass: k[3],
+            draw: self.draw,
+        }
+    }
+
+    /// Seed `seed`'s truth factors from the standard normals `w` (the order of
+    /// [`Self::deviations`]): the listed factors with `fixed`, 1 + |1 − k_i|·w_i clamped to
+    /// [`MISMATCH_RANGE`] with `per-seed` (module docs). The result's `draw` is `fixed`: it is
+    /// one truth's factors. `scenario::Scenario::truth_mismatch` draws `w` on
+    /// [`MISMATCH_STREAM`].
+    pub fn drawn(&self, w: [f64; 4]) -> Self {
+        let fixed = Self {
+            draw: MismatchDraw::Fixed,
+            ..self.clone()
+        };
+        match self.draw {
+            MismatchDraw::Fixed => fixed,
+            MismatchDraw::PerSeed => {
+                let (lo, hi) = MISMATCH_RANGE;
+                let d = self.deviations();
+                fixed.with_factors(std::array::from_fn(|i| {
+                    if d[i] == 0.0 {
+                        1.0
+                    } else {
+                        (1.0 + d[i].abs() * w[i]).clamp(lo, hi)
+                    }
+                }))
+            }
+        }
     }
 
     /// k − 1 per factor, in the order of the filter's factor states (thrust, damping, added
@@ -228,5 +308,36 @@ mod tests {
         b.gust.tau_vertical = 0.0;
         b.validate().unwrap();
         assert!(toml::from_str::<DisturbanceConfig>("[gust]\nsigma = 1.0\n").is_err());
+        assert!(toml::from_str::<DisturbanceConfig>("[mismatch]\ndraw = \"random\"\n").is_err());
+    }
+
+    #[test]
+    fn the_draw_keeps_fixed_factors_and_scales_the_deviation_per_seed() {
+        let text = "[mismatch]\nmass = 1.02\nadded_mass = 1.0\ndamping = 1.15\nthrust = 0.95\n";
+        let d: DisturbanceConfig = toml::from_str(text).unwrap();
+        assert_eq!(d.mismatch.draw, MismatchDraw::Fixed);
+        let w = [0.5, -2.0, 1.0, 3.0];
+        // fixed: the listed factors, whatever w
+        assert_eq!(d.mismatch.drawn(w), d.mismatch);
+        let p: DisturbanceConfig = toml::from_str(&format!("{text}draw = \"per-seed\"\n")).unwrap();
+        assert_eq!(p.mismatch.draw, MismatchDraw::PerSeed);
+        assert!(!p.mismatch.is_identity());
+        let k = p.mismatch.drawn(w);
+        assert_eq!(k.draw, MismatchDraw::Fixed);
+        // thrust 1 + 0.05·0.5, damping 1 − 0.15·2, added mass listed as 1 stays 1, mass 1 + 0.02·3
+        let want = [1.025, 0.7, 1.0, 1.06];
+        for (got, want) in [k.thrust, k.damping, k.added_mass, k.mass].iter().zip(want) {
+            assert!((got - want).abs() < 1e-15, "{got} vs {want}");
+        }
+        // clamped to the allowed range
+        let far = p.mismatch.drawn([-100.0, 100.0, 0.0, 0.0]);
+        assert_eq!((far.thrust, far.damping), MISMATCH_RANGE);
+        // identity factors are the identity under either draw
+        let id = ParameterMismatch {
+            draw: MismatchDraw::PerSeed,
+            ..Default::default()
+        };
+        assert!(id.is_identity());
+        assert!(id.drawn(w).is_identity());
     }
 }

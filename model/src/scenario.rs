@@ -330,6 +330,19 @@ impl Scenario {
         x
     }
 
+    /// Seed `seed`'s truth mismatch factors: `[disturbance.mismatch]` as listed with `draw =
+    /// "fixed"` (the default), each seed's own draw k_i = 1 + |1 − k_i|·w_i with `draw =
+    /// "per-seed"` (w_i standard normals on [`crate::disturbance::MISMATCH_STREAM`], in the order
+    /// thrust, damping, added mass, mass; `ParameterMismatch::drawn`). The simulator builds the
+    /// truth's vehicle from these and the truth's PCRLB evaluates its Jacobians at them; the
+    /// filter's tuning reads the listed factors (their |1 − k| is its prior σ) and never these.
+    pub fn truth_mismatch(&self, seed: u64) -> crate::disturbance::ParameterMismatch {
+        let m = &self.disturbance.mismatch;
+        let mut rng = crate::sensors::rng(seed, crate::disturbance::MISMATCH_STREAM);
+        let w: [f64; 4] = std::array::from_fn(|_| crate::normal::standard_normal(&mut rng));
+        m.drawn(w)
+    }
+
     /// The mission's target point, NED m.
     pub fn target(&self) -> Vector3<f64> {
         Vector3::new(
@@ -503,6 +516,46 @@ mod tests {
             Err(ScenarioError::Invalid(ConfigError { key, value, .. })) => (key, value),
             other => panic!("expected Invalid, got {other:?}"),
         }
+    }
+
+    /// `[disturbance.mismatch] draw`: "fixed" gives every seed the listed factors, "per-seed"
+    /// each seed its own draw from N(1, (1 − listed)²) — reproducible per seed, with the
+    /// prior's mean and σ over many seeds — and the filter's tuning is the same either way.
+    #[test]
+    fn the_truths_mismatch_is_listed_or_drawn_per_seed() {
+        use crate::disturbance::MismatchDraw;
+        let mut fixed = Scenario::field();
+        fixed.disturbance.mismatch.draw = MismatchDraw::Fixed;
+        let listed = fixed.disturbance.mismatch.clone();
+        for seed in [1, 2, 1000] {
+            assert_eq!(fixed.truth_mismatch(seed), listed);
+        }
+        let mut drawn = fixed.clone();
+        drawn.disturbance.mismatch.draw = MismatchDraw::PerSeed;
+        assert_eq!(drawn.truth_mismatch(7), drawn.truth_mismatch(7));
+        assert_ne!(drawn.truth_mismatch(7), drawn.truth_mismatch(8));
+        let sigma = listed.deviations().map(f64::abs);
+        let n = 4000;
+        let (mut m1, mut m2) = ([0.0; 4], [0.0; 4]);
+        for seed in 1..=n {
+            let d = drawn.truth_mismatch(seed).deviations();
+            for i in 0..4 {
+                m1[i] += d[i] / n as f64;
+                m2[i] += d[i] * d[i] / n as f64;
+            }
+        }
+        for i in 0..4 {
+            // 4 standard errors of the mean and of the mean square
+            let se = sigma[i] / (n as f64).sqrt();
+            assert!(m1[i].abs() < 4.0 * se, "factor {i}: mean {}", m1[i]);
+            let v = sigma[i] * sigma[i];
+            assert!(
+                (m2[i] - v).abs() < 4.0 * v * (2.0 / n as f64).sqrt(),
+                "factor {i}: mean square {} against {v}",
+                m2[i]
+            );
+        }
+        assert_eq!(NavConfig::tuned_for(&drawn), NavConfig::tuned_for(&fixed));
     }
 
     fn parse_msg(text: &str) -> String {

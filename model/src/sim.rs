@@ -192,11 +192,12 @@ impl Simulation {
             scenario.control_rate = max_rate;
         }
         let scenario = &scenario;
-        // The truth's vehicle carries the parameter mismatch; the controller (onboard, like
-        // the filter) allocates for the scenario's nominal vehicle.
+        // The truth's vehicle carries the parameter mismatch (this seed's factors:
+        // `Scenario::truth_mismatch`, the listed ones unless `draw = "per-seed"`); the
+        // controller (onboard, like the filter) allocates for the scenario's nominal vehicle.
         let vehicle = Vehicle::new(truth_params(
             &scenario.vehicle,
-            &scenario.disturbance.mismatch,
+            &scenario.truth_mismatch(seed),
         ));
         let mut controller =
             WaypointController::for_vehicle(scenario.controller.clone(), &scenario.vehicle);

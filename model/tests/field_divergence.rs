@@ -25,17 +25,12 @@ use auvnav_model::nav::{tight, Action, NavConfig, Rejection};
 use auvnav_model::scenario::Scenario;
 use auvnav_model::stepper::Stepper;
 use auvnav_model::Channel;
+use support::env_or;
+
+mod support;
 
 /// The seeds that diverged at 1 000 runs on main at 13b5632.
 const SEEDS: [u64; 4] = [350, 442, 829, 884];
-
-/// The harnesses' knob `name` from the environment, `default` when unset or unparsable.
-fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
-    std::env::var(name)
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
-}
 
 #[test]
 fn the_field_seeds_that_diverged_stay_within_the_bound() {
@@ -284,17 +279,15 @@ fn health_events_over_field_seeds() {
 /// 1..=RUNS, default 1 000; paper mode left out, which halves the cost):
 /// `RUNS=1000 cargo test --release -p auvnav-model --test field_divergence -- --ignored
 /// --nocapture field_monte_carlo`. Prints the report `cargo xtask demo` prints for the mode.
-/// `SCENARIO=paper|paper-disturbed|survey` runs that shipped scenario instead.
+/// `SCENARIO=paper|paper-disturbed|survey` runs that shipped scenario instead, and
+/// `MISMATCH=fixed|per-seed` sets its `[disturbance.mismatch] draw` (unset: as shipped; the
+/// truth's factors the listed ones in every seed, or each seed's own draw from the filter's
+/// prior).
 #[test]
 #[ignore]
 fn field_monte_carlo_default_mode() {
     let runs: usize = env_or("RUNS", 1000);
-    let s = match env_or("SCENARIO", String::from("field")).as_str() {
-        "paper" => Scenario::paper(),
-        "paper-disturbed" => Scenario::paper_disturbed(),
-        "survey" => Scenario::survey(),
-        _ => Scenario::field(),
-    };
+    let s = support::scenario_from_env();
     let cfg = NavConfig::tuned_for(&s);
     let started = std::time::Instant::now();
     let report = monte_carlo_with(
@@ -315,7 +308,8 @@ fn field_monte_carlo_default_mode() {
     println!("{report}");
     let m = report.mode(cfg.mode).unwrap();
     println!(
-        "{runs} runs in {:.0} s wall: divergent {} {:?}; RMSE/PCRLB after 20 s {:?}",
+        "{runs} runs ({:?} mismatch) in {:.0} s wall: divergent {} {:?}; RMSE/PCRLB after 20 s {:?}",
+        s.disturbance.mismatch.draw,
         started.elapsed().as_secs_f64(),
         m.divergent_runs,
         m.divergences,

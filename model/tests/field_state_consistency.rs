@@ -33,11 +33,7 @@ fn without_fins_if_asked(mut s: Scenario) -> Scenario {
 #[ignore = "diagnostic: prints per-state consistency"]
 fn per_state_error_over_sigma() {
     let runs: u64 = env_or("RUNS", 8);
-    let s = match env_or("SCENARIO", String::from("field")).as_str() {
-        "paper-disturbed" => Scenario::paper_disturbed(),
-        "survey" => Scenario::survey(),
-        _ => Scenario::field(),
-    };
+    let s = support::scenario_from_env();
     // TRUTH=… removes a disturbance from the truth (as `roll_budget`); TUNE=truth tunes the
     // filter for that truth instead of the scenario's
     let mut s = s;
@@ -128,11 +124,7 @@ fn per_state_error_over_sigma() {
 fn roll_budget() {
     use auvnav_model::nav::tight::{ATT_BIAS, GYRO_BIAS};
     let runs: u64 = env_or("RUNS", 8);
-    let s = match env_or("SCENARIO", String::from("field")).as_str() {
-        "paper-disturbed" => Scenario::paper_disturbed(),
-        "survey" => Scenario::survey(),
-        _ => Scenario::field(),
-    };
+    let s = support::scenario_from_env();
     let cfg = NavConfig::both_modes(&s)[0].clone();
     // TRUTH=… runs the truth with one disturbance removed (the filter keeps the tuning)
     let mut s = s;
@@ -245,7 +237,8 @@ fn roll_budget() {
 fn rate_noise_budget() {
     use auvnav_model::nav::process::Process;
     use auvnav_model::nav::ProcessKind;
-    let base = Scenario::field();
+    let mut base = Scenario::field();
+    support::mismatch_knob(&mut base);
     let t_from: f64 = env_or("FROM", 20.0);
     let t_to: f64 = env_or("TO", 1e9);
     for variant in ["all", "thrust", "gust", "mismatch"] {
@@ -270,12 +263,14 @@ fn rate_noise_budget() {
             0.1,
         )
         .with_command_noise(cn);
-        let dk = nalgebra::Vector4::from(s.disturbance.mismatch.deviations());
+        // seed 1's truth factors (the listed ones unless `draw = "per-seed"`)
+        let truth_mismatch = s.truth_mismatch(1);
+        let dk = nalgebra::Vector4::from(truth_mismatch.deviations());
         // the factors' term to all orders for a diagonal M: M/M_t × J δk per axis
         let m_model = auvnav_model::vehicle::Vehicle::new(s.vehicle.clone()).mass_matrix;
         let m_truth = auvnav_model::vehicle::Vehicle::new(auvnav_model::sim::truth_params(
             &s.vehicle,
-            &s.disturbance.mismatch,
+            &truth_mismatch,
         ))
         .mass_matrix;
         let ratio: [f64; 6] = std::array::from_fn(|i| m_model[(i, i)] / m_truth[(i, i)]);
@@ -285,7 +280,7 @@ fn rate_noise_budget() {
         let mut with_truth_params = Process::new(
             auvnav_model::vehicle::Vehicle::new(auvnav_model::sim::truth_params(
                 &s.vehicle,
-                &s.disturbance.mismatch,
+                &truth_mismatch,
             )),
             ProcessKind::Vehicle,
             0.1,
@@ -403,14 +398,9 @@ fn augmented_error_over_sigma() {
         ATT_BIAS, CURRENT, GYRO_BIAS, IMU_BIAS, MISMATCH, VERTICAL_CURRENT,
     };
     let runs: u64 = env_or("RUNS", 8);
-    let s = match env_or("SCENARIO", String::from("field")).as_str() {
-        "paper-disturbed" => Scenario::paper_disturbed(),
-        "survey" => Scenario::survey(),
-        _ => Scenario::field(),
-    };
+    let s = support::scenario_from_env();
     let mut cfg = NavConfig::both_modes(&s)[0].clone();
     support::current_knobs(&mut cfg);
-    let dk = s.disturbance.mismatch.deviations();
     let edges = [20.0, 40.0, 60.0, 80.0, 150.0, 1e9];
     let w = edges.len() - 1;
     let names = [
@@ -422,6 +412,8 @@ fn augmented_error_over_sigma() {
     let pairs = [(0usize, 3usize), (0, 4), (3, 4)];
     let mut cross = vec![[[0.0f64; 2]; 3]; w];
     for seed in 1..=runs {
+        // this seed's truth factors (the listed ones unless `draw = "per-seed"`)
+        let dk = s.truth_mismatch(seed).deviations();
         support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
             let Some(f) = m.navigator().augmented() else {
                 return;
@@ -558,11 +550,7 @@ fn per_seed_nees() {
     let runs: u64 = env_or("RUNS", 1000);
     let first: u64 = env_or("FROM_SEED", 1);
     let split: u64 = env_or("SPLIT", 200);
-    let s = match env_or("SCENARIO", String::from("field")).as_str() {
-        "paper-disturbed" => Scenario::paper_disturbed(),
-        "survey" => Scenario::survey(),
-        _ => Scenario::field(),
-    };
+    let s = support::scenario_from_env();
     let s = without_fins_if_asked(s);
     let mut cfg = NavConfig::both_modes(&s)[0].clone();
     support::current_knobs(&mut cfg);
@@ -702,10 +690,12 @@ fn trace_seed_nees() {
     let (from, to): (f64, f64) = (env_or("FROM", 20.0), env_or("TO", 1e9));
     let every: f64 = env_or("EVERY", 1.0);
     let above: f64 = env_or("ABOVE", 1e9);
-    let s = without_fins_if_asked(Scenario::field());
+    let mut s = without_fins_if_asked(Scenario::field());
+    support::mismatch_knob(&mut s);
     let mut cfg = NavConfig::both_modes(&s)[0].clone();
     support::current_knobs(&mut cfg);
-    let dk = s.disturbance.mismatch.deviations();
+    // this seed's truth factors (the listed ones unless `draw = "per-seed"`)
+    let dk = s.truth_mismatch(seed).deviations();
     let names = [
         "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
     ];

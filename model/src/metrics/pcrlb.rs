@@ -56,8 +56,24 @@
 //! Q_ν = M⁻¹TΣTᵀM⁻ᵀ·h/f_c (exact for h = 1/f_c). The gust enters through
 //! Φ's coupling block (I + F h/2)·G·h, G = ∂ẋ/∂current (forward differences of eq. 6). The
 //! truth's vehicle carries `[disturbance.mismatch]` (`sim::truth_noise::truth_params`): the
-//! bound uses the truth's own parameters (the mismatch is deterministic, so it is not noise;
-//! it only handicaps a filter built on the unscaled model).
+//! bound uses the truth's own parameters, this seed's factors (`Scenario::truth_mismatch`).
+//! With `draw = "fixed"` they are deterministic, known to the bound (not noise; they only
+//! handicap a filter built on the unscaled model); with `draw = "per-seed"` they are random
+//! states (below).
+//!
+//! **The mismatch factors** (`draw = "per-seed"`, [`Layout::factors`]): k = [k_T, k_D,
+//! k_added, k_m], each seed's truth drawing k_i ~ N(1, σ_i²), σ_i = |1 − listed k_i|
+//! (`disturbance` module docs), are four random constants of the bound (decay 1, no driving
+//! noise), prior N(1, σ_i²) — the distribution they are drawn from, which is also the
+//! filter's prior (`scenario::tuning::mismatch_sigma`). They enter like the gust, through the
+//! coupling block (I + F h/2)·G_k·h, G_k = ∂ẋ/∂k at the truth's state and this seed's
+//! factors, by forward differences of eq. (6) ([`FACTOR_STEP`]) with each factor moved in
+//! `truth_params` and the force of the held codes recomputed through the moved vehicle (the
+//! thrust factor acts through the force, the others through M, D and the restoring terms).
+//! TMN's expectation over the factors is the Monte Carlo's average over seeds, each with
+//! its own draw, as for every other random quantity of the truth. A bound that knew the
+//! factors is also a lower bound (an estimator can ignore what it is told), of an easier
+//! problem than the filter's: test `random_mismatch_factors_are_states_and_loosen_the_bound`.
 //!
 //! **The currents** are random states, not known inputs (a Bayesian CRLB over them: the
 //! filter is not told either current, it estimates both, so a bound that knew them would be
@@ -191,6 +207,7 @@
 
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
 
+use crate::disturbance::MismatchDraw;
 use crate::measurement::MeasurementKind;
 use crate::nav::process::Process;
 use crate::nav::ProcessKind;
@@ -212,6 +229,9 @@ pub const CURRENT_PRIOR_SIGMA: f64 = 1.0;
 
 /// Longest prediction sub-step of the bound, s.
 pub const MAX_STEP: f64 = 0.02;
+
+/// Step of the forward differences in a mismatch factor (dimensionless; the factors are ≈ 1).
+pub const FACTOR_STEP: f64 = 1e-6;
 
 /// The covariance-form information recursion B = J⁻¹ (module docs): prediction
 /// B ← Φ B Φᵀ + Q and rank-one measurement updates B ← B − B h (hᵀ B h + r)⁻¹ hᵀ B.
@@ -415,6 +435,10 @@ pub struct Layout {
     /// Whether the currents carry a Gauss–Markov variation (`[current] variation =
     /// "gauss-markov"`): its δ states, north and east of each current, are then present.
     pub variation: bool,
+    /// Whether the truth's model-mismatch factors are random (`[disturbance.mismatch] draw =
+    /// "per-seed"`): the four factor states (thrust, damping, added mass, mass) are then
+    /// present, after the current's variation, in the coupling block.
+    pub factors: bool,
 }
 
 impl Layout {
@@ -447,9 +471,15 @@ impl Layout {
     pub fn current_variation(&self) -> Option<usize> {
         self.variation.then(|| self.gust() + 5)
     }
+    /// The first of the four model-mismatch factor states (thrust k_T, damping k_D, added
+    /// mass, mass: the order of `ParameterMismatch::deviations`), when [`Self::factors`]; they
+    /// follow the current at the vehicle and its variation.
+    pub fn factor(&self) -> Option<usize> {
+        self.factors.then(|| self.gust() + 5 + self.extra())
+    }
     /// North surface current (east is the next index), before the variation.
     pub fn surface_current(&self) -> usize {
-        self.gust() + 5 + self.extra()
+        self.gust() + 5 + self.extra() + self.factor_states()
     }
     /// North Gauss–Markov variation δ of the surface current (east is the next index), when
     /// [`Self::variation`].
@@ -457,13 +487,21 @@ impl Layout {
         self.variation.then(|| self.surface_current() + 2)
     }
     /// The coupling of Φ's top block: (columns, first column) — the gust, the current at
-    /// the vehicle and its variation.
+    /// the vehicle and its variation, and the mismatch factors when random.
     pub fn coupling(&self) -> (usize, usize) {
-        (5 + self.extra(), self.gust())
+        (5 + self.extra() + self.factor_states(), self.gust())
     }
     /// State dimension.
     pub fn dim(&self) -> usize {
-        22 + 3 * self.buoys + 7 + 2 * self.extra()
+        22 + 3 * self.buoys + 7 + 2 * self.extra() + self.factor_states()
+    }
+    /// 4 with the random mismatch factors, else 0.
+    fn factor_states(&self) -> usize {
+        if self.factors {
+            4
+        } else {
+            0
+        }
     }
     /// 2 with the variation states (one pair per current), else 0.
     fn extra(&self) -> usize {
@@ -625,6 +663,9 @@ pub struct Pcrlb {
     vehicle_noise: bool,
     /// The truth's vehicle (with its parameter mismatch).
     vehicle: Vehicle,
+    /// With random mismatch factors ([`Layout::factors`]): the truth's vehicle with factor i
+    /// moved by the step d_i, and d_i (forward differences of eq. 6 in the factor).
+    factor_vehicles: Vec<(Vehicle, f64)>,
     /// ∂ν̇/∂τ = M⁻¹ of the truth (6 × 6).
     minv: nalgebra::Matrix6<f64>,
     codes: [f64; 6],
@@ -636,11 +677,17 @@ pub struct Pcrlb {
 }
 
 impl Pcrlb {
-    /// The bound of `scenario`'s truth at `t0`, η and ν known to N(·, `prior_variance`·I).
-    pub fn new(scenario: &Scenario, prior_variance: f64, t0: f64) -> Self {
+    /// The bound of `scenario`'s truth under seed `seed` at `t0`, η and ν known to
+    /// N(·, `prior_variance`·I). The seed matters only with `[disturbance.mismatch] draw =
+    /// "per-seed"`: the Jacobians are then at that seed's factors
+    /// (`Scenario::truth_mismatch`), which the bound carries as random constants with the
+    /// prior they are drawn from (module docs, "The mismatch factors").
+    pub fn new(scenario: &Scenario, seed: u64, prior_variance: f64, t0: f64) -> Self {
+        let listed = &scenario.disturbance.mismatch;
         let layout = Layout {
             buoys: scenario.buoys.len(),
             variation: scenario.current.gauss_markov(),
+            factors: listed.draw == MismatchDraw::PerSeed && !listed.is_identity(),
         };
         let noise = TruthNoise::of(scenario);
         let n = layout.dim();
@@ -687,12 +734,25 @@ impl Pcrlb {
                 }
             }
         }
-        // the truth's own vehicle (mismatch applied); its hydrodynamic Jacobian refreshed at
-        // every step
-        let vehicle = Vehicle::new(truth_params(
-            &scenario.vehicle,
-            &scenario.disturbance.mismatch,
-        ));
+        // the mismatch factors, when random: N(1, (1 − listed factor)²), the distribution the
+        // truth draws them from and the filter's prior
+        let truth_mismatch = scenario.truth_mismatch(seed);
+        let mut factor_vehicles = Vec::new();
+        if let Some(f0) = layout.factor() {
+            let sigma = listed.deviations().map(f64::abs);
+            let k = truth_mismatch.deviations().map(|d| 1.0 + d);
+            for i in 0..4 {
+                b0[(f0 + i, f0 + i)] = sigma[i] * sigma[i];
+                let d = FACTOR_STEP;
+                let mut moved = k;
+                moved[i] += d;
+                let p = truth_params(&scenario.vehicle, &truth_mismatch.with_factors(moved));
+                factor_vehicles.push((Vehicle::new(p), d));
+            }
+        }
+        // the truth's own vehicle (this seed's mismatch applied); its hydrodynamic Jacobian
+        // refreshed at every step
+        let vehicle = Vehicle::new(truth_params(&scenario.vehicle, &truth_mismatch));
         let x0 = scenario.initial_state();
         let base = vehicle.derivative(&x0, &Vector6::zeros(), &Vector3::zeros());
         let mut minv = nalgebra::Matrix6::zeros();
@@ -713,6 +773,7 @@ impl Pcrlb {
             noise,
             process: Process::new(vehicle.clone(), ProcessKind::Vehicle, 0.0),
             vehicle,
+            factor_vehicles,
             minv,
             codes: [0.0; 6],
             tau: Vector6::zeros(),
@@ -734,11 +795,12 @@ impl Pcrlb {
     /// [`CURRENT_PRIOR_SIGMA`]: the prior's sensitivity (tests).
     pub fn with_current_prior(
         scenario: &Scenario,
+        seed: u64,
         prior_variance: f64,
         t0: f64,
         sigma: f64,
     ) -> Self {
-        let mut b = Self::new(scenario, prior_variance, t0);
+        let mut b = Self::new(scenario, seed, prior_variance, t0);
         let l = b.layout;
         let mut b0 = b.core.bound().clone();
         for k in 0..2 {
@@ -868,10 +930,12 @@ impl Pcrlb {
         debug_assert_eq!(self.q.len(), n);
         // gust and current coupling: G = ∂ẋ/∂current (rows ν̇), C = (I + F h/2)·G·h on the
         // gust, (I + F h/2)·G_{n,e}·∫f on the current at the vehicle, (I + F h/2)·G_{n,e}·h on
-        // its Gauss–Markov variation
+        // its Gauss–Markov variation; with random mismatch factors (I + F h/2)·G_k·h, G_k =
+        // ∂ẋ/∂k at this seed's factors (forward differences, the thrust from the codes
+        // through each moved vehicle)
         let gust_on = noise.gust.iter().any(|g| g.sigma > 0.0);
         let fi = self.variation_integral(t0, h);
-        let coupling = (gust_on || self.current_unknown).then(|| {
+        let coupling = (gust_on || self.current_unknown || self.layout.factors).then(|| {
             let base = self.vehicle.derivative(&at.x, &self.tau, &at.current);
             let mut g = nalgebra::SMatrix::<f64, 12, 3>::zeros();
             for c in 0..3 {
@@ -896,6 +960,23 @@ impl Pcrlb {
                 if self.layout.variation {
                     for k in 0..2 {
                         c[(r, 5 + k)] = hg[(r, k)] * h;
+                    }
+                }
+            }
+            if let Some(f0) = self.layout.factor() {
+                let mut gk = nalgebra::SMatrix::<f64, 12, 4>::zeros();
+                for (i, (v, d)) in self.factor_vehicles.iter().enumerate() {
+                    let tau = v.thrust(&self.codes);
+                    let col = (v.derivative(&at.x, &tau, &at.current) - base) / *d;
+                    for r in 6..12 {
+                        gk[(r, i)] = col[r];
+                    }
+                }
+                let hgk = half * gk;
+                let first = f0 - self.layout.gust();
+                for r in 0..12 {
+                    for i in 0..4 {
+                        c[(r, first + i)] = hgk[(r, i)] * h;
                     }
                 }
             }
@@ -1087,7 +1168,7 @@ impl PcrlbRun {
 /// it, sampled every `step` seconds (the mission's evaluation grid) from `step` to the end.
 pub fn along_truth(scenario: &Scenario, seed: u64, prior_variance: f64, step: f64) -> PcrlbRun {
     along_truth_with(scenario, seed, step, |t0| {
-        Pcrlb::new(scenario, prior_variance, t0)
+        Pcrlb::new(scenario, seed, prior_variance, t0)
     })
     .0
 }
@@ -1322,7 +1403,7 @@ mod tests {
         s.disturbance.thrust.sigma_newton = 0.5;
         s.disturbance.gust.sigma_horizontal = 0.03;
         s.disturbance.gust.tau_horizontal = 30.0;
-        let mut b = Pcrlb::new(&s, 0.05, 0.0);
+        let mut b = Pcrlb::new(&s, 0, 0.05, 0.0);
         assert!(!b.noiseless_vehicle());
         let at = at_rest(&s);
         // collapse the vehicle's prior so only the new noise shows
@@ -1363,7 +1444,7 @@ mod tests {
         let mut s = Scenario::paper();
         s.buoys[0].walk_sigma = 0.05;
         s.buoys[0].fix_sigma = 0.3;
-        let mut b = Pcrlb::with_current_prior(&s, 0.05, 0.0, 0.0);
+        let mut b = Pcrlb::with_current_prior(&s, 0, 0.05, 0.0, 0.0);
         fix_buoy_0_each_second(&mut b, &s, 400);
         let (q, r) = (0.05f64.powi(2) * 1.0, 0.3f64.powi(2));
         let pm = 0.5 * (q + (q * q + 4.0 * q * r).sqrt());
@@ -1386,7 +1467,7 @@ mod tests {
         let mut s = Scenario::paper();
         s.buoys[0].position = [-50.0, 0.0, 0.0];
         s.buoys[1].position = [0.0, -50.0, 0.0];
-        let mut b = Pcrlb::new(&s, 0.05, 0.0);
+        let mut b = Pcrlb::new(&s, 0, 0.05, 0.0);
         // buoys known exactly: collapse their prior (a fix of tiny σ)
         let at = at_rest(&s);
         let l = b.layout();
@@ -1452,7 +1533,7 @@ mod tests {
             b.fix_sigma = 0.3;
         }
         s.current.variation_amplitude = 0.0;
-        let mut b = Pcrlb::new(&s, 0.05, 0.0);
+        let mut b = Pcrlb::new(&s, 0, 0.05, 0.0);
         let n = 200;
         fix_buoy_0_each_second(&mut b, &s, n);
         let r = 0.3f64.powi(2);
@@ -1510,7 +1591,7 @@ mod tests {
         s.current.variation_sigma = 0.5;
         s.current.variation_tau = 20.0;
         s.validate().unwrap();
-        let mut b = Pcrlb::with_current_prior(&s, 0.05, 0.0, 0.0);
+        let mut b = Pcrlb::with_current_prior(&s, 0, 0.05, 0.0, 0.0);
         let l = b.layout();
         assert_eq!(l.dim(), 22 + 3 * 2 + 11);
         let (sv, j) = (l.surface_variation().unwrap(), l.buoy(0));
@@ -1563,9 +1644,9 @@ mod tests {
         s.duration = 60.0;
         s.current.at_vehicle = Some([0.2, 0.1, 0.0]);
         s.disturbance.thrust.sigma_newton = 0.5;
-        let random = along_truth_with(&s, 1, 0.02, |t0| Pcrlb::new(&s, 0.05, t0));
+        let random = along_truth_with(&s, 1, 0.02, |t0| Pcrlb::new(&s, 1, 0.05, t0));
         let known = along_truth_with(&s, 1, 0.02, |t0| {
-            Pcrlb::with_current_prior(&s, 0.05, t0, 0.0)
+            Pcrlb::with_current_prior(&s, 1, 0.05, t0, 0.0)
         });
         let (mut sr, mut sk) = (0.0, 0.0);
         for (r, k) in random
@@ -1589,6 +1670,63 @@ mod tests {
         }
     }
 
+    /// Random mismatch factors (`draw = "per-seed"`): four states of the bound whose prior is
+    /// the draw's N(1, σ²), learned along the run (their bound ends below the prior on the
+    /// thrust and damping factors, which the transit's drag and thrust show), and the position
+    /// bound with them random is at least the bound of the same truth with the same seed's
+    /// factors known (`draw = "fixed"` at the drawn values: the same truth, bit for bit) at
+    /// every sample; a fixed draw has no factor states.
+    #[test]
+    fn random_mismatch_factors_are_states_and_loosen_the_bound() {
+        let mut s = Scenario::field();
+        s.duration = 60.0;
+        s.disturbance.mismatch.draw = MismatchDraw::PerSeed;
+        let seed = 3;
+        let mut known = s.clone();
+        known.disturbance.mismatch = s.truth_mismatch(seed);
+        assert_eq!(known.disturbance.mismatch.draw, MismatchDraw::Fixed);
+        assert_ne!(
+            known.disturbance.mismatch.deviations(),
+            Scenario::field().disturbance.mismatch.deviations()
+        );
+        let random = along_truth_with(&s, seed, 0.02, |t0| Pcrlb::new(&s, seed, 0.05, t0));
+        let fixed = along_truth_with(&known, seed, 0.02, |t0| Pcrlb::new(&known, seed, 0.05, t0));
+        let (lr, lf) = (random.1.layout(), fixed.1.layout());
+        assert!(lr.factors && !lf.factors);
+        assert_eq!(lr.dim(), lf.dim() + 4);
+        assert_eq!(lr.coupling().0, lf.coupling().0 + 4);
+        let (mut sr, mut sk) = (0.0, 0.0);
+        for (r, k) in random
+            .0
+            .position_variance
+            .iter()
+            .zip(&fixed.0.position_variance)
+        {
+            for a in 0..3 {
+                assert!(r[a] >= k[a] * (1.0 - 1e-9), "{r:?} vs {k:?}");
+                sr += r[a];
+                sk += k[a];
+            }
+        }
+        let f0 = lr.factor().unwrap();
+        let sigma = s.disturbance.mismatch.deviations().map(f64::abs);
+        let end: Vec<f64> = (0..4)
+            .map(|i| random.1.bound()[(f0 + i, f0 + i)].sqrt())
+            .collect();
+        eprintln!(
+            "factors' bound at 60 s {end:?} of prior {sigma:?}; position bound sum random/known {:.4}",
+            sr / sk
+        );
+        for i in 0..4 {
+            assert!(end[i] <= sigma[i] * (1.0 + 1e-9), "factor {i}: {end:?}");
+        }
+        assert!(
+            end[0] < 0.5 * sigma[0] && end[1] < 0.5 * sigma[1],
+            "{end:?}"
+        );
+        assert!(sr > sk, "{sr} vs {sk}");
+    }
+
     /// Harness (module docs, "Prior"): the bound along seed 1 of scenario `SCN` (default
     /// survey) with the currents' prior σ 0 (known), 0.3, 1 and 3 m/s — the position bound
     /// after 20 s and the currents' bound at the end.
@@ -1603,7 +1741,7 @@ mod tests {
         .unwrap();
         for sigma in [0.0, 0.3, 1.0, 3.0] {
             let (run, b) = along_truth_with(&s, 1, 0.02, |t0| {
-                Pcrlb::with_current_prior(&s, 0.05, t0, sigma)
+                Pcrlb::with_current_prior(&s, 1, 0.05, t0, sigma)
             });
             let (v, n) = run.mean_variance(20.0);
             let l = b.layout();

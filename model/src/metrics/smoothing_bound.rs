@@ -436,7 +436,7 @@ fn jitter(p: &mut TruthPoint, k: u64, size: f64) {
 impl Walker {
     fn new(scenario: &Scenario, seed: u64, prior_variance: f64, size: f64) -> Self {
         let sim = Simulation::new(scenario, seed);
-        let bound = Pcrlb::new(scenario, prior_variance, sim.time());
+        let bound = Pcrlb::new(scenario, seed, prior_variance, sim.time());
         let mut start = TruthPoint::of(sim.truth(), sim.sensors().range_biases().1);
         jitter(&mut start, 0, size);
         Self {
@@ -825,7 +825,7 @@ mod tests {
                 "{}: {} B per sub-step, {} sub-steps in {} s",
                 s.name, r.bytes_per_sub_step, r.sub_steps, s.duration
             );
-            let l = Pcrlb::new(&s, 0.05, 0.0).layout();
+            let l = Pcrlb::new(&s, 0, 0.05, 0.0).layout();
             let phi = (12 * 12 + 1 + 12 * l.coupling().0 + l.dim()) * std::mem::size_of::<f64>();
             assert!(r.bytes_per_sub_step > phi, "{}", r.bytes_per_sub_step);
             assert!(r.sub_steps as f64 >= s.duration / 0.02);

@@ -269,6 +269,7 @@ mod tests {
             added_mass: 1.2,
             damping: 0.8,
             thrust: 0.9,
+            ..Default::default()
         };
         let (a, b) = (Vehicle::new(p.clone()), Vehicle::new(truth_params(&p, &m)));
         let rel = |x: f64, y: f64, k: f64| ((y / x) / k - 1.0).abs() < 1e-12;

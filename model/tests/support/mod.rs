@@ -67,3 +67,30 @@ pub fn current_knobs(cfg: &mut NavConfig) {
         cfg.current_tau = v;
     }
 }
+
+/// The harnesses' scenario: `SCENARIO=paper|paper-disturbed|survey|field` (default, and any
+/// other value: field), with the knob `MISMATCH=fixed|per-seed` setting its
+/// `[disturbance.mismatch] draw` (unset: as the file ships it).
+#[allow(dead_code)]
+pub fn scenario_from_env() -> Scenario {
+    let mut s = match env_or("SCENARIO", String::from("field")).as_str() {
+        "paper" => Scenario::paper(),
+        "paper-disturbed" => Scenario::paper_disturbed(),
+        "survey" => Scenario::survey(),
+        _ => Scenario::field(),
+    };
+    mismatch_knob(&mut s);
+    s
+}
+
+/// The knob `MISMATCH=fixed|per-seed` on `s`'s `[disturbance.mismatch] draw` (unset or any
+/// other value: unchanged).
+#[allow(dead_code)]
+pub fn mismatch_knob(s: &mut Scenario) {
+    use auvnav_model::disturbance::MismatchDraw;
+    match env_or("MISMATCH", String::new()).as_str() {
+        "fixed" => s.disturbance.mismatch.draw = MismatchDraw::Fixed,
+        "per-seed" => s.disturbance.mismatch.draw = MismatchDraw::PerSeed,
+        _ => {}
+    }
+}
