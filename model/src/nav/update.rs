@@ -603,7 +603,10 @@ const WPAD: usize = 40;
 /// are outside the elements kept current: what they get is not read). Against the layout
 /// of [`update_m_body`] (unpadded columns, W column by column) this took about 15 % less
 /// time per 29-state update in a micro-benchmark; for the 12 states of paper mode it took
-/// about 10 % more, so the full update keeps that layout.
+/// about 10 % more, so the full update keeps that layout. The apply takes the columns four
+/// at a time (the four share their block count; each block of W is loaded once for them
+/// and their W_j stay in registers): callgrind `cycle_ab cycle tight 20` 76.23 M → 71.67 M
+/// instructions against one column at a time, the same bits.
 #[inline(always)]
 fn update_upper_body<const N: usize, const L: usize, const W: usize, const M: usize>(
     x: &mut SVector<f64, N>,
@@ -656,7 +659,53 @@ fn update_upper_body<const N: usize, const L: usize, const W: usize, const M: us
     }
     // whole blocks of four rows within both the column (N rows) and W's (W rows)
     let full = W.min(N) / 4;
-    for j in 0..L {
+    // the columns four at a time: the four columns 4g..4g + 4 keep the same number of
+    // blocks (rows_kept(j).div_ceil(4) = max(g + 1, 3) for each of them, L ≥ NAV), so each block
+    // of W is loaded once for the four and their W_j stay in registers, where the column
+    // loop below (for the columns beyond the last whole group of four) loads each block of
+    // W again per column and recomputes its block count. The same operations per element
+    // as that loop (each element is its own chain of M fused multiply–adds): the same bits
+    let quads = L / 4;
+    if let Some(cols) = ps.as_chunks_mut::<N>().0.get_mut(..4 * quads) {
+        for (g, quad) in cols.as_chunks_mut::<4>().0.iter_mut().enumerate() {
+            let mut wq = [[0.0f64; M]; 4];
+            for (c, wc) in wq.iter_mut().enumerate() {
+                for a in 0..M {
+                    wc[a] = w[a][4 * g + c];
+                }
+            }
+            let nq = rows_kept::<L>(4 * g).div_ceil(4).min(full);
+            debug_assert_eq!(nq, rows_kept::<L>(4 * g + 3).div_ceil(4).min(full));
+            for q in 0..nq {
+                for (col, wc) in quad.iter_mut().zip(&wq) {
+                    for l4 in 0..4 {
+                        let i = 4 * q + l4;
+                        let mut t = col[i];
+                        for a in 0..M {
+                            t = nmadd(t, w[a][i], wc[a]);
+                        }
+                        col[i] = t;
+                    }
+                }
+            }
+            // rows kept beyond the whole blocks (only where L > 4·full: never for the
+            // default mode's bounds), element by element as below
+            if L > 4 * full {
+                for (c, (col, wc)) in quad.iter_mut().zip(&wq).enumerate() {
+                    if rows_kept::<L>(4 * g + c) > 4 * full {
+                        for i in 4 * full..L {
+                            let mut t = col[i];
+                            for a in 0..M {
+                                t = nmadd(t, w[a][i], wc[a]);
+                            }
+                            col[i] = t;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    for j in 4 * quads..L {
         let mut wj = [0.0f64; M];
         for a in 0..M {
             wj[a] = w[a][j];
