@@ -46,6 +46,26 @@ pub fn truth_params(p: &VehicleParams, m: &ParameterMismatch) -> VehicleParams {
     q
 }
 
+/// The forces [`TruthNoise::draw_thrust`] evaluated, with what they were evaluated for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct DrawnForces {
+    codes: [u64; 6],
+    curve: [u64; 7],
+    forces: [f64; 6],
+}
+
+impl DrawnForces {
+    /// True when these are the forces of `codes` on `thrusters`' curve (every bit equal;
+    /// the differences or-ed, not compared array by array: no `memcmp` call).
+    #[inline]
+    fn is_for(&self, codes: &[f64; 6], thrusters: &Thrusters) -> bool {
+        let key = thrusters.curve_key();
+        let codes = (self.codes.iter().zip(codes)).fold(0, |d, (a, b)| d | (a ^ b.to_bits()));
+        let curve = (self.curve.iter().zip(&key)).fold(0, |d, (a, b)| d | (a ^ b));
+        (codes | curve) == 0
+    }
+}
+
 /// Gust and thrust-noise state of a running truth.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TruthNoise {
@@ -61,6 +81,12 @@ pub struct TruthNoise {
     sigma_newton: f64,
     /// The force error of each thruster held over the current control period, N.
     thrust_error: [f64; 6],
+    /// The codes (bits) the errors were last drawn for, the curve's key
+    /// ([`Thrusters::curve_key`]) and the forces F(codes): τ of the same codes on the same
+    /// curve ([`Self::tau`], each step of the period) takes them instead of evaluating the
+    /// thrust curve again (the same values). Not serialized: a restored run evaluates.
+    #[serde(skip)]
+    drawn_forces: Option<DrawnForces>,
 }
 
 impl TruthNoise {
@@ -92,6 +118,7 @@ impl TruthNoise {
             sigma_fraction: config.thrust.sigma_fraction,
             sigma_newton: config.thrust.sigma_newton,
             thrust_error: [0.0; 6],
+            drawn_forces: None,
         }
     }
 
@@ -136,16 +163,24 @@ impl TruthNoise {
 
     /// New thrust errors for a control period starting with `codes`: e_i = σ_f·F_i·w₁ + σ_N·w₂
     /// per thruster (two normals each, whatever the σ).
+    ///
+    /// F_i as [`Thrusters::forces`] gives the six at once (the bits of [`Thrusters::force`]
+    /// of each code, tested in `vehicle::thrusters`), kept for [`Self::tau`].
     pub fn draw_thrust(&mut self, thrusters: &Thrusters, codes: &[f64; 6]) {
         if !self.thrust_on() {
             return;
         }
+        let f = thrusters.forces(codes);
         for (i, e) in self.thrust_error.iter_mut().enumerate() {
             let w1: f64 = standard_normal(&mut self.thrust_rng);
             let w2: f64 = standard_normal(&mut self.thrust_rng);
-            *e =
-                self.sigma_fraction * thrusters.force(codes[i]).abs() * w1 + self.sigma_newton * w2;
+            *e = self.sigma_fraction * f[i].abs() * w1 + self.sigma_newton * w2;
         }
+        self.drawn_forces = Some(DrawnForces {
+            codes: codes.map(f64::to_bits),
+            curve: thrusters.curve_key(),
+            forces: f,
+        });
     }
 
     /// The thruster force errors held now, N.
@@ -155,7 +190,11 @@ impl TruthNoise {
 
     /// τ = T·(F(codes) + e), eqs. (4), (8)–(11) with the held errors.
     pub fn tau(&self, thrusters: &Thrusters, codes: &[f64; 6]) -> Vector6<f64> {
-        let f = thrusters.forces(codes);
+        let f = match &self.drawn_forces {
+            // the forces `draw_thrust` evaluated for these codes on this curve
+            Some(d) if d.is_for(codes, thrusters) => d.forces,
+            _ => thrusters.forces(codes),
+        };
         thrusters.unit_times(&std::array::from_fn(|i| f[i] + self.thrust_error[i]))
     }
 }
@@ -223,6 +262,76 @@ mod tests {
     }
 
     /// Thrust errors have σ² = σ_f²F² + σ_N² per thruster and are independent across thrusters.
+    #[test]
+    fn tau_from_the_drawn_forces_is_tau_evaluated_bit_for_bit() {
+        // τ as it was before the cache: T·(F(codes) + e), F evaluated
+        let fresh = |n: &TruthNoise, th: &Thrusters, codes: &[f64; 6]| {
+            let f = th.forces(codes);
+            th.unit_times(&std::array::from_fn(|i| f[i] + n.thrust_error()[i]))
+        };
+        let cfg: DisturbanceConfig =
+            toml::from_str("[thrust]\nsigma_fraction = 0.05\nsigma_newton = 0.3\n").unwrap();
+        let v = Vehicle::mmt300();
+        let mut other = VehicleParams::default();
+        other.top_speed *= 1.1;
+        let w = Vehicle::new(other);
+        assert_ne!(v.thrusters.curve_key(), w.thrusters.curve_key());
+        let mut n = TruthNoise::new(&cfg, 0.02, 9);
+        let bits = |t: Vector6<f64>| t.map(f64::to_bits);
+        for k in 0..200 {
+            let x = k as f64;
+            let codes = [
+                128.0 * (0.37 * x).sin(),
+                -0.0,
+                0.0,
+                (x * 1.7) % 129.0 - 64.0,
+                -128.0,
+                31.5,
+            ];
+            n.draw_thrust(&v.thrusters, &codes);
+            // each force the scalar curve's (draw_thrust takes the batch copy)
+            let f = v.thrusters.forces(&codes);
+            for (i, c) in codes.iter().enumerate() {
+                assert_eq!(f[i].to_bits(), v.thrusters.force(*c).to_bits());
+            }
+            // the drawn codes: the cached forces; other codes, another curve: evaluated
+            assert_eq!(
+                bits(n.tau(&v.thrusters, &codes)),
+                bits(fresh(&n, &v.thrusters, &codes))
+            );
+            let moved = codes.map(|c| c + 1.0);
+            assert_eq!(
+                bits(n.tau(&v.thrusters, &moved)),
+                bits(fresh(&n, &v.thrusters, &moved))
+            );
+            assert_eq!(
+                bits(n.tau(&w.thrusters, &codes)),
+                bits(fresh(&n, &w.thrusters, &codes))
+            );
+            assert_ne!(
+                bits(n.tau(&w.thrusters, &codes)),
+                bits(n.tau(&v.thrusters, &codes))
+            );
+        }
+        // a restored noise (no cache) gives the same τ
+        let back: TruthNoise = postcard::from_bytes(&postcard::to_allocvec(&n).unwrap()).unwrap();
+        let codes = [10.0, 20.0, 30.0, -40.0, 50.0, -60.0];
+        n.draw_thrust(&v.thrusters, &codes);
+        let mut b = back.clone();
+        b.draw_thrust(&v.thrusters, &codes);
+        assert_eq!(
+            bits(n.tau(&v.thrusters, &codes)),
+            bits(b.tau(&v.thrusters, &codes))
+        );
+        // restored after a draw: τ evaluated, the cached τ's bits
+        let r: TruthNoise = postcard::from_bytes(&postcard::to_allocvec(&b).unwrap()).unwrap();
+        assert!(r.drawn_forces.is_none() && b.drawn_forces.is_some());
+        assert_eq!(
+            bits(r.tau(&v.thrusters, &codes)),
+            bits(b.tau(&v.thrusters, &codes))
+        );
+    }
+
     #[test]
     fn thrust_noise_statistics() {
         let cfg: DisturbanceConfig =

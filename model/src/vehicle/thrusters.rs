@@ -138,6 +138,15 @@ impl Thrusters {
         self.scale * signed_shape(&self.poly, code)
     }
 
+    /// The bits of what [`Thrusters::force`] and [`Thrusters::forces`] read: the scale and
+    /// the eq. (11) polynomial. Curves with equal keys give the same forces for the same
+    /// codes (a cache of forces checks it).
+    #[inline]
+    pub fn curve_key(&self) -> [u64; 7] {
+        let p = &self.poly;
+        [self.scale, p[0], p[1], p[2], p[3], p[4], p[5]].map(f64::to_bits)
+    }
+
     /// τ = T(code)·u with full load u = 1, eqs. (4), (9): [`Thrusters::unit_times`] of
     /// [`Thrusters::forces`].
     #[inline]
