@@ -97,6 +97,12 @@ impl GaussMarkov3 {
     }
 
     /// Advances one step (three normals drawn) and returns the new bias vector.
+    ///
+    /// Always inlined: its one hot caller, [`super::inertial::Vec3Channel::sample`] (three
+    /// channels at 50 Hz), lost it to a call when unrelated code changed LLVM's inlining
+    /// decision (43b232e; callgrind of the 300 s paper simulation 85.48 M → 87.45 M
+    /// instructions with `step` out of line, 4.7 % more time).
+    #[inline(always)]
     pub fn step<R: Rng>(&mut self, rng: &mut R) -> Vector3<f64> {
         for i in 0..3 {
             let w: f64 = standard_normal(rng);
