@@ -509,17 +509,19 @@ fn factor<const M: usize, const W: usize>(
     b: &Batch,
     threshold: f64,
 ) -> Result<([[f64; M]; M], [f64; M], [f64; M], f64), UpdateResult> {
-    // S = H P Hᵀ + R, symmetrised (H P Hᵀ is symmetric up to rounding)
+    // S = H P Hᵀ + R, symmetrised (H P Hᵀ is symmetric up to rounding). Each s_ab is the
+    // sum over row b's entries in their order from 0; the entries are the outer loop, each
+    // read once and used for every a (with a outside, the compiler read all nine possible
+    // entries of every row up front for the M passes and kept them on the stack: ≈ 80
+    // instructions an update)
     let mut s = [[0.0f64; M]; M];
-    for a in 0..M {
-        for bb in 0..M {
-            let row = &b.rows[bb];
-            let mut v = 0.0;
-            for k in 0..row.len() {
-                let (i, h) = row.entry(k);
-                v = madd(v, h, w[a][i]);
+    for bb in 0..M {
+        let row = &b.rows[bb];
+        for k in 0..row.len() {
+            let (i, h) = row.entry(k);
+            for a in 0..M {
+                s[a][bb] = madd(s[a][bb], h, w[a][i]);
             }
-            s[a][bb] = v;
         }
     }
     for a in 0..M {
