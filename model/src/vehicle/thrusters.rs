@@ -339,9 +339,7 @@ mod avx {
     /// v for c > 0, −v for c < 0, 0 otherwise, so a NaN code gives 0) and the scale's product.
     #[target_feature(enable = "avx")]
     pub(super) fn forces(th: &Thrusters, codes: &[f64; 6]) -> [f64; 6] {
-        let mut c = [0.0; LANES];
-        c[..6].copy_from_slice(codes);
-        let c = load(&c);
+        let c = load_padded(codes);
         let zero = _mm256_setzero_pd();
         let sign = _mm256_set1_pd(-0.0);
         let (lo, hi) = (_mm256_set1_pd(-CODE_MAX), _mm256_set1_pd(CODE_MAX));
@@ -400,6 +398,31 @@ mod avx {
     /// Eight lanes as two AVX registers.
     type Pair = [__m256d; 2];
 
+    /// `N` ≤ [`LANES`] values as two registers, the lanes after them zero. Six (the
+    /// thrusters) are loaded from `v` itself — lanes 0–3 and 4–5, 6–7 zero — not from a
+    /// padded copy just stored, whose second 32-byte load straddles the copy's last store and
+    /// its zeros and so cannot be forwarded from them (a stall on every call: the thrust curve
+    /// `forces` 0.99× the time of the simulation, 40 interleaved pairs each way); other
+    /// counts through the padded copy.
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn load_padded<const N: usize>(v: &[f64; N]) -> Pair {
+        if N == 6 {
+            // SAFETY: a four-lane load of values 0–3 and a two-lane load of 4–5: inside
+            // `v`, which holds six values here.
+            unsafe {
+                [
+                    _mm256_loadu_pd(v.as_ptr()),
+                    _mm256_zextpd128_pd256(_mm_loadu_pd(v.as_ptr().add(4))),
+                ]
+            }
+        } else {
+            let mut c = [0.0; LANES];
+            c[..N].copy_from_slice(v);
+            load(&c)
+        }
+    }
+
     /// `lanes` loaded as two registers.
     #[target_feature(enable = "avx")]
     #[inline]
@@ -438,9 +461,7 @@ mod avx {
         }
         let tb = &th.table;
         let t = &tb.value;
-        let mut f = [0.0; LANES];
-        f[..N].copy_from_slice(forces);
-        let f = load(&f);
+        let f = load_padded(forces);
         let zero = _mm256_setzero_pd();
         let one = _mm256_set1_pd(1.0);
         let two = _mm256_set1_pd(2.0);
