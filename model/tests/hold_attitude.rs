@@ -228,6 +228,52 @@
 //! in 100–120 / 120–150 / 150–180 s, θ 1.18 / 1.30 / 1.34): the 12-D NEES 15.61 / 17.98 /
 //! 18.11 / 15.78 / 13.54 in 100–120 / 120–150 / 150–180 / 180–240 / 240– s against 15.37 /
 //! 13.59 / 12.44 / 12.30 / 11.58; the transit unchanged (11.61 / 11.81 / 12.18).
+//!
+//! # Measured, not kept: the drag remainder's decay rate from the Riccati balance (tenth session)
+//!
+//! β = (q − Ṗ)/P − ρ (at least ρ) instead of the steady state's q/P − ρ, Ṗ the filter's σ² of
+//! [u_r, v_r, w_r] differenced between predictions and averaged over 1 s (new filter fields,
+//! a state-layout change; on 71c3d5c). `FROM=100 TO=120 RUNS=20 … hold_model_residual`: the
+//! drag remainder's PSD on u 8.43·10⁻⁹ → 1.38·10⁻⁸ m²/s³, against the residual's 9.3·10⁻⁷ at
+//! 10 s; u_r's error² 1.384 → 1.386·10⁻³. `RUNS=60 … hold_nees_blocks`: 100–120 / 120–150 s
+//! 15.37 / 13.59 → 15.38 / 13.59, every window within 0.04. Field 200 runs (`RUNS=200 cargo
+//! test --release -p auvnav-model --test field_divergence -- --ignored --nocapture
+//! field_monte_carlo`): 12-D NEES 51 % inside (mean 12.804) → 51 % (12.791). The remainder's
+//! variance at the filter's too-small σ, not its colour, is what is short.
+//!
+//! # Kept: the stabilisers' Var e over its correlation time (tenth session, on 71c3d5c)
+//!
+//! `nav::tight::fin_remainder_spread`: Var e at σ_e² = σ_u² + q_ur·τ/2 (q_ur the current's
+//! driving PSD along the body x, 6·10⁻⁵ m²/s³ on field; τ/2 = 15 s the time over which e
+//! decorrelates), since at the kink nothing holds u_r's error at σ_u over those 15 s. The
+//! mean and slope (E|u_r|, erf) stay at σ_u. Not a fit: τ/2 is the remainder's own time, and
+//! a prototype knob (not kept) gave the same arrival for 5 / 15 / 30 s (100–120 s NEES 12.07 /
+//! 12.02 / 12.03). The same spread on the drag's remainder (15 s) takes every window below
+//! (10.5–9.1 after 80 s, inside 0–33 %): not kept. `FROM=100 TO=120 RUNS=20 …
+//! hold_model_residual`, before → after: u_r's error² 1.384·10⁻³ → 4.14·10⁻⁴ against the
+//! filter's σ² 3.77 → 4.60·10⁻⁴ (the actual error fell, the loop of a small σ shrinking the
+//! remainders is broken); u's residual PSD at 10 s 9.3·10⁻⁷ → 5.1·10⁻⁸ against the filter's
+//! 3.6 → 4.2·10⁻⁸; q's 4.1·10⁻⁶ → 2.5·10⁻⁷ against 4.4·10⁻⁸ → 3.0·10⁻⁷; θ driven open-loop by
+//! the q residual 1.31 → 0.70 mrad against the filter's 0.36 → 0.68; RMS θ 1.04 → 0.90 mrad (σ
+//! 0.79 → 0.87); the pitch row's (e·ĉ_z)² 1.8·10⁻⁷ → 1.7·10⁻⁸ against the filter's 1.0·10⁻⁸
+//! → 7.1·10⁻⁸ (now conservative there). `RUNS=60 … hold_nees_blocks`, per window 20–40 … 240–
+//! s (NEES; % inside at 60 runs' bounds):
+//!
+//! | filter | 20–80 | 80–100 | 100–120 | 120–150 | 150–180 | 180–240 | 240– |
+//! |---|---|---|---|---|---|---|---|
+//! | before | 11.57–11.94 | 11.70 (97 %) | 15.37 (22 %) | 13.59 (47 %) | 12.44 (93 %) | 12.30 (90 %) | 11.58 (74 %) |
+//! | after | 11.57–11.93 | 11.51 (83 %) | 12.02 (100 %) | 13.04 (65 %) | 12.15 (100 %) | 11.89 (92 %) | 11.15 (58 %) |
+//!
+//! u at 1.43 → 0.86 of its σ in 100–120 s, q 1.02 → 0.88, r 0.76 → 0.73, θ 1.19 → 1.12.
+//! `RUNS=60 FROM=95 TO=135 … hold_arrival_trace`: u_r's error over σ 1.27–1.59 at 102.5–110 s
+//! → 0.84–0.98, the NEES per 2.5 s 13.1–17.8 over 102.5–117.5 s → 11.5–12.5; left: 125–128 s
+//! at 13.5–13.9 (before 15.1–15.2), and after 240 s the filter is on the conservative side
+//! (q 0.88). Field 200 runs (`field_monte_carlo`, above): 12-D NEES 51 → 71 % inside (mean
+//! 12.804 → 12.333; 49 → 26 % above, 1 → 3 % below), position NEES 99 % (3.073 → 3.070), NIS
+//! per channel 92–95 % (the rates 95 → 94 %, mean 2.983 → 2.965), RMSE/PCRLB x, y, z 1.011 /
+//! 1.027 / 1.019 → 1.012 / 1.027 / 1.020, 0 divergent. With the truth's vehicle drawn per
+//! seed (`MISMATCH=per-seed`; before, 43b232e's figures: 13 %, mean 13.67): 45 % (12.82),
+//! position NEES 98 %, NIS 93–95 %, RMSE/PCRLB 1.012 / 1.028 / 1.018, 0 divergent.
 
 mod support;
 
@@ -435,8 +481,8 @@ fn hold_model_residual() {
     use auvnav_model::nav::mismatch::{heun_increment, FACTORS};
     use auvnav_model::nav::process::Process;
     use auvnav_model::nav::tight::{
-        current, fin_remainder, mismatch_columns, relative_surge_sigma, relative_velocity_sigma,
-        MISMATCH,
+        current, filter_fin_remainder, fin_remainder_spread, mismatch_columns,
+        relative_surge_sigma, relative_velocity_sigma, MISMATCH,
     };
     use auvnav_model::vehicle::Vehicle;
     let runs: u64 = env_or("RUNS", 20);
@@ -526,7 +572,7 @@ fn hold_model_residual() {
             let tau = process.command(&truth.codes);
             let f = process.jacobian(&nav, &tau, &c, h, true);
             let mut next = process.propagate(&nav, &tau, &c, h);
-            let fin = fin_remainder(&x, &p, process.vehicle(), &f, cfg.fin_remainder_tau);
+            let fin = filter_fin_remainder(&x, &p, process.vehicle(), &f, &cfg);
             let dk = x.fixed_rows::<FACTORS>(MISMATCH).into_owned();
             let mut jall = nalgebra::SMatrix::<f64, 6, FACTORS>::zeros();
             if let Some(j) = mismatch_columns(&process, &cfg, &f, &nav, &next, &tau, &c, h) {
@@ -664,8 +710,16 @@ fn hold_model_residual() {
                 };
                 let e_c = force(cy_e, cz_e, e_abs);
                 let prod = force(cy_t - cy_e, cz_t - cz_e, u_t.abs() - mean);
-                let (_, var_e) =
-                    auvnav_model::vehicle::damping::abs_residual_variances(u_e, sigma_u);
+                // the filter's Var e: over e's correlation time (fin_remainder_spread)
+                let spread = {
+                    let t =
+                        auvnav_model::vehicle::kinematics::EulerTrig::new(nav[3], nav[4], nav[5]);
+                    fin_remainder_spread(&cfg, &auvnav_model::vehicle::kinematics::rotation(&t))
+                };
+                let (_, var_e) = auvnav_model::vehicle::damping::abs_residual_variances(
+                    u_e,
+                    (sigma_u * sigma_u + spread).sqrt(),
+                );
                 fin_var[0] += (e_abs * cz_e).powi(2);
                 fin_var[1] += var_e * cz_e * cz_e;
                 run_rel.push([

@@ -142,13 +142,8 @@ impl FilterModelBound {
             .process
             .linearise_and_propagate(truth, &self.tau, &self.current, h);
         let f = *f;
-        let fin = tight::fin_remainder(
-            &xa,
-            &self.b,
-            self.process.vehicle(),
-            &f,
-            self.config.fin_remainder_tau,
-        );
+        let fin =
+            tight::filter_fin_remainder(&xa, &self.b, self.process.vehicle(), &f, &self.config);
         let g = self.process.current_jacobian();
         let q_nu = self
             .process

@@ -561,6 +561,9 @@ fn relative_velocity_sigma_at(p: &CovN, r: &nalgebra::Matrix3<f64>) -> [f64; 3] 
 /// [`relative_surge_sigma`]), the cross-covariance of u_r and c, and the product's second
 /// remainder Var|u_r|·Σ_c (c's own uncertainty times |u_r|'s: measured and not kept, it
 /// raises RMS θ, `hold_attitude.rs`).
+///
+/// This form takes Var e at the filter's σ_u alone; the prediction takes it over e's
+/// correlation time ([`fin_remainder_spread`], [`filter_fin_remainder`]).
 pub fn fin_remainder(
     x: &StateN,
     p: &CovN,
@@ -575,12 +578,77 @@ pub fn fin_remainder(
         f,
         tau,
         relative_surge_sigma_at(p, &at.trig),
+        0.0,
         &at.rot,
     )
 }
 
-/// [`fin_remainder`] with σ_u = [`relative_surge_sigma`] and R(η₂) at x̂ given (the
-/// prediction step has both already).
+/// The prediction's own stabilizers' remainder: [`fin_remainder`] at
+/// `cfg.fin_remainder_tau` with Var e over e's correlation time, σ_u² +
+/// [`fin_remainder_spread`] (a departure, see there).
+pub fn filter_fin_remainder(
+    x: &StateN,
+    p: &CovN,
+    vehicle: &crate::vehicle::Vehicle,
+    f: &SMatrix<f64, 12, 12>,
+    cfg: &NavConfig,
+) -> Option<Vector6<f64>> {
+    let at = StepAttitude::of(x);
+    fin_remainder_at(
+        x,
+        vehicle,
+        f,
+        cfg.fin_remainder_tau,
+        relative_surge_sigma_at(p, &at.trig),
+        fin_remainder_spread(cfg, &at.rot),
+        &at.rot,
+    )
+}
+
+/// How far u_r's error spreads over the stabilizers' remainder's correlation time (m²/s²):
+/// q_ur·τ/2, q_ur = Σ_i R_i0²·2σ_i²/τ_i the driving PSD of the water's velocity along the
+/// body x, (Rᵀc)_x = Σ_i R_i0·c_i, from the current states' Gauss–Markov models (north and
+/// east `current_sigma`/`current_tau`, down `vertical_current_sigma`/`_tau` when that state
+/// is on; zero for a state that is off), and τ/2 = `fin_remainder_tau`/2 the time over which
+/// e decorrelates ([`fin_remainder`]'s colour). A departure (the filter only): the remainder
+/// is taken as a force correlated over τ/2 of variance Var e at σ_u, the filter's σ of u_r
+/// *now*; but over those τ/2 s u_r's error is not held at σ_u: what corrects it is the
+/// information the stabilizers' and the drag's slopes give, and at the kink (û_r near zero,
+/// where Var e is large) the slopes vanish, so the error spreads at its open-loop rate. Var e
+/// over the window is taken at σ_u² + q_ur·τ/2 (the open-loop spread; the upper end, since
+/// some information arrives). Left out: u's own process noise in q_ur (on field ≈ 4·10⁻⁸
+/// against the current's 6·10⁻⁵ m²/s³). Measured (`model/tests/hold_attitude.rs`, the
+/// arrival at the station): u_r's remainder e² 5.1·10⁻⁴ against Var e 7.2·10⁻⁵ at σ_u.
+pub fn fin_remainder_spread(cfg: &NavConfig, rot: &nalgebra::Matrix3<f64>) -> f64 {
+    let half = 0.5 * cfg.fin_remainder_tau;
+    if !(half > 0.0 && half.is_finite()) {
+        return 0.0;
+    }
+    let gm = |sigma: f64, tau: f64| {
+        if sigma > 0.0 && tau > 0.0 && tau.is_finite() {
+            2.0 * sigma * sigma / tau
+        } else {
+            0.0
+        }
+    };
+    let h = gm(cfg.current_sigma, cfg.current_tau);
+    let v = if vertical_current_on(cfg) {
+        gm(cfg.vertical_current_sigma, cfg.vertical_current_tau)
+    } else {
+        0.0
+    };
+    let q =
+        (rot[(0, 0)] * rot[(0, 0)] + rot[(1, 0)] * rot[(1, 0)]) * h + rot[(2, 0)] * rot[(2, 0)] * v;
+    if q.is_finite() {
+        q * half
+    } else {
+        0.0
+    }
+}
+
+/// [`fin_remainder`] with σ_u = [`relative_surge_sigma`], the spread
+/// ([`fin_remainder_spread`], zero for none) and R(η₂) at x̂ given (the prediction step has
+/// them already).
 #[inline]
 fn fin_remainder_at(
     x: &StateN,
@@ -588,6 +656,7 @@ fn fin_remainder_at(
     f: &SMatrix<f64, 12, 12>,
     tau: f64,
     sigma_u: f64,
+    spread: f64,
     rot: &nalgebra::Matrix3<f64>,
 ) -> Option<Vector6<f64>> {
     let d = &vehicle.damping;
@@ -599,7 +668,13 @@ fn fin_remainder_at(
     }
     let vc = rot.transpose() * current(x);
     let xf = d.fin_x;
-    let (_, var_e) = crate::vehicle::damping::abs_residual_variances(x[state::U] - vc.x, sigma_u);
+    // Var e over e's correlation time (fin_remainder_spread; σ_u alone at a spread of zero)
+    let sigma_e = if spread > 0.0 {
+        (sigma_u * sigma_u + spread).sqrt()
+    } else {
+        sigma_u
+    };
+    let (_, var_e) = crate::vehicle::damping::abs_residual_variances(x[state::U] - vc.x, sigma_e);
     // the cross-flows at the fins at the estimate
     let cy = x[state::V] - vc.y + x[state::R] * xf;
     let cz = x[state::W] - vc.z - x[state::Q] * xf;
@@ -1116,6 +1191,7 @@ impl TightFilter {
             process.last_jacobian(),
             cfg.fin_remainder_tau,
             sigma_u,
+            fin_remainder_spread(cfg, &at.rot),
             &at.rot,
         );
         if let Some(j) = mismatch_columns(
@@ -1410,8 +1486,8 @@ mod tests {
             );
             let vehicle = crate::vehicle::Vehicle::new(crate::vehicle::VehicleParams::default());
             let f = SMatrix::<f64, 12, 12>::from_fn(|i, j| -0.1 * (1 + i + 2 * j) as f64);
-            let own = fin_remainder_at(&x, &vehicle, &f, 30.0, want, &r);
-            let shared = fin_remainder_at(&x, &vehicle, &f, 30.0, sigma_u, &at.rot);
+            let own = fin_remainder_at(&x, &vehicle, &f, 30.0, want, 0.0, &r);
+            let shared = fin_remainder_at(&x, &vehicle, &f, 30.0, sigma_u, 0.0, &at.rot);
             proptest::prop_assert_eq!(
                 own.map(|g| bits(g.as_slice())),
                 shared.map(|g| bits(g.as_slice()))
@@ -1420,6 +1496,87 @@ mod tests {
                 fin_remainder(&x, &p, &vehicle, &f, 30.0).map(|g| bits(g.as_slice())),
                 shared.map(|g| bits(g.as_slice()))
             );
+        }
+    }
+
+    /// The stabilizers' remainder's spread over its correlation time: q_ur·τ/2 by hand
+    /// (level: the horizontal current's 2σ²/τ alone; pitched: cos²θ of it plus sin²θ of the
+    /// vertical current's), zero without a remainder time or with the current states off;
+    /// and the prediction's remainder is [`fin_remainder_at`] at σ_e = √(σ_u² + spread),
+    /// larger than at σ_u at the kink (û_r = 0) and within 10⁻³ of it far from the kink.
+    #[test]
+    fn the_fin_remainder_spreads_over_its_correlation_time() {
+        let mut cfg = NavConfig {
+            current_sigma: 0.03,
+            current_tau: 30.0,
+            vertical_current_sigma: 0.0,
+            fin_remainder_tau: 30.0,
+            ..NavConfig::default()
+        };
+        let h = 2.0 * 0.03 * 0.03 / 30.0;
+        let level = nalgebra::Matrix3::identity();
+        assert!((fin_remainder_spread(&cfg, &level) - h * 15.0).abs() < 1e-18);
+        let theta: f64 = 0.3;
+        let t = crate::vehicle::kinematics::EulerTrig::new(0.1, theta, 2.0);
+        let rot = crate::vehicle::kinematics::rotation(&t);
+        let want = theta.cos().powi(2) * h * 15.0;
+        assert!((fin_remainder_spread(&cfg, &rot) - want).abs() < 1e-15 * want.max(1.0));
+        cfg.vertical_current_sigma = 0.01;
+        cfg.vertical_current_tau = 10.0;
+        let v = 2.0 * 0.01 * 0.01 / 10.0;
+        let want = (theta.cos().powi(2) * h + theta.sin().powi(2) * v) * 15.0;
+        assert!((fin_remainder_spread(&cfg, &rot) - want).abs() < 1e-15 * want.max(1.0));
+        let mut off = cfg.clone();
+        off.fin_remainder_tau = 0.0;
+        assert_eq!(fin_remainder_spread(&off, &rot), 0.0);
+        off.fin_remainder_tau = f64::NAN;
+        assert_eq!(fin_remainder_spread(&off, &rot), 0.0);
+        let mut off = cfg.clone();
+        off.current_sigma = 0.0;
+        off.vertical_current_sigma = 0.0;
+        assert_eq!(fin_remainder_spread(&off, &rot), 0.0);
+
+        let vehicle = crate::vehicle::Vehicle::new(crate::vehicle::VehicleParams::default());
+        assert!(vehicle.damping.fin_lift != 0.0);
+        let f = SMatrix::<f64, 12, 12>::from_fn(|i, j| -0.1 * (1 + i + 2 * j) as f64);
+        let mut p = CovN::identity() * 1e-6;
+        p[(state::U, state::U)] = 2e-4;
+        let mut x = StateN::zeros();
+        x[state::V] = 0.05;
+        x[state::W] = -0.04;
+        let at = StepAttitude::of(&x);
+        let sigma_u = relative_surge_sigma_at(&p, &at.trig);
+        let spread = fin_remainder_spread(&cfg, &at.rot);
+        assert!(spread > 0.0);
+        let bits =
+            |g: Option<Vector6<f64>>| g.map(|g| g.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+        let wide = (sigma_u * sigma_u + spread).sqrt();
+        let mut kink = 0.0;
+        for u in [0.0, 0.5] {
+            x[state::U] = u;
+            let filter = filter_fin_remainder(&x, &p, &vehicle, &f, &cfg);
+            assert_eq!(
+                bits(filter),
+                bits(fin_remainder_at(&x, &vehicle, &f, 30.0, wide, 0.0, &at.rot))
+            );
+            let (with, without) = (
+                filter.unwrap(),
+                fin_remainder(&x, &p, &vehicle, &f, 30.0).unwrap(),
+            );
+            if u == 0.0 {
+                // at the kink Var e = σ²(1 − 2/π): g larger by σ_e/σ_u on every fin row
+                for i in [1, 2, 4, 5] {
+                    let ratio = with[i] / without[i];
+                    assert!((ratio - wide / sigma_u).abs() < 1e-9, "{i}: {ratio}");
+                }
+                kink = with.norm();
+            } else {
+                // far from it (û_r 15 σ_e) both are negligible against the kink's
+                assert!(
+                    with.norm() < 1e-6 * kink && without.norm() <= with.norm(),
+                    "{with} {without}"
+                );
+            }
         }
     }
 
