@@ -274,6 +274,13 @@
 //! 1.027 / 1.019 → 1.012 / 1.027 / 1.020, 0 divergent. With the truth's vehicle drawn per
 //! seed (`MISMATCH=per-seed`; before, 43b232e's figures: 13 %, mean 13.67): 45 % (12.82),
 //! position NEES 98 %, NIS 93–95 %, RMSE/PCRLB 1.012 / 1.028 / 1.018, 0 divergent.
+//!
+//! What is left (on 7ea83ec, `EDGES=20,80,100,120,125,130,140,150,180,240,300 RUNS=60 …
+//! hold_nees_blocks`): 125–130 s 13.72 (19 % inside) and 140–150 s 13.52 (43 %), both the
+//! attitude block (3.33, 3.51) with θ at 1.10 / 1.30 of its σ (1.26 in 150–180 s, where the
+//! 12-D NEES is inside at 12.15); u 0.86–0.98 and q 0.84–0.98 after 80 s; r 0.71–0.74 as
+//! before (the yaw row's white equivalent, above); after 240 s 11.15 (41 % below: u, q at
+//! 0.88, the velocity block 2.61). So the hold's θ, not the arrival's u, is now the excess.
 
 mod support;
 
