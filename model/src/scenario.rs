@@ -23,6 +23,9 @@ mod tuning;
 pub const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
 /// The realistic-acoustics field scenario, shipped with the crate.
 pub const FIELD_TOML: &str = include_str!("../scenarios/field.toml");
+/// field.toml flown by a fleet: each seed's truth draws its model mismatch from the prior the
+/// filter is told (`[disturbance.mismatch] draw = "per-seed"`), field.toml otherwise.
+pub const FIELD_FLEET_TOML: &str = include_str!("../scenarios/field-fleet.toml");
 /// A one-hour lawnmower survey over 400 × 400 m with drifting buoys (waypoints).
 pub const SURVEY_TOML: &str = include_str!("../scenarios/survey.toml");
 /// The paper mission flown by a disturbed truth (gusts, thrust noise, model mismatch).
@@ -310,6 +313,12 @@ impl Scenario {
         Self::from_toml_str(FIELD_TOML).expect("shipped field.toml is valid")
     }
 
+    /// The field scenario flown by a fleet (`field-fleet.toml`): each seed's truth its own
+    /// vehicle, drawn from the filter's prior ([`Self::truth_mismatch`]).
+    pub fn field_fleet() -> Self {
+        Self::from_toml_str(FIELD_FLEET_TOML).expect("shipped field-fleet.toml is valid")
+    }
+
     /// The paper mission with a disturbed truth (`paper-disturbed.toml`).
     pub fn paper_disturbed() -> Self {
         Self::from_toml_str(PAPER_DISTURBED_TOML).expect("shipped paper-disturbed.toml is valid")
@@ -556,6 +565,34 @@ mod tests {
             );
         }
         assert_eq!(NavConfig::tuned_for(&drawn), NavConfig::tuned_for(&fixed));
+    }
+
+    /// field-fleet.toml is field.toml line for line but its header, its name and `draw =
+    /// "per-seed"`, so the two scenarios differ only in which vehicle each seed flies.
+    #[test]
+    fn field_fleet_is_field_with_the_truth_drawn_per_seed() {
+        use crate::disturbance::MismatchDraw;
+        let (field, fleet) = (Scenario::field(), Scenario::field_fleet());
+        assert_eq!(fleet.name, "field-fleet");
+        assert_eq!(field.disturbance.mismatch.draw, MismatchDraw::Fixed);
+        assert_eq!(fleet.disturbance.mismatch.draw, MismatchDraw::PerSeed);
+        let mut same = fleet.clone();
+        same.name = field.name.clone();
+        same.disturbance.mismatch.draw = MismatchDraw::Fixed;
+        assert_eq!(same, field);
+        let keep = |t: &'static str| -> Vec<&'static str> {
+            t.lines()
+                .filter(|l| !l.starts_with("name = ") && !l.starts_with("draw = "))
+                .collect()
+        };
+        let lines = keep(FIELD_FLEET_TOML);
+        let start = lines
+            .iter()
+            .position(|l| l.starts_with("# The paper mission"))
+            .expect("field.toml's header");
+        assert_eq!(lines[start..], keep(FIELD_TOML)[..]);
+        assert_ne!(fleet.truth_mismatch(1), field.truth_mismatch(1));
+        assert_eq!(NavConfig::tuned_for(&fleet), NavConfig::tuned_for(&field));
     }
 
     fn parse_msg(text: &str) -> String {

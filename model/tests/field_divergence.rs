@@ -279,7 +279,7 @@ fn health_events_over_field_seeds() {
 /// 1..=RUNS, default 1 000; paper mode left out, which halves the cost):
 /// `RUNS=1000 cargo test --release -p auvnav-model --test field_divergence -- --ignored
 /// --nocapture field_monte_carlo`. Prints the report `cargo xtask demo` prints for the mode.
-/// `SCENARIO=paper|paper-disturbed|survey` runs that shipped scenario instead, and
+/// `SCENARIO=paper|paper-disturbed|survey|field-fleet` runs that shipped scenario instead, and
 /// `MISMATCH=fixed|per-seed` sets its `[disturbance.mismatch] draw` (unset: as shipped; the
 /// truth's factors the listed ones in every seed, or each seed's own draw from the filter's
 /// prior).

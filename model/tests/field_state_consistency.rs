@@ -515,6 +515,18 @@ fn augmented_error_over_sigma() {
 /// 200: seeds up to it against the rest), the mean of the seeds' means, its median, the
 /// mean without the heaviest seeds, and the pooled per-state (error/σ)². What makes one
 /// group of seeds heavier than the other: a few seeds (their health events) or a broad shift.
+/// With the truth's factors (`w`, each deviation over the filter's prior σ: ±1 under the
+/// shipped `draw = "fixed"`, N(0, 1) under `MISMATCH=per-seed`) it prints the correlation of
+/// a seed's mean with each w_i and w_i² and groups by the damping factor's and thrust's w.
+/// Seeds 1–200 (`RUNS=200 MISMATCH=per-seed|fixed …`, 53 s each, bias, on 43b232e): per-seed
+/// 13.669 (median 12.48, sd of a seed's mean 6.80; without the top 1 / 5 % 13.258 / 12.907),
+/// fixed 12.804 (12.15, 3.07; 12.699 / 12.453). The excess is the vehicles with less damping
+/// than the model, the direction the fixed vehicle (k_D 1.15, w_D = +1) never flies: w_D < 0
+/// 14.469 over 97 seeds (the hold after 150 s 15.05, ψ's RMS error/σ 1.18), w_D > 0 12.914
+/// over 103 (12.83, 1.01); |w_D| > 1 14.637 (ψ 1.24), |w_D| ≤ 1 13.147; the correlation of a
+/// seed's mean with w_D −0.20, with w_D² +0.27, the other factors' within ±0.13. Seed 74
+/// (w_D −2.41, k_D 0.64) is 95.4 (fixed: 19.3), its hold after 150 s 168.7 with ψ's mean
+/// (error/σ)² 33.4; seed 20 (w_M −2.22, w_T −1.18) 45.8 (30.9), the 80–150 s window 116.
 /// The mean of the seeds' means is the Monte Carlo's time mean of the per-step average
 /// (every seed scores the same steps). `RUNS=1000 cargo test --release -p auvnav-model --test
 /// field_state_consistency -- --ignored --nocapture per_seed_nees` (233 s on one core).
@@ -565,7 +577,11 @@ fn per_seed_nees() {
         windows: Vec<f64>,
         states: [f64; 12],
         events: [u64; 3],
+        /// The truth's factor deviations over the filter's prior σ (thrust, damping, added
+        /// mass, mass): +1 or −1 each with `draw = "fixed"`, N(0, 1) with `"per-seed"`.
+        w: [f64; 4],
     }
+    let sigma = s.disturbance.mismatch.deviations().map(f64::abs);
     let mut all: Vec<Seed> = Vec::new();
     let started = std::time::Instant::now();
     for seed in first..first + runs {
@@ -596,12 +612,20 @@ fn per_seed_nees() {
         let mean = sum.iter().sum::<f64>() / total.max(1) as f64;
         let windows: Vec<f64> = (0..w).map(|k| sum[k] / n[k].max(1) as f64).collect();
         let states = states.map(|v| v / total.max(1) as f64);
+        let dk = s.truth_mismatch(seed).deviations();
+        let w: [f64; 4] = std::array::from_fn(|i| {
+            if sigma[i] > 0.0 {
+                dk[i] / sigma[i]
+            } else {
+                0.0
+            }
+        });
         let worst = (0..12)
             .max_by(|&a, &b| states[a].total_cmp(&states[b]))
             .unwrap();
         println!(
             "seed {seed:4} mean {mean:7.2} windows {} max {max:9.1} at {t_max:6.1} s undefined {undefined} \
-             resets buoy/div/reinit {}/{}/{} worst {} {:.2}",
+             resets buoy/div/reinit {}/{}/{} worst {} {:.2} w T/D/A/M {:+.2} {:+.2} {:+.2} {:+.2}",
             windows
                 .iter()
                 .map(|v| format!("{v:6.2}"))
@@ -611,7 +635,11 @@ fn per_seed_nees() {
             events[1],
             events[2],
             names[worst],
-            states[worst]
+            states[worst],
+            w[0],
+            w[1],
+            w[2],
+            w[3]
         );
         all.push(Seed {
             seed,
@@ -619,15 +647,54 @@ fn per_seed_nees() {
             windows,
             states,
             events,
+            w,
         });
     }
+    // the seed's mean against its factors: the correlation with each w_i and w_i², and the
+    // mean NEES by the damping factor's |w| (the factor the drag makes hardest to tell from
+    // the current)
+    let k = all.len() as f64;
+    let corr = |f: &dyn Fn(&Seed) -> f64| {
+        let (mx, my) = (
+            all.iter().map(f).sum::<f64>() / k,
+            all.iter().map(|r| r.mean).sum::<f64>() / k,
+        );
+        let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+        for r in &all {
+            let (dx, dy) = (f(r) - mx, r.mean - my);
+            sxy += dx * dy;
+            sxx += dx * dx;
+            syy += dy * dy;
+        }
+        sxy / (sxx * syy).sqrt().max(1e-300)
+    };
+    let factor = ["thrust", "damping", "added mass", "mass"];
+    for (i, name) in factor.iter().enumerate() {
+        println!(
+            "{name}: correlation of a seed's mean with w {:+.3}, with w² {:+.3}",
+            corr(&|r: &Seed| r.w[i]),
+            corr(&|r: &Seed| r.w[i] * r.w[i])
+        );
+    }
+    println!(
+        "sum of w²: correlation {:+.3}",
+        corr(&|r: &Seed| r.w.iter().map(|v| v * v).sum::<f64>())
+    );
     type Keep = fn(&Seed, u64) -> bool;
-    let groups: [(&str, Keep); 5] = [
+    let groups: [(&str, Keep); 11] = [
         ("all", |_, _| true),
         ("<= SPLIT", |r, split| r.seed <= split),
         ("> SPLIT", |r, split| r.seed > split),
         ("with a reset", |r, _| r.events[2] > 0),
         ("without", |r, _| r.events[2] == 0),
+        ("|w_D| <= 1", |r, _| r.w[1].abs() <= 1.0),
+        ("|w_D| > 1", |r, _| r.w[1].abs() > 1.0),
+        ("w_D > 0", |r, _| r.w[1] > 0.0),
+        ("w_D < 0", |r, _| r.w[1] < 0.0),
+        ("|w_T| > 1", |r, _| r.w[0].abs() > 1.0),
+        ("sum w² <= 4", |r, _| {
+            r.w.iter().map(|v| v * v).sum::<f64>() <= 4.0
+        }),
     ];
     for (label, keep) in &groups {
         let mut g: Vec<&Seed> = all.iter().filter(|r| keep(r, split)).collect();

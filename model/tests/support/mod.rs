@@ -68,8 +68,8 @@ pub fn current_knobs(cfg: &mut NavConfig) {
     }
 }
 
-/// The harnesses' scenario: `SCENARIO=paper|paper-disturbed|survey|field` (default, and any
-/// other value: field), with the knob `MISMATCH=fixed|per-seed` setting its
+/// The harnesses' scenario: `SCENARIO=paper|paper-disturbed|survey|field-fleet|field` (default,
+/// and any other value: field), with the knob `MISMATCH=fixed|per-seed` setting its
 /// `[disturbance.mismatch] draw` (unset: as the file ships it).
 #[allow(dead_code)]
 pub fn scenario_from_env() -> Scenario {
@@ -77,6 +77,7 @@ pub fn scenario_from_env() -> Scenario {
         "paper" => Scenario::paper(),
         "paper-disturbed" => Scenario::paper_disturbed(),
         "survey" => Scenario::survey(),
+        "field-fleet" => Scenario::field_fleet(),
         _ => Scenario::field(),
     };
     mismatch_knob(&mut s);
