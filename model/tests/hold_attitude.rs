@@ -63,7 +63,7 @@
 //! (Var e = Var|u_r| − erf²·σ², `vehicle::damping::abs_residual_variances`) as a force
 //! k_f·e·ĉ the linearised model does not have, white noise on ν through M⁻¹, rank 1
 //! (heave–pitch and sway–yaw correlated), per step from the filter's x̂ and P
-//! (`nav::tight::fin_remainder`), correlated over the horizontal gust's τ
+//! (`nav::tight::filter_fin_remainder`), correlated over the horizontal gust's τ
 //! (`NavConfig::fin_remainder_tau`, `tuned_for`: 30 s on field.toml). Field, 100 runs, hold,
 //! `RUNS=100 ONLY='as shipped'` (one session, the same binary with the parts switched by a
 //! prototype environment switch, since removed): θ / ψ / q / AHRS ψ bias / north current /
@@ -82,7 +82,7 @@
 //! κ is the remainder's white-equivalent time: κ = τ on the rows without restoring (sway,
 //! heave, yaw: e decorrelates at τ/2, its low-frequency PSD 2·(τ/2)·Var e), and the
 //! quasi-static 2c/K (≈ 1.9 s) combined with it on pitch, whose restoring answers a slow
-//! force as a static offset (`fin_remainder`'s docs). With κ = τ on the pitch row too, θ
+//! force as a static offset (`filter_fin_remainder`'s docs). With κ = τ on the pitch row too, θ
 //! and q go conservative (the fourth row); with κ = τ everywhere and the product's second
 //! remainder RMS θ rises to 1.22 mrad (that remainder alone: 1.16). Sensitivity, not a fit (κ = τ on every
 //! row, τ = 1 / 3 / 10 / 30 / 60 s): θ 1.00 / 0.95 / 0.89 / 0.87 / 0.88, north current 1.02
@@ -121,7 +121,7 @@
 //!
 //! Not the lower bound on v through the sway–yaw coupling: with the bound gone r is
 //! unchanged (0.75 / 0.73 over 80–150 s / after, 60 runs). It is the stabilizers' remainder
-//! on the yaw row (`nav::tight::fin_remainder`, κ = τ = 30 s there, no restoring): printed
+//! on the yaw row (`nav::tight::filter_fin_remainder`, κ = τ = 30 s there, no restoring): printed
 //! along seed 1's hold its PSD on r is 10⁻⁶–6·10⁻⁵ rad²/s³ against 6·10⁻⁹ of everything else
 //! on r, and P_rr rises 2·10⁻⁷ → 5·10⁻⁶ rad²/s² with it. κ = τ is the white equivalent at
 //! low frequency, right for what integrates r (ψ), but r itself is damped (λ_r ≈ 0.40 s⁻¹ in
@@ -177,7 +177,7 @@
 //! |---|---|---|---|---|---|
 //! | u's drag remainder correlated over 30 s (100 s, 1000 s: capped by the lag bound, the same 13.27 / 11.87) | 13.30 / 11.91 | 1.13 / 1.09 | 1.03 / 0.92 | 1.02 / 1.00 | |
 //! | white 3·10⁻⁷ added on u (the residual's 10 s level) | 12.74 / 11.64 | 1.12 / 1.10 | 0.87 / 0.81 | 1.01 / 0.99 | |
-//! | + Var\|u_r\|·σ_c² (the product's remainder) in `fin_remainder`'s g | 12.82 / 11.50 | 1.16 / 1.09 | 0.93 / 0.93 | 1.00 / 0.93 | ψ 0.90, r 0.72; transit 11.41–11.64 |
+//! | + Var\|u_r\|·σ_c² (the product's remainder) in `filter_fin_remainder`'s g | 12.82 / 11.50 | 1.16 / 1.09 | 0.93 / 0.93 | 1.00 / 0.93 | ψ 0.90, r 0.72; transit 11.41–11.64 |
 //! | Var e at 1.33σ / 1.6σ of u_r | 12.44 / 11.71, 12.31 / 11.67 | 1.11, 1.10 | 0.91, 0.90 | 0.96, 0.93 | |
 //! | the Munk moment's remainder σ_a²σ_b² (coloured as the drag's, quasi-static on pitch) | 12.49 / 10.81 | 1.11 / 1.04 | 1.04 / 0.93 | 0.98 / 0.89 | transit −0.02 … −0.07 |
 //! | Var e at 1.6σ and white 3·10⁻⁷ on u | 12.24 / 11.42 | 1.10 / 1.11 | 0.80 / 0.82 | 0.92 / 0.92 | |
@@ -471,7 +471,7 @@ fn hold_attitude_by_truth_part() {
 ///   and the within-step gust: what is not linearisation);
 /// - the residual's parts: eq. (6)'s continuous-time linearisation remainder per term
 ///   (stabilisers, axial and cross-flow drag, the rest), and the stabilisers' split into e·ĉ
-///   (what `fin_remainder` models) and (|u_r| − E|u_r|)·δc;
+///   (what `filter_fin_remainder` models) and (|u_r| − E|u_r|)·δc;
 /// - the θ the q residual (and each part) drives open-loop through the pitch oscillator
 ///   θ̈ + cθ̇ + Kθ = a (c, K from F), against the filter's white PSD on q, S/(2cK);
 /// - the relative velocity's error against the filter's σ (u_r split into u and the water
@@ -689,7 +689,7 @@ fn hold_model_residual() {
                 let lat: [f64; 6] = std::array::from_fn(|i| full[i] - no_lateral[i]);
                 let rest: [f64; 6] = std::array::from_fn(|i| full[i] - fin_p[i] - ax[i] - lat[i]);
                 // the stabilisers' remainder split: k_f|u_r|·c = k_f(E|u| + s δu + e)(ĉ + δc)
-                // leaves e·ĉ (what fin_remainder models) and (|u_r| − E|u_r|)·δc
+                // leaves e·ĉ (what filter_fin_remainder models) and (|u_r| − E|u_r|)·δc
                 let d = &model.damping;
                 let rot = |x: &auvnav_model::state::State12, c: &nalgebra::Vector3<f64>| {
                     let t = auvnav_model::vehicle::kinematics::EulerTrig::new(x[3], x[4], x[5]);

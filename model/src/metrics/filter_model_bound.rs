@@ -129,7 +129,7 @@ impl FilterModelBound {
         // the same F as `Process::jacobian` (the filter's call), and the model's
         // propagated state that the per-step Q reads
         // the stabilizers' |u_r| under the bound's σ of u_r and their remainder, as the
-        // filter's prediction takes them from its own P (`tight::fin_remainder`)
+        // filter's prediction takes them from its own P (`tight::filter_fin_remainder`)
         let mut xa = augmented(truth);
         xa[tight::CURRENT] = self.current.x;
         xa[tight::CURRENT + 1] = self.current.y;

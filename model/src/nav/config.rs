@@ -99,7 +99,7 @@ pub struct NavConfig {
     /// Vertical water velocity time constant, s.
     pub vertical_current_tau: f64,
     /// Correlation time of the stabilizers' linearisation remainder, s (the default mode's
-    /// process noise from the fin term's |u_r|, `tight::fin_remainder`, a departure from the
+    /// process noise from the fin term's |u_r|, `tight::filter_fin_remainder`, a departure from the
     /// paper): the remainder follows the relative surge speed u_r, which in a station hold is
     /// the horizontal gust, so `tuned_for` takes the gust's time constant. 0 (the default)
     /// switches the remainder off.

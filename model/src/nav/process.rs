@@ -449,7 +449,7 @@ impl Process {
     }
 
     /// Records the stabilizers' linearisation remainder of the last default-mode prediction
-    /// ([`tight::fin_remainder`](super::tight::fin_remainder): the noise vector g, Q = g·gᵀ·dt;
+    /// ([`tight::filter_fin_remainder`](super::tight::filter_fin_remainder): the noise vector g, Q = g·gᵀ·dt;
     /// zero when there was none) for a smoother's recorder. Not serialized.
     pub fn set_fin_remainder(&mut self, g: Vector6<f64>) {
         self.fin_remainder = g;

@@ -468,7 +468,7 @@ impl ProcessNoise {
 /// The force k_j·e_j acts on ν̇ through column j of M⁻¹; on a row without a restoring
 /// stiffness its PSD is (w_j/β_j)·Var e_j·(M⁻¹_ij k_j)², on a restored one (pitch, roll:
 /// damping c and stiffness K from F's diagonal) the quasi-static white equivalent combined
-/// as in [`crate::nav::tight::fin_remainder`], κ = 1/(β_j/w_j + K/(2c)). The white
+/// as in [`crate::nav::tight::filter_fin_remainder`], κ = 1/(β_j/w_j + K/(2c)). The white
 /// equivalent is the limit of a correlation time short against the axis's filter; in the
 /// other limit (an uncertain P far above its steady state: the first seconds, β_j → ρ_j)
 /// the remainder is a constant acceleration error of mean square a² = Var e_j·(M⁻¹_ij k_j)²,

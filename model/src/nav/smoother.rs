@@ -22,7 +22,7 @@
 //! apply it) and Q_k its process noise. Angle differences are wrapped.
 //!
 //! Memory is linear in the run: one [`Step`] per prediction sub-step, 7 096 B with N = 37,
-//! the stabilizer remainder's noise vector ([`tight::fin_remainder`], 48 B; 7 048 B before)
+//! the stabilizer remainder's noise vector ([`tight::filter_fin_remainder`], 48 B; 7 048 B before)
 //! and the mismatch factors' four columns of G (5 656 B with N = 33 before them, 1.32 GB for the
 //! one-hour survey's 187 133 sub-steps with them; the figures below are of before), and
 //! the step's process noise on ν (5 608 B before it was recorded: 84.1 MB for the paper
@@ -74,7 +74,7 @@ pub struct Step {
     /// configuration alone).
     pub q_nu: [f64; 6],
     /// The stabilizers' linearisation remainder's noise vector g of the sub-step
-    /// ([`tight::fin_remainder`]: the forward pass added g·gᵀ·dt to P's ν block; zero
+    /// ([`tight::filter_fin_remainder`]: the forward pass added g·gᵀ·dt to P's ν block; zero
     /// without it).
     pub fin: [f64; 6],
 }
@@ -570,7 +570,7 @@ mod tests {
         // nav::process_noise::drag_remainder_psd)
         let q_nu = process.noise().last();
         let mut q = CovN::from_diagonal(&tight::process_noise_for(&cfg, dt, &d, &q_nu));
-        // the stabilizers' remainder (tight::fin_remainder), g·gᵀ·dt on the ν block
+        // the stabilizers' remainder (tight::filter_fin_remainder), g·gᵀ·dt on the ν block
         let fin = process.fin_remainder();
         assert!(fin.abs().max() > 0.0, "the remainder must be exercised");
         for i in 0..6 {

@@ -440,7 +440,7 @@ pub fn relative_surge_sigma(x: &StateN, p: &CovN) -> f64 {
 
 /// The sines and cosines of x̂'s Euler angles and R(η₂) from them, computed once per
 /// prediction step for the step's σ of ν_r ([`relative_surge_sigma`],
-/// [`relative_velocity_sigma`]), the stabilizers' remainder ([`fin_remainder`]) and the
+/// [`relative_velocity_sigma`]), the stabilizers' remainder ([`filter_fin_remainder`]) and the
 /// process model's linearisation and Heun step, each of which computed its own before (four
 /// sets of `sin_cos`, ≈ 20 calls a step where six serve; the same bits: `sin_cos` is `sin`
 /// and `cos`, and the products are those each formed).
@@ -525,7 +525,7 @@ fn relative_velocity_sigma_at(p: &CovN, r: &nalgebra::Matrix3<f64>) -> [f64; 3] 
 /// The stabilizers' statistical-linearisation remainder as process noise on ν: the noise
 /// vector g (m/s² per √Hz, body ν order) whose white noise the prediction adds as
 /// Q = g·gᵀ·dt ([`apply_fin_remainder`]); `None` when there is none (no stabilizers, σ of
-/// u_r zero, `tau` ≤ 0 or a non-finite value). A departure from the paper in the filter
+/// u_r zero, τ = `cfg.fin_remainder_tau` ≤ 0 or a non-finite value). A departure from the paper in the filter
 /// only (the stabilizers themselves are a project addition,
 /// [`VehicleParams::fin_lift_coefficient`](crate::vehicle::VehicleParams::fin_lift_coefficient)).
 ///
@@ -540,7 +540,7 @@ fn relative_velocity_sigma_at(p: &CovN, r: &nalgebra::Matrix3<f64>) -> [f64; 3] 
 /// claim heading information from the fin force that the truth's force does not give
 /// (`model/tests/hold_attitude.rs`: ψ 1.06 → 1.65 of its σ with E|u_r| alone).
 ///
-/// Its colour: e follows u_r's error, correlated over `tau` (the gust's time constant,
+/// Its colour: e follows u_r's error, correlated over τ (the gust's time constant,
 /// `NavConfig::fin_remainder_tau`); e's autocorrelation is a series in the powers ρⁿ, n ≥ 2,
 /// of u_r's (ρ = e^{−|Δt|/τ}; Hermite expansion of |u| under a Gaussian, the n = 2 term 88 %
 /// of Var e at the kink), so it decorrelates at τ/2 and its white equivalent at low
@@ -562,30 +562,10 @@ fn relative_velocity_sigma_at(p: &CovN, r: &nalgebra::Matrix3<f64>) -> [f64; 3] 
 /// remainder Var|u_r|·Σ_c (c's own uncertainty times |u_r|'s: measured and not kept, it
 /// raises RMS θ, `hold_attitude.rs`).
 ///
-/// This form takes Var e at the filter's σ_u alone; the prediction takes it over e's
-/// correlation time ([`fin_remainder_spread`], [`filter_fin_remainder`]).
-pub fn fin_remainder(
-    x: &StateN,
-    p: &CovN,
-    vehicle: &crate::vehicle::Vehicle,
-    f: &SMatrix<f64, 12, 12>,
-    tau: f64,
-) -> Option<Vector6<f64>> {
-    let at = StepAttitude::of(x);
-    fin_remainder_at(
-        x,
-        vehicle,
-        f,
-        tau,
-        relative_surge_sigma_at(p, &at.trig),
-        0.0,
-        &at.rot,
-    )
-}
-
-/// The prediction's own stabilizers' remainder: [`fin_remainder`] at
-/// `cfg.fin_remainder_tau` with Var e over e's correlation time, σ_u² +
-/// [`fin_remainder_spread`] (a departure, see there).
+/// Var e is taken over e's correlation time, at σ_e² = σ_u² + [`fin_remainder_spread`] (a
+/// departure, see there; σ_u alone when the spread is zero: no current states or no
+/// remainder time). The filter's prediction and the filter-model bound
+/// (`metrics::filter_model_bound`) take this one remainder.
 pub fn filter_fin_remainder(
     x: &StateN,
     p: &CovN,
@@ -610,7 +590,7 @@ pub fn filter_fin_remainder(
 /// body x, (Rᵀc)_x = Σ_i R_i0·c_i, from the current states' Gauss–Markov models (north and
 /// east `current_sigma`/`current_tau`, down `vertical_current_sigma`/`_tau` when that state
 /// is on; zero for a state that is off), and τ/2 = `fin_remainder_tau`/2 the time over which
-/// e decorrelates ([`fin_remainder`]'s colour). A departure (the filter only): the remainder
+/// e decorrelates ([`filter_fin_remainder`]'s colour). A departure (the filter only): the remainder
 /// is taken as a force correlated over τ/2 of variance Var e at σ_u, the filter's σ of u_r
 /// *now*; but over those τ/2 s u_r's error is not held at σ_u: what corrects it is the
 /// information the stabilizers' and the drag's slopes give, and at the kink (û_r near zero,
@@ -646,7 +626,7 @@ pub fn fin_remainder_spread(cfg: &NavConfig, rot: &nalgebra::Matrix3<f64>) -> f6
     }
 }
 
-/// [`fin_remainder`] with σ_u = [`relative_surge_sigma`], the spread
+/// [`filter_fin_remainder`] with `tau`, σ_u = [`relative_surge_sigma`], the spread
 /// ([`fin_remainder_spread`], zero for none) and R(η₂) at x̂ given (the prediction step has
 /// them already).
 #[inline]
@@ -697,7 +677,7 @@ fn fin_remainder_at(
 }
 
 /// Adds the white noise of vector `g` over `dt` to P's ν block: P_νν += g·gᵀ·dt (the
-/// navigation block is kept whole, both triangles; [`fin_remainder`]).
+/// navigation block is kept whole, both triangles; [`filter_fin_remainder`]).
 pub fn apply_fin_remainder(p: &mut CovN, g: &Vector6<f64>, dt: f64) {
     for i in 0..6 {
         for j in 0..6 {
@@ -1184,7 +1164,7 @@ impl TightFilter {
             .linearise_and_propagate_at(&nav, &at.trig, tau, &c, dt)
             .1;
         // the stabilizers' linearisation remainder at x̂_k|k, P_k|k and this step's F
-        // (fin_remainder: a departure), added after the covariance prediction
+        // (filter_fin_remainder: a departure), added after the covariance prediction
         let fin = fin_remainder_at(
             &self.x,
             process.vehicle(),
@@ -1433,8 +1413,8 @@ mod tests {
 
         /// The prediction step's shared [`StepAttitude`] gives the bits each of its users
         /// computed for itself: [`relative_surge_sigma`] as first written (ψ's `sin_cos`
-        /// and θ's `cos`), [`relative_velocity_sigma`] and [`fin_remainder`] from their own
-        /// `EulerTrig` and R, over random angles (beyond ±π too), velocities, currents and
+        /// and θ's `cos`), [`relative_velocity_sigma`] and [`filter_fin_remainder`] (at a config
+        /// whose spread is zero) from their own `EulerTrig` and R, over random angles (beyond ±π too), velocities, currents and
         /// covariances.
         #[test]
         fn the_step_attitude_gives_each_users_own_bits(
@@ -1476,7 +1456,7 @@ mod tests {
             let sigma_u = relative_surge_sigma_at(&p, &at.trig);
             proptest::prop_assert_eq!(sigma_u.to_bits(), want.to_bits());
             proptest::prop_assert_eq!(relative_surge_sigma(&x, &p).to_bits(), want.to_bits());
-            // relative_velocity_sigma and fin_remainder with their own EulerTrig and R
+            // relative_velocity_sigma and filter_fin_remainder with their own EulerTrig and R
             let t = crate::vehicle::kinematics::EulerTrig::new(angles[0], angles[1], angles[2]);
             let r = crate::vehicle::kinematics::rotation(&t);
             let bits = |v: &[f64]| v.iter().map(|a| a.to_bits()).collect::<Vec<_>>();
@@ -1492,9 +1472,31 @@ mod tests {
                 own.map(|g| bits(g.as_slice())),
                 shared.map(|g| bits(g.as_slice()))
             );
+            // no current states: the spread is zero and the filter's remainder is at σ_u
+            let still = NavConfig {
+                current_sigma: 0.0,
+                vertical_current_sigma: 0.0,
+                fin_remainder_tau: 30.0,
+                ..NavConfig::default()
+            };
+            proptest::prop_assert_eq!(fin_remainder_spread(&still, &at.rot), 0.0);
             proptest::prop_assert_eq!(
-                fin_remainder(&x, &p, &vehicle, &f, 30.0).map(|g| bits(g.as_slice())),
+                filter_fin_remainder(&x, &p, &vehicle, &f, &still).map(|g| bits(g.as_slice())),
                 shared.map(|g| bits(g.as_slice()))
+            );
+            // with them, the spread enters as σ_e² = σ_u² + spread
+            let moving = NavConfig {
+                current_sigma: 0.03,
+                current_tau: 30.0,
+                ..still.clone()
+            };
+            let spread = fin_remainder_spread(&moving, &at.rot);
+            proptest::prop_assert!(spread > 0.0 || at.rot[(0, 0)].hypot(at.rot[(1, 0)]) == 0.0);
+            let wide = (sigma_u * sigma_u + spread).sqrt();
+            proptest::prop_assert_eq!(
+                filter_fin_remainder(&x, &p, &vehicle, &f, &moving).map(|g| bits(g.as_slice())),
+                fin_remainder_at(&x, &vehicle, &f, 30.0, wide, 0.0, &at.rot)
+                    .map(|g| bits(g.as_slice()))
             );
         }
     }
@@ -1531,10 +1533,11 @@ mod tests {
         assert_eq!(fin_remainder_spread(&off, &rot), 0.0);
         off.fin_remainder_tau = f64::NAN;
         assert_eq!(fin_remainder_spread(&off, &rot), 0.0);
-        let mut off = cfg.clone();
-        off.current_sigma = 0.0;
-        off.vertical_current_sigma = 0.0;
-        assert_eq!(fin_remainder_spread(&off, &rot), 0.0);
+        // no current states: no spread (the filter's remainder at σ_u alone, below)
+        let mut still = cfg.clone();
+        still.current_sigma = 0.0;
+        still.vertical_current_sigma = 0.0;
+        assert_eq!(fin_remainder_spread(&still, &rot), 0.0);
 
         let vehicle = crate::vehicle::Vehicle::new(crate::vehicle::VehicleParams::default());
         assert!(vehicle.damping.fin_lift != 0.0);
@@ -1561,7 +1564,7 @@ mod tests {
             );
             let (with, without) = (
                 filter.unwrap(),
-                fin_remainder(&x, &p, &vehicle, &f, 30.0).unwrap(),
+                filter_fin_remainder(&x, &p, &vehicle, &f, &still).unwrap(),
             );
             if u == 0.0 {
                 // at the kink Var e = σ²(1 − 2/π): g larger by σ_e/σ_u on every fin row

@@ -631,7 +631,7 @@ impl NavConfig {
             c.vertical_current_sigma = 0.0;
         }
         // the stabilizers' linearisation remainder follows u_r, which in a hold is the
-        // horizontal gust: its correlation time is the gust's (`tight::fin_remainder`)
+        // horizontal gust: its correlation time is the gust's (`tight::filter_fin_remainder`)
         c.fin_remainder_tau = if g.sigma_horizontal > 0.0 && g.tau_horizontal > 0.0 {
             g.tau_horizontal
         } else {

@@ -265,7 +265,7 @@ fn expected_abs_full(mu: f64, z: f64, sigma: f64) -> (f64, f64) {
 /// μ² + σ² − (E|u|)², and, e being uncorrelated with u − μ by the choice of s (Gelb 1974
 /// §6.1), Var e = Var|u| − s²σ². Both ≥ 0 (clamped against rounding: far from the kink,
 /// |μ| ≫ σ, Var|u| → σ² and Var e → 0 through a cancellation). What the linearised fin term
-/// leaves out ([`crate::nav::tight::fin_remainder`]).
+/// leaves out ([`crate::nav::tight::filter_fin_remainder`]).
 pub fn abs_residual_variances(mu: f64, sigma: f64) -> (f64, f64) {
     let (mean, slope) = expected_abs(mu, sigma);
     let var_abs = ((mu * mu + sigma * sigma) - mean * mean).max(0.0);
@@ -332,7 +332,7 @@ fn standard_density(m: f64) -> f64 {
 /// Var e / σ⁴ = 2 + 2(m² + 1)A − A² − 8mB − 4B² (even in μ): (3 − 8/π)σ⁴ at the kink, 2σ⁴
 /// (x²'s remainder) far from it.
 ///
-/// The colour, derived as [`crate::nav::tight::fin_remainder`]'s for |u|: in the Hermite
+/// The colour, derived as [`crate::nav::tight::filter_fin_remainder`]'s for |u|: in the Hermite
 /// expansion x|x| = Σ c_n He_n(z), z = (x − μ)/σ, c_n = σⁿ E[f⁽ⁿ⁾(x)]/n! (Gaussian
 /// integration by parts), the remainder is the terms n ≥ 2, of variances v_n = n! c_n²:
 /// f'' = 2 sign x gives v₂ = 2σ⁴ erf²(m/√2), f''' = 4δ(x) and its derivatives give v_n =
