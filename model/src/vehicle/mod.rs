@@ -304,21 +304,16 @@ impl Vehicle {
     /// [`DampingCoefficients::damping`] — without the call, across which every live value
     /// of this function was saved to the stack and reloaded (all vector registers are the
     /// caller's to save).
-    #[inline]
-    fn derivative_diagonal<const EXACT: bool>(
-        &self,
-        dg: &Diagonal,
-        x: &State12,
-        t: &EulerTrig,
-        tau: &Vector6<f64>,
-        current_ned: &Vector3<f64>,
-    ) -> State12 {
-        self.derivative_diagonal_body::<EXACT>(dg, x, t, tau, current_ned)
-    }
-
-    /// The body of `derivative_diagonal`.
+    ///
+    /// Always inlined, into its two callers: [`Vehicle::derivative_with`] (both `EXACT`
+    /// copies; out of line itself where LLVM chooses) and `ExactDiagonal::eval` (the truth's
+    /// RK4 stage, kept out of line). It was an `#[inline]` wrapper around an
+    /// `#[inline(always)]` body until the eleventh session; merged, the machine code of
+    /// `cycle_ab` and `sim_parts` is the same instruction for instruction (objdump, the
+    /// symbols' LLVM hash suffixes aside): LLVM had inlined the wrapper into
+    /// `derivative_with` already.
     #[inline(always)]
-    fn derivative_diagonal_body<const EXACT: bool>(
+    fn derivative_diagonal<const EXACT: bool>(
         &self,
         dg: &Diagonal,
         x: &State12,
@@ -622,7 +617,7 @@ impl Eq6 for ExactDiagonal<'_> {
     #[inline(never)]
     fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12 {
         self.v
-            .derivative_diagonal_body::<true>(self.d, x, t, self.tau, c)
+            .derivative_diagonal::<true>(self.d, x, t, self.tau, c)
     }
 }
 
