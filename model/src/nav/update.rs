@@ -680,14 +680,7 @@ fn update_upper_body<const N: usize, const L: usize, const W: usize, const M: us
             debug_assert_eq!(nq, rows_kept::<L>(4 * g + 3).div_ceil(4).min(full));
             for q in 0..nq {
                 for (col, wc) in quad.iter_mut().zip(&wq) {
-                    for l4 in 0..4 {
-                        let i = 4 * q + l4;
-                        let mut t = col[i];
-                        for a in 0..M {
-                            t = nmadd(t, w[a][i], wc[a]);
-                        }
-                        col[i] = t;
-                    }
+                    apply_block(col, &w, wc, q);
                 }
             }
             // rows kept beyond the whole blocks (only where L > 4·full: never for the
@@ -695,13 +688,7 @@ fn update_upper_body<const N: usize, const L: usize, const W: usize, const M: us
             if L > 4 * full {
                 for (c, (col, wc)) in quad.iter_mut().zip(&wq).enumerate() {
                     if rows_kept::<L>(4 * g + c) > 4 * full {
-                        for i in 4 * full..L {
-                            let mut t = col[i];
-                            for a in 0..M {
-                                t = nmadd(t, w[a][i], wc[a]);
-                            }
-                            col[i] = t;
-                        }
+                        apply_rows(col, &w, wc, 4 * full..L);
                     }
                 }
             }
@@ -716,27 +703,60 @@ fn update_upper_body<const N: usize, const L: usize, const W: usize, const M: us
         let col = &mut ps[j * N..j * N + N];
         let nq = rows.div_ceil(4).min(full);
         for q in 0..nq {
-            for l4 in 0..4 {
-                let i = 4 * q + l4;
-                let mut t = col[i];
-                for a in 0..M {
-                    t = nmadd(t, w[a][i], wj[a]);
-                }
-                col[i] = t;
-            }
+            apply_block(col, &w, &wj, q);
         }
         if rows > 4 * full {
-            for i in 4 * full..L {
-                let mut t = col[i];
-                for a in 0..M {
-                    t = nmadd(t, w[a][i], wj[a]);
-                }
-                col[i] = t;
-            }
+            apply_rows(col, &w, &wj, 4 * full..L);
         }
     }
     add_gain(x, &w, &z, L);
     UpdateResult::Applied { nis, dof: M }
+}
+
+/// Rows 4q..4q + 4 of a column of P less their terms of W Wᵀ (`wj`: the column's W_j,
+/// one per component): each element its own chain of M fused multiply–adds, the components
+/// in order (the apply of [`update_upper_body`], whose grouped columns and column tail both
+/// take it: one AVX2 vector per block).
+#[inline(always)]
+fn apply_block<const W: usize, const M: usize>(
+    col: &mut [f64],
+    w: &[[f64; W]; M],
+    wj: &[f64; M],
+    q: usize,
+) {
+    for l4 in 0..4 {
+        let i = 4 * q + l4;
+        col[i] = apply_element(col[i], w, wj, i);
+    }
+}
+
+/// [`apply_block`] for the rows `rows` one by one (those beyond the whole blocks).
+#[inline(always)]
+fn apply_rows<const W: usize, const M: usize>(
+    col: &mut [f64],
+    w: &[[f64; W]; M],
+    wj: &[f64; M],
+    rows: std::ops::Range<usize>,
+) {
+    for i in rows {
+        col[i] = apply_element(col[i], w, wj, i);
+    }
+}
+
+/// p − Σ_a W_ia W_ja with W_j given (`wj`), the components subtracted in order: the same
+/// chain as [`downdate`], one element of the apply.
+#[inline(always)]
+fn apply_element<const W: usize, const M: usize>(
+    p: f64,
+    w: &[[f64; W]; M],
+    wj: &[f64; M],
+    i: usize,
+) -> f64 {
+    let mut t = p;
+    for a in 0..M {
+        t = nmadd(t, w[a][i], wj[a]);
+    }
+    t
 }
 
 /// W = C L⁻ᵀ in place (`w` holds C on entry), column by column: forward substitution over
