@@ -94,6 +94,13 @@ pub struct Navigator {
     /// the configuration, so not serialized: a restored navigator builds it again.
     #[serde(skip)]
     caps: Option<tight::StateN>,
+    /// The default mode's P met `caps` at its last conditioning and has changed since only
+    /// by [`TightFilter::fuse_tracked`]'s updates, which keep it so (then they skip the
+    /// check). Set by the prediction's verdict; cleared by every other change of P here (the
+    /// buoy fixes and ranges, a buoy's reset or re-initialisation, a recovery, a
+    /// reconfiguration, a recorded step). Not serialized: a restored navigator checks again.
+    #[serde(skip)]
+    caps_met: bool,
     pub(super) estimate: Estimate,
 }
 
@@ -158,6 +165,7 @@ impl Navigator {
             recorder: RecorderSlot(None),
             gates,
             caps: None,
+            caps_met: false,
             estimate: Estimate {
                 t: t0,
                 // paper mode's x̂ and P are these (`paper` module docs); the default mode's
@@ -224,6 +232,7 @@ impl Navigator {
         }
         self.config = config.clone();
         self.caps = None;
+        self.caps_met = false;
         self.refresh();
         Ok(())
     }
@@ -335,6 +344,7 @@ impl Navigator {
         let Filter::Tight(f) = &mut self.filter else {
             return;
         };
+        self.caps_met = false;
         let p0 = tight::initial_covariance(&self.config);
         let reset = (0..12)
             .chain([tight::CURRENT, tight::CURRENT + 1, tight::VERTICAL_CURRENT])
@@ -445,12 +455,19 @@ impl Navigator {
                     let snapshot = self.recorder.0.as_ref().map(|_| (f.x, f.p));
                     // F and G only for the recorder (copies of ≈ 1.8 KB a step otherwise)
                     let jac = if snapshot.is_some() {
+                        self.caps_met = false;
                         Some(f.predict(&mut self.process, &self.tau, h, &self.config))
                     } else {
                         let caps = self
                             .caps
                             .get_or_insert_with(|| tight::bias_caps(&self.config));
-                        f.predict_step_capped(&mut self.process, &self.tau, h, &self.config, caps);
+                        self.caps_met = f.predict_step_capped(
+                            &mut self.process,
+                            &self.tau,
+                            h,
+                            &self.config,
+                            caps,
+                        );
                         None
                     };
                     let after = Vector3::new(f.x[state::X], f.x[state::Y], f.x[state::Z]);
@@ -642,6 +659,7 @@ impl Navigator {
         };
         match m.kind {
             MeasurementKind::BuoyFix { buoy, position } => {
+                self.caps_met = false;
                 if tight::buoy_index(buoy).is_none() {
                     return Ok(Self::input(channel));
                 }
@@ -665,6 +683,7 @@ impl Navigator {
                 emitted,
                 ..
             } => {
+                self.caps_met = false;
                 // vehicle at reception (m.t), buoy at emission; the states are at self.t
                 let delay = (self.t - m.t).max(0.0);
                 let displacement = if delay > 0.0 {
@@ -791,7 +810,9 @@ impl Navigator {
             }
             _ => {
                 let caps = self.caps.get_or_insert_with(|| tight::bias_caps(cfg));
-                let r = f.fuse_capped(&m.kind, cfg, caps, &self.gates, &tight::Context::default());
+                let ctx = tight::Context::default();
+                let met = &mut self.caps_met;
+                let r = f.fuse_tracked(&m.kind, cfg, caps, &self.gates, &ctx, met);
                 monitor(&mut self.nis_window, cfg.health_window, m.t, &r);
                 Self::result_to(channel, r.or(Some(UpdateResult::Refused)), None)
             }
@@ -822,6 +843,7 @@ impl Navigator {
     /// current back to their prior variances, all decorrelated from the rest (their means are
     /// kept: the fixes and ranges that follow correct them).
     fn reset_buoy(&mut self, buoy: usize, broadcast: &Vector3<f64>, lag: f64) {
+        self.caps_met = false;
         let Filter::Tight(f) = &mut self.filter else {
             return;
         };
@@ -860,6 +882,7 @@ impl Navigator {
     /// Controlled re-initialisation of the horizontal position from the latest two ranges
     /// (default mode, after `reinit_after` consecutive gated ranges).
     fn reinitialise(&mut self, buoy: usize, t: f64) -> Option<Fused> {
+        self.caps_met = false;
         let partner = self.partner(buoy, t)?;
         let Filter::Tight(f) = &mut self.filter else {
             return None;
@@ -1287,6 +1310,59 @@ mod divergence_tests {
             .first_violation(&times, &errors, Some(&bound), 20.0)
             .map(|(t, _, _)| t);
         (first, violation, nav.estimate().health.divergence_resets)
+    }
+
+    /// The updates that skip the caps' check while P is known to meet them (`caps_met`,
+    /// [`TightFilter::fuse_tracked`]) give the bits of those that always check: a field
+    /// mission (ranges, buoy fixes, the field tuning) and the same pushes into a twin told
+    /// before every push that P's caps are unknown, x̂ and P compared after every push; the
+    /// skip taken for most of the pushes, and P within its caps whenever it is taken.
+    #[test]
+    fn the_updates_that_skip_the_caps_check_are_the_checked_ones_bit_for_bit() {
+        let s = Scenario::field();
+        let cfg = NavConfig::tuned_for(&s);
+        let seed = 3;
+        let x0 = initial_guess(&s.initial_state(), cfg.init_variance, seed);
+        let mut sim = Simulation::new(&s, seed);
+        let mut nav = crate::stepper::navigator(&s, &cfg, &x0, sim.time());
+        let mut twin = nav.clone();
+        let caps = tight::bias_caps(&cfg);
+        let bits = |n: &Navigator| {
+            let Filter::Tight(f) = &n.filter else {
+                panic!("the field tuning is the default mode")
+            };
+            let v: Vec<u64> = f.x.iter().chain(f.p.iter()).map(|v| v.to_bits()).collect();
+            v
+        };
+        let (mut pushes, mut skipped, mut ranges) = (0u32, 0u32, 0u32);
+        let mut out = Vec::new();
+        let mut k = 0u64;
+        while sim.time() < 60.0 {
+            k += 1;
+            out.clear();
+            sim.advance(k as f64 * EVAL_STEP, &mut out);
+            for m in &out {
+                if nav.caps_met {
+                    skipped += 1;
+                    let Filter::Tight(f) = &nav.filter else {
+                        panic!("the field tuning is the default mode")
+                    };
+                    let mut p = f.p;
+                    assert!(crate::nav::process::condition(
+                        &mut f.x.clone(),
+                        &mut p,
+                        &caps
+                    ));
+                }
+                ranges += u32::from(matches!(m.kind, MeasurementKind::SlantRange { .. }));
+                twin.caps_met = false;
+                assert_eq!(nav.push(m), twin.push(m), "t {}", m.t);
+                assert!(bits(&nav) == bits(&twin), "t {}", m.t);
+                pushes += 1;
+            }
+        }
+        assert!(ranges > 20, "{ranges} ranges");
+        assert!(skipped > pushes / 2, "{skipped} of {pushes}");
     }
 
     /// Without the buoy-state reset, the two field seeds that diverged earliest and latest

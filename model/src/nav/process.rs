@@ -93,20 +93,22 @@ pub const MAX_VARIANCE: [f64; 12] = [
 /// Keeps the state inside the Euler-angle chart (φ, ψ wrapped, θ clamped to [`MAX_PITCH`])
 /// and P bounded by [`MAX_VARIANCE`] (bias states by `bias_caps`) through the congruence
 /// P ← D P D, D = diag(min(1, √(cap/P_ii))), which keeps P symmetric positive definite.
+///
+/// Returns true when P met its caps (every variance positive and at most its cap) and was
+/// left as it was; false when it was rescaled or a state reset (a rescaled variance can
+/// still be an ulp above its cap, so false says nothing of P on return).
 pub fn condition<const N: usize>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     bias_caps: &SVector<f64, N>,
-) {
-    x[3] = wrap_pi(x[3]);
-    x[4] = x[4].clamp(-MAX_PITCH, MAX_PITCH);
-    x[5] = wrap_pi(x[5]);
+) -> bool {
+    keep_in_chart(x);
     // the common case (every variance positive and within its cap) answered first, without
     // a branch per state ([`within_caps`]); which check failed only when one did. The
     // branchy per-state form with the cap chosen by index was ≈ 530 instructions per call
     // for N = 33, called after every update and prediction (≈ 6 % of the default cycle).
     if within_caps(p, bias_caps) {
-        return;
+        return true;
     }
     let cap = |i: usize| {
         if i < 12 {
@@ -153,6 +155,17 @@ pub fn condition<const N: usize>(
             }
         }
     }
+    false
+}
+
+/// The state's part of [`condition`] alone: φ and ψ wrapped, θ clamped to [`MAX_PITCH`]
+/// (what a measurement update that leaves P within its caps needs,
+/// `TightFilter::fuse_tracked`).
+#[inline(always)]
+pub fn keep_in_chart<const N: usize>(x: &mut SVector<f64, N>) {
+    x[3] = wrap_pi(x[3]);
+    x[4] = x[4].clamp(-MAX_PITCH, MAX_PITCH);
+    x[5] = wrap_pi(x[5]);
 }
 
 /// True when every variance P_ii is positive and at most its cap ([`MAX_VARIANCE`] on the
@@ -1164,10 +1177,24 @@ mod tests {
             }
             let mut want = p;
             condition_reference(&mut want, &caps);
+            let before = p;
             let mut x = SVector::<f64, N>::zeros();
-            condition(&mut x, &mut p, &caps);
+            let met = condition(&mut x, &mut p, &caps);
             for (a, b) in p.iter().zip(want.iter()) {
                 assert_eq!(a.to_bits(), b.to_bits(), "case {case:?}");
+            }
+            // the verdict: met exactly for the first and last cases (inside every cap, and
+            // at two caps exactly), and then P is untouched
+            assert_eq!(
+                met,
+                case.is_empty() || case.len() == 2 && case[0].0 == 11,
+                "{case:?}"
+            );
+            if met {
+                assert!(p
+                    .iter()
+                    .zip(before.iter())
+                    .all(|(a, b)| a.to_bits() == b.to_bits()));
             }
         }
     }

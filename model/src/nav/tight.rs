@@ -137,7 +137,7 @@ use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector6};
 
 use super::config::NavConfig;
 use super::mismatch::FACTORS;
-use super::process::{condition, predict_covariance_heun_upper_live, Process};
+use super::process::{condition, keep_in_chart, predict_covariance_heun_upper_live, Process};
 use super::update::{update_upper, update_upper_live, Batch, Row, UpdateResult};
 use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
@@ -1108,7 +1108,7 @@ impl TightFilter {
         cfg: &NavConfig,
     ) -> (SMatrix<f64, 12, 12>, Coupling) {
         let mut g3 = Coupling::zeros();
-        self.predict_body(process, tau, dt, cfg, &bias_caps(cfg), Some(&mut g3));
+        let _ = self.predict_body(process, tau, dt, cfg, &bias_caps(cfg), Some(&mut g3));
         (*process.last_jacobian(), g3)
     }
 
@@ -1127,7 +1127,9 @@ impl TightFilter {
     /// [`TightFilter::predict_step`] with `caps` = [`bias_caps`]`(cfg)` given: the navigator
     /// keeps them per configuration instead of building them after every step and
     /// measurement (≈ 100 instructions a call, five or six calls a cycle). The same step
-    /// when `caps` is that; other caps condition P against them.
+    /// when `caps` is that; other caps condition P against them. Returns [`condition`]'s
+    /// verdict: true when the predicted P met `caps` (and so meets them now, which
+    /// [`TightFilter::fuse_tracked`] can be told).
     pub fn predict_step_capped(
         &mut self,
         process: &mut Process,
@@ -1135,8 +1137,8 @@ impl TightFilter {
         dt: f64,
         cfg: &NavConfig,
         caps: &StateN,
-    ) {
-        self.predict_body(process, tau, dt, cfg, caps, None);
+    ) -> bool {
+        self.predict_body(process, tau, dt, cfg, caps, None)
     }
 
     /// The prediction step; G written into `record` when given.
@@ -1149,7 +1151,7 @@ impl TightFilter {
         cfg: &NavConfig,
         caps: &StateN,
         mut record: Option<&mut Coupling>,
-    ) {
+    ) -> bool {
         let nav: State12 = self.x.fixed_rows::<12>(0).into_owned();
         let c = current(&self.x);
         // x̂'s sines, cosines and R, once for the step's σ's, remainder and linearisation
@@ -1235,7 +1237,7 @@ impl TightFilter {
             apply_fin_remainder(&mut self.p, g, dt);
         }
         process.set_fin_remainder(fin.unwrap_or_else(Vector6::zeros));
-        condition(&mut self.x, &mut self.p, caps);
+        condition(&mut self.x, &mut self.p, caps)
     }
 
     /// Fuses one measurement through the shared update step.
@@ -1259,6 +1261,29 @@ impl TightFilter {
         gates: &[f64; 4],
         ctx: &Context,
     ) -> Option<UpdateResult> {
+        self.fuse_tracked(kind, cfg, caps, gates, ctx, &mut false)
+    }
+
+    /// [`TightFilter::fuse_capped`] told whether P meets `caps` (`met`: every variance
+    /// positive and at most its cap, as a [`condition`] that returned true found it, with
+    /// nothing but this filter's updates since), which it keeps current. While it does, the
+    /// update's P needs no check against them: each new variance is P_ii − Σ_a W_ia²,
+    /// subtracted term by term with one rounding each — never above P_ii, since W_ia² ≥ 0
+    /// and rounding is monotone — and checked positive (NaN fails) before anything is
+    /// written; a gated or refused update leaves P as it was. So only the state is kept in
+    /// its chart ([`keep_in_chart`]), and P and x̂ get the bits [`TightFilter::fuse_capped`]
+    /// gives them (which always checks: `condition`'s check was ≈ 160 instructions of each
+    /// of the four or five updates a cycle). With `met` false this is
+    /// [`TightFilter::fuse_capped`], and `met` becomes `condition`'s verdict.
+    pub fn fuse_tracked(
+        &mut self,
+        kind: &MeasurementKind,
+        cfg: &NavConfig,
+        caps: &StateN,
+        gates: &[f64; 4],
+        ctx: &Context,
+        met: &mut bool,
+    ) -> Option<UpdateResult> {
         let mut b = Batch::default();
         if !fill_batch(&mut b, &self.x, kind, cfg, ctx) {
             return None;
@@ -1271,7 +1296,11 @@ impl TightFilter {
             MISMATCH => update_upper_live::<N, MISMATCH, 36>(x, p, &b, g),
             _ => update_upper(x, p, &b, g),
         };
-        condition(&mut self.x, &mut self.p, caps);
+        if *met {
+            keep_in_chart(&mut self.x);
+        } else {
+            *met = condition(&mut self.x, &mut self.p, caps);
+        }
         Some(res)
     }
 
