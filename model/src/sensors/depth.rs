@@ -2,6 +2,8 @@
 
 use crate::normal::standard_normal;
 use rand_chacha::ChaCha8Rng;
+
+use super::chacha::SensorRng;
 use serde::{Deserialize, Serialize};
 
 use super::config::DepthConfig;
@@ -12,7 +14,7 @@ use super::hold::SampleClock;
 pub struct DepthChannel {
     /// The sample schedule.
     pub clock: SampleClock,
-    rng: ChaCha8Rng,
+    rng: SensorRng,
     sigma: f64,
 }
 
@@ -21,7 +23,7 @@ impl DepthChannel {
     pub fn new(config: &DepthConfig, rng: ChaCha8Rng) -> Self {
         Self {
             clock: SampleClock::new(config.rate),
-            rng,
+            rng: rng.into(),
             sigma: config.sigma,
         }
     }

@@ -3,6 +3,8 @@
 use crate::normal::standard_normal;
 use nalgebra::Vector3;
 use rand_chacha::ChaCha8Rng;
+
+use super::chacha::SensorRng;
 use serde::{Deserialize, Serialize};
 
 use super::config::DvlConfig;
@@ -14,7 +16,7 @@ use crate::measurement::MeasurementKind;
 pub struct DvlChannel {
     /// The sample schedule.
     pub clock: SampleClock,
-    rng: ChaCha8Rng,
+    rng: SensorRng,
     sigma: f64,
     heave: bool,
 }
@@ -24,7 +26,7 @@ impl DvlChannel {
     pub fn new(config: &DvlConfig, rng: ChaCha8Rng) -> Self {
         Self {
             clock: SampleClock::new(config.rate),
-            rng,
+            rng: rng.into(),
             sigma: config.sigma,
             heave: config.heave,
         }
