@@ -281,6 +281,43 @@
 //! 12-D NEES is inside at 12.15); u 0.86–0.98 and q 0.84–0.98 after 80 s; r 0.71–0.74 as
 //! before (the yaw row's white equivalent, above); after 240 s 11.15 (41 % below: u, q at
 //! 0.88, the velocity block 2.61). So the hold's θ, not the arrival's u, is now the excess.
+//!
+//! # Kept: a share of the low-frequency rest on the pitch row (eleventh session, on 342604d)
+//!
+//! At 200 runs the hold is above its bounds throughout, not only at 125–150 s: `RUNS=200
+//! EDGES=20,40,60,80,100,120,125,130,140,150,165,180,210,240,270,300 … hold_nees_blocks`, NEES
+//! 12.28–13.35 over 100–300 s (above on 11–100 % of each window's steps; 80–100 s 11.72, 33 %
+//! below), the attitude block 3.13–3.51 with θ at 1.08–1.23 of its σ, q 0.87–0.99, r 0.72; after
+//! 240 s 12.32 / 12.19 (27 / 16 % above), so the 60-run deficit there (11.15, above) is that
+//! sample's. The pitch row's κ takes the quasi-static 1/(1/τ + K/(2c)) plus a share of the rest
+//! up to τ (`nav::tight::RESTORED_LOW_FREQUENCY_SHARE`, 0.1: a calibration, its docs say why
+//! white noise there cannot be right on both θ's variance and θ's low-frequency PSD). `RUNS=200
+//! EDGES=20,80,300 … hold_nees_blocks` (80–300 s, % inside / mean): share 0 65 % / 12.40, 0.1
+//! 86 % / 11.94, 0.15 85 % / 11.81; at 0.3 (`EDGES=20,80,100,120,150,180,240,300`) 180–240 s
+//! 81 % and 240–300 s 55 % inside (19 / 45 % below), q 0.75–0.81. At 0.1 per window 80–100 /
+//! 100–120 / 120–150 / 150–180 / 180–240 / 240– s: 11.56 / 11.80 / 12.36 / 12.11 / 11.98 / 11.77
+//! (60 / 92 / 83 / 98 / 92 / 82 % inside), θ 1.03–1.11, q 0.81–0.88. Field 200 runs
+//! (`field_monte_carlo`, above): 12-D NEES 71 → 88 % inside (mean 12.333 → 11.968; 3 → 8 %
+//! below, 26 → 4 % above), position NEES 99 % (3.070), NIS per channel 92–95 % (the rates 94 %,
+//! 2.964), RMSE/PCRLB 1.012 / 1.027 / 1.020, 0 divergent, largest horizontal error 0.935 m;
+//! `MISMATCH=per-seed` 45 → 65 % (12.82 → 12.44), position NEES 98 %, NIS 93–95 %, RMSE/PCRLB
+//! 1.012 / 1.028 / 1.017, 0 divergent.
+//!
+//! What is left at 0.1 (`RUNS=200` and the 16 edges above): 80–100 s 11.56 (40 % below; q 0.82,
+//! r 0.79), 140–150 s 12.59 (33 % above; θ 1.18), 240–300 s 11.84 / 11.69 (16 % below); every
+//! other window 84–100 % inside; r at 0.72–0.73 through the hold as before (the yaw row's white
+//! equivalent, above), q 0.77–0.91.
+//!
+//! Measured, not kept (`RUNS=60 EDGES=20,80,100,120,125,130,140,150,180,240,300 …
+//! hold_nees_blocks`, 125–130 / 140–150 / 240– s NEES and % inside, against 13.72 (19 %) /
+//! 13.52 (43 %) / 11.15 (58 %)): the spread ×2/3 (the gust's own Gauss–Markov bound on the
+//! water's change over the window, weighted by e's e^{−2|Δt|/τ}, in place of the random walk's
+//! q·τ/2) 13.85 (13 %) / 13.49 (43 %) / 11.17 (59 %); the spread of an informed error,
+//! (2/3)·max(0, q·τ/2 − σ_u²), decaying as σ_u reaches the gust's σ, 14.17 (2 %) / 13.19 (60 %)
+//! / 11.25 (62 %), without the 2/3 14.09 (6 %) / 13.23 (55 %) / 11.23 (61 %); the spread ×1.5
+//! 13.58 (28 %) / 13.50 (43 %) / 11.13 (59 %): the spread's size is not what is left. E|u_r|
+//! and its slope at σ_e (the spread in the mean and slope too): 80–100 / 100–120 s 11.51 /
+//! 12.02 → 14.08 / 14.44, θ 1.29 / 1.39.
 
 mod support;
 

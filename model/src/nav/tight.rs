@@ -551,8 +551,9 @@ fn relative_velocity_sigma_at(p: &CovN, r: &nalgebra::Matrix3<f64>) -> [f64; 3] 
 /// a white PSD S gives S/(2cK) (c the damping, K the stiffness, from F's diagonal
 /// −∂ν̇_i/∂ν_i and −∂ν̇_i/∂η_i): its white equivalent is 2c·v/K (≈ 1.9 s on the MMT-300
 /// in the hold, against τ = 30 s). Per row, κ_i = 1/(1/τ + K_i/(2c_i)) (the two limits,
-/// combined as the exact first-order-lag result 2Tτ′/(T + τ′) combines them), and
-/// g_i = √(κ_i·Var e)·a_i. Measured (field, 100 runs, hold): white per step (κ = dt) does
+/// combined as the exact first-order-lag result 2Tτ′/(T + τ′) combines them: Var θ matched),
+/// plus on a restored row [`RESTORED_LOW_FREQUENCY_SHARE`] of the rest up to τ (a
+/// calibration, see there), and g_i = √(κ_i·Var e)·a_i. Measured (field, 100 runs, hold): white per step (κ = dt) does
 /// nothing (ψ 1.56); κ = τ on every row fixes ψ but takes θ, q and the current to 0.87,
 /// 0.73, 0.73 of their σ; per row as here 1.00, 0.88, 0.76, RMS θ and ψ 0.88 → 0.86 and
 /// 3.77 → 3.52 mrad (`model/tests/hold_attitude.rs`).
@@ -668,13 +669,32 @@ fn fin_remainder_at(
             let c = -f[(6 + i, 6 + i)];
             let stiffness = -f[(6 + i, i)];
             if c > 0.0 && stiffness > 0.0 {
-                kappa = 1.0 / (1.0 / tau + stiffness / (2.0 * c));
+                let quasi_static = 1.0 / (1.0 / tau + stiffness / (2.0 * c));
+                // and a share of the low-frequency rest (RESTORED_LOW_FREQUENCY_SHARE: a
+                // calibration)
+                kappa = quasi_static + RESTORED_LOW_FREQUENCY_SHARE * (tau - quasi_static);
             }
         }
         g[i] = (kappa * var_e).sqrt() * a[i];
     }
     g.iter().all(|v| v.is_finite()).then_some(g)
 }
+
+/// The share of the low-frequency white equivalent that [`filter_fin_remainder`] gives a
+/// restored row (pitch) beyond its quasi-static κ: κ = κ_qs + share·(τ − κ_qs), κ_qs =
+/// 1/(1/τ + K/(2c)). A calibration, not a derivation (a departure, model/README.md's
+/// departure 32). White noise on a restored row can match θ's variance (κ_qs, ≈ 1.9 s on
+/// field) or θ's low-frequency PSD (τ = 30 s), not both: the truth's θ offset follows the
+/// slow force for τ/2 = 15 s, the filter's white-driven one decorrelates within ≈ c/K ≈ 1 s,
+/// so at κ_qs the filter takes its model's equilibrium θ as fresh information every second
+/// and separates θ from the AHRS bias too well (the hold's θ at 1.08–1.23 of its σ, 12-D NEES
+/// above its bounds on 32 % of the hold's steps at 200 runs); at κ = τ it takes θ, q and the
+/// current to 0.87, 0.73 and 0.73 of their σ. Sensitivity (field, 200 runs, 80–300 s, `RUNS=200
+/// EDGES=20,80,300 … hold_nees_blocks`, % of steps inside / mean 12-D NEES): 0 → 65 % /
+/// 12.40, 0.1 → 86 % / 11.94, 0.15 → 85 % / 11.81; q 0.87–0.99 → 0.81–0.88 of its σ at 0.1.
+/// The colour itself (a shaping state for e) is what this stands for; tried before the
+/// spread (`tests/hold_attitude.rs`) it made θ worse.
+pub const RESTORED_LOW_FREQUENCY_SHARE: f64 = 0.1;
 
 /// Adds the white noise of vector `g` over `dt` to P's ν block: P_νν += g·gᵀ·dt (the
 /// navigation block is kept whole, both triangles; [`filter_fin_remainder`]).
