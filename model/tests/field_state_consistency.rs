@@ -527,6 +527,11 @@ fn augmented_error_over_sigma() {
 /// seed's mean with w_D −0.20, with w_D² +0.27, the other factors' within ±0.13. Seed 74
 /// (w_D −2.41, k_D 0.64) is 95.4 (fixed: 19.3), its hold after 150 s 168.7 with ψ's mean
 /// (error/σ)² 33.4; seed 20 (w_M −2.22, w_T −1.18) 45.8 (30.9), the 80–150 s window 116.
+/// On main 7e30889 (after 7ea83ec; `RUNS=200 MISMATCH=per-seed`, 38 s): 12.817, w_D < 0
+/// 12.978 (97 seeds), w_D > 0 12.665 (103), seed 74 16.1; the correlations with w_D −0.085,
+/// with w_D² +0.082; by the added mass (`w_A`) w_A < 0 13.006 (110 seeds), w_A > 0 12.585
+/// (90); fixed 12.333. The damping's part is the covariance prediction's F and G at the
+/// model's damping, not at k̂ (model README, "One vehicle or a fleet").
 /// The mean of the seeds' means is the Monte Carlo's time mean of the per-step average
 /// (every seed scores the same steps). `RUNS=1000 cargo test --release -p auvnav-model --test
 /// field_state_consistency -- --ignored --nocapture per_seed_nees` (233 s on one core).
@@ -681,7 +686,7 @@ fn per_seed_nees() {
         corr(&|r: &Seed| r.w.iter().map(|v| v * v).sum::<f64>())
     );
     type Keep = fn(&Seed, u64) -> bool;
-    let groups: [(&str, Keep); 11] = [
+    let groups: [(&str, Keep); 13] = [
         ("all", |_, _| true),
         ("<= SPLIT", |r, split| r.seed <= split),
         ("> SPLIT", |r, split| r.seed > split),
@@ -692,6 +697,8 @@ fn per_seed_nees() {
         ("w_D > 0", |r, _| r.w[1] > 0.0),
         ("w_D < 0", |r, _| r.w[1] < 0.0),
         ("|w_T| > 1", |r, _| r.w[0].abs() > 1.0),
+        ("w_A > 0", |r, _| r.w[2] > 0.0),
+        ("w_A < 0", |r, _| r.w[2] < 0.0),
         ("sum w² <= 4", |r, _| {
             r.w.iter().map(|v| v * v).sum::<f64>() <= 4.0
         }),
