@@ -4,8 +4,6 @@
 use crate::normal::standard_normal;
 use nalgebra::Vector3;
 use rand_chacha::ChaCha8Rng;
-
-use super::chacha::SensorRng;
 use serde::{Deserialize, Serialize};
 
 use super::hold::SampleClock;
@@ -17,7 +15,7 @@ use crate::measurement::{Measurement, MeasurementKind};
 pub struct BuoyFixChannel {
     /// The sample schedule.
     pub clock: SampleClock,
-    rngs: Vec<SensorRng>,
+    rngs: Vec<ChaCha8Rng>,
     sigmas: Vec<f64>,
     reported: Vec<Vector3<f64>>,
 }
@@ -29,9 +27,8 @@ impl BuoyFixChannel {
         rate: f64,
         buoys: &[BuoyConfig],
         truth: &[Vector3<f64>],
-        rngs: Vec<ChaCha8Rng>,
+        mut rngs: Vec<ChaCha8Rng>,
     ) -> Self {
-        let mut rngs: Vec<SensorRng> = rngs.into_iter().map(SensorRng::from).collect();
         let sigmas: Vec<f64> = buoys.iter().map(|b| b.fix_sigma).collect();
         let reported = truth
             .iter()
@@ -80,7 +77,7 @@ impl BuoyFixChannel {
 
 /// p + σ·(n_x, n_y, 0): GPS noise on the horizontal axes only; a floating transducer's depth
 /// is known.
-fn noisy(p: &Vector3<f64>, sigma: f64, rng: &mut SensorRng) -> Vector3<f64> {
+fn noisy(p: &Vector3<f64>, sigma: f64, rng: &mut ChaCha8Rng) -> Vector3<f64> {
     let nx: f64 = standard_normal(rng);
     let ny: f64 = standard_normal(rng);
     Vector3::new(p.x + sigma * nx, p.y + sigma * ny, p.z)

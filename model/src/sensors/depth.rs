@@ -2,8 +2,6 @@
 
 use crate::normal::standard_normal;
 use rand_chacha::ChaCha8Rng;
-
-use super::chacha::SensorRng;
 use serde::{Deserialize, Serialize};
 
 use super::config::DepthConfig;
@@ -14,7 +12,7 @@ use super::hold::SampleClock;
 pub struct DepthChannel {
     /// The sample schedule.
     pub clock: SampleClock,
-    rng: SensorRng,
+    rng: ChaCha8Rng,
     sigma: f64,
 }
 
@@ -23,7 +21,7 @@ impl DepthChannel {
     pub fn new(config: &DepthConfig, rng: ChaCha8Rng) -> Self {
         Self {
             clock: SampleClock::new(config.rate),
-            rng: rng.into(),
+            rng,
             sigma: config.sigma,
         }
     }

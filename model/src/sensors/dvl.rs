@@ -3,8 +3,6 @@
 use crate::normal::standard_normal;
 use nalgebra::Vector3;
 use rand_chacha::ChaCha8Rng;
-
-use super::chacha::SensorRng;
 use serde::{Deserialize, Serialize};
 
 use super::config::DvlConfig;
@@ -16,7 +14,7 @@ use crate::measurement::MeasurementKind;
 pub struct DvlChannel {
     /// The sample schedule.
     pub clock: SampleClock,
-    rng: SensorRng,
+    rng: ChaCha8Rng,
     sigma: f64,
     heave: bool,
 }
@@ -26,7 +24,7 @@ impl DvlChannel {
     pub fn new(config: &DvlConfig, rng: ChaCha8Rng) -> Self {
         Self {
             clock: SampleClock::new(config.rate),
-            rng: rng.into(),
+            rng,
             sigma: config.sigma,
             heave: config.heave,
         }

@@ -5,8 +5,6 @@
 use crate::normal::standard_normal;
 use nalgebra::Vector3;
 use rand_chacha::ChaCha8Rng;
-
-use super::chacha::SensorRng;
 use serde::{Deserialize, Serialize};
 
 use super::config::Vec3ChannelConfig;
@@ -19,15 +17,14 @@ use crate::angle::wrap_pi;
 pub struct Vec3Channel {
     /// The sample schedule.
     pub clock: SampleClock,
-    rng: SensorRng,
+    rng: ChaCha8Rng,
     sigma: f64,
     bias: GaussMarkov3,
 }
 
 impl Vec3Channel {
     /// A channel drawing from its own RNG stream; the bias starts stationary.
-    pub fn new(config: &Vec3ChannelConfig, rng: ChaCha8Rng) -> Self {
-        let mut rng = SensorRng::from(rng);
+    pub fn new(config: &Vec3ChannelConfig, mut rng: ChaCha8Rng) -> Self {
         let clock = SampleClock::new(config.rate);
         let bias = GaussMarkov3::new(config.bias_sigma, config.bias_tau, clock.period(), &mut rng);
         Self {

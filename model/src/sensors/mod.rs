@@ -6,7 +6,6 @@
 //! a fixed count of numbers per sample whatever its σ, outages or dropouts.
 
 pub mod buoy_fix;
-pub mod chacha;
 pub mod config;
 pub mod depth;
 pub mod dvl;

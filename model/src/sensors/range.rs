@@ -24,8 +24,6 @@ use crate::normal::standard_normal;
 use nalgebra::Vector3;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-
-use super::chacha::SensorRng;
 use serde::{Deserialize, Serialize};
 
 use super::config::RangeConfig;
@@ -37,7 +35,7 @@ use crate::measurement::{Measurement, MeasurementKind};
 /// Per-buoy part of the range channel.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct Link {
-    rng: SensorRng,
+    rng: ChaCha8Rng,
     bias: GaussMarkov,
 }
 
@@ -109,7 +107,7 @@ pub struct RangeChannel {
     /// The sample schedule.
     pub clock: SampleClock,
     links: Vec<Link>,
-    sound_rng: SensorRng,
+    sound_rng: ChaCha8Rng,
     sound_speed: GaussMarkov,
     sigma: f64,
     outlier_probability: f64,
@@ -125,14 +123,16 @@ pub struct RangeChannel {
 impl RangeChannel {
     /// One link per buoy on `link_rngs` (one stream each), the shared sound-speed error on
     /// `sound_rng`. Biases start stationary.
-    pub fn new(config: &RangeConfig, link_rngs: Vec<ChaCha8Rng>, sound_rng: ChaCha8Rng) -> Self {
-        let mut sound_rng = SensorRng::from(sound_rng);
+    pub fn new(
+        config: &RangeConfig,
+        link_rngs: Vec<ChaCha8Rng>,
+        mut sound_rng: ChaCha8Rng,
+    ) -> Self {
         let clock = SampleClock::new(config.rate);
         let dt = clock.period();
         let links = link_rngs
             .into_iter()
-            .map(|rng| {
-                let mut rng = SensorRng::from(rng);
+            .map(|mut rng| {
                 let bias = GaussMarkov::new(config.bias_sigma, config.bias_tau, dt, &mut rng);
                 Link { rng, bias }
             })

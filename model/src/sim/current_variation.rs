@@ -29,10 +29,10 @@
 //! lowest-frequency level an estimator modelling δ as a random walk would use).
 
 use nalgebra::Vector3;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::scenario::CurrentConfig;
-use crate::sensors::chacha::SensorRng;
 use crate::sensors::gauss_markov::GaussMarkov;
 use crate::sensors::{self};
 
@@ -60,7 +60,7 @@ pub struct CurrentVariationState {
 /// ε of the surface current (north, east) and of the current at the vehicle (north, east).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct GmVariation {
-    rng: SensorRng,
+    rng: ChaCha8Rng,
     /// ε at the middle t_n + h/2 of the truth's current step (drawn one half step ahead).
     eps: [GaussMarkov; 4],
     /// ε at the grid point t_n, held over the first half of the step.
@@ -78,7 +78,7 @@ impl CurrentVariationState {
     /// and ε(1) are drawn here (the gust's convention). Nothing is drawn for a sinusoid.
     pub fn new(config: &CurrentConfig, h: f64, seed: u64) -> Self {
         let gm = config.gauss_markov().then(|| {
-            let mut rng = sensors::chacha::rng(seed, CURRENT_VARIATION_STREAM);
+            let mut rng = sensors::rng(seed, CURRENT_VARIATION_STREAM);
             let (sigma, tau) = (config.variation_sigma, config.variation_tau);
             let mut eps = [(); 4].map(|()| GaussMarkov::new(sigma, tau, 0.5 * h, &mut rng));
             let start = eps.each_ref().map(GaussMarkov::value);

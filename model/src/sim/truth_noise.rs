@@ -4,8 +4,8 @@
 //! exactly that, on RNG streams of its own so enabling a disturbance never reshuffles a
 //! sensor's numbers.
 
-use crate::sensors::chacha::SensorRng;
 use nalgebra::{Vector3, Vector6};
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::disturbance::{DisturbanceConfig, ParameterMismatch};
@@ -69,14 +69,14 @@ impl DrawnForces {
 /// Gust and thrust-noise state of a running truth.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TruthNoise {
-    gust_rng: SensorRng,
+    gust_rng: ChaCha8Rng,
     /// North, east, down gust processes (exact AR(1) on the half step h/2), at the middle
     /// t_n + h/2 of the truth's current step: they are drawn one half step ahead.
     gust: [GaussMarkov; 3],
     /// The gust at the grid point t_n, held over the first half of the step.
     gust_start: [f64; 3],
     gust_on: bool,
-    thrust_rng: SensorRng,
+    thrust_rng: ChaCha8Rng,
     sigma_fraction: f64,
     sigma_newton: f64,
     /// The force error of each thruster held over the current control period, N.
@@ -94,7 +94,7 @@ impl TruthNoise {
     /// gust starts stationary (g(0) ~ N(0, σ²)) and lives on the half-step grid k·h/2 (see
     /// [`crate::disturbance`]): g(0) and g(1) are drawn here.
     pub fn new(config: &DisturbanceConfig, h: f64, seed: u64) -> Self {
-        let mut gust_rng = sensors::chacha::rng(seed, GUST_STREAM);
+        let mut gust_rng = sensors::rng(seed, GUST_STREAM);
         let g = &config.gust;
         let mut gust = [
             (g.sigma_horizontal, g.tau_horizontal),
@@ -114,7 +114,7 @@ impl TruthNoise {
             gust,
             gust_start,
             gust_on,
-            thrust_rng: sensors::chacha::rng(seed, THRUST_STREAM),
+            thrust_rng: sensors::rng(seed, THRUST_STREAM),
             sigma_fraction: config.thrust.sigma_fraction,
             sigma_newton: config.thrust.sigma_newton,
             thrust_error: [0.0; 6],
