@@ -724,13 +724,12 @@ fn apply_block<const W: usize, const M: usize>(
     wj: &[f64; M],
     q: usize,
 ) {
-    for l4 in 0..4 {
-        let i = 4 * q + l4;
-        col[i] = apply_element(col[i], w, wj, i);
-    }
+    apply_rows(col, w, wj, 4 * q..4 * q + 4);
 }
 
-/// [`apply_block`] for the rows `rows` one by one (those beyond the whole blocks).
+/// Rows `rows` of a column of P less their terms of W Wᵀ, one by one: p − Σ_a W_ia W_ja,
+/// the components subtracted in order (the same chain as [`downdate`]); [`apply_block`]
+/// for a whole block, and alone for the rows beyond the whole blocks.
 #[inline(always)]
 fn apply_rows<const W: usize, const M: usize>(
     col: &mut [f64],
@@ -739,24 +738,12 @@ fn apply_rows<const W: usize, const M: usize>(
     rows: std::ops::Range<usize>,
 ) {
     for i in rows {
-        col[i] = apply_element(col[i], w, wj, i);
+        let mut t = col[i];
+        for a in 0..M {
+            t = nmadd(t, w[a][i], wj[a]);
+        }
+        col[i] = t;
     }
-}
-
-/// p − Σ_a W_ia W_ja with W_j given (`wj`), the components subtracted in order: the same
-/// chain as [`downdate`], one element of the apply.
-#[inline(always)]
-fn apply_element<const W: usize, const M: usize>(
-    p: f64,
-    w: &[[f64; W]; M],
-    wj: &[f64; M],
-    i: usize,
-) -> f64 {
-    let mut t = p;
-    for a in 0..M {
-        t = nmadd(t, w[a][i], wj[a]);
-    }
-    t
 }
 
 /// W = C L⁻ᵀ in place (`w` holds C on entry), column by column: forward substitution over
