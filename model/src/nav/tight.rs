@@ -1268,33 +1268,20 @@ impl TightFilter {
         gates: &[f64; 4],
         ctx: &Context,
     ) -> Option<UpdateResult> {
-        self.fuse_capped(kind, cfg, &bias_caps(cfg), gates, ctx)
+        self.fuse_tracked(kind, cfg, &bias_caps(cfg), gates, ctx, &mut false)
     }
 
     /// [`TightFilter::fuse`] with `caps` = [`bias_caps`]`(cfg)` given (as
-    /// [`TightFilter::predict_step_capped`]).
-    pub fn fuse_capped(
-        &mut self,
-        kind: &MeasurementKind,
-        cfg: &NavConfig,
-        caps: &StateN,
-        gates: &[f64; 4],
-        ctx: &Context,
-    ) -> Option<UpdateResult> {
-        self.fuse_tracked(kind, cfg, caps, gates, ctx, &mut false)
-    }
-
-    /// [`TightFilter::fuse_capped`] told whether P meets `caps` (`met`: every variance
-    /// positive and at most its cap, as a [`condition`] that returned true found it, with
-    /// nothing but this filter's updates since), which it keeps current. While it does, the
-    /// update's P needs no check against them: each new variance is P_ii − Σ_a W_ia²,
+    /// [`TightFilter::predict_step_capped`]) and told whether P meets them (`met`: every
+    /// variance positive and at most its cap, as a [`condition`] that returned true found it,
+    /// with nothing but this filter's updates since), which it keeps current. While it does,
+    /// the update's P needs no check against them: each new variance is P_ii − Σ_a W_ia²,
     /// subtracted term by term with one rounding each — never above P_ii, since W_ia² ≥ 0
     /// and rounding is monotone — and checked positive (NaN fails) before anything is
     /// written; a gated or refused update leaves P as it was. So only the state is kept in
-    /// its chart ([`keep_in_chart`]), and P and x̂ get the bits [`TightFilter::fuse_capped`]
-    /// gives them (which always checks: `condition`'s check was ≈ 160 instructions of each
-    /// of the four or five updates a cycle). With `met` false this is
-    /// [`TightFilter::fuse_capped`], and `met` becomes `condition`'s verdict.
+    /// its chart ([`keep_in_chart`]), and P and x̂ get the bits the checked update gives them
+    /// (`condition`'s check was ≈ 160 instructions of each of the four or five updates a
+    /// cycle). With `met` false it always checks, and `met` becomes `condition`'s verdict.
     pub fn fuse_tracked(
         &mut self,
         kind: &MeasurementKind,
