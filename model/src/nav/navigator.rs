@@ -92,15 +92,10 @@ pub struct Navigator {
     /// prediction or measurement after a start, a restore or a reconfiguration instead of
     /// after every one (≈ 100 instructions a call, five or six calls a cycle). Derived from
     /// the configuration, so not serialized: a restored navigator builds it again.
+    /// Whether the default mode's P meets them is P's own to know ([`tight::Covariance`]:
+    /// every write of P but the tracked updates forgets it).
     #[serde(skip)]
     caps: Option<tight::StateN>,
-    /// The default mode's P met `caps` at its last conditioning and has changed since only
-    /// by [`TightFilter::fuse_tracked`]'s updates, which keep it so (then they skip the
-    /// check). Set by the prediction's verdict; cleared by every other change of P here (the
-    /// buoy fixes and ranges, a buoy's reset or re-initialisation, a recovery, a
-    /// reconfiguration, a recorded step). Not serialized: a restored navigator checks again.
-    #[serde(skip)]
-    caps_met: bool,
     pub(super) estimate: Estimate,
 }
 
@@ -165,7 +160,6 @@ impl Navigator {
             recorder: RecorderSlot(None),
             gates,
             caps: None,
-            caps_met: false,
             estimate: Estimate {
                 t: t0,
                 // paper mode's x̂ and P are these (`paper` module docs); the default mode's
@@ -232,7 +226,6 @@ impl Navigator {
         }
         self.config = config.clone();
         self.caps = None;
-        self.caps_met = false;
         self.refresh();
         Ok(())
     }
@@ -341,20 +334,24 @@ impl Navigator {
         if !now || was {
             return;
         }
+        self.reset_confidence();
+    }
+
+    /// [`Navigator::recover`]'s reset, out of line: `recover` runs after every push and
+    /// returns at its first test but for a rising edge (inlined, this body's frame was the
+    /// early return's cost too: ≈ 12 instructions a push, callgrind).
+    #[cold]
+    #[inline(never)]
+    fn reset_confidence(&mut self) {
         let Filter::Tight(f) = &mut self.filter else {
             return;
         };
-        self.caps_met = false;
         let p0 = tight::initial_covariance(&self.config);
         let reset = (0..12)
             .chain([tight::CURRENT, tight::CURRENT + 1, tight::VERTICAL_CURRENT])
             .chain(tight::GYRO_BIAS..tight::GYRO_BIAS + 3);
         for i in reset {
-            for j in 0..tight::N {
-                f.p[(i, j)] = 0.0;
-                f.p[(j, i)] = 0.0;
-            }
-            f.p[(i, i)] = p0[(i, i)];
+            f.decouple(i, p0[(i, i)]);
         }
         if let Some(Divergence::RangeNis { .. }) = self.estimate.health.divergence {
             // the ranges and fixes accuse the buoy states as much as the vehicle's: every
@@ -452,22 +449,15 @@ impl Navigator {
                     let before = Vector3::new(f.x[state::X], f.x[state::Y], f.x[state::Z]);
                     // the posterior before the step, copied only when recording (the
                     // recorder keeps the upper triangle, which is current)
-                    let snapshot = self.recorder.0.as_ref().map(|_| (f.x, f.p));
+                    let snapshot = self.recorder.0.as_ref().map(|_| (f.x, *f.p));
                     // F and G only for the recorder (copies of ≈ 1.8 KB a step otherwise)
                     let jac = if snapshot.is_some() {
-                        self.caps_met = false;
                         Some(f.predict(&mut self.process, &self.tau, h, &self.config))
                     } else {
                         let caps = self
                             .caps
                             .get_or_insert_with(|| tight::bias_caps(&self.config));
-                        self.caps_met = f.predict_step_capped(
-                            &mut self.process,
-                            &self.tau,
-                            h,
-                            &self.config,
-                            caps,
-                        );
+                        f.predict_step_capped(&mut self.process, &self.tau, h, &self.config, caps);
                         None
                     };
                     let after = Vector3::new(f.x[state::X], f.x[state::Y], f.x[state::Z]);
@@ -659,7 +649,6 @@ impl Navigator {
         };
         match m.kind {
             MeasurementKind::BuoyFix { buoy, position } => {
-                self.caps_met = false;
                 if tight::buoy_index(buoy).is_none() {
                     return Ok(Self::input(channel));
                 }
@@ -683,7 +672,6 @@ impl Navigator {
                 emitted,
                 ..
             } => {
-                self.caps_met = false;
                 // vehicle at reception (m.t), buoy at emission; the states are at self.t
                 let delay = (self.t - m.t).max(0.0);
                 let displacement = if delay > 0.0 {
@@ -811,8 +799,7 @@ impl Navigator {
             _ => {
                 let caps = self.caps.get_or_insert_with(|| tight::bias_caps(cfg));
                 let ctx = tight::Context::default();
-                let met = &mut self.caps_met;
-                let r = f.fuse_tracked(&m.kind, cfg, caps, &self.gates, &ctx, met);
+                let r = f.fuse_tracked(&m.kind, cfg, caps, &self.gates, &ctx);
                 monitor(&mut self.nis_window, cfg.health_window, m.t, &r);
                 Self::result_to(channel, r.or(Some(UpdateResult::Refused)), None)
             }
@@ -843,7 +830,6 @@ impl Navigator {
     /// current back to their prior variances, all decorrelated from the rest (their means are
     /// kept: the fixes and ranges that follow correct them).
     fn reset_buoy(&mut self, buoy: usize, broadcast: &Vector3<f64>, lag: f64) {
-        self.caps_met = false;
         let Filter::Tight(f) = &mut self.filter else {
             return;
         };
@@ -852,11 +838,7 @@ impl Navigator {
         };
         let p0 = tight::initial_covariance(&self.config);
         for i in [bi + 2, tight::SURFACE, tight::SURFACE + 1] {
-            for j in 0..tight::N {
-                f.p[(i, j)] = 0.0;
-                f.p[(j, i)] = 0.0;
-            }
-            f.p[(i, i)] = p0[(i, i)];
+            f.decouple(i, p0[(i, i)]);
         }
         f.init_buoy(buoy, broadcast, lag, &self.config);
         self.buoy_gated[buoy] = 0;
@@ -882,7 +864,6 @@ impl Navigator {
     /// Controlled re-initialisation of the horizontal position from the latest two ranges
     /// (default mode, after `reinit_after` consecutive gated ranges).
     fn reinitialise(&mut self, buoy: usize, t: f64) -> Option<Fused> {
-        self.caps_met = false;
         let partner = self.partner(buoy, t)?;
         let Filter::Tight(f) = &mut self.filter else {
             return None;
@@ -1223,8 +1204,8 @@ mod switch_states_tests {
         );
         let b = tight::batch(&f.x, &kind, &off, 0.0).unwrap();
         let mut full = f.clone();
-        let r2 = crate::nav::update::update_upper(&mut full.x, &mut full.p, &b, 25.0);
-        crate::nav::process::condition(&mut full.x, &mut full.p, &tight::bias_caps(&off));
+        let r2 = crate::nav::update::update_upper(&mut full.x, full.p.write(), &b, 25.0);
+        crate::nav::process::condition(&mut full.x, full.p.write(), &tight::bias_caps(&off));
         assert_eq!(r, Some(r2));
         assert!(matches!(r2, UpdateResult::Applied { .. }));
         // bit for bit (not `==`: the unset buoy fixes are NaN)
@@ -1312,11 +1293,12 @@ mod divergence_tests {
         (first, violation, nav.estimate().health.divergence_resets)
     }
 
-    /// The updates that skip the caps' check while P is known to meet them (`caps_met`,
-    /// [`TightFilter::fuse_tracked`]) give the bits of those that always check: a field
-    /// mission (ranges, buoy fixes, the field tuning) and the same pushes into a twin told
-    /// before every push that P's caps are unknown, x̂ and P compared after every push; the
-    /// skip taken for most of the pushes, and P within its caps whenever it is taken.
+    /// The updates that skip the caps' check while P is known to meet them
+    /// ([`tight::Covariance::caps_met`], [`TightFilter::fuse_tracked`]) give the bits of those
+    /// that always check: a field mission (ranges, buoy fixes, the field tuning) and the same
+    /// pushes into a twin whose P forgets its verdict before every push, x̂ and P compared
+    /// after every push; the skip taken for most of the pushes, and P within its caps whenever
+    /// it is taken.
     #[test]
     fn the_updates_that_skip_the_caps_check_are_the_checked_ones_bit_for_bit() {
         let s = Scenario::field();
@@ -1342,12 +1324,12 @@ mod divergence_tests {
             out.clear();
             sim.advance(k as f64 * EVAL_STEP, &mut out);
             for m in &out {
-                if nav.caps_met {
+                let Filter::Tight(f) = &nav.filter else {
+                    panic!("the field tuning is the default mode")
+                };
+                if f.p.caps_met() {
                     skipped += 1;
-                    let Filter::Tight(f) = &nav.filter else {
-                        panic!("the field tuning is the default mode")
-                    };
-                    let mut p = f.p;
+                    let mut p = *f.p;
                     assert!(crate::nav::process::condition(
                         &mut f.x.clone(),
                         &mut p,
@@ -1355,7 +1337,10 @@ mod divergence_tests {
                     ));
                 }
                 ranges += u32::from(matches!(m.kind, MeasurementKind::SlantRange { .. }));
-                twin.caps_met = false;
+                let Filter::Tight(t) = &mut twin.filter else {
+                    panic!("the field tuning is the default mode")
+                };
+                t.p.forget();
                 assert_eq!(nav.push(m), twin.push(m), "t {}", m.t);
                 assert!(bits(&nav) == bits(&twin), "t {}", m.t);
                 pushes += 1;

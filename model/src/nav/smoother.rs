@@ -560,7 +560,7 @@ mod tests {
         let c = l * l.transpose() + CovN::identity() * (N as f64);
         let sd = tight::initial_covariance(&cfg).diagonal().map(f64::sqrt);
         let p0 = CovN::from_fn(|i, j| c[(i, j)] / (c[(i, i)] * c[(j, j)]).sqrt() * sd[i] * sd[j]);
-        filter.p = p0;
+        filter.p = tight::Covariance::new(p0);
         let tau = process.thrust(&[60.0, 60.0, -40.0, -40.0, 10.0, 10.0]);
         let dt = 0.02;
         let (f, g) = filter.predict(&mut process, &tau, dt, &cfg);

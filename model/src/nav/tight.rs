@@ -1085,6 +1085,113 @@ fn fill_batch(
     true
 }
 
+pub use cov::Covariance;
+
+/// P with what is known of it: [`Covariance`] derefs to its [`CovN`] for reading, and the only
+/// ways to write it are its methods, so that the verdict it keeps cannot outlive a change of P.
+mod cov {
+    use super::{condition, keep_in_chart, CovN, StateN};
+
+    /// The default mode's P and whether it met the variance caps at its last conditioning
+    /// with nothing but the tracked updates since ([`Covariance::tracked`]), which keep it so
+    /// (they then skip the caps' check: [`TightFilter::fuse_tracked`](super::TightFilter::fuse_tracked)).
+    /// Reading is through `Deref` (`p[(i, j)]`, `&*p`); every write goes through
+    /// [`Covariance::write`], which forgets the verdict, or through [`Covariance::condition`]
+    /// and [`Covariance::tracked`], which reach it. So a new writer of P cannot skip the check
+    /// by forgetting to clear a flag: the navigator, which used to clear one at about ten
+    /// sites, has none.
+    ///
+    /// Serialized as the matrix alone (`transparent`: the bytes of a bare `CovN`, the
+    /// verdict skipped, so a restored filter checks again); equality and `Debug` are the
+    /// matrix's.
+    #[derive(Clone, Copy, serde::Serialize, serde::Deserialize)]
+    #[serde(transparent)]
+    pub struct Covariance {
+        m: CovN,
+        /// P met the caps last passed to [`Covariance::condition`] and has changed since only
+        /// through [`Covariance::tracked`]. The caller keeps those caps (the navigator's are
+        /// `bias_caps` of its configuration, which only a reconfiguration changes, and
+        /// [`TightFilter::switch_states`](super::TightFilter::switch_states), its hook, forgets
+        /// the verdict).
+        #[serde(skip)]
+        caps_met: bool,
+    }
+
+    impl Covariance {
+        /// `m`, its caps not known.
+        pub fn new(m: CovN) -> Self {
+            Self { m, caps_met: false }
+        }
+
+        /// P to write: the verdict is forgotten (the next update checks the caps again).
+        #[inline(always)]
+        pub fn write(&mut self) -> &mut CovN {
+            self.caps_met = false;
+            &mut self.m
+        }
+
+        /// [`condition`] of x̂ and P against `caps`; its verdict is kept and returned.
+        #[inline(always)]
+        pub fn condition(&mut self, x: &mut StateN, caps: &StateN) -> bool {
+            self.caps_met = condition(x, &mut self.m, caps);
+            self.caps_met
+        }
+
+        /// A measurement update `update` of x̂ and P, then: while P met `caps` (the verdict
+        /// held), x̂ kept in its chart alone ([`keep_in_chart`]); otherwise [`condition`], whose
+        /// verdict is kept. Only for an update that never raises a variance and writes P only
+        /// when every new variance is positive (`update_upper`'s: why that keeps P within its
+        /// caps is at [`TightFilter::fuse_tracked`](super::TightFilter::fuse_tracked)).
+        #[inline(always)]
+        pub fn tracked<R>(
+            &mut self,
+            x: &mut StateN,
+            caps: &StateN,
+            update: impl FnOnce(&mut StateN, &mut CovN) -> R,
+        ) -> R {
+            let r = update(x, &mut self.m);
+            if self.caps_met {
+                keep_in_chart(x);
+            } else {
+                self.caps_met = condition(x, &mut self.m, caps);
+            }
+            r
+        }
+
+        /// Forgets the verdict (the next update checks the caps again): what a change of the
+        /// caps needs, or a verdict reached against caps the caller does not keep.
+        #[inline(always)]
+        pub fn forget(&mut self) {
+            self.caps_met = false;
+        }
+
+        /// Whether P is known to meet the caps (the verdict the tracked updates rely on).
+        pub fn caps_met(&self) -> bool {
+            self.caps_met
+        }
+    }
+
+    impl std::ops::Deref for Covariance {
+        type Target = CovN;
+        #[inline(always)]
+        fn deref(&self) -> &CovN {
+            &self.m
+        }
+    }
+
+    impl PartialEq for Covariance {
+        fn eq(&self, other: &Self) -> bool {
+            self.m == other.m
+        }
+    }
+
+    impl std::fmt::Debug for Covariance {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            self.m.fmt(f)
+        }
+    }
+}
+
 /// The default-mode filter state.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TightFilter {
@@ -1094,8 +1201,9 @@ pub struct TightFilter {
     /// 12 rows and columns) are always current; the rest of the strict lower triangle is
     /// stale (the updates and the prediction write only the elements kept current: see
     /// [`update_upper`] and [`predict_covariance_upper`](super::process::predict_covariance_upper)). Read it through
-    /// [`TightFilter::covariance`] or [`update::upper`](super::update::upper).
-    pub p: CovN,
+    /// [`TightFilter::covariance`] or [`update::upper`](super::update::upper). Written only
+    /// through [`Covariance`]'s methods, which keep its caps' verdict honest.
+    pub p: Covariance,
     /// Which buoys' states have been initialised from a first fix.
     pub buoy_ready: [bool; BUOY_STATES],
     /// The last broadcast position fused per buoy (a held, repeated position is not new
@@ -1110,7 +1218,7 @@ impl TightFilter {
         x.fixed_rows_mut::<12>(0).copy_from(x0);
         Self {
             x,
-            p: initial_covariance(cfg),
+            p: Covariance::new(initial_covariance(cfg)),
             buoy_ready: [false; BUOY_STATES],
             last_fix: [Vector2::new(f64::NAN, f64::NAN); BUOY_STATES],
         }
@@ -1129,6 +1237,8 @@ impl TightFilter {
     ) -> (SMatrix<f64, 12, 12>, Coupling) {
         let mut g3 = Coupling::zeros();
         let _ = self.predict_body(process, tau, dt, cfg, &bias_caps(cfg), Some(&mut g3));
+        // reached against caps built here, not ones the caller keeps
+        self.p.forget();
         (*process.last_jacobian(), g3)
     }
 
@@ -1142,14 +1252,16 @@ impl TightFilter {
         cfg: &NavConfig,
     ) {
         self.predict_step_capped(process, tau, dt, cfg, &bias_caps(cfg));
+        // reached against caps built here, not ones the caller keeps
+        self.p.forget();
     }
 
     /// [`TightFilter::predict_step`] with `caps` = [`bias_caps`]`(cfg)` given: the navigator
     /// keeps them per configuration instead of building them after every step and
     /// measurement (≈ 100 instructions a call, five or six calls a cycle). The same step
     /// when `caps` is that; other caps condition P against them. Returns [`condition`]'s
-    /// verdict: true when the predicted P met `caps` (and so meets them now, which
-    /// [`TightFilter::fuse_tracked`] can be told).
+    /// verdict: true when the predicted P met `caps` (and so meets them now), which P keeps
+    /// ([`Covariance`]) for [`TightFilter::fuse_tracked`] with the same caps.
     pub fn predict_step_capped(
         &mut self,
         process: &mut Process,
@@ -1217,7 +1329,7 @@ impl TightFilter {
             if let Some(g3) = record.as_deref_mut() {
                 g3.fixed_view_mut::<6, FACTORS>(6, 3).copy_from(&j);
             }
-            apply_mismatch(&mut self.p, &j, dt);
+            apply_mismatch(self.p.write(), &j, dt);
         }
         let q_nu = process.body_noise_last(cfg, &nav, &next, &c, dt);
         if next.iter().all(|v| v.is_finite()) {
@@ -1232,9 +1344,9 @@ impl TightFilter {
             if let Some(g3) = record {
                 g3.fixed_view_mut::<6, 1>(6, 2).copy_from(&g_d);
             }
-            apply_vertical_current(&mut self.p, &g_d, dt);
+            apply_vertical_current(self.p.write(), &g_d, dt);
         }
-        apply_buoy_drift(&mut self.x, &mut self.p, dt);
+        apply_buoy_drift(&mut self.x, self.p.write(), dt);
         let d = decay(cfg, dt);
         for i in 12..N {
             self.x[i] *= d[i];
@@ -1243,7 +1355,7 @@ impl TightFilter {
         // Φ to the Heun step's order (process::heun_linearisation), built inside the
         // prediction from F and G; the states beyond `live` are off: the prediction over the
         // leading ones only, the same bits (`predict_covariance_heun_upper_live`)
-        let (p, f, coupling) = (&mut self.p, process.last_jacobian(), Some((&g, CURRENT)));
+        let (p, f, coupling) = (self.p.write(), process.last_jacobian(), Some((&g, CURRENT)));
         match live(cfg) {
             VERTICAL_CURRENT => predict_covariance_heun_upper_live::<N, VERTICAL_CURRENT>(
                 p, f, coupling, dt, &d, &qd,
@@ -1254,13 +1366,14 @@ impl TightFilter {
             _ => predict_covariance_heun_upper_live::<N, N>(p, f, coupling, dt, &d, &qd),
         }
         if let Some(g) = &fin {
-            apply_fin_remainder(&mut self.p, g, dt);
+            apply_fin_remainder(self.p.write(), g, dt);
         }
         process.set_fin_remainder(fin.unwrap_or_else(Vector6::zeros));
-        condition(&mut self.x, &mut self.p, caps)
+        self.p.condition(&mut self.x, caps)
     }
 
-    /// Fuses one measurement through the shared update step.
+    /// Fuses one measurement through the shared update step, P checked against
+    /// [`bias_caps`]`(cfg)` (and its verdict forgotten: those caps are built here).
     pub fn fuse(
         &mut self,
         kind: &MeasurementKind,
@@ -1268,20 +1381,25 @@ impl TightFilter {
         gates: &[f64; 4],
         ctx: &Context,
     ) -> Option<UpdateResult> {
-        self.fuse_tracked(kind, cfg, &bias_caps(cfg), gates, ctx, &mut false)
+        self.p.forget();
+        let r = self.fuse_tracked(kind, cfg, &bias_caps(cfg), gates, ctx);
+        self.p.forget();
+        r
     }
 
     /// [`TightFilter::fuse`] with `caps` = [`bias_caps`]`(cfg)` given (as
-    /// [`TightFilter::predict_step_capped`]) and told whether P meets them (`met`: every
-    /// variance positive and at most its cap, as a [`condition`] that returned true found it,
-    /// with nothing but this filter's updates since), which it keeps current. While it does,
+    /// [`TightFilter::predict_step_capped`]), through [`Covariance::tracked`]: P's verdict
+    /// (every variance positive and at most its cap, as a [`condition`] that returned true
+    /// found it, with nothing but these updates since) is kept current. While it holds,
     /// the update's P needs no check against them: each new variance is P_ii − Σ_a W_ia²,
     /// subtracted term by term with one rounding each — never above P_ii, since W_ia² ≥ 0
     /// and rounding is monotone — and checked positive (NaN fails) before anything is
     /// written; a gated or refused update leaves P as it was. So only the state is kept in
     /// its chart ([`keep_in_chart`]), and P and x̂ get the bits the checked update gives them
     /// (`condition`'s check was ≈ 160 instructions of each of the four or five updates a
-    /// cycle). With `met` false it always checks, and `met` becomes `condition`'s verdict.
+    /// cycle). Without the verdict it always checks, and keeps `condition`'s. `caps` must be
+    /// the ones of the prediction or update that reached the verdict (the navigator's are
+    /// fixed per configuration).
     pub fn fuse_tracked(
         &mut self,
         kind: &MeasurementKind,
@@ -1289,31 +1407,25 @@ impl TightFilter {
         caps: &StateN,
         gates: &[f64; 4],
         ctx: &Context,
-        met: &mut bool,
     ) -> Option<UpdateResult> {
         let mut b = Batch::default();
         if !fill_batch(&mut b, &self.x, kind, cfg, ctx) {
             return None;
         }
-        let (x, p, g) = (&mut self.x, &mut self.p, gates[b.m]);
+        let g = gates[b.m];
         // the states beyond `live` are off: the update over the leading ones only, the
         // same bits (`update_upper_live`)
-        let res = match live(cfg) {
+        let res = self.p.tracked(&mut self.x, caps, |x, p| match live(cfg) {
             VERTICAL_CURRENT => update_upper_live::<N, VERTICAL_CURRENT, 32>(x, p, &b, g),
             MISMATCH => update_upper_live::<N, MISMATCH, 36>(x, p, &b, g),
             _ => update_upper(x, p, &b, g),
-        };
-        if *met {
-            keep_in_chart(&mut self.x);
-        } else {
-            *met = condition(&mut self.x, &mut self.p, caps);
-        }
+        });
         Some(res)
     }
 
     /// The covariance, exactly symmetric (its upper triangle mirrored).
     pub fn covariance(&self) -> CovN {
-        let mut p = self.p;
+        let mut p = *self.p;
         super::update::mirror_lower(&mut p);
         p
     }
@@ -1328,11 +1440,7 @@ impl TightFilter {
         let var = fix_variance(cfg);
         for a in 0..2 {
             self.x[bi + a] = pos[a] + self.x[SURFACE + a] * lag;
-            for j in 0..N {
-                self.p[(bi + a, j)] = 0.0;
-                self.p[(j, bi + a)] = 0.0;
-            }
-            self.p[(bi + a, bi + a)] = var;
+            self.decouple(bi + a, var);
         }
         self.buoy_ready[i] = true;
         self.last_fix[i] = pos.xy();
@@ -1347,7 +1455,9 @@ impl TightFilter {
     /// rely on. A state switched on (σ 0 → > 0) starts at its prior: it was off, so at zero and
     /// uncorrelated; its variance goes from the floor to the new σ² of [`initial_covariance`].
     /// Why: a random constant has no process noise, so from the floor it would never move.
+    /// Whatever it switches, the caps' verdict is forgotten: `new` may bring new caps.
     pub fn switch_states(&mut self, old: &NavConfig, new: &NavConfig) {
+        self.p.forget();
         let p0 = initial_covariance(new);
         let vertical = std::iter::once((
             VERTICAL_CURRENT,
@@ -1359,13 +1469,9 @@ impl TightFilter {
         for (i, was, now) in vertical.chain(factors) {
             if was > 0.0 && !(now > 0.0) {
                 self.x[i] = 0.0;
-                for j in 0..N {
-                    self.p[(i, j)] = 0.0;
-                    self.p[(j, i)] = 0.0;
-                }
-                self.p[(i, i)] = p0[(i, i)];
+                self.decouple(i, p0[(i, i)]);
             } else if !(was > 0.0) && now > 0.0 {
-                self.p[(i, i)] = p0[(i, i)];
+                self.p.write()[(i, i)] = p0[(i, i)];
             }
         }
     }
@@ -1376,12 +1482,19 @@ impl TightFilter {
         self.x[state::X] = xy.x;
         self.x[state::Y] = xy.y;
         for i in [state::X, state::Y] {
-            for j in 0..N {
-                self.p[(i, j)] = 0.0;
-                self.p[(j, i)] = 0.0;
-            }
-            self.p[(i, i)] = var;
+            self.decouple(i, var);
         }
+    }
+
+    /// State `i` decoupled from every other (its row and column of P zero) with variance
+    /// `var`: a reset of its confidence (the mean stays).
+    pub fn decouple(&mut self, i: usize, var: f64) {
+        let p = self.p.write();
+        for j in 0..N {
+            p[(i, j)] = 0.0;
+            p[(j, i)] = 0.0;
+        }
+        p[(i, i)] = var;
     }
 }
 
