@@ -296,6 +296,64 @@ pub fn decay(cfg: &NavConfig, dt: f64) -> StateN {
     d
 }
 
+/// [`decay`] of the last configuration and step it was asked for, kept: its seven
+/// exponentials were ≈ 400 instructions of every default-mode prediction (≈ 1.5 % of the
+/// cycle, callgrind), for factors that change only with `dt` (constant at a steady rate)
+/// and the time constants. Keyed by the bits of `dt` and of every input of [`decay`], so a
+/// step with another `dt` or configuration computes them again: the same bits as [`decay`]
+/// whatever the caller passes. Not part of the filter's state (serde-skipped, equal to
+/// every other memo).
+#[derive(Clone, Copy)]
+pub struct DecayMemo {
+    key: Option<[u64; 10]>,
+    d: StateN,
+}
+
+impl Default for DecayMemo {
+    fn default() -> Self {
+        Self {
+            key: None,
+            d: StateN::from_element(1.0),
+        }
+    }
+}
+
+impl DecayMemo {
+    /// [`decay`]`(cfg, dt)`.
+    #[inline]
+    pub fn get(&mut self, cfg: &NavConfig, dt: f64) -> &StateN {
+        let key = [
+            dt.to_bits(),
+            cfg.imu_bias_tau.to_bits(),
+            cfg.attitude_bias_tau.to_bits(),
+            cfg.rate_bias_tau.to_bits(),
+            cfg.range_scale_tau.to_bits(),
+            u64::from(vertical_current_on(cfg)),
+            cfg.vertical_current_tau.to_bits(),
+            cfg.current_tau.to_bits(),
+            cfg.surface_current_tau.to_bits(),
+            cfg.range_bias_tau.to_bits(),
+        ];
+        if self.key != Some(key) {
+            self.d = decay(cfg, dt);
+            self.key = Some(key);
+        }
+        &self.d
+    }
+}
+
+impl PartialEq for DecayMemo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for DecayMemo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("DecayMemo")
+    }
+}
+
 /// Diagonal discrete process noise over `dt`: q·dt on the navigation states, σ²(1 − e^{−2dt/τ})
 /// on the Gauss–Markov states (keeps their stationary variance σ²), the random walk σ_w²·dt on
 /// the buoy positions.
@@ -503,7 +561,10 @@ pub fn relative_velocity_sigma(x: &StateN, p: &CovN) -> [f64; 3] {
 #[inline]
 fn relative_velocity_sigma_at(p: &CovN, r: &nalgebra::Matrix3<f64>) -> [f64; 3] {
     let c = [CURRENT, CURRENT + 1, VERTICAL_CURRENT];
-    std::array::from_fn(|i| {
+    // a loop over the three, not `std::array::from_fn`: its closure stayed out of line
+    // (`Wrapped::call_mut`, ≈ 95 instructions a call, three a prediction: callgrind)
+    let mut sigma = [0.0f64; 3];
+    for (i, s) in sigma.iter_mut().enumerate() {
         let idx = [state::U + i, c[0], c[1], c[2]];
         let a = [1.0, -r[(0, i)], -r[(1, i)], -r[(2, i)]];
         // the upper triangle is current (ν₁ < the current's indices, which are ascending)
@@ -514,12 +575,13 @@ fn relative_velocity_sigma_at(p: &CovN, r: &nalgebra::Matrix3<f64>) -> [f64; 3] 
                 var += 2.0 * a[j] * a[k] * p[(idx[j], idx[k])];
             }
         }
-        if var.is_finite() && var > 0.0 {
+        *s = if var.is_finite() && var > 0.0 {
             var.sqrt()
         } else {
             0.0
-        }
-    })
+        };
+    }
+    sigma
 }
 
 /// The stabilizers' statistical-linearisation remainder as process noise on ν: the noise
@@ -1209,6 +1271,9 @@ pub struct TightFilter {
     /// The last broadcast position fused per buoy (a held, repeated position is not new
     /// information and is not fused again).
     pub last_fix: [Vector2<f64>; BUOY_STATES],
+    /// The prediction's decay factors, kept between steps ([`DecayMemo`]).
+    #[serde(skip)]
+    decay: DecayMemo,
 }
 
 impl TightFilter {
@@ -1221,6 +1286,7 @@ impl TightFilter {
             p: Covariance::new(initial_covariance(cfg)),
             buoy_ready: [false; BUOY_STATES],
             last_fix: [Vector2::new(f64::NAN, f64::NAN); BUOY_STATES],
+            decay: DecayMemo::default(),
         }
     }
 
@@ -1347,23 +1413,23 @@ impl TightFilter {
             apply_vertical_current(self.p.write(), &g_d, dt);
         }
         apply_buoy_drift(&mut self.x, self.p.write(), dt);
-        let d = decay(cfg, dt);
+        let d = self.decay.get(cfg, dt);
         for i in 12..N {
             self.x[i] *= d[i];
         }
-        let qd = process_noise_for(cfg, dt, &d, &q_nu);
+        let qd = process_noise_for(cfg, dt, d, &q_nu);
         // Φ to the Heun step's order (process::heun_linearisation), built inside the
         // prediction from F and G; the states beyond `live` are off: the prediction over the
         // leading ones only, the same bits (`predict_covariance_heun_upper_live`)
         let (p, f, coupling) = (self.p.write(), process.last_jacobian(), Some((&g, CURRENT)));
         match live(cfg) {
             VERTICAL_CURRENT => predict_covariance_heun_upper_live::<N, VERTICAL_CURRENT>(
-                p, f, coupling, dt, &d, &qd,
+                p, f, coupling, dt, d, &qd,
             ),
             MISMATCH => {
-                predict_covariance_heun_upper_live::<N, MISMATCH>(p, f, coupling, dt, &d, &qd)
+                predict_covariance_heun_upper_live::<N, MISMATCH>(p, f, coupling, dt, d, &qd)
             }
-            _ => predict_covariance_heun_upper_live::<N, N>(p, f, coupling, dt, &d, &qd),
+            _ => predict_covariance_heun_upper_live::<N, N>(p, f, coupling, dt, d, &qd),
         }
         if let Some(g) = &fin {
             apply_fin_remainder(self.p.write(), g, dt);
@@ -1501,6 +1567,44 @@ impl TightFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The kept decay factors are [`decay`]'s bit for bit through a run of steps whose `dt`
+    /// and configuration change (a time constant, the vertical current switched on, back to
+    /// the first): each asked value recomputed when any input changed, kept otherwise.
+    #[test]
+    fn the_kept_decay_is_decay_whatever_changes() {
+        let a = NavConfig::default();
+        let b = NavConfig {
+            current_tau: a.current_tau * 0.5,
+            ..a.clone()
+        };
+        let c = NavConfig {
+            vertical_current_sigma: 0.01,
+            ..a.clone()
+        };
+        assert!(!vertical_current_on(&a) && vertical_current_on(&c));
+        let mut memo = DecayMemo::default();
+        let steps = [
+            (&a, 0.02),
+            (&a, 0.02),
+            (&a, 0.01),
+            (&b, 0.01),
+            (&c, 0.01),
+            (&a, 0.02),
+        ];
+        let mut last: Option<StateN> = None;
+        for (k, (cfg, dt)) in steps.into_iter().enumerate() {
+            let want = decay(cfg, dt);
+            let got = *memo.get(cfg, dt);
+            let bits = |v: &StateN| v.iter().map(|e| e.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "step {k}");
+            if k > 0 {
+                // each change of input changes the factors here: a stale memo would fail
+                assert_eq!(last == Some(want), k == 1, "step {k}");
+            }
+            last = Some(want);
+        }
+    }
 
     /// The σ of ν_r is √(aᵀPa) with the dense a over [ν₁, c_N, c_E, c_D] and a symmetric P
     /// (the function reads the upper triangle only: the lower one is poisoned); its u_r is
