@@ -321,46 +321,45 @@ impl Simulation {
             return;
         }
         let h = self.scenario.step;
+        // The samples in time order (ties in EMISSION_ORDER), the channels due at one instant
+        // taken together from one scan of the clocks and emitted by one call
+        // (`SensorSuite::next_due` and `emit_due`: the order of one `SensorSuite::next` and
+        // `emit` per sample). The scan is repeated only when a sample moved the clocks: the
+        // one that ends a step's samples (its time at or beyond the step's end) is the first
+        // of the next step's, which `step` leaves alone, and a reception moves no clock.
+        let mut scan = self.sensors.next_due();
         loop {
             let t_next = (self.n + 1) as f64 * h;
-            // The samples in time order (ties in EMISSION_ORDER), the channels due at one
-            // instant taken together from one scan of the clocks (`SensorSuite::next_due`:
-            // the order of one `SensorSuite::next` per sample).
-            'samples: loop {
-                let (t, mut due) = self.sensors.next_due();
+            loop {
+                let (t, due) = scan;
                 let sample_due = t < t_next - TIME_TOL && t <= until + TIME_TOL;
-                loop {
-                    // Time of flight: a ping in the water reaches the vehicle on this step's
-                    // segment (received, then the clocks scanned again).
-                    if self.sensors.pings_in_flight() {
-                        if let Some((k, t_r)) = self.reception(t_next) {
-                            if t_r <= until + TIME_TOL && (!sample_due || t_r < t) {
-                                let p = self.position_at(t_r, t_next);
-                                self.suppressed += self.sensors.receive(k, t_r, &p, out);
-                                continue 'samples;
-                            }
+                // Time of flight: a ping in the water reaches the vehicle on this step's
+                // segment before the instant's samples (received, then looked for again).
+                // Once none does, none does before any sample of the instant: the channels
+                // emitted before the range (the last in EMISSION_ORDER) add no ping, and
+                // nothing else the reception depends on changes within the step.
+                if self.sensors.pings_in_flight() {
+                    if let Some((k, t_r)) = self.reception(t_next) {
+                        if t_r <= until + TIME_TOL && (!sample_due || t_r < t) {
+                            let p = self.position_at(t_r, t_next);
+                            self.suppressed += self.sensors.receive(k, t_r, &p, out);
+                            continue;
                         }
                     }
-                    if !sample_due {
-                        break 'samples;
-                    }
-                    // (`due` is not empty here: t is one of the clocks' times)
-                    let Some(&c) = sensors::EMISSION_ORDER.get(due.trailing_zeros() as usize)
-                    else {
-                        break 'samples;
-                    };
-                    due &= due - 1;
-                    let world = World {
-                        x: &self.truth.vehicle,
-                        codes: &self.truth.codes,
-                        buoys: &self.scenario.buoys,
-                        buoy_positions: &self.truth.buoys,
-                    };
-                    self.suppressed += self.sensors.emit(c, &world, out);
-                    if due == 0 {
-                        continue 'samples;
-                    }
                 }
+                // (`due` is not empty when a sample is due: t is one of the clocks' times;
+                // tested all the same, so that no scan can repeat without end)
+                if !sample_due || due == 0 {
+                    break;
+                }
+                let world = World {
+                    x: &self.truth.vehicle,
+                    codes: &self.truth.codes,
+                    buoys: &self.scenario.buoys,
+                    buoy_positions: &self.truth.buoys,
+                };
+                self.suppressed += self.sensors.emit_due(due, &world, out);
+                scan = self.sensors.next_due();
             }
             if t_next > until + TIME_TOL {
                 break;

@@ -184,6 +184,29 @@ impl SensorSuite {
     /// onto `out` and moves that channel's clock on. Non-finite samples are dropped, never
     /// emitted; the count dropped is returned.
     pub fn emit(&mut self, c: Channel, world: &World<'_>, out: &mut Vec<Measurement>) -> u64 {
+        self.emit_inline(c, world, out)
+    }
+
+    /// [`Self::emit`] of every channel in `due` (a mask over [`EMISSION_ORDER`], as
+    /// [`Self::next_due`] gives it), in the order of its bits: what `emit` called once per
+    /// bit does, the same samples in the same order. One call per instant, each channel's
+    /// arm inlined behind a test of its bit (the simulator's 0.02 s step has five to eight
+    /// samples at one instant; one call each cost a call's register saves and restores and
+    /// the dispatch on `c`). Returns the count dropped as non-finite.
+    pub fn emit_due(&mut self, due: u8, world: &World<'_>, out: &mut Vec<Measurement>) -> u64 {
+        let mut dropped = 0;
+        for (i, &c) in EMISSION_ORDER.iter().enumerate() {
+            if due & (1 << i) != 0 {
+                dropped += self.emit_inline(c, world, out);
+            }
+        }
+        dropped
+    }
+
+    /// The body of [`Self::emit`], inlined into it and into [`Self::emit_due`] (whose
+    /// unrolled loop over [`EMISSION_ORDER`] passes each `c` as a constant).
+    #[inline(always)]
+    fn emit_inline(&mut self, c: Channel, world: &World<'_>, out: &mut Vec<Measurement>) -> u64 {
         let t = self.clock(c).next_time();
         let x = world.x;
         let v3 = |i: usize| Vector3::new(x[i], x[i + 1], x[i + 2]);

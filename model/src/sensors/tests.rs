@@ -391,7 +391,8 @@ fn biases_start_stationary() {
 
 /// `next_due` groups what `next` gives one by one: emitting each due channel in the order
 /// of its bits reproduces the sequence of `next` + `emit` (channels, times and samples) at
-/// rates that do and do not share instants (50, 25, 1 Hz; 40, 7, 3 Hz; 100 Hz against 0.3).
+/// rates that do and do not share instants (50, 25, 1 Hz; 40, 7, 3 Hz; 100 Hz against 0.3);
+/// so does `emit_due` of each instant's whole mask.
 #[test]
 fn next_due_is_next_taken_by_instant() {
     let buoys = buoys(0.02, None);
@@ -438,6 +439,20 @@ fn next_due_is_next_taken_by_instant() {
                 b.emit(c, &world, &mut grouped);
             }
         }
+        // and `emit_due` of the whole mask is those `emit` calls
+        let mut d = SensorSuite::new(&config, &buoys, &pos, 5);
+        let mut by_mask = Vec::new();
+        let mut instants = 0;
+        loop {
+            let (t, due) = d.next_due();
+            if t > 30.0 {
+                break;
+            }
+            assert_eq!(d.emit_due(due, &world, &mut by_mask), 0);
+            instants += 1;
+        }
+        assert!(instants > 100);
+        assert_eq!(one, by_mask);
         assert!(seq_a.len() > 1000);
         assert_eq!(seq_a, seq_b);
         assert_eq!(one, grouped);
