@@ -26,6 +26,12 @@ pub const MIN_VARIANCE: f64 = 0.0;
 pub struct Row {
     idx: [u8; ROW_NNZ],
     len: u8,
+    /// The largest of `idx[..len]` (0 for an empty row): what [`update_upper_live`]'s
+    /// bound check reads (for the fixed index lists of the filters' rows it is a
+    /// compile-time constant of [`Row::new`]; read from the index bytes one by one the check
+    /// was ≈ 90 instructions an update, callgrind). In the padding before `val`: a row is
+    /// 88 bytes either way.
+    hi: u8,
     val: [f64; ROW_NNZ],
 }
 
@@ -48,6 +54,7 @@ impl Row {
         let mut r = Row::default();
         for (k, &(i, v)) in entries.iter().take(ROW_NNZ).enumerate() {
             r.idx[k] = u8::try_from(i).unwrap_or(u8::MAX);
+            r.hi = r.hi.max(r.idx[k]);
             r.val[k] = v;
             r.len = k as u8 + 1;
         }
@@ -234,7 +241,7 @@ pub fn update_upper<const N: usize>(
 /// diagonal its variance), its row's new elements likewise and x_j += +0·z changes nothing;
 /// the loops that skip those states leave the same values where they were. A batch with a
 /// row on a state at or beyond `L` takes [`update_upper`] (no off state is ever measured;
-/// the check is a few byte comparisons).
+/// the check reads each row's largest index, kept by [`Row::new`]).
 ///
 /// Why a bound fixed at compile time and not found at run time: the run-time forms measured
 /// before (a scan of P for zero columns in the update, 1.037×; the zero components of the
@@ -248,9 +255,7 @@ pub fn update_upper_live<const N: usize, const L: usize, const W: usize>(
     threshold: f64,
 ) -> UpdateResult {
     const { assert!(L <= N && L <= W && W.is_multiple_of(4) && W < L + 4 && NAV <= L) };
-    let beyond = b.rows[..b.m.min(3)]
-        .iter()
-        .any(|r| r.idx[..r.len()].iter().any(|&i| usize::from(i) >= L));
+    let beyond = b.rows[..b.m.min(3)].iter().any(|r| usize::from(r.hi) >= L);
     if beyond {
         return update_upper(x, p, b, threshold);
     }
@@ -1165,6 +1170,10 @@ mod tests {
         let r = Row::new(&[(3, 2.0), (300, 1.0)]);
         assert_eq!((r.len(), r.entry(0), r.entry(1)), (2, (3, 2.0), (255, 1.0)));
         assert!(Row::default().is_empty());
+        // the bound check's largest index, whatever the entries' order
+        assert_eq!(r.hi, 255);
+        assert_eq!(Row::new(&[(7, 1.0), (3, 1.0), (20, 1.0), (5, 1.0)]).hi, 20);
+        assert_eq!(Row::unit(0).hi, 0);
     }
 
     proptest::proptest! {
