@@ -969,12 +969,17 @@ impl Navigator {
         e.health.divergence = verdict;
         let mut ok =
             !e.health.diverging && e.health.consecutive_range_rejections < self.config.reinit_after;
-        for i in 0..MAX_BUOYS {
-            e.health.since_range[i] = self.last_range_t[i].map(|t| self.t - t);
-            if i < self.config.buoys {
-                let since = e.health.since_range[i].unwrap_or(self.t - self.t0);
-                ok &= since <= self.config.stale_range;
-            }
+        // the configured buoys only: a range from any other is refused (`validate`), so its
+        // `last_range_t` and `since_range` stay `None` from the start (and `buoys` is fixed
+        // when the navigator starts, `reconfigure`); over all `MAX_BUOYS` this loop was a
+        // tenth of `refresh`, which runs after every push (callgrind)
+        let buoys = self.config.buoys.min(MAX_BUOYS);
+        for (since, last) in e.health.since_range[..buoys]
+            .iter_mut()
+            .zip(&self.last_range_t[..buoys])
+        {
+            *since = last.map(|t| self.t - t);
+            ok &= since.unwrap_or(self.t - self.t0) <= self.config.stale_range;
         }
         e.health.ok = ok;
     }
