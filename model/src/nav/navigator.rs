@@ -413,8 +413,20 @@ impl Navigator {
         }
     }
 
-    /// Prediction in steps of at most `max_step`.
+    /// Prediction in steps of at most `max_step` (nothing when `t` is not later than the
+    /// filter time: most pushes of a cycle share its time).
+    #[inline(always)]
     fn advance(&mut self, t: f64) {
+        if t - self.t > 0.0 {
+            self.advance_steps(t);
+        }
+    }
+
+    /// [`Navigator::advance`]'s steps, out of line: inlined, the prediction's frame was set
+    /// up by every push, those with nothing to predict too (callgrind: ≈ 19 instructions
+    /// a call of `advance`, five calls of six without a step).
+    #[inline(never)]
+    fn advance_steps(&mut self, t: f64) {
         let mut remaining = t - self.t;
         if !(remaining > 0.0) {
             return;
