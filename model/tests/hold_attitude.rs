@@ -318,6 +318,38 @@
 //! 13.58 (28 %) / 13.50 (43 %) / 11.13 (59 %): the spread's size is not what is left. E|u_r|
 //! and its slope at σ_e (the spread in the mean and slope too): 80–100 / 100–120 s 11.51 /
 //! 12.02 → 14.08 / 14.44, θ 1.29 / 1.39.
+//!
+//! # Kept: F and G at the damping factor's estimate, the pitch row's share re-chosen (twelfth session, on 9bf9476)
+//!
+//! The covariance prediction's F and G now carry the Jacobian of the mean's damping-factor
+//! term −δk̂_D·M⁻¹·D(ν_r)ν_r (`nav::tight::damping_factor_jacobian`, on the ν, attitude and
+//! current columns), and the stabilisers' remainder reads that F and is (1 + δk̂_D) times the
+//! model's (the third row of the model README's table under "One vehicle or a fleet", then a
+//! patch behind an environment switch). At the previous share 0.1 it took field 88 → 83 %
+//! inside: the hold's θ rose above (120–180 s 65 / 77 % inside, 35 / 23 % above, θ 1.10–1.12).
+//! The share re-chosen with it, `RUNS=200 EDGES=20,80,100,120,150,180,240,300 …
+//! hold_nees_blocks` (the 12-D NEES's % of the steps inside / mean over 20–300 s, the figure
+//! `field_monte_carlo` prints; `MISMATCH=per-seed` the fleet; `FROM=201` seeds 201–400; the
+//! shares through a prototype environment switch, since removed):
+//!
+//! | filter | seeds 1–200 | 201–400 | fleet 1–200 |
+//! |---|---|---|---|
+//! | F at the model's damping, share 0.1 (main) | 87.9 % / 11.97 | 81.4 % / 11.91 | 65.1 % / 12.44 |
+//! | F at k̂_D, share 0.1 | 82.7 % / 12.11 | | |
+//! | F at k̂_D, 0.15 | 87.0 % / 12.00 | 84.0 % / 11.96 | |
+//! | **F at k̂_D, 0.2 (kept)** | **88.7 % / 11.93** | **83.5 % / 11.88** | **81.6 % / 12.05** |
+//! | F at k̂_D, 0.25 | 88.5 % / 11.87 | 83.0 % / 11.82 | |
+//! | F at k̂_D, 0.3 | 87.0 % / 11.82 | | |
+//!
+//! Per window at 0.2 (seeds 1–200; 20–80 / 80–100 / 100–120 / 120–150 / 150–180 / 180–240 /
+//! 240–300 s): 12.02 / 11.35 / 11.71 / 12.18 / 12.10 / 12.03 / 11.78 (96 / 43 / 83 / 94 / 98 / 92
+//! / 88 % inside), against main's 12.08 / 11.56 / 11.80 / 12.36 / 12.11 / 11.98 / 11.77 (95 / 60
+//! / 92 / 83 / 98 / 92 / 82 %); θ 1.01–1.09 after 100 s (main 1.05–1.11), p 0.95–0.97 (0.90–0.93),
+//! φ 0.97–1.00 (0.94–0.95) outside 150–180 s. Not ≥ 90 %: what is left is the deceleration,
+//! 80–100 s at 57 % of its steps below (q 0.78, r 0.78 of their σ; main 40 % below, q 0.82,
+//! r 0.79), which the share cannot reach (it falls with every share tried: 50 / 55 / 57 % below
+//! at 0.1 / 0.15 / 0.2), and r at 0.73 through the hold (the yaw row's white equivalent, above);
+//! the end of the hold 240–300 s 10 % below at 0.2 (q 0.82).
 
 mod support;
 
@@ -1063,14 +1095,15 @@ fn hold_model_residual() {
 /// (`metrics::stats::averaged_chi2_bounds`; with `RUNS` runs, not the verdict's 200: the
 /// bounds are wider) with the fractions below and above. `RUNS=60 cargo test --release -p
 /// auvnav-model --test hold_attitude -- --ignored --nocapture hold_nees_blocks`
-/// (`CUR_SIGMA`/`CUR_TAU` as the other harnesses; `FROM` the first seed).
+/// (`CUR_SIGMA`/`CUR_TAU` as the other harnesses; `FROM` the first seed; `MISMATCH=per-seed`
+/// the fleet's truths, `support::scenario_from_env`).
 #[test]
 #[ignore = "diagnostic: prints the 12-D NEES by window and 3-D block"]
 fn hold_nees_blocks() {
     use auvnav_model::metrics::stats::averaged_chi2_bounds;
     let runs: u64 = env_or("RUNS", 20);
     let from: u64 = env_or("FROM", 1);
-    let s = Scenario::field();
+    let s = support::scenario_from_env();
     let mut cfg = NavConfig::both_modes(&s)[0].clone();
     support::current_knobs(&mut cfg);
     let edges: Vec<f64> = std::env::var("EDGES")
@@ -1122,7 +1155,11 @@ fn hold_nees_blocks() {
         });
     }
     let names = ["x", "y", "z", "φ", "θ", "ψ", "u", "v", "w", "p", "q", "r"];
-    println!("field, seeds {from}–{}, {runs} runs", from + runs - 1);
+    println!(
+        "field ({:?} mismatch), seeds {from}–{}, {runs} runs",
+        s.disturbance.mismatch.draw,
+        from + runs - 1
+    );
     for part in 0..w {
         let n = sums[part][5];
         if n == 0.0 {

@@ -479,6 +479,72 @@ pub fn apply_buoy_drift(x: &mut StateN, p: &mut CovN, dt: f64) {
     }
 }
 
+/// The damping factor's part of the covariance prediction's F and G: the Jacobian in x of
+/// the mean's damping-factor term −δk̂_D·M⁻¹·D(ν_r)ν_r ([`super::mismatch`]'s k_D column
+/// J_D = −M⁻¹ D(ν_r)ν_r times δk̂_D = k̂_D − 1), which F (eq. 6 at the model's damping,
+/// `Vehicle::dynamics_jacobian`) leaves out. The truth's damping is k_D·D (eqs. 20–22 and the
+/// stabilizers' lift all scale with it, `sim::truth_params`); the filter's mean carries it as
+/// ν̇(k̂) = ν̇ + δk̂_D·J_D + … ([`TightFilter::predict`]), so the Jacobian of that mean in
+/// x = [η; ν] and in the current c is F and G plus
+///
+/// ```text
+/// ΔF[ν, ν]  = −δk̂_D M⁻¹ ∂(D(ν_r)ν_r)/∂[ν_r1; ν₂]            (ν_r1 = ν₁ − Rᵀ(η₂)c, eq. 3)
+/// ΔF[ν, η₂] = −δk̂_D M⁻¹ ∂(D(ν_r)ν_r)/∂ν_r1 · (−(∂R/∂η₂)ᵀ c)
+/// ΔG[ν, c]  = −δk̂_D M⁻¹ ∂(D(ν_r)ν_r)/∂ν_r1 · (−Rᵀ)
+/// ```
+///
+/// (the damping's own Jacobian `DampingCoefficients::damping_jacobian`, at the filter's
+/// statistically linearised drag and stabilizer terms: the ones the mean uses). Rows 6..12
+/// of F (6 × 12) and the three current columns (north, east, down; 6 × 3). A departure from
+/// the paper (which has no factors: [`super::mismatch`]'s module docs), named: the mean's terms
+/// of the other factors are left out of F (the added mass's and mass's −M⁻¹(ΔM ν̇ + ΔC + Δg)
+/// depend on x too), and so is the truth's mass scale s_i = M_ii/M_t,ii on this term
+/// (`MismatchColumns::all_orders`: s_i·δk̂_D·J_D), second order in the factors (δk̂_D·δk̂_A:
+/// ≈ 1 % of the term on field). `None` when δk̂_D is zero or not finite, when the factors'
+/// damping column `j_damping` is zero (that factor off, or the closed form not applying:
+/// a non-diagonal M, whose mean has no such term either), or where a value is not finite.
+/// M is diagonal wherever the column is not zero (`MismatchColumns::new`), so M⁻¹ is taken
+/// per axis.
+pub fn damping_factor_jacobian(
+    vehicle: &crate::vehicle::Vehicle,
+    x: &State12,
+    at: &StepAttitude,
+    c: &Vector3<f64>,
+    dk_d: f64,
+    j_damping: &Vector6<f64>,
+) -> Option<(SMatrix<f64, 6, 12>, SMatrix<f64, 6, 3>)> {
+    if dk_d == 0.0 || !dk_d.is_finite() || j_damping.iter().all(|v| *v == 0.0) {
+        return None;
+    }
+    let rot = &at.rot;
+    let vc = rot.transpose() * c;
+    let v1r = Vector3::new(x[state::U] - vc.x, x[state::V] - vc.y, x[state::W] - vc.z);
+    let v2 = Vector3::new(x[state::P], x[state::Q], x[state::R]);
+    let dj = vehicle.damping.damping_jacobian(&v1r, &v2);
+    let mut df = SMatrix::<f64, 6, 12>::zeros();
+    // ν columns: −δk̂_D M⁻¹ ∂(Dν_r)/∂[ν_r1; ν₂] (∂ν_r/∂ν = I)
+    for i in 0..6 {
+        let s = -dk_d * vehicle.mass_inverse[(i, i)];
+        for k in 0..6 {
+            df[(i, 6 + k)] = s * dj[(i, k)];
+        }
+    }
+    let a1 = df.fixed_view::<6, 3>(0, 6).into_owned();
+    // attitude columns: ∂ν_r1/∂η₂,k = −(∂R/∂η₂,k)ᵀc
+    let parts = crate::vehicle::kinematics::rotation_partials(&at.trig);
+    for (k, pk) in parts.iter().enumerate() {
+        let col = a1 * (-(pk.transpose() * c));
+        df.fixed_view_mut::<6, 1>(0, 3 + k).copy_from(&col);
+    }
+    // current columns: ∂ν_r1/∂c_k = −Rᵀe_k (row k of R)
+    let mut dg = SMatrix::<f64, 6, 3>::zeros();
+    for k in 0..3 {
+        let col = a1 * (-rot.row(k).transpose());
+        dg.fixed_view_mut::<6, 1>(0, k).copy_from(&col);
+    }
+    (df.iter().all(|v| v.is_finite()) && dg.iter().all(|v| v.is_finite())).then_some((df, dg))
+}
+
 /// The current estimate at the vehicle as a NED vector: north and east from the current
 /// states, down from the vertical-current state (zero while that is off).
 pub fn current(x: &StateN) -> Vector3<f64> {
@@ -628,7 +694,9 @@ fn relative_velocity_sigma_at(p: &CovN, r: &nalgebra::Matrix3<f64>) -> [f64; 3] 
 /// Var e is taken over e's correlation time, at σ_e² = σ_u² + [`fin_remainder_spread`] (a
 /// departure, see there; σ_u alone when the spread is zero: no current states or no
 /// remainder time). The filter's prediction and the filter-model bound
-/// (`metrics::filter_model_bound`) take this one remainder.
+/// (`metrics::filter_model_bound`) take this one remainder; the prediction with F at the
+/// damping factor's estimate ([`damping_factor_jacobian`]) and the remainder times 1 + δk̂_D
+/// (the truth's stabilizer force is k_D times the model's).
 pub fn filter_fin_remainder(
     x: &StateN,
     p: &CovN,
@@ -751,12 +819,27 @@ fn fin_remainder_at(
 /// so at κ_qs the filter takes its model's equilibrium θ as fresh information every second
 /// and separates θ from the AHRS bias too well (the hold's θ at 1.08–1.23 of its σ, 12-D NEES
 /// above its bounds on 32 % of the hold's steps at 200 runs); at κ = τ it takes θ, q and the
-/// current to 0.87, 0.73 and 0.73 of their σ. Sensitivity (field, 200 runs, 80–300 s, `RUNS=200
-/// EDGES=20,80,300 … hold_nees_blocks`, % of steps inside / mean 12-D NEES): 0 → 65 % /
-/// 12.40, 0.1 → 86 % / 11.94, 0.15 → 85 % / 11.81; q 0.87–0.99 → 0.81–0.88 of its σ at 0.1.
+/// current to 0.87, 0.73 and 0.73 of their σ.
+///
+/// Chosen with the covariance prediction at the damping factor's estimate
+/// ([`damping_factor_jacobian`], whose c and K this reads). Field, seeds 1–200, 12-D NEES
+/// after 20 s, % of the steps inside its per-step bounds / mean (`RUNS=200
+/// EDGES=20,80,100,120,150,180,240,300 cargo test --release -p auvnav-model --test
+/// hold_attitude -- --ignored --nocapture hold_nees_blocks`, the figure `field_monte_carlo`
+/// prints): share 0.1 82.7 % / 12.11, 0.15 87.0 % / 12.00, **0.2 88.7 % / 11.93**, 0.25
+/// 88.5 % / 11.87, 0.3 87.0 % / 11.82 (the F at the model's damping with 0.1, the previous
+/// choice: 87.9 % / 11.97); `MISMATCH=per-seed` (the fleet) at 0.2 81.6 % / 12.05 (65.1 % /
+/// 12.44 before). Above 0.2 the arrival (100–120 s) and the end of the hold (240–300 s) go
+/// below their bounds (19 / 15 % of their steps at 0.25, 23 / 20 % at 0.3); below it the
+/// hold's θ (1.10–1.12 of its σ at 0.1) goes above (120–180 s, 35 / 23 % of the steps at 0.1).
+/// The deceleration (80–100 s, q and r at 0.78 of their σ) is below at every share (50–59 %
+/// of its steps).
+/// Not an over-fit to seeds 1–200: on seeds 201–400 (`FROM=201`) 0.15 / 0.2 / 0.25 give 84.0 /
+/// 83.5 / 83.0 % (11.96 / 11.88 / 11.82), against 81.4 % (11.91) with the F at the model's
+/// damping and 0.1 (`tests/hold_attitude.rs`).
 /// The colour itself (a shaping state for e) is what this stands for; tried before the
 /// spread (`tests/hold_attitude.rs`) it made θ worse.
-pub const RESTORED_LOW_FREQUENCY_SHARE: f64 = 0.1;
+pub const RESTORED_LOW_FREQUENCY_SHARE: f64 = 0.2;
 
 /// Adds the white noise of vector `g` over `dt` to P's ν block: P_νν += g·gᵀ·dt (the
 /// navigation block is kept whole, both triangles; [`filter_fin_remainder`]).
@@ -1301,11 +1384,12 @@ impl TightFilter {
         dt: f64,
         cfg: &NavConfig,
     ) -> (SMatrix<f64, 12, 12>, Coupling) {
-        let mut g3 = Coupling::zeros();
-        let _ = self.predict_body(process, tau, dt, cfg, &bias_caps(cfg), Some(&mut g3));
+        let (mut f, mut g3) = (SMatrix::<f64, 12, 12>::zeros(), Coupling::zeros());
+        let record = Some((&mut f, &mut g3));
+        let _ = self.predict_body(process, tau, dt, cfg, &bias_caps(cfg), record);
         // reached against caps built here, not ones the caller keeps
         self.p.forget();
-        (*process.last_jacobian(), g3)
+        (f, g3)
     }
 
     /// [`TightFilter::predict`] without its record (F and G): the same step, without the
@@ -1339,7 +1423,7 @@ impl TightFilter {
         self.predict_body(process, tau, dt, cfg, caps, None)
     }
 
-    /// The prediction step; G written into `record` when given.
+    /// The prediction step; F and G written into `record` when given.
     #[inline(always)]
     fn predict_body(
         &mut self,
@@ -1348,7 +1432,7 @@ impl TightFilter {
         dt: f64,
         cfg: &NavConfig,
         caps: &StateN,
-        mut record: Option<&mut Coupling>,
+        mut record: Option<(&mut SMatrix<f64, 12, 12>, &mut Coupling)>,
     ) -> bool {
         let nav: State12 = self.x.fixed_rows::<12>(0).into_owned();
         let c = current(&self.x);
@@ -1363,17 +1447,11 @@ impl TightFilter {
         let mut next = process
             .linearise_and_propagate_at(&nav, &at.trig, tau, &c, dt)
             .1;
-        // the stabilizers' linearisation remainder at x̂_k|k, P_k|k and this step's F
-        // (filter_fin_remainder: a departure), added after the covariance prediction
-        let fin = fin_remainder_at(
-            &self.x,
-            process.vehicle(),
-            process.last_jacobian(),
-            cfg.fin_remainder_tau,
-            sigma_u,
-            fin_remainder_spread(cfg, &at.rot),
-            &at.rot,
-        );
+        // F and G at the damping factor's estimate (damping_factor_jacobian: the Jacobian of
+        // the mean's −δk̂_D·M⁻¹·D(ν_r)ν_r, which F at the model's damping leaves out), set in
+        // the mismatch block; None: F and G are the model's
+        let mut at_factor: Option<(SMatrix<f64, 12, 12>, SMatrix<f64, 6, 3>)> = None;
+        let mut dk_d = 0.0;
         if let Some(j) = mismatch_columns(
             process,
             cfg,
@@ -1388,28 +1466,67 @@ impl TightFilter {
             // carried through the Heun step (nav::mismatch::heun_increment), and Φ's columns
             // its Jacobian at k̂ (nav::mismatch::MismatchColumns::all_orders)
             let dk = self.x.fixed_rows::<FACTORS>(MISMATCH).into_owned();
-            let (rate, j) = process.mismatch_all_orders(&j, &dk);
+            let (rate, jk) = process.mismatch_all_orders(&j, &dk);
             // the thrust noise at the truth's force and masses (ProcessNoise::set_factors)
             process.set_mismatch_estimate(&dk);
             next += super::mismatch::heun_increment(process.last_jacobian(), &rate, dt);
-            if let Some(g3) = record.as_deref_mut() {
-                g3.fixed_view_mut::<6, FACTORS>(6, 3).copy_from(&j);
+            if let Some((_, g3)) = record.as_mut() {
+                g3.fixed_view_mut::<6, FACTORS>(6, 3).copy_from(&jk);
             }
-            apply_mismatch(self.p.write(), &j, dt);
+            apply_mismatch(self.p.write(), &jk, dt);
+            let j_damping = j.column(1).into_owned();
+            if let Some((df, dg)) =
+                damping_factor_jacobian(process.vehicle(), &nav, &at, &c, dk[1], &j_damping)
+            {
+                let mut f = *process.last_jacobian();
+                let mut rows = f.fixed_view_mut::<6, 12>(6, 0);
+                rows += df;
+                at_factor = Some((f, dg));
+                dk_d = dk[1];
+            }
         }
-        let q_nu = process.body_noise_last(cfg, &nav, &next, &c, dt);
+        // the step's F: at the damping factor's estimate when it is one, else the model's
+        let f_step = at_factor.as_ref().map(|(f, _)| f);
+        // the stabilizers' linearisation remainder at x̂_k|k, P_k|k and this step's F
+        // (filter_fin_remainder: a departure), added after the covariance prediction; the
+        // truth's stabilizer force is k_D times the model's (sim::truth_params), so the
+        // remainder of the mean's (1 + δk̂_D)·k_f·E|u_r| is (1 + δk̂_D) times the model's
+        let mut fin = fin_remainder_at(
+            &self.x,
+            process.vehicle(),
+            f_step.unwrap_or(process.last_jacobian()),
+            cfg.fin_remainder_tau,
+            sigma_u,
+            fin_remainder_spread(cfg, &at.rot),
+            &at.rot,
+        );
+        if f_step.is_some() {
+            if let Some(g) = &mut fin {
+                *g *= 1.0 + dk_d;
+            }
+        }
+        let q_nu = match f_step {
+            Some(f) => process.body_noise(cfg, f, &nav, &next, &c, dt),
+            None => process.body_noise_last(cfg, &nav, &next, &c, dt),
+        };
         if next.iter().all(|v| v.is_finite()) {
             self.x.fixed_rows_mut::<12>(0).copy_from(&next);
         }
-        let g = process.current_jacobian();
-        if let Some(g3) = record.as_deref_mut() {
-            g3.fixed_view_mut::<12, 2>(0, 0).copy_from(&g);
+        let mut g = process.current_jacobian();
+        let mut g_d = process.vertical_current_jacobian();
+        if let Some((_, dg)) = &at_factor {
+            let mut rows = g.fixed_view_mut::<6, 2>(6, 0);
+            rows += dg.fixed_view::<6, 2>(0, 0);
+            g_d += dg.column(2);
         }
-        if vertical_current_on(cfg) {
-            let g_d = process.vertical_current_jacobian();
-            if let Some(g3) = record {
+        if let Some((f3, g3)) = record {
+            f3.copy_from(f_step.unwrap_or(process.last_jacobian()));
+            g3.fixed_view_mut::<12, 2>(0, 0).copy_from(&g);
+            if vertical_current_on(cfg) {
                 g3.fixed_view_mut::<6, 1>(6, 2).copy_from(&g_d);
             }
+        }
+        if vertical_current_on(cfg) {
             apply_vertical_current(self.p.write(), &g_d, dt);
         }
         apply_buoy_drift(&mut self.x, self.p.write(), dt);
@@ -1421,7 +1538,8 @@ impl TightFilter {
         // Φ to the Heun step's order (process::heun_linearisation), built inside the
         // prediction from F and G; the states beyond `live` are off: the prediction over the
         // leading ones only, the same bits (`predict_covariance_heun_upper_live`)
-        let (p, f, coupling) = (self.p.write(), process.last_jacobian(), Some((&g, CURRENT)));
+        let f = f_step.unwrap_or(process.last_jacobian());
+        let (p, coupling) = (self.p.write(), Some((&g, CURRENT)));
         match live(cfg) {
             VERTICAL_CURRENT => predict_covariance_heun_upper_live::<N, VERTICAL_CURRENT>(
                 p, f, coupling, dt, d, &qd,
@@ -1833,6 +1951,187 @@ mod tests {
                     "{with} {without}"
                 );
             }
+        }
+    }
+
+    /// States for the damping factor's Jacobian: the transit (u_r 1 m/s), at the
+    /// stabilizers' kink under the filter's σ (u_r 0.01 m/s against σ 0.02), and reversing,
+    /// each with an attitude, body rates and a current in all three axes.
+    fn damping_factor_states() -> [(State12, Vector3<f64>); 3] {
+        let c = Vector3::new(0.12, -0.07, 0.015);
+        let transit = State12::from_column_slice(&[
+            10.0, -4.0, 12.0, 0.03, -0.05, 0.7, 1.1, 0.04, -0.03, 0.01, -0.02, 0.03,
+        ]);
+        let mut kink = State12::from_column_slice(&[
+            0.0, 0.0, 8.0, -0.02, 0.04, -1.2, 0.0, -0.02, 0.01, -0.005, 0.01, -0.02,
+        ]);
+        let t = crate::vehicle::kinematics::EulerTrig::new(kink[3], kink[4], kink[5]);
+        let vc = crate::vehicle::kinematics::rotation(&t).transpose() * c;
+        kink[state::U] = vc.x + 0.01;
+        let reverse = State12::from_column_slice(&[
+            -3.0, 2.0, 5.0, 0.1, 0.2, 2.5, -0.4, 0.1, 0.05, 0.02, 0.03, -0.04,
+        ]);
+        [(transit, c), (kink, c), (reverse, -c)]
+    }
+
+    /// The damping factor's F and G columns ([`damping_factor_jacobian`]) are the Jacobian
+    /// of the prediction mean's term δk̂_D·J_D in x and in the current: against central
+    /// differences (h = 10⁻⁶) of the factors' rate correction of the mean
+    /// (`MismatchColumns::all_orders`, what [`TightFilter::predict`] integrates) in each of
+    /// the 12 states and the 3 current components, at δk̂ = (−0.05, 0.15, 0, 0) (the thrust
+    /// factor's column does not depend on x; the masses' scale is 1), under the filter's
+    /// statistically linearised drag and stabilizer terms, at [`damping_factor_states`].
+    /// Agreement to 10⁻⁶ of the largest entry; the columns are not trivially zero (the ν
+    /// columns, the attitude's through Rᵀc and the current's); and none without a damping
+    /// factor (δk̂_D = 0, or its column zero).
+    #[test]
+    fn the_damping_factor_jacobian_is_the_means_derivative_in_x_and_c() {
+        use crate::nav::config::ProcessKind;
+        let vehicle = crate::vehicle::Vehicle::new(crate::vehicle::VehicleParams::default());
+        let mut process = Process::new(vehicle, ProcessKind::Vehicle, 0.0);
+        process.set_fin_speed_sigma(0.02);
+        process.set_drag_sigma([0.02, 0.01, 0.005]);
+        let tau = Vector6::new(20.0, 1.0, -3.0, 0.0, 0.5, -0.4);
+        let dk = SVector::<f64, FACTORS>::new(-0.05, 0.15, 0.0, 0.0);
+        let dt = 0.02;
+        let rate_and_column = |process: &mut Process, x: &State12, c: &Vector3<f64>| {
+            let (f, next) = process.linearise_and_propagate(x, &tau, c, dt);
+            let f = *f;
+            let j = process.mismatch_columns(&f, x, &next, &tau, c, dt);
+            (
+                process.mismatch_all_orders(&j, &dk).0,
+                j.column(1).into_owned(),
+            )
+        };
+        let h = 1e-6;
+        for (x, c) in damping_factor_states() {
+            let (_, j_damping) = rate_and_column(&mut process, &x, &c);
+            assert!(j_damping.norm() > 0.0);
+            let mut xn = StateN::zeros();
+            xn.fixed_rows_mut::<12>(0).copy_from(&x);
+            let at = StepAttitude::of(&xn);
+            let vehicle = process.vehicle().clone();
+            let (df, dg) =
+                damping_factor_jacobian(&vehicle, &x, &at, &c, dk[1], &j_damping).unwrap();
+            let scale = df.amax().max(dg.amax());
+            assert!(scale > 1e-3, "{scale}");
+            let tol = 1e-6 * scale;
+            for k in 0..15 {
+                let (mut xp, mut xm, mut cp, mut cm) = (x, x, c, c);
+                if k < 12 {
+                    xp[k] += h;
+                    xm[k] -= h;
+                } else {
+                    cp[k - 12] += h;
+                    cm[k - 12] -= h;
+                }
+                let fd = (rate_and_column(&mut process, &xp, &cp).0
+                    - rate_and_column(&mut process, &xm, &cm).0)
+                    / (2.0 * h);
+                let got: Vector6<f64> = if k < 12 {
+                    df.column(k).into_owned()
+                } else {
+                    dg.column(k - 12).into_owned()
+                };
+                for i in 0..6 {
+                    assert!(
+                        (got[i] - fd[i]).abs() <= tol,
+                        "state {k}, row {i}: {} against {} (x {x:?})",
+                        got[i],
+                        fd[i]
+                    );
+                }
+            }
+            // the ν columns, the attitude's (through Rᵀc) and the current's carry the term
+            assert!(df.fixed_view::<6, 6>(0, 6).amax() > 1e-3);
+            assert!(df.fixed_view::<6, 3>(0, 3).amax() > 1e-6);
+            assert!(dg.amax() > 1e-4);
+            assert_eq!(df.fixed_view::<6, 3>(0, 0).amax(), 0.0);
+            // no damping factor: no term
+            assert!(damping_factor_jacobian(&vehicle, &x, &at, &c, 0.0, &j_damping).is_none());
+            let none = Vector6::zeros();
+            assert!(damping_factor_jacobian(&vehicle, &x, &at, &c, dk[1], &none).is_none());
+        }
+    }
+
+    /// [`TightFilter::predict`] linearises at the damping factor's estimate: the F it returns
+    /// (and predicts P with) is the model's plus [`damping_factor_jacobian`]'s rows, the
+    /// recorded G's current columns the model's plus its columns; at δk̂_D = 0 both are the
+    /// model's to the bit; and the stabilizers' remainder it adds (`Process::fin_remainder`)
+    /// is [`fin_remainder_at`] with that F (its damping and restoring read there) times
+    /// 1 + δk̂_D (the truth's stabilizer force scales with k_D).
+    #[test]
+    fn predict_takes_f_and_g_at_the_damping_factors_estimate() {
+        use crate::nav::config::ProcessKind;
+        let cfg = NavConfig {
+            mismatch_sigma: [0.05, 0.15, 0.1, 0.02],
+            vertical_current_sigma: 0.01,
+            vertical_current_tau: 10.0,
+            fin_remainder_tau: 30.0,
+            ..NavConfig::default()
+        };
+        let tau = Vector6::new(20.0, 1.0, -3.0, 0.0, 0.5, -0.4);
+        let dt = 0.02;
+        for (x, c) in damping_factor_states() {
+            let run = |dk_d: f64| {
+                let vehicle =
+                    crate::vehicle::Vehicle::new(crate::vehicle::VehicleParams::default());
+                let mut process = Process::new(vehicle, ProcessKind::Vehicle, 0.1);
+                let mut filter = TightFilter::new(&x, &cfg);
+                filter.x[CURRENT] = c.x;
+                filter.x[CURRENT + 1] = c.y;
+                filter.x[VERTICAL_CURRENT] = c.z;
+                filter.x[MISMATCH + 1] = dk_d;
+                let before = (filter.x, filter.covariance());
+                let (f, g3) = filter.predict(&mut process, &tau, dt, &cfg);
+                (before, f, g3, process)
+            };
+            let (_, f0, g0, p0) = run(0.0);
+            assert_eq!(f0, *p0.last_jacobian());
+            let model_g = p0.current_jacobian();
+            assert_eq!(
+                g0.fixed_view::<12, 2>(0, 0),
+                model_g.fixed_view::<12, 2>(0, 0)
+            );
+            let dk_d = 0.15;
+            let ((before, p_before), f1, g1, p1) = run(dk_d);
+            let nav: State12 = before.fixed_rows::<12>(0).into_owned();
+            let at = StepAttitude::of(&before);
+            let j = p1.mismatch_columns(p1.last_jacobian(), &nav, &nav, &tau, &c, dt);
+            let (df, dg) = damping_factor_jacobian(
+                p1.vehicle(),
+                &nav,
+                &at,
+                &c,
+                dk_d,
+                &j.column(1).into_owned(),
+            )
+            .unwrap();
+            let mut want = *p1.last_jacobian();
+            let mut rows = want.fixed_view_mut::<6, 12>(6, 0);
+            rows += df;
+            assert_eq!(f1, want);
+            assert!(f1 != *p1.last_jacobian());
+            let g = p1.current_jacobian();
+            for k in 0..2 {
+                for i in 0..6 {
+                    assert_eq!(g1[(6 + i, k)], g[(6 + i, k)] + dg[(i, k)]);
+                }
+            }
+            for i in 0..6 {
+                assert_eq!(
+                    g1[(6 + i, 2)],
+                    p1.vertical_current_jacobian()[i] + dg[(i, 2)]
+                );
+            }
+            let sigma_u = relative_surge_sigma_at(&p_before, &at.trig);
+            let spread = fin_remainder_spread(&cfg, &at.rot);
+            let tau_e = cfg.fin_remainder_tau;
+            let at_f1 =
+                fin_remainder_at(&before, p1.vehicle(), &f1, tau_e, sigma_u, spread, &at.rot);
+            let want = at_f1.unwrap() * (1.0 + dk_d);
+            assert_eq!(p1.fin_remainder(), want);
+            assert!(want.norm() > 0.0);
         }
     }
 
