@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use super::config::NavConfig;
 use super::mrc::combine_velocity;
-use super::process::{condition, predict_covariance, Process};
+use super::process::{condition, keep_in_chart, predict_covariance, Process};
 use super::update::{update, Batch, Row, UpdateResult};
 use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
@@ -39,20 +39,46 @@ pub struct PendingVelocity {
 
 /// The paper-mode filter's state besides x̂ and P (which the navigator's estimate holds,
 /// module docs).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct PaperFilter {
     /// Velocity held for MRC pairing.
     pub pending: Option<PendingVelocity>,
+    /// The P this filter last ran over met its caps ([`condition`]'s verdict) at its last
+    /// conditioning and has changed since only by applied updates, which keep it so
+    /// ([`PaperView::fuse_rows`] then skips the caps check). Set by the prediction's
+    /// verdict (and an update's, when it checked); written only by [`PaperView`]'s
+    /// operations, the only writers of P. Not serialized: a restored filter (and a new
+    /// one) checks again. A filter is viewed over one x̂/P pair (the navigator's estimate);
+    /// [`PaperFilter::forget_caps`] before viewing it over another.
+    #[serde(skip)]
+    caps_met: bool,
+}
+
+/// Equal when the held velocities are (the caps verdict is a cache of what P's diagonal
+/// says, not state).
+impl PartialEq for PaperFilter {
+    fn eq(&self, other: &Self) -> bool {
+        self.pending == other.pending
+    }
 }
 
 impl PaperFilter {
-    /// The filter `pending` over x̂ = `x`, P = `p`, for one operation.
+    /// The filter `pending` over x̂ = `x`, P = `p`, for one operation: the pair it last ran
+    /// over (its verdict on P's caps is kept between operations; see
+    /// [`PaperFilter::forget_caps`]).
     pub fn view<'a>(&'a mut self, x: &'a mut State12, p: &'a mut Cov12) -> PaperView<'a> {
         PaperView {
             x,
             p,
             pending: &mut self.pending,
+            caps_met: &mut self.caps_met,
         }
+    }
+
+    /// Drops the verdict that P meets its caps (the next update checks them again): for a
+    /// P changed outside [`PaperView`]'s operations, or another pair to be viewed.
+    pub fn forget_caps(&mut self) {
+        self.caps_met = false;
     }
 }
 
@@ -71,6 +97,9 @@ pub struct PaperView<'a> {
     pub p: &'a mut Cov12,
     /// Velocity held for MRC pairing.
     pub pending: &'a mut Option<PendingVelocity>,
+    /// P met its caps at its last conditioning and only applied updates changed it since
+    /// ([`PaperFilter`]'s field; private: only this view's operations write P and it).
+    caps_met: &'a mut bool,
 }
 
 /// Timestamps closer than this are "the same instant" for MRC pairing, s.
@@ -92,7 +121,7 @@ impl PaperView<'_> {
             &SVector::<f64, 12>::from_element(1.0),
             &SVector::<f64, 12>::zeros(), // Q = 0, eq. (37)
         );
-        condition(self.x, self.p, &SVector::zeros());
+        *self.caps_met = condition(self.x, self.p, &SVector::zeros());
     }
 
     /// Fuses rows `first..first+n` of C = I with values `z` (angles wrapped for φ θ ψ).
@@ -117,7 +146,23 @@ impl PaperView<'_> {
             return None;
         }
         let res = update(self.x, self.p, &b, f64::INFINITY);
-        condition(self.x, self.p, &SVector::zeros());
+        // An applied update lowers every variance or leaves it (each is P_ii − Σ_a W_ia²,
+        // every term subtracted with one rounding: W² ≥ 0 and rounding is monotone, so never
+        // above P_ii) and checks each positive before writing it; a refused one leaves P as
+        // it was. So a P that met its caps still meets them, and `condition` would change
+        // only the angles: their wrap and clamp alone then (`keep_in_chart`), the same bits.
+        if *self.caps_met {
+            debug_assert!(
+                {
+                    let (mut x, mut p) = (*self.x, *self.p);
+                    condition(&mut x, &mut p, &SVector::zeros())
+                },
+                "a P said to meet its caps does not"
+            );
+            keep_in_chart(self.x);
+        } else {
+            *self.caps_met = condition(self.x, self.p, &SVector::zeros());
+        }
         Some(res)
     }
 
@@ -193,5 +238,110 @@ impl PaperView<'_> {
             MeasurementKind::AngularRate(w) => self.fuse_rows(state::P, &v3(w), cfg),
             _ => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::Vehicle;
+    use nalgebra::Vector3;
+
+    /// The bits of x̂ and P.
+    fn bits(x: &State12, p: &Cov12) -> Vec<u64> {
+        x.iter().chain(p.iter()).map(|v| v.to_bits()).collect()
+    }
+
+    /// The updates that skip the caps check (the verdict kept in the filter) give what the
+    /// checked ones give, bit for bit: a filter and a twin whose verdict is dropped before
+    /// every operation run 20 s of 50 Hz paper-mode sensors (the first prediction starting
+    /// from a P0 above the angles' and rates' caps, so that `condition` rescales once and the
+    /// verdict starts false), compared after every operation; most updates take the skip.
+    #[test]
+    fn the_updates_that_skip_the_caps_check_are_the_checked_ones_bit_for_bit() {
+        let cfg = NavConfig {
+            paper_p0: 400.0,
+            ..NavConfig::default()
+        };
+        let mut process = Process::new(Vehicle::mmt300(), cfg.process, cfg.jacobian_period);
+        let tau = process.command(&[60.0, 60.0, 60.0, 60.0, 0.0, 0.0]);
+        let mut x = State12::zeros();
+        x[state::Z] = 15.0;
+        x[state::PSI] = 3.1;
+        x[state::U] = 1.0;
+        let mut p = initial_covariance(&cfg);
+        let (mut f, mut twin) = (PaperFilter::default(), PaperFilter::default());
+        let (mut xt, mut pt) = (x, p);
+        let mut process_t = process.clone();
+        let (mut skipped, mut checked) = (0, 0);
+        for k in 1..=1000 {
+            let t = f64::from(k) * 0.02;
+            let s = (0.3 * t).sin();
+            // ψ near ±π: the wrap is exercised
+            let kinds = [
+                MeasurementKind::Attitude(Vector3::new(0.01 * s, 0.02, 3.1 + 0.1 * s)),
+                MeasurementKind::AngularRate(Vector3::new(0.0, 0.0, 0.03 * s)),
+                MeasurementKind::Depth(15.0 + s),
+            ];
+            twin.forget_caps();
+            f.view(&mut x, &mut p).predict(&mut process, &tau, 0.02);
+            twin.view(&mut xt, &mut pt)
+                .predict(&mut process_t, &tau, 0.02);
+            assert_eq!(bits(&x, &p), bits(&xt, &pt), "prediction {k}");
+            for kind in &kinds {
+                if f.caps_met {
+                    skipped += 1;
+                } else {
+                    checked += 1;
+                }
+                twin.forget_caps();
+                let r = f.view(&mut x, &mut p).fuse_direct(kind, &cfg);
+                let rt = twin.view(&mut xt, &mut pt).fuse_direct(kind, &cfg);
+                assert_eq!(r, rt, "{kind:?} at {k}");
+                assert!(matches!(r, Some(UpdateResult::Applied { .. })), "{r:?}");
+                assert_eq!(bits(&x, &p), bits(&xt, &pt), "{kind:?} at {k}");
+            }
+            let vel = MeasurementKind::ImuVelocity(Vector3::new(1.0 + 0.1 * s, 0.01, 0.0));
+            twin.forget_caps();
+            let r = f.view(&mut x, &mut p).hold_velocity(t, &vel, &cfg);
+            let rt = twin.view(&mut xt, &mut pt).hold_velocity(t, &vel, &cfg);
+            assert_eq!(r, rt);
+            assert_eq!(bits(&x, &p), bits(&xt, &pt), "velocity at {k}");
+        }
+        assert!(
+            checked >= 1,
+            "the first prediction's rescale is checked: {checked}"
+        );
+        assert!(skipped > 2900, "skipped {skipped}, checked {checked}");
+    }
+
+    /// A P rescaled by the prediction (above its caps) is not said to meet them: the next
+    /// update checks it, and its verdict is kept.
+    #[test]
+    fn a_rescaled_prediction_leaves_the_verdict_false() {
+        let cfg = NavConfig {
+            paper_p0: 400.0,
+            ..NavConfig::default()
+        };
+        let mut process = Process::new(Vehicle::mmt300(), cfg.process, cfg.jacobian_period);
+        let mut x = State12::zeros();
+        let mut p = initial_covariance(&cfg);
+        let mut f = PaperFilter::default();
+        assert!(!f.caps_met);
+        f.view(&mut x, &mut p)
+            .predict(&mut process, &Vector6::zeros(), 0.02);
+        assert!(!f.caps_met, "P0 = 400 I is above the angles' cap of 10");
+        // the angles' and rates' variances brought well below their caps (the rescale can
+        // leave one an ulp above)
+        for kind in [
+            MeasurementKind::Attitude(Vector3::zeros()),
+            MeasurementKind::AngularRate(Vector3::zeros()),
+        ] {
+            let r = f.view(&mut x, &mut p).fuse_direct(&kind, &cfg);
+            assert!(matches!(r, Some(UpdateResult::Applied { .. })));
+        }
+        assert!(f.caps_met, "{:?}", p.diagonal());
+        f.forget_caps();
+        assert!(!f.caps_met);
     }
 }
