@@ -15,6 +15,9 @@ pub const NB: usize = 2;
 /// Number of channels: thrusters, IMU velocity, attitude, gyro, DVL, depth, NB fixes, NB ranges.
 pub const NCH: usize = 6 + 2 * NB;
 
+/// The first slant-range channel ([`order`]'s numbering: the channels from it on are ranges).
+pub const FIRST_RANGE: usize = 6 + NB;
+
 /// Sample time of a channel that has not been sampled yet (before any real time).
 pub const NEVER: f64 = -1.0;
 
@@ -252,6 +255,21 @@ impl Channels {
         }
     }
 
+    /// The sample times of the channels in [`order`]'s order ([`Channels::t`] of each).
+    pub fn stamps(&self) -> [RealVar; NCH] {
+        let mut s = [self.thr_t; NCH];
+        s[1] = self.imu_t;
+        s[2] = self.att_t;
+        s[3] = self.gyro_t;
+        s[4] = self.dvl_t;
+        s[5] = self.depth_t;
+        for b in 0..NB {
+            s[6 + b] = self.fix[b].t;
+            s[FIRST_RANGE + b] = self.range[b].t;
+        }
+        s
+    }
+
     /// Marks every channel as never sampled (outputs carry no start value, so the model
     /// writes this at initialisation).
     pub fn clear(&self, v: &mut Values) {
@@ -305,6 +323,7 @@ impl Channels {
 
     /// Reads channel `ch` as a measurement stamped with its `.t` (a range's emission time, if
     /// known, also on the FMU clock).
+    #[inline(always)]
     pub fn read(&self, v: &Values, ch: usize) -> Measurement {
         let kind = match ch {
             0 => MeasurementKind::ThrusterCodes(v.get(self.thr).into()),
@@ -357,24 +376,80 @@ pub fn order(k: &MeasurementKind) -> Option<usize> {
     })
 }
 
+/// A sample due in the filter's step: its time `t` (navigator time), `t`'s [`time_key`] and
+/// its channel `ch` ([`order`]'s numbering); what the step gathers and sorts, reading the
+/// channel's values only when it pushes the sample.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Due {
+    /// [`time_key`] of `t`.
+    pub key: i64,
+    /// The sample's time.
+    pub t: f64,
+    /// Its channel.
+    pub ch: usize,
+}
+
+impl Due {
+    /// Channel `ch`'s sample at `t`.
+    #[inline]
+    pub fn new(t: f64, ch: usize) -> Self {
+        Due {
+            key: time_key(t),
+            t,
+            ch,
+        }
+    }
+}
+
+/// An integer that orders as [`f64::total_cmp`] orders the times: `a.total_cmp(&b)` is
+/// `time_key(a).cmp(&time_key(b))` (the standard library's own transformation: the bits,
+/// with the magnitude bits flipped for negative values), computed once per sample instead
+/// of in every comparison of the sort.
+#[inline]
+pub fn time_key(t: f64) -> i64 {
+    let bits = t.to_bits() as i64;
+    bits ^ (((bits >> 63) as u64) >> 1) as i64
+}
+
 /// [`sort`] for samples gathered in channel order, one per channel at most (the filter's step
 /// reads the channels in [`order`]'s order): the same order, by a stable insertion sort on the
 /// time alone — among equal times the gathering order is the channel order already. One time
 /// comparison per sample when they are in time order too (a step's channels all sampled at its
-/// end), where [`sort`] compares (time, channel order) pairs.
-pub fn sort_gathered(ms: &mut [Measurement]) {
-    debug_assert!(
-        ms.windows(2)
-            .all(|w| order(&w[0].kind).unwrap_or(usize::MAX)
-                < order(&w[1].kind).unwrap_or(usize::MAX))
-    );
-    for i in 1..ms.len() {
+/// end), where [`sort`] compares (time, channel order) pairs; the times compared as their
+/// [`time_key`]s (the order of `total_cmp`, one integer comparison each).
+pub fn sort_gathered(ds: &mut [Due]) {
+    debug_assert!(ds.windows(2).all(|w| w[0].ch < w[1].ch));
+    for i in 1..ds.len() {
         let mut j = i;
-        while j > 0 && ms[j - 1].t.total_cmp(&ms[j].t).is_gt() {
-            ms.swap(j - 1, j);
+        while j > 0 && ds[j - 1].key > ds[j].key {
+            ds.swap(j - 1, j);
             j -= 1;
         }
     }
+}
+
+/// `x.round()` (half away from zero), bit for bit, without the library call that baseline
+/// x86-64 makes of it (it has no rounding instruction; ≈ 25 instructions a call, five or six
+/// calls a step in the filter's stamp conversion): below 2⁵² in magnitude by truncation
+/// through `i64` (exact there), the difference to it (exact: it is x's fractional part)
+/// deciding the step away from zero, and x's sign kept on a zero (−0.3 rounds to −0);
+/// from 2⁵² on (every such value is a whole number already), ±∞ and NaN by `f64::round`.
+#[inline]
+pub fn round(x: f64) -> f64 {
+    const WHOLE: f64 = 4_503_599_627_370_496.0; // 2⁵²
+    if x.is_nan() || x.abs() >= WHOLE {
+        return x.round();
+    }
+    let t = x as i64 as f64;
+    let d = x - t;
+    let r = if d >= 0.5 {
+        t + 1.0
+    } else if d <= -0.5 {
+        t - 1.0
+    } else {
+        t
+    };
+    r.copysign(x)
 }
 
 /// Sorts by (time, channel order) without allocating.

@@ -63,22 +63,34 @@ fn register(h: Box<Handle>) -> Fmi2Component {
 /// address until it has been looked up in the registry itself).
 static LAST: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
-/// The handle behind `c`, if `c` is a live handle.
+/// The handle behind `c`, if `c` is a live handle. Inlined into every exported function: the
+/// common case is one load and compare of `LAST` (out of line with the registry's lookup,
+/// ≈ 14 instructions a call); the lookup stays out of line in [`registered`].
+#[inline(always)]
 fn handle<'a>(c: Fmi2Component) -> Option<&'a mut Handle> {
     use std::sync::atomic::Ordering;
     let addr = c as usize;
-    if addr == 0 || LAST.load(Ordering::Acquire) != addr {
-        let set = live();
-        if !set.contains(&addr) {
-            return None;
-        }
-        LAST.store(addr, Ordering::Release);
+    if (addr == 0 || LAST.load(Ordering::Acquire) != addr) && !registered(addr) {
+        return None;
     }
     // SAFETY: `c` is in the registry (looked up just above, or equal to `LAST`, which holds
     // only registered components), so it is a pointer made by Box::into_raw in `register`
     // and not yet freed by `unregister`; the FMI standard forbids calling one instance's
     // functions concurrently, so no other reference to it is live.
     Some(unsafe { &mut *(c as *mut Handle) })
+}
+
+/// True when `addr` is a live handle, which then becomes `LAST` ([`handle`]'s lookup when
+/// the component is not the last one looked up).
+#[cold]
+#[inline(never)]
+fn registered(addr: usize) -> bool {
+    let set = live();
+    if !set.contains(&addr) {
+        return false;
+    }
+    LAST.store(addr, std::sync::atomic::Ordering::Release);
+    true
 }
 
 /// Takes a live handle out of the registry, giving back its box; None for anything else.

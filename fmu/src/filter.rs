@@ -4,10 +4,10 @@
 
 use auvnav_model::nav::Navigator;
 use auvnav_model::stepper::TIME_TOL;
-use auvnav_model::{Measurement, MeasurementKind, State12};
+use auvnav_model::{MeasurementKind, State12};
 use serde::{Deserialize, Serialize};
 
-use crate::channels::{self, Channels, NCH};
+use crate::channels::{self, Channels, Due, FIRST_RANGE, NCH};
 use crate::common::{
     add_scenario_set, add_state, configured_scenario, BiasVars, EstimateVars, HealthVars, NisSum,
 };
@@ -102,7 +102,7 @@ impl Filter {
     /// is the in-process value to the bit.
     fn elapsed(&self, stamp: f64) -> f64 {
         let x = stamp - self.t0;
-        let grid = (x * 1e9).round() / 1e9;
+        let grid = channels::round(x * 1e9) / 1e9;
         let ulps = 8.0 * f64::EPSILON * (stamp.abs() + self.t0.abs());
         if (x - grid).abs() <= ulps {
             grid
@@ -164,52 +164,54 @@ impl Model for Filter {
         // step end, or of the navigator's time, is that instant (one side, always).
         let tol = TIME_TOL.max(1e-9 * (self.t0.abs() + end.abs()));
         let use_ranges = v.get(self.vars.use_ranges);
-        let mut due = [Measurement {
-            t: 0.0,
-            kind: MeasurementKind::Depth(0.0),
-        }; NCH];
+        // the navigator's time before this step's samples
+        let now = self.nav.time();
+        // each channel due: its navigator time and the channel, in channel order; the
+        // channel's values are read when it is pushed (a 16-byte record gathered and sorted
+        // instead of the 72-byte measurement)
+        let mut due = [Due::default(); NCH];
         let mut n = 0;
-        for ch in 0..NCH {
+        for (ch, stamp) in self.vars.ch.stamps().into_iter().enumerate() {
             // the stamp first: a held channel (fused already; about half of them in a 0.02 s
             // step at Table 6 rates) is not read further
-            let stamp = v.get(self.vars.ch.t(ch));
+            let stamp = v.get(stamp);
             if stamp <= self.last[ch] {
                 continue; // held: fused already
             }
-            let mut m = self.vars.ch.read(v, ch);
             self.last[ch] = stamp;
-            m.t = self.elapsed(stamp);
-            if let MeasurementKind::SlantRange {
-                emitted: Some(e), ..
-            } = &mut m.kind
-            {
-                *e = self.elapsed(*e);
-            }
-            if m.t < -tol {
+            let mut t = self.elapsed(stamp);
+            if t < -tol {
                 continue; // before the start: history
             }
-            if m.t > end + tol {
+            if t > end + tol {
                 return Err(ModelError::SampleAfterStep {
-                    channel: m.kind.channel(),
+                    channel: self.vars.ch.read(v, ch).kind.channel(),
                     stamp,
                     end: self.t0 + end,
                 });
             }
             // A stamp a hair before the navigator's time (another channel's sample at the same
             // instant, rounded the other way) is that instant, not out of order.
-            let now = self.nav.time();
-            if m.t < now && now - m.t <= tol {
-                m.t = now;
+            if t < now && now - t <= tol {
+                t = now;
             }
-            if use_ranges || !matches!(m.kind, MeasurementKind::SlantRange { .. }) {
-                due[n] = m;
+            if use_ranges || ch < FIRST_RANGE {
+                due[n] = Due::new(t, ch);
                 n += 1;
             }
         }
         // gathered in channel order above
         channels::sort_gathered(&mut due[..n]);
-        for m in &due[..n] {
-            let r = self.nav.push(m);
+        for d in &due[..n] {
+            let mut m = self.vars.ch.read(v, d.ch);
+            m.t = d.t;
+            if let MeasurementKind::SlantRange {
+                emitted: Some(e), ..
+            } = &mut m.kind
+            {
+                *e = self.elapsed(*e);
+            }
+            let r = self.nav.push(&m);
             self.nis.add(&r);
         }
         self.use_ahead = self.nav.time() < end - tol;

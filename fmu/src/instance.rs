@@ -379,17 +379,26 @@ impl<M: Model> Instance<M> {
         self.log(Fmi2Status::Ok, CAT_CALLS, msg);
     }
 
-    /// Checks that `f` may be called in the current phase.
+    /// Checks that `f` may be called in the current phase. Inlined (every fmi2 call makes
+    /// it: ≈ 22 instructions a call out of line, three calls a step); the illegal call's
+    /// report stays out of line (`illegal`).
+    #[inline]
     pub fn allowed(&self, f: &str, mask: u8) -> Result<(), Fmi2Status> {
         self.call(f);
         if self.core.phase.bit() & mask == 0 {
-            Err(self.error(&format!(
-                "{f}: illegal call sequence: not allowed in phase {}",
-                self.core.phase
-            )))
+            Err(self.illegal(f))
         } else {
             Ok(())
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn illegal(&self, f: &str) -> Fmi2Status {
+        self.error(&format!(
+            "{f}: illegal call sequence: not allowed in phase {}",
+            self.core.phase
+        ))
     }
 
     /// Called after a panic was caught inside one of this instance's functions.

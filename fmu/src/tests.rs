@@ -843,9 +843,11 @@ fn fast_set_and_get_checks_agree_with_the_variables() {
     check::<crate::filter::Filter>();
 }
 
-/// The filter's sort of a step's samples (gathered in channel order) gives [`channels::sort`]'s
-/// order: every subset of the ten channels (in channel order), with times drawn from three
-/// instants so that ties between channels are common.
+/// The filter's sort of a step's samples (gathered in channel order, as [`channels::Due`]
+/// records) gives [`channels::sort`]'s order: every subset of the ten channels (in channel
+/// order), with times drawn from three instants so that ties between channels are common,
+/// and from ±0, a negative time and −∞, where [`channels::time_key`] must order as
+/// `total_cmp`.
 #[test]
 fn sorting_gathered_samples_is_the_channel_sort() {
     use crate::channels::{self, NB, NCH};
@@ -878,26 +880,90 @@ fn sorting_gathered_samples_is_the_channel_sort() {
     let mut tried = 0;
     for subset in 1u32..(1 << NCH) {
         for _ in 0..4 {
-            let mut ms: Vec<Measurement> = (0..NCH)
+            let ms: Vec<Measurement> = (0..NCH)
                 .filter(|ch| subset & (1 << ch) != 0)
                 .map(|ch| {
                     state ^= state << 13;
                     state ^= state >> 7;
                     state ^= state << 17;
+                    let times = [0.98, 0.99, 1.0, 0.0, -0.0, -0.5, f64::NEG_INFINITY];
                     Measurement {
-                        t: [0.98, 0.99, 1.0][(state % 3) as usize],
+                        t: times[(state % times.len() as u64) as usize],
                         kind: kind(ch),
                     }
                 })
                 .collect();
             let mut want = ms.clone();
             channels::sort(&mut want);
-            channels::sort_gathered(&mut ms);
-            assert_eq!(ms, want);
+            let mut due: Vec<channels::Due> = ms
+                .iter()
+                .map(|m| channels::Due::new(m.t, channels::order(&m.kind).unwrap()))
+                .collect();
+            channels::sort_gathered(&mut due);
+            let got: Vec<(u64, usize)> = due.iter().map(|d| (d.t.to_bits(), d.ch)).collect();
+            let want: Vec<(u64, usize)> = want
+                .iter()
+                .map(|m| (m.t.to_bits(), channels::order(&m.kind).unwrap()))
+                .collect();
+            assert_eq!(got, want);
             tried += 1;
         }
     }
     assert_eq!(tried, 4 * ((1 << NCH) - 1));
+}
+
+/// [`channels::round`] is `f64::round` bit for bit: halves, their neighbours one ulp either
+/// side, ±0, the small and the subnormal, around 2⁵² and 2⁶³ (where the truncation through
+/// `i64` would overflow), ±∞, NaN, and 200 000 values of every magnitude from a xorshift.
+#[test]
+fn the_stamps_rounding_is_f64_round() {
+    let mut xs = vec![
+        0.0,
+        -0.0,
+        f64::MIN_POSITIVE,
+        5e-324,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+        f64::MAX,
+        f64::MIN,
+        0.49999999999999994,
+        4_503_599_627_370_495.5,
+        4_503_599_627_370_496.0,
+        4_503_599_627_370_497.0,
+        9_007_199_254_740_993.0,
+        9.223_372_036_854_776e18,
+        1e300,
+    ];
+    for k in -2000..=2000 {
+        let h = f64::from(k) + 0.5;
+        xs.extend([
+            h,
+            h.next_up(),
+            h.next_down(),
+            f64::from(k),
+            f64::from(k) + 0.25,
+        ]);
+        // stamps of a 1 ns grid as the filter rounds them
+        xs.push(f64::from(k) * 0.02 * 1e9);
+    }
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    for _ in 0..200_000 {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        // any bit pattern: every exponent, sign and mantissa
+        xs.push(f64::from_bits(state));
+        // and values up to 2⁵⁴ with fractions, where the fast path works
+        xs.push((state >> 10) as f64 / 1024.0 * if state & 1 == 0 { 1.0 } else { -1.0 });
+    }
+    for x in xs {
+        let (got, want) = (crate::channels::round(x), x.round());
+        assert!(
+            got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
+            "{x:e}: {got:e} against {want:e}"
+        );
+    }
 }
 
 /// The registry's last-component shortcut (`exports::LAST`) with instances on two threads, as
