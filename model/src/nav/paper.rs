@@ -131,6 +131,20 @@ impl PaperView<'_> {
         z: &[Option<f64>],
         cfg: &NavConfig,
     ) -> Option<UpdateResult> {
+        self.fuse_at(first, z, cfg)
+    }
+
+    /// [`Self::fuse_rows`], inlined where it is called with its rows known (this module's
+    /// fusions: `first` and the length of `z` constants): the batch is then assembled from
+    /// constant rows without the index's bounds checks and the angle test per row (out of
+    /// line, ≈ 190 instructions a fusion besides the update).
+    #[inline(always)]
+    fn fuse_at(
+        &mut self,
+        first: usize,
+        z: &[Option<f64>],
+        cfg: &NavConfig,
+    ) -> Option<UpdateResult> {
         let mut b = Batch::default();
         for (k, zk) in z.iter().enumerate() {
             if let Some(zk) = zk {
@@ -180,7 +194,7 @@ impl PaperView<'_> {
             c[1].map(|c| c.value),
             c[2].map(|c| c.value),
         ];
-        self.fuse_rows(state::U, &z, cfg)
+        self.fuse_at(state::U, &z, cfg)
     }
 
     /// Holds a velocity sample; returns the result of a fusion if this sample completed a
@@ -226,16 +240,16 @@ impl PaperView<'_> {
         xy: &nalgebra::Vector2<f64>,
         cfg: &NavConfig,
     ) -> Option<UpdateResult> {
-        self.fuse_rows(state::X, &[Some(xy.x), Some(xy.y)], cfg)
+        self.fuse_at(state::X, &[Some(xy.x), Some(xy.y)], cfg)
     }
 
     /// Fuses depth, attitude or rates (the rows they provide).
     pub fn fuse_direct(&mut self, kind: &MeasurementKind, cfg: &NavConfig) -> Option<UpdateResult> {
         let v3 = |v: &Vector3<f64>| [Some(v.x), Some(v.y), Some(v.z)];
         match kind {
-            MeasurementKind::Depth(z) => self.fuse_rows(state::Z, &[Some(*z)], cfg),
-            MeasurementKind::Attitude(a) => self.fuse_rows(state::PHI, &v3(a), cfg),
-            MeasurementKind::AngularRate(w) => self.fuse_rows(state::P, &v3(w), cfg),
+            MeasurementKind::Depth(z) => self.fuse_at(state::Z, &[Some(*z)], cfg),
+            MeasurementKind::Attitude(a) => self.fuse_at(state::PHI, &v3(a), cfg),
+            MeasurementKind::AngularRate(w) => self.fuse_at(state::P, &v3(w), cfg),
             _ => None,
         }
     }
