@@ -147,7 +147,7 @@ fn bench(c: &mut Criterion) {
                     Null(auvnav_model::nav::Estimate {
                         t: t0,
                         state: State12::zeros(),
-                        covariance: auvnav_model::Cov12::identity(),
+                        covariance: auvnav_model::Cov12::identity().into(),
                         health: Default::default(),
                         biases: Default::default(),
                     })

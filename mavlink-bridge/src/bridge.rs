@@ -1073,7 +1073,7 @@ mod tests {
                 est: Estimate {
                     t: t0,
                     state: State12::zeros(),
-                    covariance: Cov12::identity(),
+                    covariance: Cov12::identity().into(),
                     health: Health {
                         ok: true,
                         ..Health::default()

@@ -605,7 +605,7 @@ mod tests {
         Estimate {
             t: 12.345,
             state: s,
-            covariance: p,
+            covariance: p.into(),
             health: Health {
                 ok: true,
                 ..Health::default()
@@ -709,7 +709,7 @@ mod tests {
         assert_eq!(od.frame_id, MavFrame::MAV_FRAME_LOCAL_NED);
         // Worse covariance, lower quality; a failed solution is −1.
         let mut wide = est();
-        wide.covariance[(X, X)] = 100.0;
+        wide.covariance.write()[(X, X)] = 100.0;
         let q = quality(&wide, &c);
         assert!((1..=10).contains(&q), "{q}");
         c.healthy = false;

@@ -161,7 +161,7 @@ pub fn decode_bytes(data: &[u8]) -> u64 {
                 est: Estimate {
                     t: t0,
                     state: State12::zeros(),
-                    covariance: auvnav_model::Cov12::identity(),
+                    covariance: auvnav_model::Cov12::identity().into(),
                     health: Default::default(),
                     biases: Default::default(),
                 },

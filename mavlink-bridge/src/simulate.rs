@@ -684,7 +684,7 @@ mod mission_tests {
                 est: Estimate {
                     t: t0,
                     state: auvnav_model::State12::zeros(),
-                    covariance: auvnav_model::Cov12::identity(),
+                    covariance: auvnav_model::Cov12::identity().into(),
                     health: Default::default(),
                     biases: Default::default(),
                 },

@@ -9,7 +9,8 @@
 //!
 //! Submodules, one job each: [`chi2`] (normal and χ² quantiles, the innovation gate), [`geometry`] (the two-circle fix, HDOP), [`mrc`] (eqs. 35–36),
 //! [`process`] (the shared process model, its Jacobian and covariance prediction),
-//! [`process_noise`] (the default mode's process noise on ν from the commanded thrust), [`update`]
+//! [`process_noise`] (the default mode's process noise on ν from the commanded thrust), [`covariance`]
+//! (a P that keeps its caps' verdict, both modes), [`update`]
 //! (the shared gated Joseph-form update), [`paper`] and [`tight`] (the two modes),
 //! [`config`], and the [`Navigator`] that ties them together.
 
@@ -19,6 +20,7 @@
 
 pub mod chi2;
 pub mod config;
+pub mod covariance;
 pub mod geometry;
 pub mod health;
 pub mod history;
@@ -44,13 +46,14 @@ use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 pub use config::{FilterMode, NavConfig, ProcessKind, MAX_BUOYS};
+pub use covariance::Covariance;
 pub use geometry::{Branch, GeometryError};
 pub use health::Divergence;
 pub use navigator::Navigator;
 pub use smoother::{Recorder, Smoothed, Smoother};
 
 use crate::channel::{Channel, PerChannel};
-use crate::state::{Cov12, State12};
+use crate::state::State12;
 
 /// Sensor biases estimated by the default mode (zero in paper mode).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -83,8 +86,10 @@ pub struct Estimate {
     pub t: f64,
     /// [η; ν] estimate.
     pub state: State12,
-    /// Covariance of `state`.
-    pub covariance: Cov12,
+    /// Covariance of `state`: read through `Deref` as the [`Cov12`](crate::state::Cov12); written only through
+    /// [`Covariance`]'s methods (paper mode's P is this one, and keeps its caps' verdict
+    /// here: `paper` module docs). Serialized as the bare matrix.
+    pub covariance: Covariance<12>,
     /// Health summary.
     pub health: Health,
     /// Estimated sensor biases.

@@ -16,7 +16,9 @@ use super::process::Process;
 use super::smoother::Recorder;
 use super::tight::{self, TightFilter};
 use super::update::{copy_nav_block, UpdateResult};
-use super::{Action, Biases, Estimate, FilterMode, FixReport, Fused, Health, Rejection};
+use super::{
+    Action, Biases, Covariance, Estimate, FilterMode, FixReport, Fused, Health, Rejection,
+};
 use crate::channel::Channel;
 use crate::measurement::{Measurement, MeasurementKind};
 use crate::state::{self, State12};
@@ -165,7 +167,7 @@ impl Navigator {
                 // paper mode's x̂ and P are these (`paper` module docs); the default mode's
                 // refresh overwrites them
                 state: x0,
-                covariance: paper::initial_covariance(config),
+                covariance: Covariance::new(paper::initial_covariance(config)),
                 health: Health {
                     ok: true,
                     ..Health::default()
@@ -381,7 +383,7 @@ impl Navigator {
         if let Filter::Tight(f) = &self.filter {
             let e = &mut self.estimate;
             e.state.copy_from(&f.x.fixed_rows::<12>(0));
-            copy_nav_block(&f.p, &mut e.covariance);
+            copy_nav_block(&f.p, e.covariance.write());
         }
     }
 
@@ -934,7 +936,7 @@ impl Navigator {
             Filter::Tight(f) => {
                 e.state.copy_from(&f.x.fixed_rows::<12>(0));
                 // the navigation block is kept whole by the updates (`update_upper`)
-                copy_nav_block(&f.p, &mut e.covariance);
+                copy_nav_block(&f.p, e.covariance.write());
                 let mut buoys = [None; tight::BUOY_STATES];
                 let mut range_bias = [0.0; tight::BUOY_STATES];
                 for (i, (b, r)) in buoys.iter_mut().zip(&mut range_bias).enumerate() {

@@ -14,13 +14,20 @@
 //! operation through a [`PaperView`]; [`PaperFilter`] keeps only what the estimate does not
 //! (the held velocity). Why: with its own copy, the navigator copied P (1152 bytes) into the
 //! estimate after every measurement, ≈ 6 % of the paper-mode cycle (PERFORMANCE.md).
+//!
+//! P is a [`Covariance`]: beside the matrix it keeps whether P met its variance caps at its
+//! last conditioning, which the fusions then skip (the default mode's same skip, the same
+//! type). The verdict lives with P, not with [`PaperFilter`]: the estimate's P has writers
+//! beyond this module (the navigator's default-mode copy into the same field, tests), and
+//! a flag beside it would have had to be cleared by each of them.
 
 use nalgebra::{SVector, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
 use super::config::NavConfig;
+use super::covariance::Covariance;
 use super::mrc::combine_velocity;
-use super::process::{condition, keep_in_chart, predict_covariance, Process};
+use super::process::{predict_covariance, Process};
 use super::update::{update, Batch, Row, UpdateResult};
 use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
@@ -39,46 +46,22 @@ pub struct PendingVelocity {
 
 /// The paper-mode filter's state besides x̂ and P (which the navigator's estimate holds,
 /// module docs).
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PaperFilter {
     /// Velocity held for MRC pairing.
     pub pending: Option<PendingVelocity>,
-    /// The P this filter last ran over met its caps ([`condition`]'s verdict) at its last
-    /// conditioning and has changed since only by applied updates, which keep it so
-    /// ([`PaperView::fuse_rows`] then skips the caps check). Set by the prediction's
-    /// verdict (and an update's, when it checked); written only by [`PaperView`]'s
-    /// operations, the only writers of P. Not serialized: a restored filter (and a new
-    /// one) checks again. A filter is viewed over one x̂/P pair (the navigator's estimate);
-    /// [`PaperFilter::forget_caps`] before viewing it over another.
-    #[serde(skip)]
-    caps_met: bool,
-}
-
-/// Equal when the held velocities are (the caps verdict is a cache of what P's diagonal
-/// says, not state).
-impl PartialEq for PaperFilter {
-    fn eq(&self, other: &Self) -> bool {
-        self.pending == other.pending
-    }
 }
 
 impl PaperFilter {
-    /// The filter `pending` over x̂ = `x`, P = `p`, for one operation: the pair it last ran
-    /// over (its verdict on P's caps is kept between operations; see
-    /// [`PaperFilter::forget_caps`]).
-    pub fn view<'a>(&'a mut self, x: &'a mut State12, p: &'a mut Cov12) -> PaperView<'a> {
+    /// The filter `pending` over x̂ = `x`, P = `p`, for one operation. P's caps' verdict is
+    /// P's own ([`Covariance`]): whoever writes P outside the view's operations forgets it
+    /// by writing (`Covariance::write`), so any pair can be viewed.
+    pub fn view<'a>(&'a mut self, x: &'a mut State12, p: &'a mut Covariance<12>) -> PaperView<'a> {
         PaperView {
             x,
             p,
             pending: &mut self.pending,
-            caps_met: &mut self.caps_met,
         }
-    }
-
-    /// Drops the verdict that P meets its caps (the next update checks them again): for a
-    /// P changed outside [`PaperView`]'s operations, or another pair to be viewed.
-    pub fn forget_caps(&mut self) {
-        self.caps_met = false;
     }
 }
 
@@ -93,14 +76,19 @@ pub fn initial_covariance(cfg: &NavConfig) -> Cov12 {
 pub struct PaperView<'a> {
     /// [η; ν] estimate.
     pub x: &'a mut State12,
-    /// Its covariance.
-    pub p: &'a mut Cov12,
+    /// Its covariance, with its caps' verdict: the prediction reaches it
+    /// ([`Covariance::condition`]), the fusions keep it ([`Covariance::tracked`]: while P
+    /// met its caps they skip the caps' check).
+    pub p: &'a mut Covariance<12>,
     /// Velocity held for MRC pairing.
     pub pending: &'a mut Option<PendingVelocity>,
-    /// P met its caps at its last conditioning and only applied updates changed it since
-    /// ([`PaperFilter`]'s field; private: only this view's operations write P and it).
-    caps_met: &'a mut bool,
 }
+
+/// The caps beyond the navigation states' (`condition`'s `bias_caps`): paper mode has no
+/// states beyond them. A constant, not `SVector::zeros()` at the call: the fusions that skip
+/// the caps' check then do not build the vector they do not read (≈ 5 instructions a fusion).
+const NO_BIAS_CAPS: SVector<f64, 12> =
+    SVector::from_array_storage(nalgebra::ArrayStorage([[0.0; 12]]));
 
 /// Timestamps closer than this are "the same instant" for MRC pairing, s.
 pub const SAME_INSTANT: f64 = 1e-9;
@@ -114,14 +102,14 @@ impl PaperView<'_> {
             *self.x = next;
         }
         predict_covariance(
-            self.p,
+            self.p.write(),
             f,
             None,
             dt,
             &SVector::<f64, 12>::from_element(1.0),
             &SVector::<f64, 12>::zeros(), // Q = 0, eq. (37)
         );
-        *self.caps_met = condition(self.x, self.p, &SVector::zeros());
+        self.p.condition(self.x, &NO_BIAS_CAPS);
     }
 
     /// Fuses rows `first..first+n` of C = I with values `z` (angles wrapped for φ θ ψ).
@@ -159,24 +147,12 @@ impl PaperView<'_> {
         if b.m == 0 {
             return None;
         }
-        let res = update(self.x, self.p, &b, f64::INFINITY);
-        // An applied update lowers every variance or leaves it (each is P_ii − Σ_a W_ia²,
-        // every term subtracted with one rounding: W² ≥ 0 and rounding is monotone, so never
-        // above P_ii) and checks each positive before writing it; a refused one leaves P as
-        // it was. So a P that met its caps still meets them, and `condition` would change
-        // only the angles: their wrap and clamp alone then (`keep_in_chart`), the same bits.
-        if *self.caps_met {
-            debug_assert!(
-                {
-                    let (mut x, mut p) = (*self.x, *self.p);
-                    condition(&mut x, &mut p, &SVector::zeros())
-                },
-                "a P said to meet its caps does not"
-            );
-            keep_in_chart(self.x);
-        } else {
-            *self.caps_met = condition(self.x, self.p, &SVector::zeros());
-        }
+        // an applied update lowers every variance or leaves it and a refused one leaves P
+        // (`Covariance::tracked`): while P met its caps, the angles' wrap and clamp alone
+        // then (`keep_in_chart`), the same bits as `condition`
+        let res = self.p.tracked(self.x, &NO_BIAS_CAPS, |x, p| {
+            update(x, p, &b, f64::INFINITY)
+        });
         Some(res)
     }
 
@@ -266,7 +242,7 @@ mod tests {
         x.iter().chain(p.iter()).map(|v| v.to_bits()).collect()
     }
 
-    /// The updates that skip the caps check (the verdict kept in the filter) give what the
+    /// The updates that skip the caps check (the verdict kept with P) give what the
     /// checked ones give, bit for bit: a filter and a twin whose verdict is dropped before
     /// every operation run 20 s of 50 Hz paper-mode sensors (the first prediction starting
     /// from a P0 above the angles' and rates' caps, so that `condition` rescales once and the
@@ -283,7 +259,7 @@ mod tests {
         x[state::Z] = 15.0;
         x[state::PSI] = 3.1;
         x[state::U] = 1.0;
-        let mut p = initial_covariance(&cfg);
+        let mut p = Covariance::new(initial_covariance(&cfg));
         let (mut f, mut twin) = (PaperFilter::default(), PaperFilter::default());
         let (mut xt, mut pt) = (x, p);
         let mut process_t = process.clone();
@@ -297,18 +273,18 @@ mod tests {
                 MeasurementKind::AngularRate(Vector3::new(0.0, 0.0, 0.03 * s)),
                 MeasurementKind::Depth(15.0 + s),
             ];
-            twin.forget_caps();
+            pt.forget();
             f.view(&mut x, &mut p).predict(&mut process, &tau, 0.02);
             twin.view(&mut xt, &mut pt)
                 .predict(&mut process_t, &tau, 0.02);
             assert_eq!(bits(&x, &p), bits(&xt, &pt), "prediction {k}");
             for kind in &kinds {
-                if f.caps_met {
+                if p.caps_met() {
                     skipped += 1;
                 } else {
                     checked += 1;
                 }
-                twin.forget_caps();
+                pt.forget();
                 let r = f.view(&mut x, &mut p).fuse_direct(kind, &cfg);
                 let rt = twin.view(&mut xt, &mut pt).fuse_direct(kind, &cfg);
                 assert_eq!(r, rt, "{kind:?} at {k}");
@@ -316,7 +292,7 @@ mod tests {
                 assert_eq!(bits(&x, &p), bits(&xt, &pt), "{kind:?} at {k}");
             }
             let vel = MeasurementKind::ImuVelocity(Vector3::new(1.0 + 0.1 * s, 0.01, 0.0));
-            twin.forget_caps();
+            pt.forget();
             let r = f.view(&mut x, &mut p).hold_velocity(t, &vel, &cfg);
             let rt = twin.view(&mut xt, &mut pt).hold_velocity(t, &vel, &cfg);
             assert_eq!(r, rt);
@@ -339,12 +315,12 @@ mod tests {
         };
         let mut process = Process::new(Vehicle::mmt300(), cfg.process, cfg.jacobian_period);
         let mut x = State12::zeros();
-        let mut p = initial_covariance(&cfg);
+        let mut p = Covariance::new(initial_covariance(&cfg));
         let mut f = PaperFilter::default();
-        assert!(!f.caps_met);
+        assert!(!p.caps_met());
         f.view(&mut x, &mut p)
             .predict(&mut process, &Vector6::zeros(), 0.02);
-        assert!(!f.caps_met, "P0 = 400 I is above the angles' cap of 10");
+        assert!(!p.caps_met(), "P0 = 400 I is above the angles' cap of 10");
         // the angles' and rates' variances brought well below their caps (the rescale can
         // leave one an ulp above)
         for kind in [
@@ -354,8 +330,9 @@ mod tests {
             let r = f.view(&mut x, &mut p).fuse_direct(&kind, &cfg);
             assert!(matches!(r, Some(UpdateResult::Applied { .. })));
         }
-        assert!(f.caps_met, "{:?}", p.diagonal());
-        f.forget_caps();
-        assert!(!f.caps_met);
+        assert!(p.caps_met(), "{:?}", p.diagonal());
+        // a write outside the view's operations forgets it
+        p.write()[(0, 0)] = 0.5;
+        assert!(!p.caps_met());
     }
 }

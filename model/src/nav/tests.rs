@@ -522,7 +522,7 @@ proptest! {
             let e = nav.estimate();
             prop_assert!(e.state.iter().all(|x| x.is_finite()));
             prop_assert!(e.covariance.iter().all(|x| x.is_finite()));
-            prop_assert!(is_spd(&e.covariance), "{}", e.covariance);
+            prop_assert!(is_spd(&e.covariance), "{}", *e.covariance);
             if let Some(f) = nav.augmented() {
                 prop_assert!(f.covariance().cholesky().is_some());
             }
@@ -563,7 +563,7 @@ proptest! {
             let e = nav.estimate();
             prop_assert!(e.state.iter().all(|x| x.is_finite()));
             prop_assert!(e.covariance.iter().all(|x| x.is_finite()));
-            prop_assert!((e.covariance - e.covariance.transpose()).abs().max() == 0.0);
+            prop_assert!((*e.covariance - e.covariance.transpose()).abs().max() == 0.0);
             prop_assert!((0..12).all(|i| e.covariance[(i, i)] > 0.0));
         }
     }

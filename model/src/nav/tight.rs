@@ -137,7 +137,7 @@ use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector6};
 
 use super::config::NavConfig;
 use super::mismatch::FACTORS;
-use super::process::{condition, keep_in_chart, predict_covariance_heun_upper_live, Process};
+use super::process::{predict_covariance_heun_upper_live, Process};
 use super::update::{update_upper, update_upper_live, Batch, Row, UpdateResult};
 use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
@@ -1230,112 +1230,9 @@ fn fill_batch(
     true
 }
 
-pub use cov::Covariance;
-
-/// P with what is known of it: [`Covariance`] derefs to its [`CovN`] for reading, and the only
-/// ways to write it are its methods, so that the verdict it keeps cannot outlive a change of P.
-mod cov {
-    use super::{condition, keep_in_chart, CovN, StateN};
-
-    /// The default mode's P and whether it met the variance caps at its last conditioning
-    /// with nothing but the tracked updates since ([`Covariance::tracked`]), which keep it so
-    /// (they then skip the caps' check: [`TightFilter::fuse_tracked`](super::TightFilter::fuse_tracked)).
-    /// Reading is through `Deref` (`p[(i, j)]`, `&*p`); every write goes through
-    /// [`Covariance::write`], which forgets the verdict, or through [`Covariance::condition`]
-    /// and [`Covariance::tracked`], which reach it. So a new writer of P cannot skip the check
-    /// by forgetting to clear a flag: the navigator, which used to clear one at about ten
-    /// sites, has none.
-    ///
-    /// Serialized as the matrix alone (`transparent`: the bytes of a bare `CovN`, the
-    /// verdict skipped, so a restored filter checks again); equality and `Debug` are the
-    /// matrix's.
-    #[derive(Clone, Copy, serde::Serialize, serde::Deserialize)]
-    #[serde(transparent)]
-    pub struct Covariance {
-        m: CovN,
-        /// P met the caps last passed to [`Covariance::condition`] and has changed since only
-        /// through [`Covariance::tracked`]. The caller keeps those caps (the navigator's are
-        /// `bias_caps` of its configuration, which only a reconfiguration changes, and
-        /// [`TightFilter::switch_states`](super::TightFilter::switch_states), its hook, forgets
-        /// the verdict).
-        #[serde(skip)]
-        caps_met: bool,
-    }
-
-    impl Covariance {
-        /// `m`, its caps not known.
-        pub fn new(m: CovN) -> Self {
-            Self { m, caps_met: false }
-        }
-
-        /// P to write: the verdict is forgotten (the next update checks the caps again).
-        #[inline(always)]
-        pub fn write(&mut self) -> &mut CovN {
-            self.caps_met = false;
-            &mut self.m
-        }
-
-        /// [`condition`] of x̂ and P against `caps`; its verdict is kept and returned.
-        #[inline(always)]
-        pub fn condition(&mut self, x: &mut StateN, caps: &StateN) -> bool {
-            self.caps_met = condition(x, &mut self.m, caps);
-            self.caps_met
-        }
-
-        /// A measurement update `update` of x̂ and P, then: while P met `caps` (the verdict
-        /// held), x̂ kept in its chart alone ([`keep_in_chart`]); otherwise [`condition`], whose
-        /// verdict is kept. Only for an update that never raises a variance and writes P only
-        /// when every new variance is positive (`update_upper`'s: why that keeps P within its
-        /// caps is at [`TightFilter::fuse_tracked`](super::TightFilter::fuse_tracked)).
-        #[inline(always)]
-        pub fn tracked<R>(
-            &mut self,
-            x: &mut StateN,
-            caps: &StateN,
-            update: impl FnOnce(&mut StateN, &mut CovN) -> R,
-        ) -> R {
-            let r = update(x, &mut self.m);
-            if self.caps_met {
-                keep_in_chart(x);
-            } else {
-                self.caps_met = condition(x, &mut self.m, caps);
-            }
-            r
-        }
-
-        /// Forgets the verdict (the next update checks the caps again): what a change of the
-        /// caps needs, or a verdict reached against caps the caller does not keep.
-        #[inline(always)]
-        pub fn forget(&mut self) {
-            self.caps_met = false;
-        }
-
-        /// Whether P is known to meet the caps (the verdict the tracked updates rely on).
-        pub fn caps_met(&self) -> bool {
-            self.caps_met
-        }
-    }
-
-    impl std::ops::Deref for Covariance {
-        type Target = CovN;
-        #[inline(always)]
-        fn deref(&self) -> &CovN {
-            &self.m
-        }
-    }
-
-    impl PartialEq for Covariance {
-        fn eq(&self, other: &Self) -> bool {
-            self.m == other.m
-        }
-    }
-
-    impl std::fmt::Debug for Covariance {
-        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-            self.m.fmt(f)
-        }
-    }
-}
+/// The default mode's P: [`super::covariance::Covariance`] over the augmented state (its
+/// caps' verdict for [`TightFilter::fuse_tracked`]).
+pub type Covariance = super::covariance::Covariance<N>;
 
 /// The default-mode filter state.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -1409,7 +1306,7 @@ impl TightFilter {
     /// [`TightFilter::predict_step`] with `caps` = [`bias_caps`]`(cfg)` given: the navigator
     /// keeps them per configuration instead of building them after every step and
     /// measurement (≈ 100 instructions a call, five or six calls a cycle). The same step
-    /// when `caps` is that; other caps condition P against them. Returns [`condition`]'s
+    /// when `caps` is that; other caps condition P against them. Returns [`condition`](super::process::condition)'s
     /// verdict: true when the predicted P met `caps` (and so meets them now), which P keeps
     /// ([`Covariance`]) for [`TightFilter::fuse_tracked`] with the same caps.
     pub fn predict_step_capped(
@@ -1573,13 +1470,13 @@ impl TightFilter {
 
     /// [`TightFilter::fuse`] with `caps` = [`bias_caps`]`(cfg)` given (as
     /// [`TightFilter::predict_step_capped`]), through [`Covariance::tracked`]: P's verdict
-    /// (every variance positive and at most its cap, as a [`condition`] that returned true
+    /// (every variance positive and at most its cap, as a [`condition`](super::process::condition) that returned true
     /// found it, with nothing but these updates since) is kept current. While it holds,
     /// the update's P needs no check against them: each new variance is P_ii − Σ_a W_ia²,
     /// subtracted term by term with one rounding each — never above P_ii, since W_ia² ≥ 0
     /// and rounding is monotone — and checked positive (NaN fails) before anything is
     /// written; a gated or refused update leaves P as it was. So only the state is kept in
-    /// its chart ([`keep_in_chart`]), and P and x̂ get the bits the checked update gives them
+    /// its chart ([`keep_in_chart`](super::process::keep_in_chart)), and P and x̂ get the bits the checked update gives them
     /// (`condition`'s check was ≈ 160 instructions of each of the four or five updates a
     /// cycle). Without the verdict it always checks, and keeps `condition`'s. `caps` must be
     /// the ones of the prediction or update that reached the verdict (the navigator's are
