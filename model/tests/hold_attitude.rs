@@ -350,6 +350,80 @@
 //! r 0.79), which the share cannot reach (it falls with every share tried: 50 / 55 / 57 % below
 //! at 0.1 / 0.15 / 0.2), and r at 0.73 through the hold (the yaw row's white equivalent, above);
 //! the end of the hold 240–300 s 10 % below at 0.2 (q 0.82).
+//!
+//! # Located: why q and r sit below their σ in the deceleration and r in the hold (thirteenth session, on 5a89908)
+//!
+//! `hold_rate_budget` (below; `RUNS=60 EDGES=20,80,90,100,120,150,240,300`, seeds 1–60) splits
+//! the process noise on v, w, q, r by part. After 80 s it is the stabilisers' remainder
+//! (`nav::tight::filter_fin_remainder`) and nothing else: on q and r 6·10⁻⁷ / 6·10⁻⁷ rad²/s³
+//! (80–90 s), 8.1·10⁻⁶ / 1.4·10⁻⁵ (90–100 s), 1.8·10⁻⁶ / 3.0·10⁻⁵ (100–120 s), 3.5·10⁻⁷ /
+//! 2.0·10⁻⁵ (240–300 s), against the thrust noise's 4–17·10⁻⁹ and 7–9·10⁻⁹ and a few 10⁻⁹ of
+//! everything else; q, r error ÷ σ 0.86 / 0.87, 0.75 / 0.76, 0.76 / 0.74, 0.76 / 0.72. So the
+//! three hypotheses of the brief:
+//!
+//! - **the thrust noise at the commanded force**: not it. The filter's is the truth's formula
+//!   (`sim::truth_noise::TruthNoise::draw_thrust`: σ_f·|F_i| + σ_N per thruster, F_i =
+//!   `Thrusters::forces` of the codes, which clamps to ±128 in the truth and the filter alike;
+//!   the filter's `ProcessNoise::command` takes the same `Thrusters::force` of the same codes,
+//!   times k̂_T² through the estimated masses), and in the deceleration it is 10⁻³–3·10⁻² of
+//!   the rates' PSD.
+//! - **the gust twice or through the wrong lever arm**: not it. With the current states on,
+//!   `CommandNoise::water_sigma` is zero (`scenario::tuning::command_noise`), so the gust
+//!   reaches ν only through the current states' columns of G and the remainder's spread; the
+//!   rest of the rates' PSD is a few 10⁻⁹.
+//! - **the yaw row's white equivalent**: the cause, and the pitch row's too. The gyro holds
+//!   the rate's error at a closed-loop rate β = q/P − λ of 0.95–6.9 s⁻¹ (against the open-loop
+//!   λ 0.41–0.72), so a force correlated over τ/2 = 15 s reaches the rate's error only as white
+//!   noise of κ = 1/(1/τ + β/2) = 0.3–2.0 s (the exact white equivalent for a first-order loop
+//!   of rate β driven by a Gauss–Markov force), where the filter takes κ = τ = 30 s on yaw and
+//!   κ_qs + 0.2·(τ − κ_qs) ≈ 7.7 s on pitch (c 0.41 s⁻¹, K 0.36 s⁻²): what is left of P is the gyro's half, an error at
+//!   √½ of σ where the remainder dominates P (test
+//!   `a_gyro_held_rate_is_conservative_under_the_white_equivalent_at_tau`, the two-state
+//!   model of it: r 0.71 at κ = τ, 0.91 at the closed-loop κ, ψ 0.99 → 1.08). `FROM=80 TO=100 RUNS=60 …
+//!   hold_model_residual` (the deceleration): the filter's PSD on r 5.6·10⁻⁶ against the
+//!   one-step residual's white equivalent over 10 s blocks 1.5·10⁻⁷, on q 3.3·10⁻⁶ against
+//!   4.6·10⁻⁷; |u_r|'s remainder e² 1.9·10⁻⁵ against the filter's Var e 9.1·10⁻⁵ (at σ_e, the
+//!   spread: u_r itself is consistent there, error² 2.2·10⁻⁴ against σ² 2.3·10⁻⁴).
+//!
+//! Why it is not fixed by a white noise: with the closed-loop κ the rates are right but the
+//! filter draws information on u_r from the yaw and pitch moments k_f·|u_r|·ĉ·x_f that the
+//! remainder's low-frequency level had bounded. `RUNS=60 EDGES=20,80,100,120,150,180,240,300 …
+//! hold_nees_blocks` (seeds 1–60, a prototype switch per row of g, since removed), 12-D NEES
+//! (% inside at 60 runs' bounds) per window 80–100 / 100–120 / 120–150 / 150–180 / 180–240 /
+//! 240–300 s:
+//!
+//! | κ on the row | 80–100 | 100–120 | 120–150 | 150–180 | 180–240 | 240–300 | r | u after 120 s |
+//! |---|---|---|---|---|---|---|---|---|
+//! | as shipped (τ on v, w, r; pitch κ_qs + 0.2 of the rest) | 11.03 (63) | 11.30 (87) | 12.01 (98) | 11.68 (93) | 11.56 (90) | 10.95 (53) | 0.72–0.79 | 0.85–0.92 |
+//! | r: 1/(1/τ + λ/2) (open loop, as pitch's κ_qs) | 11.34 (84) | 11.30 (80) | 12.85 (68) | 13.37 (47) | 14.19 (44) | 13.28 (58) | 0.76–0.87 | 1.25–1.38 |
+//! | r: 1/(1/τ + β/2), β = λ + P/R (closed loop) | 11.40 (87) | 11.85 (84) | 20.31 (28) | 23.56 (0) | 19.77 (0) | 17.48 (0) | 0.86–0.93 | 1.78–2.31 |
+//! | q and r closed loop | 11.57 (94) | 11.81 (82) | 21.54 (12) | 23.75 (0) | 19.46 (0) | 17.39 (2) | 0.85–0.92 | 1.77–2.25 |
+//! | v, w and r closed loop | 11.41 (87) | 12.08 (83) | 18.50 (45) | 18.70 (0) | 15.37 (30) | 14.11 (63) | 0.83–0.90 | 1.41–1.89 |
+//! | r closed loop, the rest (τ − κ)·Var e·a²/λ² white on ψ | 11.31 (80) | 11.77 (90) | 19.64 (21) | 17.90 (9) | 14.61 (26) | 14.48 (61) | 0.90–1.04 | 1.39–1.87 |
+//! | r closed loop, the rest ÷ β² on ψ | 11.34 (82) | 11.82 (90) | 20.18 (21) | 19.77 (0) | 15.42 (21) | 14.95 (50) | 0.88–0.99 | 1.46–1.99 |
+//!
+//! The deceleration is fixed by the closed-loop κ (63 → 87–94 % inside); from 120 s, at the
+//! kink, u runs to 1.8–2.3 of its σ, ψ to 1.5 and φ to 1.5, and the rest as white noise on
+//! ψ's row brings ψ back (0.83–1.02) but not u. `FROM=120 TO=180 RUNS=20 … hold_model_residual`, as shipped →
+//! r closed loop: u_r's error² 5.7·10⁻⁴ → 1.41·10⁻³ while the filter's σ² falls 6.6 → 4.3·10⁻⁴
+//! (RMS 24.0 → 37.5 mm/s: the estimate is worse, not only its σ), the water part 6.1·10⁻⁴ →
+//! 1.60·10⁻³ against 7.0 → 4.5·10⁻⁴, θ's error correlated with u at +0.42 where P has +0.05;
+//! the filter's PSD on r 1.75·10⁻⁵ → 5.4·10⁻⁷ against the residual's 10 s white equivalent
+//! 1.26·10⁻⁶ → 4.4·10⁻⁶. So the yaw (and pitch) row needs the remainder's variance for the
+//! rate and its low-frequency level for what the rate's persistence tells about u_r, and a
+//! white noise has one PSD: the remainder as a coloured state (a shaping state, N 38) is what
+//! gives both. The ninth session's prototype of that state (above) had r at 0.98–1.12 and u,
+//! θ worse, on a filter without the spread and F at k̂_D; not re-tried here (a state-layout
+//! change).
+//!
+//! Also measured and not kept: the spread (`nav::tight::fin_remainder_spread`) weighted by
+//! 1 − s², s = erf(û_r/(σ_u√2)) (the spread is the open-loop growth of u_r's error where the
+//! slopes' information vanishes; away from the kink it held u_r at σ_u, above). `RUNS=200 …
+//! hold_nees_blocks`, seeds 1–200, 20–300 s: 88 % inside (mean 12.04; 4 % below, 7 % above)
+//! against 89 % (11.93), the deceleration 43 → 71 % but 120–240 s 94 / 98 / 92 → 79 / 89 / 86 %
+//! (θ 1.08–1.10); with the pitch row's share re-chosen 0.25 / 0.3, 90 % (11.97) / 91 % (11.92);
+//! on seeds 201–400 (`FROM=201`, not used to choose) 74 / 75 / 76 % (12.28 / 12.21 / 12.15;
+//! 18–22 % above) at 0.2 / 0.25 / 0.3 against 83 % (11.88) as shipped: it does not hold out.
 
 mod support;
 
@@ -1285,4 +1359,186 @@ fn hold_arrival_trace() {
             a[9] / n
         );
     }
+}
+
+/// Prints, per window of `EDGES` (s), pooled over `RUNS` seeds from `FROM`, what the filter's
+/// process noise puts on the rates' rows of ν (v, w, q, r) and what its covariance and error
+/// are there: the step's whole PSD (`ProcessNoise::last` plus the stabilizers' remainder
+/// g_i²), the thrust noise's part (`thrust_psd`, at the commanded force), the remainder's
+/// part g_i², the RMS error ÷ RMS σ, the mean σ² and the closed-loop decay rate the scalar
+/// steady state gives, β = q/P − λ (λ = −F_ii), beside the open-loop λ. Where β·τ ≫ 1 a
+/// force correlated over τ/2 reaches the row's error only through 1/(1 + βτ/2) of the white
+/// equivalent τ·Var e: the rate's error is the gyro's, not the process's.
+/// `RUNS=20 EDGES=20,80,100,120,150,240,300 cargo test --release -p auvnav-model --test
+/// hold_attitude -- --ignored --nocapture hold_rate_budget`.
+#[test]
+#[ignore = "diagnostic: prints the rates' process noise by part, σ and error by window"]
+fn hold_rate_budget() {
+    let runs: u64 = env_or("RUNS", 20);
+    let from: u64 = env_or("FROM", 1);
+    let s = support::scenario_from_env();
+    let mut cfg = NavConfig::both_modes(&s)[0].clone();
+    support::current_knobs(&mut cfg);
+    let edges: Vec<f64> = std::env::var("EDGES")
+        .ok()
+        .map(|v| v.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+        .unwrap_or_else(|| vec![20.0, 80.0, 100.0, 120.0, 150.0, 240.0, 300.0]);
+    let w = edges.len() - 1;
+    let rows = [1usize, 2, 4, 5];
+    // per window and row: Σ total PSD, thrust PSD, fin PSD, e², P, β, λ; count
+    let mut acc = vec![[[0.0f64; 7]; 4]; w];
+    let mut cnt = vec![0.0f64; w];
+    for seed in from..from + runs {
+        support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
+            let Some(part) = (0..w).find(|&k| t >= edges[k] && t < edges[k + 1]) else {
+                return;
+            };
+            let e = error(&m.truth().vehicle, &m.estimate().state);
+            let pc = &m.estimate().covariance;
+            let pr = m.navigator().process();
+            let (q, th, g, f) = (
+                pr.noise().last(),
+                pr.noise().thrust_psd(),
+                pr.fin_remainder(),
+                pr.last_jacobian(),
+            );
+            for (k, &i) in rows.iter().enumerate() {
+                let fin = g[i] * g[i];
+                let total = q[i] + fin;
+                let p = pc[(6 + i, 6 + i)];
+                let lambda = -f[(6 + i, 6 + i)];
+                let a = &mut acc[part][k];
+                a[0] += total;
+                a[1] += th[i];
+                a[2] += fin;
+                a[3] += e[6 + i] * e[6 + i];
+                a[4] += p;
+                a[5] += (total / p - lambda).max(lambda);
+                a[6] += lambda;
+            }
+            cnt[part] += 1.0;
+        });
+    }
+    let names = ["u", "v", "w", "p", "q", "r"];
+    println!(
+        "{} ({:?} mismatch), seeds {from}–{}: per row total PSD | thrust | remainder g² | err/σ | RMS σ | β = q/P − λ | λ",
+        s.name,
+        s.disturbance.mismatch.draw,
+        from + runs - 1
+    );
+    for part in 0..w {
+        let n = cnt[part].max(1.0);
+        let r: Vec<String> = rows
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| {
+                let a = acc[part][k];
+                format!(
+                    "{} {:.2e} | {:.2e} | {:.2e} | {:.2} | {:.2e} | {:.2} | {:.2}",
+                    names[i],
+                    a[0] / n,
+                    a[1] / n,
+                    a[2] / n,
+                    (a[3] / a[4]).sqrt(),
+                    (a[4] / n).sqrt(),
+                    a[5] / n,
+                    a[6] / n
+                )
+            })
+            .collect();
+        println!(
+            "{:>4}-{:<4} s: {}",
+            edges[part],
+            edges[part + 1].min(9999.0),
+            r.join(" || ")
+        );
+    }
+}
+
+/// The yaw row's white equivalent, on the smallest model that has it: a damped rate r
+/// (ṙ = −λr + e, λ = 0.41 s⁻¹ as field's hold) driven by a Gauss–Markov force e correlated
+/// over τ/2 (τ = 30 s, the stabilizers' remainder's colour) whose low-frequency PSD τ·Var e
+/// is 2·10⁻⁵ rad²/s³ (the hold's remainder on r, `hold_rate_budget`), the heading ψ̇ = r, a
+/// gyro on r and an AHRS on ψ (σ 0.005 rad/s and 0.01 rad at 50 Hz, field.toml's), filtered
+/// by a two-state Kalman filter whose process noise on r is white with PSD κ·Var e. With
+/// `nav::tight::filter_fin_remainder`'s κ = τ (the low-frequency level) the rate's error is
+/// at 0.71 of its σ — the hold's r (0.72–0.74): the gyro holds r's error at a closed-loop
+/// rate β = λ + P/R of several s⁻¹, so the slow force reaches it only through 1/(1 + βτ/2)
+/// of that PSD, and what is left of P is the gyro's half. κ = 1/(1/τ + β/2) (the exact
+/// white equivalent for a first-order loop of rate β driven by a Gauss–Markov force) makes
+/// r consistent; ψ then takes less than the force's low-frequency PSD (above 1). In the
+/// navigation filter that κ on the yaw row takes r to 0.86–0.93 but u to 1.8–2.3 of its σ
+/// (the module docs): the low-frequency level is what bounds the information on u_r the
+/// filter draws from the yaw moment, so no white noise on r is right for both.
+#[test]
+fn a_gyro_held_rate_is_conservative_under_the_white_equivalent_at_tau() {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+    let (lambda, tau, low_psd, dt) = (0.41f64, 30.0f64, 2e-5f64, 0.02f64);
+    let (sg, sa) = (0.005f64, 0.01f64);
+    let var_e = low_psd / tau;
+    let run = |closed_loop: bool| {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let mut n = || -> f64 { StandardNormal.sample(&mut rng) };
+        let t = 0.5 * tau;
+        let a = (-dt / t).exp();
+        let drive = (var_e * (1.0 - a * a)).sqrt();
+        let (mut e, mut r, mut psi) = (var_e.sqrt() * n(), 0.0f64, 0.0f64);
+        let (mut x, mut p) = ([0.0f64; 2], [[1e-4f64, 0.0], [0.0, 1e-4]]);
+        let (rg, ra) = (sg * sg, sa * sa);
+        let f11 = 1.0 - lambda * dt;
+        let mut acc = [0.0f64; 4];
+        for k in 0..400_000 {
+            psi += dt * r;
+            r += dt * (-lambda * r + e);
+            e = a * e + drive * n();
+            x = [x[0] + dt * x[1], f11 * x[1]];
+            // the closed-loop rate of r's error under the gyro: λ + P/R (R as a PSD)
+            let beta = lambda + p[1][1] / (rg * dt);
+            let kappa = if closed_loop {
+                1.0 / (1.0 / tau + 0.5 * beta)
+            } else {
+                tau
+            };
+            p = [
+                [
+                    p[0][0] + 2.0 * dt * p[0][1] + dt * dt * p[1][1],
+                    f11 * (p[0][1] + dt * p[1][1]),
+                ],
+                [
+                    f11 * (p[0][1] + dt * p[1][1]),
+                    f11 * f11 * p[1][1] + kappa * var_e * dt,
+                ],
+            ];
+            for (h, z, rr) in [(1usize, r + sg * n(), rg), (0, psi + sa * n(), ra)] {
+                let s = p[h][h] + rr;
+                let g = [p[0][h] / s, p[1][h] / s];
+                let inn = z - x[h];
+                x = [x[0] + g[0] * inn, x[1] + g[1] * inn];
+                let ph = [p[h][0], p[h][1]];
+                for (i, gi) in g.iter().enumerate() {
+                    for (j, phj) in ph.iter().enumerate() {
+                        p[i][j] -= gi * phj;
+                    }
+                }
+            }
+            if k >= 20_000 {
+                acc[0] += (psi - x[0]).powi(2);
+                acc[1] += p[0][0];
+                acc[2] += (r - x[1]).powi(2);
+                acc[3] += p[1][1];
+            }
+        }
+        ((acc[0] / acc[1]).sqrt(), (acc[2] / acc[3]).sqrt())
+    };
+    let (psi_tau, r_tau) = run(false);
+    let (psi_cl, r_cl) = run(true);
+    println!("κ = τ: ψ {psi_tau:.3}, r {r_tau:.3}; κ = 1/(1/τ + β/2): ψ {psi_cl:.3}, r {r_cl:.3}");
+    assert!(r_tau < 0.8, "r at κ = τ: {r_tau}");
+    assert!(
+        (0.85..1.1).contains(&r_cl),
+        "r at the closed-loop κ: {r_cl}"
+    );
+    assert!((0.9..1.1).contains(&psi_tau), "ψ at κ = τ: {psi_tau}");
+    assert!(psi_cl > psi_tau, "ψ: {psi_cl} vs {psi_tau}");
 }

@@ -247,6 +247,12 @@ impl Navigator {
         &self.estimate
     }
 
+    /// The process model with its per-step process noise as the last prediction left it
+    /// (the diagnostics read its PSD and the stabilizers' remainder from it).
+    pub fn process(&self) -> &Process {
+        &self.process
+    }
+
     /// The default mode's full augmented state and covariance (None in paper mode).
     pub fn augmented(&self) -> Option<&TightFilter> {
         match &self.filter {
