@@ -138,7 +138,7 @@ use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector6};
 use super::config::NavConfig;
 use super::mismatch::FACTORS;
 use super::process::{predict_covariance_heun_upper_live, Process};
-use super::update::{update_upper, update_upper_live, Batch, Row, UpdateResult};
+use super::update::{update_upper_live, update_upper_select, Batch, Row, UpdateResult, NONE};
 use crate::angle::wrap_pi;
 use crate::measurement::MeasurementKind;
 use crate::state::{self, State12};
@@ -1230,6 +1230,39 @@ fn fill_batch(
     true
 }
 
+/// The update of [`TightFilter::fuse_tracked`] over the `L` live states (`W` their padded
+/// length, [`update_upper_live`]): for the measurements that select states, whose rows
+/// [`fill_batch`] builds from fixed state indices, the update compiled for those indices
+/// ([`update_upper_select`]: the same bits, the pattern checked against the batch), for the
+/// rest the one that reads the rows' indices at run time.
+#[inline(always)]
+fn fuse_live<const L: usize, const W: usize>(
+    kind: &MeasurementKind,
+    x: &mut StateN,
+    p: &mut CovN,
+    b: &Batch,
+    g: f64,
+) -> UpdateResult {
+    match kind {
+        MeasurementKind::ImuVelocity(_) => {
+            update_upper_select::<N, L, W, 3, { state::U }, IMU_BIAS>(x, p, b, g)
+        }
+        MeasurementKind::Attitude(_) => {
+            update_upper_select::<N, L, W, 3, { state::PHI }, ATT_BIAS>(x, p, b, g)
+        }
+        MeasurementKind::AngularRate(_) => {
+            update_upper_select::<N, L, W, 3, { state::P }, GYRO_BIAS>(x, p, b, g)
+        }
+        MeasurementKind::Dvl { w: Some(_), .. } => {
+            update_upper_select::<N, L, W, 3, { state::U }, NONE>(x, p, b, g)
+        }
+        MeasurementKind::Depth(_) => {
+            update_upper_select::<N, L, W, 1, { state::Z }, NONE>(x, p, b, g)
+        }
+        _ => update_upper_live::<N, L, W>(x, p, b, g),
+    }
+}
+
 /// The default mode's P: [`super::covariance::Covariance`] over the augmented state (its
 /// caps' verdict for [`TightFilter::fuse_tracked`]).
 pub type Covariance = super::covariance::Covariance<N>;
@@ -1242,7 +1275,7 @@ pub struct TightFilter {
     /// Its covariance: the upper triangle (P_ij, i ≤ j) and the navigation block (the first
     /// 12 rows and columns) are always current; the rest of the strict lower triangle is
     /// stale (the updates and the prediction write only the elements kept current: see
-    /// [`update_upper`] and [`predict_covariance_upper`](super::process::predict_covariance_upper)). Read it through
+    /// [`update_upper`](super::update::update_upper) and [`predict_covariance_upper`](super::process::predict_covariance_upper)). Read it through
     /// [`TightFilter::covariance`] or [`update::upper`](super::update::upper). Written only
     /// through [`Covariance`]'s methods, which keep its caps' verdict honest.
     pub p: Covariance,
@@ -1497,9 +1530,9 @@ impl TightFilter {
         // the states beyond `live` are off: the update over the leading ones only, the
         // same bits (`update_upper_live`)
         let res = self.p.tracked(&mut self.x, caps, |x, p| match live(cfg) {
-            VERTICAL_CURRENT => update_upper_live::<N, VERTICAL_CURRENT, 32>(x, p, &b, g),
-            MISMATCH => update_upper_live::<N, MISMATCH, 36>(x, p, &b, g),
-            _ => update_upper(x, p, &b, g),
+            VERTICAL_CURRENT => fuse_live::<VERTICAL_CURRENT, 32>(kind, x, p, &b, g),
+            MISMATCH => fuse_live::<MISMATCH, 36>(kind, x, p, &b, g),
+            _ => fuse_live::<N, 40>(kind, x, p, &b, g),
         });
         Some(res)
     }

@@ -262,6 +262,114 @@ pub fn update_upper_live<const N: usize, const L: usize, const W: usize>(
     update_dispatch::<N, L, W, true>(x, p, b, threshold)
 }
 
+/// The `S`/`T` of [`update_upper_select`] that stands for "no such entry": a row pattern of
+/// one entry per component (`T` = `NONE`), or, for both, the batch's own rows read at run
+/// time (every other entry point of this module).
+pub const NONE: usize = usize::MAX;
+
+/// [`update_upper_live`] for a batch of exactly `M` components whose rows are known to the
+/// caller: row a is h = v·e_(S+a) + v′·e_(T+a) (two entries, in that order) or, with
+/// `T` = [`NONE`], h = v·e_(S+a) — the rows of the measurements that select states (IMU
+/// velocity u + b_u, attitude Θ + b_Θ, rates ω + b_g, DVL, depth: `tight::fill_batch`). The
+/// values v are read from the batch; the state indices are constants, so the gather of
+/// C = P Hᵀ and S = H C + R are compiled for them: each entry's split between the rows
+/// kept in its column and those read from its row (`rows_kept`) is known at compile time
+/// and its loops are straight-line code, where the run-time indices cost every entry its
+/// loop set-up (≈ 55 instructions an entry, six entries for three pairs; the gather was
+/// ≈ 670 of the ≈ 2 450 instructions of a three-component update, callgrind `cycle_ab
+/// cycle tight 20`).
+///
+/// The same values in the same order as [`update_upper_live`] (the rows' indices are the
+/// ones the run-time form reads): bit-identical. A batch whose rows are not that pattern
+/// (another count, length or index) takes [`update_upper_live`]: the pattern is checked,
+/// not trusted.
+pub fn update_upper_select<
+    const N: usize,
+    const L: usize,
+    const W: usize,
+    const M: usize,
+    const S: usize,
+    const T: usize,
+>(
+    x: &mut SVector<f64, N>,
+    p: &mut SMatrix<f64, N, N>,
+    b: &Batch,
+    threshold: f64,
+) -> UpdateResult {
+    const {
+        assert!(L <= N && L <= W && W.is_multiple_of(4) && W < L + 4 && NAV <= L);
+        assert!(M >= 1 && M <= 3 && S + M <= L && (T == NONE || T + M <= L));
+    };
+    if !rows_are::<M, S, T>(b) {
+        return update_upper_live::<N, L, W>(x, p, b, threshold);
+    }
+    #[cfg(target_arch = "x86_64")]
+    if avx2_fma() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time just above).
+        return unsafe { update_select_avx2::<N, L, W, M, S, T>(x, p, b, threshold) };
+    }
+    update_upper_body::<N, L, W, M, S, T>(x, p, b, threshold)
+}
+
+/// True when `b` has exactly `M` components, row a with the entries on states `S + a` and
+/// (unless `T` is [`NONE`]) `T + a`, in that order: the pattern [`update_upper_select`] is
+/// compiled for.
+#[inline(always)]
+fn rows_are<const M: usize, const S: usize, const T: usize>(b: &Batch) -> bool {
+    let len = if T == NONE { 1 } else { 2 };
+    let mut ok = b.m == M;
+    for (a, row) in b.rows.iter().enumerate().take(M) {
+        ok &= row.len() == len && usize::from(row.idx[0]) == S + a;
+        if T != NONE {
+            ok &= usize::from(row.idx[1]) == T + a;
+        }
+    }
+    ok
+}
+
+/// [`update_upper_select`]'s update compiled for AVX2 and FMA (as [`update_m_avx2`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn update_select_avx2<
+    const N: usize,
+    const L: usize,
+    const W: usize,
+    const M: usize,
+    const S: usize,
+    const T: usize,
+>(
+    x: &mut SVector<f64, N>,
+    p: &mut SMatrix<f64, N, N>,
+    b: &Batch,
+    threshold: f64,
+) -> UpdateResult {
+    update_upper_body::<N, L, W, M, S, T>(x, p, b, threshold)
+}
+
+/// The number of entries of row `a` of `b`: the batch's own, or the pattern's (`S`, `T`
+/// not [`NONE`]: [`update_upper_select`], which has checked that they agree).
+#[inline(always)]
+fn row_len<const S: usize, const T: usize>(b: &Batch, a: usize) -> usize {
+    if S == NONE {
+        b.rows[a].len()
+    } else if T == NONE {
+        1
+    } else {
+        2
+    }
+}
+
+/// Entry `k` of row `a` of `b` (state index, value): the index from the batch, or the
+/// pattern's constant (`S`, `T` not [`NONE`]), the value from the batch either way.
+#[inline(always)]
+fn row_entry<const S: usize, const T: usize>(b: &Batch, a: usize, k: usize) -> (usize, f64) {
+    if S == NONE {
+        b.rows[a].entry(k)
+    } else {
+        (if k == 0 { S + a } else { T + a }, b.rows[a].val[k])
+    }
+}
+
 /// The batch's component count m as the const parameter of [`update_m`] (one copy of the
 /// match for [`update`], [`update_upper`] and [`update_upper_live`]; `L`, `W` the live
 /// bound and its padded length, used by the upper-triangle form only).
@@ -441,7 +549,7 @@ pub(crate) fn update_m_body_live<
     threshold: f64,
 ) -> UpdateResult {
     if UPPER {
-        return update_upper_body::<N, L, W, M>(x, p, b, threshold);
+        return update_upper_body::<N, L, W, M, NONE, NONE>(x, p, b, threshold);
     }
     let ps = p.as_mut_slice();
     // C = P Hᵀ, one gathered column per component (later turned into W in place)
@@ -458,7 +566,7 @@ pub(crate) fn update_m_body_live<
             }
         }
     }
-    let (l, inv_diag, z, nis) = match factor(&w, b, threshold) {
+    let (l, inv_diag, z, nis) = match factor::<M, N, NONE, NONE>(&w, b, threshold) {
         Ok(f) => f,
         Err(r) => return r,
     };
@@ -509,7 +617,7 @@ pub(crate) fn update_m_body_live<
 /// update's result when S is not positive definite or the gate rejects the innovation.
 #[allow(clippy::type_complexity)]
 #[inline(always)]
-fn factor<const M: usize, const W: usize>(
+fn factor<const M: usize, const W: usize, const S: usize, const T: usize>(
     w: &[[f64; W]; M],
     b: &Batch,
     threshold: f64,
@@ -521,9 +629,8 @@ fn factor<const M: usize, const W: usize>(
     // instructions an update)
     let mut s = [[0.0f64; M]; M];
     for bb in 0..M {
-        let row = &b.rows[bb];
-        for k in 0..row.len() {
-            let (i, h) = row.entry(k);
+        for k in 0..row_len::<S, T>(b, bb) {
+            let (i, h) = row_entry::<S, T>(b, bb, k);
             for a in 0..M {
                 s[a][bb] = madd(s[a][bb], h, w[a][i]);
             }
@@ -615,7 +722,14 @@ const WPAD: usize = 40;
 /// and their W_j stay in registers): callgrind `cycle_ab cycle tight 20` 76.23 M → 71.67 M
 /// instructions against one column at a time, the same bits.
 #[inline(always)]
-fn update_upper_body<const N: usize, const L: usize, const W: usize, const M: usize>(
+fn update_upper_body<
+    const N: usize,
+    const L: usize,
+    const W: usize,
+    const M: usize,
+    const S: usize,
+    const T: usize,
+>(
     x: &mut SVector<f64, N>,
     p: &mut SMatrix<f64, N, N>,
     b: &Batch,
@@ -628,9 +742,9 @@ fn update_upper_body<const N: usize, const L: usize, const W: usize, const M: us
     // C = P Hᵀ, one gathered column per component (later turned into W in place)
     let mut w = [[0.0f64; W]; M];
     for (a, ca) in w.iter_mut().enumerate() {
-        let row = &b.rows[a];
-        for k in 0..row.len() {
-            let (idx, v) = row.entry(k);
+        // the batch's own rows, or the pattern of [`update_upper_select`] (constant indices)
+        for k in 0..row_len::<S, T>(b, a) {
+            let (idx, v) = row_entry::<S, T>(b, a, k);
             if idx >= L {
                 return UpdateResult::Refused;
             }
@@ -646,7 +760,7 @@ fn update_upper_body<const N: usize, const L: usize, const W: usize, const M: us
             }
         }
     }
-    let (l, inv_diag, z, nis) = match factor(&w, b, threshold) {
+    let (l, inv_diag, z, nis) = match factor::<M, W, S, T>(&w, b, threshold) {
         Ok(f) => f,
         Err(r) => return r,
     };
@@ -1134,6 +1248,131 @@ mod tests {
         }
     }
 
+    /// [`update_upper_select`] for the row pattern (`M`, `S`, `T`) against
+    /// [`update_upper_live`] and against its own portable body, from the P of
+    /// [`live_matches`] (states `L..` off, the stale lower triangle NaN): the same result,
+    /// state and kept elements bit for bit. `comps` gives each component's innovation,
+    /// variance and row values; `bend` (when set) moves one index of the batch off the
+    /// pattern, which must then take the run-time form (the pattern is checked).
+    fn select_matches<
+        const L: usize,
+        const W: usize,
+        const M: usize,
+        const S: usize,
+        const T: usize,
+    >(
+        seed: &[f64],
+        xs: &[f64],
+        comps: &[(f64, f64, f64, f64); 3],
+        bend: Option<usize>,
+        gate: f64,
+    ) -> Result<(), proptest::test_runner::TestCaseError> {
+        let mut p0 = spd(seed);
+        let mut x0 = SVector::<f64, NT>::from_column_slice(xs);
+        for i in L..NT {
+            for j in 0..NT {
+                p0[(i, j)] = 0.0;
+                p0[(j, i)] = 0.0;
+            }
+            p0[(i, i)] = 1e-14;
+            x0[i] = 0.0;
+        }
+        for c in 0..NT {
+            for r in rows_kept::<NT>(c)..NT {
+                p0[(r, c)] = f64::NAN;
+            }
+        }
+        let mut b = Batch::default();
+        for (a, &(y, r, v0, v1)) in comps.iter().enumerate().take(M) {
+            let row = if T == NONE {
+                Row::new(&[(S + a, v0)])
+            } else {
+                Row::new(&[(S + a, v0), (T + a, v1)])
+            };
+            b.push(row, y, r);
+        }
+        if let Some(k) = bend {
+            // another state for the first entry of one component: not the pattern
+            let a = k % M;
+            let i = usize::from(b.rows[a].idx[0]);
+            b.rows[a] = Row::new(&[((i + 1 + k / M) % L, 1.0)]);
+            proptest::prop_assert!(!rows_are::<M, S, T>(&b));
+        } else {
+            proptest::prop_assert!(rows_are::<M, S, T>(&b));
+        }
+        let (mut x1, mut p1) = (x0, p0);
+        let r1 = update_upper_live::<NT, L, W>(&mut x1, &mut p1, &b, gate);
+        let (mut x2, mut p2) = (x0, p0);
+        let r2 = update_upper_select::<NT, L, W, M, S, T>(&mut x2, &mut p2, &b, gate);
+        proptest::prop_assert_eq!(r1, r2);
+        let mut others = vec![(x2, p2)];
+        if bend.is_none() {
+            // the portable copy of the pattern's update (the dispatched one is AVX2 where
+            // the CPU has it)
+            let (mut x3, mut p3) = (x0, p0);
+            let r3 = update_upper_body::<NT, L, W, M, S, T>(&mut x3, &mut p3, &b, gate);
+            proptest::prop_assert_eq!(r1, r3);
+            others.push((x3, p3));
+        }
+        for (x, p) in &others {
+            for i in 0..NT {
+                proptest::prop_assert_eq!(x1[i].to_bits(), x[i].to_bits(), "x {}", i);
+            }
+            for c in 0..NT {
+                for r in 0..NT {
+                    if r < rows_kept::<NT>(c) {
+                        proptest::prop_assert_eq!(
+                            p1[(r, c)].to_bits(),
+                            p[(r, c)].to_bits(),
+                            "({}, {})",
+                            r,
+                            c
+                        );
+                    } else {
+                        proptest::prop_assert!(p1[(r, c)].is_nan() && p[(r, c)].is_nan());
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+        /// The default mode's selecting rows (`tight::fuse_live`: u + b_u at 6 and 12,
+        /// Θ + b_Θ at 3 and 15, ω + b_g at 9 and 29, the DVL's u, v, w, depth z) and two
+        /// patterns of no filter's, each for the three live bounds, with and without the
+        /// gate (a gated batch leaves x and P), and bent off the pattern.
+        #[test]
+        fn the_select_update_is_the_live_one_bit_for_bit(
+            seed in proptest::collection::vec(-1.0f64..1.0, 11..40),
+            xs in proptest::collection::vec(-10.0f64..10.0, NT),
+            comps in proptest::array::uniform3((-2.0f64..2.0, 1e-4f64..1.0, -2.0f64..2.0, -2.0f64..2.0)),
+            bend in proptest::option::of(0usize..12),
+            gated in proptest::bool::ANY,
+        ) {
+            let gate = if gated { 0.5 } else { f64::INFINITY };
+            fn all<const L: usize, const W: usize>(
+                seed: &[f64],
+                xs: &[f64],
+                comps: &[(f64, f64, f64, f64); 3],
+                bend: Option<usize>,
+                gate: f64,
+            ) -> Result<(), proptest::test_runner::TestCaseError> {
+                select_matches::<L, W, 3, 6, 12>(seed, xs, comps, bend, gate)?;
+                select_matches::<L, W, 3, 3, 15>(seed, xs, comps, bend, gate)?;
+                select_matches::<L, W, 3, 9, 29>(seed, xs, comps, bend, gate)?;
+                select_matches::<L, W, 3, 6, NONE>(seed, xs, comps, bend, gate)?;
+                select_matches::<L, W, 1, 2, NONE>(seed, xs, comps, bend, gate)?;
+                select_matches::<L, W, 2, 18, 0>(seed, xs, comps, bend, gate)?;
+                select_matches::<L, W, 2, 23, 26>(seed, xs, comps, bend, gate)
+            }
+            all::<32, 32>(&seed, &xs, &comps, bend, gate)?;
+            all::<33, 36>(&seed, &xs, &comps, bend, gate)?;
+            all::<NT, 40>(&seed, &xs, &comps, bend, gate)?;
+        }
+    }
+
     #[test]
     fn an_update_that_would_leave_a_non_positive_variance_is_refused() {
         // P = [[1, 1], [1, 1]] (singular) measured exactly on state 0: state 1's variance
@@ -1197,7 +1436,7 @@ mod tests {
             }
             // C = P Hᵀ = P for H = I
             let w: [[f64; 3]; 3] = std::array::from_fn(|c| std::array::from_fn(|i| p[(i, c)]));
-            let Ok((l, inv_diag, z, nis)) = factor::<3, 3>(&w, &b, f64::INFINITY) else {
+            let Ok((l, inv_diag, z, nis)) = factor::<3, 3, NONE, NONE>(&w, &b, f64::INFINITY) else {
                 return Err(proptest::test_runner::TestCaseError::fail("refused"));
             };
             let s = p + Matrix3::from_diagonal(&Vector3::new(r[0], r[1], r[2]));
