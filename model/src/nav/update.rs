@@ -739,25 +739,36 @@ fn update_upper_body<
     // columns of `W` rows (whole vectors)
     const { assert!(N <= WPAD && L <= N && L <= W && W.is_multiple_of(4)) };
     let ps = p.as_mut_slice();
-    // C = P Hᵀ, one gathered column per component (later turned into W in place)
+    // C = P Hᵀ, one gathered column per component (later turned into W in place): the
+    // batch's own rows, or the pattern of [`update_upper_select`] (constant indices)
     let mut w = [[0.0f64; W]; M];
-    for (a, ca) in w.iter_mut().enumerate() {
-        // the batch's own rows, or the pattern of [`update_upper_select`] (constant indices)
-        for k in 0..row_len::<S, T>(b, a) {
-            let (idx, v) = row_entry::<S, T>(b, a, k);
-            if idx >= L {
-                return UpdateResult::Refused;
+    if S == NONE {
+        for (a, ca) in w.iter_mut().enumerate() {
+            for k in 0..b.rows[a].len() {
+                let (idx, v) = b.rows[a].entry(k);
+                if idx >= L {
+                    return UpdateResult::Refused;
+                }
+                // the rows kept current from column idx, the rest from row idx (P_r,idx =
+                // P_idx,r): the same values, summed in the same order, as the full column
+                let kept = rows_kept::<L>(idx);
+                let (head, tail) = ca[..L].split_at_mut(kept);
+                for (ci, pi) in head.iter_mut().zip(&ps[idx * N..]) {
+                    *ci = madd(*ci, v, *pi);
+                }
+                for (ci, col) in tail.iter_mut().zip(ps[kept * N..].chunks_exact(N)) {
+                    *ci = madd(*ci, v, col[idx]);
+                }
             }
-            // the rows kept current from column idx, the rest from row idx (P_r,idx =
-            // P_idx,r): the same values, summed in the same order, as the full column
-            let kept = rows_kept::<L>(idx);
-            let (head, tail) = ca[..L].split_at_mut(kept);
-            for (ci, pi) in head.iter_mut().zip(&ps[idx * N..]) {
-                *ci = madd(*ci, v, *pi);
-            }
-            for (ci, col) in tail.iter_mut().zip(ps[kept * N..].chunks_exact(N)) {
-                *ci = madd(*ci, v, col[idx]);
-            }
+        }
+    } else {
+        // one call per component with its index a a literal: every split below constant
+        gather_pattern::<N, L, W, S, T>(ps, b, 0, &mut w[0]);
+        if M > 1 {
+            gather_pattern::<N, L, W, S, T>(ps, b, 1, &mut w[1]);
+        }
+        if M > 2 {
+            gather_pattern::<N, L, W, S, T>(ps, b, 2, &mut w[2]);
         }
     }
     let (l, inv_diag, z, nis) = match factor::<M, W, S, T>(&w, b, threshold) {
@@ -830,6 +841,64 @@ fn update_upper_body<
     }
     add_gain(x, &w, &z, L);
     UpdateResult::Applied { nis, dof: M }
+}
+
+/// Component `a` of C = P Hᵀ for [`update_upper_select`]'s row pattern (`S`, `T` not
+/// [`NONE`]; the batch checked against it), into `out`: element r is
+/// madd(madd(+0, v, P_r,S+a), v′, P_r,T+a) — the run-time gather's accumulation onto its
+/// zeroed column, the same two fused operations in the same order, so the same bits — with
+/// each P_r,i read from column i for the rows it keeps current (`rows_kept`) and from row i
+/// beyond. With the indices constant, the rows split into at most three ranges of constant
+/// bounds (both entries from their columns, one from its column, both from their rows),
+/// each element computed and stored once instead of accumulated through memory entry by
+/// entry; the padding rows `L..W` stay zero.
+#[inline(always)]
+fn gather_pattern<
+    const N: usize,
+    const L: usize,
+    const W: usize,
+    const S: usize,
+    const T: usize,
+>(
+    ps: &[f64],
+    b: &Batch,
+    a: usize,
+    out: &mut [f64; W],
+) {
+    let (i0, v0) = row_entry::<S, T>(b, a, 0);
+    let k0 = rows_kept::<L>(i0);
+    let col0 = &ps[i0 * N..i0 * N + k0];
+    // the columns of P from row r on, one chunk per column (P_r,i = column r's element i)
+    let cols_from = |r: usize| ps[r * N..].chunks_exact(N);
+    if T == NONE {
+        for (o, pc) in out[..k0].iter_mut().zip(col0) {
+            *o = madd(0.0, v0, *pc);
+        }
+        for (o, c) in out[k0..L].iter_mut().zip(cols_from(k0)) {
+            *o = madd(0.0, v0, c[i0]);
+        }
+        return;
+    }
+    let (i1, v1) = row_entry::<S, T>(b, a, 1);
+    let k1 = rows_kept::<L>(i1);
+    let (lo, hi) = (k0.min(k1), k0.max(k1));
+    let col1 = &ps[i1 * N..i1 * N + k1];
+    for ((o, p0), p1) in out[..lo].iter_mut().zip(col0).zip(col1) {
+        *o = madd(madd(0.0, v0, *p0), v1, *p1);
+    }
+    // rows lo..hi: exactly one of the two entries is in its column's kept rows
+    if k0 > k1 {
+        for ((o, p0), c) in out[lo..hi].iter_mut().zip(&col0[lo..]).zip(cols_from(lo)) {
+            *o = madd(madd(0.0, v0, *p0), v1, c[i1]);
+        }
+    } else {
+        for ((o, p1), c) in out[lo..hi].iter_mut().zip(&col1[lo..]).zip(cols_from(lo)) {
+            *o = madd(madd(0.0, v0, c[i0]), v1, *p1);
+        }
+    }
+    for (o, c) in out[hi..L].iter_mut().zip(cols_from(hi)) {
+        *o = madd(madd(0.0, v0, c[i0]), v1, c[i1]);
+    }
 }
 
 /// Rows 4q..4q + 4 of a column of P less their terms of W Wᵀ (`wj`: the column's W_j,
