@@ -118,6 +118,37 @@ pub fn damped(q0: f64, cbrt_4r: f64, lambda: f64) -> f64 {
     }
 }
 
+/// True when `t` is known to lie below [`damped_lag_psd`]`(a, cbrt_4r, lambda)` by a margin
+/// far above that function's rounding, so that `t.min(damped_lag_psd(..))` is `t`, bit for
+/// bit, without the cube root and the Newton iterations (false: not known, compute it).
+///
+/// Why it holds: the damped lag PSD is the root q of g(q) = q³/r + λ²q² = 4a⁴ (r = ∛(4r)³/4,
+/// as [`damped`] computes it), and g rises on q > 0, so g(t) ≤ 4a⁴/(1 + η)³ puts the root
+/// at or above t(1 + η); the test asks g(t) ≤ 4a⁴(1 − 10⁻⁶), so η > 3·10⁻⁷. What
+/// [`damped_lag_psd`] returns is within about 10⁻¹² of that root: the cube root to an ulp,
+/// the Newton iteration from above stopped by steps below 10⁻¹³ of x (or left above the
+/// root), or q0 itself in its fallbacks: the undamped root (λ = 0 in g), which the test
+/// takes for λ ≤ 0 or NaN, and above the damped one for the others (a value not finite:
+/// g's λ² is then conservative, or g not finite and the test false). Each product
+/// here rounds by 2⁻⁵³ relative, or by 2⁻¹⁰⁷⁴ absolute where it underflows, which the
+/// margin covers while the bound 4a⁴(1 − 10⁻⁶) is a normal number (required: a subnormal
+/// bound's own rounding may exceed the margin); a NaN or an overflow fails the test. Why:
+/// the drag's remainder takes the smaller of its white equivalent and this lag PSD
+/// ([`drag_remainder_psd`]), and on the paper mission the white one is the smaller in
+/// 99 % of the axis steps (14 903 of 15 000 through the filter FMU; two in three on
+/// field.toml), so the cube root and the iterations were spent for a value not taken.
+#[inline]
+pub fn below_damped_lag_psd(t: f64, a: f64, cbrt_4r: f64, lambda: f64) -> bool {
+    let r = 0.25 * cbrt_4r * cbrt_4r * cbrt_4r;
+    // λ ≤ 0 or NaN: `damped` returns the undamped root, g's with λ = 0
+    let l = if lambda > 0.0 { lambda } else { 0.0 };
+    let g = t * t * (t / r + l * l);
+    let a2 = a * a;
+    let bound = 4.0 * a2 * a2 * (1.0 - 1e-6);
+    // ∛(4r) ≤ 0 or NaN: `damped_lag_psd` returns a q0 of that sign, not a root
+    cbrt_4r > 0.0 && bound.is_normal() && g <= bound
+}
+
 /// One prediction step as the per-step model reads it.
 #[derive(Debug, Clone, Copy)]
 pub struct Step<'a> {
@@ -548,7 +579,14 @@ pub fn drag_remainder_psd(
             // (the limit of a long correlation time, see the doc)
             let cbrt = cn.lag_measurement_cbrt[i];
             *o += if cbrt > 0.0 {
-                coloured.min(damped_lag_psd(var.sqrt() * a.abs(), cbrt, lambda_i))
+                let rms = var.sqrt() * a.abs();
+                // the white equivalent is the smaller on most steps: known so without the
+                // lag PSD's cube root and iterations (below_damped_lag_psd), the same bits
+                if below_damped_lag_psd(coloured, rms, cbrt, lambda_i) {
+                    coloured
+                } else {
+                    coloured.min(damped_lag_psd(rms, cbrt, lambda_i))
+                }
             } else {
                 coloured
             };
@@ -643,5 +681,80 @@ mod tests {
         assert!((consistent - 1.0).abs() < 0.05, "damped: {consistent}");
         let undamped = run(q0);
         assert!(undamped < 0.85, "undamped: {undamped}");
+    }
+
+    /// `below_damped_lag_psd` is never wrong: wherever it says t lies below the damped lag
+    /// PSD, `t.min(damped_lag_psd(..))` is t bit for bit — 400 000 seeded draws, log-uniform
+    /// over 10⁻¹⁸⁰…10¹⁸⁰ in a and t's ratio to the lag PSD over 10⁻⁸…10⁸ (and right at it,
+    /// within 10⁻⁵), with λ over ±10⁻³…10⁴ and zero, ∛(4r) over 10⁻⁶⁰…10⁶⁰, and the special
+    /// values (0, NaN, ±∞, subnormals) among them. It must also say so where t is plainly
+    /// below (ratio ≤ 0.999 with every value in the normal range: each such draw), or it would
+    /// save nothing.
+    #[test]
+    fn below_damped_lag_psd_never_claims_wrongly() {
+        use rand::Rng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let special = [
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            -1.0,
+            1e-310,
+            5e-324,
+            f64::MAX,
+        ];
+        let log =
+            |rng: &mut rand_chacha::ChaCha8Rng, lo: f64, hi: f64| 10f64.powf(rng.gen_range(lo..hi));
+        let (mut claimed, mut plains) = (0u32, 0u32);
+        for k in 0..400_000u32 {
+            let a = log(&mut rng, -180.0, 180.0);
+            let cbrt = log(&mut rng, -60.0, 60.0);
+            let lambda = match k % 4 {
+                0 => 0.0,
+                1 => -log(&mut rng, -3.0, 4.0),
+                _ => log(&mut rng, -3.0, 4.0),
+            };
+            let d = damped_lag_psd(a, cbrt, lambda);
+            let ratio = if k % 3 == 0 {
+                1.0 - log(&mut rng, -16.0, -5.0)
+            } else {
+                log(&mut rng, -8.0, 8.0)
+            };
+            let mut t = d * ratio;
+            let (mut a, mut cbrt, mut lambda) = (a, cbrt, lambda);
+            match k % 97 {
+                0 => t = special[(k / 97) as usize % special.len()],
+                1 => a = special[(k / 97) as usize % special.len()],
+                2 => cbrt = special[(k / 97) as usize % special.len()],
+                3 => lambda = special[(k / 97) as usize % special.len()],
+                _ => {}
+            }
+            // plainly below, every product of the test in the normal range
+            let plain = k % 97 > 3
+                && ratio <= 0.999
+                && [d, t * t, 4.0 * a * a * a * a]
+                    .iter()
+                    .all(|v| v.is_normal());
+            if below_damped_lag_psd(t, a, cbrt, lambda) {
+                claimed += 1;
+                let full = t.min(damped_lag_psd(a, cbrt, lambda));
+                assert_eq!(
+                    full.to_bits(),
+                    t.to_bits(),
+                    "t {t:e}, a {a:e}, ∛(4r) {cbrt:e}, λ {lambda:e}: {full:e}"
+                );
+            } else {
+                assert!(
+                    !plain,
+                    "t {t:e} plainly below {d:e} (a {a:e}, ∛(4r) {cbrt:e}, λ {lambda:e})"
+                );
+            }
+            plains += u32::from(plain);
+        }
+        assert!(
+            plains > 10_000 && claimed >= plains,
+            "{claimed} claimed, {plains} plain"
+        );
     }
 }
