@@ -534,6 +534,7 @@ pub fn drag_remainder_psd(
     let r = |i: usize, j: usize| f[(i, 6 + j)];
     let k = [d.k_axial, d.k_lateral, d.k_lateral];
     let minv = &vehicle.mass_inverse;
+    let diagonal = vehicle.mass_is_diagonal();
     // the current states' Gauss–Markov driving PSD 2σ²/τ and decay 1/τ (zero when off)
     let gm = |sigma: f64, tau: f64| {
         if sigma > 0.0 && tau > 0.0 && tau.is_finite() {
@@ -561,7 +562,15 @@ pub fn drag_remainder_psd(
             continue;
         }
         let white = w / beta;
-        for (i, o) in out.iter_mut().enumerate() {
+        // M⁻¹ diagonal: only row j of column j is non-zero, and the other rows' a = 0·k_j
+        // = 0 (k_j finite) are skipped anyway: the same rows, without testing five zeros
+        let rows = if diagonal && k[j].is_finite() {
+            j..j + 1
+        } else {
+            0..6
+        };
+        for i in rows {
+            let o = &mut out[i];
             let a = minv[(i, j)] * k[j];
             if a == 0.0 {
                 continue;

@@ -166,6 +166,13 @@ impl Vehicle {
         }
     }
 
+    /// Whether M and M⁻¹ are exactly diagonal (the MMT-300's): then column j of M⁻¹ has
+    /// its only non-zero entry in row j, which loops over M⁻¹'s rows may use.
+    #[inline]
+    pub fn mass_is_diagonal(&self) -> bool {
+        self.diagonal.is_some()
+    }
+
     /// The MMT-300 of Table 3.
     pub fn mmt300() -> Self {
         Self::new(VehicleParams::default())
