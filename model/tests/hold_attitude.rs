@@ -1180,14 +1180,9 @@ fn hold_nees_blocks() {
     let s = support::scenario_from_env();
     let mut cfg = NavConfig::both_modes(&s)[0].clone();
     support::current_knobs(&mut cfg);
-    let edges: Vec<f64> = std::env::var("EDGES")
-        .ok()
-        .map(|v| v.split(',').filter_map(|x| x.trim().parse().ok()).collect())
-        .unwrap_or_else(|| {
-            vec![
-                20.0, 40.0, 60.0, 80.0, 100.0, 120.0, 150.0, 180.0, 240.0, 1e9,
-            ]
-        });
+    let edges = edges_from_env(&[
+        20.0, 40.0, 60.0, 80.0, 100.0, 120.0, 150.0, 180.0, 240.0, 1e9,
+    ]);
     let w = edges.len() - 1;
     let h = MissionOptions::estimates_only().step;
     // per window: Σ NEES12, Σ block NEES ×4, count; Σ e², Σ σ² per state
@@ -1379,10 +1374,7 @@ fn hold_rate_budget() {
     let s = support::scenario_from_env();
     let mut cfg = NavConfig::both_modes(&s)[0].clone();
     support::current_knobs(&mut cfg);
-    let edges: Vec<f64> = std::env::var("EDGES")
-        .ok()
-        .map(|v| v.split(',').filter_map(|x| x.trim().parse().ok()).collect())
-        .unwrap_or_else(|| vec![20.0, 80.0, 100.0, 120.0, 150.0, 240.0, 300.0]);
+    let edges = edges_from_env(&[20.0, 80.0, 100.0, 120.0, 150.0, 240.0, 300.0]);
     let w = edges.len() - 1;
     let rows = [1usize, 2, 4, 5];
     // per window and row: Σ total PSD, thrust PSD, fin PSD, e², P, β, λ; count
@@ -1541,4 +1533,13 @@ fn a_gyro_held_rate_is_conservative_under_the_white_equivalent_at_tau() {
     );
     assert!((0.9..1.1).contains(&psi_tau), "ψ at κ = τ: {psi_tau}");
     assert!(psi_cl > psi_tau, "ψ: {psi_cl} vs {psi_tau}");
+}
+
+/// The window edges of the windowed harnesses (`hold_nees_blocks`, `hold_rate_budget`): `EDGES`
+/// as comma-separated seconds, `default` when it is not set.
+fn edges_from_env(default: &[f64]) -> Vec<f64> {
+    std::env::var("EDGES")
+        .ok()
+        .map(|v| v.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+        .unwrap_or_else(|| default.to_vec())
 }

@@ -1246,17 +1246,13 @@ mod tests {
         }
     }
 
-    /// [`update_upper_live`] for a live bound `L` against [`update_upper`], from a P whose
-    /// states `L..` are off (zero rows and columns, the floor variance on the diagonal) and
-    /// whose stale lower triangle is NaN: the same result, state and kept elements bit for
-    /// bit, the rest NaN in both. Rows on a state beyond `L` (the `i % NT` of `row_of`)
-    /// take the fallback.
-    fn live_matches<const L: usize, const W: usize>(
+    /// The start of [`live_matches`] and [`select_matches`]: x̂ from `xs` and P from
+    /// `spd(seed)` with the states `L..` off (zero rows and columns, the floor variance on
+    /// the diagonal, zero state) and the stale lower triangle NaN.
+    fn live_start<const L: usize>(
         seed: &[f64],
         xs: &[f64],
-        comps: &[(u8, usize, f64, f64)],
-        v: &[f64; 4],
-    ) -> Result<(), proptest::test_runner::TestCaseError> {
+    ) -> (SVector<f64, NT>, SMatrix<f64, NT, NT>) {
         let mut p0 = spd(seed);
         let mut x0 = SVector::<f64, NT>::from_column_slice(xs);
         for i in L..NT {
@@ -1272,6 +1268,49 @@ mod tests {
                 p0[(r, c)] = f64::NAN;
             }
         }
+        (x0, p0)
+    }
+
+    /// The same state and kept elements of P (`rows_kept`) bit for bit, the rest NaN in both.
+    fn same_kept_bits(
+        x1: &SVector<f64, NT>,
+        p1: &SMatrix<f64, NT, NT>,
+        x: &SVector<f64, NT>,
+        p: &SMatrix<f64, NT, NT>,
+    ) -> Result<(), proptest::test_runner::TestCaseError> {
+        for i in 0..NT {
+            proptest::prop_assert_eq!(x1[i].to_bits(), x[i].to_bits(), "x {}", i);
+        }
+        for c in 0..NT {
+            for r in 0..NT {
+                if r < rows_kept::<NT>(c) {
+                    proptest::prop_assert_eq!(
+                        p1[(r, c)].to_bits(),
+                        p[(r, c)].to_bits(),
+                        "({}, {})",
+                        r,
+                        c
+                    );
+                } else {
+                    proptest::prop_assert!(p1[(r, c)].is_nan() && p[(r, c)].is_nan());
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// [`update_upper_live`] for a live bound `L` against [`update_upper`], from a P whose
+    /// states `L..` are off (zero rows and columns, the floor variance on the diagonal) and
+    /// whose stale lower triangle is NaN: the same result, state and kept elements bit for
+    /// bit, the rest NaN in both. Rows on a state beyond `L` (the `i % NT` of `row_of`)
+    /// take the fallback.
+    fn live_matches<const L: usize, const W: usize>(
+        seed: &[f64],
+        xs: &[f64],
+        comps: &[(u8, usize, f64, f64)],
+        v: &[f64; 4],
+    ) -> Result<(), proptest::test_runner::TestCaseError> {
+        let (x0, p0) = live_start::<L>(seed, xs);
         let mut b = Batch::default();
         for &(kind, i, y, r) in comps {
             b.push(row_of(kind, i, v), y, r);
@@ -1281,25 +1320,7 @@ mod tests {
         let (mut x2, mut p2) = (x0, p0);
         let r2 = update_upper_live::<NT, L, W>(&mut x2, &mut p2, &b, 30.0);
         proptest::prop_assert_eq!(r1, r2);
-        for i in 0..NT {
-            proptest::prop_assert_eq!(x1[i].to_bits(), x2[i].to_bits(), "x {}", i);
-        }
-        for c in 0..NT {
-            for r in 0..NT {
-                if r < rows_kept::<NT>(c) {
-                    proptest::prop_assert_eq!(
-                        p1[(r, c)].to_bits(),
-                        p2[(r, c)].to_bits(),
-                        "({}, {})",
-                        r,
-                        c
-                    );
-                } else {
-                    proptest::prop_assert!(p1[(r, c)].is_nan() && p2[(r, c)].is_nan());
-                }
-            }
-        }
-        Ok(())
+        same_kept_bits(&x1, &p1, &x2, &p2)
     }
 
     proptest::proptest! {
@@ -1336,21 +1357,7 @@ mod tests {
         bend: Option<usize>,
         gate: f64,
     ) -> Result<(), proptest::test_runner::TestCaseError> {
-        let mut p0 = spd(seed);
-        let mut x0 = SVector::<f64, NT>::from_column_slice(xs);
-        for i in L..NT {
-            for j in 0..NT {
-                p0[(i, j)] = 0.0;
-                p0[(j, i)] = 0.0;
-            }
-            p0[(i, i)] = 1e-14;
-            x0[i] = 0.0;
-        }
-        for c in 0..NT {
-            for r in rows_kept::<NT>(c)..NT {
-                p0[(r, c)] = f64::NAN;
-            }
-        }
+        let (x0, p0) = live_start::<L>(seed, xs);
         let mut b = Batch::default();
         for (a, &(y, r, v0, v1)) in comps.iter().enumerate().take(M) {
             let row = if T == NONE {
@@ -1384,24 +1391,7 @@ mod tests {
             others.push((x3, p3));
         }
         for (x, p) in &others {
-            for i in 0..NT {
-                proptest::prop_assert_eq!(x1[i].to_bits(), x[i].to_bits(), "x {}", i);
-            }
-            for c in 0..NT {
-                for r in 0..NT {
-                    if r < rows_kept::<NT>(c) {
-                        proptest::prop_assert_eq!(
-                            p1[(r, c)].to_bits(),
-                            p[(r, c)].to_bits(),
-                            "({}, {})",
-                            r,
-                            c
-                        );
-                    } else {
-                        proptest::prop_assert!(p1[(r, c)].is_nan() && p[(r, c)].is_nan());
-                    }
-                }
-            }
+            same_kept_bits(&x1, &p1, x, p)?;
         }
         Ok(())
     }
