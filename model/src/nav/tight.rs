@@ -266,43 +266,110 @@ pub fn bias_caps(cfg: &NavConfig) -> StateN {
 /// Gauss–Markov decay factors e^{−dt/τ} (1 on the navigation states and the buoy positions,
 /// which are driven, not decaying).
 pub fn decay(cfg: &NavConfig, dt: f64) -> StateN {
-    let mut d = StateN::from_element(1.0);
-    let a = (-dt / cfg.imu_bias_tau).exp();
-    let b = (-dt / cfg.attitude_bias_tau).exp();
-    let g = (-dt / cfg.rate_bias_tau).exp();
-    for i in 0..3 {
-        d[IMU_BIAS + i] = a;
-        d[ATT_BIAS + i] = b;
-        d[GYRO_BIAS + i] = g;
+    DecayInputs::of(cfg, dt).factors()
+}
+
+/// Everything [`decay`] reads: the step and the time constants (the vertical current's
+/// only while that state is on). The factors are computed from this alone
+/// ([`DecayInputs::factors`]), so [`DecayMemo`]'s key, its bits, cannot miss an input.
+#[derive(Clone, Copy)]
+struct DecayInputs {
+    dt: f64,
+    imu_bias_tau: f64,
+    attitude_bias_tau: f64,
+    rate_bias_tau: f64,
+    range_scale_tau: f64,
+    /// `None` while the vertical-current state is off.
+    vertical_current_tau: Option<f64>,
+    current_tau: f64,
+    surface_current_tau: f64,
+    range_bias_tau: f64,
+}
+
+impl DecayInputs {
+    #[inline(always)]
+    fn of(cfg: &NavConfig, dt: f64) -> Self {
+        Self {
+            dt,
+            imu_bias_tau: cfg.imu_bias_tau,
+            attitude_bias_tau: cfg.attitude_bias_tau,
+            rate_bias_tau: cfg.rate_bias_tau,
+            range_scale_tau: cfg.range_scale_tau,
+            vertical_current_tau: vertical_current_on(cfg).then_some(cfg.vertical_current_tau),
+            current_tau: cfg.current_tau,
+            surface_current_tau: cfg.surface_current_tau,
+            range_bias_tau: cfg.range_bias_tau,
+        }
     }
-    d[RANGE_SCALE] = (-dt / cfg.range_scale_tau).exp();
-    // off (σ = 0): a constant zero, not decaying (its 10⁻¹⁴ variance floor would otherwise
-    // decay into subnormals over an hour)
-    d[VERTICAL_CURRENT] = if vertical_current_on(cfg) {
-        (-dt / cfg.vertical_current_tau).exp()
-    } else {
-        1.0
-    };
-    let c = (-dt / cfg.current_tau).exp();
-    let sc = (-dt / cfg.surface_current_tau).exp();
-    for i in 0..2 {
-        d[CURRENT + i] = c;
-        d[SURFACE + i] = sc;
+
+    /// The inputs' bits (equal bits, equal factors: `==` on f64 would take −0 for +0 and
+    /// never match a NaN). Destructured whole, so a new input is a compile error here.
+    #[inline(always)]
+    fn bits(&self) -> [u64; 10] {
+        let Self {
+            dt,
+            imu_bias_tau,
+            attitude_bias_tau,
+            rate_bias_tau,
+            range_scale_tau,
+            vertical_current_tau,
+            current_tau,
+            surface_current_tau,
+            range_bias_tau,
+        } = *self;
+        [
+            dt.to_bits(),
+            imu_bias_tau.to_bits(),
+            attitude_bias_tau.to_bits(),
+            rate_bias_tau.to_bits(),
+            range_scale_tau.to_bits(),
+            u64::from(vertical_current_tau.is_some()),
+            vertical_current_tau.map_or(0, f64::to_bits),
+            current_tau.to_bits(),
+            surface_current_tau.to_bits(),
+            range_bias_tau.to_bits(),
+        ]
     }
-    let rb = (-dt / cfg.range_bias_tau).exp();
-    for i in 0..BUOY_STATES {
-        d[BUOY + 3 * i + 2] = rb;
+
+    /// [`decay`]'s factors.
+    fn factors(&self) -> StateN {
+        let dt = self.dt;
+        let mut d = StateN::from_element(1.0);
+        let a = (-dt / self.imu_bias_tau).exp();
+        let b = (-dt / self.attitude_bias_tau).exp();
+        let g = (-dt / self.rate_bias_tau).exp();
+        for i in 0..3 {
+            d[IMU_BIAS + i] = a;
+            d[ATT_BIAS + i] = b;
+            d[GYRO_BIAS + i] = g;
+        }
+        d[RANGE_SCALE] = (-dt / self.range_scale_tau).exp();
+        // off (σ = 0): a constant zero, not decaying (its 10⁻¹⁴ variance floor would
+        // otherwise decay into subnormals over an hour)
+        d[VERTICAL_CURRENT] = self
+            .vertical_current_tau
+            .map_or(1.0, |tau| (-dt / tau).exp());
+        let c = (-dt / self.current_tau).exp();
+        let sc = (-dt / self.surface_current_tau).exp();
+        for i in 0..2 {
+            d[CURRENT + i] = c;
+            d[SURFACE + i] = sc;
+        }
+        let rb = (-dt / self.range_bias_tau).exp();
+        for i in 0..BUOY_STATES {
+            d[BUOY + 3 * i + 2] = rb;
+        }
+        d
     }
-    d
 }
 
 /// [`decay`] of the last configuration and step it was asked for, kept: its seven
 /// exponentials were ≈ 400 instructions of every default-mode prediction (≈ 1.5 % of the
 /// cycle, callgrind), for factors that change only with `dt` (constant at a steady rate)
-/// and the time constants. Keyed by the bits of `dt` and of every input of [`decay`], so a
-/// step with another `dt` or configuration computes them again: the same bits as [`decay`]
-/// whatever the caller passes. Not part of the filter's state (serde-skipped, equal to
-/// every other memo).
+/// and the time constants. Keyed by the bits of `DecayInputs`, every input of [`decay`],
+/// so a step with another `dt` or configuration computes them again: the same bits as
+/// [`decay`] whatever the caller passes. Not part of the filter's state (serde-skipped,
+/// equal to every other memo).
 #[derive(Clone, Copy)]
 pub struct DecayMemo {
     key: Option<[u64; 10]>,
@@ -322,20 +389,10 @@ impl DecayMemo {
     /// [`decay`]`(cfg, dt)`.
     #[inline]
     pub fn get(&mut self, cfg: &NavConfig, dt: f64) -> &StateN {
-        let key = [
-            dt.to_bits(),
-            cfg.imu_bias_tau.to_bits(),
-            cfg.attitude_bias_tau.to_bits(),
-            cfg.rate_bias_tau.to_bits(),
-            cfg.range_scale_tau.to_bits(),
-            u64::from(vertical_current_on(cfg)),
-            cfg.vertical_current_tau.to_bits(),
-            cfg.current_tau.to_bits(),
-            cfg.surface_current_tau.to_bits(),
-            cfg.range_bias_tau.to_bits(),
-        ];
+        let inputs = DecayInputs::of(cfg, dt);
+        let key = inputs.bits();
         if self.key != Some(key) {
-            self.d = decay(cfg, dt);
+            self.d = inputs.factors();
             self.key = Some(key);
         }
         &self.d
