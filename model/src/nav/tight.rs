@@ -1158,7 +1158,13 @@ pub fn batch_with(
 }
 
 /// [`batch_with`] into an empty batch `b` (the update reads it where it was built, without
-/// the copy a returned batch costs); false where [`batch_with`] gives `None`.
+/// the copy a returned batch costs); false where [`batch_with`] gives `None`. Inlined into
+/// [`TightFilter::fuse_tracked`]: each arm then stores its rows with their indices and
+/// component count as constants, where the call wrote them through `push`'s run-time count
+/// (callgrind `cycle_ab cycle tight 20`: `fuse_tracked` with this ≈ 217 instructions a call
+/// out of line, ≈ 166 inlined). Returned by value instead, the batch was copied (`memcpy`,
+/// 320 bytes) into the caller's frame: slower than either.
+#[inline(always)]
 fn fill_batch(
     b: &mut Batch,
     x: &StateN,
