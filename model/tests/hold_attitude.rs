@@ -413,8 +413,8 @@
 //! rate and its low-frequency level for what the rate's persistence tells about u_r, and a
 //! white noise has one PSD: the remainder as a coloured state (a shaping state, N 38) is what
 //! gives both. The ninth session's prototype of that state (above) had r at 0.98–1.12 and u,
-//! θ worse, on a filter without the spread and F at k̂_D; not re-tried here (a state-layout
-//! change).
+//! θ worse, on a filter without the spread and F at k̂_D; not re-tried here nor in the
+//! fourteenth session (a state-layout change).
 //!
 //! Also measured and not kept: the spread (`nav::tight::fin_remainder_spread`) weighted by
 //! 1 − s², s = erf(û_r/(σ_u√2)) (the spread is the open-loop growth of u_r's error where the
@@ -424,6 +424,54 @@
 //! (θ 1.08–1.10); with the pitch row's share re-chosen 0.25 / 0.3, 90 % (11.97) / 91 % (11.92);
 //! on seeds 201–400 (`FROM=201`, not used to choose) 74 / 75 / 76 % (12.28 / 12.21 / 12.15;
 //! 18–22 % above) at 0.2 / 0.25 / 0.3 against 83 % (11.88) as shipped: it does not hold out.
+//!
+//! # Measured, not kept: the closed-loop κ blended by the slope (fourteenth session, on 2adae62)
+//!
+//! The closed-loop κ on the rate rows only where the remainder is not at the kink: per row
+//! κ = w·κ_cl + (1 − w)·κ_now, κ_now the shipped one (τ on r, κ_qs + 0.2·(τ − κ_qs) on q),
+//! κ_cl = 1/(1/τ + β/2), β = λ + P_ii/R_i (the scalar Kalman–Bucy loop's rate under the gyro:
+//! λ = −F_ii at the step's F, P_ii the filter's P_k|k, R_i the gyro's white-noise PSD σ²/rate,
+//! `scenario::tuning::velocity_measurement_psd`, 5·10⁻⁷ rad²/s on field; the test
+//! `a_gyro_held_rate_is_conservative_under_the_white_equivalent_at_tau` uses the same β),
+//! applied to g's row as √(κ/κ_now) after `filter_fin_remainder`, so the covariance
+//! prediction, the smoother and `hold_rate_budget` see it; s = erf(û_r/(σ√2)) at σ_u (the
+//! filter's σ of u_r) or σ_e (with the spread, the σ Var e is taken at). A prototype behind
+//! environment switches (branch `fin-kappa-proto`, e49af14; not on main). `RUNS=200
+//! EDGES=20,80,100,120,150,180,240,300 … hold_nees_blocks`, the 12-D NEES's % of the steps
+//! inside over 20–300 s / mean (the step-weighted sum of the windows, which reproduces the
+//! shipped 88.7 % / 11.93), seeds 1–200 and 201–400, and per window 80–100 / 100–120 / 120–150
+//! / 150–180 / 180–240 / 240–300 s (seeds 1–200: NEES, % inside):
+//!
+//! | weight w of κ_cl (rows) | 1–200 | 201–400 | 80–100 | 100–120 | 120–150 | 150–180 | 180–240 | 240–300 | q, r after 80 s |
+//! |---|---|---|---|---|---|---|---|---|---|
+//! | 0, as shipped | 88.7 % / 11.93 | 83.5 % / 11.88 | 11.35 (43) | 11.71 (83) | 12.18 (94) | 12.10 (98) | 12.03 (92) | 11.78 (88) | 0.77–0.83, 0.73–0.78 |
+//! | s² at σ_u (r) | 89.4 % / 11.92 | 83.4 % / 12.00 | 11.38 (48) | 11.63 (80) | 12.16 (95) | 12.07 (98) | 12.06 (92) | 11.75 (91) | 0.75–0.81, 0.73–0.83 |
+//! | s² at σ_e (r) | 89.4 % / 11.91 | 85.6 % / 11.88 | 11.40 (50) | 11.65 (81) | 12.15 (94) | 12.07 (99) | 12.03 (92) | 11.75 (90) | 0.76–0.82, 0.73–0.80 |
+//! | \|s\| at σ_e (r) | 89.9 % / 11.89 | 85.4 % / 11.88 | 11.41 (51) | 11.67 (84) | 12.06 (96) | 12.03 (99) | 12.00 (93) | 11.70 (89) | 0.75–0.81, 0.73–0.81 |
+//! | 1 − Var e(û_r, σ_e)/Var e(0, σ_e) (r) | 89.2 % / 11.93 | 85.0 % / 11.89 | 11.39 (47) | 11.65 (81) | 12.18 (93) | 12.10 (98) | 12.04 (92) | 11.78 (90) | 0.76–0.82, 0.73–0.80 |
+//! | 1 − s² at σ_u (r: closed at the kink) | 88.8 % / 11.93 | 78.1 % / 11.73 | 11.34 (42) | 11.46 (67) | 11.99 (91) | 12.11 (91) | 11.97 (96) | 12.01 (95) | 0.73–0.79, 0.73–0.80 |
+//! | 1 − s² at σ_e (r) | 88.5 % / 12.02 | | 11.41 (49) | 11.60 (86) | 12.18 (88) | 12.28 (90) | 12.30 (88) | 11.86 (95) | 0.72–0.78, 0.74–0.82 |
+//! | s² at σ_u (q and r) | 77.9 % / 12.20 | | 11.47 (53) | 12.18 (84) | 12.68 (44) | 12.28 (88) | 12.19 (88) | 12.31 (69) | 0.78–0.84, 0.73–0.82 |
+//! | s² at σ_e (q and r) | 88.2 % / 11.96 | | 11.42 (46) | 11.65 (82) | 12.24 (90) | 12.16 (94) | 12.08 (91) | 11.80 (91) | 0.77–0.83, 0.73–0.80 |
+//! | s² at σ_e (q) | 87.3 % / 11.97 | | 11.34 (43) | 11.69 (84) | 12.25 (90) | 12.18 (92) | 12.09 (90) | 11.83 (89) | 0.77–0.84, 0.73–0.78 |
+//! | 1 (r: always closed) | 27.4 % / 17.88 | | 11.63 (68) | 12.92 (58) | 18.78 (0) | 24.53 (0) | 20.51 (0) | 20.96 (0) | 0.71–0.76, 0.88–0.92 |
+//! | 1 (q and r) | 25.4 % / 19.82 | | 11.89 (86) | 13.10 (38) | 21.50 (0) | 27.14 (0) | 24.19 (0) | 23.37 (0) | 0.80–0.87, 0.86–0.91 |
+//!
+//! (Also: w = s at σ_u 88.5 % / 11.89, √s 77.7 %; at σ_e w = √s 88.2 %; with the pitch row's
+//! share re-chosen under w = s² or |s| at σ_e, 0.15 / 0.25 / 0.3: 88.2 / 88.8 / 87.0 % and
+//! 89.9 / 87.8 / 85.2 %; under 1 − s² at σ_u, 0.1 / 0.15 / 0.25: 87.5 / 88.9 / 88.7 %.) None
+//! reaches 90 % on seeds 1–200; the best on both sets (s² or |s| at σ_e on r: 89.4 / 85.6 %,
+//! 89.9 / 85.4 %) moves the deceleration 43 → 50–51 % and r there 0.78 → 0.80–0.81, and leaves r at
+//! 0.73 through the hold. Why a blend cannot do it: the rates' remainder is large where Var e
+//! is, at the kink, and a weight that keeps κ near τ there (to bound the information on u_r,
+//! the thirteenth session's finding, reproduced at 200 runs by the "always closed" rows: u at
+//! 1.9–2.8 of its σ after 120 s) keeps it near τ exactly where it sets P_rr; away from the
+//! kink κ_cl acts on a remainder too small to move r. The weight the other way (closed at the
+//! kink) takes u and θ to 1.0 (0.87–1.02, 0.97–1.03) but 100–120 s to 67 % and seeds 201–400 to
+//! 78 %. The pitch row likewise: q at 0.72–0.84 under every blend, and the blend on q costs
+//! the hold (120–150 s 90 % at σ_e, 44 % at σ_u, θ to 1.10). The shaping state (a Gauss–Markov ε for e, N 38: the one model with the rate's
+//! variance and the low-frequency level both) was not re-tried this session either (the time
+//! went to the blends; the ninth session's figures above are the only ones for it).
 
 mod support;
 
