@@ -127,28 +127,39 @@ impl NisWindow {
         }
     }
 
-    /// Moves the window to time `t` (bins older than the window are emptied).
+    /// Moves the window to time `t` (bins older than the window are emptied). The test
+    /// inlined, the move out of line: the monitor reads the window three times a push
+    /// (an add and the two means) and moves it once in ten of its bins' widths, so the call
+    /// was most of the cost (callgrind `cycle_ab cycle tight 20`: ≈ 39 000 calls of ≈ 7
+    /// instructions and their set-up).
+    #[inline(always)]
     fn roll(&mut self, t: f64, window: f64) {
         let width = window / BINS as f64;
         if !(t - self.bin_t0 < width) {
-            let steps = ((t - self.bin_t0) / width).floor();
-            let n = if steps.is_finite() {
-                (steps as usize).min(BINS)
-            } else {
-                BINS
-            };
-            for _ in 0..n {
-                self.head = (self.head + 1) % BINS;
-                self.nis[self.head] = 0.0;
-                self.dof[self.head] = 0.0;
-            }
-            self.bin_t0 = if n == BINS {
-                t
-            } else {
-                self.bin_t0 + n as f64 * width
-            };
-            self.total = [self.nis.iter().sum(), self.dof.iter().sum()];
+            self.roll_bins(t, width);
         }
+    }
+
+    /// [`NisWindow::roll`]'s move: at least one bin's width since the current bin began.
+    #[inline(never)]
+    fn roll_bins(&mut self, t: f64, width: f64) {
+        let steps = ((t - self.bin_t0) / width).floor();
+        let n = if steps.is_finite() {
+            (steps as usize).min(BINS)
+        } else {
+            BINS
+        };
+        for _ in 0..n {
+            self.head = (self.head + 1) % BINS;
+            self.nis[self.head] = 0.0;
+            self.dof[self.head] = 0.0;
+        }
+        self.bin_t0 = if n == BINS {
+            t
+        } else {
+            self.bin_t0 + n as f64 * width
+        };
+        self.total = [self.nis.iter().sum(), self.dof.iter().sum()];
     }
 
     /// Adds one innovation of `dof` degrees of freedom at time `t` (a gated one capped).
