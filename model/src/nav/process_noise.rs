@@ -149,6 +149,56 @@ pub fn below_damped_lag_psd(t: f64, a: f64, cbrt_4r: f64, lambda: f64) -> bool {
     cbrt_4r > 0.0 && bound.is_normal() && g <= bound
 }
 
+/// Largest magnitude of a velocity, rate, damping coefficient or σ that
+/// [`damping_is_finite`] accepts.
+const DAMPING_BOUND: f64 = 1e30;
+
+/// True when `d.damping(ν₁, ν₂)` ([`crate::vehicle::damping::DampingCoefficients::damping`])
+/// is finite in every row for `nu` = [ν₁; ν₂], known from bounds alone (false: not known).
+///
+/// Why it holds: with every |ν_i|, every coefficient (k_D, k_L, the rotational K and K_pp,
+/// k_f, x_f) and every positive σ of the statistical linearisation at most B = 10³⁰, each
+/// factor of eq. (22) is finite and bounded: |u| or E|u| ≤ 2B (erf in [−1, 1], the density
+/// term at most σ), x|x| or E[x|x|] ≤ 3B² (the same), so the stabilisers' coefficient is
+/// at most 2B², their cross-flows 2B², their forces 4B⁴, and the largest row, x_f times
+/// the heave force, 4B⁵ = 4·10¹⁵⁰, far below f64's 1.8·10³⁰⁸. A σ that is not positive
+/// (zero, negative, NaN) takes the exact |u| and x|x|. A NaN anywhere fails the bounds.
+/// Why: the mismatch bound multiplies D by the damping error, zero on the paper mission, so
+/// D itself is not needed there — only that +0·|D_i| is +0 and not NaN.
+#[inline]
+fn damping_is_finite(d: &crate::vehicle::damping::DampingCoefficients, nu: [f64; 6]) -> bool {
+    let b = DAMPING_BOUND;
+    let (rl, rq) = (&d.rot_linear, &d.rot_quadratic);
+    let values = [
+        nu[0],
+        nu[1],
+        nu[2],
+        nu[3],
+        nu[4],
+        nu[5],
+        d.k_axial,
+        d.k_lateral,
+        d.fin_lift,
+        d.fin_x,
+        rl.x,
+        rl.y,
+        rl.z,
+        rq.x,
+        rq.y,
+        rq.z,
+    ];
+    let mut ok = true;
+    for x in values {
+        ok &= x.abs() <= b;
+    }
+    // a σ the linearisation takes (> 0) must be bounded; any other takes the exact form
+    let [s0, s1, s2] = d.drag_sigma;
+    for s in [s0, s1, s2, d.fin_speed_sigma] {
+        ok &= !(s > b);
+    }
+    ok
+}
+
 /// One prediction step as the per-step model reads it.
 #[derive(Debug, Clone, Copy)]
 pub struct Step<'a> {
@@ -405,6 +455,18 @@ impl ProcessNoise {
         vehicle: &Vehicle,
         step: &Step,
     ) -> [f64; 6] {
+        self.mismatch_acceleration_with::<true>(cn, vehicle, step)
+    }
+
+    /// [`ProcessNoise::mismatch_acceleration`]; `SKIP`: D(ν_r)ν_r left out where its term
+    /// is known to be +0 (false: always evaluated, the reference the test compares with).
+    #[inline(always)]
+    fn mismatch_acceleration_with<const SKIP: bool>(
+        &self,
+        cn: &CommandNoise,
+        vehicle: &Vehicle,
+        step: &Step,
+    ) -> [f64; 6] {
         let Step {
             f,
             x,
@@ -422,10 +484,18 @@ impl ProcessNoise {
             x[8] - (r(0, 2) * c_n + r(1, 2) * c_e),
         );
         let (p, q, rr) = (x[9], x[10], x[11]);
-        // eq. (22) at ν_r
-        let d = vehicle
-            .damping
-            .damping(&Vector3::new(u, v, w), &Vector3::new(p, q, rr));
+        // eq. (22) at ν_r, where its error enters: with a damping error of +0 its term is
+        // +0·|D_i| = +0 for a finite D, which `damping_is_finite` proves without it
+        let d = if SKIP
+            && cn.damping_error.to_bits() == 0
+            && damping_is_finite(&vehicle.damping, [u, v, w, p, q, rr])
+        {
+            Vector6::zeros()
+        } else {
+            vehicle
+                .damping
+                .damping(&Vector3::new(u, v, w), &Vector3::new(p, q, rr))
+        };
         // eq. (16)'s coefficients' errors times the products of ν_r they multiply
         let m = &cn.mass_error;
         let c = &cn.coriolis_error;
@@ -690,6 +760,159 @@ mod tests {
         assert!((consistent - 1.0).abs() < 0.05, "damped: {consistent}");
         let undamped = run(q0);
         assert!(undamped < 0.85, "undamped: {undamped}");
+    }
+
+    /// `damping_is_finite` is never wrong: wherever it says so, every row of
+    /// `DampingCoefficients::damping` is finite — 200 000 seeded draws of ν, the coefficients
+    /// and the σs log-uniform up to and beyond the bound (10⁻³⁰⁰…10⁶⁰, either sign), the
+    /// special values (0, NaN, ±∞, subnormals) among them, the σs also zero or negative. It
+    /// must also say so for every draw plainly within the bound, or it would save nothing.
+    #[test]
+    fn damping_is_finite_never_claims_wrongly() {
+        use rand::Rng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
+        let special = [
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            1e-310,
+            5e-324,
+        ];
+        let value = |rng: &mut rand_chacha::ChaCha8Rng, hi: f64| -> f64 {
+            if rng.gen_range(0..40) == 0 {
+                return special[rng.gen_range(0..special.len())];
+            }
+            let m = 10f64.powf(rng.gen_range(-300.0..hi));
+            if rng.gen_bool(0.5) {
+                -m
+            } else {
+                m
+            }
+        };
+        let base = Vehicle::mmt300().damping;
+        let (mut claimed, mut plains) = (0u32, 0u32);
+        for k in 0..200_000u32 {
+            // a third near the bound from either side, the rest over the ordinary range too
+            let hi = if k % 3 == 0 { 31.0 } else { 60.0 };
+            let mut d = base;
+            d.k_axial = value(&mut rng, hi);
+            d.k_lateral = value(&mut rng, hi);
+            d.fin_lift = value(&mut rng, hi);
+            d.fin_x = value(&mut rng, hi);
+            for i in 0..3 {
+                d.rot_linear[i] = value(&mut rng, hi);
+                d.rot_quadratic[i] = value(&mut rng, hi);
+                d.drag_sigma[i] = if k % 2 == 0 { 0.0 } else { value(&mut rng, hi) };
+            }
+            d.fin_speed_sigma = if k % 4 < 2 { 0.0 } else { value(&mut rng, hi) };
+            let nu: [f64; 6] = std::array::from_fn(|_| value(&mut rng, hi));
+            let v1 = Vector3::new(nu[0], nu[1], nu[2]);
+            let v2 = Vector3::new(nu[3], nu[4], nu[5]);
+            let plain = nu
+                .iter()
+                .chain([d.k_axial, d.k_lateral, d.fin_lift, d.fin_x].iter())
+                .chain(d.rot_linear.iter())
+                .chain(d.rot_quadratic.iter())
+                .chain(d.drag_sigma.iter())
+                .chain([d.fin_speed_sigma].iter())
+                .all(|x| x.is_finite() && x.abs() <= 1e29);
+            if damping_is_finite(&d, nu) {
+                claimed += 1;
+                let out = d.damping(&v1, &v2);
+                assert!(
+                    out.iter().all(|x| x.is_finite()),
+                    "ν {nu:?}, {d:?}: {out:?}"
+                );
+            } else {
+                assert!(!plain, "ν {nu:?}, {d:?} plainly within the bound");
+            }
+            plains += u32::from(plain);
+        }
+        assert!(
+            plains > 10_000 && claimed >= plains,
+            "{claimed} claimed, {plains} plain"
+        );
+        // the vehicle's own coefficients at ordinary speeds
+        let mut d = base;
+        d.drag_sigma = [0.02, 0.01, 0.005];
+        d.fin_speed_sigma = 0.03;
+        assert!(damping_is_finite(&d, [1.5, -0.1, 0.05, 0.01, -0.02, 0.03]));
+    }
+
+    /// The mismatch bound with D(ν_r)ν_r left out where its term is +0 is the bound with D
+    /// evaluated, bit for bit (a NaN for a NaN): 20 000 seeded steps of the MMT-300's filter model (ν, the
+    /// rotation's rows, the current and F's damping columns drawn, one value in fifty NaN or
+    /// ±∞ or huge), with the damping error zero (the paper mission's), +0.1 and −0.0 (not
+    /// +0: evaluated), the drag's and the stabilisers' σ off and on.
+    #[test]
+    fn the_mismatch_bound_without_the_damping_is_the_bound_with_it() {
+        use rand::Rng;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(29);
+        let mut vehicle = Vehicle::mmt300();
+        let mut cn = CommandNoise {
+            enabled: true,
+            control_rate: 50.0,
+            thrust_error: 0.05,
+            mass_error: [1.0, 2.0, 2.0, 0.1, 0.2, 0.2],
+            coriolis_error: [1.0, 1.5, 0.5, 0.1, 0.2, 0.1],
+            restoring_error: [2.0, 0.1, 0.1, 0.2],
+            water_sigma: [0.01, 0.01, 0.005],
+            ..CommandNoise::default()
+        };
+        let mut noise = ProcessNoise::new(&vehicle, ProcessKind::Vehicle, &cn);
+        noise.command(
+            &[10.0, -5.0, 3.0, 8.0, -2.0, 1.0],
+            &Vector6::new(20.0, -1.0, 3.0, 0.1, -0.5, 0.7),
+        );
+        let odd = [f64::NAN, f64::INFINITY, -f64::INFINITY, 1e200, -1e300];
+        let draw = |rng: &mut rand_chacha::ChaCha8Rng, scale: f64| -> f64 {
+            if rng.gen_range(0..50) == 0 {
+                odd[rng.gen_range(0..odd.len())]
+            } else {
+                scale * rng.gen_range(-1.0..1.0)
+            }
+        };
+        let mut skipped = 0u32;
+        for k in 0..20_000u32 {
+            cn.damping_error = [0.0, 0.1, -0.0][k as usize % 3];
+            vehicle.damping.drag_sigma = if k % 2 == 0 {
+                [0.0; 3]
+            } else {
+                [0.02, 0.01, 0.005]
+            };
+            vehicle.damping.fin_speed_sigma = if k % 4 < 2 { 0.0 } else { 0.03 };
+            let mut f = SMatrix::<f64, 12, 12>::zeros();
+            for i in 0..3 {
+                for j in 0..3 {
+                    f[(i, 6 + j)] = draw(&mut rng, 1.0);
+                }
+            }
+            for i in 0..6 {
+                for j in 0..3 {
+                    f[(6 + i, 6 + j)] = draw(&mut rng, 2.0);
+                }
+            }
+            let x = State12::from_fn(|_, _| draw(&mut rng, 2.0));
+            let next = State12::from_fn(|i, _| x[i] + draw(&mut rng, 0.01));
+            let current = Vector3::new(draw(&mut rng, 0.5), draw(&mut rng, 0.5), 0.0);
+            let step = Step {
+                f: &f,
+                x: &x,
+                next: &next,
+                current: &current,
+                dt: 0.01,
+            };
+            let fast = noise.mismatch_acceleration_with::<true>(&cn, &vehicle, &step);
+            let full = noise.mismatch_acceleration_with::<false>(&cn, &vehicle, &step);
+            // (a NaN's sign and payload are the instruction order's, not the value's)
+            let bits = |a: [f64; 6]| a.map(|v| if v.is_nan() { None } else { Some(v.to_bits()) });
+            assert_eq!(bits(fast), bits(full), "step {k}: {fast:?} vs {full:?}");
+            skipped +=
+                u32::from(cn.damping_error.to_bits() == 0 && fast.iter().all(|a| a.is_finite()));
+        }
+        assert!(skipped > 3_000, "{skipped}");
     }
 
     /// `below_damped_lag_psd` is never wrong: wherever it says t lies below the damped lag
