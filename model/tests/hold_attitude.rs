@@ -130,7 +130,8 @@
 //! noise cannot give both r and ψ their variance: `FIN_TAU` (a local harness knob, not kept)
 //! 12 s gives r 0.80 / 0.76, ψ 0.93 / 0.95; the remainder off r 1.17 / 1.21 but ψ 1.16 /
 //! 2.12 (main 61809b1, 60 runs). The model that fits is the remainder as a coloured state (a
-//! Gauss–Markov shaping state driving ν through g): not done (a state-layout change).
+//! Gauss–Markov shaping state driving ν through g): prototyped in the fourteenth session and
+//! not kept (below, "Measured, not kept: the shaping state on today's filter").
 //!
 //! # The hold's θ and u above their σ after the drag change: what the one-step residual shows
 //!
@@ -413,8 +414,8 @@
 //! rate and its low-frequency level for what the rate's persistence tells about u_r, and a
 //! white noise has one PSD: the remainder as a coloured state (a shaping state, N 38) is what
 //! gives both. The ninth session's prototype of that state (above) had r at 0.98–1.12 and u,
-//! θ worse, on a filter without the spread and F at k̂_D; not re-tried here nor in the
-//! fourteenth session (a state-layout change).
+//! θ worse, on a filter without the spread and F at k̂_D; re-tried in the fourteenth session
+//! on today's filter (below, "Measured, not kept: the shaping state on today's filter").
 //!
 //! Also measured and not kept: the spread (`nav::tight::fin_remainder_spread`) weighted by
 //! 1 − s², s = erf(û_r/(σ_u√2)) (the spread is the open-loop growth of u_r's error where the
@@ -469,9 +470,52 @@
 //! kink κ_cl acts on a remainder too small to move r. The weight the other way (closed at the
 //! kink) takes u and θ to 1.0 (0.87–1.02, 0.97–1.03) but 100–120 s to 67 % and seeds 201–400 to
 //! 78 %. The pitch row likewise: q at 0.72–0.84 under every blend, and the blend on q costs
-//! the hold (120–150 s 90 % at σ_e, 44 % at σ_u, θ to 1.10). The shaping state (a Gauss–Markov ε for e, N 38: the one model with the rate's
-//! variance and the low-frequency level both) was not re-tried this session either (the time
-//! went to the blends; the ninth session's figures above are the only ones for it).
+//! the hold (120–150 s 90 % at σ_e, 44 % at σ_u, θ to 1.10).
+//!
+//! # Measured, not kept: the shaping state on today's filter (fourteenth session, on 273fb17)
+//!
+//! The stabilisers' remainder as a Gauss–Markov state ε (N 38, ε at index 37): the remainder
+//! of |u_r| = E|u_r| + s·δu_r + ε, stationary variance Var e of the step (at σ_e, with the
+//! spread), time τ/2 = 15 s (low-frequency PSD 2·Var e·τ/2 = τ·Var e, the white κ = τ's),
+//! entering ν̇ through ∂ν̇/∂ε = a·(1 + δk̂_D) (a = M⁻¹·k_f·(0, c_y, c_z, 0, −x_f c_z, x_f c_y)
+//! at x̂, F at k̂_D) in the mean and in Φ (the 6 × 1 congruence of the vertical current's,
+//! before the covariance prediction), in place of the white g·gᵀ on every row (the pitch
+//! row's κ_qs + 0.2·(τ − κ_qs) included: the restoring is in F). A prototype (branch
+//! `fin-shaping-proto`, 54554c1, knobs 6310e6c / 1365809, the pair diagnostic ac83757; not
+//! on main; no serialization, FMU or smoother). `RUNS=200 EDGES=20,80,100,120,150,180,240,300
+//! nice -n 10 cargo test --release -p auvnav-model --test hold_attitude -- --ignored
+//! --nocapture hold_nees_blocks` (and `FROM=201`), the 12-D NEES's % of the steps inside over
+//! 20–300 s / mean (the step-weighted sum of the windows), per window 20–80 / 80–100 /
+//! 100–120 / 120–150 / 150–180 / 180–240 / 240–300 s (NEES, % inside), and the ratios after
+//! 80 s:
+//!
+//! | | 1–200 | 201–400 | 20–80 | 80–100 | 100–120 | 120–150 | 150–180 | 180–240 | 240–300 | u, θ, q, r after 80 s |
+//! |---|---|---|---|---|---|---|---|---|---|---|
+//! | as shipped (the prototype with ε uncoupled, `SROWS=63`: the same figures) | 88.7 % / 11.93 | 83.5 % / 11.88 | 12.02 (96) | 11.35 (43) | 11.71 (83) | 12.18 (94) | 12.10 (98) | 12.03 (92) | 11.78 (88) | 0.87–0.98, 0.98–1.09, 0.77–0.83, 0.73–0.78 |
+//! | ε on every row | 37.7 % / 13.03 | 49.2 % / 12.71 | 12.28 (79) | 11.96 (94) | 12.35 (77) | 13.19 (22) | 13.74 (0) | 13.97 (5) | 12.97 (24) | 0.91–1.10, 1.01–1.13, 0.92–1.07, 0.93–0.99 |
+//! | ε, the pitch row's white kept (`SROWS=16`) | 57.2 % / 11.86 | 56.2 % / 11.64 | 12.05 (93) | 11.31 (39) | 11.22 (39) | 11.87 (35) | 12.22 (77) | 12.39 (54) | 11.33 (38) | 0.93–1.12, 0.91–1.01, 0.67–0.74, 0.92–0.97 |
+//! | ε on r only (`SROWS=31`) | 67.1 % / 12.04 | | 12.13 (86) | 11.48 (47) | 11.02 (14) | 12.34 (50) | 12.43 (70) | 12.45 (67) | 11.73 (80) | 0.88–1.07, 0.92–1.16, 0.69–0.74, 0.92–0.97 |
+//! | ε's time τ/4 (`STIME=0.25`) | 55.9 % / 12.62 | | 12.26 (79) | 11.93 (94) | 12.08 (90) | 12.83 (39) | 13.01 (26) | 13.19 (19) | 12.50 (69) | 0.87–0.99, 1.00–1.09, 0.91–1.03, 0.92–0.95 |
+//! | ε's time τ (`STIME=1`) | 28.6 % / 13.39 | | 12.26 (79) | 12.00 (93) | 12.61 (48) | 13.60 (7) | 14.32 (0) | 14.51 (1) | 13.57 (3) | 0.94–1.19, 1.02–1.15, 0.93–1.10, 0.93–1.02 |
+//! | ε's estimate not in the mean (`SMEAN=0`) | 28.2 % / 13.86 | | 12.17 (78) | 11.93 (95) | 12.69 (45) | 14.08 (12) | 16.26 (0) | 15.28 (0) | 13.84 (1) | 0.98–1.63, 0.99–1.12, 0.92–1.03, 0.92–1.02 |
+//! | ε's Var e at σ_u, no spread (`SSPREAD=0`) | 22.5 % / 16.69 | | 12.28 (79) | 12.26 (78) | 16.11 (0) | 17.11 (0) | 19.71 (0) | 19.55 (0) | 18.20 (0) | 0.99–1.95, 1.08–1.17, 0.96–1.10, 0.94–1.07 |
+//!
+//! Not kept: far below 90 % on both sets. What it shows: with the spread, ε makes every
+//! state's ratio 0.91–1.13 (q and r from 0.73–0.83 to 0.92–1.07, u and θ no longer run away
+//! as in the ninth session's, which the `SSPREAD=0` row reproduces: u to 1.95) and fixes the
+//! deceleration (80–100 s 43 → 94 %), yet the 12-D NEES goes above its bounds through the
+//! hold. The excess is not new: the 6-D NEES of each pair of blocks minus its two 3-D NEES
+//! (ac83757) puts the attitude–velocity cross term at +0.28 / +0.34 / +0.47 / +0.60 / +0.50 in
+//! 100–120 … 240–300 s with ε against +0.35 / +0.35 / +0.46 / +0.46 / +0.53 as shipped (every
+//! other pair within ±0.25 in both); what changed is the velocity and rate blocks' 3-D NEES,
+//! 2.61 / 2.36 → 3.12 / 3.04 at 150–180 s (the attitude block 3.19 → 3.30). As shipped the
+//! under-confident q and r (and v, w) offset the overconfident attitude–velocity
+//! correlation (θ's error correlated with u, above); with the rates made consistent nothing
+//! offsets it (the pairs' figures suggest; the 12-D NEES is not exactly the blocks' and pairs'
+//! sum). The shaping state fits the rates; on its own it is worse than shipped.
+//! So the 90 % would need the attitude–velocity term (θ against u_r) fixed with it. The
+//! transit (20–80 s, 96 → 79 %) moves too, where Var e is small: not looked into (a guess,
+//! not measured: ε carries what it took up at the start's kink crossing past 20 s).
 
 mod support;
 
