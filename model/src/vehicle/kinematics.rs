@@ -53,22 +53,107 @@ impl EulerTrig {
     /// δ = to − from when |δ| ≤ [`STEP_MAX`] (an RK4 stage moves the angles by rate × dt/2,
     /// ~10⁻³ rad), which costs a few products instead of a `sin_cos` call; otherwise by
     /// `sin_cos`. The values agree with `sin_cos`'s to a few ulps (10⁻¹⁶), not to the bit.
+    ///
+    /// On x86-64 φ and θ go through the same operations two lanes at a time (SSE2, the
+    /// baseline: no run-time check), ψ as before: the same bits as [`Self::stepped_scalar`]
+    /// (a test compares them), fewer instructions in the truth's RK4 stages.
     #[inline(always)]
     pub fn stepped(&self, from: [f64; 3], to: [f64; 3]) -> Self {
-        let one = |(sa, ca): (f64, f64), a: f64, b: f64| {
-            let d = b - a;
-            if d.abs() <= STEP_MAX {
-                let (sd, cd) = small_sin_cos(d);
-                (sa * cd + ca * sd, ca * cd - sa * sd)
-            } else {
-                b.sin_cos()
-            }
-        };
-        Self {
-            phi: one(self.phi, from[0], to[0]),
-            theta: one(self.theta, from[1], to[1]),
-            psi: one(self.psi, from[2], to[2]),
+        #[cfg(target_arch = "x86_64")]
+        {
+            self.stepped_sse2(from, to)
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            self.stepped_scalar(from, to)
+        }
+    }
+
+    /// [`Self::stepped`] with φ and θ as the two lanes of SSE2 registers: per lane the
+    /// scalar form's operations in its order (no FMA), a lane beyond [`STEP_MAX`] (or not
+    /// finite) by `sin_cos`.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    #[allow(
+        unsafe_code,
+        reason = "SSE2 intrinsics (the x86-64 baseline) on local arrays"
+    )]
+    fn stepped_sse2(&self, from: [f64; 3], to: [f64; 3]) -> Self {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of the x86-64 baseline; the loads and stores are of local
+        // two-element arrays.
+        unsafe {
+            let a = _mm_loadu_pd([from[0], from[1]].as_ptr());
+            let b = _mm_loadu_pd([to[0], to[1]].as_ptr());
+            let sa = _mm_loadu_pd([self.phi.0, self.theta.0].as_ptr());
+            let ca = _mm_loadu_pd([self.phi.1, self.theta.1].as_ptr());
+            let d = _mm_sub_pd(b, a);
+            let abs = _mm_and_pd(d, _mm_castsi128_pd(_mm_set1_epi64x(i64::MAX)));
+            let small = _mm_movemask_pd(_mm_cmple_pd(abs, _mm_set1_pd(STEP_MAX)));
+            // small_sin_cos, lane by lane
+            let d2 = _mm_mul_pd(d, d);
+            let sd = _mm_add_pd(
+                d,
+                _mm_mul_pd(
+                    _mm_mul_pd(d, d2),
+                    _mm_add_pd(
+                        _mm_set1_pd(-1.0 / 6.0),
+                        _mm_mul_pd(d2, _mm_set1_pd(1.0 / 120.0)),
+                    ),
+                ),
+            );
+            let inner = _mm_sub_pd(
+                _mm_set1_pd(1.0 / 24.0),
+                _mm_mul_pd(d2, _mm_set1_pd(1.0 / 720.0)),
+            );
+            let cd = _mm_add_pd(
+                _mm_set1_pd(1.0),
+                _mm_mul_pd(d2, _mm_add_pd(_mm_set1_pd(-0.5), _mm_mul_pd(d2, inner))),
+            );
+            let s = _mm_add_pd(_mm_mul_pd(sa, cd), _mm_mul_pd(ca, sd));
+            let c = _mm_sub_pd(_mm_mul_pd(ca, cd), _mm_mul_pd(sa, sd));
+            let (mut sv, mut cv) = ([0.0f64; 2], [0.0f64; 2]);
+            _mm_storeu_pd(sv.as_mut_ptr(), s);
+            _mm_storeu_pd(cv.as_mut_ptr(), c);
+            let mut phi = (sv[0], cv[0]);
+            let mut theta = (sv[1], cv[1]);
+            if small != 0b11 {
+                if small & 1 == 0 {
+                    phi = to[0].sin_cos();
+                }
+                if small & 2 == 0 {
+                    theta = to[1].sin_cos();
+                }
+            }
+            Self {
+                phi,
+                theta,
+                psi: stepped_one(self.psi, from[2], to[2]),
+            }
+        }
+    }
+
+    /// [`Self::stepped`] angle by angle (the reference the SSE2 form is tested against; the
+    /// form elsewhere).
+    #[inline(always)]
+    pub fn stepped_scalar(&self, from: [f64; 3], to: [f64; 3]) -> Self {
+        Self {
+            phi: stepped_one(self.phi, from[0], to[0]),
+            theta: stepped_one(self.theta, from[1], to[1]),
+            psi: stepped_one(self.psi, from[2], to[2]),
+        }
+    }
+}
+
+/// One angle of [`EulerTrig::stepped`]: sin and cos of `b` from those of `a`.
+#[inline(always)]
+fn stepped_one((sa, ca): (f64, f64), a: f64, b: f64) -> (f64, f64) {
+    let d = b - a;
+    if d.abs() <= STEP_MAX {
+        let (sd, cd) = small_sin_cos(d);
+        (sa * cd + ca * sd, ca * cd - sa * sd)
+    } else {
+        b.sin_cos()
     }
 }
 
@@ -227,6 +312,43 @@ mod tests {
         assert!(worst <= 4e-16, "{worst}");
         let nan = EulerTrig::new(0.1, 0.2, 0.3).stepped([0.1, 0.2, 0.3], [f64::NAN, 0.2, 0.3]);
         assert!(nan.phi.0.is_nan() && nan.theta == (0.2f64).sin_cos());
+    }
+
+    /// The SSE2 form of `stepped` is the scalar one bit for bit: 400 000 seeded angle pairs,
+    /// steps within and beyond the limit (either lane or both), NaN and ±∞ among them.
+    #[test]
+    fn stepped_is_the_scalar_form_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+        let odd = [f64::NAN, f64::INFINITY, -f64::INFINITY, 0.0, -0.0];
+        let bits = |t: &EulerTrig| {
+            [t.phi.0, t.phi.1, t.theta.0, t.theta.1, t.psi.0, t.psi.1].map(|v| {
+                if v.is_nan() {
+                    None
+                } else {
+                    Some(v.to_bits())
+                }
+            })
+        };
+        for k in 0..400_000u32 {
+            let from: [f64; 3] = std::array::from_fn(|_| rng.gen_range(-7.0..7.0));
+            let to: [f64; 3] = std::array::from_fn(|i| {
+                let scale = if (k >> i) % 5 == 0 {
+                    2.0 * STEP_MAX
+                } else {
+                    STEP_MAX
+                };
+                match rng.gen_range(0..200) {
+                    0 => odd[rng.gen_range(0..odd.len())],
+                    1 => from[i] + STEP_MAX,
+                    2 => from[i] - STEP_MAX,
+                    _ => from[i] + scale * rng.gen_range(-1.0..1.0),
+                }
+            });
+            let base = EulerTrig::new(from[0], from[1], from[2]);
+            let (got, want) = (base.stepped(from, to), base.stepped_scalar(from, to));
+            assert_eq!(bits(&got), bits(&want), "{from:?} → {to:?}");
+        }
     }
 
     #[test]
