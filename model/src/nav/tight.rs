@@ -895,7 +895,9 @@ fn fin_remainder_at(
 /// 83.5 / 83.0 % (11.96 / 11.88 / 11.82), against 81.4 % (11.91) with the F at the model's
 /// damping and 0.1 (`tests/hold_attitude.rs`).
 /// The colour itself (a shaping state for e) is what this stands for; tried before the
-/// spread (`tests/hold_attitude.rs`) it made θ worse.
+/// spread (`tests/hold_attitude.rs`) it made θ worse; with the spread and this F (a
+/// prototype) it made q and r consistent but the hold's 12-D NEES overconfident (37.7 % of
+/// the steps inside on seeds 1–200), the θ–u_r cross term no longer offset by them.
 pub const RESTORED_LOW_FREQUENCY_SHARE: f64 = 0.2;
 
 /// Adds the white noise of vector `g` over `dt` to P's ν block: P_νν += g·gᵀ·dt (the
