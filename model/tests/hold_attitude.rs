@@ -516,6 +516,54 @@
 //! So the 90 % would need the attitude–velocity term (θ against u_r) fixed with it. The
 //! transit (20–80 s, 96 → 79 %) moves too, where Var e is small: not looked into (a guess,
 //! not measured: ε carries what it took up at the start's kink crossing past 20 s).
+//!
+//! # Located: the attitude–velocity excess is θ–w, from the remainder's rank-one Q (fourteenth session, on bf8d8c6)
+//!
+//! Per pair of single states i < j, over the steps of a window: the 2-D NEES of (e_i, e_j)
+//! under P's 2 × 2 block minus the two 1-D NEES (0 for a consistent P), the mean of
+//! e_i·e_j/√(P_ii·P_jj) ("z", the errors' correlation at P's σ) and of P_ij/√(P_ii·P_jj) ("P").
+//! A prototype (branch `fin-pairs-proto`, 345b228 on ac83757, with switches in
+//! `TightFilter::predict`; not on main). `RUNS=200 EDGES=20,80,100,120,150,180,240,300 nice -n
+//! 19 cargo test --release -p auvnav-model --test hold_attitude -- --ignored --nocapture
+//! hold_nees_blocks` (and `FROM=201`). As shipped, after 100 s one pair carries the excess:
+//! θ–w, per window 100–120 / 120–150 / 150–180 / 180–240 / 240–300 s +0.26 / +0.24 / +0.39 /
+//! +0.40 / +0.45 (z +0.44 / +0.54 / +0.55 / +0.59 / +0.56 against P +0.55 / +0.59 / +0.70 /
+//! +0.72 / +0.72) on seeds 1–200, +0.27 / +0.29 / +0.32 / +0.50 / +0.51 (z 0.44–0.57, P
+//! 0.54–0.72) on seeds 201–400: P ties w to θ more than the errors are tied. θ–u, φ–v, ψ–v
+//! and every other attitude–velocity pair within ±0.05 after 80 s (θ–u +0.08 at 120–150 s on
+//! 201–400 only); z–θ +0.05, w–q +0.06 / +0.07 in 100–150 s (z 0.17–0.19, P 0.32–0.34). (Also
+//! q–r +0.14…+0.25 with z and P both ≈ 0: a per-step correlation whose sign varies, not
+//! looked into.) Where P's θ–w correlation comes from, one switch at a time (seeds 1–200;
+//! 12-D NEES % inside over 20–300 s / mean, θ–w at 150–180 and 240–300 s, w after 100 s):
+//!
+//! | switch | 1–200 | θ–w 150–180 (z, P) | θ–w 240–300 (z, P) | w after 100 s |
+//! |---|---|---|---|---|
+//! | as shipped | 88.7 % / 11.93 | +0.39 (+0.55, +0.70) | +0.45 (+0.56, +0.72) | 0.93–0.97 |
+//! | F's ∂ẇ/∂θ zero (the current's rotation, the restoring heave; `PFTW=0`) | 88.6 % / 11.93 | +0.39 (+0.55, +0.70) | +0.45 (+0.56, +0.72) | 0.93–0.97 |
+//! | F's ∂ẇ/∂q and ∂q̇/∂w zero (`PFWQ=0`) | 32.1 % / 22.52 | +0.89 (+0.54, +0.77) | +1.00 (+0.55, +0.79) | 0.97–1.01 |
+//! | the remainder's w row zero (`PFINW=0`) | 82.1 % / 11.72 | +0.25 (+0.53, +0.64) | +0.34 (+0.55, +0.67) | 0.97–1.01 |
+//! | the remainder's rows decorrelated (g_i² on the diagonal only; `PFINDIAG=1`) | 23.3 % / 10.37 | within ±0.05 | within ±0.05 | 0.79–0.88 |
+//! | the remainder's w row's cross terms × c, its variance kept: c = 0 (`PFINDIAG=2 PFINC=0`) | 25.0 % / 11.02 | within ±0.05 | within ±0.05 | 0.79–0.89 |
+//! | c = 0.6 | 29.7 % / 11.15 | +0.07 (+0.48, +0.58) | +0.10 (+0.50, +0.62) | 0.81–0.90 |
+//! | c = 0.8 | 44.2 % / 11.33 | +0.14 (+0.50, +0.62) | +0.18 (+0.53, +0.66) | 0.85–0.93 |
+//!
+//! So the tie is the stabilisers' remainder's Q = g·gᵀ (`nav::tight::filter_fin_remainder`):
+//! one scalar e drives the heave force and the pitch moment (a ∝ (0, c_y, c_z, 0, −x_f c_z,
+//! x_f c_y)), so Q's w and q rows are fully correlated, and with the gyro holding q (and θ
+//! through the restoring) the filter infers w from them more than the truth allows. Not F:
+//! ∂ẇ/∂θ changes nothing, and without the w–q terms of F it is worse. The DVL's lever and
+//! the AHRS bias were not switched: the w row's cross terms alone account for the excess.
+//! Why the truth's w–q tie is weaker is a guess, not measured (its fin force is at the true
+//! cross-flow c_z = w_r − x_f q and k_D, the filter's a at the estimate; and one white
+//! equivalent with κ = τ on w and ≈ 7.7 s on q misstates the cross term of two different
+//! responses to one coloured force). The shaping state (above) keeps the attitude–velocity
+//! excess (+0.28…+0.60): ε is one scalar on every row too. Taking the cross terms down removes the excess but
+//! nothing then offsets the under-confident q, r (0.73–0.83) and w falls to 0.79–0.93: the
+//! 12-D NEES goes below its bounds (25–44 % inside). What the next fix should be: the two
+//! together, the rates made consistent (the shaping state, or the closed-loop κ) and the w
+//! row's remainder partly independent of the q, v, r rows (a correlation c of 0.6–0.8 on its
+//! cross terms here; ε on v, q, r with w's own share white, or a second scalar for w),
+//! measured on seeds 1–200 and 201–400.
 
 mod support;
 
