@@ -513,9 +513,10 @@
 //! correlation (θ's error correlated with u, above); with the rates made consistent nothing
 //! offsets it (the pairs' figures suggest; the 12-D NEES is not exactly the blocks' and pairs'
 //! sum). The shaping state fits the rates; on its own it is worse than shipped.
-//! So the 90 % would need the attitude–velocity term (θ against u_r) fixed with it. The
-//! transit (20–80 s, 96 → 79 %) moves too, where Var e is small: not looked into (a guess,
-//! not measured: ε carries what it took up at the start's kink crossing past 20 s).
+//! So the 90 % would need the attitude–velocity term fixed with it (guessed here θ against
+//! u_r; located below: θ–w). The transit (20–80 s, 96 → 79 %) moves too, where Var e is
+//! small: not looked into (a guess, not measured: ε carries what it took up at the start's
+//! kink crossing past 20 s).
 //!
 //! # Located: the attitude–velocity excess is θ–w, from the remainder's rank-one Q (fourteenth session, on bf8d8c6)
 //!

@@ -897,7 +897,8 @@ fn fin_remainder_at(
 /// The colour itself (a shaping state for e) is what this stands for; tried before the
 /// spread (`tests/hold_attitude.rs`) it made θ worse; with the spread and this F (a
 /// prototype) it made q and r consistent but the hold's 12-D NEES overconfident (37.7 % of
-/// the steps inside on seeds 1–200), the θ–u_r cross term no longer offset by them.
+/// the steps inside on seeds 1–200): the θ–w cross term, which this remainder's Q (rank
+/// one on the w and q rows) makes overconfident as shipped too, no longer offset by them.
 pub const RESTORED_LOW_FREQUENCY_SHARE: f64 = 0.2;
 
 /// Adds the white noise of vector `g` over `dt` to P's ν block: P_νν += g·gᵀ·dt (the
