@@ -514,10 +514,50 @@ impl Vehicle {
         match &self.diagonal {
             // the truth's vehicle (and paper mode's process model)
             Some(d) if self.damping.is_exact() => {
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx") {
+                    #[allow(
+                        unsafe_code,
+                        reason = "the AVX copy of the truth's RK4 step, after a run-time CPU check"
+                    )]
+                    // SAFETY: the CPU supports AVX (checked at run time just above).
+                    return unsafe { self.rk4_exact_diagonal_avx(d, x, t, tau, current_ned, dt) };
+                }
                 self.rk4_exact_diagonal(d, x, t, tau, current_ned, dt)
             }
             _ => Self::rk4_stages(&General { v: self, tau }, x, t, current_ned, dt),
         }
+    }
+
+    /// [`Vehicle::rk4_exact_diagonal`] compiled for AVX (no FMA: the same operations in the
+    /// same order, the same bits — a test compares the two copies), with the four eq. (6)
+    /// evaluations inlined into the step. Called where the CPU has AVX (run-time check in
+    /// [`Vehicle::rk4_step_halves`]; the build targets baseline x86-64).
+    ///
+    /// Why: the VEX encoding's three-operand forms drop the register copies that SSE2's
+    /// two-operand forms need (eq. (6) 322 → 234 instructions a call out of line), and with
+    /// the evaluations inlined the step keeps τ, M⁻¹ and the coefficients in registers
+    /// across the stages instead of a call's argument set-up, 96-byte return and reload
+    /// (callgrind `cycle_ab sim paper 1 1`: eq. (6) and the step 26.60 M → 19.22 M).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline(never)]
+    fn rk4_exact_diagonal_avx(
+        &self,
+        d: &Diagonal,
+        x: &State12,
+        t: &EulerTrig,
+        tau: &Vector6<f64>,
+        current_ned: [&Vector3<f64>; 2],
+        dt: f64,
+    ) -> State12 {
+        Self::rk4_stages(
+            &ExactDiagonalInline { v: self, d, tau },
+            x,
+            t,
+            current_ned,
+            dt,
+        )
     }
 
     /// [`Vehicle::rk4_step_halves`] for a diagonal M and the exact damping: the stages of
@@ -611,9 +651,11 @@ impl Eq6 for General<'_> {
 /// Eq. (6) for a diagonal M and the exact damping (`derivative_diagonal::<true>`, what
 /// [`Vehicle::derivative_with`] evaluates for such a vehicle), without the dispatch.
 ///
-/// Not inlined into the RK4 step: the four evaluations inlined into one body took fewer
-/// instructions (callgrind of the 300 s paper simulation 85.9 M → 83.7 M) and more time
-/// (1.05×, 25 interleaved pairs of `cycle_ab sim paper 1 5`, load ≈ 8).
+/// Not inlined into the baseline RK4 step: the four evaluations inlined into one body took
+/// fewer instructions (callgrind of the 300 s paper simulation 85.9 M → 83.7 M) and more
+/// time (1.05×, 25 interleaved pairs of `cycle_ab sim paper 1 5`, load ≈ 8). The AVX copy
+/// (`Vehicle::rk4_exact_diagonal_avx`, [`ExactDiagonalInline`]) inlines them: 0.96× the
+/// time of the baseline step's simulation (12 pairs, load ≈ 3.5).
 struct ExactDiagonal<'a> {
     v: &'a Vehicle,
     d: &'a Diagonal,
@@ -622,6 +664,22 @@ struct ExactDiagonal<'a> {
 
 impl Eq6 for ExactDiagonal<'_> {
     #[inline(never)]
+    fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12 {
+        self.v
+            .derivative_diagonal::<true>(self.d, x, t, self.tau, c)
+    }
+}
+
+/// [`ExactDiagonal`] always inlined: the evaluations of the AVX copy of the truth's RK4 step
+/// (`Vehicle::rk4_exact_diagonal_avx`), which compile inside it with its target features.
+struct ExactDiagonalInline<'a> {
+    v: &'a Vehicle,
+    d: &'a Diagonal,
+    tau: &'a Vector6<f64>,
+}
+
+impl Eq6 for ExactDiagonalInline<'_> {
+    #[inline(always)]
     fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12 {
         self.v
             .derivative_diagonal::<true>(self.d, x, t, self.tau, c)

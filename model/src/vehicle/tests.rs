@@ -459,3 +459,75 @@ proptest! {
         }
     }
 }
+
+/// The AVX copy of the truth's RK4 step (`rk4_exact_diagonal_avx`: compiled for AVX, its four
+/// eq. (6) evaluations inlined) is the baseline copy (`rk4_exact_diagonal`) bit for bit:
+/// 200 000 seeded steps of the MMT-300 and of the field truth's mismatched vehicle, states up
+/// to ±10³ (the pitch singularity, zeros of either sign, NaN and ±∞ among the components),
+/// still water and two different half-step currents, steps of 0.001–0.1 s. Every value that
+/// is not NaN has the same bits; a NaN is NaN in both.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn rk4_avx_copy_is_the_baseline_bit_for_bit() {
+    use rand::{Rng, SeedableRng};
+    if !std::arch::is_x86_feature_detected!("avx") {
+        eprintln!("no AVX on this CPU: the copy is never called");
+        return;
+    }
+    let field = crate::scenario::Scenario::field();
+    let vehicles = [
+        Vehicle::mmt300(),
+        Vehicle::new(crate::sim::truth_params(
+            &field.vehicle,
+            &field.truth_mismatch(1),
+        )),
+    ];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(47);
+    let odd = [
+        f64::NAN,
+        f64::INFINITY,
+        -f64::INFINITY,
+        0.0,
+        -0.0,
+        std::f64::consts::FRAC_PI_2,
+        -std::f64::consts::FRAC_PI_2,
+    ];
+    for k in 0..200_000u32 {
+        let v = &vehicles[(k % 2) as usize];
+        let d = v.diagonal.as_ref().expect("a diagonal M");
+        assert!(v.damping.is_exact());
+        let scale = [1.0, 10.0, 1e3][(k % 3) as usize];
+        let mut x = State12::from_fn(|_, _| scale * rng.gen_range(-1.0..1.0));
+        if k % 7 == 0 {
+            let i = rng.gen_range(0..12);
+            x[i] = odd[rng.gen_range(0..odd.len())];
+        }
+        let tau = Vector6::from_fn(|_, _| rng.gen_range(-200.0..200.0));
+        let mut current = || Vector3::from_fn(|_, _| rng.gen_range(-0.5..0.5));
+        let (c0, c1) = match k % 3 {
+            0 => (Vector3::zeros(), Vector3::zeros()),
+            1 => {
+                let c = current();
+                (c, c)
+            }
+            _ => (current(), current()),
+        };
+        let dt = [0.02, 0.01, rng.gen_range(0.001..0.1)][(k % 3) as usize];
+        let t = EulerTrig::new(x[3], x[4], x[5]);
+        let base = v.rk4_exact_diagonal(d, &x, &t, &tau, [&c0, &c1], dt);
+        #[allow(unsafe_code, reason = "the AVX copy, after the CPU check above")]
+        // SAFETY: the CPU supports AVX (checked at the top).
+        let avx = unsafe { v.rk4_exact_diagonal_avx(d, &x, &t, &tau, [&c0, &c1], dt) };
+        // a NaN as NaN: which operand's NaN an x86 operation passes on depends on the order
+        // the compiler gives a commutative operation's operands, which the two copies need
+        // not share (the simulator holds a non-finite step; no NaN is kept or emitted)
+        let bits = |v: f64| (!v.is_nan()).then_some(v.to_bits());
+        for i in 0..12 {
+            assert_eq!(
+                bits(avx[i]),
+                bits(base[i]),
+                "step {k}, component {i}: {x:?}"
+            );
+        }
+    }
+}
