@@ -565,6 +565,91 @@
 //! row's remainder partly independent of the q, v, r rows (a correlation c of 0.6–0.8 on its
 //! cross terms here; ε on v, q, r with w's own share white, or a second scalar for w),
 //! measured on seeds 1–200 and 201–400.
+//!
+//! # Measured, not kept: the rates made consistent together with the w row partly independent (fifteenth session, on aa54170)
+//!
+//! The fix the section above named, built from its parts on one prototype (branch
+//! `fin-combo-proto`, c6509f1: the pair diagnostic and switches of 345b228, the closed-loop κ of
+//! e49af14 and the shaping state of 54554c1 / 6310e6c / 1365809 cherry-picked onto aa54170, plus
+//! three switches: `SWC=c`, the w row's share of ε times c and the rest, 1 − c², white at κ = τ, so
+//! w's low-frequency PSD is kept and only its cross terms with v, q, r go down; `KW=1`, the heave
+//! row's white κ variance-matched as the pitch row's is, κ_w = 1/(1/τ + c_w/2), c_w = −F's heave
+//! diagonal at the step (a damped DOF driven by a Gauss–Markov force of time T = τ/2: Var w =
+//! a_w²·Var e·T/(c_w(1 + c_w T)), white of PSD κ·Var e·a_w² gives κ·Var e·a_w²/(2c_w)), κ = τ
+//! being what w's integral, depth, would need, and depth is held by the pressure sensor, eq.
+//! (26); `VLAG`, the white g at Var e lagged over τ/2 (ε's P with ε uncoupled, the variance a
+//! Gauss–Markov e would have reached), on every row or on q and r). Not on main.
+//! `RUNS=200 EDGES=20,80,100,120,150,180,240,300 nice -n 10 cargo test --release -p auvnav-model
+//! --test hold_attitude -- --ignored --nocapture hold_nees_blocks` (and `FROM=201`), the 12-D
+//! NEES's % of the steps inside over 20–300 s / mean (the step-weighted sum of the windows), per
+//! window (NEES, % inside), the ratios per window after 100 s (w, q, r), seeds 1–200 unless said:
+//!
+//! | | 1–200 | 201–400 | 20–80 | 80–100 | 100–120 | 120–150 | 150–180 | 180–240 | 240–300 | w, q, r after 100 s |
+//! |---|---|---|---|---|---|---|---|---|---|---|
+//! | as shipped (the prototype with ε uncoupled and every switch off) | 88.7 % / 11.93 | 83.5 % / 11.88 | 12.02 (96) | 11.35 (43) | 11.71 (83) | 12.18 (94) | 12.10 (98) | 12.03 (92) | 11.78 (88) | 0.93–0.97, 0.77–0.83, 0.73 |
+//! | closed-loop κ \|s\| at σ_e on r + the w row's cross terms × 0.8 (`KMODE=2 KPOW=1 KROWS=2 PFINDIAG=2 PFINC=0.8`) | 43.1 % / 11.33 |  | 12.02 (96) | 11.24 (38) | 10.85 (10) | 11.10 (27) | 11.32 (49) | 11.27 (42) | 11.00 (9) | 0.85–0.93, 0.75–0.81, 0.73–0.74 |
+//! | the same, × 0.9 | 61.6 % / 11.50 |  | 12.03 (96) | 11.28 (38) | 11.08 (21) | 11.37 (57) | 11.54 (79) | 11.51 (69) | 11.23 (35) | 0.88–0.95, 0.75–0.81, 0.73–0.74 |
+//! | the w row's remainder × 0.5 (cross terms and its variance; `PFINW=0.5`) | 86.3 % / 11.80 |  | 12.02 (96) | 11.34 (41) | 11.57 (77) | 11.97 (96) | 11.90 (97) | 11.88 (93) | 11.61 (78) | 0.96–1.00, 0.76–0.82, 0.73 |
+//! | the w row's remainder zero + closed-loop κ \|s\| at σ_e on r (`PFINW=0 KMODE=2 KPOW=1 KROWS=2`) | 77.8 % / 11.67 |  | 12.02 (95) | 11.37 (44) | 11.45 (55) | 11.79 (87) | 11.68 (91) | 11.73 (89) | 11.38 (57) | 0.97–1.01, 0.75–0.81, 0.73–0.74 |
+//! | the w row's variance-matched κ_w = 1/(1/τ + c_w/2) (`KW=1`) | 87.8 % / 11.84 | 82.0 % / 11.79 | 12.02 (96) | 11.34 (41) | 11.62 (80) | 12.01 (97) | 11.97 (98) | 11.93 (93) | 11.66 (83) | 0.95–1.00, 0.76–0.82, 0.73 |
+//! | κ_w + closed-loop κ \|s\| at σ_e on r | 86.4 % / 11.80 |  | 12.03 (95) | 11.37 (44) | 11.56 (74) | 11.90 (93) | 11.89 (99) | 11.90 (93) | 11.58 (80) | 0.95–0.99, 0.75–0.81, 0.73–0.74 |
+//! | κ_w + the pitch share 0.15 (`KW=1 KSHARE=0.15`) | 88.7 % / 11.91 | 83.4 % / 11.86 | 12.02 (96) | 11.35 (42) | 11.67 (82) | 12.12 (96) | 12.07 (99) | 12.01 (92) | 11.76 (87) | 0.95–0.99, 0.77–0.84, 0.73 |
+//! | κ_w + the pitch share 0.1 | 87.3 % / 12.00 |  | 12.03 (95) | 11.36 (44) | 11.72 (85) | 12.27 (88) | 12.22 (91) | 12.11 (90) | 11.90 (90) | 0.95–0.99, 0.79–0.86, 0.73 |
+//! | the white g at Var e lagged over τ/2, every row (`VLAG=1`) | 86.8 % / 11.89 |  | 11.89 (87) | 11.41 (45) | 11.65 (82) | 12.18 (94) | 12.09 (97) | 12.02 (92) | 11.77 (88) | 0.94–0.97, 0.77–0.82, 0.72–0.73 |
+//! | the same, q and r rows only (`VLAG=2`) | 81.9 % / 11.86 |  | 11.66 (64) | 11.40 (44) | 11.78 (84) | 12.20 (93) | 12.09 (98) | 12.03 (92) | 11.77 (88) | 0.93–0.97, 0.77–0.82, 0.72–0.73 |
+//! | ε on every row (`SROWS=0`, the fourteenth session's) | 37.7 % / 13.03 |  | 12.28 (79) | 11.96 (94) | 12.35 (77) | 13.19 (22) | 13.74 (0) | 13.97 (5) | 12.97 (24) | 0.96–1.00, 0.97–1.07, 0.95–0.99 |
+//! | ε on v, q, r; w's remainder white at κ = τ (`SROWS=4`, ≡ `SWC=0`) | 68.8 % / 12.15 | 79.2 % / 11.94 | 12.35 (79) | 11.68 (60) | 11.33 (50) | 11.86 (77) | 12.70 (50) | 12.61 (57) | 11.80 (85) | 0.80–0.89, 0.95–1.06, 0.95–0.99 |
+//! | ε on v, q, r and 0.6 of w's, w's rest white (`SWC=0.6`) | 67.1 % / 12.26 |  | 12.31 (79) | 11.73 (65) | 11.42 (64) | 11.97 (76) | 12.87 (34) | 12.79 (46) | 11.98 (90) | 0.83–0.91, 0.96–1.07, 0.95–0.99 |
+//! | the same, 0.8 (`SWC=0.8`) | 62.2 % / 12.43 |  | 12.30 (79) | 11.78 (74) | 11.59 (81) | 12.20 (74) | 12.97 (19) | 13.08 (27) | 12.23 (86) | 0.87–0.94, 0.96–1.07, 0.95–0.99 |
+//! | ε on q, r; v, w white (`SROWS=6`) | 77.6 % / 12.08 | 78.2 % / 11.84 | 12.34 (80) | 11.69 (64) | 11.37 (57) | 12.02 (81) | 12.34 (87) | 12.42 (72) | 11.75 (86) | 0.83–0.91, 0.95–1.07, 0.93–0.97 |
+//! | ε on q only (`SROWS=38`) | 52.9 % / 11.46 |  | 12.23 (94) | 11.26 (39) | 11.05 (18) | 11.17 (34) | 11.49 (72) | 11.40 (58) | 11.10 (23) | 0.90–0.95, 0.92–0.97, 0.73 |
+//! | ε on r only, v, w, q white (`SROWS=22`; the fourteenth session's `SROWS=31` row, the same NEES figures) | 67.1 % / 12.04 |  | 12.13 (86) | 11.48 (47) | 11.02 (14) | 12.34 (50) | 12.43 (70) | 12.45 (67) | 11.73 (80) | 0.90–0.95, 0.69–0.74, 0.93–0.97 |
+//! | ε on q, r; v white, w white × 0.7 (`SROWS=6 PFINW=0.7`) | 72.1 % / 12.26 |  | 12.33 (80) | 11.71 (67) | 11.55 (79) | 12.26 (79) | 12.55 (61) | 12.72 (49) | 12.00 (89) | 0.88–0.95, 0.96–1.07, 0.93–0.97 |
+//! | the same, × 0.5 | 67.2 % / 12.37 |  | 12.34 (79) | 11.72 (68) | 11.66 (83) | 12.38 (75) | 12.66 (48) | 12.90 (35) | 12.16 (88) | 0.91–0.97, 0.96–1.07, 0.93–0.96 |
+//! | ε on q, r; v white, w white at κ_w (`SROWS=6 KW=1`) | 71.9 % / 12.27 |  | 12.34 (80) | 11.72 (68) | 11.58 (81) | 12.28 (79) | 12.55 (61) | 12.73 (47) | 12.01 (89) | 0.90–0.95, 0.96–1.07, 0.93–0.96 |
+//! | ε on v, q, r; w white at κ_w (`SROWS=4 KW=1`) | 64.6 % / 12.36 |  | 12.35 (79) | 11.82 (83) | 11.60 (79) | 12.16 (76) | 12.97 (21) | 12.91 (33) | 12.06 (87) | 0.87–0.93, 0.96–1.07, 0.95–0.99 |
+//! | ε on v, q, r and 0.6 of w's, w's rest white at κ_w (`SWC=0.6 KW=1`) | 62.0 % / 12.48 |  | 12.31 (79) | 11.86 (88) | 11.70 (86) | 12.31 (75) | 13.15 (12) | 13.10 (25) | 12.25 (84) | 0.90–0.95, 0.96–1.07, 0.95–0.99 |
+//!
+//! Not kept: none reaches 90 % on seeds 1–200, and the two that tie or come near the shipped figure
+//! do not hold out (κ_w: 87.8 / 82.0 %; κ_w with the pitch share 0.15: 88.7 / 83.4 %, against 88.7
+//! / 83.5 %). What they show:
+//! - With white noise alone the rates do not become consistent: the closed-loop κ on r moves r from
+//!   0.73 to 0.73–0.74 in the hold, so the w row's cross terms taken down (× 0.8 / × 0.9) take the
+//!   12-D NEES below its bounds as they did without it (43.1 / 61.6 % inside).
+//! - The w row's remainder is larger than w needs: halved (`PFINW=0.5`), or at the variance-matched
+//!   κ_w, w is at 0.95–1.00 of its σ after 100 s (0.93–0.97 as shipped), and θ–w falls a little
+//!   (240–300 s +0.42 with κ_w against +0.45), but with q and r still at 0.73–0.84 the NEES moves
+//!   down with it (86.3 / 87.8 %). κ_w is the derivable part of this record (the depth sensor, eq.
+//!   (26), not w's integral, holds z); it does not reach the target on its own, and the pitch share
+//!   re-chosen under it (0.15) only returns the shipped figure.
+//! - The remainder's variance lagged over τ/2 (`VLAG`) does not touch the deceleration (45 % of
+//!   the 80–100 s steps inside against 43 %, q and r 0.82 / 0.81 against 0.78) and costs the transit (87 / 64 %): what
+//!   holds q and r above their errors there is not the white noise's response to a step in Var e.
+//! - With the shaping state and w's remainder white, the θ–w excess is gone in the hold (+0.06 at
+//!   most after 100 s with `SROWS=4`, against +0.45), and q, r are at 0.95–1.06, 0.95–0.99: the
+//!   pair the section above located was the cause it named. But three things remain: the lateral
+//!   counterpart, v–r (the remainder's a ∝ (c_y, x_f c_y) on v and r), +0.08…+0.15 (z −0.29…−0.31,
+//!   P −0.34…−0.37) with ε on v, with u at 1.08–1.13 at 150–240 s (vel–rate pair +0.23…+0.25); w
+//!   falls to 0.80–0.89, the 100–120 s window below on 50 % of its steps and 150–240 s above on
+//!   43–50 %; and the transit, 20–80 s, is at 79–80 % (20–21 % of its steps above; 96 % as shipped)
+//!   in every shaping variant (76–79 % on seeds 201–400), with θ–w there +0.26…+0.30 (+0.17 as
+//!   shipped) even with w's remainder white, so not from ε on w (from ε on q through F's w–q terms:
+//!   a guess, not measured). Where in the transit (`EDGES=20,30,40,50,60,80,100`, `SROWS=6`
+//!   against as shipped): 20–30 / 30–40 / 40–50 / 50–60 / 60–80 s 12.21 / 12.06 / 12.13 / 12.24 /
+//!   12.69 (55 % above) against 11.94 / 11.80 / 11.82 / 12.02 / 12.28 (10 % above), θ–w +0.25…+0.32
+//!   against +0.08…+0.25: higher by 0.2–0.4 throughout, most at 60–80 s, so not what ε took up at
+//!   the launch; ε on q alone keeps the transit at 94 % and ε on r alone takes it to 86 %. The
+//!   transit alone costs ≈ 4 points of the 20–300 s figure, so no shaping variant can reach 90 %
+//!   until it is fixed. ε on q and r only, v and w white
+//!   (`SROWS=6`), is the best of them (77.6 / 78.2 %); taking w's white down under it (× 0.7, ×
+//!   0.5, κ_w) moves 100–120 s up and the hold further above (72.1 / 67.2 / 71.9 %).
+//!
+//! Where this leaves the 12-D NEES: the white remainder cannot make q and r consistent (every
+//! blend, lag and share leaves them at 0.72–0.86), and the shaping state that does brings the
+//! transit's excess with it. A next attempt, not measured: ε on q and r with w and v white
+//! (`SROWS=6`) and the transit's excess located first (with ε on r alone as well: why a state
+//! whose variance should be small at the transit's speed moves the NEES there, not looked into;
+//! the step's Var e in the transit was not printed).
 
 mod support;
 
