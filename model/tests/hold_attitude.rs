@@ -647,9 +647,14 @@
 //! Where this leaves the 12-D NEES: the white remainder cannot make q and r consistent (every
 //! blend, lag and share leaves them at 0.72–0.86), and the shaping state that does brings the
 //! transit's excess with it. A next attempt, not measured: ε on q and r with w and v white
-//! (`SROWS=6`) and the transit's excess located first (with ε on r alone as well: why a state
-//! whose variance should be small at the transit's speed moves the NEES there, not looked into;
-//! the step's Var e in the transit was not printed).
+//! (`SROWS=6`) and the transit's excess located first (with ε on r alone as well). What is known
+//! of it: ε has nothing to carry there. `FROM=20 TO=60` and `FROM=60 TO=80 RUNS=20 SROWS=63 …
+//! hold_model_residual` on the prototype: the filter's Var e 5.4·10⁻¹⁷ / 4.5·10⁻¹⁷ (|û_r|/σ_u 61
+//! / 53, û_r 1.45 / 0.94 m/s), so ε's driving noise and its coupling a·ε are nil through 20–80
+//! s; and the transit does not follow ε's time or mean (the fourteenth session's `STIME=0.25` /
+//! `1` and `SMEAN=0` rows: 79 / 79 / 78 %). So the 0.2–0.4 it adds from 20 s on comes from
+//! before 20 s (the launch's kink crossing, under ε) through the states that persist (the
+//! biases, the current; a guess, not measured).
 
 mod support;
 
