@@ -214,6 +214,12 @@ fn trig(x: &State12) -> EulerTrig {
 /// without the divisions (the same value; the controller is rarely saturated).
 #[inline]
 fn fit(base: &nalgebra::Vector6<f64>, add: &nalgebra::Vector6<f64>, fmax: f64) -> f64 {
+    fit_inline(base, add, fmax)
+}
+
+/// The body of [`fit`], always inlined (into the AVX copy of the controller).
+#[inline(always)]
+fn fit_inline(base: &nalgebra::Vector6<f64>, add: &nalgebra::Vector6<f64>, fmax: f64) -> f64 {
     let mut within = true;
     for i in 0..6 {
         let s = add[i];
@@ -296,6 +302,53 @@ impl WaypointController {
         dt: f64,
         passing: bool,
     ) -> [f64; 6] {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            #[allow(
+                unsafe_code,
+                reason = "the AVX copy of the controller, after a run-time CPU check"
+            )]
+            // SAFETY: the CPU supports AVX (checked at run time just above).
+            return unsafe { self.steer_avx(x, t, target, dt, passing) };
+        }
+        self.steer_in::<false>(x, t, target, dt, passing)
+    }
+
+    /// [`WaypointController::steer`] compiled for AVX (no FMA: the same operations, the same
+    /// bits), `fit` inlined into it. Called where the CPU has AVX (run-time check in `steer`;
+    /// the build targets baseline x86-64).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline(never)]
+    fn steer_avx(
+        &mut self,
+        x: &State12,
+        t: &EulerTrig,
+        target: &Vector3<f64>,
+        dt: f64,
+        passing: bool,
+    ) -> [f64; 6] {
+        self.steer_in::<true>(x, t, target, dt, passing)
+    }
+
+    /// The body of `steer`; `INLINE_FIT`: `fit` always inlined (the AVX copy) or left to
+    /// the compiler (the baseline copy, as before).
+    #[inline(always)]
+    fn steer_in<const INLINE_FIT: bool>(
+        &mut self,
+        x: &State12,
+        t: &EulerTrig,
+        target: &Vector3<f64>,
+        dt: f64,
+        passing: bool,
+    ) -> [f64; 6] {
+        let fit = |base: &nalgebra::Vector6<f64>, add: &nalgebra::Vector6<f64>, fmax: f64| {
+            if INLINE_FIT {
+                fit_inline(base, add, fmax)
+            } else {
+                fit(base, add, fmax)
+            }
+        };
         if x.iter().any(|c| !c.is_finite()) || target.iter().any(|c| !c.is_finite()) {
             return [0.0; 6];
         }

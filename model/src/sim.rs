@@ -320,6 +320,32 @@ impl Simulation {
         if !until.is_finite() || until <= self.now {
             return;
         }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            #[allow(
+                unsafe_code,
+                reason = "the AVX copy of the simulation loop, after a run-time CPU check"
+            )]
+            // SAFETY: the CPU supports AVX (checked at run time just above).
+            unsafe { self.advance_avx(until, out) };
+            return;
+        }
+        self.advance_in(until, out);
+    }
+
+    /// [`Simulation::advance`] compiled for AVX (no FMA: the same operations, the same
+    /// bits). Called where the CPU has AVX (run-time check in `advance`; the build targets
+    /// baseline x86-64).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline(never)]
+    fn advance_avx(&mut self, until: f64, out: &mut Vec<Measurement>) {
+        self.advance_in(until, out);
+    }
+
+    /// The body of [`Simulation::advance`] (`until` finite and after `now`).
+    #[inline(always)]
+    fn advance_in(&mut self, until: f64, out: &mut Vec<Measurement>) {
         let h = self.scenario.step;
         // The samples in time order (ties in EMISSION_ORDER), the channels due at one instant
         // taken together from one scan of the clocks and emitted by one call
@@ -400,6 +426,13 @@ impl Simulation {
     /// The truth at t_{n+1}, computed once (the step and the time-of-flight ranges, which need
     /// the vehicle between grid points, share it). A non-finite step holds the state.
     fn next_state(&mut self) -> State12 {
+        self.next_state_inline()
+    }
+
+    /// [`Simulation::next_state`] always inlined (into `step`, which runs every step; the
+    /// time-of-flight ranges call it through `next_state`).
+    #[inline(always)]
+    fn next_state_inline(&mut self) -> State12 {
         if let Some(x) = self.lookahead {
             return x;
         }
@@ -415,10 +448,11 @@ impl Simulation {
     }
 
     /// One RK4 step of the truth from t_n to t_{n+1}, buoys drifted, codes for the next
-    /// interval computed.
+    /// interval computed. Always inlined (into both copies of `advance`, its one caller).
+    #[inline(always)]
     fn step(&mut self) {
         let h = self.scenario.step;
-        self.truth.vehicle = self.next_state();
+        self.truth.vehicle = self.next_state_inline();
         self.lookahead = None;
         self.trig = None;
         self.commit(h);
@@ -481,6 +515,8 @@ impl Simulation {
     }
 
     /// Everything after the vehicle step: buoys, time, currents, gust, controller.
+    /// Always inlined (into `step`, its one caller).
+    #[inline(always)]
     fn commit(&mut self, h: f64) {
         // the buoys drift with the surface current of each half step (the half-step grid of
         // the current's variation, as the vehicle's)

@@ -33,6 +33,22 @@ impl DvlChannel {
     /// One sample of the body velocity `v` (u, v, w). Three normals are drawn even without
     /// heave so switching w on or off does not reshuffle u and v.
     pub fn sample(&mut self, v: &Vector3<f64>) -> MeasurementKind {
+        self.sample_inline(v)
+    }
+
+    /// [`Self::sample`] always inlined (`INLINE`) or as the call the compiler chooses.
+    #[inline(always)]
+    pub(crate) fn sample_with<const INLINE: bool>(&mut self, v: &Vector3<f64>) -> MeasurementKind {
+        if INLINE {
+            self.sample_inline(v)
+        } else {
+            self.sample(v)
+        }
+    }
+
+    /// The body of [`Self::sample`].
+    #[inline(always)]
+    fn sample_inline(&mut self, v: &Vector3<f64>) -> MeasurementKind {
         let mut n = [0.0; 3];
         for x in &mut n {
             *x = standard_normal(&mut self.rng);

@@ -37,6 +37,22 @@ impl Vec3Channel {
 
     /// One sample of `truth` (bias stepped by one sample interval, then white noise added).
     pub fn sample(&mut self, truth: &Vector3<f64>) -> Vector3<f64> {
+        self.sample_inline(truth)
+    }
+
+    /// [`Self::sample`] always inlined (`INLINE`) or as the call the compiler chooses.
+    #[inline(always)]
+    pub(crate) fn sample_with<const INLINE: bool>(&mut self, truth: &Vector3<f64>) -> Vector3<f64> {
+        if INLINE {
+            self.sample_inline(truth)
+        } else {
+            self.sample(truth)
+        }
+    }
+
+    /// The body of [`Self::sample`].
+    #[inline(always)]
+    fn sample_inline(&mut self, truth: &Vector3<f64>) -> Vector3<f64> {
         let b = self.bias.step(&mut self.rng);
         let mut y = *truth + b;
         for i in 0..3 {

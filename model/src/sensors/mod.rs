@@ -184,7 +184,7 @@ impl SensorSuite {
     /// onto `out` and moves that channel's clock on. Non-finite samples are dropped, never
     /// emitted; the count dropped is returned.
     pub fn emit(&mut self, c: Channel, world: &World<'_>, out: &mut Vec<Measurement>) -> u64 {
-        self.emit_inline(c, world, out)
+        self.emit_inline::<false>(c, world, out)
     }
 
     /// [`Self::emit`] of every channel in `due` (a mask over [`EMISSION_ORDER`], as
@@ -193,20 +193,59 @@ impl SensorSuite {
     /// arm inlined behind a test of its bit (the simulator's 0.02 s step has five to eight
     /// samples at one instant; one call each cost a call's register saves and restores and
     /// the dispatch on `c`). Returns the count dropped as non-finite.
+    #[inline]
     pub fn emit_due(&mut self, due: u8, world: &World<'_>, out: &mut Vec<Measurement>) -> u64 {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            #[allow(
+                unsafe_code,
+                reason = "the AVX copy of the samples' emission, after a run-time CPU check"
+            )]
+            // SAFETY: the CPU supports AVX (checked at run time just above).
+            return unsafe { self.emit_due_avx(due, world, out) };
+        }
+        self.emit_due_in::<false>(due, world, out)
+    }
+
+    /// [`Self::emit_due`] compiled for AVX (no FMA: the same operations, the same bits),
+    /// the channels' samples inlined into it (`INLINE_SAMPLES`). Called where the CPU has
+    /// AVX (run-time check in [`Self::emit_due`]; the build targets baseline x86-64).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline(never)]
+    fn emit_due_avx(&mut self, due: u8, world: &World<'_>, out: &mut Vec<Measurement>) -> u64 {
+        self.emit_due_in::<true>(due, world, out)
+    }
+
+    /// The body of [`Self::emit_due`]; `INLINE_SAMPLES`: the channels' samples always
+    /// inlined (the AVX copy) or left to the compiler (the baseline copy, where inlining
+    /// them measured slower: 1.014×, the twelfth session).
+    #[inline(always)]
+    fn emit_due_in<const INLINE_SAMPLES: bool>(
+        &mut self,
+        due: u8,
+        world: &World<'_>,
+        out: &mut Vec<Measurement>,
+    ) -> u64 {
         let mut dropped = 0;
         for (i, &c) in EMISSION_ORDER.iter().enumerate() {
             if due & (1 << i) != 0 {
-                dropped += self.emit_inline(c, world, out);
+                dropped += self.emit_inline::<INLINE_SAMPLES>(c, world, out);
             }
         }
         dropped
     }
 
     /// The body of [`Self::emit`], inlined into it and into [`Self::emit_due`] (whose
-    /// unrolled loop over [`EMISSION_ORDER`] passes each `c` as a constant).
+    /// loop over [`EMISSION_ORDER`] dispatches on `c`); `INLINE_SAMPLES` as in
+    /// `emit_due_in`.
     #[inline(always)]
-    fn emit_inline(&mut self, c: Channel, world: &World<'_>, out: &mut Vec<Measurement>) -> u64 {
+    fn emit_inline<const INLINE_SAMPLES: bool>(
+        &mut self,
+        c: Channel,
+        world: &World<'_>,
+        out: &mut Vec<Measurement>,
+    ) -> u64 {
         let t = self.clock(c).next_time();
         let x = world.x;
         let v3 = |i: usize| Vector3::new(x[i], x[i + 1], x[i + 2]);
@@ -222,24 +261,24 @@ impl SensorSuite {
             Channel::ImuVelocity => {
                 self.imu_velocity.clock.pop();
                 // eq. (24)
-                let v = self.imu_velocity.sample(&v3(6));
+                let v = self.imu_velocity.sample_with::<INLINE_SAMPLES>(&v3(6));
                 push_finite(out, t, MeasurementKind::ImuVelocity(v))
             }
             Channel::Attitude => {
                 self.attitude.clock.pop();
                 // eq. (25) as corrected: attitude φ θ ψ with roll and heading wrapped
-                let a = wrap_attitude(self.attitude.sample(&v3(3)));
+                let a = wrap_attitude(self.attitude.sample_with::<INLINE_SAMPLES>(&v3(3)));
                 push_finite(out, t, MeasurementKind::Attitude(a))
             }
             Channel::AngularRate => {
                 self.angular_rate.clock.pop();
-                let w = self.angular_rate.sample(&v3(9));
+                let w = self.angular_rate.sample_with::<INLINE_SAMPLES>(&v3(9));
                 push_finite(out, t, MeasurementKind::AngularRate(w))
             }
             Channel::Dvl => {
                 self.dvl.clock.pop();
                 // eq. (27)
-                let kind = self.dvl.sample(&v3(6));
+                let kind = self.dvl.sample_with::<INLINE_SAMPLES>(&v3(6));
                 push_finite(out, t, kind)
             }
             Channel::Depth => {
