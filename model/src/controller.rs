@@ -450,6 +450,53 @@ mod tests {
     use crate::vehicle::Vehicle;
     use nalgebra::Vector5;
 
+    /// The AVX copy of `steer` (`fit` inlined) is the baseline copy bit for bit: two
+    /// controllers driven through 100 000 seeded calls — targets from 0.5 m to 10 km away
+    /// (station keeping, transit, passing, saturated and not), states up to ±10³ with a NaN
+    /// or ±∞ now and then, steps of 0 to 1 s — give the same codes and end in the same state
+    /// (postcard bytes).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn steer_avx_copy_is_the_baseline_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        if !std::arch::is_x86_feature_detected!("avx") {
+            eprintln!("no AVX on this CPU: the copy is never called");
+            return;
+        }
+        let mut a = WaypointController::new(ControllerConfig::default());
+        let mut b = a.clone();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(59);
+        let odd = [f64::NAN, f64::INFINITY, -f64::INFINITY, 0.0, -0.0];
+        let mut saturated = 0;
+        for k in 0..100_000u32 {
+            let scale = [0.1, 1.0, 1e3][(k % 3) as usize];
+            let mut x = State12::from_fn(|_, _| scale * rng.gen_range(-1.0..1.0));
+            let reach = [0.5, 3.0, 20.0, 1e4][(k % 4) as usize];
+            let target = Vector3::new(
+                x[0] + reach * rng.gen_range(-1.0..1.0),
+                x[1] + reach * rng.gen_range(-1.0..1.0),
+                x[2] + reach * rng.gen_range(-0.1..0.1),
+            );
+            if k % 13 == 0 {
+                x[rng.gen_range(0..12)] = odd[rng.gen_range(0..odd.len())];
+            }
+            let t = trig(&x);
+            let dt = rng.gen_range(0.0..1.0);
+            let passing = k % 5 == 0;
+            let ca = a.steer_in::<false>(&x, &t, &target, dt, passing);
+            #[allow(unsafe_code, reason = "the AVX copy, after the CPU check above")]
+            // SAFETY: the CPU supports AVX (checked at the top).
+            let cb = unsafe { b.steer_avx(&x, &t, &target, dt, passing) };
+            assert_eq!(ca.map(f64::to_bits), cb.map(f64::to_bits), "call {k}");
+            saturated += usize::from(ca.iter().any(|c| c.abs() == 128.0));
+        }
+        assert!(saturated > 1_000, "{saturated} saturated calls");
+        assert_eq!(
+            postcard::to_allocvec(&a).unwrap(),
+            postcard::to_allocvec(&b).unwrap()
+        );
+    }
+
     const DT: f64 = 0.01;
 
     /// Flies the section 4 mission: from rest at the origin to a point 100 m away at 15 m

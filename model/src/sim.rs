@@ -327,7 +327,9 @@ impl Simulation {
                 reason = "the AVX copy of the simulation loop, after a run-time CPU check"
             )]
             // SAFETY: the CPU supports AVX (checked at run time just above).
-            unsafe { self.advance_avx(until, out) };
+            unsafe {
+                self.advance_avx(until, out)
+            };
             return;
         }
         self.advance_in(until, out);
@@ -642,6 +644,49 @@ mod tests {
         let mut out = Vec::new();
         sim.advance(until, &mut out);
         out
+    }
+
+    /// The AVX copy of `advance` (its loop, `step`, `commit` and the look-ahead compiled
+    /// for AVX) is the baseline copy bit for bit: each shipped scenario (field and
+    /// paper-disturbed with time-of-flight ranges, whose receptions take the look-ahead's
+    /// other callers) for 120 s in uneven chunks gives the same measurements and the same
+    /// simulation (postcard bytes) both ways.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn advance_avx_copy_is_the_baseline_bit_for_bit() {
+        if !std::arch::is_x86_feature_detected!("avx") {
+            eprintln!("no AVX on this CPU: the copy is never called");
+            return;
+        }
+        for s in [
+            Scenario::paper(),
+            Scenario::paper_disturbed(),
+            Scenario::field(),
+            Scenario::survey(),
+        ] {
+            let mut a = Simulation::new(&s, 11);
+            let mut b = a.clone();
+            let (mut out_a, mut out_b) = (Vec::new(), Vec::new());
+            let mut t = 0.0;
+            while t < 120.0 {
+                t += 0.37;
+                a.advance_in(t, &mut out_a);
+                #[allow(unsafe_code, reason = "the AVX copy, after the CPU check above")]
+                // SAFETY: the CPU supports AVX (checked at the top).
+                unsafe {
+                    b.advance_avx(t, &mut out_b)
+                };
+            }
+            assert!(out_a.len() > 30_000);
+            assert_eq!(
+                postcard::to_allocvec(&out_a).unwrap(),
+                postcard::to_allocvec(&out_b).unwrap()
+            );
+            assert_eq!(
+                postcard::to_allocvec(&a).unwrap(),
+                postcard::to_allocvec(&b).unwrap()
+            );
+        }
     }
 
     #[test]

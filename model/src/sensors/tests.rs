@@ -458,3 +458,58 @@ fn next_due_is_next_taken_by_instant() {
         assert_eq!(one, grouped);
     }
 }
+
+/// The AVX copy of `emit_due` (its channels' samples inlined) is the baseline copy bit for
+/// bit: two suites of the field scenario's sensors from one seed, every channel due at
+/// each of 3 000 instants (all eight, or a seeded subset), at seeded states (up to ±10³,
+/// a NaN or ±∞ component now and then, so that samples are dropped too): the same
+/// measurements, the same drop counts and the same suites after (postcard bytes).
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn emit_due_avx_copy_is_the_baseline_bit_for_bit() {
+    use rand::{Rng, SeedableRng};
+    if !std::arch::is_x86_feature_detected!("avx") {
+        eprintln!("no AVX on this CPU: the copy is never called");
+        return;
+    }
+    let scenario = crate::scenario::Scenario::field();
+    let pos: Vec<Vector3<f64>> = scenario
+        .buoys
+        .iter()
+        .map(|b| Vector3::from(b.position))
+        .collect();
+    let mut a = SensorSuite::new(&scenario.sensors, &scenario.buoys, &pos, 5);
+    let mut b = a.clone();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(53);
+    let odd = [f64::NAN, f64::INFINITY, -f64::INFINITY, 0.0, -0.0];
+    let (mut out_a, mut out_b) = (Vec::new(), Vec::new());
+    for k in 0..3_000u32 {
+        let scale = [1.0, 10.0, 1e3][(k % 3) as usize];
+        let mut x = State12::from_fn(|_, _| scale * rng.gen_range(-1.0..1.0));
+        if k % 11 == 0 {
+            x[rng.gen_range(0..12)] = odd[rng.gen_range(0..odd.len())];
+        }
+        let codes: [f64; 6] = std::array::from_fn(|_| rng.gen_range(-128.0..128.0));
+        let world = World {
+            x: &x,
+            codes: &codes,
+            buoys: &scenario.buoys,
+            buoy_positions: &pos,
+        };
+        let due = if k % 2 == 0 { 0xff } else { rng.gen::<u8>() };
+        let da = a.emit_due_in::<false>(due, &world, &mut out_a);
+        #[allow(unsafe_code, reason = "the AVX copy, after the CPU check above")]
+        // SAFETY: the CPU supports AVX (checked at the top).
+        let db = unsafe { b.emit_due_avx(due, &world, &mut out_b) };
+        assert_eq!(da, db, "instant {k}");
+    }
+    assert!(out_a.len() > 10_000);
+    assert_eq!(
+        postcard::to_allocvec(&out_a).unwrap(),
+        postcard::to_allocvec(&out_b).unwrap()
+    );
+    assert_eq!(
+        postcard::to_allocvec(&a).unwrap(),
+        postcard::to_allocvec(&b).unwrap()
+    );
+}
