@@ -653,8 +653,36 @@
 //! / 53, û_r 1.45 / 0.94 m/s), so ε's driving noise and its coupling a·ε are nil through 20–80
 //! s; and the transit does not follow ε's time or mean (the fourteenth session's `STIME=0.25` /
 //! `1` and `SMEAN=0` rows: 79 / 79 / 78 %). So the 0.2–0.4 it adds from 20 s on comes from
-//! before 20 s (the launch's kink crossing, under ε) through the states that persist (the
-//! biases, the current; a guess, not measured).
+//! before 20 s, the launch's kink crossing under ε (measured next; through which states it
+//! persists, the biases or the current, not measured).
+//!
+//! The launch, measured: `SGATE=t0` (prototype af53474 on `fin-combo-proto`) keeps ε uncoupled,
+//! every row's white g on, for the first t0 s of a run. At t0 = 20 s the transit is back (95–96 %
+//! inside, θ–w +0.14…+0.16 against +0.26…+0.30), so the transit's excess is what ε takes up at the
+//! launch's kink crossing. The deceleration's recovery goes with it (80–100 s 64 → 43 % with ε on
+//! q, r), though q and r stay at 0.90–0.92 there: the 12-D NEES's lift in the deceleration under ε
+//! was the launch's too. Same command, seeds 1–200 (201–400 where given):
+//!
+//! | | 1–200 | 201–400 | 20–80 | 80–100 | 100–120 | 120–150 | 150–180 | 180–240 | 240–300 | w, q, r after 100 s |
+//! |---|---|---|---|---|---|---|---|---|---|---|
+//! | ε on q, r; v, w white, ε coupled only after 20 s (`SROWS=6 SGATE=20`) | 78.4 % / 11.96 |  | 11.97 (95) | 11.36 (43) | 11.27 (41) | 11.96 (81) | 12.32 (89) | 12.42 (72) | 11.75 (86) | 0.83–0.91, 0.95–1.08, 0.93–0.97 |
+//! | ε on every row, after 20 s (`SROWS=0 SGATE=20`) | 40.7 % / 12.91 |  | 12.00 (95) | 11.56 (75) | 12.21 (81) | 13.11 (28) | 13.71 (0) | 13.95 (5) | 12.97 (24) | 0.96–1.00, 0.97–1.07, 0.95–0.99 |
+//! | ε on v, q, r; w white, after 20 s (`SROWS=4 SGATE=20`) | 70.0 % / 12.03 |  | 11.97 (95) | 11.31 (40) | 11.23 (38) | 11.80 (73) | 12.69 (52) | 12.61 (57) | 11.80 (86) | 0.80–0.89, 0.95–1.07, 0.95–0.99 |
+//! | ε on q, r; v white, w white at κ_w, after 20 s (`SROWS=6 KW=1 SGATE=20`) | 73.1 % / 12.15 |  | 11.96 (95) | 11.37 (43) | 11.44 (66) | 12.22 (80) | 12.53 (66) | 12.73 (48) | 12.01 (89) | 0.89–0.95, 0.95–1.07, 0.93–0.96 |
+//! | ε on q, r; v, w white, after 20 s, ε's time τ/4 (`SROWS=6 SGATE=20 STIME=0.25`) | 78.9 % / 11.77 |  | 12.02 (96) | 11.34 (42) | 11.15 (24) | 11.78 (78) | 11.96 (100) | 12.04 (88) | 11.50 (73) | 0.83–0.91, 0.92–1.04, 0.90–0.94 |
+//! | ε on v, q, r; w white, after 20 s, τ/4 (`SROWS=4 SGATE=20 STIME=0.25`) | 75.6 % / 11.71 |  | 12.02 (96) | 11.30 (40) | 11.10 (22) | 11.51 (68) | 11.92 (98) | 11.97 (87) | 11.46 (66) | 0.79–0.89, 0.92–1.02, 0.92–0.94 |
+//! | ε on q, r; v white, w white at κ_w, after 20 s, τ/4 (`SROWS=6 KW=1 SGATE=20 STIME=0.25`) | 82.1 % / 11.95 | 82.6 % / 11.78 | 12.01 (96) | 11.35 (42) | 11.32 (52) | 12.05 (84) | 12.16 (98) | 12.33 (79) | 11.75 (86) | 0.89–0.95, 0.92–1.04, 0.90–0.94 |
+//! | ε on q, r; v white, w's remainder zero, after 20 s, τ/4 (`SROWS=6 PFINW=0 SGATE=20 STIME=0.25`) | 80.9 % / 11.96 |  | 12.01 (96) | 11.32 (42) | 11.22 (42) | 11.87 (79) | 12.19 (98) | 12.42 (75) | 11.85 (90) | 0.96–1.00, 0.92–1.03, 0.90–0.94 |
+//!
+//! The best of these, 82.1 / 82.6 %, is below the shipped figure on seeds 1–200 (and 201–400 by 0.9
+//! point): not kept. With the launch taken out, the rest is the balance the sections above
+//! describe: ε with its time τ/4 and v, w white brings the hold inside (150–180 s 98–100 %, 180–240
+//! s 75–88 %), and the deceleration and the arrival stay below (80–120 s 22–52 %), where the 12-D
+//! NEES is 11.1–11.4 with q and r at 0.90–0.92 and v at 0.84–0.90 (the v row's white at κ = τ, now
+//! independent of r's ε; 0.94–0.96 as shipped): a next attempt would give v's white the
+//! variance-matched κ as κ_w (not measured; y, v's integral, is not held by a sensor as depth is,
+//! so it would need the position NEES re-checked). A gate by time is not a filter design (it stands
+//! for what ε should not take up at the launch); it located the transit's excess, nothing more.
 
 mod support;
 
