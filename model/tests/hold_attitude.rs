@@ -673,16 +673,19 @@
 //! | ε on v, q, r; w white, after 20 s, τ/4 (`SROWS=4 SGATE=20 STIME=0.25`) | 75.6 % / 11.71 |  | 12.02 (96) | 11.30 (40) | 11.10 (22) | 11.51 (68) | 11.92 (98) | 11.97 (87) | 11.46 (66) | 0.79–0.89, 0.92–1.02, 0.92–0.94 |
 //! | ε on q, r; v white, w white at κ_w, after 20 s, τ/4 (`SROWS=6 KW=1 SGATE=20 STIME=0.25`) | 82.1 % / 11.95 | 82.6 % / 11.78 | 12.01 (96) | 11.35 (42) | 11.32 (52) | 12.05 (84) | 12.16 (98) | 12.33 (79) | 11.75 (86) | 0.89–0.95, 0.92–1.04, 0.90–0.94 |
 //! | ε on q, r; v white, w's remainder zero, after 20 s, τ/4 (`SROWS=6 PFINW=0 SGATE=20 STIME=0.25`) | 80.9 % / 11.96 |  | 12.01 (96) | 11.32 (42) | 11.22 (42) | 11.87 (79) | 12.19 (98) | 12.42 (75) | 11.85 (90) | 0.96–1.00, 0.92–1.03, 0.90–0.94 |
+//! | ε on q, r; v, w white at κ_v, κ_w, after 20 s, τ/4 (`SROWS=6 KW=1 KV=1 SGATE=20 STIME=0.25`; 64c35a2) | 83.1 % / 11.96 | 84.1 % / 11.79 | 12.01 (96) | 11.43 (47) | 11.38 (60) | 12.03 (82) | 12.21 (94) | 12.32 (82) | 11.75 (86) | 0.88–0.94, 0.92–1.03, 0.91–0.94 |
+//! | the same at ε's time τ/2 (`SROWS=6 KW=1 KV=1 SGATE=20`) | 73.0 % / 12.17 |  | 11.97 (95) | 11.45 (50) | 11.51 (72) | 12.21 (81) | 12.60 (61) | 12.78 (44) | 12.00 (90) | 0.88–0.94, 0.96–1.07, 0.93–0.97 |
 //!
-//! The best of these, 82.1 / 82.6 %, is below the shipped figure on seeds 1–200 (and 201–400 by 0.9
-//! point): not kept. With the launch taken out, the rest is the balance the sections above
-//! describe: ε with its time τ/4 and v, w white brings the hold inside (150–180 s 98–100 %, 180–240
-//! s 75–88 %), and the deceleration and the arrival stay below (80–120 s 22–52 %), where the 12-D
+//! //! The best of these, 83.1 / 84.1 % (v's and w's white at their variance-matched κ), is far
+//! below 90 % on seeds 1–200 and 5.6 points below the shipped figure there, though 0.6 point above
+//! it on 201–400: not kept. With the launch taken out, the rest is the balance the sections above
+//! describe: ε with its time τ/4 and v, w white brings the hold inside (150–180 s 94–100 %, 180–240
+//! s 75–88 %), and the deceleration and the arrival stay below (80–120 s 22–60 %), where the 12-D
 //! NEES is 11.1–11.4 with q and r at 0.90–0.92 and v at 0.84–0.90 (the v row's white at κ = τ, now
-//! independent of r's ε; 0.94–0.96 as shipped): a next attempt would give v's white the
-//! variance-matched κ as κ_w (not measured; y, v's integral, is not held by a sensor as depth is,
-//! so it would need the position NEES re-checked). A gate by time is not a filter design (it stands
-//! for what ε should not take up at the launch); it located the transit's excess, nothing more.
+//! independent of r's ε; 0.94–0.96 as shipped; 0.93 at κ_v = 1/(1/τ + c_v/2), c_v = −F's sway
+//! diagonal, with the position block's NEES unchanged, 2.90–3.17). A gate by time is not a filter
+//! design (it stands for what ε should not take up at the launch); it located the transit's excess,
+//! nothing more.
 
 mod support;
 
