@@ -676,9 +676,9 @@
 //! | ε on q, r; v, w white at κ_v, κ_w, after 20 s, τ/4 (`SROWS=6 KW=1 KV=1 SGATE=20 STIME=0.25`; 64c35a2) | 83.1 % / 11.96 | 84.1 % / 11.79 | 12.01 (96) | 11.43 (47) | 11.38 (60) | 12.03 (82) | 12.21 (94) | 12.32 (82) | 11.75 (86) | 0.88–0.94, 0.92–1.03, 0.91–0.94 |
 //! | the same at ε's time τ/2 (`SROWS=6 KW=1 KV=1 SGATE=20`) | 73.0 % / 12.17 |  | 11.97 (95) | 11.45 (50) | 11.51 (72) | 12.21 (81) | 12.60 (61) | 12.78 (44) | 12.00 (90) | 0.88–0.94, 0.96–1.07, 0.93–0.97 |
 //!
-//! //! The best of these, 83.1 / 84.1 % (v's and w's white at their variance-matched κ), is far
-//! below 90 % on seeds 1–200 and 5.6 points below the shipped figure there, though 0.6 point above
-//! it on 201–400: not kept. With the launch taken out, the rest is the balance the sections above
+//! The best of these, 83.1 / 84.1 % (v's and w's white at their variance-matched κ), is far below
+//! 90 % on seeds 1–200 and 5.6 points below the shipped figure there, though 0.6 point above it on
+//! 201–400: not kept. With the launch taken out, the rest is the balance the sections above
 //! describe: ε with its time τ/4 and v, w white brings the hold inside (150–180 s 94–100 %, 180–240
 //! s 75–88 %), and the deceleration and the arrival stay below (80–120 s 22–60 %), where the 12-D
 //! NEES is 11.1–11.4 with q and r at 0.90–0.92 and v at 0.84–0.90 (the v row's white at κ = τ, now
