@@ -728,11 +728,11 @@ fn heun_linearisation_body(
     let mut f2 = *f;
     let mut g2 = *g;
     for c in 3..12 {
-        let col = heun_column(f, &column12(f.as_slice(), c), h);
+        let col = heun_column(f, &column12(f.as_slice(), c), h, 0);
         f2.as_mut_slice()[c * 12..c * 12 + 12].copy_from_slice(&col);
     }
     for c in 0..2 {
-        let col = heun_column(f, &column12(g.as_slice(), c), h);
+        let col = heun_column(f, &column12(g.as_slice(), c), h, 0);
         g2.as_mut_slice()[c * 12..c * 12 + 12].copy_from_slice(&col);
     }
     (f2, g2)
@@ -748,13 +748,21 @@ fn column12(s: &[f64], c: usize) -> Col12 {
 
 /// v + Σ_{k=3..12} F[:, k]·(v_k·h), the terms in increasing k: column c of F′ = F + F·F·h
 /// for v = F[:, c], of G′ = G + F·G·h for v = G[:, c] (h = dt/2, [`heun_linearisation`];
-/// F's position columns are zero, so k starts at 3). The one copy of the Heun columns'
-/// arithmetic.
+/// F's position columns are zero, so k starts at 3), without the terms k whose bit is set
+/// in `zero`: v_k is a structural zero there (`F_ZERO_ROWS`, `G_ZERO_ROWS`; 0 for the dense
+/// product). The one copy of the Heun columns' arithmetic.
 #[inline(always)]
-fn heun_column(f: &SMatrix<f64, 12, 12>, v: &Col12, h: f64) -> Col12 {
+fn heun_column(f: &SMatrix<f64, 12, 12>, v: &Col12, h: f64, zero: u16) -> Col12 {
+    debug_assert!(
+        (3..12).all(|k| zero >> k & 1 == 0 || v[k] == 0.0),
+        "a structural zero that is not zero"
+    );
     let fs = f.as_slice();
     let mut acc = *v;
     for k in 3..12 {
+        if zero >> k & 1 == 1 {
+            continue;
+        }
         let a = v[k] * h;
         let fk = &fs[k * 12..k * 12 + 12];
         for r in 0..12 {
@@ -836,14 +844,32 @@ pub fn predict_covariance_upper_live<const N: usize, const L: usize>(
 
 /// [`predict_covariance_upper_live`] with Φ to the Heun step's order: from the plain F and
 /// G of the step, the transition of [`heun_linearisation`]'s F′ = F + F·F·dt/2 and
-/// G′ = G + F·G·dt/2 — the default mode's prediction. Bit-identical to
-/// [`heun_linearisation`] followed by [`predict_covariance_upper_live`] with its F′ and G′
-/// (each column of F′·dt and G′·dt is computed by the same `heun_column` and multiplied by
-/// dt as the plain form's F·dt is), without F′ and G′ as matrices: the prediction computes
-/// the nine columns of F′·dt and the two of G′·dt it reads straight into its own arrays,
-/// inside its AVX2 copy, where the separate step built two matrices (1.3 KB) and moved
-/// them through three copies before this read them (≈ 2 % of the default cycle's
-/// instructions, callgrind).
+/// G′ = G + F·G·dt/2 — the default mode's prediction, without F′ and G′ as matrices: the
+/// prediction computes the nine columns of F′·dt and the two of G′·dt it reads straight
+/// into its own arrays, inside its AVX2 copy, where the separate step built two matrices
+/// (1.3 KB) and moved them through three copies before this read them (≈ 2 % of the default
+/// cycle's instructions, callgrind).
+///
+/// Value-identical to [`heun_linearisation`] followed by [`predict_covariance_upper_live`]
+/// with its F′ and G′ (every element `==`), not bit-identical: the Heun products here leave
+/// out the terms F_rk·(v_k·h) whose v_k = F_kc (G_kc) is a structural zero of the model —
+/// the attitude rates' independence of ψ and ν₁, T(Θ)'s zeros, the current's absence from
+/// the kinematic rows (21 of the 99 column terms; `F_ZERO_ROWS`, `G_ZERO_ROWS`). Each left-out
+/// product is ±0 exactly: F is finite (its kinematic rows from a finite x̂ and the floored
+/// cos θ, its dynamics block zeroed by the process model where not finite, the damping
+/// factor's rows added only when finite) and a finite number times ±0 is ±0; no FMA anywhere in the
+/// prediction, so every other operation rounds as before, and adding ±0 to a sum changes
+/// nothing unless the sum is itself zero — then at most its sign (in round-to-nearest a
+/// sum is −0 only when every term is a zero). From F′ on the prediction, the updates and the
+/// rest of the cycle only add, subtract, multiply, compare and take square roots of P, the
+/// gain and x̂ — all of which map operands equal in value to results equal in value — and
+/// divide only by quantities tested positive first (the update's pivots, the σs of ν_r,
+/// `condition`'s variances above their cap) or not derived from P (dt, ranges above 1 mm,
+/// the floored cos θ); nothing in the cycle applies atan2, copysign, `signum` or a sign test
+/// to them. So a zero whose sign differs stays a zero of that sign, where only a serialized
+/// state's bytes could show it. The four `cycle_ab` dumps (`field|paper tight 1`, `paper
+/// paper 1`, `field paper 7`) came out byte-equal; a property test checks the two forms
+/// value for value, with decoupled states and signed zeros where such differences arise.
 pub fn predict_covariance_heun_upper_live<const N: usize, const L: usize>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
@@ -899,6 +925,44 @@ unsafe fn predict_covariance_avx2<
     qd: &SVector<f64, N>,
 ) {
     predict_covariance_kernel::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd);
+}
+
+/// Per column c of F, the rows k (bit k) where F_kc is a structural zero of the model, which
+/// the default mode's Heun product skips ([`predict_covariance_heun_upper_live`] says why
+/// that changes no value):
+/// eq. (5)'s kinematic rows are written by `write_kinematics_jacobian` only where J(η)ν
+/// depends on the state — the attitude rates Θ̇ = T(Θ)ω not on ψ or the linear velocities,
+/// θ̇ and ψ̇ not on p (T(Θ)'s literal 0s), θ̇'s ∂/∂θ the product of ∂T/∂θ's zero row with ω
+/// (±0) — and nothing else writes them. Only rows 3..12 are read (the Heun product's k
+/// starts at 3: F's position columns are zero).
+const F_ZERO_ROWS: [u16; 12] = {
+    let mut z = [0u16; 12];
+    let att = 0b111 << 3;
+    // ψ, u, v, w: no attitude rate depends on them
+    z[5] = att;
+    z[6] = att;
+    z[7] = att;
+    z[8] = att;
+    // θ: θ̇'s row of ∂T/∂θ is zero; p: T(Θ)'s column p is (1, 0, 0)
+    z[4] = 1 << 4;
+    z[9] = 0b11 << 4;
+    z
+};
+
+/// The rows of G (∂ẋ/∂[c_N, c_E], `Process::current_jacobian`) that are zero: the
+/// kinematic rows 0..6 (the current enters ν̇ only).
+const G_ZERO_ROWS: u16 = 0b11_1111;
+
+/// Column `C` of F′·dt: [`heun_column`] of F's column `C` with its structural zeros `Z`
+/// (`F_ZERO_ROWS[C]`), times dt.
+#[inline(always)]
+fn heun_fd<const C: usize, const Z: u16>(f: &SMatrix<f64, 12, 12>, h: f64, dt: f64) -> Col12 {
+    let fc = heun_column(f, &column12(f.as_slice(), C), h, Z);
+    let mut out: Col12 = [0.0; 12];
+    for r in 0..12 {
+        out[r] = fc[r] * dt;
+    }
+    out
 }
 
 /// One column of 12 navigation rows.
@@ -968,7 +1032,7 @@ pub(crate) fn predict_covariance_kernel<
         Some((g, i0)) if i0 + 2 <= L && i0 >= 12 => {
             for (k, gk) in gd.iter_mut().enumerate() {
                 if HEUN {
-                    let gc = heun_column(f, &column12(g.as_slice(), k), h);
+                    let gc = heun_column(f, &column12(g.as_slice(), k), h, G_ZERO_ROWS);
                     for r in 0..12 {
                         gk[r] = gc[r] * dt;
                     }
@@ -1000,13 +1064,21 @@ pub(crate) fn predict_covariance_kernel<
     let mut fd = [[0.0f64; 12]; 9];
     // (the plain form element by element from F: through a copy of each column, as the
     // Heun form reads it, paper mode's prediction took 3.6 % more instructions)
-    for (k, fk) in fd.iter_mut().enumerate() {
-        if HEUN {
-            let fc = heun_column(f, &column12(f.as_slice(), k + 3), h);
-            for r in 0..12 {
-                fk[r] = fc[r] * dt;
-            }
-        } else {
+    if HEUN {
+        // one call per column with its structural zeros constants (`F_ZERO_ROWS`)
+        fd = [
+            heun_fd::<3, { F_ZERO_ROWS[3] }>(f, h, dt),
+            heun_fd::<4, { F_ZERO_ROWS[4] }>(f, h, dt),
+            heun_fd::<5, { F_ZERO_ROWS[5] }>(f, h, dt),
+            heun_fd::<6, { F_ZERO_ROWS[6] }>(f, h, dt),
+            heun_fd::<7, { F_ZERO_ROWS[7] }>(f, h, dt),
+            heun_fd::<8, { F_ZERO_ROWS[8] }>(f, h, dt),
+            heun_fd::<9, { F_ZERO_ROWS[9] }>(f, h, dt),
+            heun_fd::<10, { F_ZERO_ROWS[10] }>(f, h, dt),
+            heun_fd::<11, { F_ZERO_ROWS[11] }>(f, h, dt),
+        ];
+    } else {
+        for (k, fk) in fd.iter_mut().enumerate() {
             for r in 0..12 {
                 fk[r] = f[(r, k + 3)] * dt;
             }
@@ -1596,6 +1668,44 @@ mod tests {
         (p0, decay, qd)
     }
 
+    /// What leaving out a structural zero's terms can change: a zero's sign, nothing else.
+    /// F′'s roll row at column u where every term but a left-out one is −0 (the dense sum
+    /// +0, the structured −0): equal values, different bits; every other element the same
+    /// bits.
+    #[test]
+    fn the_left_out_terms_change_only_a_zeros_sign() {
+        let (_, mut f, _) = random_case::<12>(
+            &[0.3; 18],
+            &[0.5, -0.2, 0.7, 0.1, -0.4, 0.9, 0.2],
+            (0.1, 0.05),
+        );
+        let (r, c, h) = (9, 6, 0.01);
+        // the left-out term F_r3·(F_3c·h) = 1·(+0) = +0; every other term of row r a −0
+        f[(6, 6)] = 0.5;
+        for k in 3..12 {
+            // F_rk·(F_kc·h) a −0: F_rk a zero of the sign opposite to F_kc's (F_rc's for
+            // k = r: F_rr·(F_rc·h), with F_rc = −0 and F_rr = +0 below)
+            let other = if k == r { f[(r, c)] } else { f[(k, c)] };
+            let negative = k == c || k == r || other > 0.0 || other.to_bits() == 0;
+            f[(r, k)] = match (k, negative) {
+                (3, _) => 1.0,
+                (_, true) => -0.0,
+                (_, false) => 0.0,
+            };
+        }
+        f[(r, r)] = 0.0;
+        let dense = heun_column(&f, &column12(f.as_slice(), c), h, 0);
+        let sparse = heun_column(&f, &column12(f.as_slice(), c), h, F_ZERO_ROWS[c]);
+        assert_eq!(dense[r].to_bits(), 0.0f64.to_bits());
+        assert_eq!(sparse[r].to_bits(), (-0.0f64).to_bits());
+        for i in 0..12 {
+            assert!(dense[i] == sparse[i], "row {i}");
+            if i != r {
+                assert_eq!(dense[i].to_bits(), sparse[i].to_bits(), "row {i}");
+            }
+        }
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
         /// [`heun_linearisation`] (the AVX2 copy where the CPU has it) against the plain
@@ -1754,19 +1864,24 @@ mod tests {
             check::<N>(&p0, &f, &g, dt, &decays, &qs)?;
         }
 
-        /// [`predict_covariance_heun_upper_live`] (Φ from the plain F and G) against
-        /// [`heun_linearisation`] followed by [`predict_covariance_upper_live`] with its F′
-        /// and G′, bit for bit on every element kept current (the stale rest NaN in both),
-        /// for the live bounds the default mode uses and the whole state; the portable copy
-        /// gives the same bits as the dispatched one.
+        /// [`predict_covariance_heun_upper_live`] (Φ from the plain F and G, the Heun
+        /// product without F's and G's structural zeros) against [`heun_linearisation`]
+        /// (the dense product) followed by [`predict_covariance_upper_live`] with its F′ and
+        /// G′: the same value on every element kept current (`==`, so +0 and −0 agree; the
+        /// stale rest NaN in both), for the live bounds the default mode uses and the whole
+        /// state, also with live states decoupled (zero rows and columns, as an unseen
+        /// buoy's) and with rows of F and G of signed zeros: where a zero's sign can differ;
+        /// the portable copy gives the same bits as the dispatched one.
         #[test]
-        fn the_heun_prediction_is_heun_then_predict_bit_for_bit(
+        fn the_heun_prediction_is_heun_then_predict_value_for_value(
             xs in proptest::collection::vec(-2.0f64..2.0, 18),
             seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
             current in (-0.3f64..0.3, -0.3f64..0.3),
             dt in 1e-3f64..0.1,
             decays in proptest::collection::vec(0.5f64..1.0, crate::nav::tight::N - 12),
             qs in proptest::collection::vec(0.0f64..1e-2, crate::nav::tight::N),
+            decoupled in proptest::collection::vec(0usize..32, 0..6),
+            zero_rows in proptest::collection::vec((3usize..12, proptest::bits::u16::ANY), 0..4),
         ) {
             const N: usize = crate::nav::tight::N;
             fn check<const L: usize>(
@@ -1787,8 +1902,8 @@ mod tests {
                     for r in 0..N {
                         let (a, b, q) = (two_steps[(r, c)], fused[(r, c)], portable[(r, c)]);
                         if r < crate::nav::update::rows_kept::<N>(c) {
-                            proptest::prop_assert_eq!(a.to_bits(), b.to_bits(), "({}, {})", r, c);
-                            proptest::prop_assert_eq!(a.to_bits(), q.to_bits(), "({}, {})", r, c);
+                            proptest::prop_assert!(a == b, "({}, {}): {:e} vs {:e}", r, c, a, b);
+                            proptest::prop_assert_eq!(b.to_bits(), q.to_bits(), "({}, {})", r, c);
                         } else {
                             proptest::prop_assert!(a.is_nan() && b.is_nan() && q.is_nan());
                         }
@@ -1796,10 +1911,58 @@ mod tests {
                 }
                 Ok(())
             }
-            let (p0, f, g) = random_case::<N>(&xs, &seed, current);
+            let (mut p0, mut f, mut g) = random_case::<N>(&xs, &seed, current);
+            for &i in &decoupled {
+                for j in 0..N {
+                    if j != i {
+                        p0[(i, j)] = 0.0;
+                        p0[(j, i)] = 0.0;
+                    }
+                }
+            }
+            for &(r, signs) in &zero_rows {
+                // a row of F and G of signed zeros (as the MMT-300's roll row is in ψ, ν₁, q,
+                // r and the current, by its coefficients): F′'s row is then a sum of zeros,
+                // whose sign the left-out terms could change
+                for c in 0..12 {
+                    f[(r, c)] = if signs >> c & 1 == 1 { -0.0 } else { 0.0 };
+                }
+                g[(r, 0)] = if signs >> 12 & 1 == 1 { -0.0 } else { 0.0 };
+                g[(r, 1)] = if signs >> 13 & 1 == 1 { -0.0 } else { 0.0 };
+            }
             check::<32>(&p0, &f, &g, dt, &decays, &qs)?;
             check::<33>(&p0, &f, &g, dt, &decays, &qs)?;
             check::<N>(&p0, &f, &g, dt, &decays, &qs)?;
+        }
+
+        /// The structural zeros the Heun product skips (`F_ZERO_ROWS`, `G_ZERO_ROWS`) are
+        /// zeros of the process model's F and G, over random states, inputs and currents,
+        /// with the vehicle model and without.
+        #[test]
+        fn the_skipped_entries_of_f_and_g_are_zero(
+            xs in proptest::collection::vec(-2.0f64..2.0, 18),
+            current in (-0.3f64..0.3, -0.3f64..0.3),
+        ) {
+            let x = State12::from_fn(|i, _| xs[i]);
+            let tau = Vector6::new(xs[12], xs[13], xs[14], xs[15], xs[16], xs[17]);
+            let c = Vector3::new(current.0, current.1, 0.0);
+            for kind in [ProcessKind::Vehicle, ProcessKind::ConstantVelocity] {
+                let mut proc = Process::new(Vehicle::mmt300(), kind, 0.1);
+                let f = proc.jacobian(&x, &tau, &c, 0.02, true);
+                let g = proc.current_jacobian();
+                for col in 0..12 {
+                    for k in 0..12 {
+                        if F_ZERO_ROWS[col] >> k & 1 == 1 {
+                            proptest::prop_assert!(f[(k, col)] == 0.0, "F ({}, {})", k, col);
+                        }
+                    }
+                }
+                for k in 0..12 {
+                    if G_ZERO_ROWS >> k & 1 == 1 {
+                        proptest::prop_assert!(g[(k, 0)] == 0.0 && g[(k, 1)] == 0.0, "G row {}", k);
+                    }
+                }
+            }
         }
 
         /// One prediction step through [`Process::linearise_and_propagate`] gives the bits of
