@@ -1921,9 +1921,9 @@ mod tests {
                 }
             }
             for &(r, signs) in &zero_rows {
-                // a row of F and G of signed zeros (as the MMT-300's roll row is in ψ, ν₁, q,
-                // r and the current, by its coefficients): F′'s row is then a sum of zeros,
-                // whose sign the left-out terms could change
+                // a row of F and G of signed zeros (F′'s roll row is zero in ψ and ν₁ and G′'s
+                // by the MMT-300's coefficients): F′'s row is then a sum of zeros, whose sign
+                // the left-out terms could change
                 for c in 0..12 {
                     f[(r, c)] = if signs >> c & 1 == 1 { -0.0 } else { 0.0 };
                 }
