@@ -349,7 +349,8 @@ impl WaypointController {
                 fit(base, add, fmax)
             }
         };
-        if x.iter().any(|c| !c.is_finite()) || target.iter().any(|c| !c.is_finite()) {
+        if !(crate::state::all_finite(x.as_slice()) && crate::state::all_finite(target.as_slice()))
+        {
             return [0.0; 6];
         }
         let dt = if dt.is_finite() && dt > 0.0 { dt } else { 0.0 };

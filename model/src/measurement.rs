@@ -88,7 +88,7 @@ impl MeasurementKind {
     /// `#[inline]` was dropped by the optimiser in some builds (callgrind: still called).
     #[inline(always)]
     pub fn is_finite(&self) -> bool {
-        let v3 = |v: &Vector3<f64>| v.iter().all(|x| x.is_finite());
+        let v3 = |v: &Vector3<f64>| crate::state::all_finite(v.as_slice());
         match self {
             MeasurementKind::ImuVelocity(v)
             | MeasurementKind::Attitude(v)
@@ -104,7 +104,7 @@ impl MeasurementKind {
                 ..
             } => range.is_finite() && v3(buoy_position) && emitted.is_none_or(f64::is_finite),
             MeasurementKind::BuoyFix { position, .. } => v3(position),
-            MeasurementKind::ThrusterCodes(c) => c.iter().all(|x| x.is_finite()),
+            MeasurementKind::ThrusterCodes(c) => crate::state::all_finite(c),
         }
     }
 }

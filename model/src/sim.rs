@@ -439,7 +439,7 @@ impl Simulation {
             return x;
         }
         let x1 = self.integrate();
-        let x1 = if x1.iter().all(|v| v.is_finite()) {
+        let x1 = if crate::state::all_finite(x1.as_slice()) {
             x1
         } else {
             self.diverged = true;

@@ -8,6 +8,26 @@ pub type State12 = SVector<f64, 12>;
 /// A 12×12 covariance over [`State12`].
 pub type Cov12 = SMatrix<f64, 12, 12>;
 
+/// True when every value is finite: the answer of `v.iter().all(|x| x.is_finite())`, for
+/// the simulator's per-step and per-sample checks. x − x is +0 for every finite x and NaN for
+/// ±∞ and NaN, so a sum of those differences is +0 exactly when every value is finite
+/// (the order of the sum cannot matter: +0 + +0 is +0 and NaN stays NaN); summed into four
+/// partial sums, which the compiler keeps in vector lanes. `is_finite` per value compiles to
+/// integer bit tests on x86-64, six instructions a value with the move out of the vector
+/// register; this is about two a value.
+#[inline(always)]
+pub fn all_finite(v: &[f64]) -> bool {
+    let mut acc = [0.0f64; 4];
+    for (i, x) in v.iter().enumerate() {
+        // x − x on purpose: +0 or NaN
+        #[allow(clippy::eq_op)]
+        {
+            acc[i % 4] += x - x;
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) == 0.0
+}
+
 /// Index of north position x in [`State12`].
 pub const X: usize = 0;
 /// Index of east position y.
@@ -37,3 +57,43 @@ pub const R: usize = 11;
 pub const NAMES: [&str; 12] = [
     "x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r",
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `all_finite` is `all(is_finite)`: 200 000 seeded slices of 0 to 15 values, each
+    /// value finite (of any size, subnormal and ±0 among them) or NaN or ±∞.
+    #[test]
+    fn all_finite_is_all_is_finite() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(67);
+        let odd = [
+            f64::NAN,
+            -f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            0.0,
+            -0.0,
+            f64::MAX,
+            -f64::MAX,
+            f64::MIN_POSITIVE / 4.0,
+        ];
+        let mut bad = 0;
+        for _ in 0..200_000 {
+            let n = rng.gen_range(0..16);
+            let v: Vec<f64> = (0..n)
+                .map(|_| match rng.gen_range(0..40) {
+                    0..=2 => odd[rng.gen_range(0..odd.len())],
+                    _ => f64::from_bits(
+                        rng.gen::<u64>() & !(0x7ffu64 << 52) | (rng.gen_range(0..0x7ffu64) << 52),
+                    ),
+                })
+                .collect();
+            let want = v.iter().all(|x| x.is_finite());
+            bad += usize::from(!want);
+            assert_eq!(all_finite(&v), want, "{v:?}");
+        }
+        assert!(bad > 10_000, "{bad} slices with a non-finite value");
+    }
+}
