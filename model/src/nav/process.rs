@@ -1053,9 +1053,17 @@ pub(crate) fn predict_covariance_kernel<
     // triangle first (the bias columns' navigation rows are overwritten below).
     let mut grow = [[0.0f64; L]; 2];
     if coupled {
+        let ps = p.as_slice();
         for (k, gk) in grow.iter_mut().enumerate() {
-            for (c, v) in gk.iter_mut().enumerate() {
-                *v = super::update::upper(p, i0 + k, c);
+            // P_rc from the upper triangle (`update::upper`): left of the diagonal it is
+            // column r's element c, one contiguous copy; from the diagonal on, row r of the
+            // columns c ≥ r (a test per element, as `upper` read them, was ≈ 3 instructions
+            // an element of the 64)
+            let r = i0 + k;
+            let (left, right) = gk.split_at_mut(r);
+            left.copy_from_slice(&ps[r * N..r * N + r]);
+            for (v, col) in right.iter_mut().zip(ps[r * N..].chunks_exact(N)) {
+                *v = col[r];
             }
         }
     }
