@@ -294,6 +294,7 @@ impl WaypointController {
     /// [`WaypointController::codes_passing`] (true) with the sines and cosines of x's Euler
     /// angles given (`t` must be `EulerTrig::new(x[3], x[4], x[5])`): the simulator computes
     /// them once for the controller and the RK4 step from the same state. The same numbers.
+    #[inline(always)]
     pub(crate) fn steer(
         &mut self,
         x: &State12,

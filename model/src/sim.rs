@@ -117,6 +117,7 @@ pub struct Simulation {
 
 /// The controller's codes along the mission: through each waypoint in turn (the next one once
 /// within `waypoint_radius` horizontally), then to the target, which it approaches and holds.
+#[inline(always)]
 fn steer(
     controller: &mut WaypointController,
     x: &State12,
