@@ -686,6 +686,53 @@
 //! diagonal, with the position block's NEES unchanged, 2.90–3.17). A gate by time is not a filter
 //! design (it stands for what ε should not take up at the launch); it located the transit's excess,
 //! nothing more.
+//!
+//! # Measured, landed and reverted: the spread only once the kink is reached, the pitch share 0.25 (fifteenth session, on 65199c9)
+//!
+//! What the deceleration (80–100 s) is below its bounds with: Var e at σ_u² + the full spread
+//! q_ur·τ/2 (`nav::tight::fin_remainder_spread`), 5 times the remainder's measured e² there
+//! (the thirteenth session's `FROM=80 TO=100` residual: 9.1·10⁻⁵ against 1.9·10⁻⁵, u_r itself
+//! consistent), so q and r at 0.78 of their σ. The spread is u_r's error's open-loop growth
+//! where the slopes' information vanishes, at the kink; arriving from a cruise nothing has
+//! spread yet. `nav::tight::SpreadMemory` weights the spread by the largest 1 − s² of the
+//! last τ/2 s, each step's discounted by e^{−Δt/(τ/2)} (s = erf(û_r/(σ_u√2))), in the filter
+//! and the filter-model bound alike (a `SpreadMemory` type, not on main); `RESTORED_LOW_FREQUENCY_SHARE` re-chosen with it.
+//! Prototype first (branch `fin-decel-proto`, 719806b on `fin-combo-proto`, `SLAG=1|2|3`,
+//! every other switch off and ε uncoupled, `SROWS=63`), then the change itself (the same
+//! figures to the digit for 1 with the share 0.25). `RUNS=200
+//! EDGES=20,80,100,120,150,180,240,300 nice -n 10 cargo test --release -p auvnav-model --test
+//! hold_attitude -- --ignored --nocapture hold_nees_blocks` (and `FROM=201`), the 12-D NEES's %
+//! of the steps inside over 20–300 s / mean (the step-weighted sum of the windows) and per
+//! window (NEES, % inside):
+//!
+//! | | 1–200 | 201–400 | 20–80 | 80–100 | 100–120 | 120–150 | 150–180 | 180–240 | 240–300 |
+//! |---|---|---|---|---|---|---|---|---|---|
+//! | before (share 0.2, the full spread) | 88.7 % / 11.93 | 83.5 % / 11.88 | 12.02 (96) | 11.35 (43) | 11.71 (83) | 12.18 (94) | 12.10 (98) | 12.03 (92) | 11.78 (88) |
+//! | memory: decaying maximum (`SLAG=1`), share 0.2 | 89.6 % / 11.99 | 84.4 % / 12.03 | 12.02 (96) | 11.54 (70) | 11.66 (84) | 12.28 (86) | 12.18 (92) | 12.12 (90) | 11.83 (92) |
+//! | first-order lag of 1 − s² over τ/2 (`SLAG=2`), 0.2 | 85.2 % / 12.11 | | 12.02 (96) | 11.55 (73) | 12.76 (38) | 12.43 (73) | 12.23 (90) | 12.19 (89) | 11.87 (94) |
+//! | instantaneous 1 − s² (`SLAG=3`), 0.2 | 88.4 % / 12.04 | | 12.03 (96) | 11.55 (71) | 11.74 (86) | 12.37 (79) | 12.24 (89) | 12.20 (86) | 11.89 (94) |
+//! | decaying maximum over τ (`SLAG=1 SLAGT=1`), 0.2 | 89.8 % / 11.97 | | 12.02 (96) | 11.53 (69) | 11.64 (83) | 12.24 (89) | 12.15 (94) | 12.09 (91) | 11.81 (90) |
+//! | decaying maximum + closed-loop κ \|s\| at σ_e on r (`KMODE=2 KPOW=1 KROWS=2`), 0.2 | 90.9 % / 11.96 | 76.1 % / 12.25 | 12.04 (95) | 11.55 (71) | 11.64 (82) | 12.17 (93) | 12.13 (95) | 12.12 (91) | 11.79 (93) |
+//! | **decaying maximum, share 0.25 (landed as 45a08a6, reverted)** | **90.5 % / 11.92** | **85.5 % / 11.91** | 12.02 (96) | 11.53 (68) | 11.58 (80) | 12.15 (94) | 12.08 (98) | 12.04 (92) | 11.74 (89) |
+//! | decaying maximum, share 0.3 | 89.8 % / 11.87 | 84.9 % / 11.83 | 12.02 (96) | 11.52 (67) | 11.53 (75) | 12.05 (96) | 12.00 (99) | 11.98 (93) | 11.67 (85) |
+//!
+//! Seeds 201–400 per window, share 0.25 with the memory: 12.15 (97) / 11.50 (72) / 11.82 (69) / 12.12 (90) / 11.69
+//! (86) / 11.99 (84) / 11.74 (83), against 12.15 (97) / 11.32 (44) / 11.87 (74) / 12.00 (88) /
+//! 11.69 (85) / 11.96 (83) / 11.76 (84). The closed-loop κ on top reaches 90.9 % on seeds
+//! 1–200 but not on 201–400 (76.1 %: 120–150 s 11 % inside): not kept. What is left: the
+//! deceleration at 68 % (q, r 0.84 / 0.83 of their σ at 0.2 with the memory, against 0.78 /
+//! 0.78), the arrival 100–120 s at 69–80 % (below), r at 0.73 through the hold.
+//!
+//! Field (`RUNS=200 … field_divergence -- --ignored --nocapture field_monte_carlo`) with it:
+//! 12-D NEES 91 % (11.919), position NEES 99 % (3.067), NIS 92–95 %, RMSE/PCRLB 1.011 / 1.027
+//! / 1.020, 0 divergent; paper-disturbed (`cargo run --release -p xtask -- demo --scenario
+//! paper-disturbed --runs 20 --no-fmu`) 1.03 / 1.00 / 1.02 × PCRLB, NEES 95 / 86 %, NIS 95 %,
+//! 0 / 20. Reverted because survey (`--scenario survey --runs 20 --no-fmu`) lost its 12-D NEES:
+//! 91 → 86 % of the steps inside (mean 12.534, 9 % above), the rest of the row as before (0.99
+//! / 1.01 / 1.01 × PCRLB, position NEES 96 %, NIS 94–95 %, 0 / 20). On the survey's long legs
+//! û_r stays far from the kink, so the memory takes the spread away almost everywhere; which
+//! of the two (the memory or the share) costs it is not measured. Code: branch `fin` at
+//! 45a08a6 (reverted by 188f6fe), prototype `fin-decel-proto` 719806b.
 
 mod support;
 
