@@ -574,7 +574,13 @@ impl Vehicle {
         current_ned: [&Vector3<f64>; 2],
         dt: f64,
     ) -> State12 {
-        Self::rk4_stages(&ExactDiagonal { v: self, d, tau }, x, t, current_ned, dt)
+        Self::rk4_stages(
+            &ExactDiagonal(ExactDiagonalInline { v: self, d, tau }),
+            x,
+            t,
+            current_ned,
+            dt,
+        )
     }
 
     /// RK4 of ẋ = `f(x, trig(x), current)` over `dt`, the current `current_ned[0]` in the
@@ -655,23 +661,20 @@ impl Eq6 for General<'_> {
 /// fewer instructions (callgrind of the 300 s paper simulation 85.9 M → 83.7 M) and more
 /// time (1.05×, 25 interleaved pairs of `cycle_ab sim paper 1 5`, load ≈ 8). The AVX copy
 /// (`Vehicle::rk4_exact_diagonal_avx`, [`ExactDiagonalInline`]) inlines them: 0.96× the
-/// time of the baseline step's simulation (12 pairs, load ≈ 3.5).
-struct ExactDiagonal<'a> {
-    v: &'a Vehicle,
-    d: &'a Diagonal,
-    tau: &'a Vector6<f64>,
-}
+/// time of the baseline step's simulation (12 pairs, load ≈ 3.5). The out-of-line call of
+/// [`ExactDiagonalInline`]'s evaluation, which holds the one copy of it.
+struct ExactDiagonal<'a>(ExactDiagonalInline<'a>);
 
 impl Eq6 for ExactDiagonal<'_> {
     #[inline(never)]
     fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12 {
-        self.v
-            .derivative_diagonal::<true>(self.d, x, t, self.tau, c)
+        self.0.eval(x, t, c)
     }
 }
 
-/// [`ExactDiagonal`] always inlined: the evaluations of the AVX copy of the truth's RK4 step
-/// (`Vehicle::rk4_exact_diagonal_avx`), which compile inside it with its target features.
+/// Eq. (6) for a diagonal M and the exact damping, always inlined: the evaluations of the
+/// AVX copy of the truth's RK4 step (`Vehicle::rk4_exact_diagonal_avx`), which compile
+/// inside it with its target features; [`ExactDiagonal`] calls it out of line.
 struct ExactDiagonalInline<'a> {
     v: &'a Vehicle,
     d: &'a Diagonal,
