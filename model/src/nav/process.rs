@@ -1336,6 +1336,16 @@ mod tests {
         Ok(())
     }
 
+    /// A state, thrust and horizontal current from a proptest draw: `xs[..12]` the state,
+    /// `xs[12..18]` τ.
+    fn step_inputs(xs: &[f64], current: (f64, f64)) -> (State12, Vector6<f64>, Vector3<f64>) {
+        (
+            State12::from_fn(|i, _| xs[i]),
+            Vector6::new(xs[12], xs[13], xs[14], xs[15], xs[16], xs[17]),
+            Vector3::new(current.0, current.1, 0.0),
+        )
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(512))]
         #[test]
@@ -1951,9 +1961,7 @@ mod tests {
             xs in proptest::collection::vec(-2.0f64..2.0, 18),
             current in (-0.3f64..0.3, -0.3f64..0.3),
         ) {
-            let x = State12::from_fn(|i, _| xs[i]);
-            let tau = Vector6::new(xs[12], xs[13], xs[14], xs[15], xs[16], xs[17]);
-            let c = Vector3::new(current.0, current.1, 0.0);
+            let (x, tau, c) = step_inputs(&xs, current);
             for kind in [ProcessKind::Vehicle, ProcessKind::ConstantVelocity] {
                 let mut proc = Process::new(Vehicle::mmt300(), kind, 0.1);
                 let f = proc.jacobian(&x, &tau, &c, 0.02, true);
@@ -1980,9 +1988,7 @@ mod tests {
             xs in proptest::collection::vec(-2.0f64..2.0, 18),
             current in (-0.3f64..0.3, -0.3f64..0.3),
         ) {
-            let x = State12::from_fn(|i, _| xs[i]);
-            let tau = Vector6::new(xs[12], xs[13], xs[14], xs[15], xs[16], xs[17]);
-            let c = Vector3::new(current.0, current.1, 0.0);
+            let (x, tau, c) = step_inputs(&xs, current);
             for kind in [ProcessKind::Vehicle, ProcessKind::ConstantVelocity] {
                 let mut a = Process::new(Vehicle::mmt300(), kind, 0.1);
                 let mut b = a.clone();
