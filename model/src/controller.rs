@@ -303,48 +303,44 @@ impl WaypointController {
         dt: f64,
         passing: bool,
     ) -> [f64; 6] {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            #[allow(
-                unsafe_code,
-                reason = "the AVX copy of the controller, after a run-time CPU check"
-            )]
-            // SAFETY: the CPU supports AVX (checked at run time just above).
-            return unsafe { self.steer_avx(x, t, target, dt, passing) };
-        }
-        self.steer_in::<false>(x, t, target, dt, passing)
+        crate::simd::with_avx(Steer {
+            c: self,
+            x,
+            t,
+            target,
+            dt,
+            passing,
+        })
     }
+}
 
-    /// [`WaypointController::steer`] compiled for AVX (no FMA: the same operations, the same
-    /// bits), `fit` inlined into it. Called where the CPU has AVX (run-time check in `steer`;
-    /// the build targets baseline x86-64).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    #[inline(never)]
-    fn steer_avx(
-        &mut self,
-        x: &State12,
-        t: &EulerTrig,
-        target: &Vector3<f64>,
-        dt: f64,
-        passing: bool,
-    ) -> [f64; 6] {
-        self.steer_in::<true>(x, t, target, dt, passing)
-    }
+/// The body of [`WaypointController::steer`], compiled twice by [`crate::simd::with_avx`]:
+/// the AVX copy (no FMA: the same operations, the same bits) inlines `fit` into it, the
+/// baseline copy leaves it to the compiler (as before).
+struct Steer<'a> {
+    c: &'a mut WaypointController,
+    x: &'a State12,
+    t: &'a EulerTrig,
+    target: &'a Vector3<f64>,
+    dt: f64,
+    passing: bool,
+}
 
-    /// The body of `steer`; `INLINE_FIT`: `fit` always inlined (the AVX copy) or left to
-    /// the compiler (the baseline copy, as before).
+impl crate::simd::Kernel for Steer<'_> {
+    type Out = [f64; 6];
+
     #[inline(always)]
-    fn steer_in<const INLINE_FIT: bool>(
-        &mut self,
-        x: &State12,
-        t: &EulerTrig,
-        target: &Vector3<f64>,
-        dt: f64,
-        passing: bool,
-    ) -> [f64; 6] {
+    fn run<const AVX: bool>(self) -> [f64; 6] {
+        let Self {
+            c,
+            x,
+            t,
+            target,
+            dt,
+            passing,
+        } = self;
         let fit = |base: &nalgebra::Vector6<f64>, add: &nalgebra::Vector6<f64>, fmax: f64| {
-            if INLINE_FIT {
+            if AVX {
                 fit_inline(base, add, fmax)
             } else {
                 fit(base, add, fmax)
@@ -355,7 +351,7 @@ impl WaypointController {
             return [0.0; 6];
         }
         let dt = if dt.is_finite() && dt > 0.0 { dt } else { 0.0 };
-        let cfg = &self.config;
+        let cfg = &c.config;
         let (theta, psi) = (x[4], x[5]);
         let (u, v) = (x[6], x[7]);
         let (q, r) = (x[10], x[11]);
@@ -364,15 +360,15 @@ impl WaypointController {
         let dist = ex.hypot(ey);
 
         // Mode: transit toward the target, or hold station at it (with hysteresis).
-        match self.state.hold_heading {
+        match c.state.hold_heading {
             _ if passing => {
-                self.state.hold_heading = None;
-                self.state.station_integral = [0.0; 2];
+                c.state.hold_heading = None;
+                c.state.station_integral = [0.0; 2];
             }
-            None if dist < cfg.arrival_radius => self.state.hold_heading = Some(psi),
+            None if dist < cfg.arrival_radius => c.state.hold_heading = Some(psi),
             Some(_) if dist > 2.0 * cfg.arrival_radius => {
-                self.state.hold_heading = None;
-                self.state.station_integral = [0.0; 2];
+                c.state.hold_heading = None;
+                c.state.station_integral = [0.0; 2];
             }
             _ => {}
         }
@@ -380,10 +376,10 @@ impl WaypointController {
         let (bx, by) = (cp * ex + sp * ey, -sp * ex + cp * ey);
         let (fx, fy, psi_d);
         let mut station_active = false;
-        if let Some(h) = self.state.hold_heading {
+        if let Some(h) = c.state.hold_heading {
             psi_d = h;
-            fx = cfg.station_kp * bx - cfg.station_kd * u + self.state.station_integral[0];
-            fy = cfg.station_kp * by - cfg.station_kd * v + self.state.station_integral[1];
+            fx = cfg.station_kp * bx - cfg.station_kd * u + c.state.station_integral[0];
+            fy = cfg.station_kp * by - cfg.station_kd * v + c.state.station_integral[1];
             station_active = true;
         } else {
             psi_d = ey.atan2(ex);
@@ -394,7 +390,7 @@ impl WaypointController {
                 (dist / cfg.slow_down_radius).min(1.0)
             };
             let u_d = cfg.cruise_speed * approach * align * align;
-            fx = self.k_axial * u_d * u_d.abs() + cfg.surge_kp * (u_d - u);
+            fx = c.k_axial * u_d * u_d.abs() + cfg.surge_kp * (u_d - u);
             fy = 0.0;
         }
         let e_psi = wrap_pi(psi_d - psi);
@@ -403,7 +399,7 @@ impl WaypointController {
         // Depth: heave force PID on the NED depth, plus a nose-down pitch set-point.
         let ((sf, cf), (st, ct)) = (t.phi, t.theta);
         let z_dot = -st * x[6] + ct * (sf * x[7] + cf * x[8]);
-        let fz = (cfg.depth_kp * ez - cfg.depth_kd * z_dot + self.state.depth_integral)
+        let fz = (cfg.depth_kp * ez - cfg.depth_kd * z_dot + c.state.depth_integral)
             .clamp(-cfg.max_heave_force, cfg.max_heave_force);
         let theta_d = -(cfg.pitch_per_depth_error * ez).clamp(-cfg.max_pitch, cfg.max_pitch);
         let m = cfg.pitch_kp * (theta_d - theta) - cfg.pitch_kd * q;
@@ -413,8 +409,8 @@ impl WaypointController {
         // alloc · [X, Y, Z, M, N] by the columns of the non-zero entries only: the same sums
         // without the zero products (which could only change the sign of a zero force, and a
         // zero force is code 0 either way)
-        let fmax = self.thrusters.max_force;
-        let a = &self.alloc;
+        let fmax = c.thrusters.max_force;
+        let a = &c.alloc;
         let mut f = a.column(3) * m + a.column(4) * n;
         let att_peak = f.amax();
         let att_saturated = att_peak > fmax;
@@ -432,17 +428,17 @@ impl WaypointController {
         // Integrators (conditional: frozen while saturated, and bounded).
         let lim = cfg.integral_limit;
         if !saturated {
-            self.state.depth_integral =
-                (self.state.depth_integral + cfg.depth_ki * ez * dt).clamp(-lim, lim);
+            c.state.depth_integral =
+                (c.state.depth_integral + cfg.depth_ki * ez * dt).clamp(-lim, lim);
         }
         if station_active && !saturated {
             for (k, e) in [bx, by].iter().enumerate() {
-                self.state.station_integral[k] =
-                    (self.state.station_integral[k] + cfg.station_ki * e * dt).clamp(-lim, lim);
+                c.state.station_integral[k] =
+                    (c.state.station_integral[k] + cfg.station_ki * e * dt).clamp(-lim, lim);
             }
         }
         let forces: [f64; 6] = f.into();
-        self.thrusters.codes_for_forces(&forces)
+        c.thrusters.codes_for_forces(&forces)
     }
 }
 
@@ -460,8 +456,9 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn steer_avx_copy_is_the_baseline_bit_for_bit() {
+        use crate::simd::Kernel;
         use rand::{Rng, SeedableRng};
-        if !std::arch::is_x86_feature_detected!("avx") {
+        if !crate::simd::available() {
             eprintln!("no AVX on this CPU: the copy is never called");
             return;
         }
@@ -485,18 +482,21 @@ mod tests {
             let t = trig(&x);
             let dt = rng.gen_range(0.0..1.0);
             let passing = k % 5 == 0;
-            let ca = a.steer_in::<false>(&x, &t, &target, dt, passing);
-            #[allow(unsafe_code, reason = "the AVX copy, after the CPU check above")]
-            // SAFETY: the CPU supports AVX (checked at the top).
-            let cb = unsafe { b.steer_avx(&x, &t, &target, dt, passing) };
+            let kernel = |c| Steer {
+                c,
+                x: &x,
+                t: &t,
+                target: &target,
+                dt,
+                passing,
+            };
+            let ca = kernel(&mut a).run::<false>();
+            let cb = crate::simd::avx_copy(kernel(&mut b)).expect("AVX (checked at the top)");
             assert_eq!(ca.map(f64::to_bits), cb.map(f64::to_bits), "call {k}");
             saturated += usize::from(ca.iter().any(|c| c.abs() == 128.0));
         }
         assert!(saturated > 1_000, "{saturated} saturated calls");
-        assert_eq!(
-            postcard::to_allocvec(&a).unwrap(),
-            postcard::to_allocvec(&b).unwrap()
-        );
+        crate::simd::assert_same_bytes(&a, &b);
     }
 
     const DT: f64 = 0.01;

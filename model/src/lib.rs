@@ -1,8 +1,9 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
-// Safe Rust throughout, except the AVX and AVX2 builds of three kernels (`nav::process`,
-// `nav::update`, `mission::nees`), which carry their own narrow `allow` and a SAFETY comment at
-// each call.
+// Safe Rust throughout, except the calls of the AVX and AVX2 copies after their run-time CPU
+// checks: `simd::with_avx` (the simulator's kernels and the NEES lanes), `nav::update::with_avx2`
+// and the filter's AVX2 kernels, and the thrust curve's hand-written AVX intrinsics
+// (`vehicle::thrusters`), each with its own narrow `allow` and a SAFETY comment.
 #![deny(unsafe_code)]
 
 pub mod angle;
@@ -18,6 +19,7 @@ pub(crate) mod normal;
 pub mod scenario;
 pub mod sensors;
 pub mod sim;
+pub(crate) mod simd;
 pub mod state;
 pub mod stepper;
 pub mod validate;

@@ -321,81 +321,11 @@ impl Simulation {
         if !until.is_finite() || until <= self.now {
             return;
         }
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            #[allow(
-                unsafe_code,
-                reason = "the AVX copy of the simulation loop, after a run-time CPU check"
-            )]
-            // SAFETY: the CPU supports AVX (checked at run time just above).
-            unsafe {
-                self.advance_avx(until, out)
-            };
-            return;
-        }
-        self.advance_in(until, out);
-    }
-
-    /// [`Simulation::advance`] compiled for AVX (no FMA: the same operations, the same
-    /// bits). Called where the CPU has AVX (run-time check in `advance`; the build targets
-    /// baseline x86-64).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    #[inline(never)]
-    fn advance_avx(&mut self, until: f64, out: &mut Vec<Measurement>) {
-        self.advance_in(until, out);
-    }
-
-    /// The body of [`Simulation::advance`] (`until` finite and after `now`).
-    #[inline(always)]
-    fn advance_in(&mut self, until: f64, out: &mut Vec<Measurement>) {
-        let h = self.scenario.step;
-        // The samples in time order (ties in EMISSION_ORDER), the channels due at one instant
-        // taken together from one scan of the clocks and emitted by one call
-        // (`SensorSuite::next_due` and `emit_due`: the order of one `SensorSuite::next` and
-        // `emit` per sample). The scan is repeated only when a sample moved the clocks: the
-        // one that ends a step's samples (its time at or beyond the step's end) is the first
-        // of the next step's, which `step` leaves alone, and a reception moves no clock.
-        let mut scan = self.sensors.next_due();
-        loop {
-            let t_next = (self.n + 1) as f64 * h;
-            loop {
-                let (t, due) = scan;
-                let sample_due = t < t_next - TIME_TOL && t <= until + TIME_TOL;
-                // Time of flight: a ping in the water reaches the vehicle on this step's
-                // segment before the instant's samples (received, then looked for again).
-                // Once none does, none does before any sample of the instant: the channels
-                // emitted before the range (the last in EMISSION_ORDER) add no ping, and
-                // nothing else the reception depends on changes within the step.
-                if self.sensors.pings_in_flight() {
-                    if let Some((k, t_r)) = self.reception(t_next) {
-                        if t_r <= until + TIME_TOL && (!sample_due || t_r < t) {
-                            let p = self.position_at(t_r, t_next);
-                            self.suppressed += self.sensors.receive(k, t_r, &p, out);
-                            continue;
-                        }
-                    }
-                }
-                // (`due` is not empty when a sample is due: t is one of the clocks' times;
-                // tested all the same, so that no scan can repeat without end)
-                if !sample_due || due == 0 {
-                    break;
-                }
-                let world = World {
-                    x: &self.truth.vehicle,
-                    codes: &self.truth.codes,
-                    buoys: &self.scenario.buoys,
-                    buoy_positions: &self.truth.buoys,
-                };
-                self.suppressed += self.sensors.emit_due(due, &world, out);
-                scan = self.sensors.next_due();
-            }
-            if t_next > until + TIME_TOL {
-                break;
-            }
-            self.step();
-        }
-        self.now = until;
+        crate::simd::with_avx(Advance {
+            sim: self,
+            until,
+            out,
+        });
     }
 
     /// The vehicle's position at `t` in [t_n, t_next]: linear between the truth at t_n and
@@ -512,6 +442,7 @@ impl Simulation {
     }
 
     /// The currents with their slow variation at the truth's grid point now.
+    #[inline]
     fn currents_now(&self) -> Currents {
         self.variation
             .at_grid(&self.surface_current, &self.vehicle_current, self.truth.t)
@@ -635,6 +566,71 @@ impl Simulation {
     }
 }
 
+/// The body of [`Simulation::advance`] (`until` finite and after `now`), compiled twice by
+/// [`crate::simd::with_avx`] (the AVX copy: no FMA, the same operations, the same bits), with
+/// `step`, `commit` and the look-ahead always inlined into both copies.
+struct Advance<'a> {
+    sim: &'a mut Simulation,
+    until: f64,
+    out: &'a mut Vec<Measurement>,
+}
+
+impl crate::simd::Kernel for Advance<'_> {
+    type Out = ();
+
+    #[inline(always)]
+    fn run<const AVX: bool>(self) {
+        let Self { sim, until, out } = self;
+        let h = sim.scenario.step;
+        // The samples in time order (ties in EMISSION_ORDER), the channels due at one instant
+        // taken together from one scan of the clocks and emitted by one call
+        // (`SensorSuite::next_due` and `emit_due`: the order of one `SensorSuite::next` and
+        // `emit` per sample). The scan is repeated only when a sample moved the clocks: the
+        // one that ends a step's samples (its time at or beyond the step's end) is the first
+        // of the next step's, which `step` leaves alone, and a reception moves no clock.
+        let mut scan = sim.sensors.next_due();
+        loop {
+            let t_next = (sim.n + 1) as f64 * h;
+            loop {
+                let (t, due) = scan;
+                let sample_due = t < t_next - TIME_TOL && t <= until + TIME_TOL;
+                // Time of flight: a ping in the water reaches the vehicle on this step's
+                // segment before the instant's samples (received, then looked for again).
+                // Once none does, none does before any sample of the instant: the channels
+                // emitted before the range (the last in EMISSION_ORDER) add no ping, and
+                // nothing else the reception depends on changes within the step.
+                if sim.sensors.pings_in_flight() {
+                    if let Some((k, t_r)) = sim.reception(t_next) {
+                        if t_r <= until + TIME_TOL && (!sample_due || t_r < t) {
+                            let p = sim.position_at(t_r, t_next);
+                            sim.suppressed += sim.sensors.receive(k, t_r, &p, out);
+                            continue;
+                        }
+                    }
+                }
+                // (`due` is not empty when a sample is due: t is one of the clocks' times;
+                // tested all the same, so that no scan can repeat without end)
+                if !sample_due || due == 0 {
+                    break;
+                }
+                let world = World {
+                    x: &sim.truth.vehicle,
+                    codes: &sim.truth.codes,
+                    buoys: &sim.scenario.buoys,
+                    buoy_positions: &sim.truth.buoys,
+                };
+                sim.suppressed += sim.sensors.emit_due(due, &world, out);
+                scan = sim.sensors.next_due();
+            }
+            if t_next > until + TIME_TOL {
+                break;
+            }
+            sim.step();
+        }
+        sim.now = until;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -655,7 +651,8 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn advance_avx_copy_is_the_baseline_bit_for_bit() {
-        if !std::arch::is_x86_feature_detected!("avx") {
+        use crate::simd::Kernel;
+        if !crate::simd::available() {
             eprintln!("no AVX on this CPU: the copy is never called");
             return;
         }
@@ -671,22 +668,22 @@ mod tests {
             let mut t = 0.0;
             while t < 120.0 {
                 t += 0.37;
-                a.advance_in(t, &mut out_a);
-                #[allow(unsafe_code, reason = "the AVX copy, after the CPU check above")]
-                // SAFETY: the CPU supports AVX (checked at the top).
-                unsafe {
-                    b.advance_avx(t, &mut out_b)
-                };
+                Advance {
+                    sim: &mut a,
+                    until: t,
+                    out: &mut out_a,
+                }
+                .run::<false>();
+                crate::simd::avx_copy(Advance {
+                    sim: &mut b,
+                    until: t,
+                    out: &mut out_b,
+                })
+                .expect("AVX (checked at the top)");
             }
             assert!(out_a.len() > 30_000);
-            assert_eq!(
-                postcard::to_allocvec(&out_a).unwrap(),
-                postcard::to_allocvec(&out_b).unwrap()
-            );
-            assert_eq!(
-                postcard::to_allocvec(&a).unwrap(),
-                postcard::to_allocvec(&b).unwrap()
-            );
+            crate::simd::assert_same_bytes(&out_a, &out_b);
+            crate::simd::assert_same_bytes(&a, &b);
         }
     }
 

@@ -93,7 +93,7 @@ impl NeesBatch {
             .scratch
             .0
             .get_or_insert_with(|| Box::new([[[0.0; LANES]; 12]; 12]));
-        let r = nees_lanes_dispatch::<3, 12, LANES>(&e, &p, lc);
+        let r = crate::simd::with_avx(NeesLanes::<3, 12, LANES> { e: &e, p: &p, lc });
         let (position_from, full_from) = (
             position.len() - self.pending.len(),
             full.len() - self.pending.len(),
@@ -119,41 +119,25 @@ pub(crate) fn nees_pair<const K: usize, const D: usize>(
     nees_lanes::<K, D, 1>(&[*e], &[p])[0]
 }
 
-/// [`nees_lanes`] through the AVX copy where the CPU has it (x86-64, detected at run time;
-/// the build targets baseline x86-64, whose SSE2 vectors hold two lanes: the four lanes then
-/// take two instructions per operation, one with AVX). The same operations, no fused
-/// multiply–adds: the same bits.
-#[inline]
-#[allow(
-    unsafe_code,
-    reason = "the AVX build of the NEES lanes, called after a run-time CPU check"
-)]
-fn nees_lanes_dispatch<const K: usize, const D: usize, const L: usize>(
-    e: &[SVector<f64, D>; L],
-    p: &[&SMatrix<f64, D, D>; L],
-    lc: &mut Factor<L, D>,
-) -> [(Option<f64>, Option<f64>); L] {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU supports AVX (checked at run time just above).
-        return unsafe { nees_lanes_avx::<K, D, L>(e, p, lc) };
-    }
-    nees_lanes_in::<K, D, L>(e, p, lc)
+/// [`nees_lanes_in`] as a kernel of [`crate::simd::with_avx`]: through the AVX copy where the
+/// CPU has it (the build targets baseline x86-64, whose SSE2 vectors hold two lanes: the four
+/// lanes then take two instructions per operation, one with AVX). The same operations, no
+/// fused multiply–adds: the same bits.
+struct NeesLanes<'a, const K: usize, const D: usize, const L: usize> {
+    e: &'a [SVector<f64, D>; L],
+    p: &'a [&'a SMatrix<f64, D, D>; L],
+    lc: &'a mut Factor<L, D>,
 }
 
-/// [`nees_lanes`] compiled for AVX (without FMA).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-#[allow(
-    unsafe_code,
-    reason = "a target-feature function: callers check the CPU"
-)]
-unsafe fn nees_lanes_avx<const K: usize, const D: usize, const L: usize>(
-    e: &[SVector<f64, D>; L],
-    p: &[&SMatrix<f64, D, D>; L],
-    lc: &mut Factor<L, D>,
-) -> [(Option<f64>, Option<f64>); L] {
-    nees_lanes_in::<K, D, L>(e, p, lc)
+impl<const K: usize, const D: usize, const L: usize> crate::simd::Kernel
+    for NeesLanes<'_, K, D, L>
+{
+    type Out = [(Option<f64>, Option<f64>); L];
+
+    #[inline(always)]
+    fn run<const AVX: bool>(self) -> Self::Out {
+        nees_lanes_in::<K, D, L>(self.e, self.p, self.lc)
+    }
 }
 
 /// [`nees_pair`] of `L` steps, lane by lane the same operations (lane `l` is step `l`),

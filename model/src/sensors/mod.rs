@@ -195,50 +195,18 @@ impl SensorSuite {
     /// the dispatch on `c`). Returns the count dropped as non-finite.
     #[inline]
     pub fn emit_due(&mut self, due: u8, world: &World<'_>, out: &mut Vec<Measurement>) -> u64 {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            #[allow(
-                unsafe_code,
-                reason = "the AVX copy of the samples' emission, after a run-time CPU check"
-            )]
-            // SAFETY: the CPU supports AVX (checked at run time just above).
-            return unsafe { self.emit_due_avx(due, world, out) };
-        }
-        self.emit_due_in::<false>(due, world, out)
-    }
-
-    /// [`Self::emit_due`] compiled for AVX (no FMA: the same operations, the same bits),
-    /// the channels' samples inlined into it (`INLINE_SAMPLES`). Called where the CPU has
-    /// AVX (run-time check in [`Self::emit_due`]; the build targets baseline x86-64).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    #[inline(never)]
-    fn emit_due_avx(&mut self, due: u8, world: &World<'_>, out: &mut Vec<Measurement>) -> u64 {
-        self.emit_due_in::<true>(due, world, out)
-    }
-
-    /// The body of [`Self::emit_due`]; `INLINE_SAMPLES`: the channels' samples always
-    /// inlined (the AVX copy) or left to the compiler (the baseline copy, where inlining
-    /// them measured slower: 1.014×, the twelfth session).
-    #[inline(always)]
-    fn emit_due_in<const INLINE_SAMPLES: bool>(
-        &mut self,
-        due: u8,
-        world: &World<'_>,
-        out: &mut Vec<Measurement>,
-    ) -> u64 {
-        let mut dropped = 0;
-        for (i, &c) in EMISSION_ORDER.iter().enumerate() {
-            if due & (1 << i) != 0 {
-                dropped += self.emit_inline::<INLINE_SAMPLES>(c, world, out);
-            }
-        }
-        dropped
+        crate::simd::with_avx(EmitDue {
+            suite: self,
+            due,
+            world,
+            out,
+        })
     }
 
     /// The body of [`Self::emit`], inlined into it and into [`Self::emit_due`] (whose
-    /// loop over [`EMISSION_ORDER`] dispatches on `c`); `INLINE_SAMPLES` as in
-    /// `emit_due_in`.
+    /// loop over [`EMISSION_ORDER`] dispatches on `c`); `INLINE_SAMPLES`: the channels'
+    /// samples always inlined (`emit_due`'s AVX copy) or left to the compiler (`emit` and
+    /// the baseline copy, where inlining them measured slower: 1.014×, the twelfth session).
     #[inline(always)]
     fn emit_inline<const INLINE_SAMPLES: bool>(
         &mut self,
@@ -348,6 +316,31 @@ impl SensorSuite {
     /// Per-buoy range biases and the sound-speed fraction now.
     pub fn range_biases(&self) -> (Vec<f64>, f64) {
         self.range.biases()
+    }
+}
+
+/// The body of [`SensorSuite::emit_due`], compiled twice by [`crate::simd::with_avx`]: the
+/// AVX copy (no FMA: the same operations, the same bits) with the channels' samples inlined
+/// into it, the baseline copy without.
+struct EmitDue<'a, 'w> {
+    suite: &'a mut SensorSuite,
+    due: u8,
+    world: &'a World<'w>,
+    out: &'a mut Vec<Measurement>,
+}
+
+impl crate::simd::Kernel for EmitDue<'_, '_> {
+    type Out = u64;
+
+    #[inline(always)]
+    fn run<const AVX: bool>(self) -> u64 {
+        let mut dropped = 0;
+        for (i, &c) in EMISSION_ORDER.iter().enumerate() {
+            if self.due & (1 << i) != 0 {
+                dropped += self.suite.emit_inline::<AVX>(c, self.world, self.out);
+            }
+        }
+        dropped
     }
 }
 

@@ -467,8 +467,9 @@ fn next_due_is_next_taken_by_instant() {
 #[cfg(target_arch = "x86_64")]
 #[test]
 fn emit_due_avx_copy_is_the_baseline_bit_for_bit() {
+    use crate::simd::Kernel;
     use rand::{Rng, SeedableRng};
-    if !std::arch::is_x86_feature_detected!("avx") {
+    if !crate::simd::available() {
         eprintln!("no AVX on this CPU: the copy is never called");
         return;
     }
@@ -497,19 +498,23 @@ fn emit_due_avx_copy_is_the_baseline_bit_for_bit() {
             buoy_positions: &pos,
         };
         let due = if k % 2 == 0 { 0xff } else { rng.gen::<u8>() };
-        let da = a.emit_due_in::<false>(due, &world, &mut out_a);
-        #[allow(unsafe_code, reason = "the AVX copy, after the CPU check above")]
-        // SAFETY: the CPU supports AVX (checked at the top).
-        let db = unsafe { b.emit_due_avx(due, &world, &mut out_b) };
+        let da = EmitDue {
+            suite: &mut a,
+            due,
+            world: &world,
+            out: &mut out_a,
+        }
+        .run::<false>();
+        let db = crate::simd::avx_copy(EmitDue {
+            suite: &mut b,
+            due,
+            world: &world,
+            out: &mut out_b,
+        })
+        .expect("AVX (checked at the top)");
         assert_eq!(da, db, "instant {k}");
     }
     assert!(out_a.len() > 10_000);
-    assert_eq!(
-        postcard::to_allocvec(&out_a).unwrap(),
-        postcard::to_allocvec(&out_b).unwrap()
-    );
-    assert_eq!(
-        postcard::to_allocvec(&a).unwrap(),
-        postcard::to_allocvec(&b).unwrap()
-    );
+    crate::simd::assert_same_bytes(&out_a, &out_b);
+    crate::simd::assert_same_bytes(&a, &b);
 }

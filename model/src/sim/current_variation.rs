@@ -95,6 +95,7 @@ impl CurrentVariationState {
 
     /// The currents at the truth's grid point t_n = `t` (held over the step's first half),
     /// from the means `surface`, `vehicle`.
+    #[inline]
     pub fn at_grid(&self, surface: &Vector3<f64>, vehicle: &Vector3<f64>, t: f64) -> Currents {
         match &self.gm {
             None => {

@@ -513,74 +513,15 @@ impl Vehicle {
     ) -> State12 {
         match &self.diagonal {
             // the truth's vehicle (and paper mode's process model)
-            Some(d) if self.damping.is_exact() => {
-                #[cfg(target_arch = "x86_64")]
-                if std::arch::is_x86_feature_detected!("avx") {
-                    #[allow(
-                        unsafe_code,
-                        reason = "the AVX copy of the truth's RK4 step, after a run-time CPU check"
-                    )]
-                    // SAFETY: the CPU supports AVX (checked at run time just above).
-                    return unsafe { self.rk4_exact_diagonal_avx(d, x, t, tau, current_ned, dt) };
-                }
-                self.rk4_exact_diagonal(d, x, t, tau, current_ned, dt)
-            }
+            Some(d) if self.damping.is_exact() => crate::simd::with_avx(ExactRk4 {
+                f: ExactDiagonalInline { v: self, d, tau },
+                x,
+                t,
+                current_ned,
+                dt,
+            }),
             _ => Self::rk4_stages(&General { v: self, tau }, x, t, current_ned, dt),
         }
-    }
-
-    /// [`Vehicle::rk4_exact_diagonal`] compiled for AVX (no FMA: the same operations in the
-    /// same order, the same bits — a test compares the two copies), with the four eq. (6)
-    /// evaluations inlined into the step. Called where the CPU has AVX (run-time check in
-    /// [`Vehicle::rk4_step_halves`]; the build targets baseline x86-64).
-    ///
-    /// Why: the VEX encoding's three-operand forms drop the register copies that SSE2's
-    /// two-operand forms need (eq. (6) 322 → 234 instructions a call out of line), and with
-    /// the evaluations inlined the step keeps τ, M⁻¹ and the coefficients in registers
-    /// across the stages instead of a call's argument set-up, 96-byte return and reload
-    /// (callgrind `cycle_ab sim paper 1 1`: eq. (6) and the step 26.60 M → 19.22 M).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    #[inline(never)]
-    fn rk4_exact_diagonal_avx(
-        &self,
-        d: &Diagonal,
-        x: &State12,
-        t: &EulerTrig,
-        tau: &Vector6<f64>,
-        current_ned: [&Vector3<f64>; 2],
-        dt: f64,
-    ) -> State12 {
-        Self::rk4_stages(
-            &ExactDiagonalInline { v: self, d, tau },
-            x,
-            t,
-            current_ned,
-            dt,
-        )
-    }
-
-    /// [`Vehicle::rk4_step_halves`] for a diagonal M and the exact damping: the stages of
-    /// [`Vehicle::rk4_stages`] calling `derivative_diagonal::<true>` (what
-    /// [`Vehicle::derivative_with`] calls in this case: the same operations, the same bits)
-    /// without the dispatch of each call.
-    #[inline(never)]
-    fn rk4_exact_diagonal(
-        &self,
-        d: &Diagonal,
-        x: &State12,
-        t: &EulerTrig,
-        tau: &Vector6<f64>,
-        current_ned: [&Vector3<f64>; 2],
-        dt: f64,
-    ) -> State12 {
-        Self::rk4_stages(
-            &ExactDiagonal(ExactDiagonalInline { v: self, d, tau }),
-            x,
-            t,
-            current_ned,
-            dt,
-        )
     }
 
     /// RK4 of ẋ = `f(x, trig(x), current)` over `dt`, the current `current_ned[0]` in the
@@ -660,8 +601,8 @@ impl Eq6 for General<'_> {
 /// Not inlined into the baseline RK4 step: the four evaluations inlined into one body took
 /// fewer instructions (callgrind of the 300 s paper simulation 85.9 M → 83.7 M) and more
 /// time (1.05×, 25 interleaved pairs of `cycle_ab sim paper 1 5`, load ≈ 8). The AVX copy
-/// (`Vehicle::rk4_exact_diagonal_avx`, [`ExactDiagonalInline`]) inlines them: 0.96× the
-/// time of the baseline step's simulation (12 pairs, load ≈ 3.5). The out-of-line call of
+/// of [`ExactRk4`] inlines them ([`ExactDiagonalInline`]): 0.96× the time of the baseline
+/// step's simulation (12 pairs, load ≈ 3.5). The out-of-line call of
 /// [`ExactDiagonalInline`]'s evaluation, which holds the one copy of it.
 struct ExactDiagonal<'a>(ExactDiagonalInline<'a>);
 
@@ -673,8 +614,8 @@ impl Eq6 for ExactDiagonal<'_> {
 }
 
 /// Eq. (6) for a diagonal M and the exact damping, always inlined: the evaluations of the
-/// AVX copy of the truth's RK4 step (`Vehicle::rk4_exact_diagonal_avx`), which compile
-/// inside it with its target features; [`ExactDiagonal`] calls it out of line.
+/// AVX copy of the truth's RK4 step ([`ExactRk4`]), which compile inside it with its target
+/// features; [`ExactDiagonal`] calls it out of line.
 struct ExactDiagonalInline<'a> {
     v: &'a Vehicle,
     d: &'a Diagonal,
@@ -686,6 +627,46 @@ impl Eq6 for ExactDiagonalInline<'_> {
     fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12 {
         self.v
             .derivative_diagonal::<true>(self.d, x, t, self.tau, c)
+    }
+}
+
+/// The truth's RK4 step ([`Vehicle::rk4_step_halves`] for a diagonal M and the exact
+/// damping): the stages of [`Vehicle::rk4_stages`] calling `derivative_diagonal::<true>`
+/// (what [`Vehicle::derivative_with`] calls in this case: the same operations, the same bits)
+/// without the dispatch of each call. Through [`crate::simd::with_avx`]: the AVX copy (no FMA:
+/// the same bits — a test compares the two copies) inlines the four eq. (6) evaluations
+/// ([`ExactDiagonalInline`]), the baseline copy calls them out of line ([`ExactDiagonal`]).
+///
+/// Why: the VEX encoding's three-operand forms drop the register copies that SSE2's
+/// two-operand forms need (eq. (6) 322 → 234 instructions a call out of line), and with the
+/// evaluations inlined the step keeps τ, M⁻¹ and the coefficients in registers across the
+/// stages instead of a call's argument set-up, 96-byte return and reload (callgrind
+/// `cycle_ab sim paper 1 1`: eq. (6) and the step 26.60 M → 19.22 M).
+struct ExactRk4<'a> {
+    f: ExactDiagonalInline<'a>,
+    x: &'a State12,
+    t: &'a EulerTrig,
+    current_ned: [&'a Vector3<f64>; 2],
+    dt: f64,
+}
+
+impl crate::simd::Kernel for ExactRk4<'_> {
+    type Out = State12;
+
+    #[inline(always)]
+    fn run<const AVX: bool>(self) -> State12 {
+        let Self {
+            f,
+            x,
+            t,
+            current_ned,
+            dt,
+        } = self;
+        if AVX {
+            Vehicle::rk4_stages(&f, x, t, current_ned, dt)
+        } else {
+            Vehicle::rk4_stages(&ExactDiagonal(f), x, t, current_ned, dt)
+        }
     }
 }
 

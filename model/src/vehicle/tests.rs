@@ -4,6 +4,7 @@ use nalgebra::{Vector3, Vector6};
 use proptest::prelude::*;
 
 use super::*;
+use crate::simd::Kernel;
 use crate::state::State12;
 
 const DT: f64 = 0.01;
@@ -424,7 +425,7 @@ proptest! {
 
     /// The truth's fast paths are their references bit for bit: `damping_exact` is
     /// `damping` with the filter's linearisation off, and the RK4 step of a diagonal M with
-    /// the exact damping (`rk4_exact_diagonal`, eq. 6 without the per-call dispatch) is the
+    /// the exact damping (`ExactRk4`, eq. 6 without the per-call dispatch) is the
     /// stages through `derivative_with` — at any state, in still water and in a current (two
     /// halves), the stages' angle steps past `STEP_MAX` (the `sin_cos` fallback) included.
     #[test]
@@ -460,8 +461,8 @@ proptest! {
     }
 }
 
-/// The AVX copy of the truth's RK4 step (`rk4_exact_diagonal_avx`: compiled for AVX, its four
-/// eq. (6) evaluations inlined) is the baseline copy (`rk4_exact_diagonal`) bit for bit:
+/// The AVX copy of the truth's RK4 step (`ExactRk4` through `simd::with_avx`: compiled for
+/// AVX, its four eq. (6) evaluations inlined) is the baseline copy bit for bit:
 /// 200 000 seeded steps of the MMT-300 and of the field truth's mismatched vehicle, states up
 /// to ±10³ (the pitch singularity, zeros of either sign, NaN and ±∞ among the components),
 /// still water and two different half-step currents, steps of 0.001–0.1 s. Every value that
@@ -470,7 +471,7 @@ proptest! {
 #[test]
 fn rk4_avx_copy_is_the_baseline_bit_for_bit() {
     use rand::{Rng, SeedableRng};
-    if !std::arch::is_x86_feature_detected!("avx") {
+    if !crate::simd::available() {
         eprintln!("no AVX on this CPU: the copy is never called");
         return;
     }
@@ -514,10 +515,15 @@ fn rk4_avx_copy_is_the_baseline_bit_for_bit() {
         };
         let dt = [0.02, 0.01, rng.gen_range(0.001..0.1)][(k % 3) as usize];
         let t = EulerTrig::new(x[3], x[4], x[5]);
-        let base = v.rk4_exact_diagonal(d, &x, &t, &tau, [&c0, &c1], dt);
-        #[allow(unsafe_code, reason = "the AVX copy, after the CPU check above")]
-        // SAFETY: the CPU supports AVX (checked at the top).
-        let avx = unsafe { v.rk4_exact_diagonal_avx(d, &x, &t, &tau, [&c0, &c1], dt) };
+        let kernel = || ExactRk4 {
+            f: ExactDiagonalInline { v, d, tau: &tau },
+            x: &x,
+            t: &t,
+            current_ned: [&c0, &c1],
+            dt,
+        };
+        let base = kernel().run::<false>();
+        let avx = crate::simd::avx_copy(kernel()).expect("AVX (checked at the top)");
         // a NaN as NaN: which operand's NaN an x86 operation passes on depends on the order
         // the compiler gives a commutative operation's operands, which the two copies need
         // not share (the simulator holds a non-finite step; no NaN is kept or emitted)

@@ -164,7 +164,7 @@ impl Thrusters {
     )]
     pub fn forces(&self, codes: &[f64; 6]) -> [f64; 6] {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
+        if crate::simd::available() {
             // SAFETY: the CPU supports AVX (checked at run time just above).
             return unsafe { avx::forces(self, codes) };
         }
@@ -181,7 +181,7 @@ impl Thrusters {
     )]
     pub fn unit_times(&self, f: &[f64; 6]) -> Vector6<f64> {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
+        if crate::simd::available() {
             // SAFETY: the CPU supports AVX (checked at run time just above).
             return Vector6::from(unsafe { avx::unit_times(&self.unit, f) });
         }
@@ -251,7 +251,7 @@ impl Thrusters {
     )]
     pub fn codes_for_forces<const N: usize>(&self, forces: &[f64; N]) -> [f64; N] {
         #[cfg(target_arch = "x86_64")]
-        if N <= avx::LANES && std::arch::is_x86_feature_detected!("avx") {
+        if N <= avx::LANES && crate::simd::available() {
             // SAFETY: the CPU supports AVX (checked at run time just above).
             return unsafe { avx::codes_for_forces(self, forces) };
         }
