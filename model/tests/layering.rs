@@ -13,6 +13,8 @@ const LAYERS: &[&str] = &[
     // leaf: plain types and the validation helpers
     "validate",
     "angle",
+    // the run-time dispatch to the AVX copies of the simulator's kernels
+    "simd",
     // the inlined standard normal sampler the sensors, the buoys and the truth noise draw with
     "normal",
     "state",
