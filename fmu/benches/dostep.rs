@@ -5,13 +5,15 @@
 //! time (what `cargo xtask bench` reports; other processes on a shared machine inflate the
 //! wall time).
 
-use std::ffi::{c_void, CString};
+use std::ffi::c_void;
 
 use auvnav_fmu::exports::*;
-use auvnav_fmu::ffi::Fmi2CallbackFunctions;
 use auvnav_fmu::instance::Model;
 use criterion::{criterion_group, criterion_main, Criterion};
 
+#[path = "support/fmi.rs"]
+mod fmi;
+use fmi::{initialise, instance, reals};
 #[path = "../../model/benches/support/thread_cpu.rs"]
 mod thread_cpu;
 use thread_cpu::thread_cpu;
@@ -22,33 +24,8 @@ const MISSION_STEPS: u64 = 15_000;
 
 fn reinit(c: *mut c_void) {
     // SAFETY: the FMI 2.0 calling sequence on a live instance.
-    unsafe {
-        assert_eq!(fmi2Reset(c) as i32, 0);
-        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) as i32, 0);
-        assert_eq!(fmi2EnterInitializationMode(c) as i32, 0);
-        assert_eq!(fmi2ExitInitializationMode(c) as i32, 0);
-    }
-}
-
-fn instance(guid: &str) -> *mut c_void {
-    // SAFETY: the FMI 2.0 calling sequence with valid arguments.
-    unsafe {
-        let name = CString::new("bench").unwrap();
-        let guid = CString::new(guid).unwrap();
-        let cb = Fmi2CallbackFunctions {
-            logger: None,
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: std::ptr::null_mut(),
-        };
-        let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &cb, 0, 0);
-        assert!(!c.is_null());
-        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) as i32, 0);
-        assert_eq!(fmi2EnterInitializationMode(c) as i32, 0);
-        assert_eq!(fmi2ExitInitializationMode(c) as i32, 0);
-        c
-    }
+    unsafe { assert_eq!(fmi2Reset(c) as i32, 0) };
+    initialise(c);
 }
 
 fn bench(cr: &mut Criterion) {
@@ -157,16 +134,7 @@ fn bench(cr: &mut Criterion) {
 /// position covariances and, since STATE_VERSION 12, the gyro bias and vertical current: 31
 /// values, 4 more than the figures before), what an importer reads after each step.
 fn estimate_outputs(md: &auvnav_xml::ModelDescription) -> Vec<u32> {
-    md.model_variables
-        .variables
-        .iter()
-        .filter(|v| {
-            v.causality == Some(auvnav_xml::Causality::Output)
-                && matches!(v.kind, auvnav_xml::VariableKind::Real(_))
-                && v.name.starts_with("est.")
-        })
-        .map(|v| v.value_reference)
-        .collect()
+    reals(md, auvnav_xml::Causality::Output, |n| n.starts_with("est."))
 }
 
 /// `step` timed by the thread's CPU time (skipped where the OS does not give it).

@@ -25,47 +25,17 @@
 //! target/release/examples/wrapper_steps filter 15000 outputs > filter.txt
 //! ```
 
-use std::ffi::{c_void, CString};
+use std::ffi::c_void;
 
 use auvnav_fmu::exports::*;
-use auvnav_fmu::ffi::Fmi2CallbackFunctions;
 use auvnav_fmu::instance::Model;
-use auvnav_xml::{Causality, ModelDescription, VariableKind};
+use auvnav_xml::{Causality, ModelDescription};
+
+#[path = "../benches/support/fmi.rs"]
+mod fmi;
+use fmi::{instance, reals};
 
 const H: f64 = 0.02;
-
-/// An initialised instance of the model with `guid`.
-fn instance(guid: &str) -> *mut c_void {
-    let name = CString::new("wrapper_steps").expect("no NUL");
-    let guid = CString::new(guid).expect("no NUL");
-    let cb = Fmi2CallbackFunctions {
-        logger: None,
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: std::ptr::null_mut(),
-    };
-    // SAFETY: the FMI 2.0 calling sequence with valid arguments.
-    unsafe {
-        let c = fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), std::ptr::null(), &cb, 0, 0);
-        assert!(!c.is_null());
-        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) as i32, 0);
-        assert_eq!(fmi2EnterInitializationMode(c) as i32, 0);
-        assert_eq!(fmi2ExitInitializationMode(c) as i32, 0);
-        c
-    }
-}
-
-/// The value references of the Real variables of `md` with `causality` whose name passes `keep`.
-fn reals(md: &ModelDescription, causality: Causality, keep: impl Fn(&str) -> bool) -> Vec<u32> {
-    md.model_variables
-        .variables
-        .iter()
-        .filter(|v| v.causality == Some(causality) && matches!(v.kind, VariableKind::Real(_)))
-        .filter(|v| keep(&v.name))
-        .map(|v| v.value_reference)
-        .collect()
-}
 
 /// Mission-FMU step `k` (from t = k·H), then the read of `outs` into `vals`.
 #[inline(always)]

@@ -7,6 +7,7 @@ use auvnav_model::scenario::Scenario;
 
 use auvnav_model::state::NAMES;
 
+use crate::channels::Channels;
 use crate::error::ModelError;
 use crate::table::{BoolVar, IntVar, RealVar, RealVec, Role, StrVar, Table, Values};
 
@@ -325,6 +326,49 @@ pub fn add_scenario_set(t: &mut Table) -> StrVar {
         Some(""),
         "TOML merged over the scenario, e.g. `sensors.dvl.sigma = 0.02` (noise levels, rates, filter tuning)",
     )
+}
+
+/// The variables both models' tables end with, in this order: the scenario's parameter set
+/// (`scenario.set`), the estimate, the sensor channels (the filter's inputs, the mission's
+/// outputs: `channels`), the health outputs and the biases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct SharedVars {
+    /// `scenario.set`.
+    pub set: StrVar,
+    /// `est.*` (the 12 states, their σ).
+    pub est: EstimateVars,
+    /// The sensor channels.
+    pub ch: Channels,
+    /// The consistency outputs.
+    pub health: HealthVars,
+    /// The bias estimates.
+    pub bias: BiasVars,
+}
+
+impl SharedVars {
+    /// Adds them to `t`, the channels with role `channels`.
+    pub fn add(t: &mut Table, channels: Role) -> Self {
+        Self {
+            set: add_scenario_set(t),
+            est: EstimateVars::add(t),
+            ch: Channels::add(t, channels),
+            health: HealthVars::add(t),
+            bias: BiasVars::add(t),
+        }
+    }
+
+    /// Writes the estimate `e`, its health (with the range NIS `nis`) and its biases.
+    pub fn write_estimate(
+        &self,
+        v: &mut Values,
+        e: &Estimate,
+        nis: &NisSum,
+    ) -> Result<(), ModelError> {
+        self.est.write(v, e)?;
+        self.health.write(v, e, nis);
+        self.bias.write(v, e);
+        Ok(())
+    }
 }
 
 /// Applies the `filter.mode` parameter to the scenario's filter configuration.

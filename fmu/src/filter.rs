@@ -7,10 +7,8 @@ use auvnav_model::stepper::TIME_TOL;
 use auvnav_model::{MeasurementKind, State12};
 use serde::{Deserialize, Serialize};
 
-use crate::channels::{self, Channels, Due, FIRST_RANGE, NCH};
-use crate::common::{
-    add_scenario_set, add_state, configured_scenario, BiasVars, EstimateVars, HealthVars, NisSum,
-};
+use crate::channels::{self, Due, FIRST_RANGE, NCH};
+use crate::common::{add_state, configured_scenario, NisSum, SharedVars};
 use crate::error::ModelError;
 use crate::instance::{InitContext, Model};
 use crate::table::{BoolVar, RealVec, Role, StrVar, Table, Values};
@@ -22,11 +20,7 @@ struct Vars {
     mode: StrVar,
     use_ranges: BoolVar,
     x0: RealVec<12>,
-    set: StrVar,
-    est: EstimateVars,
-    ch: Channels,
-    health: HealthVars,
-    bias: BiasVars,
+    shared: SharedVars,
 }
 
 fn build() -> (Table, Vars) {
@@ -57,21 +51,13 @@ fn build() -> (Table, Vars) {
         Some(0.0),
         "initial guess (x0-hat of eq. 37) of",
     );
-    let set = add_scenario_set(&mut t);
-    let est = EstimateVars::add(&mut t);
-    let ch = Channels::add(&mut t, Role::Input);
-    let health = HealthVars::add(&mut t);
-    let bias = BiasVars::add(&mut t);
+    let shared = SharedVars::add(&mut t, Role::Input);
     let vars = Vars {
-        health,
-        bias,
         scenario,
         mode,
         use_ranges,
         x0,
-        set,
-        est,
-        ch,
+        shared,
     };
     (t, vars)
 }
@@ -129,7 +115,7 @@ impl Model for Filter {
         let sc = configured_scenario(
             v,
             vars.scenario,
-            vars.set,
+            vars.shared.set,
             vars.mode,
             ctx.resources.as_deref(),
         )?;
@@ -148,14 +134,12 @@ impl Model for Filter {
         };
         // Samples stamped before the start (the inputs' start value -1 included) are history.
         for ch in 0..NCH {
-            let t = v.get(vars.ch.t(ch));
+            let t = v.get(vars.shared.ch.t(ch));
             if t < t0 {
                 f.last[ch] = t;
             }
         }
-        vars.est.write(v, f.nav.estimate())?;
-        vars.health.write(v, f.nav.estimate(), &f.nis);
-        vars.bias.write(v, f.nav.estimate());
+        vars.shared.write_estimate(v, f.nav.estimate(), &f.nis)?;
         Ok(f)
     }
 
@@ -171,7 +155,7 @@ impl Model for Filter {
         // instead of the 72-byte measurement)
         let mut due = [Due::default(); NCH];
         let mut n = 0;
-        for (ch, stamp) in self.vars.ch.stamps().into_iter().enumerate() {
+        for (ch, stamp) in self.vars.shared.ch.stamps().into_iter().enumerate() {
             // the stamp first: a held channel (fused already; about half of them in a 0.02 s
             // step at Table 6 rates) is not read further
             let stamp = v.get(stamp);
@@ -185,7 +169,7 @@ impl Model for Filter {
             }
             if t > end + tol {
                 return Err(ModelError::SampleAfterStep {
-                    channel: self.vars.ch.read(v, ch).kind.channel(),
+                    channel: self.vars.shared.ch.read(v, ch).kind.channel(),
                     stamp,
                     end: self.t0 + end,
                 });
@@ -203,7 +187,7 @@ impl Model for Filter {
         // gathered in channel order above
         channels::sort_gathered(&mut due[..n]);
         for d in &due[..n] {
-            let mut m = self.vars.ch.read(v, d.ch);
+            let mut m = self.vars.shared.ch.read(v, d.ch);
             m.t = d.t;
             if let MeasurementKind::SlantRange {
                 emitted: Some(e), ..
@@ -222,9 +206,7 @@ impl Model for Filter {
         } else {
             self.nav.estimate()
         };
-        self.vars.est.write(v, e)?;
-        self.vars.health.write(v, e, &self.nis);
-        self.vars.bias.write(v, e);
+        self.vars.shared.write_estimate(v, e, &self.nis)?;
         Ok(())
     }
 }

@@ -10,10 +10,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 
-use crate::channels::{Channels, NB};
-use crate::common::{
-    add_scenario_set, add_state, configured_scenario, BiasVars, EstimateVars, HealthVars, NisSum,
-};
+use crate::channels::NB;
+use crate::common::{add_state, configured_scenario, NisSum, SharedVars};
 use crate::error::ModelError;
 use crate::instance::{InitContext, Model};
 use crate::table::{BoolVar, IntVar, RealVar, RealVec, Role, StrVar, Table, Values};
@@ -36,11 +34,7 @@ struct Vars {
     target: RealVec<3>,
     truth: RealVec<12>,
     truth_buoy: [RealVec<3>; NB],
-    set: StrVar,
-    est: EstimateVars,
-    ch: Channels,
-    health: HealthVars,
-    bias: BiasVars,
+    shared: SharedVars,
 }
 
 fn build() -> (Table, Vars) {
@@ -143,14 +137,8 @@ fn build() -> (Table, Vars) {
             )
         })
     });
-    let set = add_scenario_set(&mut t);
-    let est = EstimateVars::add(&mut t);
-    let ch = Channels::add(&mut t, Role::Output);
-    let health = HealthVars::add(&mut t);
-    let bias = BiasVars::add(&mut t);
+    let shared = SharedVars::add(&mut t, Role::Output);
     let vars = Vars {
-        health,
-        bias,
         scenario,
         seed,
         mode,
@@ -164,9 +152,7 @@ fn build() -> (Table, Vars) {
         target,
         truth,
         truth_buoy,
-        set,
-        est,
-        ch,
+        shared,
     };
     (t, vars)
 }
@@ -228,9 +214,7 @@ impl Mission {
             v.set(*h, *p);
         }
         let e = self.stepper.estimate();
-        self.vars.est.write(v, e)?;
-        self.vars.health.write(v, e, &self.nis);
-        self.vars.bias.write(v, e);
+        self.vars.shared.write_estimate(v, e, &self.nis)?;
         Ok(())
     }
 }
@@ -252,7 +236,7 @@ impl Model for Mission {
         let sc = configured_scenario(
             v,
             vars.scenario,
-            vars.set,
+            vars.shared.set,
             vars.mode,
             ctx.resources.as_deref(),
         )?;
@@ -295,7 +279,7 @@ impl Model for Mission {
             applied_target: None,
         };
         m.apply_inputs(v);
-        m.vars.ch.clear(v);
+        m.vars.shared.ch.clear(v);
         m.write_truth(v)?;
         Ok(m)
     }
@@ -318,7 +302,7 @@ impl Model for Mission {
         // outputs are never NaN without checking again (≈ 144 instructions a step).
         for m in self.stepper.measurements() {
             debug_assert!(m.kind.is_finite());
-            self.vars.ch.write(v, m, self.t0)?;
+            self.vars.shared.ch.write(v, m, self.t0)?;
         }
         self.write_truth(v)
     }
