@@ -358,6 +358,7 @@ impl SharedVars {
     }
 
     /// Writes the estimate `e`, its health (with the range NIS `nis`) and its biases.
+    #[inline]
     pub fn write_estimate(
         &self,
         v: &mut Values,
