@@ -87,14 +87,20 @@ impl Filter {
     /// (a range received by time of flight, at t_e + r/c) is kept as it is, so with start 0 it
     /// is the in-process value to the bit.
     fn elapsed(&self, stamp: f64) -> f64 {
-        let x = stamp - self.t0;
-        let grid = channels::round(x * 1e9) / 1e9;
-        let ulps = 8.0 * f64::EPSILON * (stamp.abs() + self.t0.abs());
-        if (x - grid).abs() <= ulps {
-            grid
-        } else {
-            x
-        }
+        elapsed_since(self.t0, stamp)
+    }
+}
+
+/// [`Filter::elapsed`] with the start `t0` given (the push loop's closure borrows the
+/// navigator, not the whole model).
+fn elapsed_since(t0: f64, stamp: f64) -> f64 {
+    let x = stamp - t0;
+    let grid = channels::round(x * 1e9) / 1e9;
+    let ulps = 8.0 * f64::EPSILON * (stamp.abs() + t0.abs());
+    if (x - grid).abs() <= ulps {
+        grid
+    } else {
+        x
     }
 }
 
@@ -186,18 +192,21 @@ impl Model for Filter {
         }
         // gathered in channel order above
         channels::sort_gathered(&mut due[..n]);
-        for d in &due[..n] {
-            let mut m = self.vars.shared.ch.read(v, d.ch);
+        // one batch: the estimate is brought up to date after the last sample only
+        // (`Navigator::push_all`, the same bits as a push each)
+        let (vars, t0, nis) = (&self.vars, self.t0, &mut self.nis);
+        let samples = due[..n].iter().map(|d| {
+            let mut m = vars.shared.ch.read(v, d.ch);
             m.t = d.t;
             if let MeasurementKind::SlantRange {
                 emitted: Some(e), ..
             } = &mut m.kind
             {
-                *e = self.elapsed(*e);
+                *e = elapsed_since(t0, *e);
             }
-            let r = self.nav.push(&m);
-            self.nis.add(&r);
-        }
+            m
+        });
+        self.nav.push_all(samples, |_, r| nis.add(r));
         self.use_ahead = self.nav.time() < end - tol;
         let e = if self.use_ahead {
             self.ahead.clone_from(&self.nav);

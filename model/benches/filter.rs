@@ -1,6 +1,6 @@
 //! Filter benchmarks: one 50 Hz cycle of the default (tight) mode — predict + the updates due
-//! in that cycle — and a 300 s paper-scenario mission with the filter (simulated seconds per
-//! wall second = 300 / time per iteration). The `*_cpu_time` variants time the calling
+//! in that cycle, pushed as one batch (`Navigator::push_all`) — and a 300 s paper-scenario
+//! mission with the filter (simulated seconds per wall second = 300 / time per iteration). The `*_cpu_time` variants time the calling
 //! thread's CPU time instead of wall time, which other processes on a shared machine inflate.
 //!
 //! `cargo bench -p auvnav-model --bench filter -- --warm-up-time 1 --measurement-time 3`
@@ -36,9 +36,9 @@ fn filter_cycle(c: &mut Criterion) {
             b.iter_batched_ref(
                 || nav.clone(),
                 |n| {
-                    for m in &with_dvl {
-                        let _ = black_box(n.push(m));
-                    }
+                    n.push_all(&with_dvl, |_, r| {
+                        black_box(r);
+                    })
                 },
                 BatchSize::SmallInput,
             )
@@ -48,9 +48,9 @@ fn filter_cycle(c: &mut Criterion) {
             b.iter_batched_ref(
                 || nav.clone(),
                 |n| {
-                    for m in &without {
-                        let _ = black_box(n.push(m));
-                    }
+                    n.push_all(&without, |_, r| {
+                        black_box(r);
+                    })
                 },
                 BatchSize::SmallInput,
             )
@@ -91,9 +91,9 @@ fn filter_cycle_cpu(c: &mut Criterion) {
                     let n = left.min(cycles.len());
                     let start = thread_cpu().unwrap();
                     for cyc in &cycles[..n] {
-                        for m in cyc {
-                            let _ = black_box(nav.push(m));
-                        }
+                        nav.push_all(cyc, |_, r| {
+                            black_box(r);
+                        });
                     }
                     spent += thread_cpu().unwrap() - start;
                     left -= n;

@@ -6,7 +6,8 @@
 //! - `cycle_ab cycle tight|paper|field CHUNKS`: the bench's 50 Hz cycle (as `benches/filter.rs`),
 //!   the navigator warmed 500 cycles, then CHUNKS chunks of 100 consecutive cycles from a
 //!   clone of it; thread CPU time per chunk; prints the p25 per cycle in ns (`field`: the
-//!   default mode configured as for the field scenario, command noise and c_D on).
+//!   default mode configured as for the field scenario, command noise and c_D on). Each cycle's
+//!   measurements are pushed as one batch (`Navigator::push_all`); `cycle1`: one `push` each.
 //! - `cycle_ab fuse CHUNKS [g]`: the measurement side alone: the cycle's measurements fused
 //!   into a copy of the warmed default-mode filter (no prediction), 100 rounds per chunk;
 //!   p25 per fuse in ns (`g`: every gate at 0, so each update stops after its gate).
@@ -87,7 +88,8 @@ fn p25_of_rounds<F: Clone>(
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     match a.get(1).map(String::as_str) {
-        Some("cycle") => {
+        Some(c @ ("cycle" | "cycle1")) => {
+            let one_at_a_time = c == "cycle1";
             let chunks: usize = a[3].parse().unwrap();
             let warm = match a[2].as_str() {
                 // the default mode as the field scenario configures it
@@ -101,8 +103,14 @@ fn main() {
                 || warm.clone(),
                 |nav| {
                     for c in &cycles {
-                        for m in c {
-                            let _ = black_box(nav.push(m));
+                        if one_at_a_time {
+                            for m in c {
+                                let _ = black_box(nav.push(m));
+                            }
+                        } else {
+                            nav.push_all(c, |_, r| {
+                                black_box(r);
+                            });
                         }
                     }
                 },

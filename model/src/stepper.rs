@@ -88,12 +88,10 @@ impl Stepper {
             return;
         }
         self.sim.advance(until, &mut self.last);
-        for m in &self.last {
-            if let Some(m) = map(m) {
-                let r = self.nav.push(&m);
-                fused(&m, &r);
-            }
-        }
+        // one batch: the estimate is brought up to date after the last sample only
+        // (`Navigator::push_all`, the same bits as a push each)
+        self.nav
+            .push_all(self.last.iter().filter_map(&mut map), &mut fused);
         self.use_ahead = self.nav.time() < until - TIME_TOL;
         if self.use_ahead {
             self.ahead.clone_from(&self.nav);

@@ -1,6 +1,7 @@
 //! The filter cycle performs no heap allocation: a counting global allocator wraps the system
 //! one, and a warmed-up navigator processes several seconds of measurements (every channel,
-//! both modes, gated outliers and re-initialisation included) while the count must not move.
+//! both modes, gated outliers and re-initialisation included; one push each and, every other
+//! cycle, `Navigator::push_all`) while the count must not move.
 //! Besides the default configurations of both modes, the default mode as the field scenario
 //! configures it (`NavConfig::tuned_for(&Scenario::field())`: the process noise from the
 //! commanded thrust, the vertical-current state c_D and the model-mismatch factor states on),
@@ -139,12 +140,18 @@ fn filter_cycle_does_not_allocate() {
         for k in 100..600 {
             // outliers from 6 s to 8 s: gated, then a re-initialisation in tight mode
             let outlier = (300..400).contains(&k);
-            for j in 0..10 {
-                if let Some(m) = measurement(k, j, outlier) {
-                    if nav.push(&m).is_ok() {
-                        fused += 1;
+            if k % 2 == 0 {
+                for j in 0..10 {
+                    if let Some(m) = measurement(k, j, outlier) {
+                        if nav.push(&m).is_ok() {
+                            fused += 1;
+                        }
                     }
                 }
+            } else {
+                // the batch entry on every other cycle
+                let cycle = (0..10).filter_map(|j| measurement(k, j, outlier));
+                nav.push_all(cycle, |_, r| fused += u32::from(r.is_ok()));
             }
             let _ = nav.predict_to(k as f64 * 0.02 + 0.01);
             std::hint::black_box(nav.estimate());

@@ -177,6 +177,7 @@ impl NisWindow {
 
     /// Mean NIS per degree of freedom over the window ending at `t`, and the degrees of
     /// freedom it holds.
+    #[inline]
     pub fn mean(&mut self, t: f64, window: f64) -> (f64, f64) {
         self.roll(t, window);
         let [nis, dof] = self.total;

@@ -262,6 +262,7 @@ impl Navigator {
     }
 
     /// Checks a measurement without touching the state.
+    #[inline(always)]
     fn validate(&self, m: &Measurement) -> Result<(), Rejection> {
         let channel = m.kind.channel();
         if !m.t.is_finite() || !m.kind.is_finite() {
@@ -299,12 +300,63 @@ impl Navigator {
     /// Predicts to the measurement's time and fuses it, or rejects it with a reason.
     /// Rejections are counted in [`Health`]; input errors leave the state unchanged.
     pub fn push(&mut self, m: &Measurement) -> Result<Fused, Rejection> {
+        let res = self.fuse_counted(m);
+        self.refresh();
+        self.recover();
+        res
+    }
+
+    /// Pushes `measurements` (in time order, as `push` expects them), each as
+    /// [`Navigator::push`] would, and hands each outcome to `fused` with the measurement
+    /// pushed: the outcomes, the navigator and its [`Estimate`] afterwards are bit for bit
+    /// those of pushing them one at a time. What a push does for the estimate alone is done
+    /// once, after the last: the copies of x̂, of P's navigation block and of the biases
+    /// (≈ 150 instructions a push in the default mode) and the time since each buoy's range.
+    /// The windowed NIS and the divergence verdict are still judged after every push, since
+    /// the verdict's rising edge resets the confidence before the next push; where it does,
+    /// the estimate is brought up to date first, as `push` has it then. `fused` runs right
+    /// after each push, before the next measurement is drawn from `measurements`. For a
+    /// cycle's measurements (the samples due at one instant) and a communication step's.
+    pub fn push_all<I>(
+        &mut self,
+        measurements: I,
+        mut fused: impl FnMut(&Measurement, &Result<Fused, Rejection>),
+    ) where
+        I: IntoIterator,
+        I::Item: std::borrow::Borrow<Measurement>,
+    {
+        let mut stale = false;
+        for m in measurements {
+            let m = std::borrow::Borrow::<Measurement>::borrow(&m);
+            let res = self.fuse_counted(m);
+            self.refresh_verdict();
+            if self.rising_edge() {
+                // the estimate as `push` has it when its recovery starts
+                self.refresh_estimate();
+                self.reset_confidence();
+                stale = false;
+            } else {
+                stale = true;
+            }
+            fused(m, &res);
+        }
+        if stale {
+            self.refresh_estimate();
+        }
+    }
+
+    /// A push up to its refresh: validation, prediction, dispatch and the health counters.
+    #[inline(always)]
+    fn fuse_counted(&mut self, m: &Measurement) -> Result<Fused, Rejection> {
         let ci = m.kind.channel();
-        let res = self.validate(m).and_then(|_| {
-            self.flush_pending_before(m.t);
-            self.advance(m.t);
-            self.dispatch(m)
-        });
+        let res = match self.validate(m) {
+            Ok(()) => {
+                self.flush_pending_before(m.t);
+                self.advance(m.t);
+                self.dispatch(m)
+            }
+            Err(e) => Err(e),
+        };
         let h = &mut self.estimate.health;
         match &res {
             Ok(_) => {
@@ -317,8 +369,6 @@ impl Navigator {
                 e.count(&mut h.rejected_by_reason);
             }
         }
-        self.refresh();
-        self.recover();
         res
     }
 
@@ -332,6 +382,15 @@ impl Navigator {
     /// left confident, it would hold the wrong rate after the reset. The means stay (as the
     /// current's): the reset is of the confidence.
     fn recover(&mut self) {
+        if self.rising_edge() {
+            self.reset_confidence();
+        }
+    }
+
+    /// Whether the last verdict is a recoverable divergence that the one before was not
+    /// (and remembers it for the next call).
+    #[inline(always)]
+    fn rising_edge(&mut self) -> bool {
         let was = self.was_diverging;
         let now = self
             .estimate
@@ -339,10 +398,7 @@ impl Navigator {
             .divergence
             .is_some_and(|d| d.recoverable());
         self.was_diverging = now;
-        if !now || was {
-            return;
-        }
-        self.reset_confidence();
+        now && !was
     }
 
     /// [`Navigator::recover`]'s reset, out of line: `recover` runs after every push and
@@ -571,6 +627,7 @@ impl Navigator {
         }
     }
 
+    #[inline(always)]
     fn dispatch(&mut self, m: &Measurement) -> Result<Fused, Rejection> {
         let channel = m.kind.channel();
         match &m.kind {
@@ -933,8 +990,27 @@ impl Navigator {
 
     /// Copies the filter state into the [`Estimate`] and updates the health flags.
     fn refresh(&mut self) {
+        self.estimate.t = self.t;
+        self.refresh_copy();
+        self.refresh_verdict();
+        self.refresh_stale_ranges();
+    }
+
+    /// [`Navigator::refresh`] but for the verdict, which `push_all` has judged already
+    /// (judging it again would move the NIS windows once more than `push` does, and a second
+    /// move at the same time need not be a no-op: `NisWindow::roll_bins` adds the bins'
+    /// widths with rounding).
+    #[inline(never)]
+    fn refresh_estimate(&mut self) {
+        self.estimate.t = self.t;
+        self.refresh_copy();
+        self.refresh_stale_ranges();
+    }
+
+    /// [`Navigator::refresh`]'s copies of the filter's state into the estimate.
+    #[inline(always)]
+    fn refresh_copy(&mut self) {
         let e = &mut self.estimate;
-        e.t = self.t;
         match &self.filter {
             // x̂ and P are the estimate's own (`paper` module docs); `biases` keeps the
             // default it started with
@@ -964,6 +1040,13 @@ impl Navigator {
                 };
             }
         }
+    }
+
+    /// [`Navigator::refresh`]'s windowed NIS and divergence verdict (what the recovery after
+    /// a push reads).
+    #[inline(always)]
+    fn refresh_verdict(&mut self) {
+        let e = &mut self.estimate;
         let (mean, dof) = self.nis_window.mean(self.t, self.config.health_window);
         e.health.windowed_nis = mean;
         let (aiding, aiding_dof) = self.aiding_window.mean(self.t, self.config.health_window);
@@ -987,6 +1070,12 @@ impl Navigator {
         };
         e.health.diverging = verdict.is_some();
         e.health.divergence = verdict;
+    }
+
+    /// [`Navigator::refresh`]'s time since each buoy's last range and the `ok` flag.
+    #[inline(always)]
+    fn refresh_stale_ranges(&mut self) {
+        let e = &mut self.estimate;
         let mut ok =
             !e.health.diverging && e.health.consecutive_range_rejections < self.config.reinit_after;
         // the configured buoys only: a range from any other is refused (`validate`), so its
@@ -1373,6 +1462,82 @@ mod divergence_tests {
         }
         assert!(ranges > 20, "{ranges} ranges");
         assert!(skipped > pushes / 2, "{skipped} of {pushes}");
+    }
+
+    /// [`Navigator::push_all`] is [`Navigator::push`] on each measurement in turn, bit for
+    /// bit: the outcomes, the serialized navigator and the estimate after every batch. Field
+    /// seed 829 without the buoy-state reset (its range NIS verdict's recovery inside a batch,
+    /// the buoy states restarted from their broadcast positions) and paper mode on the paper scenario, in batches of
+    /// 0.1 s and 1 s (several instants each), with a non-finite, an out-of-order and an
+    /// unknown buoy's measurement among them.
+    #[test]
+    fn a_batch_is_its_pushes_one_at_a_time_bit_for_bit() {
+        for (s, seed, chunk) in [
+            (Scenario::field(), 829, 0.1),
+            (Scenario::field(), 829, 1.0),
+            (Scenario::paper(), 5, 0.1),
+            (Scenario::paper(), 5, 1.0),
+        ] {
+            let cfg = NavConfig::tuned_for(&s);
+            let x0 = initial_guess(&s.initial_state(), cfg.init_variance, seed);
+            let mut sim = Simulation::new(&s, seed);
+            let mut nav = crate::stepper::navigator(&s, &cfg, &x0, sim.time());
+            nav.buoy_reset_after = u32::MAX;
+            let mut twin = nav.clone();
+            let mut out = Vec::new();
+            let (mut k, mut pushes) = (0u64, 0usize);
+            while sim.time() < 40.0 {
+                k += 1;
+                out.clear();
+                sim.advance(k as f64 * chunk, &mut out);
+                if k % 7 == 0 {
+                    let m = out[out.len() - 1];
+                    out.push(Measurement {
+                        t: m.t,
+                        kind: MeasurementKind::Depth(f64::NAN),
+                    });
+                    out.push(Measurement {
+                        t: m.t - 1.0,
+                        kind: MeasurementKind::Depth(1.0),
+                    });
+                    out.push(Measurement {
+                        t: m.t,
+                        kind: MeasurementKind::BuoyFix {
+                            buoy: MAX_BUOYS,
+                            position: Vector3::zeros(),
+                        },
+                    });
+                }
+                let mut got = Vec::new();
+                nav.push_all(&out, |m, r| got.push((*m, r.clone())));
+                let want: Vec<_> = out.iter().map(|m| (*m, twin.push(m))).collect();
+                // (the measurement by its Debug form: one of them is NaN)
+                let got: Vec<_> = got.iter().map(|(m, r)| (format!("{m:?}"), r)).collect();
+                let want: Vec<_> = want.iter().map(|(m, r)| (format!("{m:?}"), r)).collect();
+                assert_eq!(got, want, "seed {seed} at {} s", sim.time());
+                assert_eq!(nav.estimate(), twin.estimate(), "at {} s", sim.time());
+                assert_eq!(
+                    postcard::to_allocvec(&nav).unwrap(),
+                    postcard::to_allocvec(&twin).unwrap(),
+                    "at {} s",
+                    sim.time()
+                );
+                pushes += out.len();
+            }
+            let h = &nav.estimate().health;
+            assert!(pushes > 1000, "{pushes} pushes");
+            let r = &h.rejected_by_reason;
+            assert!(
+                r.non_finite > 4 && r.out_of_order > 4 && r.unknown_buoy > 4,
+                "{r:?}"
+            );
+            if s.name == Scenario::field().name {
+                assert!(
+                    h.divergence_resets >= 1,
+                    "seed {seed}: no recovery exercised"
+                );
+            }
+        }
     }
 
     /// Without the buoy-state reset, the two field seeds that diverged earliest and latest
