@@ -788,10 +788,18 @@ fn heun_column(f: &SMatrix<f64, 12, 12>, v: &Col12, h: f64, zero: u16) -> Col12 
 ///
 /// The sums run in another order than the dense Φ P Φᵀ + Q's (and the upper triangle is
 /// mirrored instead of both triangles averaged), so the result differs from it by rounding
-/// only. The loops run over fixed 12-element columns; an AVX2 copy is taken when the CPU
-/// has it (the same operations in the same order: the same bits). Not fused multiply-adds:
-/// their longer latency (a chain of 9–11 dependent multiply-adds per column) made the
-/// 12-state prediction slower, measured.
+/// only. The loops run over fixed 12-element columns. For more than the 12 navigation
+/// states (the default mode's augmented filter), the products of Φ P and of its navigation
+/// block with Φᵀ are accumulated by fused multiply–adds (`f64::mul_add`, one rounding a term
+/// instead of two; the Heun columns of F′ and the bias block's products are not fused):
+/// against the separate multiplies and adds a departure by rounding only, callgrind
+/// `cycle_ab cycle tight 20` 58.08 M → 54.93 M (−5.4 %), the 300 s missions' position
+/// estimates moved by at most 7.1e-14 m (`cycle_ab dump field|paper tight 1`). Paper mode's
+/// 12 states keep the separate ones (their own AVX2 copy, without FMA): fused, its
+/// instructions fell by 0.2 % only, and an earlier session measured the fused chains (9–11
+/// dependent terms a column) slower in time there.
+/// An AVX2 and FMA copy is taken when the CPU has both; the portable copy makes the same
+/// fused operations through the library's `fma`, so the two give the same bits (tested).
 pub fn predict_covariance<const N: usize>(
     p: &mut SMatrix<f64, N, N>,
     f: &SMatrix<f64, 12, 12>,
@@ -857,11 +865,11 @@ pub fn predict_covariance_upper_live<const N: usize, const L: usize>(
 /// the kinematic rows (21 of the 99 column terms; `F_ZERO_ROWS`, `G_ZERO_ROWS`). Each left-out
 /// product is ±0 exactly: F is finite (its kinematic rows from a finite x̂ and the floored
 /// cos θ, its dynamics block zeroed by the process model where not finite, the damping
-/// factor's rows added only when finite) and a finite number times ±0 is ±0; no FMA anywhere in the
-/// prediction, so every other operation rounds as before, and adding ±0 to a sum changes
+/// factor's rows added only when finite) and a finite number times ±0 is ±0; no FMA in the
+/// Heun product, so every other operation rounds as before, and adding ±0 to a sum changes
 /// nothing unless the sum is itself zero — then at most its sign (in round-to-nearest a
 /// sum is −0 only when every term is a zero). From F′ on the prediction, the updates and the
-/// rest of the cycle only add, subtract, multiply, compare and take square roots of P, the
+/// rest of the cycle only add, subtract, multiply (fused or not), compare and take square roots of P, the
 /// gain and x̂ — all of which map operands equal in value to results equal in value — and
 /// divide only by quantities tested positive first (the update's pivots, the σs of ν_r,
 /// `condition`'s variances above their cap) or not derived from P (dt, ranges above 1 mm,
@@ -899,7 +907,16 @@ fn dispatch<const N: usize, const L: usize, const LOWER: bool, const HEUN: bool>
     qd: &SVector<f64, N>,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if super::update::avx2() {
+    if N > 12 {
+        // the fused accumulations ([`predict_covariance`])
+        if super::update::avx2_fma() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked at run time just above).
+            unsafe {
+                predict_covariance_avx2_fma::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd)
+            };
+            return;
+        }
+    } else if super::update::avx2() {
         // SAFETY: the CPU supports AVX2 (checked at run time just above).
         unsafe { predict_covariance_avx2::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd) };
         return;
@@ -907,8 +924,29 @@ fn dispatch<const N: usize, const L: usize, const LOWER: bool, const HEUN: bool>
     predict_covariance_kernel::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd);
 }
 
-/// [`predict_covariance_body`] compiled for AVX2 (no FMA: the same roundings as the
-/// portable copy).
+/// [`predict_covariance_body`] compiled for AVX2 and FMA, for more than 12 states (the
+/// fused operations are written out, `f64::mul_add`, and the compiler fuses nothing else:
+/// the same roundings as the portable copy).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn predict_covariance_avx2_fma<
+    const N: usize,
+    const L: usize,
+    const LOWER: bool,
+    const HEUN: bool,
+>(
+    p: &mut SMatrix<f64, N, N>,
+    f: &SMatrix<f64, 12, 12>,
+    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
+    dt: f64,
+    decay: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
+    predict_covariance_kernel::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd);
+}
+
+/// [`predict_covariance_body`] compiled for AVX2, for paper mode's 12 states (no FMA: the
+/// same roundings as the portable copy).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn predict_covariance_avx2<
@@ -968,26 +1006,42 @@ fn heun_fd<const C: usize, const Z: u16>(f: &SMatrix<f64, 12, 12>, h: f64, dt: f
 /// One column of 12 navigation rows.
 type Col12 = [f64; 12];
 
+/// acc + a·b, fused (one rounding) or not: the prediction's accumulations
+/// ([`predict_covariance`] says which are fused).
+#[inline(always)]
+fn mac(fused: bool, acc: f64, a: f64, b: f64) -> f64 {
+    if fused {
+        a.mul_add(b, acc)
+    } else {
+        acc + a * b
+    }
+}
+
 /// acc ← acc + s·v, element by element.
 #[inline(always)]
-fn axpy12(acc: &mut Col12, s: f64, v: &Col12) {
+fn axpy12(fused: bool, acc: &mut Col12, s: f64, v: &Col12) {
     for r in 0..12 {
-        acc[r] += s * v[r];
+        acc[r] = mac(fused, acc[r], s, v[r]);
     }
 }
 
 /// Column `c` of the navigation rows of Φ P: P[0..12, c] + Σ_k F·dt[:, k+3] P[k+3, c]
 /// + G·dt (rows i0, i0 + 1 of P at column c, gathered in `grow`).
 #[inline(always)]
-fn phi_p_column(col: &[f64], fd: &[Col12; 9], coupled: Option<(&[Col12; 2], [f64; 2])>) -> Col12 {
+fn phi_p_column(
+    fused: bool,
+    col: &[f64],
+    fd: &[Col12; 9],
+    coupled: Option<(&[Col12; 2], [f64; 2])>,
+) -> Col12 {
     let mut acc: Col12 = [0.0; 12];
     acc.copy_from_slice(&col[..12]);
     for (k, fk) in fd.iter().enumerate() {
-        axpy12(&mut acc, col[k + 3], fk);
+        axpy12(fused, &mut acc, col[k + 3], fk);
     }
     if let Some((gd, g)) = coupled {
-        axpy12(&mut acc, g[0], &gd[0]);
-        axpy12(&mut acc, g[1], &gd[1]);
+        axpy12(fused, &mut acc, g[0], &gd[0]);
+        axpy12(fused, &mut acc, g[1], &gd[1]);
     }
     acc
 }
@@ -1024,6 +1078,9 @@ pub(crate) fn predict_covariance_kernel<
     qd: &SVector<f64, N>,
 ) {
     let h = 0.5 * dt;
+    // the augmented filter's products fused, paper mode's 12 states' not
+    // ([`predict_covariance`])
+    let fused = N > 12;
     // Φ = [[I + F·dt, G·dt at columns i0, i0+1], [0, diag(decay)]]; F has zero columns
     // x, y, z (nothing depends on position), so only columns 3..12 of F contribute.
     let mut gd = [[0.0f64; 12]; 2];
@@ -1099,7 +1156,7 @@ pub(crate) fn predict_covariance_kernel<
     let mut t = [[0.0f64; 12]; 12];
     let mut tg = [[0.0f64; 12]; 2];
     for (c, tc) in t.iter_mut().enumerate() {
-        *tc = phi_p_column(&p.as_slice()[c * N..c * N + 12], &fd, g_at(c));
+        *tc = phi_p_column(fused, &p.as_slice()[c * N..c * N + 12], &fd, g_at(c));
     }
     // the bias columns: the navigation rows of P' are d_c T[:, c], written over the rows of
     // P they were computed from (no other column reads them: rows i0, i0 + 1 were gathered),
@@ -1107,7 +1164,7 @@ pub(crate) fn predict_covariance_kernel<
     // written to both triangles
     for c in 12..L {
         let dc = decay[c];
-        let tc = phi_p_column(&p.as_slice()[c * N..c * N + 12], &fd, g_at(c));
+        let tc = phi_p_column(fused, &p.as_slice()[c * N..c * N + 12], &fd, g_at(c));
         if coupled && (c == i0 || c == i0 + 1) {
             tg[c - i0] = tc;
         }
@@ -1138,13 +1195,13 @@ pub(crate) fn predict_covariance_kernel<
     // j of the last group are written too and overwritten by the mirror below)
     let gt = coupled.then_some((&gd, &tg));
     for j in 0..4 {
-        store_nav_column::<N, 4>(p, j, &t, &fd, gt);
+        store_nav_column::<N, 4>(fused, p, j, &t, &fd, gt);
     }
     for j in 4..8 {
-        store_nav_column::<N, 8>(p, j, &t, &fd, gt);
+        store_nav_column::<N, 8>(fused, p, j, &t, &fd, gt);
     }
     for j in 8..12 {
-        store_nav_column::<N, 12>(p, j, &t, &fd, gt);
+        store_nav_column::<N, 12>(fused, p, j, &t, &fd, gt);
     }
     // the upper triangle mirrored: exactly symmetric
     for c in 0..12 {
@@ -1160,6 +1217,7 @@ pub(crate) fn predict_covariance_kernel<
 /// contiguous rows, so that the column stays in registers.
 #[inline(always)]
 fn store_nav_column<const N: usize, const ROWS: usize>(
+    fused: bool,
     p: &mut SMatrix<f64, N, N>,
     j: usize,
     t: &[Col12; 12],
@@ -1174,14 +1232,14 @@ fn store_nav_column<const N: usize, const ROWS: usize>(
         let a = fk[j];
         let tk = &t[k + 3];
         for r in 0..ROWS {
-            col[r] += a * tk[r];
+            col[r] = mac(fused, col[r], a, tk[r]);
         }
     }
     if let Some((gd, tg)) = coupled {
         for (gk, tk) in gd.iter().zip(tg) {
             let a = gk[j];
             for r in 0..ROWS {
-                col[r] += a * tk[r];
+                col[r] = mac(fused, col[r], a, tk[r]);
             }
         }
     }

@@ -1031,7 +1031,7 @@ pub(crate) fn avx2() -> bool {
 /// vector path.
 #[cfg(target_arch = "x86_64")]
 #[inline]
-fn avx2_fma() -> bool {
+pub(crate) fn avx2_fma() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
