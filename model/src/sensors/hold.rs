@@ -8,7 +8,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SampleClock {
     rate: f64,
-    next: u64,
+    /// The index k of the next sample, held as an f64: every integer to 2⁵³ is exact, so
+    /// k + 1 is exact and the value is the integer's `k as f64` — without the conversion,
+    /// five instructions on baseline x86-64 (no unsigned convert before AVX-512), at every
+    /// pop. (2⁵³ samples are 285 000 years at 1 kHz.)
+    next: f64,
     /// next/rate, cached: the scheduler asks for it every internal step.
     next_t: f64,
 }
@@ -22,7 +26,7 @@ impl SampleClock {
         let ok = rate.is_finite() && rate > 0.0;
         Self {
             rate,
-            next: 1,
+            next: 1.0,
             next_t: if ok { 1.0 / rate } else { f64::INFINITY },
         }
     }
@@ -43,10 +47,15 @@ impl SampleClock {
     }
 
     /// Marks the next sample emitted.
+    /// `next_t − next_t == 0` is `next_t.is_finite()` for every value (∞ − ∞ and NaN − NaN
+    /// are NaN) in a float compare: `is_finite` compiles to integer bit tests (a move out of
+    /// the vector register, two 64-bit constants, a mask and a compare), and the simulator
+    /// pops five to eight clocks a step.
+    #[inline]
     pub fn pop(&mut self) {
-        if self.next_t.is_finite() {
-            self.next += 1;
-            self.next_t = self.next as f64 / self.rate;
+        if self.next_t - self.next_t == 0.0 {
+            self.next += 1.0;
+            self.next_t = self.next / self.rate;
         }
     }
 }
