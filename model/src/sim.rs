@@ -76,17 +76,24 @@ pub struct Simulation {
     controller: WaypointController,
     target: Vector3<f64>,
     codes_override: Option<[f64; 6]>,
-    /// Index of the next controller update, at t = k/control_rate.
-    control_next: u64,
+    /// Index k of the next controller update, at t = k/control_rate: an f64, exact to 2⁵³
+    /// (k + 1 is exact, the same value as the integer's `k as f64`), so the step's test does
+    /// not convert it (five instructions on baseline x86-64, twice a step).
+    control_next: f64,
     /// τ = T(codes) for `tau_codes`, recomputed only when the codes change.
     tau: Vector6<f64>,
     tau_codes: [f64; 6],
     /// Internal steps per buoy random-walk increment (0.1 s).
     walk_every: u64,
+    /// `walk_every as f64`, converted once.
+    walk_every_f64: f64,
     surface_current: Vector3<f64>,
     vehicle_current: Vector3<f64>,
     /// Index of the internal step the truth is at.
     n: u64,
+    /// `n as f64`, counted alongside (exact to 2⁵³): the step's times without converting
+    /// `n` (five instructions on baseline x86-64, twice a step).
+    n_f64: f64,
     /// The latest `until` reached, s.
     now: f64,
     truth: Truth,
@@ -241,6 +248,7 @@ impl Simulation {
         let variation = CurrentVariationState::new(&scenario.current, scenario.step, seed);
         let now = variation.at_grid(&surface_current, &vehicle_current, 0.0);
         let gust = noise.gust();
+        let walk_every = ((0.1 / scenario.step).round() as u64).max(1);
         Self {
             truth: Truth {
                 t: 0.0,
@@ -256,13 +264,15 @@ impl Simulation {
             controller,
             target,
             codes_override: None,
-            control_next: 1,
+            control_next: 1.0,
             tau,
             tau_codes: codes,
-            walk_every: ((0.1 / scenario.step).round() as u64).max(1),
+            walk_every,
+            walk_every_f64: walk_every as f64,
             surface_current,
             vehicle_current,
             n: 0,
+            n_f64: 0.0,
             now: 0.0,
             buoys,
             sensors,
@@ -333,7 +343,7 @@ impl Simulation {
     fn position_at(&mut self, t: f64, t_next: f64) -> Vector3<f64> {
         let x0 = self.truth.vehicle;
         let x1 = self.next_state();
-        let t0 = self.n as f64 * self.scenario.step;
+        let t0 = self.n_f64 * self.scenario.step;
         let p0 = Vector3::new(x0[0], x0[1], x0[2]);
         let p1 = Vector3::new(x1[0], x1[1], x1[2]);
         let w = if t_next > t0 {
@@ -348,7 +358,7 @@ impl Simulation {
     fn reception(&mut self, t_next: f64) -> Option<(usize, f64)> {
         let x0 = self.truth.vehicle;
         let x1 = self.next_state();
-        let t0 = self.n as f64 * self.scenario.step;
+        let t0 = self.n_f64 * self.scenario.step;
         let p0 = Vector3::new(x0[0], x0[1], x0[2]);
         let p1 = Vector3::new(x1[0], x1[1], x1[2]);
         self.sensors
@@ -459,8 +469,9 @@ impl Simulation {
             None => self.half_step_currents().map(|c| c.surface),
         };
         self.n += 1;
+        self.n_f64 += 1.0;
         let walk = self.n.is_multiple_of(self.walk_every);
-        let walk_dt = self.walk_every as f64 * h;
+        let walk_dt = self.walk_every_f64 * h;
         for (b, p) in self.buoys.iter_mut().zip(self.truth.buoys.iter_mut()) {
             b.drift(&cs[0], 0.5 * h);
             b.drift(&cs[1], 0.5 * h);
@@ -469,7 +480,7 @@ impl Simulation {
             }
             *p = b.position;
         }
-        let t = self.n as f64 * h;
+        let t = self.n_f64 * h;
         self.truth.t = t;
         self.noise.step_gust();
         self.variation.step();
@@ -480,8 +491,8 @@ impl Simulation {
         // The controller runs at its own rate; its codes are held in between.
         let rate = self.scenario.control_rate;
         let mut due = false;
-        while self.control_next as f64 / rate <= t + TIME_TOL {
-            self.control_next += 1;
+        while self.control_next / rate <= t + TIME_TOL {
+            self.control_next += 1.0;
             due = true;
         }
         if let Some(c) = self.codes_override {
@@ -590,7 +601,7 @@ impl crate::simd::Kernel for Advance<'_> {
         // of the next step's, which `step` leaves alone, and a reception moves no clock.
         let mut scan = sim.sensors.next_due();
         loop {
-            let t_next = (sim.n + 1) as f64 * h;
+            let t_next = (sim.n_f64 + 1.0) * h;
             loop {
                 let (t, due) = scan;
                 let sample_due = t < t_next - TIME_TOL && t <= until + TIME_TOL;
