@@ -57,6 +57,10 @@ pub struct FilterModelBound {
     current: nalgebra::Vector3<f64>,
     /// The last broadcast position of each buoy with states (fused once, as the filter does).
     last_fix: [Option<nalgebra::Vector2<f64>>; tight::BUOY_STATES],
+    /// The stabilisers' remainder's spread memory, as the filter keeps its own
+    /// (`tight::SpreadMemory`), stepped at the truth's û_r and the bound's σ of u_r.
+    #[serde(default)]
+    spread: tight::SpreadMemory,
 }
 
 fn augmented(truth: &State12) -> StateN {
@@ -81,6 +85,7 @@ impl FilterModelBound {
             n: 0,
             current: nalgebra::Vector3::zeros(),
             last_fix: [None; tight::BUOY_STATES],
+            spread: tight::SpreadMemory::default(),
         }
     }
 
@@ -134,16 +139,21 @@ impl FilterModelBound {
         xa[tight::CURRENT] = self.current.x;
         xa[tight::CURRENT + 1] = self.current.y;
         xa[tight::VERTICAL_CURRENT] = self.current.z;
-        self.process
-            .set_fin_speed_sigma(tight::relative_surge_sigma(&xa, &self.b));
+        let sigma_u = tight::relative_surge_sigma(&xa, &self.b);
+        self.process.set_fin_speed_sigma(sigma_u);
         self.process
             .set_drag_sigma(tight::relative_velocity_sigma(&xa, &self.b));
         let (f, next) = self
             .process
             .linearise_and_propagate(truth, &self.tau, &self.current, h);
         let f = *f;
+        let rot = tight::StepAttitude::of(&xa).rot;
+        let mu = xa[6] - (rot.transpose() * tight::current(&xa)).x;
+        let w = self
+            .spread
+            .step(mu, sigma_u, self.config.fin_remainder_tau, h);
         let fin =
-            tight::filter_fin_remainder(&xa, &self.b, self.process.vehicle(), &f, &self.config);
+            tight::filter_fin_remainder(&xa, &self.b, self.process.vehicle(), &f, &self.config, w);
         let g = self.process.current_jacobian();
         let q_nu = self
             .process

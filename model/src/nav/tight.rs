@@ -754,12 +754,16 @@ fn relative_velocity_sigma_at(p: &CovN, r: &nalgebra::Matrix3<f64>) -> [f64; 3] 
 /// (`metrics::filter_model_bound`) take this one remainder; the prediction with F at the
 /// damping factor's estimate ([`damping_factor_jacobian`]) and the remainder times 1 + δk̂_D
 /// (the truth's stabilizer force is k_D times the model's).
+///
+/// `spread_weight` is the share of the spread the window holds ([`SpreadMemory`], 1 for
+/// all of it; the prediction and the bound each keep their own memory).
 pub fn filter_fin_remainder(
     x: &StateN,
     p: &CovN,
     vehicle: &crate::vehicle::Vehicle,
     f: &SMatrix<f64, 12, 12>,
     cfg: &NavConfig,
+    spread_weight: f64,
 ) -> Option<Vector6<f64>> {
     let at = StepAttitude::of(x);
     fin_remainder_at(
@@ -768,9 +772,57 @@ pub fn filter_fin_remainder(
         f,
         cfg.fin_remainder_tau,
         relative_surge_sigma_at(p, &at.trig),
-        fin_remainder_spread(cfg, &at.rot),
+        spread_weight * fin_remainder_spread(cfg, &at.rot),
         &at.rot,
     )
+}
+
+/// How much of [`fin_remainder_spread`] the remainder's window holds: the largest 1 − s² of
+/// the steps of the last τ/2 s, each discounted by e^{−Δt/(τ/2)}, s = erf(û_r/(σ_u√2)) the
+/// slope of E|u_r| at the step (so 1 − s² is the share of the slopes' information on u_r that
+/// the kink takes away). A departure (the filter only): the spread is u_r's error's open-loop
+/// growth over e's correlation time τ/2, which happens only where the slopes vanish, at the
+/// kink; an error spread there is not taken back at once when û_r leaves it (the window it
+/// was spread over lasts τ/2), so the memory is a decaying maximum; and coming to the kink
+/// from a cruise (the deceleration before the station hold, |û_r|/σ_u 19 → 1.7) the window
+/// holds only informed steps, where the spread at its full q_ur·τ/2 took Var e to 5 times
+/// the remainder's measured e² (9.1·10⁻⁵ against 1.9·10⁻⁵, u_r itself consistent there) and
+/// q and r under-confident (0.78 of their σ). Starts at 1 (the launch is at rest, at the
+/// kink). Measured (`tests/hold_attitude.rs`, field seeds 1–200, 12-D NEES after 20 s, % of
+/// the steps inside, at the pitch share 0.2): this memory 89.6 %, the deceleration 43 → 70 %;
+/// a first-order lag of 1 − s² over τ/2 instead 85.2 % (it holds the arrival's spread down
+/// too long: 100–120 s 54 % above); the instantaneous 1 − s² 88.4 % (it takes the spread from
+/// the hold: 120–150 s 21 % above); without it 88.7 %. With the pitch share re-chosen
+/// ([`RESTORED_LOW_FREQUENCY_SHARE`]) 90.5 % on seeds 1–200, 85.5 % on 201–400.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SpreadMemory {
+    weight: f64,
+}
+
+impl Default for SpreadMemory {
+    fn default() -> Self {
+        Self { weight: 1.0 }
+    }
+}
+
+impl SpreadMemory {
+    /// The weight after a step of `dt` s at û_r = `mu`, σ of u_r `sigma_u`, remainder time
+    /// `tau` (`NavConfig::fin_remainder_tau`); the weight unchanged where any is not finite
+    /// and positive (σ_u, τ) or finite (μ, dt).
+    pub fn step(&mut self, mu: f64, sigma_u: f64, tau: f64, dt: f64) -> f64 {
+        if sigma_u > 0.0 && tau > 0.0 && tau.is_finite() && mu.is_finite() && dt.is_finite() {
+            let s = libm::erf(mu / (sigma_u * std::f64::consts::SQRT_2));
+            let missing = (1.0 - s * s).clamp(0.0, 1.0);
+            let kept = self.weight * (-dt / (0.5 * tau)).exp();
+            self.weight = missing.max(kept);
+        }
+        self.weight
+    }
+
+    /// The weight now.
+    pub fn weight(&self) -> f64 {
+        self.weight
+    }
 }
 
 /// How far u_r's error spreads over the stabilizers' remainder's correlation time (m²/s²):
@@ -787,6 +839,8 @@ pub fn filter_fin_remainder(
 /// some information arrives). Left out: u's own process noise in q_ur (on field ≈ 4·10⁻⁸
 /// against the current's 6·10⁻⁵ m²/s³). Measured (`model/tests/hold_attitude.rs`, the
 /// arrival at the station): u_r's remainder e² 5.1·10⁻⁴ against Var e 7.2·10⁻⁵ at σ_u.
+/// The filter and the filter-model bound take the share of it that the window holds
+/// ([`SpreadMemory`]: none of it until the kink is reached).
 pub fn fin_remainder_spread(cfg: &NavConfig, rot: &nalgebra::Matrix3<f64>) -> f64 {
     let half = 0.5 * cfg.fin_remainder_tau;
     if !(half > 0.0 && half.is_finite()) {
@@ -894,12 +948,19 @@ fn fin_remainder_at(
 /// Not an over-fit to seeds 1–200: on seeds 201–400 (`FROM=201`) 0.15 / 0.2 / 0.25 give 84.0 /
 /// 83.5 / 83.0 % (11.96 / 11.88 / 11.82), against 81.4 % (11.91) with the F at the model's
 /// damping and 0.1 (`tests/hold_attitude.rs`).
+///
+/// Re-chosen 0.25 with the spread's memory ([`SpreadMemory`], fifteenth session: the spread
+/// only after the kink has been reached, which lifts the deceleration, 80–100 s, from 43 % to
+/// 68–70 % of its steps inside and the hold's θ with it). Same command, seeds 1–200 / 201–400:
+/// share 0.2 89.6 % / 11.99 and 84.4 % / 12.03, **0.25 90.5 % / 11.92 and 85.5 % / 11.91**,
+/// 0.3 89.8 % / 11.87 and 84.9 % / 11.83 (without the memory, 0.2: 88.7 % / 11.93 and 83.5 % /
+/// 11.88). Seeds 201–400 were not used to choose.
 /// The colour itself (a shaping state for e) is what this stands for; tried before the
 /// spread (`tests/hold_attitude.rs`) it made θ worse; with the spread and this F (a
 /// prototype) it made q and r consistent but the hold's 12-D NEES overconfident (37.7 % of
 /// the steps inside on seeds 1–200): the θ–w cross term, which this remainder's Q (rank
 /// one on the w and q rows) makes overconfident as shipped too, no longer offset by them.
-pub const RESTORED_LOW_FREQUENCY_SHARE: f64 = 0.2;
+pub const RESTORED_LOW_FREQUENCY_SHARE: f64 = 0.25;
 
 /// Adds the white noise of vector `g` over `dt` to P's ν block: P_νν += g·gᵀ·dt (the
 /// navigation block is kept whole, both triangles; [`filter_fin_remainder`]).
@@ -1353,6 +1414,9 @@ pub struct TightFilter {
     /// The prediction's decay factors, kept between steps ([`DecayMemo`]).
     #[serde(skip)]
     decay: DecayMemo,
+    /// The stabilisers' remainder's spread memory ([`SpreadMemory`]).
+    #[serde(default)]
+    spread: SpreadMemory,
 }
 
 impl TightFilter {
@@ -1366,6 +1430,7 @@ impl TightFilter {
             buoy_ready: [false; BUOY_STATES],
             last_fix: [Vector2::new(f64::NAN, f64::NAN); BUOY_STATES],
             decay: DecayMemo::default(),
+            spread: SpreadMemory::default(),
         }
     }
 
@@ -1486,14 +1551,20 @@ impl TightFilter {
         // the stabilizers' linearisation remainder at x̂_k|k, P_k|k and this step's F
         // (filter_fin_remainder: a departure), added after the covariance prediction; the
         // truth's stabilizer force is k_D times the model's (sim::truth_params), so the
-        // remainder of the mean's (1 + δk̂_D)·k_f·E|u_r| is (1 + δk̂_D) times the model's
+        // remainder of the mean's (1 + δk̂_D)·k_f·E|u_r| is (1 + δk̂_D) times the model's;
+        // Var e at σ_u² plus the share of the spread the window holds (SpreadMemory)
+        let spread = {
+            let mu = self.x[state::U] - (at.rot.transpose() * c).x;
+            let w = self.spread.step(mu, sigma_u, cfg.fin_remainder_tau, dt);
+            w * fin_remainder_spread(cfg, &at.rot)
+        };
         let mut fin = fin_remainder_at(
             &self.x,
             process.vehicle(),
             f_step.unwrap_or(process.last_jacobian()),
             cfg.fin_remainder_tau,
             sigma_u,
-            fin_remainder_spread(cfg, &at.rot),
+            spread,
             &at.rot,
         );
         if f_step.is_some() {
@@ -1848,7 +1919,7 @@ mod tests {
             };
             proptest::prop_assert_eq!(fin_remainder_spread(&still, &at.rot), 0.0);
             proptest::prop_assert_eq!(
-                filter_fin_remainder(&x, &p, &vehicle, &f, &still).map(|g| bits(g.as_slice())),
+                filter_fin_remainder(&x, &p, &vehicle, &f, &still, 1.0).map(|g| bits(g.as_slice())),
                 shared.map(|g| bits(g.as_slice()))
             );
             // with them, the spread enters as σ_e² = σ_u² + spread
@@ -1861,7 +1932,7 @@ mod tests {
             proptest::prop_assert!(spread > 0.0 || at.rot[(0, 0)].hypot(at.rot[(1, 0)]) == 0.0);
             let wide = (sigma_u * sigma_u + spread).sqrt();
             proptest::prop_assert_eq!(
-                filter_fin_remainder(&x, &p, &vehicle, &f, &moving).map(|g| bits(g.as_slice())),
+                filter_fin_remainder(&x, &p, &vehicle, &f, &moving, 1.0).map(|g| bits(g.as_slice())),
                 fin_remainder_at(&x, &vehicle, &f, 30.0, wide, 0.0, &at.rot)
                     .map(|g| bits(g.as_slice()))
             );
@@ -1924,14 +1995,14 @@ mod tests {
         let mut kink = 0.0;
         for u in [0.0, 0.5] {
             x[state::U] = u;
-            let filter = filter_fin_remainder(&x, &p, &vehicle, &f, &cfg);
+            let filter = filter_fin_remainder(&x, &p, &vehicle, &f, &cfg, 1.0);
             assert_eq!(
                 bits(filter),
                 bits(fin_remainder_at(&x, &vehicle, &f, 30.0, wide, 0.0, &at.rot))
             );
             let (with, without) = (
                 filter.unwrap(),
-                filter_fin_remainder(&x, &p, &vehicle, &f, &still).unwrap(),
+                filter_fin_remainder(&x, &p, &vehicle, &f, &still, 1.0).unwrap(),
             );
             if u == 0.0 {
                 // at the kink Var e = σ²(1 − 2/π): g larger by σ_e/σ_u on every fin row
@@ -2121,7 +2192,10 @@ mod tests {
                 );
             }
             let sigma_u = relative_surge_sigma_at(&p_before, &at.trig);
-            let spread = fin_remainder_spread(&cfg, &at.rot);
+            // the spread at the share a fresh filter's memory holds after this one step
+            let mu = before[state::U] - (at.rot.transpose() * current(&before)).x;
+            let w = SpreadMemory::default().step(mu, sigma_u, cfg.fin_remainder_tau, dt);
+            let spread = w * fin_remainder_spread(&cfg, &at.rot);
             let tau_e = cfg.fin_remainder_tau;
             let at_f1 =
                 fin_remainder_at(&before, p1.vehicle(), &f1, tau_e, sigma_u, spread, &at.rot);
