@@ -1031,7 +1031,7 @@ fn hold_model_residual() {
             let tau = process.command(&truth.codes);
             let f = process.jacobian(&nav, &tau, &c, h, true);
             let mut next = process.propagate(&nav, &tau, &c, h);
-            let fin = filter_fin_remainder(&x, &p, process.vehicle(), &f, &cfg);
+            let fin = filter_fin_remainder(&x, &p, process.vehicle(), &f, &cfg, 1.0);
             let dk = x.fixed_rows::<FACTORS>(MISMATCH).into_owned();
             let mut jall = nalgebra::SMatrix::<f64, 6, FACTORS>::zeros();
             if let Some(j) = mismatch_columns(&process, &cfg, &f, &nav, &next, &tau, &c, h) {
@@ -1579,6 +1579,21 @@ fn hold_nees_blocks() {
             r.join(" ")
         );
     }
+    // every window's steps together (the figure field_monte_carlo's 12-D row rounds)
+    let (mut inside, mut steps) = (0usize, 0usize);
+    for &(t, sum, count) in &per_step {
+        if count == 0 || t < edges[0] || t >= edges[w] {
+            continue;
+        }
+        let [lo, hi] = averaged_chi2_bounds(12, count);
+        let mean = sum / count as f64;
+        steps += 1;
+        inside += usize::from(mean >= lo && mean <= hi);
+    }
+    println!(
+        "all windows: {inside} of {steps} steps inside ({:.2} %)",
+        100.0 * inside as f64 / steps.max(1) as f64
+    );
 }
 
 /// Prints, per bin of `BIN` s (default 2.5) over `FROM`..`TO` s (default 80–160), pooled over

@@ -777,37 +777,89 @@ pub fn filter_fin_remainder(
     )
 }
 
-/// How much of [`fin_remainder_spread`] the remainder's window holds: the largest 1 − s² of
-/// the steps of the last τ/2 s, each discounted by e^{−Δt/(τ/2)}, s = erf(û_r/(σ_u√2)) the
-/// slope of E|u_r| at the step (so 1 − s² is the share of the slopes' information on u_r that
-/// the kink takes away). A departure (the filter only): the spread is u_r's error's open-loop
-/// growth over e's correlation time τ/2, which happens only where the slopes vanish, at the
-/// kink; an error spread there is not taken back at once when û_r leaves it (the window it
-/// was spread over lasts τ/2), so the memory is a decaying maximum; and coming to the kink
-/// from a cruise (the deceleration before the station hold, |û_r|/σ_u 19 → 1.7) the window
-/// holds only informed steps, where the spread at its full q_ur·τ/2 took Var e to 5 times
-/// the remainder's measured e² (9.1·10⁻⁵ against 1.9·10⁻⁵, u_r itself consistent there) and
-/// q and r under-confident (0.78 of their σ). Starts at 1 (the launch is at rest, at the
-/// kink). Measured (`tests/hold_attitude.rs`, field seeds 1–200, 12-D NEES after 20 s, % of
-/// the steps inside, at the pitch share 0.2): this memory 89.6 %, the deceleration 43 → 70 %;
-/// a first-order lag of 1 − s² over τ/2 instead 85.2 % (it holds the arrival's spread down
-/// too long: 100–120 s 54 % above); the instantaneous 1 − s² 88.4 % (it takes the spread from
-/// the hold: 120–150 s 21 % above); without it 88.7 %. With the pitch share re-chosen
-/// ([`RESTORED_LOW_FREQUENCY_SHARE`]) 90.5 % on seeds 1–200, 85.5 % on 201–400.
+/// How much of [`fin_remainder_spread`] the remainder's window holds. A departure (the filter
+/// only). The spread is u_r's error's open-loop growth over e's correlation time τ/2, which
+/// happens only where the slopes of E|u_r| carry no information on u_r, at the kink. A vehicle
+/// coming to the kink from a cruise (the deceleration before a station hold, |û_r|/σ_u 19 →
+/// 1.7) has had its u_r error held at σ_u by the slopes until then: nothing has spread yet, and
+/// the spread at its full q_ur·τ/2 there took Var e to 5 times the remainder's measured e²
+/// (9.1·10⁻⁵ against 1.9·10⁻⁵, u_r itself consistent) and q and r under-confident (0.78 of
+/// their σ). So on such an approach the spread is weighted by the kink's memory: the largest
+/// 1 − s² of the steps of the last τ/2 s, each discounted by e^{−Δt/(τ/2)}, s = erf(û_r/(σ_u√2))
+/// the slope at the step (1 − s² the share of the slopes' information the kink takes away; a
+/// decaying maximum, since an error spread at the kink is not taken back at once when û_r
+/// leaves it). The approach: û_r heading for zero (its rate, low-passed over
+/// [`SPREAD_RATE_TIME`], of the other sign) with the crossing expected within τ/2 at that rate,
+/// begun farther than [`SPREAD_APPROACH_FROM`]·σ_u from the kink; it ends when the memory
+/// reaches 1/2 (the kink reached: 1 − s² = 1/2 at |û_r| ≈ 0.95σ_u) or û_r turns away. From its
+/// end the error spreads as a random walk does, the weight growing as the time since over τ/2
+/// (the memory where that is larger) to 1 after τ/2. Everywhere else the whole spread (weight
+/// 1): at the launch (at rest, at the kink), in a station hold, and on a cruise, where far from
+/// the kink the remainder is nil at any spread.
+/// Why not the memory everywhere (landed and reverted, fifteenth session): a hold parked a
+/// σ_u or two off the kink on one side, as the survey's is in its current (|û_r|/σ_u 0.8–2.0),
+/// lets the memory decay there, and the hold goes overconfident (survey's 12-D NEES 91 → 85 %
+/// of the steps inside, 20 runs, at the pitch share 0.2). Measured (`tests/hold_attitude.rs`,
+/// field, 12-D NEES after 20 s, % of the steps inside / mean, 200 runs): seeds 1–200 88.7 % /
+/// 11.93 without it → 90.20 % / 11.93 (the deceleration, 80–100 s, 43 → 70 % of its steps),
+/// seeds 201–400 (not used to choose) 83.5 % / 11.88 → 85.29 % / 11.89; the weight back to 1
+/// at once when the approach ends 89.86 % / 85.04 %; the memory everywhere 89.6 % on seeds
+/// 1–200; the memory on any approach (no distance, no latch) 88.7 % (pitch share 0.25).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SpreadMemory {
+    /// The kink's decaying memory, the largest discounted 1 − s².
     weight: f64,
+    /// û_r at the last step (NaN before the first).
+    #[serde(default = "nan")]
+    last_mu: f64,
+    /// û_r's rate, low-passed over [`SPREAD_RATE_TIME`] (m/s²).
+    #[serde(default)]
+    rate: f64,
+    /// On an approach from a cruise (the memory's weight applies).
+    #[serde(default)]
+    approach: bool,
+    /// The time since the approach reached the kink, over τ/2, capped at 1.
+    #[serde(default = "one")]
+    ramp: f64,
 }
+
+fn one() -> f64 {
+    1.0
+}
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
+/// The time over which [`SpreadMemory`] low-passes û_r's rate (s): short against a
+/// deceleration's ≈ 20 s, long against the 50 Hz updates' corrections of û_r. Measured on field
+/// seeds 1–200 (12-D NEES % inside, the weight back to 1 at once when the approach ends): 1 s
+/// 89.6 % (the windows' rounded % summed), **2 s 89.86 %**, 4 s 90.16 %; with the weight's
+/// growth from the approach's end, **2 s 90.20 %**, 4 s 90.34 % (not chosen by seeds 1–200's
+/// figure; 201–400 85.29 % at 2 s and at 4 s without the growth).
+pub const SPREAD_RATE_TIME: f64 = 2.0;
+
+/// How far from the kink, in σ_u, an approach must begin to take the memory (a cruise, where
+/// the slopes hold u_r's error at σ_u, against a hold's excursions of a σ_u or two). Measured
+/// on field seeds 1–200 (the weight back to 1 at once when the approach ends): 3 σ_u 90.1 %,
+/// **5 σ_u 90.1 %**, 8 σ_u 89.9 % (windows' rounded % summed; exact at 5 σ_u: 89.86 %).
+pub const SPREAD_APPROACH_FROM: f64 = 5.0;
 
 impl Default for SpreadMemory {
     fn default() -> Self {
-        Self { weight: 1.0 }
+        Self {
+            weight: 1.0,
+            last_mu: f64::NAN,
+            rate: 0.0,
+            approach: false,
+            ramp: 1.0,
+        }
     }
 }
 
 impl SpreadMemory {
     /// The weight after a step of `dt` s at û_r = `mu`, σ of u_r `sigma_u`, remainder time
-    /// `tau` (`NavConfig::fin_remainder_tau`); the weight unchanged where any is not finite
+    /// `tau` (`NavConfig::fin_remainder_tau`); the state unchanged where any is not finite
     /// and positive (σ_u, τ) or finite (μ, dt).
     pub fn step(&mut self, mu: f64, sigma_u: f64, tau: f64, dt: f64) -> f64 {
         if sigma_u > 0.0 && tau > 0.0 && tau.is_finite() && mu.is_finite() && dt.is_finite() {
@@ -815,13 +867,38 @@ impl SpreadMemory {
             let missing = (1.0 - s * s).clamp(0.0, 1.0);
             let kept = self.weight * (-dt / (0.5 * tau)).exp();
             self.weight = missing.max(kept);
+            if self.last_mu.is_finite() && dt > 0.0 {
+                let raw = (mu - self.last_mu) / dt;
+                self.rate += (raw - self.rate) * (1.0 - (-dt / SPREAD_RATE_TIME).exp());
+            }
+            self.last_mu = mu;
+            // heading for the kink, the crossing expected within τ/2
+            let approaching = mu * self.rate < 0.0 && mu.abs() <= self.rate.abs() * 0.5 * tau;
+            if approaching && mu.abs() > SPREAD_APPROACH_FROM * sigma_u {
+                self.approach = true;
+            } else if self.weight >= 0.5 || mu * self.rate > 0.0 {
+                if self.approach {
+                    // the approach over: from here the error spreads
+                    self.ramp = 0.0;
+                }
+                self.approach = false;
+            }
+            if !self.approach && self.ramp < 1.0 {
+                self.ramp = (self.ramp + dt / (0.5 * tau)).min(1.0);
+            }
         }
-        self.weight
+        self.weight()
     }
 
-    /// The weight now.
+    /// The weight now: the memory on an approach from a cruise, else 1.
     pub fn weight(&self) -> f64 {
-        self.weight
+        if self.approach {
+            self.weight
+        } else if self.ramp < 1.0 {
+            self.weight.max(self.ramp)
+        } else {
+            1.0
+        }
     }
 }
 
@@ -840,7 +917,7 @@ impl SpreadMemory {
 /// against the current's 6·10⁻⁵ m²/s³). Measured (`model/tests/hold_attitude.rs`, the
 /// arrival at the station): u_r's remainder e² 5.1·10⁻⁴ against Var e 7.2·10⁻⁵ at σ_u.
 /// The filter and the filter-model bound take the share of it that the window holds
-/// ([`SpreadMemory`]: none of it until the kink is reached).
+/// ([`SpreadMemory`]: on an approach from a cruise, none of it until the kink is reached).
 pub fn fin_remainder_spread(cfg: &NavConfig, rot: &nalgebra::Matrix3<f64>) -> f64 {
     let half = 0.5 * cfg.fin_remainder_tau;
     if !(half > 0.0 && half.is_finite()) {
@@ -949,18 +1026,17 @@ fn fin_remainder_at(
 /// 83.5 / 83.0 % (11.96 / 11.88 / 11.82), against 81.4 % (11.91) with the F at the model's
 /// damping and 0.1 (`tests/hold_attitude.rs`).
 ///
-/// Re-chosen 0.25 with the spread's memory ([`SpreadMemory`], fifteenth session: the spread
-/// only after the kink has been reached, which lifts the deceleration, 80–100 s, from 43 % to
-/// 68–70 % of its steps inside and the hold's θ with it). Same command, seeds 1–200 / 201–400:
-/// share 0.2 89.6 % / 11.99 and 84.4 % / 12.03, **0.25 90.5 % / 11.92 and 85.5 % / 11.91**,
-/// 0.3 89.8 % / 11.87 and 84.9 % / 11.83 (without the memory, 0.2: 88.7 % / 11.93 and 83.5 % /
-/// 11.88). Seeds 201–400 were not used to choose.
+/// Kept at 0.2 with the spread's memory on an approach ([`SpreadMemory`]); with the memory
+/// everywhere (landed and reverted) it had been re-chosen 0.25 (field seeds 1–200 / 201–400:
+/// 0.2 89.6 / 84.4 %, 0.25 90.5 / 85.5 %, 0.3 89.8 / 84.9 %); with the memory on an approach
+/// only (its weight back to 1 at once at the approach's end), 0.25 gives 89.3 % against 0.2's
+/// 90.1 % (seeds 1–200, the windows' rounded % summed).
 /// The colour itself (a shaping state for e) is what this stands for; tried before the
 /// spread (`tests/hold_attitude.rs`) it made θ worse; with the spread and this F (a
 /// prototype) it made q and r consistent but the hold's 12-D NEES overconfident (37.7 % of
 /// the steps inside on seeds 1–200): the θ–w cross term, which this remainder's Q (rank
 /// one on the w and q rows) makes overconfident as shipped too, no longer offset by them.
-pub const RESTORED_LOW_FREQUENCY_SHARE: f64 = 0.25;
+pub const RESTORED_LOW_FREQUENCY_SHARE: f64 = 0.2;
 
 /// Adds the white noise of vector `g` over `dt` to P's ν block: P_νν += g·gᵀ·dt (the
 /// navigation block is kept whole, both triangles; [`filter_fin_remainder`]).
