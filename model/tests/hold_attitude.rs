@@ -731,8 +731,64 @@
 //! 91 → 86 % of the steps inside (mean 12.534, 9 % above), the rest of the row as before (0.99
 //! / 1.01 / 1.01 × PCRLB, position NEES 96 %, NIS 94–95 %, 0 / 20). On the survey's long legs
 //! û_r stays far from the kink, so the memory takes the spread away almost everywhere; which
-//! of the two (the memory or the share) costs it is not measured. Code: branch `fin` at
+//! of the two (the memory or the share) costs it: the memory (next section). Code: branch `fin` at
 //! 45a08a6 (reverted by 188f6fe), prototype `fin-decel-proto` 719806b.
+//!
+//! # Kept: the spread's memory only on an approach from a cruise (sixteenth session, on 80ced54)
+//!
+//! Which half of the reverted change cost the survey (`nice -n 10 cargo run --release -p xtask
+//! -- demo --scenario survey --runs 20 --no-fmu`, the default mode's 12-D NEES after 20 s, %
+//! of the steps inside / mean; prototype branch `fin-decel2-proto` c97ba15, switches `SMEM`,
+//! `PSHARE`): the memory at the share 0.2 (`SMEM=1 PSHARE=0.2`) 85 % / 12.555 (9 % above); the
+//! share 0.25 without the memory (`SMEM=0 PSHARE=0.25`) 92 % / 11.623; as shipped 91 % (the
+//! README's row). So the memory, not the share. Where: `hold_arrival_trace` (now on
+//! `SCENARIO`) over the survey, `RUNS=4 FROM=0 TO=3600 BIN=100`, prints the same figures to the
+//! digit with and without the memory until 3 000 s (on the legs |û_r|/σ_u is 64–172, the
+//! remainder nil at any spread), and differs only in the final hold (3 000–3 600 s), where
+//! |û_r|/σ_u is 0.8–2.0 and the mean u_r −0.013…−0.047 m/s, one side of the kink (the current):
+//! the memory decays there, the spread goes, and the hold goes overconfident.
+//!
+//! So the spread is weighted by the memory only on an approach: û_r heading for the kink, its
+//! rate low-passed over 2 s, the crossing expected within τ/2 at that rate, begun farther than
+//! 5σ_u away (a cruise, where the slopes hold u_r's error at σ_u), latched until the memory
+//! reaches 1/2 (the kink reached) or û_r turns away; then the weight grows as the time since
+//! over τ/2 to 1 (a random walk's spread), the memory where larger; everywhere else 1
+//! (`nav::tight::SpreadMemory`). `RUNS=200 EDGES=20,80,100,120,150,180,240,300 nice -n 10 cargo
+//! test --release -p auvnav-model --test hold_attitude -- --ignored --nocapture
+//! hold_nees_blocks` (and `FROM=201`): the windows' % are rounded, so their step-weighted sum
+//! can be off by a few tenths; the test now prints the exact count over all windows too (the
+//! figure in brackets, where measured; the earlier sections' 20–300 s figures are the rounded
+//! sums). Per window (NEES, % inside), seeds 1–200:
+//!
+//! | | 1–200 | 201–400 | 20–80 | 80–100 | 100–120 | 120–150 | 150–180 | 180–240 | 240–300 |
+//! |---|---|---|---|---|---|---|---|---|---|
+//! | as shipped (`SMEM=0 PSHARE=0.2`) | 88.7 % / 11.93 | 83.5 % / 11.88 | 12.02 (96) | 11.35 (43) | 11.71 (83) | 12.18 (94) | 12.10 (98) | 12.03 (92) | 11.78 (88) |
+//! | memory on any approach, no distance, no latch (`SMEM=2`), share 0.25 | 88.7 % / 11.86 | | 12.02 (96) | 11.50 (62) | 11.49 (68) | 12.04 (96) | 12.00 (99) | 11.97 (92) | 11.69 (85) |
+//! | latched approach from beyond 5σ_u (`SMEM=4`), share 0.25 | 89.3 % / 11.87 | | 12.02 (96) | 11.52 (66) | 11.49 (68) | 12.05 (97) | 12.01 (99) | 11.96 (93) | 11.69 (85) |
+//! | the same, share 0.2 (weight back to 1 at the approach's end) | 90.1 % (89.86) / 11.93 | 84.8 % (85.04) / 11.89 | 12.02 (96) | 11.53 (68) | 11.56 (74) | 12.16 (94) | 12.10 (98) | 12.03 (92) | 11.78 (89) |
+//! | the same from beyond 3σ_u / 8σ_u (`SFAR`) | 90.1 % / 89.9 % | | | | | | | | |
+//! | the same, latch to 0.9 (`SLATCH=0.9`) | 90.1 % | | | | | | | | |
+//! | the same, horizon τ/4 / τ (`SAPP=0.5` / `2`) | 89.9 % / 89.9 % | | | | | | | | |
+//! | the same, rate low-passed over 1 s / 4 s (`SRATET`) | 89.6 % / 90.3 % (90.16) | — / (85.29) | | 11.50 (62) / 11.54 (70) | 11.56 (73) / 11.58 (78) | | | | |
+//! | **+ the weight regrown over τ/2 from the approach's end, max with the memory (kept, 2 s)** | **90.3 % (90.20) / 11.93** | **85.2 % (85.29) / 11.89** | 12.02 (96) | 11.54 (70) | 11.58 (78) | 12.16 (94) | 12.10 (98) | 12.03 (92) | 11.78 (88) |
+//! | regrown from the memory, w + (1 − w)·t/(τ/2) | (90.14) | | 12.02 (96) | 11.54 (69) | 11.57 (78) | 12.16 (94) | 12.10 (98) | 12.03 (92) | 11.78 (88) |
+//! | regrown, max, rate over 4 s | (90.34) | | 12.02 (96) | 11.54 (70) | 11.61 (81) | 12.15 (93) | 12.10 (98) | 12.03 (92) | 11.78 (88) |
+//!
+//! The 60-run screen (`RUNS=60`, seeds 1–60; rounded sums): as shipped 82.2 % / 11.47, the
+//! memory everywhere at 0.25 83.4 % / 11.48, `SMEM=2` / `3` (latched, no distance) / `4` at 0.25
+//! 82.3 / 82.3 / 82.6 %; the deceleration 63 → 81–82 % in each. The regrowth and its max with
+//! the memory were a temporary switch on the change itself (`SRAMP=1`, `SRAMPM=1`; not kept on
+//! a branch), the kept code its arithmetic to the step count (12 628 of 14 000 steps). The rate's
+//! time, 2 s, was set before measuring and kept, though 4 s measured higher on seeds 1–200.
+//! The kept change, other rows: survey (command above) 91 % / 11.638 (6 % below, 2 % above),
+//! position NEES 96 %, 0.99 / 1.01 / 1.01 × PCRLB, NIS 94–95 %, 0 / 20 — as shipped;
+//! paper-disturbed (`--scenario paper-disturbed`) 1.03 / 1.00 / 1.02 × PCRLB, NEES 95 / 85 %,
+//! NIS 95 %, 0 / 20; `RUNS=200 … field_divergence -- --ignored --nocapture field_monte_carlo`
+//! on the variant without the regrowth: 12-D NEES 90 % (11.927, 7 % below, 3 % above; the
+//! verdict "not consistent": 89.86 %), position NEES 99 % (3.066), NIS 92–95 %, RMSE/PCRLB
+//! 1.011 / 1.027 / 1.020, 0 divergent, largest horizontal error 0.934 m.
+//! What is left: the deceleration at 70 % (80–100 s), the arrival 100–120 s at 78 % (below),
+//! r at 0.73 through the hold, and seeds 201–400 at 85 %.
 
 mod support;
 
