@@ -783,10 +783,11 @@
 //! The kept change, other rows: survey (command above) 91 % / 11.638 (6 % below, 2 % above),
 //! position NEES 96 %, 0.99 / 1.01 / 1.01 × PCRLB, NIS 94–95 %, 0 / 20 — as shipped;
 //! paper-disturbed (`--scenario paper-disturbed`) 1.03 / 1.00 / 1.02 × PCRLB, NEES 95 / 85 %,
-//! NIS 95 %, 0 / 20; `RUNS=200 … field_divergence -- --ignored --nocapture field_monte_carlo`
-//! on the variant without the regrowth: 12-D NEES 90 % (11.927, 7 % below, 3 % above; the
-//! verdict "not consistent": 89.86 %), position NEES 99 % (3.066), NIS 92–95 %, RMSE/PCRLB
-//! 1.011 / 1.027 / 1.020, 0 divergent, largest horizontal error 0.934 m.
+//! NIS 95 %, 0 / 20; `RUNS=200 … field_divergence -- --ignored --nocapture field_monte_carlo`:
+//! 12-D NEES 90 % (11.928, 7 % below, 3 % above; verdict consistent), position NEES 99 %
+//! (3.066), NIS 92–95 %, RMSE/PCRLB 1.011 / 1.027 / 1.020, 0 divergent, largest horizontal
+//! error 0.934 m; on the variant without the regrowth the same but 11.927 and the verdict "not
+//! consistent" (89.86 %).
 //! What is left: the deceleration at 70 % (80–100 s), the arrival 100–120 s at 78 % (below),
 //! r at 0.73 through the hold, and seeds 201–400 at 85 %.
 
