@@ -488,13 +488,12 @@ impl Navigator {
 
     /// [`Navigator::advance`]'s steps, out of line: inlined, the prediction's frame was set
     /// up by every push, those with nothing to predict too (callgrind: ≈ 19 instructions
-    /// a call of `advance`, five calls of six without a step).
+    /// a call of `advance`, five calls of six without a step). Its one caller has checked
+    /// that `t` is after the filter time (`t - self.t > 0`, so not NaN either).
     #[inline(never)]
     fn advance_steps(&mut self, t: f64) {
         let mut remaining = t - self.t;
-        if !(remaining > 0.0) {
-            return;
-        }
+        debug_assert!(remaining > 0.0, "advance_steps without a step");
         // codes older than the timeout are no longer the known input (the whole step takes
         // the full-thrust bound: conservative by at most `input_timeout`)
         if self

@@ -46,24 +46,17 @@ impl Track {
             let t = k as f64 * 0.02;
             let x = self.truth(t);
             let v3 = |a: f64, b: f64, c: f64| Vector3::new(a, b, c);
-            let si = cfg.sigma_imu_velocity;
-            out.push(Measurement {
-                t,
-                kind: MeasurementKind::ImuVelocity(v3(
-                    x[6] + n(si, rng),
-                    x[7] + n(si, rng),
-                    x[8] + n(si, rng),
-                )),
-            });
-            let sa = cfg.sigma_attitude;
-            out.push(Measurement {
-                t,
-                kind: MeasurementKind::Attitude(v3(
-                    x[3] + n(sa, rng),
-                    x[4] + n(sa, rng),
-                    x[5] + n(sa, rng),
-                )),
-            });
+            // states i..i + 3 of the truth plus noise of σ s, drawn in row order
+            let noisy = |i: usize, s: f64, rng: &mut ChaCha8Rng| {
+                v3(x[i] + n(s, rng), x[i + 1] + n(s, rng), x[i + 2] + n(s, rng))
+            };
+            let (si, sa) = (cfg.sigma_imu_velocity, cfg.sigma_attitude);
+            for kind in [
+                MeasurementKind::ImuVelocity(noisy(6, si, rng)),
+                MeasurementKind::Attitude(noisy(3, sa, rng)),
+            ] {
+                out.push(Measurement { t, kind });
+            }
             let sr = cfg.sigma_rate;
             out.push(Measurement {
                 t,

@@ -2362,6 +2362,13 @@ mod tests {
         }
     }
 
+    /// A positive definite N × N covariance from `seed` (A Aᵀ + 0.1 I, A's entries cycled
+    /// from the seed and scaled by row): the congruence proptests' P.
+    fn spd_from(seed: &[f64]) -> CovN {
+        let a = CovN::from_fn(|i, j| seed[(i * 5 + j * 3) % seed.len()] * (1.0 + (i % 4) as f64));
+        a * a.transpose() + CovN::identity() * 0.1
+    }
+
     /// A sparse congruence `apply` against its dense result `want`: within `tol` on every
     /// element kept current (the upper triangle and the navigation block), reading only those
     /// (a NaN in the rest of the lower triangle gives the same bits) and leaving that rest
@@ -2418,8 +2425,7 @@ mod tests {
             g in proptest::array::uniform6(-3.0f64..3.0),
             dt in 1e-4f64..0.5,
         ) {
-            let a = CovN::from_fn(|i, j| seed[(i * 5 + j * 3) % seed.len()] * (1.0 + (i % 4) as f64));
-            let p0 = a * a.transpose() + CovN::identity() * 0.1;
+            let p0 = spd_from(&seed);
             let g_d = Vector6::from(g);
             let mut e = CovN::identity();
             for r in 0..6 {
@@ -2441,8 +2447,7 @@ mod tests {
             js in proptest::collection::vec(-3.0f64..3.0, 24),
             dt in 1e-4f64..0.5,
         ) {
-            let a = CovN::from_fn(|i, j| seed[(i * 5 + j * 3) % seed.len()] * (1.0 + (i % 4) as f64));
-            let p0 = a * a.transpose() + CovN::identity() * 0.1;
+            let p0 = spd_from(&seed);
             let j = SMatrix::<f64, 6, FACTORS>::from_column_slice(&js);
             let mut e = CovN::identity();
             for r in 0..6 {
@@ -2463,8 +2468,7 @@ mod tests {
             js in proptest::collection::vec(-3.0f64..3.0, 24),
             dt in 1e-4f64..0.5,
         ) {
-            let a = CovN::from_fn(|i, j| seed[(i * 5 + j * 3) % seed.len()] * (1.0 + (i % 4) as f64));
-            let mut p0 = a * a.transpose() + CovN::identity() * 0.1;
+            let mut p0 = spd_from(&seed);
             for c in 0..N {
                 for r in super::super::update::rows_kept::<N>(c)..N {
                     p0[(r, c)] = f64::NAN;
@@ -2487,8 +2491,7 @@ mod tests {
             xs in proptest::collection::vec(-10.0f64..10.0, N),
             dt in 1e-4f64..0.5,
         ) {
-            let a = CovN::from_fn(|i, j| seed[(i * 5 + j * 3) % seed.len()] * (1.0 + (i % 4) as f64));
-            let p0 = a * a.transpose() + CovN::identity() * 0.1;
+            let p0 = spd_from(&seed);
             let x0 = StateN::from_column_slice(&xs);
             let (mut xr, mut pr) = (x0, p0);
             drift_reference(&mut xr, &mut pr, dt);
