@@ -170,11 +170,11 @@ impl StateTrig {
 }
 
 /// Codes clamped to the eq. (9) range [-128, 128]; a non-finite code becomes 0 (thruster off).
-/// Finite as `c − c == 0` (∞ − ∞ and NaN − NaN are NaN): `is_finite` for every value, a float
-/// subtraction and compare in place of its integer bit tests.
+/// Finite as [`crate::state::is_finite`]: `is_finite` for every value, a float subtraction and
+/// compare in place of its integer bit tests.
 fn sanitize(codes: [f64; 6]) -> [f64; 6] {
     codes.map(|c| {
-        if c - c == 0.0 {
+        if crate::state::is_finite(c) {
             c.clamp(-128.0, 128.0)
         } else {
             0.0

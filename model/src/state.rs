@@ -28,6 +28,17 @@ pub fn all_finite(v: &[f64]) -> bool {
     (acc[0] + acc[1]) + (acc[2] + acc[3]) == 0.0
 }
 
+/// True when `x` is finite: `x.is_finite()` for every value (x − x is +0 for a finite x and
+/// NaN for ±∞ and NaN), as a float subtraction and compare instead of `is_finite`'s integer
+/// bit tests (LLVM folds `|x| < ∞` back into those).
+#[inline(always)]
+pub fn is_finite(x: f64) -> bool {
+    // x − x on purpose: +0 or NaN
+    #[allow(clippy::eq_op)]
+    let d = x - x;
+    d == 0.0
+}
+
 /// Index of north position x in [`State12`].
 pub const X: usize = 0;
 /// Index of east position y.

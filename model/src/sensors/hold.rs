@@ -47,13 +47,13 @@ impl SampleClock {
     }
 
     /// Marks the next sample emitted.
-    /// `next_t − next_t == 0` is `next_t.is_finite()` for every value (∞ − ∞ and NaN − NaN
-    /// are NaN) in a float compare: `is_finite` compiles to integer bit tests (a move out of
-    /// the vector register, two 64-bit constants, a mask and a compare), and the simulator
-    /// pops five to eight clocks a step.
+    /// Finiteness by [`crate::state::is_finite`] (the same answer for every value, in a
+    /// float compare: `is_finite` compiles to integer bit tests, a move out of the vector
+    /// register, two 64-bit constants, a mask and a compare), and the simulator pops five
+    /// to eight clocks a step.
     #[inline]
     pub fn pop(&mut self) {
-        if self.next_t - self.next_t == 0.0 {
+        if crate::state::is_finite(self.next_t) {
             self.next += 1.0;
             self.next_t = self.next / self.rate;
         }
