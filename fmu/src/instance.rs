@@ -172,8 +172,10 @@ pub const STATE_MAGIC: &[u8; 8] = b"AUVNAVFS";
 /// the commanded-thrust noise's force-proportional part and mismatch-factor estimate; 16:
 /// the configuration's `fin_remainder_tau`; 17: `input_timeout` and the navigator's time of
 /// the last thruster codes; 18: how long the command has been unknown, for the held
-/// command's process noise; 19: the scenario's `[disturbance.mismatch] draw`).
-pub const STATE_VERSION: u32 = 19;
+/// command's process noise; 19: the scenario's `[disturbance.mismatch] draw`; 20: the
+/// default filter's and its bound's memory of the fin remainder's approach to the kink, and
+/// the simulator's sample-clock, control and step indices held as f64).
+pub const STATE_VERSION: u32 = 20;
 /// Header: magic, version (u32 LE), payload length (u64 LE).
 const HEADER_LEN: usize = 8 + 4 + 8;
 
