@@ -2362,6 +2362,72 @@ mod tests {
         }
     }
 
+    /// [`SpreadMemory`] as its docs describe it: the whole spread on a cruise and in a hold
+    /// parked off the kink; on an approach from a cruise the kink's memory (≈ 0 far from the
+    /// kink) until the memory reaches 1/2; from there the weight regrows to 1 over τ/2; a
+    /// non-finite input leaves the memory as it was.
+    #[test]
+    fn spread_memory_holds_the_spread_back_only_on_an_approach_from_a_cruise() {
+        let (sigma_u, tau, dt) = (0.01, 30.0, 0.02);
+        let steps = |s: f64| (s / dt).round() as usize;
+        // a hold parked 1.5 σ_u off the kink, from the start: the whole spread
+        let mut hold = SpreadMemory::default();
+        for _ in 0..steps(20.0) {
+            assert_eq!(hold.step(1.5 * sigma_u, sigma_u, tau, dt), 1.0);
+        }
+        // a cruise at 20 σ_u, long enough (80 s) for the fresh memory's 1 to decay: the
+        // whole spread
+        let mut m = SpreadMemory::default();
+        for _ in 0..steps(80.0) {
+            assert_eq!(m.step(0.2, sigma_u, tau, dt), 1.0);
+        }
+        // a deceleration to the kink over 20 s (crossing expected within τ/2 from 15 σ_u on)
+        let mut held_back = false;
+        let mut end = None;
+        for k in 1..=steps(20.0) {
+            let mu = 0.2 * (1.0 - k as f64 * dt / 20.0);
+            let w = m.step(mu, sigma_u, tau, dt);
+            if mu > 0.05 && mu < 0.12 {
+                assert!(m.approach && w < 0.01, "mu {mu}: weight {w}");
+                held_back = true;
+            }
+            if end.is_none() && !m.approach && held_back {
+                end = Some(k);
+                // the approach ends where the kink's memory reaches 1/2 (|û_r| ≈ 0.95 σ_u)
+                assert!(
+                    w >= 0.5 && mu < 1.2 * sigma_u && mu > 0.5 * sigma_u,
+                    "{mu} {w}"
+                );
+            }
+            if end.is_some() {
+                break;
+            }
+        }
+        assert!(held_back && end.is_some());
+        // parked 1.5 σ_u off the kink after it: the weight regrows to 1 over τ/2
+        let mut last = m.weight();
+        for k in 1..=steps(0.5 * tau) {
+            let w = m.step(1.5 * sigma_u, sigma_u, tau, dt);
+            assert!(w >= last - 1e-12 || w >= k as f64 * dt / (0.5 * tau) - 1e-12);
+            if k == steps(0.25 * tau) {
+                assert!(w > 0.4 && w < 1.0, "{w}");
+            }
+            last = w;
+        }
+        assert_eq!(m.step(1.5 * sigma_u, sigma_u, tau, dt), 1.0);
+        // a non-finite input: the memory unchanged
+        let before = m;
+        for (mu, s, t, h) in [
+            (f64::NAN, sigma_u, tau, dt),
+            (0.1, 0.0, tau, dt),
+            (0.1, sigma_u, f64::INFINITY, dt),
+            (0.1, sigma_u, tau, f64::NAN),
+        ] {
+            assert_eq!(m.step(mu, s, t, h), before.weight());
+            assert_eq!(m, before);
+        }
+    }
+
     /// A positive definite N × N covariance from `seed` (A Aᵀ + 0.1 I, A's entries cycled
     /// from the seed and scaled by row): the congruence proptests' P.
     fn spd_from(seed: &[f64]) -> CovN {
