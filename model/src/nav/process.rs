@@ -906,63 +906,46 @@ fn dispatch<const N: usize, const L: usize, const LOWER: bool, const HEUN: bool>
     decay: &SVector<f64, N>,
     qd: &SVector<f64, N>,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    if N > 12 {
-        // the fused accumulations ([`predict_covariance`])
-        if super::update::avx2_fma() {
-            // SAFETY: the CPU supports AVX2 and FMA (checked at run time just above).
-            unsafe {
-                predict_covariance_avx2_fma::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd)
-            };
-            return;
-        }
-    } else if super::update::avx2() {
-        // SAFETY: the CPU supports AVX2 (checked at run time just above).
-        unsafe { predict_covariance_avx2::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd) };
-        return;
+    /// [`predict_covariance_kernel`] as a kernel compiled twice (portable and vector).
+    struct Body<'a, const N: usize, const L: usize, const LOWER: bool, const HEUN: bool> {
+        p: &'a mut SMatrix<f64, N, N>,
+        f: &'a SMatrix<f64, 12, 12>,
+        coupling: Option<(&'a SMatrix<f64, 12, 2>, usize)>,
+        dt: f64,
+        decay: &'a SVector<f64, N>,
+        qd: &'a SVector<f64, N>,
     }
-    predict_covariance_kernel::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd);
-}
-
-/// [`predict_covariance_body`] compiled for AVX2 and FMA, for more than 12 states (the
-/// fused operations are written out, `f64::mul_add`, and the compiler fuses nothing else:
-/// the same roundings as the portable copy).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn predict_covariance_avx2_fma<
-    const N: usize,
-    const L: usize,
-    const LOWER: bool,
-    const HEUN: bool,
->(
-    p: &mut SMatrix<f64, N, N>,
-    f: &SMatrix<f64, 12, 12>,
-    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
-    dt: f64,
-    decay: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) {
-    predict_covariance_kernel::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd);
-}
-
-/// [`predict_covariance_body`] compiled for AVX2, for paper mode's 12 states (no FMA: the
-/// same roundings as the portable copy).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn predict_covariance_avx2<
-    const N: usize,
-    const L: usize,
-    const LOWER: bool,
-    const HEUN: bool,
->(
-    p: &mut SMatrix<f64, N, N>,
-    f: &SMatrix<f64, 12, 12>,
-    coupling: Option<(&SMatrix<f64, 12, 2>, usize)>,
-    dt: f64,
-    decay: &SVector<f64, N>,
-    qd: &SVector<f64, N>,
-) {
-    predict_covariance_kernel::<N, L, LOWER, HEUN>(p, f, coupling, dt, decay, qd);
+    impl<const N: usize, const L: usize, const LOWER: bool, const HEUN: bool> super::update::Kernel
+        for Body<'_, N, L, LOWER, HEUN>
+    {
+        type Out = ();
+        #[inline(always)]
+        fn run(self) {
+            predict_covariance_kernel::<N, L, LOWER, HEUN>(
+                self.p,
+                self.f,
+                self.coupling,
+                self.dt,
+                self.decay,
+                self.qd,
+            );
+        }
+    }
+    let k = Body::<N, L, LOWER, HEUN> {
+        p,
+        f,
+        coupling,
+        dt,
+        decay,
+        qd,
+    };
+    if N > 12 {
+        // the augmented filter's fused accumulations ([`predict_covariance`])
+        super::update::with_avx2_fma(k)
+    } else {
+        // paper mode's 12 states: no FMA, the same roundings as the portable copy
+        super::update::with_avx2(k)
+    }
 }
 
 /// Per column c of F, the rows k (bit k) where F_kc is a structural zero of the model, which

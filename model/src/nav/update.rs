@@ -1018,6 +1018,26 @@ unsafe fn run_avx2<K: Kernel>(k: K) -> K::Out {
     k.run()
 }
 
+/// `k.run()` compiled for AVX2 and FMA where the CPU has both, the portable build otherwise:
+/// for kernels whose fused operations are written out (`f64::mul_add`; the compiler fuses
+/// nothing else), so that both copies give the same bits.
+#[inline(always)]
+pub(crate) fn with_avx2_fma<K: Kernel>(k: K) -> K::Out {
+    #[cfg(target_arch = "x86_64")]
+    if avx2_fma() {
+        // SAFETY: the CPU supports AVX2 and FMA (checked at run time just above).
+        return unsafe { run_avx2_fma(k) };
+    }
+    k.run()
+}
+
+/// [`with_avx2_fma`]'s AVX2 and FMA copy.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_avx2_fma<K: Kernel>(k: K) -> K::Out {
+    k.run()
+}
+
 /// True when the CPU has AVX2 (x86-64, detected once at run time; the build itself targets
 /// baseline x86-64, so the binary stays portable). The hot loops of the update and of the
 /// covariance prediction are compiled twice and take the AVX2 copy when this holds.
