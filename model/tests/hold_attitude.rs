@@ -1556,11 +1556,23 @@ fn hold_nees_blocks() {
     let (mut e2, mut p2) = (vec![[0.0f64; 12]; w], vec![[0.0f64; 12]; w]);
     // per step after convergence: Σ NEES12 over the runs and the count
     let mut per_step: Vec<(f64, f64, usize)> = Vec::new();
+    // PERRUN=k: per run and window Σ NEES12, Σ blocks ×4, count, Σ gust N E D, Σ gust², Σ u_r;
+    // and every step's NEES per run (for DROP=k: the % inside without the k runs of the
+    // largest 20–300 s mean)
+    let per_run_k: usize = env_or("PERRUN", 0);
+    let drop_k: usize = env_or("DROP", 0);
+    let mut per_run: Vec<(u64, Vec<[f64; 10]>)> = Vec::new();
+    let mut run_steps: Vec<Vec<(usize, f64)>> = Vec::new();
     for seed in from..from + runs {
-        support::for_each_converged_step(&s, seed, &cfg, |t, e, est| {
+        let mut pr = vec![[0.0f64; 10]; w];
+        let mut steps_of_run: Vec<(usize, f64)> = Vec::new();
+        support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
             let Some(part) = (0..w).find(|&k| t >= edges[k] && t < edges[k + 1]) else {
                 return;
             };
+            let est = m.estimate();
+            let tr = m.truth();
+            let e = error(&tr.vehicle, &est.state);
             let pc = &est.covariance;
             let ev = nalgebra::SVector::<f64, 12>::from_fn(|i, _| e[i]);
             let Some(inv) = pc.try_inverse() else {
@@ -1568,12 +1580,23 @@ fn hold_nees_blocks() {
             };
             let nees = (ev.transpose() * inv * ev)[0];
             sums[part][0] += nees;
+            pr[part][0] += nees;
+            pr[part][5] += 1.0;
+            for c in 0..3 {
+                pr[part][6 + c] += tr.gust[c];
+            }
+            pr[part][9] += tr.gust.norm_squared();
             for b in 0..4 {
                 let pb = pc.fixed_view::<3, 3>(3 * b, 3 * b).into_owned();
                 let eb = ev.fixed_rows::<3>(3 * b).into_owned();
                 if let Some(ib) = pb.try_inverse() {
-                    sums[part][1 + b] += (eb.transpose() * ib * eb)[0];
+                    let nb = (eb.transpose() * ib * eb)[0];
+                    sums[part][1 + b] += nb;
+                    pr[part][1 + b] += nb;
                 }
+            }
+            if drop_k > 0 {
+                steps_of_run.push((((t - CONVERGED_AFTER) / h).round() as usize, nees));
             }
             sums[part][5] += 1.0;
             for i in 0..12 {
@@ -1588,6 +1611,8 @@ fn hold_nees_blocks() {
             per_step[k].1 += nees;
             per_step[k].2 += 1;
         });
+        per_run.push((seed, pr));
+        run_steps.push(steps_of_run);
     }
     let names = ["x", "y", "z", "φ", "θ", "ψ", "u", "v", "w", "p", "q", "r"];
     println!(
@@ -1651,6 +1676,101 @@ fn hold_nees_blocks() {
         "all windows: {inside} of {steps} steps inside ({:.2} %)",
         100.0 * inside as f64 / steps.max(1) as f64
     );
+    if per_run_k > 0 {
+        let mean_of = |r: &[f64; 10], i: usize| r[i] / r[5].max(1.0);
+        for part in 0..w {
+            let mut rows: Vec<&(u64, Vec<[f64; 10]>)> =
+                per_run.iter().filter(|r| r.1[part][5] > 0.0).collect();
+            if rows.is_empty() {
+                continue;
+            }
+            rows.sort_by(|a, b| mean_of(&b.1[part], 0).total_cmp(&mean_of(&a.1[part], 0)));
+            let all: Vec<f64> = rows.iter().map(|r| mean_of(&r.1[part], 0)).collect();
+            let n = all.len() as f64;
+            let mu = all.iter().sum::<f64>() / n;
+            let sd = (all.iter().map(|x| (x - mu).powi(2)).sum::<f64>() / n).sqrt();
+            let top: f64 = all.iter().take(per_run_k).sum::<f64>() / n;
+            println!(
+                "{:>4}-{:<4} s per run: mean {mu:.2} sd {sd:.2} median {:.2}; the top {per_run_k} carry {top:.2} of the mean; without them {:.2}",
+                edges[part],
+                edges[part + 1].min(9999.0),
+                all[all.len() / 2],
+                (mu * n - top * n) / (n - per_run_k as f64)
+            );
+            let show = |r: &(u64, Vec<[f64; 10]>)| {
+                let x = &r.1[part];
+                let g2 = mean_of(x, 9);
+                println!(
+                    "    seed {:4}: NEES12 {:6.2} | pos {:5.2} att {:5.2} vel {:5.2} rate {:5.2} | gust mean N {:+.3} E {:+.3} D {:+.3} RMS {:.3}",
+                    r.0,
+                    mean_of(x, 0),
+                    mean_of(x, 1),
+                    mean_of(x, 2),
+                    mean_of(x, 3),
+                    mean_of(x, 4),
+                    mean_of(x, 6),
+                    mean_of(x, 7),
+                    mean_of(x, 8),
+                    g2.sqrt()
+                );
+            };
+            for r in rows.iter().take(per_run_k) {
+                show(r);
+            }
+            println!("    …");
+            for r in rows.iter().rev().take(per_run_k.min(3)).rev() {
+                show(r);
+            }
+        }
+    }
+    if drop_k > 0 {
+        // the runs of the largest whole-span mean NEES left out, the bounds at the new count
+        let mut order: Vec<usize> = (0..per_run.len()).collect();
+        let whole = |i: usize| {
+            let (a, b) = per_run[i]
+                .1
+                .iter()
+                .fold((0.0, 0.0), |(a, b), x| (a + x[0], b + x[5]));
+            a / f64::max(b, 1.0)
+        };
+        order.sort_by(|&a, &b| whole(b).total_cmp(&whole(a)));
+        let dropped: Vec<usize> = order.iter().take(drop_k).copied().collect();
+        let mut ps: Vec<(f64, usize)> = vec![(0.0, 0); per_step.len()];
+        for (i, steps) in run_steps.iter().enumerate() {
+            if dropped.contains(&i) {
+                continue;
+            }
+            for &(k, nees) in steps {
+                ps[k].0 += nees;
+                ps[k].1 += 1;
+            }
+        }
+        let (mut inside, mut below, mut above, mut steps) = (0usize, 0usize, 0usize, 0usize);
+        for &(sum, count) in &ps {
+            if count == 0 {
+                continue;
+            }
+            let [lo, hi] = averaged_chi2_bounds(12, count);
+            let mean = sum / count as f64;
+            steps += 1;
+            if mean < lo {
+                below += 1;
+            } else if mean > hi {
+                above += 1;
+            } else {
+                inside += 1;
+            }
+        }
+        let seeds: Vec<String> = dropped
+            .iter()
+            .map(|&i| format!("{} ({:.1})", per_run[i].0, whole(i)))
+            .collect();
+        println!(
+            "without the {drop_k} runs of the largest mean ({}): {inside} of {steps} inside ({:.2} %), below {below}, above {above}",
+            seeds.join(", "),
+            100.0 * inside as f64 / steps.max(1) as f64
+        );
+    }
 }
 
 /// Prints, per bin of `BIN` s (default 2.5) over `FROM`..`TO` s (default 80–160), pooled over
@@ -1923,4 +2043,55 @@ fn edges_from_env(default: &[f64]) -> Vec<f64> {
         .ok()
         .map(|v| v.split(',').filter_map(|x| x.trim().parse().ok()).collect())
         .unwrap_or_else(|| default.to_vec())
+}
+
+/// Prints one run (`SEED`) every `BIN` s (default 1) over `T0`..`T1` s (default 20–300): the
+/// 12-D and the attitude block's NEES, each of φ θ ψ u v w q r's error ÷ σ, the AHRS bias
+/// on θ and ψ and the north/east current's error ÷ σ, the true u_r and the filter's û_r ÷ σ
+/// — the runs `PERRUN` lists as outliers, step by step. `SEED=286 T0=90 T1=160 cargo test
+/// --release -p auvnav-model --test hold_attitude -- --ignored --nocapture hold_run_trace`.
+#[test]
+#[ignore = "diagnostic: prints one run's consistency over time"]
+fn hold_run_trace() {
+    use auvnav_model::nav::tight::relative_surge_sigma;
+    let seed: u64 = env_or("SEED", 1);
+    let (t0, t1, bin): (f64, f64, f64) = (env_or("T0", 20.0), env_or("T1", 300.0), env_or("BIN", 1.0));
+    let s = support::scenario_from_env();
+    let mut cfg = NavConfig::both_modes(&s)[0].clone();
+    support::current_knobs(&mut cfg);
+    let every = (bin / MissionOptions::estimates_only().step).round().max(1.0) as u64;
+    support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
+        if t < t0 || t >= t1 || !((t * 50.0).round() as u64).is_multiple_of(every) {
+            return;
+        }
+        let est = m.estimate().clone();
+        let tr = m.truth().clone();
+        let e = error(&tr.vehicle, &est.state);
+        let [_, att, _] = m.simulation_mut().sensors().inertial_biases();
+        let Some(f) = m.navigator().augmented() else {
+            return;
+        };
+        let p = f.covariance();
+        let pc = &est.covariance;
+        let ev = nalgebra::SVector::<f64, 12>::from_fn(|i, _| e[i]);
+        let nees = pc.try_inverse().map_or(f64::NAN, |inv| (ev.transpose() * inv * ev)[0]);
+        let pa = pc.fixed_view::<3, 3>(3, 3).into_owned();
+        let ea = ev.fixed_rows::<3>(3).into_owned();
+        let na = pa.try_inverse().map_or(f64::NAN, |i| (ea.transpose() * i * ea)[0]);
+        let z = |i: usize| e[i] / pc[(i, i)].sqrt();
+        let zb = |i: usize, truth: f64| (f.x[i] - truth) / p[(i, i)].sqrt();
+        let c = tr.current_at_vehicle;
+        let (sp, cp) = tr.vehicle[5].sin_cos();
+        let ur = tr.vehicle[6] - (cp * c.x + sp * c.y);
+        let (shp, chp) = f.x[5].sin_cos();
+        let ur_hat = f.x[6] - (chp * f.x[CURRENT] + shp * f.x[CURRENT + 1]);
+        println!(
+            "t {t:6.1} NEES {nees:6.2} att {na:6.2} | φ {:+5.2} θ {:+5.2} ψ {:+5.2} u {:+5.2} v {:+5.2} w {:+5.2} q {:+5.2} r {:+5.2} | bθ {:+5.2} bψ {:+5.2} cN {:+5.2} cE {:+5.2} | u_r {:+.3} û_r/σ {:+6.2} σθ {:.2} σψ {:.2} mrad",
+            z(3), z(4), z(5), z(6), z(7), z(8), z(10), z(11),
+            zb(ATT_BIAS + 1, att[1]), zb(ATT_BIAS + 2, att[2]),
+            zb(CURRENT, c.x), zb(CURRENT + 1, c.y),
+            ur, ur_hat / relative_surge_sigma(&f.x, &p),
+            1e3 * pc[(4, 4)].sqrt(), 1e3 * pc[(5, 5)].sqrt(),
+        );
+    });
 }
