@@ -2055,11 +2055,14 @@ fn edges_from_env(default: &[f64]) -> Vec<f64> {
 fn hold_run_trace() {
     use auvnav_model::nav::tight::relative_surge_sigma;
     let seed: u64 = env_or("SEED", 1);
-    let (t0, t1, bin): (f64, f64, f64) = (env_or("T0", 20.0), env_or("T1", 300.0), env_or("BIN", 1.0));
+    let (t0, t1, bin): (f64, f64, f64) =
+        (env_or("T0", 20.0), env_or("T1", 300.0), env_or("BIN", 1.0));
     let s = support::scenario_from_env();
     let mut cfg = NavConfig::both_modes(&s)[0].clone();
     support::current_knobs(&mut cfg);
-    let every = (bin / MissionOptions::estimates_only().step).round().max(1.0) as u64;
+    let every = (bin / MissionOptions::estimates_only().step)
+        .round()
+        .max(1.0) as u64;
     support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
         if t < t0 || t >= t1 || !((t * 50.0).round() as u64).is_multiple_of(every) {
             return;
@@ -2074,10 +2077,14 @@ fn hold_run_trace() {
         let p = f.covariance();
         let pc = &est.covariance;
         let ev = nalgebra::SVector::<f64, 12>::from_fn(|i, _| e[i]);
-        let nees = pc.try_inverse().map_or(f64::NAN, |inv| (ev.transpose() * inv * ev)[0]);
+        let nees = pc
+            .try_inverse()
+            .map_or(f64::NAN, |inv| (ev.transpose() * inv * ev)[0]);
         let pa = pc.fixed_view::<3, 3>(3, 3).into_owned();
         let ea = ev.fixed_rows::<3>(3).into_owned();
-        let na = pa.try_inverse().map_or(f64::NAN, |i| (ea.transpose() * i * ea)[0]);
+        let na = pa
+            .try_inverse()
+            .map_or(f64::NAN, |i| (ea.transpose() * i * ea)[0]);
         let z = |i: usize| e[i] / pc[(i, i)].sqrt();
         let zb = |i: usize, truth: f64| (f.x[i] - truth) / p[(i, i)].sqrt();
         let c = tr.current_at_vehicle;

@@ -140,18 +140,22 @@ impl FilterModelBound {
         xa[tight::CURRENT + 1] = self.current.y;
         xa[tight::VERTICAL_CURRENT] = self.current.z;
         let sigma_u = tight::relative_surge_sigma(&xa, &self.b);
-        self.process.set_fin_speed_sigma(sigma_u);
+        let rot = tight::StepAttitude::of(&xa).rot;
+        let mu = xa[6] - (rot.transpose() * tight::current(&xa)).x;
+        let w = self
+            .spread
+            .step(mu, sigma_u, self.config.fin_remainder_tau, h);
+        self.process
+            .set_fin_speed_sigma(tight::fin_linearisation_sigma(
+                sigma_u,
+                w * tight::fin_remainder_spread(&self.config, &rot),
+            ));
         self.process
             .set_drag_sigma(tight::relative_velocity_sigma(&xa, &self.b));
         let (f, next) = self
             .process
             .linearise_and_propagate(truth, &self.tau, &self.current, h);
         let f = *f;
-        let rot = tight::StepAttitude::of(&xa).rot;
-        let mu = xa[6] - (rot.transpose() * tight::current(&xa)).x;
-        let w = self
-            .spread
-            .step(mu, sigma_u, self.config.fin_remainder_tau, h);
         let fin =
             tight::filter_fin_remainder(&xa, &self.b, self.process.vehicle(), &f, &self.config, w);
         let g = self.process.current_jacobian();

@@ -902,6 +902,41 @@ impl SpreadMemory {
     }
 }
 
+/// The σ of u_r under which the filter's model takes the stabilizers' E|u_r| and its slope
+/// ([`expected_abs`](crate::vehicle::damping::expected_abs)): √(σ_u² +
+/// [`FIN_LINEARISATION_SPREAD_SHARE`]·spread), `spread` the share of
+/// [`fin_remainder_spread`] the window holds ([`SpreadMemory`]); σ_u when the spread is zero
+/// or not finite. A departure (the filter only; model/README.md's departures list).
+///
+/// Why: the linearised part and the remainder are one statistical linearisation (Gelb 1974
+/// §6.1) and should be taken under one distribution of u_r. The remainder
+/// ([`filter_fin_remainder`]) is a force over e's correlation time τ/2, taken at σ_u² plus the
+/// open-loop spread q_ur·τ/2 reached at the window's end; the linear part's E|u_r| and slope
+/// erf(û_r/(σ√2)) act over the same window, through the rates and velocities the sensors see
+/// over it, while u_r's error spreads from σ_u² linearly in time: its mean variance over the
+/// window is σ_u² + ½·q_ur·τ/2 (∫₀ᵀ q t dt / T = qT/2). At σ_u alone, in a hold a σ_u or two
+/// from the kink, the slope is near ±1 and E|u_r| near |û_r|, so the fin forces tell the filter
+/// the *sign* of u_r that |u_r| does not carry: when the truth's u_r sits on the other side
+/// (the gust took it across; field seeds 286, 342, 128 of `tests/hold_attitude.rs`'s
+/// `hold_run_trace`), the larger true |u_r| reads as a larger û_r on the wrong side, the
+/// north current runs 2–4 σ off and θ 6–10 of its σ (0.5 mrad) for 10–30 s, each such run
+/// alone lifting the 200-run mean NEES by 0.2–0.3 over a window.
+pub fn fin_linearisation_sigma(sigma_u: f64, spread: f64) -> f64 {
+    if spread > 0.0 && spread.is_finite() {
+        (sigma_u * sigma_u + FIN_LINEARISATION_SPREAD_SHARE * spread).sqrt()
+    } else {
+        sigma_u
+    }
+}
+
+/// The share of the window's spread in [`fin_linearisation_sigma`]: ½, the mean of a linear
+/// growth over the window (derived, not fitted). Measured (field, 12-D NEES after 20 s, %
+/// of the steps inside its per-step bounds, 200 runs each, on the prototype with the previous
+/// step's spread weight; `tests/hold_attitude.rs`): share 0 (as before) 90.20 / 85.29 % on
+/// seeds 1–200 / 201–400 (87.74 % pooled), 0.25 90.53 / 85.04 % (87.79), **0.5 90.94 / 86.06 %
+/// (88.50)**, 0.75 90.86 / 86.61 % (88.73), 1 89.49 / 86.56 % (88.03).
+pub const FIN_LINEARISATION_SPREAD_SHARE: f64 = 0.5;
+
 /// How far u_r's error spreads over the stabilizers' remainder's correlation time (m²/s²):
 /// q_ur·τ/2, q_ur = Σ_i R_i0²·2σ_i²/τ_i the driving PSD of the water's velocity along the
 /// body x, (Rᵀc)_x = Σ_i R_i0·c_i, from the current states' Gauss–Markov models (north and
@@ -1575,9 +1610,17 @@ impl TightFilter {
         let c = current(&self.x);
         // x̂'s sines, cosines and R, once for the step's σ's, remainder and linearisation
         let at = StepAttitude::of(&self.x);
-        // the stabilizers' |u_r| under the filter's own σ of u_r (a departure: vehicle::damping)
+        // the stabilizers' |u_r| under the filter's own σ of u_r (a departure: vehicle::damping),
+        // widened by the mean of the spread over the remainder's window
+        // (fin_linearisation_sigma); the spread's share the window holds (SpreadMemory) at
+        // x̂_k|k, as the remainder below takes it
         let sigma_u = relative_surge_sigma_at(&self.p, &at.trig);
-        process.set_fin_speed_sigma(sigma_u);
+        let spread = {
+            let mu = self.x[state::U] - (at.rot.transpose() * c).x;
+            let w = self.spread.step(mu, sigma_u, cfg.fin_remainder_tau, dt);
+            w * fin_remainder_spread(cfg, &at.rot)
+        };
+        process.set_fin_speed_sigma(fin_linearisation_sigma(sigma_u, spread));
         // and the drag's x|x| under its σ of ν_r (vehicle::damping::expected_signed_square),
         // whose remainder the step's process noise carries (nav::process_noise)
         process.set_drag_sigma(relative_velocity_sigma_at(&self.p, &at.rot));
@@ -1628,12 +1671,8 @@ impl TightFilter {
         // (filter_fin_remainder: a departure), added after the covariance prediction; the
         // truth's stabilizer force is k_D times the model's (sim::truth_params), so the
         // remainder of the mean's (1 + δk̂_D)·k_f·E|u_r| is (1 + δk̂_D) times the model's;
-        // Var e at σ_u² plus the share of the spread the window holds (SpreadMemory)
-        let spread = {
-            let mu = self.x[state::U] - (at.rot.transpose() * c).x;
-            let w = self.spread.step(mu, sigma_u, cfg.fin_remainder_tau, dt);
-            w * fin_remainder_spread(cfg, &at.rot)
-        };
+        // Var e at σ_u² plus the share of the spread the window holds (SpreadMemory, stepped
+        // above)
         let mut fin = fin_remainder_at(
             &self.x,
             process.vehicle(),
