@@ -790,6 +790,62 @@
 //! consistent" (89.86 %).
 //! What is left: the deceleration at 70 % (80–100 s), the arrival 100–120 s at 78 % (below),
 //! r at 0.73 through the hold, and seeds 201–400 at 85 %.
+//!
+//! # Kept: E|u_r| and its slope at the window's mean spread (seventeenth session, on c598e0e)
+//!
+//! Why seeds 201–400 sat 5 points below 1–200: `PERRUN=8 DROP=5` on `hold_nees_blocks` (the
+//! runs whose window mean of the 12-D NEES is largest and smallest, and the % inside without
+//! the 5 runs of the largest 20–300 s mean), then `hold_run_trace` (`SEED=k`, one run's
+//! z-scores over time) on the outliers. The windows 201–400 lose against 1–200 (as shipped, %
+//! inside / % above / % below): 100–120 s 68 / 19 / 13 against 78 / 0 / 22, 120–150 s 89 / 8 / 3
+//! against 94 / 6 / 0, 150–180 s 86 / 0 / 14 against 98 / 2 / 0, 180–240 s 83 / 7 / 10 against
+//! 92 / 6 / 2, 240–300 s 83 / 1 / 16 against 88 / 1 / 10. Both at once: the bulk is below (the
+//! per-run median of a window's mean NEES 10.95–11.32 on 201–400, 11.04–11.64 on 1–200, the
+//! means 11.5–12.2; q and r at 0.75–0.85 and 0.73 of their σ) and a few runs carry the windows
+//! above: seed 286 (100–120 s mean 54.3, 120–150 s 45.3: alone +0.27 and +0.23 on the 200-run
+//! mean), 342 (180–240 s 42.2), on 1–200 seed 128 (240–300 s 38.5); the top 8 runs of a window
+//! carry 0.73–1.00 of its mean. Without the 5 runs of the largest mean the % inside *falls*
+//! (1–200 90.20 → 85.79 %, 201–400 85.29 → 82.54 %, both to more steps below): the 90 % rests
+//! on the tail offsetting the bulk's under-confidence. What the tail runs do (the attitude
+//! block 17–20 of its 3): the gust takes the true u_r across the kink (to −0.03…−0.07 m/s)
+//! while the filter's û_r stays on the other side (+0.1…+1.5 σ_u), the north current 2–4 σ off,
+//! θ 6–10 of its σ (0.45–0.55 mrad) and the AHRS θ bias ±5 σ for 10–30 s (seed 286 at 113–135 s,
+//! 342 at 198–220 s, 128 at 256–276 s). At σ_u the fin forces' slope erf(û_r/(σ_u√2)) is
+//! ±0.7–0.9 there, so they tell the filter a *sign* of u_r that the truth's |u_r| does not
+//! carry, and a larger true |u_r| reads as a larger û_r on the wrong side. The other outliers
+//! (seeds 92, 339, 387, 63: the position block 7–12 of its 3 through the whole run, ψ and the
+//! AHRS ψ bias at ±2 σ) are not the kink; not diagnosed.
+//!
+//! The change: E|u_r| and its slope taken under √(σ_u² + ½·w·q_ur·τ/2), w the spread's weight
+//! (`nav::tight::fin_linearisation_sigma`, `FIN_LINEARISATION_SPREAD_SHARE` = ½), in the filter
+//! and the filter-model bound: the remainder is already taken at σ_u² + the spread reached at
+//! the window's end, and the linear part acts over the same window, over which u_r's error
+//! spreads linearly from σ_u², mean σ_u² + ½ of the spread. Prototype branch `fin-sign-proto`
+//! f9a664f (`FINSIG=k`, the share, with the previous step's weight; 0 is as shipped bit for
+//! bit), then the change itself (the same figures to the step count at ½). `RUNS=200
+//! EDGES=20,80,100,120,150,180,240,300 nice -n 10 cargo test --release -p auvnav-model --test
+//! hold_attitude -- --ignored --nocapture hold_nees_blocks` (`FROM=201`, `FROM=401`): steps
+//! inside of 14 000 (%), per window % inside:
+//!
+//! | share | 1–200 | 201–400 | pooled 1–400 | 401–600 | 80–100 | 100–120 | 120–150 | 150–180 | 180–240 | 240–300 (1–200) |
+//! |---|---|---|---|---|---|---|---|---|---|---|
+//! | 0 (as shipped) | 12 628 (90.20) | 11 940 (85.29) | 87.74 | 12 087 (86.34) | 70 | 78 | 94 | 98 | 92 | 88 |
+//! | 0.25 | 12 674 (90.53) | 11 906 (85.04) | 87.79 | | 75 | 84 | 96 | 99 | 94 | 82 |
+//! | **0.5 (kept)** | **12 732 (90.94)** | **12 049 (86.06)** | **88.50** | **12 534 (89.53)** | 78 | 90 | 96 | 99 | 96 | 80 |
+//! | 0.75 | 12 720 (90.86) | 12 125 (86.61) | 88.73 | | 79 | 90 | 91 | 98 | 96 | 82 |
+//! | 1 | 12 528 (89.49) | 12 119 (86.56) | 88.03 | | 80 | 79 | 79 | 96 | 96 | 86 |
+//!
+//! ½ is the derived value; 0.75 measured 0.23 points higher pooled (64 steps of 28 000), not
+//! chosen for it. Seeds 201–400 at ½ per window: 87 / 79 / 83 / 87 / 87 / 77 % (80–100 …
+//! 240–300 s), 100–150 s still 16–18 % above (seed 286 43.1 / 33.2 at share 1, the largest);
+//! seeds 401–600 as shipped → ½: 20–80 s 91 → 91, 80–100 s 100 → 98, 100–120 s 87 → 86,
+//! 120–150 s 54 → 57 (46 → 43 % above), 150–180 s 99 → 100, 180–240 s 92 → 95, 240–300 s 80 →
+//! 91 %. So it takes part of the tail (the hold's windows above on 401–600, 100–120 s on 1–200)
+//! and lifts the deceleration a little; the bulk's under-confidence (q, r 0.73–0.85, the
+//! end of the hold below: 240–300 s 88 → 80 % on 1–200) stays. `RUNS=200 … field_divergence --
+//! --ignored --nocapture field_monte_carlo`: 12-D NEES 91 % (11.890, 7 % below, 2 % above;
+//! consistent), position NEES 99 % (3.068), NIS 92–95 %, RMSE/PCRLB 1.011 / 1.027 / 1.021, 0
+//! divergent, largest horizontal error 0.934 m.
 
 mod support;
 
