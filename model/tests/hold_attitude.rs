@@ -845,7 +845,14 @@
 //! end of the hold below: 240–300 s 88 → 80 % on 1–200) stays. `RUNS=200 … field_divergence --
 //! --ignored --nocapture field_monte_carlo`: 12-D NEES 91 % (11.890, 7 % below, 2 % above;
 //! consistent), position NEES 99 % (3.068), NIS 92–95 %, RMSE/PCRLB 1.011 / 1.027 / 1.021, 0
-//! divergent, largest horizontal error 0.934 m.
+//! divergent, largest horizontal error 0.934 m. Survey (`nice -n 10 cargo run --release -p xtask
+//! -- demo --scenario survey --runs 20 --no-fmu`): 12-D NEES 91 → 92 % (11.638 → 11.600; 6 %
+//! below, 2 % above), position NEES 96 %, 0.99 / 1.01 / 1.01 × PCRLB, NIS 94–95 %, 0 / 20;
+//! paper-disturbed (`--scenario paper-disturbed`): 1.04 / 1.00 / 1.02 × PCRLB (x 1.03 before),
+//! NEES 95 / 86 % (85 before), NIS 95 %, 0 / 20.
+//! What is left: the bulk's under-confidence (q, r at 0.73–0.85 of their σ, the end of the
+//! hold below its bounds), the runs across the kink it only shortens (201–400's 100–150 s), the
+//! position/heading outlier runs, and seeds 201–400 at 86 %.
 
 mod support;
 
