@@ -717,7 +717,8 @@ fn relative_velocity_sigma_at(p: &CovN, r: &nalgebra::Matrix3<f64>) -> [f64; 3] 
 /// The fin force is k_f|u_r|·ĉ on the cross-flow at the fins, c = (v_r + r·x_f,
 /// w_r − q·x_f). The filter's model keeps the statistically linearised part of |u_r|
 /// ([`expected_abs`](crate::vehicle::damping::expected_abs): E|u_r| + s·(u_r − û_r) under
-/// u_r ~ N(û_r, σ_u²), σ_u = [`relative_surge_sigma`]); the remainder e of |u_r|,
+/// u_r ~ N(û_r, σ²), σ² = σ_u² + half the window's spread, [`fin_linearisation_sigma`], σ_u =
+/// [`relative_surge_sigma`]); the remainder e of |u_r|,
 /// uncorrelated with the linear part, of variance Var e
 /// ([`abs_residual_variances`](crate::vehicle::damping::abs_residual_variances), Gelb 1974
 /// §6.1), is a force k_f·e·(0, ĉ_y, ĉ_z, 0, −x_f ĉ_z, x_f ĉ_y) the linearised model does
