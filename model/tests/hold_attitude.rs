@@ -850,6 +850,9 @@
 //! below, 2 % above), position NEES 96 %, 0.99 / 1.01 / 1.01 × PCRLB, NIS 94–95 %, 0 / 20;
 //! paper-disturbed (`--scenario paper-disturbed`): 1.04 / 1.00 / 1.02 × PCRLB (x 1.03 before),
 //! NEES 95 / 86 % (85 before), NIS 95 %, 0 / 20.
+//! The tail after the change (seeds 201–400, `PERRUN=3 DROP=5`): seed 286's 100–120 / 120–150 s
+//! means 54.3 / 45.3 → 47.4 / 39.6, seed 342's 180–240 s 42.2 → 30.7; without the 5 runs of the
+//! largest mean 82.54 → 81.59 % (more of the bulk below still).
 //! What is left: the bulk's under-confidence (q, r at 0.73–0.85 of their σ, the end of the
 //! hold below its bounds), the runs across the kink it only shortens (201–400's 100–150 s), the
 //! position/heading outlier runs, and seeds 201–400 at 86 %.
