@@ -478,30 +478,70 @@ pub fn process_noise_for(cfg: &NavConfig, dt: f64, d: &StateN, q_nu: &[f64; 6]) 
 /// of the straightforward form (rows b += dt·row v(b), then columns b += dt·column v(b)),
 /// with the same roundings (a test checks it against that form bit for bit).
 pub fn apply_buoy_drift(x: &mut StateN, p: &mut CovN, dt: f64) {
+    /// [`apply_buoy_drift_body`] as a kernel compiled twice (portable and AVX2, no FMA:
+    /// the same roundings).
+    struct Body<'a>(&'a mut StateN, &'a mut CovN, f64);
+    impl super::update::Kernel for Body<'_> {
+        type Out = ();
+        #[inline(always)]
+        fn run(self) {
+            apply_buoy_drift_body(self.0, self.1, self.2)
+        }
+    }
+    super::update::with_avx2(Body(x, p, dt));
+}
+
+/// Buoy-position state k of 2·[`BUOY_STATES`] in increasing index order: (its index, its
+/// axis, north 0 or east 1).
+#[inline(always)]
+const fn buoy_position(k: usize) -> (usize, usize) {
+    (BUOY + 3 * (k / 2) + k % 2, k % 2)
+}
+
+/// Whether state i is a buoy-position state (north or east of a buoy, not its range bias).
+#[inline(always)]
+const fn is_buoy_position(i: usize) -> bool {
+    i >= BUOY && i < BUOY + 3 * BUOY_STATES && (i - BUOY) % 3 < 2
+}
+
+/// [`apply_buoy_drift`]'s arithmetic (the same operations per element as first written,
+/// [`apply_buoy_drift`] says which). The rows of P above the first buoy state hold no buoy
+/// position, so each buoy column's part above them is one contiguous run of the same
+/// multiply and add per element (vectorised); the surface current's rows are read from
+/// its columns above their diagonal (contiguous) and from the columns beyond it (one
+/// element each) instead of through `update::upper`'s test per element; the buoy states
+/// are computed from their position in the loops (a constant table the compiler kept in
+/// memory and read back, with a bounds check per use). Portable and through AVX2 without
+/// FMA, the same bits (baseline x86-64 kept the 74 gathered values and the column runs in
+/// 16-byte halves: ≈ 900 instructions a step, callgrind).
+#[inline(always)]
+fn apply_buoy_drift_body(x: &mut StateN, p: &mut CovN, dt: f64) {
+    const { assert!(SURFACE + 2 <= BUOY && BUOY + 3 * BUOY_STATES <= N) };
     for i in 0..BUOY_STATES {
         let b = BUOY + 3 * i;
         x[b] += x[SURFACE] * dt;
         x[b + 1] += x[SURFACE + 1] * dt;
     }
-    // (index, axis) of every buoy-position state, in increasing index order
-    let bs: [(usize, usize); 2 * BUOY_STATES] =
-        std::array::from_fn(|k| (BUOY + 3 * (k / 2) + k % 2, k % 2));
-    let mut in_b = [false; N];
-    for &(b, _) in &bs {
-        in_b[b] = true;
-    }
     // rows v of P before (the surface current's rows; the loops below change their buoy
-    // columns)
+    // columns): left of the diagonal column v's elements, from it on row v of the columns
     let mut vr = [[0.0f64; N]; 2];
-    for (a, row) in vr.iter_mut().enumerate() {
-        for (c, v) in row.iter_mut().enumerate() {
-            *v = super::update::upper(p, SURFACE + a, c);
+    {
+        let ps = p.as_slice();
+        for (a, row) in vr.iter_mut().enumerate() {
+            let v = SURFACE + a;
+            let (left, right) = row.split_at_mut(v);
+            left.copy_from_slice(&ps[v * N..v * N + v]);
+            for (e, col) in right.iter_mut().zip(ps[v * N..].chunks_exact(N)) {
+                *e = col[v];
+            }
         }
     }
     // the buoy block from P before
     let mut block = [[0.0f64; 2 * BUOY_STATES]; 2 * BUOY_STATES];
-    for (k, &(i, ai)) in bs.iter().enumerate() {
-        for (l, &(j, aj)) in bs.iter().enumerate().skip(k) {
+    for k in 0..2 * BUOY_STATES {
+        let (i, ai) = buoy_position(k);
+        for l in k..2 * BUOY_STATES {
+            let (j, aj) = buoy_position(l);
             let (vi, vj) = (SURFACE + ai, SURFACE + aj);
             let pij = p[(i, j)];
             let cij = (pij + dt * vr[ai][j]) + dt * (vr[aj][i] + dt * vr[ai][vj]);
@@ -513,25 +553,51 @@ pub fn apply_buoy_drift(x: &mut StateN, p: &mut CovN, dt: f64) {
             };
         }
     }
-    // rows and columns b outside the buoy block, upper triangle: column b above the
-    // diagonal (contiguous), row b right of it
-    for &(b, a) in &bs {
-        let ps = p.as_mut_slice();
-        let (col, vra) = (&mut ps[b * N..b * N + b], &vr[a][..b]);
-        for ((pc, v), skip) in col.iter_mut().zip(vra).zip(&in_b) {
-            if !skip {
-                *pc += dt * v;
-            }
-        }
-        for c in (b + 1)..N {
-            if !in_b[c] {
-                p[(b, c)] += dt * vr[a][c];
-            }
+    // rows and columns b outside the buoy block, upper triangle (one call per buoy state
+    // with its index a constant: the loop over them was not unrolled)
+    const { assert!(BUOY_STATES == 2) };
+    let ps = p.as_mut_slice();
+    drift_outside_block::<0>(ps, &vr, dt);
+    drift_outside_block::<1>(ps, &vr, dt);
+    drift_outside_block::<2>(ps, &vr, dt);
+    drift_outside_block::<3>(ps, &vr, dt);
+    for k in 0..2 * BUOY_STATES {
+        let (i, _) = buoy_position(k);
+        for l in k..2 * BUOY_STATES {
+            let (j, _) = buoy_position(l);
+            ps[j * N + i] = block[k][l];
         }
     }
-    for (k, &(i, _)) in bs.iter().enumerate() {
-        for (l, &(j, _)) in bs.iter().enumerate().skip(k) {
-            p[(i, j)] = block[k][l];
+}
+
+/// Buoy-position state `K`'s row and column outside the buoy block, upper triangle
+/// ([`apply_buoy_drift_body`]; `vr` the surface current's rows of P before): column b above
+/// the diagonal — rows 0..BUOY, which hold no buoy state, in whole blocks of four (the
+/// same multiply and add per element, one vector each), then the range biases between the
+/// buoy states — and row b right of the diagonal, one element per column.
+#[inline(always)]
+fn drift_outside_block<const K: usize>(ps: &mut [f64], vr: &[[f64; N]; 2], dt: f64) {
+    let (b, a) = buoy_position(K);
+    let va = &vr[a];
+    let col = &mut ps[b * N..b * N + b];
+    let (c4, c_rest) = col[..BUOY].as_chunks_mut::<4>();
+    let (v4, v_rest) = va[..BUOY].as_chunks::<4>();
+    for (c, v) in c4.iter_mut().zip(v4) {
+        for l in 0..4 {
+            c[l] += dt * v[l];
+        }
+    }
+    for (c, v) in c_rest.iter_mut().zip(v_rest) {
+        *c += dt * v;
+    }
+    for r in BUOY..b {
+        if !is_buoy_position(r) {
+            col[r] += dt * va[r];
+        }
+    }
+    for c in (b + 1)..N {
+        if !is_buoy_position(c) {
+            ps[c * N + b] += dt * va[c];
         }
     }
 }
@@ -2590,7 +2656,8 @@ mod tests {
         }
 
         /// The structured drift equals the straightforward one bit for bit on the upper
-        /// triangle, reading only that (a NaN lower triangle gives the same result).
+        /// triangle, reading only that (a NaN lower triangle gives the same result), and its
+        /// portable and AVX2 copies give the same bits everywhere.
         #[test]
         fn buoy_drift_matches_the_straightforward_form(
             seed in proptest::collection::vec(-1.0f64..1.0, 7..40),
@@ -2607,9 +2674,16 @@ mod tests {
                     stale[(r, c)] = f64::NAN;
                 }
             }
+            // the portable copy (the AVX2 one is the dispatched call below) from the same P
+            let (mut x1, mut portable) = (x0, stale);
+            apply_buoy_drift_body(&mut x1, &mut portable, dt);
             let mut x = x0;
             apply_buoy_drift(&mut x, &mut stale, dt);
             proptest::prop_assert_eq!(x, xr);
+            proptest::prop_assert_eq!(x1, xr);
+            for (u, v) in portable.iter().zip(stale.iter()) {
+                proptest::prop_assert!(u.to_bits() == v.to_bits() || (u.is_nan() && v.is_nan()));
+            }
             for c in 0..N {
                 for r in 0..=c {
                     proptest::prop_assert_eq!(stale[(r, c)].to_bits(), pr[(r, c)].to_bits(), "({}, {})", r, c);

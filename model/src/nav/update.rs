@@ -665,10 +665,16 @@ fn factor<const M: usize, const W: usize, const S: usize, const T: usize>(
         for k in 0..a {
             v = nmadd(v, lt[a][k], u[a][k]);
         }
-        if !(v > 0.0) || !v.is_finite() {
+        // v positive and finite (NaN fails both tests): v > 0 leaves +∞ out only through
+        // its reciprocal, 1/∞ = +0 (a positive subnormal's is +∞ > 0, kept as before).
+        // Written as `v > 0 && v.is_finite()`, or as v < ∞, LLVM merges the tests into a
+        // floating-point class test lowered to integer bit tests on v (≈ 25 instructions a
+        // pivot, callgrind); the reciprocal is needed anyway
+        let r = 1.0 / v;
+        if !(v > 0.0 && r > 0.0) {
             return Err(UpdateResult::Refused);
         }
-        rd[a] = 1.0 / v;
+        rd[a] = r;
         u[a][a] = v;
     }
     let mut l = [[0.0f64; M]; M];
@@ -1464,6 +1470,34 @@ mod tests {
         assert_eq!(res, UpdateResult::Refused);
         assert_eq!(p, SMatrix::<f64, 2, 2>::from_element(1.0));
         assert_eq!(x, SVector::<f64, 2>::zeros());
+    }
+
+    /// The pivot test keeps exactly the positive finite pivots: with C = 0 the one pivot
+    /// is R, refused at +∞, NaN, ±0 and below, kept from the smallest positive subnormal
+    /// to the largest finite value (the gate open).
+    #[test]
+    fn the_pivot_must_be_positive_and_finite() {
+        for (r, kept) in [
+            (f64::INFINITY, false),
+            (f64::NAN, false),
+            (0.0, false),
+            (-0.0, false),
+            (-1.0, false),
+            (f64::NEG_INFINITY, false),
+            (f64::from_bits(1), true),
+            (f64::MIN_POSITIVE, true),
+            (1.0, true),
+            (f64::MAX, true),
+        ] {
+            let mut b = Batch::default();
+            b.push(Row::unit(0), 0.0, r);
+            let w = [[0.0f64; 4]; 1];
+            let res = factor::<1, 4, NONE, NONE>(&w, &b, f64::INFINITY);
+            assert_eq!(res.is_ok(), kept, "R = {r:e}");
+            if !kept {
+                assert!(matches!(res, Err(UpdateResult::Refused)), "R = {r:e}");
+            }
+        }
     }
 
     #[test]
