@@ -1151,28 +1151,23 @@ pub(crate) fn predict_covariance_kernel<
         if coupled && (c == i0 || c == i0 + 1) {
             tg[c - i0] = tc;
         }
-        // column c's rows 0..=c are contiguous: written as slices (the compiler vectorises
-        // them; indexed one by one, with a bounds check each and the inclusive range, the
-        // bias block alone was ≈ 1 200 instructions of the default mode's prediction), the
-        // same product per element; the mirror into row c (`LOWER`) element by element
-        let (col, decay_c) = (
-            &mut p.as_mut_slice()[c * N..c * N + c + 1],
-            &decay.as_slice()[12..=c],
-        );
-        let (nav, bias) = col.split_at_mut(12);
-        for (v, t) in nav.iter_mut().zip(&tc) {
+        for (v, t) in p.as_mut_slice()[c * N..c * N + 12].iter_mut().zip(&tc) {
             *v = dc * t;
         }
-        for (v, d) in bias.iter_mut().zip(decay_c) {
-            *v *= d * dc;
-        }
-        if LOWER {
-            for r in 0..=c {
-                p[(c, r)] = p[(r, c)];
-            }
-        }
-        p[(c, c)] += qd[c];
     }
+    // the bias block, then the mirror into row c (`LOWER`) and Q_d's diagonal, one call per
+    // column with its index a literal: inside the loop above each column's run of c − 11
+    // elements was a vector loop of run-time length (its set-up, an overlap check and a
+    // scalar remainder: ≈ 730 instructions of the default prediction, callgrind); here each
+    // run is straight-line code. No other column reads these elements (the loop above
+    // reads rows 0..12 only), so the order between the two passes changes no value
+    macro_rules! bias_columns {
+        ($($c:literal)*) => {
+            $(bias_block_column::<N, L, LOWER, $c>(p, decay, qd);)*
+        };
+    }
+    const { assert!(L <= 40) };
+    bias_columns!(12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39);
     // navigation block, upper triangle: P'[0..=j, j] = T[:, j] + Σ_k Φ[j, k] T[:, k] over
     // the non-identity part of row j of Φ, over whole groups of four rows (the rows beyond
     // j of the last group are written too and overwritten by the mirror below)
@@ -1193,6 +1188,32 @@ pub(crate) fn predict_covariance_kernel<
         }
         p[(c, c)] += qd[c];
     }
+}
+
+/// Column `C` of the prediction's bias block (nothing for C ≥ L): rows 12..=C scaled by
+/// d_r d_c (each element P_rc·(d_r·d_c), the product as before), mirrored into row C with
+/// `LOWER` (the whole column 0..=C, its navigation rows already written), then Q_d's
+/// diagonal element added. A fixed count of contiguous rows (vectorised without a loop).
+#[inline(always)]
+fn bias_block_column<const N: usize, const L: usize, const LOWER: bool, const C: usize>(
+    p: &mut SMatrix<f64, N, N>,
+    decay: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+) {
+    if C >= L {
+        return;
+    }
+    let dc = decay[C];
+    let bias = &mut p.as_mut_slice()[C * N + 12..C * N + C + 1];
+    for (v, d) in bias.iter_mut().zip(&decay.as_slice()[12..=C]) {
+        *v *= d * dc;
+    }
+    if LOWER {
+        for r in 0..=C {
+            p[(C, r)] = p[(r, C)];
+        }
+    }
+    p[(C, C)] += qd[C];
 }
 
 /// The first `ROWS` rows (0..=j and the rest of their group of four) of column j of the
