@@ -19,6 +19,10 @@
 //! - `cycle_ab mission paper|field tight|paper SEED REPS`: REPS 300 s missions (as `dump`,
 //!   without the dump), thread CPU time of each; prints the p25 in ms.
 //! - `cycle_ab compare FILE_A FILE_B`: max |Δ| of the position estimate and of everything.
+//! - `cycle_ab truth paper|field tight|paper SEED FILE`: the mission of `dump`, every 0.02 s
+//!   the truth's vehicle state [η; ν] and its six thruster codes, as f64 (18 a record).
+//! - `cycle_ab compare-truth FILE_A FILE_B`: max |Δ| of the true position, of the whole true
+//!   state and of the codes between two `truth` files.
 //! - `cycle_ab sim paper|field SEED REPS`: REPS 300 s simulations alone (truth, controller and
 //!   sensors, `Simulation::advance` in 1 s chunks as `benches/simulator.rs`), thread CPU time of
 //!   each; prints the p25 in ms.
@@ -263,6 +267,64 @@ fn main() {
                 va.len()
             );
         }
+        Some("truth") => {
+            let scenario = match a[2].as_str() {
+                "field" => Scenario::field(),
+                _ => Scenario::paper(),
+            };
+            let mode = mode_of(&a[3]);
+            let seed: u64 = a[4].parse().unwrap();
+            let cfg = NavConfig {
+                mode,
+                ..NavConfig::tuned_for(&scenario)
+            };
+            let opts = MissionOptions::estimates_only();
+            let mut m = Mission::new(&scenario, seed, &cfg, opts);
+            let mut out = std::io::BufWriter::new(std::fs::File::create(&a[5]).unwrap());
+            let mut k = 0u64;
+            while !m.finished() {
+                k += 1;
+                m.step_to(k as f64 * 0.02);
+                let t = m.truth();
+                for x in t.vehicle.iter().chain(t.codes.iter()) {
+                    out.write_all(&x.to_le_bytes()).unwrap();
+                }
+            }
+        }
+        Some("compare-truth") => {
+            let f = |path: &str| -> Vec<f64> {
+                std::fs::read(path)
+                    .unwrap()
+                    .chunks_exact(8)
+                    .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+                    .collect()
+            };
+            let (va, vb) = (f(&a[2]), f(&a[3]));
+            assert_eq!(va.len(), vb.len(), "lengths differ");
+            let (mut dpos, mut dstate, mut dcode) = (0.0f64, 0.0f64, 0.0f64);
+            let mut same = 0usize;
+            for (i, (x, y)) in va.iter().zip(&vb).enumerate() {
+                let d = (x - y).abs();
+                same += usize::from(x.to_bits() == y.to_bits());
+                match i % 18 {
+                    0..=2 => dpos = dpos.max(d),
+                    3..=11 => {}
+                    _ => dcode = dcode.max(d),
+                }
+                if i % 18 < 12 {
+                    dstate = dstate.max(d);
+                }
+            }
+            println!(
+                "records {} max|dpos| {:.3e} max|dstate| {:.3e} max|dcode| {:.3e} identical {}/{}",
+                va.len() / 18,
+                dpos,
+                dstate,
+                dcode,
+                same,
+                va.len()
+            );
+        }
         Some("sim") => {
             let scenario = match a[2].as_str() {
                 "field" => Scenario::field(),
@@ -286,6 +348,8 @@ fn main() {
             );
             println!("{ms:.3}");
         }
-        _ => eprintln!("usage: cycle_ab cycle|fuse|pfuse|mission|dump|compare|sim ..."),
+        _ => eprintln!(
+            "usage: cycle_ab cycle|fuse|pfuse|mission|dump|compare|truth|compare-truth|sim ..."
+        ),
     }
 }
