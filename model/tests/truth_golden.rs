@@ -20,6 +20,13 @@
 //! new step; against 16 sub-steps of the same held inputs the new step is within 1.5·10⁻⁶ m
 //! over 300 s (`sim::tests::truth_step_converges`). These pins hash the samples' bits, which
 //! any such change moves.
+//!
+//! Re-pinned a third time on purpose, a rounding-level change: the controller's thruster
+//! codes come from a tabulated guess and two Newton steps instead of a searched interval, a
+//! Hermite guess and a Halley step (`Thrusters::code_for_force`; both within ≈ 3·10⁻¹³ of the
+//! exact inverse). Over the four 300 s missions of `cycle_ab truth` (paper and field, both
+//! filter modes, seeds 1 and 7) the codes moved by at most 4.4·10⁻¹², the true position by
+//! 1.4·10⁻¹⁴ m and the estimates by 7.1·10⁻¹⁴ m.
 
 use auvnav_model::scenario::Scenario;
 use auvnav_model::sim::Simulation;
@@ -68,8 +75,8 @@ fn paper_and_field_streams_are_pinned() {
     assert_eq!(field, FIELD);
 }
 
-const PAPER: u64 = 0x342f_c7ad_5d1f_4082;
-const FIELD: u64 = 0x1b45_6799_1f72_3360;
+const PAPER: u64 = 0x5b57_0eca_b8fb_ab35;
+const FIELD: u64 = 0xe324_b6ae_df6e_7e58;
 
 /// An explicit all-zero `[disturbance]` section is the absent one, bit for bit, and a disturbed
 /// truth is seeded: the same seed gives the same numbers, another seed others.
