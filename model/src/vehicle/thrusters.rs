@@ -655,7 +655,7 @@ mod avx {
             _mm_set1_epi32(super::BINS as i32 - 1),
         );
         let hi = _mm256_set1_pd(CODE_MAX);
-        let rows = tb.rows.as_ptr();
+        let rows = tb.rows.as_ptr().cast::<u8>();
         let mut out = [0.0; LANES];
         for (h, &fh) in f.iter().enumerate().take(N.div_ceil(4)) {
             // a force with no code (non-finite or zero) is inverted as a zero target and its
@@ -671,14 +671,18 @@ mod avx {
             let s = _mm256_mul_pd(target, per_bin);
             let bins = _mm_min_epi32(_mm256_cvttpd_epi32(s), last);
             let t = _mm256_sub_pd(s, _mm256_cvtepi32_pd(bins));
+            // the rows' byte offsets (32 bytes a row), shifted in the vector and read as
+            // unsigned: no sign extension and shift per lane
+            let offsets = _mm_slli_epi32::<5>(bins);
+            let at = |o: i32| o as u32 as usize;
             // SAFETY: each index is in 0..BINS (s ≥ 0, then min with BINS − 1), so each
-            // 32-byte aligned load reads one whole `Row` of `rows`.
+            // 32-byte aligned load at 32·index bytes reads one whole `Row` of `rows`.
             let (r0, r1, r2, r3) = unsafe {
                 (
-                    _mm256_load_pd(rows.add(_mm_extract_epi32::<0>(bins) as usize).cast()),
-                    _mm256_load_pd(rows.add(_mm_extract_epi32::<1>(bins) as usize).cast()),
-                    _mm256_load_pd(rows.add(_mm_extract_epi32::<2>(bins) as usize).cast()),
-                    _mm256_load_pd(rows.add(_mm_extract_epi32::<3>(bins) as usize).cast()),
+                    _mm256_load_pd(rows.add(at(_mm_cvtsi128_si32(offsets))).cast()),
+                    _mm256_load_pd(rows.add(at(_mm_extract_epi32::<1>(offsets))).cast()),
+                    _mm256_load_pd(rows.add(at(_mm_extract_epi32::<2>(offsets))).cast()),
+                    _mm256_load_pd(rows.add(at(_mm_extract_epi32::<3>(offsets))).cast()),
                 )
             };
             // rows (one per lane) to powers (one per register)
