@@ -1161,9 +1161,13 @@ pub(crate) fn predict_covariance_kernel<
     // scalar remainder: ≈ 730 instructions of the default prediction, callgrind); here each
     // run is straight-line code. No other column reads these elements (the loop above
     // reads rows 0..12 only), so the order between the two passes changes no value
+    // the decay factors as a local copy: read through the kernel's reference LLVM cannot
+    // tell them apart from P's elements, and left the straight-line runs scalar
+    let mut dl = [0.0f64; N];
+    dl.copy_from_slice(decay.as_slice());
     macro_rules! bias_columns {
         ($($c:literal)*) => {
-            $(bias_block_column::<N, L, LOWER, $c>(p, decay, qd);)*
+            $(bias_block_column::<N, L, LOWER, $c>(p, &dl, qd);)*
         };
     }
     const { assert!(L <= 40) };
@@ -1197,7 +1201,7 @@ pub(crate) fn predict_covariance_kernel<
 #[inline(always)]
 fn bias_block_column<const N: usize, const L: usize, const LOWER: bool, const C: usize>(
     p: &mut SMatrix<f64, N, N>,
-    decay: &SVector<f64, N>,
+    decay: &[f64; N],
     qd: &SVector<f64, N>,
 ) {
     if C >= L {
@@ -1205,7 +1209,7 @@ fn bias_block_column<const N: usize, const L: usize, const LOWER: bool, const C:
     }
     let dc = decay[C];
     let bias = &mut p.as_mut_slice()[C * N + 12..C * N + C + 1];
-    for (v, d) in bias.iter_mut().zip(&decay.as_slice()[12..=C]) {
+    for (v, d) in bias.iter_mut().zip(&decay[12..=C]) {
         *v *= d * dc;
     }
     if LOWER {
