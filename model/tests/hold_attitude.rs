@@ -856,6 +856,100 @@
 //! What is left: the bulk's under-confidence (q, r at 0.73–0.85 of their σ, the end of the
 //! hold below its bounds), the runs across the kink it only shortens (201–400's 100–150 s), the
 //! position/heading outlier runs, and seeds 201–400 at 86 %.
+//!
+//! # Located: the position/heading outlier runs are χ²'s tail; what holds 1 000 runs at 82 % (seventeenth session, on 8e58649)
+//!
+//! The second kind of outlier of the section above (seeds 92, 339, 387, 63: the position block
+//! at 7–12 of its 3 for 100–200 s, ψ and the AHRS ψ bias at ±2 σ). `hold_position_trace`
+//! (`SEED=k BIN=20`: the position error and ÷ σ, each buoy's position error, the range biases,
+//! the range scale s, the surface current, ψ and b_ψ ÷ σ, the error relative to the buoys'
+//! mean error, the truth's b_ψ, β_i, s) on each. The geometry is the same in every run: the
+//! hold at (100, 0) m, the buoys 40 m east of the track with a 100 m north–south baseline,
+//! drifting at the surface current (0.15, 0.05) m/s, so the two lines of sight cross at 56° at
+//! 80 s and 83° at 300 s; buoy 1 silent 120–180 s. What differs is the draws:
+//!
+//! - seed 92: north error +0.27…+0.43 m from 80 to 200 s (z +2.5…+3.5, σ_N 0.10–0.13 m), of
+//!   it +0.13…+0.40 m relative to the buoys' mean error; ψ +0.9…+2.6 σ, b̂_ψ −0.6…−2.7 σ (truth
+//!   b_ψ +2.0…+7.1 mrad); truth s +640…+1 720 ppm (0.6–1.7 σ) with ŝ 0.8–1.7 σ below it;
+//!   β_1 +3.7 σ at 20 s;
+//! - seed 339: north −0.27…−0.34 m from 40 s (z −1.8…−3.3), −0.19…−0.56 m relative to the
+//!   buoys; truth b_ψ −10.9…−13.0 mrad (−2.2…−2.6 σ), ψ −1.2…−3.0 σ; truth s −840…−1 530 ppm
+//!   with ŝ 0.6–1.7 σ above it; the surface current north +2.1…+3.1 σ after 140 s;
+//! - seed 387: north and east −0.21…−0.35 / −0.21…−0.52 m (z to −2.6 / −2.8); truth b_ψ
+//!   −2.6…−6.5 mrad, ψ −0.3…−1.3 σ; s −760…+250 ppm;
+//! - seed 63: east +0.29…+0.40 m from 100 s (z +1.7…+3.1); ψ +0.8…+2.3 σ; s +590…+930 ppm
+//!   with ŝ up to 1.1 σ below it.
+//!
+//! So a 0.2–0.5 m error of the vehicle against the buoys (the buoys' own mean error stays
+//! ≤ 0.25 m), held for 100–200 s, of ψ's sign, with a sound-speed draw of 0.6–1.7 σ that ŝ
+//! follows only partly in three of the four. Whether the filter misses it is a population
+//! question, and `RUNS=1000 EDGES=20,80,100,120,150,180,240,300 nice -n 10 cargo test
+//! --release -p auvnav-model --test hold_attitude -- --ignored --nocapture hold_nees_blocks`
+//! (seeds 1–1 000, 4 min at `nice -n 10`; the new lines: 9-D and position % inside, the
+//! single runs' tails, the errors' correlations against P's, the spread, the cross terms,
+//! `DROPSEEDS`, `PSCALE`) says it does not:
+//!
+//! - position alone (3-D NEES against its own 1 000-run bounds): 96.19 % of the steps inside
+//!   (3.8 % above, none below), block mean 2.99–3.09, x, y at 0.99–1.03 of their σ; the single
+//!   runs' position NEES beyond χ²_3's 2.5 % / 97.5 % quantiles on 1.6–2.0 % / 2.2–2.9 % of the
+//!   run-steps (2.5 each expected), the runs' variance of it 0.94–1.04 × χ²'s; the runs'
+//!   whole-span mean position NEES above χ²_3's 97.5 % in 0.2 % of the runs (387 9.7, 817 9.8;
+//!   a constant error would put 2.5 % there): the error is slow, so its χ² tail comes as a few
+//!   runs high for 100–200 s, which is what the four are;
+//! - the errors' correlations against P's (E[z_i z_j] / ρ_P, per window): x–ψ +0.09…+0.20 /
+//!   +0.08…+0.22, y–ψ +0.16…+0.72 / +0.15…+0.70, x–s −0.22…+0.06 / −0.14…+0.06, y–s
+//!   +0.20…+0.39 / +0.20…+0.36, ψ–b_ψ −0.88…−0.97 / −0.93…−0.97; s and b_ψ at 1.00–1.03 and
+//!   0.97–1.01 of their σ. The ψ–position link of the four is P's own (the transit's y–ψ 0.70);
+//!   x–s is 0.03–0.08 stronger in the errors than in P after 100 s, the only gap, and small;
+//! - the figure without them: 82.33 → 80.09 % (`DROPSEEDS=92,339,387,63`; 2 112 steps below,
+//!   675 above), without the 10 runs of the largest mean 75.36 % (`DROP=10`: 339, 416, 92,
+//!   817, 172, 22, 898, 476, 765, 353); on seeds 1–200 without 92 and 63 90.94 → 89.30 %. They
+//!   hold the figure up, as the kink runs did (above), against the bulk below.
+//!
+//! What holds the 12-D figure at 82.33 % on 1 000 runs (11 526 of 14 000 steps; the bounds
+//! ±0.30 about 12): per window % inside / below / above 20–80 s 97 / 0 / 3, 80–100 s 65 / 35 /
+//! 0, 100–120 s 80 / 18 / 2, 120–150 s 59 / 0 / 41, 150–180 s 92 / 4 / 4, 180–240 s 91 / 8 / 1,
+//! 240–300 s 73 / 26 / 1 (means 12.02, 11.79, 11.86, 12.23, 11.99, 11.90, 11.85), so about
+//! 1 600 steps below (the deceleration, the arrival, the end of the hold) and 850 above (120–150 s,
+//! the second buoy's outage and the kink runs). Two things, both in the 9 states without
+//! position (9-D NEES 42.99 % inside, 56.9 % below; position 96.19 %):
+//!
+//! - **the bias**: q, r at 0.76–0.84 / 0.73–0.84 of their σ, u 0.89–0.91 (rate block 2.24–2.68,
+//!   velocity 2.62–2.93), offset in the 12-D by cross terms the errors do not have: the block
+//!   pairs' (the NEES of two blocks together minus each alone, 0 in expectation) attitude–
+//!   velocity +0.43…+0.61 and velocity–rate +0.12…+0.19 after 100 s (position's ≤ 0.07); by
+//!   state pair from 100 s θ–w +0.477, q–r +0.119, z–θ +0.064, w–q +0.062, v–r +0.046. After
+//!   100 s the 12-D mean of 11.85–12.23 is the blocks' sum 10.78–11.14 plus these;
+//! - **the spread**: from 100 s the runs' variance of a step's 12-D NEES is 1.62–1.87 × χ²'s 24
+//!   (1.00–1.03 before; 9-D 1.53–1.87, position 0.94–0.99), the single runs' 12-D tails 3.6–4.9
+//!   % above and 3.3–3.9 % below (2.5 expected). A mean of exactly 12 with that variance would
+//!   be inside on only 85–88 % of the steps at 1 000 runs; χ²'s variance with the measured mean
+//!   gives 59–82 % (60 % in the deceleration). The excess is in the 9-D block, not
+//!   position's (the kink crossings of the section above are its known source; not separated
+//!   here).
+//!
+//! The bulk's under-confidence in q and r, measured: `PSCALE=10:0.62,11:0.55` (from 80 s P's
+//! q and r variances × 0.79², × 0.74², the hold's ratios, with their correlations kept) takes
+//! q, r to 0.96–1.07 / 0.99–1.14 and the rate block to 3.16–3.93, and the 12-D mean to
+//! 12.82–13.27 in every window from 80 s: 0 % inside there, 20.74 % overall (9-D 20.58 %, 76.7
+//! % above). The cross terms stay (attitude–velocity +0.43…+0.61, θ–w +0.477), velocity–rate
+//! grows to +0.14…+0.23 (q–r +0.200, w–q +0.074). With P's θ–w covariance also × 0.8 from 80 s
+//! (`PCORR=4:8:0.8`, a probe of the fourteenth session's errors' +0.44…+0.59 against P's
+//! +0.55…+0.72, not a measured match) θ–w's cross term is +0.025 and the figure 73.66 %
+//! (10 313 steps; 9-D 73.64 %): 80–100 s 0 % (q, r 1.07 / 1.14 there, the hold's factors
+//! too large for the deceleration), 100–120 s 38 %, 120–150 s 20 % (12.43, 12.58, above),
+//! 150–180 s 88 %, 180–240 s 94 %, 240–300 s 87 % (11.96–12.17), q–r +0.200 the largest
+//! cross term left.
+//! Hypothesis: the same cause makes both, the stabilisers' remainder's rank-one Q on v, w, q, r
+//! at the white equivalent κ = τ (the thirteenth and fourteenth sessions' findings above): too
+//! much variance on the rates (the gyro holds their error, the closed-loop κ is 0.3–2 s) and,
+//! through the one shared direction, P's θ–w (and q–r, w–q) correlation larger than the
+//! errors'. A white κ on the rates alone cannot fix the 12-D: it lifts every hold window above
+//! its bounds unless the w row's share of the remainder is made partly independent at the same
+//! time (the fifteenth session's combination, measured on an older filter at 88.7 / 83.4 %
+//! best, not re-measured here), and the spread's excess (the kink runs) stays either way.
+//! No second FILTER-CHANGE: the four runs need none, and no physically derived fix of the bias
+//! was ready to measure by 13:15.
 
 mod support;
 
@@ -1603,10 +1697,26 @@ fn hold_model_residual() {
 /// auvnav-model --test hold_attitude -- --ignored --nocapture hold_nees_blocks`
 /// (`CUR_SIGMA`/`CUR_TAU` as the other harnesses; `FROM` the first seed; `MISMATCH=per-seed`
 /// the fleet's truths, `support::scenario_from_env`).
+///
+/// Also printed: the same % inside for the 9 states without position and for position alone
+/// (each against its own bounds); per window the single runs' tails (the % of run-steps whose
+/// 12-D or position NEES lies beyond χ²'s 2.5 % / 97.5 % quantile: 2.5 each when each step's
+/// NEES is χ²), the errors' correlation E[z_i z_j] against P's ρ for x–ψ, y–ψ, x–y and, from
+/// the augmented state, x–s, y–s (s the range scale) and ψ–b_ψ with the RMS z of s and b_ψ;
+/// the runs' variance of each step's NEES ÷ χ²'s 2d with the % inside a mean of exactly d with
+/// that variance would give and the % χ²'s variance with the measured mean would give (which
+/// of the two puts the steps outside); the block pairs' cross terms (the NEES of two 3-D blocks
+/// together minus each alone, 0 in expectation when consistent) and, from 100 s, the 12 state
+/// pairs' of the largest magnitude; the runs' whole-span mean position NEES against χ²_3.
+/// `DROPSEEDS=a,b,…` the % inside without those runs; `PSCALE=i:f,…` (from `PSCALE_FROM` s,
+/// default 80) P's variance of state i scaled by f, its row and column by √f, before every
+/// NEES: the figure a filter whose σ there matched the errors, with the same correlations,
+/// would have; `PCORR=i:j:f,…` (from the same time) P's (i, j) covariance × f.
 #[test]
 #[ignore = "diagnostic: prints the 12-D NEES by window and 3-D block"]
 fn hold_nees_blocks() {
     use auvnav_model::metrics::stats::averaged_chi2_bounds;
+    use auvnav_model::nav::tight::RANGE_SCALE;
     let runs: u64 = env_or("RUNS", 20);
     let from: u64 = env_or("FROM", 1);
     let s = support::scenario_from_env();
@@ -1629,22 +1739,160 @@ fn hold_nees_blocks() {
     let drop_k: usize = env_or("DROP", 0);
     let mut per_run: Vec<(u64, Vec<[f64; 10]>)> = Vec::new();
     let mut run_steps: Vec<Vec<(usize, f64)>> = Vec::new();
+    // DROPSEEDS=a,b,…: the % inside without those runs
+    let drop_seeds: Vec<u64> = std::env::var("DROPSEEDS")
+        .ok()
+        .map(|v| v.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+        .unwrap_or_default();
+    let keep_steps = drop_k > 0 || !drop_seeds.is_empty();
+    // per step: Σ NEES of the 9 states without position, Σ position NEES (3-D)
+    let mut per_step_sub: Vec<(f64, f64)> = Vec::new();
+    // per step: Σ NEES12², Σ NEES9², Σ position NEES² (the spread across the runs)
+    let mut per_step_sq: Vec<[f64; 3]> = Vec::new();
+    // per window: (run, step) samples with the 12-D / position NEES beyond its single-run
+    // 2.5 % / 97.5 % quantiles [12 below, 12 above, 3 below, 3 above]; Σ z_i z_j and Σ ρ_P
+    // of (x, ψ), (y, ψ), (x, y)
+    let mut tails = vec![[0usize; 4]; w];
+    // per window: Σ of the 6 block pairs' cross terms (pos-att, pos-vel, pos-rate, att-vel,
+    // att-rate, vel-rate); from 100 s: Σ of every state pair's
+    let mut pair_terms = vec![[0.0f64; 6]; w];
+    let mut state_pairs = vec![0.0f64; 144];
+    let mut state_pairs_n = 0.0f64;
+    // per window: Σ z_a z_b and Σ ρ_P of (x, s), (y, s), (ψ, b_ψ), Σ z² of x, y, ψ, s, b_ψ, count
+    let mut corr_aug = vec![[0.0f64; 12]; w];
+    let pscale: Vec<(usize, f64)> = std::env::var("PSCALE")
+        .ok()
+        .map(|v| {
+            v.split(',')
+                .filter_map(|x| {
+                    let (i, f) = x.split_once(':')?;
+                    Some((i.trim().parse().ok()?, f.trim().parse().ok()?))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let pscale_from: f64 = env_or("PSCALE_FROM", 80.0);
+    let pcorr: Vec<(usize, usize, f64)> = std::env::var("PCORR")
+        .ok()
+        .map(|v| {
+            v.split(',')
+                .filter_map(|x| {
+                    let mut it = x.split(':').map(str::trim);
+                    Some((
+                        it.next()?.parse().ok()?,
+                        it.next()?.parse().ok()?,
+                        it.next()?.parse().ok()?,
+                    ))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let mut corr = vec![[0.0f64; 6]; w];
+    let [q12lo, q12hi] = averaged_chi2_bounds(12, 1);
+    let [q3lo, q3hi] = averaged_chi2_bounds(3, 1);
+    let mut run_pos_mean: Vec<f64> = Vec::new();
     for seed in from..from + runs {
+        let (mut pos_sum, mut pos_n) = (0.0f64, 0usize);
         let mut pr = vec![[0.0f64; 10]; w];
         let mut steps_of_run: Vec<(usize, f64)> = Vec::new();
         support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
             let Some(part) = (0..w).find(|&k| t >= edges[k] && t < edges[k + 1]) else {
                 return;
             };
+            let (_, ss) = m.simulation_mut().sensors().range_biases();
+            let [_, att, _] = m.simulation_mut().sensors().inertial_biases();
             let est = m.estimate();
             let tr = m.truth();
             let e = error(&tr.vehicle, &est.state);
-            let pc = &est.covariance;
+            // PSCALE: P's variances scaled by a factor per state from PSCALE_FROM s on (the
+            // NEES a filter whose σ there matched the errors would have), rows and columns by
+            // its square root
+            let mut pc_scaled: nalgebra::SMatrix<f64, 12, 12> = *est.covariance;
+            if t >= pscale_from {
+                for &(i, f) in &pscale {
+                    let r = f.sqrt();
+                    for j in 0..12 {
+                        pc_scaled[(i, j)] *= r;
+                        pc_scaled[(j, i)] *= r;
+                    }
+                }
+                for &(i, j, f) in &pcorr {
+                    pc_scaled[(i, j)] *= f;
+                    pc_scaled[(j, i)] *= f;
+                }
+            }
+            let pc = &pc_scaled;
             let ev = nalgebra::SVector::<f64, 12>::from_fn(|i, _| e[i]);
             let Some(inv) = pc.try_inverse() else {
                 return;
             };
             let nees = (ev.transpose() * inv * ev)[0];
+            if let Some(f) = m.navigator().augmented() {
+                // the range scale's and the AHRS ψ bias's error against position and ψ
+                let p = f.covariance();
+                let ea = [
+                    e[0],
+                    e[1],
+                    f.x[RANGE_SCALE] - ss,
+                    e[5],
+                    f.x[ATT_BIAS + 2] - att[2],
+                ];
+                let ia = [0usize, 1, RANGE_SCALE, 5, ATT_BIAS + 2];
+                for (k, (a, b)) in [(0usize, 2usize), (1, 2), (3, 4)].into_iter().enumerate() {
+                    let (sa, sb) = (p[(ia[a], ia[a])].sqrt(), p[(ia[b], ia[b])].sqrt());
+                    corr_aug[part][k] += ea[a] * ea[b] / (sa * sb);
+                    corr_aug[part][3 + k] += p[(ia[a], ia[b])] / (sa * sb);
+                    corr_aug[part][6 + k] += ea[a] * ea[a] / (sa * sa);
+                }
+                corr_aug[part][9] += ea[2] * ea[2] / p[(RANGE_SCALE, RANGE_SCALE)];
+                corr_aug[part][10] += ea[4] * ea[4] / p[(ATT_BIAS + 2, ATT_BIAS + 2)];
+                corr_aug[part][11] += 1.0;
+            }
+            let sub = |at: usize, d: usize| {
+                let pb = pc.view((at, at), (d, d)).into_owned();
+                let eb = ev.rows(at, d).into_owned();
+                pb.try_inverse()
+                    .map_or(f64::NAN, |i| (eb.transpose() * i * eb)[0])
+            };
+            let (n9, n3) = (sub(3, 9), sub(0, 3));
+            // the block pairs' cross terms: NEES of two blocks together minus each alone
+            let blk: [f64; 4] = std::array::from_fn(|b| sub(3 * b, 3));
+            let mut k = 0;
+            for a in 0..4 {
+                for b in a + 1..4 {
+                    let idx = [3 * a, 3 * a + 1, 3 * a + 2, 3 * b, 3 * b + 1, 3 * b + 2];
+                    let pab = nalgebra::SMatrix::<f64, 6, 6>::from_fn(|i, j| pc[(idx[i], idx[j])]);
+                    let eab = nalgebra::SVector::<f64, 6>::from_fn(|i, _| e[idx[i]]);
+                    if let Some(inv) = pab.try_inverse() {
+                        pair_terms[part][k] += (eab.transpose() * inv * eab)[0] - blk[a] - blk[b];
+                    }
+                    k += 1;
+                }
+            }
+            // the state pairs' cross terms (2-D NEES minus the two 1-D ones), from 100 s
+            if t >= 100.0 {
+                for i in 0..12 {
+                    for j in i + 1..12 {
+                        let (a, b, c) = (pc[(i, i)], pc[(j, j)], pc[(i, j)]);
+                        let det = a * b - c * c;
+                        let n2 = (b * e[i] * e[i] - 2.0 * c * e[i] * e[j] + a * e[j] * e[j]) / det;
+                        state_pairs[i * 12 + j] += n2 - e[i] * e[i] / a - e[j] * e[j] / b;
+                    }
+                }
+                state_pairs_n += 1.0;
+            }
+            pos_sum += n3;
+            pos_n += 1;
+            tails[part][0] += usize::from(nees < q12lo);
+            tails[part][1] += usize::from(nees > q12hi);
+            tails[part][2] += usize::from(n3 < q3lo);
+            tails[part][3] += usize::from(n3 > q3hi);
+            for (k, (i, j)) in [(0usize, 5usize), (1, 5), (0, 1)].into_iter().enumerate() {
+                let si = pc[(i, i)].sqrt();
+                let sj = pc[(j, j)].sqrt();
+                corr[part][k] += e[i] * e[j] / (si * sj);
+                corr[part][3 + k] += pc[(i, j)] / (si * sj);
+            }
             sums[part][0] += nees;
             pr[part][0] += nees;
             pr[part][5] += 1.0;
@@ -1661,7 +1909,7 @@ fn hold_nees_blocks() {
                     pr[part][1 + b] += nb;
                 }
             }
-            if drop_k > 0 {
+            if keep_steps {
                 steps_of_run.push((((t - CONVERGED_AFTER) / h).round() as usize, nees));
             }
             sums[part][5] += 1.0;
@@ -1676,7 +1924,19 @@ fn hold_nees_blocks() {
             per_step[k].0 = t;
             per_step[k].1 += nees;
             per_step[k].2 += 1;
+            if per_step_sub.len() <= k {
+                per_step_sub.resize(k + 1, (0.0, 0.0));
+            }
+            per_step_sub[k].0 += n9;
+            per_step_sub[k].1 += n3;
+            if per_step_sq.len() <= k {
+                per_step_sq.resize(k + 1, [0.0; 3]);
+            }
+            per_step_sq[k][0] += nees * nees;
+            per_step_sq[k][1] += n9 * n9;
+            per_step_sq[k][2] += n3 * n3;
         });
+        run_pos_mean.push(pos_sum / pos_n.max(1) as f64);
         per_run.push((seed, pr));
         run_steps.push(steps_of_run);
     }
@@ -1742,6 +2002,210 @@ fn hold_nees_blocks() {
         "all windows: {inside} of {steps} steps inside ({:.2} %)",
         100.0 * inside as f64 / steps.max(1) as f64
     );
+    // the same for the 9 states without position and for position alone (their own bounds)
+    for (label, d, pick) in [
+        ("without position (9-D)", 9usize, 0usize),
+        ("position (3-D)", 3, 1),
+    ] {
+        let (mut inside, mut below, mut above, mut steps) = (0usize, 0usize, 0usize, 0usize);
+        for (k, &(t, _, count)) in per_step.iter().enumerate() {
+            if count == 0 || t < edges[0] || t >= edges[w] {
+                continue;
+            }
+            let [lo, hi] = averaged_chi2_bounds(d, count);
+            let x = per_step_sub[k];
+            let mean = if pick == 0 { x.0 } else { x.1 } / count as f64;
+            steps += 1;
+            if mean < lo {
+                below += 1;
+            } else if mean > hi {
+                above += 1;
+            } else {
+                inside += 1;
+            }
+        }
+        let pct = |k: usize| 100.0 * k as f64 / steps.max(1) as f64;
+        println!(
+            "{label}: {inside} of {steps} steps inside ({:.2} %), below {:.1} %, above {:.1} %",
+            pct(inside),
+            pct(below),
+            pct(above)
+        );
+    }
+    // the single runs' tails against χ² (2.5 % each side if each step's NEES is χ²), and the
+    // error correlations against P's
+    for part in 0..w {
+        let n = sums[part][5];
+        if n == 0.0 {
+            continue;
+        }
+        let f = |k: usize| 100.0 * tails[part][k] as f64 / n;
+        let c = |k: usize| corr[part][k] / n;
+        println!(
+            "{:>4}-{:<4} s tails (% of run-steps; 2.5 expected): 12-D below {:.1} above {:.1} | position below {:.1} above {:.1} | corr errors / P: x-ψ {:+.3} / {:+.3}, y-ψ {:+.3} / {:+.3}, x-y {:+.3} / {:+.3}",
+            edges[part],
+            edges[part + 1].min(9999.0),
+            f(0),
+            f(1),
+            f(2),
+            f(3),
+            c(0),
+            c(3),
+            c(1),
+            c(4),
+            c(2),
+            c(5)
+        );
+    }
+    // per window: the runs' variance of each step's NEES ÷ χ²'s 2d (the bounds assume 1), its
+    // mean over the steps, and the % of steps inside that a mean of exactly d with that variance
+    // would give (the dispersion's share of what falls outside) and that χ²'s variance with the
+    // measured mean would give (the bias's share)
+    for part in 0..w {
+        let mut cells: Vec<String> = Vec::new();
+        for (label, d, pick) in [("12-D", 12usize, 0usize), ("9-D", 9, 1), ("pos", 3, 2)] {
+            let (mut ratio, mut p_disp, mut p_bias, mut steps) = (0.0f64, 0.0f64, 0.0f64, 0usize);
+            for (k, &(t, sum12, count)) in per_step.iter().enumerate() {
+                if count < 2 || t < edges[part] || t >= edges[part + 1] {
+                    continue;
+                }
+                let nn = count as f64;
+                let sum = match pick {
+                    0 => sum12,
+                    1 => per_step_sub[k].0,
+                    _ => per_step_sub[k].1,
+                };
+                let mean = sum / nn;
+                let var = (per_step_sq[k][pick] / nn - mean * mean) * nn / (nn - 1.0);
+                let df = d as f64;
+                let [lo, hi] = averaged_chi2_bounds(d, count);
+                let sd_mean = (var / nn).sqrt();
+                let sd_chi = (2.0 * df / nn).sqrt();
+                let inside = |mu: f64, sd: f64| {
+                    auvnav_model::nav::chi2::normal_cdf((hi - mu) / sd)
+                        - auvnav_model::nav::chi2::normal_cdf((lo - mu) / sd)
+                };
+                ratio += var / (2.0 * df);
+                p_disp += inside(df, sd_mean);
+                p_bias += inside(mean, sd_chi);
+                steps += 1;
+            }
+            let st = steps.max(1) as f64;
+            cells.push(format!(
+                "{label} var/2d {:.2}, inside if unbiased {:.0} %, if χ²-spread {:.0} %",
+                ratio / st,
+                100.0 * p_disp / st,
+                100.0 * p_bias / st
+            ));
+        }
+        println!(
+            "{:>4}-{:<4} s spread: {}",
+            edges[part],
+            edges[part + 1].min(9999.0),
+            cells.join(" | ")
+        );
+    }
+    for part in 0..w {
+        let n = sums[part][5].max(1.0);
+        let p = &pair_terms[part];
+        println!(
+            "{:>4}-{:<4} s block pairs' cross terms (0 if consistent): pos-att {:+.3} pos-vel {:+.3} pos-rate {:+.3} att-vel {:+.3} att-rate {:+.3} vel-rate {:+.3}",
+            edges[part],
+            edges[part + 1].min(9999.0),
+            p[0] / n,
+            p[1] / n,
+            p[2] / n,
+            p[3] / n,
+            p[4] / n,
+            p[5] / n
+        );
+    }
+    {
+        let mut v: Vec<(f64, usize, usize)> = (0..12)
+            .flat_map(|i| (i + 1..12).map(move |j| (i, j)))
+            .map(|(i, j)| (state_pairs[i * 12 + j] / state_pairs_n.max(1.0), i, j))
+            .collect();
+        v.sort_by(|a, b| b.0.abs().total_cmp(&a.0.abs()));
+        let top: Vec<String> = v
+            .iter()
+            .take(12)
+            .map(|(x, i, j)| format!("{}-{} {x:+.3}", names[*i], names[*j]))
+            .collect();
+        println!(
+            "state pairs' cross terms from 100 s, largest: {}",
+            top.join(", ")
+        );
+    }
+    for part in 0..w {
+        let c = &corr_aug[part];
+        let n = c[11].max(1.0);
+        println!(
+            "{:>4}-{:<4} s range scale s, AHRS b_ψ: corr errors / P x-s {:+.3} / {:+.3}, y-s {:+.3} / {:+.3}, ψ-b_ψ {:+.3} / {:+.3} | RMS z s {:.2} b_ψ {:.2}",
+            edges[part],
+            edges[part + 1].min(9999.0),
+            c[0] / n,
+            c[3] / n,
+            c[1] / n,
+            c[4] / n,
+            c[2] / n,
+            c[5] / n,
+            (c[9] / n).sqrt(),
+            (c[10] / n).sqrt()
+        );
+    }
+    {
+        // the runs' whole-span mean position NEES: a constant error would make it χ²_3
+        let mut v = run_pos_mean.clone();
+        v.sort_by(f64::total_cmp);
+        let nr = v.len().max(1) as f64;
+        let above = v.iter().filter(|&&x| x > q3hi).count();
+        let below = v.iter().filter(|&&x| x < q3lo).count();
+        let top: Vec<String> = per_run
+            .iter()
+            .zip(&run_pos_mean)
+            .filter(|(_, &m)| m > q3hi)
+            .map(|(r, m)| format!("{} ({m:.1})", r.0))
+            .collect();
+        println!(
+            "runs' mean position NEES: median {:.2}, {:.1} % above χ²_3's 97.5 % ({q3hi:.2}), {:.1} % below its 2.5 % ({q3lo:.3}); above: {}",
+            v[v.len() / 2],
+            100.0 * above as f64 / nr,
+            100.0 * below as f64 / nr,
+            top.join(", ")
+        );
+    }
+    if !drop_seeds.is_empty() {
+        let mut ps: Vec<(f64, usize)> = vec![(0.0, 0); per_step.len()];
+        for (i, steps) in run_steps.iter().enumerate() {
+            if drop_seeds.contains(&per_run[i].0) {
+                continue;
+            }
+            for &(k, nees) in steps {
+                ps[k].0 += nees;
+                ps[k].1 += 1;
+            }
+        }
+        let (mut inside, mut below, mut above, mut steps) = (0usize, 0usize, 0usize, 0usize);
+        for &(sum, count) in &ps {
+            if count == 0 {
+                continue;
+            }
+            let [lo, hi] = averaged_chi2_bounds(12, count);
+            let mean = sum / count as f64;
+            steps += 1;
+            if mean < lo {
+                below += 1;
+            } else if mean > hi {
+                above += 1;
+            } else {
+                inside += 1;
+            }
+        }
+        println!(
+            "without seeds {drop_seeds:?}: {inside} of {steps} inside ({:.2} %), below {below}, above {above}",
+            100.0 * inside as f64 / steps.max(1) as f64
+        );
+    }
     if per_run_k > 0 {
         let mean_of = |r: &[f64; 10], i: usize| r[i] / r[5].max(1.0);
         for part in 0..w {
@@ -2165,6 +2629,72 @@ fn hold_run_trace() {
             zb(CURRENT, c.x), zb(CURRENT + 1, c.y),
             ur, ur_hat / relative_surge_sigma(&f.x, &p),
             1e3 * pc[(4, 4)].sqrt(), 1e3 * pc[(5, 5)].sqrt(),
+        );
+    });
+}
+
+/// Prints one run (`SEED`) every `BIN` s (default 10) over `T0`..`T1` s (default 20–300): the
+/// 12-D and the position block's NEES, the north/east/down position error (m) and ÷ σ, each
+/// buoy's north/east position error (m, filter − truth) and range bias ÷ σ, the range scale
+/// s and the surface current ÷ σ, ψ and the AHRS ψ bias ÷ σ, and the vehicle's position
+/// error relative to the buoys' mean error (m; what the ranges see) — the runs `PERRUN`
+/// lists with the position block high. `SEED=92 cargo test --release -p auvnav-model --test
+/// hold_attitude -- --ignored --nocapture hold_position_trace`.
+#[test]
+#[ignore = "diagnostic: prints one run's position and buoy consistency over time"]
+fn hold_position_trace() {
+    use auvnav_model::nav::tight::{BUOY, RANGE_SCALE, SURFACE};
+    let seed: u64 = env_or("SEED", 1);
+    let (t0, t1, bin): (f64, f64, f64) =
+        (env_or("T0", 20.0), env_or("T1", 300.0), env_or("BIN", 10.0));
+    let s = support::scenario_from_env();
+    let mut cfg = NavConfig::both_modes(&s)[0].clone();
+    support::current_knobs(&mut cfg);
+    let every = (bin / MissionOptions::estimates_only().step)
+        .round()
+        .max(1.0) as u64;
+    support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
+        if t < t0 || t >= t1 || !((t * 50.0).round() as u64).is_multiple_of(every) {
+            return;
+        }
+        let est = m.estimate().clone();
+        let tr = m.truth().clone();
+        let e = error(&tr.vehicle, &est.state);
+        let [_, att, _] = m.simulation_mut().sensors().inertial_biases();
+        let (rb, ss) = m.simulation_mut().sensors().range_biases();
+        let Some(f) = m.navigator().augmented() else {
+            return;
+        };
+        let p = f.covariance();
+        let pc = &est.covariance;
+        let pp = pc.fixed_view::<3, 3>(0, 0).into_owned();
+        let ep = nalgebra::Vector3::new(e[0], e[1], e[2]);
+        let np = pp
+            .try_inverse()
+            .map_or(f64::NAN, |i| (ep.transpose() * i * ep)[0]);
+        let ev = nalgebra::SVector::<f64, 12>::from_fn(|i, _| e[i]);
+        let nees = pc
+            .try_inverse()
+            .map_or(f64::NAN, |inv| (ev.transpose() * inv * ev)[0]);
+        let z = |i: usize| e[i] / pc[(i, i)].sqrt();
+        let zb = |i: usize, truth: f64| (f.x[i] - truth) / p[(i, i)].sqrt();
+        let mut eb = [[0.0f64; 2]; 2];
+        for (b, row) in eb.iter_mut().enumerate() {
+            row[0] = f.x[BUOY + 3 * b] - tr.buoys[b].x;
+            row[1] = f.x[BUOY + 3 * b + 1] - tr.buoys[b].y;
+        }
+        let mean_b = [(eb[0][0] + eb[1][0]) / 2.0, (eb[0][1] + eb[1][1]) / 2.0];
+        println!(
+            "t {t:5.0} NEES {nees:6.2} pos {np:6.2} | eN {:+.3} eE {:+.3} eD {:+.3} m (z {:+5.2} {:+5.2} {:+5.2}, σN {:.3} σE {:.3}) | b0 {:+.3} {:+.3} b1 {:+.3} {:+.3} m (σ {:.3} {:.3} {:.3} {:.3}) β z {:+5.2} {:+5.2} s z {:+5.2} vs z {:+5.2} {:+5.2} | ψ {:+5.2} bψ {:+5.2} | rel N {:+.3} E {:+.3} | truth bψ {:+.1} mrad β {:+.3} {:+.3} m s {:+.0} ppm",
+            e[0], e[1], e[2], z(0), z(1), z(2), pc[(0, 0)].sqrt(), pc[(1, 1)].sqrt(),
+            eb[0][0], eb[0][1], eb[1][0], eb[1][1],
+            p[(BUOY, BUOY)].sqrt(), p[(BUOY + 1, BUOY + 1)].sqrt(),
+            p[(BUOY + 3, BUOY + 3)].sqrt(), p[(BUOY + 4, BUOY + 4)].sqrt(),
+            zb(BUOY + 2, rb[0]), zb(BUOY + 5, rb[1]), zb(RANGE_SCALE, ss),
+            zb(SURFACE, tr.current.x), zb(SURFACE + 1, tr.current.y),
+            z(5), zb(ATT_BIAS + 2, att[2]),
+            e[0] - mean_b[0], e[1] - mean_b[1],
+            1e3 * att[2], rb[0], rb[1], 1e6 * ss,
         );
     });
 }
