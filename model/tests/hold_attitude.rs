@@ -939,7 +939,11 @@
 //! (10 313 steps; 9-D 73.64 %): 80–100 s 0 % (q, r 1.07 / 1.14 there, the hold's factors
 //! too large for the deceleration), 100–120 s 38 %, 120–150 s 20 % (12.43, 12.58, above),
 //! 150–180 s 88 %, 180–240 s 94 %, 240–300 s 87 % (11.96–12.17), q–r +0.200 the largest
-//! cross term left.
+//! cross term left. The same from 100 s only (`PSCALE_FROM=100`; 80–100 s as shipped, 65 %):
+//! 78.29 % (10 961 steps; 9-D 76.26 %, 10.4 % below, 13.3 % above), below the 82.33 % as
+//! shipped, because 100–150 s go above (12.43, 12.58): even with q, r and θ–w matched the
+//! arrival and the second buoy's outage would sit above, so a fix of the rates must come with
+//! one of what lifts 100–150 s (the kink runs, the spread).
 //! Hypothesis: the same cause makes both, the stabilisers' remainder's rank-one Q on v, w, q, r
 //! at the white equivalent κ = τ (the thirteenth and fourteenth sessions' findings above): too
 //! much variance on the rates (the gyro holds their error, the closed-loop κ is 0.3–2 s) and,
