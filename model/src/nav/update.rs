@@ -797,26 +797,39 @@ fn update_upper_body<
     }
     // whole blocks of four rows within both the column (N rows) and W's (W rows)
     let full = W.min(N) / 4;
-    // the columns four at a time (`apply_quad`), where the column loop below (for the
-    // columns beyond the last whole group of four) loads each block of W again per column
-    // and recomputes its block count. The same operations per element as that loop (each
-    // element is its own chain of M fused multiply–adds): the same bits. One call per
-    // group with its index a literal: as a loop over the groups (not unrolled) each group's
-    // block count was computed at run time and tested after every block, ≈ 14 + 2 per
-    // block instructions a group (callgrind `cycle_ab cycle tight 20` 52.85 M → 51.89 M);
-    // here each group's blocks are straight-line code
-    const { assert!(L / 4 <= 10) };
+    // the columns four at a time: the four columns 4g..4g + 4 keep the same number of
+    // blocks (rows_kept(j).div_ceil(4) = max(g + 1, 3) for each of them, L ≥ NAV), so each block
+    // of W is loaded once for the four and their W_j stay in registers, where the column
+    // loop below (for the columns beyond the last whole group of four) loads each block of
+    // W again per column and recomputes its block count. The same operations per element
+    // as that loop (each element is its own chain of M fused multiply–adds): the same bits
     let quads = L / 4;
-    apply_quad::<N, L, W, M, 0>(ps, &w);
-    apply_quad::<N, L, W, M, 1>(ps, &w);
-    apply_quad::<N, L, W, M, 2>(ps, &w);
-    apply_quad::<N, L, W, M, 3>(ps, &w);
-    apply_quad::<N, L, W, M, 4>(ps, &w);
-    apply_quad::<N, L, W, M, 5>(ps, &w);
-    apply_quad::<N, L, W, M, 6>(ps, &w);
-    apply_quad::<N, L, W, M, 7>(ps, &w);
-    apply_quad::<N, L, W, M, 8>(ps, &w);
-    apply_quad::<N, L, W, M, 9>(ps, &w);
+    if let Some(cols) = ps.as_chunks_mut::<N>().0.get_mut(..4 * quads) {
+        for (g, quad) in cols.as_chunks_mut::<4>().0.iter_mut().enumerate() {
+            let mut wq = [[0.0f64; M]; 4];
+            for (c, wc) in wq.iter_mut().enumerate() {
+                for a in 0..M {
+                    wc[a] = w[a][4 * g + c];
+                }
+            }
+            let nq = rows_kept::<L>(4 * g).div_ceil(4).min(full);
+            debug_assert_eq!(nq, rows_kept::<L>(4 * g + 3).div_ceil(4).min(full));
+            for q in 0..nq {
+                for (col, wc) in quad.iter_mut().zip(&wq) {
+                    apply_block(col, &w, wc, q);
+                }
+            }
+            // rows kept beyond the whole blocks (only where L > 4·full: never for the
+            // default mode's bounds), element by element as below
+            if L > 4 * full {
+                for (c, (col, wc)) in quad.iter_mut().zip(&wq).enumerate() {
+                    if rows_kept::<L>(4 * g + c) > 4 * full {
+                        apply_rows(col, &w, wc, 4 * full..L);
+                    }
+                }
+            }
+        }
+    }
     for j in 4 * quads..L {
         let mut wj = [0.0f64; M];
         for a in 0..M {
@@ -834,47 +847,6 @@ fn update_upper_body<
     }
     add_gain(x, &w, &z, L);
     UpdateResult::Applied { nis, dof: M }
-}
-
-/// The apply of [`update_upper_body`] on the group of four columns 4G..4G + 4 (nothing
-/// for G ≥ L/4: the columns beyond the last whole group are the caller's loop): the four
-/// keep the same number of blocks (`rows_kept(j).div_ceil(4)` = max(G + 1, 3) for each,
-/// L ≥ NAV), so each block of W is loaded once for the four and their W_j stay in
-/// registers; each element its own chain of M fused multiply–adds, as in the column loop.
-#[inline(always)]
-fn apply_quad<const N: usize, const L: usize, const W: usize, const M: usize, const G: usize>(
-    ps: &mut [f64],
-    w: &[[f64; W]; M],
-) {
-    if G >= L / 4 {
-        return;
-    }
-    // whole blocks of four rows within both the column (N rows) and W's (W rows)
-    let full = W.min(N) / 4;
-    let cols = &mut ps[4 * G * N..4 * G * N + 4 * N];
-    let (quad, _) = cols.as_chunks_mut::<N>();
-    let mut wq = [[0.0f64; M]; 4];
-    for (c, wc) in wq.iter_mut().enumerate() {
-        for a in 0..M {
-            wc[a] = w[a][4 * G + c];
-        }
-    }
-    let nq = rows_kept::<L>(4 * G).div_ceil(4).min(full);
-    debug_assert_eq!(nq, rows_kept::<L>(4 * G + 3).div_ceil(4).min(full));
-    for q in 0..nq {
-        for (col, wc) in quad.iter_mut().zip(&wq) {
-            apply_block(col, w, wc, q);
-        }
-    }
-    // rows kept beyond the whole blocks (only where L > 4·full: never for the default
-    // mode's bounds), element by element as the column loop
-    if L > 4 * full {
-        for (c, (col, wc)) in quad.iter_mut().zip(&wq).enumerate() {
-            if rows_kept::<L>(4 * G + c) > 4 * full {
-                apply_rows(col, w, wc, 4 * full..L);
-            }
-        }
-    }
 }
 
 /// Component `a` of C = P Hᵀ for [`update_upper_select`]'s row pattern (`S`, `T` not
