@@ -2179,32 +2179,9 @@ fn hold_nees_blocks() {
         );
     }
     if !drop_seeds.is_empty() {
-        let mut ps: Vec<(f64, usize)> = vec![(0.0, 0); per_step.len()];
-        for (i, steps) in run_steps.iter().enumerate() {
-            if drop_seeds.contains(&per_run[i].0) {
-                continue;
-            }
-            for &(k, nees) in steps {
-                ps[k].0 += nees;
-                ps[k].1 += 1;
-            }
-        }
-        let (mut inside, mut below, mut above, mut steps) = (0usize, 0usize, 0usize, 0usize);
-        for &(sum, count) in &ps {
-            if count == 0 {
-                continue;
-            }
-            let [lo, hi] = averaged_chi2_bounds(12, count);
-            let mean = sum / count as f64;
-            steps += 1;
-            if mean < lo {
-                below += 1;
-            } else if mean > hi {
-                above += 1;
-            } else {
-                inside += 1;
-            }
-        }
+        let [inside, below, above, steps] = steps_inside_without(per_step.len(), &run_steps, |i| {
+            drop_seeds.contains(&per_run[i].0)
+        });
         println!(
             "without seeds {drop_seeds:?}: {inside} of {steps} inside ({:.2} %), below {below}, above {above}",
             100.0 * inside as f64 / steps.max(1) as f64
@@ -2269,32 +2246,8 @@ fn hold_nees_blocks() {
         };
         order.sort_by(|&a, &b| whole(b).total_cmp(&whole(a)));
         let dropped: Vec<usize> = order.iter().take(drop_k).copied().collect();
-        let mut ps: Vec<(f64, usize)> = vec![(0.0, 0); per_step.len()];
-        for (i, steps) in run_steps.iter().enumerate() {
-            if dropped.contains(&i) {
-                continue;
-            }
-            for &(k, nees) in steps {
-                ps[k].0 += nees;
-                ps[k].1 += 1;
-            }
-        }
-        let (mut inside, mut below, mut above, mut steps) = (0usize, 0usize, 0usize, 0usize);
-        for &(sum, count) in &ps {
-            if count == 0 {
-                continue;
-            }
-            let [lo, hi] = averaged_chi2_bounds(12, count);
-            let mean = sum / count as f64;
-            steps += 1;
-            if mean < lo {
-                below += 1;
-            } else if mean > hi {
-                above += 1;
-            } else {
-                inside += 1;
-            }
-        }
+        let [inside, below, above, steps] =
+            steps_inside_without(per_step.len(), &run_steps, |i| dropped.contains(&i));
         let seeds: Vec<String> = dropped
             .iter()
             .map(|&i| format!("{} ({:.1})", per_run[i].0, whole(i)))
@@ -2305,6 +2258,42 @@ fn hold_nees_blocks() {
             100.0 * inside as f64 / steps.max(1) as f64
         );
     }
+}
+
+/// The 12-D NEES's per-step verdict over the runs `skip` leaves out, the bounds at each step's
+/// new run count: [inside, below, above, steps] (`hold_nees_blocks`' `DROP` and `DROPSEEDS`).
+fn steps_inside_without(
+    n_steps: usize,
+    run_steps: &[Vec<(usize, f64)>],
+    skip: impl Fn(usize) -> bool,
+) -> [usize; 4] {
+    let mut ps: Vec<(f64, usize)> = vec![(0.0, 0); n_steps];
+    for (i, steps) in run_steps.iter().enumerate() {
+        if skip(i) {
+            continue;
+        }
+        for &(k, nees) in steps {
+            ps[k].0 += nees;
+            ps[k].1 += 1;
+        }
+    }
+    let [mut inside, mut below, mut above, mut steps] = [0usize; 4];
+    for &(sum, count) in &ps {
+        if count == 0 {
+            continue;
+        }
+        let [lo, hi] = auvnav_model::metrics::stats::averaged_chi2_bounds(12, count);
+        let mean = sum / count as f64;
+        steps += 1;
+        if mean < lo {
+            below += 1;
+        } else if mean > hi {
+            above += 1;
+        } else {
+            inside += 1;
+        }
+    }
+    [inside, below, above, steps]
 }
 
 /// Prints, per bin of `BIN` s (default 2.5) over `FROM`..`TO` s (default 80–160), pooled over
