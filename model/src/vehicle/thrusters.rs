@@ -146,12 +146,19 @@ fn derivative_bounds(a: &[f64; 6], m: f64, r: f64) -> [f64; 5] {
     }
     let b = b.map(f64::abs);
     let mut out = [0.0; 5];
+    // k!/(k − j)! for k ≤ 5, j ≤ 4 (exact small integers: the products they replace)
+    const FALLING: [[f64; 6]; 5] = [
+        [1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+        [0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
+        [0.0, 0.0, 2.0, 6.0, 12.0, 20.0],
+        [0.0, 0.0, 0.0, 6.0, 24.0, 60.0],
+        [0.0, 0.0, 0.0, 0.0, 24.0, 120.0],
+    ];
     for (j, o) in out.iter_mut().enumerate().skip(1) {
         // Σ_{k≥j} |b_k|·k!/(k − j)!·r^(k−j) by Horner in r
         let mut acc = 0.0;
         for k in (j..6).rev() {
-            let falling: f64 = ((k - j + 1)..=k).map(|i| i as f64).product();
-            acc = acc * r + b[k] * falling;
+            acc = acc * r + b[k] * FALLING[j][k];
         }
         *o = acc;
     }
