@@ -41,6 +41,22 @@ use thread_cpu::thread_cpu;
 mod workload;
 use workload::{cycle, field_config, warmed, warmed_with};
 
+/// The mission and output file of `dump` and `truth`: `SCENARIO MODE SEED FILE` from a[2..6].
+fn dump_mission(a: &[String]) -> (Mission, std::io::BufWriter<std::fs::File>) {
+    let scenario = match a[2].as_str() {
+        "field" => Scenario::field(),
+        _ => Scenario::paper(),
+    };
+    let cfg = NavConfig {
+        mode: mode_of(&a[3]),
+        ..NavConfig::tuned_for(&scenario)
+    };
+    let seed: u64 = a[4].parse().unwrap();
+    let m = Mission::new(&scenario, seed, &cfg, MissionOptions::estimates_only());
+    let out = std::io::BufWriter::new(std::fs::File::create(&a[5]).unwrap());
+    (m, out)
+}
+
 fn mode_of(s: &str) -> FilterMode {
     match s {
         "paper" => FilterMode::Paper,
@@ -198,19 +214,7 @@ fn main() {
             println!("{ms:.2}");
         }
         Some("dump") => {
-            let scenario = match a[2].as_str() {
-                "field" => Scenario::field(),
-                _ => Scenario::paper(),
-            };
-            let mode = mode_of(&a[3]);
-            let seed: u64 = a[4].parse().unwrap();
-            let cfg = NavConfig {
-                mode,
-                ..NavConfig::tuned_for(&scenario)
-            };
-            let opts = MissionOptions::estimates_only();
-            let mut m = Mission::new(&scenario, seed, &cfg, opts);
-            let mut out = std::io::BufWriter::new(std::fs::File::create(&a[5]).unwrap());
+            let (mut m, mut out) = dump_mission(&a);
             let mut k = 0u64;
             let put = |v: &[f64], out: &mut std::io::BufWriter<std::fs::File>| {
                 for x in v {
@@ -268,19 +272,7 @@ fn main() {
             );
         }
         Some("truth") => {
-            let scenario = match a[2].as_str() {
-                "field" => Scenario::field(),
-                _ => Scenario::paper(),
-            };
-            let mode = mode_of(&a[3]);
-            let seed: u64 = a[4].parse().unwrap();
-            let cfg = NavConfig {
-                mode,
-                ..NavConfig::tuned_for(&scenario)
-            };
-            let opts = MissionOptions::estimates_only();
-            let mut m = Mission::new(&scenario, seed, &cfg, opts);
-            let mut out = std::io::BufWriter::new(std::fs::File::create(&a[5]).unwrap());
+            let (mut m, mut out) = dump_mission(&a);
             let mut k = 0u64;
             while !m.finished() {
                 k += 1;
