@@ -41,8 +41,8 @@ use thread_cpu::thread_cpu;
 mod workload;
 use workload::{cycle, field_config, warmed, warmed_with};
 
-/// The mission and output file of `dump` and `truth`: `SCENARIO MODE SEED FILE` from a[2..6].
-fn dump_mission(a: &[String]) -> (Mission, std::io::BufWriter<std::fs::File>) {
+/// The scenario (`field`, else paper) of a[2] and the filter tuned for it in the mode of a[3].
+fn scenario_and_config(a: &[String]) -> (Scenario, NavConfig) {
     let scenario = match a[2].as_str() {
         "field" => Scenario::field(),
         _ => Scenario::paper(),
@@ -51,6 +51,12 @@ fn dump_mission(a: &[String]) -> (Mission, std::io::BufWriter<std::fs::File>) {
         mode: mode_of(&a[3]),
         ..NavConfig::tuned_for(&scenario)
     };
+    (scenario, cfg)
+}
+
+/// The mission and output file of `dump` and `truth`: `SCENARIO MODE SEED FILE` from a[2..6].
+fn dump_mission(a: &[String]) -> (Mission, std::io::BufWriter<std::fs::File>) {
+    let (scenario, cfg) = scenario_and_config(a);
     let seed: u64 = a[4].parse().unwrap();
     let m = Mission::new(&scenario, seed, &cfg, MissionOptions::estimates_only());
     let out = std::io::BufWriter::new(std::fs::File::create(&a[5]).unwrap());
@@ -190,14 +196,7 @@ fn main() {
             println!("{ns:.1}");
         }
         Some("mission") => {
-            let scenario = match a[2].as_str() {
-                "field" => Scenario::field(),
-                _ => Scenario::paper(),
-            };
-            let cfg = NavConfig {
-                mode: mode_of(&a[3]),
-                ..NavConfig::tuned_for(&scenario)
-            };
+            let (scenario, cfg) = scenario_and_config(&a);
             let seed: u64 = a[4].parse().unwrap();
             let reps: usize = a[5].parse().unwrap();
             let opts = MissionOptions::estimates_only();

@@ -2568,6 +2568,42 @@ fn edges_from_env(default: &[f64]) -> Vec<f64> {
         .unwrap_or_else(|| default.to_vec())
 }
 
+/// One run's trace of `hold_run_trace` and `hold_position_trace`: `SEED` (default 1), every
+/// `BIN` s over `T0`..`T1` s (default 20–300), the scenario of `SCENARIO` and the default
+/// mode's filter with the current's knobs.
+struct OneRunTrace {
+    seed: u64,
+    t0: f64,
+    t1: f64,
+    every: u64,
+    scenario: Scenario,
+    cfg: NavConfig,
+}
+
+impl OneRunTrace {
+    fn from_env(bin_default: f64) -> Self {
+        let bin: f64 = env_or("BIN", bin_default);
+        let scenario = support::scenario_from_env();
+        let mut cfg = NavConfig::both_modes(&scenario)[0].clone();
+        support::current_knobs(&mut cfg);
+        Self {
+            seed: env_or("SEED", 1),
+            t0: env_or("T0", 20.0),
+            t1: env_or("T1", 300.0),
+            every: (bin / MissionOptions::estimates_only().step)
+                .round()
+                .max(1.0) as u64,
+            scenario,
+            cfg,
+        }
+    }
+
+    /// Whether the step at `t` is one to print.
+    fn due(&self, t: f64) -> bool {
+        t >= self.t0 && t < self.t1 && ((t * 50.0).round() as u64).is_multiple_of(self.every)
+    }
+}
+
 /// Prints one run (`SEED`) every `BIN` s (default 1) over `T0`..`T1` s (default 20–300): the
 /// 12-D and the attitude block's NEES, each of φ θ ψ u v w q r's error ÷ σ, the AHRS bias
 /// on θ and ψ and the north/east current's error ÷ σ, the true u_r and the filter's û_r ÷ σ
@@ -2577,17 +2613,10 @@ fn edges_from_env(default: &[f64]) -> Vec<f64> {
 #[ignore = "diagnostic: prints one run's consistency over time"]
 fn hold_run_trace() {
     use auvnav_model::nav::tight::relative_surge_sigma;
-    let seed: u64 = env_or("SEED", 1);
-    let (t0, t1, bin): (f64, f64, f64) =
-        (env_or("T0", 20.0), env_or("T1", 300.0), env_or("BIN", 1.0));
-    let s = support::scenario_from_env();
-    let mut cfg = NavConfig::both_modes(&s)[0].clone();
-    support::current_knobs(&mut cfg);
-    let every = (bin / MissionOptions::estimates_only().step)
-        .round()
-        .max(1.0) as u64;
-    support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
-        if t < t0 || t >= t1 || !((t * 50.0).round() as u64).is_multiple_of(every) {
+    let trace = OneRunTrace::from_env(1.0);
+    let (s, cfg) = (&trace.scenario, &trace.cfg);
+    support::for_each_converged_mission_step(s, trace.seed, cfg, |t, m| {
+        if !trace.due(t) {
             return;
         }
         let est = m.estimate().clone();
@@ -2637,17 +2666,10 @@ fn hold_run_trace() {
 #[ignore = "diagnostic: prints one run's position and buoy consistency over time"]
 fn hold_position_trace() {
     use auvnav_model::nav::tight::{BUOY, RANGE_SCALE, SURFACE};
-    let seed: u64 = env_or("SEED", 1);
-    let (t0, t1, bin): (f64, f64, f64) =
-        (env_or("T0", 20.0), env_or("T1", 300.0), env_or("BIN", 10.0));
-    let s = support::scenario_from_env();
-    let mut cfg = NavConfig::both_modes(&s)[0].clone();
-    support::current_knobs(&mut cfg);
-    let every = (bin / MissionOptions::estimates_only().step)
-        .round()
-        .max(1.0) as u64;
-    support::for_each_converged_mission_step(&s, seed, &cfg, |t, m| {
-        if t < t0 || t >= t1 || !((t * 50.0).round() as u64).is_multiple_of(every) {
+    let trace = OneRunTrace::from_env(10.0);
+    let (s, cfg) = (&trace.scenario, &trace.cfg);
+    support::for_each_converged_mission_step(s, trace.seed, cfg, |t, m| {
+        if !trace.due(t) {
             return;
         }
         let est = m.estimate().clone();
