@@ -141,15 +141,9 @@ impl FilterModelBound {
         xa[tight::VERTICAL_CURRENT] = self.current.z;
         let sigma_u = tight::relative_surge_sigma(&xa, &self.b);
         let rot = tight::StepAttitude::of(&xa).rot;
-        let mu = xa[6] - (rot.transpose() * tight::current(&xa)).x;
-        let w = self
-            .spread
-            .step(mu, sigma_u, self.config.fin_remainder_tau, h);
+        let (w, spread) = self.spread.step_at(&xa, &rot, sigma_u, &self.config, h);
         self.process
-            .set_fin_speed_sigma(tight::fin_linearisation_sigma(
-                sigma_u,
-                w * tight::fin_remainder_spread(&self.config, &rot),
-            ));
+            .set_fin_speed_sigma(tight::fin_linearisation_sigma(sigma_u, spread));
         self.process
             .set_drag_sigma(tight::relative_velocity_sigma(&xa, &self.b));
         let (f, next) = self

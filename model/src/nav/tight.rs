@@ -925,6 +925,24 @@ impl Default for SpreadMemory {
 }
 
 impl SpreadMemory {
+    /// One step at the estimate `x` (R(η₂) = `rot`, σ of u_r `sigma_u`): û_r = u − (Rᵀc)_x
+    /// into [`step`](Self::step), and the share of [`fin_remainder_spread`] the window holds.
+    /// Returns (the weight, that share): the remainder takes the first, the stabilizers'
+    /// linearisation ([`fin_linearisation_sigma`]) the second — one call for the filter's
+    /// step and the filter-model bound's.
+    pub fn step_at(
+        &mut self,
+        x: &StateN,
+        rot: &nalgebra::Matrix3<f64>,
+        sigma_u: f64,
+        cfg: &NavConfig,
+        dt: f64,
+    ) -> (f64, f64) {
+        let mu = x[state::U] - (rot.transpose() * current(x)).x;
+        let w = self.step(mu, sigma_u, cfg.fin_remainder_tau, dt);
+        (w, w * fin_remainder_spread(cfg, rot))
+    }
+
     /// The weight after a step of `dt` s at û_r = `mu`, σ of u_r `sigma_u`, remainder time
     /// `tau` (`NavConfig::fin_remainder_tau`); the state unchanged where any is not finite
     /// and positive (σ_u, τ) or finite (μ, dt).
@@ -1682,11 +1700,7 @@ impl TightFilter {
         // (fin_linearisation_sigma); the spread's share the window holds (SpreadMemory) at
         // x̂_k|k, as the remainder below takes it
         let sigma_u = relative_surge_sigma_at(&self.p, &at.trig);
-        let spread = {
-            let mu = self.x[state::U] - (at.rot.transpose() * c).x;
-            let w = self.spread.step(mu, sigma_u, cfg.fin_remainder_tau, dt);
-            w * fin_remainder_spread(cfg, &at.rot)
-        };
+        let (_, spread) = self.spread.step_at(&self.x, &at.rot, sigma_u, cfg, dt);
         process.set_fin_speed_sigma(fin_linearisation_sigma(sigma_u, spread));
         // and the drag's x|x| under its σ of ν_r (vehicle::damping::expected_signed_square),
         // whose remainder the step's process noise carries (nav::process_noise)
