@@ -2,7 +2,7 @@
 //! (eq. 11, a degree-5 polynomial that is nearly even and never negative) made a force:
 //! signed, zero at code 0, one scale for the whole curve.
 
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, OnceLock};
 
 use nalgebra::{Matrix6, Vector3, Vector6};
 
@@ -43,9 +43,9 @@ pub struct Thrusters {
     /// Force of one thruster at code ±128, N.
     pub max_force: f64,
     poly: [f64; 6],
-    /// The inverse curve, tabulated for [`Thrusters::code_for_force`] (shared between the
-    /// thrusters of one curve: see `shared_table`).
-    table: Arc<InverseTable>,
+    /// The inverse curve, tabulated for [`Thrusters::code_for_force`]: built on the first
+    /// inversion, and shared with every clone of these thrusters.
+    table: CurveTable,
 }
 
 /// Bins of equal shape width in the inverse's table.
@@ -194,23 +194,55 @@ fn solve_shape(a: &[f64; 6], y: f64, c: f64, d: f64, y_prev: f64) -> (f64, f64) 
     (x, shape_without_constant(a, x).1)
 }
 
-/// The table of a curve, shared: built once and handed out again while the curve (its bits)
-/// is the last one asked for — a simulation, its controller and its navigator each build the
-/// same vehicle, and a Monte Carlo run builds them again.
-fn shared_table(a: &[f64; 6]) -> Arc<InverseTable> {
-    static LAST: Mutex<Option<([u64; 6], Arc<InverseTable>)>> = Mutex::new(None);
-    let key = a.map(f64::to_bits);
-    let Ok(mut last) = LAST.lock() else {
-        return Arc::new(InverseTable::new(a));
-    };
-    if let Some((k, table)) = last.as_ref() {
-        if *k == key {
-            return Arc::clone(table);
+/// The [`InverseTable`] of one `Thrusters`' curve, built on the first inversion (of these
+/// thrusters or of any clone of them) and shared by all of them through the `Arc`.
+///
+/// Why lazily and per curve: only a controller inverts (the truth, the navigator, the bounds
+/// and the tuning build vehicles of the same curve that never do), and the table costs
+/// ≈ 0.32 M instructions (≈ 0.5 % of a 300 s simulation) to build. Each `Thrusters::new`
+/// starts a table of its own, so two curves never share (or evict) one; no state outside
+/// the thrusters, no lock after the build (`OnceLock`: a load once built).
+#[derive(Clone, Default)]
+struct CurveTable(Arc<OnceLock<InverseTable>>);
+
+impl CurveTable {
+    /// The table of the curve `a` (the one these thrusters were built with), built now if
+    /// it is not yet.
+    #[inline(always)]
+    fn get(&self, a: &[f64; 6]) -> &InverseTable {
+        match self.0.get() {
+            Some(t) => t,
+            None => self.build(a),
         }
     }
-    let table = Arc::new(InverseTable::new(a));
-    *last = Some((key, Arc::clone(&table)));
-    table
+
+    /// [`CurveTable::get`]'s first call, out of line.
+    #[cold]
+    #[inline(never)]
+    fn build(&self, a: &[f64; 6]) -> &InverseTable {
+        self.0.get_or_init(|| InverseTable::new(a))
+    }
+}
+
+/// A function of the curve (which `Thrusters` compares): built or not, equal.
+impl PartialEq for CurveTable {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// Whether the table is built, not its 1 024 rows.
+impl std::fmt::Debug for CurveTable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.0.get() {
+            Some(t) => write!(
+                f,
+                "CurveTable(built: {} steps, bound {:e})",
+                t.steps, t.bound
+            ),
+            None => f.write_str("CurveTable(not built)"),
+        }
+    }
 }
 
 impl InverseTable {
@@ -329,13 +361,12 @@ impl Thrusters {
         // Surge force of the four aft thrusters at +128 per unit scale.
         let surge_per_scale: f64 = (0..4).map(|i| unit[(0, i)]).sum::<f64>() * shape_max;
         let scale = axial_drag_at_top_speed / surge_per_scale;
-        let table = shared_table(&p.thrust_polynomial);
         Self {
             unit,
             scale,
             max_force: scale * shape_max,
             poly: p.thrust_polynomial,
-            table,
+            table: CurveTable::default(),
         }
     }
 
@@ -418,7 +449,7 @@ impl Thrusters {
         if !force.is_finite() || force == 0.0 || !scaled {
             return 0.0;
         }
-        let tb = &self.table;
+        let tb = self.table.get(&self.poly);
         let target = (force.abs() / self.scale).min(tb.top);
         tb.code(&self.poly, target).copysign(force)
     }
@@ -428,7 +459,8 @@ impl Thrusters {
     /// ≤ 10⁻¹³ in every bin of the table (see [`Thrusters::code_for_force`]); (4, ∞) for a
     /// curve whose guess and Newton constant prove nothing (F′ not bounded away from 0).
     pub fn inversion_bound(&self) -> (u32, f64) {
-        (self.table.steps, self.table.bound)
+        let tb = self.table.get(&self.poly);
+        (tb.steps, tb.bound)
     }
 
     /// [`Thrusters::code_for_force`] of every force at once, the same numbers to the bit: the
@@ -451,8 +483,9 @@ impl Thrusters {
     pub fn codes_for_forces<const N: usize>(&self, forces: &[f64; N]) -> [f64; N] {
         #[cfg(target_arch = "x86_64")]
         if N <= avx::LANES && crate::simd::available() {
+            let tb = self.table.get(&self.poly);
             // SAFETY: the CPU supports AVX (checked at run time just above).
-            return unsafe { avx::codes_for_forces(self, forces) };
+            return unsafe { avx::codes_for_forces(self, tb, forces) };
         }
         self.codes_for_forces_portable(forces)
     }
@@ -461,7 +494,7 @@ impl Thrusters {
     // lanes index several arrays at once
     #[allow(clippy::needless_range_loop)]
     fn codes_for_forces_portable<const N: usize>(&self, forces: &[f64; N]) -> [f64; N] {
-        let tb = &self.table;
+        let tb = self.table.get(&self.poly);
         let a = &self.poly;
         let mut target = [0.0; N];
         let mut code = [0.0; N];
@@ -631,13 +664,15 @@ mod avx {
     /// `f64::clamp` become `min_pd`/`max_pd` with the operands ordered so that each returns
     /// what the comparison `clamp` makes would (`max_pd(lo, x)` is `lo > x ? lo : x`, which
     /// keeps x when x is NaN or a zero equal to lo), the branch on F′ > 0 a blend; padding
-    /// lanes hold zero forces, whose codes are dropped.
+    /// lanes hold zero forces, whose codes are dropped. `tb` is `th`'s table (taken by the
+    /// caller, so that this copy has no first-use branch).
     ///
     /// # Safety
     /// The CPU must support AVX.
     #[target_feature(enable = "avx")]
     pub(super) unsafe fn codes_for_forces<const N: usize>(
         th: &Thrusters,
+        tb: &super::InverseTable,
         forces: &[f64; N],
     ) -> [f64; N] {
         let mut codes = [0.0; N];
@@ -647,7 +682,6 @@ mod avx {
             // no thrust scale: every code is 0 (more lanes are never passed)
             return codes;
         }
-        let tb = &th.table;
         let a = &th.poly;
         let f = load_padded(forces);
         let zero = _mm256_setzero_pd();
@@ -758,6 +792,52 @@ mod tests {
         let p = VehicleParams::default();
         let d = DampingCoefficients::new(&p);
         Thrusters::new(&p, d.axial_drag(p.top_speed))
+    }
+
+    /// The inverse's table belongs to its thrusters: none is built until one inverts, a
+    /// clone shares its original's (one build for both, whichever inverts first), and
+    /// thrusters of another curve keep their own, so inverting with two curves in turn
+    /// gives each curve's codes (the same bits as thrusters that only ever saw their own).
+    #[test]
+    fn the_table_is_built_on_first_use_shared_by_clones_and_per_curve() {
+        let a = thrusters();
+        assert!(a.table.0.get().is_none(), "no inversion, no table");
+        let b = a.clone();
+        let _ = b.code_for_force(10.0);
+        assert!(
+            a.table.0.get().is_some(),
+            "the clone built the shared table"
+        );
+        assert!(Arc::ptr_eq(&a.table.0, &b.table.0));
+        let other_params = VehicleParams {
+            thrust_polynomial: {
+                let mut q = VehicleParams::default().thrust_polynomial;
+                q[1] *= 1.1;
+                q
+            },
+            ..VehicleParams::default()
+        };
+        let d = DampingCoefficients::new(&other_params);
+        let other = Thrusters::new(&other_params, d.axial_drag(other_params.top_speed));
+        assert!(!Arc::ptr_eq(&a.table.0, &other.table.0));
+        let (fresh_a, fresh_other) = (thrusters(), {
+            let d = DampingCoefficients::new(&other_params);
+            Thrusters::new(&other_params, d.axial_drag(other_params.top_speed))
+        });
+        for k in 0..200 {
+            let f = (k as f64 - 100.0) * 0.37;
+            assert_eq!(
+                a.code_for_force(f).to_bits(),
+                fresh_a.code_for_force(f).to_bits()
+            );
+            assert_eq!(
+                other.code_for_force(f).to_bits(),
+                fresh_other.code_for_force(f).to_bits()
+            );
+        }
+        assert_ne!(a.code_for_force(5.0), other.code_for_force(5.0));
+        assert_eq!(a, b, "built or not, thrusters of one curve compare equal");
+        assert_eq!(thrusters(), a);
     }
 
     #[test]
@@ -976,19 +1056,19 @@ mod tests {
             }
             0.5 * (lo + hi)
         };
-        let h = t.table.top / BINS as f64;
+        let h = t.table.get(&t.poly).top / BINS as f64;
         let targets = (0..=128 * 256)
             .map(|k| {
                 shape_without_constant(&t.poly, k as f64 / 256.0)
                     .0
-                    .min(t.table.top)
+                    .min(t.table.get(&t.poly).top)
             })
             .chain((0..=BINS).flat_map(|b| [b as f64 * h, (b as f64 * h).next_up()]));
         let mut worst = 0.0f64;
         for y in targets {
             let force = y * t.scale;
             let got = t.code_for_force(force);
-            let target = (force / t.scale).min(t.table.top);
+            let target = (force / t.scale).min(t.table.get(&t.poly).top);
             let c = if target > 0.0 { reference(target) } else { 0.0 };
             worst = worst.max((got - c).abs());
         }
