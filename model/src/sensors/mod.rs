@@ -165,19 +165,7 @@ impl SensorSuite {
     /// samples at one instant, five to eight of them.
     #[inline]
     pub fn next_due(&self) -> (f64, u8) {
-        let times = EMISSION_ORDER.map(|c| self.clock(c).next_time());
-        // the minimum as `next` finds it (the first of equal times; never NaN)
-        let mut t = times[0];
-        for &ti in &times[1..] {
-            if ti < t {
-                t = ti;
-            }
-        }
-        let mut due = 0u8;
-        for (i, &ti) in times.iter().enumerate() {
-            due |= u8::from(ti == t) << i;
-        }
-        (t, due)
+        earliest(&EMISSION_ORDER.map(|c| self.clock(c).next_time()))
     }
 
     /// Takes channel `c`'s pending sample of `world`, pushes it (or, for buoys, one per buoy)
@@ -341,6 +329,71 @@ impl crate::simd::Kernel for EmitDue<'_, '_> {
             }
         }
         dropped
+    }
+}
+
+/// The least of the clocks' times and the mask of the times equal to it (bit i: `times[i]`),
+/// as a scan for the first strictly smaller time and a compare of each finds them.
+///
+/// On x86-64 through SSE2 (the baseline, no run-time check): the minimum of the four pairs'
+/// minima, then four equality compares and their sign masks (≈ 20 instructions, where the
+/// scan's serial compares and the mask's eight shifted bits took ≈ 90 a step). The same
+/// value and mask: a clock's time is k/rate with k ≥ 1 and rate finite and positive, or +∞
+/// (a disabled clock), so never NaN or zero, and for such values `min` is associative and
+/// commutative and its result is one of the times, the one the scan keeps (a test compares
+/// the two forms, ties and infinities included).
+#[inline(always)]
+pub(crate) fn earliest(times: &[f64; Channel::COUNT]) -> (f64, u8) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        earliest_sse2(times)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        earliest_scan(times)
+    }
+}
+
+/// [`earliest`] as a scan (the reference, and the form off x86-64).
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+pub(crate) fn earliest_scan(times: &[f64; Channel::COUNT]) -> (f64, u8) {
+    let mut t = times[0];
+    for &ti in &times[1..] {
+        if ti < t {
+            t = ti;
+        }
+    }
+    let mut due = 0u8;
+    for (i, &ti) in times.iter().enumerate() {
+        due |= u8::from(ti == t) << i;
+    }
+    (t, due)
+}
+
+/// [`earliest`] with SSE2, two times to a register.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+#[allow(
+    unsafe_code,
+    reason = "SSE2 intrinsics (the x86-64 baseline) on a local array"
+)]
+fn earliest_sse2(times: &[f64; Channel::COUNT]) -> (f64, u8) {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 is part of the x86-64 baseline; the loads read `times`' eight elements.
+    unsafe {
+        let p = times.as_ptr();
+        let a = [
+            _mm_loadu_pd(p),
+            _mm_loadu_pd(p.add(2)),
+            _mm_loadu_pd(p.add(4)),
+            _mm_loadu_pd(p.add(6)),
+        ];
+        let m = _mm_min_pd(_mm_min_pd(a[0], a[1]), _mm_min_pd(a[2], a[3]));
+        let m = _mm_min_pd(m, _mm_unpackhi_pd(m, m));
+        let t = _mm_unpacklo_pd(m, m);
+        let bits = |i: usize| _mm_movemask_pd(_mm_cmpeq_pd(a[i], t)) << (2 * i);
+        let due = bits(0) | bits(1) | bits(2) | bits(3);
+        (_mm_cvtsd_f64(t), due as u8)
     }
 }
 

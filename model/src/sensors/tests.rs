@@ -518,3 +518,41 @@ fn emit_due_avx_copy_is_the_baseline_bit_for_bit() {
     crate::simd::assert_same_bytes(&out_a, &out_b);
     crate::simd::assert_same_bytes(&a, &b);
 }
+
+/// `earliest` (SSE2 on x86-64) is the scan it replaced, value bits and mask: 200 000 seeded
+/// sets of eight clock times — k/rate at the shipped and odd rates, repeated times (ties of
+/// two to eight), +∞ for disabled clocks, all disabled — give the same minimum and bits.
+#[test]
+fn earliest_is_the_scan_bit_for_bit() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(61);
+    let rates = [50.0, 25.0, 1.0, 40.0, 7.0, 3.0, 0.3, 100.0, 1e-3, 1e9];
+    for n in 0..200_000u32 {
+        let mut times = [0.0f64; Channel::COUNT];
+        for t in times.iter_mut() {
+            *t = match rng.gen_range(0..10) {
+                0 => f64::INFINITY,
+                1..=3 => (rng.gen_range(1..50u32)) as f64 / 50.0,
+                _ => {
+                    let rate = rates[rng.gen_range(0..rates.len())];
+                    rng.gen_range(1..100_000u32) as f64 / rate
+                }
+            };
+        }
+        if n % 7 == 0 {
+            // ties: copy one time over others
+            let v = times[rng.gen_range(0..Channel::COUNT)];
+            for t in times.iter_mut() {
+                if rng.gen_bool(0.5) {
+                    *t = v;
+                }
+            }
+        }
+        if n % 1000 == 0 {
+            times = [f64::INFINITY; Channel::COUNT];
+        }
+        let (ta, ma) = earliest(&times);
+        let (tb, mb) = earliest_scan(&times);
+        assert_eq!((ta.to_bits(), ma), (tb.to_bits(), mb), "{times:?}");
+    }
+}
