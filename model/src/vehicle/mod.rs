@@ -180,6 +180,7 @@ impl Vehicle {
 
     /// Body-frame forces and moments τ = T(code)·u, eqs. (4), (8)–(11), for the six thruster
     /// codes in [-128, 128] (full load u = 1).
+    #[inline]
     pub fn thrust(&self, codes: &[f64; 6]) -> Vector6<f64> {
         self.thrusters.tau(codes)
     }

@@ -387,8 +387,27 @@ impl Thrusters {
 
     /// τ = T(code)·u with full load u = 1, eqs. (4), (9): [`Thrusters::unit_times`] of
     /// [`Thrusters::forces`].
+    ///
+    /// Through one AVX copy of both where the CPU has AVX (one run-time check and one call
+    /// a τ, the forces kept in registers between them), the same operations, the same bits.
     #[inline]
+    #[allow(
+        unsafe_code,
+        reason = "the AVX copy of the thrust curve and allocation, called after a run-time CPU check"
+    )]
     pub fn tau(&self, codes: &[f64; 6]) -> Vector6<f64> {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::available() {
+            // SAFETY: the CPU supports AVX (checked at run time just above).
+            return Vector6::from(unsafe { avx::tau(self, codes) });
+        }
+        self.tau_portable(codes)
+    }
+
+    /// [`Thrusters::tau`] without the AVX copy, out of line (so that the AVX path's caller
+    /// does not save the registers this one needs).
+    #[inline(never)]
+    fn tau_portable(&self, codes: &[f64; 6]) -> Vector6<f64> {
         self.unit_times(&self.forces(codes))
     }
 
@@ -558,6 +577,7 @@ mod avx {
     /// rule from 0 as `polynomial` folds it, first product included; v = F(|c|) − F(0);
     /// v for c > 0, −v for c < 0, 0 otherwise, so a NaN code gives 0) and the scale's product.
     #[target_feature(enable = "avx")]
+    #[inline]
     pub(super) fn forces(th: &Thrusters, codes: &[f64; 6]) -> [f64; 6] {
         let c = load_padded(codes);
         let zero = _mm256_setzero_pd();
@@ -585,6 +605,7 @@ mod avx {
     /// `unit · f` as nalgebra computes it (y = t₁f₁, then y ← t_j f_j + y for j = 2…6, row
     /// by row), rows 0–3 in one register and rows 4–5 in a half one.
     #[target_feature(enable = "avx")]
+    #[inline]
     pub(super) fn unit_times(unit: &Matrix6<f64>, f: &[f64; 6]) -> [f64; 6] {
         let m = unit.as_slice();
         // SAFETY: column j of the column-major 6 × 6 is m[6j..6j + 6]; the loads read
@@ -610,6 +631,12 @@ mod avx {
             _mm_storeu_pd(out.as_mut_ptr().add(4), low);
         }
         out
+    }
+
+    /// [`Thrusters::tau`]: [`unit_times`] of [`forces`] in one AVX function.
+    #[target_feature(enable = "avx")]
+    pub(super) fn tau(th: &Thrusters, codes: &[f64; 6]) -> [f64; 6] {
+        unit_times(&th.unit, &forces(th, codes))
     }
 
     /// The most forces one call inverts: two registers of four.
