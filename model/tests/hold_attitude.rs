@@ -954,6 +954,75 @@
 //! best, not re-measured here), and the spread's excess (the kink runs) stays either way.
 //! No second FILTER-CHANGE: the four runs need none, and no physically derived fix of the bias
 //! was ready to measure by 13:15.
+//!
+//! # Kept: the yaw row's remainder towards the gyro's closed loop by the slope's square (eighteenth session, on 7991b72)
+//!
+//! The hypothesis above tested on today's filter: the fifteenth session's switches (the
+//! closed-loop κ blended on the rate rows, `KMODE`/`KROWS`/`KPOW`; the heave row's κ_w, `KW`;
+//! the w row's cross terms × c, `PFINC`) re-written on 7991b72 (prototype branch
+//! `fin-combo2-proto`, e303a27; `PGEPS` 0bf8ae5), no shaping state. `RUNS=200
+//! EDGES=20,80,100,120,150,180,240,300 nice -n 10 cargo test --release -p auvnav-model --test
+//! hold_attitude -- --ignored --nocapture hold_nees_blocks` (`FROM=201`; `FROM=401 RUNS=600`;
+//! `RUNS=1000`), 12-D NEES steps inside of 14 000 (%):
+//!
+//! | | 1–200 | 201–400 | pooled 1–400 | 401–1 000 | 1 000 runs |
+//! |---|---|---|---|---|---|
+//! | as shipped | 12 732 (90.94) | 12 049 (86.06) | 88.50 | 12 650 (90.36) | 11 526 (82.33) |
+//! | as shipped, g × (1 ± 10⁻¹²), × (1 + 10⁻⁶), × (1 + 10⁻⁴) (`PGEPS`) | 12 732 (90.94) | 12 049 (86.06) | | | |
+//! | r: κ_cl by \|s\| at σ_e (`KMODE=2 KPOW=1 KROWS=2`) | 12 584 (89.89) | 12 555 (89.68) | 89.79 | 9 488 (67.77) | |
+//! | **r: κ_cl by s² at σ_e (`KMODE=2 KPOW=2 KROWS=2`; kept)** | **12 706 (90.76)** | **12 430 (88.79)** | **89.77** | **12 777 (91.26)** | **11 650 (83.21)** |
+//! | r: κ_cl by s² at σ_u (`KMODE=1 KPOW=2 KROWS=2`) | 12 738 (90.99) | 12 336 (88.11) | 89.55 | 8 575 (61.25) | |
+//! | q and r: κ_cl by \|s\| at σ_e (`KROWS=3`) | 12 823 (91.59) | 11 377 (81.26) | 86.43 | | |
+//! | r by \|s\| at σ_e + the w row's cross terms × 0.8 (`PFINC=0.8`) | 4 680 (33.43) | | | | |
+//! | the heave row's κ_w = 1/(1/τ + c_w/2) (`KW=1`) | 12 158 (86.84) | | | | |
+//! | s² at σ_e on r only where F gives yaw no stiffness (`fin-yawloop-proto` 2bf0413) | 12 753 (91.09) | 12 154 (86.81) | 88.95 | 12 469 (89.06) | 11 532 (82.37) |
+//!
+//! κ_cl = 1/(1/τ + β/2), β = λ + P_rr/R_r (the gyro's scalar Kalman–Bucy loop, as in the
+//! fourteenth session's section), blended as κ = w·κ_cl + (1 − w)·κ_row, κ_row the row's
+//! κ as shipped (τ on yaw, or the restored value where F gives yaw a stiffness −∂ṙ/∂ψ > 0, the
+//! current's weathervaning: the last row leaves those steps out and loses 2–3 points on
+//! seeds 201–1 000, so they matter). Per window, 12-D NEES (% inside), 20–80 / 80–100 / 100–120
+//! / 120–150 / 150–180 / 180–240 / 240–300 s:
+//! - seeds 1–200 as shipped 12.02 (96) / 11.64 (78) / 11.81 (90) / 12.18 (96) / 12.02 (99) /
+//!   11.92 (96) / 11.63 (80); s² at σ_e 12.03 (95) / 11.62 (78) / 11.77 (87) / 12.13 (96) /
+//!   11.99 (99) / 11.92 (95) / 11.62 (80);
+//! - seeds 201–400 as shipped 12.15 (97) / 11.60 (87) / 11.93 (79) / 12.15 (83) / 11.70 (87) /
+//!   11.76 (87) / 11.62 (77); s² at σ_e 12.17 (97) / 11.63 (91) / 11.87 (93) / 12.07 (94) /
+//!   11.69 (87) / 11.76 (88) / 11.62 (78);
+//! - seeds 401–1 000 as shipped 11.98 (99) / 11.90 (93) / 11.86 (93) / 12.28 (67) / 12.07 (93) /
+//!   11.93 (94) / 12.00 (87); s² at σ_e 11.98 (99) / 11.89 (92) / 11.84 (91) / 12.22 (79) /
+//!   12.06 (94) / 11.96 (94) / 12.00 (86);
+//! - 1 000 runs as shipped (section above) 97 / 65 / 80 / 59 / 92 / 91 / 73 %; s² at σ_e 96 /
+//!   60 / 78 / 71 / 93 / 92 / 72 % (12.03, 11.78, 11.83, 12.17, 11.97, 11.91, 11.85).
+//!
+//! What it answers:
+//! - **The hypothesis is not confirmed in this form.** The rates' bias does not move: q, r at
+//!   0.74–0.85 / 0.73–0.86 of their σ after 80 s with the blend (four seed sets), 0.76–0.85 /
+//!   0.73–0.85 as shipped (1–200, 401–1 000); θ–w +0.460 at 1 000 runs (+0.477 as shipped), +0.464 on 201–400 (+0.484).
+//!   The blend acts where the slope holds u_r's sign, where Var e is small, so it cannot
+//!   change r where the remainder sets P_rr (the kink). With the w row's cross terms × 0.8 the
+//!   θ–w tie goes (+0.138) and the 12-D NEES goes below everywhere (33 %): the two do not go
+//!   together under a white remainder.
+//! - What the blend does change is the tail above: the arrival and the second buoy's outage,
+//!   100–150 s (seeds 201–400 79 / 83 → 93 / 94 %; 401–1 000 120–150 s 67 → 79 %, 33 → 21 %
+//!   above; 1 000 runs 59 → 71 %), at a cost in the deceleration (1 000 runs 80–100 s 65 → 60 %).
+//! - The weight is a choice, not a derivation: s² (the share of u_r's variance |u_r| passes
+//!   linearly) at σ_e (the σ Var e is taken at) against \|s\| or σ_u, chosen on 1–400 pooled
+//!   (\|s\| 89.79 %, s² 89.77 %, but \|s\| fails seeds 1–200's 90 %). The held-out check
+//!   is the warning: \|s\| at σ_e and s² at σ_u, larger weights, let three runs of 401–1 000
+//!   run away in the hold (seeds 957, 662, 635: 180–240 s 12-D NEES 633 / 146 / 107, u at
+//!   14.3 / 8.7 / 6.1 of its σ, the velocity block 222 / 84 / 52; as shipped 16.8 / 24.5 /
+//!   19.0), the thirteenth session's mechanism (the rate's κ at the closed loop lets the yaw
+//!   moment inform u_r). At s² at σ_e the same seeds give 17.4 / 23.5 / 23.2: inside, but the
+//!   margin to that failure is one step of the weight. Not derived either: what the blend's
+//!   weight should be at all (the closed loop κ_cl itself is).
+//! - The figures are deterministic, not a reshuffled sample: g × (1 ± 10⁻¹²) up to × (1 + 10⁻⁴)
+//!   gives the shipped step counts exactly, so a difference between rows is the rule's.
+//!
+//! Kept (`nav::tight::filter_fin_remainder`'s yaw row; the filter and the filter-model bound;
+//! no new state or serialized field): it meets the decision rule (seeds 1–200 ≥ 90 %, 201–400
+//! above 86.06 %, 401–1 000 not below as shipped, 1 000 runs above 82.33 %; the other rows
+//! below), by margins of 0.2–2.7 points on the NEES.
 
 mod support;
 
