@@ -2282,7 +2282,9 @@ mod tests {
             let filter = filter_fin_remainder(&x, &p, &vehicle, &f, &cfg, 1.0);
             assert_eq!(
                 bits(filter),
-                bits(fin_remainder_at(&x, &vehicle, &f, 30.0, wide, 0.0, &at.rot, None))
+                bits(fin_remainder_at(
+                    &x, &vehicle, &f, 30.0, wide, 0.0, &at.rot, None
+                ))
             );
             let (with, without) = (
                 filter.unwrap(),
@@ -2481,8 +2483,7 @@ mod tests {
             let w = SpreadMemory::default().step(mu, sigma_u, cfg.fin_remainder_tau, dt);
             let spread = w * fin_remainder_spread(&cfg, &at.rot);
             let tau_e = cfg.fin_remainder_tau;
-            let at_f1 =
-                fin_remainder_at(
+            let at_f1 = fin_remainder_at(
                 &before,
                 p1.vehicle(),
                 &f1,
