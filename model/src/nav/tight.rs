@@ -1100,6 +1100,7 @@ pub fn fin_remainder_spread(cfg: &NavConfig, rot: &nalgebra::Matrix3<f64>) -> f6
 /// ([`yaw_rate_gain`]; `None`: the yaw row's κ without the gyro's loop) given (the prediction
 /// step has them already).
 #[inline]
+#[allow(clippy::too_many_arguments)]
 fn fin_remainder_at(
     x: &StateN,
     vehicle: &crate::vehicle::Vehicle,
