@@ -1022,7 +1022,14 @@
 //! Kept (`nav::tight::filter_fin_remainder`'s yaw row; the filter and the filter-model bound;
 //! no new state or serialized field): it meets the decision rule (seeds 1–200 ≥ 90 %, 201–400
 //! above 86.06 %, 401–1 000 not below as shipped, 1 000 runs above 82.33 %; the other rows
-//! below), by margins of 0.2–2.7 points on the NEES.
+//! below), by margins of 0.2–2.7 points on the NEES. The other rows, on the change:
+//! `RUNS=200 … field_divergence -- --ignored --nocapture field_monte_carlo` 12-D NEES 91 %
+//! (11.877, 8 % below, 1 % above; consistent), position NEES 98 % after 20 s (3.069; 99 % whole
+//! run), NIS 92–95 %, RMSE/PCRLB 1.012 / 1.027 / 1.021, 0 divergent, largest horizontal error
+//! 0.934 m; survey (`nice -n 10 cargo run --release -p xtask -- demo --scenario survey --runs
+//! 20 --no-fmu`) 0.99 / 1.01 / 1.01 × PCRLB, NEES 96 / 92 % (11.609; 11.600 before), NIS 94 %,
+//! 0 / 20; paper-disturbed (`--scenario paper-disturbed`) 1.03 / 1.00 / 1.02 × PCRLB (x 1.04
+//! before), NEES 95 / 86 %, NIS 95 %, 0 / 20.
 
 mod support;
 
