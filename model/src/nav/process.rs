@@ -1126,9 +1126,13 @@ pub(crate) fn predict_covariance_kernel<
             heun_fd::<11, { F_ZERO_ROWS[11] }>(f, h, dt),
         ];
     } else {
-        for (k, fk) in fd.iter_mut().enumerate() {
-            for r in 0..12 {
-                fk[r] = f[(r, k + 3)] * dt;
+        // column k + 3 of F is contiguous: one slice per column (through the matrix's
+        // checked index, element by element, these 108 products were ≈ 330 scalar
+        // instructions a paper-mode prediction, callgrind)
+        let fs = f.as_slice();
+        for (fk, col) in fd.iter_mut().zip(fs[36..].chunks_exact(12)) {
+            for (o, v) in fk.iter_mut().zip(col) {
+                *o = v * dt;
             }
         }
     }
