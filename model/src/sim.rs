@@ -404,7 +404,8 @@ impl Simulation {
     }
 
     /// RK4 from t_n with the codes and thrust noise of t_n, and the current at the vehicle of
-    /// each half step (see [`Simulation::held_inputs`]).
+    /// each half step (see [`Simulation::held_inputs`]); the fused step
+    /// ([`Vehicle::rk4_step_truth`]).
     fn integrate(&mut self) -> State12 {
         let h = self.scenario.step;
         let cv = self.held_inputs();
@@ -414,7 +415,7 @@ impl Simulation {
             None => EulerTrig::new(x[3], x[4], x[5]),
         };
         self.vehicle
-            .rk4_step_halves(x, &t, &self.tau, [&cv[0], &cv[1]], h)
+            .rk4_step_truth(x, &t, &self.tau, [&cv[0], &cv[1]], h)
     }
 
     /// The inputs held over the step from t_n (zero-order holds): τ (left in `self.tau`) of

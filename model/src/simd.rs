@@ -38,6 +38,37 @@ pub(crate) fn with_avx<K: Kernel>(k: K) -> K::Out {
     k.run::<false>()
 }
 
+/// `k.run()` compiled for AVX and FMA where the CPU has both (the kernel's `mul_add`s then
+/// one instruction each; elsewhere the library's `fma`: the same bits).
+#[inline(always)]
+pub(crate) fn with_avx_fma<K: Kernel>(k: K) -> K::Out {
+    #[cfg(target_arch = "x86_64")]
+    if available_fma() {
+        #[allow(
+            unsafe_code,
+            reason = "the AVX and FMA copy of a kernel, called after the run-time CPU check"
+        )]
+        // SAFETY: the CPU supports AVX and FMA (checked at run time just above).
+        return unsafe { run_avx_fma(k) };
+    }
+    k.run::<false>()
+}
+
+/// True when the CPU has AVX and FMA.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn available_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx") && std::arch::is_x86_feature_detected!("fma")
+}
+
+/// [`with_avx_fma`]'s AVX and FMA copy of `k`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,fma")]
+#[inline(never)]
+fn run_avx_fma<K: Kernel>(k: K) -> K::Out {
+    k.run::<true>()
+}
+
 /// True when the CPU has AVX (x86-64, detected once at run time and cached by std).
 #[cfg(target_arch = "x86_64")]
 #[inline]

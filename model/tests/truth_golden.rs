@@ -27,6 +27,12 @@
 //! exact inverse). Over the four 300 s missions of `cycle_ab truth` (paper and field, both
 //! filter modes, seeds 1 and 7) the codes moved by at most 4.4·10⁻¹², the true position by
 //! 1.4·10⁻¹⁴ m and the estimates by 7.1·10⁻¹⁴ m.
+//!
+//! Re-pinned a fourth time on purpose, a rounding-level change: the truth's RK4 step
+//! (`Vehicle::rk4_step_truth`) and the controller's inversion (its cubic guess and Newton
+//! steps) take fused multiply–adds where a product meets a sum. Over the four 300 s
+//! missions of `cycle_ab truth` / `dump` the true position moved by at most 1.4·10⁻¹⁴ m,
+//! the codes by 5.1·10⁻¹³ and the estimates by 4.3·10⁻¹⁴ m.
 
 use auvnav_model::scenario::Scenario;
 use auvnav_model::sim::Simulation;
@@ -75,8 +81,8 @@ fn paper_and_field_streams_are_pinned() {
     assert_eq!(field, FIELD);
 }
 
-const PAPER: u64 = 0x5b57_0eca_b8fb_ab35;
-const FIELD: u64 = 0xe324_b6ae_df6e_7e58;
+const PAPER: u64 = 0xe099_97ed_be7d_169d;
+const FIELD: u64 = 0xfc06_1775_5f46_3d47;
 
 /// An explicit all-zero `[disturbance]` section is the absent one, bit for bit, and a disturbed
 /// truth is seeded: the same seed gives the same numbers, another seed others.

@@ -108,7 +108,7 @@ impl DampingCoefficients {
                 self.k_lateral * self.signed_square(2, v1.z).0,
             ]
         };
-        self.assemble(kf, drag, v1, v2)
+        self.assemble::<false>(kf, drag, v1, v2)
     }
 
     /// True when [`Self::damping`] is the exact model: no statistical linearisation
@@ -130,8 +130,19 @@ impl DampingCoefficients {
     /// eq. (6) four times a step).
     #[inline(always)]
     pub fn damping_exact(&self, v1: &Vector3<f64>, v2: &Vector3<f64>) -> Vector6<f64> {
+        self.damping_exact_with::<false>(v1, v2)
+    }
+
+    /// [`Self::damping_exact`], `FUSED`: the rotational damping's and the stabilizers' sums
+    /// of products as fused multiply–adds (the truth's RK4 step).
+    #[inline(always)]
+    pub(crate) fn damping_exact_with<const FUSED: bool>(
+        &self,
+        v1: &Vector3<f64>,
+        v2: &Vector3<f64>,
+    ) -> Vector6<f64> {
         let kf = self.fin_lift * v1.x.abs();
-        self.assemble(kf, self.exact_drag(v1), v1, v2)
+        self.assemble::<FUSED>(kf, self.exact_drag(v1), v1, v2)
     }
 
     /// Eq. (20)'s k·x|x| of the three axes, exactly.
@@ -148,7 +159,7 @@ impl DampingCoefficients {
     /// the three axes (`drag`): the stabilizers' force and moment and the rotational damping
     /// added (shared by [`Self::damping`] and [`Self::damping_exact`]).
     #[inline(always)]
-    fn assemble(
+    fn assemble<const FUSED: bool>(
         &self,
         kf: f64,
         drag: [f64; 3],
@@ -157,16 +168,18 @@ impl DampingCoefficients {
     ) -> Vector6<f64> {
         let rl = &self.rot_linear;
         let rq = &self.rot_quadratic;
-        let fy = kf * (v1.y + v2.z * self.fin_x);
-        let fz = kf * (v1.z - v2.y * self.fin_x);
+        let m = super::mac::<FUSED>;
+        let xf = self.fin_x;
+        let fy = kf * m(v2.z, xf, v1.y);
+        let fz = kf * m(-v2.y, xf, v1.z);
         let [du, dv, dw] = drag;
         Vector6::new(
             du,
             dv + fy,
             dw + fz,
-            rl.x * v2.x + rq.x * v2.x * v2.x.abs(),
-            rl.y * v2.y + rq.y * v2.y * v2.y.abs() - self.fin_x * fz,
-            rl.z * v2.z + rq.z * v2.z * v2.z.abs() + self.fin_x * fy,
+            m(rq.x * v2.x, v2.x.abs(), rl.x * v2.x),
+            m(-xf, fz, m(rq.y * v2.y, v2.y.abs(), rl.y * v2.y)),
+            m(xf, fy, m(rq.z * v2.z, v2.z.abs(), rl.z * v2.z)),
         )
     }
 

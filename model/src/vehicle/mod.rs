@@ -243,9 +243,9 @@ impl Vehicle {
         match &self.diagonal {
             // the truth and paper mode: D(ν_r)ν_r inlined (`damping_exact`, the same bits)
             Some(d) if self.damping.is_exact() => {
-                Self::derivative_diagonal::<true>(self, d, x, t, tau, current_ned)
+                Self::derivative_diagonal::<true, false>(self, d, x, t, tau, current_ned)
             }
-            Some(d) => Self::derivative_diagonal::<false>(self, d, x, t, tau, current_ned),
+            Some(d) => Self::derivative_diagonal::<false, false>(self, d, x, t, tau, current_ned),
             None => self.derivative_matrix(x, t, tau, current_ned),
         }
     }
@@ -321,7 +321,7 @@ impl Vehicle {
     /// symbols' LLVM hash suffixes aside): LLVM had inlined the wrapper into
     /// `derivative_with` already.
     #[inline(always)]
-    fn derivative_diagonal<const EXACT: bool>(
+    fn derivative_diagonal<const EXACT: bool, const FUSED: bool>(
         &self,
         dg: &Diagonal,
         x: &State12,
@@ -335,54 +335,60 @@ impl Vehicle {
         let (u, v, w) = (x[6], x[7], x[8]);
         let (p, q, r) = (x[9], x[10], x[11]);
         // eq. (5): R_zyx (kinematics::rotation) and T(Θ) (kinematics::euler_rate)
+        let m = mac::<FUSED>;
         let (cpst, spst) = (cp * st, sp * st);
         let r00 = cp * ct;
-        let r01 = cpst * sf - sp * cf;
-        let r02 = cpst * cf + sp * sf;
+        let r01 = m(cpst, sf, -(sp * cf));
+        let r02 = m(cpst, cf, sp * sf);
         let r10 = sp * ct;
-        let r11 = spst * sf + cp * cf;
-        let r12 = spst * cf - cp * sf;
+        let r11 = m(spst, sf, cp * cf);
+        let r12 = m(spst, cf, -(cp * sf));
         let r20 = -st;
         let r21 = ct * sf;
         let r22 = ct * cf;
         let ict = 1.0 / kinematics::floored_cos(ct);
         let (sq, cr) = (sf * q, cf * r);
         let pos = [
-            r00 * u + r01 * v + r02 * w,
-            r10 * u + r11 * v + r12 * w,
-            r20 * u + r21 * v + r22 * w,
+            m(r02, w, m(r01, v, r00 * u)),
+            m(r12, w, m(r11, v, r10 * u)),
+            m(r22, w, m(r21, v, r20 * u)),
         ];
-        let att = [p + (sq + cr) * (st * ict), cf * q - sf * r, (sq + cr) * ict];
+        let att = [
+            m(sq + cr, st * ict, p),
+            m(cf, q, -(sf * r)),
+            (sq + cr) * ict,
+        ];
         // ν_r = ν₁ − Rᵀc and ν̇_c = Rᵀc × ν₂ (none in still water)
         let still = current_ned.x == 0.0 && current_ned.y == 0.0 && current_ned.z == 0.0;
         let (ur, vr, wr, cx, cy, cz) = if still {
             (u, v, w, 0.0, 0.0, 0.0)
         } else {
             let (c0, c1, c2) = (current_ned.x, current_ned.y, current_ned.z);
-            let vcx = r00 * c0 + r10 * c1 + r20 * c2;
-            let vcy = r01 * c0 + r11 * c1 + r21 * c2;
-            let vcz = r02 * c0 + r12 * c1 + r22 * c2;
+            let vcx = m(r20, c2, m(r10, c1, r00 * c0));
+            let vcy = m(r21, c2, m(r11, c1, r01 * c0));
+            let vcz = m(r22, c2, m(r12, c1, r02 * c0));
             (
                 u - vcx,
                 v - vcy,
                 w - vcz,
-                vcy * r - vcz * q,
-                vcz * p - vcx * r,
-                vcx * q - vcy * p,
+                m(vcy, r, -(vcz * q)),
+                m(vcz, p, -(vcx * r)),
+                m(vcx, q, -(vcy * p)),
             )
         };
         // eq. (16): C(ν_r)ν_r = [ν₂ × a₁; ν_r1 × a₁ + ν₂ × a₂]
-        let c = coriolis_diagonal(&dg.m, &dg.differences, [ur, vr, wr], [p, q, r]);
+        let c = coriolis_diagonal_with::<FUSED>(&dg.m, &dg.differences, [ur, vr, wr], [p, q, r]);
         // eq. (22) and eq. (17)
         let (v1r, v2) = (Vector3::new(ur, vr, wr), Vector3::new(p, q, r));
         let d = if EXACT {
-            self.damping.damping_exact(&v1r, &v2)
+            self.damping.damping_exact_with::<FUSED>(&v1r, &v2)
         } else {
             self.damping.damping(&v1r, &v2)
         };
-        let g = restoring::restoring_from_net(self.net, t.phi, t.theta);
+        let g = restoring::restoring_from_net_with::<FUSED>(self.net, t.phi, t.theta);
         // eq. (6): ν̇ = M⁻¹(τ − C − D − g) + ν̇_c
         let nu = |i: usize| dg.inv[i] * (tau[i] - c[i] - d[i] - g[i]);
+        let nuc = |i: usize, ci: f64| m(dg.inv[i], tau[i] - c[i] - d[i] - g[i], ci);
         State12::from([
             pos[0],
             pos[1],
@@ -390,9 +396,9 @@ impl Vehicle {
             att[0],
             att[1],
             att[2],
-            nu(0) + cx,
-            nu(1) + cy,
-            nu(2) + cz,
+            nuc(0, cx),
+            nuc(1, cy),
+            nuc(2, cz),
             nu(3),
             nu(4),
             nu(5),
@@ -525,6 +531,38 @@ impl Vehicle {
         }
     }
 
+    /// The truth's RK4 step ([`Vehicle::rk4_step_halves`]'s stages, currents and trig) with
+    /// fused multiply–adds where a product meets a sum: in eq. (6) (the rotation and the
+    /// kinematics, ν̇_c, the Coriolis, damping and restoring sums, ν̇ + ν̇_c) and in the
+    /// stages' x + k·s and the weighted sum. One rounding in place of two shortens each
+    /// stage's chain of dependent operations (the simulator's step waits on four of them);
+    /// the step moves at rounding level from [`Vehicle::rk4_step_halves`]. Where the CPU has
+    /// AVX and FMA, a copy compiled for both (the evaluations inlined, one instruction a
+    /// fused operation); elsewhere the same operations through the library's `fma` (the same
+    /// bits, slowly on a CPU without the instruction: a test compares the copies). For a
+    /// vehicle without a diagonal M or with the filter's linearised damping (never the
+    /// shipped truth), [`Vehicle::rk4_step_halves`] itself.
+    #[inline]
+    pub fn rk4_step_truth(
+        &self,
+        x: &State12,
+        t: &EulerTrig,
+        tau: &Vector6<f64>,
+        current_ned: [&Vector3<f64>; 2],
+        dt: f64,
+    ) -> State12 {
+        match &self.diagonal {
+            Some(d) if self.damping.is_exact() => crate::simd::with_avx_fma(TruthRk4 {
+                f: FusedDiagonal { v: self, d, tau },
+                x,
+                t,
+                current_ned,
+                dt,
+            }),
+            _ => self.rk4_step_halves(x, t, tau, current_ned, dt),
+        }
+    }
+
     /// RK4 of ẋ = `f(x, trig(x), current)` over `dt`, the current `current_ned[0]` in the
     /// first two stages and `current_ned[1]` in the last two (see
     /// [`Vehicle::rk4_step_halves`]); stages 2–4 take their sines and cosines from x's by
@@ -537,18 +575,41 @@ impl Vehicle {
         current_ned: [&Vector3<f64>; 2],
         dt: f64,
     ) -> State12 {
+        Self::rk4_stages_with::<false>(f, x, t, current_ned, dt)
+    }
+
+    /// [`Vehicle::rk4_stages`], `FUSED`: each x + k·s and the weights' sum by fused
+    /// multiply–adds (the truth's step, [`Vehicle::rk4_step_truth`]; unfused, the same
+    /// operations as written `x + k * s`).
+    #[inline(always)]
+    fn rk4_stages_with<const FUSED: bool>(
+        f: &impl Eq6,
+        x: &State12,
+        t: &EulerTrig,
+        current_ned: [&Vector3<f64>; 2],
+        dt: f64,
+    ) -> State12 {
         let [c0, c1] = current_ned;
+        // x + k·s, element by element (fused: one rounding each)
+        let ax = |k: &State12, s: f64| -> State12 {
+            State12::from(std::array::from_fn::<f64, 12, _>(|i| {
+                mac::<FUSED>(k[i], s, x[i])
+            }))
+        };
         // the stages' sines and cosines from x's by angle addition (EulerTrig::stepped)
         let angles = |x: &State12| [x[3], x[4], x[5]];
         let a0 = angles(x);
         let k1 = f.eval(x, t, c0);
-        let x2 = x + k1 * (0.5 * dt);
+        let x2 = ax(&k1, 0.5 * dt);
         let k2 = f.eval(&x2, &t.stepped(a0, angles(&x2)), c0);
-        let x3 = x + k2 * (0.5 * dt);
+        let x3 = ax(&k2, 0.5 * dt);
         let k3 = f.eval(&x3, &t.stepped(a0, angles(&x3)), c1);
-        let x4 = x + k3 * dt;
+        let x4 = ax(&k3, dt);
         let k4 = f.eval(&x4, &t.stepped(a0, angles(&x4)), c1);
-        x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
+        let sum = State12::from(std::array::from_fn::<f64, 12, _>(|i| {
+            mac::<FUSED>(k2[i] + k3[i], 2.0, k1[i]) + k4[i]
+        }));
+        ax(&sum, dt / 6.0)
     }
 
     /// Weight, buoyancy, r_g and r_b: the arguments of eq. (17).
@@ -627,7 +688,7 @@ impl Eq6 for ExactDiagonalInline<'_> {
     #[inline(always)]
     fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12 {
         self.v
-            .derivative_diagonal::<true>(self.d, x, t, self.tau, c)
+            .derivative_diagonal::<true, false>(self.d, x, t, self.tau, c)
     }
 }
 
@@ -671,6 +732,43 @@ impl crate::simd::Kernel for ExactRk4<'_> {
     }
 }
 
+/// Eq. (6) for a diagonal M and the exact damping with fused multiply–adds
+/// (`derivative_diagonal::<true, true>`), always inlined: the truth's RK4 stages
+/// ([`Vehicle::rk4_step_truth`]).
+struct FusedDiagonal<'a> {
+    v: &'a Vehicle,
+    d: &'a Diagonal,
+    tau: &'a Vector6<f64>,
+}
+
+impl Eq6 for FusedDiagonal<'_> {
+    #[inline(always)]
+    fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12 {
+        self.v
+            .derivative_diagonal::<true, true>(self.d, x, t, self.tau, c)
+    }
+}
+
+/// The truth's fused RK4 step ([`Vehicle::rk4_step_truth`]) as a kernel of
+/// [`crate::simd::with_avx_fma`]: the AVX + FMA copy and the portable copy (`mul_add` through
+/// the library's `fma`) make the same operations, the same bits.
+struct TruthRk4<'a> {
+    f: FusedDiagonal<'a>,
+    x: &'a State12,
+    t: &'a EulerTrig,
+    current_ned: [&'a Vector3<f64>; 2],
+    dt: f64,
+}
+
+impl crate::simd::Kernel for TruthRk4<'_> {
+    type Out = State12;
+
+    #[inline(always)]
+    fn run<const AVX: bool>(self) -> State12 {
+        Vehicle::rk4_stages_with::<true>(&self.f, self.x, self.t, self.current_ned, self.dt)
+    }
+}
+
 /// Eq. (16) for a diagonal mass matrix, C(ν_r)ν_r = [ν₂ × a₁; ν_r1 × a₁ + ν₂ × a₂] with
 /// a₁ = M₁₁ν_r1, written out: `m` the diagonal masses (the first three are read), `differences` the six mass
 /// differences that multiply the products of ν (the moment rows), `nu_r1` = [u v w]_r,
@@ -683,16 +781,39 @@ pub(crate) fn coriolis_diagonal(
     nu_r1: [f64; 3],
     nu2: [f64; 3],
 ) -> [f64; 6] {
+    coriolis_diagonal_with::<false>(m, differences, nu_r1, nu2)
+}
+
+/// [`coriolis_diagonal`], `FUSED`: each product's sum as one fused multiply–add ([`mac`]).
+#[inline(always)]
+pub(crate) fn coriolis_diagonal_with<const FUSED: bool>(
+    m: &[f64; 6],
+    differences: &[f64; 6],
+    nu_r1: [f64; 3],
+    nu2: [f64; 3],
+) -> [f64; 6] {
     let [u, v, w] = nu_r1;
     let [p, q, r] = nu2;
     let (a1x, a1y, a1z) = (m[0] * u, m[1] * v, m[2] * w);
     let dm = differences;
+    let f = mac::<FUSED>;
     [
-        q * a1z - r * a1y,
-        r * a1x - p * a1z,
-        p * a1y - q * a1x,
-        dm[0] * v * w + dm[3] * q * r,
-        dm[1] * w * u + dm[4] * r * p,
-        dm[2] * u * v + dm[5] * p * q,
+        f(q, a1z, -(r * a1y)),
+        f(r, a1x, -(p * a1z)),
+        f(p, a1y, -(q * a1x)),
+        f(dm[0] * v, w, dm[3] * q * r),
+        f(dm[1] * w, u, dm[4] * r * p),
+        f(dm[2] * u, v, dm[5] * p * q),
     ]
+}
+
+/// a·b + c: one fused multiply–add (one rounding) when `FUSED`, else the product rounded and
+/// then the sum (the same as writing `a * b + c`).
+#[inline(always)]
+pub(crate) fn mac<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FUSED {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
 }

@@ -32,17 +32,29 @@ pub fn restoring(
 /// r_g·w − r_b·b), which the vehicle computes once instead of at every derivative.
 #[inline]
 pub fn restoring_from_net(
+    net: (f64, f64, f64, f64),
+    phi: (f64, f64),
+    theta: (f64, f64),
+) -> Vector6<f64> {
+    restoring_from_net_with::<false>(net, phi, theta)
+}
+
+/// [`restoring_from_net`], `FUSED`: the moments' sums of products as fused multiply–adds (the
+/// truth's RK4 step).
+#[inline(always)]
+pub(crate) fn restoring_from_net_with<const FUSED: bool>(
     (wb, mx, my, mz): (f64, f64, f64, f64),
     (sphi, cphi): (f64, f64),
     (sth, cth): (f64, f64),
 ) -> Vector6<f64> {
+    let m = super::mac::<FUSED>;
     Vector6::new(
         wb * sth,
         -wb * cth * sphi,
         -wb * cth * cphi,
-        -my * cth * cphi + mz * cth * sphi,
-        mz * sth + mx * cth * cphi,
-        -mx * cth * sphi - my * sth,
+        m(mz * cth, sphi, -my * cth * cphi),
+        m(mx * cth, cphi, mz * sth),
+        m(-mx * cth, sphi, -(my * sth)),
     )
 }
 

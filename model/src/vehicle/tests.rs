@@ -537,3 +537,78 @@ fn rk4_avx_copy_is_the_baseline_bit_for_bit() {
         }
     }
 }
+
+/// The truth's fused RK4 step (`TruthRk4` through `simd::with_avx_fma`): the AVX + FMA copy
+/// is the portable copy (`mul_add` through the library's `fma`) bit for bit, over 100 000
+/// seeded steps of the MMT-300 and of the field truth's mismatched vehicle as in
+/// `rk4_avx_copy_is_the_baseline_bit_for_bit` (states to ±10³ with odd values, still water
+/// and two half-step currents, steps of 0.001–0.1 s); and at the shipped scales (states to
+/// ±1, 0.02 s) it is the unfused step (`rk4_step_halves`) to rounding, 10⁻¹³ relative.
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn rk4_truth_fma_copy_is_the_portable_copy_bit_for_bit() {
+    use rand::{Rng, SeedableRng};
+    let field = crate::scenario::Scenario::field();
+    let vehicles = [
+        Vehicle::mmt300(),
+        Vehicle::new(crate::sim::truth_params(
+            &field.vehicle,
+            &field.truth_mismatch(1),
+        )),
+    ];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(53);
+    let odd = [
+        f64::NAN,
+        f64::INFINITY,
+        0.0,
+        -0.0,
+        std::f64::consts::FRAC_PI_2,
+    ];
+    for k in 0..100_000u32 {
+        let v = &vehicles[(k % 2) as usize];
+        let d = v.diagonal.as_ref().expect("a diagonal M");
+        let scale = [1.0, 10.0, 1e3][(k % 3) as usize];
+        let mut x = State12::from_fn(|_, _| scale * rng.gen_range(-1.0..1.0));
+        if k % 7 == 0 {
+            let i = rng.gen_range(0..12);
+            x[i] = odd[rng.gen_range(0..odd.len())];
+        }
+        let tau = Vector6::from_fn(|_, _| rng.gen_range(-200.0..200.0));
+        let (c0, c1) = if k % 2 == 0 {
+            (Vector3::zeros(), Vector3::zeros())
+        } else {
+            (
+                Vector3::from_fn(|_, _| rng.gen_range(-0.5..0.5)),
+                Vector3::from_fn(|_, _| rng.gen_range(-0.5..0.5)),
+            )
+        };
+        let dt = [0.02, 0.01, rng.gen_range(0.001..0.1)][(k % 3) as usize];
+        let t = EulerTrig::new(x[3], x[4], x[5]);
+        let kernel = || TruthRk4 {
+            f: FusedDiagonal { v, d, tau: &tau },
+            x: &x,
+            t: &t,
+            current_ned: [&c0, &c1],
+            dt,
+        };
+        let portable = kernel().run::<false>();
+        let bits = |v: f64| (!v.is_nan()).then_some(v.to_bits());
+        if crate::simd::available_fma() {
+            let fma = crate::simd::with_avx_fma(kernel());
+            for i in 0..12 {
+                assert_eq!(bits(fma[i]), bits(portable[i]), "step {k}, component {i}");
+            }
+        }
+        if scale == 1.0 && k % 7 != 0 && dt == 0.02 {
+            let plain = v.rk4_step_halves(&x, &t, &tau, [&c0, &c1], dt);
+            let truth = v.rk4_step_truth(&x, &t, &tau, [&c0, &c1], dt);
+            for i in 0..12 {
+                let tol = 1e-13 * plain[i].abs().max(x[i].abs()).max(1.0);
+                assert!(
+                    (truth[i] - plain[i]).abs() <= tol,
+                    "step {k}, component {i}"
+                );
+            }
+        }
+    }
+}

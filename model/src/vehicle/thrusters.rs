@@ -121,11 +121,18 @@ fn shape_without_constant(a: &[f64; 6], c: f64) -> (f64, f64) {
 }
 
 /// One Newton step on F(c) − F(0) = target from c (kept where F′(c) is not > 0): the step the
-/// inversions take, in the order each copy keeps.
+/// inversions take, in the order each copy keeps. Its Horner passes and F − target as fused
+/// multiply–adds (one rounding each; the AVX copy's `fmadd`/`fmsub`, `mul_add` here): the
+/// step's chain of dependent operations is the controller's latency (four products and sums
+/// a pass, twice a step).
 #[inline(always)]
 fn newton_step(a: &[f64; 6], target: f64, c: f64) -> f64 {
-    let (f, df) = shape_without_constant(a, c);
-    let f = f - target;
+    let (mut p, mut d) = (a[5], 0.0f64);
+    for k in (1..5).rev() {
+        d = d.mul_add(c, p);
+        p = p.mul_add(c, a[k]);
+    }
+    let (f, df) = (p.mul_add(c, -target), d.mul_add(c, p));
     if df > 0.0 {
         c - f / df
     } else {
@@ -323,7 +330,7 @@ impl InverseTable {
         let b = bin_of(s);
         let t = s - b as f64;
         let [k0, k1, k2, k3] = self.rows[b].0;
-        let mut c = (((k3 * t + k2) * t + k1) * t + k0).clamp(0.0, CODE_MAX);
+        let mut c = guess(k3, k2, k1, k0, t);
         for _ in 0..self.steps {
             c = newton_step(a, target, c);
         }
@@ -452,7 +459,8 @@ impl Thrusters {
     /// the exact inverse and its slope at the bin's edges) guesses the code to ≤ 7.1·10⁻⁴
     /// (proved), and Newton steps on eq. (11) — the fewest whose proven bound is ≤ 10⁻¹³
     /// code, two for the paper's curve (proved ≤ 4.7·10⁻¹⁶) — leave only the last step's
-    /// rounding (measured ≤ 2.6·10⁻¹³ against a bisection to the last bit). The curve's
+    /// rounding (≤ 3·10⁻¹³ against a bisection to the last bit, tested; the steps' Horner
+    /// passes by fused multiply–adds, which shorten the controller's chain). The curve's
     /// quintic has no inverse in radicals, so no closed form can replace the steps (the
     /// table's docs give the argument and the proof; [`Thrusters::inversion_bound`]). A force
     /// at or beyond the curve's end gives ±128 itself.
@@ -490,10 +498,12 @@ impl Thrusters {
     /// forces per update.
     ///
     /// Up to eight forces go through a copy written with AVX vectors (four lanes to a
-    /// register) where the CPU has AVX (x86-64, detected at run time; the build targets
-    /// baseline x86-64, whose compiler leaves these stages scalar): each lane takes the
-    /// operations of [`Thrusters::code_for_force`] in its order, without fused
-    /// multiply–adds, so the codes are the same bits (a test checks both copies against it).
+    /// register) where the CPU has AVX and FMA (x86-64, detected at run time; the build
+    /// targets baseline x86-64, whose compiler leaves these stages scalar): each lane takes
+    /// the operations of [`Thrusters::code_for_force`] in its order, its fused multiply–adds
+    /// (the cubic guess, the Newton steps' Horner passes and F − target) as `fmadd`/`fmsub`,
+    /// so the codes are the same bits (a test checks both copies against it). Elsewhere the
+    /// portable copy, whose `mul_add`s are the library's `fma` (slow on a CPU without FMA).
     #[inline]
     #[allow(
         unsafe_code,
@@ -501,9 +511,9 @@ impl Thrusters {
     )]
     pub fn codes_for_forces<const N: usize>(&self, forces: &[f64; N]) -> [f64; N] {
         #[cfg(target_arch = "x86_64")]
-        if N <= avx::LANES && crate::simd::available() {
+        if N <= avx::LANES && crate::simd::available_fma() {
             let tb = self.table.get(&self.poly);
-            // SAFETY: the CPU supports AVX (checked at run time just above).
+            // SAFETY: the CPU supports AVX and FMA (checked at run time just above).
             return unsafe { avx::codes_for_forces(self, tb, forces) };
         }
         self.codes_for_forces_portable(forces)
@@ -532,7 +542,7 @@ impl Thrusters {
             let b = bin_of(s);
             let t = s - b as f64;
             let [k0, k1, k2, k3] = tb.rows[b].0;
-            code[i] = (((k3 * t + k2) * t + k1) * t + k0).clamp(0.0, CODE_MAX);
+            code[i] = guess(k3, k2, k1, k0, t);
         }
         for _ in 0..tb.steps {
             for i in 0..N {
@@ -549,6 +559,16 @@ impl Thrusters {
         }
         code
     }
+}
+
+/// A bin's cubic guess ((k₃t + k₂)t + k₁)t + k₀ by fused multiply–adds, clamped to
+/// [0, 128].
+#[inline(always)]
+fn guess(k3: f64, k2: f64, k1: f64, k0: f64, t: f64) -> f64 {
+    k3.mul_add(t, k2)
+        .mul_add(t, k1)
+        .mul_add(t, k0)
+        .clamp(0.0, CODE_MAX)
 }
 
 /// The bin of a shape value scaled to bins (`value · per_bin`, in [0, BINS] for the targets,
@@ -691,12 +711,13 @@ mod avx {
     /// `f64::clamp` become `min_pd`/`max_pd` with the operands ordered so that each returns
     /// what the comparison `clamp` makes would (`max_pd(lo, x)` is `lo > x ? lo : x`, which
     /// keeps x when x is NaN or a zero equal to lo), the branch on F′ > 0 a blend; padding
-    /// lanes hold zero forces, whose codes are dropped. `tb` is `th`'s table (taken by the
-    /// caller, so that this copy has no first-use branch).
+    /// lanes hold zero forces, whose codes are dropped; `mul_add` as `fmadd` (`fmsub` for
+    /// F − target). `tb` is `th`'s table (taken by the caller, so that this copy has no
+    /// first-use branch).
     ///
     /// # Safety
-    /// The CPU must support AVX.
-    #[target_feature(enable = "avx")]
+    /// The CPU must support AVX and FMA.
+    #[target_feature(enable = "avx,fma")]
     pub(super) unsafe fn codes_for_forces<const N: usize>(
         th: &Thrusters,
         tb: &super::InverseTable,
@@ -761,19 +782,19 @@ mod avx {
             let k2 = _mm256_permute2f128_pd::<0x31>(u0, u2);
             let k3 = _mm256_permute2f128_pd::<0x31>(u1, u3);
             // ((k3·t + k2)·t + k1)·t + k0, clamped to [0, 128]
-            let g = _mm256_add_pd(_mm256_mul_pd(k3, t), k2);
-            let g = _mm256_add_pd(_mm256_mul_pd(g, t), k1);
-            let g = _mm256_add_pd(_mm256_mul_pd(g, t), k0);
+            let g = _mm256_fmadd_pd(k3, t, k2);
+            let g = _mm256_fmadd_pd(g, t, k1);
+            let g = _mm256_fmadd_pd(g, t, k0);
             let mut c = _mm256_min_pd(hi, _mm256_max_pd(zero, g));
             for _ in 0..tb.steps {
                 // newton_step: P and P′ by Horner from a₅, F − F(0) = P·c, F′ = P′·c + P
                 let (mut p, mut d) = (_mm256_set1_pd(a[5]), zero);
                 for k in (1..5).rev() {
-                    d = _mm256_add_pd(_mm256_mul_pd(d, c), p);
-                    p = _mm256_add_pd(_mm256_mul_pd(p, c), _mm256_set1_pd(a[k]));
+                    d = _mm256_fmadd_pd(d, c, p);
+                    p = _mm256_fmadd_pd(p, c, _mm256_set1_pd(a[k]));
                 }
-                let fv = _mm256_sub_pd(_mm256_mul_pd(p, c), target);
-                let df = _mm256_add_pd(_mm256_mul_pd(d, c), p);
+                let fv = _mm256_fmsub_pd(p, c, target);
+                let df = _mm256_fmadd_pd(d, c, p);
                 let step = _mm256_sub_pd(c, _mm256_div_pd(fv, df));
                 c = _mm256_blendv_pd(c, step, _mm256_cmp_pd::<_CMP_GT_OQ>(df, zero));
             }
