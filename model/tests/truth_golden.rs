@@ -32,7 +32,7 @@
 //! (`Vehicle::rk4_step_truth`) and the controller's inversion (its cubic guess and Newton
 //! steps) take fused multiply–adds where a product meets a sum. Over the four 300 s
 //! missions of `cycle_ab truth` / `dump` the true position moved by at most 1.4·10⁻¹⁴ m,
-//! the codes by 5.1·10⁻¹³ and the estimates by 4.3·10⁻¹⁴ m.
+//! the codes by 5.1·10⁻¹³ and the estimates' positions by 4.3·10⁻¹⁴ m.
 
 use auvnav_model::scenario::Scenario;
 use auvnav_model::sim::Simulation;
