@@ -955,7 +955,7 @@
 //! No second FILTER-CHANGE: the four runs need none, and no physically derived fix of the bias
 //! was ready to measure by 13:15.
 //!
-//! # Kept: the yaw row's remainder towards the gyro's closed loop by the slope's square (eighteenth session, on 7991b72)
+//! # Measured, landed and reverted: the yaw row's remainder towards the gyro's closed loop by the slope's square (eighteenth session, on 7991b72)
 //!
 //! The hypothesis above tested on today's filter: the fifteenth session's switches (the
 //! closed-loop κ blended on the rate rows, `KMODE`/`KROWS`/`KPOW`; the heave row's κ_w, `KW`;
@@ -970,7 +970,7 @@
 //! | as shipped | 12 732 (90.94) | 12 049 (86.06) | 88.50 | 12 650 (90.36) | 11 526 (82.33) |
 //! | as shipped, g × (1 ± 10⁻¹²), × (1 + 10⁻⁶), × (1 + 10⁻⁴) (`PGEPS`) | 12 732 (90.94) | 12 049 (86.06) | | | |
 //! | r: κ_cl by \|s\| at σ_e (`KMODE=2 KPOW=1 KROWS=2`) | 12 584 (89.89) | 12 555 (89.68) | 89.79 | 9 488 (67.77) | |
-//! | **r: κ_cl by s² at σ_e (`KMODE=2 KPOW=2 KROWS=2`; kept)** | **12 706 (90.76)** | **12 430 (88.79)** | **89.77** | **12 777 (91.26)** | **11 650 (83.21)** |
+//! | **r: κ_cl by s² at σ_e (`KMODE=2 KPOW=2 KROWS=2`; landed, reverted)** | **12 706 (90.76)** | **12 430 (88.79)** | **89.77** | **12 777 (91.26)** | **11 650 (83.21)** |
 //! | r: κ_cl by s² at σ_u (`KMODE=1 KPOW=2 KROWS=2`) | 12 738 (90.99) | 12 336 (88.11) | 89.55 | 8 575 (61.25) | |
 //! | q and r: κ_cl by \|s\| at σ_e (`KROWS=3`) | 12 823 (91.59) | 11 377 (81.26) | 86.43 | | |
 //! | r by \|s\| at σ_e + the w row's cross terms × 0.8 (`PFINC=0.8`) | 4 680 (33.43) | | | | |
@@ -1019,17 +1019,50 @@
 //! - The figures are deterministic, not a reshuffled sample: g × (1 ± 10⁻¹²) up to × (1 + 10⁻⁴)
 //!   gives the shipped step counts exactly, so a difference between rows is the rule's.
 //!
-//! Kept (`nav::tight::filter_fin_remainder`'s yaw row; the filter and the filter-model bound;
-//! no new state or serialized field): it meets the decision rule (seeds 1–200 ≥ 90 %, 201–400
-//! above 86.06 %, 401–1 000 not below as shipped, 1 000 runs above 82.33 %; the other rows
-//! below), by margins of 0.2–2.7 points on the NEES. The other rows, on the change:
+//! Landed (main 45980b7..1cc7b7f: `nav::tight::filter_fin_remainder`'s yaw row, in the filter
+//! and the filter-model bound, `yaw_rate_gain`; no new state or serialized field): it met the
+//! decision rule (seeds 1–200 ≥ 90 %, 201–400 above 86.06 %, 401–1 000 not below as shipped,
+//! 1 000 runs above 82.33 %; the other rows below), by margins of 0.2–2.7 points on the NEES.
+//! **Reverted** the same hour on a fresh set, seeds 1 001–2 000 (`FROM=1001 RUNS=1000`, chosen
+//! on nothing): as shipped 11 060 of 14 000 (79.00 %), the change 10 626 (75.90 %). Per window
+//! as shipped → the change: 20–80 s 84 → 83 %, 80–100 s 84 → 81 %, 100–120 s 90 → 99 %,
+//! 120–150 s 70 → 27 % (30 → 73 % above; the runs' variance of the 12-D NEES 2.48 → 5.66 ×
+//! χ²'s, a tail of a few runs), 150–180 s 85 → 85 %, 180–240 s 66 → 69 %, 240–300 s 83 → 86 %;
+//! 9-D 49.45 → 50.51 %; θ–w +0.472 → +0.457. So the margin to the surge runaway that the
+//! larger weights showed on 401–1 000 is not there on every seed set: the runs of 1 001–2 000
+//! it catches were not listed (`PERRUN` on that set not run). The other rows, on the change:
 //! `RUNS=200 … field_divergence -- --ignored --nocapture field_monte_carlo` 12-D NEES 91 %
 //! (11.877, 8 % below, 1 % above; consistent), position NEES 98 % after 20 s (3.069; 99 % whole
 //! run), NIS 92–95 %, RMSE/PCRLB 1.012 / 1.027 / 1.021, 0 divergent, largest horizontal error
 //! 0.934 m; survey (`nice -n 10 cargo run --release -p xtask -- demo --scenario survey --runs
 //! 20 --no-fmu`) 0.99 / 1.01 / 1.01 × PCRLB, NEES 96 / 92 % (11.609; 11.600 before), NIS 94 %,
 //! 0 / 20; paper-disturbed (`--scenario paper-disturbed`) 1.03 / 1.00 / 1.02 × PCRLB (x 1.04
-//! before), NEES 95 / 86 %, NIS 95 %, 0 / 20.
+//! before), NEES 95 / 86 %, NIS 95 %, 0 / 20. Cost (callgrind, 620e3da's build against the
+//! change's, one run each): `cycle_ab cycle field 20` 90.799 → 91.010 M instructions (+0.23 %),
+//! `cycle tight 20` 50.801 → 50.906 M (+0.21 %): the yaw row's erf and divisions a prediction.
+//!
+//! Two derivations for the next attempt, worked out and not measured:
+//! - **two responses of different time to one coloured force.** Two first-order errors x_i of
+//!   decay β_i driven by one Gauss–Markov force a_i·e (variance V, time T = τ/2, λ = 1/T) have
+//!   the stationary covariance a_i a_j V·(1/(β_i + λ) + 1/(β_j + λ))/(β_i + β_j); a white Q
+//!   gives Q_ij/(β_i + β_j), so the white noise that matches it is Q_ij = a_i a_j V·(κ_i +
+//!   κ_j)/2, κ_i = 1/(1/τ + β_i/2) (the diagonal is this file's κ): the *arithmetic* mean of
+//!   the rows' κ, where the rank-one g·gᵀ at per-row κ takes the geometric mean √(κ_i κ_j),
+//!   which is smaller. So in this picture the coloured force ties two rows' errors more than
+//!   the filter's rank-one Q does, not less (the errors' correlation is the white one's times
+//!   (A + B)/(2√(AB)) ≥ 1, A = β_i + λ, B = β_j + λ), and the matched Q is not positive
+//!   semi-definite when κ_i ≠ κ_j (no white noise can give it): it gives no support to the w
+//!   row's cross terms taken down (`PFINC`), and the θ–w excess must come from elsewhere than
+//!   the rank-one Q's direction (the measurements' shaping of the errors, not in the picture).
+//! - **the remainder's colour away from the kink.** |u_r| at u_r = μ + σξ has the Hermite
+//!   coefficients c_n = E[|u_r| He_n(ξ)]/n! = 2σφ(m)He_{n−2}(−m)/n!, m = μ/σ (Gaussian
+//!   integration by parts: the n-th derivative of |μ + σξ| is 2σ·δ^{(n−2)}(ξ + m)), so the n-th
+//!   term of e has variance Var_n = 4σ²φ(m)²He_{n−2}(m)²/n! (at m = 0, n = 2: σ²/π, 88 % of Var
+//!   e = σ²(1 − 2/π), the figure the remainder's docs give) and, u_r's error decorrelating over
+//!   τ, correlation time τ/n: white equivalent Σ_n Var_n·2τ/n, so κ/τ = Σ_n (2/n)·Var_n / Var
+//!   e, 0.93 at the kink, 0.86 at m = 1, 0.67 at m = 2 (numerically, n ≤ 39: Σ Var_n is Var e
+//!   to 0.2–0.5 %; the higher terms take over away from the kink). The filter takes τ (the
+//!   n = 2 term's) at every m; the correction is mild and acts on every row.
 
 mod support;
 

@@ -822,24 +822,6 @@ fn relative_velocity_sigma_at(p: &CovN, r: &nalgebra::Matrix3<f64>) -> [f64; 3] 
 /// damping factor's estimate ([`damping_factor_jacobian`]) and the remainder times 1 + δk̂_D
 /// (the truth's stabilizer force is k_D times the model's).
 ///
-/// The yaw row under the gyro (a departure, eighteenth session): the gyro holds the yaw
-/// rate's error at the closed loop's rate β = λ + P_rr/R_r (λ = −∂ṙ/∂r from F, P_rr the
-/// filter's variance of r, R_r the gyro's white-noise PSD: the scalar Kalman–Bucy loop,
-/// [`yaw_rate_gain`]), for which the white equivalent of a force correlated over τ/2 is
-/// κ_cl = 1/(1/τ + β/2) (0.3–2 s in the hold, against τ = 30 s), while the remainder's
-/// low-frequency level bounds what the rate's persistence tells the filter about u_r (at κ_cl
-/// on every step, u runs to 1.8–2.3 of its σ in the hold: `model/tests/hold_attitude.rs`). The
-/// row's κ (τ, or the restored value where F gives yaw a stiffness −∂ṙ/∂ψ > 0, the current's
-/// weathervaning) is blended towards κ_cl by s², s = erf(û_r/(σ_e√2)) the slope of E|u_r| at
-/// the σ_e the remainder is taken at: s² is the share of u_r's variance that |u_r| passes
-/// linearly (Var|u_r| = s²σ_e² + Var e), 0 at the kink, where the low-frequency level is what
-/// the filter needs, and 1 where the slope holds u_r's sign. The closed loop is derived; the
-/// weight is not: it is the best of four measured forms (|s| or s², at σ_e or σ_u; on the
-/// pitch row too) on field seeds 1–400 pooled, checked on seeds 401–1 000. Measured (field,
-/// 12-D NEES after 20 s, % of the steps inside, `tests/hold_attitude.rs`): seeds 1–200 90.94
-/// → 90.76 %, 201–400 86.06 → 88.79 %, 401–1 000 90.36 → 91.26 %, 1 000 runs 82.33 → 83.21
-/// %; q and r stay at 0.74–0.85 of their σ.
-///
 /// `spread_weight` is the share of the spread the window holds ([`SpreadMemory`], 1 for
 /// all of it; the prediction and the bound each keep their own memory).
 pub fn filter_fin_remainder(
@@ -859,19 +841,7 @@ pub fn filter_fin_remainder(
         relative_surge_sigma_at(p, &at.trig),
         spread_weight * fin_remainder_spread(cfg, &at.rot),
         &at.rot,
-        yaw_rate_gain(p, cfg),
     )
-}
-
-/// The yaw rate's measurement part of its error's closed-loop rate, P_rr/R_r (s⁻¹): the
-/// filter's variance of r over the gyro's white-noise PSD R_r (σ²/rate, as
-/// `NavConfig::command_noise.lag_measurement_cbrt` holds it, ∛(4R)); `None` without a rate
-/// measurement or a finite positive P_rr ([`filter_fin_remainder`]'s yaw row).
-pub fn yaw_rate_gain(p: &CovN, cfg: &NavConfig) -> Option<f64> {
-    let cbrt = cfg.command_noise.lag_measurement_cbrt[5];
-    let r = 0.25 * cbrt * cbrt * cbrt;
-    let gain = p[(state::R, state::R)] / r;
-    (r > 0.0 && gain > 0.0 && gain.is_finite()).then_some(gain)
 }
 
 /// How much of [`fin_remainder_spread`] the remainder's window holds. A departure (the filter
@@ -1096,11 +1066,9 @@ pub fn fin_remainder_spread(cfg: &NavConfig, rot: &nalgebra::Matrix3<f64>) -> f6
 }
 
 /// [`filter_fin_remainder`] with `tau`, σ_u = [`relative_surge_sigma`], the spread
-/// ([`fin_remainder_spread`], zero for none), R(η₂) at x̂ and the yaw rate's loop gain
-/// ([`yaw_rate_gain`]; `None`: the yaw row's κ without the gyro's loop) given (the prediction
-/// step has them already).
+/// ([`fin_remainder_spread`], zero for none) and R(η₂) at x̂ given (the prediction step has
+/// them already).
 #[inline]
-#[allow(clippy::too_many_arguments)]
 fn fin_remainder_at(
     x: &StateN,
     vehicle: &crate::vehicle::Vehicle,
@@ -1109,7 +1077,6 @@ fn fin_remainder_at(
     sigma_u: f64,
     spread: f64,
     rot: &nalgebra::Matrix3<f64>,
-    yaw_gain: Option<f64>,
 ) -> Option<Vector6<f64>> {
     let d = &vehicle.damping;
     if d.fin_lift == 0.0 || !(tau > 0.0) {
@@ -1126,8 +1093,7 @@ fn fin_remainder_at(
     } else {
         sigma_u
     };
-    let mu = x[state::U] - vc.x;
-    let (_, var_e) = crate::vehicle::damping::abs_residual_variances(mu, sigma_e);
+    let (_, var_e) = crate::vehicle::damping::abs_residual_variances(x[state::U] - vc.x, sigma_e);
     // the cross-flows at the fins at the estimate
     let cy = x[state::V] - vc.y + x[state::R] * xf;
     let cz = x[state::W] - vc.z - x[state::Q] * xf;
@@ -1145,16 +1111,6 @@ fn fin_remainder_at(
                 // and a share of the low-frequency rest (RESTORED_LOW_FREQUENCY_SHARE: a
                 // calibration)
                 kappa = quasi_static + RESTORED_LOW_FREQUENCY_SHARE * (tau - quasi_static);
-            }
-            if i == 5 {
-                if let Some(gain) = yaw_gain {
-                    // the yaw row: towards the gyro's closed loop where the slope holds u_r's
-                    // sign (filter_fin_remainder's docs)
-                    let closed = 1.0 / (1.0 / tau + 0.5 * (c.max(0.0) + gain));
-                    let s = libm::erf(mu / (sigma_e * std::f64::consts::SQRT_2));
-                    let w = s * s;
-                    kappa = w * closed + (1.0 - w) * kappa;
-                }
             }
         }
         g[i] = (kappa * var_e).sqrt() * a[i];
@@ -1806,7 +1762,6 @@ impl TightFilter {
             sigma_u,
             spread,
             &at.rot,
-            yaw_rate_gain(&self.p, cfg),
         );
         if f_step.is_some() {
             if let Some(g) = &mut fin {
@@ -2145,8 +2100,8 @@ mod tests {
             );
             let vehicle = crate::vehicle::Vehicle::new(crate::vehicle::VehicleParams::default());
             let f = SMatrix::<f64, 12, 12>::from_fn(|i, j| -0.1 * (1 + i + 2 * j) as f64);
-            let own = fin_remainder_at(&x, &vehicle, &f, 30.0, want, 0.0, &r, None);
-            let shared = fin_remainder_at(&x, &vehicle, &f, 30.0, sigma_u, 0.0, &at.rot, None);
+            let own = fin_remainder_at(&x, &vehicle, &f, 30.0, want, 0.0, &r);
+            let shared = fin_remainder_at(&x, &vehicle, &f, 30.0, sigma_u, 0.0, &at.rot);
             proptest::prop_assert_eq!(
                 own.map(|g| bits(g.as_slice())),
                 shared.map(|g| bits(g.as_slice()))
@@ -2174,7 +2129,7 @@ mod tests {
             let wide = (sigma_u * sigma_u + spread).sqrt();
             proptest::prop_assert_eq!(
                 filter_fin_remainder(&x, &p, &vehicle, &f, &moving, 1.0).map(|g| bits(g.as_slice())),
-                fin_remainder_at(&x, &vehicle, &f, 30.0, wide, 0.0, &at.rot, None)
+                fin_remainder_at(&x, &vehicle, &f, 30.0, wide, 0.0, &at.rot)
                     .map(|g| bits(g.as_slice()))
             );
         }
@@ -2185,50 +2140,6 @@ mod tests {
     /// vertical current's), zero without a remainder time or with the current states off;
     /// and the prediction's remainder is [`fin_remainder_at`] at σ_e = √(σ_u² + spread),
     /// larger than at σ_u at the kink (û_r = 0) and within 10⁻³ of it far from the kink.
-    /// The yaw row's κ blended towards the gyro's closed loop 1/(1/τ + β/2), β = λ + P_rr/R_r,
-    /// by s² (s the slope of E|u_r| at σ_e): at the kink (s = 0) and without the loop's gain
-    /// the remainder as before, bit for bit; a σ_e from it g_r²'s ratio is the blend's κ over τ
-    /// (no yaw stiffness in F); the other rows unchanged; no gain without a rate measurement.
-    #[test]
-    fn the_yaw_rows_remainder_takes_the_gyros_closed_loop_by_the_slopes_square() {
-        let vehicle = crate::vehicle::Vehicle::new(crate::vehicle::VehicleParams::default());
-        let mut f = SMatrix::<f64, 12, 12>::from_fn(|i, j| -0.1 * (1 + i + 2 * j) as f64);
-        f[(11, 5)] = 0.0;
-        let (tau, sigma, gain) = (30.0, 0.02, 3.0);
-        let mut x = StateN::zeros();
-        x[state::V] = 0.05;
-        x[state::W] = -0.04;
-        let rot = StepAttitude::of(&x).rot;
-        let bits = |g: Vector6<f64>| g.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-        for u in [0.0, sigma] {
-            x[state::U] = u;
-            let open = fin_remainder_at(&x, &vehicle, &f, tau, sigma, 0.0, &rot, None).unwrap();
-            let closed =
-                fin_remainder_at(&x, &vehicle, &f, tau, sigma, 0.0, &rot, Some(gain)).unwrap();
-            for i in 0..5 {
-                assert_eq!(open[i].to_bits(), closed[i].to_bits(), "{i}");
-            }
-            if u == 0.0 {
-                assert_eq!(bits(open), bits(closed));
-            } else {
-                let s = libm::erf(1.0 / std::f64::consts::SQRT_2);
-                let kappa_cl = 1.0 / (1.0 / tau + 0.5 * (-f[(11, 11)] + gain));
-                let want = (s * s * kappa_cl + (1.0 - s * s) * tau) / tau;
-                let ratio = (closed[5] / open[5]).powi(2);
-                assert!((ratio - want).abs() < 1e-12, "{ratio} {want}");
-                assert!(ratio < 1.0);
-            }
-        }
-        let mut p = CovN::identity() * 1e-6;
-        p[(state::R, state::R)] = 2e-6;
-        let mut cfg = NavConfig::default();
-        cfg.command_noise.lag_measurement_cbrt = [0.0; 6];
-        assert_eq!(yaw_rate_gain(&p, &cfg), None);
-        cfg.command_noise.lag_measurement_cbrt[5] = (4.0 * 5e-7f64).cbrt();
-        let g = yaw_rate_gain(&p, &cfg).unwrap();
-        assert!((g - 4.0).abs() < 1e-9, "{g}");
-    }
-
     #[test]
     fn the_fin_remainder_spreads_over_its_correlation_time() {
         let mut cfg = NavConfig {
@@ -2283,9 +2194,7 @@ mod tests {
             let filter = filter_fin_remainder(&x, &p, &vehicle, &f, &cfg, 1.0);
             assert_eq!(
                 bits(filter),
-                bits(fin_remainder_at(
-                    &x, &vehicle, &f, 30.0, wide, 0.0, &at.rot, None
-                ))
+                bits(fin_remainder_at(&x, &vehicle, &f, 30.0, wide, 0.0, &at.rot))
             );
             let (with, without) = (
                 filter.unwrap(),
@@ -2484,16 +2393,8 @@ mod tests {
             let w = SpreadMemory::default().step(mu, sigma_u, cfg.fin_remainder_tau, dt);
             let spread = w * fin_remainder_spread(&cfg, &at.rot);
             let tau_e = cfg.fin_remainder_tau;
-            let at_f1 = fin_remainder_at(
-                &before,
-                p1.vehicle(),
-                &f1,
-                tau_e,
-                sigma_u,
-                spread,
-                &at.rot,
-                yaw_rate_gain(&p_before, &cfg),
-            );
+            let at_f1 =
+                fin_remainder_at(&before, p1.vehicle(), &f1, tau_e, sigma_u, spread, &at.rot);
             let want = at_f1.unwrap() * (1.0 + dk_d);
             assert_eq!(p1.fin_remainder(), want);
             assert!(want.norm() > 0.0);
