@@ -1029,8 +1029,12 @@
 //! 120–150 s 70 → 27 % (30 → 73 % above; the runs' variance of the 12-D NEES 2.48 → 5.66 ×
 //! χ²'s, a tail of a few runs), 150–180 s 85 → 85 %, 180–240 s 66 → 69 %, 240–300 s 83 → 86 %;
 //! 9-D 49.45 → 50.51 %; θ–w +0.472 → +0.457. So the margin to the surge runaway that the
-//! larger weights showed on 401–1 000 is not there on every seed set: the runs of 1 001–2 000
-//! it catches were not listed (`PERRUN` on that set not run). The other rows, on the change:
+//! larger weights showed on 401–1 000 is not there on every seed set. Which runs (`PERRUN=3`
+//! on that set, then `FROM=k RUNS=1`): seed 1111, 100–120 / 120–150 / 150–180 s 12-D NEES 16.2 /
+//! 8.8 / 20.5 as shipped → 78.3 / 257.7 / 46.3 with the change, u at 1.58 / 1.22 → 5.11 / 7.57
+//! of its σ (the velocity block 75.5 at 120–150 s): alone +0.25 on the 1 000-run mean of
+//! 120–150 s; the next, seed 1318 (120–150 s 89.6 → 74.0), is worse as shipped. The other rows,
+//! on the change:
 //! `RUNS=200 … field_divergence -- --ignored --nocapture field_monte_carlo` 12-D NEES 91 %
 //! (11.877, 8 % below, 1 % above; consistent), position NEES 98 % after 20 s (3.069; 99 % whole
 //! run), NIS 92–95 %, RMSE/PCRLB 1.012 / 1.027 / 1.021, 0 divergent, largest horizontal error
