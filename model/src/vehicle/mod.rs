@@ -657,18 +657,18 @@ impl Eq6 for General<'_> {
     }
 }
 
-/// Eq. (6) for a diagonal M and the exact damping (`derivative_diagonal::<true>`, what
-/// [`Vehicle::derivative_with`] evaluates for such a vehicle), without the dispatch.
+/// Eq. (6) for a diagonal M and the exact damping (`derivative_diagonal::<true, FUSED>`, what
+/// [`Vehicle::derivative_with`] evaluates for such a vehicle unfused), without the dispatch.
 ///
 /// Not inlined into the baseline RK4 step: the four evaluations inlined into one body took
 /// fewer instructions (callgrind of the 300 s paper simulation 85.9 M → 83.7 M) and more
 /// time (1.05×, 25 interleaved pairs of `cycle_ab sim paper 1 5`, load ≈ 8). The AVX copy
-/// of [`ExactRk4`] inlines them ([`ExactDiagonalInline`]): 0.96× the time of the baseline
+/// of [`DiagonalRk4`] inlines them ([`DiagonalInline`]): 0.96× the time of the baseline
 /// step's simulation (12 pairs, load ≈ 3.5). The out-of-line call of
-/// [`ExactDiagonalInline`]'s evaluation, which holds the one copy of it.
-struct ExactDiagonal<'a>(ExactDiagonalInline<'a>);
+/// [`DiagonalInline`]'s evaluation, which holds the one copy of it.
+struct ExactDiagonal<'a, const FUSED: bool>(DiagonalInline<'a, FUSED>);
 
-impl Eq6 for ExactDiagonal<'_> {
+impl<const FUSED: bool> Eq6 for ExactDiagonal<'_, FUSED> {
     #[inline(never)]
     fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12 {
         self.0.eval(x, t, c)
@@ -676,43 +676,58 @@ impl Eq6 for ExactDiagonal<'_> {
 }
 
 /// Eq. (6) for a diagonal M and the exact damping, always inlined: the evaluations of the
-/// AVX copy of the truth's RK4 step ([`ExactRk4`]), which compile inside it with its target
-/// features; [`ExactDiagonal`] calls it out of line.
-struct ExactDiagonalInline<'a> {
+/// AVX copies of the RK4 steps ([`DiagonalRk4`]), which compile inside them with their target
+/// features; [`ExactDiagonal`] calls it out of line. `FUSED`: with fused multiply–adds where
+/// a product meets a sum (the truth's step, [`Vehicle::rk4_step_truth`]).
+struct DiagonalInline<'a, const FUSED: bool> {
     v: &'a Vehicle,
     d: &'a Diagonal,
     tau: &'a Vector6<f64>,
 }
 
-impl Eq6 for ExactDiagonalInline<'_> {
+/// The unfused evaluation ([`Vehicle::rk4_step_halves`]: paper mode's process model).
+type ExactDiagonalInline<'a> = DiagonalInline<'a, false>;
+/// The fused evaluation ([`Vehicle::rk4_step_truth`]: the truth).
+type FusedDiagonal<'a> = DiagonalInline<'a, true>;
+
+impl<const FUSED: bool> Eq6 for DiagonalInline<'_, FUSED> {
     #[inline(always)]
     fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12 {
         self.v
-            .derivative_diagonal::<true, false>(self.d, x, t, self.tau, c)
+            .derivative_diagonal::<true, FUSED>(self.d, x, t, self.tau, c)
     }
 }
 
-/// The truth's RK4 step ([`Vehicle::rk4_step_halves`] for a diagonal M and the exact
-/// damping): the stages of [`Vehicle::rk4_stages`] calling `derivative_diagonal::<true>`
-/// (what [`Vehicle::derivative_with`] calls in this case: the same operations, the same bits)
-/// without the dispatch of each call. Through [`crate::simd::with_avx`]: the AVX copy (no FMA:
-/// the same bits — a test compares the two copies) inlines the four eq. (6) evaluations
-/// ([`ExactDiagonalInline`]), the baseline copy calls them out of line ([`ExactDiagonal`]).
+/// An RK4 step for a diagonal M and the exact damping: the stages of
+/// [`Vehicle::rk4_stages_with`] calling `derivative_diagonal::<true, FUSED>` without the
+/// dispatch of each call.
 ///
-/// Why: the VEX encoding's three-operand forms drop the register copies that SSE2's
-/// two-operand forms need (eq. (6) 322 → 234 instructions a call out of line), and with the
-/// evaluations inlined the step keeps τ, M⁻¹ and the coefficients in registers across the
-/// stages instead of a call's argument set-up, 96-byte return and reload (callgrind
-/// `cycle_ab sim paper 1 1`: eq. (6) and the step 26.60 M → 19.22 M).
-struct ExactRk4<'a> {
-    f: ExactDiagonalInline<'a>,
+/// Unfused ([`ExactRk4`], [`Vehicle::rk4_step_halves`]), through [`crate::simd::with_avx`]:
+/// the AVX copy (no FMA: the same bits — a test compares the two copies) inlines the four
+/// eq. (6) evaluations ([`DiagonalInline`]), the baseline copy calls them out of line
+/// ([`ExactDiagonal`]). Why: the VEX encoding's three-operand forms drop the register copies
+/// that SSE2's two-operand forms need (eq. (6) 322 → 234 instructions a call out of line),
+/// and with the evaluations inlined the step keeps τ, M⁻¹ and the coefficients in registers
+/// across the stages instead of a call's argument set-up, 96-byte return and reload
+/// (callgrind `cycle_ab sim paper 1 1`: eq. (6) and the step 26.60 M → 19.22 M).
+///
+/// Fused ([`TruthRk4`], [`Vehicle::rk4_step_truth`]), through [`crate::simd::with_avx_fma`]:
+/// the AVX + FMA copy and the portable copy (`mul_add` through the library's `fma`) make the
+/// same operations, the same bits, both with the evaluations inlined.
+struct DiagonalRk4<'a, const FUSED: bool> {
+    f: DiagonalInline<'a, FUSED>,
     x: &'a State12,
     t: &'a EulerTrig,
     current_ned: [&'a Vector3<f64>; 2],
     dt: f64,
 }
 
-impl crate::simd::Kernel for ExactRk4<'_> {
+/// The unfused step ([`Vehicle::rk4_step_halves`]).
+type ExactRk4<'a> = DiagonalRk4<'a, false>;
+/// The fused step ([`Vehicle::rk4_step_truth`]).
+type TruthRk4<'a> = DiagonalRk4<'a, true>;
+
+impl<const FUSED: bool> crate::simd::Kernel for DiagonalRk4<'_, FUSED> {
     type Out = State12;
 
     #[inline(always)]
@@ -724,48 +739,11 @@ impl crate::simd::Kernel for ExactRk4<'_> {
             current_ned,
             dt,
         } = self;
-        if AVX {
-            Vehicle::rk4_stages(&f, x, t, current_ned, dt)
+        if AVX || FUSED {
+            Vehicle::rk4_stages_with::<FUSED>(&f, x, t, current_ned, dt)
         } else {
-            Vehicle::rk4_stages(&ExactDiagonal(f), x, t, current_ned, dt)
+            Vehicle::rk4_stages_with::<FUSED>(&ExactDiagonal(f), x, t, current_ned, dt)
         }
-    }
-}
-
-/// Eq. (6) for a diagonal M and the exact damping with fused multiply–adds
-/// (`derivative_diagonal::<true, true>`), always inlined: the truth's RK4 stages
-/// ([`Vehicle::rk4_step_truth`]).
-struct FusedDiagonal<'a> {
-    v: &'a Vehicle,
-    d: &'a Diagonal,
-    tau: &'a Vector6<f64>,
-}
-
-impl Eq6 for FusedDiagonal<'_> {
-    #[inline(always)]
-    fn eval(&self, x: &State12, t: &EulerTrig, c: &Vector3<f64>) -> State12 {
-        self.v
-            .derivative_diagonal::<true, true>(self.d, x, t, self.tau, c)
-    }
-}
-
-/// The truth's fused RK4 step ([`Vehicle::rk4_step_truth`]) as a kernel of
-/// [`crate::simd::with_avx_fma`]: the AVX + FMA copy and the portable copy (`mul_add` through
-/// the library's `fma`) make the same operations, the same bits.
-struct TruthRk4<'a> {
-    f: FusedDiagonal<'a>,
-    x: &'a State12,
-    t: &'a EulerTrig,
-    current_ned: [&'a Vector3<f64>; 2],
-    dt: f64,
-}
-
-impl crate::simd::Kernel for TruthRk4<'_> {
-    type Out = State12;
-
-    #[inline(always)]
-    fn run<const AVX: bool>(self) -> State12 {
-        Vehicle::rk4_stages_with::<true>(&self.f, self.x, self.t, self.current_ned, self.dt)
     }
 }
 
