@@ -461,6 +461,31 @@ proptest! {
     }
 }
 
+/// The RK4 copy tests' two vehicles: the MMT-300 and the field truth's mismatched one.
+#[cfg(target_arch = "x86_64")]
+fn rk4_test_vehicles() -> [Vehicle; 2] {
+    let field = crate::scenario::Scenario::field();
+    [
+        Vehicle::mmt300(),
+        Vehicle::new(crate::sim::truth_params(
+            &field.vehicle,
+            &field.truth_mismatch(1),
+        )),
+    ]
+}
+
+/// Step `k`'s state for the RK4 copy tests: components uniform in ±`scale`, and on every
+/// seventh step one of them replaced by one of the `odd` values.
+#[cfg(target_arch = "x86_64")]
+fn random_rk4_state(rng: &mut impl rand::Rng, k: u32, scale: f64, odd: &[f64]) -> State12 {
+    let mut x = State12::from_fn(|_, _| scale * rng.gen_range(-1.0..1.0));
+    if k.is_multiple_of(7) {
+        let i = rng.gen_range(0..12);
+        x[i] = odd[rng.gen_range(0..odd.len())];
+    }
+    x
+}
+
 /// The AVX copy of the truth's RK4 step (`ExactRk4` through `simd::with_avx`: compiled for
 /// AVX, its four eq. (6) evaluations inlined) is the baseline copy bit for bit:
 /// 200 000 seeded steps of the MMT-300 and of the field truth's mismatched vehicle, states up
@@ -475,14 +500,7 @@ fn rk4_avx_copy_is_the_baseline_bit_for_bit() {
         eprintln!("no AVX on this CPU: the copy is never called");
         return;
     }
-    let field = crate::scenario::Scenario::field();
-    let vehicles = [
-        Vehicle::mmt300(),
-        Vehicle::new(crate::sim::truth_params(
-            &field.vehicle,
-            &field.truth_mismatch(1),
-        )),
-    ];
+    let vehicles = rk4_test_vehicles();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(47);
     let odd = [
         f64::NAN,
@@ -498,11 +516,7 @@ fn rk4_avx_copy_is_the_baseline_bit_for_bit() {
         let d = v.diagonal.as_ref().expect("a diagonal M");
         assert!(v.damping.is_exact());
         let scale = [1.0, 10.0, 1e3][(k % 3) as usize];
-        let mut x = State12::from_fn(|_, _| scale * rng.gen_range(-1.0..1.0));
-        if k % 7 == 0 {
-            let i = rng.gen_range(0..12);
-            x[i] = odd[rng.gen_range(0..odd.len())];
-        }
+        let x = random_rk4_state(&mut rng, k, scale, &odd);
         let tau = Vector6::from_fn(|_, _| rng.gen_range(-200.0..200.0));
         let mut current = || Vector3::from_fn(|_, _| rng.gen_range(-0.5..0.5));
         let (c0, c1) = match k % 3 {
@@ -548,14 +562,7 @@ fn rk4_avx_copy_is_the_baseline_bit_for_bit() {
 #[test]
 fn rk4_truth_fma_copy_is_the_portable_copy_bit_for_bit() {
     use rand::{Rng, SeedableRng};
-    let field = crate::scenario::Scenario::field();
-    let vehicles = [
-        Vehicle::mmt300(),
-        Vehicle::new(crate::sim::truth_params(
-            &field.vehicle,
-            &field.truth_mismatch(1),
-        )),
-    ];
+    let vehicles = rk4_test_vehicles();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(53);
     let odd = [
         f64::NAN,
@@ -568,11 +575,7 @@ fn rk4_truth_fma_copy_is_the_portable_copy_bit_for_bit() {
         let v = &vehicles[(k % 2) as usize];
         let d = v.diagonal.as_ref().expect("a diagonal M");
         let scale = [1.0, 10.0, 1e3][(k % 3) as usize];
-        let mut x = State12::from_fn(|_, _| scale * rng.gen_range(-1.0..1.0));
-        if k % 7 == 0 {
-            let i = rng.gen_range(0..12);
-            x[i] = odd[rng.gen_range(0..odd.len())];
-        }
+        let x = random_rk4_state(&mut rng, k, scale, &odd);
         let tau = Vector6::from_fn(|_, _| rng.gen_range(-200.0..200.0));
         let (c0, c1) = if k % 2 == 0 {
             (Vector3::zeros(), Vector3::zeros())
